@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.18)
+# C is enabled because VTK 9.1's CMake config needs it (MPI::MPI_C).
+project(forsense3d VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FORSENSE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FORSENSE3D_BUILD_VIZ "Build the VTK visualisation library" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(FORSENSE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP)
+
+add_subdirectory(libforsense3d)
+add_subdirectory(datasets)
+add_subdirectory(viz)
+add_subdirectory(tools)
+
+if(FORSENSE3D_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

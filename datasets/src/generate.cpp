@@ -1,0 +1,161 @@
+#include "forsense3d/synth/generate.hpp"
+
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/synth/noise.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+namespace forsense3d::synth {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::string FrameName(int i) {
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "%06d", i);
+  return buf;
+}
+
+}  // namespace
+
+CaptureSynthesizer::CaptureSynthesizer(Scene scene)
+    : scene_((scene.Check(), std::move(scene))),
+      sensor_(&SensorByName(scene_.camera.sensor)),
+      noise_(ResolveNoise(scene_.noise, *sensor_)),
+      geometry_(scene_) {
+  // Slow hand wobble: an AR(1) process per angle with a 0.5 s correlation time.
+  const int n = scene_.walk.num_frames;
+  jitter_deg_.assign(n, Eigen::Vector3d::Zero());
+  bob_m_.assign(n, 0.0);
+  if (scene_.walk.jitter_deg > 0.0 || scene_.walk.bob_m > 0.0) {
+    Random rng = Random::Derived(scene_.seed, 0x717u);
+    const double rho = std::exp(-1.0 / (0.5 * scene_.walk.fps));
+    const double innov = std::sqrt(1.0 - rho * rho);
+    Eigen::Vector4d state(rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal());
+    for (int i = 0; i < n; ++i) {
+      if (i > 0)
+        for (int c = 0; c < 4; ++c) state[c] = rho * state[c] + innov * rng.Normal();
+      jitter_deg_[i] = scene_.walk.jitter_deg * state.head<3>();
+      bob_m_[i] = scene_.walk.bob_m * state[3];
+    }
+  }
+}
+
+CameraPose CaptureSynthesizer::Pose(int index) const {
+  const CameraSpec& c = scene_.camera;
+  Eigen::Vector3d position;
+  double yaw = c.yaw_deg;
+  if (c.position_m) {
+    position = *c.position_m;
+  } else {
+    const StemGeometry* target =
+        c.target_tree_id < 0 ? &geometry_.stems().front() : geometry_.FindStem(c.target_tree_id);
+    if (!target) throw std::invalid_argument("camera.target_tree_id names no stem");
+    const Eigen::Vector3d centre = target->Centre(c.height_m);
+    const double az = c.azimuth_deg * kDeg;
+    const double x = centre.x() + c.distance_m * std::cos(az);
+    const double y = centre.y() + c.distance_m * std::sin(az);
+    position = Eigen::Vector3d(x, y, geometry_.GroundPlaneHeight(x, y) + c.height_m);
+    yaw = c.azimuth_deg + 180.0;
+  }
+  const WalkSpec& w = scene_.walk;
+  const double t = index / w.fps;
+  const double dir = w.direction_deg * kDeg;
+  position += w.speed_m_s * t * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
+  position.z() += bob_m_[index];
+  const Eigen::Vector3d& j = jitter_deg_[index];
+  return CameraPose::FromAngles(position, yaw + j[2], c.pitch_deg + j[0],
+                                c.roll_deg + (c.portrait ? 90.0 : 0.0) + j[1]);
+}
+
+SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
+  if (index < 0 || index >= num_frames()) throw std::out_of_range("RenderFrame: bad index");
+  SyntheticFrame f;
+  f.name = FrameName(index);
+  f.timestamp_s = index / scene_.walk.fps;
+  f.pose = Pose(index);
+  f.gravity_in_camera = f.pose.GravityInCamera();
+  const double max_depth = noise_.max_range_m > 0.0 ? noise_.max_range_m * 1.2 + 1.0 : 30.0;
+  f.exact = geometry_.Render(f.pose, intrinsics(), max_depth);
+  Random rng = Random::Derived(scene_.seed, 0x1000u + static_cast<uint64_t>(index));
+  f.depth = ApplySensorNoise(f.exact.depth, intrinsics(), noise_, rng);
+  f.truth.frame = f.name;
+  std::map<int, int> counts;
+  for (size_t i = 0; i < f.exact.kind.size(); ++i)
+    if (f.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem) && f.depth.depth_m[i] > 0.0f)
+      ++counts[f.exact.tree_id[i]];
+  for (const auto& [id, n] : counts) {
+    f.truth.tree_ids.push_back(id);
+    f.truth.stem_pixels.push_back(n);
+  }
+  return f;
+}
+
+CaptureInfo CaptureSynthesizer::Info() const {
+  CaptureInfo info;
+  info.sensor = sensor_->description;
+  info.depth = sensor_->depth;
+  info.depth_scale_m = scene_.depth_scale_m;
+  info.rgb = sensor_->rgb;
+  // A static camera has one gravity for the capture; a moving one gets per-frame values.
+  const bool moving = scene_.walk.jitter_deg > 0.0;
+  if (!moving) {
+    Eigen::Vector3d g = Pose(0).GravityInCamera();
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(g[i]) < 1e-12) g[i] = 0.0;  // cos(90 deg) round-off
+    info.gravity_in_camera = g;
+  }
+  return info;
+}
+
+std::vector<TreeTruth> CaptureSynthesizer::TreeTruths() const {
+  std::vector<TreeTruth> out;
+  for (const StemGeometry& s : geometry_.stems()) {
+    TreeTruth t;
+    t.tree_id = s.spec().tree_id;
+    t.d030_cm = 100.0 * s.CaliperDiameter(0.3);
+    t.dbh_cm = 100.0 * s.CaliperDiameter(1.4);
+    t.d270_cm = 100.0 * s.CaliperDiameter(2.7);
+    t.straightness_3d = s.Straightness3d();
+    t.lean_deg = s.LeanDeg();
+    t.base_x_m = s.base_m().x();
+    t.base_y_m = s.base_m().y();
+    t.base_z_m = s.base_m().z();
+    out.push_back(t);
+  }
+  return out;
+}
+
+void WriteSyntheticCapture(const Scene& scene, const std::string& scene_json_text,
+                           const std::string& dir, bool overwrite,
+                           const std::function<void(int, int)>& progress) {
+  const CaptureSynthesizer synth(scene);
+  const CaptureInfo info = synth.Info();
+  CaptureWriter writer(dir, info, overwrite);
+  CaptureTruth truth;
+  truth.generator = "forsense3d synth, scene \"" + scene.name + "\", seed " +
+                    std::to_string(scene.seed);
+  truth.trees = synth.TreeTruths();
+  const bool per_frame_gravity = !info.gravity_in_camera.has_value();
+  for (int i = 0; i < synth.num_frames(); ++i) {
+    const SyntheticFrame f = synth.RenderFrame(i);
+    FrameToWrite w;
+    w.name = f.name;
+    w.depth = &f.depth;
+    w.timestamp_s = f.timestamp_s;
+    if (per_frame_gravity) w.gravity_in_camera = f.gravity_in_camera;
+    writer.AddFrame(w);
+    truth.frames.push_back(f.truth);
+    if (progress) progress(i + 1, synth.num_frames());
+  }
+  writer.AddTextFile("truth.json", TruthToJson(truth));
+  if (!scene_json_text.empty()) writer.AddTextFile("scene.json", scene_json_text);
+  writer.Commit();
+}
+
+}  // namespace forsense3d::synth

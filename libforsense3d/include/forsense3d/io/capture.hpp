@@ -1,0 +1,113 @@
+// The forsense3d capture format (docs/capture-format.md): reading, validating and writing.
+//
+//   <capture>/capture.json        sensor, depth intrinsics and scale, optional rgb, gravity
+//   <capture>/depth/<frame>.png   16-bit single-channel; value * depth_scale = z-depth (m); 0 = none
+//   <capture>/rgb/<frame>.png|jpg optional colour image with the same frame name
+//   <capture>/frames.csv          optional: frame,timestamp_s,gravity_x,gravity_y,gravity_z
+//   <capture>/truth.json          optional ground truth (io/truth.hpp)
+#pragma once
+
+#include "forsense3d/core/camera.hpp"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace forsense3d {
+
+inline constexpr const char* kCaptureFormat = "forsense3d-capture/1";
+
+/// A problem with a capture on disk: names the file and says what is wrong with it.
+class CaptureError : public std::runtime_error {
+ public:
+  CaptureError(std::string file, std::string problem);
+  const std::string& file() const { return file_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string file_;
+  std::string problem_;
+};
+
+/// Contents of capture.json.
+struct CaptureInfo {
+  std::string sensor;                 ///< free text; informative only, never interpreted
+  Intrinsics depth;                   ///< depth stream intrinsics
+  double depth_scale_m = 0.001;       ///< metres per depth PNG unit
+  std::optional<Intrinsics> rgb;      ///< colour stream intrinsics, registered to the depth view
+  std::optional<Eigen::Vector3d> gravity_in_camera;  ///< unit vector pointing down, camera frame
+};
+
+/// Where a frame's gravity direction came from.
+enum class GravitySource { kFrame, kCapture, kNone };
+const char* ToString(GravitySource source);
+
+/// One frame of a capture as listed on disk.
+struct FrameInfo {
+  std::string name;                   ///< file name without extension, e.g. "000012"
+  std::string depth_path;             ///< absolute or capture-relative path of the depth PNG
+  std::string rgb_path;               ///< colour image path; empty when the frame has none
+  std::optional<double> timestamp_s;  ///< from frames.csv
+  std::optional<Eigen::Vector3d> gravity_in_camera;  ///< from frames.csv; overrides the capture's
+};
+
+/// An opened, validated capture. Frames are in lexical order of their file names.
+struct Capture {
+  std::string root;
+  CaptureInfo info;
+  std::vector<FrameInfo> frames;
+  std::string truth_path;  ///< path of truth.json; empty when there is none
+
+  /// The gravity of frame `index`: frames.csv first, then capture.json.
+  std::optional<Eigen::Vector3d> Gravity(size_t index, GravitySource* source = nullptr) const;
+};
+
+/// Opens `dir`, parses capture.json (and frames.csv) and lists the frames. Throws CaptureError
+/// on a missing or malformed capture.json, bad intrinsics, a missing or empty depth folder, or a
+/// malformed frames.csv. Frame images are not decoded here.
+Capture OpenCapture(const std::string& dir);
+
+/// Decodes and validates frame `index` to metres. Throws CaptureError naming the PNG when it is
+/// unreadable, not 16-bit single-channel, or not of the size capture.json gives.
+DepthImage ReadDepthFrame(const Capture& capture, size_t index);
+
+/// Checks frame `index`'s PNG header (signature, size, bit depth, colour type) without decoding.
+/// Throws CaptureError like ReadDepthFrame.
+void CheckDepthFrameHeader(const Capture& capture, size_t index);
+
+/// One frame to write.
+struct FrameToWrite {
+  std::string name;
+  const DepthImage* depth = nullptr;   ///< metres; 0 = no data
+  std::optional<double> timestamp_s;
+  std::optional<Eigen::Vector3d> gravity_in_camera;
+};
+
+/// Writes a capture atomically: everything goes into a hidden sibling folder, which replaces
+/// `dir` only when Commit() succeeds. Without Commit() the partial folder is removed.
+class CaptureWriter {
+ public:
+  /// Throws std::runtime_error when `dir` exists and is not empty and `overwrite` is false.
+  CaptureWriter(std::string dir, CaptureInfo info, bool overwrite = false);
+  ~CaptureWriter();
+  CaptureWriter(const CaptureWriter&) = delete;
+  CaptureWriter& operator=(const CaptureWriter&) = delete;
+
+  /// Writes depth/<name>.png (depth rounded to the capture's depth_scale; values that do not fit
+  /// in 16 bits become 0 = no data).
+  void AddFrame(const FrameToWrite& frame);
+  /// Adds a text file at `relative_name` inside the capture (truth.json, scene.json, ...).
+  void AddTextFile(const std::string& relative_name, const std::string& text);
+  /// Writes capture.json and frames.csv, then moves the folder into place.
+  void Commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace forsense3d

@@ -1,0 +1,45 @@
+// truth.json: ground truth that synthetic (or reference-measured) captures carry.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace forsense3d {
+
+/// Reference values of one tree. A value the file does not give is NaN.
+/// Diameters are of the cross-section perpendicular to the stem axis at the height measured
+/// along the axis from the ground; an elliptical section's value is the mean of two
+/// perpendicular caliper readings along its major and minor axes.
+struct TreeTruth {
+  int tree_id = 0;
+  double d030_cm = 0.0;          ///< diameter at 0.3 m
+  double dbh_cm = 0.0;           ///< diameter at 1.4 m
+  double d270_cm = 0.0;          ///< diameter at 2.7 m
+  double straightness_3d = 0.0;  ///< 1 - MD/DMD over 0.3-2.7 m of the 3D centre line
+  double lean_deg = 0.0;         ///< angle of the stem axis from the vertical
+  double base_x_m = 0.0;         ///< where the axis meets the ground (scene frame; informative)
+  double base_y_m = 0.0;
+  double base_z_m = 0.0;
+};
+
+/// Which trees a frame sees.
+struct FrameTruth {
+  std::string frame;              ///< frame name (file name without extension)
+  std::vector<int> tree_ids;      ///< trees with enough stem pixels in view
+  std::vector<int> stem_pixels;   ///< per tree_ids entry, the number of its stem pixels
+};
+
+struct CaptureTruth {
+  std::vector<TreeTruth> trees;
+  std::vector<FrameTruth> frames;
+  std::string generator;          ///< what produced it (free text)
+
+  const TreeTruth* FindTree(int tree_id) const;
+};
+
+/// JSON text of truth.json.
+std::string TruthToJson(const CaptureTruth& truth);
+/// Parses truth.json; throws CaptureError (io/capture.hpp) naming `path` when it is malformed.
+CaptureTruth ReadTruth(const std::string& path);
+
+}  // namespace forsense3d

@@ -1,0 +1,47 @@
+// Lifting depth frames to organised point clouds (seed 001, section 2.1).
+#pragma once
+
+#include "forsense3d/core/camera.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace forsense3d {
+
+/// A point per pixel in the camera frame (metres), row-major; NaN where the depth has no data.
+struct OrganisedCloud {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<Eigen::Vector3f> points_in_camera;
+
+  const Eigen::Vector3f& at(int u, int v) const {
+    return points_in_camera[static_cast<size_t>(v) * width_px + u];
+  }
+  bool valid(int u, int v) const { return at(u, v).z() == at(u, v).z(); }  // not NaN
+};
+
+/// Deprojects every pixel with depth (pinhole model, seed 001 Eq. 1): x = (u - cx) z / fx,
+/// y = (v - cy) z / fy. Pixels without data become NaN points. Throws std::invalid_argument
+/// when the image and intrinsics sizes differ.
+OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& intrinsics);
+
+struct UpsampleParams {
+  /// When > 0, a target pixel whose four source neighbours' depths spread by more than this
+  /// fraction of their mean gets no data instead of a blend across a depth edge. 0 = the
+  /// paper's plain bilinear interpolation.
+  double max_relative_step = 0.0;
+  /// Least total bilinear weight of valid neighbours for a target pixel to get a value.
+  double min_valid_weight = 0.5;
+  void Check() const;
+};
+
+/// Bilinear interpolation of depth at every pixel of a higher-resolution stream that shares the
+/// depth stream's viewpoint (seed 001, section 2.1: depth at each RGB pixel). A target pixel
+/// (u', v') maps to the source at u = cx + fx (u' - cx') / fx', likewise v. Neighbours without
+/// data are left out and the remaining weights renormalised. The result has target's size.
+DepthImage UpsampleDepthBilinear(const DepthImage& depth, const Intrinsics& depth_intrinsics,
+                                 const Intrinsics& target_intrinsics,
+                                 const UpsampleParams& params = {});
+
+}  // namespace forsense3d

@@ -1,0 +1,455 @@
+#include "forsense3d/io/capture.hpp"
+
+#include "forsense3d/io/atomic_write.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace forsense3d {
+
+CaptureError::CaptureError(std::string file, std::string problem)
+    : std::runtime_error(file + ": " + problem), file_(std::move(file)),
+      problem_(std::move(problem)) {}
+
+const char* ToString(GravitySource source) {
+  switch (source) {
+    case GravitySource::kFrame: return "frames.csv";
+    case GravitySource::kCapture: return "capture.json";
+    case GravitySource::kNone: return "none";
+  }
+  return "none";
+}
+
+std::optional<Eigen::Vector3d> Capture::Gravity(size_t index, GravitySource* source) const {
+  if (index < frames.size() && frames[index].gravity_in_camera) {
+    if (source) *source = GravitySource::kFrame;
+    return frames[index].gravity_in_camera;
+  }
+  if (info.gravity_in_camera) {
+    if (source) *source = GravitySource::kCapture;
+    return info.gravity_in_camera;
+  }
+  if (source) *source = GravitySource::kNone;
+  return std::nullopt;
+}
+
+namespace {
+
+std::string ReadWholeFile(const std::string& path, bool* ok) {
+  std::ifstream in(path, std::ios::binary);
+  *ok = static_cast<bool>(in);
+  if (!in) return {};
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  *ok = !in.bad();
+  return ss.str();
+}
+
+double RequireNumber(const json& obj, const char* key, const std::string& where,
+                     const std::string& file) {
+  if (!obj.contains(key)) throw CaptureError(file, where + "." + key + " is missing");
+  const json& v = obj.at(key);
+  if (!v.is_number()) throw CaptureError(file, where + "." + key + " must be a number");
+  return v.get<double>();
+}
+
+int RequireInt(const json& obj, const char* key, const std::string& where,
+               const std::string& file) {
+  const double v = RequireNumber(obj, key, where, file);
+  if (!std::isfinite(v) || v != std::floor(v) || v < 1 || v > 100000)
+    throw CaptureError(file, where + "." + key + " must be a positive whole number of pixels");
+  return static_cast<int>(v);
+}
+
+Intrinsics ParseIntrinsics(const json& obj, const std::string& where, const std::string& file) {
+  if (!obj.is_object()) throw CaptureError(file, "\"" + where + "\" must be an object");
+  Intrinsics k;
+  k.width_px = RequireInt(obj, "width", where, file);
+  k.height_px = RequireInt(obj, "height", where, file);
+  k.fx_px = RequireNumber(obj, "fx", where, file);
+  k.fy_px = RequireNumber(obj, "fy", where, file);
+  k.cx_px = RequireNumber(obj, "cx", where, file);
+  k.cy_px = RequireNumber(obj, "cy", where, file);
+  try {
+    k.Check();
+  } catch (const std::invalid_argument& e) {
+    throw CaptureError(file, where + " " + e.what());
+  }
+  return k;
+}
+
+Eigen::Vector3d ParseGravity(double x, double y, double z, const std::string& file,
+                             const std::string& where) {
+  const Eigen::Vector3d g(x, y, z);
+  if (!g.allFinite()) throw CaptureError(file, where + " must be finite");
+  if (g.norm() < 1e-9) throw CaptureError(file, where + " must not be the zero vector");
+  return g.normalized();
+}
+
+std::string ToLower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream ss(line);
+  while (std::getline(ss, cell, ',')) {
+    const auto b = cell.find_first_not_of(" \t\r");
+    const auto e = cell.find_last_not_of(" \t\r");
+    cells.push_back(b == std::string::npos ? std::string() : cell.substr(b, e - b + 1));
+  }
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+std::optional<double> ParseCell(const std::string& cell, const std::string& file, int line_no,
+                                const std::string& column) {
+  if (cell.empty() || cell == "nan" || cell == "NaN") return std::nullopt;
+  try {
+    size_t used = 0;
+    const double v = std::stod(cell, &used);
+    if (used != cell.size()) throw std::invalid_argument(cell);
+    return v;
+  } catch (const std::exception&) {
+    throw CaptureError(file, "line " + std::to_string(line_no) + ": " + column + " \"" + cell +
+                                 "\" is not a number");
+  }
+}
+
+void ReadFramesCsv(const std::string& file, std::vector<FrameInfo>& frames) {
+  std::ifstream in(file);
+  if (!in) throw CaptureError(file, "cannot be read");
+  std::string line;
+  if (!std::getline(in, line)) return;  // empty file: nothing to add
+  const std::vector<std::string> header = SplitCsvLine(line);
+  std::map<std::string, size_t> col;
+  for (size_t i = 0; i < header.size(); ++i) col[ToLower(header[i])] = i;
+  if (!col.count("frame")) throw CaptureError(file, "header has no \"frame\" column");
+  const bool has_g = col.count("gravity_x") && col.count("gravity_y") && col.count("gravity_z");
+  std::map<std::string, FrameInfo*> by_name;
+  for (FrameInfo& f : frames) by_name[f.name] = &f;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::vector<std::string> cells = SplitCsvLine(line);
+    auto cell = [&](const std::string& name) -> std::string {
+      const size_t i = col.at(name);
+      return i < cells.size() ? cells[i] : std::string();
+    };
+    std::string name = cell("frame");
+    const fs::path p(name);
+    if (p.has_extension()) name = p.stem().string();
+    auto it = by_name.find(name);
+    if (it == by_name.end()) continue;  // a row for a frame that has no depth image
+    FrameInfo& f = *it->second;
+    if (col.count("timestamp_s")) f.timestamp_s = ParseCell(cell("timestamp_s"), file, line_no,
+                                                            "timestamp_s");
+    if (has_g) {
+      const auto gx = ParseCell(cell("gravity_x"), file, line_no, "gravity_x");
+      const auto gy = ParseCell(cell("gravity_y"), file, line_no, "gravity_y");
+      const auto gz = ParseCell(cell("gravity_z"), file, line_no, "gravity_z");
+      if (gx && gy && gz) {
+        f.gravity_in_camera =
+            ParseGravity(*gx, *gy, *gz, file, "line " + std::to_string(line_no) + ": gravity");
+      } else if (gx || gy || gz) {
+        throw CaptureError(file, "line " + std::to_string(line_no) +
+                                     ": gravity needs all three components or none");
+      }
+    }
+  }
+}
+
+struct PngHeader {
+  uint32_t width = 0;
+  uint32_t height = 0;
+  int bit_depth = 0;
+  int colour_type = 0;
+};
+
+uint32_t BigEndian32(const unsigned char* p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
+
+PngHeader ParsePngHeader(const std::string& bytes, const std::string& file) {
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (bytes.size() < 33 || std::memcmp(bytes.data(), kSig, 8) != 0)
+    throw CaptureError(file, "unreadable PNG (not a PNG file or truncated header)");
+  const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (std::memcmp(p + 12, "IHDR", 4) != 0) throw CaptureError(file, "unreadable PNG (no IHDR)");
+  PngHeader h;
+  h.width = BigEndian32(p + 16);
+  h.height = BigEndian32(p + 20);
+  h.bit_depth = p[24];
+  h.colour_type = p[25];
+  return h;
+}
+
+const char* ColourTypeName(int t) {
+  switch (t) {
+    case 0: return "greyscale";
+    case 2: return "RGB";
+    case 3: return "palette";
+    case 4: return "greyscale+alpha";
+    case 6: return "RGBA";
+  }
+  return "unknown colour type";
+}
+
+void ValidateHeader(const PngHeader& h, const Intrinsics& k, const std::string& file) {
+  if (h.colour_type != 0)
+    throw CaptureError(file, std::string("depth PNG must be single-channel greyscale, found ") +
+                                 ColourTypeName(h.colour_type));
+  if (h.bit_depth != 16)
+    throw CaptureError(file, "depth PNG must be 16-bit, found " + std::to_string(h.bit_depth) +
+                                 "-bit");
+  if (static_cast<int>(h.width) != k.width_px || static_cast<int>(h.height) != k.height_px)
+    throw CaptureError(file, "depth PNG is " + std::to_string(h.width) + "x" +
+                                 std::to_string(h.height) + " but capture.json says " +
+                                 std::to_string(k.width_px) + "x" + std::to_string(k.height_px));
+}
+
+}  // namespace
+
+Capture OpenCapture(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw CaptureError(dir, "no such capture folder");
+  Capture cap;
+  cap.root = dir;
+  const std::string json_path = (fs::path(dir) / "capture.json").string();
+  if (!fs::exists(json_path, ec))
+    throw CaptureError(json_path, "missing: not a forsense3d capture folder");
+  bool ok = false;
+  const std::string text = ReadWholeFile(json_path, &ok);
+  if (!ok) throw CaptureError(json_path, "cannot be read");
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw CaptureError(json_path, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw CaptureError(json_path, "must hold a JSON object");
+  if (!j.contains("format") || !j["format"].is_string())
+    throw CaptureError(json_path, "\"format\" is missing (expected \"" +
+                                      std::string(kCaptureFormat) + "\")");
+  const std::string format = j["format"].get<std::string>();
+  if (format != kCaptureFormat && format.rfind(std::string(kCaptureFormat) + ".", 0) != 0)
+    throw CaptureError(json_path, "unsupported format \"" + format + "\" (this reader knows \"" +
+                                      kCaptureFormat + "\")");
+  if (j.contains("sensor") && j["sensor"].is_string()) cap.info.sensor = j["sensor"];
+  if (!j.contains("depth")) throw CaptureError(json_path, "\"depth\" is missing");
+  cap.info.depth = ParseIntrinsics(j["depth"], "depth", json_path);
+  const double scale = RequireNumber(j["depth"], "depth_scale", "depth", json_path);
+  if (!std::isfinite(scale) || scale <= 0.0)
+    throw CaptureError(json_path, "depth.depth_scale must be finite and positive");
+  cap.info.depth_scale_m = scale;
+  if (j.contains("rgb") && !j["rgb"].is_null())
+    cap.info.rgb = ParseIntrinsics(j["rgb"], "rgb", json_path);
+  if (j.contains("gravity") && !j["gravity"].is_null()) {
+    const json& g = j["gravity"];
+    if (!g.is_array() || g.size() != 3 || !g[0].is_number() || !g[1].is_number() ||
+        !g[2].is_number())
+      throw CaptureError(json_path, "\"gravity\" must be an array of three numbers");
+    cap.info.gravity_in_camera =
+        ParseGravity(g[0].get<double>(), g[1].get<double>(), g[2].get<double>(), json_path,
+                     "\"gravity\"");
+  }
+
+  const fs::path depth_dir = fs::path(dir) / "depth";
+  if (!fs::is_directory(depth_dir, ec))
+    throw CaptureError(depth_dir.string(), "missing: a capture needs a depth folder");
+  std::vector<fs::path> pngs;
+  for (const auto& entry : fs::directory_iterator(depth_dir, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    if (ToLower(entry.path().extension().string()) == ".png") pngs.push_back(entry.path());
+  }
+  if (pngs.empty()) throw CaptureError(depth_dir.string(), "holds no depth frames (*.png)");
+  std::sort(pngs.begin(), pngs.end(),
+            [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+  const fs::path rgb_dir = fs::path(dir) / "rgb";
+  const bool has_rgb_dir = fs::is_directory(rgb_dir, ec);
+  for (const fs::path& p : pngs) {
+    FrameInfo f;
+    f.name = p.stem().string();
+    f.depth_path = p.string();
+    if (has_rgb_dir) {
+      for (const char* ext : {".png", ".jpg", ".jpeg", ".PNG", ".JPG", ".JPEG"}) {
+        const fs::path candidate = rgb_dir / (f.name + ext);
+        if (fs::is_regular_file(candidate, ec)) {
+          f.rgb_path = candidate.string();
+          break;
+        }
+      }
+    }
+    cap.frames.push_back(std::move(f));
+  }
+  const fs::path csv = fs::path(dir) / "frames.csv";
+  if (fs::exists(csv, ec)) ReadFramesCsv(csv.string(), cap.frames);
+  const fs::path truth = fs::path(dir) / "truth.json";
+  if (fs::is_regular_file(truth, ec)) cap.truth_path = truth.string();
+  return cap;
+}
+
+void CheckDepthFrameHeader(const Capture& capture, size_t index) {
+  const std::string& file = capture.frames.at(index).depth_path;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw CaptureError(file, "cannot be read");
+  std::string head(64, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  ValidateHeader(ParsePngHeader(head, file), capture.info.depth, file);
+}
+
+DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
+  const std::string& file = capture.frames.at(index).depth_path;
+  bool ok = false;
+  const std::string bytes = ReadWholeFile(file, &ok);
+  if (!ok) throw CaptureError(file, "cannot be read");
+  ValidateHeader(ParsePngHeader(bytes, file), capture.info.depth, file);
+  cv::Mat raw;
+  try {
+    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1,
+                      const_cast<char*>(bytes.data()));
+    raw = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    raw = cv::Mat();
+  }
+  if (raw.empty()) throw CaptureError(file, "unreadable PNG (corrupt image data)");
+  if (raw.type() != CV_16UC1) throw CaptureError(file, "depth PNG must be 16-bit single-channel");
+  const Intrinsics& k = capture.info.depth;
+  if (raw.cols != k.width_px || raw.rows != k.height_px)
+    throw CaptureError(file, "depth PNG size differs from capture.json");
+  DepthImage img(k.width_px, k.height_px);
+  const float scale = static_cast<float>(capture.info.depth_scale_m);
+  for (int v = 0; v < raw.rows; ++v) {
+    const uint16_t* row = raw.ptr<uint16_t>(v);
+    float* out = img.depth_m.data() + static_cast<size_t>(v) * k.width_px;
+    for (int u = 0; u < raw.cols; ++u) out[u] = static_cast<float>(row[u]) * scale;
+  }
+  return img;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+json IntrinsicsJson(const Intrinsics& k) {
+  return json{{"width", k.width_px}, {"height", k.height_px}, {"fx", k.fx_px},
+              {"fy", k.fy_px},       {"cx", k.cx_px},         {"cy", k.cy_px}};
+}
+
+std::string FormatDouble(double v) {
+  std::ostringstream ss;
+  ss << std::setprecision(10) << v;
+  return ss.str();
+}
+
+}  // namespace
+
+struct CaptureWriter::Impl {
+  StagingDirectory staging;
+  CaptureInfo info;
+  std::vector<FrameToWrite> rows;  // depth pointers not kept: only names, times, gravity
+  std::vector<std::pair<std::string, std::string>> text_files;
+  Impl(std::string dir, CaptureInfo i, bool overwrite)
+      : staging(std::move(dir), overwrite), info(std::move(i)) {}
+};
+
+CaptureWriter::CaptureWriter(std::string dir, CaptureInfo info, bool overwrite) {
+  info.depth.Check();
+  if (!(info.depth_scale_m > 0.0) || !std::isfinite(info.depth_scale_m))
+    throw std::invalid_argument("CaptureWriter: depth_scale_m must be finite and positive");
+  impl_ = std::make_unique<Impl>(std::move(dir), std::move(info), overwrite);
+  std::error_code ec;
+  fs::create_directories(fs::path(impl_->staging.path()) / "depth", ec);
+  if (ec) throw std::runtime_error(impl_->staging.path() + ": cannot create depth folder");
+}
+
+CaptureWriter::~CaptureWriter() = default;
+
+void CaptureWriter::AddFrame(const FrameToWrite& frame) {
+  if (frame.name.empty() || frame.name.find('/') != std::string::npos)
+    throw std::invalid_argument("CaptureWriter: bad frame name \"" + frame.name + "\"");
+  const Intrinsics& k = impl_->info.depth;
+  if (!frame.depth || frame.depth->width_px != k.width_px || frame.depth->height_px != k.height_px)
+    throw std::invalid_argument("CaptureWriter: frame " + frame.name +
+                                " does not match the capture's depth size");
+  cv::Mat raw(k.height_px, k.width_px, CV_16UC1);
+  const double inv_scale = 1.0 / impl_->info.depth_scale_m;
+  for (int v = 0; v < k.height_px; ++v) {
+    uint16_t* row = raw.ptr<uint16_t>(v);
+    for (int u = 0; u < k.width_px; ++u) {
+      const double z = frame.depth->at(u, v);
+      const double q = std::round(z * inv_scale);
+      row[u] = (std::isfinite(q) && q > 0.0 && q <= 65535.0) ? static_cast<uint16_t>(q) : 0;
+    }
+  }
+  const std::string path =
+      (fs::path(impl_->staging.path()) / "depth" / (frame.name + ".png")).string();
+  if (!cv::imwrite(path, raw, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+    throw std::runtime_error(path + ": cannot write PNG");
+  FrameToWrite row = frame;
+  row.depth = nullptr;
+  impl_->rows.push_back(std::move(row));
+}
+
+void CaptureWriter::AddTextFile(const std::string& relative_name, const std::string& text) {
+  if (relative_name.empty() || relative_name.find("..") != std::string::npos ||
+      relative_name.front() == '/')
+    throw std::invalid_argument("CaptureWriter: bad file name \"" + relative_name + "\"");
+  impl_->text_files.emplace_back(relative_name, text);
+}
+
+void CaptureWriter::Commit() {
+  const CaptureInfo& info = impl_->info;
+  json j;
+  j["format"] = kCaptureFormat;
+  j["sensor"] = info.sensor;
+  json depth = IntrinsicsJson(info.depth);
+  depth["depth_scale"] = info.depth_scale_m;
+  j["depth"] = depth;
+  if (info.rgb) j["rgb"] = IntrinsicsJson(*info.rgb);
+  if (info.gravity_in_camera) {
+    const Eigen::Vector3d& g = *info.gravity_in_camera;
+    j["gravity"] = {g.x(), g.y(), g.z()};
+  }
+  const fs::path root(impl_->staging.path());
+  WriteFileAtomic((root / "capture.json").string(), j.dump(2) + "\n");
+  bool any_row_data = false;
+  for (const auto& r : impl_->rows) any_row_data |= r.timestamp_s || r.gravity_in_camera;
+  if (any_row_data) {
+    std::ostringstream csv;
+    csv << "frame,timestamp_s,gravity_x,gravity_y,gravity_z\n";
+    for (const auto& r : impl_->rows) {
+      csv << r.name << ',' << (r.timestamp_s ? FormatDouble(*r.timestamp_s) : "");
+      if (r.gravity_in_camera) {
+        const Eigen::Vector3d& g = *r.gravity_in_camera;
+        csv << ',' << FormatDouble(g.x()) << ',' << FormatDouble(g.y()) << ','
+            << FormatDouble(g.z()) << '\n';
+      } else {
+        csv << ",,,\n";
+      }
+    }
+    WriteFileAtomic((root / "frames.csv").string(), csv.str());
+  }
+  for (const auto& [name, text] : impl_->text_files) WriteFileAtomic((root / name).string(), text);
+  impl_->staging.Commit();
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,103 @@
+#include "forsense3d/io/truth.hpp"
+
+#include "forsense3d/io/capture.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+using nlohmann::json;
+
+namespace forsense3d {
+
+const TreeTruth* CaptureTruth::FindTree(int tree_id) const {
+  for (const TreeTruth& t : trees)
+    if (t.tree_id == tree_id) return &t;
+  return nullptr;
+}
+
+namespace {
+
+json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+double NumberOrNan(const json& obj, const char* key, const std::string& path) {
+  if (!obj.contains(key) || obj.at(key).is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!obj.at(key).is_number()) throw CaptureError(path, std::string(key) + " must be a number");
+  return obj.at(key).get<double>();
+}
+
+}  // namespace
+
+std::string TruthToJson(const CaptureTruth& truth) {
+  json j;
+  j["generator"] = truth.generator;
+  json trees = json::array();
+  for (const TreeTruth& t : truth.trees) {
+    trees.push_back({{"tree_id", t.tree_id},
+                     {"d030_cm", NumberOrNull(t.d030_cm)},
+                     {"dbh_cm", NumberOrNull(t.dbh_cm)},
+                     {"d270_cm", NumberOrNull(t.d270_cm)},
+                     {"straightness_3d", NumberOrNull(t.straightness_3d)},
+                     {"lean_deg", NumberOrNull(t.lean_deg)},
+                     {"base_m", {t.base_x_m, t.base_y_m, t.base_z_m}}});
+  }
+  j["trees"] = trees;
+  json frames = json::array();
+  for (const FrameTruth& f : truth.frames)
+    frames.push_back({{"frame", f.frame}, {"tree_ids", f.tree_ids},
+                      {"stem_pixels", f.stem_pixels}});
+  j["frames"] = frames;
+  return j.dump(1) + "\n";
+}
+
+CaptureTruth ReadTruth(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CaptureError(path, "cannot be read");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw CaptureError(path, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("trees") || !j["trees"].is_array())
+    throw CaptureError(path, "must hold an object with a \"trees\" array");
+  CaptureTruth truth;
+  if (j.contains("generator") && j["generator"].is_string()) truth.generator = j["generator"];
+  for (const json& t : j["trees"]) {
+    if (!t.is_object() || !t.contains("tree_id") || !t["tree_id"].is_number_integer())
+      throw CaptureError(path, "every tree needs an integer tree_id");
+    TreeTruth tt;
+    tt.tree_id = t["tree_id"].get<int>();
+    tt.d030_cm = NumberOrNan(t, "d030_cm", path);
+    tt.dbh_cm = NumberOrNan(t, "dbh_cm", path);
+    tt.d270_cm = NumberOrNan(t, "d270_cm", path);
+    tt.straightness_3d = NumberOrNan(t, "straightness_3d", path);
+    tt.lean_deg = NumberOrNan(t, "lean_deg", path);
+    if (t.contains("base_m") && t["base_m"].is_array() && t["base_m"].size() == 3) {
+      tt.base_x_m = t["base_m"][0].get<double>();
+      tt.base_y_m = t["base_m"][1].get<double>();
+      tt.base_z_m = t["base_m"][2].get<double>();
+    }
+    truth.trees.push_back(tt);
+  }
+  if (j.contains("frames") && j["frames"].is_array()) {
+    for (const json& f : j["frames"]) {
+      if (!f.is_object() || !f.contains("frame")) continue;
+      FrameTruth ft;
+      ft.frame = f["frame"].is_string() ? f["frame"].get<std::string>() : f["frame"].dump();
+      if (f.contains("tree_ids") && f["tree_ids"].is_array())
+        for (const json& id : f["tree_ids"])
+          if (id.is_number_integer()) ft.tree_ids.push_back(id.get<int>());
+      if (f.contains("stem_pixels") && f["stem_pixels"].is_array())
+        for (const json& n : f["stem_pixels"])
+          if (n.is_number_integer()) ft.stem_pixels.push_back(n.get<int>());
+      truth.frames.push_back(std::move(ft));
+    }
+  }
+  return truth;
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,93 @@
+#include "forsense3d/lifting/lifting.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace forsense3d {
+
+OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
+  if (depth.width_px != k.width_px || depth.height_px != k.height_px)
+    throw std::invalid_argument("LiftToCloud: depth image and intrinsics sizes differ");
+  OrganisedCloud cloud;
+  cloud.width_px = depth.width_px;
+  cloud.height_px = depth.height_px;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cloud.points_in_camera.assign(depth.depth_m.size(), Eigen::Vector3f(nan, nan, nan));
+  const double inv_fx = 1.0 / k.fx_px;
+  const double inv_fy = 1.0 / k.fy_px;
+  for (int v = 0; v < depth.height_px; ++v) {
+    const double y_per_z = (v - k.cy_px) * inv_fy;
+    for (int u = 0; u < depth.width_px; ++u) {
+      const float z = depth.at(u, v);
+      if (!(z > 0.0f)) continue;
+      const double x_per_z = (u - k.cx_px) * inv_fx;
+      cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px + u] =
+          Eigen::Vector3f(static_cast<float>(x_per_z * z), static_cast<float>(y_per_z * z), z);
+    }
+  }
+  return cloud;
+}
+
+void UpsampleParams::Check() const {
+  if (!(max_relative_step >= 0.0))
+    throw std::invalid_argument("UpsampleParams: max_relative_step must be >= 0");
+  if (!(min_valid_weight > 0.0 && min_valid_weight <= 1.0))
+    throw std::invalid_argument("UpsampleParams: min_valid_weight must be in (0, 1]");
+}
+
+DepthImage UpsampleDepthBilinear(const DepthImage& depth, const Intrinsics& src,
+                                 const Intrinsics& dst, const UpsampleParams& params) {
+  params.Check();
+  src.Check();
+  dst.Check();
+  if (depth.width_px != src.width_px || depth.height_px != src.height_px)
+    throw std::invalid_argument("UpsampleDepthBilinear: depth image and intrinsics sizes differ");
+  DepthImage out(dst.width_px, dst.height_px);
+  const double sx = src.fx_px / dst.fx_px;
+  const double sy = src.fy_px / dst.fy_px;
+  // Column lookups are the same on every row: precompute them.
+  std::vector<int> u0s(dst.width_px);
+  std::vector<float> fus(dst.width_px);
+  for (int ut = 0; ut < dst.width_px; ++ut) {
+    // Target pixels beyond the outermost source pixel centres take the edge values.
+    const double u = std::clamp(src.cx_px + (ut - dst.cx_px) * sx, 0.0, src.width_px - 1.0);
+    const double uf = std::floor(u);
+    u0s[ut] = static_cast<int>(uf);
+    fus[ut] = static_cast<float>(u - uf);
+  }
+  const int w = depth.width_px;
+  const int h = depth.height_px;
+  for (int vt = 0; vt < dst.height_px; ++vt) {
+    const double v = std::clamp(src.cy_px + (vt - dst.cy_px) * sy, 0.0, src.height_px - 1.0);
+    const double vf = std::floor(v);
+    const int v0 = static_cast<int>(vf);
+    const float fv = static_cast<float>(v - vf);
+    float* row = out.depth_m.data() + static_cast<size_t>(vt) * dst.width_px;
+    for (int ut = 0; ut < dst.width_px; ++ut) {
+      const int u0 = u0s[ut];
+      const float fu = fus[ut];
+      const float wts[4] = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+      const int us[4] = {u0, u0 + 1, u0, u0 + 1};
+      const int vs[4] = {v0, v0, v0 + 1, v0 + 1};
+      float sum = 0.0f, wsum = 0.0f, zmin = std::numeric_limits<float>::max(), zmax = 0.0f;
+      for (int i = 0; i < 4; ++i) {
+        if (us[i] < 0 || us[i] >= w || vs[i] < 0 || vs[i] >= h || wts[i] <= 0.0f) continue;
+        const float z = depth.at(us[i], vs[i]);
+        if (!(z > 0.0f)) continue;
+        sum += wts[i] * z;
+        wsum += wts[i];
+        zmin = std::min(zmin, z);
+        zmax = std::max(zmax, z);
+      }
+      if (wsum < params.min_valid_weight) continue;
+      const float z = sum / wsum;
+      if (params.max_relative_step > 0.0 && (zmax - zmin) > params.max_relative_step * z) continue;
+      row[ut] = z;
+    }
+  }
+  return out;
+}
+
+}  // namespace forsense3d

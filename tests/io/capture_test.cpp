@@ -1,0 +1,285 @@
+#include "forsense3d/io/capture.hpp"
+
+#include "../test_util.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+namespace forsense3d {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+std::string CaptureJson(const std::string& depth_fields) {
+  return R"({"format": "forsense3d-capture/1", "sensor": "x", "depth": {)" + depth_fields + "}}";
+}
+
+const char* kGoodDepth =
+    R"("width": 64, "height": 48, "fx": 50.0, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)";
+
+// A capture folder with capture.json and one 16-bit 64x48 frame.
+void MakeValidCapture(const std::string& dir) {
+  fs::create_directories(fs::path(dir) / "depth");
+  WriteText(dir + "/capture.json", CaptureJson(kGoodDepth));
+  cv::Mat m(48, 64, CV_16UC1, cv::Scalar(1500));
+  cv::imwrite(dir + "/depth/000000.png", m);
+}
+
+// Expects OpenCapture + ReadDepthFrame of every frame to throw a CaptureError whose file ends
+// with `file_suffix` and whose message contains `needle`.
+void ExpectCaptureError(const std::string& dir, const std::string& file_suffix,
+                        const std::string& needle) {
+  try {
+    const Capture cap = OpenCapture(dir);
+    for (size_t i = 0; i < cap.frames.size(); ++i) ReadDepthFrame(cap, i);
+    FAIL() << "no error for " << dir;
+  } catch (const CaptureError& e) {
+    const std::string file = e.file();
+    EXPECT_GE(file.size(), file_suffix.size());
+    EXPECT_EQ(file.substr(file.size() - file_suffix.size()), file_suffix) << e.what();
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(CaptureWriter, RoundTripsFramesTimestampsAndGravity) {
+  TempDir tmp;
+  const std::string dir = tmp / "cap";
+  const CaptureInfo info = testing::WriteSmallCapture(dir);
+  const Capture cap = OpenCapture(dir);
+  EXPECT_EQ(cap.info.sensor, "test sensor");
+  EXPECT_EQ(cap.info.depth, info.depth);
+  EXPECT_DOUBLE_EQ(cap.info.depth_scale_m, 0.001);
+  ASSERT_EQ(cap.frames.size(), 2u);
+  EXPECT_EQ(cap.frames[0].name, "000000");
+  EXPECT_EQ(cap.frames[1].name, "000001");
+  ASSERT_TRUE(cap.frames[1].timestamp_s.has_value());
+  EXPECT_NEAR(*cap.frames[1].timestamp_s, 0.033, 1e-9);
+  // Frame gravity (normalised) overrides the capture's.
+  GravitySource src;
+  EXPECT_TRUE(cap.Gravity(1, &src)->isApprox(Eigen::Vector3d(0, 0, 1)));
+  EXPECT_EQ(src, GravitySource::kFrame);
+  EXPECT_TRUE(cap.Gravity(0, &src)->isApprox(Eigen::Vector3d(0, 1, 0)));
+  EXPECT_EQ(src, GravitySource::kCapture);
+  for (size_t i = 0; i < 2; ++i) {
+    const DepthImage expected = testing::RampDepth(info.depth, i == 0 ? 0.0f : 0.5f);
+    const DepthImage got = ReadDepthFrame(cap, i);
+    ASSERT_EQ(got.depth_m.size(), expected.depth_m.size());
+    for (size_t p = 0; p < got.depth_m.size(); ++p)
+      ASSERT_NEAR(got.depth_m[p], expected.depth_m[p], 0.0005 + 1e-6) << "pixel " << p;
+    EXPECT_EQ(got.at(3, 4), 0.0f);
+  }
+}
+
+TEST(CaptureWriter, LeavesNothingBehindWithoutCommit) {
+  TempDir tmp;
+  const std::string dir = tmp / "cap";
+  {
+    CaptureWriter w(dir, CaptureInfo{"s", testing::SmallIntrinsics(), 0.001, {}, {}});
+    const DepthImage a = testing::RampDepth(testing::SmallIntrinsics());
+    w.AddFrame({"000000", &a, {}, {}});
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_TRUE(fs::is_empty(tmp.str()));
+}
+
+TEST(CaptureWriter, RefusesToOverwriteUnlessAsked) {
+  TempDir tmp;
+  const std::string dir = tmp / "cap";
+  testing::WriteSmallCapture(dir);
+  EXPECT_THROW(CaptureWriter(dir, CaptureInfo{"s", testing::SmallIntrinsics(), 0.001, {}, {}}),
+               std::runtime_error);
+  EXPECT_NO_THROW(testing::WriteSmallCapture(dir));  // overwrite = true
+}
+
+TEST(CaptureWriter, DepthBeyondSixteenBitsBecomesNoData) {
+  TempDir tmp;
+  CaptureInfo info{"s", testing::SmallIntrinsics(), 0.0001, {}, {}};
+  DepthImage d(64, 48, 1.0f);
+  d.at(0, 0) = 7.0f;  // 70000 units: does not fit
+  CaptureWriter w(tmp / "cap", info);
+  w.AddFrame({"a", &d, {}, {}});
+  w.Commit();
+  const DepthImage got = ReadDepthFrame(OpenCapture(tmp / "cap"), 0);
+  EXPECT_EQ(got.at(0, 0), 0.0f);
+  EXPECT_NEAR(got.at(1, 0), 1.0f, 1e-6);
+}
+
+TEST(OpenCapture, TakesFramesInLexicalOrderAndFindsRgbAndTruth) {
+  TempDir tmp;
+  const std::string dir = tmp.str();
+  MakeValidCapture(dir);
+  cv::Mat m(48, 64, CV_16UC1, cv::Scalar(1000));
+  cv::imwrite(dir + "/depth/a10.png", m);
+  cv::imwrite(dir + "/depth/a09.png", m);
+  fs::create_directories(dir + "/rgb");
+  cv::imwrite(dir + "/rgb/a10.jpg", cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
+  WriteText(dir + "/truth.json", R"({"trees": []})");
+  WriteText(dir + "/depth/notes.txt", "ignored");
+  const Capture cap = OpenCapture(dir);
+  ASSERT_EQ(cap.frames.size(), 3u);
+  EXPECT_EQ(cap.frames[0].name, "000000");
+  EXPECT_EQ(cap.frames[1].name, "a09");
+  EXPECT_EQ(cap.frames[2].name, "a10");
+  EXPECT_TRUE(cap.frames[1].rgb_path.empty());
+  EXPECT_FALSE(cap.frames[2].rgb_path.empty());
+  EXPECT_FALSE(cap.truth_path.empty());
+}
+
+TEST(OpenCapture, IgnoresUnknownKeysAndAcceptsNoGravity) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "capture.json",
+            R"({"format": "forsense3d-capture/1", "sensor": "phone", "vendor_extra": {"a": 1},
+                "depth": {)" + std::string(kGoodDepth) + R"(, "model": "x"}})");
+  const Capture cap = OpenCapture(tmp.str());
+  EXPECT_FALSE(cap.info.gravity_in_camera.has_value());
+  EXPECT_FALSE(cap.Gravity(0).has_value());
+}
+
+TEST(OpenCapture, MissingCaptureJson) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  fs::remove(tmp / "capture.json");
+  ExpectCaptureError(tmp.str(), "capture.json", "missing");
+}
+
+TEST(OpenCapture, MalformedJson) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "capture.json", "{\"format\": ");
+  ExpectCaptureError(tmp.str(), "capture.json", "not valid JSON");
+}
+
+TEST(OpenCapture, WrongFormatString) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "capture.json",
+            R"({"format": "other/2", "depth": {)" + std::string(kGoodDepth) + "}}");
+  ExpectCaptureError(tmp.str(), "capture.json", "unsupported format");
+}
+
+TEST(OpenCapture, NonPositiveOrNonFiniteIntrinsics) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"("width": 64, "height": 48, "fx": 0.0, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)",
+       "fx"},
+      {R"("width": 64, "height": 48, "fx": 50.0, "fy": -5.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)",
+       "fy"},
+      {R"("width": 64, "height": 48, "fx": 1e999, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)",
+       "number overflow"},
+      {R"("width": 64, "height": 48, "fx": 50.0, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0)",
+       "depth_scale"},
+      {R"("width": 0, "height": 48, "fx": 50.0, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)",
+       "width"},
+      {R"("width": 64, "height": 48, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)",
+       "fx is missing"},
+  };
+  for (const auto& [fields, needle] : cases) {
+    TempDir tmp;
+    MakeValidCapture(tmp.str());
+    WriteText(tmp / "capture.json", CaptureJson(fields));
+    SCOPED_TRACE(fields);
+    ExpectCaptureError(tmp.str(), "capture.json", needle);
+  }
+}
+
+TEST(OpenCapture, NonFiniteIntrinsicsWrittenAsStringsAreRejected) {
+  // JSON has no NaN literal; writers that emit one produce invalid JSON or a string.
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "capture.json",
+            CaptureJson(R"("width": 64, "height": 48, "fx": "nan", "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)"));
+  ExpectCaptureError(tmp.str(), "capture.json", "fx must be a number");
+  WriteText(tmp / "capture.json",
+            CaptureJson(R"("width": 64, "height": 48, "fx": NaN, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)"));
+  ExpectCaptureError(tmp.str(), "capture.json", "not valid JSON");
+}
+
+TEST(OpenCapture, BadGravity) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "capture.json", R"({"format": "forsense3d-capture/1", "depth": {)" +
+                                      std::string(kGoodDepth) + R"(}, "gravity": [0, 0, 0]})");
+  ExpectCaptureError(tmp.str(), "capture.json", "zero vector");
+  WriteText(tmp / "capture.json", R"({"format": "forsense3d-capture/1", "depth": {)" +
+                                      std::string(kGoodDepth) + R"(}, "gravity": [0, 1]})");
+  ExpectCaptureError(tmp.str(), "capture.json", "three numbers");
+}
+
+TEST(OpenCapture, EmptyOrMissingDepthFolder) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  fs::remove(tmp / "depth/000000.png");
+  ExpectCaptureError(tmp.str(), "depth", "no depth frames");
+  fs::remove_all(tmp / "depth");
+  ExpectCaptureError(tmp.str(), "depth", "missing");
+}
+
+TEST(OpenCapture, MalformedFramesCsv) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "frames.csv", "frame,timestamp_s\n000000,abc\n");
+  ExpectCaptureError(tmp.str(), "frames.csv", "line 2");
+  WriteText(tmp / "frames.csv", "name,timestamp_s\n000000,1\n");
+  ExpectCaptureError(tmp.str(), "frames.csv", "no \"frame\" column");
+}
+
+TEST(ReadDepthFrame, EightBitPng) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  cv::imwrite(tmp / "depth/000000.png", cv::Mat(48, 64, CV_8UC1, cv::Scalar(10)));
+  ExpectCaptureError(tmp.str(), "000000.png", "16-bit");
+}
+
+TEST(ReadDepthFrame, RgbPng) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  cv::imwrite(tmp / "depth/000000.png", cv::Mat(48, 64, CV_16UC3, cv::Scalar(10, 10, 10)));
+  ExpectCaptureError(tmp.str(), "000000.png", "single-channel");
+}
+
+TEST(ReadDepthFrame, SizeDiffersFromCaptureJson) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  cv::imwrite(tmp / "depth/000000.png", cv::Mat(40, 64, CV_16UC1, cv::Scalar(10)));
+  ExpectCaptureError(tmp.str(), "000000.png", "64x40 but capture.json says 64x48");
+}
+
+TEST(ReadDepthFrame, UnreadablePng) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "depth/000000.png", "this is not a png");
+  ExpectCaptureError(tmp.str(), "000000.png", "unreadable PNG");
+}
+
+TEST(ReadDepthFrame, CorruptImageDataAfterAValidHeader) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  std::ifstream in(tmp / "depth/000000.png", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  ASSERT_GT(bytes.size(), 60u);
+  for (size_t i = 41; i < bytes.size(); ++i) bytes[i] = static_cast<char>(0xA5 ^ i);
+  std::ofstream(tmp / "depth/000000.png", std::ios::binary) << bytes;
+  ExpectCaptureError(tmp.str(), "000000.png", "unreadable PNG");
+}
+
+TEST(CheckDepthFrameHeader, FindsHeaderProblemsWithoutDecoding) {
+  TempDir tmp;
+  MakeValidCapture(tmp.str());
+  const Capture cap = OpenCapture(tmp.str());
+  EXPECT_NO_THROW(CheckDepthFrameHeader(cap, 0));
+  cv::imwrite(tmp / "depth/000000.png", cv::Mat(48, 64, CV_8UC1, cv::Scalar(10)));
+  EXPECT_THROW(CheckDepthFrameHeader(cap, 0), CaptureError);
+}
+
+}  // namespace
+}  // namespace forsense3d

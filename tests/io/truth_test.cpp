@@ -1,0 +1,62 @@
+#include "forsense3d/io/truth.hpp"
+
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/capture.hpp"
+
+#include "../test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+namespace forsense3d {
+namespace {
+
+TEST(Truth, RoundTripsThroughJson) {
+  CaptureTruth t;
+  t.generator = "test";
+  t.trees.push_back({7, 31.2, 30.0, 28.1, 0.987, 3.5, 1.0, 2.0, 0.1});
+  t.frames.push_back({"000001", {7, 9}, {1200, 30}});
+  testing::TempDir tmp;
+  WriteFileAtomic(tmp / "truth.json", TruthToJson(t));
+  const CaptureTruth r = ReadTruth(tmp / "truth.json");
+  EXPECT_EQ(r.generator, "test");
+  ASSERT_EQ(r.trees.size(), 1u);
+  EXPECT_EQ(r.trees[0].tree_id, 7);
+  EXPECT_NEAR(r.trees[0].d030_cm, 31.2, 1e-9);
+  EXPECT_NEAR(r.trees[0].dbh_cm, 30.0, 1e-9);
+  EXPECT_NEAR(r.trees[0].d270_cm, 28.1, 1e-9);
+  EXPECT_NEAR(r.trees[0].straightness_3d, 0.987, 1e-9);
+  EXPECT_NEAR(r.trees[0].lean_deg, 3.5, 1e-9);
+  ASSERT_EQ(r.frames.size(), 1u);
+  EXPECT_EQ(r.frames[0].tree_ids, (std::vector<int>{7, 9}));
+  EXPECT_EQ(r.frames[0].stem_pixels, (std::vector<int>{1200, 30}));
+  ASSERT_NE(r.FindTree(7), nullptr);
+  EXPECT_EQ(r.FindTree(8), nullptr);
+}
+
+TEST(Truth, MissingValuesReadAsNan) {
+  testing::TempDir tmp;
+  std::ofstream(tmp / "truth.json") << R"({"trees": [{"tree_id": 3, "dbh_cm": 25.0}]})";
+  const CaptureTruth r = ReadTruth(tmp / "truth.json");
+  ASSERT_EQ(r.trees.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.trees[0].dbh_cm, 25.0);
+  EXPECT_TRUE(std::isnan(r.trees[0].d030_cm));
+  EXPECT_TRUE(std::isnan(r.trees[0].straightness_3d));
+}
+
+TEST(Truth, MalformedFileNamesItself) {
+  testing::TempDir tmp;
+  std::ofstream(tmp / "truth.json") << R"({"trees": [{"dbh_cm": 25.0}]})";
+  try {
+    ReadTruth(tmp / "truth.json");
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_EQ(e.file(), tmp / "truth.json");
+    EXPECT_NE(std::string(e.what()).find("tree_id"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace forsense3d

@@ -1,0 +1,87 @@
+#include "forsense3d/lifting/lifting.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace forsense3d {
+namespace {
+
+const Intrinsics kDepthK{256, 192, 193.6, 193.6, 127.5, 95.5};
+
+TEST(LiftToCloud, DeprojectsValidPixelsAndMarksHolesNan) {
+  DepthImage d(kDepthK.width_px, kDepthK.height_px, 2.0f);
+  d.at(10, 20) = 0.0f;
+  const OrganisedCloud c = LiftToCloud(d, kDepthK);
+  ASSERT_EQ(c.width_px, 256);
+  EXPECT_FALSE(c.valid(10, 20));
+  EXPECT_TRUE(std::isnan(c.at(10, 20).x()));
+  ASSERT_TRUE(c.valid(200, 150));
+  const Eigen::Vector3d expected = Deproject(kDepthK, 200, 150, 2.0);
+  EXPECT_NEAR(c.at(200, 150).x(), expected.x(), 1e-6);
+  EXPECT_NEAR(c.at(200, 150).y(), expected.y(), 1e-6);
+  EXPECT_FLOAT_EQ(c.at(200, 150).z(), 2.0f);
+}
+
+TEST(LiftToCloud, RejectsMismatchedSizes) {
+  DepthImage d(10, 10, 1.0f);
+  EXPECT_THROW(LiftToCloud(d, kDepthK), std::invalid_argument);
+}
+
+TEST(UpsampleDepthBilinear, KeepsAFrontoParallelPlaneExact) {
+  const Intrinsics rgb = kDepthK.Scaled(7.5);  // 1920x1440
+  DepthImage d(kDepthK.width_px, kDepthK.height_px, 3.0f);
+  const DepthImage up = UpsampleDepthBilinear(d, kDepthK, rgb);
+  ASSERT_EQ(up.width_px, 1920);
+  ASSERT_EQ(up.height_px, 1440);
+  for (int v = 0; v < up.height_px; v += 37)
+    for (int u = 0; u < up.width_px; u += 41) ASSERT_FLOAT_EQ(up.at(u, v), 3.0f);
+}
+
+TEST(UpsampleDepthBilinear, InterpolatesLinearlyBetweenSourcePixels) {
+  // Depth linear in u: bilinear interpolation reproduces it at every target pixel inside.
+  DepthImage d(kDepthK.width_px, kDepthK.height_px);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u) d.at(u, v) = 1.0f + 0.01f * u;
+  const Intrinsics rgb = kDepthK.Scaled(4.0);
+  const DepthImage up = UpsampleDepthBilinear(d, kDepthK, rgb);
+  for (int ut = 8; ut < up.width_px - 8; ut += 13) {
+    const double u_src = kDepthK.cx_px + (ut - rgb.cx_px) * kDepthK.fx_px / rgb.fx_px;
+    ASSERT_NEAR(up.at(ut, 300), 1.0 + 0.01 * u_src, 1e-5);
+  }
+}
+
+TEST(UpsampleDepthBilinear, SkipsHolesAndOptionallyDepthEdges) {
+  DepthImage d(kDepthK.width_px, kDepthK.height_px, 2.0f);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 128; u < d.width_px; ++u) d.at(u, v) = 4.0f;
+  d.at(50, 50) = 0.0f;
+  const Intrinsics rgb = kDepthK.Scaled(2.0);
+  const DepthImage plain = UpsampleDepthBilinear(d, kDepthK, rgb);
+  // Next to the hole the remaining neighbours carry the value: no zeros blended in.
+  EXPECT_FLOAT_EQ(plain.at(102, 101), 2.0f);
+  // Where the hole carries most of the weight, the target pixel has no data either.
+  EXPECT_EQ(plain.at(101, 100), 0.0f);
+  // Across the edge the paper's plain interpolation blends...
+  const float across = plain.at(256, 100);
+  EXPECT_GT(across, 2.0f);
+  EXPECT_LT(across, 4.0f);
+  // ... and the edge guard refuses to.
+  UpsampleParams p;
+  p.max_relative_step = 0.1;
+  const DepthImage guarded = UpsampleDepthBilinear(d, kDepthK, rgb, p);
+  EXPECT_EQ(guarded.at(256, 100), 0.0f);
+  EXPECT_FLOAT_EQ(guarded.at(60, 100), 2.0f);
+}
+
+TEST(UpsampleParams, CheckRejectsBadValues) {
+  UpsampleParams p;
+  p.min_valid_weight = 0.0;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = {};
+  p.max_relative_step = -1.0;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace forsense3d

@@ -1,0 +1,168 @@
+// The forsense3d command line, run as a user would run it.
+#include "../test_util.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace forsense3d {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+RunResult RunCli(const std::string& args, const testing::TempDir& tmp) {
+  const std::string out = tmp / "stdout.txt", err = tmp / "stderr.txt";
+  const std::string cmd = std::string("'") + FORSENSE3D_CLI + "' " + args + " >'" + out +
+                          "' 2>'" + err + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+int CountLines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// One clear error line naming the file and the problem, and a non-zero exit.
+void ExpectOneErrorLine(const RunResult& r, const std::string& file, const std::string& problem) {
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("forsense3d: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(problem), std::string::npos) << r.err;
+}
+
+class InfoCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    cap_ = tmp_ / "cap";
+    testing::WriteSmallCapture(cap_);
+  }
+  testing::TempDir tmp_;
+  std::string cap_;
+};
+
+TEST_F(InfoCommand, DescribesAGoodCapture) {
+  const RunResult r = RunCli("info '" + cap_ + "'", tmp_);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("test sensor"), std::string::npos);
+  EXPECT_NE(r.out.find("64x48"), std::string::npos);
+  EXPECT_NE(r.out.find("frames         2"), std::string::npos);
+  EXPECT_NE(r.out.find("fx 50.000"), std::string::npos);
+  EXPECT_NE(r.out.find("gravity        per frame from frames.csv (1 of 2 frames), others "
+                       "capture.json"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
+TEST_F(InfoCommand, WritesAPreview) {
+  const RunResult r = RunCli("info '" + cap_ + "' --preview '" + (tmp_ / "p.png") + "'", tmp_);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const cv::Mat img = cv::imread(tmp_ / "p.png", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 64);
+  EXPECT_EQ(img.type(), CV_8UC3);
+}
+
+TEST_F(InfoCommand, MissingCaptureJson) {
+  fs::remove(cap_ + "/capture.json");
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), cap_ + "/capture.json", "missing");
+}
+
+TEST_F(InfoCommand, EightBitDepthPng) {
+  cv::imwrite(cap_ + "/depth/000001.png", cv::Mat(48, 64, CV_8UC1, cv::Scalar(3)));
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "000001.png", "16-bit");
+}
+
+TEST_F(InfoCommand, RgbDepthPng) {
+  cv::imwrite(cap_ + "/depth/000001.png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(3, 3, 3)));
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "000001.png", "single-channel");
+}
+
+TEST_F(InfoCommand, DepthPngOfTheWrongSize) {
+  cv::imwrite(cap_ + "/depth/000000.png", cv::Mat(48, 60, CV_16UC1, cv::Scalar(3)));
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "000000.png", "60x48");
+}
+
+TEST_F(InfoCommand, NonFiniteOrNonPositiveIntrinsics) {
+  std::string json = Slurp(cap_ + "/capture.json");
+  const std::string good = "\"fx\": 50.0";
+  ASSERT_NE(json.find(good), std::string::npos) << json;
+  std::ofstream(cap_ + "/capture.json") << std::string(json).replace(json.find(good),
+                                                                     good.size(), "\"fx\": -50");
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "capture.json", "fx must be finite");
+  std::ofstream(cap_ + "/capture.json") << std::string(json).replace(json.find(good),
+                                                                     good.size(), "\"fx\": 1e400");
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "capture.json", "number overflow");
+}
+
+TEST_F(InfoCommand, UnreadablePng) {
+  std::ofstream(cap_ + "/depth/000000.png") << "garbage";
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "000000.png", "unreadable PNG");
+}
+
+TEST_F(InfoCommand, EmptyDepthFolder) {
+  fs::remove(cap_ + "/depth/000000.png");
+  fs::remove(cap_ + "/depth/000001.png");
+  ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), cap_ + "/depth", "no depth frames");
+}
+
+TEST_F(InfoCommand, NoSuchFolder) {
+  ExpectOneErrorLine(RunCli("info '" + (tmp_ / "nothing") + "'", tmp_), "nothing",
+                     "no such capture folder");
+}
+
+TEST(SynthCommand, WritesAPresetCaptureThatInfoAccepts) {
+  testing::TempDir tmp;
+  const std::string cap = tmp / "synth";
+  RunResult r = RunCli("synth --preset iphone-single --frames 2 --seed 3 --out '" + cap + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 frame(s)"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(cap + "/truth.json"));
+  EXPECT_NE(Slurp(cap + "/scene.json").find("\"seed\": 3"), std::string::npos);
+  r = RunCli("info '" + cap + "'", tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("truth          1 trees"), std::string::npos) << r.out;
+  // Not over an existing capture without --overwrite.
+  r = RunCli("synth --preset iphone-single --out '" + cap + "'", tmp);
+  ExpectOneErrorLine(r, cap, "already exists");
+}
+
+TEST(SynthCommand, BadPresetOrSceneFails) {
+  testing::TempDir tmp;
+  ExpectOneErrorLine(RunCli("synth --preset nope --out '" + (tmp / "x") + "'", tmp), "nope",
+                     "unknown preset");
+  std::ofstream(tmp / "scene.json") << R"({"stems": [{"dbh_m": 0.3, "colour": "red"}]})";
+  ExpectOneErrorLine(RunCli("synth --scene '" + (tmp / "scene.json") + "' --out '" + (tmp / "x") + "'",
+                         tmp),
+                     "scene.json", "stems[0].colour");
+  EXPECT_FALSE(fs::exists(tmp / "x"));
+}
+
+}  // namespace
+}  // namespace forsense3d

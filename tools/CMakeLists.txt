@@ -1,0 +1,10 @@
+find_package(CLI11 REQUIRED)
+add_executable(forsense3d_cli
+  main.cpp
+  cmd_info.cpp
+  cmd_synth.cpp
+)
+set_target_properties(forsense3d_cli PROPERTIES OUTPUT_NAME forsense3d)
+target_link_libraries(forsense3d_cli PRIVATE forsense3d forsense3d_synth CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+target_compile_options(forsense3d_cli PRIVATE ${FORSENSE3D_WARNINGS})

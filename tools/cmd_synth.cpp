@@ -1,0 +1,118 @@
+// forsense3d synth: write a synthetic capture from a preset or a scene file.
+#include "commands.hpp"
+
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
+#include "forsense3d/synth/scene.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+namespace forsense3d::tools {
+namespace {
+
+struct SynthOptions {
+  std::string preset;
+  std::string scene_file;
+  std::string out;
+  std::string print_scene;
+  int64_t seed = -1;
+  int frames = 0;
+  bool overwrite = false;
+  bool list = false;
+};
+
+int RunSynth(const SynthOptions& opt) {
+  if (opt.list) {
+    for (const auto& p : synth::ScenePresets())
+      std::printf("%-20s %s\n", p.name.c_str(), p.description.c_str());
+    return 0;
+  }
+  if (!opt.print_scene.empty()) {
+    std::printf("%s\n", synth::ScenePresetByName(opt.print_scene).json.c_str());
+    return 0;
+  }
+  if (opt.preset.empty() == opt.scene_file.empty()) {
+    PrintError("synth: give exactly one of --preset NAME or --scene FILE.json");
+    return 2;
+  }
+  if (opt.out.empty()) {
+    PrintError("synth: --out DIR is required");
+    return 2;
+  }
+  std::string text;
+  if (!opt.preset.empty()) {
+    text = synth::ScenePresetByName(opt.preset).json;
+  } else {
+    std::ifstream in(opt.scene_file);
+    if (!in) {
+      PrintError(opt.scene_file + ": cannot be read");
+      return 1;
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  // Command-line overrides go into the JSON itself, so scene.json records what was rendered.
+  if (opt.seed >= 0 || opt.frames > 0) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      PrintError((opt.scene_file.empty() ? opt.preset : opt.scene_file) +
+                 ": not valid JSON: " + e.what());
+      return 1;
+    }
+    if (opt.seed >= 0) j["seed"] = opt.seed;
+    if (opt.frames > 0) j["walk"]["num_frames"] = opt.frames;
+    text = j.dump(2);
+  }
+  synth::Scene scene;
+  try {
+    scene = synth::ParseSceneJson(text);
+  } catch (const std::invalid_argument& e) {
+    PrintError((opt.scene_file.empty() ? "preset " + opt.preset : opt.scene_file) + ": " +
+               e.what());
+    return 1;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  synth::WriteSyntheticCapture(scene, text, opt.out, opt.overwrite, [](int done, int total) {
+    if (total > 1) std::fprintf(stderr, "rendering frame %d/%d\r", done, total);
+    if (total > 1 && done == total) std::fprintf(stderr, "\n");
+  });
+  const double s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("wrote %s: scene \"%s\", seed %llu, %d frame(s), %zu tree(s) in %.1f s\n",
+              opt.out.c_str(), scene.name.c_str(), static_cast<unsigned long long>(scene.seed),
+              scene.walk.num_frames, scene.stems.size(), s);
+  return 0;
+}
+
+}  // namespace
+
+void AddSynthCommand(CLI::App& app) {
+  auto opt = std::make_shared<SynthOptions>();
+  CLI::App* cmd = app.add_subcommand("synth", "Write a synthetic capture with ground truth");
+  cmd->add_option("--preset", opt->preset, "Named scene (see --list-presets)");
+  cmd->add_option("--scene", opt->scene_file, "Scene JSON file (docs/synthetic-scenes.md)");
+  cmd->add_option("--out", opt->out, "Capture folder to write");
+  cmd->add_option("--seed", opt->seed, "Override the scene's random seed")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--frames", opt->frames, "Override the number of frames")->check(CLI::PositiveNumber);
+  cmd->add_flag("--overwrite", opt->overwrite, "Replace DIR if it exists");
+  cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
+  cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");
+  cmd->callback([opt]() {
+    const int rc = RunSynth(*opt);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace forsense3d::tools

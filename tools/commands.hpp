@@ -1,0 +1,18 @@
+// Subcommands of the forsense3d command line; one file each.
+#pragma once
+
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace forsense3d::tools {
+
+void AddInfoCommand(CLI::App& app);
+void AddSynthCommand(CLI::App& app);
+
+/// Prints "forsense3d: error: MESSAGE" to stderr.
+void PrintError(const std::string& message);
+
+}  // namespace forsense3d::tools

@@ -1,0 +1,31 @@
+// forsense3d: measure standing tree stems from depth-camera captures.
+#include "commands.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <exception>
+#include <iostream>
+
+namespace forsense3d::tools {
+
+void PrintError(const std::string& message) {
+  std::cerr << "forsense3d: error: " << message << std::endl;
+}
+
+}  // namespace forsense3d::tools
+
+int main(int argc, char** argv) {
+  CLI::App app{"forsense3d: stem diameters, straightness and lean from depth-camera captures"};
+  app.require_subcommand(1);
+  forsense3d::tools::AddInfoCommand(app);
+  forsense3d::tools::AddSynthCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    forsense3d::tools::PrintError(e.what());
+    return 1;
+  }
+  return 0;
+}
