@@ -1,12 +1,12 @@
 // Helpers shared by the tests: temporary folders and small captures on disk.
 #pragma once
 
-#include "forsense3d/core/camera.hpp"
-#include "forsense3d/io/capture.hpp"
-
 #include <filesystem>
 #include <random>
 #include <string>
+
+#include "forsense3d/core/camera.hpp"
+#include "forsense3d/io/capture.hpp"
 
 namespace forsense3d::testing {
 

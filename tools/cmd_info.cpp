@@ -1,17 +1,15 @@
 // forsense3d info CAPTURE: what a capture holds, and whether every frame can be read.
-#include "commands.hpp"
-
-#include "forsense3d/io/capture.hpp"
-#include "forsense3d/io/preview.hpp"
-#include "forsense3d/io/truth.hpp"
-
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
+
+#include "commands.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/preview.hpp"
+#include "forsense3d/io/truth.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -24,8 +22,14 @@ struct InfoOptions {
 };
 
 void PrintIntrinsics(const char* label, const Intrinsics& k) {
-  std::printf("%-14s %dx%d  fx %.3f  fy %.3f  cx %.3f  cy %.3f\n", label, k.width_px,
-              k.height_px, k.fx_px, k.fy_px, k.cx_px, k.cy_px);
+  std::printf("%-14s %dx%d  fx %.3f  fy %.3f  cx %.3f  cy %.3f\n",
+              label,
+              k.width_px,
+              k.height_px,
+              k.fx_px,
+              k.fy_px,
+              k.cx_px,
+              k.cy_px);
 }
 
 int RunInfo(const InfoOptions& opt) {
@@ -37,12 +41,16 @@ int RunInfo(const InfoOptions& opt) {
     return 1;
   }
   std::printf("capture        %s\n", cap.root.c_str());
-  std::printf("sensor         %s\n", cap.info.sensor.empty() ? "(not given)" : cap.info.sensor.c_str());
+  std::printf("sensor         %s\n",
+              cap.info.sensor.empty() ? "(not given)" : cap.info.sensor.c_str());
   PrintIntrinsics("depth", cap.info.depth);
-  std::printf("depth scale    %g m per unit (max %.3f m)\n", cap.info.depth_scale_m,
+  std::printf("depth scale    %g m per unit (max %.3f m)\n",
+              cap.info.depth_scale_m,
               65535.0 * cap.info.depth_scale_m);
-  if (cap.info.rgb) PrintIntrinsics("rgb", *cap.info.rgb);
-  else std::printf("rgb            none\n");
+  if (cap.info.rgb)
+    PrintIntrinsics("rgb", *cap.info.rgb);
+  else
+    std::printf("rgb            none\n");
   const size_t n = cap.frames.size();
   size_t with_rgb = 0, with_frame_gravity = 0, with_time = 0;
   for (const FrameInfo& f : cap.frames) {
@@ -50,8 +58,11 @@ int RunInfo(const InfoOptions& opt) {
     with_frame_gravity += f.gravity_in_camera.has_value();
     with_time += f.timestamp_s.has_value();
   }
-  std::printf("frames         %zu (%s .. %s), %zu with rgb images\n", n,
-              cap.frames.front().name.c_str(), cap.frames.back().name.c_str(), with_rgb);
+  std::printf("frames         %zu (%s .. %s), %zu with rgb images\n",
+              n,
+              cap.frames.front().name.c_str(),
+              cap.frames.back().name.c_str(),
+              with_rgb);
   if (with_time > 0) {
     double t0 = 1e300, t1 = -1e300;
     for (const FrameInfo& f : cap.frames)
@@ -62,10 +73,11 @@ int RunInfo(const InfoOptions& opt) {
     std::printf("time           %.3f .. %.3f s (%zu frames with timestamps)\n", t0, t1, with_time);
   }
   if (with_frame_gravity > 0) {
-    std::printf("gravity        per frame from frames.csv (%zu of %zu frames)%s\n",
-                with_frame_gravity, n,
-                with_frame_gravity < n && cap.info.gravity_in_camera ? ", others capture.json"
-                                                                    : "");
+    std::printf(
+        "gravity        per frame from frames.csv (%zu of %zu frames)%s\n",
+        with_frame_gravity,
+        n,
+        with_frame_gravity < n && cap.info.gravity_in_camera ? ", others capture.json" : "");
   } else if (cap.info.gravity_in_camera) {
     const Eigen::Vector3d& g = *cap.info.gravity_in_camera;
     std::printf("gravity        capture.json [%.4f, %.4f, %.4f]\n", g.x(), g.y(), g.z());
@@ -86,8 +98,7 @@ int RunInfo(const InfoOptions& opt) {
   double valid_fraction_sum = 0.0;
   float zmin = 1e30f, zmax = 0.0f;
   for (size_t i = 0; i < n; ++i) {
-    if (n > 100 && i % 100 == 0)
-      std::fprintf(stderr, "checking frame %zu/%zu\r", i + 1, n);
+    if (n > 100 && i % 100 == 0) std::fprintf(stderr, "checking frame %zu/%zu\r", i + 1, n);
     try {
       if (opt.headers_only) {
         CheckDepthFrameHeader(cap, i);
@@ -109,7 +120,9 @@ int RunInfo(const InfoOptions& opt) {
   if (n > 100) std::fprintf(stderr, "\n");
   if (!opt.headers_only && bad < n)
     std::printf("depth data     %.1f%% of pixels valid on average, %.3f .. %.3f m\n",
-                100.0 * valid_fraction_sum / static_cast<double>(n - bad), zmin, zmax);
+                100.0 * valid_fraction_sum / static_cast<double>(n - bad),
+                zmin,
+                zmax);
   if (!opt.preview.empty()) {
     size_t index = 0;
     if (!opt.preview_frame.empty()) {
@@ -123,8 +136,8 @@ int RunInfo(const InfoOptions& opt) {
     }
     try {
       WriteDepthPreviewPng(ReadDepthFrame(cap, index), opt.preview);
-      std::printf("preview        %s (frame %s)\n", opt.preview.c_str(),
-                  cap.frames[index].name.c_str());
+      std::printf(
+          "preview        %s (frame %s)\n", opt.preview.c_str(), cap.frames[index].name.c_str());
     } catch (const std::exception& e) {
       PrintError(e.what());
       return 1;
@@ -144,9 +157,11 @@ void AddInfoCommand(CLI::App& app) {
   auto opt = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "Describe a capture and check that it can be read");
   cmd->add_option("capture", opt->capture, "Capture folder")->required();
-  cmd->add_flag("--headers-only", opt->headers_only,
+  cmd->add_flag("--headers-only",
+                opt->headers_only,
                 "Check only each depth PNG's header, not its image data (fast)");
-  cmd->add_option("--preview", opt->preview,
+  cmd->add_option("--preview",
+                  opt->preview,
                   "Write a colour-mapped depth PNG of one frame (near = blue, far = red)");
   cmd->add_option("--preview-frame", opt->preview_frame, "Frame for --preview (default: first)");
   cmd->callback([opt]() {

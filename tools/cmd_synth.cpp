@@ -1,20 +1,18 @@
 // forsense3d synth: write a synthetic capture from a preset or a scene file.
-#include "commands.hpp"
-
-#include "forsense3d/synth/generate.hpp"
-#include "forsense3d/synth/presets.hpp"
-#include "forsense3d/synth/scene.hpp"
-
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+
+#include "commands.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
+#include "forsense3d/synth/scene.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -88,11 +86,14 @@ int RunSynth(const SynthOptions& opt) {
     if (total > 1) std::fprintf(stderr, "rendering frame %d/%d\r", done, total);
     if (total > 1 && done == total) std::fprintf(stderr, "\n");
   });
-  const double s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s: scene \"%s\", seed %llu, %d frame(s), %zu tree(s) in %.1f s\n",
-              opt.out.c_str(), scene.name.c_str(), static_cast<unsigned long long>(scene.seed),
-              scene.walk.num_frames, scene.stems.size(), s);
+              opt.out.c_str(),
+              scene.name.c_str(),
+              static_cast<unsigned long long>(scene.seed),
+              scene.walk.num_frames,
+              scene.stems.size(),
+              s);
   return 0;
 }
 
@@ -104,8 +105,10 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--preset", opt->preset, "Named scene (see --list-presets)");
   cmd->add_option("--scene", opt->scene_file, "Scene JSON file (docs/synthetic-scenes.md)");
   cmd->add_option("--out", opt->out, "Capture folder to write");
-  cmd->add_option("--seed", opt->seed, "Override the scene's random seed")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--frames", opt->frames, "Override the number of frames")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", opt->seed, "Override the scene's random seed")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--frames", opt->frames, "Override the number of frames")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--overwrite", opt->overwrite, "Replace DIR if it exists");
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
   cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");

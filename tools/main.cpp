@@ -1,10 +1,9 @@
 // forsense3d: measure standing tree stems from depth-camera captures.
-#include "commands.hpp"
-
 #include <CLI/CLI.hpp>
-
 #include <exception>
 #include <iostream>
+
+#include "commands.hpp"
 
 namespace forsense3d::tools {
 

@@ -1,14 +1,14 @@
 #include "forsense3d/synth/generate.hpp"
 
-#include "forsense3d/core/random.hpp"
-#include "forsense3d/io/atomic_write.hpp"
-#include "forsense3d/synth/noise.hpp"
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
+
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/synth/noise.hpp"
 
 namespace forsense3d::synth {
 namespace {
@@ -69,8 +69,8 @@ CameraPose CaptureSynthesizer::Pose(int index) const {
   position += w.speed_m_s * t * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
   position.z() += bob_m_[index];
   const Eigen::Vector3d& j = jitter_deg_[index];
-  return CameraPose::FromAngles(position, yaw + j[2], c.pitch_deg + j[0],
-                                c.roll_deg + (c.portrait ? 90.0 : 0.0) + j[1]);
+  return CameraPose::FromAngles(
+      position, yaw + j[2], c.pitch_deg + j[0], c.roll_deg + (c.portrait ? 90.0 : 0.0) + j[1]);
 }
 
 SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
@@ -131,15 +131,17 @@ std::vector<TreeTruth> CaptureSynthesizer::TreeTruths() const {
   return out;
 }
 
-void WriteSyntheticCapture(const Scene& scene, const std::string& scene_json_text,
-                           const std::string& dir, bool overwrite,
+void WriteSyntheticCapture(const Scene& scene,
+                           const std::string& scene_json_text,
+                           const std::string& dir,
+                           bool overwrite,
                            const std::function<void(int, int)>& progress) {
   const CaptureSynthesizer synth(scene);
   const CaptureInfo info = synth.Info();
   CaptureWriter writer(dir, info, overwrite);
   CaptureTruth truth;
-  truth.generator = "forsense3d synth, scene \"" + scene.name + "\", seed " +
-                    std::to_string(scene.seed);
+  truth.generator =
+      "forsense3d synth, scene \"" + scene.name + "\", seed " + std::to_string(scene.seed);
   truth.trees = synth.TreeTruths();
   const bool per_frame_gravity = !info.gravity_in_camera.has_value();
   for (int i = 0; i < synth.num_frames(); ++i) {

@@ -57,7 +57,8 @@ void MixEdges(const DepthImage& src, DepthImage& dst, double p, Random& rng) {
 void PunchHoles(DepthImage& img, double fraction, Random& rng) {
   if (fraction <= 0.0) return;
   const double mean_area = M_PI * 2.0 * 2.0;
-  const int n = static_cast<int>(std::lround(fraction * static_cast<double>(img.depth_m.size()) / mean_area));
+  const int n =
+      static_cast<int>(std::lround(fraction * static_cast<double>(img.depth_m.size()) / mean_area));
   for (int i = 0; i < n; ++i) {
     const double cu = rng.Uniform(0.0, img.width_px), cv = rng.Uniform(0.0, img.height_px);
     const double r = rng.Uniform(1.0, 3.0);
@@ -86,7 +87,8 @@ std::vector<float> GaussianKernel(double sigma) {
   const int r = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
   std::vector<float> k(2 * r + 1);
   double sum = 0.0;
-  for (int i = -r; i <= r; ++i) sum += k[i + r] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+  for (int i = -r; i <= r; ++i)
+    sum += k[i + r] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
   for (float& x : k) x = static_cast<float>(x / sum);
   return k;
 }
@@ -119,15 +121,17 @@ std::vector<float> SmoothNoiseField(int w, int h, double sigma_px, Random& rng) 
 
 }  // namespace
 
-DepthImage ApplySensorNoise(const DepthImage& exact_in, const Intrinsics& k,
-                            const NoiseSpec& s, Random& rng) {
+DepthImage ApplySensorNoise(const DepthImage& exact_in,
+                            const Intrinsics& k,
+                            const NoiseSpec& s,
+                            Random& rng) {
   if (s.model == NoiseSpec::Model::kSensorDefault)
     throw std::invalid_argument("ApplySensorNoise: resolve the noise model first");
   // Range limits act on the true surface.
   DepthImage exact = exact_in;
   for (float& z : exact.depth_m)
-    if (z > 0.0f && ((s.min_range_m > 0.0 && z < s.min_range_m) ||
-                     (s.max_range_m > 0.0 && z > s.max_range_m)))
+    if (z > 0.0f &&
+        ((s.min_range_m > 0.0 && z < s.min_range_m) || (s.max_range_m > 0.0 && z > s.max_range_m)))
       z = 0.0f;
   if (s.model == NoiseSpec::Model::kNone) return exact;
 

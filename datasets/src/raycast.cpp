@@ -1,13 +1,12 @@
 #include "forsense3d/synth/raycast.hpp"
 
-#include "forsense3d/core/random.hpp"
-
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "forsense3d/core/random.hpp"
 
 namespace forsense3d::synth {
 namespace {
@@ -17,8 +16,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Smallest root of a t^2 + b t + c = 0 in (t_min, t_max) whose point passes `accept`.
 template <typename Accept>
-bool QuadraticFirstRoot(double a, double b, double c, double t_min, double t_max,
-                        Accept accept, double* t_out) {
+bool QuadraticFirstRoot(
+    double a, double b, double c, double t_min, double t_max, Accept accept, double* t_out) {
   if (std::abs(a) < 1e-300) return false;
   const double disc = b * b - 4.0 * a * c;
   if (disc < 0.0) return false;
@@ -37,9 +36,13 @@ bool QuadraticFirstRoot(double a, double b, double c, double t_min, double t_max
 }
 
 // Ray interval inside the infinite cylinder |(p - c) x w| <= radius.
-bool CylinderInterval(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                      const Eigen::Vector3d& c, const Eigen::Vector3d& w, double radius,
-                      double* t0, double* t1) {
+bool CylinderInterval(const Eigen::Vector3d& o,
+                      const Eigen::Vector3d& d,
+                      const Eigen::Vector3d& c,
+                      const Eigen::Vector3d& w,
+                      double radius,
+                      double* t0,
+                      double* t1) {
   const Eigen::Vector3d delta = o - c;
   const Eigen::Vector3d dp = d - d.dot(w) * w;
   const Eigen::Vector3d op = delta - delta.dot(w) * w;
@@ -88,11 +91,13 @@ double FindRoot(F&& f, double t_out, double f_out, double t_in, double f_in) {
 
 }  // namespace
 
-CameraPose CameraPose::FromAngles(const Eigen::Vector3d& position_m, double yaw_deg,
-                                  double pitch_deg, double roll_deg) {
+CameraPose CameraPose::FromAngles(const Eigen::Vector3d& position_m,
+                                  double yaw_deg,
+                                  double pitch_deg,
+                                  double roll_deg) {
   const double yaw = yaw_deg * kDeg, pitch = pitch_deg * kDeg, roll = roll_deg * kDeg;
-  const Eigen::Vector3d forward(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch),
-                                std::sin(pitch));
+  const Eigen::Vector3d forward(
+      std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch), std::sin(pitch));
   const Eigen::Vector3d right0 = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
   const Eigen::Vector3d down0 = forward.cross(right0);
   const Eigen::Vector3d right = std::cos(roll) * right0 + std::sin(roll) * down0;
@@ -119,8 +124,8 @@ SceneGeometry::SceneGeometry(const Scene& scene) : ground_(scene.ground), walls_
       const Eigen::Vector3d dir = (std::cos(el) * radial + std::sin(el) * g.axis()).normalized();
       // From the axis out through the surface, `length_m` beyond the local radius.
       const double r_here = g.Radius(b.height_m, az);
-      stubs_.push_back({g.Centre(b.height_m), dir, r_here + b.length_m, 0.5 * b.diameter_m,
-                        s.tree_id});
+      stubs_.push_back(
+          {g.Centre(b.height_m), dir, r_here + b.length_m, 0.5 * b.diameter_m, s.tree_id});
     }
   }
   spheres_ = scene.blobs;
@@ -130,8 +135,8 @@ SceneGeometry::SceneGeometry(const Scene& scene) : ground_(scene.ground), walls_
       for (int i = 0; i < scene.clutter.undergrowth_blobs; ++i) {
         const double az = rng.Uniform(0.0, 2.0 * M_PI);
         const double r = scene.clutter.undergrowth_radius_m * rng.Uniform(0.5, 1.0);
-        const double dist = g.Radius(0.2, az) + r * 0.5 +
-                            rng.Uniform(0.0, scene.clutter.undergrowth_spread_m);
+        const double dist =
+            g.Radius(0.2, az) + r * 0.5 + rng.Uniform(0.0, scene.clutter.undergrowth_spread_m);
         const double x = g.base_m().x() + dist * std::cos(az);
         const double y = g.base_m().y() + dist * std::sin(az);
         const double z = GroundPlaneHeight(x, y) +
@@ -177,8 +182,11 @@ double SceneGeometry::GroundHeight(double x, double y) const {
   return GroundPlaneHeight(x, y) + Roughness(x, y);
 }
 
-bool SceneGeometry::IntersectStem(const StemGeometry& stem, const Eigen::Vector3d& o,
-                                  const Eigen::Vector3d& d, double t_min, double t_max,
+bool SceneGeometry::IntersectStem(const StemGeometry& stem,
+                                  const Eigen::Vector3d& o,
+                                  const Eigen::Vector3d& d,
+                                  double t_min,
+                                  double t_max,
                                   double* t_hit) const {
   double t0, t1;
   if (!CylinderInterval(o, d, stem.base_m(), stem.axis(), stem.bounding_radius_m(), &t0, &t1))
@@ -217,8 +225,7 @@ bool SceneGeometry::IntersectStem(const StemGeometry& stem, const Eigen::Vector3
     const double r = ft * step_scale;
     double t_next = std::min(t + std::max(omega * r, min_step), t1);
     double f_next = f(t_next);
-    if (t_next - t > std::max(r, min_step) &&
-        t_next - t > r + std::abs(f_next) * step_scale) {
+    if (t_next - t > std::max(r, min_step) && t_next - t > r + std::abs(f_next) * step_scale) {
       t_next = std::min(t + std::max(r, min_step), t1);
       f_next = f(t_next);
     }
@@ -233,8 +240,11 @@ bool SceneGeometry::IntersectStem(const StemGeometry& stem, const Eigen::Vector3
   return false;
 }
 
-bool SceneGeometry::IntersectGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                    double t_min, double t_max, double* t_hit) const {
+bool SceneGeometry::IntersectGround(const Eigen::Vector3d& o,
+                                    const Eigen::Vector3d& d,
+                                    double t_min,
+                                    double t_max,
+                                    double* t_hit) const {
   if (!ground_.enabled) return false;
   const double az = ground_.slope_azimuth_deg * kDeg;
   const double s = std::tan(ground_.slope_deg * kDeg);
@@ -286,7 +296,9 @@ bool SceneGeometry::IntersectGround(const Eigen::Vector3d& o, const Eigen::Vecto
   return false;
 }
 
-Hit SceneGeometry::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min,
+Hit SceneGeometry::Intersect(const Eigen::Vector3d& o,
+                             const Eigen::Vector3d& d,
+                             double t_min,
                              double t_max) const {
   Hit best;
   double t_best = t_max;
@@ -306,8 +318,12 @@ Hit SceneGeometry::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
       const double s = ow + tt * dw;
       return s >= 0.0 && s <= st.length_m;
     };
-    if (QuadraticFirstRoot(dp.squaredNorm(), 2.0 * op.dot(dp),
-                           op.squaredNorm() - st.radius_m * st.radius_m, t_min, t_best, on_side,
+    if (QuadraticFirstRoot(dp.squaredNorm(),
+                           2.0 * op.dot(dp),
+                           op.squaredNorm() - st.radius_m * st.radius_m,
+                           t_min,
+                           t_best,
+                           on_side,
                            &t)) {
       t_best = t;
       best = {t, HitKind::kStub, st.tree_id};
@@ -323,9 +339,14 @@ Hit SceneGeometry::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   for (const SphereSpec& sp : spheres_) {
     const Eigen::Vector3d delta = o - sp.centre_m;
     double t;
-    if (QuadraticFirstRoot(d.squaredNorm(), 2.0 * delta.dot(d),
-                           delta.squaredNorm() - sp.radius_m * sp.radius_m, t_min, t_best,
-                           [](double) { return true; }, &t)) {
+    if (QuadraticFirstRoot(
+            d.squaredNorm(),
+            2.0 * delta.dot(d),
+            delta.squaredNorm() - sp.radius_m * sp.radius_m,
+            t_min,
+            t_best,
+            [](double) { return true; },
+            &t)) {
       t_best = t;
       best = {t, HitKind::kClutter, -1};
     }
@@ -345,7 +366,8 @@ Hit SceneGeometry::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   return best;
 }
 
-RenderedFrame SceneGeometry::Render(const CameraPose& pose, const Intrinsics& k,
+RenderedFrame SceneGeometry::Render(const CameraPose& pose,
+                                    const Intrinsics& k,
                                     double max_depth_m) const {
   k.Check();
   RenderedFrame out;

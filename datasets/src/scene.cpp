@@ -1,12 +1,11 @@
 #include "forsense3d/synth/scene.hpp"
 
-#include "forsense3d/synth/sensors.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
+
+#include "forsense3d/synth/sensors.hpp"
 
 using nlohmann::json;
 
@@ -32,7 +31,10 @@ class ObjectReader {
     used_.insert(key);
     return j_.contains(key) && !j_.at(key).is_null();
   }
-  const json& At(const char* key) { used_.insert(key); return j_.at(key); }
+  const json& At(const char* key) {
+    used_.insert(key);
+    return j_.at(key);
+  }
   std::string Key(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
 
   void Num(const char* key, double& out) {
@@ -163,8 +165,10 @@ NoiseSpec::Model ParseNoiseModel(const std::string& name) {
   if (name == "none") return NoiseSpec::Model::kNone;
   if (name == "stereo" || name == "d455") return NoiseSpec::Model::kStereo;
   if (name == "tof" || name == "iphone") return NoiseSpec::Model::kTimeOfFlight;
-  throw std::invalid_argument("scene: noise.model must be sensor, none, stereo (d455) or tof "
-                              "(iphone), not \"" + name + "\"");
+  throw std::invalid_argument(
+      "scene: noise.model must be sensor, none, stereo (d455) or tof "
+      "(iphone), not \"" +
+      name + "\"");
 }
 
 }  // namespace
@@ -219,8 +223,8 @@ void Scene::Check() const {
   Require(Finite(camera.roll_deg) && Finite(camera.yaw_deg) && Finite(camera.azimuth_deg),
           "camera angles must be finite");
   if (!camera.position_m) Require(!stems.empty(), "camera aim mode needs a stem");
-  if (camera.target_tree_id >= 0) Require(ids.count(camera.target_tree_id) == 1,
-                                          "camera.target_tree_id names no stem");
+  if (camera.target_tree_id >= 0)
+    Require(ids.count(camera.target_tree_id) == 1, "camera.target_tree_id names no stem");
   Require(walk.num_frames >= 1 && walk.num_frames <= 100000, "walk.num_frames must be >= 1");
   Require(walk.fps > 0.0 && walk.fps <= 1000.0, "walk.fps must be in (0, 1000]");
   Require(walk.speed_m_s >= 0.0 && walk.speed_m_s < 20.0, "walk.speed_m_s must be in [0, 20)");

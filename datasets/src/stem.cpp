@@ -1,7 +1,6 @@
 #include "forsense3d/synth/stem.hpp"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 
@@ -16,8 +15,8 @@ StemGeometry::StemGeometry(const StemSpec& spec, double ground_z_at_base_m) : sp
   base_ = Eigen::Vector3d(spec.position_m.x(), spec.position_m.y(), ground_z_at_base_m);
   const double lean = spec.lean_deg * kDeg;
   const double laz = spec.lean_azimuth_deg * kDeg;
-  axis_ = Eigen::Vector3d(std::sin(lean) * std::cos(laz), std::sin(lean) * std::sin(laz),
-                          std::cos(lean));
+  axis_ = Eigen::Vector3d(
+      std::sin(lean) * std::cos(laz), std::sin(lean) * std::sin(laz), std::cos(lean));
   const Eigen::Vector3d x(1.0, 0.0, 0.0);
   e1_ = (x - x.dot(axis_) * axis_).normalized();
   e2_ = axis_.cross(e1_);
@@ -81,18 +80,17 @@ double StemGeometry::RawRadius(double h, double phi) const {
   const FlareSpec& fl = spec_.flare;
   if (fl.amplitude != 0.0) {
     const double hh = std::max(h, 0.0);
-    r *= 1.0 + fl.amplitude * std::exp(-hh / fl.decay_height_m) *
-                   (1.0 + fl.lobe_amplitude *
-                              std::cos(fl.lobes * (phi - fl.lobe_azimuth_deg * kDeg)));
+    r *= 1.0 +
+         fl.amplitude * std::exp(-hh / fl.decay_height_m) *
+             (1.0 + fl.lobe_amplitude * std::cos(fl.lobes * (phi - fl.lobe_azimuth_deg * kDeg)));
   }
   const BarkSpec& bk = spec_.bark;
   if (bk.amplitude_m != 0.0) {
     const double k = bk.ridges;
     const double w = 2.0 * M_PI / bk.vertical_wavelength_m;
-    r += bk.amplitude_m *
-         (0.65 * std::sin(k * phi + 0.9 * std::sin(w * h + bark_phase_[0])) +
-          0.35 * std::sin((2.0 * k + 1.0) * phi + bark_phase_[1] +
-                          1.3 * std::sin(1.7 * w * h + bark_phase_[2])));
+    r += bk.amplitude_m * (0.65 * std::sin(k * phi + 0.9 * std::sin(w * h + bark_phase_[0])) +
+                           0.35 * std::sin((2.0 * k + 1.0) * phi + bark_phase_[1] +
+                                           1.3 * std::sin(1.7 * w * h + bark_phase_[2])));
   }
   return r;
 }

@@ -1,12 +1,12 @@
 #include "forsense3d/io/atomic_write.hpp"
 
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "../test_util.hpp"
 
 namespace forsense3d {
 namespace {

@@ -1,13 +1,13 @@
 #include "forsense3d/io/capture.hpp"
 
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "../test_util.hpp"
 
 namespace forsense3d {
 namespace {
@@ -15,9 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempDir;
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
+void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 std::string CaptureJson(const std::string& depth_fields) {
   return R"({"format": "forsense3d-capture/1", "sensor": "x", "depth": {)" + depth_fields + "}}";
@@ -36,7 +34,8 @@ void MakeValidCapture(const std::string& dir) {
 
 // Expects OpenCapture + ReadDepthFrame of every frame to throw a CaptureError whose file ends
 // with `file_suffix` and whose message contains `needle`.
-void ExpectCaptureError(const std::string& dir, const std::string& file_suffix,
+void ExpectCaptureError(const std::string& dir,
+                        const std::string& file_suffix,
                         const std::string& needle) {
   try {
     const Capture cap = OpenCapture(dir);
@@ -139,7 +138,8 @@ TEST(OpenCapture, IgnoresUnknownKeysAndAcceptsNoGravity) {
   MakeValidCapture(tmp.str());
   WriteText(tmp / "capture.json",
             R"({"format": "forsense3d-capture/1", "sensor": "phone", "vendor_extra": {"a": 1},
-                "depth": {)" + std::string(kGoodDepth) + R"(, "model": "x"}})");
+                "depth": {)" +
+                std::string(kGoodDepth) + R"(, "model": "x"}})");
   const Capture cap = OpenCapture(tmp.str());
   EXPECT_FALSE(cap.info.gravity_in_camera.has_value());
   EXPECT_FALSE(cap.Gravity(0).has_value());
@@ -195,22 +195,28 @@ TEST(OpenCapture, NonFiniteIntrinsicsWrittenAsStringsAreRejected) {
   // JSON has no NaN literal; writers that emit one produce invalid JSON or a string.
   TempDir tmp;
   MakeValidCapture(tmp.str());
-  WriteText(tmp / "capture.json",
-            CaptureJson(R"("width": 64, "height": 48, "fx": "nan", "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)"));
+  WriteText(
+      tmp / "capture.json",
+      CaptureJson(
+          R"("width": 64, "height": 48, "fx": "nan", "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)"));
   ExpectCaptureError(tmp.str(), "capture.json", "fx must be a number");
-  WriteText(tmp / "capture.json",
-            CaptureJson(R"("width": 64, "height": 48, "fx": NaN, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)"));
+  WriteText(
+      tmp / "capture.json",
+      CaptureJson(
+          R"("width": 64, "height": 48, "fx": NaN, "fy": 50.0, "cx": 32.0, "cy": 24.0, "depth_scale": 0.001)"));
   ExpectCaptureError(tmp.str(), "capture.json", "not valid JSON");
 }
 
 TEST(OpenCapture, BadGravity) {
   TempDir tmp;
   MakeValidCapture(tmp.str());
-  WriteText(tmp / "capture.json", R"({"format": "forsense3d-capture/1", "depth": {)" +
-                                      std::string(kGoodDepth) + R"(}, "gravity": [0, 0, 0]})");
+  WriteText(tmp / "capture.json",
+            R"({"format": "forsense3d-capture/1", "depth": {)" + std::string(kGoodDepth) +
+                R"(}, "gravity": [0, 0, 0]})");
   ExpectCaptureError(tmp.str(), "capture.json", "zero vector");
-  WriteText(tmp / "capture.json", R"({"format": "forsense3d-capture/1", "depth": {)" +
-                                      std::string(kGoodDepth) + R"(}, "gravity": [0, 1]})");
+  WriteText(tmp / "capture.json",
+            R"({"format": "forsense3d-capture/1", "depth": {)" + std::string(kGoodDepth) +
+                R"(}, "gravity": [0, 1]})");
   ExpectCaptureError(tmp.str(), "capture.json", "three numbers");
 }
 

@@ -1,14 +1,13 @@
 #include "forsense3d/io/truth.hpp"
 
-#include "forsense3d/io/atomic_write.hpp"
-#include "forsense3d/io/capture.hpp"
-
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+
+#include "../test_util.hpp"
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/capture.hpp"
 
 namespace forsense3d {
 namespace {

@@ -1,14 +1,13 @@
 #include "forsense3d/synth/generate.hpp"
 
-#include "forsense3d/io/capture.hpp"
-#include "forsense3d/io/truth.hpp"
-#include "forsense3d/synth/presets.hpp"
-
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "../test_util.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/truth.hpp"
+#include "forsense3d/synth/presets.hpp"
 
 namespace forsense3d::synth {
 namespace {
@@ -65,8 +64,8 @@ TEST(CaptureSynthesizer, AimedCameraStandsAtTheRequestedDistanceAndHeight) {
 TEST(CaptureSynthesizer, WalkBySeesTheTreesInTurn) {
   Scene s = ParseSceneJson(ScenePresetByName("d455-walkby").json);
   const CaptureSynthesizer synth(s);
-  const SyntheticFrame first = synth.RenderFrame(20);   // x = -1.0 m: near tree 1
-  const SyntheticFrame last = synth.RenderFrame(280);   // x = 12.0 m: near tree 3
+  const SyntheticFrame first = synth.RenderFrame(20);  // x = -1.0 m: near tree 1
+  const SyntheticFrame last = synth.RenderFrame(280);  // x = 12.0 m: near tree 3
   ASSERT_FALSE(first.truth.tree_ids.empty());
   ASSERT_FALSE(last.truth.tree_ids.empty());
   EXPECT_EQ(first.truth.tree_ids.front(), 1);

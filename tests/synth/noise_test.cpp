@@ -1,11 +1,11 @@
 #include "forsense3d/synth/noise.hpp"
 
-#include "forsense3d/synth/raycast.hpp"
-#include "forsense3d/synth/sensors.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "forsense3d/synth/raycast.hpp"
+#include "forsense3d/synth/sensors.hpp"
 
 namespace forsense3d::synth {
 namespace {

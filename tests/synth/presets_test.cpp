@@ -1,11 +1,11 @@
 #include "forsense3d/synth/presets.hpp"
 
-#include "forsense3d/synth/generate.hpp"
-#include "forsense3d/synth/scene.hpp"
-
 #include <gtest/gtest.h>
 
 #include <set>
+
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/scene.hpp"
 
 namespace forsense3d::synth {
 namespace {

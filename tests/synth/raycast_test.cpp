@@ -1,11 +1,11 @@
 #include "forsense3d/synth/raycast.hpp"
 
-#include "forsense3d/synth/sensors.hpp"
-
-#include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
+
+#include "forsense3d/synth/sensors.hpp"
 
 namespace forsense3d::synth {
 namespace {
@@ -81,8 +81,8 @@ TEST(Render, UprightCylinderMatchesTheAnalyticIntersectionEverywhere) {
           } else if (analytic_hit) {
             // Only a ray grazing the silhouette within a sub-micrometre sliver may be missed.
             const Eigen::Vector3d closest = pose.position_m + t * d;
-            ADD_FAILURE() << "missed stem pixel " << u << "," << v << " at r="
-                          << closest.head<2>().norm();
+            ADD_FAILURE() << "missed stem pixel " << u << "," << v
+                          << " at r=" << closest.head<2>().norm();
           }
         }
       }

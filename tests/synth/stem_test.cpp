@@ -1,10 +1,10 @@
 #include "forsense3d/synth/stem.hpp"
 
-#include "forsense3d/core/random.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "forsense3d/core/random.hpp"
 
 namespace forsense3d::synth {
 namespace {

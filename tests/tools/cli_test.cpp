@@ -1,16 +1,15 @@
 // The forsense3d command line, run as a user would run it.
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
+
+#include "../test_util.hpp"
 
 namespace forsense3d {
 namespace {
@@ -31,8 +30,8 @@ std::string Slurp(const std::string& path) {
 
 RunResult RunCli(const std::string& args, const testing::TempDir& tmp) {
   const std::string out = tmp / "stdout.txt", err = tmp / "stderr.txt";
-  const std::string cmd = std::string("'") + FORSENSE3D_CLI + "' " + args + " >'" + out +
-                          "' 2>'" + err + "' </dev/null";
+  const std::string cmd = std::string("'") + FORSENSE3D_CLI + "' " + args + " >'" + out + "' 2>'" +
+                          err + "' </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -113,11 +112,11 @@ TEST_F(InfoCommand, NonFiniteOrNonPositiveIntrinsics) {
   std::string json = Slurp(cap_ + "/capture.json");
   const std::string good = "\"fx\": 50.0";
   ASSERT_NE(json.find(good), std::string::npos) << json;
-  std::ofstream(cap_ + "/capture.json") << std::string(json).replace(json.find(good),
-                                                                     good.size(), "\"fx\": -50");
+  std::ofstream(cap_ + "/capture.json")
+      << std::string(json).replace(json.find(good), good.size(), "\"fx\": -50");
   ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "capture.json", "fx must be finite");
-  std::ofstream(cap_ + "/capture.json") << std::string(json).replace(json.find(good),
-                                                                     good.size(), "\"fx\": 1e400");
+  std::ofstream(cap_ + "/capture.json")
+      << std::string(json).replace(json.find(good), good.size(), "\"fx\": 1e400");
   ExpectOneErrorLine(RunCli("info '" + cap_ + "'", tmp_), "capture.json", "number overflow");
 }
 
@@ -133,8 +132,8 @@ TEST_F(InfoCommand, EmptyDepthFolder) {
 }
 
 TEST_F(InfoCommand, NoSuchFolder) {
-  ExpectOneErrorLine(RunCli("info '" + (tmp_ / "nothing") + "'", tmp_), "nothing",
-                     "no such capture folder");
+  ExpectOneErrorLine(
+      RunCli("info '" + (tmp_ / "nothing") + "'", tmp_), "nothing", "no such capture folder");
 }
 
 TEST(SynthCommand, WritesAPresetCaptureThatInfoAccepts) {
@@ -155,12 +154,13 @@ TEST(SynthCommand, WritesAPresetCaptureThatInfoAccepts) {
 
 TEST(SynthCommand, BadPresetOrSceneFails) {
   testing::TempDir tmp;
-  ExpectOneErrorLine(RunCli("synth --preset nope --out '" + (tmp / "x") + "'", tmp), "nope",
-                     "unknown preset");
+  ExpectOneErrorLine(
+      RunCli("synth --preset nope --out '" + (tmp / "x") + "'", tmp), "nope", "unknown preset");
   std::ofstream(tmp / "scene.json") << R"({"stems": [{"dbh_m": 0.3, "colour": "red"}]})";
-  ExpectOneErrorLine(RunCli("synth --scene '" + (tmp / "scene.json") + "' --out '" + (tmp / "x") + "'",
-                         tmp),
-                     "scene.json", "stems[0].colour");
+  ExpectOneErrorLine(
+      RunCli("synth --scene '" + (tmp / "scene.json") + "' --out '" + (tmp / "x") + "'", tmp),
+      "scene.json",
+      "stems[0].colour");
   EXPECT_FALSE(fs::exists(tmp / "x"));
 }
 

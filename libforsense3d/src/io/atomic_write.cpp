@@ -55,8 +55,8 @@ StagingDirectory::StagingDirectory(std::string final_dir, bool overwrite)
   }
   const fs::path parent = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
-  staging_ = (parent / ("." + final_path.filename().string() + ".partial-" + UniqueSuffix()))
-                 .string();
+  staging_ =
+      (parent / ("." + final_path.filename().string() + ".partial-" + UniqueSuffix())).string();
   fs::create_directories(staging_, ec);
   if (ec) throw std::runtime_error(staging_ + ": cannot create folder: " + ec.message());
 }

@@ -1,11 +1,5 @@
 #include "forsense3d/io/capture.hpp"
 
-#include "forsense3d/io/atomic_write.hpp"
-
-#include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -14,7 +8,12 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
+
+#include "forsense3d/io/atomic_write.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -22,14 +21,18 @@ using nlohmann::json;
 namespace forsense3d {
 
 CaptureError::CaptureError(std::string file, std::string problem)
-    : std::runtime_error(file + ": " + problem), file_(std::move(file)),
+    : std::runtime_error(file + ": " + problem),
+      file_(std::move(file)),
       problem_(std::move(problem)) {}
 
 const char* ToString(GravitySource source) {
   switch (source) {
-    case GravitySource::kFrame: return "frames.csv";
-    case GravitySource::kCapture: return "capture.json";
-    case GravitySource::kNone: return "none";
+    case GravitySource::kFrame:
+      return "frames.csv";
+    case GravitySource::kCapture:
+      return "capture.json";
+    case GravitySource::kNone:
+      return "none";
   }
   return "none";
 }
@@ -59,7 +62,9 @@ std::string ReadWholeFile(const std::string& path, bool* ok) {
   return ss.str();
 }
 
-double RequireNumber(const json& obj, const char* key, const std::string& where,
+double RequireNumber(const json& obj,
+                     const char* key,
+                     const std::string& where,
                      const std::string& file) {
   if (!obj.contains(key)) throw CaptureError(file, where + "." + key + " is missing");
   const json& v = obj.at(key);
@@ -67,7 +72,9 @@ double RequireNumber(const json& obj, const char* key, const std::string& where,
   return v.get<double>();
 }
 
-int RequireInt(const json& obj, const char* key, const std::string& where,
+int RequireInt(const json& obj,
+               const char* key,
+               const std::string& where,
                const std::string& file) {
   const double v = RequireNumber(obj, key, where, file);
   if (!std::isfinite(v) || v != std::floor(v) || v < 1 || v > 100000)
@@ -92,8 +99,8 @@ Intrinsics ParseIntrinsics(const json& obj, const std::string& where, const std:
   return k;
 }
 
-Eigen::Vector3d ParseGravity(double x, double y, double z, const std::string& file,
-                             const std::string& where) {
+Eigen::Vector3d ParseGravity(
+    double x, double y, double z, const std::string& file, const std::string& where) {
   const Eigen::Vector3d g(x, y, z);
   if (!g.allFinite()) throw CaptureError(file, where + " must be finite");
   if (g.norm() < 1e-9) throw CaptureError(file, where + " must not be the zero vector");
@@ -118,7 +125,9 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   return cells;
 }
 
-std::optional<double> ParseCell(const std::string& cell, const std::string& file, int line_no,
+std::optional<double> ParseCell(const std::string& cell,
+                                const std::string& file,
+                                int line_no,
                                 const std::string& column) {
   if (cell.empty() || cell == "nan" || cell == "NaN") return std::nullopt;
   try {
@@ -127,8 +136,9 @@ std::optional<double> ParseCell(const std::string& cell, const std::string& file
     if (used != cell.size()) throw std::invalid_argument(cell);
     return v;
   } catch (const std::exception&) {
-    throw CaptureError(file, "line " + std::to_string(line_no) + ": " + column + " \"" + cell +
-                                 "\" is not a number");
+    throw CaptureError(
+        file,
+        "line " + std::to_string(line_no) + ": " + column + " \"" + cell + "\" is not a number");
   }
 }
 
@@ -159,8 +169,8 @@ void ReadFramesCsv(const std::string& file, std::vector<FrameInfo>& frames) {
     auto it = by_name.find(name);
     if (it == by_name.end()) continue;  // a row for a frame that has no depth image
     FrameInfo& f = *it->second;
-    if (col.count("timestamp_s")) f.timestamp_s = ParseCell(cell("timestamp_s"), file, line_no,
-                                                            "timestamp_s");
+    if (col.count("timestamp_s"))
+      f.timestamp_s = ParseCell(cell("timestamp_s"), file, line_no, "timestamp_s");
     if (has_g) {
       const auto gx = ParseCell(cell("gravity_x"), file, line_no, "gravity_x");
       const auto gy = ParseCell(cell("gravity_y"), file, line_no, "gravity_y");
@@ -169,8 +179,9 @@ void ReadFramesCsv(const std::string& file, std::vector<FrameInfo>& frames) {
         f.gravity_in_camera =
             ParseGravity(*gx, *gy, *gz, file, "line " + std::to_string(line_no) + ": gravity");
       } else if (gx || gy || gz) {
-        throw CaptureError(file, "line " + std::to_string(line_no) +
-                                     ": gravity needs all three components or none");
+        throw CaptureError(
+            file,
+            "line " + std::to_string(line_no) + ": gravity needs all three components or none");
       }
     }
   }
@@ -203,26 +214,33 @@ PngHeader ParsePngHeader(const std::string& bytes, const std::string& file) {
 
 const char* ColourTypeName(int t) {
   switch (t) {
-    case 0: return "greyscale";
-    case 2: return "RGB";
-    case 3: return "palette";
-    case 4: return "greyscale+alpha";
-    case 6: return "RGBA";
+    case 0:
+      return "greyscale";
+    case 2:
+      return "RGB";
+    case 3:
+      return "palette";
+    case 4:
+      return "greyscale+alpha";
+    case 6:
+      return "RGBA";
   }
   return "unknown colour type";
 }
 
 void ValidateHeader(const PngHeader& h, const Intrinsics& k, const std::string& file) {
   if (h.colour_type != 0)
-    throw CaptureError(file, std::string("depth PNG must be single-channel greyscale, found ") +
-                                 ColourTypeName(h.colour_type));
+    throw CaptureError(file,
+                       std::string("depth PNG must be single-channel greyscale, found ") +
+                           ColourTypeName(h.colour_type));
   if (h.bit_depth != 16)
-    throw CaptureError(file, "depth PNG must be 16-bit, found " + std::to_string(h.bit_depth) +
-                                 "-bit");
+    throw CaptureError(file,
+                       "depth PNG must be 16-bit, found " + std::to_string(h.bit_depth) + "-bit");
   if (static_cast<int>(h.width) != k.width_px || static_cast<int>(h.height) != k.height_px)
-    throw CaptureError(file, "depth PNG is " + std::to_string(h.width) + "x" +
-                                 std::to_string(h.height) + " but capture.json says " +
-                                 std::to_string(k.width_px) + "x" + std::to_string(k.height_px));
+    throw CaptureError(file,
+                       "depth PNG is " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                           " but capture.json says " + std::to_string(k.width_px) + "x" +
+                           std::to_string(k.height_px));
 }
 
 }  // namespace
@@ -246,12 +264,13 @@ Capture OpenCapture(const std::string& dir) {
   }
   if (!j.is_object()) throw CaptureError(json_path, "must hold a JSON object");
   if (!j.contains("format") || !j["format"].is_string())
-    throw CaptureError(json_path, "\"format\" is missing (expected \"" +
-                                      std::string(kCaptureFormat) + "\")");
+    throw CaptureError(json_path,
+                       "\"format\" is missing (expected \"" + std::string(kCaptureFormat) + "\")");
   const std::string format = j["format"].get<std::string>();
   if (format != kCaptureFormat && format.rfind(std::string(kCaptureFormat) + ".", 0) != 0)
-    throw CaptureError(json_path, "unsupported format \"" + format + "\" (this reader knows \"" +
-                                      kCaptureFormat + "\")");
+    throw CaptureError(
+        json_path,
+        "unsupported format \"" + format + "\" (this reader knows \"" + kCaptureFormat + "\")");
   if (j.contains("sensor") && j["sensor"].is_string()) cap.info.sensor = j["sensor"];
   if (!j.contains("depth")) throw CaptureError(json_path, "\"depth\" is missing");
   cap.info.depth = ParseIntrinsics(j["depth"], "depth", json_path);
@@ -266,9 +285,8 @@ Capture OpenCapture(const std::string& dir) {
     if (!g.is_array() || g.size() != 3 || !g[0].is_number() || !g[1].is_number() ||
         !g[2].is_number())
       throw CaptureError(json_path, "\"gravity\" must be an array of three numbers");
-    cap.info.gravity_in_camera =
-        ParseGravity(g[0].get<double>(), g[1].get<double>(), g[2].get<double>(), json_path,
-                     "\"gravity\"");
+    cap.info.gravity_in_camera = ParseGravity(
+        g[0].get<double>(), g[1].get<double>(), g[2].get<double>(), json_path, "\"gravity\"");
   }
 
   const fs::path depth_dir = fs::path(dir) / "depth";
@@ -280,8 +298,9 @@ Capture OpenCapture(const std::string& dir) {
     if (ToLower(entry.path().extension().string()) == ".png") pngs.push_back(entry.path());
   }
   if (pngs.empty()) throw CaptureError(depth_dir.string(), "holds no depth frames (*.png)");
-  std::sort(pngs.begin(), pngs.end(),
-            [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+  std::sort(pngs.begin(), pngs.end(), [](const fs::path& a, const fs::path& b) {
+    return a.filename() < b.filename();
+  });
   const fs::path rgb_dir = fs::path(dir) / "rgb";
   const bool has_rgb_dir = fs::is_directory(rgb_dir, ec);
   for (const fs::path& p : pngs) {
@@ -324,8 +343,7 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
   ValidateHeader(ParsePngHeader(bytes, file), capture.info.depth, file);
   cv::Mat raw;
   try {
-    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1,
-                      const_cast<char*>(bytes.data()));
+    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
     raw = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception&) {
     raw = cv::Mat();
@@ -350,8 +368,12 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
 namespace {
 
 json IntrinsicsJson(const Intrinsics& k) {
-  return json{{"width", k.width_px}, {"height", k.height_px}, {"fx", k.fx_px},
-              {"fy", k.fy_px},       {"cx", k.cx_px},         {"cy", k.cy_px}};
+  return json{{"width", k.width_px},
+              {"height", k.height_px},
+              {"fx", k.fx_px},
+              {"fy", k.fy_px},
+              {"cx", k.cx_px},
+              {"cy", k.cy_px}};
 }
 
 std::string FormatDouble(double v) {

@@ -1,14 +1,13 @@
 #include "forsense3d/io/preview.hpp"
 
-#include "forsense3d/io/atomic_write.hpp"
-
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <algorithm>
 #include <stdexcept>
 #include <vector>
+
+#include "forsense3d/io/atomic_write.hpp"
 
 namespace forsense3d {
 
@@ -38,7 +37,8 @@ void WriteDepthPreviewPng(const DepthImage& depth, const std::string& path) {
     for (int u = 0; u < depth.width_px; ++u)
       if (!(depth.at(u, v) > 0.0f)) colour.at<cv::Vec3b>(v, u) = cv::Vec3b(0, 0, 0);
   std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", colour, bytes)) throw std::runtime_error(path + ": PNG encoding failed");
+  if (!cv::imencode(".png", colour, bytes))
+    throw std::runtime_error(path + ": PNG encoding failed");
   WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 

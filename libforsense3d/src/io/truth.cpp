@@ -1,13 +1,12 @@
 #include "forsense3d/io/truth.hpp"
 
-#include "forsense3d/io/capture.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "forsense3d/io/capture.hpp"
 
 using nlohmann::json;
 
@@ -47,8 +46,8 @@ std::string TruthToJson(const CaptureTruth& truth) {
   j["trees"] = trees;
   json frames = json::array();
   for (const FrameTruth& f : truth.frames)
-    frames.push_back({{"frame", f.frame}, {"tree_ids", f.tree_ids},
-                      {"stem_pixels", f.stem_pixels}});
+    frames.push_back(
+        {{"frame", f.frame}, {"tree_ids", f.tree_ids}, {"stem_pixels", f.stem_pixels}});
   j["frames"] = frames;
   return j.dump(1) + "\n";
 }

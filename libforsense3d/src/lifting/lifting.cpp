@@ -37,8 +37,10 @@ void UpsampleParams::Check() const {
     throw std::invalid_argument("UpsampleParams: min_valid_weight must be in (0, 1]");
 }
 
-DepthImage UpsampleDepthBilinear(const DepthImage& depth, const Intrinsics& src,
-                                 const Intrinsics& dst, const UpsampleParams& params) {
+DepthImage UpsampleDepthBilinear(const DepthImage& depth,
+                                 const Intrinsics& src,
+                                 const Intrinsics& dst,
+                                 const UpsampleParams& params) {
   params.Check();
   src.Check();
   dst.Check();

@@ -1,6 +1,11 @@
 // Synthetic captures: camera trajectory, rendering, noise, ground truth, and writing to disk.
 #pragma once
 
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/truth.hpp"
@@ -8,22 +13,16 @@
 #include "forsense3d/synth/scene.hpp"
 #include "forsense3d/synth/sensors.hpp"
 
-#include <Eigen/Core>
-
-#include <functional>
-#include <string>
-#include <vector>
-
 namespace forsense3d::synth {
 
 struct SyntheticFrame {
-  std::string name;                    ///< "000000", "000001", ...
+  std::string name;  ///< "000000", "000001", ...
   double timestamp_s = 0.0;
   CameraPose pose;
   Eigen::Vector3d gravity_in_camera = Eigen::Vector3d::UnitY();
-  RenderedFrame exact;                 ///< noise-free depth and per-pixel labels
-  DepthImage depth;                    ///< with sensor noise (equal to exact.depth for "none")
-  FrameTruth truth;                    ///< trees in view
+  RenderedFrame exact;  ///< noise-free depth and per-pixel labels
+  DepthImage depth;     ///< with sensor noise (equal to exact.depth for "none")
+  FrameTruth truth;     ///< trees in view
 };
 
 /// Renders the frames of one scene. Frame i depends only on the scene and its seed.
@@ -55,8 +54,10 @@ class CaptureSynthesizer {
 
 /// Renders every frame and writes the capture (with truth.json and the scene as scene.json)
 /// atomically to `dir`. `progress(done, total)` is called after each frame.
-void WriteSyntheticCapture(const Scene& scene, const std::string& scene_json_text,
-                           const std::string& dir, bool overwrite,
+void WriteSyntheticCapture(const Scene& scene,
+                           const std::string& scene_json_text,
+                           const std::string& dir,
+                           bool overwrite,
                            const std::function<void(int, int)>& progress = {});
 
 }  // namespace forsense3d::synth

@@ -24,7 +24,9 @@ double TimeOfFlightDepthSigma(double z_m, const NoiseSpec& spec);
 ///  - time of flight: blended depths at edges, Gaussian noise smoothed over tof_smooth_px and
 ///    rescaled so that each pixel's standard deviation is TimeOfFlightDepthSigma, holes.
 /// Deterministic for a given `rng` state.
-DepthImage ApplySensorNoise(const DepthImage& exact, const Intrinsics& intrinsics,
-                            const NoiseSpec& resolved, Random& rng);
+DepthImage ApplySensorNoise(const DepthImage& exact,
+                            const Intrinsics& intrinsics,
+                            const NoiseSpec& resolved,
+                            Random& rng);
 
 }  // namespace forsense3d::synth

@@ -3,14 +3,13 @@
 // spheres, planes and branch-stub cylinders in closed form).
 #pragma once
 
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/synth/scene.hpp"
 #include "forsense3d/synth/stem.hpp"
-
-#include <Eigen/Core>
-
-#include <cstdint>
-#include <vector>
 
 namespace forsense3d::synth {
 
@@ -21,26 +20,34 @@ struct CameraPose {
 
   /// Heading yaw (azimuth of the optical axis), pitch (up positive), roll about the optical
   /// axis (positive turns the image x axis towards the world down direction), all in degrees.
-  static CameraPose FromAngles(const Eigen::Vector3d& position_m, double yaw_deg, double pitch_deg,
+  static CameraPose FromAngles(const Eigen::Vector3d& position_m,
+                               double yaw_deg,
+                               double pitch_deg,
                                double roll_deg);
   /// Unit vector pointing down (scene -z) in the camera frame.
   Eigen::Vector3d GravityInCamera() const;
 };
 
-enum class HitKind : uint8_t { kNone = 0, kGround = 1, kStem = 2, kStub = 3, kClutter = 4,
-                               kWall = 5 };
+enum class HitKind : uint8_t {
+  kNone = 0,
+  kGround = 1,
+  kStem = 2,
+  kStub = 3,
+  kClutter = 4,
+  kWall = 5
+};
 
 struct Hit {
-  double t = 0.0;            ///< ray parameter (z-depth for rays from PixelRay)
+  double t = 0.0;  ///< ray parameter (z-depth for rays from PixelRay)
   HitKind kind = HitKind::kNone;
-  int tree_id = -1;          ///< for kStem and kStub
+  int tree_id = -1;  ///< for kStem and kStub
 };
 
 /// A rendered frame before any sensor noise.
 struct RenderedFrame {
-  DepthImage depth;                 ///< exact z-depth (m); 0 where the ray hits nothing
-  std::vector<uint8_t> kind;        ///< HitKind per pixel
-  std::vector<int32_t> tree_id;     ///< tree of kStem / kStub pixels, else -1
+  DepthImage depth;              ///< exact z-depth (m); 0 where the ray hits nothing
+  std::vector<uint8_t> kind;     ///< HitKind per pixel
+  std::vector<int32_t> tree_id;  ///< tree of kStem / kStub pixels, else -1
 };
 
 /// The scene's surfaces, ready for ray casting.
@@ -56,17 +63,27 @@ class SceneGeometry {
   double GroundHeight(double x_m, double y_m) const;       ///< with roughness
 
   /// First hit of origin + t dir for t in (t_min, t_max).
-  Hit Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min,
+  Hit Intersect(const Eigen::Vector3d& origin,
+                const Eigen::Vector3d& dir,
+                double t_min,
                 double t_max) const;
   /// Ray casts every pixel (rays from PixelRay, so t is z-depth), up to `max_depth_m`.
-  RenderedFrame Render(const CameraPose& pose, const Intrinsics& intrinsics,
+  RenderedFrame Render(const CameraPose& pose,
+                       const Intrinsics& intrinsics,
                        double max_depth_m = 30.0) const;
 
  private:
-  bool IntersectStem(const StemGeometry& stem, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                     double t_min, double t_max, double* t_hit) const;
-  bool IntersectGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min,
-                       double t_max, double* t_hit) const;
+  bool IntersectStem(const StemGeometry& stem,
+                     const Eigen::Vector3d& o,
+                     const Eigen::Vector3d& d,
+                     double t_min,
+                     double t_max,
+                     double* t_hit) const;
+  bool IntersectGround(const Eigen::Vector3d& o,
+                       const Eigen::Vector3d& d,
+                       double t_min,
+                       double t_max,
+                       double* t_hit) const;
   double Roughness(double x_m, double y_m) const;
 
   GroundSpec ground_;
@@ -79,7 +96,9 @@ class SceneGeometry {
     int tree_id;
   };
   std::vector<Stub> stubs_;
-  struct Wave { double kx, ky, phase, weight; };
+  struct Wave {
+    double kx, ky, phase, weight;
+  };
   std::vector<Wave> waves_;
   double ground_max_slope_ = 0.0;  ///< bound on |grad ground height|
 };

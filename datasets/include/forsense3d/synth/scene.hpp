@@ -6,7 +6,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -38,17 +37,17 @@ struct SweepSpec {
   };
   Shape shape = Shape::kBow;
   double amplitude_m = 0.0;
-  double azimuth_deg = 0.0;      ///< direction of the displacement (stem frame, ~world azimuth)
-  double start_height_m = 0.3;   ///< h0
-  double end_height_m = 2.7;     ///< h1
+  double azimuth_deg = 0.0;     ///< direction of the displacement (stem frame, ~world azimuth)
+  double start_height_m = 0.3;  ///< h0
+  double end_height_m = 2.7;    ///< h1
 };
 
 /// A cut-off branch: a cylinder from the stem axis outwards.
 struct BranchStubSpec {
-  double height_m = 2.0;       ///< along the stem axis
-  double azimuth_deg = 0.0;    ///< stem frame
-  double elevation_deg = 20.0; ///< upward angle from the cross-section plane
-  double length_m = 0.08;      ///< protrusion beyond the stem surface
+  double height_m = 2.0;        ///< along the stem axis
+  double azimuth_deg = 0.0;     ///< stem frame
+  double elevation_deg = 20.0;  ///< upward angle from the cross-section plane
+  double length_m = 0.08;       ///< protrusion beyond the stem surface
   double diameter_m = 0.03;
 };
 
@@ -78,8 +77,8 @@ struct GroundSpec {
   bool enabled = true;
   double height_at_origin_m = 0.0;
   double slope_deg = 0.0;
-  double slope_azimuth_deg = 0.0;       ///< uphill direction
-  double roughness_m = 0.0;             ///< peak height of the roughness
+  double slope_azimuth_deg = 0.0;  ///< uphill direction
+  double roughness_m = 0.0;        ///< peak height of the roughness
   double roughness_wavelength_m = 0.6;
 };
 
@@ -96,9 +95,9 @@ struct WallSpec {
 
 /// Random undergrowth blobs around each stem that has clutter enabled.
 struct ClutterSpec {
-  int undergrowth_blobs = 0;            ///< blobs per stem
-  double undergrowth_radius_m = 0.15;   ///< blob radius (each drawn in [0.5, 1] of it)
-  double undergrowth_spread_m = 0.7;    ///< horizontal distance from the stem axis
+  int undergrowth_blobs = 0;           ///< blobs per stem
+  double undergrowth_radius_m = 0.15;  ///< blob radius (each drawn in [0.5, 1] of it)
+  double undergrowth_spread_m = 0.7;   ///< horizontal distance from the stem axis
   double undergrowth_max_height_m = 0.5;
 };
 
@@ -109,14 +108,14 @@ struct CameraSpec {
   /// Aim mode (default): the camera stands `distance_m` horizontally from the target stem's
   /// axis in direction `azimuth_deg` (from the tree), `height_m` above the ground, and looks
   /// at the stem.
-  int target_tree_id = -1;              ///< -1 = the first stem
+  int target_tree_id = -1;  ///< -1 = the first stem
   double distance_m = 2.5;
   double height_m = 1.4;
   double azimuth_deg = -90.0;
   /// Explicit mode: set `position_m` to place the camera directly; yaw is the heading of the
   /// optical axis (azimuth), pitch is positive looking up, roll about the optical axis.
   std::optional<Eigen::Vector3d> position_m;
-  double yaw_deg = 90.0;               ///< explicit mode only
+  double yaw_deg = 90.0;  ///< explicit mode only
   double pitch_deg = 0.0;
   double roll_deg = 0.0;
 };
@@ -126,9 +125,9 @@ struct WalkSpec {
   int num_frames = 1;
   double fps = 30.0;
   double speed_m_s = 0.0;
-  double direction_deg = 0.0;          ///< walking direction (azimuth)
-  double jitter_deg = 0.0;             ///< std of the slow hand wobble of pitch, roll and yaw
-  double bob_m = 0.0;                  ///< std of the vertical bobbing of the camera
+  double direction_deg = 0.0;  ///< walking direction (azimuth)
+  double jitter_deg = 0.0;     ///< std of the slow hand wobble of pitch, roll and yaw
+  double bob_m = 0.0;          ///< std of the vertical bobbing of the camera
 };
 
 /// Sensor noise. kSensorDefault takes the model the sensor preset names.
@@ -136,16 +135,16 @@ struct NoiseSpec {
   enum class Model { kSensorDefault, kNone, kStereo, kTimeOfFlight };
   Model model = Model::kSensorDefault;
   // Stereo (D455-like): disparity noise -> sigma_z = z^2 sigma_d / (f B).
-  double subpixel_px = 0.08;           ///< sigma_d, stereo matching error in pixels
-  double baseline_m = 0.095;           ///< B
-  double flying_pixel_prob = 0.3;      ///< chance an edge pixel mixes fore- and background
-  bool stereo_shadow = true;           ///< invalid band left of foreground edges
-  double hole_fraction = 0.002;        ///< fraction of pixels in random dropout holes
+  double subpixel_px = 0.08;       ///< sigma_d, stereo matching error in pixels
+  double baseline_m = 0.095;       ///< B
+  double flying_pixel_prob = 0.3;  ///< chance an edge pixel mixes fore- and background
+  bool stereo_shadow = true;       ///< invalid band left of foreground edges
+  double hole_fraction = 0.002;    ///< fraction of pixels in random dropout holes
   // Time of flight (iPhone-like): smoothed Gaussian noise of about 1 cm.
   double tof_sigma_m = 0.01;
-  double tof_sigma_per_m = 0.0;        ///< extra sigma per metre of depth
-  double tof_smooth_px = 1.0;          ///< Gaussian smoothing of the noise field (pixels)
-  double tof_edge_blur_prob = 0.7;     ///< chance an edge pixel takes a blended depth
+  double tof_sigma_per_m = 0.0;     ///< extra sigma per metre of depth
+  double tof_smooth_px = 1.0;       ///< Gaussian smoothing of the noise field (pixels)
+  double tof_edge_blur_prob = 0.7;  ///< chance an edge pixel takes a blended depth
   // Range limits (0 = the sensor preset's).
   double min_range_m = 0.0;
   double max_range_m = 0.0;
@@ -154,11 +153,11 @@ struct NoiseSpec {
 struct Scene {
   std::string name = "custom";
   uint64_t seed = 1;
-  double depth_scale_m = 0.001;        ///< written into capture.json
+  double depth_scale_m = 0.001;  ///< written into capture.json
   std::vector<StemSpec> stems;
   GroundSpec ground;
   ClutterSpec clutter;
-  std::vector<SphereSpec> blobs;       ///< extra spheres placed by hand
+  std::vector<SphereSpec> blobs;  ///< extra spheres placed by hand
   std::vector<WallSpec> walls;
   CameraSpec camera;
   WalkSpec walk;

@@ -1,9 +1,9 @@
 // The analytic stem surface of a StemSpec, and the ground-truth values it implies.
 #pragma once
 
-#include "forsense3d/synth/scene.hpp"
-
 #include <Eigen/Core>
+
+#include "forsense3d/synth/scene.hpp"
 
 namespace forsense3d::synth {
 

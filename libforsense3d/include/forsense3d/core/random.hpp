@@ -10,9 +10,9 @@ class Random {
  public:
   explicit Random(uint64_t seed);
 
-  uint64_t NextU64();                          ///< splitmix64-seeded xoshiro256**
-  double Uniform();                            ///< in [0, 1)
-  double Uniform(double lo, double hi);        ///< in [lo, hi)
+  uint64_t NextU64();                                     ///< splitmix64-seeded xoshiro256**
+  double Uniform();                                       ///< in [0, 1)
+  double Uniform(double lo, double hi);                   ///< in [lo, hi)
   double Normal(double mean = 0.0, double stddev = 1.0);  ///< Box-Muller
   bool Bernoulli(double p) { return Uniform() < p; }
   /// A new, independent stream derived from this one's seed and `stream_id`.

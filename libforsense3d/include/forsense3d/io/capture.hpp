@@ -1,21 +1,20 @@
 // The forsense3d capture format (docs/capture-format.md): reading, validating and writing.
 //
 //   <capture>/capture.json        sensor, depth intrinsics and scale, optional rgb, gravity
-//   <capture>/depth/<frame>.png   16-bit single-channel; value * depth_scale = z-depth (m); 0 = none
-//   <capture>/rgb/<frame>.png|jpg optional colour image with the same frame name
+//   <capture>/depth/<frame>.png   16-bit single-channel; value * depth_scale = z-depth (m); 0 =
+//   none <capture>/rgb/<frame>.png|jpg optional colour image with the same frame name
 //   <capture>/frames.csv          optional: frame,timestamp_s,gravity_x,gravity_y,gravity_z
 //   <capture>/truth.json          optional ground truth (io/truth.hpp)
 #pragma once
 
-#include "forsense3d/core/camera.hpp"
-
 #include <Eigen/Core>
-
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "forsense3d/core/camera.hpp"
 
 namespace forsense3d {
 
@@ -35,10 +34,10 @@ class CaptureError : public std::runtime_error {
 
 /// Contents of capture.json.
 struct CaptureInfo {
-  std::string sensor;                 ///< free text; informative only, never interpreted
-  Intrinsics depth;                   ///< depth stream intrinsics
-  double depth_scale_m = 0.001;       ///< metres per depth PNG unit
-  std::optional<Intrinsics> rgb;      ///< colour stream intrinsics, registered to the depth view
+  std::string sensor;             ///< free text; informative only, never interpreted
+  Intrinsics depth;               ///< depth stream intrinsics
+  double depth_scale_m = 0.001;   ///< metres per depth PNG unit
+  std::optional<Intrinsics> rgb;  ///< colour stream intrinsics, registered to the depth view
   std::optional<Eigen::Vector3d> gravity_in_camera;  ///< unit vector pointing down, camera frame
 };
 
@@ -82,7 +81,7 @@ void CheckDepthFrameHeader(const Capture& capture, size_t index);
 /// One frame to write.
 struct FrameToWrite {
   std::string name;
-  const DepthImage* depth = nullptr;   ///< metres; 0 = no data
+  const DepthImage* depth = nullptr;  ///< metres; 0 = no data
   std::optional<double> timestamp_s;
   std::optional<Eigen::Vector3d> gravity_in_camera;
 };

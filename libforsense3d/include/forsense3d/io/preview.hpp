@@ -1,9 +1,9 @@
 // Quick-look pictures of depth frames.
 #pragma once
 
-#include "forsense3d/core/camera.hpp"
-
 #include <string>
+
+#include "forsense3d/core/camera.hpp"
 
 namespace forsense3d {
 

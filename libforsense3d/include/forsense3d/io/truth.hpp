@@ -24,15 +24,15 @@ struct TreeTruth {
 
 /// Which trees a frame sees.
 struct FrameTruth {
-  std::string frame;              ///< frame name (file name without extension)
-  std::vector<int> tree_ids;      ///< trees with enough stem pixels in view
-  std::vector<int> stem_pixels;   ///< per tree_ids entry, the number of its stem pixels
+  std::string frame;             ///< frame name (file name without extension)
+  std::vector<int> tree_ids;     ///< trees with enough stem pixels in view
+  std::vector<int> stem_pixels;  ///< per tree_ids entry, the number of its stem pixels
 };
 
 struct CaptureTruth {
   std::vector<TreeTruth> trees;
   std::vector<FrameTruth> frames;
-  std::string generator;          ///< what produced it (free text)
+  std::string generator;  ///< what produced it (free text)
 
   const TreeTruth* FindTree(int tree_id) const;
 };

@@ -1,11 +1,10 @@
 // Lifting depth frames to organised point clouds (seed 001, section 2.1).
 #pragma once
 
-#include "forsense3d/core/camera.hpp"
-
 #include <Eigen/Core>
-
 #include <vector>
+
+#include "forsense3d/core/camera.hpp"
 
 namespace forsense3d {
 
@@ -40,7 +39,8 @@ struct UpsampleParams {
 /// depth stream's viewpoint (seed 001, section 2.1: depth at each RGB pixel). A target pixel
 /// (u', v') maps to the source at u = cx + fx (u' - cx') / fx', likewise v. Neighbours without
 /// data are left out and the remaining weights renormalised. The result has target's size.
-DepthImage UpsampleDepthBilinear(const DepthImage& depth, const Intrinsics& depth_intrinsics,
+DepthImage UpsampleDepthBilinear(const DepthImage& depth,
+                                 const Intrinsics& depth_intrinsics,
                                  const Intrinsics& target_intrinsics,
                                  const UpsampleParams& params = {});
 
