@@ -6,6 +6,7 @@ add_library(forsense3d STATIC
   src/io/preview.cpp
   src/io/truth.cpp
   src/lifting/lifting.cpp
+  src/measure/chord.cpp
 )
 target_include_directories(forsense3d
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
