@@ -25,6 +25,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP)
+find_package(Ceres REQUIRED)
+# Only the components the library uses, to keep configuring and linking light.
+find_package(PCL REQUIRED COMPONENTS common features search sample_consensus segmentation kdtree)
 
 add_subdirectory(libforsense3d)
 add_subdirectory(datasets)

@@ -6,12 +6,28 @@ add_library(forsense3d STATIC
   src/io/preview.cpp
   src/io/truth.cpp
   src/lifting/lifting.cpp
+  src/pipeline/measure_capture.cpp
+  src/measure/aggregate.cpp
   src/measure/chord.cpp
+  src/measure/circle_fit.cpp
+  src/measure/frame.cpp
+  src/measure/gravity.cpp
+  src/measure/ground_plane.cpp
+  src/measure/normals.cpp
+  src/measure/normals_pcl.cpp
+  src/measure/orientation.cpp
+  src/measure/scanlines.cpp
+  src/measure/section.cpp
+  src/measure/segmentation.cpp
+  src/measure/status.cpp
 )
 target_include_directories(forsense3d
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(forsense3d
   PUBLIC Eigen3::Eigen
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+          ${PCL_LIBRARIES} Ceres::ceres)
+target_include_directories(forsense3d SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(forsense3d PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(forsense3d PRIVATE ${FORSENSE3D_WARNINGS})

@@ -11,4 +11,8 @@ echo
 echo "== forsense3d info $example"
 "$cli" info "$example" --preview "$build/demo/d455-single-depth.png"
 echo
+echo "== forsense3d measure $example"
+"$cli" measure "$example" --out "$build/demo/d455-single-measured" --quiet
+echo "(truth: $(grep -o "\"dbh_cm\": [0-9.]*" "$example/truth.json"))"
+echo
 echo "Depth preview of the first frame: $build/demo/d455-single-depth.png"

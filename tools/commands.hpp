@@ -11,6 +11,8 @@ namespace forsense3d::tools {
 
 void AddInfoCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
+void AddMeasureCommand(CLI::App& app);
+void AddLutCommand(CLI::App& app);
 
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   forsense3d::tools::AddInfoCommand(app);
   forsense3d::tools::AddSynthCommand(app);
+  forsense3d::tools::AddMeasureCommand(app);
+  forsense3d::tools::AddLutCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,68 @@
+// The point-cloud stem measurement of one depth frame (seed 001): every stage in order.
+#pragma once
+
+#include "forsense3d/core/camera.hpp"
+#include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/measure/gravity.hpp"
+#include "forsense3d/measure/ground_plane.hpp"
+#include "forsense3d/measure/normals.hpp"
+#include "forsense3d/measure/orientation.hpp"
+#include "forsense3d/measure/section.hpp"
+#include "forsense3d/measure/segmentation.hpp"
+#include "forsense3d/measure/status.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace forsense3d {
+
+/// The heights of the three sections, metres along the stem axis from the ground.
+inline constexpr std::array<double, 3> kSectionHeightsM = {0.3, 1.4, 2.7};
+
+struct FrameParams {
+  bool upsample_to_rgb = false;  ///< bilinear depth upsampling to the rgb grid first (2.1)
+  UpsampleParams upsample;
+  NormalParams normals;
+  GroundPlaneParams ground;
+  SegmentationParams segmentation;
+  OrientationParams orientation;
+  SectionParams section;
+  double min_valid_fraction = 0.01;  ///< frames with less valid depth are kNoData
+  void Check() const;
+};
+
+/// Wall-clock time of each stage (milliseconds).
+struct FrameTimings {
+  double lift_ms = 0, normals_ms = 0, gravity_ms = 0, ground_ms = 0, trunk_ms = 0,
+         orientation_ms = 0, sections_ms = 0, total_ms = 0;
+};
+
+struct FrameMeasurement {
+  MeasureStatus status = MeasureStatus::kNotRun;  ///< the DBH section's status, or the first
+                                                  ///< failing stage's
+  std::string status_detail;                      ///< one line explaining a non-ok status
+  Intrinsics intrinsics;                          ///< of the grid measured (rgb when upsampled)
+  GravityEstimate gravity;
+  ScanAxis scan_axis = ScanAxis::kRows;
+  GroundSegmentation ground_region;
+  GroundPlaneResult ground;
+  TrunkSegmentation trunk;
+  OrientationResult orientation;
+  std::array<SectionResult, 3> sections;  ///< at kSectionHeightsM
+  double lean_deg = 0.0;
+  double distance_m = 0.0;                ///< camera to the breast-height section centre
+  FrameTimings timings;
+};
+
+/// Lifts, segments and measures one frame. `gravity_down` is the capture's gravity (camera
+/// frame, pointing down) when it has one; `rgb` the rgb intrinsics for upsampling.
+FrameMeasurement MeasureFrame(const DepthImage& depth, const Intrinsics& depth_intrinsics,
+                              const std::optional<Eigen::Vector3d>& gravity_down,
+                              const FrameParams& params = {},
+                              const std::optional<Intrinsics>& rgb = std::nullopt);
+
+}  // namespace forsense3d

@@ -1,0 +1,32 @@
+// The gravity direction a frame is measured with.
+#pragma once
+
+#include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/measure/ground_plane.hpp"
+
+#include <Eigen/Core>
+
+#include <optional>
+
+namespace forsense3d {
+
+enum class GravityOrigin {
+  kGiven,          ///< from the capture (frames.csv or capture.json)
+  kDominantPlane,  ///< minus the normal of the cloud's dominant plane
+  kImageAxis,      ///< the image +y axis (nothing better known)
+};
+const char* ToString(GravityOrigin origin);
+
+struct GravityEstimate {
+  Eigen::Vector3d down_in_camera = Eigen::Vector3d::UnitY();  ///< unit vector towards the ground
+  GravityOrigin origin = GravityOrigin::kImageAxis;
+};
+
+/// The capture's gravity when given; else the dominant plane's downward normal when the plane
+/// is within 45 degrees of an image axis direction (so a wall is not taken for the ground);
+/// else the image +y axis.
+GravityEstimate ResolveGravity(const std::optional<Eigen::Vector3d>& given,
+                               const OrganisedCloud& cloud,
+                               const GroundPlaneParams& plane_params = {});
+
+}  // namespace forsense3d

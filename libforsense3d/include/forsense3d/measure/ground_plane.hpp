@@ -1,0 +1,53 @@
+// Ground plane by RANSAC, refined by least squares on its inliers (seed 001, Eqs. 6-7).
+#pragma once
+
+#include "forsense3d/measure/status.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace forsense3d {
+
+/// n . p + offset = 0 with n a unit normal pointing up (away from the ground, against gravity).
+struct Plane {
+  Eigen::Vector3d normal_up = Eigen::Vector3d::UnitZ();
+  double offset_m = 0.0;
+  /// Signed height of a point above the plane (Eq. 7).
+  double Height(const Eigen::Vector3d& p) const { return normal_up.dot(p) + offset_m; }
+};
+
+struct GroundPlaneParams {
+  double distance_threshold_m = 0.04;  ///< RANSAC inlier distance
+  int max_iterations = 300;
+  int max_points = 20000;              ///< points are subsampled evenly beyond this
+  int min_inliers = 80;
+  double max_tilt_deg = 35.0;          ///< largest angle between the plane normal and -gravity
+  void Check() const;
+};
+
+struct GroundPlaneResult {
+  MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk or kNoGround
+  Plane plane;
+  int num_points = 0;           ///< points given to RANSAC (after subsampling)
+  int num_inliers = 0;
+  double rms_m = 0.0;           ///< inlier distance RMS after the least-squares refinement
+  double tilt_deg = 0.0;        ///< angle between the normal and -gravity
+};
+
+/// RANSAC (PCL SACSegmentation, deterministic) then a least-squares plane through the
+/// inliers, twice. The normal is oriented against `gravity_down`; a plane steeper than
+/// max_tilt_deg is not ground.
+GroundPlaneResult FitGroundPlane(const std::vector<Eigen::Vector3f>& points_in_camera,
+                                 const Eigen::Vector3d& gravity_down,
+                                 const GroundPlaneParams& params = {});
+
+/// The plane with the most support among `points_in_camera`, of any orientation, with its
+/// normal facing the camera (the origin); nullopt when no plane holds min_inliers points and
+/// 20% of the points.
+std::optional<Plane> FitDominantPlane(const std::vector<Eigen::Vector3f>& points_in_camera,
+                                      const GroundPlaneParams& params = {});
+
+}  // namespace forsense3d

@@ -1,0 +1,43 @@
+// Per-pixel normals of an organised cloud (seed 001, Eqs. 2-3).
+#pragma once
+
+#include "forsense3d/lifting/lifting.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace forsense3d {
+
+struct NormalParams {
+  int step_px = 0;           ///< tangent half-step k; 0 = short image side / 160 (at least 1)
+  int smooth_radius_px = 0;  ///< box smoothing radius of the points first; 0 = same as step
+  double max_relative_spread = 0.05;  ///< a window whose depth spread exceeds this fraction of
+                                      ///< its depth straddles an edge: no normal there
+  void Check() const;
+};
+
+/// Unit normals in the camera frame, facing the camera; NaN where none could be computed.
+struct NormalImage {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<Eigen::Vector3f> normals_in_camera;
+
+  const Eigen::Vector3f& at(int u, int v) const {
+    return normals_in_camera[static_cast<size_t>(v) * width_px + u];
+  }
+  bool valid(int u, int v) const { return at(u, v).x() == at(u, v).x(); }
+};
+
+/// The step a NormalParams with step_px = 0 uses for an image of this size.
+int AutoNormalStep(int width_px, int height_px);
+
+/// n = T_u x T_v / |T_u x T_v| with the tangents T_u = P(u+k, v) - P(u-k, v) and
+/// T_v = P(u, v+k) - P(u, v-k) (Eqs. 2-3), P the box mean of the valid points around a pixel
+/// (integral images, O(1) per pixel), oriented towards the camera.
+NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params = {});
+
+/// The same through PCL's IntegralImageNormalEstimation (AVERAGE_3D_GRADIENT), for comparison.
+NormalImage ComputeNormalsPcl(const OrganisedCloud& cloud, const NormalParams& params = {});
+
+}  // namespace forsense3d

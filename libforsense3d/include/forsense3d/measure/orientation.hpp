@@ -1,0 +1,57 @@
+// Trunk growth orientation from stripe line fits (seed 001, section 2.3, Eqs. 8-12).
+#pragma once
+
+#include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/measure/ground_plane.hpp"
+#include "forsense3d/measure/scanlines.hpp"
+#include "forsense3d/measure/segmentation.hpp"
+#include "forsense3d/measure/status.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace forsense3d {
+
+struct OrientationParams {
+  double stripes_bottom_m = 1.0;  ///< h_1
+  double stripe_height_m = 0.2;   ///< Delta h
+  int num_stripes = 4;            ///< stripes between h_1 and h_5 = 1.8 m
+  int min_points_per_stripe = 4;  ///< a stripe with fewer centre points is not used
+  double breast_height_m = 1.4;
+  void Check() const;
+};
+
+struct StripeLine {
+  double bottom_m = 0.0;  ///< stripe covers heights (bottom, bottom + Delta h]
+  int num_points = 0;     ///< centre points in the stripe
+  bool used = false;
+  Eigen::Vector3d point_in_camera = Eigen::Vector3d::Zero();      ///< on the fitted line
+  Eigen::Vector3d direction_in_camera = Eigen::Vector3d::Zero();  ///< o_k, unit, upwards
+  double rms_m = 0.0;     ///< distance of the centre points from the line
+};
+
+struct OrientationResult {
+  MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk or kNoOrientation
+  Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< o (Eq. 9), unit, upwards
+  std::vector<StripeLine> stripes;
+  std::vector<Eigen::Vector3d> centre_points_in_camera;  ///< centre pixel points of all stripes
+  std::vector<Eigen::Vector2i> centre_pixels;
+  Eigen::Vector3d c0_in_camera = Eigen::Vector3d::Zero();  ///< breast-height centre (Eq. 12)
+  Eigen::Vector2i c0_px = Eigen::Vector2i(-1, -1);          ///< (u0*, v0*) (Eq. 11)
+  double lean_deg = 0.0;   ///< angle between o and the upward vertical (-gravity)
+};
+
+/// Height of a point above the ground plane measured along the trunk axis (Eq. 10).
+double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
+                       const Eigen::Vector3d& p_in_camera);
+
+/// For each scan line, the centre pixel of the trunk's longest run; the centres whose height
+/// (Eq. 7) falls in a stripe give that stripe's 3D line (least squares, Eq. 8); o is the mean
+/// of the stripe directions (Eq. 9); c0 is the centre point nearest breast height along o
+/// (Eqs. 10-12).
+OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const PixelMask& trunk,
+                                           const Plane& ground, const Eigen::Vector3d& gravity_down,
+                                           ScanAxis axis, const OrientationParams& params = {});
+
+}  // namespace forsense3d

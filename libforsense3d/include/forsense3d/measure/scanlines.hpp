@@ -1,0 +1,59 @@
+// Image lines that cross the stem: rows when the stem stands along the image columns, columns
+// when the camera was held in portrait. Both stem methods walk the trunk along these lines.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace forsense3d {
+
+enum class ScanAxis {
+  kRows,     ///< the stem runs along v: each image row crosses it
+  kColumns,  ///< the stem runs along u: each image column crosses it
+};
+
+/// Rows when gravity projects more onto the image y axis than the x axis, else columns.
+ScanAxis ChooseScanAxis(const Eigen::Vector3d& gravity_down_in_camera);
+
+/// Geometry of the scan lines of a w x h image.
+struct ScanGrid {
+  ScanAxis axis = ScanAxis::kRows;
+  int width_px = 0;
+  int height_px = 0;
+
+  int num_lines() const { return axis == ScanAxis::kRows ? height_px : width_px; }
+  int line_length() const { return axis == ScanAxis::kRows ? width_px : height_px; }
+  /// Pixel (u, v) of position s on line `line`.
+  void Pixel(int line, int s, int* u, int* v) const {
+    if (axis == ScanAxis::kRows) {
+      *u = s;
+      *v = line;
+    } else {
+      *u = line;
+      *v = s;
+    }
+  }
+  size_t Index(int line, int s) const {
+    return axis == ScanAxis::kRows ? static_cast<size_t>(line) * width_px + s
+                                   : static_cast<size_t>(s) * width_px + line;
+  }
+};
+
+/// A maximal run of mask pixels on one scan line: positions [first, last].
+struct Run {
+  int line = 0;
+  int first = 0;
+  int last = -1;
+  int length() const { return last - first + 1; }
+  int centre() const { return (first + last) / 2; }
+};
+
+/// The longest run of set pixels of `mask` (row-major w x h) on each line; lines with none are
+/// left out. Gaps of at most `max_gap` pixels that are all set in `bridgeable` (pixels without
+/// depth, say) do not end a run.
+std::vector<Run> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
+                             const std::vector<uint8_t>* bridgeable = nullptr, int max_gap = 0);
+
+}  // namespace forsense3d

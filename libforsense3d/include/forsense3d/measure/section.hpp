@@ -1,0 +1,87 @@
+// Diameter of one cross-section of the trunk: chord + LUT (seed 001, Eqs. 13-24) with a
+// circle-fit cross-check.
+#pragma once
+
+#include "forsense3d/core/camera.hpp"
+#include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/measure/chord.hpp"
+#include "forsense3d/measure/circle_fit.hpp"
+#include "forsense3d/measure/scanlines.hpp"
+#include "forsense3d/measure/segmentation.hpp"
+#include "forsense3d/measure/status.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace forsense3d {
+
+/// The trunk-aligned frame: y along the trunk axis o (up), z the camera's forward direction
+/// made perpendicular to o, x = y x z. It is the rotation of Eq. (16) taken about the optical
+/// centre instead of c0 (the two differ by a translation), so the camera stays at the origin
+/// of every cross-section plane y = const and the chord geometry of Fig. 3 holds exactly for
+/// a cylinder of any lean.
+struct StemFrame {
+  Eigen::Matrix3d stem_from_camera = Eigen::Matrix3d::Identity();
+  static StemFrame FromAxis(const Eigen::Vector3d& axis_in_camera);
+};
+
+struct SectionParams {
+  ChordModel model = ChordModel::kRayExact;  ///< LUT forward model (the accuracy benchmark's pick)
+  bool align_to_trunk = true;  ///< false: the paper's "not transformed" variant (camera frame,
+                               ///< heights by Eq. 7, width from the pixel count)
+  double band_half_height_m = 0.01;  ///< the 2 cm band of Eq. (17), widened to 1.5 pixel
+                                     ///< pitches where the image is coarser
+  int min_scanlines = 1;
+  int min_points = 8;
+  double min_arc_coverage_deg = 100.0;
+  double fit_tolerance_abs_cm = 2.0;  ///< allowed |d_circle - d_chord|: the largest of these
+  double fit_tolerance_rel = 0.10;    ///< fraction of d
+  double fit_tolerance_sigmas = 3.0;  ///< standard errors of the circle's diameter
+  CircleFitParams circle;
+  void Check() const;
+};
+
+struct SectionResult {
+  MeasureStatus status = MeasureStatus::kNotRun;
+  double height_m = 0.0;            ///< requested height along the axis
+  double band_half_height_m = 0.0;  ///< as used
+  int num_scanlines = 0;            ///< scan lines crossing the band
+  int num_cut_scanlines = 0;        ///< of those, touching the image border
+  int num_points = 0;               ///< arc points
+  int num_outliers = 0;             ///< arc points left out of p~ (circle residual > 3 sigma)
+  double chord_width_px = 0.0;      ///< N_BH: the band's width in pixels (Eq. 18)
+  double mean_chord_depth_cm = 0.0; ///< p~ (Eq. 20)
+  double initial_diameter_cm = 0.0; ///< d~ (Eq. 23)
+  double diameter_cm = 0.0;         ///< after the LUT
+  double centre_distance_m = 0.0;   ///< from the camera to the section centre (chord geometry)
+  CircleFitResult circle;           ///< in the section's centre-aligned (x, z) coordinates
+  double fit_tolerance_cm = 0.0;    ///< the tolerance the disagreement test used
+  std::vector<Eigen::Vector2d> arc_points_m;  ///< (x, z) in the section plane, z towards the
+                                              ///< section centre, camera at the origin
+  std::vector<Eigen::Vector2d> raw_arc_points_m;  ///< (x, z) of the same points in the camera
+                                                  ///< frame, before the rotation
+};
+
+/// What a section measurement needs from the earlier stages of a frame.
+struct SectionInput {
+  const OrganisedCloud* cloud = nullptr;
+  const PixelMask* trunk = nullptr;
+  const std::vector<float>* heights_m = nullptr;  ///< per pixel: along the axis (Eq. 10) when
+                                                  ///< aligned, else Eq. 7; NaN off the trunk
+  Intrinsics intrinsics;
+  ScanAxis scan_axis = ScanAxis::kRows;
+  StemFrame frame;
+};
+
+/// Chord + LUT diameter at `height_m`, cross-checked by a circle fit:
+///  - scan lines whose trunk run is centred within the band give the arc points and the two
+///    tangent rays through the outer edges of their end pixels;
+///  - in the stem frame, projected along the axis, the tangent rays give the angular width;
+///    the section is turned so that its centre direction is +z, which makes the chord AB
+///    perpendicular to z; N_BH = f (tan b_B - tan b_A), p~ = mean z of the arc points (Eq. 20);
+///  - l~ = p~ N_BH / f (Eq. 22), d~ (Eq. 23), d from the LUT.
+SectionResult MeasureSection(const SectionInput& in, double height_m,
+                             const SectionParams& params = {});
+
+}  // namespace forsense3d

@@ -1,0 +1,99 @@
+#include "forsense3d/measure/circle_fit.hpp"
+
+#include <ceres/covariance.h>
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+#include <ceres/autodiff_cost_function.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void CircleFitParams::Check() const {
+  if (!(loss_scale_m > 0.0)) throw std::invalid_argument("CircleFitParams: loss_scale_m > 0");
+  if (max_iterations < 1) throw std::invalid_argument("CircleFitParams: max_iterations >= 1");
+}
+
+namespace {
+
+struct RadialResidual {
+  RadialResidual(double x, double z) : x_(x), z_(z) {}
+  template <typename T>
+  bool operator()(const T* centre, const T* radius, T* residual) const {
+    const T dx = T(x_) - centre[0], dz = T(z_) - centre[1];
+    residual[0] = sqrt(dx * dx + dz * dz) - radius[0];
+    return true;
+  }
+  double x_, z_;
+};
+
+}  // namespace
+
+double ArcCoverageDeg(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& centre) {
+  if (points.size() < 2) return 0.0;
+  std::vector<double> a;
+  a.reserve(points.size());
+  for (const auto& p : points) a.push_back(std::atan2(p.y() - centre.y(), p.x() - centre.x()));
+  std::sort(a.begin(), a.end());
+  double gap = a.front() + 2.0 * M_PI - a.back();
+  for (size_t i = 1; i < a.size(); ++i) gap = std::max(gap, a[i] - a[i - 1]);
+  return (2.0 * M_PI - gap) * 180.0 / M_PI;
+}
+
+CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
+                          const Eigen::Vector2d& initial_centre, double initial_radius,
+                          const CircleFitParams& params) {
+  params.Check();
+  CircleFitResult out;
+  out.num_points = static_cast<int>(points.size());
+  if (points.size() < 3) return out;
+  double centre[2] = {initial_centre.x(), initial_centre.y()};
+  double radius = initial_radius;
+  ceres::Problem problem;
+  for (const auto& p : points) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<RadialResidual, 1, 2, 1>(new RadialResidual(p.x(), p.y())),
+        new ceres::CauchyLoss(params.loss_scale_m), centre, &radius);
+  }
+  problem.SetParameterLowerBound(&radius, 0, 1e-4);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = params.max_iterations;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  options.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  out.converged = summary.IsSolutionUsable() && std::isfinite(radius);
+  out.centre = Eigen::Vector2d(centre[0], centre[1]);
+  out.diameter_m = 2.0 * radius;
+  std::vector<double> abs_res;
+  abs_res.reserve(points.size());
+  double ss = 0.0;
+  for (const auto& p : points) {
+    const double r = (p - out.centre).norm() - radius;
+    ss += r * r;
+    abs_res.push_back(std::abs(r));
+  }
+  out.rms_m = std::sqrt(ss / static_cast<double>(points.size()));
+  std::nth_element(abs_res.begin(), abs_res.begin() + abs_res.size() / 2, abs_res.end());
+  out.robust_sigma_m = 1.4826 * abs_res[abs_res.size() / 2];
+  out.arc_coverage_deg = ArcCoverageDeg(points, out.centre);
+  if (out.converged) {
+    ceres::Covariance::Options copt;
+    ceres::Covariance cov(copt);
+    std::vector<std::pair<const double*, const double*>> blocks = {{&radius, &radius}};
+    if (cov.Compute(blocks, &problem)) {
+      double var = 0.0;
+      cov.GetCovarianceBlock(&radius, &radius, &var);
+      // Ceres assumes unit-variance residuals: scale by the measured residual spread.
+      out.diameter_sigma_m = 2.0 * std::sqrt(std::max(0.0, var)) * out.robust_sigma_m;
+    }
+  }
+  return out;
+}
+
+}  // namespace forsense3d

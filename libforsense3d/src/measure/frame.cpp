@@ -1,0 +1,126 @@
+#include "forsense3d/measure/frame.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void FrameParams::Check() const {
+  upsample.Check();
+  normals.Check();
+  ground.Check();
+  segmentation.Check();
+  orientation.Check();
+  section.Check();
+  if (!(min_valid_fraction >= 0.0 && min_valid_fraction < 1.0))
+    throw std::invalid_argument("FrameParams: min_valid_fraction must be in [0, 1)");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+}  // namespace
+
+FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& depth_k,
+                              const std::optional<Eigen::Vector3d>& gravity_down,
+                              const FrameParams& params, const std::optional<Intrinsics>& rgb) {
+  params.Check();
+  const auto t0 = Clock::now();
+  FrameMeasurement m;
+  auto finish = [&](MeasureStatus s, std::string detail) {
+    m.status = s;
+    m.status_detail = std::move(detail);
+    m.timings.total_ms = Ms(t0, Clock::now());
+    return m;
+  };
+  // Section 2.1: lifting (optionally at the rgb resolution).
+  DepthImage upsampled;
+  const DepthImage* depth = &depth_in;
+  m.intrinsics = depth_k;
+  if (params.upsample_to_rgb && rgb) {
+    upsampled = UpsampleDepthBilinear(depth_in, depth_k, *rgb, params.upsample);
+    depth = &upsampled;
+    m.intrinsics = *rgb;
+  }
+  const OrganisedCloud cloud = LiftToCloud(*depth, m.intrinsics);
+  const auto t1 = Clock::now();
+  m.timings.lift_ms = Ms(t0, t1);
+  const int valid = depth->NumValid();
+  if (valid < params.min_valid_fraction * static_cast<double>(depth->depth_m.size()))
+    return finish(MeasureStatus::kNoData, "the frame has almost no valid depth");
+
+  // Section 2.2: normals (Eqs. 2-3), gravity, classes (Eqs. 4-5), ground region.
+  const NormalImage normals = ComputeNormals(cloud, params.normals);
+  const auto t2 = Clock::now();
+  m.timings.normals_ms = Ms(t1, t2);
+  m.gravity = ResolveGravity(gravity_down, cloud, params.ground);
+  const Eigen::Vector3d& g = m.gravity.down_in_camera;
+  m.scan_axis = ChooseScanAxis(g);
+  const NormalClasses classes = ClassifyNormals(normals, g, params.segmentation);
+  const auto t3 = Clock::now();
+  m.timings.gravity_ms = Ms(t2, t3);
+  m.ground_region = SegmentGround(cloud, normals, classes, g, params.segmentation);
+  if (m.ground_region.status != MeasureStatus::kOk)
+    return finish(MeasureStatus::kNoGround, "no ground region in view");
+  // Eq. (6): the ground plane.
+  std::vector<Eigen::Vector3f> ground_pts;
+  ground_pts.reserve(static_cast<size_t>(m.ground_region.mask.Count()));
+  for (size_t i = 0; i < m.ground_region.mask.data.size(); ++i)
+    if (m.ground_region.mask.data[i]) ground_pts.push_back(cloud.points_in_camera[i]);
+  m.ground = FitGroundPlane(ground_pts, g, params.ground);
+  const auto t4 = Clock::now();
+  m.timings.ground_ms = Ms(t3, t4);
+  if (m.ground.status != MeasureStatus::kOk)
+    return finish(MeasureStatus::kNoGround, "no level ground plane in the ground region");
+
+  m.trunk = SegmentTrunk(cloud, normals, classes, g, m.ground.plane, params.segmentation);
+  const auto t5 = Clock::now();
+  m.timings.trunk_ms = Ms(t4, t5);
+  if (m.trunk.status != MeasureStatus::kOk)
+    return finish(m.trunk.status, m.trunk.status == MeasureStatus::kTooClose
+                                      ? "the middle of the view has no depth"
+                                      : "no trunk grows from the central window");
+
+  // Section 2.3: orientation (Eqs. 8-12).
+  m.orientation = EstimateTrunkOrientation(cloud, m.trunk.mask, m.ground.plane, g, m.scan_axis,
+                                           params.orientation);
+  const auto t6 = Clock::now();
+  m.timings.orientation_ms = Ms(t5, t6);
+  if (m.orientation.status != MeasureStatus::kOk)
+    return finish(MeasureStatus::kNoOrientation, "too few trunk centre points at 1.0-1.8 m");
+  m.lean_deg = m.orientation.lean_deg;
+
+  // Section 2.4: heights along the axis (Eq. 10), rotation, and the three sections.
+  const Eigen::Vector3d& o = m.orientation.axis_in_camera;
+  std::vector<float> heights(cloud.points_in_camera.size(), std::numeric_limits<float>::quiet_NaN());
+  for (size_t i = 0; i < heights.size(); ++i) {
+    if (!m.trunk.mask.data[i] || !(cloud.points_in_camera[i].z() > 0.0f)) continue;
+    const Eigen::Vector3d p = cloud.points_in_camera[i].cast<double>();
+    heights[i] = static_cast<float>(params.section.align_to_trunk
+                                        ? HeightAlongAxis(m.ground.plane, o, p)
+                                        : m.ground.plane.Height(p));
+  }
+  SectionInput in;
+  in.cloud = &cloud;
+  in.trunk = &m.trunk.mask;
+  in.heights_m = &heights;
+  in.intrinsics = m.intrinsics;
+  in.scan_axis = m.scan_axis;
+  in.frame = StemFrame::FromAxis(o);
+  for (size_t k = 0; k < kSectionHeightsM.size(); ++k)
+    m.sections[k] = MeasureSection(in, kSectionHeightsM[k], params.section);
+  m.timings.sections_ms = Ms(t6, Clock::now());
+  const SectionResult& dbh = m.sections[1];
+  m.distance_m = dbh.centre_distance_m;
+  return finish(dbh.status, dbh.status == MeasureStatus::kOk
+                                ? ""
+                                : std::string("breast height: ") + ToString(dbh.status));
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,141 @@
+#include "forsense3d/measure/ground_plane.hpp"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void GroundPlaneParams::Check() const {
+  if (!(distance_threshold_m > 0.0))
+    throw std::invalid_argument("GroundPlaneParams: distance_threshold_m must be > 0");
+  if (max_iterations < 1) throw std::invalid_argument("GroundPlaneParams: max_iterations < 1");
+  if (max_points < 3) throw std::invalid_argument("GroundPlaneParams: max_points < 3");
+  if (min_inliers < 3) throw std::invalid_argument("GroundPlaneParams: min_inliers < 3");
+  if (!(max_tilt_deg > 0.0 && max_tilt_deg <= 90.0))
+    throw std::invalid_argument("GroundPlaneParams: max_tilt_deg must be in (0, 90]");
+}
+
+namespace {
+
+struct RansacPlane {
+  bool ok = false;
+  Plane plane;
+  int num_points = 0;
+  int num_inliers = 0;
+  double rms_m = 0.0;
+};
+
+// Least-squares plane (centroid and smallest principal direction) through the points within
+// `threshold` of `plane`; returns the inlier count.
+int RefinePlane(const std::vector<Eigen::Vector3f>& pts, double threshold, Plane& plane,
+                double* rms) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  int n = 0;
+  for (const Eigen::Vector3f& pf : pts) {
+    const Eigen::Vector3d p = pf.cast<double>();
+    if (std::abs(plane.Height(p)) > threshold) continue;
+    sum += p;
+    outer += p * p.transpose();
+    ++n;
+  }
+  if (n < 3) return n;
+  const Eigen::Vector3d c = sum / n;
+  const Eigen::Matrix3d cov = outer / n - c * c.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d normal = es.eigenvectors().col(0);
+  if (normal.dot(plane.normal_up) < 0.0) normal = -normal;
+  plane.normal_up = normal;
+  plane.offset_m = -normal.dot(c);
+  *rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+  return n;
+}
+
+RansacPlane Ransac(const std::vector<Eigen::Vector3f>& all, const GroundPlaneParams& params) {
+  RansacPlane out;
+  // Even subsampling keeps the run time bounded and deterministic.
+  const size_t stride = std::max<size_t>(1, all.size() / static_cast<size_t>(params.max_points));
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(all.size() / stride + 1);
+  for (size_t i = 0; i < all.size(); i += stride)
+    if (all[i].allFinite()) pts.push_back(all[i]);
+  out.num_points = static_cast<int>(pts.size());
+  if (out.num_points < params.min_inliers) return out;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->points.resize(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i)
+    cloud->points[i] = pcl::PointXYZ(pts[i].x(), pts[i].y(), pts[i].z());
+  cloud->width = static_cast<uint32_t>(pts.size());
+  cloud->height = 1;
+  pcl::SACSegmentation<pcl::PointXYZ> seg;  // not "random": a fixed seed, reproducible
+  seg.setOptimizeCoefficients(false);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(params.distance_threshold_m);
+  seg.setMaxIterations(params.max_iterations);
+  seg.setInputCloud(cloud);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coeffs;
+  seg.segment(inliers, coeffs);
+  if (coeffs.values.size() != 4 || static_cast<int>(inliers.indices.size()) < params.min_inliers)
+    return out;
+  Eigen::Vector3d n(coeffs.values[0], coeffs.values[1], coeffs.values[2]);
+  const double len = n.norm();
+  if (!(len > 0.0)) return out;
+  out.plane.normal_up = n / len;
+  out.plane.offset_m = coeffs.values[3] / len;
+  for (int iter = 0; iter < 2; ++iter)
+    out.num_inliers = RefinePlane(pts, params.distance_threshold_m, out.plane, &out.rms_m);
+  out.ok = out.num_inliers >= params.min_inliers;
+  return out;
+}
+
+}  // namespace
+
+GroundPlaneResult FitGroundPlane(const std::vector<Eigen::Vector3f>& points,
+                                 const Eigen::Vector3d& gravity_down,
+                                 const GroundPlaneParams& params) {
+  params.Check();
+  GroundPlaneResult r;
+  r.status = MeasureStatus::kNoGround;
+  const RansacPlane rp = Ransac(points, params);
+  r.num_points = rp.num_points;
+  if (!rp.ok) return r;
+  r.plane = rp.plane;
+  if (r.plane.normal_up.dot(gravity_down) > 0.0) {
+    r.plane.normal_up = -r.plane.normal_up;
+    r.plane.offset_m = -r.plane.offset_m;
+  }
+  r.num_inliers = rp.num_inliers;
+  r.rms_m = rp.rms_m;
+  r.tilt_deg = std::acos(std::clamp(-r.plane.normal_up.dot(gravity_down.normalized()), -1.0, 1.0)) *
+               180.0 / M_PI;
+  if (r.tilt_deg <= params.max_tilt_deg) r.status = MeasureStatus::kOk;
+  return r;
+}
+
+std::optional<Plane> FitDominantPlane(const std::vector<Eigen::Vector3f>& points,
+                                      const GroundPlaneParams& params) {
+  params.Check();
+  const RansacPlane rp = Ransac(points, params);
+  if (!rp.ok || rp.num_inliers < 0.2 * rp.num_points) return std::nullopt;
+  Plane p = rp.plane;
+  if (p.offset_m < 0.0) {  // the origin (camera) must be on the positive side
+    p.normal_up = -p.normal_up;
+    p.offset_m = -p.offset_m;
+  }
+  return p;
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,145 @@
+#include "forsense3d/measure/normals.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void NormalParams::Check() const {
+  if (step_px < 0) throw std::invalid_argument("NormalParams: step_px must be >= 0");
+  if (smooth_radius_px < 0)
+    throw std::invalid_argument("NormalParams: smooth_radius_px must be >= 0");
+  if (!(max_relative_spread > 0.0))
+    throw std::invalid_argument("NormalParams: max_relative_spread must be > 0");
+}
+
+int AutoNormalStep(int width_px, int height_px) {
+  return std::max(1, static_cast<int>(std::lround(std::min(width_px, height_px) / 160.0)));
+}
+
+namespace {
+
+// Box sums of x, y, z, z^2 and the valid count over (2r+1)^2 windows, by two separable
+// running-sum passes. The buffers are reused between calls on the same thread: fresh
+// multi-megabyte allocations per frame cost more in page faults than the arithmetic.
+struct BoxSums {
+  std::vector<float> x, y, z, zz, n;
+  void Compute(const OrganisedCloud& c, int r) {
+    const int w = c.width_px, h = c.height_px;
+    const size_t size = static_cast<size_t>(w) * h;
+    for (auto* v : {&x, &y, &z, &zz, &n}) v->resize(size);
+    tx.resize(size);
+    ty.resize(size);
+    tz.resize(size);
+    tzz.resize(size);
+    tn.resize(size);
+    // Horizontal pass.
+    for (int v = 0; v < h; ++v) {
+      double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
+      const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * w];
+      auto add = [&](int u, double sign) {
+        const Eigen::Vector3f& p = row[u];
+        if (!(p.z() == p.z())) return;
+        sx += sign * p.x();
+        sy += sign * p.y();
+        sz += sign * p.z();
+        szz += sign * double(p.z()) * p.z();
+        sn += sign;
+      };
+      for (int u = 0; u < std::min(r, w); ++u) add(u, 1.0);
+      for (int u = 0; u < w; ++u) {
+        if (u + r < w) add(u + r, 1.0);
+        if (u - r - 1 >= 0) add(u - r - 1, -1.0);
+        const size_t i = static_cast<size_t>(v) * w + u;
+        tx[i] = static_cast<float>(sx);
+        ty[i] = static_cast<float>(sy);
+        tz[i] = static_cast<float>(sz);
+        tzz[i] = static_cast<float>(szz);
+        tn[i] = static_cast<float>(sn);
+      }
+    }
+    // Vertical pass, a column at a time over all five channels.
+    for (int u = 0; u < w; ++u) {
+      double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
+      auto add = [&](int v, double sign) {
+        const size_t i = static_cast<size_t>(v) * w + u;
+        sx += sign * tx[i];
+        sy += sign * ty[i];
+        sz += sign * tz[i];
+        szz += sign * tzz[i];
+        sn += sign * tn[i];
+      };
+      for (int v = 0; v < std::min(r, h); ++v) add(v, 1.0);
+      for (int v = 0; v < h; ++v) {
+        if (v + r < h) add(v + r, 1.0);
+        if (v - r - 1 >= 0) add(v - r - 1, -1.0);
+        const size_t i = static_cast<size_t>(v) * w + u;
+        x[i] = static_cast<float>(sx);
+        y[i] = static_cast<float>(sy);
+        z[i] = static_cast<float>(sz);
+        zz[i] = static_cast<float>(szz);
+        n[i] = static_cast<float>(sn);
+      }
+    }
+  }
+
+ private:
+  std::vector<float> tx, ty, tz, tzz, tn;
+};
+
+}  // namespace
+
+NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params) {
+  params.Check();
+  const int w = cloud.width_px, h = cloud.height_px;
+  const int k = params.step_px > 0 ? params.step_px : AutoNormalStep(w, h);
+  const int r = params.smooth_radius_px > 0 ? params.smooth_radius_px : k;
+  thread_local BoxSums box;
+  box.Compute(cloud, r);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  NormalImage out;
+  out.width_px = w;
+  out.height_px = h;
+  out.normals_in_camera.assign(static_cast<size_t>(w) * h, Eigen::Vector3f(nan, nan, nan));
+  const float min_count = static_cast<float>(std::max(3, (2 * r + 1) * (2 * r + 1) / 2));
+  const float spread2 = static_cast<float>(params.max_relative_spread * params.max_relative_spread);
+  // The box mean of every pixel's window; NaN where the window is too empty or straddles a
+  // depth edge.
+  thread_local std::vector<Eigen::Vector3f> mean;
+  mean.resize(static_cast<size_t>(w) * h);
+  for (size_t i = 0; i < mean.size(); ++i) {
+    const float cnt = box.n[i];
+    const float z = cnt >= min_count ? box.z[i] / cnt : 0.0f;
+    const float var = cnt >= min_count ? box.zz[i] / cnt - z * z : 1e30f;
+    mean[i] = var <= spread2 * z * z
+                  ? Eigen::Vector3f(box.x[i] / cnt, box.y[i] / cnt, z)
+                  : Eigen::Vector3f(nan, nan, nan);
+  }
+  auto at = [&](int u, int v) -> const Eigen::Vector3f& {
+    return mean[static_cast<size_t>(v) * w + u];
+  };
+  for (int v = k; v < h - k; ++v) {
+    for (int u = k; u < w - k; ++u) {
+      if (!cloud.valid(u, v)) continue;
+      const Eigen::Vector3f &pl = at(u - k, v), &pr = at(u + k, v), &pu = at(u, v - k),
+                            &pd = at(u, v + k), &pc = at(u, v);
+      if (!(pl.z() == pl.z() && pr.z() == pr.z() && pu.z() == pu.z() && pd.z() == pd.z() &&
+            pc.z() == pc.z()))
+        continue;
+      const Eigen::Vector3f tu = pr - pl, tv = pd - pu;  // Eq. (2)
+      Eigen::Vector3f n = tu.cross(tv);                  // Eq. (3)
+      const float len = n.norm();
+      if (!(len > 0.0f)) continue;
+      n /= len;
+      if (n.dot(pc) > 0.0f) n = -n;  // face the camera
+      out.normals_in_camera[static_cast<size_t>(v) * w + u] = n;
+    }
+  }
+  return out;
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,114 @@
+#include "forsense3d/measure/orientation.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void OrientationParams::Check() const {
+  if (!(stripe_height_m > 0.0)) throw std::invalid_argument("OrientationParams: stripe_height_m");
+  if (num_stripes < 1) throw std::invalid_argument("OrientationParams: num_stripes must be >= 1");
+  if (min_points_per_stripe < 2)
+    throw std::invalid_argument("OrientationParams: min_points_per_stripe must be >= 2");
+}
+
+double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
+                       const Eigen::Vector3d& p) {
+  // Eq. (10): the distance from p back along o to the plane.
+  return ground.Height(p) / ground.normal_up.dot(axis);
+}
+
+namespace {
+
+// Least-squares 3D line (Eq. 8): centroid and principal direction.
+bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Eigen::Vector3d* dir,
+             double* rms) {
+  if (pts.size() < 2) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - c) * (p - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / static_cast<double>(pts.size()));
+  *point = c;
+  *dir = es.eigenvectors().col(2);
+  *rms = std::sqrt(std::max(0.0, es.eigenvalues()(0) + es.eigenvalues()(1)));
+  return es.eigenvalues()(2) > 0.0;
+}
+
+}  // namespace
+
+OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const PixelMask& trunk,
+                                           const Plane& ground, const Eigen::Vector3d& gravity_down,
+                                           ScanAxis axis, const OrientationParams& params) {
+  params.Check();
+  OrientationResult out;
+  out.status = MeasureStatus::kNoOrientation;
+  const ScanGrid grid{axis, cloud.width_px, cloud.height_px};
+  const Eigen::Vector3d up = -gravity_down.normalized();
+  std::vector<std::vector<Eigen::Vector3d>> stripe_pts(params.num_stripes);
+  std::vector<Eigen::Vector2i> all_px;
+  std::vector<Eigen::Vector3d> all_pts;
+  for (const Run& run : LongestRuns(grid, trunk.data)) {
+    // The centre pixel of the run, or the valid pixel nearest to it.
+    int u = -1, v = -1;
+    for (int off = 0; off <= run.length() / 2 && u < 0; ++off)
+      for (int s : {run.centre() - off, run.centre() + off}) {
+        if (s < run.first || s > run.last) continue;
+        int uu, vv;
+        grid.Pixel(run.line, s, &uu, &vv);
+        if (cloud.valid(uu, vv)) {
+          u = uu;
+          v = vv;
+          break;
+        }
+      }
+    if (u < 0) continue;
+    const Eigen::Vector3d p = cloud.at(u, v).cast<double>();
+    const double hh = ground.Height(p);  // Eq. (7)
+    const int k = static_cast<int>(std::ceil((hh - params.stripes_bottom_m) / params.stripe_height_m)) - 1;
+    if (k < 0 || k >= params.num_stripes) continue;
+    stripe_pts[k].push_back(p);
+    all_px.emplace_back(u, v);
+    all_pts.push_back(p);
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int used = 0;
+  for (int k = 0; k < params.num_stripes; ++k) {
+    StripeLine s;
+    s.bottom_m = params.stripes_bottom_m + k * params.stripe_height_m;
+    s.num_points = static_cast<int>(stripe_pts[k].size());
+    if (s.num_points >= params.min_points_per_stripe &&
+        FitLine(stripe_pts[k], &s.point_in_camera, &s.direction_in_camera, &s.rms_m)) {
+      if (s.direction_in_camera.dot(up) < 0.0) s.direction_in_camera = -s.direction_in_camera;
+      s.used = true;
+      sum += s.direction_in_camera;  // Eq. (9)
+      ++used;
+    }
+    out.stripes.push_back(s);
+  }
+  out.centre_points_in_camera = all_pts;
+  out.centre_pixels = all_px;
+  if (used == 0 || !(sum.norm() > 0.0)) return out;
+  out.axis_in_camera = sum.normalized();
+  if (out.axis_in_camera.dot(ground.normal_up) < 0.2) return out;  // within ~78 deg of vertical
+  out.lean_deg = std::acos(std::clamp(out.axis_in_camera.dot(up), -1.0, 1.0)) * 180.0 / M_PI;
+  // Eqs. (10)-(12): the centre point whose height along o is closest to breast height.
+  double best = 1e30;
+  for (size_t i = 0; i < all_pts.size(); ++i) {
+    const double dh =
+        std::abs(HeightAlongAxis(ground, out.axis_in_camera, all_pts[i]) - params.breast_height_m);
+    if (dh < best) {
+      best = dh;
+      out.c0_in_camera = all_pts[i];
+      out.c0_px = all_px[i];
+    }
+  }
+  out.status = MeasureStatus::kOk;
+  return out;
+}
+
+}  // namespace forsense3d

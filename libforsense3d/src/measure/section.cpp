@@ -1,0 +1,273 @@
+#include "forsense3d/measure/section.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace forsense3d {
+
+StemFrame StemFrame::FromAxis(const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d y = axis.normalized();
+  Eigen::Vector3d z = Eigen::Vector3d::UnitZ() - y.z() * y;
+  if (z.norm() < 1e-9) z = Eigen::Vector3d::UnitX() - y.x() * y;  // axis along the optical axis
+  z.normalize();
+  const Eigen::Vector3d x = y.cross(z);
+  StemFrame f;
+  f.stem_from_camera.row(0) = x;
+  f.stem_from_camera.row(1) = y;
+  f.stem_from_camera.row(2) = z;
+  return f;
+}
+
+void SectionParams::Check() const {
+  if (!(band_half_height_m > 0.0)) throw std::invalid_argument("SectionParams: band_half_height_m");
+  if (min_scanlines < 1 || min_points < 3)
+    throw std::invalid_argument("SectionParams: min_scanlines >= 1 and min_points >= 3");
+  if (!(fit_tolerance_abs_cm >= 0.0 && fit_tolerance_rel >= 0.0 && fit_tolerance_sigmas >= 0.0))
+    throw std::invalid_argument("SectionParams: fit tolerances must be >= 0");
+  circle.Check();
+}
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+SectionResult MeasureSection(const SectionInput& in, double height_m, const SectionParams& p) {
+  p.Check();
+  SectionResult out;
+  out.height_m = height_m;
+  const OrganisedCloud& cloud = *in.cloud;
+  const std::vector<float>& heights = *in.heights_m;
+  const Intrinsics& k = in.intrinsics;
+  const ScanGrid grid{in.scan_axis, cloud.width_px, cloud.height_px};
+  const bool rows = in.scan_axis == ScanAxis::kRows;
+  const double f_along = rows ? k.fy_px : k.fx_px;   // along the stem
+  const double f_across = rows ? k.fx_px : k.fy_px;  // along the scan lines
+  const Eigen::Matrix3d R = p.align_to_trunk ? in.frame.stem_from_camera
+                                             : Eigen::Matrix3d::Identity();
+
+  // Height of a run: that of its centre pixel, or of the valid pixel nearest to it.
+  struct RunAt {
+    Run run;
+    double h = 0.0;
+    double z = 0.0;
+  };
+  std::vector<RunAt> near;
+  // Runs bridge short gaps without depth (dropouts inside the trunk).
+  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
+  for (size_t i = 0; i < no_depth.size(); ++i)
+    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
+  for (const Run& run : LongestRuns(grid, in.trunk->data, &no_depth, 8)) {
+    for (int off = 0; off <= run.length() / 2; ++off) {
+      bool found = false;
+      for (int s : {run.centre() - off, run.centre() + off}) {
+        if (s < run.first || s > run.last) continue;
+        const size_t i = grid.Index(run.line, s);
+        if (!(heights[i] == heights[i])) continue;
+        if (std::abs(heights[i] - height_m) < 0.25)
+          near.push_back({run, heights[i], cloud.points_in_camera[i].z()});
+        found = true;
+        break;
+      }
+      if (found) break;
+    }
+  }
+  // The band: 2 cm, or 1.5 pixel pitches where the image is coarser.
+  std::vector<double> zs;
+  for (const RunAt& r : near) zs.push_back(r.z);
+  const double pitch_m = zs.empty() ? 0.0 : Median(zs) / f_along;
+  out.band_half_height_m = std::max(p.band_half_height_m, 1.5 * pitch_m);
+  std::vector<Run> band;
+  for (const RunAt& r : near) {
+    if (std::abs(r.h - height_m) > out.band_half_height_m) continue;
+    ++out.num_scanlines;
+    if (r.run.first == 0 || r.run.last == grid.line_length() - 1) {
+      ++out.num_cut_scanlines;  // the silhouette is outside the image
+      continue;
+    }
+    band.push_back(r.run);
+  }
+  if (out.num_scanlines == 0) {
+    out.status = MeasureStatus::kHeightOutOfView;
+    return out;
+  }
+  if (static_cast<int>(band.size()) < p.min_scanlines) {
+    out.status = MeasureStatus::kStemCutByEdge;
+    return out;
+  }
+
+  // Tangent directions of every run in the section plane, and the arc points.
+  auto angle_of = [&](const Eigen::Vector3d& dir_in_camera) {
+    const Eigen::Vector3d d = R * dir_in_camera;
+    return std::atan2(d.x(), d.z());
+  };
+  auto ray = [&](int line, double s) {
+    return rows ? PixelRay(k, s, line) : PixelRay(k, line, s);
+  };
+  // Per run and side: the half-pixel edge angle, the bracket in which the true tangent lies
+  // (the end pixel's centre hits the trunk; the next one, or a mixed pixel after it, misses),
+  // and the outermost arc point.
+  struct Side {
+    double angle = 0.0, bracket_lo = 0.0, bracket_hi = 0.0;
+    Eigen::Vector2d edge_point = Eigen::Vector2d::Zero();
+    bool has_point = false;
+  };
+  std::vector<Side> lo_side, hi_side;
+  std::vector<double> widths_px;
+  std::vector<Eigen::Vector2d> pts, raw;
+  for (const Run& r : band) {
+    Side a, b;
+    a.angle = angle_of(ray(r.line, r.first - 0.5));
+    const double a_in = angle_of(ray(r.line, r.first)), a_out = angle_of(ray(r.line, r.first - 2.0));
+    a.bracket_lo = std::min(a_in, a_out);
+    a.bracket_hi = std::max(a_in, a_out);
+    b.angle = angle_of(ray(r.line, r.last + 0.5));
+    const double b_in = angle_of(ray(r.line, r.last)), b_out = angle_of(ray(r.line, r.last + 2.0));
+    b.bracket_lo = std::min(b_in, b_out);
+    b.bracket_hi = std::max(b_in, b_out);
+    widths_px.push_back(r.length());
+    for (int s = r.first; s <= r.last; ++s) {
+      const size_t i = grid.Index(r.line, s);
+      const Eigen::Vector3f& pc = cloud.points_in_camera[i];
+      if (!(pc.z() == pc.z())) continue;
+      const Eigen::Vector3d q = R * pc.cast<double>();
+      pts.emplace_back(q.x(), q.z());
+      raw.emplace_back(pc.x(), pc.z());
+      if (!a.has_point) {
+        a.edge_point = pts.back();
+        a.has_point = true;
+      }
+      b.edge_point = pts.back();
+      b.has_point = true;
+    }
+    if (a.angle > b.angle) std::swap(a, b);
+    lo_side.push_back(a);
+    hi_side.push_back(b);
+  }
+  out.num_points = static_cast<int>(pts.size());
+  out.raw_arc_points_m = raw;
+  if (out.num_points < p.min_points) {
+    out.status = MeasureStatus::kTooFewPoints;
+    return out;
+  }
+  // Turn the section so that its centre direction is +z: the chord AB is then perpendicular to
+  // z and the depth of each arc point is its z (Eq. 20). The paper's variant keeps the camera's
+  // z and takes the width from the pixel count (Eq. 18).
+  double beta_c = 0.0;
+  double mean_dtan = 0.0;
+  auto width_of = [&](const std::vector<double>& lo, const std::vector<double>& hi) {
+    double sum = 0.0;
+    for (size_t i = 0; i < lo.size(); ++i) sum += std::tan(hi[i] - beta_c) - std::tan(lo[i] - beta_c);
+    return sum / static_cast<double>(lo.size());
+  };
+  std::vector<double> b_lo, b_hi;
+  for (size_t i = 0; i < lo_side.size(); ++i) {
+    b_lo.push_back(lo_side[i].angle);
+    b_hi.push_back(hi_side[i].angle);
+  }
+  if (p.align_to_trunk) {
+    std::vector<double> mids;
+    for (size_t i = 0; i < b_lo.size(); ++i) mids.push_back(0.5 * (b_lo[i] + b_hi[i]));
+    beta_c = Median(mids);
+    mean_dtan = width_of(b_lo, b_hi);
+  } else {
+    double n = 0.0;
+    for (double wpx : widths_px) n += wpx;
+    mean_dtan = n / static_cast<double>(widths_px.size()) / f_across;
+  }
+  const double cb = std::cos(beta_c), sb = std::sin(beta_c);
+  for (Eigen::Vector2d& q : pts) q = Eigen::Vector2d(cb * q.x() - sb * q.y(), sb * q.x() + cb * q.y());
+  out.arc_points_m = pts;
+  out.chord_width_px = f_across * mean_dtan;
+
+  auto chord = [&](const std::vector<uint8_t>* keep) {
+    double sum = 0.0;
+    int n = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (!keep || (*keep)[i]) {
+        sum += pts[i].y();
+        ++n;
+      }
+    out.mean_chord_depth_cm = 100.0 * sum / std::max(n, 1);                      // Eq. (20)
+    const double l_tilde = out.mean_chord_depth_cm * mean_dtan;                   // Eq. (22)
+    out.initial_diameter_cm = ChordDiameter(l_tilde, out.mean_chord_depth_cm);   // Eq. (23)
+    return ChordLut::Default(p.model).Query(out.initial_diameter_cm, out.mean_chord_depth_cm);
+  };
+  ChordLutQuery q = chord(nullptr);
+  // Circle fit from the chord solution's circle; its residuals find the points that are not
+  // on the arc (mixed edge pixels, twigs), which are then left out of p~.
+  const double d0 = q.in_range ? q.d_cm / 100.0 : out.initial_diameter_cm / 100.0;
+  const double p_chord = out.mean_chord_depth_cm / 100.0 * (q.in_range ? q.d_cm / out.initial_diameter_cm : 1.0);
+  out.circle = FitCircle(pts, Eigen::Vector2d(0.0, CentreDistance(d0, p_chord)), 0.5 * d0, p.circle);
+  std::vector<uint8_t> keep(pts.size(), 1);
+  if (out.circle.converged) {
+    const double r = 0.5 * out.circle.diameter_m;
+    const double limit = std::max(3.0 * out.circle.robust_sigma_m, 0.003);
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (std::abs((pts[i] - out.circle.centre).norm() - r) > limit) {
+        keep[i] = 0;
+        ++out.num_outliers;
+      }
+    if (out.num_outliers > 0 && out.num_outliers < out.num_points / 2) q = chord(&keep);
+  }
+  // Sub-pixel edges: the tangent from the camera to the circle through each run's outermost
+  // point, kept within the bracket its pixels allow. The circle's centre is the circle fit's
+  // (or, when it failed, where the chord solution puts it). A noise-free arc gets its exact
+  // tangents; on noisy data each run's edge moves within its own bracket.
+  if (p.align_to_trunk && q.in_range) {
+    const bool use_fit = out.circle.converged && out.circle.arc_coverage_deg >= p.min_arc_coverage_deg;
+    for (int iter = 0; iter < (use_fit ? 1 : 3) && q.in_range; ++iter) {
+      Eigen::Vector2d c;
+      if (use_fit) {  // back from the centre-aligned section coordinates
+        const Eigen::Vector2d& f = out.circle.centre;
+        c = Eigen::Vector2d(cb * f.x() + sb * f.y(), -sb * f.x() + cb * f.y());
+      } else {
+        const double p_cm = out.mean_chord_depth_cm * q.d_cm / out.initial_diameter_cm;
+        const double dist = CentreDistance(q.d_cm, p_cm) / 100.0;
+        c = Eigen::Vector2d(dist * std::sin(beta_c), dist * std::cos(beta_c));
+      }
+      const double dist = c.norm(), beta_centre = std::atan2(c.x(), c.y());
+      for (size_t i = 0; i < lo_side.size(); ++i) {
+        for (int side = 0; side < 2; ++side) {
+          const Side& sd = side == 0 ? lo_side[i] : hi_side[i];
+          if (!sd.has_point) continue;
+          const double ratio = (sd.edge_point - c).norm() / dist;
+          if (!(ratio < 1.0)) continue;
+          const double a = std::asin(ratio);
+          const double t = side == 0 ? beta_centre - a : beta_centre + a;
+          (side == 0 ? b_lo[i] : b_hi[i]) = std::clamp(t, sd.bracket_lo, sd.bracket_hi);
+        }
+      }
+      mean_dtan = width_of(b_lo, b_hi);
+      out.chord_width_px = f_across * mean_dtan;
+      q = chord(out.num_outliers > 0 && out.num_outliers < out.num_points / 2 ? &keep : nullptr);
+    }
+  }
+  if (!q.in_range) {
+    out.status = MeasureStatus::kOutOfLut;
+    return out;
+  }
+  out.diameter_cm = q.d_cm;
+  const double p_cm = out.mean_chord_depth_cm * out.diameter_cm / out.initial_diameter_cm;
+  out.centre_distance_m = CentreDistance(out.diameter_cm, p_cm) / 100.0;
+  if (!out.circle.converged || out.circle.arc_coverage_deg < p.min_arc_coverage_deg) {
+    out.status = MeasureStatus::kLowArcCoverage;
+    return out;
+  }
+  out.fit_tolerance_cm = std::max({p.fit_tolerance_abs_cm, p.fit_tolerance_rel * out.diameter_cm,
+                                   p.fit_tolerance_sigmas * 100.0 * out.circle.diameter_sigma_m});
+  if (std::abs(100.0 * out.circle.diameter_m - out.diameter_cm) > out.fit_tolerance_cm) {
+    out.status = MeasureStatus::kFitDisagreement;
+    return out;
+  }
+  out.status = MeasureStatus::kOk;
+  return out;
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,184 @@
+#include "forsense3d/measure/segmentation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void SegmentationParams::Check() const {
+  if (!(eps_trunk > 0.0 && eps_trunk < 1.0))
+    throw std::invalid_argument("SegmentationParams: eps_trunk must be in (0, 1)");
+  if (!(eps_ground > 0.0 && eps_ground < 1.0))
+    throw std::invalid_argument("SegmentationParams: eps_ground must be in (0, 1)");
+  if (!(ground_grow_eps >= eps_ground && ground_grow_eps < 1.0))
+    throw std::invalid_argument("SegmentationParams: ground_grow_eps must be in [eps_ground, 1)");
+  if (!(seed_window_fraction > 0.0 && seed_window_fraction <= 1.0))
+    throw std::invalid_argument("SegmentationParams: seed_window_fraction must be in (0, 1]");
+  if (!(depth_step_abs_m > 0.0) || !(depth_step_rel >= 0.0))
+    throw std::invalid_argument("SegmentationParams: depth steps must be positive");
+  if (max_seed_attempts < 1 || min_region_pixels < 1)
+    throw std::invalid_argument("SegmentationParams: attempts and pixel counts must be >= 1");
+}
+
+int PixelMask::Count() const {
+  int n = 0;
+  for (uint8_t b : data) n += b != 0;
+  return n;
+}
+
+namespace {
+
+// Breadth-first growth over 4-neighbours that pass `accept` and are depth-continuous.
+template <typename Accept>
+PixelMask Grow(const OrganisedCloud& cloud, int su, int sv, const SegmentationParams& p,
+               Accept&& accept) {
+  const int w = cloud.width_px, h = cloud.height_px;
+  PixelMask mask(w, h);
+  std::vector<int> queue;
+  queue.reserve(4096);
+  mask.data[static_cast<size_t>(sv) * w + su] = 1;
+  queue.push_back(sv * w + su);
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head];
+    const int u = i % w, v = i / w;
+    const float z = cloud.points_in_camera[i].z();
+    const float step = static_cast<float>(std::max(p.depth_step_abs_m, p.depth_step_rel * z));
+    const int nu[4] = {u + 1, u - 1, u, u}, nv[4] = {v, v, v + 1, v - 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
+      const int j = nv[k] * w + nu[k];
+      if (mask.data[j]) continue;
+      const float zj = cloud.points_in_camera[j].z();
+      if (!(zj == zj) || std::abs(zj - z) > step) continue;
+      if (!accept(nu[k], nv[k], j)) continue;
+      mask.data[j] = 1;
+      queue.push_back(j);
+    }
+  }
+  return mask;
+}
+
+float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
+  const Eigen::Vector3f& n = normals.normals_in_camera[i];
+  return n.x() == n.x() ? std::abs(n.dot(g)) : -1.0f;  // -1: no normal
+}
+
+}  // namespace
+
+NormalClasses ClassifyNormals(const NormalImage& normals, const Eigen::Vector3d& gravity_down,
+                              const SegmentationParams& p) {
+  p.Check();
+  NormalClasses c{PixelMask(normals.width_px, normals.height_px),
+                  PixelMask(normals.width_px, normals.height_px)};
+  const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
+  for (size_t i = 0; i < normals.normals_in_camera.size(); ++i) {
+    const float d = AbsDot(normals, i, g);
+    if (d < 0.0f) continue;
+    c.trunk.data[i] = d < p.eps_trunk;           // Eq. (4)
+    c.ground.data[i] = d > 1.0 - p.eps_ground;   // Eq. (5)
+  }
+  return c;
+}
+
+GroundSegmentation SegmentGround(const OrganisedCloud& cloud, const NormalImage& normals,
+                                 const NormalClasses& classes, const Eigen::Vector3d& gravity_down,
+                                 const SegmentationParams& p) {
+  p.Check();
+  GroundSegmentation out;
+  out.status = MeasureStatus::kNoGround;
+  out.mask = PixelMask(cloud.width_px, cloud.height_px);
+  // Seed: the ground pixel whose depth is closest to the mean ground depth (seed 001, 2.2).
+  double sum = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < classes.ground.data.size(); ++i)
+    if (classes.ground.data[i]) {
+      sum += cloud.points_in_camera[i].z();
+      ++n;
+    }
+  if (n < p.min_region_pixels) return out;
+  const double mean = sum / n;
+  size_t best = 0;
+  double best_diff = 1e30;
+  for (size_t i = 0; i < classes.ground.data.size(); ++i)
+    if (classes.ground.data[i]) {
+      const double diff = std::abs(cloud.points_in_camera[i].z() - mean);
+      if (diff < best_diff) {
+        best_diff = diff;
+        best = i;
+      }
+    }
+  out.seed = {true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
+  const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
+  const float grow = static_cast<float>(1.0 - p.ground_grow_eps);
+  out.mask = Grow(cloud, out.seed.u_px, out.seed.v_px, p, [&](int, int, int j) {
+    return AbsDot(normals, static_cast<size_t>(j), g) > grow;
+  });
+  if (out.mask.Count() >= p.min_region_pixels) out.status = MeasureStatus::kOk;
+  return out;
+}
+
+TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& normals,
+                               const NormalClasses& classes, const Eigen::Vector3d& gravity_down,
+                               const Plane& ground, const SegmentationParams& p) {
+  p.Check();
+  const int w = cloud.width_px, h = cloud.height_px;
+  TrunkSegmentation out;
+  out.status = MeasureStatus::kNoTrunk;
+  out.mask = PixelMask(w, h);
+  // Central window of M_t pixels, scaled from 500 px at 1440 px (seed 001).
+  const int m = std::max(3, static_cast<int>(std::lround(p.seed_window_fraction * std::min(w, h))));
+  const int u0 = std::max(0, w / 2 - m / 2), u1 = std::min(w - 1, u0 + m - 1);
+  const int v0 = std::max(0, h / 2 - m / 2), v1 = std::min(h - 1, v0 + m - 1);
+  std::vector<std::pair<float, int>> candidates;
+  int valid = 0;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const int i = v * w + u;
+      if (!cloud.valid(u, v)) continue;
+      ++valid;
+      if (classes.trunk.data[i] &&
+          ground.Height(cloud.points_in_camera[i].cast<double>()) > p.min_height_m)
+        candidates.emplace_back(cloud.points_in_camera[i].z(), i);
+    }
+  out.centre_valid_fraction = static_cast<double>(valid) / ((u1 - u0 + 1) * (v1 - v0 + 1));
+  if (candidates.empty()) {
+    if (out.centre_valid_fraction < 0.3) out.status = MeasureStatus::kTooClose;
+    return out;
+  }
+  std::sort(candidates.begin(), candidates.end());
+  const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
+  const float ground_like = static_cast<float>(1.0 - p.eps_ground);
+  PixelMask tried(w, h);
+  auto accept = [&](int, int, int j) {
+    if (AbsDot(normals, static_cast<size_t>(j), g) > ground_like) return false;
+    return ground.Height(cloud.points_in_camera[j].cast<double>()) > p.min_height_m;
+  };
+  for (const auto& [z, i] : candidates) {
+    if (out.attempts >= p.max_seed_attempts) break;
+    if (tried.data[i]) continue;
+    ++out.attempts;
+    const int su = i % w, sv = i / w;
+    PixelMask region = Grow(cloud, su, sv, p, accept);
+    double lo = 1e9, hi = -1e9;
+    int count = 0;
+    for (size_t k = 0; k < region.data.size(); ++k)
+      if (region.data[k]) {
+        tried.data[k] = 1;
+        const double hk = ground.Height(cloud.points_in_camera[k].cast<double>());
+        lo = std::min(lo, hk);
+        hi = std::max(hi, hk);
+        ++count;
+      }
+    if (count >= p.min_region_pixels && hi - lo >= p.min_trunk_span_m) {
+      out.status = MeasureStatus::kOk;
+      out.seed = {true, su, sv};
+      out.mask = std::move(region);
+      out.height_span_m = hi - lo;
+      return out;
+    }
+  }
+  return out;
+}
+
+}  // namespace forsense3d

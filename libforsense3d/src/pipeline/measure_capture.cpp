@@ -1,0 +1,212 @@
+#include "forsense3d/pipeline/measure_capture.hpp"
+
+#include "forsense3d/io/atomic_write.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+using nlohmann::json;
+
+namespace forsense3d {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+double OkOrNan(const SectionResult& s, double v) { return s.status == MeasureStatus::kOk ? v : kNan; }
+
+FrameRow RowOf(const std::string& name, const FrameMeasurement& m) {
+  FrameRow r;
+  r.frame = name;
+  r.status = ToString(m.status);
+  r.detail = m.status_detail;
+  const SectionResult &a = m.sections[0], &b = m.sections[1], &c = m.sections[2];
+  r.d030_cm = OkOrNan(a, a.diameter_cm);
+  r.dbh_cm = OkOrNan(b, b.diameter_cm);
+  r.d270_cm = OkOrNan(c, c.diameter_cm);
+  r.d030_status = ToString(a.status);
+  r.dbh_status = ToString(b.status);
+  r.d270_status = ToString(c.status);
+  const bool fit = b.circle.converged;
+  r.dbh_circle_fit_cm = fit ? 100.0 * b.circle.diameter_m : kNan;
+  r.circle_rms_cm = fit ? 100.0 * b.circle.rms_m : kNan;
+  r.arc_coverage_deg = fit ? b.circle.arc_coverage_deg : kNan;
+  const bool chord = b.initial_diameter_cm > 0.0;
+  r.dbh_d_tilde_cm = chord ? b.initial_diameter_cm : kNan;
+  r.dbh_p_tilde_cm = chord ? b.mean_chord_depth_cm : kNan;
+  r.dbh_width_px = chord ? b.chord_width_px : kNan;
+  r.distance_m = b.centre_distance_m > 0.0 ? b.centre_distance_m : kNan;
+  r.lean_deg = m.orientation.status == MeasureStatus::kOk ? m.lean_deg : kNan;
+  r.gravity = ToString(m.gravity.origin);
+  r.time_ms = m.timings.total_ms;
+  return r;
+}
+
+std::string Num(double v, int digits) {
+  if (!std::isfinite(v)) return "";
+  std::ostringstream ss;
+  ss << std::fixed << std::setprecision(digits) << v;
+  return ss.str();
+}
+
+json JNum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string CsvText(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+CaptureMeasurement MeasureCapture(const Capture& capture, const MeasureOptions& options,
+                                  const std::function<void(int, int)>& progress) {
+  CaptureMeasurement out;
+  const int n = static_cast<int>(capture.frames.size());
+  std::vector<double> d030, dbh, d270, lean;
+  int ok = 0;
+  for (int i = 0; i < n; ++i) {
+    const FrameInfo& f = capture.frames[static_cast<size_t>(i)];
+    try {
+      const DepthImage depth = ReadDepthFrame(capture, static_cast<size_t>(i));
+      const FrameMeasurement m = MeasureFrame(depth, capture.info.depth,
+                                              capture.Gravity(static_cast<size_t>(i)),
+                                              options.frame, capture.info.rgb);
+      FrameRow row = RowOf(f.name, m);
+      if (m.status == MeasureStatus::kOk) {
+        // A frame that is not ok is never averaged into a tree's value.
+        ++ok;
+        d030.push_back(row.d030_cm);
+        dbh.push_back(row.dbh_cm);
+        d270.push_back(row.d270_cm);
+        lean.push_back(row.lean_deg);
+      }
+      out.frames.push_back(std::move(row));
+    } catch (const CaptureError& e) {
+      FrameRow row;
+      row.frame = f.name;
+      row.status = "unreadable_frame";
+      row.detail = e.what();
+      row.d030_cm = row.dbh_cm = row.d270_cm = kNan;
+      row.dbh_circle_fit_cm = row.circle_rms_cm = row.arc_coverage_deg = kNan;
+      row.dbh_d_tilde_cm = row.dbh_p_tilde_cm = row.dbh_width_px = kNan;
+      row.distance_m = row.lean_deg = kNan;
+      out.frames.push_back(std::move(row));
+      ++out.num_unreadable;
+    }
+    if (progress) progress(i + 1, n);
+  }
+  TreeRow t;
+  t.n_frames = n - out.num_unreadable;
+  t.n_frames_ok = ok;
+  t.d030 = AggregateIqr(d030, options.rule, options.iqr_k);
+  t.dbh = AggregateIqr(dbh, options.rule, options.iqr_k);
+  t.d270 = AggregateIqr(d270, options.rule, options.iqr_k);
+  t.lean = AggregateIqr(lean, options.rule, options.iqr_k);
+  t.straightness_2d = kNan;
+  t.straightness_3d = kNan;
+  t.quality = ok == 0 ? "no_ok_frames" : ok < 3 ? "few_frames" : "good";
+  out.trees.push_back(t);
+  return out;
+}
+
+std::string OptionsToJson(const MeasureOptions& o) {
+  const FrameParams& f = o.frame;
+  json j;
+  j["aggregate"] = {{"rule", o.rule == AggregateRule::kMedian ? "median"
+                             : o.rule == AggregateRule::kMean ? "mean" : "minimum"},
+                    {"iqr_k", o.iqr_k}};
+  j["upsample_to_rgb"] = f.upsample_to_rgb;
+  j["normals"] = {{"step_px", f.normals.step_px}, {"smooth_radius_px", f.normals.smooth_radius_px},
+                  {"max_relative_spread", f.normals.max_relative_spread}};
+  j["ground_plane"] = {{"distance_threshold_m", f.ground.distance_threshold_m},
+                       {"max_iterations", f.ground.max_iterations},
+                       {"max_tilt_deg", f.ground.max_tilt_deg}};
+  const SegmentationParams& s = f.segmentation;
+  j["segmentation"] = {{"eps_trunk", s.eps_trunk}, {"eps_ground", s.eps_ground},
+                       {"seed_window_fraction", s.seed_window_fraction},
+                       {"depth_step_abs_m", s.depth_step_abs_m},
+                       {"depth_step_rel", s.depth_step_rel}, {"min_height_m", s.min_height_m},
+                       {"min_trunk_span_m", s.min_trunk_span_m}};
+  j["orientation"] = {{"stripes_bottom_m", f.orientation.stripes_bottom_m},
+                      {"stripe_height_m", f.orientation.stripe_height_m},
+                      {"num_stripes", f.orientation.num_stripes}};
+  const SectionParams& c = f.section;
+  j["section"] = {{"model", ToString(c.model)}, {"align_to_trunk", c.align_to_trunk},
+                  {"band_half_height_m", c.band_half_height_m},
+                  {"min_arc_coverage_deg", c.min_arc_coverage_deg},
+                  {"fit_tolerance_abs_cm", c.fit_tolerance_abs_cm},
+                  {"fit_tolerance_rel", c.fit_tolerance_rel},
+                  {"fit_tolerance_sigmas", c.fit_tolerance_sigmas}};
+  return j.dump(2);
+}
+
+void WriteMeasurement(const std::string& dir, const std::string& capture_path,
+                      const CaptureMeasurement& m, const MeasureOptions& options) {
+  std::ostringstream frames;
+  frames << "frame,tree_id,method,status,d030_cm,dbh_cm,d270_cm,dbh_circle_fit_cm,circle_rms_cm,"
+            "arc_coverage_deg,distance_m,lean_deg,d030_status,dbh_status,d270_status,"
+            "dbh_d_tilde_cm,dbh_p_tilde_cm,dbh_width_px,gravity,time_ms,detail\n";
+  json jframes = json::array();
+  for (const FrameRow& r : m.frames) {
+    frames << CsvText(r.frame) << ',' << r.tree_id << ',' << r.method << ',' << r.status << ','
+           << Num(r.d030_cm, 2) << ',' << Num(r.dbh_cm, 2) << ',' << Num(r.d270_cm, 2) << ','
+           << Num(r.dbh_circle_fit_cm, 2) << ',' << Num(r.circle_rms_cm, 3) << ','
+           << Num(r.arc_coverage_deg, 1) << ',' << Num(r.distance_m, 3) << ','
+           << Num(r.lean_deg, 2) << ',' << r.d030_status << ',' << r.dbh_status << ','
+           << r.d270_status << ',' << Num(r.dbh_d_tilde_cm, 3) << ',' << Num(r.dbh_p_tilde_cm, 3)
+           << ',' << Num(r.dbh_width_px, 2) << ',' << r.gravity << ',' << Num(r.time_ms, 1) << ','
+           << CsvText(r.detail) << '\n';
+    jframes.push_back({{"frame", r.frame}, {"tree_id", r.tree_id}, {"method", r.method},
+                       {"status", r.status}, {"detail", r.detail},
+                       {"d030_cm", JNum(r.d030_cm)}, {"dbh_cm", JNum(r.dbh_cm)},
+                       {"d270_cm", JNum(r.d270_cm)}, {"d030_status", r.d030_status},
+                       {"dbh_status", r.dbh_status}, {"d270_status", r.d270_status},
+                       {"dbh_circle_fit_cm", JNum(r.dbh_circle_fit_cm)},
+                       {"circle_rms_cm", JNum(r.circle_rms_cm)},
+                       {"arc_coverage_deg", JNum(r.arc_coverage_deg)},
+                       {"dbh_d_tilde_cm", JNum(r.dbh_d_tilde_cm)},
+                       {"dbh_p_tilde_cm", JNum(r.dbh_p_tilde_cm)},
+                       {"dbh_width_px", JNum(r.dbh_width_px)}, {"distance_m", JNum(r.distance_m)},
+                       {"lean_deg", JNum(r.lean_deg)}, {"gravity", r.gravity},
+                       {"time_ms", r.time_ms}});
+  }
+  std::ostringstream trees;
+  trees << "tree_id,method,n_frames,n_frames_ok,d030_cm,dbh_cm,d270_cm,straightness_2d,"
+           "straightness_3d,lean_deg,quality,dbh_n_used,dbh_n_dropped,dbh_spread_cm\n";
+  json jtrees = json::array();
+  for (const TreeRow& t : m.trees) {
+    trees << t.tree_id << ',' << t.method << ',' << t.n_frames << ',' << t.n_frames_ok << ','
+          << Num(t.d030.value, 2) << ',' << Num(t.dbh.value, 2) << ',' << Num(t.d270.value, 2)
+          << ',' << Num(t.straightness_2d, 4) << ',' << Num(t.straightness_3d, 4) << ','
+          << Num(t.lean.value, 2) << ',' << t.quality << ',' << t.dbh.num_used << ','
+          << t.dbh.num_dropped << ',' << Num(t.dbh.spread, 2) << '\n';
+    auto agg = [](const Aggregate& a) {
+      return json{{"value", JNum(a.value)}, {"n_used", a.num_used}, {"n_dropped", a.num_dropped},
+                  {"spread", JNum(a.spread)}};
+    };
+    jtrees.push_back({{"tree_id", t.tree_id}, {"method", t.method}, {"n_frames", t.n_frames},
+                      {"n_frames_ok", t.n_frames_ok}, {"d030_cm", agg(t.d030)},
+                      {"dbh_cm", agg(t.dbh)}, {"d270_cm", agg(t.d270)},
+                      {"straightness_2d", JNum(t.straightness_2d)},
+                      {"straightness_3d", JNum(t.straightness_3d)}, {"lean_deg", agg(t.lean)},
+                      {"quality", t.quality}});
+  }
+  json results;
+  results["capture"] = capture_path;
+  results["parameters"] = json::parse(OptionsToJson(options));
+  results["frames"] = jframes;
+  results["trees"] = jtrees;
+  results["num_unreadable_frames"] = m.num_unreadable;
+  const std::filesystem::path d(dir);
+  WriteFileAtomic((d / "frames.csv").string(), frames.str());
+  WriteFileAtomic((d / "trees.csv").string(), trees.str());
+  WriteFileAtomic((d / "results.json").string(), results.dump(2) + "\n");
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,98 @@
+// forsense3d measure CAPTURE: per-frame and per-tree stem measurements.
+#include "commands.hpp"
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+namespace forsense3d::tools {
+namespace {
+
+struct MeasureCliOptions {
+  std::string capture;
+  std::string out;
+  std::string method = "3d";
+  std::string model = "ray";
+  bool upsample = false;
+  bool no_align = false;
+  bool quiet = false;
+};
+
+std::string Cm(double v) {
+  if (!std::isfinite(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f", v);
+  return buf;
+}
+
+int RunMeasure(const MeasureCliOptions& opt) {
+  if (opt.method != "3d" && opt.method != "all") {
+    PrintError("measure: --method " + opt.method + " is not available in this version (use 3d)");
+    return 2;
+  }
+  Capture cap;
+  try {
+    cap = OpenCapture(opt.capture);
+  } catch (const CaptureError& e) {
+    PrintError(e.what());
+    return 1;
+  }
+  MeasureOptions options;
+  options.frame.section.model = ParseChordModel(opt.model);
+  options.frame.section.align_to_trunk = !opt.no_align;
+  options.frame.upsample_to_rgb = opt.upsample;
+  if (opt.upsample && !cap.info.rgb) {
+    PrintError(opt.capture + "/capture.json: --upsample needs rgb intrinsics, and there are none");
+    return 1;
+  }
+  const bool show = !opt.quiet && cap.frames.size() > 1;
+  const CaptureMeasurement m = MeasureCapture(cap, options, [&](int done, int total) {
+    if (show) std::fprintf(stderr, "measuring frame %d/%d\r", done, total);
+    if (show && done == total) std::fprintf(stderr, "\n");
+  });
+  for (const FrameRow& r : m.frames)
+    if (r.status == "unreadable_frame") PrintError(r.detail + " (frame skipped)");
+  if (!opt.out.empty()) {
+    WriteMeasurement(opt.out, opt.capture, m, options);
+    std::printf("wrote %s/frames.csv, trees.csv, results.json\n", opt.out.c_str());
+  }
+  std::printf("%-5s %-6s %6s %6s %8s %8s %8s %8s  %s\n", "tree", "method", "frames", "ok",
+              "d030_cm", "dbh_cm", "d270_cm", "lean_deg", "quality");
+  for (const TreeRow& t : m.trees)
+    std::printf("%-5d %-6s %6d %6d %8s %8s %8s %8s  %s\n", t.tree_id, t.method.c_str(), t.n_frames,
+                t.n_frames_ok, Cm(t.d030.value).c_str(), Cm(t.dbh.value).c_str(),
+                Cm(t.d270.value).c_str(), Cm(t.lean.value).c_str(), t.quality.c_str());
+  if (m.trees.size() == 1 && m.trees[0].n_frames_ok == 0) {
+    // Say why: the most common status among the frames.
+    std::printf("no frame could be measured; first frame: %s (%s)\n", m.frames[0].status.c_str(),
+                m.frames[0].detail.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddMeasureCommand(CLI::App& app) {
+  auto opt = std::make_shared<MeasureCliOptions>();
+  CLI::App* cmd = app.add_subcommand("measure", "Measure the stem diameters in a capture");
+  cmd->add_option("capture", opt->capture, "Capture folder")->required();
+  cmd->add_option("--out", opt->out, "Write frames.csv, trees.csv and results.json here");
+  cmd->add_option("--method", opt->method, "3d (point cloud), 2d (depth image) or all");
+  cmd->add_option("--model", opt->model, "LUT forward model: ray (default) or paper");
+  cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
+  cmd->add_flag("--no-align", opt->no_align,
+                "Measure without rotating the trunk upright (the paper's comparison)");
+  cmd->add_flag("--quiet", opt->quiet, "No progress output");
+  cmd->callback([opt]() {
+    const int rc = RunMeasure(*opt);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace forsense3d::tools
