@@ -26,6 +26,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP)
 find_package(Ceres REQUIRED)
+find_package(CLI11 REQUIRED)
 # Only the components the library uses, to keep configuring and linking light.
 find_package(PCL REQUIRED COMPONENTS common features search sample_consensus segmentation kdtree)
 
@@ -33,6 +34,7 @@ add_subdirectory(libforsense3d)
 add_subdirectory(datasets)
 add_subdirectory(viz)
 add_subdirectory(tools)
+add_subdirectory(benchmarks)
 
 if(FORSENSE3D_BUILD_TESTS)
   enable_testing()

@@ -1,4 +1,3 @@
-find_package(CLI11 REQUIRED)
 add_executable(forsense3d_cli
   main.cpp
   cmd_info.cpp

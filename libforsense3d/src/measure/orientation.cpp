@@ -24,8 +24,8 @@ double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
 namespace {
 
 // Least-squares 3D line (Eq. 8): centroid and principal direction.
-bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Eigen::Vector3d* dir,
-             double* rms) {
+bool FitLineOnce(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point,
+                 Eigen::Vector3d* dir, double* rms) {
   if (pts.size() < 2) return false;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : pts) c += p;
@@ -37,6 +37,23 @@ bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Ei
   *dir = es.eigenvectors().col(2);
   *rms = std::sqrt(std::max(0.0, es.eigenvalues()(0) + es.eigenvalues()(1)));
   return es.eigenvalues()(2) > 0.0;
+}
+
+// The least-squares line, refitted without the points more than 2.5 RMS from it (centre
+// pixels of runs that a twig, a hole or a mixed edge pixel moved).
+bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Eigen::Vector3d* dir,
+             double* rms) {
+  if (!FitLineOnce(pts, point, dir, rms)) return false;
+  for (int iter = 0; iter < 2; ++iter) {
+    std::vector<Eigen::Vector3d> kept;
+    for (const auto& p : pts) {
+      const Eigen::Vector3d d = p - *point;
+      if ((d - d.dot(*dir) * *dir).norm() <= 2.5 * *rms + 1e-4) kept.push_back(p);
+    }
+    if (kept.size() < 2 || kept.size() == pts.size()) break;
+    if (!FitLineOnce(kept, point, dir, rms)) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -52,7 +69,11 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   std::vector<std::vector<Eigen::Vector3d>> stripe_pts(params.num_stripes);
   std::vector<Eigen::Vector2i> all_px;
   std::vector<Eigen::Vector3d> all_pts;
-  for (const Run& run : LongestRuns(grid, trunk.data)) {
+  // Runs bridge short gaps without depth (dropouts inside the trunk).
+  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
+  for (size_t i = 0; i < no_depth.size(); ++i)
+    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
+  for (const Run& run : LongestRuns(grid, trunk.data, &no_depth, kMaxRunGapPx)) {
     // The centre pixel of the run, or the valid pixel nearest to it.
     int u = -1, v = -1;
     for (int off = 0; off <= run.length() / 2 && u < 0; ++off)

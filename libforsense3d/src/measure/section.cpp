@@ -63,7 +63,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
   for (size_t i = 0; i < no_depth.size(); ++i)
     no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-  for (const Run& run : LongestRuns(grid, in.trunk->data, &no_depth, 8)) {
+  for (const Run& run : LongestRuns(grid, in.trunk->data, &no_depth, kMaxRunGapPx)) {
     for (int off = 0; off <= run.length() / 2; ++off) {
       bool found = false;
       for (int s : {run.centre() - off, run.centre() + off}) {

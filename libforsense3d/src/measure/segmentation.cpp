@@ -64,6 +64,36 @@ float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
   return n.x() == n.x() ? std::abs(n.dot(g)) : -1.0f;  // -1: no normal
 }
 
+// Flood fill of the pixels without depth that touch the window [u0, u1] x [v0, v1]; true when
+// it reaches the image border that gravity points to.
+bool EmptyRegionReachesGroundSide(const OrganisedCloud& cloud, const Eigen::Vector3d& g, int u0,
+                                  int v0, int u1, int v1) {
+  const int w = cloud.width_px, h = cloud.height_px;
+  const bool rows = std::abs(g.y()) >= std::abs(g.x());
+  const bool positive = rows ? g.y() > 0.0 : g.x() > 0.0;
+  std::vector<uint8_t> seen(static_cast<size_t>(w) * h, 0);
+  std::vector<int> queue;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u)
+      if (!cloud.valid(u, v)) {
+        seen[static_cast<size_t>(v) * w + u] = 1;
+        queue.push_back(v * w + u);
+      }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int u = queue[head] % w, v = queue[head] / w;
+    if (rows ? (positive ? v == h - 1 : v == 0) : (positive ? u == w - 1 : u == 0)) return true;
+    const int nu[4] = {u + 1, u - 1, u, u}, nv[4] = {v, v, v + 1, v - 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
+      const size_t j = static_cast<size_t>(nv[k]) * w + nu[k];
+      if (seen[j] || cloud.valid(nu[k], nv[k])) continue;
+      seen[j] = 1;
+      queue.push_back(static_cast<int>(j));
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 NormalClasses ClassifyNormals(const NormalImage& normals, const Eigen::Vector3d& gravity_down,
@@ -143,7 +173,12 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
     }
   out.centre_valid_fraction = static_cast<double>(valid) / ((u1 - u0 + 1) * (v1 - v0 + 1));
   if (candidates.empty()) {
-    if (out.centre_valid_fraction < 0.3) out.status = MeasureStatus::kTooClose;
+    // No depth in the middle of the view. If that empty region reaches the image border on
+    // the ground side, something too close for the sensor blocks the view all the way down:
+    // sky or open space ends at the horizon, above the ground that is in view.
+    if (out.centre_valid_fraction < 0.3 && EmptyRegionReachesGroundSide(cloud, gravity_down,
+                                                                        u0, v0, u1, v1))
+      out.status = MeasureStatus::kTooClose;
     return out;
   }
   std::sort(candidates.begin(), candidates.end());

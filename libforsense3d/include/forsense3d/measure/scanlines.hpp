@@ -41,6 +41,9 @@ struct ScanGrid {
   }
 };
 
+/// Gaps without depth up to this long (dropout holes) do not split a trunk run.
+inline constexpr int kMaxRunGapPx = 8;
+
 /// A maximal run of mask pixels on one scan line: positions [first, last].
 struct Run {
   int line = 0;

@@ -78,8 +78,9 @@ struct TrunkSegmentation {
 /// Trunk seed and region: grows from the nearest trunk-condition pixel of the central M_t
 /// window over depth-continuous pixels that are above the ground plane and not ground-like.
 /// A region that spans less than min_trunk_span_m of height (a bush, a stone) is rejected and
-/// the next-nearest seed outside it is tried. A central window mostly without depth gives
-/// kTooClose.
+/// the next-nearest seed outside it is tried. A central window mostly without depth, whose
+/// empty region reaches the image border on the ground side (something unmeasurably close
+/// hides everything down to the frame edge), gives kTooClose.
 TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& normals,
                                const NormalClasses& classes, const Eigen::Vector3d& gravity_down,
                                const Plane& ground, const SegmentationParams& params = {});

@@ -1,0 +1,239 @@
+// Accuracy of the point-cloud method on synthetic frames with known truth.
+//
+//   build/benchmarks/accuracy_3d [--frames N] [--seed S] [--csv FILE]
+//
+// Random single frames: D455 848x480 (portrait and landscape) and iPhone LiDAR (portrait),
+// surface distances 0.5-5 m (iPhone 0.25-5 m), camera pitch and roll up to 25 degrees,
+// diameters 10-90 cm, sensor noise, taper, bark, lean up to 3 degrees and mild ellipticity
+// (e <= 0.02). Each frame is measured with chord + paper LUT, chord + ray-exact LUT, and the
+// circle fit; the tables give MAE, RMSE and bias (cm) per height, per sensor and per distance.
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/io/preview.hpp"
+#include "forsense3d/measure/frame.hpp"
+#include "forsense3d/synth/generate.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+using namespace forsense3d;
+
+namespace {
+
+struct Sample {
+  std::string sensor;
+  double distance_m = 0, d_true[3] = {0, 0, 0};
+  double tilt_deg = 0;
+  // Per method (0 paper, 1 ray, 2 circle) and height: the estimate, NaN when not ok.
+  double est[3][3];
+  std::string status_ray, status_paper;
+};
+
+struct Stats {
+  int n = 0;
+  double sum = 0, sum_abs = 0, sum_sq = 0;
+  void Add(double e) {
+    ++n;
+    sum += e;
+    sum_abs += std::abs(e);
+    sum_sq += e * e;
+  }
+};
+
+synth::Scene RandomScene(Random& rng, int index, std::string* sensor_label, double* surface_m,
+                         double* tilt) {
+  synth::Scene s;
+  s.seed = 1000 + static_cast<uint64_t>(index);
+  synth::StemSpec st;
+  st.dbh_m = rng.Uniform(0.10, 0.90);
+  st.taper_cm_per_m = rng.Uniform(0.5, 1.5);
+  st.bark.amplitude_m = rng.Uniform(0.001, 0.003);
+  st.bark.ridges = static_cast<int>(rng.Uniform(16, 40));
+  st.ellipticity = rng.Uniform(0.0, 0.02);
+  st.ellipse_azimuth_deg = rng.Uniform(0, 180);
+  st.lean_deg = rng.Uniform(0, 3);
+  st.lean_azimuth_deg = rng.Uniform(0, 360);
+  st.height_m = 10.0;
+  s.stems.push_back(st);
+  s.ground.roughness_m = 0.01;
+  s.ground.slope_deg = rng.Uniform(0, 5);
+  s.ground.slope_azimuth_deg = rng.Uniform(0, 360);
+  const int kind = index % 3;
+  const bool iphone = kind == 2;
+  s.camera.sensor = iphone ? "iphone-lidar" : "d455-848x480";
+  s.camera.portrait = kind != 1;
+  *sensor_label = iphone ? "iphone" : kind == 0 ? "d455-portrait" : "d455-landscape";
+  *surface_m = rng.Uniform(iphone ? 0.25 : 0.5, 5.0);
+  s.camera.distance_m = *surface_m + st.dbh_m / 2;
+  s.camera.height_m = rng.Uniform(1.2, 1.6);
+  s.camera.pitch_deg = rng.Uniform(-25, 25);
+  s.camera.roll_deg = rng.Uniform(-25, 25);
+  s.camera.azimuth_deg = rng.Uniform(0, 360);
+  *tilt = std::max(std::abs(s.camera.pitch_deg), std::abs(s.camera.roll_deg));
+  return s;
+}
+
+const char* kMethods[3] = {"chord+paper LUT", "chord+ray LUT", "circle fit"};
+const char* kHeights[3] = {"D0.3", "DBH", "D2.7"};
+
+void PrintTable(const char* title, const std::vector<Sample>& samples,
+                const std::function<std::string(const Sample&)>& group) {
+  std::map<std::string, Stats> st[3][3];
+  std::map<std::string, int> total, ok;
+  for (const Sample& s : samples) {
+    const std::string g = group(s);
+    ++total[g];
+    ok[g] += s.status_ray == "ok";
+    for (int m = 0; m < 3; ++m)
+      for (int h = 0; h < 3; ++h)
+        if (std::isfinite(s.est[m][h])) st[m][h][g].Add(s.est[m][h] - s.d_true[h]);
+  }
+  std::printf("\n%s\n", title);
+  std::printf("| group | frames | ok (ray) | height | method | n | MAE cm | RMSE cm | bias cm |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& [g, n] : total)
+    for (int h = 0; h < 3; ++h)
+      for (int m = 0; m < 3; ++m) {
+        const Stats& x = st[m][h][g];
+        if (x.n == 0) continue;
+        std::printf("| %s | %d | %d | %s | %s | %d | %.2f | %.2f | %+.2f |\n", g.c_str(), n, ok[g],
+                    kHeights[h], kMethods[m], x.n, x.sum_abs / x.n, std::sqrt(x.sum_sq / x.n),
+                    x.sum / x.n);
+      }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Accuracy of the point-cloud stem measurement on synthetic frames"};
+  int frames = 360;
+  uint64_t seed = 2026;
+  std::string csv;
+  int explain = -1;
+  app.add_option("--frames", frames, "Number of frames (a third per sensor setup)");
+  app.add_option("--explain", explain, "Print the stages of this frame index and write its "
+                                       "depth to explain.png");
+  app.add_option("--seed", seed, "Seed of the random scenes");
+  app.add_option("--csv", csv, "Also write one row per frame here");
+  CLI11_PARSE(app, argc, argv);
+
+  Random rng(seed);
+  std::vector<Sample> samples;
+  const auto t0 = std::chrono::steady_clock::now();
+  FrameParams ray, paper;
+  ray.section.model = ChordModel::kRayExact;
+  paper.section.model = ChordModel::kPaper;
+  for (int i = 0; i < frames; ++i) {
+    Sample s;
+    double surface = 0;
+    const synth::Scene scene = RandomScene(rng, i, &s.sensor, &surface, &s.tilt_deg);
+    s.distance_m = surface;
+    const synth::CaptureSynthesizer synth(scene);
+    const synth::SyntheticFrame f = synth.RenderFrame(0);
+    const std::vector<TreeTruth> truth = synth.TreeTruths();
+    s.d_true[0] = truth[0].d030_cm;
+    s.d_true[1] = truth[0].dbh_cm;
+    s.d_true[2] = truth[0].d270_cm;
+    const FrameMeasurement mr = MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, ray);
+    const FrameMeasurement mp =
+        MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, paper);
+    s.status_ray = ToString(mr.status);
+    s.status_paper = ToString(mp.status);
+    for (int h = 0; h < 3; ++h) {
+      const SectionResult& r = mr.sections[h];
+      const SectionResult& p = mp.sections[h];
+      s.est[0][h] = p.status == MeasureStatus::kOk ? p.diameter_cm : NAN;
+      s.est[1][h] = r.status == MeasureStatus::kOk ? r.diameter_cm : NAN;
+      s.est[2][h] = r.status == MeasureStatus::kOk ? 100.0 * r.circle.diameter_m : NAN;
+    }
+    if (i == explain) {
+      std::printf("frame %d: %s surface %.2f m tilt %.1f lean truth %.1f status %s; ground %d px, "
+                  "trunk %d px (seed %d,%d), lean %.2f, gravity %s, scan %s\n",
+                  i, s.sensor.c_str(), s.distance_m, s.tilt_deg, truth[0].lean_deg,
+                  ToString(mr.status), mr.ground_region.mask.Count(), mr.trunk.mask.Count(),
+                  mr.trunk.seed.u_px, mr.trunk.seed.v_px, mr.lean_deg,
+                  ToString(mr.gravity.origin), mr.scan_axis == ScanAxis::kRows ? "rows" : "cols");
+      for (const StripeLine& sl : mr.orientation.stripes)
+        std::printf("  stripe %.1f: %d points, used %d, dir %.3f %.3f %.3f rms %.1f mm\n",
+                    sl.bottom_m, sl.num_points, sl.used, sl.direction_in_camera.x(),
+                    sl.direction_in_camera.y(), sl.direction_in_camera.z(), 1000 * sl.rms_m);
+      std::printf("  gravity %.3f %.3f %.3f plane n %.3f %.3f %.3f tilt %.1f\n",
+                  mr.gravity.down_in_camera.x(), mr.gravity.down_in_camera.y(),
+                  mr.gravity.down_in_camera.z(), mr.ground.plane.normal_up.x(),
+                  mr.ground.plane.normal_up.y(), mr.ground.plane.normal_up.z(), mr.ground.tilt_deg);
+      for (int h = 0; h < 3; ++h) {
+        const SectionResult& r = mr.sections[h];
+        std::printf("  %s true %.2f: %s d %.2f circle %.2f (cov %.0f rms %.1f mm) d~ %.2f p~ %.1f "
+                    "N %.1f lines %d cut %d pts %d out %d band %.3f\n",
+                    kHeights[h], s.d_true[h], ToString(r.status), r.diameter_cm,
+                    100 * r.circle.diameter_m, r.circle.arc_coverage_deg, 1000 * r.circle.rms_m,
+                    r.initial_diameter_cm, r.mean_chord_depth_cm, r.chord_width_px,
+                    r.num_scanlines, r.num_cut_scanlines, r.num_points, r.num_outliers,
+                    r.band_half_height_m);
+      }
+      WriteDepthPreviewPng(f.depth, "explain.png");
+      DepthImage mask(f.depth.width_px, f.depth.height_px);
+      for (size_t k = 0; k < mask.depth_m.size(); ++k)
+        mask.depth_m[k] = mr.trunk.mask.data.empty() ? 0.0f
+                          : mr.trunk.mask.data[k] ? 1.0f
+                          : mr.ground_region.mask.data[k] ? 2.0f : 0.0f;
+      WriteDepthPreviewPng(mask, "explain_mask.png");
+    }
+    samples.push_back(s);
+    if (i % 20 == 0 || i + 1 == frames)
+      std::fprintf(stderr, "frame %d/%d\r", i + 1, frames);
+  }
+  std::fprintf(stderr, "\n");
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("accuracy_3d: %d frames, seed %llu, %.0f s\n", frames,
+              static_cast<unsigned long long>(seed), secs);
+  std::map<std::string, int> statuses;
+  for (const Sample& s : samples) ++statuses[s.status_ray];
+  std::printf("frame statuses (ray LUT):");
+  for (const auto& [k, v] : statuses) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\n");
+  PrintTable("All frames", samples, [](const Sample&) { return std::string("all"); });
+  PrintTable("Per sensor", samples, [](const Sample& s) { return s.sensor; });
+  PrintTable("Per surface distance", samples, [](const Sample& s) {
+    return s.distance_m < 1.0 ? std::string("0.25-1 m")
+           : s.distance_m < 2.0 ? std::string("1-2 m")
+           : s.distance_m < 3.0 ? std::string("2-3 m")
+                                : std::string("3-5 m");
+  });
+  // The targets: DBH MAE <= 0.5 cm for D455 up to 3 m and iPhone over 0.25-5 m.
+  std::vector<Sample> d455_3m, iphone;
+  for (const Sample& s : samples) {
+    if (s.sensor != "iphone" && s.distance_m <= 3.0) d455_3m.push_back(s);
+    if (s.sensor == "iphone") iphone.push_back(s);
+  }
+  PrintTable("Target sets (D455 up to 3 m; iPhone 0.25-5 m)", [&] {
+    std::vector<Sample> v = d455_3m;
+    v.insert(v.end(), iphone.begin(), iphone.end());
+    return v;
+  }(), [](const Sample& s) { return s.sensor == "iphone" ? std::string("iphone 0.25-5 m")
+                                                         : std::string("d455 <= 3 m"); });
+  if (!csv.empty()) {
+    std::ofstream out(csv);
+    out << "sensor,distance_m,tilt_deg,status_ray,status_paper";
+    for (int h = 0; h < 3; ++h) out << ',' << kHeights[h] << "_true";
+    for (int m = 0; m < 3; ++m)
+      for (int h = 0; h < 3; ++h) out << ",m" << m << '_' << kHeights[h];
+    out << '\n';
+    for (const Sample& s : samples) {
+      out << s.sensor << ',' << s.distance_m << ',' << s.tilt_deg << ',' << s.status_ray << ','
+          << s.status_paper;
+      for (int h = 0; h < 3; ++h) out << ',' << s.d_true[h];
+      for (int m = 0; m < 3; ++m)
+        for (int h = 0; h < 3; ++h) out << ',' << s.est[m][h];
+      out << '\n';
+    }
+  }
+  return 0;
+}

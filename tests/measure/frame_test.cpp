@@ -1,0 +1,166 @@
+#include "forsense3d/measure/frame.hpp"
+
+#include "forsense3d/synth/generate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace forsense3d {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+synth::Scene Cylinder(double diameter_m, double surface_distance_m, const char* sensor,
+                      bool portrait = false) {
+  synth::Scene s;
+  synth::StemSpec st;
+  st.dbh_m = diameter_m;
+  st.taper_cm_per_m = 0.0;
+  st.height_m = 12.0;
+  s.stems.push_back(st);
+  s.camera.sensor = sensor;
+  s.camera.portrait = portrait;
+  s.camera.distance_m = surface_distance_m + diameter_m / 2;
+  s.noise.model = synth::NoiseSpec::Model::kNone;
+  return s;
+}
+
+FrameMeasurement Measure(const synth::Scene& scene, const FrameParams& params = {},
+                         bool noisy = false) {
+  const synth::CaptureSynthesizer synth(scene);
+  const synth::SyntheticFrame f = synth.RenderFrame(0);
+  return MeasureFrame(noisy ? f.depth : f.exact.depth, synth.intrinsics(), f.gravity_in_camera,
+                      params);
+}
+
+TEST(MeasureFrame, NoiseFreeUprightCylindersWithinOneMillimetre) {
+  for (double d : {0.10, 0.30, 0.60, 0.90}) {
+    for (double dist : {0.5, 1.0, 2.5, 5.0}) {
+      SCOPED_TRACE(::testing::Message() << "d " << d << " m at " << dist << " m");
+      const FrameMeasurement m = Measure(Cylinder(d, dist, "d455-848x480"));
+      ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
+      EXPECT_NEAR(m.sections[1].diameter_cm, 100.0 * d, 0.1);
+      EXPECT_NEAR(m.lean_deg, 0.0, 0.2);
+    }
+  }
+}
+
+TEST(MeasureFrame, NoiseFreeCylinderSeenByAnIphone) {
+  const FrameMeasurement m = Measure(Cylinder(0.25, 1.0, "iphone-lidar", true));
+  ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
+  EXPECT_NEAR(m.sections[1].diameter_cm, 25.0, 0.1);
+  EXPECT_EQ(m.scan_axis, ScanAxis::kColumns);  // portrait: columns cross the stem
+}
+
+TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
+  // 20 degrees towards the camera and 20 degrees sideways.
+  synth::Scene s = Cylinder(0.30, 2.0, "d455-848x480", true);
+  const double tx = std::tan(20.0 * kDeg), ty = std::tan(20.0 * kDeg);
+  s.stems[0].lean_deg = std::atan(std::hypot(tx, ty)) / kDeg;
+  s.stems[0].lean_azimuth_deg = std::atan2(-ty, tx) / kDeg;  // camera at -y
+  const FrameMeasurement aligned = Measure(s);
+  ASSERT_EQ(aligned.status, MeasureStatus::kOk) << aligned.status_detail;
+  EXPECT_NEAR(aligned.lean_deg, s.stems[0].lean_deg, 0.5);
+  for (int h = 0; h < 3; ++h) {
+    if (aligned.sections[h].status != MeasureStatus::kOk) continue;
+    EXPECT_NEAR(aligned.sections[h].diameter_cm, 30.0, 0.2) << "height " << h;
+  }
+  FrameParams raw;
+  raw.section.align_to_trunk = false;
+  const FrameMeasurement unrotated = Measure(s, raw);
+  ASSERT_NE(unrotated.sections[1].diameter_cm, 0.0);
+  // Without the rotation the section is an ellipse and the chord model misreads it.
+  EXPECT_GT(std::abs(unrotated.sections[1].diameter_cm - 30.0), 1.0);
+}
+
+TEST(MeasureFrame, RecoversGroundPlaneAndOrientation) {
+  synth::Scene s = Cylinder(0.35, 2.0, "d455-848x480", true);
+  s.stems[0].lean_deg = 8.0;
+  s.stems[0].lean_azimuth_deg = 30.0;
+  s.ground.slope_deg = 6.0;
+  s.ground.slope_azimuth_deg = 120.0;
+  s.camera.pitch_deg = 12.0;
+  s.camera.roll_deg = -9.0;
+  const synth::CaptureSynthesizer synth(s);
+  const synth::SyntheticFrame f = synth.RenderFrame(0);
+  const FrameMeasurement m = MeasureFrame(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+  ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
+  // Ground normal within 0.5 degrees of the true slope normal.
+  const double a = 6.0 * kDeg, az = 120.0 * kDeg;
+  const Eigen::Vector3d n_world(-std::sin(a) * std::cos(az), -std::sin(a) * std::sin(az),
+                                std::cos(a));
+  const Eigen::Vector3d n_cam = f.pose.world_from_camera.transpose() * n_world;
+  EXPECT_LT(std::acos(std::min(1.0, m.ground.plane.normal_up.dot(n_cam))) / kDeg, 0.5);
+  // Trunk axis within 0.5 degrees.
+  const Eigen::Vector3d axis_cam = f.pose.world_from_camera.transpose() *
+                                   synth.geometry().stems()[0].axis();
+  EXPECT_LT(std::acos(std::min(1.0, m.orientation.axis_in_camera.dot(axis_cam))) / kDeg, 0.5);
+  EXPECT_NEAR(m.lean_deg, 8.0, 0.5);
+}
+
+TEST(MeasureFrame, NoTrunkInView) {
+  synth::Scene s = Cylinder(0.30, 2.0, "d455-848x480");
+  s.camera.azimuth_deg = -90.0;
+  s.stems[0].position_m = {0.0, 0.0};
+  s.camera.position_m = Eigen::Vector3d(0.0, -2.0, 1.4);
+  s.camera.yaw_deg = 0.0;  // looking along +x, past the stem
+  const FrameMeasurement m = Measure(s);
+  EXPECT_EQ(m.status, MeasureStatus::kNoTrunk) << ToString(m.status);
+}
+
+TEST(MeasureFrame, NoGroundInView) {
+  synth::Scene s = Cylinder(0.30, 1.0, "d455-848x480");
+  s.ground.enabled = false;
+  s.walls.push_back({Eigen::Vector3d(0.0, 4.0, 0.0), Eigen::Vector3d(0.0, -1.0, 0.0)});
+  const FrameMeasurement m = Measure(s);
+  EXPECT_EQ(m.status, MeasureStatus::kNoGround) << ToString(m.status);
+}
+
+TEST(MeasureFrame, StemCutByTheFrameEdge) {
+  // An 80 cm stem 0.6 m away, 30 degrees off the optical axis: one silhouette is outside the
+  // image (the D455 sees 45 degrees either side), the ground beside the stem is in view.
+  synth::Scene s = Cylinder(0.80, 0.6, "d455-848x480");
+  s.camera.position_m = Eigen::Vector3d(0.0, -1.0, 1.4);
+  s.camera.yaw_deg = 60.0;
+  s.camera.pitch_deg = -10.0;
+  const FrameMeasurement m = Measure(s);
+  EXPECT_EQ(m.sections[1].status, MeasureStatus::kStemCutByEdge) << ToString(m.sections[1].status);
+  EXPECT_EQ(m.status, MeasureStatus::kStemCutByEdge);
+}
+
+TEST(MeasureFrame, SensorTooClose) {
+  synth::Scene s = Cylinder(0.30, 0.25, "d455-848x480", true);
+  s.noise.model = synth::NoiseSpec::Model::kSensorDefault;  // inside the D455's 0.4 m range
+  const FrameMeasurement m = Measure(s, {}, /*noisy=*/true);
+  EXPECT_EQ(m.status, MeasureStatus::kTooClose) << ToString(m.status);
+}
+
+TEST(MeasureFrame, HeightOutOfViewIsReportedNotInvented) {
+  // An iPhone at 1.5 m sees about 0.4-2.4 m of the stem: 0.3 m and 2.7 m are out of view.
+  const FrameMeasurement m = Measure(Cylinder(0.25, 1.4, "iphone-lidar", true));
+  ASSERT_EQ(m.status, MeasureStatus::kOk);
+  EXPECT_EQ(m.sections[0].status, MeasureStatus::kHeightOutOfView);
+  EXPECT_EQ(m.sections[2].status, MeasureStatus::kHeightOutOfView);
+  EXPECT_EQ(m.sections[0].diameter_cm, 0.0);
+}
+
+TEST(MeasureFrame, EmptyFrameHasNoData) {
+  DepthImage d(848, 480);
+  const FrameMeasurement m = MeasureFrame(d, Intrinsics{848, 480, 425, 425, 424, 240}, {});
+  EXPECT_EQ(m.status, MeasureStatus::kNoData);
+}
+
+TEST(MeasureFrame, NoisyD455FrameIsCloseAndFlaggedOk) {
+  synth::Scene s = Cylinder(0.30, 2.0, "d455-848x480", true);
+  s.noise.model = synth::NoiseSpec::Model::kSensorDefault;
+  s.stems[0].bark.amplitude_m = 0.002;
+  const FrameMeasurement m = Measure(s, {}, true);
+  ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
+  EXPECT_NEAR(m.sections[1].diameter_cm, 30.0, 1.0);
+  EXPECT_TRUE(m.sections[1].circle.converged);
+  EXPECT_GT(m.sections[1].circle.arc_coverage_deg, 120.0);
+}
+
+}  // namespace
+}  // namespace forsense3d
