@@ -73,7 +73,7 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
   for (size_t i = 0; i < no_depth.size(); ++i)
     no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-  for (const Run& run : LongestRuns(grid, trunk.data, &no_depth, kMaxRunGapPx)) {
+  for (const ScanRun& run : LongestRuns(grid, trunk.data, &no_depth, kMaxRunGapPx)) {
     // The centre pixel of the run, or the valid pixel nearest to it.
     int u = -1, v = -1;
     for (int off = 0; off <= run.length() / 2 && u < 0; ++off)

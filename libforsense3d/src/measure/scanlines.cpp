@@ -8,12 +8,12 @@ ScanAxis ChooseScanAxis(const Eigen::Vector3d& g) {
   return std::abs(g.y()) >= std::abs(g.x()) ? ScanAxis::kRows : ScanAxis::kColumns;
 }
 
-std::vector<Run> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
+std::vector<ScanRun> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
                              const std::vector<uint8_t>* bridgeable, int max_gap) {
-  std::vector<Run> runs;
+  std::vector<ScanRun> runs;
   const int n = grid.line_length();
   for (int line = 0; line < grid.num_lines(); ++line) {
-    Run best{line, 0, -1};
+    ScanRun best{line, 0, -1};
     int start = -1, last_on = -1;
     for (int s = 0; s <= n; ++s) {
       const bool on = s < n && mask[grid.Index(line, s)] != 0;
@@ -34,7 +34,7 @@ std::vector<Run> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& m
         if (bridged) s = t - 1;  // continue at the next run pixel
       }
       if (bridged) continue;
-      if (last_on - start + 1 > best.length()) best = Run{line, start, last_on};
+      if (last_on - start + 1 > best.length()) best = ScanRun{line, start, last_on};
       start = -1;
     }
     if (best.length() > 0) runs.push_back(best);

@@ -53,17 +53,17 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
                                              : Eigen::Matrix3d::Identity();
 
   // Height of a run: that of its centre pixel, or of the valid pixel nearest to it.
-  struct RunAt {
-    Run run;
+  struct ScanRunAt {
+    ScanRun run;
     double h = 0.0;
     double z = 0.0;
   };
-  std::vector<RunAt> near;
+  std::vector<ScanRunAt> near;
   // Runs bridge short gaps without depth (dropouts inside the trunk).
   std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
   for (size_t i = 0; i < no_depth.size(); ++i)
     no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-  for (const Run& run : LongestRuns(grid, in.trunk->data, &no_depth, kMaxRunGapPx)) {
+  for (const ScanRun& run : LongestRuns(grid, in.trunk->data, &no_depth, kMaxRunGapPx)) {
     for (int off = 0; off <= run.length() / 2; ++off) {
       bool found = false;
       for (int s : {run.centre() - off, run.centre() + off}) {
@@ -80,11 +80,11 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   }
   // The band: 2 cm, or 1.5 pixel pitches where the image is coarser.
   std::vector<double> zs;
-  for (const RunAt& r : near) zs.push_back(r.z);
+  for (const ScanRunAt& r : near) zs.push_back(r.z);
   const double pitch_m = zs.empty() ? 0.0 : Median(zs) / f_along;
   out.band_half_height_m = std::max(p.band_half_height_m, 1.5 * pitch_m);
-  std::vector<Run> band;
-  for (const RunAt& r : near) {
+  std::vector<ScanRun> band;
+  for (const ScanRunAt& r : near) {
     if (std::abs(r.h - height_m) > out.band_half_height_m) continue;
     ++out.num_scanlines;
     if (r.run.first == 0 || r.run.last == grid.line_length() - 1) {
@@ -121,7 +121,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   std::vector<Side> lo_side, hi_side;
   std::vector<double> widths_px;
   std::vector<Eigen::Vector2d> pts, raw;
-  for (const Run& r : band) {
+  for (const ScanRun& r : band) {
     Side a, b;
     a.angle = angle_of(ray(r.line, r.first - 0.5));
     const double a_in = angle_of(ray(r.line, r.first)), a_out = angle_of(ray(r.line, r.first - 2.0));

@@ -196,7 +196,7 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
     const int su = i % w, sv = i / w;
     PixelMask region = Grow(cloud, su, sv, p, accept);
     double lo = 1e9, hi = -1e9;
-    int count = 0;
+    int count = 0, with_normal = 0, trunk_like = 0;
     for (size_t k = 0; k < region.data.size(); ++k)
       if (region.data[k]) {
         tried.data[k] = 1;
@@ -204,8 +204,15 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
         lo = std::min(lo, hk);
         hi = std::max(hi, hk);
         ++count;
+        if (AbsDot(normals, k, g) >= 0.0f) {
+          ++with_normal;
+          trunk_like += classes.trunk.data[k];
+        }
       }
-    if (count >= p.min_region_pixels && hi - lo >= p.min_trunk_span_m) {
+    // A stem is tall and its surface stands vertical: most of its normals meet the trunk
+    // condition. A bush or a stone is neither.
+    const bool vertical = trunk_like >= p.min_trunk_like_fraction * with_normal;
+    if (count >= p.min_region_pixels && hi - lo >= p.min_trunk_span_m && vertical) {
       out.status = MeasureStatus::kOk;
       out.seed = {true, su, sv};
       out.mask = std::move(region);

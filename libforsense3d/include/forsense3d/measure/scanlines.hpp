@@ -45,7 +45,7 @@ struct ScanGrid {
 inline constexpr int kMaxRunGapPx = 8;
 
 /// A maximal run of mask pixels on one scan line: positions [first, last].
-struct Run {
+struct ScanRun {
   int line = 0;
   int first = 0;
   int last = -1;
@@ -56,7 +56,7 @@ struct Run {
 /// The longest run of set pixels of `mask` (row-major w x h) on each line; lines with none are
 /// left out. Gaps of at most `max_gap` pixels that are all set in `bridgeable` (pixels without
 /// depth, say) do not end a run.
-std::vector<Run> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
+std::vector<ScanRun> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
                              const std::vector<uint8_t>* bridgeable = nullptr, int max_gap = 0);
 
 }  // namespace forsense3d

@@ -1,0 +1,56 @@
+#include "forsense3d/measure/circle_fit.hpp"
+
+#include "forsense3d/core/random.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace forsense3d {
+namespace {
+
+std::vector<Eigen::Vector2d> Arc(const Eigen::Vector2d& c, double r, double from_deg,
+                                 double to_deg, int n, double noise, Random& rng) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < n; ++i) {
+    const double a = (from_deg + (to_deg - from_deg) * i / (n - 1)) * M_PI / 180.0;
+    const double rr = r + rng.Normal(0.0, noise);
+    pts.emplace_back(c.x() + rr * std::cos(a), c.y() + rr * std::sin(a));
+  }
+  return pts;
+}
+
+TEST(FitCircle, ExactArcGivesTheCircle) {
+  Random rng(1);
+  const auto pts = Arc({0.1, 2.0}, 0.15, 190, 350, 80, 0.0, rng);
+  const CircleFitResult r = FitCircle(pts, {0.0, 1.9}, 0.1);
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(r.diameter_m, 0.30, 1e-6);
+  EXPECT_NEAR(r.centre.x(), 0.1, 1e-6);
+  EXPECT_NEAR(r.centre.y(), 2.0, 1e-6);
+  EXPECT_NEAR(r.rms_m, 0.0, 1e-6);
+  EXPECT_NEAR(r.arc_coverage_deg, 160.0, 0.1);
+}
+
+TEST(FitCircle, ShrugsOffOutliersAndReportsItsUncertainty) {
+  Random rng(2);
+  auto pts = Arc({0.0, 1.5}, 0.2, 200, 340, 200, 0.004, rng);
+  for (int i = 0; i < 15; ++i) pts.emplace_back(rng.Uniform(-0.2, 0.2), rng.Uniform(1.6, 2.5));
+  const CircleFitResult r = FitCircle(pts, {0.0, 1.45}, 0.15);
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(r.diameter_m, 0.40, 0.01);
+  EXPECT_NEAR(r.robust_sigma_m, 0.004, 0.0015);
+  EXPECT_GT(r.diameter_sigma_m, 0.0);
+  EXPECT_LT(r.diameter_sigma_m, 0.01);
+}
+
+TEST(ArcCoverageDeg, SpansTheLargestGapComplement) {
+  std::vector<Eigen::Vector2d> pts = {{1, 0}, {0, 1}, {-1, 0}};
+  EXPECT_NEAR(ArcCoverageDeg(pts, {0, 0}), 180.0, 1e-9);
+  pts.push_back({0, -1});
+  EXPECT_NEAR(ArcCoverageDeg(pts, {0, 0}), 270.0, 1e-9);
+  EXPECT_EQ(ArcCoverageDeg({{1, 0}}, {0, 0}), 0.0);
+}
+
+}  // namespace
+}  // namespace forsense3d

@@ -1,0 +1,104 @@
+#include "forsense3d/measure/segmentation.hpp"
+
+#include "forsense3d/measure/ground_plane.hpp"
+#include "synthetic_frame.hpp"
+
+#include <gtest/gtest.h>
+
+namespace forsense3d {
+namespace {
+
+using synth::HitKind;
+
+// Fraction of the pixels the renderer labelled `kind` that are in `mask`, and of the mask's
+// pixels that carry that label.
+void Overlap(const PixelMask& mask, const synth::RenderedFrame& f, HitKind kind, double* recall,
+             double* precision) {
+  int in_both = 0, labelled = 0, masked = 0;
+  for (size_t i = 0; i < mask.data.size(); ++i) {
+    const bool is = f.kind[i] == static_cast<uint8_t>(kind);
+    labelled += is;
+    masked += mask.data[i];
+    in_both += is && mask.data[i];
+  }
+  *recall = static_cast<double>(in_both) / labelled;
+  *precision = static_cast<double>(in_both) / masked;
+}
+
+TEST(ClassifyNormals, StemIsTrunkLikeAndGroundIsGroundLike) {
+  const testing::LiftedFrame f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
+  int trunk_on_stem = 0, stem = 0, ground_on_ground = 0, ground = 0;
+  for (size_t i = 0; i < f.frame.exact.kind.size(); ++i) {
+    if (!f.normals.normals_in_camera[i].allFinite()) continue;
+    if (f.frame.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem)) {
+      ++stem;
+      trunk_on_stem += f.classes.trunk.data[i];
+    } else if (f.frame.exact.kind[i] == static_cast<uint8_t>(HitKind::kGround)) {
+      ++ground;
+      ground_on_ground += f.classes.ground.data[i];
+    }
+  }
+  EXPECT_GT(trunk_on_stem, 0.95 * stem);
+  EXPECT_GT(ground_on_ground, 0.95 * ground);
+}
+
+TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {
+  for (bool portrait : {false, true}) {
+    SCOPED_TRACE(portrait ? "portrait" : "landscape");
+    // Pitched down so that the stem's foot is in view and the ground is one region.
+    synth::Scene scene = testing::UprightStem(0.3, 2.0, portrait);
+    scene.camera.pitch_deg = -20.0;
+    const testing::LiftedFrame f = testing::Lift(scene);
+    const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
+    ASSERT_EQ(g.status, MeasureStatus::kOk);
+    ASSERT_TRUE(g.seed.found);
+    double recall, precision;
+    Overlap(g.mask, f.frame.exact, HitKind::kGround, &recall, &precision);
+    EXPECT_GT(recall, 0.8);
+    EXPECT_GT(precision, 0.99);
+    std::vector<Eigen::Vector3f> pts;
+    for (size_t i = 0; i < g.mask.data.size(); ++i)
+      if (g.mask.data[i]) pts.push_back(f.cloud.points_in_camera[i]);
+    const GroundPlaneResult plane = FitGroundPlane(pts, f.gravity);
+    ASSERT_EQ(plane.status, MeasureStatus::kOk);
+    const TrunkSegmentation t =
+        SegmentTrunk(f.cloud, f.normals, f.classes, f.gravity, plane.plane);
+    ASSERT_EQ(t.status, MeasureStatus::kOk);
+    EXPECT_EQ(t.attempts, 1);
+    EXPECT_GT(t.height_span_m, 1.5);
+    Overlap(t.mask, f.frame.exact, HitKind::kStem, &recall, &precision);
+    EXPECT_GT(recall, 0.97);
+    EXPECT_GT(precision, 0.999);
+  }
+}
+
+TEST(SegmentTrunk, SkipsABushInFrontOfTheStem) {
+  synth::Scene s = testing::UprightStem(0.3, 2.5, true);
+  // A bush 60 cm across, 1 m in front of the stem, low enough to leave breast height clear
+  // but inside the central seed window.
+  s.blobs.push_back({Eigen::Vector3d(0.0, -1.2, 1.15), 0.25});
+  const testing::LiftedFrame f = testing::Lift(s);
+  const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
+  std::vector<Eigen::Vector3f> pts;
+  for (size_t i = 0; i < g.mask.data.size(); ++i)
+    if (g.mask.data[i]) pts.push_back(f.cloud.points_in_camera[i]);
+  const GroundPlaneResult plane = FitGroundPlane(pts, f.gravity);
+  const TrunkSegmentation t = SegmentTrunk(f.cloud, f.normals, f.classes, f.gravity, plane.plane);
+  ASSERT_EQ(t.status, MeasureStatus::kOk);
+  double recall, precision;
+  Overlap(t.mask, f.frame.exact, HitKind::kStem, &recall, &precision);
+  EXPECT_GT(precision, 0.99);
+  EXPECT_GT(recall, 0.8);
+}
+
+TEST(SegmentationParams, CheckRejectsBadValues) {
+  SegmentationParams p;
+  p.eps_trunk = 1.5;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = {};
+  p.ground_grow_eps = 0.05;  // below eps_ground
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace forsense3d

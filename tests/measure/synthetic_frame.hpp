@@ -1,0 +1,44 @@
+// Test helper: one noise-free synthetic frame lifted to a cloud with its normals and classes.
+#pragma once
+
+#include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/measure/normals.hpp"
+#include "forsense3d/measure/segmentation.hpp"
+#include "forsense3d/synth/generate.hpp"
+
+namespace forsense3d::testing {
+
+struct LiftedFrame {
+  synth::SyntheticFrame frame;
+  Intrinsics intrinsics;
+  OrganisedCloud cloud;
+  NormalImage normals;
+  NormalClasses classes;
+  Eigen::Vector3d gravity;
+};
+
+inline LiftedFrame Lift(const synth::Scene& scene, bool noisy = false) {
+  const synth::CaptureSynthesizer synth(scene);
+  LiftedFrame f;
+  f.frame = synth.RenderFrame(0);
+  f.intrinsics = synth.intrinsics();
+  f.cloud = LiftToCloud(noisy ? f.frame.depth : f.frame.exact.depth, f.intrinsics);
+  f.normals = ComputeNormals(f.cloud);
+  f.gravity = f.frame.gravity_in_camera;
+  f.classes = ClassifyNormals(f.normals, f.gravity);
+  return f;
+}
+
+inline synth::Scene UprightStem(double d_m, double axis_distance_m, bool portrait) {
+  synth::Scene s;
+  synth::StemSpec st;
+  st.dbh_m = d_m;
+  st.taper_cm_per_m = 0.0;
+  s.stems.push_back(st);
+  s.camera.portrait = portrait;
+  s.camera.distance_m = axis_distance_m;
+  s.noise.model = synth::NoiseSpec::Model::kNone;
+  return s;
+}
+
+}  // namespace forsense3d::testing
