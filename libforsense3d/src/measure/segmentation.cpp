@@ -1,5 +1,7 @@
 #include "forsense3d/measure/segmentation.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -185,6 +187,9 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
   const float ground_like = static_cast<float>(1.0 - p.eps_ground);
   PixelMask tried(w, h);
+  // The horizontal direction across the view, for a region's width.
+  Eigen::Vector3d side = gravity_down.cross(Eigen::Vector3d::UnitZ());
+  side = side.norm() > 1e-9 ? side.normalized() : Eigen::Vector3d::UnitX();
   auto accept = [&](int, int, int j) {
     if (AbsDot(normals, static_cast<size_t>(j), g) > ground_like) return false;
     return ground.Height(cloud.points_in_camera[j].cast<double>()) > p.min_height_m;
@@ -195,7 +200,7 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
     ++out.attempts;
     const int su = i % w, sv = i / w;
     PixelMask region = Grow(cloud, su, sv, p, accept);
-    double lo = 1e9, hi = -1e9;
+    double lo = 1e9, hi = -1e9, left = 1e9, right = -1e9;
     int count = 0, with_normal = 0, trunk_like = 0;
     for (size_t k = 0; k < region.data.size(); ++k)
       if (region.data[k]) {
@@ -203,15 +208,19 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
         const double hk = ground.Height(cloud.points_in_camera[k].cast<double>());
         lo = std::min(lo, hk);
         hi = std::max(hi, hk);
+        const double across = side.dot(cloud.points_in_camera[k].cast<double>());
+        left = std::min(left, across);
+        right = std::max(right, across);
         ++count;
         if (AbsDot(normals, k, g) >= 0.0f) {
           ++with_normal;
           trunk_like += classes.trunk.data[k];
         }
       }
-    // A stem is tall and its surface stands vertical: most of its normals meet the trunk
-    // condition. A bush or a stone is neither.
-    const bool vertical = trunk_like >= p.min_trunk_like_fraction * with_normal;
+    // A stem is tall, or its surface stands vertical (most normals meet the trunk condition,
+    // as for a big stem seen close up). A bush or a stone is neither.
+    const bool tall = hi - lo >= 2.0 * (right - left);
+    const bool vertical = tall || trunk_like >= p.min_trunk_like_fraction * with_normal;
     if (count >= p.min_region_pixels && hi - lo >= p.min_trunk_span_m && vertical) {
       out.status = MeasureStatus::kOk;
       out.seed = {true, su, sv};

@@ -24,7 +24,8 @@ struct SegmentationParams {
   double depth_step_rel = 0.04;   ///< less than max(abs, rel * depth)
   double min_height_m = 0.05;     ///< trunk pixels lie at least this far above the ground plane
   double min_trunk_span_m = 0.4;  ///< a trunk region must span this much height
-  double min_trunk_like_fraction = 0.6;  ///< and this share of its normals must meet Eq. 4
+  double min_trunk_like_fraction = 0.6;  ///< and be twice as tall as wide, or have this share
+                                         ///< of its normals meet Eq. 4
   int max_seed_attempts = 8;      ///< trunk seeds tried, nearest first
   int min_region_pixels = 60;
   void Check() const;
