@@ -166,3 +166,46 @@ TEST(SynthCommand, BadPresetOrSceneFails) {
 
 }  // namespace
 }  // namespace forsense3d
+
+namespace forsense3d {
+namespace {
+
+TEST(MeasureCommand, MeasuresTheBundledExampleAndWritesItsOutputs) {
+  testing::TempDir tmp;
+  const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
+  const RunResult r = RunCli("measure '" + example + "' --out '" + (tmp / "out") + "' --quiet", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("tree  method frames     ok"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("good"), std::string::npos) << r.out;
+  for (const char* f : {"frames.csv", "trees.csv", "results.json"})
+    EXPECT_TRUE(fs::exists(tmp / (std::string("out/") + f))) << f;
+  EXPECT_EQ(CountLines(Slurp(tmp / "out/frames.csv")), 4);  // header + 3 frames
+}
+
+TEST(MeasureCommand, ReportsABadFrameAndMeasuresTheRest) {
+  testing::TempDir tmp;
+  const std::string cap = tmp / "cap";
+  fs::copy(std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single", cap,
+           fs::copy_options::recursive);
+  std::ofstream(cap + "/depth/000001.png") << "broken";
+  const RunResult r = RunCli("measure '" + cap + "' --quiet", tmp);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.err.find("000001.png: unreadable PNG"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("1     3d          2      2"), std::string::npos) << r.out;
+}
+
+TEST(MeasureCommand, RejectsAMalformedCapture) {
+  testing::TempDir tmp;
+  ExpectOneErrorLine(RunCli("measure '" + (tmp / "none") + "'", tmp), "none", "no such");
+}
+
+TEST(LutCommand, ReproducesTable1) {
+  testing::TempDir tmp;
+  const RunResult r = RunCli("lut --query 30 150 --model paper", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "32.22\n");
+  EXPECT_NE(RunCli("lut --query 500 20", tmp).exit_code, 0);
+}
+
+}  // namespace
+}  // namespace forsense3d

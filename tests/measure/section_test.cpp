@@ -1,0 +1,114 @@
+#include "forsense3d/measure/section.hpp"
+
+#include "forsense3d/measure/orientation.hpp"
+#include "synthetic_frame.hpp"
+
+#include <Eigen/LU>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace forsense3d {
+namespace {
+
+// Section input for a noise-free upright stem, with the true axis and ground.
+struct Prepared {
+  testing::LiftedFrame f;
+  PixelMask trunk;
+  std::vector<float> heights;
+  SectionInput in;
+};
+
+std::unique_ptr<Prepared> Prepare(const synth::Scene& s) {
+  auto p = std::make_unique<Prepared>();
+  p->f = testing::Lift(s);
+  const Eigen::Matrix3d camera_from_world = p->f.frame.pose.world_from_camera.transpose();
+  const Eigen::Vector3d axis = camera_from_world * Eigen::Vector3d::UnitZ();
+  Plane ground;
+  ground.normal_up = axis;
+  ground.offset_m = p->f.frame.pose.position_m.z();
+  p->trunk = PixelMask(p->f.cloud.width_px, p->f.cloud.height_px);
+  p->heights.assign(p->trunk.data.size(), std::numeric_limits<float>::quiet_NaN());
+  for (size_t i = 0; i < p->trunk.data.size(); ++i)
+    if (p->f.frame.exact.kind[i] == static_cast<uint8_t>(synth::HitKind::kStem)) {
+      p->trunk.data[i] = 1;
+      p->heights[i] = static_cast<float>(
+          HeightAlongAxis(ground, axis, p->f.cloud.points_in_camera[i].cast<double>()));
+    }
+  p->in.cloud = &p->f.cloud;
+  p->in.trunk = &p->trunk;
+  p->in.heights_m = &p->heights;
+  p->in.intrinsics = p->f.intrinsics;
+  p->in.scan_axis = ChooseScanAxis(p->f.gravity);
+  p->in.frame = StemFrame::FromAxis(axis);
+  return p;
+}
+
+TEST(StemFrame, PutsTheAxisOnYAndTheViewOnZ) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.2, -1.0, 0.3).normalized();
+  const StemFrame f = StemFrame::FromAxis(axis);
+  EXPECT_TRUE((f.stem_from_camera * axis).isApprox(Eigen::Vector3d::UnitY()));
+  EXPECT_NEAR((f.stem_from_camera * Eigen::Vector3d::UnitZ()).x(), 0.0, 1e-12);
+  EXPECT_NEAR(f.stem_from_camera.determinant(), 1.0, 1e-12);
+}
+
+TEST(MeasureSection, ExplainsTheChordOfAnUprightCylinder) {
+  auto p = Prepare(testing::UprightStem(0.30, 2.0, false));
+  const SectionResult r = MeasureSection(p->in, 1.4);
+  ASSERT_EQ(r.status, MeasureStatus::kOk);
+  EXPECT_NEAR(r.diameter_cm, 30.0, 0.1);
+  // p~ close to the ray model's mean arc depth, N_BH to the angular width f * 2T.
+  const double t = 0.15 / std::sqrt(4.0 - 0.0225);
+  EXPECT_NEAR(r.chord_width_px, 425.0 * 2.0 * t, 0.5);
+  EXPECT_NEAR(r.mean_chord_depth_cm, MeanArcDepth(30.0, 200.0 * (1.0 - 0.0225 / 4.0),
+                                                  ChordModel::kRayExact), 0.3);
+  EXPECT_LT(r.initial_diameter_cm, r.diameter_cm);  // d~ underestimates (Eq. 23)
+  EXPECT_NEAR(r.centre_distance_m, 2.0, 0.005);
+  EXPECT_NEAR(100.0 * r.circle.diameter_m, 30.0, 0.05);
+  EXPECT_GT(r.circle.arc_coverage_deg, 130.0);  // pixel centres stop short of the tangents
+  EXPECT_EQ(r.num_outliers, 0);
+  ASSERT_FALSE(r.arc_points_m.empty());
+  // Arc points in the turned section: centred on x = 0, in front of the centre at z = 2 m.
+  double mean_x = 0.0;
+  for (const auto& q : r.arc_points_m) mean_x += q.x();
+  EXPECT_NEAR(mean_x / r.arc_points_m.size(), 0.0, 0.005);
+}
+
+TEST(MeasureSection, PaperModelUnderestimatesOnPixelData) {
+  // geometry-notes: the paper's forward model leaves a -0.2 to -0.4 cm bias on pixel data.
+  auto p = Prepare(testing::UprightStem(0.30, 1.0, false));
+  SectionParams paper;
+  paper.model = ChordModel::kPaper;
+  const SectionResult ray = MeasureSection(p->in, 1.4);
+  const SectionResult pap = MeasureSection(p->in, 1.4, paper);
+  ASSERT_EQ(ray.status, MeasureStatus::kOk);
+  ASSERT_EQ(pap.status, MeasureStatus::kOk);
+  EXPECT_NEAR(ray.diameter_cm, 30.0, 0.1);
+  EXPECT_LT(pap.diameter_cm - 30.0, -0.15);
+  EXPECT_GT(pap.diameter_cm - 30.0, -0.5);
+}
+
+TEST(MeasureSection, AHeightOffTheMaskIsOutOfView) {
+  auto p = Prepare(testing::UprightStem(0.30, 2.0, false));
+  EXPECT_EQ(MeasureSection(p->in, 9.0).status, MeasureStatus::kHeightOutOfView);
+}
+
+TEST(MeasureSection, HalfAStemIsLowCoverageOrCut) {
+  // Keep only the left half of the trunk mask: the arc spans half the visible angle.
+  auto p = Prepare(testing::UprightStem(0.30, 2.0, false));
+  for (int v = 0; v < p->trunk.height_px; ++v)
+    for (int u = p->trunk.width_px / 2; u < p->trunk.width_px; ++u)
+      p->trunk.data[static_cast<size_t>(v) * p->trunk.width_px + u] = 0;
+  const SectionResult r = MeasureSection(p->in, 1.4);
+  EXPECT_NE(r.status, MeasureStatus::kOk);
+}
+
+TEST(SectionParams, CheckRejectsBadValues) {
+  SectionParams p;
+  p.band_half_height_m = 0.0;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace forsense3d

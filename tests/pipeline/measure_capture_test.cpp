@@ -1,0 +1,81 @@
+#include "forsense3d/pipeline/measure_capture.hpp"
+
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
+
+#include "../test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace forsense3d {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(MeasureCapture, MeasuresTheBundledExampleAndSkipsACorruptFrame) {
+  testing::TempDir tmp;
+  const std::string dir = tmp / "cap";
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = 4;
+  synth::WriteSyntheticCapture(scene, "", dir, false);
+  std::ofstream(dir + "/depth/000002.png") << "not a png";  // a corrupt frame
+  const Capture cap = OpenCapture(dir);
+  int calls = 0;
+  const CaptureMeasurement m = MeasureCapture(cap, {}, [&](int, int) { ++calls; });
+  EXPECT_EQ(calls, 4);
+  ASSERT_EQ(m.frames.size(), 4u);
+  EXPECT_EQ(m.num_unreadable, 1);
+  EXPECT_EQ(m.frames[2].status, "unreadable_frame");
+  EXPECT_NE(m.frames[2].detail.find("000002.png"), std::string::npos);
+  ASSERT_EQ(m.trees.size(), 1u);
+  const TreeRow& t = m.trees[0];
+  EXPECT_EQ(t.n_frames, 3);
+  EXPECT_EQ(t.n_frames_ok, 3);
+  EXPECT_EQ(t.quality, "good");
+  const CaptureTruth truth = ReadTruth(cap.truth_path);
+  EXPECT_NEAR(t.dbh.value, truth.trees[0].dbh_cm, 1.5);
+  EXPECT_NEAR(t.d270.value, truth.trees[0].d270_cm, 1.5);
+
+  WriteMeasurement(tmp / "out", dir, m, {});
+  const std::string frames = Slurp(tmp / "out/frames.csv");
+  EXPECT_EQ(frames.rfind("frame,tree_id,method,status,d030_cm,dbh_cm,d270_cm,dbh_circle_fit_cm,"
+                         "circle_rms_cm,arc_coverage_deg,distance_m,lean_deg",
+                         0),
+            0u);
+  EXPECT_NE(frames.find("000002,1,3d,unreadable_frame,,,"), std::string::npos);
+  const std::string trees = Slurp(tmp / "out/trees.csv");
+  EXPECT_EQ(trees.rfind("tree_id,method,n_frames,n_frames_ok,d030_cm,dbh_cm,d270_cm,"
+                        "straightness_2d,straightness_3d,lean_deg,quality",
+                        0),
+            0u);
+  const nlohmann::json j = nlohmann::json::parse(Slurp(tmp / "out/results.json"));
+  EXPECT_EQ(j["frames"].size(), 4u);
+  EXPECT_EQ(j["parameters"]["section"]["model"], "ray");
+  EXPECT_NEAR(j["trees"][0]["dbh_cm"]["value"].get<double>(), t.dbh.value, 1e-9);
+}
+
+TEST(MeasureCapture, NonOkFramesNeverEnterTheTreeValue) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("too-close").json);
+  scene.walk.num_frames = 2;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"));
+  ASSERT_EQ(m.trees.size(), 1u);
+  EXPECT_EQ(m.trees[0].n_frames_ok, 0);
+  EXPECT_TRUE(std::isnan(m.trees[0].dbh.value));
+  EXPECT_EQ(m.trees[0].quality, "no_ok_frames");
+  EXPECT_EQ(m.frames[0].status, "too_close");
+}
+
+}  // namespace
+}  // namespace forsense3d
