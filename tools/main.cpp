@@ -1,5 +1,6 @@
 // forsense3d: measure standing tree stems from depth-camera captures.
 #include <CLI/CLI.hpp>
+#include <malloc.h>
 #include <exception>
 #include <iostream>
 
@@ -14,6 +15,10 @@ void PrintError(const std::string& message) {
 }  // namespace forsense3d::tools
 
 int main(int argc, char** argv) {
+  // Frame buffers are allocated and freed frame after frame: keep them in the heap rather than
+  // returning them to the kernel, whose fresh pages cost a page fault each on first touch.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"forsense3d: stem diameters, straightness and lean from depth-camera captures"};
   app.require_subcommand(1);
   forsense3d::tools::AddInfoCommand(app);

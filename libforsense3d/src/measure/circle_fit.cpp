@@ -1,6 +1,6 @@
 #include "forsense3d/measure/circle_fit.hpp"
 
-#include <ceres/covariance.h>
+#include <Eigen/LU>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -83,15 +83,21 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
   out.robust_sigma_m = 1.4826 * abs_res[abs_res.size() / 2];
   out.arc_coverage_deg = ArcCoverageDeg(points, out.centre);
   if (out.converged) {
-    ceres::Covariance::Options copt;
-    ceres::Covariance cov(copt);
-    std::vector<std::pair<const double*, const double*>> blocks = {{&radius, &radius}};
-    if (cov.Compute(blocks, &problem)) {
-      double var = 0.0;
-      cov.GetCovarianceBlock(&radius, &radius, &var);
-      // Ceres assumes unit-variance residuals: scale by the measured residual spread.
-      out.diameter_sigma_m = 2.0 * std::sqrt(std::max(0.0, var)) * out.robust_sigma_m;
+    // Covariance of (cx, cz, r) from the Cauchy-weighted Gauss-Newton normal matrix, scaled
+    // by the measured residual spread (the model assumes unit-variance residuals).
+    Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+    const double s2 = params.loss_scale_m * params.loss_scale_m;
+    for (const auto& p : points) {
+      const Eigen::Vector2d d = p - out.centre;
+      const double rho = d.norm();
+      if (!(rho > 0.0)) continue;
+      const double res = rho - radius;
+      const Eigen::Vector3d j(-d.x() / rho, -d.y() / rho, -1.0);
+      jtj += j * j.transpose() / (1.0 + res * res / s2);
     }
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(jtj);
+    if (lu.isInvertible())
+      out.diameter_sigma_m = 2.0 * std::sqrt(std::max(0.0, lu.inverse()(2, 2))) * out.robust_sigma_m;
   }
   return out;
 }

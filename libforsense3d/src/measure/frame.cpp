@@ -88,8 +88,9 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
                                       : "no trunk grows from the central window");
 
   // Section 2.3: orientation (Eqs. 8-12).
+  const std::vector<ScanRun> runs = TrunkRuns(cloud, m.trunk.mask, m.scan_axis);
   m.orientation = EstimateTrunkOrientation(cloud, m.trunk.mask, m.ground.plane, g, m.scan_axis,
-                                           params.orientation);
+                                           params.orientation, &runs);
   const auto t6 = Clock::now();
   m.timings.orientation_ms = Ms(t5, t6);
   if (m.orientation.status != MeasureStatus::kOk)
@@ -113,6 +114,7 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
   in.intrinsics = m.intrinsics;
   in.scan_axis = m.scan_axis;
   in.frame = StemFrame::FromAxis(o);
+  in.runs = &runs;
   for (size_t k = 0; k < kSectionHeightsM.size(); ++k)
     m.sections[k] = MeasureSection(in, kSectionHeightsM[k], params.section);
   m.timings.sections_ms = Ms(t6, Clock::now());

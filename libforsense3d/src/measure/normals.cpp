@@ -23,21 +23,21 @@ int AutoNormalStep(int width_px, int height_px) {
 
 namespace {
 
-// Box sums of x, y, z, z^2 and the valid count over (2r+1)^2 windows, by two separable
-// running-sum passes. The buffers are reused between calls on the same thread: fresh
-// multi-megabyte allocations per frame cost more in page faults than the arithmetic.
-struct BoxSums {
-  std::vector<float> x, y, z, zz, n;
-  void Compute(const OrganisedCloud& c, int r) {
+// Box sums of x, y, z, z^2 and the valid count over (2r+1)^2 windows centred on the nodes of a
+// grid of spacing `stride`, by two separable running-sum passes. Buffers are reused between
+// calls on the same thread: fresh multi-megabyte allocations per frame cost more in page
+// faults than the arithmetic.
+struct GridBoxSums {
+  int gw = 0, gh = 0;
+  std::vector<float> x, y, z, zz, n;  // gh x gw
+
+  void Compute(const OrganisedCloud& c, int r, int stride) {
     const int w = c.width_px, h = c.height_px;
-    const size_t size = static_cast<size_t>(w) * h;
-    for (auto* v : {&x, &y, &z, &zz, &n}) v->resize(size);
-    tx.resize(size);
-    ty.resize(size);
-    tz.resize(size);
-    tzz.resize(size);
-    tn.resize(size);
-    // Horizontal pass.
+    gw = (w + stride - 1) / stride;
+    gh = (h + stride - 1) / stride;
+    const size_t row_size = static_cast<size_t>(h) * gw;
+    for (auto* v : {&tx, &ty, &tz, &tzz, &tn}) v->resize(row_size);
+    // Horizontal pass over every row, kept at the grid columns.
     for (int v = 0; v < h; ++v) {
       double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
       const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * w];
@@ -54,7 +54,8 @@ struct BoxSums {
       for (int u = 0; u < w; ++u) {
         if (u + r < w) add(u + r, 1.0);
         if (u - r - 1 >= 0) add(u - r - 1, -1.0);
-        const size_t i = static_cast<size_t>(v) * w + u;
+        if (u % stride) continue;
+        const size_t i = static_cast<size_t>(v) * gw + u / stride;
         tx[i] = static_cast<float>(sx);
         ty[i] = static_cast<float>(sy);
         tz[i] = static_cast<float>(sz);
@@ -62,11 +63,13 @@ struct BoxSums {
         tn[i] = static_cast<float>(sn);
       }
     }
-    // Vertical pass, a column at a time over all five channels.
-    for (int u = 0; u < w; ++u) {
+    // Vertical pass over the grid columns, kept at the grid rows.
+    const size_t size = static_cast<size_t>(gh) * gw;
+    for (auto* v : {&x, &y, &z, &zz, &n}) v->resize(size);
+    for (int gu = 0; gu < gw; ++gu) {
       double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
       auto add = [&](int v, double sign) {
-        const size_t i = static_cast<size_t>(v) * w + u;
+        const size_t i = static_cast<size_t>(v) * gw + gu;
         sx += sign * tx[i];
         sy += sign * ty[i];
         sz += sign * tz[i];
@@ -77,7 +80,8 @@ struct BoxSums {
       for (int v = 0; v < h; ++v) {
         if (v + r < h) add(v + r, 1.0);
         if (v - r - 1 >= 0) add(v - r - 1, -1.0);
-        const size_t i = static_cast<size_t>(v) * w + u;
+        if (v % stride) continue;
+        const size_t i = static_cast<size_t>(v / stride) * gw + gu;
         x[i] = static_cast<float>(sx);
         y[i] = static_cast<float>(sy);
         z[i] = static_cast<float>(sz);
@@ -93,40 +97,43 @@ struct BoxSums {
 
 }  // namespace
 
+int NormalGridStride(int step_px) { return std::max(1, (step_px + 1) / 2); }
+
 NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params) {
   params.Check();
   const int w = cloud.width_px, h = cloud.height_px;
   const int k = params.step_px > 0 ? params.step_px : AutoNormalStep(w, h);
   const int r = params.smooth_radius_px > 0 ? params.smooth_radius_px : k;
-  thread_local BoxSums box;
-  box.Compute(cloud, r);
+  // Normals vary over the smoothing window, not from pixel to pixel: compute them on a grid of
+  // about half the tangent step and give every pixel its nearest node's normal, where the
+  // pixel's depth agrees with the node's (so no normal crosses a depth edge).
+  const int stride = NormalGridStride(k);
+  const int kn = std::max(1, static_cast<int>(std::lround(static_cast<double>(k) / stride)));
+  thread_local GridBoxSums box;
+  box.Compute(cloud, r, stride);
+  const int gw = box.gw, gh = box.gh;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  NormalImage out;
-  out.width_px = w;
-  out.height_px = h;
-  out.normals_in_camera.assign(static_cast<size_t>(w) * h, Eigen::Vector3f(nan, nan, nan));
   const float min_count = static_cast<float>(std::max(3, (2 * r + 1) * (2 * r + 1) / 2));
-  const float spread2 = static_cast<float>(params.max_relative_spread * params.max_relative_spread);
-  // The box mean of every pixel's window; NaN where the window is too empty or straddles a
-  // depth edge.
-  thread_local std::vector<Eigen::Vector3f> mean;
-  mean.resize(static_cast<size_t>(w) * h);
+  const float spread = static_cast<float>(params.max_relative_spread);
+  // Box means at the nodes; NaN where the window is too empty or straddles a depth edge.
+  thread_local std::vector<Eigen::Vector3f> mean, grid_normal;
+  mean.resize(static_cast<size_t>(gw) * gh);
+  grid_normal.assign(mean.size(), Eigen::Vector3f(nan, nan, nan));
   for (size_t i = 0; i < mean.size(); ++i) {
     const float cnt = box.n[i];
     const float z = cnt >= min_count ? box.z[i] / cnt : 0.0f;
     const float var = cnt >= min_count ? box.zz[i] / cnt - z * z : 1e30f;
-    mean[i] = var <= spread2 * z * z
+    mean[i] = var <= spread * spread * z * z
                   ? Eigen::Vector3f(box.x[i] / cnt, box.y[i] / cnt, z)
                   : Eigen::Vector3f(nan, nan, nan);
   }
-  auto at = [&](int u, int v) -> const Eigen::Vector3f& {
-    return mean[static_cast<size_t>(v) * w + u];
+  auto at = [&](int gu, int gv) -> const Eigen::Vector3f& {
+    return mean[static_cast<size_t>(gv) * gw + gu];
   };
-  for (int v = k; v < h - k; ++v) {
-    for (int u = k; u < w - k; ++u) {
-      if (!cloud.valid(u, v)) continue;
-      const Eigen::Vector3f &pl = at(u - k, v), &pr = at(u + k, v), &pu = at(u, v - k),
-                            &pd = at(u, v + k), &pc = at(u, v);
+  for (int gv = kn; gv < gh - kn; ++gv) {
+    for (int gu = kn; gu < gw - kn; ++gu) {
+      const Eigen::Vector3f &pl = at(gu - kn, gv), &pr = at(gu + kn, gv), &pu = at(gu, gv - kn),
+                            &pd = at(gu, gv + kn), &pc = at(gu, gv);
       if (!(pl.z() == pl.z() && pr.z() == pr.z() && pu.z() == pu.z() && pd.z() == pd.z() &&
             pc.z() == pc.z()))
         continue;
@@ -136,6 +143,22 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
       if (!(len > 0.0f)) continue;
       n /= len;
       if (n.dot(pc) > 0.0f) n = -n;  // face the camera
+      grid_normal[static_cast<size_t>(gv) * gw + gu] = n;
+    }
+  }
+  NormalImage out;
+  out.width_px = w;
+  out.height_px = h;
+  out.normals_in_camera.assign(static_cast<size_t>(w) * h, Eigen::Vector3f(nan, nan, nan));
+  const int half = stride / 2;
+  for (int v = 0; v < h; ++v) {
+    const int gv = std::min(gh - 1, (v + half) / stride);
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3f& p = cloud.at(u, v);
+      if (!(p.z() == p.z())) continue;
+      const size_t g = static_cast<size_t>(gv) * gw + std::min(gw - 1, (u + half) / stride);
+      const Eigen::Vector3f& n = grid_normal[g];
+      if (!(n.x() == n.x()) || std::abs(p.z() - mean[g].z()) > spread * p.z()) continue;
       out.normals_in_camera[static_cast<size_t>(v) * w + u] = n;
     }
   }

@@ -60,7 +60,8 @@ bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Ei
 
 OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const PixelMask& trunk,
                                            const Plane& ground, const Eigen::Vector3d& gravity_down,
-                                           ScanAxis axis, const OrientationParams& params) {
+                                           ScanAxis axis, const OrientationParams& params,
+                                           const std::vector<ScanRun>* runs) {
   params.Check();
   OrientationResult out;
   out.status = MeasureStatus::kNoOrientation;
@@ -69,11 +70,15 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   std::vector<std::vector<Eigen::Vector3d>> stripe_pts(params.num_stripes);
   std::vector<Eigen::Vector2i> all_px;
   std::vector<Eigen::Vector3d> all_pts;
-  // Runs bridge short gaps without depth (dropouts inside the trunk).
-  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
-  for (size_t i = 0; i < no_depth.size(); ++i)
-    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-  for (const ScanRun& run : LongestRuns(grid, trunk.data, &no_depth, kMaxRunGapPx)) {
+  std::vector<ScanRun> own_runs;
+  if (!runs) {
+    // Runs bridge short gaps without depth (dropouts inside the trunk).
+    std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
+    for (size_t i = 0; i < no_depth.size(); ++i)
+      no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
+    own_runs = LongestRuns(grid, trunk.data, &no_depth, kMaxRunGapPx);
+  }
+  for (const ScanRun& run : runs ? *runs : own_runs) {
     // The centre pixel of the run, or the valid pixel nearest to it.
     int u = -1, v = -1;
     for (int off = 0; off <= run.length() / 2 && u < 0; ++off)

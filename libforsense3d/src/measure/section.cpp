@@ -19,7 +19,18 @@ StemFrame StemFrame::FromAxis(const Eigen::Vector3d& axis) {
   return f;
 }
 
+std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud, const PixelMask& trunk,
+                               ScanAxis axis) {
+  // Runs bridge short gaps without depth (dropouts inside the trunk).
+  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
+  for (size_t i = 0; i < no_depth.size(); ++i)
+    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
+  return LongestRuns(ScanGrid{axis, cloud.width_px, cloud.height_px}, trunk.data, &no_depth,
+                     kMaxRunGapPx);
+}
+
 void SectionParams::Check() const {
+  if (max_circle_points < 3) throw std::invalid_argument("SectionParams: max_circle_points >= 3");
   if (!(band_half_height_m > 0.0)) throw std::invalid_argument("SectionParams: band_half_height_m");
   if (min_scanlines < 1 || min_points < 3)
     throw std::invalid_argument("SectionParams: min_scanlines >= 1 and min_points >= 3");
@@ -59,11 +70,9 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     double z = 0.0;
   };
   std::vector<ScanRunAt> near;
-  // Runs bridge short gaps without depth (dropouts inside the trunk).
-  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
-  for (size_t i = 0; i < no_depth.size(); ++i)
-    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-  for (const ScanRun& run : LongestRuns(grid, in.trunk->data, &no_depth, kMaxRunGapPx)) {
+  std::vector<ScanRun> own_runs;
+  if (!in.runs) own_runs = TrunkRuns(cloud, *in.trunk, in.scan_axis);
+  for (const ScanRun& run : in.runs ? *in.runs : own_runs) {
     for (int off = 0; off <= run.length() / 2; ++off) {
       bool found = false;
       for (int s : {run.centre() - off, run.centre() + off}) {
@@ -204,7 +213,11 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   // on the arc (mixed edge pixels, twigs), which are then left out of p~.
   const double d0 = q.in_range ? q.d_cm / 100.0 : out.initial_diameter_cm / 100.0;
   const double p_chord = out.mean_chord_depth_cm / 100.0 * (q.in_range ? q.d_cm / out.initial_diameter_cm : 1.0);
-  out.circle = FitCircle(pts, Eigen::Vector2d(0.0, CentreDistance(d0, p_chord)), 0.5 * d0, p.circle);
+  std::vector<Eigen::Vector2d> fit_pts;
+  const size_t stride = pts.size() / static_cast<size_t>(p.max_circle_points) + 1;
+  for (size_t i = 0; i < pts.size(); i += stride) fit_pts.push_back(pts[i]);
+  out.circle =
+      FitCircle(fit_pts, Eigen::Vector2d(0.0, CentreDistance(d0, p_chord)), 0.5 * d0, p.circle);
   std::vector<uint8_t> keep(pts.size(), 1);
   if (out.circle.converged) {
     const double r = 0.5 * out.circle.diameter_m;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
 namespace forsense3d {
@@ -31,22 +32,25 @@ int PixelMask::Count() const {
 
 namespace {
 
-// Breadth-first growth over 4-neighbours that pass `accept` and are depth-continuous.
+// Breadth-first growth over the 4-neighbours `stride` pixels away that pass `accept` and are
+// depth-continuous (the allowed step grows with the stride).
 template <typename Accept>
 PixelMask Grow(const OrganisedCloud& cloud, int su, int sv, const SegmentationParams& p,
-               Accept&& accept) {
+               Accept&& accept, int stride = 1) {
   const int w = cloud.width_px, h = cloud.height_px;
   PixelMask mask(w, h);
   std::vector<int> queue;
   queue.reserve(4096);
   mask.data[static_cast<size_t>(sv) * w + su] = 1;
   queue.push_back(sv * w + su);
+  const int s = stride;
   for (size_t head = 0; head < queue.size(); ++head) {
     const int i = queue[head];
     const int u = i % w, v = i / w;
     const float z = cloud.points_in_camera[i].z();
-    const float step = static_cast<float>(std::max(p.depth_step_abs_m, p.depth_step_rel * z));
-    const int nu[4] = {u + 1, u - 1, u, u}, nv[4] = {v, v, v + 1, v - 1};
+    const float step =
+        static_cast<float>(s * std::max(p.depth_step_abs_m, p.depth_step_rel * z));
+    const int nu[4] = {u + s, u - s, u, u}, nv[4] = {v, v, v + s, v - s};
     for (int k = 0; k < 4; ++k) {
       if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
       const int j = nv[k] * w + nu[k];
@@ -143,9 +147,22 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud, const NormalImage&
   out.seed = {true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
   const float grow = static_cast<float>(1.0 - p.ground_grow_eps);
-  out.mask = Grow(cloud, out.seed.u_px, out.seed.v_px, p, [&](int, int, int j) {
-    return AbsDot(normals, static_cast<size_t>(j), g) > grow;
-  });
+  // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
+  // then fill each grown node's cell with its valid ground-like pixels.
+  const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
+  const PixelMask nodes = Grow(
+      cloud, out.seed.u_px, out.seed.v_px, p,
+      [&](int, int, int j) { return AbsDot(normals, static_cast<size_t>(j), g) > grow; }, stride);
+  const int w = cloud.width_px, h = cloud.height_px;
+  for (int v = out.seed.v_px % stride; v < h; v += stride)
+    for (int u = out.seed.u_px % stride; u < w; u += stride) {
+      if (!nodes.at(u, v)) continue;
+      for (int dv = 0; dv < stride && v + dv < h; ++dv)
+        for (int du = 0; du < stride && u + du < w; ++du) {
+          const size_t k = static_cast<size_t>(v + dv) * w + u + du;
+          if (AbsDot(normals, k, g) > grow) out.mask.data[k] = 1;
+        }
+    }
   if (out.mask.Count() >= p.min_region_pixels) out.status = MeasureStatus::kOk;
   return out;
 }
@@ -183,7 +200,8 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
       out.status = MeasureStatus::kTooClose;
     return out;
   }
-  std::sort(candidates.begin(), candidates.end());
+  // Nearest first; only the first few are usually needed, so pop them from a heap.
+  std::make_heap(candidates.begin(), candidates.end(), std::greater<>());
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
   const float ground_like = static_cast<float>(1.0 - p.eps_ground);
   PixelMask tried(w, h);
@@ -194,7 +212,10 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
     if (AbsDot(normals, static_cast<size_t>(j), g) > ground_like) return false;
     return ground.Height(cloud.points_in_camera[j].cast<double>()) > p.min_height_m;
   };
-  for (const auto& [z, i] : candidates) {
+  while (!candidates.empty()) {
+    std::pop_heap(candidates.begin(), candidates.end(), std::greater<>());
+    const int i = candidates.back().second;
+    candidates.pop_back();
     if (out.attempts >= p.max_seed_attempts) break;
     if (tried.data[i]) continue;
     ++out.attempts;

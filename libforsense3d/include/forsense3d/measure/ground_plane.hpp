@@ -22,7 +22,7 @@ struct Plane {
 struct GroundPlaneParams {
   double distance_threshold_m = 0.04;  ///< RANSAC inlier distance
   int max_iterations = 300;
-  int max_points = 20000;              ///< points are subsampled evenly beyond this
+  int max_points = 8000;               ///< points are subsampled evenly beyond this
   int min_inliers = 80;
   double max_tilt_deg = 35.0;          ///< largest angle between the plane normal and -gravity
   void Check() const;

@@ -31,10 +31,14 @@ struct NormalImage {
 
 /// The step a NormalParams with step_px = 0 uses for an image of this size.
 int AutoNormalStep(int width_px, int height_px);
+/// Grid spacing of ComputeNormals for tangent step k: (k + 1) / 2.
+int NormalGridStride(int step_px);
 
 /// n = T_u x T_v / |T_u x T_v| with the tangents T_u = P(u+k, v) - P(u-k, v) and
 /// T_v = P(u, v+k) - P(u, v-k) (Eqs. 2-3), P the box mean of the valid points around a pixel
-/// (integral images, O(1) per pixel), oriented towards the camera.
+/// (separable running sums, O(1) per pixel), oriented towards the camera. The normals are
+/// computed on a grid of NormalGridStride(k) pixels and each pixel takes its nearest node's
+/// normal where its depth agrees with the node's.
 NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params = {});
 
 /// The same through PCL's IntegralImageNormalEstimation (AVERAGE_3D_GRADIENT), for comparison.
