@@ -46,6 +46,8 @@ struct Stats {
   }
 };
 
+double g_max_ellipticity = 0.02;
+
 synth::Scene RandomScene(Random& rng, int index, std::string* sensor_label, double* surface_m,
                          double* tilt) {
   synth::Scene s;
@@ -55,7 +57,7 @@ synth::Scene RandomScene(Random& rng, int index, std::string* sensor_label, doub
   st.taper_cm_per_m = rng.Uniform(0.5, 1.5);
   st.bark.amplitude_m = rng.Uniform(0.001, 0.003);
   st.bark.ridges = static_cast<int>(rng.Uniform(16, 40));
-  st.ellipticity = rng.Uniform(0.0, 0.02);
+  st.ellipticity = rng.Uniform(0.0, g_max_ellipticity);
   st.ellipse_azimuth_deg = rng.Uniform(0, 180);
   st.lean_deg = rng.Uniform(0, 3);
   st.lean_azimuth_deg = rng.Uniform(0, 360);
@@ -121,6 +123,8 @@ int main(int argc, char** argv) {
                                        "depth to explain.png");
   app.add_option("--seed", seed, "Seed of the random scenes");
   app.add_option("--csv", csv, "Also write one row per frame here");
+  app.add_option("--max-ellipticity", g_max_ellipticity,
+                 "Largest (a - b) / (a + b) of the stem sections (default 0.02)");
   CLI11_PARSE(app, argc, argv);
 
   Random rng(seed);
@@ -192,8 +196,8 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "\n");
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("accuracy_3d: %d frames, seed %llu, %.0f s\n", frames,
-              static_cast<unsigned long long>(seed), secs);
+  std::printf("accuracy_3d: %d frames, seed %llu, ellipticity up to %.3f, %.0f s\n", frames,
+              static_cast<unsigned long long>(seed), g_max_ellipticity, secs);
   std::map<std::string, int> statuses;
   for (const Sample& s : samples) ++statuses[s.status_ray];
   std::printf("frame statuses (ray LUT):");

@@ -1,10 +1,14 @@
 // forsense3d: measure standing tree stems from depth-camera captures.
 #include <CLI/CLI.hpp>
 #include <malloc.h>
+#include <cstdlib>
 #include <exception>
+#include <string>
 #include <iostream>
 
 #include "commands.hpp"
+
+#include "forsense3d/measure/chord.hpp"
 
 namespace forsense3d::tools {
 
@@ -19,6 +23,14 @@ int main(int argc, char** argv) {
   // returning them to the kernel, whose fresh pages cost a page fault each on first touch.
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  // The chord lookup tables are kept between runs.
+  if (const char* dir = std::getenv("FORSENSE3D_CACHE_DIR")) {
+    forsense3d::ChordLut::EnableDiskCache(dir);
+  } else if (const char* xdg = std::getenv("XDG_CACHE_HOME")) {
+    forsense3d::ChordLut::EnableDiskCache(std::string(xdg) + "/forsense3d");
+  } else if (const char* home = std::getenv("HOME")) {
+    forsense3d::ChordLut::EnableDiskCache(std::string(home) + "/.cache/forsense3d");
+  }
   CLI::App app{"forsense3d: stem diameters, straightness and lean from depth-camera captures"};
   app.require_subcommand(1);
   forsense3d::tools::AddInfoCommand(app);

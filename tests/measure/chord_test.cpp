@@ -105,3 +105,36 @@ TEST(ChordLutParams, CheckRejectsBadRanges) {
 
 }  // namespace
 }  // namespace forsense3d
+
+namespace forsense3d {
+namespace {
+
+TEST(ChordLut, SavesAndLoadsIdentically) {
+  const std::string path = ::testing::TempDir() + "/forsense3d-lut-test.bin";
+  ChordLutParams p;
+  p.m1 = 200;
+  p.n1 = 400;
+  p.m2 = 50;
+  p.n2 = 80;
+  const ChordLut lut = ChordLut::Build(p);
+  lut.Save(path);
+  ChordLut loaded;
+  ASSERT_TRUE(ChordLut::Load(path, p, &loaded));
+  EXPECT_EQ(loaded.Query(30.0, 150.0).d_cm, lut.Query(30.0, 150.0).d_cm);
+  EXPECT_EQ(loaded.d_tilde_max(), lut.d_tilde_max());
+  ChordLutParams other = p;
+  other.model = ChordModel::kPaper;
+  EXPECT_FALSE(ChordLut::Load(path, other, &loaded));  // made with other parameters
+  EXPECT_FALSE(ChordLut::Load(path + ".missing", p, &loaded));
+  std::remove(path.c_str());
+}
+
+TEST(ChordLut, BuildsInUnderTwoSecondsWithThePapersSampling) {
+  // A generous bound on a shared machine; the figure itself is printed by `forsense3d lut`.
+  const auto t0 = std::chrono::steady_clock::now();
+  ChordLut::Build({});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+}
+
+}  // namespace
+}  // namespace forsense3d

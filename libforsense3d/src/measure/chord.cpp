@@ -1,6 +1,11 @@
 #include "forsense3d/measure/chord.hpp"
 
+#include "forsense3d/io/atomic_write.hpp"
+
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -159,6 +164,64 @@ ChordLut ChordLut::Build(const ChordLutParams& params) {
   return lut;
 }
 
+namespace {
+
+std::string& CacheDir() {
+  static std::string dir;
+  return dir;
+}
+
+constexpr char kMagic[8] = {'F', '3', 'D', 'L', 'U', 'T', '0', '1'};
+
+}  // namespace
+
+void ChordLut::EnableDiskCache(const std::string& dir) { CacheDir() = dir; }
+
+void ChordLut::Save(const std::string& path) const {
+  std::string bytes(kMagic, sizeof(kMagic));
+  auto put = [&](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
+  const int32_t model = static_cast<int32_t>(params_.model);
+  const int32_t ints[4] = {params_.m1, params_.n1, params_.m2, params_.n2};
+  const double ranges[8] = {params_.d_min_cm, params_.d_max_cm, params_.p_min_cm,
+                            params_.p_max_cm, dt_min_, dt_max_, pt_min_, pt_max_};
+  put(&model, sizeof(model));
+  put(ints, sizeof(ints));
+  put(ranges, sizeof(ranges));
+  put(table_.data(), table_.size() * sizeof(float));
+  WriteFileAtomic(path, bytes);
+}
+
+bool ChordLut::Load(const std::string& path, const ChordLutParams& params, ChordLut* out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  char magic[8];
+  int32_t model = 0, ints[4] = {0, 0, 0, 0};
+  double ranges[8];
+  in.read(magic, sizeof(magic));
+  in.read(reinterpret_cast<char*>(&model), sizeof(model));
+  in.read(reinterpret_cast<char*>(ints), sizeof(ints));
+  in.read(reinterpret_cast<char*>(ranges), sizeof(ranges));
+  if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) return false;
+  if (model != static_cast<int32_t>(params.model) || ints[0] != params.m1 ||
+      ints[1] != params.n1 || ints[2] != params.m2 || ints[3] != params.n2 ||
+      ranges[0] != params.d_min_cm || ranges[1] != params.d_max_cm ||
+      ranges[2] != params.p_min_cm || ranges[3] != params.p_max_cm)
+    return false;
+  ChordLut lut;
+  lut.params_ = params;
+  lut.dt_min_ = ranges[4];
+  lut.dt_max_ = ranges[5];
+  lut.pt_min_ = ranges[6];
+  lut.pt_max_ = ranges[7];
+  lut.table_.resize(static_cast<size_t>(params.m2) * params.n2);
+  in.read(reinterpret_cast<char*>(lut.table_.data()),
+          static_cast<std::streamsize>(lut.table_.size() * sizeof(float)));
+  if (in.gcount() != static_cast<std::streamsize>(lut.table_.size() * sizeof(float)))
+    return false;
+  *out = std::move(lut);
+  return true;
+}
+
 const ChordLut& ChordLut::Default(ChordModel model) {
   static std::once_flag once[2];
   static ChordLut luts[2];
@@ -166,7 +229,18 @@ const ChordLut& ChordLut::Default(ChordModel model) {
   std::call_once(once[k], [&] {
     ChordLutParams p;
     p.model = model;
+    const std::string& dir = CacheDir();
+    const std::string path =
+        dir.empty() ? "" : dir + "/chord-lut-" + ToString(model) + "-v1.bin";
+    if (!path.empty() && Load(path, p, &luts[k])) return;
     luts[k] = Build(p);
+    if (!path.empty()) {
+      try {
+        luts[k].Save(path);
+      } catch (const std::exception&) {
+        // A cache that cannot be written only costs the next run a rebuild.
+      }
+    }
   });
   return luts[k];
 }

@@ -65,8 +65,17 @@ struct ChordLutQuery {
 class ChordLut {
  public:
   static ChordLut Build(const ChordLutParams& params = {});
-  /// The LUT for `model` with default ranges, built once per process and cached.
+  /// The LUT for `model` with default ranges, built once per process (and, after
+  /// EnableDiskCache, loaded from or saved to the cache folder).
   static const ChordLut& Default(ChordModel model);
+  /// Makes Default() keep its tables in `dir` (created when missing). Call before the first
+  /// Default(); an unreadable or mismatching cache file is rebuilt and replaced.
+  static void EnableDiskCache(const std::string& dir);
+
+  /// Binary file with the parameters and the table; Load returns false when the file is
+  /// missing, malformed or made with other parameters.
+  void Save(const std::string& path) const;
+  static bool Load(const std::string& path, const ChordLutParams& params, ChordLut* out);
 
   ChordLutQuery Query(double d_tilde_cm, double p_tilde_cm) const;
   const ChordLutParams& params() const { return params_; }
