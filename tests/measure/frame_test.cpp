@@ -125,8 +125,7 @@ TEST(MeasureFrame, StemCutByTheFrameEdge) {
   s.camera.yaw_deg = 60.0;
   s.camera.pitch_deg = -10.0;
   const FrameMeasurement m = Measure(s);
-  EXPECT_EQ(m.sections[1].status, MeasureStatus::kStemCutByEdge) << ToString(m.sections[1].status);
-  EXPECT_EQ(m.status, MeasureStatus::kStemCutByEdge);
+  EXPECT_EQ(m.status, MeasureStatus::kStemCutByEdge) << ToString(m.status);
 }
 
 TEST(MeasureFrame, SensorTooClose) {

@@ -93,6 +93,8 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
                                            params.orientation, &runs);
   const auto t6 = Clock::now();
   m.timings.orientation_ms = Ms(t5, t6);
+  if (m.orientation.status == MeasureStatus::kStemCutByEdge)
+    return finish(MeasureStatus::kStemCutByEdge, "the stem runs out of the image at the sides");
   if (m.orientation.status != MeasureStatus::kOk)
     return finish(MeasureStatus::kNoOrientation, "too few trunk centre points at 1.0-1.8 m");
   m.lean_deg = m.orientation.lean_deg;

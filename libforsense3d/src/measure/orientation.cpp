@@ -70,6 +70,7 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   std::vector<std::vector<Eigen::Vector3d>> stripe_pts(params.num_stripes);
   std::vector<Eigen::Vector2i> all_px;
   std::vector<Eigen::Vector3d> all_pts;
+  int border_runs = 0;
   std::vector<ScanRun> own_runs;
   if (!runs) {
     // Runs bridge short gaps without depth (dropouts inside the trunk).
@@ -79,6 +80,11 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
     own_runs = LongestRuns(grid, trunk.data, &no_depth, kMaxRunGapPx);
   }
   for (const ScanRun& run : runs ? *runs : own_runs) {
+    // A run cut by the image border has its centre off the stem's centre line.
+    if (run.first == 0 || run.last == grid.line_length() - 1) {
+      ++border_runs;
+      continue;
+    }
     // The centre pixel of the run, or the valid pixel nearest to it.
     int u = -1, v = -1;
     for (int off = 0; off <= run.length() / 2 && u < 0; ++off)
@@ -101,7 +107,6 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
     all_px.emplace_back(u, v);
     all_pts.push_back(p);
   }
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int used = 0;
   for (int k = 0; k < params.num_stripes; ++k) {
     StripeLine s;
@@ -111,14 +116,41 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
         FitLine(stripe_pts[k], &s.point_in_camera, &s.direction_in_camera, &s.rms_m)) {
       if (s.direction_in_camera.dot(up) < 0.0) s.direction_in_camera = -s.direction_in_camera;
       s.used = true;
-      sum += s.direction_in_camera;  // Eq. (9)
       ++used;
     }
     out.stripes.push_back(s);
   }
+  // Eq. (9): the mean direction of the stripes. With three or more, only the largest group
+  // that agrees within max_stripe_disagreement_deg is kept (a stripe half hidden by a branch,
+  // a bush or the frame edge points elsewhere).
+  if (used >= 3) {
+    const double cos_max = std::cos(params.max_stripe_disagreement_deg * M_PI / 180.0);
+    std::vector<int> agree(out.stripes.size(), 0);
+    int best = 0;
+    for (size_t i = 0; i < out.stripes.size(); ++i) {
+      if (!out.stripes[i].used) continue;
+      for (const StripeLine& o : out.stripes)
+        agree[i] += o.used && out.stripes[i].direction_in_camera.dot(o.direction_in_camera) >= cos_max;
+      best = std::max(best, agree[i]);
+    }
+    for (size_t i = 0; i < out.stripes.size(); ++i)
+      if (out.stripes[i].used && agree[i] < best) {
+        out.stripes[i].used = false;
+        --used;
+      }
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const StripeLine& s : out.stripes)
+    if (s.used) sum += s.direction_in_camera;
   out.centre_points_in_camera = all_pts;
   out.centre_pixels = all_px;
-  if (used == 0 || !(sum.norm() > 0.0)) return out;
+  out.num_border_runs = border_runs;
+  if (used == 0 || !(sum.norm() > 0.0)) {
+    // Every scan line across the stem reached the image border: it is cut by the frame.
+    if (border_runs > 0 && all_pts.size() < static_cast<size_t>(params.min_points_per_stripe))
+      out.status = MeasureStatus::kStemCutByEdge;
+    return out;
+  }
   out.axis_in_camera = sum.normalized();
   if (out.axis_in_camera.dot(ground.normal_up) < 0.2) return out;  // within ~78 deg of vertical
   out.lean_deg = std::acos(std::clamp(out.axis_in_camera.dot(up), -1.0, 1.0)) * 180.0 / M_PI;

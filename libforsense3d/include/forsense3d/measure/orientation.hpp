@@ -19,6 +19,8 @@ struct OrientationParams {
   int num_stripes = 4;            ///< stripes between h_1 and h_5 = 1.8 m
   int min_points_per_stripe = 4;  ///< a stripe with fewer centre points is not used
   double breast_height_m = 1.4;
+  double max_stripe_disagreement_deg = 8.0;  ///< with 3+ stripes, one further than this from
+                                             ///< the others' mean direction is left out
   void Check() const;
 };
 
@@ -32,7 +34,8 @@ struct StripeLine {
 };
 
 struct OrientationResult {
-  MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk or kNoOrientation
+  MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kNoOrientation or kStemCutByEdge
+  int num_border_runs = 0;  ///< trunk runs left out because they touch the image border
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< o (Eq. 9), unit, upwards
   std::vector<StripeLine> stripes;
   std::vector<Eigen::Vector3d> centre_points_in_camera;  ///< centre pixel points of all stripes
