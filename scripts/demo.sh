@@ -13,6 +13,7 @@ echo "== forsense3d info $example"
 echo
 echo "== forsense3d measure $example"
 "$cli" measure "$example" --out "$build/demo/d455-single-measured" --quiet
-echo "(truth: $(grep -o "\"dbh_cm\": [0-9.]*" "$example/truth.json"))"
+truth() { grep -o "\"$1\": [0-9.]*" "$example/truth.json" | head -n 1 | awk '{printf "%.1f", $2}'; }
+echo "truth in $example/truth.json: d030 $(truth d030_cm) cm, dbh $(truth dbh_cm) cm, d270 $(truth d270_cm) cm"
 echo
 echo "Depth preview of the first frame: $build/demo/d455-single-depth.png"

@@ -42,6 +42,12 @@ FrameRow RowOf(const std::string& name, const FrameMeasurement& m) {
   r.distance_m = b.centre_distance_m > 0.0 ? b.centre_distance_m : kNan;
   r.lean_deg = m.orientation.status == MeasureStatus::kOk ? m.lean_deg : kNan;
   r.gravity = ToString(m.gravity.origin);
+  r.trunk_pixels = m.trunk.mask.data.empty() ? 0 : m.trunk.mask.Count();
+  r.ground_pixels = m.ground_region.mask.data.empty() ? 0 : m.ground_region.mask.Count();
+  r.trunk_seed_u = m.trunk.seed.u_px;
+  r.trunk_seed_v = m.trunk.seed.v_px;
+  r.ground_seed_u = m.ground_region.seed.u_px;
+  r.ground_seed_v = m.ground_region.seed.v_px;
   r.time_ms = m.timings.total_ms;
   return r;
 }
@@ -174,6 +180,9 @@ void WriteMeasurement(const std::string& dir, const std::string& capture_path,
                        {"dbh_p_tilde_cm", JNum(r.dbh_p_tilde_cm)},
                        {"dbh_width_px", JNum(r.dbh_width_px)}, {"distance_m", JNum(r.distance_m)},
                        {"lean_deg", JNum(r.lean_deg)}, {"gravity", r.gravity},
+                       {"trunk_pixels", r.trunk_pixels}, {"ground_pixels", r.ground_pixels},
+                       {"trunk_seed_px", {r.trunk_seed_u, r.trunk_seed_v}},
+                       {"ground_seed_px", {r.ground_seed_u, r.ground_seed_v}},
                        {"time_ms", r.time_ms}});
   }
   std::ostringstream trees;

@@ -32,6 +32,8 @@ struct FrameRow {
   double dbh_d_tilde_cm = 0, dbh_p_tilde_cm = 0, dbh_width_px = 0;
   double distance_m = 0, lean_deg = 0;
   std::string gravity;             ///< GravityOrigin name
+  int trunk_pixels = 0, ground_pixels = 0;  ///< sizes of the trunk and ground masks
+  int trunk_seed_u = -1, trunk_seed_v = -1, ground_seed_u = -1, ground_seed_v = -1;
   double time_ms = 0;
 };
 
