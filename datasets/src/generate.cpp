@@ -1,5 +1,8 @@
 #include "forsense3d/synth/generate.hpp"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -96,6 +99,64 @@ SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
   return f;
 }
 
+RgbImage CaptureSynthesizer::RenderRgb(int index) const {
+  if (!sensor_->rgb) throw std::invalid_argument("RenderRgb: the sensor has no rgb stream");
+  const Intrinsics& k = *sensor_->rgb;
+  const CameraPose pose = Pose(index);
+  const RenderedFrame f = geometry_.Render(pose, k, 40.0);
+  RgbImage img(k.width_px, k.height_px);
+  Random rng = Random::Derived(scene_.seed, 0x5000u + static_cast<uint64_t>(index));
+  const Eigen::Vector3d light = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();  // world
+  auto point = [&](int u, int v) {
+    return pose.position_m + f.depth.at(u, v) * (pose.world_from_camera * PixelRay(k, u, v));
+  };
+  for (int v = 0; v < k.height_px; ++v) {
+    for (int u = 0; u < k.width_px; ++u) {
+      const size_t i = static_cast<size_t>(v) * k.width_px + u;
+      const HitKind kind = static_cast<HitKind>(f.kind[i]);
+      Eigen::Vector3d albedo(0.70, 0.80, 0.95);  // sky
+      double shade = 1.0;
+      if (kind != HitKind::kNone) {
+        const Eigen::Vector3d p = point(u, v);
+        switch (kind) {
+          case HitKind::kStem:
+          case HitKind::kStub: {
+            albedo = Eigen::Vector3d(0.36, 0.26, 0.18);
+            const StemGeometry* s = geometry_.FindStem(f.tree_id[i]);
+            if (s && kind == HitKind::kStem && s->spec().bark.amplitude_m > 0.0) {
+              double h, phi;
+              s->StemCoordinates(p, &h, &phi);
+              albedo *= 0.8 + 0.2 * s->BarkRelief(h, phi) / s->spec().bark.amplitude_m;
+            }
+            break;
+          }
+          case HitKind::kGround: albedo = Eigen::Vector3d(0.33, 0.34, 0.20); break;
+          case HitKind::kClutter: albedo = Eigen::Vector3d(0.20, 0.45, 0.14); break;
+          case HitKind::kWall: albedo = Eigen::Vector3d(0.60, 0.60, 0.60); break;
+          case HitKind::kNone: break;
+        }
+        // Lambert shading from the rendered surface's normal (central differences).
+        if (u > 0 && v > 0 && u + 1 < k.width_px && v + 1 < k.height_px &&
+            f.depth.at(u - 1, v) > 0 && f.depth.at(u + 1, v) > 0 && f.depth.at(u, v - 1) > 0 &&
+            f.depth.at(u, v + 1) > 0) {
+          Eigen::Vector3d n =
+              (point(u + 1, v) - point(u - 1, v)).cross(point(u, v + 1) - point(u, v - 1));
+          if (n.norm() > 0) {
+            n.normalize();
+            if (n.dot(p - pose.position_m) > 0) n = -n;
+            shade = 0.35 + 0.65 * std::max(0.0, n.dot(light));
+          }
+        }
+      }
+      uint8_t* o = img.at(u, v);
+      for (int c = 0; c < 3; ++c)
+        o[c] = static_cast<uint8_t>(
+            std::clamp(255.0 * albedo[c] * shade + rng.Normal(0.0, 3.0), 0.0, 255.0));
+    }
+  }
+  return img;
+}
+
 CaptureInfo CaptureSynthesizer::Info() const {
   CaptureInfo info;
   info.sensor = sensor_->description;
@@ -152,6 +213,7 @@ void WriteSyntheticCapture(const Scene& scene,
     w.timestamp_s = f.timestamp_s;
     if (per_frame_gravity) w.gravity_in_camera = f.gravity_in_camera;
     writer.AddFrame(w);
+    if (scene.render_rgb) writer.AddRgbFrame(f.name, synth.RenderRgb(i));
     truth.frames.push_back(f.truth);
     if (progress) progress(i + 1, synth.num_frames());
   }

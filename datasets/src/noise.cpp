@@ -56,7 +56,7 @@ void MixEdges(const DepthImage& src, DepthImage& dst, double p, Random& rng) {
 
 void PunchHoles(DepthImage& img, double fraction, Random& rng) {
   if (fraction <= 0.0) return;
-  const double mean_area = M_PI * 2.0 * 2.0;
+  const double mean_area = M_PI * 13.0 / 3.0;  // E[r^2] for r uniform in [1, 3]
   const int n =
       static_cast<int>(std::lround(fraction * static_cast<double>(img.depth_m.size()) / mean_area));
   for (int i = 0; i < n; ++i) {

@@ -176,6 +176,8 @@ NoiseSpec::Model ParseNoiseModel(const std::string& name) {
 void Scene::Check() const {
   Require(!stems.empty() || !walls.empty(), "needs at least one stem or wall");
   Require(depth_scale_m > 0.0 && Finite(depth_scale_m), "depth_scale_m must be positive");
+  if (render_rgb)
+    Require(SensorByName(camera.sensor).rgb.has_value(), "rgb: the sensor has no rgb stream");
   std::set<int> ids;
   for (const StemSpec& s : stems) {
     const std::string id = "stem " + std::to_string(s.tree_id);
@@ -252,6 +254,7 @@ Scene ParseSceneJson(const std::string& text) {
   r.Str("name", s.name);
   r.U64("seed", s.seed);
   r.Num("depth_scale_m", s.depth_scale_m);
+  r.Bool("rgb", s.render_rgb);
   ReadArray(r, "stems", s.stems, [](ObjectReader& sr, StemSpec& st) { ReadStem(sr, st); });
   if (r.Has("ground")) {
     ObjectReader g(r.At("ground"), "ground");

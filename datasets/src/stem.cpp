@@ -84,15 +84,24 @@ double StemGeometry::RawRadius(double h, double phi) const {
          fl.amplitude * std::exp(-hh / fl.decay_height_m) *
              (1.0 + fl.lobe_amplitude * std::cos(fl.lobes * (phi - fl.lobe_azimuth_deg * kDeg)));
   }
+  return r + BarkRelief(h, phi);
+}
+
+double StemGeometry::BarkRelief(double h, double phi) const {
   const BarkSpec& bk = spec_.bark;
-  if (bk.amplitude_m != 0.0) {
-    const double k = bk.ridges;
-    const double w = 2.0 * M_PI / bk.vertical_wavelength_m;
-    r += bk.amplitude_m * (0.65 * std::sin(k * phi + 0.9 * std::sin(w * h + bark_phase_[0])) +
+  if (bk.amplitude_m == 0.0) return 0.0;
+  const double k = bk.ridges;
+  const double w = 2.0 * M_PI / bk.vertical_wavelength_m;
+  return bk.amplitude_m * (0.65 * std::sin(k * phi + 0.9 * std::sin(w * h + bark_phase_[0])) +
                            0.35 * std::sin((2.0 * k + 1.0) * phi + bark_phase_[1] +
                                            1.3 * std::sin(1.7 * w * h + bark_phase_[2])));
-  }
-  return r;
+}
+
+void StemGeometry::StemCoordinates(const Eigen::Vector3d& p, double* h, double* phi) const {
+  const Eigen::Vector3d q = p - base_;
+  *h = q.dot(axis_);
+  const Eigen::Vector3d w = q - *h * axis_ - Sweep(*h);
+  *phi = std::atan2(w.dot(e2_), w.dot(e1_));
 }
 
 double StemGeometry::Radius(double h, double phi) const { return RawRadius(h, phi); }

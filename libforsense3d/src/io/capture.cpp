@@ -163,10 +163,11 @@ void ReadFramesCsv(const std::string& file, std::vector<FrameInfo>& frames) {
       const size_t i = col.at(name);
       return i < cells.size() ? cells[i] : std::string();
     };
-    std::string name = cell("frame");
-    const fs::path p(name);
-    if (p.has_extension()) name = p.stem().string();
+    // The frame's name, given with or without its ".png".
+    const std::string name = cell("frame");
     auto it = by_name.find(name);
+    if (it == by_name.end() && name.size() > 4 && ToLower(name.substr(name.size() - 4)) == ".png")
+      it = by_name.find(name.substr(0, name.size() - 4));
     if (it == by_name.end()) continue;  // a row for a frame that has no depth image
     FrameInfo& f = *it->second;
     if (col.count("timestamp_s"))
@@ -363,6 +364,38 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
   return img;
 }
 
+RgbImage ReadRgbFrame(const Capture& capture, size_t index) {
+  const FrameInfo& f = capture.frames.at(index);
+  if (f.rgb_path.empty()) throw CaptureError(capture.root + "/rgb", "no colour image for frame " + f.name);
+  bool ok = false;
+  const std::string bytes = ReadWholeFile(f.rgb_path, &ok);
+  if (!ok) throw CaptureError(f.rgb_path, "cannot be read");
+  cv::Mat img;
+  try {
+    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+    img = cv::imdecode(buf, cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+    img = cv::Mat();
+  }
+  if (img.empty()) throw CaptureError(f.rgb_path, "unreadable colour image");
+  if (capture.info.rgb &&
+      (img.cols != capture.info.rgb->width_px || img.rows != capture.info.rgb->height_px))
+    throw CaptureError(f.rgb_path, "colour image is " + std::to_string(img.cols) + "x" +
+                                       std::to_string(img.rows) + " but capture.json says " +
+                                       std::to_string(capture.info.rgb->width_px) + "x" +
+                                       std::to_string(capture.info.rgb->height_px));
+  RgbImage out(img.cols, img.rows);
+  for (int v = 0; v < img.rows; ++v)
+    for (int u = 0; u < img.cols; ++u) {
+      const cv::Vec3b& bgr = img.at<cv::Vec3b>(v, u);
+      uint8_t* o = out.at(u, v);
+      o[0] = bgr[2];
+      o[1] = bgr[1];
+      o[2] = bgr[0];
+    }
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 namespace {
@@ -378,7 +411,7 @@ json IntrinsicsJson(const Intrinsics& k) {
 
 std::string FormatDouble(double v) {
   std::ostringstream ss;
-  ss << std::setprecision(10) << v;
+  ss << std::setprecision(17) << v;
   return ss.str();
 }
 
@@ -429,6 +462,25 @@ void CaptureWriter::AddFrame(const FrameToWrite& frame) {
   FrameToWrite row = frame;
   row.depth = nullptr;
   impl_->rows.push_back(std::move(row));
+}
+
+void CaptureWriter::AddRgbFrame(const std::string& name, const RgbImage& image) {
+  const auto& k = impl_->info.rgb;
+  if (!k || image.width_px != k->width_px || image.height_px != k->height_px)
+    throw std::invalid_argument("CaptureWriter: colour frame " + name +
+                                " does not match the capture's rgb intrinsics");
+  cv::Mat bgr(image.height_px, image.width_px, CV_8UC3);
+  for (int v = 0; v < image.height_px; ++v)
+    for (int u = 0; u < image.width_px; ++u) {
+      const uint8_t* p = image.at(u, v);
+      bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(p[2], p[1], p[0]);
+    }
+  const fs::path dir = fs::path(impl_->staging.path()) / "rgb";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string path = (dir / (name + ".png")).string();
+  if (!cv::imwrite(path, bgr, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+    throw std::runtime_error(path + ": cannot write PNG");
 }
 
 void CaptureWriter::AddTextFile(const std::string& relative_name, const std::string& text) {

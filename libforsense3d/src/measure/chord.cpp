@@ -171,6 +171,8 @@ std::string& CacheDir() {
   return dir;
 }
 
+// Bump the last two characters whenever a forward model (DepthRatio) changes, so that tables
+// cached by an older build are rebuilt.
 constexpr char kMagic[8] = {'F', '3', 'D', 'L', 'U', 'T', '0', '1'};
 
 }  // namespace
@@ -207,6 +209,9 @@ bool ChordLut::Load(const std::string& path, const ChordLutParams& params, Chord
       ranges[0] != params.d_min_cm || ranges[1] != params.d_max_cm ||
       ranges[2] != params.p_min_cm || ranges[3] != params.p_max_cm)
     return false;
+  for (int i = 4; i < 8; i += 2)
+    if (!std::isfinite(ranges[i]) || !std::isfinite(ranges[i + 1]) || !(ranges[i + 1] > ranges[i]))
+      return false;
   ChordLut lut;
   lut.params_ = params;
   lut.dt_min_ = ranges[4];

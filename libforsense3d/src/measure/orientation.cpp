@@ -133,8 +133,16 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
         agree[i] += o.used && out.stripes[i].direction_in_camera.dot(o.direction_in_camera) >= cos_max;
       best = std::max(best, agree[i]);
     }
+    // On a tie (two pairs, or three stripes that all disagree), the group of the straightest
+    // stripe (smallest RMS about its line) wins.
+    int anchor = -1;
     for (size_t i = 0; i < out.stripes.size(); ++i)
-      if (out.stripes[i].used && agree[i] < best) {
+      if (out.stripes[i].used && agree[i] == best &&
+          (anchor < 0 || out.stripes[i].rms_m < out.stripes[static_cast<size_t>(anchor)].rms_m))
+        anchor = static_cast<int>(i);
+    const Eigen::Vector3d ref = out.stripes[static_cast<size_t>(anchor)].direction_in_camera;
+    for (size_t i = 0; i < out.stripes.size(); ++i)
+      if (out.stripes[i].used && (agree[i] < best || out.stripes[i].direction_in_camera.dot(ref) < cos_max)) {
         out.stripes[i].used = false;
         --used;
       }

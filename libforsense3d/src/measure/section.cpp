@@ -60,8 +60,11 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   const bool rows = in.scan_axis == ScanAxis::kRows;
   const double f_along = rows ? k.fy_px : k.fx_px;   // along the stem
   const double f_across = rows ? k.fx_px : k.fy_px;  // along the scan lines
-  const Eigen::Matrix3d R = p.align_to_trunk ? in.frame.stem_from_camera
-                                             : Eigen::Matrix3d::Identity();
+  // Unaligned (the paper's comparison): the camera frame as it is, with the scan direction
+  // as the section's x (camera y when the columns cross the stem, in portrait).
+  Eigen::Matrix3d unaligned = Eigen::Matrix3d::Identity();
+  if (!rows) unaligned << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+  const Eigen::Matrix3d R = p.align_to_trunk ? in.frame.stem_from_camera : unaligned;
 
   // Height of a run: that of its centre pixel, or of the valid pixel nearest to it.
   struct ScanRunAt {
@@ -122,10 +125,15 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   // Per run and side: the half-pixel edge angle, the bracket in which the true tangent lies
   // (the end pixel's centre hits the trunk; the next one, or a mixed pixel after it, misses),
   // and the outermost arc point.
+  // The outermost arc points of a side, outermost first: the point (its index in pts) and the
+  // bracket its pixel allows for the tangent.
+  struct EdgeCandidate {
+    size_t index = 0;
+    double bracket_lo = 0.0, bracket_hi = 0.0;
+  };
   struct Side {
-    double angle = 0.0, bracket_lo = 0.0, bracket_hi = 0.0;
-    Eigen::Vector2d edge_point = Eigen::Vector2d::Zero();
-    bool has_point = false;
+    double angle = 0.0;
+    std::vector<EdgeCandidate> candidates;
   };
   std::vector<Side> lo_side, hi_side;
   std::vector<double> widths_px;
@@ -133,27 +141,31 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   for (const ScanRun& r : band) {
     Side a, b;
     a.angle = angle_of(ray(r.line, r.first - 0.5));
-    const double a_in = angle_of(ray(r.line, r.first)), a_out = angle_of(ray(r.line, r.first - 2.0));
-    a.bracket_lo = std::min(a_in, a_out);
-    a.bracket_hi = std::max(a_in, a_out);
     b.angle = angle_of(ray(r.line, r.last + 0.5));
-    const double b_in = angle_of(ray(r.line, r.last)), b_out = angle_of(ray(r.line, r.last + 2.0));
-    b.bracket_lo = std::min(b_in, b_out);
-    b.bracket_hi = std::max(b_in, b_out);
     widths_px.push_back(r.length());
+    // The tangent lies between an edge pixel's centre (which hit the stem) and two pixels
+    // beyond it (the next one missed, or was a mixed pixel).
+    auto candidate = [&](int s, int outward) {
+      const double in_a = angle_of(ray(r.line, s)), out_a = angle_of(ray(r.line, s + 2.0 * outward));
+      return EdgeCandidate{pts.size() - 1, std::min(in_a, out_a), std::max(in_a, out_a)};
+    };
+    std::vector<std::pair<int, size_t>> run_pts;  // scan position, index in pts
     for (int s = r.first; s <= r.last; ++s) {
       const size_t i = grid.Index(r.line, s);
       const Eigen::Vector3f& pc = cloud.points_in_camera[i];
       if (!(pc.z() == pc.z())) continue;
       const Eigen::Vector3d q = R * pc.cast<double>();
       pts.emplace_back(q.x(), q.z());
-      raw.emplace_back(pc.x(), pc.z());
-      if (!a.has_point) {
-        a.edge_point = pts.back();
-        a.has_point = true;
-      }
-      b.edge_point = pts.back();
-      b.has_point = true;
+      raw.emplace_back(rows ? pc.x() : pc.y(), pc.z());
+      run_pts.emplace_back(s, pts.size() - 1);
+    }
+    for (size_t j = 0; j < std::min<size_t>(3, (run_pts.size() + 2) / 3); ++j) {
+      EdgeCandidate ca = candidate(run_pts[j].first, -1);
+      ca.index = run_pts[j].second;
+      a.candidates.push_back(ca);
+      EdgeCandidate cb = candidate(run_pts[run_pts.size() - 1 - j].first, +1);
+      cb.index = run_pts[run_pts.size() - 1 - j].second;
+      b.candidates.push_back(cb);
     }
     if (a.angle > b.angle) std::swap(a, b);
     lo_side.push_back(a);
@@ -191,6 +203,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     mean_dtan = n / static_cast<double>(widths_px.size()) / f_across;
   }
   const double cb = std::cos(beta_c), sb = std::sin(beta_c);
+  const std::vector<Eigen::Vector2d> unrotated = pts;  // stem frame, for the edge refinement
   for (Eigen::Vector2d& q : pts) q = Eigen::Vector2d(cb * q.x() - sb * q.y(), sb * q.x() + cb * q.y());
   out.arc_points_m = pts;
   out.chord_width_px = f_across * mean_dtan;
@@ -214,7 +227,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   const double d0 = q.in_range ? q.d_cm / 100.0 : out.initial_diameter_cm / 100.0;
   const double p_chord = out.mean_chord_depth_cm / 100.0 * (q.in_range ? q.d_cm / out.initial_diameter_cm : 1.0);
   std::vector<Eigen::Vector2d> fit_pts;
-  const size_t stride = pts.size() / static_cast<size_t>(p.max_circle_points) + 1;
+  const size_t max_pts = static_cast<size_t>(p.max_circle_points);
+  const size_t stride = (pts.size() + max_pts - 1) / max_pts;
   for (size_t i = 0; i < pts.size(); i += stride) fit_pts.push_back(pts[i]);
   out.circle =
       FitCircle(fit_pts, Eigen::Vector2d(0.0, CentreDistance(d0, p_chord)), 0.5 * d0, p.circle);
@@ -249,12 +263,21 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       for (size_t i = 0; i < lo_side.size(); ++i) {
         for (int side = 0; side < 2; ++side) {
           const Side& sd = side == 0 ? lo_side[i] : hi_side[i];
-          if (!sd.has_point) continue;
-          const double ratio = (sd.edge_point - c).norm() / dist;
+          if (sd.candidates.empty()) continue;
+          // The outermost point the circle fit kept: an end pixel off the arc is a mixed
+          // (fore- and background) pixel, and the edge lies inside it.
+          EdgeCandidate e = sd.candidates.front();
+          for (const EdgeCandidate& cand : sd.candidates)
+            if (keep[cand.index]) {
+              e = cand;
+              break;
+            }
+          const Eigen::Vector2d& edge = unrotated[e.index];
+          const double ratio = (edge - c).norm() / dist;
           if (!(ratio < 1.0)) continue;
           const double a = std::asin(ratio);
           const double t = side == 0 ? beta_centre - a : beta_centre + a;
-          (side == 0 ? b_lo[i] : b_hi[i]) = std::clamp(t, sd.bracket_lo, sd.bracket_hi);
+          (side == 0 ? b_lo[i] : b_hi[i]) = std::clamp(t, e.bracket_lo, e.bracket_hi);
         }
       }
       mean_dtan = width_of(b_lo, b_hi);

@@ -128,27 +128,42 @@ std::string OptionsToJson(const MeasureOptions& o) {
                              : o.rule == AggregateRule::kMean ? "mean" : "minimum"},
                     {"iqr_k", o.iqr_k}};
   j["upsample_to_rgb"] = f.upsample_to_rgb;
+  j["upsample"] = {{"max_relative_step", f.upsample.max_relative_step},
+                   {"min_valid_weight", f.upsample.min_valid_weight}};
+  j["min_valid_fraction"] = f.min_valid_fraction;
   j["normals"] = {{"step_px", f.normals.step_px}, {"smooth_radius_px", f.normals.smooth_radius_px},
                   {"max_relative_spread", f.normals.max_relative_spread}};
   j["ground_plane"] = {{"distance_threshold_m", f.ground.distance_threshold_m},
                        {"max_iterations", f.ground.max_iterations},
+                       {"max_points", f.ground.max_points}, {"min_inliers", f.ground.min_inliers},
                        {"max_tilt_deg", f.ground.max_tilt_deg}};
   const SegmentationParams& s = f.segmentation;
   j["segmentation"] = {{"eps_trunk", s.eps_trunk}, {"eps_ground", s.eps_ground},
                        {"seed_window_fraction", s.seed_window_fraction},
+                       {"ground_grow_eps", s.ground_grow_eps},
                        {"depth_step_abs_m", s.depth_step_abs_m},
                        {"depth_step_rel", s.depth_step_rel}, {"min_height_m", s.min_height_m},
-                       {"min_trunk_span_m", s.min_trunk_span_m}};
-  j["orientation"] = {{"stripes_bottom_m", f.orientation.stripes_bottom_m},
-                      {"stripe_height_m", f.orientation.stripe_height_m},
-                      {"num_stripes", f.orientation.num_stripes}};
+                       {"min_trunk_span_m", s.min_trunk_span_m},
+                       {"min_trunk_like_fraction", s.min_trunk_like_fraction},
+                       {"max_seed_attempts", s.max_seed_attempts},
+                       {"min_region_pixels", s.min_region_pixels}};
+  const OrientationParams& r = f.orientation;
+  j["orientation"] = {{"stripes_bottom_m", r.stripes_bottom_m},
+                      {"stripe_height_m", r.stripe_height_m}, {"num_stripes", r.num_stripes},
+                      {"min_points_per_stripe", r.min_points_per_stripe},
+                      {"breast_height_m", r.breast_height_m},
+                      {"max_stripe_disagreement_deg", r.max_stripe_disagreement_deg}};
   const SectionParams& c = f.section;
   j["section"] = {{"model", ToString(c.model)}, {"align_to_trunk", c.align_to_trunk},
                   {"band_half_height_m", c.band_half_height_m},
+                  {"min_scanlines", c.min_scanlines}, {"min_points", c.min_points},
                   {"min_arc_coverage_deg", c.min_arc_coverage_deg},
                   {"fit_tolerance_abs_cm", c.fit_tolerance_abs_cm},
                   {"fit_tolerance_rel", c.fit_tolerance_rel},
-                  {"fit_tolerance_sigmas", c.fit_tolerance_sigmas}};
+                  {"fit_tolerance_sigmas", c.fit_tolerance_sigmas},
+                  {"max_circle_points", c.max_circle_points},
+                  {"circle_loss_scale_m", c.circle.loss_scale_m},
+                  {"circle_max_iterations", c.circle.max_iterations}};
   return j.dump(2);
 }
 

@@ -40,6 +40,10 @@ class CaptureSynthesizer {
 
   CameraPose Pose(int index) const;
   SyntheticFrame RenderFrame(int index) const;
+  /// The colour image of frame `index` at the sensor's rgb intrinsics, from the same viewpoint:
+  /// bark brown with darker furrows, ground, green undergrowth, grey walls, pale sky, Lambert
+  /// shading from the normals of the rendered surface, and a little pixel noise.
+  RgbImage RenderRgb(int index) const;
   CaptureInfo Info() const;
   std::vector<TreeTruth> TreeTruths() const;
 

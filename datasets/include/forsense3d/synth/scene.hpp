@@ -154,6 +154,7 @@ struct Scene {
   std::string name = "custom";
   uint64_t seed = 1;
   double depth_scale_m = 0.001;  ///< written into capture.json
+  bool render_rgb = false;       ///< also render colour images (the sensor's rgb stream)
   std::vector<StemSpec> stems;
   GroundSpec ground;
   ClutterSpec clutter;

@@ -26,6 +26,10 @@ class StemGeometry {
   Eigen::Vector3d Centre(double h_m) const;
   /// Radius of the cross-section at height h in section-frame direction phi (radians).
   double Radius(double h_m, double phi_rad) const;
+  /// The bark's share of Radius(h, phi): its relief around the smooth section (m).
+  double BarkRelief(double h_m, double phi_rad) const;
+  /// Height along the axis and section angle of a world point.
+  void StemCoordinates(const Eigen::Vector3d& p_m, double* h_m, double* phi_rad) const;
   /// Implicit surface value at a world point: > 0 outside, < 0 inside; |grad| <= lipschitz().
   double Implicit(const Eigen::Vector3d& p_m) const;
   /// A bound on |grad Implicit| (measured on a grid at construction, with a safety factor).

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,19 @@ struct DepthImage {
   bool valid(int u, int v) const { return at(u, v) > 0.0f; }
   bool empty() const { return depth_m.empty(); }
   int NumValid() const;
+};
+
+/// An 8-bit colour image, row-major, three bytes per pixel in R, G, B order.
+struct RgbImage {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<uint8_t> rgb;
+
+  RgbImage() = default;
+  RgbImage(int w, int h) : width_px(w), height_px(h), rgb(static_cast<size_t>(w) * h * 3, 0) {}
+  const uint8_t* at(int u, int v) const { return &rgb[(static_cast<size_t>(v) * width_px + u) * 3]; }
+  uint8_t* at(int u, int v) { return &rgb[(static_cast<size_t>(v) * width_px + u) * 3]; }
+  bool empty() const { return rgb.empty(); }
 };
 
 /// Camera-frame point of pixel (u, v) at z-depth z (pinhole model; seed 001, Eq. 1 inverted).

@@ -74,6 +74,10 @@ Capture OpenCapture(const std::string& dir);
 /// unreadable, not 16-bit single-channel, or not of the size capture.json gives.
 DepthImage ReadDepthFrame(const Capture& capture, size_t index);
 
+/// Decodes frame `index`'s colour image. Throws CaptureError naming the file when there is
+/// none, it is unreadable, or its size differs from capture.json's rgb intrinsics.
+RgbImage ReadRgbFrame(const Capture& capture, size_t index);
+
 /// Checks frame `index`'s PNG header (signature, size, bit depth, colour type) without decoding.
 /// Throws CaptureError like ReadDepthFrame.
 void CheckDepthFrameHeader(const Capture& capture, size_t index);
@@ -99,6 +103,8 @@ class CaptureWriter {
   /// Writes depth/<name>.png (depth rounded to the capture's depth_scale; values that do not fit
   /// in 16 bits become 0 = no data).
   void AddFrame(const FrameToWrite& frame);
+  /// Writes rgb/<name>.png (the capture must have rgb intrinsics of the image's size).
+  void AddRgbFrame(const std::string& name, const RgbImage& image);
   /// Adds a text file at `relative_name` inside the capture (truth.json, scene.json, ...).
   void AddTextFile(const std::string& relative_name, const std::string& text);
   /// Writes capture.json and frames.csv, then moves the folder into place.

@@ -54,7 +54,7 @@ struct FrameMeasurement {
   OrientationResult orientation;
   std::array<SectionResult, 3> sections;  ///< at kSectionHeightsM
   double lean_deg = 0.0;
-  double distance_m = 0.0;                ///< camera to the breast-height section centre
+  double distance_m = 0.0;                ///< camera to the stem axis (at breast height)
   FrameTimings timings;
 };
 

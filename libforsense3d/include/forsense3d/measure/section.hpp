@@ -55,7 +55,7 @@ struct SectionResult {
   double mean_chord_depth_cm = 0.0; ///< p~ (Eq. 20)
   double initial_diameter_cm = 0.0; ///< d~ (Eq. 23)
   double diameter_cm = 0.0;         ///< after the LUT
-  double centre_distance_m = 0.0;   ///< from the camera to the section centre (chord geometry)
+  double centre_distance_m = 0.0;   ///< from the camera to the stem axis, perpendicular to it
   CircleFitResult circle;           ///< in the section's centre-aligned (x, z) coordinates
   double fit_tolerance_cm = 0.0;    ///< the tolerance the disagreement test used
   std::vector<Eigen::Vector2d> arc_points_m;  ///< (x, z) in the section plane, z towards the

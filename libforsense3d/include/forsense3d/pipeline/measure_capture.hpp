@@ -30,7 +30,7 @@ struct FrameRow {
   std::string d030_status, dbh_status, d270_status;
   double dbh_circle_fit_cm = 0, circle_rms_cm = 0, arc_coverage_deg = 0;
   double dbh_d_tilde_cm = 0, dbh_p_tilde_cm = 0, dbh_width_px = 0;
-  double distance_m = 0, lean_deg = 0;
+  double distance_m = 0, lean_deg = 0;  ///< camera to the stem axis; axis from vertical
   std::string gravity;             ///< GravityOrigin name
   int trunk_pixels = 0, ground_pixels = 0;  ///< sizes of the trunk and ground masks
   int trunk_seed_u = -1, trunk_seed_v = -1, ground_seed_u = -1, ground_seed_v = -1;
