@@ -107,7 +107,7 @@ RgbImage CaptureSynthesizer::RenderRgb(int index) const {
   RgbImage img(k.width_px, k.height_px);
   Random rng = Random::Derived(scene_.seed, 0x5000u + static_cast<uint64_t>(index));
   const Eigen::Vector3d light = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();  // world
-  auto point = [&](int u, int v) {
+  auto point = [&](int u, int v) -> Eigen::Vector3d {  // not auto: no dangling expression
     return pose.position_m + f.depth.at(u, v) * (pose.world_from_camera * PixelRay(k, u, v));
   };
   for (int v = 0; v < k.height_px; ++v) {

@@ -289,3 +289,52 @@ TEST(CheckDepthFrameHeader, FindsHeaderProblemsWithoutDecoding) {
 
 }  // namespace
 }  // namespace forsense3d
+
+namespace forsense3d {
+namespace {
+
+TEST(CaptureWriter, RoundTripsColourFrames) {
+  testing::TempDir tmp;
+  CaptureInfo info{"s", testing::SmallIntrinsics(), 0.001, Intrinsics{32, 24, 25, 25, 15.5, 11.5}, {}};
+  RgbImage img(32, 24);
+  for (int v = 0; v < 24; ++v)
+    for (int u = 0; u < 32; ++u) {
+      uint8_t* p = img.at(u, v);
+      p[0] = static_cast<uint8_t>(u * 8);
+      p[1] = static_cast<uint8_t>(v * 10);
+      p[2] = 200;
+    }
+  {
+    CaptureWriter w(tmp / "cap", info);
+    const DepthImage d = testing::RampDepth(info.depth);
+    w.AddFrame({"000000", &d, {}, {}});
+    w.AddRgbFrame("000000", img);
+    EXPECT_THROW(w.AddRgbFrame("000001", RgbImage(10, 10)), std::invalid_argument);
+    w.Commit();
+  }
+  const Capture cap = OpenCapture(tmp / "cap");
+  ASSERT_FALSE(cap.frames[0].rgb_path.empty());
+  const RgbImage back = ReadRgbFrame(cap, 0);
+  EXPECT_EQ(back.rgb, img.rgb);  // PNG is lossless, channel order kept
+}
+
+TEST(ReadRgbFrame, WrongSizeOrMissingImageIsACaptureError) {
+  testing::TempDir tmp;
+  MakeValidCapture(tmp.str());
+  WriteText(tmp / "capture.json",
+            R"({"format": "forsense3d-capture/1", "depth": {)" + std::string(kGoodDepth) +
+                R"(}, "rgb": {"width": 128, "height": 96, "fx": 100, "fy": 100, "cx": 64, "cy": 48}})");
+  EXPECT_THROW(ReadRgbFrame(OpenCapture(tmp.str()), 0), CaptureError);  // none
+  fs::create_directories(tmp / "rgb");
+  cv::imwrite(tmp / "rgb/000000.jpg", cv::Mat(40, 50, CV_8UC3, cv::Scalar(1, 2, 3)));
+  try {
+    ReadRgbFrame(OpenCapture(tmp.str()), 0);
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("50x40 but capture.json says 128x96"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace forsense3d

@@ -135,3 +135,29 @@ TEST(BundledExamples, MatchWhatTheirPresetsRenderNow) {
 
 }  // namespace
 }  // namespace forsense3d::synth
+
+namespace forsense3d::synth {
+namespace {
+
+TEST(CaptureSynthesizer, RendersARegisteredColourImage) {
+  Scene s = ParseSceneJson(ScenePresetByName("d455-landscape").json);
+  s.render_rgb = true;
+  s.walk.num_frames = 1;
+  const CaptureSynthesizer synth(s);
+  const RgbImage img = synth.RenderRgb(0);
+  const Intrinsics& k = *synth.sensor().rgb;
+  ASSERT_EQ(img.width_px, k.width_px);
+  // The image centre sees the stem (bark brown: red > blue), the top corner the sky (blue).
+  const uint8_t* c = img.at(k.width_px / 2, k.height_px / 2);
+  EXPECT_GT(c[0], c[2]);
+  const uint8_t* sky = img.at(5, 5);
+  EXPECT_GT(sky[2], sky[0]);
+  // Same seed, same image.
+  EXPECT_EQ(CaptureSynthesizer(s).RenderRgb(0).rgb, img.rgb);
+  testing::TempDir tmp;
+  WriteSyntheticCapture(s, "", tmp / "cap", false);
+  EXPECT_EQ(ReadRgbFrame(OpenCapture(tmp / "cap"), 0).rgb, img.rgb);
+}
+
+}  // namespace
+}  // namespace forsense3d::synth
