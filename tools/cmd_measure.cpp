@@ -21,6 +21,7 @@ struct MeasureCliOptions {
   std::string model = "ray";
   bool upsample = false;
   bool no_align = false;
+  bool grabcut = false;
   bool quiet = false;
 };
 
@@ -47,6 +48,7 @@ int RunMeasure(const MeasureCliOptions& opt) {
   options.frame.section.model = ParseChordModel(opt.model);
   options.frame.section.align_to_trunk = !opt.no_align;
   options.frame.upsample_to_rgb = opt.upsample;
+  options.frame.grabcut = opt.grabcut;
   if (opt.upsample && !cap.info.rgb) {
     PrintError(opt.capture + "/capture.json: --upsample needs rgb intrinsics, and there are none");
     return 1;
@@ -88,6 +90,8 @@ void AddMeasureCommand(CLI::App& app) {
   cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
   cmd->add_flag("--no-align", opt->no_align,
                 "Measure without rotating the trunk upright (the paper's comparison)");
+  cmd->add_flag("--grabcut", opt->grabcut,
+                "Refine the trunk mask with GrabCut on the colour images, where there are any");
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   cmd->callback([opt]() {
     const int rc = RunMeasure(*opt);

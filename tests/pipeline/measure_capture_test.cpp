@@ -79,3 +79,24 @@ TEST(MeasureCapture, NonOkFramesNeverEnterTheTreeValue) {
 
 }  // namespace
 }  // namespace forsense3d
+
+namespace forsense3d {
+namespace {
+
+TEST(MeasureCapture, UsesColourImagesForGrabCutWhenAsked) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-landscape").json);
+  scene.render_rgb = true;
+  scene.walk.num_frames = 1;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  MeasureOptions options;
+  options.frame.grabcut = true;
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
+  ASSERT_EQ(m.frames.size(), 1u);
+  EXPECT_EQ(m.frames[0].status, "ok") << m.frames[0].detail;
+  EXPECT_TRUE(m.frames[0].detail.empty()) << m.frames[0].detail;
+  EXPECT_NE(OptionsToJson(options).find("\"grabcut\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace forsense3d

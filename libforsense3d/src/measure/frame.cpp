@@ -14,6 +14,7 @@ void FrameParams::Check() const {
   segmentation.Check();
   orientation.Check();
   section.Check();
+  grabcut_params.Check();
   if (!(min_valid_fraction >= 0.0 && min_valid_fraction < 1.0))
     throw std::invalid_argument("FrameParams: min_valid_fraction must be in [0, 1)");
 }
@@ -29,7 +30,8 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 
 FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& depth_k,
                               const std::optional<Eigen::Vector3d>& gravity_down,
-                              const FrameParams& params, const std::optional<Intrinsics>& rgb) {
+                              const FrameParams& params, const std::optional<Intrinsics>& rgb,
+                              const RgbImage* rgb_image) {
   params.Check();
   const auto t0 = Clock::now();
   FrameMeasurement m;
@@ -80,6 +82,11 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
     return finish(MeasureStatus::kNoGround, "no level ground plane in the ground region");
 
   m.trunk = SegmentTrunk(cloud, normals, classes, g, m.ground.plane, params.segmentation);
+  if (params.grabcut && rgb && rgb_image && m.trunk.status == MeasureStatus::kOk) {
+    m.grabcut = RefineTrunkWithGrabCut(m.trunk.mask, m.scan_axis, m.intrinsics, *rgb_image, *rgb,
+                                       params.grabcut_params);
+    if (m.grabcut.ran) m.trunk.mask = m.grabcut.trunk;
+  }
   const auto t5 = Clock::now();
   m.timings.trunk_ms = Ms(t4, t5);
   if (m.trunk.status != MeasureStatus::kOk)

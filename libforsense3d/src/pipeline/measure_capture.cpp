@@ -80,10 +80,22 @@ CaptureMeasurement MeasureCapture(const Capture& capture, const MeasureOptions& 
     const FrameInfo& f = capture.frames[static_cast<size_t>(i)];
     try {
       const DepthImage depth = ReadDepthFrame(capture, static_cast<size_t>(i));
+      RgbImage colour;
+      std::string colour_problem;
+      if (options.frame.grabcut && !f.rgb_path.empty()) {
+        try {
+          colour = ReadRgbFrame(capture, static_cast<size_t>(i));
+        } catch (const CaptureError& e) {
+          colour_problem = std::string(e.what()) + "; measured without GrabCut";
+        }
+      }
       const FrameMeasurement m = MeasureFrame(depth, capture.info.depth,
                                               capture.Gravity(static_cast<size_t>(i)),
-                                              options.frame, capture.info.rgb);
+                                              options.frame, capture.info.rgb,
+                                              colour.empty() ? nullptr : &colour);
       FrameRow row = RowOf(f.name, m);
+      if (!colour_problem.empty())
+        row.detail = row.detail.empty() ? colour_problem : row.detail + "; " + colour_problem;
       if (m.status == MeasureStatus::kOk) {
         // A frame that is not ok is never averaged into a tree's value.
         ++ok;
@@ -131,6 +143,9 @@ std::string OptionsToJson(const MeasureOptions& o) {
   j["upsample"] = {{"max_relative_step", f.upsample.max_relative_step},
                    {"min_valid_weight", f.upsample.min_valid_weight}};
   j["min_valid_fraction"] = f.min_valid_fraction;
+  j["grabcut"] = {{"enabled", f.grabcut}, {"iterations", f.grabcut_params.iterations},
+                  {"max_side_px", f.grabcut_params.max_side_px},
+                  {"band_px", f.grabcut_params.band_px}};
   j["normals"] = {{"step_px", f.normals.step_px}, {"smooth_radius_px", f.normals.smooth_radius_px},
                   {"max_relative_spread", f.normals.max_relative_spread}};
   j["ground_plane"] = {{"distance_threshold_m", f.ground.distance_threshold_m},

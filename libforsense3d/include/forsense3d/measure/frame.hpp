@@ -3,6 +3,7 @@
 
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/measure/grabcut.hpp"
 #include "forsense3d/measure/gravity.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
 #include "forsense3d/measure/normals.hpp"
@@ -29,6 +30,8 @@ struct FrameParams {
   NormalParams normals;
   GroundPlaneParams ground;
   SegmentationParams segmentation;
+  bool grabcut = false;  ///< refine the trunk mask with GrabCut when a colour image is given
+  GrabCutParams grabcut_params;
   OrientationParams orientation;
   SectionParams section;
   double min_valid_fraction = 0.01;  ///< frames with less valid depth are kNoData
@@ -50,7 +53,8 @@ struct FrameMeasurement {
   ScanAxis scan_axis = ScanAxis::kRows;
   GroundSegmentation ground_region;
   GroundPlaneResult ground;
-  TrunkSegmentation trunk;
+  TrunkSegmentation trunk;     ///< after the GrabCut refinement when it ran
+  GrabCutResult grabcut;       ///< ran = false when not asked for or no colour image
   OrientationResult orientation;
   std::array<SectionResult, 3> sections;  ///< at kSectionHeightsM
   double lean_deg = 0.0;
@@ -59,10 +63,12 @@ struct FrameMeasurement {
 };
 
 /// Lifts, segments and measures one frame. `gravity_down` is the capture's gravity (camera
-/// frame, pointing down) when it has one; `rgb` the rgb intrinsics for upsampling.
+/// frame, pointing down) when it has one; `rgb` the rgb intrinsics (for upsampling and
+/// GrabCut) and `rgb_image` the frame's colour image (for GrabCut) when there are.
 FrameMeasurement MeasureFrame(const DepthImage& depth, const Intrinsics& depth_intrinsics,
                               const std::optional<Eigen::Vector3d>& gravity_down,
                               const FrameParams& params = {},
-                              const std::optional<Intrinsics>& rgb = std::nullopt);
+                              const std::optional<Intrinsics>& rgb = std::nullopt,
+                              const RgbImage* rgb_image = nullptr);
 
 }  // namespace forsense3d

@@ -1,0 +1,123 @@
+#include "forsense3d/measure/grabcut.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void GrabCutParams::Check() const {
+  if (iterations < 1) throw std::invalid_argument("GrabCutParams: iterations must be >= 1");
+  if (max_side_px < 32) throw std::invalid_argument("GrabCutParams: max_side_px must be >= 32");
+  if (band_px < 1) throw std::invalid_argument("GrabCutParams: band_px must be >= 1");
+}
+
+namespace {
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk, ScanAxis axis, const Intrinsics& dk,
+                                     const RgbImage& rgb, const Intrinsics& rk,
+                                     const GrabCutParams& params) {
+  params.Check();
+  GrabCutResult out;
+  out.trunk = trunk;
+  if (rgb.empty() || rgb.width_px != rk.width_px || rgb.height_px != rk.height_px) return out;
+  const ScanGrid grid{axis, trunk.width_px, trunk.height_px};
+  const std::vector<ScanRun> runs = LongestRuns(grid, trunk.data);
+  if (runs.size() < 3) return out;
+  // The stem's centre line s = a + b * line (Theil-Sen on a subsample of the runs' centres) and
+  // its usual width (the median run length).
+  std::vector<double> widths, slopes, offsets;
+  for (const ScanRun& r : runs) widths.push_back(r.length());
+  const double width = Median(widths);
+  const size_t step = std::max<size_t>(1, runs.size() / 40);
+  for (size_t i = 0; i < runs.size(); i += step)
+    for (size_t j = i + step; j < runs.size(); j += step)
+      if (runs[j].line != runs[i].line)
+        slopes.push_back(static_cast<double>(runs[j].centre() - runs[i].centre()) /
+                         (runs[j].line - runs[i].line));
+  const double b = slopes.empty() ? 0.0 : Median(slopes);
+  for (const ScanRun& r : runs) offsets.push_back(r.centre() - b * r.line);
+  const double a = Median(offsets);
+  // Depth-grid classes.
+  enum : uint8_t { kOut = 0, kSure = 1, kProbable = 2, kLeak = 3 };
+  cv::Mat cls = cv::Mat::zeros(trunk.height_px, trunk.width_px, CV_8UC1);
+  for (const ScanRun& r : runs) {
+    const double c = a + b * r.line;
+    for (int s = r.first; s <= r.last; ++s) {
+      int u, v;
+      grid.Pixel(r.line, s, &u, &v);
+      if (!trunk.at(u, v)) continue;
+      const double off = std::abs(s - c);
+      cls.at<uint8_t>(v, u) = off <= 0.25 * width ? kSure
+                              : off <= 0.575 * width + 1.0 ? kProbable
+                                                           : kLeak;
+    }
+  }
+  const cv::Mat mask(trunk.height_px, trunk.width_px, CV_8UC1,
+                     const_cast<uint8_t*>(trunk.data.data()));
+  cv::Mat near;
+  cv::dilate(mask > 0, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)),
+             cv::Point(-1, -1), params.band_px);
+  // The colour image, downscaled, labelled through the depth pixel each of its pixels sees.
+  const double scale = std::min(1.0, static_cast<double>(params.max_side_px) /
+                                         std::max(rgb.width_px, rgb.height_px));
+  const int w = std::max(1, static_cast<int>(std::lround(rgb.width_px * scale)));
+  const int h = std::max(1, static_cast<int>(std::lround(rgb.height_px * scale)));
+  const cv::Mat full(rgb.height_px, rgb.width_px, CV_8UC3, const_cast<uint8_t*>(rgb.rgb.data()));
+  cv::Mat img;
+  cv::resize(full, img, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  cv::Mat gc(h, w, CV_8UC1);
+  int n_fg = 0, n_bg = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double ur = (x + 0.5) / scale - 0.5, vr = (y + 0.5) / scale - 0.5;
+      const int u = static_cast<int>(std::lround(dk.cx_px + dk.fx_px * (ur - rk.cx_px) / rk.fx_px));
+      const int v = static_cast<int>(std::lround(dk.cy_px + dk.fy_px * (vr - rk.cy_px) / rk.fy_px));
+      uint8_t c = cv::GC_BGD;
+      if (u >= 0 && v >= 0 && u < trunk.width_px && v < trunk.height_px) {
+        const uint8_t k = cls.at<uint8_t>(v, u);
+        c = k == kSure       ? cv::GC_FGD
+            : k == kProbable ? cv::GC_PR_FGD
+            : k == kLeak || near.at<uint8_t>(v, u) ? cv::GC_PR_BGD
+                                                   : cv::GC_BGD;
+      }
+      gc.at<uint8_t>(y, x) = c;
+      n_fg += c == cv::GC_FGD || c == cv::GC_PR_FGD;
+      n_bg += c == cv::GC_BGD || c == cv::GC_PR_BGD;
+    }
+  if (n_fg < 20 || n_bg < 20) return out;
+  cv::Mat bgd, fgd;
+  try {
+    cv::grabCut(img, gc, cv::Rect(), bgd, fgd, params.iterations, cv::GC_INIT_WITH_MASK);
+  } catch (const cv::Exception&) {
+    return out;
+  }
+  for (int v = 0; v < trunk.height_px; ++v)
+    for (int u = 0; u < trunk.width_px; ++u) {
+      const size_t i = static_cast<size_t>(v) * trunk.width_px + u;
+      if (!trunk.data[i]) continue;
+      const double ur = rk.cx_px + rk.fx_px * (u - dk.cx_px) / dk.fx_px;
+      const double vr = rk.cy_px + rk.fy_px * (v - dk.cy_px) / dk.fy_px;
+      const int x = std::clamp(static_cast<int>(std::lround((ur + 0.5) * scale - 0.5)), 0, w - 1);
+      const int y = std::clamp(static_cast<int>(std::lround((vr + 0.5) * scale - 0.5)), 0, h - 1);
+      const uint8_t c = gc.at<uint8_t>(y, x);
+      if (c == cv::GC_BGD || c == cv::GC_PR_BGD) {
+        out.trunk.data[i] = 0;
+        ++out.removed_px;
+      }
+    }
+  out.ran = true;
+  return out;
+}
+
+}  // namespace forsense3d
