@@ -15,12 +15,9 @@ TEST(EstimateTrunkOrientation, FindsTheAxisOfALeaningStemAndBreastHeight) {
   s.stems[0].lean_deg = 15.0;
   s.stems[0].lean_azimuth_deg = 45.0;
   const testing::LiftedFrame f = testing::Lift(s);
-  const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
-  std::vector<Eigen::Vector3f> pts;
-  for (size_t i = 0; i < g.mask.data.size(); ++i)
-    if (g.mask.data[i]) pts.push_back(f.cloud.points_in_camera[i]);
-  const GroundPlaneResult plane = FitGroundPlane(pts, f.gravity);
-  const TrunkSegmentation t = SegmentTrunk(f.cloud, f.normals, f.classes, f.gravity, plane.plane);
+  const testing::Segmented seg = testing::Segment(f);
+  const GroundPlaneResult& plane = seg.plane;
+  const TrunkSegmentation& t = seg.trunk;
   const OrientationResult o = EstimateTrunkOrientation(f.cloud, t.mask, plane.plane, f.gravity,
                                                        ChooseScanAxis(f.gravity));
   ASSERT_EQ(o.status, MeasureStatus::kOk);

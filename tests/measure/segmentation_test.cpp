@@ -78,12 +78,7 @@ TEST(SegmentTrunk, SkipsABushInFrontOfTheStem) {
   // but inside the central seed window.
   s.blobs.push_back({Eigen::Vector3d(0.0, -1.2, 1.15), 0.25});
   const testing::LiftedFrame f = testing::Lift(s);
-  const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
-  std::vector<Eigen::Vector3f> pts;
-  for (size_t i = 0; i < g.mask.data.size(); ++i)
-    if (g.mask.data[i]) pts.push_back(f.cloud.points_in_camera[i]);
-  const GroundPlaneResult plane = FitGroundPlane(pts, f.gravity);
-  const TrunkSegmentation t = SegmentTrunk(f.cloud, f.normals, f.classes, f.gravity, plane.plane);
+  const TrunkSegmentation t = testing::Segment(f).trunk;
   ASSERT_EQ(t.status, MeasureStatus::kOk);
   double recall, precision;
   Overlap(t.mask, f.frame.exact, HitKind::kStem, &recall, &precision);

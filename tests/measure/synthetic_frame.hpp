@@ -2,6 +2,7 @@
 #pragma once
 
 #include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/measure/ground_plane.hpp"
 #include "forsense3d/measure/normals.hpp"
 #include "forsense3d/measure/segmentation.hpp"
 #include "forsense3d/synth/generate.hpp"
@@ -27,6 +28,24 @@ inline LiftedFrame Lift(const synth::Scene& scene, bool noisy = false) {
   f.gravity = f.frame.gravity_in_camera;
   f.classes = ClassifyNormals(f.normals, f.gravity);
   return f;
+}
+
+/// Ground region, plane and trunk region of a lifted frame, as MeasureFrame chains them.
+struct Segmented {
+  GroundSegmentation ground;
+  GroundPlaneResult plane;
+  TrunkSegmentation trunk;
+};
+
+inline Segmented Segment(const LiftedFrame& f) {
+  Segmented s;
+  s.ground = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
+  std::vector<Eigen::Vector3f> pts;
+  for (size_t i = 0; i < s.ground.mask.data.size(); ++i)
+    if (s.ground.mask.data[i]) pts.push_back(f.cloud.points_in_camera[i]);
+  s.plane = FitGroundPlane(pts, f.gravity);
+  s.trunk = SegmentTrunk(f.cloud, f.normals, f.classes, f.gravity, s.plane.plane);
+  return s;
 }
 
 inline synth::Scene UprightStem(double d_m, double axis_distance_m, bool portrait) {

@@ -95,7 +95,7 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
                                       : "no trunk grows from the central window");
 
   // Section 2.3: orientation (Eqs. 8-12).
-  const std::vector<ScanRun> runs = TrunkRuns(cloud, m.trunk.mask, m.scan_axis);
+  const std::vector<ScanRun> runs = TrunkRuns(cloud, m.trunk.mask.data, m.scan_axis);
   m.orientation = EstimateTrunkOrientation(cloud, m.trunk.mask, m.ground.plane, g, m.scan_axis,
                                            params.orientation, &runs);
   const auto t6 = Clock::now();

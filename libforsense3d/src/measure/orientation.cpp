@@ -72,13 +72,7 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   std::vector<Eigen::Vector3d> all_pts;
   int border_runs = 0;
   std::vector<ScanRun> own_runs;
-  if (!runs) {
-    // Runs bridge short gaps without depth (dropouts inside the trunk).
-    std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
-    for (size_t i = 0; i < no_depth.size(); ++i)
-      no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-    own_runs = LongestRuns(grid, trunk.data, &no_depth, kMaxRunGapPx);
-  }
+  if (!runs) own_runs = TrunkRuns(cloud, trunk.data, axis);
   for (const ScanRun& run : runs ? *runs : own_runs) {
     // A run cut by the image border has its centre off the stem's centre line.
     if (run.first == 0 || run.last == grid.line_length() - 1) {

@@ -42,4 +42,13 @@ std::vector<ScanRun> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t
   return runs;
 }
 
+std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud, const std::vector<uint8_t>& trunk,
+                               ScanAxis axis) {
+  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
+  for (size_t i = 0; i < no_depth.size(); ++i)
+    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
+  return LongestRuns(ScanGrid{axis, cloud.width_px, cloud.height_px}, trunk, &no_depth,
+                     kMaxRunGapPx);
+}
+
 }  // namespace forsense3d

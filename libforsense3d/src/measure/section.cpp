@@ -19,16 +19,6 @@ StemFrame StemFrame::FromAxis(const Eigen::Vector3d& axis) {
   return f;
 }
 
-std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud, const PixelMask& trunk,
-                               ScanAxis axis) {
-  // Runs bridge short gaps without depth (dropouts inside the trunk).
-  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
-  for (size_t i = 0; i < no_depth.size(); ++i)
-    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-  return LongestRuns(ScanGrid{axis, cloud.width_px, cloud.height_px}, trunk.data, &no_depth,
-                     kMaxRunGapPx);
-}
-
 void SectionParams::Check() const {
   if (max_circle_points < 3) throw std::invalid_argument("SectionParams: max_circle_points >= 3");
   if (!(band_half_height_m > 0.0)) throw std::invalid_argument("SectionParams: band_half_height_m");
@@ -74,7 +64,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   };
   std::vector<ScanRunAt> near;
   std::vector<ScanRun> own_runs;
-  if (!in.runs) own_runs = TrunkRuns(cloud, *in.trunk, in.scan_axis);
+  if (!in.runs) own_runs = TrunkRuns(cloud, in.trunk->data, in.scan_axis);
   for (const ScanRun& run : in.runs ? *in.runs : own_runs) {
     for (int off = 0; off <= run.length() / 2; ++off) {
       bool found = false;

@@ -53,7 +53,7 @@ double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
 /// (Eq. 7) falls in a stripe give that stripe's 3D line (least squares, Eq. 8); o is the mean
 /// of the stripe directions (Eq. 9); c0 is the centre point nearest breast height along o
 /// (Eqs. 10-12).
-/// `runs` are the trunk's runs (TrunkRuns in section.hpp); computed from the mask when null.
+/// `runs` are the trunk's runs (TrunkRuns); computed from the mask when null.
 OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const PixelMask& trunk,
                                            const Plane& ground, const Eigen::Vector3d& gravity_down,
                                            ScanAxis axis, const OrientationParams& params = {},

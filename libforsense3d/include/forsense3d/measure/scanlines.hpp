@@ -2,6 +2,8 @@
 // when the camera was held in portrait. Both stem methods walk the trunk along these lines.
 #pragma once
 
+#include "forsense3d/lifting/lifting.hpp"
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -58,5 +60,10 @@ struct ScanRun {
 /// depth, say) do not end a run.
 std::vector<ScanRun> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
                              const std::vector<uint8_t>* bridgeable = nullptr, int max_gap = 0);
+
+/// The trunk's runs both methods walk: the longest run of `trunk_mask` (row-major, the cloud's
+/// size) on each scan line, with gaps of up to kMaxRunGapPx pixels without depth bridged.
+std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud, const std::vector<uint8_t>& trunk_mask,
+                               ScanAxis axis);
 
 }  // namespace forsense3d

@@ -73,14 +73,11 @@ struct SectionInput {
   Intrinsics intrinsics;
   ScanAxis scan_axis = ScanAxis::kRows;
   StemFrame frame;
-  /// The trunk's longest run on every scan line (bridging dropouts, TrunkRuns); computed from
+  /// The trunk's longest run on every scan line (TrunkRuns in scanlines.hpp); computed from
   /// the mask when null. Sharing them saves the three sections of a frame two image passes.
   const std::vector<ScanRun>* runs = nullptr;
 };
 
-/// The runs MeasureSection walks: the longest trunk run of each scan line, with gaps of up to
-/// kMaxRunGapPx pixels without depth bridged.
-std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud, const PixelMask& trunk, ScanAxis axis);
 
 /// Chord + LUT diameter at `height_m`, cross-checked by a circle fit:
 ///  - scan lines whose trunk run is centred within the band give the arc points and the two
