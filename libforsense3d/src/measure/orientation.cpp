@@ -117,8 +117,15 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   // Eq. (9): the mean direction of the stripes. With three or more, only the largest group
   // that agrees within max_stripe_disagreement_deg is kept (a stripe half hidden by a branch,
   // a bush or the frame edge points elsewhere).
+  const double cos_max = std::cos(params.max_stripe_disagreement_deg * M_PI / 180.0);
+  if (used == 2) {
+    // Two stripes that disagree: no way to tell which is right.
+    const StripeLine* pair[2] = {nullptr, nullptr};
+    for (const StripeLine& s : out.stripes)
+      if (s.used) pair[pair[0] ? 1 : 0] = &s;
+    if (pair[0]->direction_in_camera.dot(pair[1]->direction_in_camera) < cos_max) return out;
+  }
   if (used >= 3) {
-    const double cos_max = std::cos(params.max_stripe_disagreement_deg * M_PI / 180.0);
     std::vector<int> agree(out.stripes.size(), 0);
     int best = 0;
     for (size_t i = 0; i < out.stripes.size(); ++i) {
@@ -127,8 +134,9 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
         agree[i] += o.used && out.stripes[i].direction_in_camera.dot(o.direction_in_camera) >= cos_max;
       best = std::max(best, agree[i]);
     }
-    // On a tie (two pairs, or three stripes that all disagree), the group of the straightest
-    // stripe (smallest RMS about its line) wins.
+    if (best < 2) return out;  // no two stripes agree: the centre points are not a stem's
+    // On a tie (two pairs), the group of the straightest stripe (smallest RMS about its line)
+    // wins.
     int anchor = -1;
     for (size_t i = 0; i < out.stripes.size(); ++i)
       if (out.stripes[i].used && agree[i] == best &&
@@ -154,8 +162,8 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
     return out;
   }
   out.axis_in_camera = sum.normalized();
-  if (out.axis_in_camera.dot(ground.normal_up) < 0.2) return out;  // within ~78 deg of vertical
   out.lean_deg = std::acos(std::clamp(out.axis_in_camera.dot(up), -1.0, 1.0)) * 180.0 / M_PI;
+  if (out.lean_deg > params.max_lean_deg) return out;
   // Eqs. (10)-(12): the centre point whose height along o is closest to breast height.
   double best = 1e30;
   for (size_t i = 0; i < all_pts.size(); ++i) {

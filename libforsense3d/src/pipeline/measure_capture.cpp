@@ -167,7 +167,8 @@ std::string OptionsToJson(const MeasureOptions& o) {
                       {"stripe_height_m", r.stripe_height_m}, {"num_stripes", r.num_stripes},
                       {"min_points_per_stripe", r.min_points_per_stripe},
                       {"breast_height_m", r.breast_height_m},
-                      {"max_stripe_disagreement_deg", r.max_stripe_disagreement_deg}};
+                      {"max_stripe_disagreement_deg", r.max_stripe_disagreement_deg},
+                      {"max_lean_deg", r.max_lean_deg}};
   const SectionParams& c = f.section;
   j["section"] = {{"model", ToString(c.model)}, {"align_to_trunk", c.align_to_trunk},
                   {"band_half_height_m", c.band_half_height_m},

@@ -19,8 +19,10 @@ struct OrientationParams {
   int num_stripes = 4;            ///< stripes between h_1 and h_5 = 1.8 m
   int min_points_per_stripe = 4;  ///< a stripe with fewer centre points is not used
   double breast_height_m = 1.4;
-  double max_stripe_disagreement_deg = 8.0;  ///< with 3+ stripes, one further than this from
-                                             ///< the others' mean direction is left out
+  double max_stripe_disagreement_deg = 8.0;  ///< stripes further apart than this disagree: the
+                                             ///< largest agreeing group is kept, and with no
+                                             ///< two agreeing there is no orientation
+  double max_lean_deg = 45.0;  ///< an axis leaning more is taken as a failed estimate
   void Check() const;
 };
 
