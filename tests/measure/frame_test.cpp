@@ -163,3 +163,23 @@ TEST(MeasureFrame, NoisyD455FrameIsCloseAndFlaggedOk) {
 
 }  // namespace
 }  // namespace forsense3d
+
+namespace forsense3d {
+namespace {
+
+TEST(MeasureFrame, FarNoisyStemKeepsItsOrientation) {
+  // At about 5 m the D455's centre points scatter by centimetres and 0.2 m stripes disagree;
+  // the line through all of them still finds the axis.
+  synth::Scene s = Cylinder(0.45, 4.8, "d455-848x480");
+  s.noise.model = synth::NoiseSpec::Model::kSensorDefault;
+  s.seed = 139;
+  s.camera.pitch_deg = 10.0;
+  s.camera.roll_deg = -12.0;
+  const FrameMeasurement m = Measure(s, {}, /*noisy=*/true);
+  ASSERT_EQ(m.orientation.status, MeasureStatus::kOk) << ToString(m.orientation.status);
+  EXPECT_LT(m.lean_deg, 5.0);  // upright stem; noise at 5 m allows a few degrees
+  if (m.status == MeasureStatus::kOk) EXPECT_NEAR(m.sections[1].diameter_cm, 45.0, 2.0);
+}
+
+}  // namespace
+}  // namespace forsense3d

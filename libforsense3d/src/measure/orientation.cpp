@@ -56,6 +56,25 @@ bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Ei
   return true;
 }
 
+// When the stripes disagree (noisy centre points far away), one line through all the centre
+// points of h_1..h_5 is four times longer and so far steadier; it is used when its direction is
+// known to better than max_stripe_disagreement_deg / 3, and otherwise there is no orientation.
+bool WholeSpanLine(const std::vector<std::vector<Eigen::Vector3d>>& stripe_pts,
+                   const OrientationParams& params, const Eigen::Vector3d& up,
+                   Eigen::Vector3d* dir) {
+  std::vector<Eigen::Vector3d> all;
+  for (const auto& s : stripe_pts) all.insert(all.end(), s.begin(), s.end());
+  Eigen::Vector3d point;
+  double rms = 0.0;
+  if (all.size() < 2 * static_cast<size_t>(params.min_points_per_stripe) ||
+      !FitLine(all, &point, dir, &rms))
+    return false;
+  if (dir->dot(up) < 0.0) *dir = -*dir;
+  const double span = params.stripe_height_m * params.num_stripes;
+  const double sigma = rms * std::sqrt(12.0 / static_cast<double>(all.size())) / span;
+  return sigma < params.max_stripe_disagreement_deg / 3.0 * M_PI / 180.0;
+}
+
 }  // namespace
 
 OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const PixelMask& trunk,
@@ -118,12 +137,14 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   // that agrees within max_stripe_disagreement_deg is kept (a stripe half hidden by a branch,
   // a bush or the frame edge points elsewhere).
   const double cos_max = std::cos(params.max_stripe_disagreement_deg * M_PI / 180.0);
+  bool whole_span = false;
   if (used == 2) {
     // Two stripes that disagree: no way to tell which is right.
     const StripeLine* pair[2] = {nullptr, nullptr};
     for (const StripeLine& s : out.stripes)
       if (s.used) pair[pair[0] ? 1 : 0] = &s;
-    if (pair[0]->direction_in_camera.dot(pair[1]->direction_in_camera) < cos_max) return out;
+    if (pair[0]->direction_in_camera.dot(pair[1]->direction_in_camera) < cos_max)
+      whole_span = true;
   }
   if (used >= 3) {
     std::vector<int> agree(out.stripes.size(), 0);
@@ -134,7 +155,7 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
         agree[i] += o.used && out.stripes[i].direction_in_camera.dot(o.direction_in_camera) >= cos_max;
       best = std::max(best, agree[i]);
     }
-    if (best < 2) return out;  // no two stripes agree: the centre points are not a stem's
+    if (best < 2) whole_span = true;  // no two stripes agree
     // On a tie (two pairs), the group of the straightest stripe (smallest RMS about its line)
     // wins.
     int anchor = -1;
@@ -162,6 +183,11 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
     return out;
   }
   out.axis_in_camera = sum.normalized();
+  if (whole_span) {
+    out.used_whole_span = true;
+    for (StripeLine& s : out.stripes) s.used = false;
+    if (!WholeSpanLine(stripe_pts, params, up, &out.axis_in_camera)) return out;
+  }
   out.lean_deg = std::acos(std::clamp(out.axis_in_camera.dot(up), -1.0, 1.0)) * 180.0 / M_PI;
   if (out.lean_deg > params.max_lean_deg) return out;
   // Eqs. (10)-(12): the centre point whose height along o is closest to breast height.

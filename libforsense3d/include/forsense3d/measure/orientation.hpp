@@ -38,6 +38,7 @@ struct StripeLine {
 struct OrientationResult {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kNoOrientation or kStemCutByEdge
   int num_border_runs = 0;  ///< trunk runs left out because they touch the image border
+  bool used_whole_span = false;  ///< the stripes disagreed: o is one line through all of them
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< o (Eq. 9), unit, upwards
   std::vector<StripeLine> stripes;
   std::vector<Eigen::Vector3d> centre_points_in_camera;  ///< centre pixel points of all stripes
