@@ -94,29 +94,27 @@ ChordLut ChordLut::Build(const ChordLutParams& params) {
   auto forward = [&](int i, int j) {
     return ForwardChord(params.d_min_cm + i * dd, params.p_min_cm + j * dp, params.model);
   };
-  // Ranges of (d~, p~) over the sampled (d, p): the map is monotone in each argument along
-  // the boundary, so the extremes lie on the grid's edges; scan them all to be safe.
+  // Ranges of (d~, p~) over the sampled (d, p): the map is monotone in each argument, so the
+  // extremes lie on the grid's edges.
   double dt_min = std::numeric_limits<double>::max(), dt_max = 0.0;
   double pt_min = std::numeric_limits<double>::max(), pt_max = 0.0;
+  auto extend = [&](int i, int j) {
+    const ChordObservation o = forward(i, j);
+    dt_min = std::min(dt_min, o.d_tilde);
+    dt_max = std::max(dt_max, o.d_tilde);
+    pt_min = std::min(pt_min, o.p_tilde);
+    pt_max = std::max(pt_max, o.p_tilde);
+  };
+  for (int i = 0; i < m1; ++i) {
+    extend(i, 0);
+    extend(i, n1 - 1);
+  }
+  for (int j = 0; j < n1; ++j) {
+    extend(0, j);
+    extend(m1 - 1, j);
+  }
   std::vector<ChordObservation> row0(n1), row1(n1);
   for (int j = 0; j < n1; ++j) row0[j] = forward(0, j);
-  for (int i = 0; i < m1; ++i) {
-    for (int j : {0, n1 - 1}) {
-      const ChordObservation o = forward(i, j);
-      dt_min = std::min(dt_min, o.d_tilde);
-      dt_max = std::max(dt_max, o.d_tilde);
-      pt_min = std::min(pt_min, o.p_tilde);
-      pt_max = std::max(pt_max, o.p_tilde);
-    }
-  }
-  for (int j = 0; j < n1; ++j)
-    for (int i : {0, m1 - 1}) {
-      const ChordObservation o = forward(i, j);
-      dt_min = std::min(dt_min, o.d_tilde);
-      dt_max = std::max(dt_max, o.d_tilde);
-      pt_min = std::min(pt_min, o.p_tilde);
-      pt_max = std::max(pt_max, o.p_tilde);
-    }
   lut.dt_min_ = dt_min;
   lut.dt_max_ = dt_max;
   lut.pt_min_ = pt_min;
