@@ -2,6 +2,8 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <random>
 #include <string>
 
@@ -29,6 +31,14 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/// The whole text of a file.
+inline std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 inline Intrinsics SmallIntrinsics() { return Intrinsics{64, 48, 50.0, 50.0, 32.0, 24.0}; }
 

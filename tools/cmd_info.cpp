@@ -164,10 +164,7 @@ void AddInfoCommand(CLI::App& app) {
                   opt->preview,
                   "Write a colour-mapped depth PNG of one frame (near = blue, far = red)");
   cmd->add_option("--preview-frame", opt->preview_frame, "Frame for --preview (default: first)");
-  cmd->callback([opt]() {
-    const int rc = RunInfo(*opt);
-    if (rc != 0) throw CLI::RuntimeError(rc);
-  });
+  OnRun(cmd, [opt]() { return RunInfo(*opt); });
 }
 
 }  // namespace forsense3d::tools

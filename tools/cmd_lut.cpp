@@ -56,10 +56,7 @@ void AddLutCommand(CLI::App& app) {
   cmd->add_option("--query", opt->query, "D_TILDE_CM P_TILDE_CM")->expected(2);
   cmd->add_option("--model", opt->model, "ray (default) or paper");
   cmd->add_flag("--info", opt->info, "Describe the table");
-  cmd->callback([opt]() {
-    const int rc = RunLut(*opt);
-    if (rc != 0) throw CLI::RuntimeError(rc);
-  });
+  OnRun(cmd, [opt]() { return RunLut(*opt); });
 }
 
 }  // namespace forsense3d::tools

@@ -85,7 +85,7 @@ void AddMeasureCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("measure", "Measure the stem diameters in a capture");
   cmd->add_option("capture", opt->capture, "Capture folder")->required();
   cmd->add_option("--out", opt->out, "Write frames.csv, trees.csv and results.json here");
-  cmd->add_option("--method", opt->method, "3d (point cloud), 2d (depth image) or all");
+  cmd->add_option("--method", opt->method, "3d, the point-cloud method (2d is not available in this version)");
   cmd->add_option("--model", opt->model, "LUT forward model: ray (default) or paper");
   cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
   cmd->add_flag("--no-align", opt->no_align,
@@ -93,10 +93,7 @@ void AddMeasureCommand(CLI::App& app) {
   cmd->add_flag("--grabcut", opt->grabcut,
                 "Refine the trunk mask with GrabCut on the colour images, where there are any");
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
-  cmd->callback([opt]() {
-    const int rc = RunMeasure(*opt);
-    if (rc != 0) throw CLI::RuntimeError(rc);
-  });
+  OnRun(cmd, [opt]() { return RunMeasure(*opt); });
 }
 
 }  // namespace forsense3d::tools

@@ -112,10 +112,7 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_flag("--overwrite", opt->overwrite, "Replace DIR if it exists");
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
   cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");
-  cmd->callback([opt]() {
-    const int rc = RunSynth(*opt);
-    if (rc != 0) throw CLI::RuntimeError(rc);
-  });
+  OnRun(cmd, [opt]() { return RunSynth(*opt); });
 }
 
 }  // namespace forsense3d::tools

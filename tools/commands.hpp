@@ -1,6 +1,7 @@
 // Subcommands of the forsense3d command line; one file each.
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace CLI {
@@ -16,5 +17,8 @@ void AddLutCommand(CLI::App& app);
 
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);
+
+/// Makes `cmd` run `run` when chosen; a non-zero return becomes the process's exit code.
+void OnRun(CLI::App* cmd, std::function<int()> run);
 
 }  // namespace forsense3d::tools

@@ -16,6 +16,13 @@ void PrintError(const std::string& message) {
   std::cerr << "forsense3d: error: " << message << std::endl;
 }
 
+void OnRun(CLI::App* cmd, std::function<int()> run) {
+  cmd->callback([run = std::move(run)]() {
+    const int rc = run();
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
 }  // namespace forsense3d::tools
 
 int main(int argc, char** argv) {

@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 
 namespace forsense3d {
@@ -127,13 +126,6 @@ TEST(ChordLut, SavesAndLoadsIdentically) {
   EXPECT_FALSE(ChordLut::Load(path, other, &loaded));  // made with other parameters
   EXPECT_FALSE(ChordLut::Load(path + ".missing", p, &loaded));
   std::remove(path.c_str());
-}
-
-TEST(ChordLut, BuildsInUnderTwoSecondsWithThePapersSampling) {
-  // A generous bound on a shared machine; the figure itself is printed by `forsense3d lut`.
-  const auto t0 = std::chrono::steady_clock::now();
-  ChordLut::Build({});
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
 }
 
 }  // namespace

@@ -15,12 +15,7 @@
 namespace forsense3d {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Slurp;
 
 TEST(MeasureCapture, MeasuresTheBundledExampleAndSkipsACorruptFrame) {
   testing::TempDir tmp;
