@@ -12,6 +12,7 @@ add_library(forsense3d STATIC
   src/measure/circle_fit.cpp
   src/measure/frame.cpp
   src/measure/grabcut.cpp
+  src/measure/method_2d.cpp
   src/measure/gravity.cpp
   src/measure/ground_plane.cpp
   src/measure/normals.cpp
