@@ -23,6 +23,7 @@ struct MeasureCliOptions {
   bool no_align = false;
   bool grabcut = false;
   bool quiet = false;
+  int max_gap_2d_px = 0;
 };
 
 std::string Cm(double v) {
@@ -33,10 +34,6 @@ std::string Cm(double v) {
 }
 
 int RunMeasure(const MeasureCliOptions& opt) {
-  if (opt.method != "3d" && opt.method != "all") {
-    PrintError("measure: --method " + opt.method + " is not available in this version (use 3d)");
-    return 2;
-  }
   Capture cap;
   try {
     cap = OpenCapture(opt.capture);
@@ -45,6 +42,13 @@ int RunMeasure(const MeasureCliOptions& opt) {
     return 1;
   }
   MeasureOptions options;
+  try {
+    options.methods = ParseMethodSelection(opt.method);
+  } catch (const std::invalid_argument& e) {
+    PrintError(std::string("measure: --method: ") + e.what());
+    return 2;
+  }
+  options.method_2d.max_gap_px = opt.max_gap_2d_px;
   options.frame.section.model = ParseChordModel(opt.model);
   options.frame.section.align_to_trunk = !opt.no_align;
   options.frame.upsample_to_rgb = opt.upsample;
@@ -64,16 +68,24 @@ int RunMeasure(const MeasureCliOptions& opt) {
     WriteMeasurement(opt.out, opt.capture, m, options);
     std::printf("wrote %s/frames.csv, trees.csv, results.json\n", opt.out.c_str());
   }
-  std::printf("%-5s %-6s %6s %6s %8s %8s %8s %8s  %s\n", "tree", "method", "frames", "ok",
-              "d030_cm", "dbh_cm", "d270_cm", "lean_deg", "quality");
-  for (const TreeRow& t : m.trees)
-    std::printf("%-5d %-6s %6d %6d %8s %8s %8s %8s  %s\n", t.tree_id, t.method.c_str(), t.n_frames,
-                t.n_frames_ok, Cm(t.d030.value).c_str(), Cm(t.dbh.value).c_str(),
-                Cm(t.d270.value).c_str(), Cm(t.lean.value).c_str(), t.quality.c_str());
-  if (m.trees.size() == 1 && m.trees[0].n_frames_ok == 0) {
-    // Say why: the most common status among the frames.
-    std::printf("no frame could be measured; first frame: %s (%s)\n", m.frames[0].status.c_str(),
-                m.frames[0].detail.c_str());
+  std::printf("%-5s %-6s %6s %6s %8s %8s %8s %12s %8s  %s\n", "tree", "method", "frames", "ok",
+              "d030_cm", "dbh_cm", "d270_cm", "straightness", "lean_deg", "quality");
+  for (const TreeRow& t : m.trees) {
+    char straight[32] = "-";
+    if (std::isfinite(t.straightness.value))
+      std::snprintf(straight, sizeof(straight), "%.3f", t.straightness.value);
+    std::printf("%-5d %-6s %6d %6d %8s %8s %8s %12s %8s  %s\n", t.tree_id, t.method.c_str(),
+                t.n_frames, t.n_frames_ok, Cm(t.d030.value).c_str(), Cm(t.dbh.value).c_str(),
+                Cm(t.d270.value).c_str(), straight, Cm(t.lean.value).c_str(), t.quality.c_str());
+    if (t.n_frames_ok == 0) {
+      // Say why: the first frame of this method.
+      for (const FrameRow& r : m.frames)
+        if (r.method == t.method) {
+          std::printf("  %s: no frame could be measured; first frame: %s (%s)\n",
+                      t.method.c_str(), r.status.c_str(), r.detail.c_str());
+          break;
+        }
+    }
   }
   return 0;
 }
@@ -85,7 +97,12 @@ void AddMeasureCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("measure", "Measure the stem diameters in a capture");
   cmd->add_option("capture", opt->capture, "Capture folder")->required();
   cmd->add_option("--out", opt->out, "Write frames.csv, trees.csv and results.json here");
-  cmd->add_option("--method", opt->method, "3d, the point-cloud method (2d is not available in this version)");
+  cmd->add_option("--method", opt->method,
+                  "3d (point cloud, default), 2d (seed 000's depth-image method) or all (both)");
+  cmd->add_option("--2d-max-gap-px", opt->max_gap_2d_px,
+                  "2d: bridge dropout gaps up to this many pixels in a stem row (default 0, "
+                  "the paper's strictly continuous run)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--model", opt->model, "LUT forward model: ray (default) or paper");
   cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
   cmd->add_flag("--no-align", opt->no_align,

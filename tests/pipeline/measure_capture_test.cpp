@@ -43,14 +43,14 @@ TEST(MeasureCapture, MeasuresTheBundledExampleAndSkipsACorruptFrame) {
 
   WriteMeasurement(tmp / "out", dir, m, {});
   const std::string frames = Slurp(tmp / "out/frames.csv");
-  EXPECT_EQ(frames.rfind("frame,tree_id,method,status,d030_cm,dbh_cm,d270_cm,dbh_circle_fit_cm,"
-                         "circle_rms_cm,arc_coverage_deg,distance_m,lean_deg",
+  EXPECT_EQ(frames.rfind("frame,tree_id,method,status,d030_cm,dbh_cm,d270_cm,straightness,"
+                         "dbh_circle_fit_cm,circle_rms_cm,arc_coverage_deg,distance_m,lean_deg",
                          0),
             0u);
   EXPECT_NE(frames.find("000002,1,3d,unreadable_frame,,,"), std::string::npos);
   const std::string trees = Slurp(tmp / "out/trees.csv");
   EXPECT_EQ(trees.rfind("tree_id,method,n_frames,n_frames_ok,d030_cm,dbh_cm,d270_cm,"
-                        "straightness_2d,straightness_3d,lean_deg,quality",
+                        "straightness,lean_deg,quality,diameter_rule,straightness_rule",
                         0),
             0u);
   const nlohmann::json j = nlohmann::json::parse(Slurp(tmp / "out/results.json"));
@@ -70,6 +70,58 @@ TEST(MeasureCapture, NonOkFramesNeverEnterTheTreeValue) {
   EXPECT_TRUE(std::isnan(m.trees[0].dbh.value));
   EXPECT_EQ(m.trees[0].quality, "no_ok_frames");
   EXPECT_EQ(m.frames[0].status, "too_close");
+}
+
+TEST(MeasureCapture, BothMethodsSideBySideWithTheirOwnAggregation) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = 5;
+  scene.walk.jitter_deg = 1.0;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  MeasureOptions options;
+  options.methods = MethodSelection::kAll;
+  options.method_2d.max_gap_px = 8;
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
+  ASSERT_EQ(m.frames.size(), 10u);  // one row per frame and method
+  ASSERT_EQ(m.trees.size(), 2u);
+  EXPECT_EQ(m.trees[0].method, "3d");
+  EXPECT_EQ(m.trees[1].method, "2d");
+  const TreeRow& t2 = m.trees[1];
+  EXPECT_EQ(t2.diameter_rule, "mean");
+  EXPECT_EQ(t2.straightness_rule, "minimum");
+  // The tree row is the IQR-filtered mean of the ok 2D frames and the minimum straightness.
+  std::vector<double> dbh, straightness;
+  for (const FrameRow& r : m.frames)
+    if (r.method == "2d" && r.status == "ok") {
+      dbh.push_back(r.dbh_cm);
+      straightness.push_back(r.straightness);
+    }
+  ASSERT_GE(dbh.size(), 3u);
+  const Aggregate mean = AggregateIqr(dbh, AggregateRule::kMean);
+  EXPECT_DOUBLE_EQ(t2.dbh.value, mean.value);
+  EXPECT_EQ(t2.dbh.num_used + t2.dbh.num_dropped, static_cast<int>(dbh.size()));
+  EXPECT_DOUBLE_EQ(t2.straightness.value,
+                   AggregateIqr(straightness, AggregateRule::kMinimum).value);
+  const CaptureTruth truth = ReadTruth(OpenCapture(tmp / "cap").truth_path);
+  EXPECT_NEAR(t2.dbh.value, truth.trees[0].dbh_cm, 2.0);
+  EXPECT_GT(t2.straightness.value, 0.9);
+  EXPECT_TRUE(std::isnan(m.trees[0].straightness.value));  // the point-cloud row has none yet
+
+  WriteMeasurement(tmp / "out", tmp / "cap", m, options);
+  const std::string trees = Slurp(tmp / "out/trees.csv");
+  EXPECT_NE(trees.find("\n1,3d,5,"), std::string::npos) << trees;
+  EXPECT_NE(trees.find("\n1,2d,5,"), std::string::npos) << trees;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(tmp / "out/results.json"));
+  EXPECT_EQ(j["parameters"]["methods"], "all");
+  EXPECT_EQ(j["parameters"]["method_2d"]["max_gap_px"], 8);
+  EXPECT_EQ(j["parameters"]["aggregate"]["rule_2d"], "mean");
+}
+
+TEST(MeasureCapture, ParseMethodSelection) {
+  EXPECT_EQ(ParseMethodSelection("2d"), MethodSelection::k2d);
+  EXPECT_EQ(ParseMethodSelection("all"), MethodSelection::kAll);
+  EXPECT_STREQ(ToString(MethodSelection::k3d), "3d");
+  EXPECT_THROW(ParseMethodSelection("4d"), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
-// Measuring a whole capture: every frame through the point-cloud method, then one value per
-// tree, and the frames.csv / trees.csv / results.json outputs of `forsense3d measure`.
+// Measuring a whole capture: every frame through the point-cloud method, the 2D depth-image
+// method or both, then one value per tree and method, and the frames.csv / trees.csv /
+// results.json outputs of `forsense3d measure`.
 #pragma once
 
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/aggregate.hpp"
 #include "forsense3d/measure/frame.hpp"
+#include "forsense3d/measure/method_2d.hpp"
 
 #include <functional>
 #include <string>
@@ -12,9 +14,23 @@
 
 namespace forsense3d {
 
+/// Which methods `measure` runs.
+enum class MethodSelection {
+  k3d,   ///< the point-cloud method (seed 001 and its extensions)
+  k2d,   ///< the 2D depth-image method (seed 000)
+  kAll,  ///< both, side by side
+};
+const char* ToString(MethodSelection methods);
+/// "3d", "2d" or "all"; throws std::invalid_argument naming the choices otherwise.
+MethodSelection ParseMethodSelection(const std::string& text);
+
 struct MeasureOptions {
-  FrameParams frame;
-  AggregateRule rule = AggregateRule::kMedian;
+  MethodSelection methods = MethodSelection::k3d;
+  FrameParams frame;                           ///< the point-cloud method
+  Method2dParams method_2d;                    ///< the 2D method
+  AggregateRule rule = AggregateRule::kMedian;  ///< point-cloud diameters and lean
+  AggregateRule rule_2d = AggregateRule::kMean;  ///< 2D diameters (seed 000)
+  AggregateRule rule_2d_straightness = AggregateRule::kMinimum;  ///< seed 000
   double iqr_k = 1.5;
 };
 
@@ -28,9 +44,13 @@ struct FrameRow {
   std::string detail;              ///< why, when not ok
   double d030_cm = 0, dbh_cm = 0, d270_cm = 0;
   std::string d030_status, dbh_status, d270_status;
+  double straightness = 0;         ///< 1 - MD/DMD over 0.3-2.7 m; NaN when not measured
+  std::string straightness_status; ///< empty when the method does not measure it
   double dbh_circle_fit_cm = 0, circle_rms_cm = 0, arc_coverage_deg = 0;
   double dbh_d_tilde_cm = 0, dbh_p_tilde_cm = 0, dbh_width_px = 0;
-  double distance_m = 0, lean_deg = 0;  ///< camera to the stem axis; axis from vertical
+  double distance_m = 0;           ///< 3d: camera to the stem axis; 2d: depth at the centre
+  double lean_deg = 0;             ///< stem axis from the vertical (3d only)
+  int section_rows_px[3] = {-1, -1, -1};  ///< 2d: the upright rows taken as 0.3/1.4/2.7 m
   std::string gravity;             ///< GravityOrigin name
   int trunk_pixels = 0, ground_pixels = 0;  ///< sizes of the trunk and ground masks
   int trunk_seed_u = -1, trunk_seed_v = -1, ground_seed_u = -1, ground_seed_v = -1;
@@ -44,7 +64,8 @@ struct TreeRow {
   int n_frames = 0;                ///< frames that show the tree
   int n_frames_ok = 0;             ///< of those, with an ok breast-height result
   Aggregate d030, dbh, d270, lean;
-  double straightness_2d = 0, straightness_3d = 0;  ///< NaN until measured
+  Aggregate straightness;          ///< value NaN when the method does not measure it
+  std::string diameter_rule, straightness_rule;  ///< "median", "mean", "minimum"
   std::string quality;             ///< "good" (>= 3 ok frames), "few_frames", "no_ok_frames"
 };
 
@@ -54,9 +75,10 @@ struct CaptureMeasurement {
   int num_unreadable = 0;
 };
 
-/// Measures every frame (a frame that cannot be read is recorded as "unreadable_frame" and
-/// skipped); the capture is taken to hold one tree (id 1), aggregated with `options.rule`
-/// after the IQR rule over the ok frames. `progress(done, total)` after each frame.
+/// Measures every frame with the selected methods (a frame that cannot be read is recorded as
+/// "unreadable_frame" and skipped); the capture is taken to hold one tree (id 1). Per method,
+/// a frame row each, then one tree row: the IQR rule over the frames whose breast-height
+/// result is ok, then the method's rule. `progress(done, total)` after each frame.
 CaptureMeasurement MeasureCapture(const Capture& capture, const MeasureOptions& options = {},
                                   const std::function<void(int, int)>& progress = {});
 
