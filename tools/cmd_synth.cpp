@@ -13,6 +13,7 @@
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 #include "forsense3d/synth/scene.hpp"
+#include "forsense3d/synth/suite.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -26,6 +27,9 @@ struct SynthOptions {
   int frames = 0;
   bool overwrite = false;
   bool list = false;
+  bool suite = false;
+  int count = 60;
+  double max_tilt_deg = 25.0;
 };
 
 int RunSynth(const SynthOptions& opt) {
@@ -38,8 +42,33 @@ int RunSynth(const SynthOptions& opt) {
     std::printf("%s\n", synth::ScenePresetByName(opt.print_scene).json.c_str());
     return 0;
   }
+  if (opt.suite) {
+    if (!opt.preset.empty() || !opt.scene_file.empty()) {
+      PrintError("synth: --suite takes neither --preset nor --scene");
+      return 2;
+    }
+    if (opt.out.empty()) {
+      PrintError("synth: --out DIR is required");
+      return 2;
+    }
+    synth::SuiteParams p;
+    p.num_captures = opt.count;
+    if (opt.frames > 0) p.frames_per_capture = opt.frames;
+    if (opt.seed >= 0) p.seed = static_cast<uint64_t>(opt.seed);
+    p.max_tilt_deg = opt.max_tilt_deg;
+    const auto start = std::chrono::steady_clock::now();
+    synth::WriteSuite(p, opt.out, opt.overwrite, [](int done, int total) {
+      std::fprintf(stderr, "writing capture %d/%d\r", done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    });
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("wrote %s: %d captures of %d frame(s), seed %llu, in %.1f s\n", opt.out.c_str(),
+                p.num_captures, p.frames_per_capture, static_cast<unsigned long long>(p.seed), s);
+    return 0;
+  }
   if (opt.preset.empty() == opt.scene_file.empty()) {
-    PrintError("synth: give exactly one of --preset NAME or --scene FILE.json");
+    PrintError("synth: give exactly one of --preset NAME, --scene FILE.json or --suite");
     return 2;
   }
   if (opt.out.empty()) {
@@ -107,9 +136,18 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--out", opt->out, "Capture folder to write");
   cmd->add_option("--seed", opt->seed, "Override the scene's random seed")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--frames", opt->frames, "Override the number of frames")
+  cmd->add_option("--frames", opt->frames,
+                  "Override the number of frames (--suite: frames per capture, default 4)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--overwrite", opt->overwrite, "Replace DIR if it exists");
+  cmd->add_flag("--suite", opt->suite,
+                "Write a comparison suite: DIR/suite-NNN, one random tree and camera pose each "
+                "(D455 848x480, iPhone, D455 1280x720 in turn; 1-5 m; tilts up to --max-tilt)");
+  cmd->add_option("--count", opt->count, "--suite: number of captures (default 60)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-tilt", opt->max_tilt_deg,
+                  "--suite: largest camera tilt from level, degrees (default 25)")
+      ->check(CLI::Range(0.0, 59.0));
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
   cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");
   OnRun(cmd, [opt]() { return RunSynth(*opt); });

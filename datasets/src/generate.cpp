@@ -92,10 +92,15 @@ SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
   for (size_t i = 0; i < f.exact.kind.size(); ++i)
     if (f.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem) && f.depth.depth_m[i] > 0.0f)
       ++counts[f.exact.tree_id[i]];
+  const Eigen::Vector3d& c = f.pose.position_m;
   for (const auto& [id, n] : counts) {
     f.truth.tree_ids.push_back(id);
     f.truth.stem_pixels.push_back(n);
+    const StemGeometry* stem = geometry_.FindStem(id);
+    const Eigen::Vector3d axis = stem ? stem->Centre(1.4) : Eigen::Vector3d(NAN, NAN, NAN);
+    f.truth.distances_m.push_back(std::hypot(axis.x() - c.x(), axis.y() - c.y()));
   }
+  f.truth.camera_height_m = c.z() - geometry_.GroundPlaneHeight(c.x(), c.y());
   return f;
 }
 

@@ -97,6 +97,48 @@ const std::vector<ScenePreset>& ScenePresets() {
   "camera": {"sensor": "d455-848x480", "portrait": true, "distance_m": 2.5, "height_m": 0.9},
   "walk": {"num_frames": 3}
 })"},
+      {"rolled-camera",
+       "a straight 30 cm stem seen by a D455 held at breast height, level but rolled 15 degrees "
+       "about its optical axis (the 2D method's rows then cut the stem obliquely)",
+       R"({
+  "name": "rolled-camera", "seed": 15,
+  "stems": [{"tree_id": 1, "dbh_m": 0.30, "taper_cm_per_m": 1.0,
+             "bark": {"amplitude_m": 0.002}}],
+  "camera": {"sensor": "d455-848x480", "portrait": true, "distance_m": 2.5, "height_m": 1.4,
+             "roll_deg": 15},
+  "walk": {"num_frames": 3}
+})"},
+      {"pitched-down-camera",
+       "a straight 30 cm stem seen by a D455 at breast height pitched 15 degrees down (the "
+       "middle row is then not breast height)",
+       R"({
+  "name": "pitched-down-camera", "seed": 16,
+  "stems": [{"tree_id": 1, "dbh_m": 0.30, "taper_cm_per_m": 1.0,
+             "bark": {"amplitude_m": 0.002}}],
+  "camera": {"sensor": "d455-848x480", "portrait": true, "distance_m": 2.5, "height_m": 1.4,
+             "pitch_deg": -15},
+  "walk": {"num_frames": 3}
+})"},
+      {"sweep-towards-camera",
+       "a stem bowed 6 cm towards the camera between 0.3 and 2.7 m: straight in the depth "
+       "image's 2D centre line, crooked in 3D",
+       R"({
+  "name": "sweep-towards-camera", "seed": 17,
+  "stems": [{"tree_id": 1, "dbh_m": 0.30, "taper_cm_per_m": 1.0,
+             "bark": {"amplitude_m": 0.002},
+             "sweeps": [{"shape": "bow", "amplitude_m": 0.06, "azimuth_deg": -90}]}],
+  "camera": {"sensor": "d455-848x480", "portrait": true, "distance_m": 2.5, "height_m": 1.4},
+  "walk": {"num_frames": 3}
+})"},
+      {"leaning-sideways",
+       "a 30 cm stem leaning 10 degrees across the line of sight; level D455 at breast height",
+       R"({
+  "name": "leaning-sideways", "seed": 18,
+  "stems": [{"tree_id": 1, "dbh_m": 0.30, "taper_cm_per_m": 1.0, "lean_deg": 10,
+             "lean_azimuth_deg": 0, "bark": {"amplitude_m": 0.002}}],
+  "camera": {"sensor": "d455-848x480", "portrait": true, "distance_m": 2.5, "height_m": 1.4},
+  "walk": {"num_frames": 3}
+})"},
       {"cluttered",
        "a flared stem with branch stubs on a 6-degree rough slope, undergrowth at its foot and "
        "two neighbour trees behind it",

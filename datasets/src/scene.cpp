@@ -333,4 +333,94 @@ Scene ParseSceneJson(const std::string& text) {
   return s;
 }
 
+namespace {
+
+const char* NoiseModelName(NoiseSpec::Model m) {
+  switch (m) {
+    case NoiseSpec::Model::kSensorDefault: return "sensor";
+    case NoiseSpec::Model::kNone: return "none";
+    case NoiseSpec::Model::kStereo: return "stereo";
+    case NoiseSpec::Model::kTimeOfFlight: return "tof";
+  }
+  return "sensor";
+}
+
+json Vec(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+}  // namespace
+
+std::string SceneToJson(const Scene& s) {
+  json j;
+  j["name"] = s.name;
+  j["seed"] = s.seed;
+  j["depth_scale_m"] = s.depth_scale_m;
+  j["rgb"] = s.render_rgb;
+  json stems = json::array();
+  for (const StemSpec& st : s.stems) {
+    json sweeps = json::array();
+    for (const SweepSpec& w : st.sweeps)
+      sweeps.push_back({{"shape", w.shape == SweepSpec::Shape::kBow ? "bow" : "curve"},
+                        {"amplitude_m", w.amplitude_m}, {"azimuth_deg", w.azimuth_deg},
+                        {"start_height_m", w.start_height_m}, {"end_height_m", w.end_height_m}});
+    json stubs = json::array();
+    for (const BranchStubSpec& b : st.stubs)
+      stubs.push_back({{"height_m", b.height_m}, {"azimuth_deg", b.azimuth_deg},
+                       {"elevation_deg", b.elevation_deg}, {"length_m", b.length_m},
+                       {"diameter_m", b.diameter_m}});
+    stems.push_back(
+        {{"tree_id", st.tree_id}, {"position_m", Vec(st.position_m)}, {"dbh_m", st.dbh_m},
+         {"taper_cm_per_m", st.taper_cm_per_m}, {"height_m", st.height_m},
+         {"lean_deg", st.lean_deg}, {"lean_azimuth_deg", st.lean_azimuth_deg},
+         {"ellipticity", st.ellipticity}, {"ellipse_azimuth_deg", st.ellipse_azimuth_deg},
+         {"bark", {{"amplitude_m", st.bark.amplitude_m}, {"ridges", st.bark.ridges},
+                   {"vertical_wavelength_m", st.bark.vertical_wavelength_m}}},
+         {"flare", {{"amplitude", st.flare.amplitude}, {"decay_height_m", st.flare.decay_height_m},
+                    {"lobes", st.flare.lobes}, {"lobe_amplitude", st.flare.lobe_amplitude},
+                    {"lobe_azimuth_deg", st.flare.lobe_azimuth_deg}}},
+         {"sweeps", sweeps}, {"stubs", stubs}});
+  }
+  j["stems"] = stems;
+  const GroundSpec& g = s.ground;
+  j["ground"] = {{"enabled", g.enabled}, {"height_at_origin_m", g.height_at_origin_m},
+                 {"slope_deg", g.slope_deg}, {"slope_azimuth_deg", g.slope_azimuth_deg},
+                 {"roughness_m", g.roughness_m},
+                 {"roughness_wavelength_m", g.roughness_wavelength_m}};
+  const ClutterSpec& c = s.clutter;
+  j["clutter"] = {{"undergrowth_blobs", c.undergrowth_blobs},
+                  {"undergrowth_radius_m", c.undergrowth_radius_m},
+                  {"undergrowth_spread_m", c.undergrowth_spread_m},
+                  {"undergrowth_max_height_m", c.undergrowth_max_height_m}};
+  json blobs = json::array();
+  for (const SphereSpec& b : s.blobs)
+    blobs.push_back({{"centre_m", Vec(b.centre_m)}, {"radius_m", b.radius_m}});
+  j["blobs"] = blobs;
+  json walls = json::array();
+  for (const WallSpec& w : s.walls)
+    walls.push_back({{"point_m", Vec(w.point_m)}, {"normal", Vec(w.normal)}});
+  j["walls"] = walls;
+  const CameraSpec& cam = s.camera;
+  j["camera"] = {{"sensor", cam.sensor}, {"portrait", cam.portrait},
+                 {"target_tree_id", cam.target_tree_id}, {"distance_m", cam.distance_m},
+                 {"height_m", cam.height_m}, {"azimuth_deg", cam.azimuth_deg},
+                 {"yaw_deg", cam.yaw_deg}, {"pitch_deg", cam.pitch_deg},
+                 {"roll_deg", cam.roll_deg}};
+  if (cam.position_m) j["camera"]["position_m"] = Vec(*cam.position_m);
+  const WalkSpec& w = s.walk;
+  j["walk"] = {{"num_frames", w.num_frames}, {"fps", w.fps}, {"speed_m_s", w.speed_m_s},
+               {"direction_deg", w.direction_deg}, {"jitter_deg", w.jitter_deg},
+               {"bob_m", w.bob_m}};
+  const NoiseSpec& n = s.noise;
+  j["noise"] = {{"model", NoiseModelName(n.model)}, {"subpixel_px", n.subpixel_px},
+                {"baseline_m", n.baseline_m}, {"flying_pixel_prob", n.flying_pixel_prob},
+                {"stereo_shadow", n.stereo_shadow}, {"hole_fraction", n.hole_fraction},
+                {"tof_sigma_m", n.tof_sigma_m}, {"tof_sigma_per_m", n.tof_sigma_per_m},
+                {"tof_smooth_px", n.tof_smooth_px}, {"tof_edge_blur_prob", n.tof_edge_blur_prob},
+                {"min_range_m", n.min_range_m}, {"max_range_m", n.max_range_m}};
+  return j.dump(2) + "\n";
+}
+
 }  // namespace forsense3d::synth

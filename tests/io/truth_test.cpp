@@ -16,7 +16,7 @@ TEST(Truth, RoundTripsThroughJson) {
   CaptureTruth t;
   t.generator = "test";
   t.trees.push_back({7, 31.2, 30.0, 28.1, 0.987, 3.5, 1.0, 2.0, 0.1});
-  t.frames.push_back({"000001", {7, 9}, {1200, 30}});
+  t.frames.push_back({"000001", {7, 9}, {1200, 30}, {2.5, 6.25}, 1.41});
   testing::TempDir tmp;
   WriteFileAtomic(tmp / "truth.json", TruthToJson(t));
   const CaptureTruth r = ReadTruth(tmp / "truth.json");
@@ -31,6 +31,8 @@ TEST(Truth, RoundTripsThroughJson) {
   ASSERT_EQ(r.frames.size(), 1u);
   EXPECT_EQ(r.frames[0].tree_ids, (std::vector<int>{7, 9}));
   EXPECT_EQ(r.frames[0].stem_pixels, (std::vector<int>{1200, 30}));
+  EXPECT_EQ(r.frames[0].distances_m, (std::vector<double>{2.5, 6.25}));
+  EXPECT_DOUBLE_EQ(r.frames[0].camera_height_m, 1.41);
   ASSERT_NE(r.FindTree(7), nullptr);
   EXPECT_EQ(r.FindTree(8), nullptr);
 }
@@ -43,6 +45,17 @@ TEST(Truth, MissingValuesReadAsNan) {
   EXPECT_DOUBLE_EQ(r.trees[0].dbh_cm, 25.0);
   EXPECT_TRUE(std::isnan(r.trees[0].d030_cm));
   EXPECT_TRUE(std::isnan(r.trees[0].straightness_3d));
+}
+
+TEST(Truth, FrameDistancesAndCameraHeightAreOptional) {
+  testing::TempDir tmp;
+  std::ofstream(tmp / "truth.json")
+      << R"({"trees": [{"tree_id": 1}], "frames": [{"frame": "a", "tree_ids": [1]}]})";
+  const CaptureTruth r = ReadTruth(tmp / "truth.json");
+  ASSERT_EQ(r.frames.size(), 1u);
+  EXPECT_TRUE(r.frames[0].distances_m.empty());
+  EXPECT_TRUE(std::isnan(r.frames[0].camera_height_m));
+  EXPECT_EQ(TruthToJson(r).find("camera_height_m"), std::string::npos);
 }
 
 TEST(Truth, MalformedFileNamesItself) {

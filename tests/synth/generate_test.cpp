@@ -103,6 +103,10 @@ TEST(WriteSyntheticCapture, WritesACaptureThatReadsBack) {
   ASSERT_EQ(truth.frames.size(), 2u);
   EXPECT_EQ(truth.frames[1].frame, "000001");
   EXPECT_EQ(truth.frames[1].tree_ids, std::vector<int>{1});
+  // The aim-mode camera stands distance_m from the axis at breast height.
+  ASSERT_EQ(truth.frames[1].distances_m.size(), 1u);
+  EXPECT_NEAR(truth.frames[1].distances_m[0], scene.camera.distance_m, 0.05);
+  EXPECT_NEAR(truth.frames[1].camera_height_m, scene.camera.height_m, 0.05);
 }
 
 }  // namespace

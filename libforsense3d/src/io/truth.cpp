@@ -45,9 +45,12 @@ std::string TruthToJson(const CaptureTruth& truth) {
   }
   j["trees"] = trees;
   json frames = json::array();
-  for (const FrameTruth& f : truth.frames)
-    frames.push_back(
-        {{"frame", f.frame}, {"tree_ids", f.tree_ids}, {"stem_pixels", f.stem_pixels}});
+  for (const FrameTruth& f : truth.frames) {
+    json jf = {{"frame", f.frame}, {"tree_ids", f.tree_ids}, {"stem_pixels", f.stem_pixels}};
+    if (!f.distances_m.empty()) jf["distances_m"] = f.distances_m;
+    if (std::isfinite(f.camera_height_m)) jf["camera_height_m"] = f.camera_height_m;
+    frames.push_back(jf);
+  }
   j["frames"] = frames;
   return j.dump(1) + "\n";
 }
@@ -93,6 +96,14 @@ CaptureTruth ReadTruth(const std::string& path) {
       if (f.contains("stem_pixels") && f["stem_pixels"].is_array())
         for (const json& n : f["stem_pixels"])
           if (n.is_number_integer()) ft.stem_pixels.push_back(n.get<int>());
+      if (f.contains("distances_m") && f["distances_m"].is_array() &&
+          f["distances_m"].size() == ft.tree_ids.size())
+        for (const json& d : f["distances_m"])
+          ft.distances_m.push_back(d.is_number() ? d.get<double>()
+                                                 : std::numeric_limits<double>::quiet_NaN());
+      ft.camera_height_m = f.contains("camera_height_m") && f["camera_height_m"].is_number()
+                               ? f["camera_height_m"].get<double>()
+                               : std::numeric_limits<double>::quiet_NaN();
       truth.frames.push_back(std::move(ft));
     }
   }

@@ -172,4 +172,8 @@ struct Scene {
 /// typos do not silently fall back to defaults. Throws std::invalid_argument with the key path.
 Scene ParseSceneJson(const std::string& json_text);
 
+/// The scene as JSON text (every field written) that ParseSceneJson reads back to the same
+/// scene.
+std::string SceneToJson(const Scene& scene);
+
 }  // namespace forsense3d::synth

@@ -1,6 +1,7 @@
 // truth.json: ground truth that synthetic (or reference-measured) captures carry.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,11 @@ struct FrameTruth {
   std::string frame;             ///< frame name (file name without extension)
   std::vector<int> tree_ids;     ///< trees with enough stem pixels in view
   std::vector<int> stem_pixels;  ///< per tree_ids entry, the number of its stem pixels
+  /// Per tree_ids entry, the horizontal distance from the camera to the stem axis at 1.4 m;
+  /// empty when the file does not give it.
+  std::vector<double> distances_m;
+  double camera_height_m = std::numeric_limits<double>::quiet_NaN();  ///< camera above the
+                                                                     ///< ground; NaN: not given
 };
 
 struct CaptureTruth {

@@ -1,0 +1,40 @@
+// Suites of synthetic captures for accuracy comparisons (`forsense3d synth --suite`): many
+// single-tree captures with random stems and camera poses drawn from one seed.
+#pragma once
+
+#include "forsense3d/synth/scene.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace forsense3d::synth {
+
+struct SuiteParams {
+  int num_captures = 60;         ///< one tree each
+  int frames_per_capture = 4;    ///< a hand-held camera standing still (wobble and bobbing)
+  uint64_t seed = 2026;
+  double min_distance_m = 1.0;   ///< camera to the stem axis, horizontal
+  double max_distance_m = 5.0;
+  double max_tilt_deg = 25.0;    ///< camera tilt (pitch and roll combined) from level
+  double camera_height_m = 1.4;  ///< mean camera height; each capture within +/- 0.1 m
+  /// Sensors in turn: capture i uses sensors[i % size] (names of synth/sensors.hpp), portrait.
+  std::vector<std::string> sensors = {"d455-848x480", "iphone-lidar", "d455-1280x720"};
+  void Check() const;  ///< throws std::invalid_argument naming the bad field
+};
+
+/// The suite's scenes, named "suite-000", "suite-001", ... Scene i depends only on the
+/// parameters and i: stems 15-50 cm at breast height with taper, bark relief, ellipticity up
+/// to 0.02 and lean up to 3 degrees; half of them bowed by up to 6 cm in a random direction;
+/// ground sloped up to 5 degrees; the camera at a uniform distance and a uniform tilt magnitude
+/// whose direction (pitch versus roll) is random.
+std::vector<Scene> SuiteScenes(const SuiteParams& params);
+
+/// Writes every scene of the suite as a capture DIR/<scene name> (each atomically, with
+/// truth.json and scene.json), then DIR/suite.json with the parameters. `progress(done,
+/// total)` after each capture.
+void WriteSuite(const SuiteParams& params, const std::string& dir, bool overwrite,
+                const std::function<void(int, int)>& progress = {});
+
+}  // namespace forsense3d::synth

@@ -1,0 +1,108 @@
+#include "forsense3d/synth/suite.hpp"
+
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/sensors.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace forsense3d::synth {
+
+void SuiteParams::Check() const {
+  if (num_captures < 1) throw std::invalid_argument("suite: num_captures must be >= 1");
+  if (frames_per_capture < 1)
+    throw std::invalid_argument("suite: frames_per_capture must be >= 1");
+  if (!(min_distance_m > 0.3 && max_distance_m >= min_distance_m && max_distance_m < 30.0))
+    throw std::invalid_argument("suite: need 0.3 < min_distance_m <= max_distance_m < 30");
+  if (!(max_tilt_deg >= 0.0 && max_tilt_deg < 60.0))
+    throw std::invalid_argument("suite: max_tilt_deg must be in [0, 60)");
+  if (!(camera_height_m > 0.2 && camera_height_m < 5.0))
+    throw std::invalid_argument("suite: camera_height_m must be in (0.2, 5)");
+  if (sensors.empty()) throw std::invalid_argument("suite: sensors must not be empty");
+  for (const std::string& s : sensors) SensorByName(s);  // throws for an unknown name
+}
+
+std::vector<Scene> SuiteScenes(const SuiteParams& p) {
+  p.Check();
+  std::vector<Scene> scenes;
+  for (int i = 0; i < p.num_captures; ++i) {
+    Random rng = Random::Derived(p.seed, 0x5017e000u + static_cast<uint64_t>(i));
+    Scene s;
+    char name[32];
+    std::snprintf(name, sizeof(name), "suite-%03d", i);
+    s.name = name;
+    s.seed = p.seed * 1000003u + static_cast<uint64_t>(i);
+    StemSpec st;
+    st.dbh_m = rng.Uniform(0.15, 0.50);
+    st.taper_cm_per_m = rng.Uniform(0.5, 1.5);
+    st.height_m = 10.0;
+    st.bark.amplitude_m = rng.Uniform(0.001, 0.003);
+    st.bark.ridges = static_cast<int>(rng.Uniform(16, 40));
+    st.ellipticity = rng.Uniform(0.0, 0.02);
+    st.ellipse_azimuth_deg = rng.Uniform(0, 180);
+    st.lean_deg = rng.Uniform(0, 3);
+    st.lean_azimuth_deg = rng.Uniform(0, 360);
+    if (rng.Bernoulli(0.5)) {
+      SweepSpec bow;
+      bow.amplitude_m = rng.Uniform(0.0, 0.06);
+      bow.azimuth_deg = rng.Uniform(0, 360);
+      st.sweeps.push_back(bow);
+    }
+    s.stems.push_back(st);
+    s.ground.roughness_m = 0.01;
+    s.ground.slope_deg = rng.Uniform(0, 5);
+    s.ground.slope_azimuth_deg = rng.Uniform(0, 360);
+    s.camera.sensor = p.sensors[static_cast<size_t>(i) % p.sensors.size()];
+    s.camera.portrait = true;
+    s.camera.distance_m = rng.Uniform(p.min_distance_m, p.max_distance_m);
+    s.camera.height_m = p.camera_height_m + rng.Uniform(-0.1, 0.1);
+    s.camera.azimuth_deg = rng.Uniform(0, 360);
+    const double tilt = rng.Uniform(0.0, p.max_tilt_deg);
+    const double direction = rng.Uniform(0.0, 2.0 * M_PI);
+    s.camera.pitch_deg = tilt * std::cos(direction);
+    s.camera.roll_deg = tilt * std::sin(direction);
+    s.walk.num_frames = p.frames_per_capture;
+    s.walk.jitter_deg = 0.5;
+    s.walk.bob_m = 0.01;
+    s.Check();
+    scenes.push_back(std::move(s));
+  }
+  return scenes;
+}
+
+void WriteSuite(const SuiteParams& params, const std::string& dir, bool overwrite,
+                const std::function<void(int, int)>& progress) {
+  const std::vector<Scene> scenes = SuiteScenes(params);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir) && !overwrite && !fs::is_empty(dir, ec))
+    throw std::runtime_error(dir + ": exists and is not empty (use --overwrite)");
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot be created: " + ec.message());
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    WriteSyntheticCapture(scenes[i], SceneToJson(scenes[i]), (fs::path(dir) / scenes[i].name).string(),
+                          overwrite);
+    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(scenes.size()));
+  }
+  nlohmann::json j;
+  j["generator"] = "forsense3d synth --suite";
+  j["num_captures"] = params.num_captures;
+  j["frames_per_capture"] = params.frames_per_capture;
+  j["seed"] = params.seed;
+  j["distance_m"] = {params.min_distance_m, params.max_distance_m};
+  j["max_tilt_deg"] = params.max_tilt_deg;
+  j["camera_height_m"] = params.camera_height_m;
+  j["sensors"] = params.sensors;
+  nlohmann::json names = nlohmann::json::array();
+  for (const Scene& s : scenes) names.push_back(s.name);
+  j["captures"] = names;
+  WriteFileAtomic((fs::path(dir) / "suite.json").string(), j.dump(2) + "\n");
+}
+
+}  // namespace forsense3d::synth
