@@ -6,6 +6,7 @@ add_library(forsense3d STATIC
   src/io/preview.cpp
   src/io/truth.cpp
   src/lifting/lifting.cpp
+  src/pipeline/compare.cpp
   src/pipeline/measure_capture.cpp
   src/measure/aggregate.cpp
   src/measure/chord.cpp

@@ -24,6 +24,7 @@ struct MeasureCliOptions {
   bool grabcut = false;
   bool quiet = false;
   int max_gap_2d_px = 0;
+  bool reject_cut_2d = false;
 };
 
 std::string Cm(double v) {
@@ -49,6 +50,7 @@ int RunMeasure(const MeasureCliOptions& opt) {
     return 2;
   }
   options.method_2d.max_gap_px = opt.max_gap_2d_px;
+  options.method_2d.reject_cut_runs = opt.reject_cut_2d;
   options.frame.section.model = ParseChordModel(opt.model);
   options.frame.section.align_to_trunk = !opt.no_align;
   options.frame.upsample_to_rgb = opt.upsample;
@@ -103,6 +105,9 @@ void AddMeasureCommand(CLI::App& app) {
                   "2d: bridge dropout gaps up to this many pixels in a stem row (default 0, "
                   "the paper's strictly continuous run)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--2d-reject-cut", opt->reject_cut_2d,
+                "2d: reject rows whose stem run reaches the edge of the searched columns "
+                "(the paper measures them)");
   cmd->add_option("--model", opt->model, "LUT forward model: ray (default) or paper");
   cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
   cmd->add_flag("--no-align", opt->no_align,

@@ -14,6 +14,7 @@ void AddInfoCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
 void AddMeasureCommand(CLI::App& app);
 void AddLutCommand(CLI::App& app);
+void AddCompareCommand(CLI::App& app);
 
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);

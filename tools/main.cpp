@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   forsense3d::tools::AddInfoCommand(app);
   forsense3d::tools::AddSynthCommand(app);
   forsense3d::tools::AddMeasureCommand(app);
+  forsense3d::tools::AddCompareCommand(app);
   forsense3d::tools::AddLutCommand(app);
   try {
     app.parse(argc, argv);

@@ -192,12 +192,20 @@ TEST(MeasureFrame2d, SectionsOutsideTheImageAreReported) {
   EXPECT_EQ(m.straightness_status, MeasureStatus::kHeightOutOfView);
 }
 
-TEST(MeasureFrame2d, StemWiderThanTheCropIsCutNotMeasured) {
-  // A 60 cm stem 0.9 m away fills more than the middle half of a portrait D455 frame.
+TEST(MeasureFrame2d, StemWiderThanTheCropIsFlaggedOrRejected) {
+  // A 60 cm stem 0.9 m away fills more than the middle half of a portrait D455 frame. The
+  // paper's method measures the run between the crop edges all the same (too small).
   synth::Scene scene = testing::UprightStem(0.60, 0.9, true);
   const synth::CaptureSynthesizer synth(scene);
   const synth::SyntheticFrame f = synth.RenderFrame(0);
-  const Method2dResult m = MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+  Method2dResult m = MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+  EXPECT_EQ(m.status, MeasureStatus::kOk);
+  EXPECT_TRUE(m.sections[1].row.cut_by_crop);
+  EXPECT_LT(m.sections[1].row.diameter_cm, 50.0);
+  EXPECT_NE(m.status_detail.find("edge of the searched columns"), std::string::npos);
+  Method2dParams p;
+  p.reject_cut_runs = true;
+  m = MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera, p);
   EXPECT_EQ(m.status, MeasureStatus::kStemCutByEdge);
 }
 
@@ -251,11 +259,12 @@ TEST(MeasureFrame2d, DepthCutoffDropsFarAndNearPixels) {
   ASSERT_EQ(m.status, MeasureStatus::kOk);
   EXPECT_EQ(m.sections[1].row.last_col - m.sections[1].row.first_col + 1, 13);
   EXPECT_NEAR(m.cutoff_far_m, 2.5, 1e-6);
-  // Background only 20% further is kept: the run fills the crop and is cut.
+  // Background only 20% further is kept: the run fills the crop.
   for (float& z : d.depth_m)
     if (z > 2.1f) z = 2.4f;
   m = MeasureFrame2d(d, k, std::nullopt);
-  EXPECT_EQ(m.status, MeasureStatus::kStemCutByEdge);
+  EXPECT_TRUE(m.sections[1].row.cut_by_crop);
+  EXPECT_EQ(m.sections[1].row.last_col - m.sections[1].row.first_col + 1, 50);
 }
 
 TEST(Method2dParams, CheckNamesTheBadField) {

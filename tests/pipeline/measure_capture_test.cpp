@@ -50,7 +50,8 @@ TEST(MeasureCapture, MeasuresTheBundledExampleAndSkipsACorruptFrame) {
   EXPECT_NE(frames.find("000002,1,3d,unreadable_frame,,,"), std::string::npos);
   const std::string trees = Slurp(tmp / "out/trees.csv");
   EXPECT_EQ(trees.rfind("tree_id,method,n_frames,n_frames_ok,d030_cm,dbh_cm,d270_cm,"
-                        "straightness,lean_deg,quality,diameter_rule,straightness_rule",
+                        "straightness_2d,straightness_3d,lean_deg,quality,diameter_rule,"
+                        "straightness_rule",
                         0),
             0u);
   const nlohmann::json j = nlohmann::json::parse(Slurp(tmp / "out/results.json"));

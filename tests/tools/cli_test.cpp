@@ -194,6 +194,54 @@ TEST(MeasureCommand, RejectsAMalformedCapture) {
   ExpectOneErrorLine(RunCli("measure '" + (tmp / "none") + "'", tmp), "none", "no such");
 }
 
+TEST(MeasureCommand, BothMethodsSideBySide) {
+  testing::TempDir tmp;
+  const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
+  RunResult r = RunCli("measure '" + example + "' --method all --out '" + (tmp / "out") + "' --quiet",
+                       tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1     3d "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1     2d "), std::string::npos) << r.out;
+  EXPECT_EQ(CountLines(Slurp(tmp / "out/frames.csv")), 7);  // header + 3 frames x 2 methods
+  EXPECT_EQ(CountLines(Slurp(tmp / "out/trees.csv")), 3);
+  r = RunCli("measure '" + example + "' --method 4d", tmp);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("use 3d, 2d or all"), std::string::npos) << r.err;
+}
+
+TEST(CompareCommand, SuiteMeasuredThenReadBack) {
+  testing::TempDir tmp;
+  RunResult r = RunCli("synth --suite --count 3 --frames 2 --seed 5 --out '" + (tmp / "suite") + "'",
+                       tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("compare '" + (tmp / "suite") + "' --out '" + (tmp / "cmp") + "' --quiet", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 captures, 6 frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 3d | DBH | "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 2d | DBH | "), std::string::npos) << r.out;
+  const std::string accuracy = Slurp(tmp / "cmp/accuracy.csv");
+  EXPECT_NE(accuracy.find("frame,2d,dbh_cm,all,all,6,"), std::string::npos) << accuracy;
+  EXPECT_NE(accuracy.find("tree,3d,dbh_cm,all,all,3,"), std::string::npos) << accuracy;
+  EXPECT_TRUE(fs::exists(tmp / "cmp/report.md"));
+  EXPECT_TRUE(fs::exists(tmp / "cmp/measure/suite-000/results.json"));
+  // The kept measure outputs give the same accuracy table when read back.
+  std::string inputs;
+  for (const char* n : {"suite-000", "suite-001", "suite-002"})
+    inputs += " '" + (tmp / (std::string("cmp/measure/") + n)) + "'";
+  r = RunCli("compare" + inputs + " --out '" + (tmp / "cmp2") + "' --quiet", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Slurp(tmp / "cmp2/accuracy.csv"), accuracy);
+}
+
+TEST(CompareCommand, CaptureWithoutTruthIsSkippedWithAMessage) {
+  testing::TempDir tmp;
+  testing::WriteSmallCapture(tmp / "cap");
+  const RunResult r = RunCli("compare '" + (tmp / "cap") + "' --out '" + (tmp / "cmp") + "'", tmp);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("has no truth.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no capture with truth.json"), std::string::npos) << r.err;
+}
+
 TEST(LutCommand, ReproducesTable1) {
   testing::TempDir tmp;
   const RunResult r = RunCli("lut --query 30 150 --model paper", tmp);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -84,7 +85,7 @@ bool NearestRun(const UprightAccess& img, const Cutoff& cut, int row, int c0, in
 
 Row2d MeasureRow(const UprightAccess& img, const UprightView& view, const Intrinsics& k,
                  const Cutoff& cut, int row, int c0, int c1, int centre, int min_run_px,
-                 int max_gap_px) {
+                 int max_gap_px, bool reject_cut) {
   Row2d r;
   r.row = row;
   if (!NearestRun(img, cut, row, c0, c1, centre, max_gap_px, &r.first_col, &r.last_col) ||
@@ -107,8 +108,8 @@ Row2d MeasureRow(const UprightAccess& img, const UprightView& view, const Intrin
   r.a_m = 0.5 * (r.left_edge_in_camera.norm() + r.right_edge_in_camera.norm());
   r.b_m = 0.5 * (r.right_edge_in_camera - r.left_edge_in_camera).norm();
   r.diameter_cm = 100.0 * DiameterEq1(r.a_m, r.b_m);
-  const bool cut_by_crop = r.first_col == c0 || r.last_col == c1;
-  r.status = cut_by_crop                     ? MeasureStatus::kStemCutByEdge
+  r.cut_by_crop = r.first_col == c0 || r.last_col == c1;
+  r.status = r.cut_by_crop && reject_cut      ? MeasureStatus::kStemCutByEdge
              : std::isfinite(r.diameter_cm) ? MeasureStatus::kOk
                                             : MeasureStatus::kTooFewPoints;
   return r;
@@ -217,7 +218,8 @@ Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& k,
 
   // The middle row is breast height; its mean stem depth gives metres per pixel row.
   const Row2d middle =
-      MeasureRow(img, view, k, cut, out.middle_row, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px);
+      MeasureRow(img, view, k, cut, out.middle_row, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px,
+                 p.reject_cut_runs);
   if (middle.status == MeasureStatus::kTooFewPoints && middle.first_col < 0)
     return finish(MeasureStatus::kNoTrunk, "no stem run on the middle row");
   if (middle.first_col < 0 || !(middle.mean_depth_m > 0.0))
@@ -234,7 +236,8 @@ Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& k,
     }
     s.row = row == out.middle_row
                 ? middle
-                : MeasureRow(img, view, k, cut, row, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px);
+                : MeasureRow(img, view, k, cut, row, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px,
+                 p.reject_cut_runs);
     s.status = s.row.status;
   }
 
@@ -250,7 +253,8 @@ Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& k,
     double worst_px = -1.0;
     Row2d worst;
     for (int r = r_a; r <= r_b; ++r) {
-      const Row2d row = MeasureRow(img, view, k, cut, r, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px);
+      const Row2d row = MeasureRow(img, view, k, cut, r, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px,
+                 p.reject_cut_runs);
       if (row.status != MeasureStatus::kOk) continue;
       ++out.num_centre_rows;
       out.centre_line.emplace_back(r, row.midpoint_col);
@@ -274,13 +278,22 @@ Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& k,
     }
   }
   const Section2d& dbh = out.sections[1];
-  std::string detail;
+  std::string detail, cut_heights;
+  for (const Section2d& s : out.sections)
+    if (s.status == MeasureStatus::kOk && s.row.cut_by_crop) {
+      char h[16];
+      std::snprintf(h, sizeof(h), "%.1f m", s.height_m);
+      cut_heights += (cut_heights.empty() ? "" : ", ") + std::string(h);
+    }
   if (dbh.status == MeasureStatus::kStemCutByEdge)
     detail = "the stem run reaches the edge of the middle 50% of the columns";
   else if (dbh.status == MeasureStatus::kHeightOutOfView)
     detail = "breast height is outside the image";
   else if (dbh.status != MeasureStatus::kOk)
     detail = "no usable stem run at breast height";
+  if (!cut_heights.empty())
+    detail += (detail.empty() ? "" : "; ") +
+              ("measured runs reaching the edge of the searched columns at " + cut_heights);
   return finish(dbh.status, detail);
 }
 

@@ -235,6 +235,7 @@ std::string OptionsToJson(const MeasureOptions& o) {
                     {"centre_window_px", m2.centre_window_px},
                     {"min_run_px", m2.min_run_px},
                     {"max_gap_px", m2.max_gap_px},
+                    {"reject_cut_runs", m2.reject_cut_runs},
                     {"min_straightness_rows", m2.min_straightness_rows}};
   j["upsample_to_rgb"] = f.upsample_to_rgb;
   j["upsample"] = {{"max_relative_step", f.upsample.max_relative_step},
@@ -319,16 +320,17 @@ void WriteMeasurement(const std::string& dir, const std::string& capture_path,
                        {"time_ms", r.time_ms}});
   }
   std::ostringstream trees;
-  trees << "tree_id,method,n_frames,n_frames_ok,d030_cm,dbh_cm,d270_cm,straightness,lean_deg,"
-           "quality,diameter_rule,straightness_rule,d030_n_used,d030_n_dropped,dbh_n_used,"
+  trees << "tree_id,method,n_frames,n_frames_ok,d030_cm,dbh_cm,d270_cm,straightness_2d,"
+           "straightness_3d,lean_deg,quality,diameter_rule,straightness_rule,d030_n_used,d030_n_dropped,dbh_n_used,"
            "dbh_n_dropped,d270_n_used,d270_n_dropped,straightness_n_used,straightness_n_dropped,"
            "dbh_spread_cm,straightness_spread\n";
   json jtrees = json::array();
   for (const TreeRow& t : m.trees) {
     trees << t.tree_id << ',' << t.method << ',' << t.n_frames << ',' << t.n_frames_ok << ','
           << Num(t.d030.value, 2) << ',' << Num(t.dbh.value, 2) << ',' << Num(t.d270.value, 2)
-          << ',' << Num(t.straightness.value, 4) << ',' << Num(t.lean.value, 2) << ','
-          << t.quality << ',' << t.diameter_rule << ',' << t.straightness_rule;
+          << ',' << Num(t.method == "2d" ? t.straightness.value : kNan, 4) << ','
+          << Num(t.method == "3d" ? t.straightness.value : kNan, 4) << ','
+          << Num(t.lean.value, 2) << ',' << t.quality << ',' << t.diameter_rule << ',' << t.straightness_rule;
     for (const Aggregate* a : {&t.d030, &t.dbh, &t.d270, &t.straightness})
       trees << ',' << a->num_used << ',' << a->num_dropped;
     trees << ',' << Num(t.dbh.num_used > 0 ? t.dbh.spread : kNan, 2) << ','

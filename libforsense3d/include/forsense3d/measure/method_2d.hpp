@@ -54,6 +54,10 @@ struct Method2dParams {
   int max_gap_px = 0;        ///< dropout gaps (no depth) up to this long do not end a run; 0 is
                              ///< the paper's strictly continuous run
   double min_straightness_rows = 0.5;  ///< share of the rows between the end rows with a stem
+  /// A run that reaches the edge of the searched columns (the stem wider than the crop, or
+  /// ground and background inside the depth cutoff joined to it) is measured all the same, as
+  /// the paper does, and flagged; true makes such a row kStemCutByEdge instead.
+  bool reject_cut_runs = false;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 
@@ -61,6 +65,7 @@ struct Method2dParams {
 struct Row2d {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kTooFewPoints, kStemCutByEdge
   int row = -1;
+  bool cut_by_crop = false;           ///< the run reaches the first or last searched column
   int first_col = -1, last_col = -1;  ///< first and last pixel of the run
   Eigen::Vector3d left_edge_in_camera = Eigen::Vector3d::Zero();   ///< D
   Eigen::Vector3d right_edge_in_camera = Eigen::Vector3d::Zero();  ///< E

@@ -1,0 +1,80 @@
+#include "forsense3d/synth/suite.hpp"
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/truth.hpp"
+#include "forsense3d/synth/presets.hpp"
+
+#include "../test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace forsense3d::synth {
+namespace {
+
+TEST(SuiteScenes, CoverTheRequestedRangesAndAreReproducible) {
+  SuiteParams p;
+  p.num_captures = 30;
+  const std::vector<Scene> a = SuiteScenes(p), b = SuiteScenes(p);
+  ASSERT_EQ(a.size(), 30u);
+  double max_tilt = 0.0, min_d = 1e9, max_d = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(SceneToJson(a[i]), SceneToJson(b[i]));
+    EXPECT_EQ(a[i].camera.sensor, p.sensors[i % p.sensors.size()]);
+    EXPECT_EQ(a[i].walk.num_frames, p.frames_per_capture);
+    const double tilt = std::hypot(a[i].camera.pitch_deg, a[i].camera.roll_deg);
+    EXPECT_LE(tilt, p.max_tilt_deg + 1e-9);
+    max_tilt = std::max(max_tilt, tilt);
+    min_d = std::min(min_d, a[i].camera.distance_m);
+    max_d = std::max(max_d, a[i].camera.distance_m);
+  }
+  EXPECT_GT(max_tilt, 15.0);
+  EXPECT_GE(min_d, p.min_distance_m);
+  EXPECT_LE(max_d, p.max_distance_m);
+  EXPECT_GT(max_d - min_d, 2.0);
+  p.seed = 7;
+  EXPECT_NE(SceneToJson(SuiteScenes(p)[0]), SceneToJson(a[0]));
+}
+
+TEST(SuiteScenes, BadParametersAreNamed) {
+  SuiteParams p;
+  p.sensors = {"no-such-sensor"};
+  EXPECT_THROW(SuiteScenes(p), std::invalid_argument);
+  p = SuiteParams();
+  p.num_captures = 0;
+  EXPECT_THROW(SuiteScenes(p), std::invalid_argument);
+}
+
+TEST(SceneToJson, EveryPresetRoundTrips) {
+  for (const ScenePreset& preset : ScenePresets()) {
+    const Scene s = ParseSceneJson(preset.json);
+    const std::string text = SceneToJson(s);
+    EXPECT_EQ(SceneToJson(ParseSceneJson(text)), text) << preset.name;
+  }
+}
+
+TEST(WriteSuite, WritesCapturesWithTruthAndAnIndex) {
+  testing::TempDir tmp;
+  SuiteParams p;
+  p.num_captures = 2;
+  p.frames_per_capture = 1;
+  p.sensors = {"iphone-lidar"};
+  int calls = 0;
+  WriteSuite(p, tmp / "suite", false, [&](int, int) { ++calls; });
+  EXPECT_EQ(calls, 2);
+  for (const char* name : {"suite-000", "suite-001"}) {
+    const Capture cap = OpenCapture(tmp / (std::string("suite/") + name));
+    ASSERT_FALSE(cap.truth_path.empty());
+    const CaptureTruth t = ReadTruth(cap.truth_path);
+    ASSERT_EQ(t.frames.size(), 1u);
+    ASSERT_EQ(t.frames[0].distances_m.size(), 1u);
+    EXPECT_TRUE(std::filesystem::exists(tmp / (std::string("suite/") + name + "/scene.json")));
+  }
+  EXPECT_TRUE(std::filesystem::exists(tmp / "suite/suite.json"));
+  EXPECT_THROW(WriteSuite(p, tmp / "suite", false), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace forsense3d::synth
