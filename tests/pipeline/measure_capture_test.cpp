@@ -82,6 +82,7 @@ TEST(MeasureCapture, BothMethodsSideBySideWithTheirOwnAggregation) {
   MeasureOptions options;
   options.methods = MethodSelection::kAll;
   options.method_2d.max_gap_px = 8;
+  options.method_2d.reject_cut_runs = true;
   const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
   ASSERT_EQ(m.frames.size(), 10u);  // one row per frame and method
   ASSERT_EQ(m.trees.size(), 2u);
