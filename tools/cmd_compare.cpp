@@ -7,10 +7,12 @@
 #include "forsense3d/pipeline/measure_capture.hpp"
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -46,6 +48,25 @@ bool Expand(const std::string& path, std::vector<Input>* out) {
   }
   if (fs::exists(fs::path(path) / "results.json")) {
     out->push_back({"", (fs::path(path) / "results.json").string()});
+    return true;
+  }
+  if (fs::exists(fs::path(path) / "suite.json")) {
+    // A suite: exactly the captures its index lists (not stale ones left in the folder).
+    const std::string index = (fs::path(path) / "suite.json").string();
+    std::ifstream in(index);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      PrintError(index + ": not valid JSON: " + e.what());
+      return false;
+    }
+    if (!j.contains("captures") || !j["captures"].is_array()) {
+      PrintError(index + ": has no \"captures\" list");
+      return false;
+    }
+    for (const auto& name : j["captures"])
+      if (name.is_string()) out->push_back({(fs::path(path) / name.get<std::string>()).string(), ""});
     return true;
   }
   if (fs::is_directory(path)) {
