@@ -11,8 +11,8 @@ echo
 echo "== forsense3d info $example"
 "$cli" info "$example" --preview "$build/demo/d455-single-depth.png"
 echo
-echo "== forsense3d measure $example"
-"$cli" measure "$example" --out "$build/demo/d455-single-measured" --quiet
+echo "== forsense3d measure $example --method all (point cloud and 2D side by side)"
+"$cli" measure "$example" --method all --out "$build/demo/d455-single-measured" --quiet
 truth() { grep -o "\"$1\": [0-9.]*" "$example/truth.json" | head -n 1 | awk '{printf "%.1f", $2}'; }
 echo "truth in $example/truth.json: d030 $(truth d030_cm) cm, dbh $(truth dbh_cm) cm, d270 $(truth d270_cm) cm"
 echo
