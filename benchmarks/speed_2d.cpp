@@ -5,19 +5,18 @@
 //
 // Frames: a noisy D455 848x480 portrait frame (preset d455-single) and the same scene seen by
 // the D455 at 1280x720, also portrait. Target: under 1 ms per 848x480 frame.
-#include "forsense3d/measure/frame.hpp"
-#include "forsense3d/measure/method_2d.hpp"
-#include "forsense3d/synth/generate.hpp"
-#include "forsense3d/synth/presets.hpp"
-
-#include <CLI/CLI.hpp>
-
 #include <malloc.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <vector>
+
+#include "forsense3d/measure/frame.hpp"
+#include "forsense3d/measure/method_2d.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
 
 using namespace forsense3d;
 using Clock = std::chrono::steady_clock;
@@ -42,7 +41,9 @@ int main(int argc, char** argv) {
   int repeats = 200;
   app.add_option("--repeats", repeats, "Timed runs per frame (default 200)");
   CLI11_PARSE(app, argc, argv);
-  std::printf("| frame | 2d ms (median) | 2d status, rows on the centre line | 3d ms (median) | 3d / 2d |\n");
+  std::printf(
+      "| frame | 2d ms (median) | 2d status, rows on the centre line | 3d ms (median) | 3d / 2d "
+      "|\n");
   std::printf("|---|---|---|---|---|\n");
   for (const char* sensor : {"d455-848x480", "d455-1280x720"}) {
     synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
@@ -69,8 +70,15 @@ int main(int argc, char** argv) {
       if (i >= 2) t3.push_back(Ms(a, b));
     }
     const double m2 = Median(t2), m3 = Median(t3);
-    std::printf("| %s %dx%d | %.4f | %s, %d | %.1f | %.0f |\n", preset, s.intrinsics().width_px,
-                s.intrinsics().height_px, m2, ToString(status), centre_rows, m3, m3 / m2);
+    std::printf("| %s %dx%d | %.4f | %s, %d | %.1f | %.0f |\n",
+                preset,
+                s.intrinsics().width_px,
+                s.intrinsics().height_px,
+                m2,
+                ToString(status),
+                centre_rows,
+                m3,
+                m3 / m2);
   }
   return 0;
 }

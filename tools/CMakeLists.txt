@@ -5,6 +5,7 @@ add_executable(forsense3d_cli
   cmd_measure.cpp
   cmd_lut.cpp
   cmd_compare.cpp
+  method_options.cpp
 )
 set_target_properties(forsense3d_cli PROPERTIES OUTPUT_NAME forsense3d)
 target_link_libraries(forsense3d_cli PRIVATE forsense3d forsense3d_synth CLI11::CLI11

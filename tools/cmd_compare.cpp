@@ -1,22 +1,20 @@
 // forsense3d compare CAPTURE... --out DIR: accuracy of every method against truth.json.
-#include "commands.hpp"
-
-#include "forsense3d/io/atomic_write.hpp"
-#include "forsense3d/io/capture.hpp"
-#include "forsense3d/pipeline/compare.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "commands.hpp"
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/pipeline/compare.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -26,10 +24,7 @@ namespace fs = std::filesystem;
 struct CompareCliOptions {
   std::vector<std::string> inputs;
   std::string out;
-  std::string method = "all";
-  std::string model = "ray";
-  int max_gap_2d_px = 0;
-  bool reject_cut_2d = false;
+  MethodCliOptions methods{"all"};
   bool quiet = false;
 };
 
@@ -66,7 +61,8 @@ bool Expand(const std::string& path, std::vector<Input>* out) {
       return false;
     }
     for (const auto& name : j["captures"])
-      if (name.is_string()) out->push_back({(fs::path(path) / name.get<std::string>()).string(), ""});
+      if (name.is_string())
+        out->push_back({(fs::path(path) / name.get<std::string>()).string(), ""});
     return true;
   }
   if (fs::is_directory(path)) {
@@ -78,22 +74,15 @@ bool Expand(const std::string& path, std::vector<Input>* out) {
     for (const std::string& f : found) out->push_back({f, ""});
     if (!found.empty()) return true;
   }
-  PrintError(path + ": neither a capture (capture.json), a measure output (results.json) nor a "
-                    "folder of captures");
+  PrintError(path +
+             ": neither a capture (capture.json), a measure output (results.json) nor a "
+             "folder of captures");
   return false;
 }
 
 int RunCompare(const CompareCliOptions& opt) {
   MeasureOptions options;
-  try {
-    options.methods = ParseMethodSelection(opt.method);
-  } catch (const std::invalid_argument& e) {
-    PrintError(std::string("compare: --method: ") + e.what());
-    return 2;
-  }
-  options.frame.section.model = ParseChordModel(opt.model);
-  options.method_2d.max_gap_px = opt.max_gap_2d_px;
-  options.method_2d.reject_cut_runs = opt.reject_cut_2d;
+  if (!ApplyMethodOptions("compare", opt.methods, &options)) return 2;
   std::vector<Input> inputs;
   for (const std::string& p : opt.inputs)
     if (!Expand(p, &inputs)) return 1;
@@ -106,8 +95,7 @@ int RunCompare(const CompareCliOptions& opt) {
     CaptureForComparison c;
     std::string capture_path = in.capture;
     try {
-      if (!in.results.empty())
-        c.measurement = ReadMeasurementResults(in.results, &capture_path);
+      if (!in.results.empty()) c.measurement = ReadMeasurementResults(in.results, &capture_path);
       if (capture_path.empty()) {
         PrintError(in.results + ": names no capture");
         return 1;
@@ -134,12 +122,15 @@ int RunCompare(const CompareCliOptions& opt) {
       std::string name = fs::path(capture_path).filename().string();
       if (name.empty()) name = fs::path(capture_path).parent_path().filename().string();
       if (used_names[name]++ > 0) name += "-" + std::to_string(used_names[name]);
-      WriteMeasurement((fs::path(opt.out) / "measure" / name).string(), capture_path,
-                       c.measurement, options);
+      WriteMeasurement(
+          (fs::path(opt.out) / "measure" / name).string(), capture_path, c.measurement, options);
     }
     captures.push_back(std::move(c));
     if (!opt.quiet)
-      std::fprintf(stderr, "compared capture %zu/%zu\r%s", i + 1, inputs.size(),
+      std::fprintf(stderr,
+                   "compared capture %zu/%zu\r%s",
+                   i + 1,
+                   inputs.size(),
                    i + 1 == inputs.size() ? "\n" : "");
   }
   if (captures.empty()) {
@@ -149,15 +140,21 @@ int RunCompare(const CompareCliOptions& opt) {
   const Comparison cmp = CompareWithTruth(captures);
   const std::string tables = FormatComparisonTables(cmp);
   int frames = 0;
-  for (const CaptureForComparison& c : captures) frames += static_cast<int>(c.capture.frames.size());
+  for (const CaptureForComparison& c : captures)
+    frames += static_cast<int>(c.capture.frames.size());
   char head[256];
-  std::snprintf(head, sizeof(head), "# forsense3d compare: %zu captures, %d frames%s\n",
-                captures.size(), frames,
+  std::snprintf(head,
+                sizeof(head),
+                "# forsense3d compare: %zu captures, %d frames%s\n",
+                captures.size(),
+                frames,
                 skipped ? (", " + std::to_string(skipped) + " inputs skipped").c_str() : "");
   WriteFileAtomic((fs::path(opt.out) / "accuracy.csv").string(), AccuracyCsv(cmp));
   WriteFileAtomic((fs::path(opt.out) / "matched.csv").string(), MatchedCsv(cmp));
   WriteFileAtomic((fs::path(opt.out) / "report.md").string(), std::string(head) + tables);
-  std::printf("%s%s\nwrote %s/accuracy.csv, matched.csv, report.md\n", head, tables.c_str(),
+  std::printf("%s%s\nwrote %s/accuracy.csv, matched.csv, report.md\n",
+              head,
+              tables.c_str(),
               opt.out.c_str());
   return 0;
 }
@@ -168,20 +165,16 @@ void AddCompareCommand(CLI::App& app) {
   auto opt = std::make_shared<CompareCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "compare", "Accuracy of the methods against truth.json, per height, distance and tilt");
-  cmd->add_option("inputs", opt->inputs,
+  cmd->add_option("inputs",
+                  opt->inputs,
                   "Captures with truth.json, folders of captures (synth --suite), or earlier "
                   "measure outputs (folders with results.json)")
       ->required();
   cmd->add_option("--out", opt->out, "Write accuracy.csv, matched.csv, report.md and measure/ here")
       ->required();
-  cmd->add_option("--method", opt->method, "all (default), 2d or 3d: the methods to measure with");
-  cmd->add_option("--model", opt->model, "3d LUT forward model: ray (default) or paper");
-  cmd->add_option("--2d-max-gap-px", opt->max_gap_2d_px,
-                  "2d: bridge dropout gaps up to this many pixels (default 0, as the paper)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--2d-reject-cut", opt->reject_cut_2d,
-                "2d: reject rows whose stem run reaches the edge of the searched columns "
-                "(the paper measures them)");
+  cmd->add_option(
+      "--method", opt->methods.method, "all (default), 2d or 3d: the methods to measure with");
+  AddMethodOptions(cmd, &opt->methods);
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   OnRun(cmd, [opt]() { return RunCompare(*opt); });
 }

@@ -1,15 +1,13 @@
 // forsense3d measure CAPTURE: per-frame and per-tree stem measurements.
-#include "commands.hpp"
-
-#include "forsense3d/io/capture.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-
 #include <CLI/CLI.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
+
+#include "commands.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -17,14 +15,11 @@ namespace {
 struct MeasureCliOptions {
   std::string capture;
   std::string out;
-  std::string method = "3d";
-  std::string model = "ray";
+  MethodCliOptions methods{"3d"};
   bool upsample = false;
   bool no_align = false;
   bool grabcut = false;
   bool quiet = false;
-  int max_gap_2d_px = 0;
-  bool reject_cut_2d = false;
 };
 
 std::string Cm(double v) {
@@ -43,15 +38,7 @@ int RunMeasure(const MeasureCliOptions& opt) {
     return 1;
   }
   MeasureOptions options;
-  try {
-    options.methods = ParseMethodSelection(opt.method);
-  } catch (const std::invalid_argument& e) {
-    PrintError(std::string("measure: --method: ") + e.what());
-    return 2;
-  }
-  options.method_2d.max_gap_px = opt.max_gap_2d_px;
-  options.method_2d.reject_cut_runs = opt.reject_cut_2d;
-  options.frame.section.model = ParseChordModel(opt.model);
+  if (!ApplyMethodOptions("measure", opt.methods, &options)) return 2;
   options.frame.section.align_to_trunk = !opt.no_align;
   options.frame.upsample_to_rgb = opt.upsample;
   options.frame.grabcut = opt.grabcut;
@@ -70,21 +57,40 @@ int RunMeasure(const MeasureCliOptions& opt) {
     WriteMeasurement(opt.out, opt.capture, m, options);
     std::printf("wrote %s/frames.csv, trees.csv, results.json\n", opt.out.c_str());
   }
-  std::printf("%-5s %-6s %6s %6s %8s %8s %8s %12s %8s  %s\n", "tree", "method", "frames", "ok",
-              "d030_cm", "dbh_cm", "d270_cm", "straightness", "lean_deg", "quality");
+  std::printf("%-5s %-6s %6s %6s %8s %8s %8s %12s %8s  %s\n",
+              "tree",
+              "method",
+              "frames",
+              "ok",
+              "d030_cm",
+              "dbh_cm",
+              "d270_cm",
+              "straightness",
+              "lean_deg",
+              "quality");
   for (const TreeRow& t : m.trees) {
     char straight[32] = "-";
     if (std::isfinite(t.straightness.value))
       std::snprintf(straight, sizeof(straight), "%.3f", t.straightness.value);
-    std::printf("%-5d %-6s %6d %6d %8s %8s %8s %12s %8s  %s\n", t.tree_id, t.method.c_str(),
-                t.n_frames, t.n_frames_ok, Cm(t.d030.value).c_str(), Cm(t.dbh.value).c_str(),
-                Cm(t.d270.value).c_str(), straight, Cm(t.lean.value).c_str(), t.quality.c_str());
+    std::printf("%-5d %-6s %6d %6d %8s %8s %8s %12s %8s  %s\n",
+                t.tree_id,
+                t.method.c_str(),
+                t.n_frames,
+                t.n_frames_ok,
+                Cm(t.d030.value).c_str(),
+                Cm(t.dbh.value).c_str(),
+                Cm(t.d270.value).c_str(),
+                straight,
+                Cm(t.lean.value).c_str(),
+                t.quality.c_str());
     if (t.n_frames_ok == 0) {
       // Say why: the first frame of this method.
       for (const FrameRow& r : m.frames)
         if (r.method == t.method) {
           std::printf("  %s: no frame could be measured; first frame: %s (%s)\n",
-                      t.method.c_str(), r.status.c_str(), r.detail.c_str());
+                      t.method.c_str(),
+                      r.status.c_str(),
+                      r.detail.c_str());
           break;
         }
     }
@@ -99,20 +105,16 @@ void AddMeasureCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("measure", "Measure the stem diameters in a capture");
   cmd->add_option("capture", opt->capture, "Capture folder")->required();
   cmd->add_option("--out", opt->out, "Write frames.csv, trees.csv and results.json here");
-  cmd->add_option("--method", opt->method,
+  cmd->add_option("--method",
+                  opt->methods.method,
                   "3d (point cloud, default), 2d (seed 000's depth-image method) or all (both)");
-  cmd->add_option("--2d-max-gap-px", opt->max_gap_2d_px,
-                  "2d: bridge dropout gaps up to this many pixels in a stem row (default 0, "
-                  "the paper's strictly continuous run)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--2d-reject-cut", opt->reject_cut_2d,
-                "2d: reject rows whose stem run reaches the edge of the searched columns "
-                "(the paper measures them)");
-  cmd->add_option("--model", opt->model, "LUT forward model: ray (default) or paper");
+  AddMethodOptions(cmd, &opt->methods);
   cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
-  cmd->add_flag("--no-align", opt->no_align,
+  cmd->add_flag("--no-align",
+                opt->no_align,
                 "Measure without rotating the trunk upright (the paper's comparison)");
-  cmd->add_flag("--grabcut", opt->grabcut,
+  cmd->add_flag("--grabcut",
+                opt->grabcut,
                 "Refine the trunk mask with GrabCut on the colour images, where there are any");
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   OnRun(cmd, [opt]() { return RunMeasure(*opt); });

@@ -63,8 +63,12 @@ int RunSynth(const SynthOptions& opt) {
     });
     const double s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("wrote %s: %d captures of %d frame(s), seed %llu, in %.1f s\n", opt.out.c_str(),
-                p.num_captures, p.frames_per_capture, static_cast<unsigned long long>(p.seed), s);
+    std::printf("wrote %s: %d captures of %d frame(s), seed %llu, in %.1f s\n",
+                opt.out.c_str(),
+                p.num_captures,
+                p.frames_per_capture,
+                static_cast<unsigned long long>(p.seed),
+                s);
     return 0;
   }
   if (opt.preset.empty() == opt.scene_file.empty()) {
@@ -136,16 +140,19 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--out", opt->out, "Capture folder to write");
   cmd->add_option("--seed", opt->seed, "Override the scene's random seed")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--frames", opt->frames,
+  cmd->add_option("--frames",
+                  opt->frames,
                   "Override the number of frames (--suite: frames per capture, default 4)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--overwrite", opt->overwrite, "Replace DIR if it exists");
-  cmd->add_flag("--suite", opt->suite,
+  cmd->add_flag("--suite",
+                opt->suite,
                 "Write a comparison suite: DIR/suite-NNN, one random tree and camera pose each "
                 "(D455 848x480, iPhone, D455 1280x720 in turn; 1-5 m; tilts up to --max-tilt)");
   cmd->add_option("--count", opt->count, "--suite: number of captures (default 60)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--max-tilt", opt->max_tilt_deg,
+  cmd->add_option("--max-tilt",
+                  opt->max_tilt_deg,
                   "--suite: largest camera tilt from level, degrees (default 25)")
       ->check(CLI::Range(0.0, 59.0));
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");

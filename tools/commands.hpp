@@ -8,6 +8,10 @@ namespace CLI {
 class App;
 }
 
+namespace forsense3d {
+struct MeasureOptions;
+}
+
 namespace forsense3d::tools {
 
 void AddInfoCommand(CLI::App& app);
@@ -15,6 +19,20 @@ void AddSynthCommand(CLI::App& app);
 void AddMeasureCommand(CLI::App& app);
 void AddLutCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
+
+/// The method choices `measure` and `compare` share.
+struct MethodCliOptions {
+  std::string method;
+  std::string model = "ray";
+  int max_gap_2d_px = 0;
+  bool reject_cut_2d = false;
+};
+/// Adds --model, --2d-max-gap-px and --2d-reject-cut (the caller adds --method).
+void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt);
+/// Applies them to `options`; prints the error and returns false on a bad --method.
+bool ApplyMethodOptions(const std::string& command,
+                        const MethodCliOptions& opt,
+                        MeasureOptions* options);
 
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);

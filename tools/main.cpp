@@ -1,13 +1,13 @@
 // forsense3d: measure standing tree stems from depth-camera captures.
-#include <CLI/CLI.hpp>
 #include <malloc.h>
+
+#include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <exception>
-#include <string>
 #include <iostream>
+#include <string>
 
 #include "commands.hpp"
-
 #include "forsense3d/measure/chord.hpp"
 
 namespace forsense3d::tools {

@@ -1,7 +1,6 @@
 #include "forsense3d/synth/generate.hpp"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -135,10 +134,17 @@ RgbImage CaptureSynthesizer::RenderRgb(int index) const {
             }
             break;
           }
-          case HitKind::kGround: albedo = Eigen::Vector3d(0.33, 0.34, 0.20); break;
-          case HitKind::kClutter: albedo = Eigen::Vector3d(0.20, 0.45, 0.14); break;
-          case HitKind::kWall: albedo = Eigen::Vector3d(0.60, 0.60, 0.60); break;
-          case HitKind::kNone: break;
+          case HitKind::kGround:
+            albedo = Eigen::Vector3d(0.33, 0.34, 0.20);
+            break;
+          case HitKind::kClutter:
+            albedo = Eigen::Vector3d(0.20, 0.45, 0.14);
+            break;
+          case HitKind::kWall:
+            albedo = Eigen::Vector3d(0.60, 0.60, 0.60);
+            break;
+          case HitKind::kNone:
+            break;
         }
         // Lambert shading from the rendered surface's normal (central differences).
         if (u > 0 && v > 0 && u + 1 < k.width_px && v + 1 < k.height_px &&

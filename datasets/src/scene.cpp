@@ -337,10 +337,14 @@ namespace {
 
 const char* NoiseModelName(NoiseSpec::Model m) {
   switch (m) {
-    case NoiseSpec::Model::kSensorDefault: return "sensor";
-    case NoiseSpec::Model::kNone: return "none";
-    case NoiseSpec::Model::kStereo: return "stereo";
-    case NoiseSpec::Model::kTimeOfFlight: return "tof";
+    case NoiseSpec::Model::kSensorDefault:
+      return "sensor";
+    case NoiseSpec::Model::kNone:
+      return "none";
+    case NoiseSpec::Model::kStereo:
+      return "stereo";
+    case NoiseSpec::Model::kTimeOfFlight:
+      return "tof";
   }
   return "sensor";
 }
@@ -364,29 +368,45 @@ std::string SceneToJson(const Scene& s) {
     json sweeps = json::array();
     for (const SweepSpec& w : st.sweeps)
       sweeps.push_back({{"shape", w.shape == SweepSpec::Shape::kBow ? "bow" : "curve"},
-                        {"amplitude_m", w.amplitude_m}, {"azimuth_deg", w.azimuth_deg},
-                        {"start_height_m", w.start_height_m}, {"end_height_m", w.end_height_m}});
+                        {"amplitude_m", w.amplitude_m},
+                        {"azimuth_deg", w.azimuth_deg},
+                        {"start_height_m", w.start_height_m},
+                        {"end_height_m", w.end_height_m}});
     json stubs = json::array();
     for (const BranchStubSpec& b : st.stubs)
-      stubs.push_back({{"height_m", b.height_m}, {"azimuth_deg", b.azimuth_deg},
-                       {"elevation_deg", b.elevation_deg}, {"length_m", b.length_m},
+      stubs.push_back({{"height_m", b.height_m},
+                       {"azimuth_deg", b.azimuth_deg},
+                       {"elevation_deg", b.elevation_deg},
+                       {"length_m", b.length_m},
                        {"diameter_m", b.diameter_m}});
-    stems.push_back(
-        {{"tree_id", st.tree_id}, {"position_m", Vec(st.position_m)}, {"dbh_m", st.dbh_m},
-         {"taper_cm_per_m", st.taper_cm_per_m}, {"height_m", st.height_m},
-         {"lean_deg", st.lean_deg}, {"lean_azimuth_deg", st.lean_azimuth_deg},
-         {"ellipticity", st.ellipticity}, {"ellipse_azimuth_deg", st.ellipse_azimuth_deg},
-         {"bark", {{"amplitude_m", st.bark.amplitude_m}, {"ridges", st.bark.ridges},
-                   {"vertical_wavelength_m", st.bark.vertical_wavelength_m}}},
-         {"flare", {{"amplitude", st.flare.amplitude}, {"decay_height_m", st.flare.decay_height_m},
-                    {"lobes", st.flare.lobes}, {"lobe_amplitude", st.flare.lobe_amplitude},
-                    {"lobe_azimuth_deg", st.flare.lobe_azimuth_deg}}},
-         {"sweeps", sweeps}, {"stubs", stubs}});
+    stems.push_back({{"tree_id", st.tree_id},
+                     {"position_m", Vec(st.position_m)},
+                     {"dbh_m", st.dbh_m},
+                     {"taper_cm_per_m", st.taper_cm_per_m},
+                     {"height_m", st.height_m},
+                     {"lean_deg", st.lean_deg},
+                     {"lean_azimuth_deg", st.lean_azimuth_deg},
+                     {"ellipticity", st.ellipticity},
+                     {"ellipse_azimuth_deg", st.ellipse_azimuth_deg},
+                     {"bark",
+                      {{"amplitude_m", st.bark.amplitude_m},
+                       {"ridges", st.bark.ridges},
+                       {"vertical_wavelength_m", st.bark.vertical_wavelength_m}}},
+                     {"flare",
+                      {{"amplitude", st.flare.amplitude},
+                       {"decay_height_m", st.flare.decay_height_m},
+                       {"lobes", st.flare.lobes},
+                       {"lobe_amplitude", st.flare.lobe_amplitude},
+                       {"lobe_azimuth_deg", st.flare.lobe_azimuth_deg}}},
+                     {"sweeps", sweeps},
+                     {"stubs", stubs}});
   }
   j["stems"] = stems;
   const GroundSpec& g = s.ground;
-  j["ground"] = {{"enabled", g.enabled}, {"height_at_origin_m", g.height_at_origin_m},
-                 {"slope_deg", g.slope_deg}, {"slope_azimuth_deg", g.slope_azimuth_deg},
+  j["ground"] = {{"enabled", g.enabled},
+                 {"height_at_origin_m", g.height_at_origin_m},
+                 {"slope_deg", g.slope_deg},
+                 {"slope_azimuth_deg", g.slope_azimuth_deg},
                  {"roughness_m", g.roughness_m},
                  {"roughness_wavelength_m", g.roughness_wavelength_m}};
   const ClutterSpec& c = s.clutter;
@@ -403,23 +423,36 @@ std::string SceneToJson(const Scene& s) {
     walls.push_back({{"point_m", Vec(w.point_m)}, {"normal", Vec(w.normal)}});
   j["walls"] = walls;
   const CameraSpec& cam = s.camera;
-  j["camera"] = {{"sensor", cam.sensor}, {"portrait", cam.portrait},
-                 {"target_tree_id", cam.target_tree_id}, {"distance_m", cam.distance_m},
-                 {"height_m", cam.height_m}, {"azimuth_deg", cam.azimuth_deg},
-                 {"yaw_deg", cam.yaw_deg}, {"pitch_deg", cam.pitch_deg},
+  j["camera"] = {{"sensor", cam.sensor},
+                 {"portrait", cam.portrait},
+                 {"target_tree_id", cam.target_tree_id},
+                 {"distance_m", cam.distance_m},
+                 {"height_m", cam.height_m},
+                 {"azimuth_deg", cam.azimuth_deg},
+                 {"yaw_deg", cam.yaw_deg},
+                 {"pitch_deg", cam.pitch_deg},
                  {"roll_deg", cam.roll_deg}};
   if (cam.position_m) j["camera"]["position_m"] = Vec(*cam.position_m);
   const WalkSpec& w = s.walk;
-  j["walk"] = {{"num_frames", w.num_frames}, {"fps", w.fps}, {"speed_m_s", w.speed_m_s},
-               {"direction_deg", w.direction_deg}, {"jitter_deg", w.jitter_deg},
+  j["walk"] = {{"num_frames", w.num_frames},
+               {"fps", w.fps},
+               {"speed_m_s", w.speed_m_s},
+               {"direction_deg", w.direction_deg},
+               {"jitter_deg", w.jitter_deg},
                {"bob_m", w.bob_m}};
   const NoiseSpec& n = s.noise;
-  j["noise"] = {{"model", NoiseModelName(n.model)}, {"subpixel_px", n.subpixel_px},
-                {"baseline_m", n.baseline_m}, {"flying_pixel_prob", n.flying_pixel_prob},
-                {"stereo_shadow", n.stereo_shadow}, {"hole_fraction", n.hole_fraction},
-                {"tof_sigma_m", n.tof_sigma_m}, {"tof_sigma_per_m", n.tof_sigma_per_m},
-                {"tof_smooth_px", n.tof_smooth_px}, {"tof_edge_blur_prob", n.tof_edge_blur_prob},
-                {"min_range_m", n.min_range_m}, {"max_range_m", n.max_range_m}};
+  j["noise"] = {{"model", NoiseModelName(n.model)},
+                {"subpixel_px", n.subpixel_px},
+                {"baseline_m", n.baseline_m},
+                {"flying_pixel_prob", n.flying_pixel_prob},
+                {"stereo_shadow", n.stereo_shadow},
+                {"hole_fraction", n.hole_fraction},
+                {"tof_sigma_m", n.tof_sigma_m},
+                {"tof_sigma_per_m", n.tof_sigma_per_m},
+                {"tof_smooth_px", n.tof_smooth_px},
+                {"tof_edge_blur_prob", n.tof_edge_blur_prob},
+                {"min_range_m", n.min_range_m},
+                {"max_range_m", n.max_range_m}};
   return j.dump(2) + "\n";
 }
 

@@ -1,23 +1,21 @@
 #include "forsense3d/synth/suite.hpp"
 
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
 #include "forsense3d/core/random.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/sensors.hpp"
 
-#include <nlohmann/json.hpp>
-
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <stdexcept>
-
 namespace forsense3d::synth {
 
 void SuiteParams::Check() const {
   if (num_captures < 1) throw std::invalid_argument("suite: num_captures must be >= 1");
-  if (frames_per_capture < 1)
-    throw std::invalid_argument("suite: frames_per_capture must be >= 1");
+  if (frames_per_capture < 1) throw std::invalid_argument("suite: frames_per_capture must be >= 1");
   if (!(min_distance_m > 0.3 && max_distance_m >= min_distance_m && max_distance_m < 30.0))
     throw std::invalid_argument("suite: need 0.3 < min_distance_m <= max_distance_m < 30");
   if (!(max_tilt_deg >= 0.0 && max_tilt_deg < 60.0))
@@ -76,7 +74,9 @@ std::vector<Scene> SuiteScenes(const SuiteParams& p) {
   return scenes;
 }
 
-void WriteSuite(const SuiteParams& params, const std::string& dir, bool overwrite,
+void WriteSuite(const SuiteParams& params,
+                const std::string& dir,
+                bool overwrite,
                 const std::function<void(int, int)>& progress) {
   const std::vector<Scene> scenes = SuiteScenes(params);
   namespace fs = std::filesystem;
@@ -86,8 +86,8 @@ void WriteSuite(const SuiteParams& params, const std::string& dir, bool overwrit
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot be created: " + ec.message());
   for (size_t i = 0; i < scenes.size(); ++i) {
-    WriteSyntheticCapture(scenes[i], SceneToJson(scenes[i]), (fs::path(dir) / scenes[i].name).string(),
-                          overwrite);
+    WriteSyntheticCapture(
+        scenes[i], SceneToJson(scenes[i]), (fs::path(dir) / scenes[i].name).string(), overwrite);
     if (progress) progress(static_cast<int>(i + 1), static_cast<int>(scenes.size()));
   }
   nlohmann::json j;

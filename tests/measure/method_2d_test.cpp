@@ -1,11 +1,11 @@
 #include "forsense3d/measure/method_2d.hpp"
 
-#include "forsense3d/synth/generate.hpp"
-#include "synthetic_frame.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "forsense3d/synth/generate.hpp"
+#include "synthetic_frame.hpp"
 
 namespace forsense3d {
 namespace {
@@ -65,8 +65,11 @@ TEST(UprightView, RowsRunDownAndColumnsRightInEveryOrientation) {
 }
 
 /// Height above the (flat) ground of the stem pixel at upright (row, col) of frame 0.
-double HeightAtPixel(const synth::CaptureSynthesizer& synth, const synth::SyntheticFrame& f,
-                     const UprightView& view, int row, double col) {
+double HeightAtPixel(const synth::CaptureSynthesizer& synth,
+                     const synth::SyntheticFrame& f,
+                     const UprightView& view,
+                     int row,
+                     double col) {
   const Eigen::Vector2d uv = view.ImagePoint(row, std::round(col));
   const int u = static_cast<int>(uv.x()), v = static_cast<int>(uv.y());
   const double z = f.exact.depth.at(u, v);
@@ -95,8 +98,8 @@ TEST(MeasureFrame2d, UprightCylinderLevelCameraAtBreastHeight) {
         const Section2d& s = m.sections[i];
         if (s.status == MeasureStatus::kHeightOutOfView) continue;
         ASSERT_EQ(s.status, MeasureStatus::kOk) << i;
-        EXPECT_NEAR(HeightAtPixel(synth, f, m.view, s.row.row, s.row.midpoint_col), s.height_m,
-                    0.02)
+        EXPECT_NEAR(
+            HeightAtPixel(synth, f, m.view, s.row.row, s.row.midpoint_col), s.height_m, 0.02)
             << i;
         EXPECT_NEAR(s.row.diameter_cm, 30.0, 0.6) << i;
       }
@@ -135,8 +138,8 @@ TEST(MeasureFrame2d, StraightStemIsStraight) {
     // the option for noisy depth.
     Method2dParams p;
     p.max_gap_px = noisy ? 8 : 0;
-    const Method2dResult m = MeasureFrame2d(noisy ? f.depth : f.exact.depth, synth.intrinsics(),
-                                            f.gravity_in_camera, p);
+    const Method2dResult m =
+        MeasureFrame2d(noisy ? f.depth : f.exact.depth, synth.intrinsics(), f.gravity_in_camera, p);
     ASSERT_EQ(m.straightness_status, MeasureStatus::kOk) << noisy;
     EXPECT_GE(m.straightness, 0.98) << noisy;
     EXPECT_GT(m.num_centre_rows, 100);
@@ -154,8 +157,7 @@ TEST(MeasureFrame2d, SidewaysBowGivesTheAnalyticStraightness) {
     scene.stems[0].sweeps.push_back(bow);
     const synth::CaptureSynthesizer synth(scene);
     const synth::SyntheticFrame f = synth.RenderFrame(0);
-    const Method2dResult m =
-        MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+    const Method2dResult m = MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
     ASSERT_EQ(m.straightness_status, MeasureStatus::kOk);
     const double analytic = 1.0 - amplitude / 0.30;
     EXPECT_NEAR(m.straightness, analytic, 0.02) << amplitude;

@@ -1,10 +1,10 @@
 #include "forsense3d/pipeline/compare.hpp"
 
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "../test_util.hpp"
 
 namespace forsense3d {
 namespace {
@@ -38,7 +38,7 @@ TEST(ComputeErrorStats, HandComputedValues) {
 TEST(CameraTiltDeg, PitchRollAndPortrait) {
   const double d = M_PI / 180.0;
   EXPECT_NEAR(CameraTiltDeg({0, 1, 0}), 0.0, 1e-9);
-  EXPECT_NEAR(CameraTiltDeg({1, 0, 0}), 0.0, 1e-9);  // portrait
+  EXPECT_NEAR(CameraTiltDeg({1, 0, 0}), 0.0, 1e-9);                                 // portrait
   EXPECT_NEAR(CameraTiltDeg({0, std::cos(20 * d), std::sin(20 * d)}), 20.0, 1e-9);  // pitch
   EXPECT_NEAR(CameraTiltDeg({std::sin(10 * d), std::cos(10 * d), 0}), 10.0, 1e-9);  // roll
   EXPECT_NEAR(CameraTiltDeg({-std::cos(15 * d), 0, -std::sin(15 * d)}), 15.0, 1e-9);
@@ -64,8 +64,8 @@ CaptureForComparison HandMade() {
     FrameInfo f;
     f.name = "f" + std::to_string(i);
     // Frames 0 and 1 level, frame 2 pitched 12 degrees.
-    f.gravity_in_camera = i < 2 ? Eigen::Vector3d(0, 1, 0)
-                                : Eigen::Vector3d(0, std::cos(12 * d), std::sin(12 * d));
+    f.gravity_in_camera =
+        i < 2 ? Eigen::Vector3d(0, 1, 0) : Eigen::Vector3d(0, std::cos(12 * d), std::sin(12 * d));
     c.capture.frames.push_back(f);
   }
   TreeTruth t;
@@ -84,8 +84,12 @@ CaptureForComparison HandMade() {
     c.truth.frames.push_back(ft);
   }
   CaptureMeasurement& m = c.measurement;
-  m.frames = {Row("f0", "3d", 30.5), Row("f1", "3d", 29.5), Row("f2", "3d", kNan),
-              Row("f0", "2d", 31.0, 0.95), Row("f1", "2d", 32.0, 0.85), Row("f2", "2d", 35.0, 0.5)};
+  m.frames = {Row("f0", "3d", 30.5),
+              Row("f1", "3d", 29.5),
+              Row("f2", "3d", kNan),
+              Row("f0", "2d", 31.0, 0.95),
+              Row("f1", "2d", 32.0, 0.85),
+              Row("f2", "2d", 35.0, 0.5)};
   TreeRow t3, t2;
   t3.method = "3d";
   t3.dbh.value = 30.0;
@@ -98,8 +102,12 @@ CaptureForComparison HandMade() {
   return c;
 }
 
-const AccuracyRow* Find(const Comparison& c, const std::string& level, const std::string& method,
-                        const std::string& q, const std::string& g, const std::string& b) {
+const AccuracyRow* Find(const Comparison& c,
+                        const std::string& level,
+                        const std::string& method,
+                        const std::string& q,
+                        const std::string& g,
+                        const std::string& b) {
   for (const AccuracyRow& r : c.accuracy)
     if (r.level == level && r.method == method && r.quantity == q && r.group == g && r.bin == b)
       return &r;
@@ -185,7 +193,8 @@ TEST(ReadMeasurementResults, ReadsWhatWriteMeasurementWrote) {
   for (size_t i = 0; i < r.frames.size(); ++i) {
     EXPECT_EQ(r.frames[i].method, m.frames[i].method);
     EXPECT_EQ(r.frames[i].status, m.frames[i].status);
-    if (std::isfinite(m.frames[i].dbh_cm)) EXPECT_NEAR(r.frames[i].dbh_cm, m.frames[i].dbh_cm, 1e-9);
+    if (std::isfinite(m.frames[i].dbh_cm))
+      EXPECT_NEAR(r.frames[i].dbh_cm, m.frames[i].dbh_cm, 1e-9);
     if (std::isfinite(m.frames[i].straightness))
       EXPECT_NEAR(r.frames[i].straightness, m.frames[i].straightness, 1e-9);
   }

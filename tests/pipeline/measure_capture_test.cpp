@@ -1,16 +1,15 @@
 #include "forsense3d/pipeline/measure_capture.hpp"
 
-#include "forsense3d/synth/generate.hpp"
-#include "forsense3d/synth/presets.hpp"
-
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "../test_util.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
 
 namespace forsense3d {
 namespace {

@@ -1,15 +1,14 @@
 #include "forsense3d/synth/suite.hpp"
 
-#include "forsense3d/io/capture.hpp"
-#include "forsense3d/io/truth.hpp"
-#include "forsense3d/synth/presets.hpp"
-
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+
+#include "../test_util.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/truth.hpp"
+#include "forsense3d/synth/presets.hpp"
 
 namespace forsense3d::synth {
 namespace {

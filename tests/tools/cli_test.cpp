@@ -168,7 +168,8 @@ namespace {
 TEST(MeasureCommand, MeasuresTheBundledExampleAndWritesItsOutputs) {
   testing::TempDir tmp;
   const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
-  const RunResult r = RunCli("measure '" + example + "' --out '" + (tmp / "out") + "' --quiet", tmp);
+  const RunResult r =
+      RunCli("measure '" + example + "' --out '" + (tmp / "out") + "' --quiet", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("tree  method frames     ok"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("good"), std::string::npos) << r.out;
@@ -180,7 +181,8 @@ TEST(MeasureCommand, MeasuresTheBundledExampleAndWritesItsOutputs) {
 TEST(MeasureCommand, ReportsABadFrameAndMeasuresTheRest) {
   testing::TempDir tmp;
   const std::string cap = tmp / "cap";
-  fs::copy(std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single", cap,
+  fs::copy(std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single",
+           cap,
            fs::copy_options::recursive);
   std::ofstream(cap + "/depth/000001.png") << "broken";
   const RunResult r = RunCli("measure '" + cap + "' --quiet", tmp);
@@ -197,8 +199,8 @@ TEST(MeasureCommand, RejectsAMalformedCapture) {
 TEST(MeasureCommand, BothMethodsSideBySide) {
   testing::TempDir tmp;
   const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
-  RunResult r = RunCli("measure '" + example + "' --method all --out '" + (tmp / "out") + "' --quiet",
-                       tmp);
+  RunResult r =
+      RunCli("measure '" + example + "' --method all --out '" + (tmp / "out") + "' --quiet", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("1     3d "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1     2d "), std::string::npos) << r.out;
@@ -211,8 +213,8 @@ TEST(MeasureCommand, BothMethodsSideBySide) {
 
 TEST(CompareCommand, SuiteMeasuredThenReadBack) {
   testing::TempDir tmp;
-  RunResult r = RunCli("synth --suite --count 3 --frames 2 --seed 5 --out '" + (tmp / "suite") + "'",
-                       tmp);
+  RunResult r =
+      RunCli("synth --suite --count 3 --frames 2 --seed 5 --out '" + (tmp / "suite") + "'", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunCli("compare '" + (tmp / "suite") + "' --out '" + (tmp / "cmp") + "' --quiet", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "forsense3d/io/capture.hpp"
+#include "io/json_file.hpp"
 
 using nlohmann::json;
 
@@ -56,14 +57,7 @@ std::string TruthToJson(const CaptureTruth& truth) {
 }
 
 CaptureTruth ReadTruth(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CaptureError(path, "cannot be read");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw CaptureError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const json j = detail::ReadJsonFile(path);
   if (!j.is_object() || !j.contains("trees") || !j["trees"].is_array())
     throw CaptureError(path, "must hold an object with a \"trees\" array");
   CaptureTruth truth;

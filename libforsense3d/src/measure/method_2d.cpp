@@ -21,11 +21,18 @@ struct UprightAccess {
   UprightAccess(const DepthImage& image, const UprightView& view) : depth(image.depth_m.data()) {
     const long w = image.width_px, h = image.height_px;
     switch (view.down) {
-      case UprightView::Down::kPlusV: base = 0, row_step = w, col_step = 1; break;
-      case UprightView::Down::kMinusV: base = (h - 1) * w + (w - 1), row_step = -w, col_step = -1;
+      case UprightView::Down::kPlusV:
+        base = 0, row_step = w, col_step = 1;
         break;
-      case UprightView::Down::kPlusU: base = (h - 1) * w, row_step = 1, col_step = -w; break;
-      case UprightView::Down::kMinusU: base = w - 1, row_step = -1, col_step = w; break;
+      case UprightView::Down::kMinusV:
+        base = (h - 1) * w + (w - 1), row_step = -w, col_step = -1;
+        break;
+      case UprightView::Down::kPlusU:
+        base = (h - 1) * w, row_step = 1, col_step = -w;
+        break;
+      case UprightView::Down::kMinusU:
+        base = w - 1, row_step = -1, col_step = w;
+        break;
     }
   }
   float at(int row, int col) const { return depth[base + row * row_step + col * col_step]; }
@@ -39,8 +46,15 @@ struct Cutoff {
 
 /// The run of kept pixels on `row` (within [c0, c1]) nearest to `centre`: the run containing it,
 /// else the one whose nearest pixel is closest (seed 000: "the segment closest to the middle").
-bool NearestRun(const UprightAccess& img, const Cutoff& cut, int row, int c0, int c1, int centre,
-                int max_gap, int* first, int* last) {
+bool NearestRun(const UprightAccess& img,
+                const Cutoff& cut,
+                int row,
+                int c0,
+                int c1,
+                int centre,
+                int max_gap,
+                int* first,
+                int* last) {
   int seed = -1;
   if (cut.Keep(img.at(row, centre))) {
     seed = centre;
@@ -83,9 +97,17 @@ bool NearestRun(const UprightAccess& img, const Cutoff& cut, int row, int c0, in
   return true;
 }
 
-Row2d MeasureRow(const UprightAccess& img, const UprightView& view, const Intrinsics& k,
-                 const Cutoff& cut, int row, int c0, int c1, int centre, int min_run_px,
-                 int max_gap_px, bool reject_cut) {
+Row2d MeasureRow(const UprightAccess& img,
+                 const UprightView& view,
+                 const Intrinsics& k,
+                 const Cutoff& cut,
+                 int row,
+                 int c0,
+                 int c1,
+                 int centre,
+                 int min_run_px,
+                 int max_gap_px,
+                 bool reject_cut) {
   Row2d r;
   r.row = row;
   if (!NearestRun(img, cut, row, c0, c1, centre, max_gap_px, &r.first_col, &r.last_col) ||
@@ -109,7 +131,7 @@ Row2d MeasureRow(const UprightAccess& img, const UprightView& view, const Intrin
   r.b_m = 0.5 * (r.right_edge_in_camera - r.left_edge_in_camera).norm();
   r.diameter_cm = 100.0 * DiameterEq1(r.a_m, r.b_m);
   r.cut_by_crop = r.first_col == c0 || r.last_col == c1;
-  r.status = r.cut_by_crop && reject_cut      ? MeasureStatus::kStemCutByEdge
+  r.status = r.cut_by_crop && reject_cut    ? MeasureStatus::kStemCutByEdge
              : std::isfinite(r.diameter_cm) ? MeasureStatus::kOk
                                             : MeasureStatus::kTooFewPoints;
   return r;
@@ -137,10 +159,14 @@ UprightView UprightView::Choose(const std::optional<Eigen::Vector3d>& g, int w, 
 Eigen::Vector2d UprightView::ImagePoint(double row, double col) const {
   const double w1 = image_width_px - 1, h1 = image_height_px - 1;
   switch (down) {
-    case Down::kPlusV: return {col, row};
-    case Down::kMinusV: return {w1 - col, h1 - row};
-    case Down::kPlusU: return {row, h1 - col};
-    case Down::kMinusU: return {w1 - row, col};
+    case Down::kPlusV:
+      return {col, row};
+    case Down::kMinusV:
+      return {w1 - col, h1 - row};
+    case Down::kPlusU:
+      return {row, h1 - col};
+    case Down::kMinusU:
+      return {w1 - row, col};
   }
   return {col, row};
 }
@@ -162,7 +188,8 @@ void Method2dParams::Check() const {
     throw std::invalid_argument("Method2dParams.min_straightness_rows must be in [0, 1]");
 }
 
-Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& k,
+Method2dResult MeasureFrame2d(const DepthImage& depth,
+                              const Intrinsics& k,
                               const std::optional<Eigen::Vector3d>& gravity,
                               const Method2dParams& p) {
   const auto start = std::chrono::steady_clock::now();
@@ -217,9 +244,17 @@ Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& k,
   out.cutoff_far_m = cut.far_m;
 
   // The middle row is breast height; its mean stem depth gives metres per pixel row.
-  const Row2d middle =
-      MeasureRow(img, view, k, cut, out.middle_row, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px,
-                 p.reject_cut_runs);
+  const Row2d middle = MeasureRow(img,
+                                  view,
+                                  k,
+                                  cut,
+                                  out.middle_row,
+                                  c0,
+                                  c1,
+                                  out.centre_col,
+                                  p.min_run_px,
+                                  p.max_gap_px,
+                                  p.reject_cut_runs);
   if (middle.status == MeasureStatus::kTooFewPoints && middle.first_col < 0)
     return finish(MeasureStatus::kNoTrunk, "no stem run on the middle row");
   if (middle.first_col < 0 || !(middle.mean_depth_m > 0.0))
@@ -227,34 +262,52 @@ Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& k,
   out.metres_per_px = middle.mean_depth_m / view.VerticalFocalPx(k);
   for (size_t i = 0; i < 3; ++i) {
     Section2d& s = out.sections[i];
-    const int row = out.middle_row +
-                    static_cast<int>(std::lround((p.breast_height_m - s.height_m) / out.metres_per_px));
+    const int row =
+        out.middle_row +
+        static_cast<int>(std::lround((p.breast_height_m - s.height_m) / out.metres_per_px));
     s.row.row = row;
     if (row < 0 || row >= rows) {
       s.status = MeasureStatus::kHeightOutOfView;
       continue;
     }
-    s.row = row == out.middle_row
-                ? middle
-                : MeasureRow(img, view, k, cut, row, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px,
-                 p.reject_cut_runs);
+    s.row = row == out.middle_row ? middle
+                                  : MeasureRow(img,
+                                               view,
+                                               k,
+                                               cut,
+                                               row,
+                                               c0,
+                                               c1,
+                                               out.centre_col,
+                                               p.min_run_px,
+                                               p.max_gap_px,
+                                               p.reject_cut_runs);
     s.status = s.row.status;
   }
 
   // Straightness (Eq. 2): the centre line against the straight line between the end midpoints.
   const Section2d &bottom = out.sections[0], &top = out.sections[2];
   if (bottom.status != MeasureStatus::kOk || top.status != MeasureStatus::kOk) {
-    out.straightness_status =
-        bottom.status != MeasureStatus::kOk ? bottom.status : top.status;
+    out.straightness_status = bottom.status != MeasureStatus::kOk ? bottom.status : top.status;
   } else {
-    const int r_a = std::min(bottom.row.row, top.row.row), r_b = std::max(bottom.row.row, top.row.row);
+    const int r_a = std::min(bottom.row.row, top.row.row),
+              r_b = std::max(bottom.row.row, top.row.row);
     const double m_a = r_a == bottom.row.row ? bottom.row.midpoint_col : top.row.midpoint_col;
     const double m_b = r_b == bottom.row.row ? bottom.row.midpoint_col : top.row.midpoint_col;
     double worst_px = -1.0;
     Row2d worst;
     for (int r = r_a; r <= r_b; ++r) {
-      const Row2d row = MeasureRow(img, view, k, cut, r, c0, c1, out.centre_col, p.min_run_px, p.max_gap_px,
-                 p.reject_cut_runs);
+      const Row2d row = MeasureRow(img,
+                                   view,
+                                   k,
+                                   cut,
+                                   r,
+                                   c0,
+                                   c1,
+                                   out.centre_col,
+                                   p.min_run_px,
+                                   p.max_gap_px,
+                                   p.reject_cut_runs);
       if (row.status != MeasureStatus::kOk) continue;
       ++out.num_centre_rows;
       out.centre_line.emplace_back(r, row.midpoint_col);

@@ -1,15 +1,16 @@
 #include "forsense3d/pipeline/compare.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+
+#include "io/json_file.hpp"
 
 using nlohmann::json;
 
@@ -92,7 +93,8 @@ struct FrameContext {
   double distance_m = kNan, tilt_deg = kNan, camera_height_m = kNan;
 };
 
-FrameContext ContextOf(const CaptureForComparison& c, const std::string& frame,
+FrameContext ContextOf(const CaptureForComparison& c,
+                       const std::string& frame,
                        const TreeTruth* fallback) {
   FrameContext ctx;
   ctx.tree = fallback;
@@ -258,7 +260,8 @@ Comparison CompareWithTruth(const std::vector<CaptureForComparison>& captures) {
     for (const std::string& m : methods)
       for (const char* q : kComparedQuantities) {
         // group -> bin -> (estimates, truths, expected)
-        std::map<std::string, std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>>
+        std::map<std::string,
+                 std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>>
             bins;
         for (const MatchedValue& v : values) {
           if (v.method != m || v.quantity != q) continue;
@@ -354,8 +357,8 @@ std::string MatchedCsv(const Comparison& c) {
     }
     s << level << ',' << capture << ',' << v.frame << ',' << v.method << ',' << v.quantity << ','
       << v.tree_id << ',' << Fmt(v.estimate, 4) << ',' << Fmt(v.truth, 4) << ','
-      << Fmt(v.estimate - v.truth, 4) << ',' << Fmt(v.distance_m, 3) << ','
-      << Fmt(v.tilt_deg, 2) << ',' << Fmt(v.camera_height_m, 3) << ',' << v.camera << '\n';
+      << Fmt(v.estimate - v.truth, 4) << ',' << Fmt(v.distance_m, 3) << ',' << Fmt(v.tilt_deg, 2)
+      << ',' << Fmt(v.camera_height_m, 3) << ',' << v.camera << '\n';
   };
   for (const MatchedValue& v : c.frame_values) put("frame", v);
   for (const MatchedValue& v : c.tree_values) put("tree", v);
@@ -368,8 +371,11 @@ std::string FormatComparisonTables(const Comparison& c) {
   for (const AccuracyRow& r : c.accuracy) method_set.insert(r.method);
   // The baseline first: 2d, then 3d, then anything else.
   std::vector<std::string> methods(method_set.begin(), method_set.end());
-  auto find = [&](const std::string& level, const std::string& m, const std::string& q,
-                  const std::string& g, const std::string& b) -> const AccuracyRow* {
+  auto find = [&](const std::string& level,
+                  const std::string& m,
+                  const std::string& q,
+                  const std::string& g,
+                  const std::string& b) -> const AccuracyRow* {
     for (const AccuracyRow& r : c.accuracy)
       if (r.level == level && r.method == m && r.quantity == q && r.group == g && r.bin == b)
         return &r;
@@ -402,7 +408,8 @@ std::string FormatComparisonTables(const Comparison& c) {
     s << "\nDiameter MAE in cm (frames measured / frames) per " << group
       << " bin, frame level\n\n| " << group << " |";
     for (int q = 0; q < 3; ++q)
-      for (const std::string& m : methods) s << ' ' << m << ' ' << Label(kComparedQuantities[q]) << " |";
+      for (const std::string& m : methods)
+        s << ' ' << m << ' ' << Label(kComparedQuantities[q]) << " |";
     s << "\n|---|";
     for (int q = 0; q < 3; ++q)
       for (size_t i = 0; i < methods.size(); ++i) s << "---|";
@@ -448,16 +455,9 @@ std::string FormatComparisonTables(const Comparison& c) {
 }
 
 CaptureMeasurement ReadMeasurementResults(const std::string& path, std::string* capture_path) {
-  std::ifstream in(path);
-  if (!in) throw CaptureError(path, "cannot be read");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw CaptureError(path, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array() ||
-      !j.contains("trees") || !j["trees"].is_array())
+  const json j = detail::ReadJsonFile(path);
+  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array() || !j.contains("trees") ||
+      !j["trees"].is_array())
     throw CaptureError(path, "is not a forsense3d measure results.json (no frames/trees)");
   auto num = [](const json& o, const char* key) {
     return o.contains(key) && o[key].is_number() ? o[key].get<double>() : kNan;

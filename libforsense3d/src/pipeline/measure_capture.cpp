@@ -1,14 +1,13 @@
 #include "forsense3d/pipeline/measure_capture.hpp"
 
-#include "forsense3d/io/atomic_write.hpp"
-
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "forsense3d/io/atomic_write.hpp"
 
 using nlohmann::json;
 
@@ -17,7 +16,9 @@ namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-double OkOrNan(const SectionResult& s, double v) { return s.status == MeasureStatus::kOk ? v : kNan; }
+double OkOrNan(const SectionResult& s, double v) {
+  return s.status == MeasureStatus::kOk ? v : kNan;
+}
 
 FrameRow RowOf(const std::string& name, const FrameMeasurement& m) {
   FrameRow r;
@@ -73,9 +74,12 @@ std::string CsvText(const std::string& s) {
 
 const char* ToString(MethodSelection methods) {
   switch (methods) {
-    case MethodSelection::k3d: return "3d";
-    case MethodSelection::k2d: return "2d";
-    case MethodSelection::kAll: return "all";
+    case MethodSelection::k3d:
+      return "3d";
+    case MethodSelection::k2d:
+      return "2d";
+    case MethodSelection::kAll:
+      return "all";
   }
   return "3d";
 }
@@ -90,8 +94,9 @@ MethodSelection ParseMethodSelection(const std::string& text) {
 namespace {
 
 const char* RuleName(AggregateRule rule) {
-  return rule == AggregateRule::kMedian ? "median" : rule == AggregateRule::kMean ? "mean"
-                                                                                 : "minimum";
+  return rule == AggregateRule::kMedian ? "median"
+         : rule == AggregateRule::kMean ? "mean"
+                                        : "minimum";
 }
 
 /// Per-frame values of one method, gathered for its tree row.
@@ -162,7 +167,8 @@ FrameRow RowOf2d(const std::string& name, const Method2dResult& m, bool gravity_
 
 }  // namespace
 
-CaptureMeasurement MeasureCapture(const Capture& capture, const MeasureOptions& options,
+CaptureMeasurement MeasureCapture(const Capture& capture,
+                                  const MeasureOptions& options,
                                   const std::function<void(int, int)>& progress) {
   CaptureMeasurement out;
   const bool run_3d = options.methods != MethodSelection::k2d;
@@ -184,8 +190,12 @@ CaptureMeasurement MeasureCapture(const Capture& capture, const MeasureOptions& 
             colour_problem = std::string(e.what()) + "; measured without GrabCut";
           }
         }
-        const FrameMeasurement m = MeasureFrame(depth, capture.info.depth, gravity, options.frame,
-                                                capture.info.rgb, colour.empty() ? nullptr : &colour);
+        const FrameMeasurement m = MeasureFrame(depth,
+                                                capture.info.depth,
+                                                gravity,
+                                                options.frame,
+                                                capture.info.rgb,
+                                                colour.empty() ? nullptr : &colour);
         FrameRow row = RowOf(f.name, m);
         if (!colour_problem.empty())
           row.detail = row.detail.empty() ? colour_problem : row.detail + "; " + colour_problem;
@@ -241,36 +251,44 @@ std::string OptionsToJson(const MeasureOptions& o) {
   j["upsample"] = {{"max_relative_step", f.upsample.max_relative_step},
                    {"min_valid_weight", f.upsample.min_valid_weight}};
   j["min_valid_fraction"] = f.min_valid_fraction;
-  j["grabcut"] = {{"enabled", f.grabcut}, {"iterations", f.grabcut_params.iterations},
+  j["grabcut"] = {{"enabled", f.grabcut},
+                  {"iterations", f.grabcut_params.iterations},
                   {"max_side_px", f.grabcut_params.max_side_px},
                   {"band_px", f.grabcut_params.band_px}};
-  j["normals"] = {{"step_px", f.normals.step_px}, {"smooth_radius_px", f.normals.smooth_radius_px},
+  j["normals"] = {{"step_px", f.normals.step_px},
+                  {"smooth_radius_px", f.normals.smooth_radius_px},
                   {"max_relative_spread", f.normals.max_relative_spread}};
   j["ground_plane"] = {{"distance_threshold_m", f.ground.distance_threshold_m},
                        {"max_iterations", f.ground.max_iterations},
-                       {"max_points", f.ground.max_points}, {"min_inliers", f.ground.min_inliers},
+                       {"max_points", f.ground.max_points},
+                       {"min_inliers", f.ground.min_inliers},
                        {"max_tilt_deg", f.ground.max_tilt_deg}};
   const SegmentationParams& s = f.segmentation;
-  j["segmentation"] = {{"eps_trunk", s.eps_trunk}, {"eps_ground", s.eps_ground},
+  j["segmentation"] = {{"eps_trunk", s.eps_trunk},
+                       {"eps_ground", s.eps_ground},
                        {"seed_window_fraction", s.seed_window_fraction},
                        {"ground_grow_eps", s.ground_grow_eps},
                        {"depth_step_abs_m", s.depth_step_abs_m},
-                       {"depth_step_rel", s.depth_step_rel}, {"min_height_m", s.min_height_m},
+                       {"depth_step_rel", s.depth_step_rel},
+                       {"min_height_m", s.min_height_m},
                        {"min_trunk_span_m", s.min_trunk_span_m},
                        {"min_trunk_like_fraction", s.min_trunk_like_fraction},
                        {"max_seed_attempts", s.max_seed_attempts},
                        {"min_region_pixels", s.min_region_pixels}};
   const OrientationParams& r = f.orientation;
   j["orientation"] = {{"stripes_bottom_m", r.stripes_bottom_m},
-                      {"stripe_height_m", r.stripe_height_m}, {"num_stripes", r.num_stripes},
+                      {"stripe_height_m", r.stripe_height_m},
+                      {"num_stripes", r.num_stripes},
                       {"min_points_per_stripe", r.min_points_per_stripe},
                       {"breast_height_m", r.breast_height_m},
                       {"max_stripe_disagreement_deg", r.max_stripe_disagreement_deg},
                       {"max_lean_deg", r.max_lean_deg}};
   const SectionParams& c = f.section;
-  j["section"] = {{"model", ToString(c.model)}, {"align_to_trunk", c.align_to_trunk},
+  j["section"] = {{"model", ToString(c.model)},
+                  {"align_to_trunk", c.align_to_trunk},
                   {"band_half_height_m", c.band_half_height_m},
-                  {"min_scanlines", c.min_scanlines}, {"min_points", c.min_points},
+                  {"min_scanlines", c.min_scanlines},
+                  {"min_points", c.min_points},
                   {"min_arc_coverage_deg", c.min_arc_coverage_deg},
                   {"fit_tolerance_abs_cm", c.fit_tolerance_abs_cm},
                   {"fit_tolerance_rel", c.fit_tolerance_rel},
@@ -281,8 +299,10 @@ std::string OptionsToJson(const MeasureOptions& o) {
   return j.dump(2);
 }
 
-void WriteMeasurement(const std::string& dir, const std::string& capture_path,
-                      const CaptureMeasurement& m, const MeasureOptions& options) {
+void WriteMeasurement(const std::string& dir,
+                      const std::string& capture_path,
+                      const CaptureMeasurement& m,
+                      const MeasureOptions& options) {
   std::ostringstream frames;
   frames << "frame,tree_id,method,status,d030_cm,dbh_cm,d270_cm,straightness,dbh_circle_fit_cm,"
             "circle_rms_cm,arc_coverage_deg,distance_m,lean_deg,d030_status,dbh_status,"
@@ -296,32 +316,42 @@ void WriteMeasurement(const std::string& dir, const std::string& capture_path,
            << Num(r.circle_rms_cm, 3) << ',' << Num(r.arc_coverage_deg, 1) << ','
            << Num(r.distance_m, 3) << ',' << Num(r.lean_deg, 2) << ',' << r.d030_status << ','
            << r.dbh_status << ',' << r.d270_status << ',' << r.straightness_status << ','
-           << Num(r.dbh_d_tilde_cm, 3) << ',' << Num(r.dbh_p_tilde_cm, 3)
-           << ',' << Num(r.dbh_width_px, 2) << ',' << r.gravity << ',' << Num(r.time_ms, 1) << ','
+           << Num(r.dbh_d_tilde_cm, 3) << ',' << Num(r.dbh_p_tilde_cm, 3) << ','
+           << Num(r.dbh_width_px, 2) << ',' << r.gravity << ',' << Num(r.time_ms, 1) << ','
            << CsvText(r.detail) << '\n';
-    jframes.push_back({{"frame", r.frame}, {"tree_id", r.tree_id}, {"method", r.method},
-                       {"status", r.status}, {"detail", r.detail},
-                       {"d030_cm", JNum(r.d030_cm)}, {"dbh_cm", JNum(r.dbh_cm)},
-                       {"d270_cm", JNum(r.d270_cm)}, {"straightness", JNum(r.straightness)},
+    jframes.push_back({{"frame", r.frame},
+                       {"tree_id", r.tree_id},
+                       {"method", r.method},
+                       {"status", r.status},
+                       {"detail", r.detail},
+                       {"d030_cm", JNum(r.d030_cm)},
+                       {"dbh_cm", JNum(r.dbh_cm)},
+                       {"d270_cm", JNum(r.d270_cm)},
+                       {"straightness", JNum(r.straightness)},
                        {"straightness_status", r.straightness_status},
                        {"section_rows_px", r.section_rows_px},
                        {"d030_status", r.d030_status},
-                       {"dbh_status", r.dbh_status}, {"d270_status", r.d270_status},
+                       {"dbh_status", r.dbh_status},
+                       {"d270_status", r.d270_status},
                        {"dbh_circle_fit_cm", JNum(r.dbh_circle_fit_cm)},
                        {"circle_rms_cm", JNum(r.circle_rms_cm)},
                        {"arc_coverage_deg", JNum(r.arc_coverage_deg)},
                        {"dbh_d_tilde_cm", JNum(r.dbh_d_tilde_cm)},
                        {"dbh_p_tilde_cm", JNum(r.dbh_p_tilde_cm)},
-                       {"dbh_width_px", JNum(r.dbh_width_px)}, {"distance_m", JNum(r.distance_m)},
-                       {"lean_deg", JNum(r.lean_deg)}, {"gravity", r.gravity},
-                       {"trunk_pixels", r.trunk_pixels}, {"ground_pixels", r.ground_pixels},
+                       {"dbh_width_px", JNum(r.dbh_width_px)},
+                       {"distance_m", JNum(r.distance_m)},
+                       {"lean_deg", JNum(r.lean_deg)},
+                       {"gravity", r.gravity},
+                       {"trunk_pixels", r.trunk_pixels},
+                       {"ground_pixels", r.ground_pixels},
                        {"trunk_seed_px", {r.trunk_seed_u, r.trunk_seed_v}},
                        {"ground_seed_px", {r.ground_seed_u, r.ground_seed_v}},
                        {"time_ms", r.time_ms}});
   }
   std::ostringstream trees;
   trees << "tree_id,method,n_frames,n_frames_ok,d030_cm,dbh_cm,d270_cm,straightness_2d,"
-           "straightness_3d,lean_deg,quality,diameter_rule,straightness_rule,d030_n_used,d030_n_dropped,dbh_n_used,"
+           "straightness_3d,lean_deg,quality,diameter_rule,straightness_rule,d030_n_used,d030_n_"
+           "dropped,dbh_n_used,"
            "dbh_n_dropped,d270_n_used,d270_n_dropped,straightness_n_used,straightness_n_dropped,"
            "dbh_spread_cm,straightness_spread\n";
   json jtrees = json::array();
@@ -329,22 +359,30 @@ void WriteMeasurement(const std::string& dir, const std::string& capture_path,
     trees << t.tree_id << ',' << t.method << ',' << t.n_frames << ',' << t.n_frames_ok << ','
           << Num(t.d030.value, 2) << ',' << Num(t.dbh.value, 2) << ',' << Num(t.d270.value, 2)
           << ',' << Num(t.method == "2d" ? t.straightness.value : kNan, 4) << ','
-          << Num(t.method == "3d" ? t.straightness.value : kNan, 4) << ','
-          << Num(t.lean.value, 2) << ',' << t.quality << ',' << t.diameter_rule << ',' << t.straightness_rule;
+          << Num(t.method == "3d" ? t.straightness.value : kNan, 4) << ',' << Num(t.lean.value, 2)
+          << ',' << t.quality << ',' << t.diameter_rule << ',' << t.straightness_rule;
     for (const Aggregate* a : {&t.d030, &t.dbh, &t.d270, &t.straightness})
       trees << ',' << a->num_used << ',' << a->num_dropped;
     trees << ',' << Num(t.dbh.num_used > 0 ? t.dbh.spread : kNan, 2) << ','
           << Num(t.straightness.num_used > 0 ? t.straightness.spread : kNan, 4) << '\n';
     auto agg = [](const Aggregate& a) {
-      return json{{"value", JNum(a.value)}, {"n_used", a.num_used}, {"n_dropped", a.num_dropped},
+      return json{{"value", JNum(a.value)},
+                  {"n_used", a.num_used},
+                  {"n_dropped", a.num_dropped},
                   {"spread", a.num_used > 0 ? JNum(a.spread) : json(nullptr)}};
     };
-    jtrees.push_back({{"tree_id", t.tree_id}, {"method", t.method}, {"n_frames", t.n_frames},
-                      {"n_frames_ok", t.n_frames_ok}, {"d030_cm", agg(t.d030)},
-                      {"dbh_cm", agg(t.dbh)}, {"d270_cm", agg(t.d270)},
-                      {"straightness", agg(t.straightness)}, {"lean_deg", agg(t.lean)},
+    jtrees.push_back({{"tree_id", t.tree_id},
+                      {"method", t.method},
+                      {"n_frames", t.n_frames},
+                      {"n_frames_ok", t.n_frames_ok},
+                      {"d030_cm", agg(t.d030)},
+                      {"dbh_cm", agg(t.dbh)},
+                      {"d270_cm", agg(t.d270)},
+                      {"straightness", agg(t.straightness)},
+                      {"lean_deg", agg(t.lean)},
                       {"diameter_rule", t.diameter_rule},
-                      {"straightness_rule", t.straightness_rule}, {"quality", t.quality}});
+                      {"straightness_rule", t.straightness_rule},
+                      {"quality", t.quality}});
   }
   json results;
   results["capture"] = capture_path;

@@ -2,20 +2,20 @@
 // single-tree captures with random stems and camera poses drawn from one seed.
 #pragma once
 
-#include "forsense3d/synth/scene.hpp"
-
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "forsense3d/synth/scene.hpp"
+
 namespace forsense3d::synth {
 
 struct SuiteParams {
-  int num_captures = 60;         ///< one tree each
-  int frames_per_capture = 4;    ///< a hand-held camera standing still (wobble and bobbing)
+  int num_captures = 60;       ///< one tree each
+  int frames_per_capture = 4;  ///< a hand-held camera standing still (wobble and bobbing)
   uint64_t seed = 2026;
-  double min_distance_m = 1.0;   ///< camera to the stem axis, horizontal
+  double min_distance_m = 1.0;  ///< camera to the stem axis, horizontal
   double max_distance_m = 5.0;
   double max_tilt_deg = 25.0;    ///< camera tilt (pitch and roll combined) from level
   double camera_height_m = 1.4;  ///< mean camera height; each capture within +/- 0.1 m
@@ -34,7 +34,9 @@ std::vector<Scene> SuiteScenes(const SuiteParams& params);
 /// Writes every scene of the suite as a capture DIR/<scene name> (each atomically, with
 /// truth.json and scene.json), then DIR/suite.json with the parameters. `progress(done,
 /// total)` after each capture.
-void WriteSuite(const SuiteParams& params, const std::string& dir, bool overwrite,
+void WriteSuite(const SuiteParams& params,
+                const std::string& dir,
+                bool overwrite,
                 const std::function<void(int, int)>& progress = {});
 
 }  // namespace forsense3d::synth

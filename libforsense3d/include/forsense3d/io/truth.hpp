@@ -32,7 +32,7 @@ struct FrameTruth {
   /// empty when the file does not give it.
   std::vector<double> distances_m;
   double camera_height_m = std::numeric_limits<double>::quiet_NaN();  ///< camera above the
-                                                                     ///< ground; NaN: not given
+                                                                      ///< ground; NaN: not given
 };
 
 struct CaptureTruth {

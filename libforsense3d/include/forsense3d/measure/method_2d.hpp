@@ -5,15 +5,14 @@
 // assumed level and at breast height, and nothing corrects for tilt, lean or height.
 #pragma once
 
-#include "forsense3d/core/camera.hpp"
-#include "forsense3d/measure/status.hpp"
-
 #include <Eigen/Core>
-
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "forsense3d/core/camera.hpp"
+#include "forsense3d/measure/status.hpp"
 
 namespace forsense3d {
 
@@ -31,7 +30,8 @@ struct UprightView {
   int image_height_px = 0;
 
   static UprightView Choose(const std::optional<Eigen::Vector3d>& gravity_down_in_camera,
-                            int image_width_px, int image_height_px);
+                            int image_width_px,
+                            int image_height_px);
   int rows() const { return along_v() ? image_height_px : image_width_px; }
   int cols() const { return along_v() ? image_width_px : image_height_px; }
   bool along_v() const { return down == Down::kPlusV || down == Down::kMinusV; }
@@ -44,9 +44,9 @@ struct UprightView {
 };
 
 struct Method2dParams {
-  double crop_fraction = 0.5;          ///< middle share of the columns searched (seed 000: 50%)
-  double depth_cutoff_fraction = 0.25; ///< keep depths within +/- this share of the stem distance
-  double breast_height_m = 1.4;        ///< the height the middle row is taken to show
+  double crop_fraction = 0.5;           ///< middle share of the columns searched (seed 000: 50%)
+  double depth_cutoff_fraction = 0.25;  ///< keep depths within +/- this share of the stem distance
+  double breast_height_m = 1.4;         ///< the height the middle row is taken to show
   std::array<double, 3> heights_m = {0.3, 1.4, 2.7};  ///< D1F, DBH, D9F
   int centre_window_px = 2;  ///< half size of the window at the image centre whose median depth
                              ///< is the camera-to-stem distance
@@ -69,16 +69,16 @@ struct Row2d {
   int first_col = -1, last_col = -1;  ///< first and last pixel of the run
   Eigen::Vector3d left_edge_in_camera = Eigen::Vector3d::Zero();   ///< D
   Eigen::Vector3d right_edge_in_camera = Eigen::Vector3d::Zero();  ///< E
-  double a_m = 0.0;          ///< (CD + CE) / 2
-  double b_m = 0.0;          ///< DE / 2
-  double diameter_cm = 0.0;  ///< Eq. 1
-  double mean_depth_m = 0.0; ///< mean depth of the run's pixels
-  double midpoint_col = 0.0; ///< (first + last) / 2
+  double a_m = 0.0;                                                ///< (CD + CE) / 2
+  double b_m = 0.0;                                                ///< DE / 2
+  double diameter_cm = 0.0;                                        ///< Eq. 1
+  double mean_depth_m = 0.0;  ///< mean depth of the run's pixels
+  double midpoint_col = 0.0;  ///< (first + last) / 2
 };
 
 struct Section2d {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kHeightOutOfView, or the row's
-  double height_m = 0.0;  ///< the height this row is taken to show
+  double height_m = 0.0;                          ///< the height this row is taken to show
   Row2d row;
 };
 
@@ -90,22 +90,23 @@ struct Method2dResult {
   int middle_row = 0, centre_col = 0;
   double stem_distance_m = 0.0;  ///< median depth around the image centre
   double cutoff_near_m = 0.0, cutoff_far_m = 0.0;
-  double metres_per_px = 0.0;    ///< mean stem depth of the middle row / vertical focal length
+  double metres_per_px = 0.0;         ///< mean stem depth of the middle row / vertical focal length
   std::array<Section2d, 3> sections;  ///< at params.heights_m
   // Straightness (Eq. 2) between the first and last section rows.
   MeasureStatus straightness_status = MeasureStatus::kNotRun;
-  double straightness = 0.0;     ///< 1 - MD / DMD
-  double md_m = 0.0;             ///< largest horizontal deviation of the centre line
-  double dmd_cm = 0.0;           ///< diameter at the row of that deviation
+  double straightness = 0.0;  ///< 1 - MD / DMD
+  double md_m = 0.0;          ///< largest horizontal deviation of the centre line
+  double dmd_cm = 0.0;        ///< diameter at the row of that deviation
   int md_row = -1;
-  int num_centre_rows = 0;       ///< rows between the end rows with a usable stem run
+  int num_centre_rows = 0;                   ///< rows between the end rows with a usable stem run
   std::vector<Eigen::Vector2d> centre_line;  ///< (row, midpoint col) of those rows
   double time_ms = 0.0;
 };
 
 /// Measures one depth frame with the 2D method. `gravity_down_in_camera` only chooses which
 /// image axis is up (UprightView); the method itself assumes a level camera.
-Method2dResult MeasureFrame2d(const DepthImage& depth, const Intrinsics& intrinsics,
+Method2dResult MeasureFrame2d(const DepthImage& depth,
+                              const Intrinsics& intrinsics,
                               const std::optional<Eigen::Vector3d>& gravity_down_in_camera,
                               const Method2dParams& params = {});
 

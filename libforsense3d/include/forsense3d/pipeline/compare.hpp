@@ -3,14 +3,13 @@
 // per-frame values within each tree (`forsense3d compare`).
 #pragma once
 
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
-
-#include <Eigen/Core>
-
-#include <string>
-#include <vector>
 
 namespace forsense3d {
 
@@ -23,8 +22,7 @@ struct CaptureForComparison {
 };
 
 /// The quantities compared, in output order.
-inline const char* const kComparedQuantities[4] = {"d030_cm", "dbh_cm", "d270_cm",
-                                                   "straightness"};
+inline const char* const kComparedQuantities[4] = {"d030_cm", "dbh_cm", "d270_cm", "straightness"};
 
 /// One estimate and its truth. The estimate is NaN when the method gave none (a frame that
 /// is not ok, a height out of view): such values count in n_expected but not in the errors.
@@ -53,13 +51,13 @@ ErrorStats ComputeErrorStats(const std::vector<double>& estimates,
                              const std::vector<double>& truths);
 
 struct AccuracyRow {
-  std::string level;     ///< "frame" or "tree"
+  std::string level;  ///< "frame" or "tree"
   std::string method;
   std::string quantity;
-  std::string group;     ///< "all", "distance", "tilt", "camera"
-  std::string bin;       ///< "all", "1-2 m", "10-15 deg", "848x480", ...
-  int n_expected = 0;    ///< values with a truth
-  ErrorStats stats;      ///< over those with an estimate too
+  std::string group;   ///< "all", "distance", "tilt", "camera"
+  std::string bin;     ///< "all", "1-2 m", "10-15 deg", "848x480", ...
+  int n_expected = 0;  ///< values with a truth
+  ErrorStats stats;    ///< over those with an estimate too
 };
 
 /// Spread of the per-frame values within each tree (after the 1.5 IQR rule), over the trees

@@ -1,0 +1,38 @@
+// The method options `measure` and `compare` share.
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "forsense3d/measure/chord.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
+
+namespace forsense3d::tools {
+
+void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt) {
+  cmd->add_option("--model", opt->model, "3d LUT forward model: ray (default) or paper");
+  cmd->add_option("--2d-max-gap-px",
+                  opt->max_gap_2d_px,
+                  "2d: bridge dropout gaps up to this many pixels in a stem row (default 0, "
+                  "the paper's strictly continuous run)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--2d-reject-cut",
+                opt->reject_cut_2d,
+                "2d: reject rows whose stem run reaches the edge of the searched columns "
+                "(the paper measures them)");
+}
+
+bool ApplyMethodOptions(const std::string& command,
+                        const MethodCliOptions& opt,
+                        MeasureOptions* options) {
+  try {
+    options->methods = ParseMethodSelection(opt.method);
+  } catch (const std::invalid_argument& e) {
+    PrintError(command + ": --method: " + e.what());
+    return false;
+  }
+  options->frame.section.model = ParseChordModel(opt.model);
+  options->method_2d.max_gap_px = opt.max_gap_2d_px;
+  options->method_2d.reject_cut_runs = opt.reject_cut_2d;
+  return true;
+}
+
+}  // namespace forsense3d::tools
