@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
 #include "synthetic_frame.hpp"
 
 namespace forsense3d {
@@ -180,6 +181,36 @@ TEST(MeasureFrame2d, BowTowardsTheCameraIsInvisibleTo2d) {
   ASSERT_EQ(m.straightness_status, MeasureStatus::kOk);
   EXPECT_GT(m.straightness, 0.97);
   EXPECT_LT(synth.TreeTruths()[0].straightness_3d, 0.85);
+}
+
+TEST(MeasureFrame2d, PresetsShowTheLevelCameraAssumption) {
+  // rolled-camera: rows cut the stem obliquely, so the width grows by 1 / cos(15 deg) over
+  // the same scene seen level.
+  {
+    double dbh[2] = {0, 0};
+    for (int rolled = 0; rolled < 2; ++rolled) {
+      synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("rolled-camera").json);
+      if (!rolled) scene.camera.roll_deg = 0.0;
+      const synth::CaptureSynthesizer synth(scene);
+      const synth::SyntheticFrame f = synth.RenderFrame(0);
+      const Method2dResult m =
+          MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+      ASSERT_EQ(m.status, MeasureStatus::kOk);
+      dbh[rolled] = m.sections[1].row.diameter_cm;
+    }
+    EXPECT_NEAR(dbh[1] / dbh[0], 1.0 / std::cos(15.0 * M_PI / 180.0), 0.015);
+  }
+  // pitched-down-camera: the middle row, taken as 1.4 m, shows the stem far lower.
+  {
+    const synth::CaptureSynthesizer synth(
+        synth::ParseSceneJson(synth::ScenePresetByName("pitched-down-camera").json));
+    const synth::SyntheticFrame f = synth.RenderFrame(0);
+    const Method2dResult m =
+        MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+    ASSERT_EQ(m.status, MeasureStatus::kOk);
+    const Row2d& r = m.sections[1].row;
+    EXPECT_LT(HeightAtPixel(synth, f, m.view, r.row, r.midpoint_col), 1.4 - 0.4);
+  }
 }
 
 TEST(MeasureFrame2d, SectionsOutsideTheImageAreReported) {
