@@ -87,6 +87,13 @@ int RunCompare(const CompareCliOptions& opt) {
   for (const std::string& p : opt.inputs)
     if (!Expand(p, &inputs)) return 1;
 
+  const bool method_flags = opt.methods.model != "ray" || opt.methods.max_gap_2d_px != 0 ||
+                            opt.methods.reject_cut_2d || opt.methods.method != "all";
+  if (method_flags && std::any_of(inputs.begin(), inputs.end(),
+                                  [](const Input& in) { return !in.results.empty(); }))
+    std::fprintf(stderr,
+                 "forsense3d: note: earlier measure outputs are compared as they were measured; "
+                 "--method, --model and the 2d options apply only to captures measured now\n");
   std::vector<CaptureForComparison> captures;
   std::map<std::string, int> used_names;
   int skipped = 0;
@@ -97,8 +104,9 @@ int RunCompare(const CompareCliOptions& opt) {
     try {
       if (!in.results.empty()) c.measurement = ReadMeasurementResults(in.results, &capture_path);
       if (capture_path.empty()) {
-        PrintError(in.results + ": names no capture");
-        return 1;
+        PrintError(in.results + ": names no capture (skipped)");
+        ++skipped;
+        continue;
       }
       c.capture = OpenCapture(capture_path);
       if (c.capture.truth_path.empty()) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
@@ -240,6 +241,48 @@ TEST(MeasureFrame2d, StemWiderThanTheCropIsFlaggedOrRejected) {
   p.reject_cut_runs = true;
   m = MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera, p);
   EXPECT_EQ(m.status, MeasureStatus::kStemCutByEdge);
+}
+
+/// The frame turned by 90 degrees clockwise k times, with its intrinsics and gravity.
+struct Turned {
+  DepthImage depth;
+  Intrinsics k;
+  Eigen::Vector3d gravity;
+};
+Turned TurnClockwise(const Turned& in) {
+  // (u, v) -> (H - 1 - v, u); camera x' = -y, y' = x.
+  const int w = in.depth.width_px, h = in.depth.height_px;
+  Turned out{DepthImage(h, w), in.k, {-in.gravity.y(), in.gravity.x(), in.gravity.z()}};
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) out.depth.at(h - 1 - v, u) = in.depth.at(u, v);
+  out.k = {h, w, in.k.fy_px, in.k.fx_px, h - 1 - in.k.cy_px, in.k.cx_px};
+  return out;
+}
+
+TEST(MeasureFrame2d, SameResultInEveryImageOrientation) {
+  synth::Scene scene = testing::UprightStem(0.30, 2.5, false);
+  scene.camera.roll_deg = 3.0;  // not symmetric under the turns
+  const synth::CaptureSynthesizer synth(scene);
+  const synth::SyntheticFrame f = synth.RenderFrame(0);
+  Turned t{f.exact.depth, synth.intrinsics(), f.gravity_in_camera};
+  const Method2dResult ref = MeasureFrame2d(t.depth, t.k, t.gravity);
+  ASSERT_EQ(ref.status, MeasureStatus::kOk);
+  std::set<UprightView::Down> seen;
+  for (int turn = 1; turn < 4; ++turn) {
+    t = TurnClockwise(t);
+    const Method2dResult m = MeasureFrame2d(t.depth, t.k, t.gravity);
+    seen.insert(m.view.down);
+    ASSERT_EQ(m.status, MeasureStatus::kOk) << turn;
+    for (size_t i = 0; i < 3; ++i) {
+      EXPECT_EQ(m.sections[i].status, ref.sections[i].status) << turn;
+      EXPECT_EQ(m.sections[i].row.row, ref.sections[i].row.row) << turn;
+      EXPECT_EQ(m.sections[i].row.first_col, ref.sections[i].row.first_col) << turn;
+      EXPECT_EQ(m.sections[i].row.last_col, ref.sections[i].row.last_col) << turn;
+      EXPECT_NEAR(m.sections[i].row.diameter_cm, ref.sections[i].row.diameter_cm, 1e-6) << turn;
+    }
+  }
+  EXPECT_EQ(seen.size(), 3u);  // -u, -v and +u, besides the reference's +v
+  EXPECT_EQ(seen.count(UprightView::Down::kPlusV), 0u);
 }
 
 TEST(MeasureFrame2d, EmptyFrameHasNoTrunk) {

@@ -4,6 +4,9 @@
 
 #include <cmath>
 
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
+
 #include "../test_util.hpp"
 
 namespace forsense3d {
@@ -180,6 +183,27 @@ TEST(CompareWithTruth, FrameMatchesTheTreeWithMostPixels) {
     }
   // The capture's tree is still tree 4 (most pixels overall).
   for (const MatchedValue& v : cmp.tree_values) EXPECT_EQ(v.tree_id, 4);
+}
+
+TEST(ReadMeasurementResults, WritingWhatWasReadGivesTheSameFiles) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("iphone-single").json);
+  scene.walk.num_frames = 4;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  std::ofstream(tmp / "cap/depth/000002.png") << "broken";
+  MeasureOptions options;
+  options.methods = MethodSelection::kAll;
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
+  WriteMeasurement(tmp / "a", tmp / "cap", m, options);
+  std::string capture;
+  const CaptureMeasurement r = ReadMeasurementResults(tmp / "a/results.json", &capture);
+  EXPECT_EQ(capture, tmp / "cap");
+  EXPECT_EQ(r.num_unreadable, 1);
+  WriteMeasurement(tmp / "b", capture, r, options);
+  for (const char* f : {"frames.csv", "trees.csv", "results.json"})
+    EXPECT_EQ(testing::Slurp(tmp / (std::string("a/") + f)),
+              testing::Slurp(tmp / (std::string("b/") + f)))
+        << f;
 }
 
 TEST(ReadMeasurementResults, ReadsWhatWriteMeasurementWrote) {

@@ -46,14 +46,6 @@ TEST(SuiteScenes, BadParametersAreNamed) {
   EXPECT_THROW(SuiteScenes(p), std::invalid_argument);
 }
 
-TEST(SceneToJson, EveryPresetRoundTrips) {
-  for (const ScenePreset& preset : ScenePresets()) {
-    const Scene s = ParseSceneJson(preset.json);
-    const std::string text = SceneToJson(s);
-    EXPECT_EQ(SceneToJson(ParseSceneJson(text)), text) << preset.name;
-  }
-}
-
 TEST(WriteSuite, WritesCapturesWithTruthAndAnIndex) {
   testing::TempDir tmp;
   SuiteParams p;

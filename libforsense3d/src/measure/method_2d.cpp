@@ -45,7 +45,8 @@ struct Cutoff {
 };
 
 /// The run of kept pixels on `row` (within [c0, c1]) nearest to `centre`: the run containing it,
-/// else the one whose nearest pixel is closest (seed 000: "the segment closest to the middle").
+/// else the one whose nearest pixel is closest, the right one on a tie (seed 000: "the segment
+/// closest to the middle pixel row was selected", read as the middle of the row).
 bool NearestRun(const UprightAccess& img,
                 const Cutoff& cut,
                 int row,
@@ -206,7 +207,7 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
   out.crop_first_col = (cols - crop_px) / 2;
   out.crop_last_col = out.crop_first_col + crop_px - 1;
   out.middle_row = rows / 2;
-  out.centre_col = cols / 2;
+  out.centre_col = std::clamp(cols / 2, out.crop_first_col, out.crop_last_col);
   const int c0 = out.crop_first_col, c1 = out.crop_last_col;
   auto finish = [&](MeasureStatus status, std::string detail) {
     out.status = status;
@@ -339,7 +340,7 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
       cut_heights += (cut_heights.empty() ? "" : ", ") + std::string(h);
     }
   if (dbh.status == MeasureStatus::kStemCutByEdge)
-    detail = "the stem run reaches the edge of the middle 50% of the columns";
+    detail = "the stem run reaches the edge of the searched columns";
   else if (dbh.status == MeasureStatus::kHeightOutOfView)
     detail = "breast height is outside the image";
   else if (dbh.status != MeasureStatus::kOk)

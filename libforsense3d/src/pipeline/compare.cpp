@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/csv.hpp"
 #include "io/json_file.hpp"
 
 using nlohmann::json;
@@ -18,6 +19,7 @@ namespace forsense3d {
 namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kRepeatabilityIqrK = 1.5;  ///< the IQR rule the tree values use
 
 double Median(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
@@ -189,6 +191,8 @@ ErrorStats ComputeErrorStats(const std::vector<double>& est, const std::vector<d
     if (syy > 1e-12) {
       s.correlation = sxy / std::sqrt(sxx * syy);
       s.r2 = s.correlation * s.correlation;  // of the least-squares line
+    } else {
+      s.r2 = 0.0;  // constant estimates: the line explains nothing
     }
   }
   return s;
@@ -207,9 +211,11 @@ Comparison CompareWithTruth(const std::vector<CaptureForComparison>& captures) {
     std::map<std::string, std::map<std::string, std::vector<double>>> ok_values;
     for (const FrameRow& r : c.measurement.frames) {
       const FrameContext ctx = ContextOf(c, r.frame, main_tree);
-      dist[r.method].push_back(ctx.distance_m);
-      tilt[r.method].push_back(ctx.tilt_deg);
-      height[r.method].push_back(ctx.camera_height_m);
+      if (ctx.tree == main_tree) {  // the tree row's bins come from its own tree's frames
+        dist[r.method].push_back(ctx.distance_m);
+        tilt[r.method].push_back(ctx.tilt_deg);
+        height[r.method].push_back(ctx.camera_height_m);
+      }
       for (const char* q : kComparedQuantities) {
         MatchedValue v;
         v.capture = c.name;
@@ -295,36 +301,40 @@ Comparison CompareWithTruth(const std::vector<CaptureForComparison>& captures) {
       }
   }
 
-  // Repeatability: spread within each tree after the IQR rule.
+  // Repeatability: spread within each tree after the IQR rule; pair differences are averaged
+  // within a tree first, so that trees with many frames do not dominate.
   for (const auto& [key, trees] : per_tree) {
     RepeatabilityRow r;
     r.method = key.first;
     r.quantity = key.second;
-    std::vector<double> sds;
-    double pair_sum = 0.0;
-    long pairs = 0;
+    std::vector<double> sds, pair_means;
     for (const std::vector<double>& values : trees) {
-      const Aggregate a = AggregateIqr(values, AggregateRule::kMean);
+      const Aggregate a = AggregateIqr(values, AggregateRule::kMean, kRepeatabilityIqrK);
       if (a.num_used < 2) continue;
-      const double lo = a.q1 - 1.5 * (a.q3 - a.q1), hi = a.q3 + 1.5 * (a.q3 - a.q1);
+      const double iqr = a.q3 - a.q1;
       std::vector<double> used;
       for (double x : values)
-        if (values.size() < 4 || (x >= lo && x <= hi)) used.push_back(x);
+        if (a.num_dropped == 0 ||
+            (x >= a.q1 - kRepeatabilityIqrK * iqr && x <= a.q3 + kRepeatabilityIqrK * iqr))
+          used.push_back(x);
       sds.push_back(a.spread);
+      double sum = 0.0;
+      long pairs = 0;
       for (size_t i = 0; i < used.size(); ++i)
         for (size_t j = i + 1; j < used.size(); ++j) {
-          pair_sum += std::abs(used[i] - used[j]);
+          sum += std::abs(used[i] - used[j]);
           ++pairs;
         }
+      pair_means.push_back(sum / static_cast<double>(pairs));
     }
     r.n_trees = static_cast<int>(sds.size());
     if (sds.empty()) continue;
-    double sum = 0.0;
-    for (double s : sds) sum += s;
-    r.mean_sd = sum / sds.size();
+    double sum_sd = 0.0, sum_pairs = 0.0;
+    for (size_t i = 0; i < sds.size(); ++i) sum_sd += sds[i], sum_pairs += pair_means[i];
+    r.mean_sd = sum_sd / static_cast<double>(sds.size());
     r.median_sd = Median(sds);
     r.max_sd = *std::max_element(sds.begin(), sds.end());
-    r.mean_pair_difference = pairs > 0 ? pair_sum / pairs : kNan;
+    r.mean_pair_difference = sum_pairs / static_cast<double>(pair_means.size());
     out.repeatability.push_back(r);
   }
   return out;
@@ -349,13 +359,7 @@ std::string MatchedCsv(const Comparison& c) {
   s << "level,capture,frame,method,quantity,tree_id,estimate,truth,error,distance_m,tilt_deg,"
        "camera_height_m,camera\n";
   auto put = [&](const char* level, const MatchedValue& v) {
-    std::string capture = v.capture;
-    if (capture.find_first_of(",\"") != std::string::npos) {
-      std::string q = "\"";
-      for (char ch : capture) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-      capture = q + "\"";
-    }
-    s << level << ',' << capture << ',' << v.frame << ',' << v.method << ',' << v.quantity << ','
+    s << level << ',' << detail::CsvField(v.capture) << ',' << detail::CsvField(v.frame) << ',' << v.method << ',' << v.quantity << ','
       << v.tree_id << ',' << Fmt(v.estimate, 4) << ',' << Fmt(v.truth, 4) << ','
       << Fmt(v.estimate - v.truth, 4) << ',' << Fmt(v.distance_m, 3) << ',' << Fmt(v.tilt_deg, 2)
       << ',' << Fmt(v.camera_height_m, 3) << ',' << v.camera << '\n';
@@ -456,8 +460,8 @@ std::string FormatComparisonTables(const Comparison& c) {
 
 CaptureMeasurement ReadMeasurementResults(const std::string& path, std::string* capture_path) {
   const json j = detail::ReadJsonFile(path);
-  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array() || !j.contains("trees") ||
-      !j["trees"].is_array())
+  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array() ||
+      !j.contains("trees") || !j["trees"].is_array())
     throw CaptureError(path, "is not a forsense3d measure results.json (no frames/trees)");
   auto num = [](const json& o, const char* key) {
     return o.contains(key) && o[key].is_number() ? o[key].get<double>() : kNan;
@@ -465,58 +469,87 @@ CaptureMeasurement ReadMeasurementResults(const std::string& path, std::string* 
   auto str = [](const json& o, const char* key) {
     return o.contains(key) && o[key].is_string() ? o[key].get<std::string>() : std::string();
   };
+  auto integer = [](const json& o, const char* key, int fallback) {
+    return o.contains(key) && o[key].is_number_integer() ? o[key].get<int>() : fallback;
+  };
+  auto pair = [&](const json& o, const char* key, int* a, int* b) {
+    if (o.contains(key) && o[key].is_array() && o[key].size() == 2 &&
+        o[key][0].is_number_integer() && o[key][1].is_number_integer()) {
+      *a = o[key][0].get<int>();
+      *b = o[key][1].get<int>();
+    }
+  };
   CaptureMeasurement m;
   if (capture_path) *capture_path = str(j, "capture");
-  try {
-    for (const json& f : j["frames"]) {
-      FrameRow r;
-      r.frame = str(f, "frame");
-      r.tree_id = f.value("tree_id", 1);
-      r.method = str(f, "method");
-      r.status = str(f, "status");
-      r.detail = str(f, "detail");
-      r.d030_cm = num(f, "d030_cm");
-      r.dbh_cm = num(f, "dbh_cm");
-      r.d270_cm = num(f, "d270_cm");
-      r.straightness = num(f, "straightness");
-      r.distance_m = num(f, "distance_m");
-      r.lean_deg = num(f, "lean_deg");
-      r.time_ms = num(f, "time_ms");
-      if (r.status == "unreadable_frame") ++m.num_unreadable;
-      m.frames.push_back(r);
-    }
-    for (const json& t : j["trees"]) {
-      TreeRow r;
-      r.tree_id = t.value("tree_id", 1);
-      r.method = str(t, "method");
-      r.n_frames = t.value("n_frames", 0);
-      r.n_frames_ok = t.value("n_frames_ok", 0);
-      auto agg = [&](const char* key) {
-        Aggregate a;
-        a.value = kNan;
-        if (t.contains(key) && t[key].is_object()) {
-          a.value = num(t[key], "value");
-          a.num_used = t[key].value("n_used", 0);
-          a.num_dropped = t[key].value("n_dropped", 0);
-          a.spread = num(t[key], "spread");
-        }
-        return a;
-      };
-      r.d030 = agg("d030_cm");
-      r.dbh = agg("dbh_cm");
-      r.d270 = agg("d270_cm");
-      r.straightness = agg("straightness");
-      r.lean = agg("lean_deg");
-      r.quality = str(t, "quality");
-      m.trees.push_back(r);
-    }
-  } catch (const json::exception& e) {
-    throw CaptureError(path, std::string("malformed: ") + e.what());
+  for (const json& f : j["frames"]) {
+    if (!f.is_object()) throw CaptureError(path, "a frame entry is not an object");
+    FrameRow r;
+    r.frame = str(f, "frame");
+    r.tree_id = integer(f, "tree_id", 1);
+    r.method = str(f, "method");
+    r.status = str(f, "status");
+    r.detail = str(f, "detail");
+    r.d030_cm = num(f, "d030_cm");
+    r.dbh_cm = num(f, "dbh_cm");
+    r.d270_cm = num(f, "d270_cm");
+    r.d030_status = str(f, "d030_status");
+    r.dbh_status = str(f, "dbh_status");
+    r.d270_status = str(f, "d270_status");
+    r.straightness = num(f, "straightness");
+    r.straightness_status = str(f, "straightness_status");
+    r.dbh_circle_fit_cm = num(f, "dbh_circle_fit_cm");
+    r.circle_rms_cm = num(f, "circle_rms_cm");
+    r.arc_coverage_deg = num(f, "arc_coverage_deg");
+    r.dbh_d_tilde_cm = num(f, "dbh_d_tilde_cm");
+    r.dbh_p_tilde_cm = num(f, "dbh_p_tilde_cm");
+    r.dbh_width_px = num(f, "dbh_width_px");
+    r.distance_m = num(f, "distance_m");
+    r.lean_deg = num(f, "lean_deg");
+    r.gravity = str(f, "gravity");
+    if (f.contains("section_rows_px") && f["section_rows_px"].is_array())
+      for (size_t i = 0; i < 3 && i < f["section_rows_px"].size(); ++i)
+        if (f["section_rows_px"][i].is_number_integer())
+          r.section_rows_px[i] = f["section_rows_px"][i].get<int>();
+    r.trunk_pixels = integer(f, "trunk_pixels", 0);
+    r.ground_pixels = integer(f, "ground_pixels", 0);
+    pair(f, "trunk_seed_px", &r.trunk_seed_u, &r.trunk_seed_v);
+    pair(f, "ground_seed_px", &r.ground_seed_u, &r.ground_seed_v);
+    r.time_ms = num(f, "time_ms");
+    m.frames.push_back(r);
   }
-  // Methods counted once per frame for the unreadable count.
-  std::set<std::string> methods;
-  for (const FrameRow& r : m.frames) methods.insert(r.method);
-  if (!methods.empty()) m.num_unreadable /= static_cast<int>(methods.size());
+  for (const json& t : j["trees"]) {
+    if (!t.is_object()) throw CaptureError(path, "a tree entry is not an object");
+    TreeRow r;
+    r.tree_id = integer(t, "tree_id", 1);
+    r.method = str(t, "method");
+    r.n_frames = integer(t, "n_frames", 0);
+    r.n_frames_ok = integer(t, "n_frames_ok", 0);
+    auto agg = [&](const char* key) {
+      Aggregate a;
+      a.value = a.spread = a.q1 = a.q3 = kNan;
+      if (t.contains(key) && t[key].is_object()) {
+        const json& o = t[key];
+        a.value = num(o, "value");
+        a.num_used = integer(o, "n_used", 0);
+        a.num_dropped = integer(o, "n_dropped", 0);
+        a.num_input = a.num_used + a.num_dropped;
+        a.spread = num(o, "spread");
+        a.q1 = num(o, "q1");
+        a.q3 = num(o, "q3");
+      }
+      return a;
+    };
+    r.d030 = agg("d030_cm");
+    r.dbh = agg("dbh_cm");
+    r.d270 = agg("d270_cm");
+    r.straightness = agg("straightness");
+    r.lean = agg("lean_deg");
+    r.diameter_rule = str(t, "diameter_rule");
+    r.straightness_rule = str(t, "straightness_rule");
+    r.quality = str(t, "quality");
+    m.trees.push_back(r);
+  }
+  m.num_unreadable = integer(j, "num_unreadable_frames", 0);
   return m;
 }
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "forsense3d/io/atomic_write.hpp"
+#include "io/csv.hpp"
 
 using nlohmann::json;
 
@@ -63,12 +64,6 @@ std::string Num(double v, int digits) {
 
 json JNum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-std::string CsvText(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 
 }  // namespace
 
@@ -310,7 +305,7 @@ void WriteMeasurement(const std::string& dir,
             "time_ms,detail\n";
   json jframes = json::array();
   for (const FrameRow& r : m.frames) {
-    frames << CsvText(r.frame) << ',' << r.tree_id << ',' << r.method << ',' << r.status << ','
+    frames << detail::CsvField(r.frame) << ',' << r.tree_id << ',' << r.method << ',' << r.status << ','
            << Num(r.d030_cm, 2) << ',' << Num(r.dbh_cm, 2) << ',' << Num(r.d270_cm, 2) << ','
            << Num(r.straightness, 4) << ',' << Num(r.dbh_circle_fit_cm, 2) << ','
            << Num(r.circle_rms_cm, 3) << ',' << Num(r.arc_coverage_deg, 1) << ','
@@ -318,7 +313,7 @@ void WriteMeasurement(const std::string& dir,
            << r.dbh_status << ',' << r.d270_status << ',' << r.straightness_status << ','
            << Num(r.dbh_d_tilde_cm, 3) << ',' << Num(r.dbh_p_tilde_cm, 3) << ','
            << Num(r.dbh_width_px, 2) << ',' << r.gravity << ',' << Num(r.time_ms, 1) << ','
-           << CsvText(r.detail) << '\n';
+           << detail::CsvField(r.detail) << '\n';
     jframes.push_back({{"frame", r.frame},
                        {"tree_id", r.tree_id},
                        {"method", r.method},
@@ -369,7 +364,9 @@ void WriteMeasurement(const std::string& dir,
       return json{{"value", JNum(a.value)},
                   {"n_used", a.num_used},
                   {"n_dropped", a.num_dropped},
-                  {"spread", a.num_used > 0 ? JNum(a.spread) : json(nullptr)}};
+                  {"spread", a.num_used > 0 ? JNum(a.spread) : json(nullptr)},
+                  {"q1", a.num_input > 0 ? JNum(a.q1) : json(nullptr)},
+                  {"q3", a.num_input > 0 ? JNum(a.q3) : json(nullptr)}};
     };
     jtrees.push_back({{"tree_id", t.tree_id},
                       {"method", t.method},

@@ -66,7 +66,8 @@ struct RepeatabilityRow {
   std::string method, quantity;
   int n_trees = 0;
   double mean_sd = 0, median_sd = 0, max_sd = 0;  ///< standard deviation within a tree
-  double mean_pair_difference = 0;  ///< mean |x_i - x_j| over pairs of frames of one tree
+  double mean_pair_difference = 0;  ///< mean over trees of the mean |x_i - x_j| over pairs of
+                                    ///< one tree's frames
 };
 
 struct Comparison {
