@@ -11,7 +11,6 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(FORSENSE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(FORSENSE3D_BUILD_VIZ "Build the VTK visualisation library" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

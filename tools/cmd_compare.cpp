@@ -15,6 +15,8 @@
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/pipeline/compare.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/viz/compare_plots.hpp"
+#include "forsense3d/viz/headless.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -26,6 +28,7 @@ struct CompareCliOptions {
   std::string out;
   MethodCliOptions methods{"all"};
   bool quiet = false;
+  bool no_plots = false;
 };
 
 /// One thing to compare: a capture to measure, or an earlier measure output to read.
@@ -164,6 +167,17 @@ int RunCompare(const CompareCliOptions& opt) {
               head,
               tables.c_str(),
               opt.out.c_str());
+  if (!opt.no_plots) {
+    const viz::DisplayStatus display = viz::EnsureDisplay();
+    if (!display.ok) {
+      PrintError("compare: no plots: " + display.message);
+    } else {
+      const viz::ComparePlotsResult plots =
+          viz::WriteComparePlots(cmp, (fs::path(opt.out) / "plots").string());
+      std::printf("wrote %zu plots to %s/plots in %.1f s\n", plots.plots.size(), opt.out.c_str(),
+                  plots.time_ms / 1000.0);
+    }
+  }
   return 0;
 }
 
@@ -184,6 +198,7 @@ void AddCompareCommand(CLI::App& app) {
       "--method", opt->methods.method, "all (default), 2d or 3d: the methods to measure with");
   AddMethodOptions(cmd, &opt->methods);
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
+  cmd->add_flag("--no-plots", opt->no_plots, "Do not draw DIR/plots/*.png");
   OnRun(cmd, [opt]() { return RunCompare(*opt); });
 }
 

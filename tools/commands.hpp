@@ -19,6 +19,7 @@ void AddSynthCommand(CLI::App& app);
 void AddMeasureCommand(CLI::App& app);
 void AddLutCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
+void AddRenderCommand(CLI::App& app);
 
 /// The method choices `measure` and `compare` share.
 struct MethodCliOptions {

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   forsense3d::tools::AddSynthCommand(app);
   forsense3d::tools::AddMeasureCommand(app);
   forsense3d::tools::AddCompareCommand(app);
+  forsense3d::tools::AddRenderCommand(app);
   forsense3d::tools::AddLutCommand(app);
   try {
     app.parse(argc, argv);

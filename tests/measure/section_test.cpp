@@ -73,6 +73,11 @@ TEST(MeasureSection, ExplainsTheChordOfAnUprightCylinder) {
   double mean_x = 0.0;
   for (const auto& q : r.arc_points_m) mean_x += q.x();
   EXPECT_NEAR(mean_x / r.arc_points_m.size(), 0.0, 0.005);
+  // The camera stands level at breast height 2 m in front of the axis: the section centre is
+  // straight ahead on the optical axis, and the axis points up (-y).
+  EXPECT_NEAR((r.centre_in_camera - Eigen::Vector3d(0, 0, 2.0)).norm(), 0.0, 0.005);
+  EXPECT_NEAR((r.circle_centre_in_camera - Eigen::Vector3d(0, 0, 2.0)).norm(), 0.0, 0.005);
+  EXPECT_GT(-r.axis_in_camera.y(), 0.999);
 }
 
 TEST(MeasureSection, PaperModelUnderestimatesOnPixelData) {

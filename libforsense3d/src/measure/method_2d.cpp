@@ -312,6 +312,7 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
       if (row.status != MeasureStatus::kOk) continue;
       ++out.num_centre_rows;
       out.centre_line.emplace_back(r, row.midpoint_col);
+      out.edge_rows.emplace_back(r, row.first_col, row.last_col);
       const double line = r_b == r_a ? m_a : m_a + (m_b - m_a) * (r - r_a) / (r_b - r_a);
       const double dev = std::abs(row.midpoint_col - line);
       if (dev > worst_px) {

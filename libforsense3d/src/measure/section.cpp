@@ -128,6 +128,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   std::vector<Side> lo_side, hi_side;
   std::vector<double> widths_px;
   std::vector<Eigen::Vector2d> pts, raw;
+  double axial_sum = 0.0;  // of the arc points along the section's axis
   for (const ScanRun& r : band) {
     Side a, b;
     a.angle = angle_of(ray(r.line, r.first - 0.5));
@@ -145,6 +146,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       const Eigen::Vector3f& pc = cloud.points_in_camera[i];
       if (!(pc.z() == pc.z())) continue;
       const Eigen::Vector3d q = R * pc.cast<double>();
+      axial_sum += q.y();
       pts.emplace_back(q.x(), q.z());
       raw.emplace_back(rows ? pc.x() : pc.y(), pc.z());
       run_pts.emplace_back(s, pts.size() - 1);
@@ -282,6 +284,20 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   out.diameter_cm = q.d_cm;
   const double p_cm = out.mean_chord_depth_cm * out.diameter_cm / out.initial_diameter_cm;
   out.centre_distance_m = CentreDistance(out.diameter_cm, p_cm) / 100.0;
+  // The centres back in the camera frame (for pictures): the chord solution's on the centre
+  // direction, the circle fit's from its centre-aligned coordinates.
+  const double axial = axial_sum / static_cast<double>(pts.size());
+  const Eigen::Matrix3d camera_from_section = R.transpose();
+  out.axis_in_camera = camera_from_section.col(1);
+  out.centre_in_camera =
+      camera_from_section * Eigen::Vector3d(out.centre_distance_m * std::sin(beta_c), axial,
+                                            out.centre_distance_m * std::cos(beta_c));
+  if (out.circle.converged) {
+    const Eigen::Vector2d& f = out.circle.centre;
+    out.circle_centre_in_camera =
+        camera_from_section *
+        Eigen::Vector3d(cb * f.x() + sb * f.y(), axial, -sb * f.x() + cb * f.y());
+  }
   if (!out.circle.converged || out.circle.arc_coverage_deg < p.min_arc_coverage_deg) {
     out.status = MeasureStatus::kLowArcCoverage;
     return out;

@@ -100,6 +100,7 @@ struct Method2dResult {
   int md_row = -1;
   int num_centre_rows = 0;                   ///< rows between the end rows with a usable stem run
   std::vector<Eigen::Vector2d> centre_line;  ///< (row, midpoint col) of those rows
+  std::vector<Eigen::Vector3i> edge_rows;    ///< (row, first col, last col) of those rows
   double time_ms = 0.0;
 };
 

@@ -56,6 +56,9 @@ struct SectionResult {
   double initial_diameter_cm = 0.0; ///< d~ (Eq. 23)
   double diameter_cm = 0.0;         ///< after the LUT
   double centre_distance_m = 0.0;   ///< from the camera to the stem axis, perpendicular to it
+  Eigen::Vector3d centre_in_camera = Eigen::Vector3d::Zero();  ///< chord + LUT section centre
+  Eigen::Vector3d circle_centre_in_camera = Eigen::Vector3d::Zero();  ///< the circle fit's
+  Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< the section plane's normal
   CircleFitResult circle;           ///< in the section's centre-aligned (x, z) coordinates
   double fit_tolerance_cm = 0.0;    ///< the tolerance the disagreement test used
   std::vector<Eigen::Vector2d> arc_points_m;  ///< (x, z) in the section plane, z towards the

@@ -1,0 +1,120 @@
+// forsense3d render CAPTURE [--frame NAME | --all] --out DIR: the pictures behind each number.
+#include "commands.hpp"
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/measure/frame.hpp"
+#include "forsense3d/measure/method_2d.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/viz/frame_pictures.hpp"
+#include "forsense3d/viz/headless.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace forsense3d::tools {
+namespace {
+
+struct RenderCliOptions {
+  std::string capture;
+  std::string out;
+  std::string frame;
+  bool all = false;
+  bool upsample = false;
+  MethodCliOptions methods{"all"};
+};
+
+int RunRender(const RenderCliOptions& opt) {
+  Capture cap;
+  try {
+    cap = OpenCapture(opt.capture);
+  } catch (const CaptureError& e) {
+    PrintError(e.what());
+    return 1;
+  }
+  MeasureOptions options;
+  if (!ApplyMethodOptions("render", opt.methods, &options)) return 2;
+  options.frame.upsample_to_rgb = opt.upsample;
+  if (opt.upsample && !cap.info.rgb) {
+    PrintError(opt.capture + "/capture.json: --upsample needs rgb intrinsics, and there are none");
+    return 1;
+  }
+  std::vector<size_t> frames;
+  for (size_t i = 0; i < cap.frames.size(); ++i)
+    if (opt.all || (opt.frame.empty() ? i == 0 : cap.frames[i].name == opt.frame))
+      frames.push_back(i);
+  if (frames.empty()) {
+    PrintError(opt.capture + ": no frame named \"" + opt.frame + "\"");
+    return 1;
+  }
+  const viz::DisplayStatus display = viz::EnsureDisplay();
+  if (!display.ok) {
+    PrintError("render: " + display.message);
+    return 1;
+  }
+  int failed = 0;
+  for (size_t n = 0; n < frames.size(); ++n) {
+    const size_t i = frames[n];
+    const FrameInfo& f = cap.frames[i];
+    DepthImage depth;
+    try {
+      depth = ReadDepthFrame(cap, i);
+    } catch (const CaptureError& e) {
+      PrintError(std::string(e.what()) + " (frame skipped)");
+      ++failed;
+      continue;
+    }
+    const auto gravity = cap.Gravity(i);
+    viz::FrameView view;
+    view.name = f.name;
+    FrameMeasurement m3;
+    Method2dResult m2;
+    DepthImage measured = depth;
+    if (options.methods != MethodSelection::k2d) {
+      m3 = MeasureFrame(depth, cap.info.depth, gravity, options.frame, cap.info.rgb);
+      if (options.frame.upsample_to_rgb)
+        measured = UpsampleDepthBilinear(depth, cap.info.depth, *cap.info.rgb, options.frame.upsample);
+      view.measurement_3d = &m3;
+      view.depth = &measured;
+      view.intrinsics = m3.intrinsics;
+    }
+    if (options.methods != MethodSelection::k3d) {
+      m2 = MeasureFrame2d(depth, cap.info.depth, gravity, options.method_2d);
+      view.measurement_2d = &m2;
+      view.depth_2d = &depth;
+      view.intrinsics_2d = cap.info.depth;
+    }
+    const std::string dir =
+        frames.size() == 1 ? opt.out : (std::filesystem::path(opt.out) / f.name).string();
+    const viz::FramePicturesResult r = viz::WriteFramePictures(view, dir);
+    std::printf("frame %s (%s): %zu pictures in %s, %.0f ms\n", f.name.c_str(),
+                view.measurement_3d ? ToString(m3.status) : ToString(m2.status), r.files.size(),
+                dir.c_str(), r.time_ms);
+    for (const std::string& s : r.skipped) std::printf("  not drawn: %s\n", s.c_str());
+    if (frames.size() > 1) std::fprintf(stderr, "rendered frame %zu/%zu\r", n + 1, frames.size());
+  }
+  if (frames.size() > 1) std::fprintf(stderr, "\n");
+  return failed == static_cast<int>(frames.size()) ? 1 : 0;
+}
+
+}  // namespace
+
+void AddRenderCommand(CLI::App& app) {
+  auto opt = std::make_shared<RenderCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Pictures of a frame's measurement: 3D scene, arcs, 2D overlay, masks (PNG)");
+  cmd->add_option("capture", opt->capture, "Capture folder")->required();
+  cmd->add_option("--out", opt->out, "Folder for the pictures (one subfolder per frame with --all)")
+      ->required();
+  cmd->add_option("--frame", opt->frame, "Frame name (default: the first frame)");
+  cmd->add_flag("--all", opt->all, "Every frame");
+  cmd->add_option("--method", opt->methods.method, "all (default), 3d or 2d: which pictures");
+  AddMethodOptions(cmd, &opt->methods);
+  cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
+  OnRun(cmd, [opt]() { return RunRender(*opt); });
+}
+
+}  // namespace forsense3d::tools

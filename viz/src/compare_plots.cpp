@@ -1,0 +1,294 @@
+#include "forsense3d/viz/compare_plots.hpp"
+
+#include "vtk_util.hpp"
+
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextScene.h>
+#include <vtkContextView.h>
+#include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkStringArray.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace forsense3d::viz {
+namespace {
+
+using Points = std::vector<std::pair<double, double>>;
+
+const unsigned char kMethodColour[2][3] = {{230, 120, 20}, {30, 90, 200}};  // 2d, 3d
+const unsigned char kGrey[3] = {90, 90, 90};
+const unsigned char kLight[3] = {170, 170, 170};
+
+const unsigned char* MethodColour(const std::string& method) {
+  return method == "2d" ? kMethodColour[0] : kMethodColour[1];
+}
+
+vtkPlot* AddSeries(vtkChartXY* chart, bool points, const Points& xy, const std::string& label,
+                   const unsigned char rgb[3], float width, bool in_legend = true) {
+  auto t = vtkSmartPointer<vtkTable>::New();
+  vtkNew<vtkDoubleArray> x, y;
+  x->SetName("x");
+  y->SetName(label.c_str());
+  t->AddColumn(x);
+  t->AddColumn(y);
+  t->SetNumberOfRows(static_cast<vtkIdType>(xy.size()));
+  for (size_t i = 0; i < xy.size(); ++i) {
+    t->SetValue(static_cast<vtkIdType>(i), 0, xy[i].first);
+    t->SetValue(static_cast<vtkIdType>(i), 1, xy[i].second);
+  }
+  vtkPlot* p = chart->AddPlot(points ? vtkChart::POINTS : vtkChart::LINE);
+  p->SetInputData(t, 0, 1);
+  p->SetColor(rgb[0], rgb[1], rgb[2], 255);
+  p->SetWidth(width);
+  p->SetLabel(label);
+  p->SetLegendVisibility(in_legend);
+  if (auto* pts = vtkPlotPoints::SafeDownCast(p)) {
+    pts->SetMarkerStyle(points ? vtkPlotPoints::CIRCLE : vtkPlotPoints::NONE);
+    pts->SetMarkerSize(points ? 6.0f : 0.0f);
+  }
+  return p;
+}
+
+struct Chart {
+  vtkNew<vtkContextView> view;
+  vtkNew<vtkChartXY> chart;
+  Chart(const ComparePlotsParams& p, const std::string& title, const std::string& x,
+        const std::string& y) {
+    view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+    view->GetRenderWindow()->SetOffScreenRendering(1);
+    view->GetRenderWindow()->SetSize(p.width_px, p.height_px);
+    view->GetScene()->AddItem(chart);
+    chart->SetTitle(title);
+    chart->GetTitleProperties()->SetFontSize(18);
+    chart->GetAxis(vtkAxis::BOTTOM)->SetTitle(x);
+    chart->GetAxis(vtkAxis::LEFT)->SetTitle(y);
+    chart->SetShowLegend(true);
+  }
+  void Range(double x0, double x1, double y0, double y1) {
+    chart->GetAxis(vtkAxis::BOTTOM)->SetBehavior(vtkAxis::FIXED);
+    chart->GetAxis(vtkAxis::LEFT)->SetBehavior(vtkAxis::FIXED);
+    chart->GetAxis(vtkAxis::BOTTOM)->SetRange(x0, x1);
+    chart->GetAxis(vtkAxis::LEFT)->SetRange(y0, y1);
+  }
+  void Write(const std::string& path) {
+    view->GetRenderWindow()->Render();
+    detail::WriteWindowPng(view->GetRenderWindow(), path);
+  }
+};
+
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+
+std::string Label(const std::string& q) {
+  if (q == "d030_cm") return "D0.3";
+  if (q == "dbh_cm") return "DBH";
+  if (q == "d270_cm") return "D2.7";
+  return "straightness";
+}
+std::string FileTag(const std::string& q) {
+  return q == "d030_cm" ? "d030" : q == "dbh_cm" ? "dbh" : q == "d270_cm" ? "d270" : "straightness";
+}
+
+std::string DistanceBinOf(double d) {
+  if (!std::isfinite(d)) return "unknown";
+  if (d < 1.0) return "<1 m";
+  if (d >= 5.0) return ">=5 m";
+  const int lo = static_cast<int>(std::floor(d));
+  return std::to_string(lo) + "-" + std::to_string(lo + 1) + " m";
+}
+std::string TiltBinOf(double t) {
+  if (!std::isfinite(t)) return "unknown";
+  if (t >= 25.0) return ">=25 deg";
+  const int lo = 5 * static_cast<int>(std::floor(t / 5.0));
+  return std::to_string(lo) + "-" + std::to_string(lo + 5) + " deg";
+}
+double BinKey(const std::string& s) {
+  if (s == "unknown") return 1e9;
+  if (s.rfind("<", 0) == 0) return -1.0;
+  if (s.rfind(">=", 0) == 0) return 1e8;
+  return std::atof(s.c_str());
+}
+
+}  // namespace
+
+void ComparePlotsParams::Check() const {
+  if (width_px < 200 || height_px < 150)
+    throw std::invalid_argument("ComparePlotsParams: plots must be at least 200 x 150 px");
+}
+
+ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir,
+                                     const ComparePlotsParams& params) {
+  params.Check();
+  const auto start = std::chrono::steady_clock::now();
+  ComparePlotsResult out;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot be created: " + ec.message());
+  auto file = [&](const std::string& name) { return (std::filesystem::path(dir) / name).string(); };
+  std::set<std::string> methods;
+  for (const MatchedValue& v : c.frame_values) methods.insert(v.method);
+
+  for (const char* q : kComparedQuantities) {
+    const bool diameter = std::string(q) != "straightness";
+    const std::string unit = diameter ? " (cm)" : "";
+    // Pairs per method.
+    std::map<std::string, Points> pairs;
+    double lo = 1e9, hi = -1e9;
+    for (const MatchedValue& v : c.frame_values)
+      if (v.quantity == q && std::isfinite(v.estimate) && std::isfinite(v.truth)) {
+        pairs[v.method].emplace_back(v.truth, v.estimate);
+        lo = std::min({lo, v.truth}), hi = std::max({hi, v.truth});
+      }
+    int n = 0;
+    for (const auto& [m, p] : pairs) n += static_cast<int>(p.size());
+    if (n == 0) continue;
+
+    // Estimate against truth, with 1:1 and +/-5% (seed 001, Fig. 8b).
+    {
+      const std::string title = Label(q) + ": estimate against truth, frame level";
+      Chart ch(params, title, "true " + Label(q) + unit, "estimated " + Label(q) + unit);
+      const double pad = 0.08 * std::max(hi - lo, diameter ? 5.0 : 0.1);
+      const double a = lo - pad, b = hi + pad;
+      AddSeries(ch.chart, false, {{a, a}, {b, b}}, "1:1", kGrey, 2.0f);
+      if (diameter) {
+        AddSeries(ch.chart, false, {{a, 1.05 * a}, {b, 1.05 * b}}, "+/-5%", kLight, 1.5f);
+        AddSeries(ch.chart, false, {{a, 0.95 * a}, {b, 0.95 * b}}, "-5%", kLight, 1.5f, false);
+      }
+      for (const auto& [m, p] : pairs)
+        AddSeries(ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
+      // The estimates may run far off; keep the truth range readable, clip the rest.
+      ch.Range(a, b, a - (b - a) * 0.25, b + (b - a) * 0.25);
+      const std::string name = diameter ? "scatter_" + FileTag(q) + ".png" : "straightness.png";
+      ch.Write(file(name));
+      out.plots.push_back({file(name), title, n});
+    }
+    // Bland-Altman: difference against mean, with each method's bias and 1.96 SD limits.
+    {
+      const std::string title = Label(q) + ": Bland-Altman, frame level";
+      Chart ch(params, title, "mean of estimate and truth" + unit,
+               "estimate - truth" + unit);
+      double x0 = 1e9, x1 = -1e9;
+      std::map<std::string, Points> ba;
+      for (const auto& [m, p] : pairs)
+        for (const auto& [t, e] : p) {
+          ba[m].emplace_back(0.5 * (t + e), e - t);
+          x0 = std::min(x0, 0.5 * (t + e)), x1 = std::max(x1, 0.5 * (t + e));
+        }
+      for (const auto& [m, p] : ba) {
+        double mean = 0.0, ss = 0.0;
+        for (const auto& [_, d] : p) mean += d;
+        mean /= static_cast<double>(p.size());
+        for (const auto& [_, d] : p) ss += (d - mean) * (d - mean);
+        const double sd = p.size() > 1 ? std::sqrt(ss / static_cast<double>(p.size() - 1)) : 0.0;
+        char label[96];
+        std::snprintf(label, sizeof(label), "%s bias %+.2f, limits +/-%.2f", m.c_str(), mean,
+                      1.96 * sd);
+        AddSeries(ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
+        AddSeries(ch.chart, false, {{x0, mean}, {x1, mean}}, label, MethodColour(m), 2.0f);
+        AddSeries(ch.chart, false, {{x0, mean + 1.96 * sd}, {x1, mean + 1.96 * sd}}, "",
+                  MethodColour(m), 1.0f, false);
+        AddSeries(ch.chart, false, {{x0, mean - 1.96 * sd}, {x1, mean - 1.96 * sd}}, "",
+                  MethodColour(m), 1.0f, false);
+      }
+      ch.Write(file("bland_altman_" + FileTag(q) + ".png"));
+      out.plots.push_back({file("bland_altman_" + FileTag(q) + ".png"), title, n});
+    }
+    if (!diameter) continue;
+    // Error boxes per distance and per tilt bin, each method side by side (seed 001, Fig. 10).
+    for (const char* group : {"distance", "tilt"}) {
+      std::map<std::string, std::map<std::string, std::vector<double>>> errors;  // bin, method
+      for (const MatchedValue& v : c.frame_values)
+        if (v.quantity == q && std::isfinite(v.estimate) && std::isfinite(v.truth))
+          errors[std::string(group) == "distance" ? DistanceBinOf(v.distance_m)
+                                                  : TiltBinOf(v.tilt_deg)][v.method]
+              .push_back(v.estimate - v.truth);
+      std::vector<std::string> bins;
+      for (const auto& [b, _] : errors) bins.push_back(b);
+      std::sort(bins.begin(), bins.end(),
+                [](const std::string& a, const std::string& b) { return BinKey(a) < BinKey(b); });
+      const std::string title = Label(q) + ": error per " + group + " bin, frame level";
+      Chart ch(params, title,
+               std::string(group) == "distance" ? "distance from the stem axis (m)"
+                                                : "camera tilt from level (deg)",
+               "estimate - truth (cm)");
+      int drawn = 0;
+      double y0 = 0.0, y1 = 0.0;
+      std::set<std::string> in_legend;
+      const double width = 0.32 / std::max<size_t>(1, methods.size());
+      for (size_t i = 0; i < bins.size(); ++i) {
+        size_t j = 0;
+        for (const std::string& m : methods) {
+          const auto it = errors[bins[i]].find(m);
+          const double x = static_cast<double>(i) +
+                           (static_cast<double>(j) - 0.5 * static_cast<double>(methods.size() - 1)) *
+                               2.2 * width;
+          ++j;
+          if (it == errors[bins[i]].end() || it->second.empty()) continue;
+          const std::vector<double>& e = it->second;
+          drawn += static_cast<int>(e.size());
+          const double q1 = Quantile(e, 0.25), q2 = Quantile(e, 0.5), q3 = Quantile(e, 0.75);
+          const double iqr = q3 - q1;
+          double w_lo = q1, w_hi = q3;
+          Points outliers;
+          for (double v : e) {
+            if (v >= q1 - 1.5 * iqr) w_lo = std::min(w_lo, v);
+            if (v <= q3 + 1.5 * iqr) w_hi = std::max(w_hi, v);
+            if (v < q1 - 1.5 * iqr || v > q3 + 1.5 * iqr) outliers.emplace_back(x, v);
+          }
+          y0 = std::min(y0, w_lo), y1 = std::max(y1, w_hi);
+          const unsigned char* col = MethodColour(m);
+          const bool first = in_legend.insert(m).second;
+          AddSeries(ch.chart, false,
+                    {{x - width, q1}, {x + width, q1}, {x + width, q3}, {x - width, q3}, {x - width, q1}},
+                    m, col, 2.0f, first);
+          AddSeries(ch.chart, false, {{x - width, q2}, {x + width, q2}}, "", col, 3.0f, false);
+          AddSeries(ch.chart, false, {{x, q3}, {x, w_hi}}, "", col, 1.5f, false);
+          AddSeries(ch.chart, false, {{x, q1}, {x, w_lo}}, "", col, 1.5f, false);
+          if (!outliers.empty()) AddSeries(ch.chart, true, outliers, "", col, 1.0f, false);
+        }
+      }
+      if (drawn == 0) continue;
+      AddSeries(ch.chart, false, {{-0.6, 0.0}, {bins.size() - 0.4, 0.0}}, "", kGrey, 1.0f, false);
+      vtkNew<vtkDoubleArray> ticks;
+      vtkNew<vtkStringArray> labels;
+      for (size_t i = 0; i < bins.size(); ++i) {
+        ticks->InsertNextValue(static_cast<double>(i));
+        labels->InsertNextValue(bins[i]);
+      }
+      ch.chart->GetAxis(vtkAxis::BOTTOM)->SetCustomTickPositions(ticks, labels);
+      // Whiskers set the range; far outliers are clipped (they are in matched.csv).
+      const double pad = 0.1 * std::max(y1 - y0, 1.0);
+      ch.Range(-0.6, static_cast<double>(bins.size()) - 0.4, y0 - pad, y1 + pad);
+      const std::string name = "box_" + FileTag(q) + "_" + group + ".png";
+      ch.Write(file(name));
+      out.plots.push_back({file(name), title, drawn});
+    }
+  }
+  out.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace forsense3d::viz

@@ -1,0 +1,55 @@
+#include "forsense3d/viz/frame_pictures.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+
+namespace forsense3d::viz {
+
+void FramePicturesParams::Check() const {
+  if (scene_width_px < 64 || scene_height_px < 64 || chart_width_px < 64 || chart_height_px < 64)
+    throw std::invalid_argument("FramePicturesParams: picture sizes must be at least 64 px");
+  if (!(ground_patch_m > 0.0))
+    throw std::invalid_argument("FramePicturesParams: ground_patch_m must be positive");
+}
+
+FramePicturesResult WriteFramePictures(const FrameView& view, const std::string& dir,
+                                       const FramePicturesParams& params) {
+  params.Check();
+  const auto start = std::chrono::steady_clock::now();
+  FramePicturesResult out;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot be created: " + ec.message());
+  auto file = [&](const std::string& name) { return (std::filesystem::path(dir) / name).string(); };
+  if (view.measurement_3d && view.depth) {
+    WriteScene3dPng(view, file("scene_3d.png"), params, &out.anchors, &out.num_cloud_points);
+    out.files.push_back(file("scene_3d.png"));
+    const char* names[3] = {"arc_0.3m.png", "arc_1.4m.png", "arc_2.7m.png"};
+    for (size_t i = 0; i < 3; ++i) {
+      const SectionResult& s = view.measurement_3d->sections[i];
+      char title[64];
+      std::snprintf(title, sizeof(title), "frame %s, section at %.1f m", view.name.c_str(),
+                    s.height_m > 0 ? s.height_m : kSectionHeightsM[i]);
+      if (WriteArcPng(s, title, file(names[i]), params))
+        out.files.push_back(file(names[i]));
+      else
+        out.skipped.push_back(std::string(names[i]) + ": no arc points (" + ToString(s.status) + ")");
+    }
+    WriteMasksPng(*view.depth, *view.measurement_3d, file("masks.png"));
+    out.files.push_back(file("masks.png"));
+  } else {
+    out.skipped.push_back("scene_3d.png, arc_*.png, masks.png: no point-cloud measurement");
+  }
+  if (view.measurement_2d && view.depth_2d) {
+    WriteOverlay2dPng(*view.depth_2d, *view.measurement_2d, file("overlay_2d.png"));
+    out.files.push_back(file("overlay_2d.png"));
+  } else {
+    out.skipped.push_back("overlay_2d.png: no 2D measurement");
+  }
+  out.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace forsense3d::viz

@@ -1,0 +1,240 @@
+// scene_3d.png: the cloud by class, the ground patch, the trunk axis, the stripes and their
+// centre points, the breast-height band and the circles at the three heights (VTK, offscreen).
+#include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/viz/frame_pictures.hpp"
+#include "vtk_util.hpp"
+
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkPlaneSource.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace forsense3d::viz {
+namespace {
+
+constexpr unsigned char kAxis[3] = {20, 20, 20};
+constexpr unsigned char kStripe[3] = {0, 170, 230};
+constexpr unsigned char kCentrePoint[3] = {255, 210, 0};
+constexpr unsigned char kBand[3] = {120, 200, 255};
+constexpr unsigned char kChordCircle[3] = {220, 30, 30};
+constexpr unsigned char kFitCircle[3] = {40, 70, 230};
+constexpr unsigned char kText[3] = {20, 20, 20};
+
+vtkSmartPointer<vtkActor> PointsActor(const std::vector<Eigen::Vector3f>& pts,
+                                      const std::vector<const unsigned char*>& colours,
+                                      double size_px) {
+  vtkNew<vtkPoints> points;
+  vtkNew<vtkCellArray> verts;
+  vtkNew<vtkUnsignedCharArray> rgb;
+  rgb->SetNumberOfComponents(3);
+  rgb->SetName("rgb");
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const vtkIdType id = points->InsertNextPoint(pts[i].x(), pts[i].y(), pts[i].z());
+    verts->InsertNextCell(1, &id);
+    rgb->InsertNextTypedTuple(colours[i]);
+  }
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(points);
+  data->SetVerts(verts);
+  data->GetPointData()->SetScalars(rgb);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(data);
+  mapper->SetColorModeToDirectScalars();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetPointSize(static_cast<float>(size_px));
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+Eigen::Vector2d ToPixel(vtkRenderer* r, const Eigen::Vector3d& p, int height_px) {
+  r->SetWorldPoint(p.x(), p.y(), p.z(), 1.0);
+  r->WorldToDisplay();
+  double d[3];
+  r->GetDisplayPoint(d);
+  return {d[0], height_px - 1 - d[1]};
+}
+
+}  // namespace
+
+void WriteScene3dPng(const FrameView& view, const std::string& path,
+                     const FramePicturesParams& params, SceneAnchors* anchors, int* num_points) {
+  if (!view.depth || !view.measurement_3d)
+    throw std::invalid_argument("WriteScene3dPng: needs the depth and the 3D measurement");
+  const FrameMeasurement& m = *view.measurement_3d;
+  const OrganisedCloud cloud = LiftToCloud(*view.depth, view.intrinsics);
+  const Eigen::Vector3d up = -m.gravity.down_in_camera.normalized();
+  const std::vector<uint8_t>* trunk = m.trunk.mask.data.size() == cloud.points_in_camera.size()
+                                          ? &m.trunk.mask.data
+                                          : nullptr;
+  const std::vector<uint8_t>* ground =
+      m.ground_region.mask.data.size() == cloud.points_in_camera.size() ? &m.ground_region.mask.data
+                                                                        : nullptr;
+  // What to look at: the breast-height section centre, else the trunk's middle, else the view's.
+  const SectionResult& bh = m.sections[1];
+  Eigen::Vector3d focus = bh.centre_in_camera;
+  if (!(focus.z() > 0.0)) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t i = 0; i < cloud.points_in_camera.size(); ++i)
+      if (trunk && (*trunk)[i] && cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z()) {
+        sum += cloud.points_in_camera[i].cast<double>();
+        ++n;
+      }
+    focus = n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d(0, 0, 2);
+  }
+  const double focus_dist = focus.norm();
+
+  // The cloud: trunk and ground points, and other points up to a little beyond the stem.
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<const unsigned char*> colours;
+  const size_t n_all = cloud.points_in_camera.size();
+  const size_t stride = std::max<size_t>(1, n_all / 250000);
+  for (size_t i = 0; i < n_all; i += stride) {
+    const Eigen::Vector3f& p = cloud.points_in_camera[i];
+    if (!(p.z() == p.z())) continue;
+    const bool is_trunk = trunk && (*trunk)[i], is_ground = ground && (*ground)[i];
+    if (!is_trunk && !is_ground && p.norm() > 1.6 * focus_dist + 1.5) continue;
+    pts.push_back(p);
+    colours.push_back(is_trunk ? Palette::kTrunk : is_ground ? Palette::kGround : Palette::kOther);
+  }
+  if (num_points) *num_points = static_cast<int>(pts.size());
+
+  vtkNew<vtkRenderer> renderer;
+  renderer->SetBackground(1.0, 1.0, 1.0);
+  renderer->AddActor(PointsActor(pts, colours, 2.0));
+
+  // The ground patch, centred below the stem.
+  const bool have_plane = m.ground.status == MeasureStatus::kOk;
+  Eigen::Vector3d patch_centre = Eigen::Vector3d::Constant(NAN);
+  if (have_plane) {
+    const Plane& pl = m.ground.plane;
+    const Eigen::Vector3d n = pl.normal_up.normalized();
+    patch_centre = focus - pl.Height(focus) * n;
+    const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    const double h = 0.5 * params.ground_patch_m;
+    const Eigen::Vector3d o = patch_centre - h * e1 - h * e2, p1 = o + 2 * h * e1, p2 = o + 2 * h * e2;
+    vtkNew<vtkPlaneSource> plane;
+    plane->SetOrigin(o.x(), o.y(), o.z());
+    plane->SetPoint1(p1.x(), p1.y(), p1.z());
+    plane->SetPoint2(p2.x(), p2.y(), p2.z());
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputConnection(plane->GetOutputPort());
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(Palette::kPlane[0] / 255.0, Palette::kPlane[1] / 255.0,
+                                   Palette::kPlane[2] / 255.0);
+    actor->GetProperty()->SetOpacity(0.35);
+    actor->GetProperty()->LightingOff();
+    renderer->AddActor(actor);
+  }
+
+  // The trunk axis from the ground to 3.2 m, through the breast-height centre.
+  const bool have_axis = m.orientation.status == MeasureStatus::kOk;
+  if (have_axis) {
+    const Eigen::Vector3d a = m.orientation.axis_in_camera.normalized();
+    double t0 = -1.4;
+    if (have_plane && std::abs(m.ground.plane.normal_up.dot(a)) > 1e-6)
+      t0 = -m.ground.plane.Height(focus) / m.ground.plane.normal_up.dot(a);
+    renderer->AddActor(detail::PolylineActor({focus + t0 * a, focus + (t0 + 3.2) * a}, false,
+                                             kAxis, 3.0));
+    for (const StripeLine& s : m.orientation.stripes) {
+      if (s.num_points == 0) continue;
+      renderer->AddActor(detail::PolylineActor(
+          {s.point_in_camera - 0.1 * s.direction_in_camera, s.point_in_camera + 0.1 * s.direction_in_camera},
+          false, kStripe, s.used ? 6.0 : 3.0));
+    }
+    std::vector<Eigen::Vector3f> cps;
+    std::vector<const unsigned char*> cpc;
+    for (const Eigen::Vector3d& c : m.orientation.centre_points_in_camera) {
+      cps.push_back(c.cast<float>());
+      cpc.push_back(kCentrePoint);
+    }
+    if (!cps.empty()) renderer->AddActor(PointsActor(cps, cpc, 6.0));
+  }
+  // The breast-height band and the circles.
+  for (size_t i = 0; i < m.sections.size(); ++i) {
+    const SectionResult& s = m.sections[i];
+    if (!(s.centre_in_camera.z() > 0.0) || !(s.diameter_cm > 0.0)) continue;
+    const Eigen::Vector3d a = s.axis_in_camera.normalized();
+    const double r = 0.005 * s.diameter_cm;
+    renderer->AddActor(detail::PolylineActor(detail::CirclePoints(s.centre_in_camera, a, r), true,
+                                             kChordCircle, 3.0));
+    if (s.circle.converged)
+      renderer->AddActor(detail::PolylineActor(
+          detail::CirclePoints(s.circle_centre_in_camera, a, 0.5 * s.circle.diameter_m), true,
+          kFitCircle, 2.0));
+    if (i == 1)
+      for (double side : {-1.0, 1.0})
+        renderer->AddActor(detail::PolylineActor(
+            detail::CirclePoints(s.centre_in_camera + side * s.band_half_height_m * a, a, r + 0.01),
+            true, kBand, 1.5));
+  }
+
+  // Text: what the picture shows and the values.
+  char line[256];
+  std::snprintf(line, sizeof(line), "frame %s: %s", view.name.c_str(), ToString(m.status));
+  renderer->AddActor2D(detail::TextActor(line, 12, params.scene_height_px - 34, 22, kText));
+  std::string values;
+  for (size_t i = 0; i < m.sections.size(); ++i) {
+    const SectionResult& s = m.sections[i];
+    char v[96];
+    if (s.status == MeasureStatus::kOk)
+      std::snprintf(v, sizeof(v), "D%.1f %.1f cm (circle %.1f)   ", s.height_m, s.diameter_cm,
+                    100.0 * s.circle.diameter_m);
+    else
+      std::snprintf(v, sizeof(v), "D%.1f %s   ", s.height_m, ToString(s.status));
+    values += v;
+  }
+  renderer->AddActor2D(detail::TextActor(values, 12, params.scene_height_px - 62, 18, kText));
+  renderer->AddActor2D(detail::TextActor(
+      "points: trunk (brown), ground (green), other (grey); fitted ground plane (pale green); "
+      "trunk axis (black)", 12, 34, 15, kText));
+  renderer->AddActor2D(detail::TextActor(
+      "stripe lines (blue) and centre points (yellow); circles: chord+LUT (red), circle fit "
+      "(blue); breast-height band (light blue)", 12, 12, 15, kText));
+
+  // The camera: beside the sensor, turned 40 degrees about the vertical around the stem and
+  // raised, so that the depth of the arc shows.
+  vtkCamera* cam = renderer->GetActiveCamera();
+  // Far enough for the 0-3 m of stem the picture explains to fit in the view angle.
+  Eigen::Vector3d back = -focus - (-focus).dot(up) * up;  // horizontal, stem to sensor
+  if (back.norm() < 1e-6) back = up.unitOrthogonal();
+  const double reach = std::max(1.3 * focus_dist, 4.5);
+  const Eigen::Vector3d look_at = focus + 0.1 * up;
+  const Eigen::Vector3d eye = look_at +
+                              Eigen::AngleAxisd(40.0 * M_PI / 180.0, up) * back.normalized() * reach +
+                              0.3 * reach * up;
+  cam->SetFocalPoint(look_at.x(), look_at.y(), look_at.z());
+  cam->SetPosition(eye.x(), eye.y(), eye.z());
+  cam->SetViewUp(up.x(), up.y(), up.z());
+  cam->SetViewAngle(45.0);
+  renderer->ResetCameraClippingRange();
+
+  vtkNew<vtkRenderWindow> window;
+  window->SetOffScreenRendering(1);
+  window->SetSize(params.scene_width_px, params.scene_height_px);
+  window->AddRenderer(renderer);
+  window->Render();
+  if (anchors) {
+    anchors->breast_height_centre_px = ToPixel(renderer, focus, params.scene_height_px);
+    if (have_plane)
+      anchors->ground_patch_centre_px = ToPixel(renderer, patch_centre, params.scene_height_px);
+  }
+  detail::WriteWindowPng(window, path);
+}
+
+}  // namespace forsense3d::viz

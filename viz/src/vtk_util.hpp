@@ -1,0 +1,34 @@
+// Small VTK helpers shared by the renderers (private to the viz library).
+#pragma once
+
+#include <vtkActor.h>
+#include <vtkActor2D.h>
+#include <vtkNew.h>
+#include <vtkSmartPointer.h>
+#include <vtkTextActor.h>
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+class vtkRenderWindow;
+
+namespace forsense3d::viz::detail {
+
+/// Reads back the window's pixels and writes them as a PNG, atomically.
+void WriteWindowPng(vtkRenderWindow* window, const std::string& path);
+
+/// A polyline through `points` (closed when `closed`), as an actor.
+vtkSmartPointer<vtkActor> PolylineActor(const std::vector<Eigen::Vector3d>& points, bool closed,
+                                        const unsigned char rgb[3], double width_px,
+                                        double opacity = 1.0);
+/// A circle of `radius` around `centre` in the plane perpendicular to `normal`.
+std::vector<Eigen::Vector3d> CirclePoints(const Eigen::Vector3d& centre,
+                                          const Eigen::Vector3d& normal, double radius,
+                                          int segments = 96);
+/// Screen text at (x, y) pixels from the bottom left.
+vtkSmartPointer<vtkTextActor> TextActor(const std::string& text, int x, int y, int size_px,
+                                        const unsigned char rgb[3]);
+
+}  // namespace forsense3d::viz::detail
