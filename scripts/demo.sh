@@ -16,4 +16,8 @@ echo "== forsense3d measure $example --method all (point cloud and 2D side by si
 truth() { grep -o "\"$1\": [0-9.]*" "$example/truth.json" | head -n 1 | awk '{printf "%.1f", $2}'; }
 echo "truth in $example/truth.json: d030 $(truth d030_cm) cm, dbh $(truth dbh_cm) cm, d270 $(truth d270_cm) cm"
 echo
+echo "== forsense3d render $example (offscreen; starts Xvfb when there is no DISPLAY)"
+"$cli" render "$example" --out "$build/demo/d455-single-pictures"
+echo
 echo "Depth preview of the first frame: $build/demo/d455-single-depth.png"
+echo "Pictures of the first frame:      $build/demo/d455-single-pictures/{scene_3d,arc_0.3m,arc_1.4m,arc_2.7m,overlay_2d,masks}.png"

@@ -25,8 +25,8 @@ using testing::Slurp;
 
 RunResult RunCli(const std::string& args, const testing::TempDir& tmp) {
   const std::string out = tmp / "stdout.txt", err = tmp / "stderr.txt";
-  const std::string cmd = std::string("'") + FORSENSE3D_CLI + "' " + args + " >'" + out + "' 2>'" +
-                          err + "' </dev/null";
+  const std::string cmd = std::string("env -u DISPLAY '") + FORSENSE3D_CLI + "' " + args + " >'" +
+                          out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -226,11 +226,13 @@ TEST(CompareCommand, SuiteMeasuredThenReadBack) {
   EXPECT_NE(accuracy.find("tree,3d,dbh_cm,all,all,3,"), std::string::npos) << accuracy;
   EXPECT_TRUE(fs::exists(tmp / "cmp/report.md"));
   EXPECT_TRUE(fs::exists(tmp / "cmp/measure/suite-000/results.json"));
+  EXPECT_TRUE(fs::exists(tmp / "cmp/plots/scatter_dbh.png"));
+  EXPECT_TRUE(fs::exists(tmp / "cmp/plots/box_dbh_tilt.png"));
   // The kept measure outputs give the same accuracy table when read back.
   std::string inputs;
   for (const char* n : {"suite-000", "suite-001", "suite-002"})
     inputs += " '" + (tmp / (std::string("cmp/measure/") + n)) + "'";
-  r = RunCli("compare" + inputs + " --out '" + (tmp / "cmp2") + "' --quiet", tmp);
+  r = RunCli("compare" + inputs + " --out '" + (tmp / "cmp2") + "' --quiet --no-plots", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(Slurp(tmp / "cmp2/accuracy.csv"), accuracy);
 }
@@ -242,6 +244,22 @@ TEST(CompareCommand, CaptureWithoutTruthIsSkippedWithAMessage) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("has no truth.json"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("no capture with truth.json"), std::string::npos) << r.err;
+}
+
+TEST(RenderCommand, DrawsTheExampleWithoutADisplay) {
+  testing::TempDir tmp;
+  const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
+  // No DISPLAY: the command starts its own Xvfb.
+  RunResult r = RunCli("render '" + example + "' --out '" + (tmp / "pics") + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("6 pictures"), std::string::npos) << r.out;
+  for (const char* f : {"scene_3d.png", "arc_1.4m.png", "overlay_2d.png", "masks.png"}) {
+    const cv::Mat img = cv::imread(tmp / (std::string("pics/") + f));
+    EXPECT_FALSE(img.empty()) << f;
+  }
+  r = RunCli("render '" + example + "' --frame nope --out '" + (tmp / "pics2") + "'", tmp);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no frame named \"nope\""), std::string::npos) << r.err;
 }
 
 TEST(LutCommand, ReproducesTable1) {
