@@ -27,7 +27,7 @@ find_package(OpenMP)
 find_package(Ceres REQUIRED)
 find_package(CLI11 REQUIRED)
 # Only the components the library uses, to keep configuring and linking light.
-find_package(PCL REQUIRED COMPONENTS common features search sample_consensus segmentation kdtree)
+find_package(PCL REQUIRED COMPONENTS common features search sample_consensus segmentation kdtree io)
 
 add_subdirectory(libforsense3d)
 add_subdirectory(datasets)

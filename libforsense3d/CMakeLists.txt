@@ -3,6 +3,8 @@ add_library(forsense3d STATIC
   src/core/random.cpp
   src/io/atomic_write.cpp
   src/io/capture.cpp
+  src/io/point_cloud.cpp
+  src/io/point_cloud_pcl.cpp
   src/io/preview.cpp
   src/io/truth.cpp
   src/lifting/lifting.cpp
