@@ -1,5 +1,6 @@
 // forsense3d info CAPTURE: what a capture holds, and whether every frame can be read.
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -8,6 +9,7 @@
 
 #include "commands.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/io/preview.hpp"
 #include "forsense3d/io/truth.hpp"
 
@@ -32,7 +34,28 @@ void PrintIntrinsics(const char* label, const Intrinsics& k) {
               k.cy_px);
 }
 
+/// A point cloud file (a tree scan): its format, size and extent.
+int RunCloudInfo(const std::string& path) {
+  PointCloudData c;
+  try {
+    c = ReadPointCloud(path);
+  } catch (const CaptureError& e) {
+    PrintError(e.what());
+    return 1;
+  }
+  const Eigen::Vector3d size = c.max_m - c.min_m;
+  std::printf("point cloud    %s\n", path.c_str());
+  std::printf("format         %s\n", c.format.c_str());
+  std::printf("points         %zu\n", c.points_m.size());
+  std::printf("x              %.3f .. %.3f m (%.2f m)\n", c.min_m.x(), c.max_m.x(), size.x());
+  std::printf("y              %.3f .. %.3f m (%.2f m)\n", c.min_m.y(), c.max_m.y(), size.y());
+  std::printf("z              %.3f .. %.3f m (%.2f m)\n", c.min_m.z(), c.max_m.z(), size.z());
+  return 0;
+}
+
 int RunInfo(const InfoOptions& opt) {
+  if (IsPointCloudPath(opt.capture) && !std::filesystem::is_directory(opt.capture))
+    return RunCloudInfo(opt.capture);
   Capture cap;
   try {
     cap = OpenCapture(opt.capture);
@@ -156,7 +179,9 @@ int RunInfo(const InfoOptions& opt) {
 void AddInfoCommand(CLI::App& app) {
   auto opt = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "Describe a capture and check that it can be read");
-  cmd->add_option("capture", opt->capture, "Capture folder")->required();
+  cmd->add_option("capture", opt->capture,
+                  "Capture folder, or a point cloud file (.las, .pcd, .ply, .xyz/.txt)")
+      ->required();
   cmd->add_flag("--headers-only",
                 opt->headers_only,
                 "Check only each depth PNG's header, not its image data (fast)");

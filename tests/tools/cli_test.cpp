@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "../test_util.hpp"
+#include "forsense3d/io/point_cloud.hpp"
 
 namespace forsense3d {
 namespace {
@@ -260,6 +261,19 @@ TEST(RenderCommand, DrawsTheExampleWithoutADisplay) {
   r = RunCli("render '" + example + "' --frame nope --out '" + (tmp / "pics2") + "'", tmp);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no frame named \"nope\""), std::string::npos) << r.err;
+}
+
+TEST(InfoCommand, DescribesAPointCloudFile) {
+  testing::TempDir tmp;
+  WriteLas(tmp / "tree.las", {{1.0, 2.0, 0.5}, {1.5, 2.5, 3.0}, {0.5, 2.2, 1.0}});
+  RunResult r = RunCli("info '" + (tmp / "tree.las") + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("LAS 1.2, point format 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("points         3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0.500 .. 3.000 m"), std::string::npos) << r.out;
+  std::ofstream(tmp / "tree.laz") << "x";
+  ExpectOneErrorLine(RunCli("info '" + (tmp / "tree.laz") + "'", tmp), "tree.laz",
+                     "LAZ (compressed LAS) is not supported");
 }
 
 TEST(LutCommand, ReproducesTable1) {
