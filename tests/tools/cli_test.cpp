@@ -263,7 +263,7 @@ TEST(RenderCommand, DrawsTheExampleWithoutADisplay) {
   EXPECT_NE(r.err.find("no frame named \"nope\""), std::string::npos) << r.err;
 }
 
-TEST(InfoCommand, DescribesAPointCloudFile) {
+TEST(InfoOnClouds, DescribesAPointCloudFile) {
   testing::TempDir tmp;
   WriteLas(tmp / "tree.las", {{1.0, 2.0, 0.5}, {1.5, 2.5, 3.0}, {0.5, 2.2, 1.0}});
   RunResult r = RunCli("info '" + (tmp / "tree.las") + "'", tmp);
