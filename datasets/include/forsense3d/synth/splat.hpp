@@ -1,0 +1,50 @@
+// Rendering a real point cloud (a tree scan) into a virtual depth camera. A point cloud is not
+// a surface: each point becomes a small disc (a splat) oriented by its local normal, with a
+// radius from the local point spacing, drawn into a z-buffer so that the far side of the stem
+// is hidden and no holes show through.
+//
+// Splat radius rule: r_i = radius_factor x (mean distance from point i to its k nearest
+// neighbours), capped at max_radius_m. For points on a regular grid of spacing s, the mean
+// distance to the 8 nearest neighbours is (4 s + 4 sqrt(2) s) / 8 = 1.21 s, so the default
+// factor 0.75 gives r = 0.9 s: above s / sqrt(2), the radius at which discs on a square grid
+// leave no gaps, and small enough not to widen the silhouette (a disc tangent to a stem of
+// radius R protrudes at most r^2 / (2 R) beyond it).
+#pragma once
+
+#include "forsense3d/core/camera.hpp"
+#include "forsense3d/synth/raycast.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace forsense3d::synth {
+
+struct SplatParams {
+  int neighbours = 8;          ///< k for the normal (PCA) and the spacing
+  double radius_factor = 0.75; ///< r = factor x mean k-nearest-neighbour distance
+  double max_radius_m = 0.04;  ///< cap for isolated points
+  void Check() const;          ///< throws std::invalid_argument naming the bad field
+};
+
+/// The discs: centre, unit normal (sign arbitrary) and radius per point.
+struct SplatCloud {
+  std::vector<Eigen::Vector3d> centres_m;
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<double> radii_m;
+  double median_spacing_m = 0.0;  ///< median of the mean k-nearest-neighbour distances
+};
+
+/// Normals from the principal axes of each point's k nearest neighbours, radii by the rule
+/// above. Needs at least k + 1 points (throws std::invalid_argument otherwise).
+SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& points_m, const SplatParams& params = {});
+
+/// Exact z-depth of the nearest disc per pixel (0 where none), seen from `pose` (world frame
+/// of the splats) through `intrinsics`; `ground_height_m`, when finite, adds the horizontal
+/// plane z = ground_height_m (world) wherever it is nearer than the splats or they miss.
+/// Pixel kinds are kStem for splats and kGround for the added plane.
+RenderedFrame RenderSplats(const SplatCloud& splats, const CameraPose& pose,
+                           const Intrinsics& intrinsics, double max_depth_m,
+                           double ground_height_m);
+
+}  // namespace forsense3d::synth

@@ -1,0 +1,138 @@
+#include "forsense3d/synth/splat.hpp"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace forsense3d::synth {
+
+void SplatParams::Check() const {
+  if (neighbours < 3) throw std::invalid_argument("SplatParams: neighbours must be >= 3");
+  if (!(radius_factor > 0.0)) throw std::invalid_argument("SplatParams: radius_factor must be > 0");
+  if (!(max_radius_m > 0.0)) throw std::invalid_argument("SplatParams: max_radius_m must be > 0");
+}
+
+SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams& p) {
+  p.Check();
+  const int k = p.neighbours;
+  if (static_cast<int>(pts.size()) <= k)
+    throw std::invalid_argument("MakeSplats: needs more points than neighbours");
+  // Coordinates relative to the centroid, so that float precision suffices in the KD-tree.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& q : pts) origin += q;
+  origin /= static_cast<double>(pts.size());
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->reserve(pts.size());
+  for (const Eigen::Vector3d& q : pts) {
+    const Eigen::Vector3d r = q - origin;
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(r.x()), static_cast<float>(r.y()),
+                                   static_cast<float>(r.z())));
+  }
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  SplatCloud out;
+  out.centres_m = pts;
+  out.normals.resize(pts.size());
+  out.radii_m.resize(pts.size());
+  std::vector<double> spacing(pts.size());
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < static_cast<long>(pts.size()); ++i) {
+    std::vector<int> idx(static_cast<size_t>(k + 1));
+    std::vector<float> d2(static_cast<size_t>(k + 1));
+    tree.nearestKSearch((*cloud)[static_cast<size_t>(i)], k + 1, idx, d2);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    double dist = 0.0;
+    int n = 0;
+    for (size_t j = 0; j < idx.size(); ++j) {
+      mean += pts[static_cast<size_t>(idx[j])];
+      if (idx[j] != i) {
+        dist += std::sqrt(static_cast<double>(d2[j]));
+        ++n;
+      }
+    }
+    mean /= static_cast<double>(idx.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (int j : idx) {
+      const Eigen::Vector3d d = pts[static_cast<size_t>(j)] - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    out.normals[static_cast<size_t>(i)] = eig.eigenvectors().col(0).normalized();
+    spacing[static_cast<size_t>(i)] = n > 0 ? dist / n : p.max_radius_m;
+    out.radii_m[static_cast<size_t>(i)] =
+        std::min(p.radius_factor * spacing[static_cast<size_t>(i)], p.max_radius_m);
+  }
+  std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
+  out.median_spacing_m = spacing[spacing.size() / 2];
+  return out;
+}
+
+RenderedFrame RenderSplats(const SplatCloud& s, const CameraPose& pose, const Intrinsics& k,
+                           double max_depth_m, double ground_height_m) {
+  k.Check();
+  const int w = k.width_px, h = k.height_px;
+  RenderedFrame out;
+  out.depth = DepthImage(w, h);
+  out.kind.assign(static_cast<size_t>(w) * h, static_cast<uint8_t>(HitKind::kNone));
+  out.tree_id.assign(static_cast<size_t>(w) * h, -1);
+  const Eigen::Matrix3d camera_from_world = pose.world_from_camera.transpose();
+  std::vector<float> zbuf(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
+  for (size_t i = 0; i < s.centres_m.size(); ++i) {
+    const Eigen::Vector3d c = camera_from_world * (s.centres_m[i] - pose.position_m);
+    const double r = s.radii_m[i];
+    if (!(c.z() - r > 0.01) || c.z() > max_depth_m) continue;
+    const Eigen::Vector3d n = camera_from_world * s.normals[i];
+    // Pixels the disc can cover: its bounding sphere's projection.
+    const double reach_u = k.fx_px * r / (c.z() - r) + 1.0, reach_v = k.fy_px * r / (c.z() - r) + 1.0;
+    const double uc = k.fx_px * c.x() / c.z() + k.cx_px, vc = k.fy_px * c.y() / c.z() + k.cy_px;
+    const int u0 = std::max(0, static_cast<int>(std::floor(uc - reach_u)));
+    const int u1 = std::min(w - 1, static_cast<int>(std::ceil(uc + reach_u)));
+    const int v0 = std::max(0, static_cast<int>(std::floor(vc - reach_v)));
+    const int v1 = std::min(h - 1, static_cast<int>(std::ceil(vc + reach_v)));
+    const double nc = n.dot(c);
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const Eigen::Vector3d d = PixelRay(k, u, v);  // z = 1: t is the z-depth
+        const double nd = n.dot(d);
+        if (std::abs(nd) < 1e-9) continue;
+        const double t = nc / nd;
+        if (!(t > 0.0)) continue;
+        if ((t * d - c).squaredNorm() > r * r) continue;
+        float& z = zbuf[static_cast<size_t>(v) * w + u];
+        if (t < z) z = static_cast<float>(t);
+      }
+  }
+  const bool ground = std::isfinite(ground_height_m);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      float z = zbuf[i];
+      uint8_t kind = std::isfinite(z) ? static_cast<uint8_t>(HitKind::kStem)
+                                      : static_cast<uint8_t>(HitKind::kNone);
+      if (ground) {
+        const Eigen::Vector3d dw = pose.world_from_camera * PixelRay(k, u, v);
+        if (dw.z() < -1e-9) {
+          const double t = (ground_height_m - pose.position_m.z()) / dw.z();
+          if (t > 0.0 && t < max_depth_m && t < z) {
+            z = static_cast<float>(t);
+            kind = static_cast<uint8_t>(HitKind::kGround);
+          }
+        }
+      }
+      if (std::isfinite(z) && z <= max_depth_m) {
+        out.depth.depth_m[i] = z;
+        out.kind[i] = kind;
+        if (kind == static_cast<uint8_t>(HitKind::kStem)) out.tree_id[i] = 1;
+      }
+    }
+  return out;
+}
+
+}  // namespace forsense3d::synth
