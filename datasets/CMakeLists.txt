@@ -1,5 +1,6 @@
 # Synthetic scene generator: ground truth for tests, benchmarks and `forsense3d synth`.
 add_library(forsense3d_synth STATIC
+  src/from_cloud.cpp
   src/generate.cpp
   src/noise.cpp
   src/presets.cpp

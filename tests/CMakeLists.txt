@@ -49,3 +49,4 @@ forsense3d_test(frame_pictures_test viz/frame_pictures_test.cpp forsense3d_viz o
 forsense3d_test(compare_plots_test viz/compare_plots_test.cpp forsense3d_viz opencv_core opencv_imgcodecs)
 forsense3d_test(point_cloud_test io/point_cloud_test.cpp)
 forsense3d_test(splat_test synth/splat_test.cpp)
+forsense3d_test(from_cloud_test synth/from_cloud_test.cpp)

@@ -8,12 +8,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 #include "forsense3d/synth/scene.hpp"
 #include "forsense3d/synth/suite.hpp"
+#include "forsense3d/synth/from_cloud.hpp"
+#include "forsense3d/io/capture.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -30,7 +33,63 @@ struct SynthOptions {
   bool suite = false;
   int count = 60;
   double max_tilt_deg = 25.0;
+  // --from-cloud
+  std::string cloud;
+  std::vector<double> stem_base;
+  std::string sensor = "d455-848x480";
+  bool landscape = false;
+  double distance_m = 2.0, height_m = 1.4, pitch_deg = 0.0, roll_deg = 0.0;
+  std::vector<double> azimuths;
+  int azimuth_count = 0;
+  std::string reference;
+  bool no_ground = false;
 };
+
+int RunFromCloud(const SynthOptions& opt) {
+  if (opt.out.empty()) {
+    PrintError("synth: --out DIR is required");
+    return 2;
+  }
+  if (opt.stem_base.size() != 3) {
+    PrintError("synth: --from-cloud needs --stem-base X,Y,Z (where the stem meets the ground, in "
+               "the cloud's coordinates)");
+    return 2;
+  }
+  synth::CloudCaptureSpec spec;
+  spec.cloud_path = opt.cloud;
+  spec.stem_base_m = Eigen::Vector3d(opt.stem_base[0], opt.stem_base[1], opt.stem_base[2]);
+  spec.sensor = opt.sensor;
+  spec.portrait = !opt.landscape;
+  spec.distance_m = opt.distance_m;
+  spec.height_m = opt.height_m;
+  spec.pitch_deg = opt.pitch_deg;
+  spec.roll_deg = opt.roll_deg;
+  spec.reference_path = opt.reference;
+  spec.add_ground = !opt.no_ground;
+  if (opt.seed >= 0) spec.seed = static_cast<uint64_t>(opt.seed);
+  if (opt.azimuth_count > 0) {
+    spec.azimuths_deg.clear();
+    for (int i = 0; i < opt.azimuth_count; ++i) spec.azimuths_deg.push_back(360.0 * i / opt.azimuth_count);
+  } else if (!opt.azimuths.empty()) {
+    spec.azimuths_deg = opt.azimuths;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    synth::WriteCloudCapture(spec, opt.out, opt.overwrite, [](int done, int total) {
+      if (total > 1) std::fprintf(stderr, "rendering frame %d/%d\r%s", done, total, done == total ? "\n" : "");
+    });
+  } catch (const CaptureError& e) {
+    PrintError(e.what());
+    return 1;
+  } catch (const std::invalid_argument& e) {
+    PrintError(std::string("synth: ") + e.what());
+    return 2;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("wrote %s: %zu frame(s) of %s from %s in %.1f s\n", opt.out.c_str(),
+              spec.azimuths_deg.size(), spec.sensor.c_str(), spec.cloud_path.c_str(), s);
+  return 0;
+}
 
 int RunSynth(const SynthOptions& opt) {
   if (opt.list) {
@@ -42,6 +101,7 @@ int RunSynth(const SynthOptions& opt) {
     std::printf("%s\n", synth::ScenePresetByName(opt.print_scene).json.c_str());
     return 0;
   }
+  if (!opt.cloud.empty()) return RunFromCloud(opt);
   if (opt.suite) {
     if (!opt.preset.empty() || !opt.scene_file.empty()) {
       PrintError("synth: --suite takes neither --preset nor --scene");
@@ -149,6 +209,24 @@ void AddSynthCommand(CLI::App& app) {
                 opt->suite,
                 "Write a comparison suite: DIR/suite-NNN, one random tree and camera pose each "
                 "(D455 848x480, iPhone, D455 1280x720 in turn; 1-5 m; tilts up to --max-tilt)");
+  cmd->add_option("--from-cloud", opt->cloud,
+                  "Render a real point cloud (.las, .pcd, .ply, .xyz/.txt) into a virtual camera");
+  cmd->add_option("--stem-base", opt->stem_base, "--from-cloud: X,Y,Z where the stem meets the ground")
+      ->delimiter(',')
+      ->expected(3);
+  cmd->add_option("--sensor", opt->sensor, "--from-cloud: d455-848x480 (default), d455-1280x720, iphone-lidar");
+  cmd->add_flag("--landscape", opt->landscape, "--from-cloud: hold the camera in landscape");
+  cmd->add_option("--distance", opt->distance_m, "--from-cloud: camera to the stem, m (default 2)");
+  cmd->add_option("--height", opt->height_m, "--from-cloud: camera above the stem base, m (default 1.4)");
+  cmd->add_option("--azimuths", opt->azimuths, "--from-cloud: azimuths in degrees, one frame each")
+      ->delimiter(',');
+  cmd->add_option("--azimuth-count", opt->azimuth_count,
+                  "--from-cloud: N frames at evenly spaced azimuths around the stem");
+  cmd->add_option("--pitch", opt->pitch_deg, "--from-cloud: camera pitch, degrees (up positive)");
+  cmd->add_option("--roll", opt->roll_deg, "--from-cloud: camera roll, degrees");
+  cmd->add_option("--reference", opt->reference,
+                  "--from-cloud: QSM cylinder file (TreeQSM .txt or rTwig .csv) for truth.json");
+  cmd->add_flag("--no-ground", opt->no_ground, "--from-cloud: do not add a ground plane");
   cmd->add_option("--count", opt->count, "--suite: number of captures (default 60)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-tilt",

@@ -39,6 +39,7 @@ std::string TruthToJson(const CaptureTruth& truth) {
     trees.push_back({{"tree_id", t.tree_id},
                      {"d030_cm", NumberOrNull(t.d030_cm)},
                      {"dbh_cm", NumberOrNull(t.dbh_cm)},
+                     {"dbh_height_m", t.dbh_height_m},
                      {"d270_cm", NumberOrNull(t.d270_cm)},
                      {"straightness_3d", NumberOrNull(t.straightness_3d)},
                      {"lean_deg", NumberOrNull(t.lean_deg)},
@@ -69,6 +70,9 @@ CaptureTruth ReadTruth(const std::string& path) {
     tt.tree_id = t["tree_id"].get<int>();
     tt.d030_cm = NumberOrNan(t, "d030_cm", path);
     tt.dbh_cm = NumberOrNan(t, "dbh_cm", path);
+    tt.dbh_height_m = t.contains("dbh_height_m") && t["dbh_height_m"].is_number()
+                          ? t["dbh_height_m"].get<double>()
+                          : 1.4;
     tt.d270_cm = NumberOrNan(t, "d270_cm", path);
     tt.straightness_3d = NumberOrNan(t, "straightness_3d", path);
     tt.lean_deg = NumberOrNan(t, "lean_deg", path);

@@ -124,8 +124,8 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
   in.scan_axis = m.scan_axis;
   in.frame = StemFrame::FromAxis(o);
   in.runs = &runs;
-  for (size_t k = 0; k < kSectionHeightsM.size(); ++k)
-    m.sections[k] = MeasureSection(in, kSectionHeightsM[k], params.section);
+  for (size_t k = 0; k < params.section_heights_m.size(); ++k)
+    m.sections[k] = MeasureSection(in, params.section_heights_m[k], params.section);
   m.timings.sections_ms = Ms(t6, Clock::now());
   const SectionResult& dbh = m.sections[1];
   m.distance_m = dbh.centre_distance_m;

@@ -246,6 +246,7 @@ std::string OptionsToJson(const MeasureOptions& o) {
   j["upsample"] = {{"max_relative_step", f.upsample.max_relative_step},
                    {"min_valid_weight", f.upsample.min_valid_weight}};
   j["min_valid_fraction"] = f.min_valid_fraction;
+  j["section_heights_m"] = f.section_heights_m;
   j["grabcut"] = {{"enabled", f.grabcut},
                   {"iterations", f.grabcut_params.iterations},
                   {"max_side_px", f.grabcut_params.max_side_px},

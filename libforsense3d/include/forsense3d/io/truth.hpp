@@ -14,13 +14,14 @@ namespace forsense3d {
 struct TreeTruth {
   int tree_id = 0;
   double d030_cm = 0.0;          ///< diameter at 0.3 m
-  double dbh_cm = 0.0;           ///< diameter at 1.4 m
+  double dbh_cm = 0.0;           ///< diameter at dbh_height_m (1.4 m unless said)
   double d270_cm = 0.0;          ///< diameter at 2.7 m
   double straightness_3d = 0.0;  ///< 1 - MD/DMD over 0.3-2.7 m of the 3D centre line
   double lean_deg = 0.0;         ///< angle of the stem axis from the vertical
   double base_x_m = 0.0;         ///< where the axis meets the ground (scene frame; informative)
   double base_y_m = 0.0;
   double base_z_m = 0.0;
+  double dbh_height_m = 1.4;     ///< where dbh_cm is measured (1.3 m for some references)
 };
 
 /// Which trees a frame sees.

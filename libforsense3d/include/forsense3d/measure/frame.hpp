@@ -34,6 +34,9 @@ struct FrameParams {
   GrabCutParams grabcut_params;
   OrientationParams orientation;
   SectionParams section;
+  /// Heights of the three sections (metres along the axis); a reference measured at 1.3 m
+  /// is compared with {0.3, 1.3, 2.7}.
+  std::array<double, 3> section_heights_m = kSectionHeightsM;
   double min_valid_fraction = 0.01;  ///< frames with less valid depth are kNoData
   void Check() const;
 };

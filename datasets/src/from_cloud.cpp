@@ -1,0 +1,237 @@
+#include "forsense3d/synth/from_cloud.hpp"
+
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/point_cloud.hpp"
+#include "forsense3d/io/truth.hpp"
+#include "forsense3d/synth/noise.hpp"
+#include "forsense3d/synth/raycast.hpp"
+#include "forsense3d/synth/sensors.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace forsense3d::synth {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+struct Cylinder {
+  Eigen::Vector3d start, end;
+  double radius = 0.0;
+};
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',' || c == '\t' || c == ' ' || c == '\r') {
+      if (!cur.empty()) out.push_back(cur), cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+bool Number(const std::string& s, double* v) {
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return end && *end == '\0' && end != s.c_str();
+}
+
+double DiameterAt(const std::vector<Cylinder>& stem, double z) {
+  for (const Cylinder& c : stem) {
+    const double lo = std::min(c.start.z(), c.end.z()), hi = std::max(c.start.z(), c.end.z());
+    if (z >= lo && z <= hi) return 200.0 * c.radius;
+  }
+  return kNan;
+}
+
+}  // namespace
+
+StemReference ReadQsmReference(const std::string& path, double base_z) {
+  std::ifstream in(path);
+  if (!in) throw CaptureError(path, "cannot be read");
+  std::string line;
+  std::vector<Cylinder> stem;
+  StemReference ref;
+  std::vector<std::string> header;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::vector<std::string> f = Split(line);
+    if (f.empty()) continue;
+    double first = 0.0;
+    if (n == 1 && !Number(f[0], &first)) {  // rTwig: a CSV header
+      header = f;
+      continue;
+    }
+    std::vector<double> v(f.size());
+    for (size_t i = 0; i < f.size(); ++i)
+      if (!Number(f[i], &v[i]))
+        throw CaptureError(path, "line " + std::to_string(n) + ": \"" + f[i] + "\" is not a number");
+    if (!header.empty()) {
+      auto col = [&](const char* name) -> double {
+        for (size_t i = 0; i < header.size() && i < v.size(); ++i)
+          if (header[i] == name) return v[i];
+        throw CaptureError(path, std::string("no column \"") + name + "\" in the header");
+      };
+      if (col("branchOrder") != 0.0) continue;
+      stem.push_back({{col("startX"), col("startY"), col("startZ")},
+                      {col("endX"), col("endY"), col("endZ")},
+                      col("radius")});
+      ref.source = "rTwig QSM";
+    } else {
+      // TreeQSM: radius length start(3) axis(3) parent extension added UnmodRadius branch ...
+      if (v.size() < 13)
+        throw CaptureError(path, "line " + std::to_string(n) +
+                                     ": a TreeQSM cylinder needs at least 13 columns");
+      if (v[12] != 1.0) continue;
+      const Eigen::Vector3d start(v[2], v[3], v[4]), axis(v[5], v[6], v[7]);
+      stem.push_back({start, start + v[1] * axis.normalized(), v[0]});
+      ref.source = "TreeQSM";
+    }
+  }
+  if (stem.empty()) throw CaptureError(path, "has no stem cylinders");
+  ref.d030_cm = DiameterAt(stem, base_z + 0.3);
+  ref.d130_cm = DiameterAt(stem, base_z + 1.3);
+  ref.d270_cm = DiameterAt(stem, base_z + 2.7);
+  return ref;
+}
+
+CloudFrame RenderCloudFrame(const SplatCloud& splats, const CloudCaptureSpec& spec,
+                            double azimuth_deg, int index) {
+  const SensorPreset& sensor = SensorByName(spec.sensor);
+  const NoiseSpec noise = ResolveNoise(spec.noise, sensor);
+  const double max_depth = noise.max_range_m > 0.0 ? noise.max_range_m * 1.2 + 1.0 : 30.0;
+  const double az = azimuth_deg * M_PI / 180.0;
+  const Eigen::Vector3d position =
+      spec.stem_base_m +
+      Eigen::Vector3d(spec.distance_m * std::cos(az), spec.distance_m * std::sin(az), spec.height_m);
+  CloudFrame f;
+  f.pose = CameraPose::FromAngles(position, azimuth_deg + 180.0, spec.pitch_deg,
+                                  spec.roll_deg + (spec.portrait ? 90.0 : 0.0));
+  f.exact = RenderSplats(splats, f.pose, sensor.depth, max_depth,
+                         spec.add_ground ? spec.stem_base_m.z() : kNan);
+  Random rng = Random::Derived(spec.seed, 0x7000u + static_cast<uint64_t>(index));
+  f.depth = ApplySensorNoise(f.exact.depth, sensor.depth, noise, rng);
+  f.gravity_in_camera = f.pose.GravityInCamera();
+  return f;
+}
+
+Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& pts) {
+  if (pts.empty()) throw std::invalid_argument("EstimateStemBase: no points");
+  double zmin = pts.front().z();
+  for (const auto& p : pts) zmin = std::min(zmin, p.z());
+  std::vector<double> xs, ys;
+  for (const auto& p : pts)
+    if (p.z() >= zmin + 0.1 && p.z() <= zmin + 0.4) xs.push_back(p.x()), ys.push_back(p.y());
+  if (xs.empty()) throw std::invalid_argument("EstimateStemBase: no points near the bottom");
+  std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+  std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+  return {xs[xs.size() / 2], ys[ys.size() / 2], zmin};
+}
+
+void CloudCaptureSpec::Check() const {
+  if (cloud_path.empty()) throw std::invalid_argument("from-cloud: no cloud file given");
+  SensorByName(sensor);
+  if (!(distance_m > 0.1 && distance_m < 30.0))
+    throw std::invalid_argument("from-cloud: distance_m must be in (0.1, 30) m");
+  if (!(height_m > 0.05 && height_m < 10.0))
+    throw std::invalid_argument("from-cloud: height_m must be in (0.05, 10) m");
+  if (azimuths_deg.empty()) throw std::invalid_argument("from-cloud: no azimuths");
+  if (!(std::abs(pitch_deg) < 80.0) || !std::isfinite(roll_deg))
+    throw std::invalid_argument("from-cloud: pitch must be below 80 degrees");
+  if (!stem_base_m.allFinite()) throw std::invalid_argument("from-cloud: stem base must be finite");
+  splat.Check();
+}
+
+void WriteCloudCapture(const CloudCaptureSpec& spec, const std::string& dir, bool overwrite,
+                       const std::function<void(int, int)>& progress) {
+  spec.Check();
+  const PointCloudData cloud = ReadPointCloud(spec.cloud_path);
+  StemReference ref;
+  const bool have_ref = !spec.reference_path.empty();
+  if (have_ref) ref = ReadQsmReference(spec.reference_path, spec.stem_base_m.z());
+  const SplatCloud splats = MakeSplats(cloud.points_m, spec.splat);
+  const SensorPreset& sensor = SensorByName(spec.sensor);
+  CaptureInfo info;
+  info.sensor = sensor.description + ", virtual capture of " + spec.cloud_path;
+  info.depth = sensor.depth;
+  info.depth_scale_m = 0.001;
+  CaptureWriter writer(dir, info, overwrite);
+  CaptureTruth truth;
+  truth.generator = "forsense3d synth --from-cloud " + spec.cloud_path + " (" +
+                    std::to_string(cloud.points_m.size()) + " points, median splat spacing " +
+                    std::to_string(splats.median_spacing_m) + " m)";
+  TreeTruth t;
+  t.tree_id = 1;
+  t.d030_cm = have_ref ? ref.d030_cm : kNan;
+  t.dbh_cm = have_ref ? ref.d130_cm : kNan;
+  t.dbh_height_m = have_ref ? 1.3 : 1.4;
+  t.d270_cm = have_ref ? ref.d270_cm : kNan;
+  t.straightness_3d = kNan;
+  t.lean_deg = kNan;
+  t.base_x_m = spec.stem_base_m.x();
+  t.base_y_m = spec.stem_base_m.y();
+  t.base_z_m = spec.stem_base_m.z();
+  truth.trees.push_back(t);
+  const int n = static_cast<int>(spec.azimuths_deg.size());
+  for (int i = 0; i < n; ++i) {
+    const CloudFrame f = RenderCloudFrame(splats, spec, spec.azimuths_deg[static_cast<size_t>(i)], i);
+    const RenderedFrame& exact = f.exact;
+    const DepthImage& depth = f.depth;
+    const CameraPose& pose = f.pose;
+    char name[16];
+    std::snprintf(name, sizeof(name), "%06d", i);
+    FrameToWrite w;
+    w.name = name;
+    w.depth = &depth;
+    w.timestamp_s = i;
+    w.gravity_in_camera = pose.GravityInCamera();
+    writer.AddFrame(w);
+    FrameTruth ft;
+    ft.frame = name;
+    int stem = 0;
+    for (size_t p = 0; p < exact.kind.size(); ++p)
+      stem += exact.kind[p] == static_cast<uint8_t>(HitKind::kStem) && depth.depth_m[p] > 0.0f;
+    ft.tree_ids = {1};
+    ft.stem_pixels = {stem};
+    ft.distances_m = {spec.distance_m};
+    ft.camera_height_m = spec.height_m;
+    truth.frames.push_back(ft);
+    if (progress) progress(i + 1, n);
+  }
+  writer.AddTextFile("truth.json", TruthToJson(truth));
+  nlohmann::json j;
+  j["cloud"] = spec.cloud_path;
+  j["points"] = cloud.points_m.size();
+  j["stem_base_m"] = {spec.stem_base_m.x(), spec.stem_base_m.y(), spec.stem_base_m.z()};
+  j["sensor"] = spec.sensor;
+  j["portrait"] = spec.portrait;
+  j["distance_m"] = spec.distance_m;
+  j["height_m"] = spec.height_m;
+  j["azimuths_deg"] = spec.azimuths_deg;
+  j["pitch_deg"] = spec.pitch_deg;
+  j["roll_deg"] = spec.roll_deg;
+  j["seed"] = spec.seed;
+  j["splat"] = {{"neighbours", spec.splat.neighbours},
+                {"radius_factor", spec.splat.radius_factor},
+                {"max_radius_m", spec.splat.max_radius_m},
+                {"median_spacing_m", splats.median_spacing_m}};
+  j["ground_plane_added"] = spec.add_ground;
+  j["reference"] = spec.reference_path;
+  if (have_ref) j["reference_source"] = ref.source;
+  writer.AddTextFile("from_cloud.json", j.dump(2) + "\n");
+  writer.Commit();
+}
+
+}  // namespace forsense3d::synth
