@@ -83,32 +83,52 @@ RenderedFrame RenderSplats(const SplatCloud& s, const CameraPose& pose, const In
   out.kind.assign(static_cast<size_t>(w) * h, static_cast<uint8_t>(HitKind::kNone));
   out.tree_id.assign(static_cast<size_t>(w) * h, -1);
   const Eigen::Matrix3d camera_from_world = pose.world_from_camera.transpose();
-  std::vector<float> zbuf(static_cast<size_t>(w) * h, std::numeric_limits<float>::infinity());
-  for (size_t i = 0; i < s.centres_m.size(); ++i) {
-    const Eigen::Vector3d c = camera_from_world * (s.centres_m[i] - pose.position_m);
-    const double r = s.radii_m[i];
-    if (!(c.z() - r > 0.01) || c.z() > max_depth_m) continue;
-    const Eigen::Vector3d n = camera_from_world * s.normals[i];
-    // Pixels the disc can cover: its bounding sphere's projection.
-    const double reach_u = k.fx_px * r / (c.z() - r) + 1.0, reach_v = k.fy_px * r / (c.z() - r) + 1.0;
-    const double uc = k.fx_px * c.x() / c.z() + k.cx_px, vc = k.fy_px * c.y() / c.z() + k.cy_px;
-    const int u0 = std::max(0, static_cast<int>(std::floor(uc - reach_u)));
-    const int u1 = std::min(w - 1, static_cast<int>(std::ceil(uc + reach_u)));
-    const int v0 = std::max(0, static_cast<int>(std::floor(vc - reach_v)));
-    const int v1 = std::min(h - 1, static_cast<int>(std::ceil(vc + reach_v)));
-    const double nc = n.dot(c);
-    for (int v = v0; v <= v1; ++v)
-      for (int u = u0; u <= u1; ++u) {
-        const Eigen::Vector3d d = PixelRay(k, u, v);  // z = 1: t is the z-depth
-        const double nd = n.dot(d);
-        if (std::abs(nd) < 1e-9) continue;
-        const double t = nc / nd;
-        if (!(t > 0.0)) continue;
-        if ((t * d - c).squaredNorm() > r * r) continue;
-        float& z = zbuf[static_cast<size_t>(v) * w + u];
-        if (t < z) z = static_cast<float>(t);
-      }
-  }
+  // Two passes (surface splatting): the nearest disc per pixel fixes the visible surface; then
+  // the depths of all discs within a small tolerance behind it are blended with weights that
+  // fall to zero at each disc's rim, so that overlapping flat discs give a smooth surface
+  // instead of scales.
+  const size_t npx = static_cast<size_t>(w) * h;
+  std::vector<float> zbuf(npx, std::numeric_limits<float>::infinity());
+  std::vector<float> tol(npx, 0.0f);
+  std::vector<double> sum_w(npx, 0.0), sum_wz(npx, 0.0);
+  for (int pass = 0; pass < 2; ++pass)
+    for (size_t i = 0; i < s.centres_m.size(); ++i) {
+      const Eigen::Vector3d c = camera_from_world * (s.centres_m[i] - pose.position_m);
+      const double r = s.radii_m[i];
+      if (!(c.z() - r > 0.01) || c.z() > max_depth_m) continue;
+      const Eigen::Vector3d n = camera_from_world * s.normals[i];
+      // Pixels the disc can cover: its bounding sphere's projection.
+      const double reach_u = k.fx_px * r / (c.z() - r) + 1.0, reach_v = k.fy_px * r / (c.z() - r) + 1.0;
+      const double uc = k.fx_px * c.x() / c.z() + k.cx_px, vc = k.fy_px * c.y() / c.z() + k.cy_px;
+      const int u0 = std::max(0, static_cast<int>(std::floor(uc - reach_u)));
+      const int u1 = std::min(w - 1, static_cast<int>(std::ceil(uc + reach_u)));
+      const int v0 = std::max(0, static_cast<int>(std::floor(vc - reach_v)));
+      const int v1 = std::min(h - 1, static_cast<int>(std::ceil(vc + reach_v)));
+      const double nc = n.dot(c);
+      for (int v = v0; v <= v1; ++v)
+        for (int u = u0; u <= u1; ++u) {
+          const Eigen::Vector3d d = PixelRay(k, u, v);  // z = 1: t is the z-depth
+          const double nd = n.dot(d);
+          if (std::abs(nd) < 1e-9) continue;
+          const double t = nc / nd;
+          if (!(t > 0.0)) continue;
+          const double q = (t * d - c).squaredNorm() / (r * r);
+          if (q > 1.0) continue;
+          const size_t px = static_cast<size_t>(v) * w + u;
+          if (pass == 0) {
+            if (t < zbuf[px]) {
+              zbuf[px] = static_cast<float>(t);
+              tol[px] = static_cast<float>(std::max(0.5 * r, 0.005));
+            }
+          } else if (t <= zbuf[px] + tol[px]) {
+            const double wgt = 1.0 - q + 1e-6;
+            sum_w[px] += wgt;
+            sum_wz[px] += wgt * t;
+          }
+        }
+    }
+  for (size_t px = 0; px < npx; ++px)
+    if (sum_w[px] > 0.0) zbuf[px] = static_cast<float>(sum_wz[px] / sum_w[px]);
   const bool ground = std::isfinite(ground_height_m);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {

@@ -39,7 +39,9 @@ struct SplatCloud {
 /// above. Needs at least k + 1 points (throws std::invalid_argument otherwise).
 SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& points_m, const SplatParams& params = {});
 
-/// Exact z-depth of the nearest disc per pixel (0 where none), seen from `pose` (world frame
+/// Z-depth of the visible surface per pixel (0 where none): the nearest disc fixes it, and the
+/// discs within max(r / 2, 5 mm) behind that are blended, weighted 1 - (distance / r)^2 from
+/// their centres (surface splatting), seen from `pose` (world frame
 /// of the splats) through `intrinsics`; `ground_height_m`, when finite, adds the horizontal
 /// plane z = ground_height_m (world) wherever it is nearer than the splats or they miss.
 /// Pixel kinds are kStem for splats and kGround for the added plane.
