@@ -118,7 +118,11 @@ RenderedFrame RenderSplats(const SplatCloud& s, const CameraPose& pose, const In
           if (pass == 0) {
             if (t < zbuf[px]) {
               zbuf[px] = static_cast<float>(t);
-              tol[px] = static_cast<float>(std::max(0.5 * r, 0.005));
+              // Neighbouring discs of one surface differ in depth by about their spacing times
+              // the tangent of the incidence angle: at grazing incidence (ground) by more.
+              const double cos_i = std::abs(nd) / d.norm();
+              const double tan_i = std::sqrt(std::max(0.0, 1.0 - cos_i * cos_i)) / std::max(cos_i, 1e-3);
+              tol[px] = static_cast<float>(std::max(std::clamp(r * tan_i, 0.5 * r, 3.0 * r), 0.005));
             }
           } else if (t <= zbuf[px] + tol[px]) {
             const double wgt = 1.0 - q + 1e-6;

@@ -40,8 +40,10 @@ struct SplatCloud {
 SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& points_m, const SplatParams& params = {});
 
 /// Z-depth of the visible surface per pixel (0 where none): the nearest disc fixes it, and the
-/// discs within max(r / 2, 5 mm) behind that are blended, weighted 1 - (distance / r)^2 from
-/// their centres (surface splatting), seen from `pose` (world frame
+/// discs within a tolerance behind that are blended, weighted 1 - (distance / r)^2 from their
+/// centres (surface splatting). The tolerance is the nearest disc's r tan(incidence), kept
+/// within [r / 2, 3 r] and at least 5 mm: neighbouring discs of one surface differ in depth by
+/// about that much, more at grazing incidence. Seen from `pose` (world frame
 /// of the splats) through `intrinsics`; `ground_height_m`, when finite, adds the horizontal
 /// plane z = ground_height_m (world) wherever it is nearer than the splats or they miss.
 /// Pixel kinds are kStem for splats and kGround for the added plane.
