@@ -9,16 +9,9 @@
 // middle row as 1.3 m. Prints per stem, method, sensor and distance the mean and standard
 // deviation over the azimuths (the spread a surveyor walking around the tree would see), and
 // per stem and method over all frames, beside the QSM reference where there is one.
-#include "forsense3d/io/point_cloud.hpp"
-#include "forsense3d/measure/frame.hpp"
-#include "forsense3d/measure/method_2d.hpp"
-#include "forsense3d/synth/from_cloud.hpp"
-#include "forsense3d/synth/sensors.hpp"
-
-#include <CLI/CLI.hpp>
-
 #include <malloc.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +20,12 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include "forsense3d/io/point_cloud.hpp"
+#include "forsense3d/measure/frame.hpp"
+#include "forsense3d/measure/method_2d.hpp"
+#include "forsense3d/synth/from_cloud.hpp"
+#include "forsense3d/synth/sensors.hpp"
 
 using namespace forsense3d;
 
@@ -37,7 +36,7 @@ struct Stem {
   const char* cloud;
   const char* reference;  ///< QSM file, or nullptr
   bool base_given;
-  Eigen::Vector3d base;   ///< when given (from the QSM's first stem cylinder)
+  Eigen::Vector3d base;  ///< when given (from the QSM's first stem cylinder)
 };
 
 struct Stats {
@@ -88,7 +87,10 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "Also write one row per frame and method here");
   CLI11_PARSE(app, argc, argv);
   const std::vector<Stem> stems = {
-      {"aRchi Tree_1", "archi/Tree_1_point_cloud.las", "archi/Tree_1_TreeQSM.txt", true,
+      {"aRchi Tree_1",
+       "archi/Tree_1_point_cloud.las",
+       "archi/Tree_1_TreeQSM.txt",
+       true,
        {4.2516, 19.5557, 0.646}},
       {"aRchi Tree_2", "archi/Tree_2_point_cloud.las", nullptr, false, {}},
       {"rTwig", "rtwig/cloud.txt", "rtwig/QSM.csv", true, {0.7606, -16.3568, 253.889}},
@@ -99,10 +101,12 @@ int main(int argc, char** argv) {
   std::ofstream rows;
   if (!csv.empty()) {
     rows.open(csv);
-    rows << "stem,method,sensor,distance_m,azimuth_deg,status,d030_cm,d130_cm,d270_cm,straightness\n";
+    rows << "stem,method,sensor,distance_m,azimuth_deg,status,d030_cm,d130_cm,d270_cm,"
+            "straightness\n";
   }
   const auto t0 = std::chrono::steady_clock::now();
-  std::printf("Per stem, method, sensor and distance: mean +/- SD over 8 azimuths (cm), frames ok\n\n");
+  std::printf(
+      "Per stem, method, sensor and distance: mean +/- SD over 8 azimuths (cm), frames ok\n\n");
   std::printf("| stem | method | sensor | distance | ok | D0.3 | D1.3 | D2.7 | straightness |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   std::string summary =
@@ -124,7 +128,8 @@ int main(int argc, char** argv) {
     spec.height_m = 1.3;
     synth::StemReference ref;
     ref.d030_cm = ref.d130_cm = ref.d270_cm = NAN;
-    if (stem.reference) ref = synth::ReadQsmReference(data + "/" + stem.reference, spec.stem_base_m.z());
+    if (stem.reference)
+      ref = synth::ReadQsmReference(data + "/" + stem.reference, spec.stem_base_m.z());
     const synth::SplatCloud splats = synth::MakeSplats(cloud.points_m, spec.splat);
     FrameParams p3;
     p3.section_heights_m = {0.3, 1.3, 2.7};
@@ -170,15 +175,23 @@ int main(int argc, char** argv) {
               const double* v = m[0] == '3' ? v3 : v2;
               rows << stem.name << ',' << m << ',' << sensor << ',' << distance << ',' << az << ','
                    << (m[0] == '3' ? ToString(m3.status) : ToString(m2.status));
-              for (int q = 0; q < 4; ++q) rows << ',' << (std::isfinite(v[q]) ? std::to_string(v[q]) : "");
+              for (int q = 0; q < 4; ++q)
+                rows << ',' << (std::isfinite(v[q]) ? std::to_string(v[q]) : "");
               rows << '\n';
             }
         }
         for (const char* m : {"2d", "3d"}) {
           all_ok[m] += ok[m];
-          std::printf("| %s | %s | %s | %.0f m | %d/8 | %s | %s | %s | %s |\n", stem.name, m, sensor,
-                      distance, ok[m], MeanSd(st[m][0], 1).c_str(), MeanSd(st[m][1], 1).c_str(),
-                      MeanSd(st[m][2], 1).c_str(), MeanSd(st[m][3], 3).c_str());
+          std::printf("| %s | %s | %s | %.0f m | %d/8 | %s | %s | %s | %s |\n",
+                      stem.name,
+                      m,
+                      sensor,
+                      distance,
+                      ok[m],
+                      MeanSd(st[m][0], 1).c_str(),
+                      MeanSd(st[m][1], 1).c_str(),
+                      MeanSd(st[m][2], 1).c_str(),
+                      MeanSd(st[m][3], 3).c_str());
         }
         std::fflush(stdout);
       }
@@ -187,16 +200,30 @@ int main(int argc, char** argv) {
       if (std::isfinite(ref.d130_cm) && !all[m][1].v.empty())
         std::snprintf(diff, sizeof(diff), "%+.1f", all[m][1].Mean() - ref.d130_cm);
       char line[512];
-      std::snprintf(line, sizeof(line), "| %s | %s | %d/48 | %s | %s | %s | %s | %s | %s | %s | %s |\n",
-                    stem.name, m, all_ok[m], MeanSd(all[m][0], 1).c_str(), Ref(ref.d030_cm).c_str(),
-                    MeanSd(all[m][1], 1).c_str(), Ref(ref.d130_cm).c_str(), diff,
-                    MeanSd(all[m][2], 1).c_str(), Ref(ref.d270_cm).c_str(),
+      std::snprintf(line,
+                    sizeof(line),
+                    "| %s | %s | %d/48 | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+                    stem.name,
+                    m,
+                    all_ok[m],
+                    MeanSd(all[m][0], 1).c_str(),
+                    Ref(ref.d030_cm).c_str(),
+                    MeanSd(all[m][1], 1).c_str(),
+                    Ref(ref.d130_cm).c_str(),
+                    diff,
+                    MeanSd(all[m][2], 1).c_str(),
+                    Ref(ref.d270_cm).c_str(),
                     MeanSd(all[m][3], 3).c_str());
       summary += line;
     }
-    std::fprintf(stderr, "%s: %zu points, base (%.3f, %.3f, %.3f)%s, median splat spacing %.1f mm\n",
-                 stem.name, cloud.points_m.size(), spec.stem_base_m.x(), spec.stem_base_m.y(),
-                 spec.stem_base_m.z(), stem.base_given ? "" : " estimated",
+    std::fprintf(stderr,
+                 "%s: %zu points, base (%.3f, %.3f, %.3f)%s, median splat spacing %.1f mm\n",
+                 stem.name,
+                 cloud.points_m.size(),
+                 spec.stem_base_m.x(),
+                 spec.stem_base_m.y(),
+                 spec.stem_base_m.z(),
+                 stem.base_given ? "" : " estimated",
                  1000.0 * splats.median_spacing_m);
   }
   std::printf("%s", summary.c_str());

@@ -4,19 +4,18 @@
 //
 // Frames: the d455-single and iphone-single presets' first frames, measured with both methods;
 // the pictures go to a temporary folder. Target: under 2 s per frame.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 #include "forsense3d/viz/frame_pictures.hpp"
 #include "forsense3d/viz/headless.hpp"
-
-#include <CLI/CLI.hpp>
-
-#include <algorithm>
-#include <cstdio>
-#include <filesystem>
-#include <vector>
 
 using namespace forsense3d;
 
@@ -30,8 +29,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "speed_render: %s\n", d.message.c_str());
     return 1;
   }
-  const std::string dir = (std::filesystem::temp_directory_path() / "forsense3d-speed-render").string();
-  std::printf("| frame | pictures | median ms | slowest ms | target 2000 ms |\n|---|---|---|---|---|\n");
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "forsense3d-speed-render").string();
+  std::printf(
+      "| frame | pictures | median ms | slowest ms | target 2000 ms |\n|---|---|---|---|---|\n");
   for (const char* preset : {"d455-single", "iphone-single"}) {
     const synth::CaptureSynthesizer s(synth::ParseSceneJson(synth::ScenePresetByName(preset).json));
     const synth::SyntheticFrame f = s.RenderFrame(0);
@@ -51,8 +52,13 @@ int main(int argc, char** argv) {
       files = r.files.size();
     }
     std::sort(ms.begin(), ms.end());
-    std::printf("| %s %dx%d | %zu | %.0f | %.0f | %s |\n", preset, s.intrinsics().width_px,
-                s.intrinsics().height_px, files, ms[ms.size() / 2], ms.back(),
+    std::printf("| %s %dx%d | %zu | %.0f | %.0f | %s |\n",
+                preset,
+                s.intrinsics().width_px,
+                s.intrinsics().height_px,
+                files,
+                ms[ms.size() / 2],
+                ms.back(),
                 ms[ms.size() / 2] < 2000.0 ? "met" : "missed");
   }
   std::filesystem::remove_all(dir);

@@ -92,8 +92,9 @@ int RunCompare(const CompareCliOptions& opt) {
 
   const bool method_flags = opt.methods.model != "ray" || opt.methods.max_gap_2d_px != 0 ||
                             opt.methods.reject_cut_2d || opt.methods.method != "all";
-  if (method_flags && std::any_of(inputs.begin(), inputs.end(),
-                                  [](const Input& in) { return !in.results.empty(); }))
+  if (method_flags && std::any_of(inputs.begin(), inputs.end(), [](const Input& in) {
+        return !in.results.empty();
+      }))
     std::fprintf(stderr,
                  "forsense3d: note: earlier measure outputs are compared as they were measured; "
                  "--method, --model and the 2d options apply only to captures measured now\n");
@@ -174,7 +175,9 @@ int RunCompare(const CompareCliOptions& opt) {
     } else {
       const viz::ComparePlotsResult plots =
           viz::WriteComparePlots(cmp, (fs::path(opt.out) / "plots").string());
-      std::printf("wrote %zu plots to %s/plots in %.1f s\n", plots.plots.size(), opt.out.c_str(),
+      std::printf("wrote %zu plots to %s/plots in %.1f s\n",
+                  plots.plots.size(),
+                  opt.out.c_str(),
                   plots.time_ms / 1000.0);
     }
   }

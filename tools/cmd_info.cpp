@@ -1,8 +1,8 @@
 // forsense3d info CAPTURE: what a capture holds, and whether every frame can be read.
 #include <CLI/CLI.hpp>
-#include <filesystem>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -179,7 +179,8 @@ int RunInfo(const InfoOptions& opt) {
 void AddInfoCommand(CLI::App& app) {
   auto opt = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "Describe a capture and check that it can be read");
-  cmd->add_option("capture", opt->capture,
+  cmd->add_option("capture",
+                  opt->capture,
                   "Capture folder, or a point cloud file (.las, .pcd, .ply, .xyz/.txt)")
       ->required();
   cmd->add_flag("--headers-only",

@@ -1,19 +1,17 @@
 // forsense3d render CAPTURE [--frame NAME | --all] --out DIR: the pictures behind each number.
-#include "commands.hpp"
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
 
+#include "commands.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
 #include "forsense3d/viz/frame_pictures.hpp"
 #include "forsense3d/viz/headless.hpp"
-
-#include <CLI/CLI.hpp>
-
-#include <cstdio>
-#include <filesystem>
-#include <memory>
-#include <string>
 
 namespace forsense3d::tools {
 namespace {
@@ -76,7 +74,8 @@ int RunRender(const RenderCliOptions& opt) {
     if (options.methods != MethodSelection::k2d) {
       m3 = MeasureFrame(depth, cap.info.depth, gravity, options.frame, cap.info.rgb);
       if (options.frame.upsample_to_rgb)
-        measured = UpsampleDepthBilinear(depth, cap.info.depth, *cap.info.rgb, options.frame.upsample);
+        measured =
+            UpsampleDepthBilinear(depth, cap.info.depth, *cap.info.rgb, options.frame.upsample);
       view.measurement_3d = &m3;
       view.depth = &measured;
       view.intrinsics = m3.intrinsics;
@@ -90,9 +89,12 @@ int RunRender(const RenderCliOptions& opt) {
     const std::string dir =
         frames.size() == 1 ? opt.out : (std::filesystem::path(opt.out) / f.name).string();
     const viz::FramePicturesResult r = viz::WriteFramePictures(view, dir);
-    std::printf("frame %s (%s): %zu pictures in %s, %.0f ms\n", f.name.c_str(),
-                view.measurement_3d ? ToString(m3.status) : ToString(m2.status), r.files.size(),
-                dir.c_str(), r.time_ms);
+    std::printf("frame %s (%s): %zu pictures in %s, %.0f ms\n",
+                f.name.c_str(),
+                view.measurement_3d ? ToString(m3.status) : ToString(m2.status),
+                r.files.size(),
+                dir.c_str(),
+                r.time_ms);
     for (const std::string& s : r.skipped) std::printf("  not drawn: %s\n", s.c_str());
     if (frames.size() > 1) std::fprintf(stderr, "rendered frame %zu/%zu\r", n + 1, frames.size());
   }

@@ -11,12 +11,12 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/synth/from_cloud.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 #include "forsense3d/synth/scene.hpp"
 #include "forsense3d/synth/suite.hpp"
-#include "forsense3d/synth/from_cloud.hpp"
-#include "forsense3d/io/capture.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -51,8 +51,9 @@ int RunFromCloud(const SynthOptions& opt) {
     return 2;
   }
   if (opt.stem_base.size() != 3) {
-    PrintError("synth: --from-cloud needs --stem-base X,Y,Z (where the stem meets the ground, in "
-               "the cloud's coordinates)");
+    PrintError(
+        "synth: --from-cloud needs --stem-base X,Y,Z (where the stem meets the ground, in "
+        "the cloud's coordinates)");
     return 2;
   }
   synth::CloudCaptureSpec spec;
@@ -69,14 +70,16 @@ int RunFromCloud(const SynthOptions& opt) {
   if (opt.seed >= 0) spec.seed = static_cast<uint64_t>(opt.seed);
   if (opt.azimuth_count > 0) {
     spec.azimuths_deg.clear();
-    for (int i = 0; i < opt.azimuth_count; ++i) spec.azimuths_deg.push_back(360.0 * i / opt.azimuth_count);
+    for (int i = 0; i < opt.azimuth_count; ++i)
+      spec.azimuths_deg.push_back(360.0 * i / opt.azimuth_count);
   } else if (!opt.azimuths.empty()) {
     spec.azimuths_deg = opt.azimuths;
   }
   const auto start = std::chrono::steady_clock::now();
   try {
     synth::WriteCloudCapture(spec, opt.out, opt.overwrite, [](int done, int total) {
-      if (total > 1) std::fprintf(stderr, "rendering frame %d/%d\r%s", done, total, done == total ? "\n" : "");
+      if (total > 1)
+        std::fprintf(stderr, "rendering frame %d/%d\r%s", done, total, done == total ? "\n" : "");
     });
   } catch (const CaptureError& e) {
     PrintError(e.what());
@@ -86,8 +89,12 @@ int RunFromCloud(const SynthOptions& opt) {
     return 2;
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("wrote %s: %zu frame(s) of %s from %s in %.1f s\n", opt.out.c_str(),
-              spec.azimuths_deg.size(), spec.sensor.c_str(), spec.cloud_path.c_str(), s);
+  std::printf("wrote %s: %zu frame(s) of %s from %s in %.1f s\n",
+              opt.out.c_str(),
+              spec.azimuths_deg.size(),
+              spec.sensor.c_str(),
+              spec.cloud_path.c_str(),
+              s);
   return 0;
 }
 
@@ -209,22 +216,28 @@ void AddSynthCommand(CLI::App& app) {
                 opt->suite,
                 "Write a comparison suite: DIR/suite-NNN, one random tree and camera pose each "
                 "(D455 848x480, iPhone, D455 1280x720 in turn; 1-5 m; tilts up to --max-tilt)");
-  cmd->add_option("--from-cloud", opt->cloud,
+  cmd->add_option("--from-cloud",
+                  opt->cloud,
                   "Render a real point cloud (.las, .pcd, .ply, .xyz/.txt) into a virtual camera");
-  cmd->add_option("--stem-base", opt->stem_base, "--from-cloud: X,Y,Z where the stem meets the ground")
+  cmd->add_option(
+         "--stem-base", opt->stem_base, "--from-cloud: X,Y,Z where the stem meets the ground")
       ->delimiter(',')
       ->expected(3);
-  cmd->add_option("--sensor", opt->sensor, "--from-cloud: d455-848x480 (default), d455-1280x720, iphone-lidar");
+  cmd->add_option(
+      "--sensor", opt->sensor, "--from-cloud: d455-848x480 (default), d455-1280x720, iphone-lidar");
   cmd->add_flag("--landscape", opt->landscape, "--from-cloud: hold the camera in landscape");
   cmd->add_option("--distance", opt->distance_m, "--from-cloud: camera to the stem, m (default 2)");
-  cmd->add_option("--height", opt->height_m, "--from-cloud: camera above the stem base, m (default 1.4)");
+  cmd->add_option(
+      "--height", opt->height_m, "--from-cloud: camera above the stem base, m (default 1.4)");
   cmd->add_option("--azimuths", opt->azimuths, "--from-cloud: azimuths in degrees, one frame each")
       ->delimiter(',');
-  cmd->add_option("--azimuth-count", opt->azimuth_count,
+  cmd->add_option("--azimuth-count",
+                  opt->azimuth_count,
                   "--from-cloud: N frames at evenly spaced azimuths around the stem");
   cmd->add_option("--pitch", opt->pitch_deg, "--from-cloud: camera pitch, degrees (up positive)");
   cmd->add_option("--roll", opt->roll_deg, "--from-cloud: camera roll, degrees");
-  cmd->add_option("--reference", opt->reference,
+  cmd->add_option("--reference",
+                  opt->reference,
                   "--from-cloud: QSM cylinder file (TreeQSM .txt or rTwig .csv) for truth.json");
   cmd->add_flag("--no-ground", opt->no_ground, "--from-cloud: do not add a ground plane");
   cmd->add_option("--count", opt->count, "--suite: number of captures (default 60)")

@@ -1,5 +1,13 @@
 #include "forsense3d/synth/from_cloud.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
 #include "forsense3d/core/random.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/point_cloud.hpp"
@@ -7,15 +15,6 @@
 #include "forsense3d/synth/noise.hpp"
 #include "forsense3d/synth/raycast.hpp"
 #include "forsense3d/synth/sensors.hpp"
-
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <limits>
-#include <sstream>
 
 namespace forsense3d::synth {
 namespace {
@@ -77,7 +76,8 @@ StemReference ReadQsmReference(const std::string& path, double base_z) {
     std::vector<double> v(f.size());
     for (size_t i = 0; i < f.size(); ++i)
       if (!Number(f[i], &v[i]))
-        throw CaptureError(path, "line " + std::to_string(n) + ": \"" + f[i] + "\" is not a number");
+        throw CaptureError(path,
+                           "line " + std::to_string(n) + ": \"" + f[i] + "\" is not a number");
     if (!header.empty()) {
       auto col = [&](const char* name) -> double {
         for (size_t i = 0; i < header.size() && i < v.size(); ++i)
@@ -92,8 +92,8 @@ StemReference ReadQsmReference(const std::string& path, double base_z) {
     } else {
       // TreeQSM: radius length start(3) axis(3) parent extension added UnmodRadius branch ...
       if (v.size() < 13)
-        throw CaptureError(path, "line " + std::to_string(n) +
-                                     ": a TreeQSM cylinder needs at least 13 columns");
+        throw CaptureError(
+            path, "line " + std::to_string(n) + ": a TreeQSM cylinder needs at least 13 columns");
       if (v[12] != 1.0) continue;
       const Eigen::Vector3d start(v[2], v[3], v[4]), axis(v[5], v[6], v[7]);
       stem.push_back({start, start + v[1] * axis.normalized(), v[0]});
@@ -107,20 +107,23 @@ StemReference ReadQsmReference(const std::string& path, double base_z) {
   return ref;
 }
 
-CloudFrame RenderCloudFrame(const SplatCloud& splats, const CloudCaptureSpec& spec,
-                            double azimuth_deg, int index) {
+CloudFrame RenderCloudFrame(const SplatCloud& splats,
+                            const CloudCaptureSpec& spec,
+                            double azimuth_deg,
+                            int index) {
   const SensorPreset& sensor = SensorByName(spec.sensor);
   const NoiseSpec noise = ResolveNoise(spec.noise, sensor);
   const double max_depth = noise.max_range_m > 0.0 ? noise.max_range_m * 1.2 + 1.0 : 30.0;
   const double az = azimuth_deg * M_PI / 180.0;
   const Eigen::Vector3d position =
-      spec.stem_base_m +
-      Eigen::Vector3d(spec.distance_m * std::cos(az), spec.distance_m * std::sin(az), spec.height_m);
+      spec.stem_base_m + Eigen::Vector3d(spec.distance_m * std::cos(az),
+                                         spec.distance_m * std::sin(az),
+                                         spec.height_m);
   CloudFrame f;
-  f.pose = CameraPose::FromAngles(position, azimuth_deg + 180.0, spec.pitch_deg,
-                                  spec.roll_deg + (spec.portrait ? 90.0 : 0.0));
-  f.exact = RenderSplats(splats, f.pose, sensor.depth, max_depth,
-                         spec.add_ground ? spec.stem_base_m.z() : kNan);
+  f.pose = CameraPose::FromAngles(
+      position, azimuth_deg + 180.0, spec.pitch_deg, spec.roll_deg + (spec.portrait ? 90.0 : 0.0));
+  f.exact = RenderSplats(
+      splats, f.pose, sensor.depth, max_depth, spec.add_ground ? spec.stem_base_m.z() : kNan);
   Random rng = Random::Derived(spec.seed, 0x7000u + static_cast<uint64_t>(index));
   f.depth = ApplySensorNoise(f.exact.depth, sensor.depth, noise, rng);
   f.gravity_in_camera = f.pose.GravityInCamera();
@@ -154,7 +157,9 @@ void CloudCaptureSpec::Check() const {
   splat.Check();
 }
 
-void WriteCloudCapture(const CloudCaptureSpec& spec, const std::string& dir, bool overwrite,
+void WriteCloudCapture(const CloudCaptureSpec& spec,
+                       const std::string& dir,
+                       bool overwrite,
                        const std::function<void(int, int)>& progress) {
   spec.Check();
   const PointCloudData cloud = ReadPointCloud(spec.cloud_path);
@@ -186,7 +191,8 @@ void WriteCloudCapture(const CloudCaptureSpec& spec, const std::string& dir, boo
   truth.trees.push_back(t);
   const int n = static_cast<int>(spec.azimuths_deg.size());
   for (int i = 0; i < n; ++i) {
-    const CloudFrame f = RenderCloudFrame(splats, spec, spec.azimuths_deg[static_cast<size_t>(i)], i);
+    const CloudFrame f =
+        RenderCloudFrame(splats, spec, spec.azimuths_deg[static_cast<size_t>(i)], i);
     const RenderedFrame& exact = f.exact;
     const DepthImage& depth = f.depth;
     const CameraPose& pose = f.pose;

@@ -5,7 +5,6 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -32,8 +31,8 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
   cloud->reserve(pts.size());
   for (const Eigen::Vector3d& q : pts) {
     const Eigen::Vector3d r = q - origin;
-    cloud->push_back(pcl::PointXYZ(static_cast<float>(r.x()), static_cast<float>(r.y()),
-                                   static_cast<float>(r.z())));
+    cloud->push_back(pcl::PointXYZ(
+        static_cast<float>(r.x()), static_cast<float>(r.y()), static_cast<float>(r.z())));
   }
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(cloud);
@@ -74,8 +73,11 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
   return out;
 }
 
-RenderedFrame RenderSplats(const SplatCloud& s, const CameraPose& pose, const Intrinsics& k,
-                           double max_depth_m, double ground_height_m) {
+RenderedFrame RenderSplats(const SplatCloud& s,
+                           const CameraPose& pose,
+                           const Intrinsics& k,
+                           double max_depth_m,
+                           double ground_height_m) {
   k.Check();
   const int w = k.width_px, h = k.height_px;
   RenderedFrame out;
@@ -98,7 +100,8 @@ RenderedFrame RenderSplats(const SplatCloud& s, const CameraPose& pose, const In
       if (!(c.z() - r > 0.01) || c.z() > max_depth_m) continue;
       const Eigen::Vector3d n = camera_from_world * s.normals[i];
       // Pixels the disc can cover: its bounding sphere's projection.
-      const double reach_u = k.fx_px * r / (c.z() - r) + 1.0, reach_v = k.fy_px * r / (c.z() - r) + 1.0;
+      const double reach_u = k.fx_px * r / (c.z() - r) + 1.0,
+                   reach_v = k.fy_px * r / (c.z() - r) + 1.0;
       const double uc = k.fx_px * c.x() / c.z() + k.cx_px, vc = k.fy_px * c.y() / c.z() + k.cy_px;
       const int u0 = std::max(0, static_cast<int>(std::floor(uc - reach_u)));
       const int u1 = std::min(w - 1, static_cast<int>(std::ceil(uc + reach_u)));
@@ -121,8 +124,10 @@ RenderedFrame RenderSplats(const SplatCloud& s, const CameraPose& pose, const In
               // Neighbouring discs of one surface differ in depth by about their spacing times
               // the tangent of the incidence angle: at grazing incidence (ground) by more.
               const double cos_i = std::abs(nd) / d.norm();
-              const double tan_i = std::sqrt(std::max(0.0, 1.0 - cos_i * cos_i)) / std::max(cos_i, 1e-3);
-              tol[px] = static_cast<float>(std::max(std::clamp(r * tan_i, 0.5 * r, 3.0 * r), 0.005));
+              const double tan_i =
+                  std::sqrt(std::max(0.0, 1.0 - cos_i * cos_i)) / std::max(cos_i, 1e-3);
+              tol[px] =
+                  static_cast<float>(std::max(std::clamp(r * tan_i, 0.5 * r, 3.0 * r), 0.005));
             }
           } else if (t <= zbuf[px] + tol[px]) {
             const double wgt = 1.0 - q + 1e-6;

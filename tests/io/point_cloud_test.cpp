@@ -1,15 +1,14 @@
 #include "forsense3d/io/point_cloud.hpp"
 
-#include "forsense3d/core/random.hpp"
-#include "forsense3d/io/capture.hpp"
-
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+
+#include "../test_util.hpp"
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/io/capture.hpp"
 
 namespace forsense3d {
 namespace {

@@ -206,8 +206,7 @@ TEST(MeasureFrame2d, PresetsShowTheLevelCameraAssumption) {
     const synth::CaptureSynthesizer synth(
         synth::ParseSceneJson(synth::ScenePresetByName("pitched-down-camera").json));
     const synth::SyntheticFrame f = synth.RenderFrame(0);
-    const Method2dResult m =
-        MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+    const Method2dResult m = MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
     ASSERT_EQ(m.status, MeasureStatus::kOk);
     const Row2d& r = m.sections[1].row;
     EXPECT_LT(HeightAtPixel(synth, f, m.view, r.row, r.midpoint_col), 1.4 - 0.4);

@@ -1,13 +1,13 @@
 #include "forsense3d/measure/section.hpp"
 
-#include "forsense3d/measure/orientation.hpp"
-#include "synthetic_frame.hpp"
-
-#include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
+
+#include "forsense3d/measure/orientation.hpp"
+#include "synthetic_frame.hpp"
 
 namespace forsense3d {
 namespace {
@@ -61,8 +61,9 @@ TEST(MeasureSection, ExplainsTheChordOfAnUprightCylinder) {
   // p~ close to the ray model's mean arc depth, N_BH to the angular width f * 2T.
   const double t = 0.15 / std::sqrt(4.0 - 0.0225);
   EXPECT_NEAR(r.chord_width_px, 425.0 * 2.0 * t, 0.5);
-  EXPECT_NEAR(r.mean_chord_depth_cm, MeanArcDepth(30.0, 200.0 * (1.0 - 0.0225 / 4.0),
-                                                  ChordModel::kRayExact), 0.3);
+  EXPECT_NEAR(r.mean_chord_depth_cm,
+              MeanArcDepth(30.0, 200.0 * (1.0 - 0.0225 / 4.0), ChordModel::kRayExact),
+              0.3);
   EXPECT_LT(r.initial_diameter_cm, r.diameter_cm);  // d~ underestimates (Eq. 23)
   EXPECT_NEAR(r.centre_distance_m, 2.0, 0.005);
   EXPECT_NEAR(100.0 * r.circle.diameter_m, 30.0, 0.05);

@@ -4,10 +4,9 @@
 
 #include <cmath>
 
+#include "../test_util.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
-
-#include "../test_util.hpp"
 
 namespace forsense3d {
 namespace {

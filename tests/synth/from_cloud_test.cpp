@@ -1,17 +1,16 @@
 #include "forsense3d/synth/from_cloud.hpp"
 
-#include "forsense3d/io/capture.hpp"
-#include "forsense3d/io/point_cloud.hpp"
-#include "forsense3d/io/truth.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+
+#include "../test_util.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/point_cloud.hpp"
+#include "forsense3d/io/truth.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
 
 namespace forsense3d::synth {
 namespace {

@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include "forsense3d/synth/presets.hpp"
-
 #include <string>
+
+#include "forsense3d/synth/presets.hpp"
 
 namespace forsense3d::synth {
 namespace {
@@ -84,7 +84,6 @@ TEST(SceneCheck, AcceptsTheDefaultsWithOneStem) {
   s.walk.fps = 0.0;
   EXPECT_THROW(s.Check(), std::invalid_argument);
 }
-
 
 TEST(SceneToJson, EveryFieldSurvivesTheRoundTrip) {
   Scene s;

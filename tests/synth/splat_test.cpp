@@ -1,12 +1,11 @@
 #include "forsense3d/synth/splat.hpp"
 
-#include "forsense3d/synth/generate.hpp"
-
-#include "../measure/synthetic_frame.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "../measure/synthetic_frame.hpp"
+#include "forsense3d/synth/generate.hpp"
 
 namespace forsense3d::synth {
 namespace {
@@ -56,16 +55,16 @@ TEST(RenderSplats, DenseCylinderCloudMatchesTheAnalyticRender) {
       };
       // Stem pixels away from the silhouette (and below the cloud's top at 3 m).
       if (!(stem(0, 0) && stem(-1, 0) && stem(1, 0) && stem(0, -1) && stem(0, 1))) continue;
-      const Eigen::Vector3d p = synth.Pose(0).position_m +
-                                synth.Pose(0).world_from_camera *
-                                    (PixelRay(synth.intrinsics(), u, v) * exact.exact.depth.at(u, v));
+      const Eigen::Vector3d p = synth.Pose(0).position_m + synth.Pose(0).world_from_camera *
+                                                               (PixelRay(synth.intrinsics(), u, v) *
+                                                                exact.exact.depth.at(u, v));
       if (p.z() > 2.95) continue;
       ++stem_pixels;
       if (r.kind[i] != static_cast<uint8_t>(HitKind::kStem)) continue;
       ++covered;
       ++compared;
-      worst = std::max(worst, std::abs(static_cast<double>(r.depth.depth_m[i]) -
-                                       exact.exact.depth.depth_m[i]));
+      worst = std::max(
+          worst, std::abs(static_cast<double>(r.depth.depth_m[i]) - exact.exact.depth.depth_m[i]));
     }
   ASSERT_GT(stem_pixels, 10000);
   EXPECT_GT(covered, 0.999 * stem_pixels);  // no holes show through

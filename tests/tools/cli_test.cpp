@@ -272,7 +272,8 @@ TEST(InfoOnClouds, DescribesAPointCloudFile) {
   EXPECT_NE(r.out.find("points         3"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0.500 .. 3.000 m"), std::string::npos) << r.out;
   std::ofstream(tmp / "tree.laz") << "x";
-  ExpectOneErrorLine(RunCli("info '" + (tmp / "tree.laz") + "'", tmp), "tree.laz",
+  ExpectOneErrorLine(RunCli("info '" + (tmp / "tree.laz") + "'", tmp),
+                     "tree.laz",
                      "LAZ (compressed LAS) is not supported");
 }
 

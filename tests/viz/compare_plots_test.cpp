@@ -1,16 +1,15 @@
 #include "forsense3d/viz/compare_plots.hpp"
 
-#include "forsense3d/core/random.hpp"
-#include "forsense3d/viz/headless.hpp"
-
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "../test_util.hpp"
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/viz/headless.hpp"
 
 namespace forsense3d::viz {
 namespace {

@@ -1,16 +1,15 @@
 #include "forsense3d/viz/frame_pictures.hpp"
 
-#include "forsense3d/synth/generate.hpp"
-#include "forsense3d/viz/headless.hpp"
-
-#include "../measure/synthetic_frame.hpp"
-#include "../test_util.hpp"
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include <filesystem>
+#include "../measure/synthetic_frame.hpp"
+#include "../test_util.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/viz/headless.hpp"
 
 namespace forsense3d::viz {
 namespace {
@@ -67,8 +66,12 @@ class FramePictures : public ::testing::Test {
 TEST_F(FramePictures, WritesEveryPicture) {
   ASSERT_EQ(m3_.status, MeasureStatus::kOk);
   const FramePicturesResult r = WriteFramePictures(view_, tmp_ / "pics");
-  for (const char* f : {"scene_3d.png", "arc_0.3m.png", "arc_1.4m.png", "arc_2.7m.png",
-                        "masks.png", "overlay_2d.png"})
+  for (const char* f : {"scene_3d.png",
+                        "arc_0.3m.png",
+                        "arc_1.4m.png",
+                        "arc_2.7m.png",
+                        "masks.png",
+                        "overlay_2d.png"})
     EXPECT_TRUE(std::filesystem::exists(tmp_ / (std::string("pics/") + f))) << f;
   EXPECT_EQ(r.files.size(), 6u);
   EXPECT_TRUE(r.skipped.empty());
@@ -92,13 +95,17 @@ TEST_F(FramePictures, SceneShowsTheTrunkWhereItIsAndTheGroundPatchBelow) {
             0.4);
   // Away from the stem, left and right of it, no trunk colour.
   for (double dx : {-250.0, 250.0})
-    EXPECT_LT(Share(img, c + Eigen::Vector2d(dx, 0), 12,
+    EXPECT_LT(Share(img,
+                    c + Eigen::Vector2d(dx, 0),
+                    12,
                     [](const cv::Vec3b& p) { return Near(p, Palette::kTrunk, 40); }),
               0.05);
   // The ground patch lies below the stem's middle in the picture, and looks green there.
   const Eigen::Vector2d& g = anchors.ground_patch_centre_px;
   EXPECT_GT(g.y(), c.y() + 50);
-  EXPECT_GT(Share(img, g + Eigen::Vector2d(0, 40), 12,
+  EXPECT_GT(Share(img,
+                  g + Eigen::Vector2d(0, 40),
+                  12,
                   [](const cv::Vec3b& p) { return p[1] > p[2] + 15 && p[1] > p[0] + 10; }),
             0.5);
 }
@@ -116,8 +123,8 @@ TEST_F(FramePictures, OverlayCentreLineLiesOnTheStem) {
       if (!Near(img.at<cv::Vec3b>(y, x), Palette::kCentreLine, 0)) continue;
       ++yellow;
       const Eigen::Vector2d uv = m2_.view.ImagePoint(y / scale, x / scale);
-      const size_t i = static_cast<size_t>(uv.y()) * frame_.exact.depth.width_px +
-                       static_cast<size_t>(uv.x());
+      const size_t i =
+          static_cast<size_t>(uv.y()) * frame_.exact.depth.width_px + static_cast<size_t>(uv.x());
       on_stem += frame_.exact.kind[i] == static_cast<uint8_t>(synth::HitKind::kStem);
     }
   EXPECT_GT(yellow, 200);

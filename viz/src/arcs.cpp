@@ -1,8 +1,5 @@
 // arc_<height>.png: one section's arc before and after the rotation with the chord + LUT circle
 // and the circle fit (seed 001, Fig. 6), and the radial residuals (VTK charts, offscreen).
-#include "forsense3d/viz/frame_pictures.hpp"
-#include "vtk_util.hpp"
-
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartMatrix.h>
@@ -23,10 +20,14 @@
 #include <cmath>
 #include <cstdio>
 
+#include "forsense3d/viz/frame_pictures.hpp"
+#include "vtk_util.hpp"
+
 namespace forsense3d::viz {
 namespace {
 
-vtkSmartPointer<vtkTable> Table(const char* x_name, const char* y_name,
+vtkSmartPointer<vtkTable> Table(const char* x_name,
+                                const char* y_name,
                                 const std::vector<Eigen::Vector2d>& xy) {
   auto t = vtkSmartPointer<vtkTable>::New();
   vtkNew<vtkFloatArray> x, y;
@@ -42,8 +43,12 @@ vtkSmartPointer<vtkTable> Table(const char* x_name, const char* y_name,
   return t;
 }
 
-void AddSeries(vtkChartXY* chart, int type, const std::vector<Eigen::Vector2d>& xy,
-               const std::string& label, const unsigned char rgb[3], float width) {
+void AddSeries(vtkChartXY* chart,
+               int type,
+               const std::vector<Eigen::Vector2d>& xy,
+               const std::string& label,
+               const unsigned char rgb[3],
+               float width) {
   if (xy.empty()) return;
   vtkPlot* p = chart->AddPlot(type);
   p->SetInputData(Table("x", label.c_str(), xy), 0, 1);
@@ -80,7 +85,9 @@ constexpr unsigned char kFit[3] = {40, 70, 230};
 
 }  // namespace
 
-bool WriteArcPng(const SectionResult& s, const std::string& title, const std::string& path,
+bool WriteArcPng(const SectionResult& s,
+                 const std::string& title,
+                 const std::string& path,
                  const FramePicturesParams& params) {
   if (s.arc_points_m.empty()) return false;
   vtkNew<vtkContextView> view;
@@ -103,13 +110,21 @@ bool WriteArcPng(const SectionResult& s, const std::string& title, const std::st
   AddSeries(arc, vtkChart::POINTS, turned, "arc after rotation", kArc, 2.0f);
   if (s.diameter_cm > 0.0 && s.centre_distance_m > 0.0) {
     std::snprintf(label, sizeof(label), "chord+LUT %.1f cm", s.diameter_cm);
-    AddSeries(arc, vtkChart::LINE, Circle({0.0, s.centre_distance_m}, 0.005 * s.diameter_cm, 100),
-              label, kChord, 2.0f);
+    AddSeries(arc,
+              vtkChart::LINE,
+              Circle({0.0, s.centre_distance_m}, 0.005 * s.diameter_cm, 100),
+              label,
+              kChord,
+              2.0f);
   }
   if (s.circle.converged) {
     std::snprintf(label, sizeof(label), "circle fit %.1f cm", 100.0 * s.circle.diameter_m);
-    AddSeries(arc, vtkChart::LINE, Circle(s.circle.centre, 0.5 * s.circle.diameter_m, 100), label,
-              kFit, 2.0f);
+    AddSeries(arc,
+              vtkChart::LINE,
+              Circle(s.circle.centre, 0.5 * s.circle.diameter_m, 100),
+              label,
+              kFit,
+              2.0f);
   }
   // Equal spans on both axes, around the arc.
   double x0 = 1e9, x1 = -1e9, z0 = 1e9, z1 = -1e9;
@@ -141,9 +156,14 @@ bool WriteArcPng(const SectionResult& s, const std::string& title, const std::st
     double a0 = 1e9, a1 = -1e9;
     for (const auto& q : r) a0 = std::min(a0, q.x()), a1 = std::max(a1, q.x());
     AddSeries(res, vtkChart::LINE, {{a0, 0.0}, {a1, 0.0}}, "circle", kFit, 1.5f);
-    std::snprintf(label, sizeof(label), "residuals: rms %.1f mm, coverage %.0f deg",
-                  1000.0 * s.circle.rms_m, s.circle.arc_coverage_deg);
-    Titles(res, label, "angle around the fitted centre, 0 = facing the camera (deg)",
+    std::snprintf(label,
+                  sizeof(label),
+                  "residuals: rms %.1f mm, coverage %.0f deg",
+                  1000.0 * s.circle.rms_m,
+                  s.circle.arc_coverage_deg);
+    Titles(res,
+           label,
+           "angle around the fitted centre, 0 = facing the camera (deg)",
            "radial residual (mm)");
   } else {
     Titles(res, "no circle fit", "angle (deg)", "radial residual (mm)");

@@ -1,7 +1,5 @@
 #include "forsense3d/viz/compare_plots.hpp"
 
-#include "vtk_util.hpp"
-
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
@@ -27,6 +25,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "vtk_util.hpp"
+
 namespace forsense3d::viz {
 namespace {
 
@@ -40,8 +40,13 @@ const unsigned char* MethodColour(const std::string& method) {
   return method == "2d" ? kMethodColour[0] : kMethodColour[1];
 }
 
-vtkPlot* AddSeries(vtkChartXY* chart, bool points, const Points& xy, const std::string& label,
-                   const unsigned char rgb[3], float width, bool in_legend = true) {
+vtkPlot* AddSeries(vtkChartXY* chart,
+                   bool points,
+                   const Points& xy,
+                   const std::string& label,
+                   const unsigned char rgb[3],
+                   float width,
+                   bool in_legend = true) {
   auto t = vtkSmartPointer<vtkTable>::New();
   vtkNew<vtkDoubleArray> x, y;
   x->SetName("x");
@@ -69,7 +74,9 @@ vtkPlot* AddSeries(vtkChartXY* chart, bool points, const Points& xy, const std::
 struct Chart {
   vtkNew<vtkContextView> view;
   vtkNew<vtkChartXY> chart;
-  Chart(const ComparePlotsParams& p, const std::string& title, const std::string& x,
+  Chart(const ComparePlotsParams& p,
+        const std::string& title,
+        const std::string& x,
         const std::string& y) {
     view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
     view->GetRenderWindow()->SetOffScreenRendering(1);
@@ -138,7 +145,8 @@ void ComparePlotsParams::Check() const {
     throw std::invalid_argument("ComparePlotsParams: plots must be at least 200 x 150 px");
 }
 
-ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir,
+ComparePlotsResult WriteComparePlots(const Comparison& c,
+                                     const std::string& dir,
                                      const ComparePlotsParams& params) {
   params.Check();
   const auto start = std::chrono::steady_clock::now();
@@ -177,7 +185,8 @@ ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir
         AddSeries(ch.chart, false, {{a, 0.95 * a}, {b, 0.95 * b}}, "-5%", kLight, 1.5f, false);
       }
       for (const auto& [m, p] : pairs)
-        AddSeries(ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
+        AddSeries(
+            ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
       // The estimates may run far off; keep the truth range readable, clip the rest.
       ch.Range(a, b, a - (b - a) * 0.25, b + (b - a) * 0.25);
       const std::string name = diameter ? "scatter_" + FileTag(q) + ".png" : "straightness.png";
@@ -187,8 +196,7 @@ ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir
     // Bland-Altman: difference against mean, with each method's bias and 1.96 SD limits.
     {
       const std::string title = Label(q) + ": Bland-Altman, frame level";
-      Chart ch(params, title, "mean of estimate and truth" + unit,
-               "estimate - truth" + unit);
+      Chart ch(params, title, "mean of estimate and truth" + unit, "estimate - truth" + unit);
       double x0 = 1e9, x1 = -1e9;
       std::map<std::string, Points> ba;
       for (const auto& [m, p] : pairs)
@@ -203,14 +211,25 @@ ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir
         for (const auto& [_, d] : p) ss += (d - mean) * (d - mean);
         const double sd = p.size() > 1 ? std::sqrt(ss / static_cast<double>(p.size() - 1)) : 0.0;
         char label[96];
-        std::snprintf(label, sizeof(label), "%s bias %+.2f, limits +/-%.2f", m.c_str(), mean,
-                      1.96 * sd);
-        AddSeries(ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
+        std::snprintf(
+            label, sizeof(label), "%s bias %+.2f, limits +/-%.2f", m.c_str(), mean, 1.96 * sd);
+        AddSeries(
+            ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
         AddSeries(ch.chart, false, {{x0, mean}, {x1, mean}}, label, MethodColour(m), 2.0f);
-        AddSeries(ch.chart, false, {{x0, mean + 1.96 * sd}, {x1, mean + 1.96 * sd}}, "",
-                  MethodColour(m), 1.0f, false);
-        AddSeries(ch.chart, false, {{x0, mean - 1.96 * sd}, {x1, mean - 1.96 * sd}}, "",
-                  MethodColour(m), 1.0f, false);
+        AddSeries(ch.chart,
+                  false,
+                  {{x0, mean + 1.96 * sd}, {x1, mean + 1.96 * sd}},
+                  "",
+                  MethodColour(m),
+                  1.0f,
+                  false);
+        AddSeries(ch.chart,
+                  false,
+                  {{x0, mean - 1.96 * sd}, {x1, mean - 1.96 * sd}},
+                  "",
+                  MethodColour(m),
+                  1.0f,
+                  false);
       }
       ch.Write(file("bland_altman_" + FileTag(q) + ".png"));
       out.plots.push_back({file("bland_altman_" + FileTag(q) + ".png"), title, n});
@@ -226,10 +245,12 @@ ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir
               .push_back(v.estimate - v.truth);
       std::vector<std::string> bins;
       for (const auto& [b, _] : errors) bins.push_back(b);
-      std::sort(bins.begin(), bins.end(),
-                [](const std::string& a, const std::string& b) { return BinKey(a) < BinKey(b); });
+      std::sort(bins.begin(), bins.end(), [](const std::string& a, const std::string& b) {
+        return BinKey(a) < BinKey(b);
+      });
       const std::string title = Label(q) + ": error per " + group + " bin, frame level";
-      Chart ch(params, title,
+      Chart ch(params,
+               title,
                std::string(group) == "distance" ? "distance from the stem axis (m)"
                                                 : "camera tilt from level (deg)",
                "estimate - truth (cm)");
@@ -241,9 +262,10 @@ ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir
         size_t j = 0;
         for (const std::string& m : methods) {
           const auto it = errors[bins[i]].find(m);
-          const double x = static_cast<double>(i) +
-                           (static_cast<double>(j) - 0.5 * static_cast<double>(methods.size() - 1)) *
-                               2.2 * width;
+          const double x =
+              static_cast<double>(i) +
+              (static_cast<double>(j) - 0.5 * static_cast<double>(methods.size() - 1)) * 2.2 *
+                  width;
           ++j;
           if (it == errors[bins[i]].end() || it->second.empty()) continue;
           const std::vector<double>& e = it->second;
@@ -260,9 +282,14 @@ ComparePlotsResult WriteComparePlots(const Comparison& c, const std::string& dir
           y0 = std::min(y0, w_lo), y1 = std::max(y1, w_hi);
           const unsigned char* col = MethodColour(m);
           const bool first = in_legend.insert(m).second;
-          AddSeries(ch.chart, false,
-                    {{x - width, q1}, {x + width, q1}, {x + width, q3}, {x - width, q3}, {x - width, q1}},
-                    m, col, 2.0f, first);
+          AddSeries(
+              ch.chart,
+              false,
+              {{x - width, q1}, {x + width, q1}, {x + width, q3}, {x - width, q3}, {x - width, q1}},
+              m,
+              col,
+              2.0f,
+              first);
           AddSeries(ch.chart, false, {{x - width, q2}, {x + width, q2}}, "", col, 3.0f, false);
           AddSeries(ch.chart, false, {{x, q3}, {x, w_hi}}, "", col, 1.5f, false);
           AddSeries(ch.chart, false, {{x, q1}, {x, w_lo}}, "", col, 1.5f, false);

@@ -13,7 +13,8 @@ void FramePicturesParams::Check() const {
     throw std::invalid_argument("FramePicturesParams: ground_patch_m must be positive");
 }
 
-FramePicturesResult WriteFramePictures(const FrameView& view, const std::string& dir,
+FramePicturesResult WriteFramePictures(const FrameView& view,
+                                       const std::string& dir,
                                        const FramePicturesParams& params) {
   params.Check();
   const auto start = std::chrono::steady_clock::now();
@@ -29,12 +30,16 @@ FramePicturesResult WriteFramePictures(const FrameView& view, const std::string&
     for (size_t i = 0; i < 3; ++i) {
       const SectionResult& s = view.measurement_3d->sections[i];
       char title[64];
-      std::snprintf(title, sizeof(title), "frame %s, section at %.1f m", view.name.c_str(),
+      std::snprintf(title,
+                    sizeof(title),
+                    "frame %s, section at %.1f m",
+                    view.name.c_str(),
                     s.height_m > 0 ? s.height_m : kSectionHeightsM[i]);
       if (WriteArcPng(s, title, file(names[i]), params))
         out.files.push_back(file(names[i]));
       else
-        out.skipped.push_back(std::string(names[i]) + ": no arc points (" + ToString(s.status) + ")");
+        out.skipped.push_back(std::string(names[i]) + ": no arc points (" + ToString(s.status) +
+                              ")");
     }
     WriteMasksPng(*view.depth, *view.measurement_3d, file("masks.png"));
     out.files.push_back(file("masks.png"));

@@ -1,17 +1,17 @@
 #include "forsense3d/viz/headless.hpp"
 
 #include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
-#include <spawn.h>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 extern char** environ;
 
@@ -34,7 +34,8 @@ std::string FindOnPath(const std::string& name) {
   size_t start = 0;
   while (start <= p.size()) {
     const size_t end = p.find(':', start);
-    const std::string dir = p.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string dir =
+        p.substr(start, end == std::string::npos ? std::string::npos : end - start);
     const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
     if (end == std::string::npos) break;
@@ -66,8 +67,8 @@ DisplayStatus Start() {
     const std::string display = ":" + std::to_string(n);
     std::string a0 = xvfb, a1 = display, a2 = "-screen", a3 = "0", a4 = "1920x1440x24",
                 a5 = "-nolisten", a6 = "tcp";
-    char* argv[] = {a0.data(), a1.data(), a2.data(), a3.data(), a4.data(), a5.data(), a6.data(),
-                    nullptr};
+    char* argv[] = {
+        a0.data(), a1.data(), a2.data(), a3.data(), a4.data(), a5.data(), a6.data(), nullptr};
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);

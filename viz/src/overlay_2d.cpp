@@ -1,16 +1,15 @@
 // overlay_2d.png (seed 000, Fig. 6: stem edges, centre line, straight line, the row of largest
 // deviation) and masks.png (seed 001, Fig. 1e-f: trunk and ground masks, seeds), with OpenCV.
-#include "forsense3d/io/atomic_write.hpp"
-#include "forsense3d/viz/frame_pictures.hpp"
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/viz/frame_pictures.hpp"
 
 namespace forsense3d::viz {
 namespace {
@@ -18,7 +17,9 @@ namespace {
 cv::Scalar Bgr(const unsigned char rgb[3]) { return cv::Scalar(rgb[2], rgb[1], rgb[0]); }
 
 /// Pictures of small depth images are enlarged by a whole factor so they can be read.
-int ScaleFor(int w, int h) { return std::max(1, static_cast<int>(std::ceil(900.0 / std::max(w, h)))); }
+int ScaleFor(int w, int h) {
+  return std::max(1, static_cast<int>(std::ceil(900.0 / std::max(w, h))));
+}
 
 void WritePng(const cv::Mat& bgr, const std::string& path) {
   std::vector<uchar> bytes;
@@ -35,8 +36,8 @@ size_t Index(const UprightView& view, int row, int col) {
 
 /// A colour-mapped depth picture (no data black), upright (the stem runs up the picture),
 /// enlarged by `scale`.
-cv::Mat DepthPicture(const DepthImage& d, const UprightView& view, int scale, float lo_m,
-                     float hi_m) {
+cv::Mat DepthPicture(
+    const DepthImage& d, const UprightView& view, int scale, float lo_m, float hi_m) {
   cv::Mat grey(view.rows(), view.cols(), CV_8UC1), valid(view.rows(), view.cols(), CV_8UC1);
   for (int r = 0; r < view.rows(); ++r)
     for (int c = 0; c < view.cols(); ++c) {
@@ -77,12 +78,18 @@ void WriteOverlay2dPng(const DepthImage& depth, const Method2dResult& m, const s
   const int thick = std::max(2, scale);
   // The searched columns and the rows taken as 0.3, 1.4 and 2.7 m.
   for (int c : {m.crop_first_col, m.crop_last_col})
-    cv::line(img, At(view, 0, c, scale), At(view, view.rows() - 1, c, scale),
-             cv::Scalar(160, 160, 160), 1);
+    cv::line(img,
+             At(view, 0, c, scale),
+             At(view, view.rows() - 1, c, scale),
+             cv::Scalar(160, 160, 160),
+             1);
   for (const Section2d& s : m.sections)
     if (s.row.row >= 0 && s.row.row < view.rows())
-      cv::line(img, At(view, s.row.row, m.crop_first_col, scale),
-               At(view, s.row.row, m.crop_last_col, scale), cv::Scalar(255, 255, 0), 1);
+      cv::line(img,
+               At(view, s.row.row, m.crop_first_col, scale),
+               At(view, s.row.row, m.crop_last_col, scale),
+               cv::Scalar(255, 255, 0),
+               1);
   // Stem edges.
   const cv::Scalar edge = Bgr(Palette::kEdges);
   for (const Eigen::Vector3i& e : m.edge_rows) {
@@ -97,11 +104,17 @@ void WriteOverlay2dPng(const DepthImage& depth, const Method2dResult& m, const s
   // The straight line between the end midpoints and the centre line.
   const Section2d &bottom = m.sections[0], &top = m.sections[2];
   if (m.straightness_status == MeasureStatus::kOk) {
-    cv::line(img, At(view, bottom.row.row, bottom.row.midpoint_col, scale),
-             At(view, top.row.row, top.row.midpoint_col, scale), Bgr(Palette::kStraight), thick);
+    cv::line(img,
+             At(view, bottom.row.row, bottom.row.midpoint_col, scale),
+             At(view, top.row.row, top.row.midpoint_col, scale),
+             Bgr(Palette::kStraight),
+             thick);
     if (m.md_row >= 0)
-      cv::line(img, At(view, m.md_row, m.crop_first_col, scale),
-               At(view, m.md_row, m.crop_last_col, scale), Bgr(Palette::kMaxDeviation), thick);
+      cv::line(img,
+               At(view, m.md_row, m.crop_first_col, scale),
+               At(view, m.md_row, m.crop_last_col, scale),
+               Bgr(Palette::kMaxDeviation),
+               thick);
   }
   std::vector<cv::Point> line;
   for (const Eigen::Vector2d& c : m.centre_line) line.push_back(At(view, c.x(), c.y(), scale));
@@ -114,15 +127,19 @@ void WriteOverlay2dPng(const DepthImage& depth, const Method2dResult& m, const s
   Text(img, s, n++);
   for (const Section2d& sec : m.sections) {
     if (sec.status == MeasureStatus::kOk)
-      std::snprintf(s, sizeof(s), "D%.1f: %.1f cm (row %d)", sec.height_m, sec.row.diameter_cm,
-                    sec.row.row);
+      std::snprintf(
+          s, sizeof(s), "D%.1f: %.1f cm (row %d)", sec.height_m, sec.row.diameter_cm, sec.row.row);
     else
       std::snprintf(s, sizeof(s), "D%.1f: %s", sec.height_m, ToString(sec.status));
     Text(img, s, n++);
   }
   if (m.straightness_status == MeasureStatus::kOk)
-    std::snprintf(s, sizeof(s), "straightness %.3f (MD %.1f cm, DMD %.1f cm)", m.straightness,
-                  100.0 * m.md_m, m.dmd_cm);
+    std::snprintf(s,
+                  sizeof(s),
+                  "straightness %.3f (MD %.1f cm, DMD %.1f cm)",
+                  m.straightness,
+                  100.0 * m.md_m,
+                  m.dmd_cm);
   else
     std::snprintf(s, sizeof(s), "straightness: %s", ToString(m.straightness_status));
   Text(img, s, n++);
@@ -145,7 +162,8 @@ void WriteMasksPng(const DepthImage& depth, const FrameMeasurement& m, const std
       } else if (ground && m.ground_region.mask.data[i]) {
         px = cv::Vec3b(Palette::kGround[2], Palette::kGround[1], Palette::kGround[0]);
       } else if (depth.depth_m[i] > 0.0f) {
-        const uchar g = static_cast<uchar>(std::clamp(200.0f - 15.0f * depth.depth_m[i], 40.0f, 200.0f));
+        const uchar g =
+            static_cast<uchar>(std::clamp(200.0f - 15.0f * depth.depth_m[i], 40.0f, 200.0f));
         px = cv::Vec3b(g, g, g);
       }
     }
@@ -163,10 +181,14 @@ void WriteMasksPng(const DepthImage& depth, const FrameMeasurement& m, const std
   };
   mark(m.trunk.seed.u_px, m.trunk.seed.v_px, cv::Scalar(0, 0, 255));
   mark(m.ground_region.seed.u_px, m.ground_region.seed.v_px, cv::Scalar(255, 0, 0));
-  if (m.orientation.c0_px.x() >= 0) mark(m.orientation.c0_px.x(), m.orientation.c0_px.y(), cv::Scalar(0, 255, 255));
+  if (m.orientation.c0_px.x() >= 0)
+    mark(m.orientation.c0_px.x(), m.orientation.c0_px.y(), cv::Scalar(0, 255, 255));
   char s[160];
-  std::snprintf(s, sizeof(s), "masks: trunk %d px (brown), ground %d px (green)",
-                trunk ? m.trunk.mask.Count() : 0, ground ? m.ground_region.mask.Count() : 0);
+  std::snprintf(s,
+                sizeof(s),
+                "masks: trunk %d px (brown), ground %d px (green)",
+                trunk ? m.trunk.mask.Count() : 0,
+                ground ? m.ground_region.mask.Count() : 0);
   Text(big, s, 0);
   Text(big, "seeds: trunk (red x), ground (blue x); breast-height centre c0 (yellow x)", 1);
   WritePng(big, path);

@@ -1,9 +1,5 @@
 // scene_3d.png: the cloud by class, the ground patch, the trunk axis, the stripes and their
 // centre points, the breast-height band and the circles at the three heights (VTK, offscreen).
-#include "forsense3d/lifting/lifting.hpp"
-#include "forsense3d/viz/frame_pictures.hpp"
-#include "vtk_util.hpp"
-
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkPlaneSource.h>
@@ -17,10 +13,13 @@
 #include <vtkUnsignedCharArray.h>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+
+#include "forsense3d/lifting/lifting.hpp"
+#include "forsense3d/viz/frame_pictures.hpp"
+#include "vtk_util.hpp"
 
 namespace forsense3d::viz {
 namespace {
@@ -70,16 +69,18 @@ Eigen::Vector2d ToPixel(vtkRenderer* r, const Eigen::Vector3d& p, int height_px)
 
 }  // namespace
 
-void WriteScene3dPng(const FrameView& view, const std::string& path,
-                     const FramePicturesParams& params, SceneAnchors* anchors, int* num_points) {
+void WriteScene3dPng(const FrameView& view,
+                     const std::string& path,
+                     const FramePicturesParams& params,
+                     SceneAnchors* anchors,
+                     int* num_points) {
   if (!view.depth || !view.measurement_3d)
     throw std::invalid_argument("WriteScene3dPng: needs the depth and the 3D measurement");
   const FrameMeasurement& m = *view.measurement_3d;
   const OrganisedCloud cloud = LiftToCloud(*view.depth, view.intrinsics);
   const Eigen::Vector3d up = -m.gravity.down_in_camera.normalized();
-  const std::vector<uint8_t>* trunk = m.trunk.mask.data.size() == cloud.points_in_camera.size()
-                                          ? &m.trunk.mask.data
-                                          : nullptr;
+  const std::vector<uint8_t>* trunk =
+      m.trunk.mask.data.size() == cloud.points_in_camera.size() ? &m.trunk.mask.data : nullptr;
   const std::vector<uint8_t>* ground =
       m.ground_region.mask.data.size() == cloud.points_in_camera.size() ? &m.ground_region.mask.data
                                                                         : nullptr;
@@ -126,7 +127,8 @@ void WriteScene3dPng(const FrameView& view, const std::string& path,
     patch_centre = focus - pl.Height(focus) * n;
     const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
     const double h = 0.5 * params.ground_patch_m;
-    const Eigen::Vector3d o = patch_centre - h * e1 - h * e2, p1 = o + 2 * h * e1, p2 = o + 2 * h * e2;
+    const Eigen::Vector3d o = patch_centre - h * e1 - h * e2, p1 = o + 2 * h * e1,
+                          p2 = o + 2 * h * e2;
     vtkNew<vtkPlaneSource> plane;
     plane->SetOrigin(o.x(), o.y(), o.z());
     plane->SetPoint1(p1.x(), p1.y(), p1.z());
@@ -135,8 +137,8 @@ void WriteScene3dPng(const FrameView& view, const std::string& path,
     mapper->SetInputConnection(plane->GetOutputPort());
     vtkNew<vtkActor> actor;
     actor->SetMapper(mapper);
-    actor->GetProperty()->SetColor(Palette::kPlane[0] / 255.0, Palette::kPlane[1] / 255.0,
-                                   Palette::kPlane[2] / 255.0);
+    actor->GetProperty()->SetColor(
+        Palette::kPlane[0] / 255.0, Palette::kPlane[1] / 255.0, Palette::kPlane[2] / 255.0);
     actor->GetProperty()->SetOpacity(0.35);
     actor->GetProperty()->LightingOff();
     renderer->AddActor(actor);
@@ -149,13 +151,15 @@ void WriteScene3dPng(const FrameView& view, const std::string& path,
     double t0 = -1.4;
     if (have_plane && std::abs(m.ground.plane.normal_up.dot(a)) > 1e-6)
       t0 = -m.ground.plane.Height(focus) / m.ground.plane.normal_up.dot(a);
-    renderer->AddActor(detail::PolylineActor({focus + t0 * a, focus + (t0 + 3.2) * a}, false,
-                                             kAxis, 3.0));
+    renderer->AddActor(
+        detail::PolylineActor({focus + t0 * a, focus + (t0 + 3.2) * a}, false, kAxis, 3.0));
     for (const StripeLine& s : m.orientation.stripes) {
       if (s.num_points == 0) continue;
-      renderer->AddActor(detail::PolylineActor(
-          {s.point_in_camera - 0.1 * s.direction_in_camera, s.point_in_camera + 0.1 * s.direction_in_camera},
-          false, kStripe, s.used ? 6.0 : 3.0));
+      renderer->AddActor(detail::PolylineActor({s.point_in_camera - 0.1 * s.direction_in_camera,
+                                                s.point_in_camera + 0.1 * s.direction_in_camera},
+                                               false,
+                                               kStripe,
+                                               s.used ? 6.0 : 3.0));
     }
     std::vector<Eigen::Vector3f> cps;
     std::vector<const unsigned char*> cpc;
@@ -171,17 +175,21 @@ void WriteScene3dPng(const FrameView& view, const std::string& path,
     if (!(s.centre_in_camera.z() > 0.0) || !(s.diameter_cm > 0.0)) continue;
     const Eigen::Vector3d a = s.axis_in_camera.normalized();
     const double r = 0.005 * s.diameter_cm;
-    renderer->AddActor(detail::PolylineActor(detail::CirclePoints(s.centre_in_camera, a, r), true,
-                                             kChordCircle, 3.0));
+    renderer->AddActor(detail::PolylineActor(
+        detail::CirclePoints(s.centre_in_camera, a, r), true, kChordCircle, 3.0));
     if (s.circle.converged)
       renderer->AddActor(detail::PolylineActor(
-          detail::CirclePoints(s.circle_centre_in_camera, a, 0.5 * s.circle.diameter_m), true,
-          kFitCircle, 2.0));
+          detail::CirclePoints(s.circle_centre_in_camera, a, 0.5 * s.circle.diameter_m),
+          true,
+          kFitCircle,
+          2.0));
     if (i == 1)
       for (double side : {-1.0, 1.0})
         renderer->AddActor(detail::PolylineActor(
             detail::CirclePoints(s.centre_in_camera + side * s.band_half_height_m * a, a, r + 0.01),
-            true, kBand, 1.5));
+            true,
+            kBand,
+            1.5));
   }
 
   // Text: what the picture shows and the values.
@@ -193,7 +201,11 @@ void WriteScene3dPng(const FrameView& view, const std::string& path,
     const SectionResult& s = m.sections[i];
     char v[96];
     if (s.status == MeasureStatus::kOk)
-      std::snprintf(v, sizeof(v), "D%.1f %.1f cm (circle %.1f)   ", s.height_m, s.diameter_cm,
+      std::snprintf(v,
+                    sizeof(v),
+                    "D%.1f %.1f cm (circle %.1f)   ",
+                    s.height_m,
+                    s.diameter_cm,
                     100.0 * s.circle.diameter_m);
     else
       std::snprintf(v, sizeof(v), "D%.1f %s   ", s.height_m, ToString(s.status));
@@ -202,10 +214,18 @@ void WriteScene3dPng(const FrameView& view, const std::string& path,
   renderer->AddActor2D(detail::TextActor(values, 12, params.scene_height_px - 62, 18, kText));
   renderer->AddActor2D(detail::TextActor(
       "points: trunk (brown), ground (green), other (grey); fitted ground plane (pale green); "
-      "trunk axis (black)", 12, 34, 15, kText));
+      "trunk axis (black)",
+      12,
+      34,
+      15,
+      kText));
   renderer->AddActor2D(detail::TextActor(
       "stripe lines (blue) and centre points (yellow); circles: chord+LUT (red), circle fit "
-      "(blue); breast-height band (light blue)", 12, 12, 15, kText));
+      "(blue); breast-height band (light blue)",
+      12,
+      12,
+      15,
+      kText));
 
   // The camera: beside the sensor, turned 40 degrees about the vertical around the stem and
   // raised, so that the depth of the arc shows.
@@ -215,9 +235,9 @@ void WriteScene3dPng(const FrameView& view, const std::string& path,
   if (back.norm() < 1e-6) back = up.unitOrthogonal();
   const double reach = std::max(1.3 * focus_dist, 4.5);
   const Eigen::Vector3d look_at = focus + 0.1 * up;
-  const Eigen::Vector3d eye = look_at +
-                              Eigen::AngleAxisd(40.0 * M_PI / 180.0, up) * back.normalized() * reach +
-                              0.3 * reach * up;
+  const Eigen::Vector3d eye =
+      look_at + Eigen::AngleAxisd(40.0 * M_PI / 180.0, up) * back.normalized() * reach +
+      0.3 * reach * up;
   cam->SetFocalPoint(look_at.x(), look_at.y(), look_at.z());
   cam->SetPosition(eye.x(), eye.y(), eye.z());
   cam->SetViewUp(up.x(), up.y(), up.z());

@@ -1,7 +1,5 @@
 #include "vtk_util.hpp"
 
-#include "forsense3d/io/atomic_write.hpp"
-
 #include <vtkCellArray.h>
 #include <vtkPNGWriter.h>
 #include <vtkPoints.h>
@@ -15,8 +13,9 @@
 #include <vtkWindowToImageFilter.h>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
+
+#include "forsense3d/io/atomic_write.hpp"
 
 namespace forsense3d::viz::detail {
 
@@ -32,12 +31,15 @@ void WriteWindowPng(vtkRenderWindow* window, const std::string& path) {
   vtkUnsignedCharArray* bytes = png->GetResult();
   if (!bytes || bytes->GetNumberOfValues() == 0)
     throw std::runtime_error(path + ": the PNG could not be encoded");
-  WriteFileAtomic(path, std::string(reinterpret_cast<const char*>(bytes->GetPointer(0)),
-                                    static_cast<size_t>(bytes->GetNumberOfValues())));
+  WriteFileAtomic(path,
+                  std::string(reinterpret_cast<const char*>(bytes->GetPointer(0)),
+                              static_cast<size_t>(bytes->GetNumberOfValues())));
 }
 
-vtkSmartPointer<vtkActor> PolylineActor(const std::vector<Eigen::Vector3d>& pts, bool closed,
-                                        const unsigned char rgb[3], double width_px,
+vtkSmartPointer<vtkActor> PolylineActor(const std::vector<Eigen::Vector3d>& pts,
+                                        bool closed,
+                                        const unsigned char rgb[3],
+                                        double width_px,
                                         double opacity) {
   vtkNew<vtkPoints> points;
   for (const Eigen::Vector3d& p : pts) points->InsertNextPoint(p.x(), p.y(), p.z());
@@ -63,7 +65,8 @@ vtkSmartPointer<vtkActor> PolylineActor(const std::vector<Eigen::Vector3d>& pts,
 }
 
 std::vector<Eigen::Vector3d> CirclePoints(const Eigen::Vector3d& centre,
-                                          const Eigen::Vector3d& normal, double radius,
+                                          const Eigen::Vector3d& normal,
+                                          double radius,
                                           int segments) {
   const Eigen::Vector3d n = normal.normalized();
   Eigen::Vector3d e1 = n.unitOrthogonal();
@@ -76,8 +79,8 @@ std::vector<Eigen::Vector3d> CirclePoints(const Eigen::Vector3d& centre,
   return pts;
 }
 
-vtkSmartPointer<vtkTextActor> TextActor(const std::string& text, int x, int y, int size_px,
-                                        const unsigned char rgb[3]) {
+vtkSmartPointer<vtkTextActor> TextActor(
+    const std::string& text, int x, int y, int size_px, const unsigned char rgb[3]) {
   auto t = vtkSmartPointer<vtkTextActor>::New();
   t->SetInput(text.c_str());
   t->SetDisplayPosition(x, y);

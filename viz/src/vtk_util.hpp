@@ -8,7 +8,6 @@
 #include <vtkTextActor.h>
 
 #include <Eigen/Core>
-
 #include <string>
 #include <vector>
 
@@ -20,15 +19,18 @@ namespace forsense3d::viz::detail {
 void WriteWindowPng(vtkRenderWindow* window, const std::string& path);
 
 /// A polyline through `points` (closed when `closed`), as an actor.
-vtkSmartPointer<vtkActor> PolylineActor(const std::vector<Eigen::Vector3d>& points, bool closed,
-                                        const unsigned char rgb[3], double width_px,
+vtkSmartPointer<vtkActor> PolylineActor(const std::vector<Eigen::Vector3d>& points,
+                                        bool closed,
+                                        const unsigned char rgb[3],
+                                        double width_px,
                                         double opacity = 1.0);
 /// A circle of `radius` around `centre` in the plane perpendicular to `normal`.
 std::vector<Eigen::Vector3d> CirclePoints(const Eigen::Vector3d& centre,
-                                          const Eigen::Vector3d& normal, double radius,
+                                          const Eigen::Vector3d& normal,
+                                          double radius,
                                           int segments = 96);
 /// Screen text at (x, y) pixels from the bottom left.
-vtkSmartPointer<vtkTextActor> TextActor(const std::string& text, int x, int y, int size_px,
-                                        const unsigned char rgb[3]);
+vtkSmartPointer<vtkTextActor> TextActor(
+    const std::string& text, int x, int y, int size_px, const unsigned char rgb[3]);
 
 }  // namespace forsense3d::viz::detail

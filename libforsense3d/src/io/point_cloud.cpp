@@ -1,8 +1,5 @@
 #include "forsense3d/io/point_cloud.hpp"
 
-#include "forsense3d/io/atomic_write.hpp"
-#include "forsense3d/io/capture.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -11,6 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/capture.hpp"
 
 namespace forsense3d {
 namespace {
@@ -61,13 +61,15 @@ bool IsPointCloudPath(const std::string& path) {
 PointCloudData ReadPointCloud(const std::string& path) {
   const std::string e = Extension(path);
   if (e == ".laz")
-    throw CaptureError(path, "LAZ (compressed LAS) is not supported: decompress it to .las first "
-                             "(for example with laszip or PDAL)");
+    throw CaptureError(path,
+                       "LAZ (compressed LAS) is not supported: decompress it to .las first "
+                       "(for example with laszip or PDAL)");
   if (e == ".las") return ReadLas(path);
   if (e == ".pcd" || e == ".ply") return ReadPcdOrPly(path);
   if (e == ".xyz" || e == ".txt" || e == ".pts" || e == ".asc" || e == ".csv") return ReadXyz(path);
-  throw CaptureError(path, "unknown point cloud extension \"" + e +
-                               "\" (use .las, .pcd, .ply, or .xyz/.txt/.pts/.asc/.csv for ASCII)");
+  throw CaptureError(path,
+                     "unknown point cloud extension \"" + e +
+                         "\" (use .las, .pcd, .ply, or .xyz/.txt/.pts/.asc/.csv for ASCII)");
 }
 
 PointCloudData ReadLas(const std::string& path) {
@@ -76,19 +78,22 @@ PointCloudData ReadLas(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   const std::string b = ss.str();
-  if (b.size() < 227) throw CaptureError(path, "too short for a LAS header (" +
-                                                   std::to_string(b.size()) + " bytes)");
-  if (b.compare(0, 4, "LASF") != 0) throw CaptureError(path, "not a LAS file (no \"LASF\" signature)");
+  if (b.size() < 227)
+    throw CaptureError(path, "too short for a LAS header (" + std::to_string(b.size()) + " bytes)");
+  if (b.compare(0, 4, "LASF") != 0)
+    throw CaptureError(path, "not a LAS file (no \"LASF\" signature)");
   const int major = static_cast<uint8_t>(b[24]), minor = static_cast<uint8_t>(b[25]);
   if (major != 1 || minor < 0 || minor > 4)
-    throw CaptureError(path, "LAS version " + std::to_string(major) + "." + std::to_string(minor) +
-                                 " is not supported (1.0-1.4 are)");
+    throw CaptureError(path,
+                       "LAS version " + std::to_string(major) + "." + std::to_string(minor) +
+                           " is not supported (1.0-1.4 are)");
   const uint16_t header_size = Get<uint16_t>(b, 94);
   const uint32_t offset = Get<uint32_t>(b, 96);
   const uint8_t format_byte = static_cast<uint8_t>(b[104]);
   if (format_byte & 0xC0)
-    throw CaptureError(path, "the points are LAZ-compressed, which is not supported: decompress "
-                             "the file first");
+    throw CaptureError(path,
+                       "the points are LAZ-compressed, which is not supported: decompress "
+                       "the file first");
   const int format = format_byte & 0x3F;
   const uint16_t record = Get<uint16_t>(b, 105);
   uint64_t count = Get<uint32_t>(b, 107);
@@ -97,28 +102,33 @@ PointCloudData ReadLas(const std::string& path) {
     if (count14 > 0) count = count14;
   }
   if (!((format >= 0 && format <= 3) || (format >= 6 && format <= 8)))
-    throw CaptureError(path, "LAS point data format " + std::to_string(format) +
-                                 " is not supported (0-3 and 6-8 are)");
+    throw CaptureError(
+        path,
+        "LAS point data format " + std::to_string(format) + " is not supported (0-3 and 6-8 are)");
   if (header_size < 227 || offset < header_size)
-    throw CaptureError(path, "malformed LAS header (header size " + std::to_string(header_size) +
-                                 ", point data offset " + std::to_string(offset) + ")");
+    throw CaptureError(path,
+                       "malformed LAS header (header size " + std::to_string(header_size) +
+                           ", point data offset " + std::to_string(offset) + ")");
   if (record < MinRecordLength(format))
-    throw CaptureError(path, "point record length " + std::to_string(record) +
-                                 " is too short for point format " + std::to_string(format));
+    throw CaptureError(path,
+                       "point record length " + std::to_string(record) +
+                           " is too short for point format " + std::to_string(format));
   if (offset + count * record > b.size())
-    throw CaptureError(path, "truncated: the header promises " + std::to_string(count) +
-                                 " points of " + std::to_string(record) + " bytes from byte " +
-                                 std::to_string(offset) + ", the file has " +
-                                 std::to_string(b.size()) + " bytes");
+    throw CaptureError(path,
+                       "truncated: the header promises " + std::to_string(count) + " points of " +
+                           std::to_string(record) + " bytes from byte " + std::to_string(offset) +
+                           ", the file has " + std::to_string(b.size()) + " bytes");
   const double sx = Get<double>(b, 131), sy = Get<double>(b, 139), sz = Get<double>(b, 147);
   const double ox = Get<double>(b, 155), oy = Get<double>(b, 163), oz = Get<double>(b, 171);
   if (!(sx > 0 && sy > 0 && sz > 0) || !std::isfinite(ox + oy + oz))
-    throw CaptureError(path, "malformed LAS header (scale factors must be positive, offsets finite)");
+    throw CaptureError(path,
+                       "malformed LAS header (scale factors must be positive, offsets finite)");
   PointCloudData out;
   out.points_m.reserve(count);
   for (uint64_t i = 0; i < count; ++i) {
     const size_t at = offset + i * record;
-    out.points_m.emplace_back(ox + sx * Get<int32_t>(b, at), oy + sy * Get<int32_t>(b, at + 4),
+    out.points_m.emplace_back(ox + sx * Get<int32_t>(b, at),
+                              oy + sy * Get<int32_t>(b, at + 4),
                               oz + sz * Get<int32_t>(b, at + 8));
   }
   if (out.points_m.empty()) throw CaptureError(path, "holds no points");

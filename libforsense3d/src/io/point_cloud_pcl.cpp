@@ -1,7 +1,4 @@
 // PCD and PLY through PCL (kept in its own file: PCL's io headers are heavy).
-#include "forsense3d/io/capture.hpp"
-#include "forsense3d/io/point_cloud.hpp"
-
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
@@ -12,6 +9,9 @@
 #include <set>
 #include <sstream>
 #include <vector>
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/point_cloud.hpp"
 
 namespace forsense3d {
 namespace {
@@ -55,8 +55,8 @@ void CheckHeader(const std::string& path, bool ply) {
           : std::vector<std::string>{"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"};
   for (const std::string& k : need)
     if (!keys.count(k))
-      throw CaptureError(path, std::string("not a readable ") + what + " file (no \"" + k +
-                                   "\" in its header)");
+      throw CaptureError(
+          path, std::string("not a readable ") + what + " file (no \"" + k + "\" in its header)");
   for (const char* f : {"x", "y", "z"})
     if (!vertex_props.count(f))
       throw CaptureError(path, std::string("the ") + what + " points have no " + f + " field");
@@ -73,10 +73,12 @@ PointCloudData ReadPcdOrPly(const std::string& path) {
   CheckHeader(path, ply);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   const int rc = ply ? pcl::io::loadPLYFile(path, cloud) : pcl::io::loadPCDFile(path, cloud);
-  if (rc < 0) throw CaptureError(path, std::string("not a readable ") + (ply ? "PLY" : "PCD") + " file");
+  if (rc < 0)
+    throw CaptureError(path, std::string("not a readable ") + (ply ? "PLY" : "PCD") + " file");
   PointCloudData out;
   for (const pcl::PointXYZ& p : cloud.points)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) out.points_m.emplace_back(p.x, p.y, p.z);
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+      out.points_m.emplace_back(p.x, p.y, p.z);
   if (out.points_m.empty()) throw CaptureError(path, "holds no points");
   out.format = ply ? "PLY" : "PCD";
   out.ComputeBounds();

@@ -28,9 +28,11 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 
 }  // namespace
 
-FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& depth_k,
+FrameMeasurement MeasureFrame(const DepthImage& depth_in,
+                              const Intrinsics& depth_k,
                               const std::optional<Eigen::Vector3d>& gravity_down,
-                              const FrameParams& params, const std::optional<Intrinsics>& rgb,
+                              const FrameParams& params,
+                              const std::optional<Intrinsics>& rgb,
                               const RgbImage* rgb_image) {
   params.Check();
   const auto t0 = Clock::now();
@@ -83,21 +85,22 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
 
   m.trunk = SegmentTrunk(cloud, normals, classes, g, m.ground.plane, params.segmentation);
   if (params.grabcut && rgb && rgb_image && m.trunk.status == MeasureStatus::kOk) {
-    m.grabcut = RefineTrunkWithGrabCut(m.trunk.mask, m.scan_axis, m.intrinsics, *rgb_image, *rgb,
-                                       params.grabcut_params);
+    m.grabcut = RefineTrunkWithGrabCut(
+        m.trunk.mask, m.scan_axis, m.intrinsics, *rgb_image, *rgb, params.grabcut_params);
     if (m.grabcut.ran) m.trunk.mask = m.grabcut.trunk;
   }
   const auto t5 = Clock::now();
   m.timings.trunk_ms = Ms(t4, t5);
   if (m.trunk.status != MeasureStatus::kOk)
-    return finish(m.trunk.status, m.trunk.status == MeasureStatus::kTooClose
-                                      ? "the middle of the view has no depth"
-                                      : "no trunk grows from the central window");
+    return finish(m.trunk.status,
+                  m.trunk.status == MeasureStatus::kTooClose
+                      ? "the middle of the view has no depth"
+                      : "no trunk grows from the central window");
 
   // Section 2.3: orientation (Eqs. 8-12).
   const std::vector<ScanRun> runs = TrunkRuns(cloud, m.trunk.mask.data, m.scan_axis);
-  m.orientation = EstimateTrunkOrientation(cloud, m.trunk.mask, m.ground.plane, g, m.scan_axis,
-                                           params.orientation, &runs);
+  m.orientation = EstimateTrunkOrientation(
+      cloud, m.trunk.mask, m.ground.plane, g, m.scan_axis, params.orientation, &runs);
   const auto t6 = Clock::now();
   m.timings.orientation_ms = Ms(t5, t6);
   if (m.orientation.status == MeasureStatus::kStemCutByEdge)
@@ -108,13 +111,14 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
 
   // Section 2.4: heights along the axis (Eq. 10), rotation, and the three sections.
   const Eigen::Vector3d& o = m.orientation.axis_in_camera;
-  std::vector<float> heights(cloud.points_in_camera.size(), std::numeric_limits<float>::quiet_NaN());
+  std::vector<float> heights(cloud.points_in_camera.size(),
+                             std::numeric_limits<float>::quiet_NaN());
   for (size_t i = 0; i < heights.size(); ++i) {
     if (!m.trunk.mask.data[i] || !(cloud.points_in_camera[i].z() > 0.0f)) continue;
     const Eigen::Vector3d p = cloud.points_in_camera[i].cast<double>();
-    heights[i] = static_cast<float>(params.section.align_to_trunk
-                                        ? HeightAlongAxis(m.ground.plane, o, p)
-                                        : m.ground.plane.Height(p));
+    heights[i] =
+        static_cast<float>(params.section.align_to_trunk ? HeightAlongAxis(m.ground.plane, o, p)
+                                                         : m.ground.plane.Height(p));
   }
   SectionInput in;
   in.cloud = &cloud;
@@ -129,9 +133,10 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in, const Intrinsics& dept
   m.timings.sections_ms = Ms(t6, Clock::now());
   const SectionResult& dbh = m.sections[1];
   m.distance_m = dbh.centre_distance_m;
-  return finish(dbh.status, dbh.status == MeasureStatus::kOk
-                                ? ""
-                                : std::string("breast height: ") + ToString(dbh.status));
+  return finish(dbh.status,
+                dbh.status == MeasureStatus::kOk
+                    ? ""
+                    : std::string("breast height: ") + ToString(dbh.status));
 }
 
 }  // namespace forsense3d

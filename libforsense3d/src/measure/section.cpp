@@ -109,9 +109,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     const Eigen::Vector3d d = R * dir_in_camera;
     return std::atan2(d.x(), d.z());
   };
-  auto ray = [&](int line, double s) {
-    return rows ? PixelRay(k, s, line) : PixelRay(k, line, s);
-  };
+  auto ray = [&](int line, double s) { return rows ? PixelRay(k, s, line) : PixelRay(k, line, s); };
   // Per run and side: the half-pixel edge angle, the bracket in which the true tangent lies
   // (the end pixel's centre hits the trunk; the next one, or a mixed pixel after it, misses),
   // and the outermost arc point.
@@ -137,7 +135,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     // The tangent lies between an edge pixel's centre (which hit the stem) and two pixels
     // beyond it (the next one missed, or was a mixed pixel).
     auto candidate = [&](int s, int outward) {
-      const double in_a = angle_of(ray(r.line, s)), out_a = angle_of(ray(r.line, s + 2.0 * outward));
+      const double in_a = angle_of(ray(r.line, s)),
+                   out_a = angle_of(ray(r.line, s + 2.0 * outward));
       return EdgeCandidate{pts.size() - 1, std::min(in_a, out_a), std::max(in_a, out_a)};
     };
     std::vector<std::pair<int, size_t>> run_pts;  // scan position, index in pts
@@ -176,7 +175,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   double mean_dtan = 0.0;
   auto width_of = [&](const std::vector<double>& lo, const std::vector<double>& hi) {
     double sum = 0.0;
-    for (size_t i = 0; i < lo.size(); ++i) sum += std::tan(hi[i] - beta_c) - std::tan(lo[i] - beta_c);
+    for (size_t i = 0; i < lo.size(); ++i)
+      sum += std::tan(hi[i] - beta_c) - std::tan(lo[i] - beta_c);
     return sum / static_cast<double>(lo.size());
   };
   std::vector<double> b_lo, b_hi;
@@ -196,7 +196,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   }
   const double cb = std::cos(beta_c), sb = std::sin(beta_c);
   const std::vector<Eigen::Vector2d> unrotated = pts;  // stem frame, for the edge refinement
-  for (Eigen::Vector2d& q : pts) q = Eigen::Vector2d(cb * q.x() - sb * q.y(), sb * q.x() + cb * q.y());
+  for (Eigen::Vector2d& q : pts)
+    q = Eigen::Vector2d(cb * q.x() - sb * q.y(), sb * q.x() + cb * q.y());
   out.arc_points_m = pts;
   out.chord_width_px = f_across * mean_dtan;
 
@@ -208,16 +209,17 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         sum += pts[i].y();
         ++n;
       }
-    out.mean_chord_depth_cm = 100.0 * sum / std::max(n, 1);                      // Eq. (20)
-    const double l_tilde = out.mean_chord_depth_cm * mean_dtan;                   // Eq. (22)
-    out.initial_diameter_cm = ChordDiameter(l_tilde, out.mean_chord_depth_cm);   // Eq. (23)
+    out.mean_chord_depth_cm = 100.0 * sum / std::max(n, 1);                     // Eq. (20)
+    const double l_tilde = out.mean_chord_depth_cm * mean_dtan;                 // Eq. (22)
+    out.initial_diameter_cm = ChordDiameter(l_tilde, out.mean_chord_depth_cm);  // Eq. (23)
     return ChordLut::Default(p.model).Query(out.initial_diameter_cm, out.mean_chord_depth_cm);
   };
   ChordLutQuery q = chord(nullptr);
   // Circle fit from the chord solution's circle; its residuals find the points that are not
   // on the arc (mixed edge pixels, twigs), which are then left out of p~.
   const double d0 = q.in_range ? q.d_cm / 100.0 : out.initial_diameter_cm / 100.0;
-  const double p_chord = out.mean_chord_depth_cm / 100.0 * (q.in_range ? q.d_cm / out.initial_diameter_cm : 1.0);
+  const double p_chord =
+      out.mean_chord_depth_cm / 100.0 * (q.in_range ? q.d_cm / out.initial_diameter_cm : 1.0);
   std::vector<Eigen::Vector2d> fit_pts;
   const size_t max_pts = static_cast<size_t>(p.max_circle_points);
   const size_t stride = (pts.size() + max_pts - 1) / max_pts;
@@ -240,7 +242,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   // (or, when it failed, where the chord solution puts it). A noise-free arc gets its exact
   // tangents; on noisy data each run's edge moves within its own bracket.
   if (p.align_to_trunk && q.in_range) {
-    const bool use_fit = out.circle.converged && out.circle.arc_coverage_deg >= p.min_arc_coverage_deg;
+    const bool use_fit =
+        out.circle.converged && out.circle.arc_coverage_deg >= p.min_arc_coverage_deg;
     for (int iter = 0; iter < (use_fit ? 1 : 3) && q.in_range; ++iter) {
       Eigen::Vector2d c;
       if (use_fit) {  // back from the centre-aligned section coordinates
@@ -290,7 +293,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   const Eigen::Matrix3d camera_from_section = R.transpose();
   out.axis_in_camera = camera_from_section.col(1);
   out.centre_in_camera =
-      camera_from_section * Eigen::Vector3d(out.centre_distance_m * std::sin(beta_c), axial,
+      camera_from_section * Eigen::Vector3d(out.centre_distance_m * std::sin(beta_c),
+                                            axial,
                                             out.centre_distance_m * std::cos(beta_c));
   if (out.circle.converged) {
     const Eigen::Vector2d& f = out.circle.centre;
@@ -302,7 +306,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     out.status = MeasureStatus::kLowArcCoverage;
     return out;
   }
-  out.fit_tolerance_cm = std::max({p.fit_tolerance_abs_cm, p.fit_tolerance_rel * out.diameter_cm,
+  out.fit_tolerance_cm = std::max({p.fit_tolerance_abs_cm,
+                                   p.fit_tolerance_rel * out.diameter_cm,
                                    p.fit_tolerance_sigmas * 100.0 * out.circle.diameter_sigma_m});
   if (std::abs(100.0 * out.circle.diameter_m - out.diameter_cm) > out.fit_tolerance_cm) {
     out.status = MeasureStatus::kFitDisagreement;

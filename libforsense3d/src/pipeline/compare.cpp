@@ -359,10 +359,10 @@ std::string MatchedCsv(const Comparison& c) {
   s << "level,capture,frame,method,quantity,tree_id,estimate,truth,error,distance_m,tilt_deg,"
        "camera_height_m,camera\n";
   auto put = [&](const char* level, const MatchedValue& v) {
-    s << level << ',' << detail::CsvField(v.capture) << ',' << detail::CsvField(v.frame) << ',' << v.method << ',' << v.quantity << ','
-      << v.tree_id << ',' << Fmt(v.estimate, 4) << ',' << Fmt(v.truth, 4) << ','
-      << Fmt(v.estimate - v.truth, 4) << ',' << Fmt(v.distance_m, 3) << ',' << Fmt(v.tilt_deg, 2)
-      << ',' << Fmt(v.camera_height_m, 3) << ',' << v.camera << '\n';
+    s << level << ',' << detail::CsvField(v.capture) << ',' << detail::CsvField(v.frame) << ','
+      << v.method << ',' << v.quantity << ',' << v.tree_id << ',' << Fmt(v.estimate, 4) << ','
+      << Fmt(v.truth, 4) << ',' << Fmt(v.estimate - v.truth, 4) << ',' << Fmt(v.distance_m, 3)
+      << ',' << Fmt(v.tilt_deg, 2) << ',' << Fmt(v.camera_height_m, 3) << ',' << v.camera << '\n';
   };
   for (const MatchedValue& v : c.frame_values) put("frame", v);
   for (const MatchedValue& v : c.tree_values) put("tree", v);
@@ -460,8 +460,8 @@ std::string FormatComparisonTables(const Comparison& c) {
 
 CaptureMeasurement ReadMeasurementResults(const std::string& path, std::string* capture_path) {
   const json j = detail::ReadJsonFile(path);
-  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array() ||
-      !j.contains("trees") || !j["trees"].is_array())
+  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array() || !j.contains("trees") ||
+      !j["trees"].is_array())
     throw CaptureError(path, "is not a forsense3d measure results.json (no frames/trees)");
   auto num = [](const json& o, const char* key) {
     return o.contains(key) && o[key].is_number() ? o[key].get<double>() : kNan;

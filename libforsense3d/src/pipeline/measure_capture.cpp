@@ -64,7 +64,6 @@ std::string Num(double v, int digits) {
 
 json JNum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-
 }  // namespace
 
 const char* ToString(MethodSelection methods) {
@@ -306,8 +305,8 @@ void WriteMeasurement(const std::string& dir,
             "time_ms,detail\n";
   json jframes = json::array();
   for (const FrameRow& r : m.frames) {
-    frames << detail::CsvField(r.frame) << ',' << r.tree_id << ',' << r.method << ',' << r.status << ','
-           << Num(r.d030_cm, 2) << ',' << Num(r.dbh_cm, 2) << ',' << Num(r.d270_cm, 2) << ','
+    frames << detail::CsvField(r.frame) << ',' << r.tree_id << ',' << r.method << ',' << r.status
+           << ',' << Num(r.d030_cm, 2) << ',' << Num(r.dbh_cm, 2) << ',' << Num(r.d270_cm, 2) << ','
            << Num(r.straightness, 4) << ',' << Num(r.dbh_circle_fit_cm, 2) << ','
            << Num(r.circle_rms_cm, 3) << ',' << Num(r.arc_coverage_deg, 1) << ','
            << Num(r.distance_m, 3) << ',' << Num(r.lean_deg, 2) << ',' << r.d030_status << ','

@@ -3,14 +3,13 @@
 // tilt, a ground plane is added where the scan has none, and the sensor's noise is applied.
 #pragma once
 
-#include "forsense3d/synth/scene.hpp"
-#include "forsense3d/synth/splat.hpp"
-
 #include <Eigen/Core>
-
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "forsense3d/synth/scene.hpp"
+#include "forsense3d/synth/splat.hpp"
 
 namespace forsense3d::synth {
 
@@ -29,16 +28,17 @@ StemReference ReadQsmReference(const std::string& path, double base_z_m);
 struct CloudCaptureSpec {
   std::string cloud_path;
   Eigen::Vector3d stem_base_m = Eigen::Vector3d::Zero();  ///< where the stem meets the ground
-  std::string sensor = "d455-848x480";  ///< synth/sensors.hpp
+  std::string sensor = "d455-848x480";                    ///< synth/sensors.hpp
   bool portrait = true;
-  double distance_m = 2.0;   ///< camera to the stem base's vertical, horizontally
-  double height_m = 1.4;     ///< camera above the stem base
-  std::vector<double> azimuths_deg = {0.0};  ///< one frame per azimuth (from the stem to the camera)
+  double distance_m = 2.0;  ///< camera to the stem base's vertical, horizontally
+  double height_m = 1.4;    ///< camera above the stem base
+  std::vector<double> azimuths_deg = {
+      0.0};  ///< one frame per azimuth (from the stem to the camera)
   double pitch_deg = 0.0, roll_deg = 0.0;
   uint64_t seed = 1;
-  NoiseSpec noise;          ///< kSensorDefault: the sensor's model
+  NoiseSpec noise;  ///< kSensorDefault: the sensor's model
   SplatParams splat;
-  bool add_ground = true;   ///< a plane at the stem base's height
+  bool add_ground = true;      ///< a plane at the stem base's height
   std::string reference_path;  ///< QSM file for truth.json; empty for none
   void Check() const;
 };
@@ -51,8 +51,10 @@ struct CloudFrame {
   CameraPose pose;
 };
 /// Renders `splats` as spec describes, from `azimuth_deg`, with the noise stream `index`.
-CloudFrame RenderCloudFrame(const SplatCloud& splats, const CloudCaptureSpec& spec,
-                            double azimuth_deg, int index);
+CloudFrame RenderCloudFrame(const SplatCloud& splats,
+                            const CloudCaptureSpec& spec,
+                            double azimuth_deg,
+                            int index);
 
 /// Where a stem meets the ground when the source does not say: the median x, y of the points
 /// 0.1-0.4 m above the lowest point, at the lowest point's height. Crude (it assumes the
@@ -62,7 +64,9 @@ Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& points_m);
 /// Renders every azimuth as one frame and writes the capture (truth.json with the reference
 /// diameters at 0.3, 1.3 and 2.7 m when there is one, and frame truth: stem pixels, distance,
 /// camera height) atomically to `dir`. `progress(done, total)` after each frame.
-void WriteCloudCapture(const CloudCaptureSpec& spec, const std::string& dir, bool overwrite,
+void WriteCloudCapture(const CloudCaptureSpec& spec,
+                       const std::string& dir,
+                       bool overwrite,
                        const std::function<void(int, int)>& progress = {});
 
 }  // namespace forsense3d::synth

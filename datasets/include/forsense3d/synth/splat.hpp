@@ -11,20 +11,19 @@
 // radius R protrudes at most r^2 / (2 R) beyond it).
 #pragma once
 
+#include <Eigen/Core>
+#include <vector>
+
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/synth/raycast.hpp"
-
-#include <Eigen/Core>
-
-#include <vector>
 
 namespace forsense3d::synth {
 
 struct SplatParams {
-  int neighbours = 8;          ///< k for the normal (PCA) and the spacing
-  double radius_factor = 0.75; ///< r = factor x mean k-nearest-neighbour distance
-  double max_radius_m = 0.04;  ///< cap for isolated points
-  void Check() const;          ///< throws std::invalid_argument naming the bad field
+  int neighbours = 8;           ///< k for the normal (PCA) and the spacing
+  double radius_factor = 0.75;  ///< r = factor x mean k-nearest-neighbour distance
+  double max_radius_m = 0.04;   ///< cap for isolated points
+  void Check() const;           ///< throws std::invalid_argument naming the bad field
 };
 
 /// The discs: centre, unit normal (sign arbitrary) and radius per point.
@@ -47,8 +46,10 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& points_m, const SplatP
 /// of the splats) through `intrinsics`; `ground_height_m`, when finite, adds the horizontal
 /// plane z = ground_height_m (world) wherever it is nearer than the splats or they miss.
 /// Pixel kinds are kStem for splats and kGround for the added plane.
-RenderedFrame RenderSplats(const SplatCloud& splats, const CameraPose& pose,
-                           const Intrinsics& intrinsics, double max_depth_m,
+RenderedFrame RenderSplats(const SplatCloud& splats,
+                           const CameraPose& pose,
+                           const Intrinsics& intrinsics,
+                           double max_depth_m,
                            double ground_height_m);
 
 }  // namespace forsense3d::synth

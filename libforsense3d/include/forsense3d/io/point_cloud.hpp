@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <string>
 #include <vector>
 
@@ -24,7 +23,8 @@ PointCloudData ReadPointCloud(const std::string& path);
 /// LAS 1.2-1.4, point data formats 0-3 and 6-8 (extra bytes per record are skipped).
 PointCloudData ReadLas(const std::string& path);
 /// Writes LAS 1.2, point format 0, with coordinates rounded to `scale_m` (atomically).
-void WriteLas(const std::string& path, const std::vector<Eigen::Vector3d>& points_m,
+void WriteLas(const std::string& path,
+              const std::vector<Eigen::Vector3d>& points_m,
               double scale_m = 0.001);
 /// ASCII: the first three numbers of each line are x y z (spaces, tabs or commas between);
 /// empty lines, lines starting with '#' and a first line that is not numeric (a header) are

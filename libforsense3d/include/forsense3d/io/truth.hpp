@@ -21,7 +21,7 @@ struct TreeTruth {
   double base_x_m = 0.0;         ///< where the axis meets the ground (scene frame; informative)
   double base_y_m = 0.0;
   double base_z_m = 0.0;
-  double dbh_height_m = 1.4;     ///< where dbh_cm is measured (1.3 m for some references)
+  double dbh_height_m = 1.4;  ///< where dbh_cm is measured (1.3 m for some references)
 };
 
 /// Which trees a frame sees.

@@ -1,6 +1,12 @@
 // The point-cloud stem measurement of one depth frame (seed 001): every stage in order.
 #pragma once
 
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/lifting/lifting.hpp"
 #include "forsense3d/measure/grabcut.hpp"
@@ -11,13 +17,6 @@
 #include "forsense3d/measure/section.hpp"
 #include "forsense3d/measure/segmentation.hpp"
 #include "forsense3d/measure/status.hpp"
-
-#include <Eigen/Core>
-
-#include <array>
-#include <optional>
-#include <string>
-#include <vector>
 
 namespace forsense3d {
 
@@ -56,19 +55,20 @@ struct FrameMeasurement {
   ScanAxis scan_axis = ScanAxis::kRows;
   GroundSegmentation ground_region;
   GroundPlaneResult ground;
-  TrunkSegmentation trunk;     ///< after the GrabCut refinement when it ran
-  GrabCutResult grabcut;       ///< ran = false when not asked for or no colour image
+  TrunkSegmentation trunk;  ///< after the GrabCut refinement when it ran
+  GrabCutResult grabcut;    ///< ran = false when not asked for or no colour image
   OrientationResult orientation;
   std::array<SectionResult, 3> sections;  ///< at kSectionHeightsM
   double lean_deg = 0.0;
-  double distance_m = 0.0;                ///< camera to the stem axis (at breast height)
+  double distance_m = 0.0;  ///< camera to the stem axis (at breast height)
   FrameTimings timings;
 };
 
 /// Lifts, segments and measures one frame. `gravity_down` is the capture's gravity (camera
 /// frame, pointing down) when it has one; `rgb` the rgb intrinsics (for upsampling and
 /// GrabCut) and `rgb_image` the frame's colour image (for GrabCut) when there are.
-FrameMeasurement MeasureFrame(const DepthImage& depth, const Intrinsics& depth_intrinsics,
+FrameMeasurement MeasureFrame(const DepthImage& depth,
+                              const Intrinsics& depth_intrinsics,
                               const std::optional<Eigen::Vector3d>& gravity_down,
                               const FrameParams& params = {},
                               const std::optional<Intrinsics>& rgb = std::nullopt,

@@ -2,6 +2,9 @@
 // circle-fit cross-check.
 #pragma once
 
+#include <Eigen/Core>
+#include <vector>
+
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/lifting/lifting.hpp"
 #include "forsense3d/measure/chord.hpp"
@@ -9,10 +12,6 @@
 #include "forsense3d/measure/scanlines.hpp"
 #include "forsense3d/measure/segmentation.hpp"
 #include "forsense3d/measure/status.hpp"
-
-#include <Eigen/Core>
-
-#include <vector>
 
 namespace forsense3d {
 
@@ -45,24 +44,24 @@ struct SectionParams {
 
 struct SectionResult {
   MeasureStatus status = MeasureStatus::kNotRun;
-  double height_m = 0.0;            ///< requested height along the axis
-  double band_half_height_m = 0.0;  ///< as used
-  int num_scanlines = 0;            ///< scan lines crossing the band
-  int num_cut_scanlines = 0;        ///< of those, touching the image border
-  int num_points = 0;               ///< arc points
-  int num_outliers = 0;             ///< arc points left out of p~ (circle residual > 3 sigma)
-  double chord_width_px = 0.0;      ///< N_BH: the band's width in pixels (Eq. 18)
-  double mean_chord_depth_cm = 0.0; ///< p~ (Eq. 20)
-  double initial_diameter_cm = 0.0; ///< d~ (Eq. 23)
-  double diameter_cm = 0.0;         ///< after the LUT
-  double centre_distance_m = 0.0;   ///< from the camera to the stem axis, perpendicular to it
+  double height_m = 0.0;             ///< requested height along the axis
+  double band_half_height_m = 0.0;   ///< as used
+  int num_scanlines = 0;             ///< scan lines crossing the band
+  int num_cut_scanlines = 0;         ///< of those, touching the image border
+  int num_points = 0;                ///< arc points
+  int num_outliers = 0;              ///< arc points left out of p~ (circle residual > 3 sigma)
+  double chord_width_px = 0.0;       ///< N_BH: the band's width in pixels (Eq. 18)
+  double mean_chord_depth_cm = 0.0;  ///< p~ (Eq. 20)
+  double initial_diameter_cm = 0.0;  ///< d~ (Eq. 23)
+  double diameter_cm = 0.0;          ///< after the LUT
+  double centre_distance_m = 0.0;    ///< from the camera to the stem axis, perpendicular to it
   Eigen::Vector3d centre_in_camera = Eigen::Vector3d::Zero();  ///< chord + LUT section centre
   Eigen::Vector3d circle_centre_in_camera = Eigen::Vector3d::Zero();  ///< the circle fit's
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< the section plane's normal
-  CircleFitResult circle;           ///< in the section's centre-aligned (x, z) coordinates
-  double fit_tolerance_cm = 0.0;    ///< the tolerance the disagreement test used
-  std::vector<Eigen::Vector2d> arc_points_m;  ///< (x, z) in the section plane, z towards the
-                                              ///< section centre, camera at the origin
+  CircleFitResult circle;         ///< in the section's centre-aligned (x, z) coordinates
+  double fit_tolerance_cm = 0.0;  ///< the tolerance the disagreement test used
+  std::vector<Eigen::Vector2d> arc_points_m;      ///< (x, z) in the section plane, z towards the
+                                                  ///< section centre, camera at the origin
   std::vector<Eigen::Vector2d> raw_arc_points_m;  ///< (x, z) of the same points in the camera
                                                   ///< frame, before the rotation
 };
@@ -81,7 +80,6 @@ struct SectionInput {
   const std::vector<ScanRun>* runs = nullptr;
 };
 
-
 /// Chord + LUT diameter at `height_m`, cross-checked by a circle fit:
 ///  - scan lines whose trunk run is centred within the band give the arc points and the two
 ///    tangent rays through the outer edges of their end pixels;
@@ -89,7 +87,8 @@ struct SectionInput {
 ///    the section is turned so that its centre direction is +z, which makes the chord AB
 ///    perpendicular to z; N_BH = f (tan b_B - tan b_A), p~ = mean z of the arc points (Eq. 20);
 ///  - l~ = p~ N_BH / f (Eq. 22), d~ (Eq. 23), d from the LUT.
-SectionResult MeasureSection(const SectionInput& in, double height_m,
+SectionResult MeasureSection(const SectionInput& in,
+                             double height_m,
                              const SectionParams& params = {});
 
 }  // namespace forsense3d

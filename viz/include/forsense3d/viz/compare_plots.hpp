@@ -4,10 +4,10 @@
 // straightness against its truth. Call EnsureDisplay() (viz/headless.hpp) first.
 #pragma once
 
-#include "forsense3d/pipeline/compare.hpp"
-
 #include <string>
 #include <vector>
+
+#include "forsense3d/pipeline/compare.hpp"
 
 namespace forsense3d::viz {
 
@@ -30,7 +30,8 @@ struct ComparePlotsResult {
 /// Writes the plots of the frame-level values into DIR (created if missing), each atomically:
 /// scatter_<h>.png, bland_altman_<h>.png, box_<h>_distance.png, box_<h>_tilt.png for h in
 /// d030, dbh, d270, and straightness.png. Plots without any data are left out.
-ComparePlotsResult WriteComparePlots(const Comparison& comparison, const std::string& dir,
+ComparePlotsResult WriteComparePlots(const Comparison& comparison,
+                                     const std::string& dir,
                                      const ComparePlotsParams& params = {});
 
 }  // namespace forsense3d::viz

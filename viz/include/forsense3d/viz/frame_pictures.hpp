@@ -3,38 +3,37 @@
 // (OpenCV). Call EnsureDisplay() (viz/headless.hpp) before the VTK pictures.
 #pragma once
 
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
-
-#include <Eigen/Core>
-
-#include <string>
-#include <vector>
 
 namespace forsense3d::viz {
 
 /// Colours (8-bit RGB) the pictures use; the tests look for them.
 struct Palette {
-  static constexpr unsigned char kTrunk[3] = {176, 112, 48};      ///< trunk points / mask
-  static constexpr unsigned char kGround[3] = {70, 160, 70};      ///< ground points / mask
-  static constexpr unsigned char kOther[3] = {150, 150, 160};     ///< other points
-  static constexpr unsigned char kPlane[3] = {60, 200, 90};       ///< the fitted ground patch
-  static constexpr unsigned char kCentreLine[3] = {255, 230, 0};  ///< 2D centre line
-  static constexpr unsigned char kStraight[3] = {255, 0, 255};    ///< 2D straight line
-  static constexpr unsigned char kEdges[3] = {255, 255, 255};     ///< 2D stem edges
+  static constexpr unsigned char kTrunk[3] = {176, 112, 48};        ///< trunk points / mask
+  static constexpr unsigned char kGround[3] = {70, 160, 70};        ///< ground points / mask
+  static constexpr unsigned char kOther[3] = {150, 150, 160};       ///< other points
+  static constexpr unsigned char kPlane[3] = {60, 200, 90};         ///< the fitted ground patch
+  static constexpr unsigned char kCentreLine[3] = {255, 230, 0};    ///< 2D centre line
+  static constexpr unsigned char kStraight[3] = {255, 0, 255};      ///< 2D straight line
+  static constexpr unsigned char kEdges[3] = {255, 255, 255};       ///< 2D stem edges
   static constexpr unsigned char kMaxDeviation[3] = {255, 40, 40};  ///< the MD row
 };
 
 /// Everything one frame's pictures show.
 struct FrameView {
-  std::string name;                        ///< frame name, for titles
-  const DepthImage* depth = nullptr;       ///< the grid the 3D method measured
-  Intrinsics intrinsics;                   ///< of that grid
+  std::string name;                                  ///< frame name, for titles
+  const DepthImage* depth = nullptr;                 ///< the grid the 3D method measured
+  Intrinsics intrinsics;                             ///< of that grid
   const FrameMeasurement* measurement_3d = nullptr;  ///< may be null
-  const DepthImage* depth_2d = nullptr;    ///< the sensor's depth grid (the 2D method's)
+  const DepthImage* depth_2d = nullptr;              ///< the sensor's depth grid (the 2D method's)
   Intrinsics intrinsics_2d;
-  const Method2dResult* measurement_2d = nullptr;    ///< may be null
+  const Method2dResult* measurement_2d = nullptr;  ///< may be null
 };
 
 struct FramePicturesParams {
@@ -51,25 +50,30 @@ struct SceneAnchors {
 };
 
 struct FramePicturesResult {
-  std::vector<std::string> files;  ///< written, in order
+  std::vector<std::string> files;    ///< written, in order
   std::vector<std::string> skipped;  ///< "picture: why" for pictures that had nothing to show
   SceneAnchors anchors;
-  int num_cloud_points = 0;        ///< drawn in scene_3d.png
+  int num_cloud_points = 0;  ///< drawn in scene_3d.png
   double time_ms = 0.0;
 };
 
 /// Writes DIR/scene_3d.png, DIR/arc_0.3m.png, DIR/arc_1.4m.png, DIR/arc_2.7m.png,
 /// DIR/overlay_2d.png and DIR/masks.png (each atomically) as far as the measurements allow.
 /// Throws std::runtime_error naming a file that cannot be written.
-FramePicturesResult WriteFramePictures(const FrameView& view, const std::string& dir,
+FramePicturesResult WriteFramePictures(const FrameView& view,
+                                       const std::string& dir,
                                        const FramePicturesParams& params = {});
 
 // The single pictures (each writes one PNG at `path`).
-void WriteScene3dPng(const FrameView& view, const std::string& path,
-                     const FramePicturesParams& params, SceneAnchors* anchors,
+void WriteScene3dPng(const FrameView& view,
+                     const std::string& path,
+                     const FramePicturesParams& params,
+                     SceneAnchors* anchors,
                      int* num_points);
 /// False (nothing written) when the section has no arc points.
-bool WriteArcPng(const SectionResult& section, const std::string& title, const std::string& path,
+bool WriteArcPng(const SectionResult& section,
+                 const std::string& title,
+                 const std::string& path,
                  const FramePicturesParams& params);
 void WriteOverlay2dPng(const DepthImage& depth, const Method2dResult& m, const std::string& path);
 /// The whole-pixel enlargement of overlay_2d.png and masks.png for a depth image of this size.
