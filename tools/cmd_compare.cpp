@@ -1,6 +1,7 @@
 // forsense3d compare CAPTURE... --out DIR: accuracy of every method against truth.json.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -126,7 +127,12 @@ int RunCompare(const CompareCliOptions& opt) {
     }
     c.name = capture_path;
     if (in.results.empty()) {
-      c.measurement = MeasureCapture(c.capture, options);
+      // DBH is compared where the reference measured it (1.3 m for some references).
+      MeasureOptions here = options;
+      const TreeTruth* t = c.truth.trees.empty() ? nullptr : &c.truth.trees.front();
+      if (t && std::isfinite(t->dbh_height_m) && opt.methods.dbh_height_m == 1.4)
+        SetDbhHeight(t->dbh_height_m, &here);
+      c.measurement = MeasureCapture(c.capture, here);
       for (const FrameRow& r : c.measurement.frames)
         if (r.status == "unreadable_frame" && r.method == c.measurement.frames.front().method)
           PrintError(r.detail + " (frame skipped)");
@@ -135,7 +141,7 @@ int RunCompare(const CompareCliOptions& opt) {
       if (name.empty()) name = fs::path(capture_path).parent_path().filename().string();
       if (used_names[name]++ > 0) name += "-" + std::to_string(used_names[name]);
       WriteMeasurement(
-          (fs::path(opt.out) / "measure" / name).string(), capture_path, c.measurement, options);
+          (fs::path(opt.out) / "measure" / name).string(), capture_path, c.measurement, here);
     }
     captures.push_back(std::move(c));
     if (!opt.quiet)

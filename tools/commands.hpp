@@ -27,13 +27,17 @@ struct MethodCliOptions {
   std::string model = "ray";
   int max_gap_2d_px = 0;
   bool reject_cut_2d = false;
+  double dbh_height_m = 1.4;
 };
-/// Adds --model, --2d-max-gap-px and --2d-reject-cut (the caller adds --method).
+/// Adds --model, --dbh-height, --2d-max-gap-px and --2d-reject-cut (the caller adds --method).
 void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt);
 /// Applies them to `options`; prints the error and returns false on a bad --method.
 bool ApplyMethodOptions(const std::string& command,
                         const MethodCliOptions& opt,
                         MeasureOptions* options);
+
+/// Measures the middle section (DBH) at `height_m` with both methods.
+void SetDbhHeight(double height_m, MeasureOptions* options);
 
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);

@@ -9,6 +9,9 @@ namespace forsense3d::tools {
 
 void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt) {
   cmd->add_option("--model", opt->model, "3d LUT forward model: ray (default) or paper");
+  cmd->add_option("--dbh-height", opt->dbh_height_m,
+                  "Height of the middle section, m (default 1.4; 1.3 where references are at 1.3 m)")
+      ->check(CLI::Range(0.5, 2.5));
   cmd->add_option("--2d-max-gap-px",
                   opt->max_gap_2d_px,
                   "2d: bridge dropout gaps up to this many pixels in a stem row (default 0, "
@@ -18,6 +21,11 @@ void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt) {
                 opt->reject_cut_2d,
                 "2d: reject rows whose stem run reaches the edge of the searched columns "
                 "(the paper measures them)");
+}
+
+void SetDbhHeight(double height_m, MeasureOptions* options) {
+  options->frame.section_heights_m[1] = height_m;
+  options->method_2d.heights_m[1] = height_m;
 }
 
 bool ApplyMethodOptions(const std::string& command,
@@ -32,6 +40,7 @@ bool ApplyMethodOptions(const std::string& command,
   options->frame.section.model = ParseChordModel(opt.model);
   options->method_2d.max_gap_px = opt.max_gap_2d_px;
   options->method_2d.reject_cut_runs = opt.reject_cut_2d;
+  SetDbhHeight(opt.dbh_height_m, options);
   return true;
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -275,6 +276,37 @@ TEST(InfoOnClouds, DescribesAPointCloudFile) {
   ExpectOneErrorLine(RunCli("info '" + (tmp / "tree.laz") + "'", tmp),
                      "tree.laz",
                      "LAZ (compressed LAS) is not supported");
+}
+
+TEST(SynthFromCloud, ACylinderScanWithAReferenceIsComparedAtItsHeight) {
+  testing::TempDir tmp;
+  std::vector<Eigen::Vector3d> pts;
+  for (double z = 0.0; z <= 3.5; z += 0.006)
+    for (int i = 0; i < 157; ++i) {
+      const double a = 2 * M_PI * i / 157;
+      pts.emplace_back(5.0 + 0.15 * std::cos(a), 7.0 + 0.15 * std::sin(a), 100.0 + z);
+    }
+  WriteLas(tmp / "cyl.las", pts, 0.0005);
+  // A TreeQSM stem: one cylinder, radius 0.15 m, from the base 4 m up (branch 1).
+  std::ofstream(tmp / "qsm.txt") << "0.15\t4\t5\t7\t100\t0\t0\t1\t0\t0\t0\t0.15\t1\t0\t1\n";
+  RunResult r = RunCli("synth --from-cloud '" + (tmp / "cyl.las") +
+                           "' --stem-base 5,7,100 --reference '" + (tmp / "qsm.txt") +
+                           "' --distance 2 --height 1.3 --azimuth-count 3 --out '" + (tmp / "cap") + "'",
+                       tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(Slurp(tmp / "cap/truth.json").find("\"dbh_height_m\": 1.3"), std::string::npos);
+  r = RunCli("compare '" + (tmp / "cap") + "' --out '" + (tmp / "cmp") + "' --quiet --no-plots", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(Slurp(tmp / "cmp/measure/cap/results.json").find("\"section_heights_m\": [\n      0.3,\n      1.3,"),
+            std::string::npos);
+  // The 3d DBH at 1.3 m within 1 cm of the reference's 30 cm.
+  const std::string acc = Slurp(tmp / "cmp/accuracy.csv");
+  const size_t at = acc.find("tree,3d,dbh_cm,all,all,1,1,");
+  ASSERT_NE(at, std::string::npos) << acc;
+  EXPECT_LT(std::stod(acc.substr(at + std::string("tree,3d,dbh_cm,all,all,1,1,").size())), 1.0);
+  r = RunCli("synth --from-cloud '" + (tmp / "cyl.las") + "' --out '" + (tmp / "cap2") + "'", tmp);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--stem-base"), std::string::npos) << r.err;
 }
 
 TEST(LutCommand, ReproducesTable1) {
