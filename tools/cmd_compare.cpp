@@ -139,7 +139,11 @@ int RunCompare(const CompareCliOptions& opt) {
       // Each capture's measurement is kept, so a later compare can read it back.
       std::string name = fs::path(capture_path).filename().string();
       if (name.empty()) name = fs::path(capture_path).parent_path().filename().string();
-      if (used_names[name]++ > 0) name += "-" + std::to_string(used_names[name]);
+      if (used_names[name]++ > 0) {
+        const std::string base = name;
+        for (int k = used_names[base]; used_names.count(name); ++k) name = base + "-" + std::to_string(k);
+        used_names[name] = 1;
+      }
       WriteMeasurement(
           (fs::path(opt.out) / "measure" / name).string(), capture_path, c.measurement, here);
     }

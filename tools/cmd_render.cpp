@@ -88,7 +88,14 @@ int RunRender(const RenderCliOptions& opt) {
     }
     const std::string dir =
         frames.size() == 1 ? opt.out : (std::filesystem::path(opt.out) / f.name).string();
-    const viz::FramePicturesResult r = viz::WriteFramePictures(view, dir);
+    viz::FramePicturesResult r;
+    try {
+      r = viz::WriteFramePictures(view, dir);
+    } catch (const std::exception& e) {
+      PrintError("frame " + f.name + ": " + e.what() + " (frame skipped)");
+      ++failed;
+      continue;
+    }
     std::printf("frame %s (%s): %zu pictures in %s, %.0f ms\n",
                 f.name.c_str(),
                 view.measurement_3d ? ToString(m3.status) : ToString(m2.status),

@@ -151,8 +151,9 @@ void CloudCaptureSpec::Check() const {
   if (!(height_m > 0.05 && height_m < 10.0))
     throw std::invalid_argument("from-cloud: height_m must be in (0.05, 10) m");
   if (azimuths_deg.empty()) throw std::invalid_argument("from-cloud: no azimuths");
-  if (!(std::abs(pitch_deg) < 80.0) || !std::isfinite(roll_deg))
+  if (!(std::abs(pitch_deg) < 80.0))
     throw std::invalid_argument("from-cloud: pitch must be below 80 degrees");
+  if (!std::isfinite(roll_deg)) throw std::invalid_argument("from-cloud: roll must be finite");
   if (!stem_base_m.allFinite()) throw std::invalid_argument("from-cloud: stem base must be finite");
   splat.Check();
 }

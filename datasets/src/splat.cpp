@@ -65,8 +65,9 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
     out.normals[static_cast<size_t>(i)] = eig.eigenvectors().col(0).normalized();
     spacing[static_cast<size_t>(i)] = n > 0 ? dist / n : p.max_radius_m;
-    out.radii_m[static_cast<size_t>(i)] =
-        std::min(p.radius_factor * spacing[static_cast<size_t>(i)], p.max_radius_m);
+    // Duplicated points (quantised scans) have no spacing: give them a small disc.
+    out.radii_m[static_cast<size_t>(i)] = std::clamp(
+        p.radius_factor * spacing[static_cast<size_t>(i)], 0.0005, p.max_radius_m);
   }
   std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
   out.median_spacing_m = spacing[spacing.size() / 2];
@@ -99,14 +100,18 @@ RenderedFrame RenderSplats(const SplatCloud& s,
       const double r = s.radii_m[i];
       if (!(c.z() - r > 0.01) || c.z() > max_depth_m) continue;
       const Eigen::Vector3d n = camera_from_world * s.normals[i];
-      // Pixels the disc can cover: its bounding sphere's projection.
-      const double reach_u = k.fx_px * r / (c.z() - r) + 1.0,
-                   reach_v = k.fy_px * r / (c.z() - r) + 1.0;
-      const double uc = k.fx_px * c.x() / c.z() + k.cx_px, vc = k.fy_px * c.y() / c.z() + k.cy_px;
-      const int u0 = std::max(0, static_cast<int>(std::floor(uc - reach_u)));
-      const int u1 = std::min(w - 1, static_cast<int>(std::ceil(uc + reach_u)));
-      const int v0 = std::max(0, static_cast<int>(std::floor(vc - reach_v)));
-      const int v1 = std::min(h - 1, static_cast<int>(std::ceil(vc + reach_v)));
+      // Pixels the disc can cover: the projection of the box [c - r, c + r] (exact bounds
+      // off the optical axis too).
+      const double zn = c.z() - r, zf = c.z() + r;
+      const double ulo = std::min((c.x() - r) / zn, (c.x() - r) / zf);
+      const double uhi = std::max((c.x() + r) / zn, (c.x() + r) / zf);
+      const double vlo = std::min((c.y() - r) / zn, (c.y() - r) / zf);
+      const double vhi = std::max((c.y() + r) / zn, (c.y() + r) / zf);
+      const int u0 = std::max(0, static_cast<int>(std::floor(k.fx_px * ulo + k.cx_px)));
+      const int u1 = std::min(w - 1, static_cast<int>(std::ceil(k.fx_px * uhi + k.cx_px)));
+      const int v0 = std::max(0, static_cast<int>(std::floor(k.fy_px * vlo + k.cy_px)));
+      const int v1 = std::min(h - 1, static_cast<int>(std::ceil(k.fy_px * vhi + k.cy_px)));
+      if (u0 > u1 || v0 > v1) continue;
       const double nc = n.dot(c);
       for (int v = v0; v <= v1; ++v)
         for (int u = u0; u <= u1; ++u) {

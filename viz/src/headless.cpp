@@ -1,19 +1,16 @@
 #include "forsense3d/viz/headless.hpp"
 
 #include <fcntl.h>
-#include <spawn.h>
+#include <poll.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <filesystem>
 #include <mutex>
 #include <string>
-#include <thread>
-
-extern char** environ;
 
 namespace forsense3d::viz {
 namespace {
@@ -58,51 +55,65 @@ DisplayStatus Start() {
         "DISPLAY";
     return s;
   }
-  namespace fs = std::filesystem;
-  for (int n = 90 + static_cast<int>(getpid() % 50); n < 400; ++n) {
-    const std::string lock = "/tmp/.X" + std::to_string(n) + "-lock";
-    const std::string socket = "/tmp/.X11-unix/X" + std::to_string(n);
-    std::error_code ec;
-    if (fs::exists(lock, ec) || fs::exists(socket, ec)) continue;
-    const std::string display = ":" + std::to_string(n);
-    std::string a0 = xvfb, a1 = display, a2 = "-screen", a3 = "0", a4 = "1920x1440x24",
-                a5 = "-nolisten", a6 = "tcp";
-    char* argv[] = {
-        a0.data(), a1.data(), a2.data(), a3.data(), a4.data(), a5.data(), a6.data(), nullptr};
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, xvfb.c_str(), &actions, nullptr, argv, environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      s.message = "could not start " + xvfb;
-      return s;
-    }
-    // Wait for its socket (up to 10 s); a server that exits lost the race for this number.
-    bool up = false, exited = false;
-    for (int i = 0; i < 200 && !up && !exited; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      up = fs::exists(socket, ec);
-      exited = waitpid(pid, nullptr, WNOHANG) == pid;
-    }
-    if (!up) {
-      if (!exited) {
-        kill(pid, SIGTERM);
-        waitpid(pid, nullptr, 0);
-      }
-      continue;
-    }
-    g_xvfb = pid;
-    std::atexit(StopXvfb);
-    setenv("DISPLAY", display.c_str(), 1);
-    s.ok = true;
-    s.started_xvfb = true;
-    s.display = display;
+  // Xvfb picks a free display number itself and writes it to the pipe when it is ready
+  // (-displayfd), so two processes starting at once cannot take the same one.
+  int fds[2];
+  if (pipe(fds) != 0) {
+    s.message = "could not start Xvfb (pipe failed)";
     return s;
   }
-  s.message = "could not start Xvfb on any display number";
+  const std::string fd = std::to_string(fds[1]);  // built before fork: the child only execs
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    s.message = "could not start Xvfb (fork failed)";
+    return s;
+  }
+  if (pid == 0) {
+    // The child: stop with the parent whatever way it ends (signals included).
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    close(fds[0]);
+    const int devnull = open("/dev/null", O_WRONLY);
+    if (devnull >= 0) {
+      dup2(devnull, 1);
+      dup2(devnull, 2);
+    }
+    execl(xvfb.c_str(), xvfb.c_str(), "-displayfd", fd.c_str(), "-screen", "0", "1920x1440x24",
+          "-nolisten", "tcp", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(fds[1]);
+  std::string number;
+  bool done = false;
+  for (int waited_ms = 0; waited_ms < 15000 && !done;) {
+    pollfd p{fds[0], POLLIN, 0};
+    const int r = poll(&p, 1, 100);
+    waited_ms += 100;
+    if (r > 0) {
+      char buf[32];
+      const ssize_t n = read(fds[0], buf, sizeof(buf));
+      if (n <= 0) break;  // Xvfb closed the pipe without a number: it failed
+      for (ssize_t i = 0; i < n; ++i) {
+        if (buf[i] == '\n') done = true;
+        else if (!done) number += buf[i];
+      }
+    }
+  }
+  close(fds[0]);
+  if (!done || number.empty()) {
+    kill(pid, SIGTERM);
+    waitpid(pid, nullptr, 0);
+    s.message = "Xvfb did not start (no display number from -displayfd within 15 s)";
+    return s;
+  }
+  g_xvfb = pid;
+  std::atexit(StopXvfb);
+  const std::string display = ":" + number;
+  setenv("DISPLAY", display.c_str(), 1);
+  s.ok = true;
+  s.started_xvfb = true;
+  s.display = display;
   return s;
 }
 

@@ -71,6 +71,8 @@ void Text(cv::Mat& img, const std::string& s, int line) {
 int OverlayScale(const DepthImage& depth) { return ScaleFor(depth.width_px, depth.height_px); }
 
 void WriteOverlay2dPng(const DepthImage& depth, const Method2dResult& m, const std::string& path) {
+  if (m.view.image_width_px != depth.width_px || m.view.image_height_px != depth.height_px)
+    throw std::invalid_argument("WriteOverlay2dPng: the 2D result is of another image size");
   const int scale = ScaleFor(depth.width_px, depth.height_px);
   const float z = static_cast<float>(m.stem_distance_m > 0.0 ? m.stem_distance_m : 3.0);
   const UprightView& view = m.view;
@@ -171,7 +173,7 @@ void WriteMasksPng(const DepthImage& depth, const FrameMeasurement& m, const std
   cv::resize(img, big, cv::Size(), scale, scale, cv::INTER_NEAREST);
   // Image pixel (u, v) back to its upright place.
   auto mark = [&](int u, int v, const cv::Scalar& colour) {
-    if (u < 0 || v < 0) return;
+    if (u < 0 || v < 0 || u >= w || v >= h) return;
     for (int r = 0; r < view.rows(); ++r)
       for (int c = 0; c < view.cols(); ++c)
         if (Index(view, r, c) == static_cast<size_t>(v) * w + u) {

@@ -97,7 +97,7 @@ PointCloudData ReadLas(const std::string& path) {
   const int format = format_byte & 0x3F;
   const uint16_t record = Get<uint16_t>(b, 105);
   uint64_t count = Get<uint32_t>(b, 107);
-  if (minor >= 4 && b.size() >= 255) {
+  if (minor >= 4 && header_size >= 375) {
     const uint64_t count14 = Get<uint64_t>(b, 247);
     if (count14 > 0) count = count14;
   }
@@ -113,7 +113,7 @@ PointCloudData ReadLas(const std::string& path) {
     throw CaptureError(path,
                        "point record length " + std::to_string(record) +
                            " is too short for point format " + std::to_string(format));
-  if (offset + count * record > b.size())
+  if (offset > b.size() || count > (b.size() - offset) / record)
     throw CaptureError(path,
                        "truncated: the header promises " + std::to_string(count) + " points of " +
                            std::to_string(record) + " bytes from byte " + std::to_string(offset) +
@@ -140,6 +140,8 @@ PointCloudData ReadLas(const std::string& path) {
 
 void WriteLas(const std::string& path, const std::vector<Eigen::Vector3d>& pts, double scale) {
   if (!(scale > 0.0)) throw std::invalid_argument("WriteLas: scale must be positive");
+  if (pts.size() > 0xFFFFFFFFull)
+    throw std::invalid_argument("WriteLas: LAS 1.2 holds at most 2^32 - 1 points");
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
   if (!pts.empty()) {
     lo = hi = pts.front();

@@ -3,6 +3,7 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -68,8 +69,9 @@ PointCloudData ReadPcdOrPly(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw CaptureError(path, "cannot be read");
   pcl::PointCloud<pcl::PointXYZ> cloud;
-  const std::string ext = std::filesystem::path(path).extension().string();
-  const bool ply = ext == ".ply" || ext == ".PLY";
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const bool ply = ext == ".ply";
   CheckHeader(path, ply);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   const int rc = ply ? pcl::io::loadPLYFile(path, cloud) : pcl::io::loadPCDFile(path, cloud);

@@ -13,8 +13,9 @@ struct DisplayStatus {
 };
 
 /// VTK (as Debian builds it) renders through X even offscreen. When DISPLAY is set, it is
-/// used as it is; otherwise an Xvfb server (Debian package xvfb) is started on a free display
-/// number, DISPLAY is set for this process, and the server is stopped when the process exits.
+/// used as it is; otherwise an Xvfb server (Debian package xvfb) is started on a display number
+/// it picks itself (-displayfd), DISPLAY is set for this process, and the server is stopped
+/// when the process exits, by a signal too (the server gets SIGTERM when its parent dies).
 /// Safe to call more than once; the first result is kept.
 DisplayStatus EnsureDisplay();
 
