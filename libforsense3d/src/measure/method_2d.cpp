@@ -244,18 +244,21 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
   out.cutoff_near_m = cut.near_m;
   out.cutoff_far_m = cut.far_m;
 
+  auto row_at = [&](int row) {
+    return MeasureRow(img,
+                      view,
+                      k,
+                      cut,
+                      row,
+                      c0,
+                      c1,
+                      out.centre_col,
+                      p.min_run_px,
+                      p.max_gap_px,
+                      p.reject_cut_runs);
+  };
   // The middle row is breast height; its mean stem depth gives metres per pixel row.
-  const Row2d middle = MeasureRow(img,
-                                  view,
-                                  k,
-                                  cut,
-                                  out.middle_row,
-                                  c0,
-                                  c1,
-                                  out.centre_col,
-                                  p.min_run_px,
-                                  p.max_gap_px,
-                                  p.reject_cut_runs);
+  const Row2d middle = row_at(out.middle_row);
   if (middle.status == MeasureStatus::kTooFewPoints && middle.first_col < 0)
     return finish(MeasureStatus::kNoTrunk, "no stem run on the middle row");
   if (middle.first_col < 0 || !(middle.mean_depth_m > 0.0))
@@ -271,18 +274,7 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
       s.status = MeasureStatus::kHeightOutOfView;
       continue;
     }
-    s.row = row == out.middle_row ? middle
-                                  : MeasureRow(img,
-                                               view,
-                                               k,
-                                               cut,
-                                               row,
-                                               c0,
-                                               c1,
-                                               out.centre_col,
-                                               p.min_run_px,
-                                               p.max_gap_px,
-                                               p.reject_cut_runs);
+    s.row = row == out.middle_row ? middle : row_at(row);
     s.status = s.row.status;
   }
 
@@ -298,17 +290,7 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
     double worst_px = -1.0;
     Row2d worst;
     for (int r = r_a; r <= r_b; ++r) {
-      const Row2d row = MeasureRow(img,
-                                   view,
-                                   k,
-                                   cut,
-                                   r,
-                                   c0,
-                                   c1,
-                                   out.centre_col,
-                                   p.min_run_px,
-                                   p.max_gap_px,
-                                   p.reject_cut_runs);
+      const Row2d row = row_at(r);
       if (row.status != MeasureStatus::kOk) continue;
       ++out.num_centre_rows;
       out.centre_line.emplace_back(r, row.midpoint_col);
