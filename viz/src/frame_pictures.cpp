@@ -26,20 +26,17 @@ FramePicturesResult WriteFramePictures(const FrameView& view,
   if (view.measurement_3d && view.depth) {
     WriteScene3dPng(view, file("scene_3d.png"), params, &out.anchors, &out.num_cloud_points);
     out.files.push_back(file("scene_3d.png"));
-    const char* names[3] = {"arc_0.3m.png", "arc_1.4m.png", "arc_2.7m.png"};
     for (size_t i = 0; i < 3; ++i) {
       const SectionResult& s = view.measurement_3d->sections[i];
-      char title[64];
-      std::snprintf(title,
-                    sizeof(title),
-                    "frame %s, section at %.1f m",
-                    view.name.c_str(),
-                    s.height_m > 0 ? s.height_m : kSectionHeightsM[i]);
-      if (WriteArcPng(s, title, file(names[i]), params))
-        out.files.push_back(file(names[i]));
+      // Named by the height measured (arc_1.3m.png when DBH is measured at 1.3 m).
+      const double h = s.height_m > 0 ? s.height_m : kSectionHeightsM[i];
+      char name[32], title[64];
+      std::snprintf(name, sizeof(name), "arc_%.1fm.png", h);
+      std::snprintf(title, sizeof(title), "frame %s, section at %.1f m", view.name.c_str(), h);
+      if (WriteArcPng(s, title, file(name), params))
+        out.files.push_back(file(name));
       else
-        out.skipped.push_back(std::string(names[i]) + ": no arc points (" + ToString(s.status) +
-                              ")");
+        out.skipped.push_back(std::string(name) + ": no arc points (" + ToString(s.status) + ")");
     }
     WriteMasksPng(*view.depth, *view.measurement_3d, file("masks.png"));
     out.files.push_back(file("masks.png"));

@@ -57,8 +57,9 @@ struct FramePicturesResult {
   double time_ms = 0.0;
 };
 
-/// Writes DIR/scene_3d.png, DIR/arc_0.3m.png, DIR/arc_1.4m.png, DIR/arc_2.7m.png,
-/// DIR/overlay_2d.png and DIR/masks.png (each atomically) as far as the measurements allow.
+/// Writes DIR/scene_3d.png, DIR/arc_<h>m.png for the three section heights (arc_0.3m.png,
+/// arc_1.4m.png, arc_2.7m.png by default), DIR/overlay_2d.png and DIR/masks.png (each
+/// atomically) as far as the measurements allow.
 /// Throws std::runtime_error naming a file that cannot be written.
 FramePicturesResult WriteFramePictures(const FrameView& view,
                                        const std::string& dir,
