@@ -110,6 +110,30 @@ TEST(MeasureSection, HalfAStemIsLowCoverageOrCut) {
   EXPECT_NE(r.status, MeasureStatus::kOk);
 }
 
+TEST(MeasureSection, AnEdgeHiddenBySomethingNearerIsOccludedNotMeasured) {
+  // A ball 1.2 m in front of the camera covers the stem's left edge around breast height.
+  synth::Scene scene = testing::UprightStem(0.30, 2.5, false);
+  synth::SphereSpec ball;
+  ball.centre_m = Eigen::Vector3d(-0.08, -1.3, 1.4);  // in line with the edge (x/z = 0.15/2.5)
+  ball.radius_m = 0.05;
+  scene.blobs.push_back(ball);
+  auto p = Prepare(scene);
+  const SectionResult bh = MeasureSection(p->in, 1.4);
+  EXPECT_EQ(bh.status, MeasureStatus::kOccluded);
+  EXPECT_GT(bh.num_occluded_scanlines, 0);
+  EXPECT_STREQ(ToString(bh.status), "occluded");
+  // Lower down the edges are free again.
+  const SectionResult low = MeasureSection(p->in, 0.9);
+  EXPECT_EQ(low.status, MeasureStatus::kOk);
+  EXPECT_NEAR(low.diameter_cm, 30.0, 0.2);
+  // The same ball behind the stem hides nothing.
+  scene.blobs[0].centre_m.y() = 1.0;
+  auto q = Prepare(scene);
+  const SectionResult behind = MeasureSection(q->in, 1.4);
+  EXPECT_EQ(behind.status, MeasureStatus::kOk);
+  EXPECT_EQ(behind.num_occluded_scanlines, 0);
+}
+
 TEST(SectionParams, CheckRejectsBadValues) {
   SectionParams p;
   p.band_half_height_m = 0.0;

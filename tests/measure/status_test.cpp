@@ -10,7 +10,7 @@ namespace {
 
 TEST(MeasureStatus, NamesAreDistinctSnakeCase) {
   std::set<std::string> names;
-  for (int s = 0; s <= static_cast<int>(MeasureStatus::kFitDisagreement); ++s) {
+  for (int s = 0; s <= static_cast<int>(MeasureStatus::kOccluded); ++s) {
     const std::string n = ToString(static_cast<MeasureStatus>(s));
     EXPECT_TRUE(names.insert(n).second) << n;
     for (char c : n) EXPECT_TRUE((c >= 'a' && c <= 'z') || c == '_') << n;

@@ -93,6 +93,22 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       ++out.num_cut_scanlines;  // the silhouette is outside the image
       continue;
     }
+    // An end next to something nearer than the stem is the occluder's edge, not a tangent.
+    auto occluded = [&](int end, int outward) {
+      const float z_end = cloud.points_in_camera[grid.Index(r.run.line, end)].z();
+      for (int step = 1; step <= 2; ++step) {
+        const int s = end + outward * step;
+        if (s < 0 || s >= grid.line_length()) return false;
+        const float z = cloud.points_in_camera[grid.Index(r.run.line, s)].z();
+        if (!(z == z)) continue;  // no depth (a stereo shadow): look one further
+        return z_end == z_end && z < z_end - std::max(0.05f, 0.03f * z_end);
+      }
+      return false;
+    };
+    if (occluded(r.run.first, -1) || occluded(r.run.last, +1)) {
+      ++out.num_occluded_scanlines;
+      continue;
+    }
     band.push_back(r.run);
   }
   if (out.num_scanlines == 0) {
@@ -100,7 +116,9 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     return out;
   }
   if (static_cast<int>(band.size()) < p.min_scanlines) {
-    out.status = MeasureStatus::kStemCutByEdge;
+    out.status = out.num_occluded_scanlines > 0 && out.num_occluded_scanlines >= out.num_cut_scanlines
+                     ? MeasureStatus::kOccluded
+                     : MeasureStatus::kStemCutByEdge;
     return out;
   }
 

@@ -17,6 +17,7 @@ const char* ToString(MeasureStatus status) {
     case MeasureStatus::kOutOfLut: return "out_of_lut";
     case MeasureStatus::kLowArcCoverage: return "low_arc_coverage";
     case MeasureStatus::kFitDisagreement: return "fit_disagreement";
+    case MeasureStatus::kOccluded: return "occluded";
   }
   return "unknown";
 }

@@ -48,6 +48,8 @@ struct SectionResult {
   double band_half_height_m = 0.0;   ///< as used
   int num_scanlines = 0;             ///< scan lines crossing the band
   int num_cut_scanlines = 0;         ///< of those, touching the image border
+  int num_occluded_scanlines = 0;    ///< of those, with a nearer object beside an end: the
+                                     ///< silhouette there is the occluder's, not the stem's
   int num_points = 0;                ///< arc points
   int num_outliers = 0;              ///< arc points left out of p~ (circle residual > 3 sigma)
   double chord_width_px = 0.0;       ///< N_BH: the band's width in pixels (Eq. 18)

@@ -17,6 +17,7 @@ enum class MeasureStatus {
   kOutOfLut,          ///< (d~, p~) lies outside the lookup table's domain
   kLowArcCoverage,    ///< the arc spans too small an angle for a trustworthy circle
   kFitDisagreement,   ///< chord+LUT and the circle fit differ by more than the tolerance
+  kOccluded,          ///< something nearer hides the stem's edge on every line at this height
 };
 
 /// snake_case name used in CSV and JSON output ("ok", "no_trunk", ...).
