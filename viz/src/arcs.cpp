@@ -93,6 +93,9 @@ bool WriteArcPng(const SectionResult& s,
   vtkNew<vtkContextView> view;
   view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
   view->GetRenderWindow()->SetOffScreenRendering(1);
+    // No interactor: offscreen there is nothing to interact with, and its X initialisation
+    // races with other windows' connections (a crash seen under parallel runs).
+    view->GetRenderWindow()->SetInteractor(nullptr);
   view->GetRenderWindow()->SetSize(params.chart_width_px, params.chart_height_px);
   vtkNew<vtkChartMatrix> matrix;
   matrix->SetSize(vtkVector2i(2, 1));

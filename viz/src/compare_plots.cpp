@@ -80,6 +80,9 @@ struct Chart {
         const std::string& y) {
     view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
     view->GetRenderWindow()->SetOffScreenRendering(1);
+    // No interactor: offscreen there is nothing to interact with, and its X initialisation
+    // races with other windows' connections (a crash seen under parallel runs).
+    view->GetRenderWindow()->SetInteractor(nullptr);
     view->GetRenderWindow()->SetSize(p.width_px, p.height_px);
     view->GetScene()->AddItem(chart);
     chart->SetTitle(title);

@@ -79,8 +79,10 @@ DisplayStatus Start() {
       dup2(devnull, 1);
       dup2(devnull, 2);
     }
+    // -noreset: an X server resets when its last client disconnects, and a window opened
+    // during the reset fails ("bad X server connection"); each VTK window is a client.
     execl(xvfb.c_str(), xvfb.c_str(), "-displayfd", fd.c_str(), "-screen", "0", "1920x1440x24",
-          "-nolisten", "tcp", static_cast<char*>(nullptr));
+          "-nolisten", "tcp", "-noreset", static_cast<char*>(nullptr));
     _exit(127);
   }
   close(fds[1]);
