@@ -62,6 +62,7 @@ TEST(UprightView, RowsRunDownAndColumnsRightInEveryOrientation) {
       for (int col = 0; col < v.cols(); ++col) {
         const Eigen::Vector2d p = v.ImagePoint(r, col);
         EXPECT_TRUE(p.x() >= 0 && p.x() <= 7 && p.y() >= 0 && p.y() <= 5);
+        EXPECT_TRUE(v.UprightPoint(p.x(), p.y()).isApprox(Eigen::Vector2d(r, col)));
       }
   }
 }

@@ -103,42 +103,8 @@ struct Chart {
   }
 };
 
-double Quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
-}
-
-std::string Label(const std::string& q) {
-  if (q == "d030_cm") return "D0.3";
-  if (q == "dbh_cm") return "DBH";
-  if (q == "d270_cm") return "D2.7";
-  return "straightness";
-}
 std::string FileTag(const std::string& q) {
   return q == "d030_cm" ? "d030" : q == "dbh_cm" ? "dbh" : q == "d270_cm" ? "d270" : "straightness";
-}
-
-std::string DistanceBinOf(double d) {
-  if (!std::isfinite(d)) return "unknown";
-  if (d < 1.0) return "<1 m";
-  if (d >= 5.0) return ">=5 m";
-  const int lo = static_cast<int>(std::floor(d));
-  return std::to_string(lo) + "-" + std::to_string(lo + 1) + " m";
-}
-std::string TiltBinOf(double t) {
-  if (!std::isfinite(t)) return "unknown";
-  if (t >= 25.0) return ">=25 deg";
-  const int lo = 5 * static_cast<int>(std::floor(t / 5.0));
-  return std::to_string(lo) + "-" + std::to_string(lo + 5) + " deg";
-}
-double BinKey(const std::string& s) {
-  if (s == "unknown") return 1e9;
-  if (s.rfind("<", 0) == 0) return -1.0;
-  if (s.rfind(">=", 0) == 0) return 1e8;
-  return std::atof(s.c_str());
 }
 
 }  // namespace
@@ -178,8 +144,9 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
 
     // Estimate against truth, with 1:1 and +/-5% (seed 001, Fig. 8b).
     {
-      const std::string title = Label(q) + ": estimate against truth, frame level";
-      Chart ch(params, title, "true " + Label(q) + unit, "estimated " + Label(q) + unit);
+      const std::string title = QuantityLabel(q) + ": estimate against truth, frame level";
+      Chart ch(
+          params, title, "true " + QuantityLabel(q) + unit, "estimated " + QuantityLabel(q) + unit);
       const double pad = 0.08 * std::max(hi - lo, diameter ? 5.0 : 0.1);
       const double a = lo - pad, b = hi + pad;
       AddSeries(ch.chart, false, {{a, a}, {b, b}}, "1:1", kGrey, 2.0f);
@@ -198,7 +165,7 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
     }
     // Bland-Altman: difference against mean, with each method's bias and 1.96 SD limits.
     {
-      const std::string title = Label(q) + ": Bland-Altman, frame level";
+      const std::string title = QuantityLabel(q) + ": Bland-Altman, frame level";
       Chart ch(params, title, "mean of estimate and truth" + unit, "estimate - truth" + unit);
       double x0 = 1e9, x1 = -1e9;
       std::map<std::string, Points> ba;
@@ -243,15 +210,13 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
       std::map<std::string, std::map<std::string, std::vector<double>>> errors;  // bin, method
       for (const MatchedValue& v : c.frame_values)
         if (v.quantity == q && std::isfinite(v.estimate) && std::isfinite(v.truth))
-          errors[std::string(group) == "distance" ? DistanceBinOf(v.distance_m)
-                                                  : TiltBinOf(v.tilt_deg)][v.method]
-              .push_back(v.estimate - v.truth);
+          errors[std::string(group) == "distance" ? DistanceBin(v.distance_m) : TiltBin(v.tilt_deg)]
+                [v.method]
+                    .push_back(v.estimate - v.truth);
       std::vector<std::string> bins;
       for (const auto& [b, _] : errors) bins.push_back(b);
-      std::sort(bins.begin(), bins.end(), [](const std::string& a, const std::string& b) {
-        return BinKey(a) < BinKey(b);
-      });
-      const std::string title = Label(q) + ": error per " + group + " bin, frame level";
+      std::sort(bins.begin(), bins.end(), BinLess);
+      const std::string title = QuantityLabel(q) + ": error per " + group + " bin, frame level";
       Chart ch(params,
                title,
                std::string(group) == "distance" ? "distance from the stem axis (m)"
@@ -273,7 +238,8 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
           if (it == errors[bins[i]].end() || it->second.empty()) continue;
           const std::vector<double>& e = it->second;
           drawn += static_cast<int>(e.size());
-          const double q1 = Quantile(e, 0.25), q2 = Quantile(e, 0.5), q3 = Quantile(e, 0.75);
+          const Aggregate box = AggregateIqr(e, AggregateRule::kMedian, 1e300);  // drop nothing
+          const double q1 = box.q1, q2 = box.value, q3 = box.q3;
           const double iqr = q3 - q1;
           double w_lo = q1, w_hi = q3;
           Points outliers;

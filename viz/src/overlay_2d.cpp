@@ -174,13 +174,10 @@ void WriteMasksPng(const DepthImage& depth, const FrameMeasurement& m, const std
   // Image pixel (u, v) back to its upright place.
   auto mark = [&](int u, int v, const cv::Scalar& colour) {
     if (u < 0 || v < 0 || u >= w || v >= h) return;
-    for (int r = 0; r < view.rows(); ++r)
-      for (int c = 0; c < view.cols(); ++c)
-        if (Index(view, r, c) == static_cast<size_t>(v) * w + u) {
-          cv::drawMarker(big, At(view, r, c, scale), colour, cv::MARKER_TILTED_CROSS, 18, 3);
-          return;
-        }
+    const Eigen::Vector2d rc = view.UprightPoint(u, v);
+    cv::drawMarker(big, At(view, rc.x(), rc.y(), scale), colour, cv::MARKER_TILTED_CROSS, 18, 3);
   };
+
   mark(m.trunk.seed.u_px, m.trunk.seed.v_px, cv::Scalar(0, 0, 255));
   mark(m.ground_region.seed.u_px, m.ground_region.seed.v_px, cv::Scalar(255, 0, 0));
   if (m.orientation.c0_px.x() >= 0)

@@ -172,6 +172,21 @@ Eigen::Vector2d UprightView::ImagePoint(double row, double col) const {
   return {col, row};
 }
 
+Eigen::Vector2d UprightView::UprightPoint(double u, double v) const {
+  const double w1 = image_width_px - 1, h1 = image_height_px - 1;
+  switch (down) {
+    case Down::kPlusV:
+      return {v, u};
+    case Down::kMinusV:
+      return {h1 - v, w1 - u};
+    case Down::kPlusU:
+      return {u, h1 - v};
+    case Down::kMinusU:
+      return {w1 - u, v};
+  }
+  return {v, u};
+}
+
 void Method2dParams::Check() const {
   if (!(crop_fraction > 0.0 && crop_fraction <= 1.0))
     throw std::invalid_argument("Method2dParams.crop_fraction must be in (0, 1]");

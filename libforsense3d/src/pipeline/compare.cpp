@@ -48,34 +48,6 @@ double Value(const TreeTruth& t, const std::string& q) {
   return t.straightness_3d;
 }
 
-std::string DistanceBin(double d) {
-  if (!std::isfinite(d)) return "unknown";
-  if (d < 1.0) return "<1 m";
-  if (d >= 5.0) return ">=5 m";
-  const int lo = static_cast<int>(std::floor(d));
-  return std::to_string(lo) + "-" + std::to_string(lo + 1) + " m";
-}
-
-std::string TiltBin(double t) {
-  if (!std::isfinite(t)) return "unknown";
-  if (t >= 25.0) return ">=25 deg";
-  const int lo = 5 * static_cast<int>(std::floor(t / 5.0));
-  return std::to_string(lo) + "-" + std::to_string(lo + 5) + " deg";
-}
-
-/// Bins in a readable order: numeric by their lower bound, "unknown" last.
-bool BinLess(const std::string& a, const std::string& b) {
-  auto key = [](const std::string& s) {
-    if (s == "all") return -2.0;
-    if (s == "unknown") return 1e9;
-    if (s.rfind("<", 0) == 0) return -1.0;
-    if (s.rfind(">=", 0) == 0) return 1e8;
-    return std::atof(s.c_str());
-  };
-  const double ka = key(a), kb = key(b);
-  return ka != kb ? ka < kb : a < b;
-}
-
 /// The truth tree of a capture: most stem pixels over its frames, else the first.
 const TreeTruth* CaptureTree(const CaptureTruth& truth) {
   std::map<int, long> pixels;
@@ -135,14 +107,41 @@ std::string Dash(double v, int digits, bool sign = false) {
   return buf;
 }
 
-std::string Label(const std::string& q) {
+}  // namespace
+
+std::string DistanceBin(double d) {
+  if (!std::isfinite(d)) return "unknown";
+  if (d < 1.0) return "<1 m";
+  if (d >= 5.0) return ">=5 m";
+  const int lo = static_cast<int>(std::floor(d));
+  return std::to_string(lo) + "-" + std::to_string(lo + 1) + " m";
+}
+
+std::string TiltBin(double t) {
+  if (!std::isfinite(t)) return "unknown";
+  if (t >= 25.0) return ">=25 deg";
+  const int lo = 5 * static_cast<int>(std::floor(t / 5.0));
+  return std::to_string(lo) + "-" + std::to_string(lo + 5) + " deg";
+}
+
+bool BinLess(const std::string& a, const std::string& b) {
+  auto key = [](const std::string& s) {
+    if (s == "all") return -2.0;
+    if (s == "unknown") return 1e9;
+    if (s.rfind("<", 0) == 0) return -1.0;
+    if (s.rfind(">=", 0) == 0) return 1e8;
+    return std::atof(s.c_str());
+  };
+  const double ka = key(a), kb = key(b);
+  return ka != kb ? ka < kb : a < b;
+}
+
+std::string QuantityLabel(const std::string& q) {
   if (q == "d030_cm") return "D0.3";
   if (q == "dbh_cm") return "DBH";
   if (q == "d270_cm") return "D2.7";
   return "straightness";
 }
-
-}  // namespace
 
 double CameraTiltDeg(const Eigen::Vector3d& g) {
   const double n = g.norm();
@@ -395,7 +394,7 @@ std::string FormatComparisonTables(const Comparison& c) {
         const AccuracyRow* r = find(level, m, kComparedQuantities[q], "all", "all");
         if (!r) continue;
         const ErrorStats& e = r->stats;
-        s << "| " << m << " | " << Label(kComparedQuantities[q]) << " | " << e.n << " / "
+        s << "| " << m << " | " << QuantityLabel(kComparedQuantities[q]) << " | " << e.n << " / "
           << r->n_expected << " | " << Dash(e.mae, 2) << " | " << Dash(e.rmse, 2) << " | "
           << Dash(e.bias, 2, true) << " | " << Dash(e.r2, 3) << " | "
           << (std::isfinite(e.slope) ? Dash(e.slope, 3) + " x " + Dash(e.intercept, 2, true)
@@ -413,7 +412,7 @@ std::string FormatComparisonTables(const Comparison& c) {
       << " bin, frame level\n\n| " << group << " |";
     for (int q = 0; q < 3; ++q)
       for (const std::string& m : methods)
-        s << ' ' << m << ' ' << Label(kComparedQuantities[q]) << " |";
+        s << ' ' << m << ' ' << QuantityLabel(kComparedQuantities[q]) << " |";
     s << "\n|---|";
     for (int q = 0; q < 3; ++q)
       for (size_t i = 0; i < methods.size(); ++i) s << "---|";
@@ -451,9 +450,9 @@ std::string FormatComparisonTables(const Comparison& c) {
       for (const RepeatabilityRow& r : c.repeatability) {
         if (r.method != m || r.quantity != q) continue;
         const int d = r.quantity == "straightness" ? 3 : 2;
-        s << "| " << m << " | " << Label(q) << " | " << r.n_trees << " | " << Dash(r.mean_sd, d)
-          << " | " << Dash(r.median_sd, d) << " | " << Dash(r.max_sd, d) << " | "
-          << Dash(r.mean_pair_difference, d) << " |\n";
+        s << "| " << m << " | " << QuantityLabel(q) << " | " << r.n_trees << " | "
+          << Dash(r.mean_sd, d) << " | " << Dash(r.median_sd, d) << " | " << Dash(r.max_sd, d)
+          << " | " << Dash(r.mean_pair_difference, d) << " |\n";
       }
   return s.str();
 }

@@ -38,6 +38,8 @@ struct UprightView {
   /// Image coordinates (u, v) of upright coordinates (row, col); works for pixel centres and
   /// for the half-pixel boundaries between them.
   Eigen::Vector2d ImagePoint(double row, double col) const;
+  /// The inverse: upright (row, col) of image point (u, v).
+  Eigen::Vector2d UprightPoint(double u, double v) const;
   /// Focal length (pixels) along the upright rows (vertical) and across them (horizontal).
   double VerticalFocalPx(const Intrinsics& k) const { return along_v() ? k.fy_px : k.fx_px; }
   double HorizontalFocalPx(const Intrinsics& k) const { return along_v() ? k.fx_px : k.fy_px; }

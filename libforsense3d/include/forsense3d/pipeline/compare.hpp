@@ -80,6 +80,15 @@ struct Comparison {
 /// level in landscape or portrait, the pitch for a pitched camera, the roll for a rolled one.
 double CameraTiltDeg(const Eigen::Vector3d& gravity_down_in_camera);
 
+/// The bin of a distance ("<1 m", "1-2 m", ..., ">=5 m"; "unknown" for NaN) and of a tilt
+/// ("0-5 deg", ..., ">=25 deg"), as the tables and plots group them.
+std::string DistanceBin(double distance_m);
+std::string TiltBin(double tilt_deg);
+/// Bins in reading order: by their lower bound, "<..." first, "unknown" last.
+bool BinLess(const std::string& a, const std::string& b);
+/// "D0.3", "DBH", "D2.7" or "straightness" for one of kComparedQuantities.
+std::string QuantityLabel(const std::string& quantity);
+
 /// Matches every frame row and tree row to the truth (a frame to the tree with the most stem
 /// pixels in it; a capture's tree row to the tree with the most stem pixels over all frames,
 /// else the first tree) and computes the tables.
