@@ -35,8 +35,8 @@ struct Stem {
   const char* name;
   const char* cloud;
   const char* reference;  ///< QSM file, or nullptr
-  bool base_given;
-  Eigen::Vector3d base;  ///< when given (from the QSM's first stem cylinder)
+  bool base_given = false;
+  Eigen::Vector3d base = Eigen::Vector3d::Zero();  ///< when given (from the QSM's first stem cylinder)
 };
 
 struct Stats {
@@ -47,14 +47,14 @@ struct Stats {
   double Mean() const {
     double s = 0;
     for (double x : v) s += x;
-    return v.empty() ? NAN : s / v.size();
+    return v.empty() ? NAN : s / static_cast<double>(v.size());
   }
   double Sd() const {
     if (v.size() < 2) return NAN;
     const double m = Mean();
     double s = 0;
     for (double x : v) s += (x - m) * (x - m);
-    return std::sqrt(s / (v.size() - 1));
+    return std::sqrt(s / static_cast<double>(v.size() - 1));
   }
 };
 
@@ -85,7 +85,12 @@ int main(int argc, char** argv) {
   std::string csv;
   app.add_option("--data", data, "Folder of the real clouds (../shared/data/real)");
   app.add_option("--csv", csv, "Also write one row per frame and method here");
+  synth::SplatParams splat_params;
+  bool flat = false;
+  app.add_option("--splat-max-radius", splat_params.max_radius_m, "Largest splat radius, m");
+  app.add_flag("--flat-splats", flat, "Flat discs instead of curved patches");
   CLI11_PARSE(app, argc, argv);
+  splat_params.curved = !flat;
   const std::vector<Stem> stems = {
       {"aRchi Tree_1",
        "archi/Tree_1_point_cloud.las",
@@ -124,6 +129,7 @@ int main(int argc, char** argv) {
     }
     synth::CloudCaptureSpec spec;
     spec.cloud_path = cloud_path;
+    spec.splat = splat_params;
     spec.stem_base_m = stem.base_given ? stem.base : synth::EstimateStemBase(cloud.points_m);
     spec.height_m = 1.3;
     synth::StemReference ref;

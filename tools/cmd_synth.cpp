@@ -43,6 +43,8 @@ struct SynthOptions {
   int azimuth_count = 0;
   std::string reference;
   bool no_ground = false;
+  double splat_max_radius_m = synth::SplatParams{}.max_radius_m;
+  bool flat_splats = false;
 };
 
 int RunFromCloud(const SynthOptions& opt) {
@@ -67,6 +69,8 @@ int RunFromCloud(const SynthOptions& opt) {
   spec.roll_deg = opt.roll_deg;
   spec.reference_path = opt.reference;
   spec.add_ground = !opt.no_ground;
+  spec.splat.max_radius_m = opt.splat_max_radius_m;
+  spec.splat.curved = !opt.flat_splats;
   if (opt.seed >= 0) spec.seed = static_cast<uint64_t>(opt.seed);
   if (opt.azimuth_count > 0) {
     spec.azimuths_deg.clear();
@@ -240,6 +244,11 @@ void AddSynthCommand(CLI::App& app) {
                   opt->reference,
                   "--from-cloud: QSM cylinder file (TreeQSM .txt or rTwig .csv) for truth.json");
   cmd->add_flag("--no-ground", opt->no_ground, "--from-cloud: do not add a ground plane");
+  cmd->add_option("--splat-max-radius",
+                  opt->splat_max_radius_m,
+                  "--from-cloud: largest splat radius, m (docs/real-shapes.md)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--flat-splats", opt->flat_splats, "--from-cloud: flat discs instead of curved patches");
   cmd->add_option("--count", opt->count, "--suite: number of captures (default 60)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-tilt",

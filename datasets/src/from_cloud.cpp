@@ -130,17 +130,63 @@ CloudFrame RenderCloudFrame(const SplatCloud& splats,
   return f;
 }
 
+namespace {
+
+double Percentile(std::vector<double> v, double q) {
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
+  return v[i];
+}
+
+}  // namespace
+
 Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& pts) {
   if (pts.empty()) throw std::invalid_argument("EstimateStemBase: no points");
-  double zmin = pts.front().z();
-  for (const auto& p : pts) zmin = std::min(zmin, p.z());
-  std::vector<double> xs, ys;
+  std::vector<double> z;
+  z.reserve(pts.size());
+  for (const auto& p : pts) z.push_back(p.z());
+  // The lowest points, robust to a few strays below the ground.
+  const double z_low = Percentile(z, 0.01);
+  // The stem where it is easiest to find: 1.0-1.6 m up, the median of the slice's points,
+  // then of those within shrinking radii of it (branches and neighbours fall away).
+  std::vector<Eigen::Vector2d> slice;
   for (const auto& p : pts)
-    if (p.z() >= zmin + 0.1 && p.z() <= zmin + 0.4) xs.push_back(p.x()), ys.push_back(p.y());
-  if (xs.empty()) throw std::invalid_argument("EstimateStemBase: no points near the bottom");
-  std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
-  std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
-  return {xs[xs.size() / 2], ys[ys.size() / 2], zmin};
+    if (p.z() >= z_low + 1.0 && p.z() <= z_low + 1.6) slice.emplace_back(p.x(), p.y());
+  if (slice.size() < 10) {
+    // A short cloud: the points near the bottom instead.
+    slice.clear();
+    for (const auto& p : pts)
+      if (p.z() >= z_low + 0.1 && p.z() <= z_low + 0.4) slice.emplace_back(p.x(), p.y());
+  }
+  if (slice.empty()) throw std::invalid_argument("EstimateStemBase: no points near the bottom");
+  auto median_xy = [](const std::vector<Eigen::Vector2d>& q, const Eigen::Vector2d& c,
+                      double radius) -> Eigen::Vector2d {
+    std::vector<double> xs, ys;
+    for (const auto& p : q)
+      if ((p - c).norm() <= radius) xs.push_back(p.x()), ys.push_back(p.y());
+    if (xs.empty()) return c;
+    return {Percentile(xs, 0.5), Percentile(ys, 0.5)};
+  };
+  Eigen::Vector2d c = median_xy(slice, Eigen::Vector2d::Zero(), HUGE_VAL);
+  for (double radius : {0.5, 0.3, 0.2}) c = median_xy(slice, c, radius);
+  // The ground: the lowest point within 1.2 m of the stem that has at least 10 others within
+  // 5 cm (strays below the ground have none).
+  std::vector<Eigen::Vector3d> near;
+  for (const auto& p : pts)
+    if ((Eigen::Vector2d(p.x(), p.y()) - c).norm() <= 1.2) near.push_back(p);
+  std::sort(near.begin(), near.end(),
+            [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.z() < b.z(); });
+  double z_base = z_low;
+  for (size_t i = 0; i < near.size(); ++i) {
+    int close = 0;
+    for (size_t j = i + 1; j < near.size() && near[j].z() - near[i].z() <= 0.05 && close < 10; ++j)
+      if ((near[j] - near[i]).norm() <= 0.05) ++close;
+    if (close >= 10) {
+      z_base = near[i].z();
+      break;
+    }
+  }
+  return {c.x(), c.y(), z_base};
 }
 
 void CloudCaptureSpec::Check() const {

@@ -4,7 +4,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -16,6 +16,12 @@ void SplatParams::Check() const {
   if (neighbours < 3) throw std::invalid_argument("SplatParams: neighbours must be >= 3");
   if (!(radius_factor > 0.0)) throw std::invalid_argument("SplatParams: radius_factor must be > 0");
   if (!(max_radius_m > 0.0)) throw std::invalid_argument("SplatParams: max_radius_m must be > 0");
+  if (!(max_radius_relative >= 1.0))
+    throw std::invalid_argument("SplatParams: max_radius_relative must be >= 1");
+  if (curved && patch_neighbours < 6)
+    throw std::invalid_argument("SplatParams: patch_neighbours must be >= 6");
+  if (!(max_curvature_factor >= 0.0))
+    throw std::invalid_argument("SplatParams: max_curvature_factor must be >= 0");
 }
 
 SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams& p) {
@@ -40,6 +46,8 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
   out.centres_m = pts;
   out.normals.resize(pts.size());
   out.radii_m.resize(pts.size());
+  out.tangents.resize(pts.size());
+  out.patches.assign(pts.size(), SplatCloud::Patch::Zero());
   std::vector<double> spacing(pts.size());
 #pragma omp parallel for schedule(dynamic, 256)
   for (long i = 0; i < static_cast<long>(pts.size()); ++i) {
@@ -63,14 +71,71 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
       cov += d * d.transpose();
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    out.normals[static_cast<size_t>(i)] = eig.eigenvectors().col(0).normalized();
-    spacing[static_cast<size_t>(i)] = n > 0 ? dist / n : p.max_radius_m;
-    // Duplicated points (quantised scans) have no spacing: give them a small disc.
-    out.radii_m[static_cast<size_t>(i)] = std::clamp(
-        p.radius_factor * spacing[static_cast<size_t>(i)], 0.0005, p.max_radius_m);
+    const Eigen::Vector3d nrm = eig.eigenvectors().col(0).normalized();
+    const Eigen::Vector3d e1 = eig.eigenvectors().col(2).normalized();
+    out.normals[static_cast<size_t>(i)] = nrm;
+    out.tangents[static_cast<size_t>(i)] = e1;
+    spacing[static_cast<size_t>(i)] = n > 0 ? dist / n : NAN;
   }
-  std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
-  out.median_spacing_m = spacing[spacing.size() / 2];
+  {
+    std::vector<double> sorted;
+    for (double x : spacing)
+      if (std::isfinite(x)) sorted.push_back(x);
+    if (sorted.empty()) throw std::invalid_argument("MakeSplats: all points coincide");
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    out.median_spacing_m = sorted[sorted.size() / 2];
+  }
+  // The cap: max_radius_m, or max_radius_relative typical radii where the scan is sparser.
+  const double cap =
+      std::max(p.max_radius_m, p.max_radius_relative * p.radius_factor * out.median_spacing_m);
+  out.max_radius_m = cap;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < static_cast<long>(pts.size()); ++i) {
+    const Eigen::Vector3d nrm = out.normals[static_cast<size_t>(i)];
+    const Eigen::Vector3d e1 = out.tangents[static_cast<size_t>(i)];
+    const Eigen::Vector3d e2 = nrm.cross(e1);
+    // Duplicated points (quantised scans) have no spacing: give them a small disc.
+    const double si = spacing[static_cast<size_t>(i)];
+    const double r = std::isfinite(si) ? std::clamp(p.radius_factor * si, 0.0005, cap) : 0.0005;
+    out.radii_m[static_cast<size_t>(i)] = r;
+    // The patch: the height field w = f + g . q + 1/2 q^T H q over the tangent plane (q = (u, v)
+    // along e1, e2, w along the normal), fitted by least squares to the point and its
+    // patch_neighbours nearest neighbours (a moving least squares surface); the splat's centre
+    // moves onto it (by f) and its principal curvatures are kept within
+    // +/- max_curvature_factor / r.
+    if (p.curved) {
+      const int kp = std::max(p.patch_neighbours, 6);
+      std::vector<int> pidx(static_cast<size_t>(kp + 1));
+      std::vector<float> pd2(static_cast<size_t>(kp + 1));
+      const int found =
+          tree.nearestKSearch((*cloud)[static_cast<size_t>(i)], kp + 1, pidx, pd2);
+      if (found >= 7) {
+        Eigen::MatrixXd a(found, 6);
+        Eigen::VectorXd b(found);
+        for (int j = 0; j < found; ++j) {
+          const Eigen::Vector3d d =
+              pts[static_cast<size_t>(pidx[static_cast<size_t>(j)])] - pts[static_cast<size_t>(i)];
+          const double u = d.dot(e1), v = d.dot(e2);
+          a.row(j) << 0.5 * u * u, u * v, 0.5 * v * v, u, v, 1.0;
+          b(j) = d.dot(nrm);
+        }
+        const Eigen::VectorXd x = a.colPivHouseholderQr().solve(b);
+        if (x.allFinite()) {
+          Eigen::Matrix2d hm;
+          hm << x(0), x(1), x(1), x(2);
+          const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> he(hm);
+          const double kmax = p.max_curvature_factor / r;
+          const Eigen::Vector2d k2 = he.eigenvalues().cwiseMax(-kmax).cwiseMin(kmax);
+          hm = he.eigenvectors() * k2.asDiagonal() * he.eigenvectors().transpose();
+          // The fitted surface's slope at the point, kept within 45 degrees, and its offset
+          // from the point, kept within r.
+          const Eigen::Vector2d g = Eigen::Vector2d(x(3), x(4)).cwiseMax(-1.0).cwiseMin(1.0);
+          out.patches[static_cast<size_t>(i)] << hm(0, 0), hm(0, 1), hm(1, 1), g(0), g(1);
+          out.centres_m[static_cast<size_t>(i)] += std::clamp(x(5), -r, r) * nrm;
+        }
+      }
+    }
+  }
   return out;
 }
 
@@ -98,29 +163,71 @@ RenderedFrame RenderSplats(const SplatCloud& s,
     for (size_t i = 0; i < s.centres_m.size(); ++i) {
       const Eigen::Vector3d c = camera_from_world * (s.centres_m[i] - pose.position_m);
       const double r = s.radii_m[i];
-      if (!(c.z() - r > 0.01) || c.z() > max_depth_m) continue;
+      if (c.z() > max_depth_m + r) continue;
       const Eigen::Vector3d n = camera_from_world * s.normals[i];
-      // Pixels the disc can cover: the projection of the box [c - r, c + r] (exact bounds
+      const Eigen::Vector3d e1 = camera_from_world * s.tangents[i];
+      const Eigen::Vector3d e2 = n.cross(e1);
+      const SplatCloud::Patch& pa = s.patches[i];
+      Eigen::Matrix2d hm;
+      hm << pa(0), pa(1), pa(1), pa(2);
+      const Eigen::Vector2d g(pa(3), pa(4));
+      // The patch lies within a ball of radius rb about its point: |w| <= |H| r^2 / 2 + |g| r.
+      const double wmax =
+          0.5 * std::max(std::abs(pa(0)) + std::abs(pa(1)), std::abs(pa(1)) + std::abs(pa(2))) *
+              r * r +
+          g.lpNorm<1>() * r;
+      const double rb = std::sqrt(r * r + wmax * wmax);
+      if (!(c.z() - rb > 0.01)) continue;
+      // Pixels the patch can cover: the projection of the box [c - rb, c + rb] (exact bounds
       // off the optical axis too).
-      const double zn = c.z() - r, zf = c.z() + r;
-      const double ulo = std::min((c.x() - r) / zn, (c.x() - r) / zf);
-      const double uhi = std::max((c.x() + r) / zn, (c.x() + r) / zf);
-      const double vlo = std::min((c.y() - r) / zn, (c.y() - r) / zf);
-      const double vhi = std::max((c.y() + r) / zn, (c.y() + r) / zf);
+      const double zn = c.z() - rb, zf = c.z() + rb;
+      const double ulo = std::min((c.x() - rb) / zn, (c.x() - rb) / zf);
+      const double uhi = std::max((c.x() + rb) / zn, (c.x() + rb) / zf);
+      const double vlo = std::min((c.y() - rb) / zn, (c.y() - rb) / zf);
+      const double vhi = std::max((c.y() + rb) / zn, (c.y() + rb) / zf);
       const int u0 = std::max(0, static_cast<int>(std::floor(k.fx_px * ulo + k.cx_px)));
       const int u1 = std::min(w - 1, static_cast<int>(std::ceil(k.fx_px * uhi + k.cx_px)));
       const int v0 = std::max(0, static_cast<int>(std::floor(k.fy_px * vlo + k.cy_px)));
       const int v1 = std::min(h - 1, static_cast<int>(std::ceil(k.fy_px * vhi + k.cy_px)));
       if (u0 > u1 || v0 > v1) continue;
-      const double nc = n.dot(c);
+      // Ray t d (d.z = 1, so t is the z-depth) against the patch: in the splat's frame
+      // q(t) = t a - b, w(t) = t dw - cw, and 1/2 q^T H q + g . q - w = 0 is
+      // alpha t^2 + beta t + gamma = 0.
+      const Eigen::Vector2d bq(e1.dot(c), e2.dot(c));
+      const double cw = n.dot(c);
+      const double gamma = 0.5 * bq.dot(hm * bq) - g.dot(bq) + cw;
       for (int v = v0; v <= v1; ++v)
         for (int u = u0; u <= u1; ++u) {
-          const Eigen::Vector3d d = PixelRay(k, u, v);  // z = 1: t is the z-depth
+          const Eigen::Vector3d d = PixelRay(k, u, v);
+          const Eigen::Vector2d aq(e1.dot(d), e2.dot(d));
           const double nd = n.dot(d);
-          if (std::abs(nd) < 1e-9) continue;
-          const double t = nc / nd;
+          const double alpha = 0.5 * aq.dot(hm * aq);
+          const double beta = -aq.dot(hm * bq) + g.dot(aq) - nd;
+          double t = NAN;
+          if (std::abs(alpha) < 1e-12) {
+            if (std::abs(beta) < 1e-12) continue;
+            t = -gamma / beta;
+          } else {
+            const double disc = beta * beta - 4.0 * alpha * gamma;
+            if (disc < 0.0) continue;
+            // Stable roots; the nearer one in front of the camera and on the patch wins.
+            const double sq = std::sqrt(disc);
+            const double qq = -0.5 * (beta + std::copysign(sq, beta));
+            double t1 = qq / alpha, t2 = std::abs(qq) > 1e-300 ? gamma / qq : t1;
+            if (t1 > t2) std::swap(t1, t2);
+            t = NAN;
+            for (double tc : {t1, t2}) {
+              if (!(tc > 0.0)) continue;
+              const Eigen::Vector2d qc = tc * aq - bq;
+              if (qc.squaredNorm() <= r * r) {
+                t = tc;
+                break;
+              }
+            }
+          }
           if (!(t > 0.0)) continue;
-          const double q = (t * d - c).squaredNorm() / (r * r);
+          const Eigen::Vector2d qh = t * aq - bq;
+          const double q = qh.squaredNorm() / (r * r);
           if (q > 1.0) continue;
           const size_t px = static_cast<size_t>(v) * w + u;
           if (pass == 0) {

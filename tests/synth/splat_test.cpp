@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "../measure/synthetic_frame.hpp"
 #include "forsense3d/synth/generate.hpp"
@@ -73,6 +74,84 @@ TEST(RenderSplats, DenseCylinderCloudMatchesTheAnalyticRender) {
   const size_t below = static_cast<size_t>(h - 5) * w + 20;
   ASSERT_EQ(r.kind[below], static_cast<uint8_t>(HitKind::kGround));
   EXPECT_NEAR(r.depth.depth_m[below], exact.exact.depth.depth_m[below], 1e-4);
+}
+
+
+// A sparse scan: 25 cm radius, points jittered about a 6 cm grid (about the spacing of a
+// thinned TLS stem), 2 mm of noise.
+std::vector<Eigen::Vector3d> SparseJitteredCylinder(double radius, double spacing, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.3 * spacing, 0.3 * spacing);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<Eigen::Vector3d> pts;
+  const int around = static_cast<int>(std::round(2 * M_PI * radius / spacing));
+  for (double z = 0.0; z <= 3.0; z += spacing)
+    for (int i = 0; i < around; ++i) {
+      const double a = 2 * M_PI * i / around + jitter(rng) / radius;
+      const double rr = radius + noise(rng);
+      pts.emplace_back(rr * std::cos(a), rr * std::sin(a), z + jitter(rng));
+    }
+  return pts;
+}
+
+struct RowCoverage {
+  double holes = 0.0;        ///< fraction of analytic stem pixels with no splat depth
+  double width_error = 0.0;  ///< mean |rendered - analytic| silhouette width per row, pixels
+  double width_bias = 0.0;   ///< mean rendered - analytic width, pixels
+};
+
+RowCoverage CompareRows(const RenderedFrame& r, const RenderedFrame& exact, int w, int h) {
+  RowCoverage out;
+  long stem = 0, missing = 0;
+  int rows = 0;
+  for (int v = h / 4; v < h / 2; ++v) {  // rows above the ground and below the cloud's top
+    int e0 = w, e1 = -1, r0 = w, r1 = -1;
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      const bool es = exact.kind[i] == static_cast<uint8_t>(HitKind::kStem);
+      const bool rs = r.kind[i] == static_cast<uint8_t>(HitKind::kStem);
+      if (es) {
+        e0 = std::min(e0, u), e1 = std::max(e1, u);
+        ++stem;
+        if (!rs) ++missing;
+      }
+      if (rs) r0 = std::min(r0, u), r1 = std::max(r1, u);
+    }
+    if (e1 < 0 || r1 < 0) continue;
+    const double dw = static_cast<double>((r1 - r0) - (e1 - e0));
+    out.width_error += std::abs(dw);
+    out.width_bias += dw;
+    ++rows;
+  }
+  out.holes = stem > 0 ? static_cast<double>(missing) / static_cast<double>(stem) : 1.0;
+  if (rows > 0) out.width_error /= rows, out.width_bias /= rows;
+  return out;
+}
+
+TEST(RenderSplats, CurvedPatchesKeepASparseStemsSilhouette) {
+  // Flat discs big enough to close a sparse scan stick out at the silhouette (by up to
+  // r^2 / (2 R) each side); patches bent to the fitted curvature follow the surface.
+  Scene scene = testing::UprightStem(0.50, 1.5, false);
+  const CaptureSynthesizer synth(scene);
+  const SyntheticFrame exact = synth.RenderFrame(0);
+  const std::vector<Eigen::Vector3d> pts = SparseJitteredCylinder(0.25, 0.06, 7);
+  SplatParams flat;
+  flat.curved = false;
+  flat.max_radius_m = 0.10;
+  SplatParams curved = flat;
+  curved.curved = true;
+  const int w = synth.intrinsics().width_px, h = synth.intrinsics().height_px;
+  const RowCoverage f = CompareRows(
+      RenderSplats(MakeSplats(pts, flat), synth.Pose(0), synth.intrinsics(), 30.0, NAN),
+      exact.exact, w, h);
+  const RowCoverage c = CompareRows(
+      RenderSplats(MakeSplats(pts, curved), synth.Pose(0), synth.intrinsics(), 30.0, NAN),
+      exact.exact, w, h);
+  EXPECT_LT(c.holes, 0.002);
+  EXPECT_LT(f.holes, 0.002);
+  EXPECT_LT(c.width_error, 0.6 * f.width_error) << "flat " << f.width_bias << " curved "
+                                                 << c.width_bias;
+  EXPECT_LT(std::abs(c.width_bias), 2.0);
 }
 
 }  // namespace

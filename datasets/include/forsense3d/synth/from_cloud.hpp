@@ -56,9 +56,11 @@ CloudFrame RenderCloudFrame(const SplatCloud& splats,
                             double azimuth_deg,
                             int index);
 
-/// Where a stem meets the ground when the source does not say: the median x, y of the points
-/// 0.1-0.4 m above the lowest point, at the lowest point's height. Crude (it assumes the
-/// lowest points are the stem's foot or the ground around it); say so when it is used.
+/// Where a stem meets the ground when the source does not say: x, y of the stem 1.0-1.6 m
+/// above the cloud's lowest points (the median of that slice, refined by medians of the
+/// points within 0.5, 0.3 and 0.2 m of it), at the height of the lowest point within 1.2 m
+/// of it that has 10 others within 5 cm (not a stray). Assumes one dominant stem; say so
+/// when it is used.
 Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& points_m);
 
 /// Renders every azimuth as one frame and writes the capture (truth.json with the reference

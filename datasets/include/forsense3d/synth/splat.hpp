@@ -22,16 +22,28 @@ namespace forsense3d::synth {
 struct SplatParams {
   int neighbours = 8;           ///< k for the normal (PCA) and the spacing
   double radius_factor = 0.75;  ///< r = factor x mean k-nearest-neighbour distance
-  double max_radius_m = 0.04;   ///< cap for isolated points
+  double max_radius_m = 0.04;   ///< cap for isolated points in a dense scan ...
+  double max_radius_relative = 2.0;  ///< ... or this many typical radii in a sparse one
+  bool curved = true;           ///< curved patches (else flat discs)
+  int patch_neighbours = 16;    ///< neighbours the patch is fitted to
+  double max_curvature_factor = 1.0;  ///< principal curvatures kept within +/- factor / r
   void Check() const;           ///< throws std::invalid_argument naming the bad field
 };
 
-/// The discs: centre, unit normal (sign arbitrary) and radius per point.
+/// The splats: centre, unit normal (sign arbitrary), a unit tangent, radius and curved patch
+/// per point.
 struct SplatCloud {
+  /// Height field over the tangent plane, w = 1/2 q^T H q + g . q with q = (u, v) along
+  /// (tangent, normal x tangent) and w along the normal: (H_uu, H_uv, H_vv, g_u, g_v).
+  /// Zero for a flat disc.
+  using Patch = Eigen::Matrix<double, 5, 1>;
   std::vector<Eigen::Vector3d> centres_m;
   std::vector<Eigen::Vector3d> normals;
+  std::vector<Eigen::Vector3d> tangents;
+  std::vector<Patch> patches;
   std::vector<double> radii_m;
   double median_spacing_m = 0.0;  ///< median of the mean k-nearest-neighbour distances
+  double max_radius_m = 0.0;      ///< the cap used
 };
 
 /// Normals from the principal axes of each point's k nearest neighbours, radii by the rule
