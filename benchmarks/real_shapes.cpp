@@ -68,6 +68,10 @@ std::string MeanSd(const Stats& s, int digits) {
   return b;
 }
 
+// Frames where the scan covers at least this much of the side facing the camera at 1.3 m
+// (synth::VisibleScanCoverage) show bark there, not a gap in the scan.
+constexpr double kMinCoverage = 0.8;
+
 std::string Ref(double v) {
   if (!std::isfinite(v)) return "-";
   char b[32];
@@ -106,18 +110,21 @@ int main(int argc, char** argv) {
   std::ofstream rows;
   if (!csv.empty()) {
     rows.open(csv);
-    rows << "stem,method,sensor,distance_m,azimuth_deg,status,d030_cm,d130_cm,d270_cm,"
+    rows << "stem,method,sensor,distance_m,azimuth_deg,status,scan_coverage,d030_cm,d130_cm,d270_cm,"
             "straightness\n";
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::printf(
       "Per stem, method, sensor and distance: mean +/- SD over 8 azimuths (cm), frames ok\n\n");
-  std::printf("| stem | method | sensor | distance | ok | D0.3 | D1.3 | D2.7 | straightness |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| stem | method | sensor | distance | ok | D0.3 | D1.3 | D2.7 | straightness | D1.3 where "
+      "the scan covers the side seen |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   std::string summary =
       "\nPer stem and method, all 48 frames (both sensors, 1-3 m), against the QSM reference\n\n"
-      "| stem | method | ok | D0.3 | ref | D1.3 | ref | D1.3 - ref | D2.7 | ref | straightness |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| stem | method | ok | D0.3 | ref | D1.3 | ref | D1.3 - ref | scan slice D1.3 (circle / "
+      "girth) | D2.7 | ref | straightness |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Stem& stem : stems) {
     const std::string cloud_path = data + "/" + stem.cloud;
     PointCloudData cloud;
@@ -137,6 +144,7 @@ int main(int argc, char** argv) {
     if (stem.reference)
       ref = synth::ReadQsmReference(data + "/" + stem.reference, spec.stem_base_m.z());
     const synth::SplatCloud splats = synth::MakeSplats(cloud.points_m, spec.splat);
+    const synth::StemSlice slice = synth::SliceStem(cloud.points_m, spec.stem_base_m, 1.3);
     FrameParams p3;
     p3.section_heights_m = {0.3, 1.3, 2.7};
     p3.orientation.breast_height_m = 1.3;
@@ -145,12 +153,14 @@ int main(int argc, char** argv) {
     p2.heights_m = {0.3, 1.3, 2.7};
     std::map<std::string, Stats[4]> all;  // per method
     std::map<std::string, int> all_ok;
+    std::map<std::string, Stats> all_covered;  // D1.3 where the scan covers the side seen
     for (const char* sensor : sensors)
       for (double distance : distances) {
         spec.sensor = sensor;
         spec.distance_m = distance;
         std::map<std::string, Stats[4]> st;
         std::map<std::string, int> ok;
+        std::map<std::string, Stats> covered;
         for (int a = 0; a < 8; ++a) {
           const double az = 45.0 * a;
           const synth::CloudFrame f = synth::RenderCloudFrame(splats, spec, az, a);
@@ -170,6 +180,11 @@ int main(int argc, char** argv) {
           v2[3] = m2.status == MeasureStatus::kOk && m2.straightness_status == MeasureStatus::kOk
                       ? m2.straightness
                       : NAN;
+          const double coverage = synth::VisibleScanCoverage(slice, az);
+          if (coverage >= kMinCoverage) {
+            covered["3d"].Add(v3[1]), all_covered["3d"].Add(v3[1]);
+            covered["2d"].Add(v2[1]), all_covered["2d"].Add(v2[1]);
+          }
           ok["3d"] += m3.status == MeasureStatus::kOk;
           ok["2d"] += m2.status == MeasureStatus::kOk;
           for (int q = 0; q < 4; ++q) {
@@ -180,7 +195,8 @@ int main(int argc, char** argv) {
             for (const char* m : {"3d", "2d"}) {
               const double* v = m[0] == '3' ? v3 : v2;
               rows << stem.name << ',' << m << ',' << sensor << ',' << distance << ',' << az << ','
-                   << (m[0] == '3' ? ToString(m3.status) : ToString(m2.status));
+                   << (m[0] == '3' ? ToString(m3.status) : ToString(m2.status)) << ','
+                   << coverage;
               for (int q = 0; q < 4; ++q)
                 rows << ',' << (std::isfinite(v[q]) ? std::to_string(v[q]) : "");
               rows << '\n';
@@ -188,7 +204,7 @@ int main(int argc, char** argv) {
         }
         for (const char* m : {"2d", "3d"}) {
           all_ok[m] += ok[m];
-          std::printf("| %s | %s | %s | %.0f m | %d/8 | %s | %s | %s | %s |\n",
+          std::printf("| %s | %s | %s | %.0f m | %d/8 | %s | %s | %s | %s | %s |\n",
                       stem.name,
                       m,
                       sensor,
@@ -197,10 +213,15 @@ int main(int argc, char** argv) {
                       MeanSd(st[m][0], 1).c_str(),
                       MeanSd(st[m][1], 1).c_str(),
                       MeanSd(st[m][2], 1).c_str(),
-                      MeanSd(st[m][3], 3).c_str());
+                      MeanSd(st[m][3], 3).c_str(),
+                      MeanSd(covered[m], 1).c_str());
         }
         std::fflush(stdout);
       }
+    char slice_text[64] = "-";
+    if (std::isfinite(slice.circle_diameter_cm))
+      std::snprintf(slice_text, sizeof(slice_text), "%.1f / %.1f", slice.circle_diameter_cm,
+                    slice.girth_diameter_cm);
     for (const char* m : {"2d", "3d"}) {
       char diff[32] = "-";
       if (std::isfinite(ref.d130_cm) && !all[m][1].v.empty())
@@ -208,7 +229,7 @@ int main(int argc, char** argv) {
       char line[512];
       std::snprintf(line,
                     sizeof(line),
-                    "| %s | %s | %d/48 | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+                    "| %s | %s | %d/48 | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
                     stem.name,
                     m,
                     all_ok[m],
@@ -217,6 +238,7 @@ int main(int argc, char** argv) {
                     MeanSd(all[m][1], 1).c_str(),
                     Ref(ref.d130_cm).c_str(),
                     diff,
+                    slice_text,
                     MeanSd(all[m][2], 1).c_str(),
                     Ref(ref.d270_cm).c_str(),
                     MeanSd(all[m][3], 3).c_str());

@@ -1,5 +1,6 @@
 #include "forsense3d/synth/from_cloud.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -138,7 +139,99 @@ double Percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
+/// A circle fitted (Kasa's algebraic fit) to the points within 0.5 m of `rough`, trimmed
+/// three times to the points within max(3 MAD, 2 cm) of it. False when it fails or lands
+/// implausibly (radius outside 1 cm - 1.5 m, centre more than 0.5 m from `rough`).
+bool FitRing(const std::vector<Eigen::Vector2d>& pts,
+             const Eigen::Vector2d& rough,
+             Eigen::Vector2d* centre_out,
+             double* radius_out,
+             std::vector<Eigen::Vector2d>* kept_out) {
+  std::vector<Eigen::Vector2d> ring;
+  for (const auto& p : pts)
+    if ((p - rough).norm() <= 0.5) ring.push_back(p);
+  Eigen::Vector2d centre = rough;
+  double radius = 0.0;
+  for (int iter = 0; iter < 4 && ring.size() >= 10; ++iter) {
+    Eigen::MatrixXd a(static_cast<long>(ring.size()), 3);
+    Eigen::VectorXd b(static_cast<long>(ring.size()));
+    for (size_t j = 0; j < ring.size(); ++j) {
+      const Eigen::Vector2d q = ring[j] - rough;
+      a.row(static_cast<long>(j)) << 2.0 * q.x(), 2.0 * q.y(), 1.0;
+      b(static_cast<long>(j)) = q.squaredNorm();
+    }
+    const Eigen::Vector3d x = a.colPivHouseholderQr().solve(b);
+    const double r2 = x(2) + x(0) * x(0) + x(1) * x(1);
+    if (!x.allFinite() || !(r2 > 0.0)) return false;
+    centre = rough + Eigen::Vector2d(x(0), x(1));
+    radius = std::sqrt(r2);
+    std::vector<double> dev;
+    for (const auto& p : ring) dev.push_back(std::abs((p - centre).norm() - radius));
+    const double keep = std::max(3.0 * Percentile(dev, 0.5), 0.02);
+    std::vector<Eigen::Vector2d> kept;
+    for (const auto& p : ring)
+      if (std::abs((p - centre).norm() - radius) <= keep) kept.push_back(p);
+    ring.swap(kept);
+  }
+  if (!(radius > 0.01 && radius < 1.5 && (centre - rough).norm() < 0.5)) return false;
+  *centre_out = centre;
+  *radius_out = radius;
+  if (kept_out) *kept_out = ring;
+  return true;
+}
+
 }  // namespace
+
+StemSlice SliceStem(const std::vector<Eigen::Vector3d>& pts,
+                    const Eigen::Vector3d& base_m,
+                    double height_m) {
+  StemSlice out;
+  std::vector<Eigen::Vector2d> slice;
+  for (const auto& p : pts)
+    if (std::abs(p.z() - base_m.z() - height_m) <= 0.05) slice.emplace_back(p.x(), p.y());
+  double radius = 0.0;
+  if (!FitRing(slice, base_m.head<2>(), &out.centre_m, &radius, &out.ring_m)) return out;
+  out.circle_diameter_cm = 200.0 * radius;
+  // Convex hull (Andrew's monotone chain) of the ring's points: its perimeter / pi is what a
+  // girth tape around the scanned section would give.
+  std::vector<Eigen::Vector2d> q = out.ring_m;
+  std::sort(q.begin(), q.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> hull(2 * q.size());
+  size_t n = 0;
+  for (size_t i = 0; i < q.size(); ++i) {
+    while (n >= 2 && cross(hull[n - 2], hull[n - 1], q[i]) <= 0.0) --n;
+    hull[n++] = q[i];
+  }
+  for (size_t i = q.size() - 1, lower = n + 1; i-- > 0;) {
+    while (n >= lower && cross(hull[n - 2], hull[n - 1], q[i]) <= 0.0) --n;
+    hull[n++] = q[i];
+  }
+  double perimeter = 0.0;
+  for (size_t i = 1; i < n; ++i) perimeter += (hull[i] - hull[i - 1]).norm();
+  out.girth_diameter_cm = 100.0 * perimeter / M_PI;
+  return out;
+}
+
+double VisibleScanCoverage(const StemSlice& slice, double azimuth_deg) {
+  if (!std::isfinite(slice.circle_diameter_cm)) return kNan;
+  // 10-degree sectors over the half the camera sees, less 20 degrees at each edge.
+  constexpr int kBins = 14;
+  bool hit[kBins] = {};
+  for (const auto& p : slice.ring_m) {
+    const Eigen::Vector2d d = p - slice.centre_m;
+    const double a = std::remainder(std::atan2(d.y(), d.x()) * 180.0 / M_PI - azimuth_deg, 360.0);
+    if (std::abs(a) >= 70.0) continue;
+    hit[std::min(kBins - 1, static_cast<int>((a + 70.0) / 10.0))] = true;
+  }
+  int n = 0;
+  for (bool b : hit) n += b;
+  return static_cast<double>(n) / kBins;
+}
 
 Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& pts) {
   if (pts.empty()) throw std::invalid_argument("EstimateStemBase: no points");
@@ -169,6 +262,11 @@ Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& pts) {
   };
   Eigen::Vector2d c = median_xy(slice, Eigen::Vector2d::Zero(), HUGE_VAL);
   for (double radius : {0.5, 0.3, 0.2}) c = median_xy(slice, c, radius);
+  // The median of a ring scanned more on one side leans to that side: the centre is that of a
+  // trimmed circle fit.
+  Eigen::Vector2d centre = c;
+  double radius = 0.0;
+  if (FitRing(slice, c, &centre, &radius, nullptr)) c = centre;
   // The ground: the lowest point within 1.2 m of the stem that has at least 10 others within
   // 5 cm (strays below the ground have none).
   std::vector<Eigen::Vector3d> near;
@@ -237,7 +335,10 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
   t.base_z_m = spec.stem_base_m.z();
   truth.trees.push_back(t);
   const int n = static_cast<int>(spec.azimuths_deg.size());
+  const StemSlice slice = SliceStem(cloud.points_m, spec.stem_base_m, 1.3);
+  std::vector<double> coverage;
   for (int i = 0; i < n; ++i) {
+    coverage.push_back(VisibleScanCoverage(slice, spec.azimuths_deg[static_cast<size_t>(i)]));
     const CloudFrame f =
         RenderCloudFrame(splats, spec, spec.azimuths_deg[static_cast<size_t>(i)], i);
     const RenderedFrame& exact = f.exact;
@@ -281,6 +382,14 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
                 {"max_radius_m", spec.splat.max_radius_m},
                 {"median_spacing_m", splats.median_spacing_m}};
   j["ground_plane_added"] = spec.add_ground;
+  // The scan's own section 1.3 m up (not a reference: what the cloud says), and per frame how
+  // much of the side facing the camera the scan covers there (VisibleScanCoverage).
+  j["scan_slice_1.3m"] = {
+      {"circle_diameter_cm", std::isfinite(slice.circle_diameter_cm) ? nlohmann::json(slice.circle_diameter_cm) : nlohmann::json()},
+      {"girth_diameter_cm", std::isfinite(slice.girth_diameter_cm) ? nlohmann::json(slice.girth_diameter_cm) : nlohmann::json()}};
+  nlohmann::json cov = nlohmann::json::array();
+  for (double c : coverage) cov.push_back(std::isfinite(c) ? nlohmann::json(c) : nlohmann::json());
+  j["scan_coverage_facing_camera_1.3m"] = cov;
   j["reference"] = spec.reference_path;
   if (have_ref) j["reference_source"] = ref.source;
   writer.AddTextFile("from_cloud.json", j.dump(2) + "\n");

@@ -49,6 +49,10 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
   out.tangents.resize(pts.size());
   out.patches.assign(pts.size(), SplatCloud::Patch::Zero());
   std::vector<double> spacing(pts.size());
+  std::vector<int8_t> convex_side(pts.size(), 0);
+  std::vector<int> neighbours(
+      p.curved ? pts.size() * static_cast<size_t>(std::max(p.patch_neighbours, 6) + 1) : 0, -1);
+  out.outside.assign(pts.size(), 0);
 #pragma omp parallel for schedule(dynamic, 256)
   for (long i = 0; i < static_cast<long>(pts.size()); ++i) {
     std::vector<int> idx(static_cast<size_t>(k + 1));
@@ -132,8 +136,42 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
           const Eigen::Vector2d g = Eigen::Vector2d(x(3), x(4)).cwiseMax(-1.0).cwiseMin(1.0);
           out.patches[static_cast<size_t>(i)] << hm(0, 0), hm(0, 1), hm(1, 1), g(0), g(1);
           out.centres_m[static_cast<size_t>(i)] += std::clamp(x(5), -r, r) * nrm;
+          // Which side is outside: a surface bends away from its outside (w = -u^2 / 2R on a
+          // cylinder with w outwards), so the sign of the strongest curvature says it where
+          // that bending stands clear of the fit's noise (over 3 residual RMS at the
+          // neighbourhood's edge).
+          const double k_strong = std::abs(he.eigenvalues()(0)) > std::abs(he.eigenvalues()(1))
+                                      ? he.eigenvalues()(0)
+                                      : he.eigenvalues()(1);
+          const double rms =
+              std::sqrt((a * x - b).squaredNorm() / std::max(1, found - 6)) + 1e-5;
+          const double reach2 = static_cast<double>(pd2[static_cast<size_t>(found - 1)]);
+          if (0.5 * std::abs(k_strong) * reach2 > 3.0 * rms)
+            convex_side[static_cast<size_t>(i)] = k_strong < 0.0 ? 1 : -1;
+          for (int j = 0; j < found; ++j)
+            neighbours[static_cast<size_t>(i) * static_cast<size_t>(kp + 1) +
+                       static_cast<size_t>(j)] = pidx[static_cast<size_t>(j)];
         }
       }
+    }
+  }
+  if (p.curved && p.cull_back_faces) {
+    // Each point takes the side its neighbours' clear curvatures agree on (a clear majority,
+    // at least 3 votes); where they do not, the patch stays two-sided.
+    const size_t kp1 = static_cast<size_t>(std::max(p.patch_neighbours, 6) + 1);
+    out.outside.assign(pts.size(), 0);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      int vote = 0, voters = 0;
+      for (size_t j = 0; j < kp1; ++j) {
+        const int nb = neighbours[i * kp1 + j];
+        if (nb < 0 || convex_side[static_cast<size_t>(nb)] == 0) continue;
+        const double c = out.normals[i].dot(out.normals[static_cast<size_t>(nb)]);
+        if (std::abs(c) < 0.5) continue;
+        vote += c > 0.0 ? convex_side[static_cast<size_t>(nb)] : -convex_side[static_cast<size_t>(nb)];
+        ++voters;
+      }
+      if (std::abs(vote) >= 3 && 2 * std::abs(vote) > voters)
+        out.outside[i] = static_cast<int8_t>(vote > 0 ? 1 : -1);
     }
   }
   return out;
@@ -168,6 +206,7 @@ RenderedFrame RenderSplats(const SplatCloud& s,
       const Eigen::Vector3d e1 = camera_from_world * s.tangents[i];
       const Eigen::Vector3d e2 = n.cross(e1);
       const SplatCloud::Patch& pa = s.patches[i];
+      const int facing = s.outside.empty() ? 0 : s.outside[i];
       Eigen::Matrix2d hm;
       hm << pa(0), pa(1), pa(1), pa(2);
       const Eigen::Vector2d g(pa(3), pa(4));
@@ -226,6 +265,8 @@ RenderedFrame RenderSplats(const SplatCloud& s,
             }
           }
           if (!(t > 0.0)) continue;
+          // The inside of a surface (seen through a gap in the scan) is not drawn.
+          if (facing != 0 && facing * nd > 0.1 * d.norm()) continue;
           const Eigen::Vector2d qh = t * aq - bq;
           const double q = qh.squaredNorm() / (r * r);
           if (q > 1.0) continue;

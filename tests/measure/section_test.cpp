@@ -138,6 +138,21 @@ TEST(SectionParams, CheckRejectsBadValues) {
   SectionParams p;
   p.band_half_height_m = 0.0;
   EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = SectionParams{};
+  p.fit_tolerance_max_rel = 0.0;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+}
+
+TEST(FitTolerance, LargestTermCappedAtHalfTheDiameter) {
+  const SectionParams p;  // 2 cm, 10 %, 3 sigma, at most 50 %
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 10.0, 0.1), 2.0);   // the absolute term
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 40.0, 0.1), 4.0);   // 10 % of d
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 40.0, 2.0), 6.0);   // 3 standard errors
+  // A circle too uncertain to check anything (two clusters at different depths, a fork)
+  // does not let any chord through: the cap is half of d ...
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 16.6, 20.0), 8.3);
+  // ... or the absolute tolerance for thin stems.
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 3.0, 20.0), 2.0);
 }
 
 }  // namespace

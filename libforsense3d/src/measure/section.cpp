@@ -24,6 +24,10 @@ void SectionParams::Check() const {
   if (!(band_half_height_m > 0.0)) throw std::invalid_argument("SectionParams: band_half_height_m");
   if (min_scanlines < 1 || min_points < 3)
     throw std::invalid_argument("SectionParams: min_scanlines >= 1 and min_points >= 3");
+  if (!(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0))
+    throw std::invalid_argument("SectionParams: max_outlier_fraction must be in (0, 1]");
+  if (!(fit_tolerance_max_rel > 0.0))
+    throw std::invalid_argument("SectionParams: fit_tolerance_max_rel must be > 0");
   if (!(fit_tolerance_abs_cm >= 0.0 && fit_tolerance_rel >= 0.0 && fit_tolerance_sigmas >= 0.0))
     throw std::invalid_argument("SectionParams: fit tolerances must be >= 0");
   circle.Check();
@@ -324,15 +328,29 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     out.status = MeasureStatus::kLowArcCoverage;
     return out;
   }
-  out.fit_tolerance_cm = std::max({p.fit_tolerance_abs_cm,
-                                   p.fit_tolerance_rel * out.diameter_cm,
-                                   p.fit_tolerance_sigmas * 100.0 * out.circle.diameter_sigma_m});
+  out.fit_tolerance_cm = FitTolerance(p, out.diameter_cm, 100.0 * out.circle.diameter_sigma_m);
+  // Many arc points off the circle: the band holds more than one stem's surface (a fork, a
+  // branch beside the stem), and neither the chord nor the circle is that of one section.
+  int far = 0;  // points off the circle by more than a quarter of its radius
+  for (const Eigen::Vector2d& q2 : pts)
+    far += std::abs((q2 - out.circle.centre).norm() - 0.5 * out.circle.diameter_m) >
+           0.125 * out.circle.diameter_m + 0.003;
+  if (std::max(out.num_outliers, far) > p.max_outlier_fraction * out.num_points) {
+    out.status = MeasureStatus::kFitDisagreement;
+    return out;
+  }
   if (std::abs(100.0 * out.circle.diameter_m - out.diameter_cm) > out.fit_tolerance_cm) {
     out.status = MeasureStatus::kFitDisagreement;
     return out;
   }
   out.status = MeasureStatus::kOk;
   return out;
+}
+
+double FitTolerance(const SectionParams& p, double diameter_cm, double circle_sigma_cm) {
+  const double t = std::max(
+      {p.fit_tolerance_abs_cm, p.fit_tolerance_rel * diameter_cm, p.fit_tolerance_sigmas * circle_sigma_cm});
+  return std::min(t, std::max(p.fit_tolerance_abs_cm, p.fit_tolerance_max_rel * diameter_cm));
 }
 
 }  // namespace forsense3d

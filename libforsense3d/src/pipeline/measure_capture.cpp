@@ -288,6 +288,8 @@ std::string OptionsToJson(const MeasureOptions& o) {
                   {"fit_tolerance_abs_cm", c.fit_tolerance_abs_cm},
                   {"fit_tolerance_rel", c.fit_tolerance_rel},
                   {"fit_tolerance_sigmas", c.fit_tolerance_sigmas},
+                  {"fit_tolerance_max_rel", c.fit_tolerance_max_rel},
+                  {"max_outlier_fraction", c.max_outlier_fraction},
                   {"max_circle_points", c.max_circle_points},
                   {"circle_loss_scale_m", c.circle.loss_scale_m},
                   {"circle_max_iterations", c.circle.max_iterations}};

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,10 +59,30 @@ CloudFrame RenderCloudFrame(const SplatCloud& splats,
 
 /// Where a stem meets the ground when the source does not say: x, y of the stem 1.0-1.6 m
 /// above the cloud's lowest points (the median of that slice, refined by medians of the
-/// points within 0.5, 0.3 and 0.2 m of it), at the height of the lowest point within 1.2 m
+/// points within 0.5, 0.3 and 0.2 m of it, then the centre of a trimmed circle fit), at the height of the lowest point within 1.2 m
 /// of it that has 10 others within 5 cm (not a stray). Assumes one dominant stem; say so
 /// when it is used.
 Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& points_m);
+
+/// The scan's own cross-section `height_m` above the base (a 10 cm slice): a circle fitted
+/// (Kasa) to the slice's points near the base's vertical, trimmed three times to those within
+/// max(3 MAD, 2 cm) of it, and the convex hull's perimeter / pi (a girth tape's diameter).
+/// Diameters NaN where no circle fits. What the cloud says, not a reference.
+struct StemSlice {
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+  double circle_diameter_cm = std::numeric_limits<double>::quiet_NaN();
+  double girth_diameter_cm = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector2d> ring_m;  ///< the points kept
+};
+StemSlice SliceStem(const std::vector<Eigen::Vector3d>& points_m,
+                    const Eigen::Vector3d& base_m,
+                    double height_m);
+
+/// How much of the stem's side facing a camera at `azimuth_deg` (from the stem to the
+/// camera) the scan covers in `slice`: the fraction of 10-degree sectors within +/-70 degrees
+/// of the camera's direction holding a point (NaN where no circle fits). A low value means
+/// the scan has a gap there: the rendered frame shows what is behind the gap, not bark.
+double VisibleScanCoverage(const StemSlice& slice, double azimuth_deg);
 
 /// Renders every azimuth as one frame and writes the capture (truth.json with the reference
 /// diameters at 0.3, 1.3 and 2.7 m when there is one, and frame truth: stem pixels, distance,

@@ -26,6 +26,7 @@ struct SplatParams {
   double max_radius_relative = 2.0;  ///< ... or this many typical radii in a sparse one
   bool curved = true;           ///< curved patches (else flat discs)
   int patch_neighbours = 16;    ///< neighbours the patch is fitted to
+  bool cull_back_faces = true;  ///< curved: patches whose outside is known are one-sided
   double max_curvature_factor = 1.0;  ///< principal curvatures kept within +/- factor / r
   void Check() const;           ///< throws std::invalid_argument naming the bad field
 };
@@ -41,6 +42,10 @@ struct SplatCloud {
   std::vector<Eigen::Vector3d> normals;
   std::vector<Eigen::Vector3d> tangents;
   std::vector<Patch> patches;
+  /// +1: the normal points outside, -1: it points inside, 0: unknown (drawn from both sides).
+  /// From the sign of each patch's clear curvature (a surface bends away from its outside),
+  /// agreed among its neighbours.
+  std::vector<int8_t> outside;
   std::vector<double> radii_m;
   double median_spacing_m = 0.0;  ///< median of the mean k-nearest-neighbour distances
   double max_radius_m = 0.0;      ///< the cap used

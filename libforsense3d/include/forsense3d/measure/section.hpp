@@ -37,6 +37,12 @@ struct SectionParams {
   double fit_tolerance_abs_cm = 2.0;  ///< allowed |d_circle - d_chord|: the largest of these
   double fit_tolerance_rel = 0.10;    ///< fraction of d
   double fit_tolerance_sigmas = 3.0;  ///< standard errors of the circle's diameter
+  double fit_tolerance_max_rel = 0.5;  ///< but never more than this fraction of d (or the
+                                       ///< absolute tolerance): a circle too uncertain to
+                                       ///< check the chord within half of d does not pass it
+  double max_outlier_fraction = 0.3;  ///< more arc points than this off the circle (> 3 sigma
+                                      ///< or > r / 4 + 3 mm): fit_disagreement (not one
+                                      ///< stem's section)
   CircleFitParams circle;
   int max_circle_points = 600;  ///< the circle fit uses an even subsample beyond this
   void Check() const;
@@ -67,6 +73,11 @@ struct SectionResult {
   std::vector<Eigen::Vector2d> raw_arc_points_m;  ///< (x, z) of the same points in the camera
                                                   ///< frame, before the rotation
 };
+
+/// The allowed |d_circle - d_chord| in cm: the largest of fit_tolerance_abs_cm,
+/// fit_tolerance_rel x d and fit_tolerance_sigmas x the circle's standard error, capped at
+/// the larger of fit_tolerance_abs_cm and fit_tolerance_max_rel x d.
+double FitTolerance(const SectionParams& params, double diameter_cm, double circle_sigma_cm);
 
 /// What a section measurement needs from the earlier stages of a frame.
 struct SectionInput {
