@@ -122,8 +122,8 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   std::string summary =
       "\nPer stem and method, all 48 frames (both sensors, 1-3 m), against the QSM reference\n\n"
-      "| stem | method | ok | D0.3 | ref | D1.3 | ref | D1.3 - ref | scan slice D1.3 (circle / "
-      "girth) | D2.7 | ref | straightness |\n"
+      "| stem | method | ok | D0.3 | ref | D1.3 | ref | D1.3 - ref | scan slice D1.3: circle / "
+      "girth / calipers | D2.7 | ref | straightness |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Stem& stem : stems) {
     const std::string cloud_path = data + "/" + stem.cloud;
@@ -218,10 +218,11 @@ int main(int argc, char** argv) {
         }
         std::fflush(stdout);
       }
-    char slice_text[64] = "-";
+    char slice_text[96] = "-";
     if (std::isfinite(slice.circle_diameter_cm))
-      std::snprintf(slice_text, sizeof(slice_text), "%.1f / %.1f", slice.circle_diameter_cm,
-                    slice.girth_diameter_cm);
+      std::snprintf(slice_text, sizeof(slice_text), "%.1f / %.1f / %.1f-%.1f",
+                    slice.circle_diameter_cm, slice.girth_diameter_cm, slice.caliper_min_cm,
+                    slice.caliper_max_cm);
     for (const char* m : {"2d", "3d"}) {
       char diff[32] = "-";
       if (std::isfinite(ref.d130_cm) && !all[m][1].v.empty())

@@ -214,6 +214,16 @@ StemSlice SliceStem(const std::vector<Eigen::Vector3d>& pts,
   double perimeter = 0.0;
   for (size_t i = 1; i < n; ++i) perimeter += (hull[i] - hull[i - 1]).norm();
   out.girth_diameter_cm = 100.0 * perimeter / M_PI;
+  // Caliper widths: the extent of the ring's points across 36 directions 5 degrees apart.
+  out.caliper_min_cm = HUGE_VAL;
+  out.caliper_max_cm = 0.0;
+  for (int k = 0; k < 36; ++k) {
+    const Eigen::Vector2d dir(std::cos(k * M_PI / 36.0), std::sin(k * M_PI / 36.0));
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (const auto& p : out.ring_m) lo = std::min(lo, p.dot(dir)), hi = std::max(hi, p.dot(dir));
+    out.caliper_min_cm = std::min(out.caliper_min_cm, 100.0 * (hi - lo));
+    out.caliper_max_cm = std::max(out.caliper_max_cm, 100.0 * (hi - lo));
+  }
   return out;
 }
 
@@ -380,13 +390,22 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
   j["splat"] = {{"neighbours", spec.splat.neighbours},
                 {"radius_factor", spec.splat.radius_factor},
                 {"max_radius_m", spec.splat.max_radius_m},
+                {"max_radius_relative", spec.splat.max_radius_relative},
+                {"max_radius_used_m", splats.max_radius_m},
+                {"curved", spec.splat.curved},
+                {"patch_neighbours", spec.splat.patch_neighbours},
+                {"max_curvature_factor", spec.splat.max_curvature_factor},
+                {"max_offset_factor", spec.splat.max_offset_factor},
+                {"cull_back_faces", spec.splat.cull_back_faces},
                 {"median_spacing_m", splats.median_spacing_m}};
   j["ground_plane_added"] = spec.add_ground;
   // The scan's own section 1.3 m up (not a reference: what the cloud says), and per frame how
   // much of the side facing the camera the scan covers there (VisibleScanCoverage).
   j["scan_slice_1.3m"] = {
       {"circle_diameter_cm", std::isfinite(slice.circle_diameter_cm) ? nlohmann::json(slice.circle_diameter_cm) : nlohmann::json()},
-      {"girth_diameter_cm", std::isfinite(slice.girth_diameter_cm) ? nlohmann::json(slice.girth_diameter_cm) : nlohmann::json()}};
+      {"girth_diameter_cm", std::isfinite(slice.girth_diameter_cm) ? nlohmann::json(slice.girth_diameter_cm) : nlohmann::json()},
+      {"caliper_min_cm", std::isfinite(slice.caliper_min_cm) ? nlohmann::json(slice.caliper_min_cm) : nlohmann::json()},
+      {"caliper_max_cm", std::isfinite(slice.caliper_max_cm) ? nlohmann::json(slice.caliper_max_cm) : nlohmann::json()}};
   nlohmann::json cov = nlohmann::json::array();
   for (double c : coverage) cov.push_back(std::isfinite(c) ? nlohmann::json(c) : nlohmann::json());
   j["scan_coverage_facing_camera_1.3m"] = cov;

@@ -136,6 +136,9 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
           const Eigen::Vector2d g = Eigen::Vector2d(x(3), x(4)).cwiseMax(-1.0).cwiseMin(1.0);
           out.patches[static_cast<size_t>(i)] << hm(0, 0), hm(0, 1), hm(1, 1), g(0), g(1);
           out.centres_m[static_cast<size_t>(i)] += std::clamp(x(5), -r, r) * nrm;
+          // A point further off its neighbours' surface than max_offset_factor x r is a stray
+          // (a mixed return, a leaf): it is not drawn.
+          if (std::abs(x(5)) > p.max_offset_factor * r) out.radii_m[static_cast<size_t>(i)] = 0.0;
           // Which side is outside: a surface bends away from its outside (w = -u^2 / 2R on a
           // cylinder with w outwards), so the sign of the strongest curvature says it where
           // that bending stands clear of the fit's noise (over 3 residual RMS at the
@@ -201,6 +204,7 @@ RenderedFrame RenderSplats(const SplatCloud& s,
     for (size_t i = 0; i < s.centres_m.size(); ++i) {
       const Eigen::Vector3d c = camera_from_world * (s.centres_m[i] - pose.position_m);
       const double r = s.radii_m[i];
+      if (!(r > 0.0)) continue;  // a stray (MakeSplats)
       if (c.z() > max_depth_m + r) continue;
       const Eigen::Vector3d n = camera_from_world * s.normals[i];
       const Eigen::Vector3d e1 = camera_from_world * s.tangents[i];

@@ -83,6 +83,31 @@ TEST(EstimateStemBase, FindsTheStemInAPlotClippedAroundIt) {
   EXPECT_NEAR(b.z(), 10.0 - 0.07, 0.04);  // the low side of the rough ground
 }
 
+TEST(SliceStem, MeasuresTheScansOwnSectionAndItsGaps) {
+  // A 30 cm cylinder scanned all round except a 90-degree gap facing +y.
+  std::vector<Eigen::Vector3d> pts;
+  for (const Eigen::Vector3d& p : Cylinder(0.15, 3.0, 0.01)) {
+    const double a = std::atan2(p.y() + 2.0, p.x() - 1.0) * 180.0 / M_PI;
+    if (std::abs(a - 90.0) > 45.0) pts.push_back(p);
+  }
+  const StemSlice s = SliceStem(pts, {1.0, -2.0, 10.0}, 1.3);
+  EXPECT_NEAR(s.circle_diameter_cm, 30.0, 0.2);
+  EXPECT_NEAR(s.centre_m.x(), 1.0, 0.003);
+  EXPECT_NEAR(s.centre_m.y(), -2.0, 0.003);
+  EXPECT_GT(s.girth_diameter_cm, 28.0);  // the hull bridges the gap with a chord
+  EXPECT_LT(s.girth_diameter_cm, 30.1);
+  EXPECT_NEAR(s.caliper_max_cm, 30.0, 0.2);
+  EXPECT_GT(s.caliper_min_cm, 24.0);
+  // Seen from -y the whole facing side is scanned; from +y the middle of it is missing.
+  EXPECT_DOUBLE_EQ(VisibleScanCoverage(s, -90.0), 1.0);
+  EXPECT_LT(VisibleScanCoverage(s, 90.0), 0.5);  // 50 of its 140 degrees
+  EXPECT_GT(VisibleScanCoverage(s, 0.0), 0.6);
+  // No stem there: no circle, no coverage.
+  const StemSlice none = SliceStem(pts, {1.0, -2.0, 10.0}, 5.0);
+  EXPECT_TRUE(std::isnan(none.circle_diameter_cm));
+  EXPECT_TRUE(std::isnan(VisibleScanCoverage(none, 0.0)));
+}
+
 TEST(WriteCloudCapture, ACylinderScanMeasuresAsTheCylinder) {
   testing::TempDir tmp;
   WriteLas(tmp / "cyl.las", Cylinder(0.15, 3.5, 0.006), 0.0005);

@@ -154,5 +154,50 @@ TEST(RenderSplats, CurvedPatchesKeepASparseStemsSilhouette) {
   EXPECT_LT(std::abs(c.width_bias), 2.0);
 }
 
+TEST(RenderSplats, AGapInTheScanDoesNotShowTheInsideOfTheFarSide) {
+  // A 30 cm stem 2 m in front of the camera, its scan missing a 60-degree sector facing the
+  // camera (TLS shadow). Flat two-sided discs show the inside of the far side through the
+  // gap; patches that know their outside leave the gap empty (nothing behind the stem here).
+  Scene scene = testing::UprightStem(0.30, 2.0, false);
+  const CaptureSynthesizer synth(scene);
+  const CameraPose pose = synth.Pose(0);
+  const Eigen::Vector3d to_camera = Eigen::Vector3d(pose.position_m.x(), pose.position_m.y(), 0.0).normalized();
+  std::vector<Eigen::Vector3d> pts;
+  for (const Eigen::Vector3d& p : CylinderCloud(0.15, 3.0, 0.005)) {
+    const Eigen::Vector3d radial = Eigen::Vector3d(p.x(), p.y(), 0.0).normalized();
+    if (radial.dot(to_camera) < std::cos(30.0 * M_PI / 180.0)) pts.push_back(p);
+  }
+  SplatParams two_sided;
+  two_sided.cull_back_faces = false;
+  const RenderedFrame seen_inside =
+      RenderSplats(MakeSplats(pts, two_sided), pose, synth.intrinsics(), 30.0, NAN);
+  const SplatCloud splats = MakeSplats(pts);
+  int known = 0;
+  for (int8_t o : splats.outside) known += o != 0;
+  EXPECT_GT(known, 0.95 * static_cast<double>(pts.size()));
+  const RenderedFrame culled = RenderSplats(splats, pose, synth.intrinsics(), 30.0, NAN);
+  // The gap's pixels: where the analytic front surface lies within 25 degrees of the middle.
+  const SyntheticFrame exact = synth.RenderFrame(0);
+  const int w = synth.intrinsics().width_px, h = synth.intrinsics().height_px;
+  int gap = 0, inside_shown = 0, culled_shown = 0;
+  for (int v = h / 4; v < h / 2; ++v)
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      if (exact.exact.kind[i] != static_cast<uint8_t>(HitKind::kStem)) continue;
+      const Eigen::Vector3d p =
+          pose.position_m + pose.world_from_camera *
+                                (PixelRay(synth.intrinsics(), u, v) * exact.exact.depth.depth_m[i]);
+      if (Eigen::Vector3d(p.x(), p.y(), 0.0).normalized().dot(to_camera) <
+          std::cos(25.0 * M_PI / 180.0))
+        continue;
+      ++gap;
+      inside_shown += seen_inside.kind[i] == static_cast<uint8_t>(HitKind::kStem);
+      culled_shown += culled.kind[i] == static_cast<uint8_t>(HitKind::kStem);
+    }
+  ASSERT_GT(gap, 500);
+  EXPECT_GT(inside_shown, 0.9 * gap);   // the far side's inside, 30 cm further away
+  EXPECT_LT(culled_shown, 0.02 * gap);  // left empty
+}
+
 }  // namespace
 }  // namespace forsense3d::synth

@@ -66,12 +66,15 @@ Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& points_m);
 
 /// The scan's own cross-section `height_m` above the base (a 10 cm slice): a circle fitted
 /// (Kasa) to the slice's points near the base's vertical, trimmed three times to those within
-/// max(3 MAD, 2 cm) of it, and the convex hull's perimeter / pi (a girth tape's diameter).
+/// max(3 MAD, 2 cm) of it, the convex hull's perimeter / pi (a girth tape's diameter) and
+/// the points' extents across directions (a caliper's).
 /// Diameters NaN where no circle fits. What the cloud says, not a reference.
 struct StemSlice {
   Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
   double circle_diameter_cm = std::numeric_limits<double>::quiet_NaN();
   double girth_diameter_cm = std::numeric_limits<double>::quiet_NaN();
+  double caliper_min_cm = std::numeric_limits<double>::quiet_NaN();  ///< narrowest and widest
+  double caliper_max_cm = std::numeric_limits<double>::quiet_NaN();  ///< extent, 5-degree steps
   std::vector<Eigen::Vector2d> ring_m;  ///< the points kept
 };
 StemSlice SliceStem(const std::vector<Eigen::Vector3d>& points_m,

@@ -4,11 +4,22 @@
 // is hidden and no holes show through.
 //
 // Splat radius rule: r_i = radius_factor x (mean distance from point i to its k nearest
-// neighbours), capped at max_radius_m. For points on a regular grid of spacing s, the mean
-// distance to the 8 nearest neighbours is (4 s + 4 sqrt(2) s) / 8 = 1.21 s, so the default
-// factor 0.75 gives r = 0.9 s: above s / sqrt(2), the radius at which discs on a square grid
-// leave no gaps, and small enough not to widen the silhouette (a disc tangent to a stem of
-// radius R protrudes at most r^2 / (2 R) beyond it).
+// neighbours), capped at max(max_radius_m, max_radius_relative x the cloud's median radius).
+// For points on a regular grid of spacing s, the mean distance to the 8 nearest neighbours is
+// (4 s + 4 sqrt(2) s) / 8 = 1.21 s, so the default factor 0.75 gives r = 0.9 s: above
+// s / sqrt(2), the radius at which discs on a square grid leave no gaps. The cap keeps
+// isolated points small; in a sparse scan (a thinned TLS stem, 6-8 cm apart) it follows the
+// typical radius, so that the surface still closes.
+//
+// Curved splats (the default): a flat disc tangent to a stem of radius R sticks out up to
+// r^2 / (2 R) beyond its silhouette (0.7 cm a side for r = 6 cm on a 50 cm stem), so each
+// splat is instead the patch of a quadric height field fitted to its 16 nearest neighbours
+// (moving least squares; the point moves onto it, its curvatures are bounded by 1 / r) and
+// bounded by the disc's radius: it follows the stem round to the silhouette. A point further
+// than r / 2 off that surface is a stray and is not drawn. Each patch's outside is the side
+// its strongest curvature bends away from, where that bending is over three times the fit's
+// residual and its neighbours agree; such patches are drawn only from outside, so a gap in
+// the scan shows what is behind the stem rather than the inside of its far side.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,6 +37,8 @@ struct SplatParams {
   double max_radius_relative = 2.0;  ///< ... or this many typical radii in a sparse one
   bool curved = true;           ///< curved patches (else flat discs)
   int patch_neighbours = 16;    ///< neighbours the patch is fitted to
+  double max_offset_factor = 0.5;  ///< curved: points further than this x r off the fitted
+                                   ///< surface are strays and not drawn
   bool cull_back_faces = true;  ///< curved: patches whose outside is known are one-sided
   double max_curvature_factor = 1.0;  ///< principal curvatures kept within +/- factor / r
   void Check() const;           ///< throws std::invalid_argument naming the bad field
@@ -55,8 +68,9 @@ struct SplatCloud {
 /// above. Needs at least k + 1 points (throws std::invalid_argument otherwise).
 SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& points_m, const SplatParams& params = {});
 
-/// Z-depth of the visible surface per pixel (0 where none): the nearest disc fixes it, and the
-/// discs within a tolerance behind that are blended, weighted 1 - (distance / r)^2 from their
+/// Z-depth of the visible surface per pixel (0 where none): the nearest splat (the ray's
+/// intersection with its patch, or its disc) fixes it, and the splats within a tolerance
+/// behind that are blended, weighted 1 - (distance / r)^2 from their
 /// centres (surface splatting). The tolerance is the nearest disc's r tan(incidence), kept
 /// within [r / 2, 3 r] and at least 5 mm: neighbouring discs of one surface differ in depth by
 /// about that much, more at grazing incidence. Seen from `pose` (world frame
