@@ -1,14 +1,17 @@
 // Real stem shapes: each real scan in ../shared/data/real rendered into virtual depth cameras
 // and measured by both methods.
 //
-//   build/benchmarks/real_shapes [--data DIR] [--csv FILE]
+//   build/benchmarks/real_shapes [--data DIR] [--csv FILE] [--splat-max-radius M] [--flat-splats]
 //
 // Per stem: 8 azimuths x 3 distances (1, 2, 3 m from the stem base's vertical) x 2 sensors
 // (D455 848x480 and iPhone LiDAR, both in portrait), the camera 1.3 m above the stem base and
 // level. Sections at 0.3, 1.3 and 2.7 m (the references are at 1.3 m); the 2D method takes its
 // middle row as 1.3 m. Prints per stem, method, sensor and distance the mean and standard
 // deviation over the azimuths (the spread a surveyor walking around the tree would see), and
-// per stem and method over all frames, beside the QSM reference where there is one.
+// per stem and method over all frames, beside the QSM reference where there is one and the
+// scan's own section at 1.3 m (synth::SliceStem). A last column keeps only the frames whose
+// camera faces a side of the stem the scan covers (synth::VisibleScanCoverage >= 0.8): the
+// others look through a gap in the scan.
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
@@ -72,6 +75,12 @@ std::string MeanSd(const Stats& s, int digits) {
 // (synth::VisibleScanCoverage) show bark there, not a gap in the scan.
 constexpr double kMinCoverage = 0.8;
 
+// "mean +/- SD (n)": how many frames a figure rests on.
+std::string Counted(const Stats& s, int digits) {
+  if (s.v.empty()) return "-";
+  return MeanSd(s, digits) + " (" + std::to_string(s.v.size()) + ")";
+}
+
 std::string Ref(double v) {
   if (!std::isfinite(v)) return "-";
   char b[32];
@@ -123,8 +132,8 @@ int main(int argc, char** argv) {
   std::string summary =
       "\nPer stem and method, all 48 frames (both sensors, 1-3 m), against the QSM reference\n\n"
       "| stem | method | ok | D0.3 | ref | D1.3 | ref | D1.3 - ref | scan slice D1.3: circle / "
-      "girth / calipers | D2.7 | ref | straightness |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "girth / calipers | D1.3 where the scan covers the side seen | D2.7 | ref | straightness |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Stem& stem : stems) {
     const std::string cloud_path = data + "/" + stem.cloud;
     PointCloudData cloud;
@@ -214,7 +223,7 @@ int main(int argc, char** argv) {
                       MeanSd(st[m][1], 1).c_str(),
                       MeanSd(st[m][2], 1).c_str(),
                       MeanSd(st[m][3], 3).c_str(),
-                      MeanSd(covered[m], 1).c_str());
+                      Counted(covered[m], 1).c_str());
         }
         std::fflush(stdout);
       }
@@ -230,7 +239,7 @@ int main(int argc, char** argv) {
       char line[512];
       std::snprintf(line,
                     sizeof(line),
-                    "| %s | %s | %d/48 | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+                    "| %s | %s | %d/48 | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
                     stem.name,
                     m,
                     all_ok[m],
@@ -240,6 +249,7 @@ int main(int argc, char** argv) {
                     Ref(ref.d130_cm).c_str(),
                     diff,
                     slice_text,
+                    Counted(all_covered[m], 1).c_str(),
                     MeanSd(all[m][2], 1).c_str(),
                     Ref(ref.d270_cm).c_str(),
                     MeanSd(all[m][3], 3).c_str());
