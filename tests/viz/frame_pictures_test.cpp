@@ -110,6 +110,22 @@ TEST_F(FramePictures, SceneShowsTheTrunkWhereItIsAndTheGroundPatchBelow) {
             0.5);
 }
 
+TEST_F(FramePictures, ARunawayCircleFitDoesNotHideTheScene) {
+  // A circle fit that ran off to kilometres (an arc that is not one) is left out of the 3D
+  // scene; drawn, its size set the depth range and the picture came out empty.
+  ASSERT_FALSE(m3_.sections.empty());
+  m3_.sections[0].circle.converged = true;
+  m3_.sections[0].circle.diameter_m = 21000.0;
+  m3_.sections[0].circle_centre_in_camera = Eigen::Vector3d(0.0, 0.0, 10000.0);
+  SceneAnchors anchors;
+  WriteScene3dPng(view_, tmp_ / "scene.png", FramePicturesParams(), &anchors, nullptr);
+  const cv::Mat img = cv::imread(tmp_ / "scene.png");
+  const Eigen::Vector2d& c = anchors.breast_height_centre_px;
+  ASSERT_TRUE(c.x() > 0 && c.x() < img.cols && c.y() > 0 && c.y() < img.rows);
+  EXPECT_GT(Share(img, c, 12, [](const cv::Vec3b& p) { return Near(p, Palette::kTrunk, 40); }),
+            0.4);
+}
+
 TEST_F(FramePictures, OverlayCentreLineLiesOnTheStem) {
   ASSERT_EQ(m2_.straightness_status, MeasureStatus::kOk);
   WriteOverlay2dPng(frame_.depth, m2_, tmp_ / "overlay.png");

@@ -177,7 +177,14 @@ void WriteScene3dPng(const FrameView& view,
     const double r = 0.005 * s.diameter_cm;
     renderer->AddActor(detail::PolylineActor(
         detail::CirclePoints(s.centre_in_camera, a, r), true, kChordCircle, 3.0));
-    if (s.circle.converged)
+    // A circle fit that ran away (kilometres across, on an arc that is not one) is left out:
+    // drawn, it would set the view's depth range and hide everything else.
+    double x0 = HUGE_VAL, x1 = -HUGE_VAL, z0 = HUGE_VAL, z1 = -HUGE_VAL;
+    for (const Eigen::Vector2d& q : s.arc_points_m)
+      x0 = std::min(x0, q.x()), x1 = std::max(x1, q.x()), z0 = std::min(z0, q.y()),
+      z1 = std::max(z1, q.y());
+    const double extent_m = s.arc_points_m.empty() ? 0.0 : std::max(x1 - x0, z1 - z0);
+    if (s.circle.converged && s.circle.diameter_m < 3.0 * extent_m + 0.1)
       renderer->AddActor(detail::PolylineActor(
           detail::CirclePoints(s.circle_centre_in_camera, a, 0.5 * s.circle.diameter_m),
           true,
