@@ -1,6 +1,7 @@
 // Accuracy of the point-cloud method on synthetic frames with known truth.
 //
-//   build/benchmarks/accuracy_3d [--frames N] [--seed S] [--csv FILE]
+//   build/benchmarks/accuracy_3d [--frames N] [--seed S] [--csv FILE] [--max-ellipticity E]
+//                                [--band-half-height M] [--explain I]
 //
 // Random single frames: D455 848x480 (portrait and landscape) and iPhone LiDAR (portrait),
 // surface distances 0.5-5 m (iPhone 0.25-5 m), camera pitch and roll up to 25 degrees,
@@ -125,6 +126,10 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "Also write one row per frame here");
   app.add_option("--max-ellipticity", g_max_ellipticity,
                  "Largest (a - b) / (a + b) of the stem sections (default 0.02)");
+  double band_half_height_m = SectionParams{}.band_half_height_m;
+  app.add_option("--band-half-height",
+                 band_half_height_m,
+                 "Half height of the section band, m (default 0.01, Eq. 17)");
   CLI11_PARSE(app, argc, argv);
 
   Random rng(seed);
@@ -133,6 +138,7 @@ int main(int argc, char** argv) {
   FrameParams ray, paper;
   ray.section.model = ChordModel::kRayExact;
   paper.section.model = ChordModel::kPaper;
+  ray.section.band_half_height_m = paper.section.band_half_height_m = band_half_height_m;
   for (int i = 0; i < frames; ++i) {
     Sample s;
     double surface = 0;
