@@ -1,7 +1,7 @@
 // Accuracy of the point-cloud method on synthetic frames with known truth.
 //
 //   build/benchmarks/accuracy_3d [--frames N] [--seed S] [--csv FILE] [--max-ellipticity E]
-//                                [--band-half-height M] [--explain I]
+//                                [--band-half-height M] [--upsample] [--explain I]
 //
 // Random single frames: D455 848x480 (portrait and landscape) and iPhone LiDAR (portrait),
 // surface distances 0.5-5 m (iPhone 0.25-5 m), camera pitch and roll up to 25 degrees,
@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
   app.add_option("--band-half-height",
                  band_half_height_m,
                  "Half height of the section band, m (default 0.01, Eq. 17)");
+  bool upsample = false;
+  app.add_flag("--upsample", upsample, "Measure on depth upsampled to the rgb grid (iPhone: 1920x1440)");
   CLI11_PARSE(app, argc, argv);
 
   Random rng(seed);
@@ -139,6 +141,7 @@ int main(int argc, char** argv) {
   ray.section.model = ChordModel::kRayExact;
   paper.section.model = ChordModel::kPaper;
   ray.section.band_half_height_m = paper.section.band_half_height_m = band_half_height_m;
+  ray.upsample_to_rgb = paper.upsample_to_rgb = upsample;
   for (int i = 0; i < frames; ++i) {
     Sample s;
     double surface = 0;
@@ -150,9 +153,11 @@ int main(int argc, char** argv) {
     s.d_true[0] = truth[0].d030_cm;
     s.d_true[1] = truth[0].dbh_cm;
     s.d_true[2] = truth[0].d270_cm;
-    const FrameMeasurement mr = MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, ray);
+    const std::optional<Intrinsics> rgb = synth.sensor().rgb;
+    const FrameMeasurement mr =
+        MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, ray, rgb);
     const FrameMeasurement mp =
-        MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, paper);
+        MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, paper, rgb);
     s.status_ray = ToString(mr.status);
     s.status_paper = ToString(mp.status);
     for (int h = 0; h < 3; ++h) {
