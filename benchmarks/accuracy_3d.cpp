@@ -8,13 +8,7 @@
 // diameters 10-90 cm, sensor noise, taper, bark, lean up to 3 degrees and mild ellipticity
 // (e <= 0.02). Each frame is measured with chord + paper LUT, chord + ray-exact LUT, and the
 // circle fit; the tables give MAE, RMSE and bias (cm) per height, per sensor and per distance.
-#include "forsense3d/core/random.hpp"
-#include "forsense3d/io/preview.hpp"
-#include "forsense3d/measure/frame.hpp"
-#include "forsense3d/synth/generate.hpp"
-
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +16,11 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include "forsense3d/core/random.hpp"
+#include "forsense3d/io/preview.hpp"
+#include "forsense3d/measure/frame.hpp"
+#include "forsense3d/synth/generate.hpp"
 
 using namespace forsense3d;
 
@@ -49,8 +48,8 @@ struct Stats {
 
 double g_max_ellipticity = 0.02;
 
-synth::Scene RandomScene(Random& rng, int index, std::string* sensor_label, double* surface_m,
-                         double* tilt) {
+synth::Scene RandomScene(
+    Random& rng, int index, std::string* sensor_label, double* surface_m, double* tilt) {
   synth::Scene s;
   s.seed = 1000 + static_cast<uint64_t>(index);
   synth::StemSpec st;
@@ -85,7 +84,8 @@ synth::Scene RandomScene(Random& rng, int index, std::string* sensor_label, doub
 const char* kMethods[3] = {"chord+paper LUT", "chord+ray LUT", "circle fit"};
 const char* kHeights[3] = {"D0.3", "DBH", "D2.7"};
 
-void PrintTable(const char* title, const std::vector<Sample>& samples,
+void PrintTable(const char* title,
+                const std::vector<Sample>& samples,
                 const std::function<std::string(const Sample&)>& group) {
   std::map<std::string, Stats> st[3][3];
   std::map<std::string, int> total, ok;
@@ -105,8 +105,15 @@ void PrintTable(const char* title, const std::vector<Sample>& samples,
       for (int m = 0; m < 3; ++m) {
         const Stats& x = st[m][h][g];
         if (x.n == 0) continue;
-        std::printf("| %s | %d | %d | %s | %s | %d | %.2f | %.2f | %+.2f |\n", g.c_str(), n, ok[g],
-                    kHeights[h], kMethods[m], x.n, x.sum_abs / x.n, std::sqrt(x.sum_sq / x.n),
+        std::printf("| %s | %d | %d | %s | %s | %d | %.2f | %.2f | %+.2f |\n",
+                    g.c_str(),
+                    n,
+                    ok[g],
+                    kHeights[h],
+                    kMethods[m],
+                    x.n,
+                    x.sum_abs / x.n,
+                    std::sqrt(x.sum_sq / x.n),
                     x.sum / x.n);
       }
 }
@@ -120,18 +127,22 @@ int main(int argc, char** argv) {
   std::string csv;
   int explain = -1;
   app.add_option("--frames", frames, "Number of frames (a third per sensor setup)");
-  app.add_option("--explain", explain, "Print the stages of this frame index and write its "
-                                       "depth to explain.png");
+  app.add_option("--explain",
+                 explain,
+                 "Print the stages of this frame index and write its "
+                 "depth to explain.png");
   app.add_option("--seed", seed, "Seed of the random scenes");
   app.add_option("--csv", csv, "Also write one row per frame here");
-  app.add_option("--max-ellipticity", g_max_ellipticity,
+  app.add_option("--max-ellipticity",
+                 g_max_ellipticity,
                  "Largest (a - b) / (a + b) of the stem sections (default 0.02)");
   double band_half_height_m = SectionParams{}.band_half_height_m;
   app.add_option("--band-half-height",
                  band_half_height_m,
                  "Half height of the section band, m (default 0.01, Eq. 17)");
   bool upsample = false;
-  app.add_flag("--upsample", upsample, "Measure on depth upsampled to the rgb grid (iPhone: 1920x1440)");
+  app.add_flag(
+      "--upsample", upsample, "Measure on depth upsampled to the rgb grid (iPhone: 1920x1440)");
   CLI11_PARSE(app, argc, argv);
 
   Random rng(seed);
@@ -168,47 +179,79 @@ int main(int argc, char** argv) {
       s.est[2][h] = r.status == MeasureStatus::kOk ? 100.0 * r.circle.diameter_m : NAN;
     }
     if (i == explain) {
-      std::printf("frame %d: %s surface %.2f m tilt %.1f lean truth %.1f status %s; ground %d px, "
-                  "trunk %d px (seed %d,%d), lean %.2f, gravity %s, scan %s\n",
-                  i, s.sensor.c_str(), s.distance_m, s.tilt_deg, truth[0].lean_deg,
-                  ToString(mr.status), mr.ground_region.mask.Count(), mr.trunk.mask.Count(),
-                  mr.trunk.seed.u_px, mr.trunk.seed.v_px, mr.lean_deg,
-                  ToString(mr.gravity.origin), mr.scan_axis == ScanAxis::kRows ? "rows" : "cols");
+      std::printf(
+          "frame %d: %s surface %.2f m tilt %.1f lean truth %.1f status %s; ground %d px, "
+          "trunk %d px (seed %d,%d), lean %.2f, gravity %s, scan %s\n",
+          i,
+          s.sensor.c_str(),
+          s.distance_m,
+          s.tilt_deg,
+          truth[0].lean_deg,
+          ToString(mr.status),
+          mr.ground_region.mask.Count(),
+          mr.trunk.mask.Count(),
+          mr.trunk.seed.u_px,
+          mr.trunk.seed.v_px,
+          mr.lean_deg,
+          ToString(mr.gravity.origin),
+          mr.scan_axis == ScanAxis::kRows ? "rows" : "cols");
       for (const StripeLine& sl : mr.orientation.stripes)
         std::printf("  stripe %.1f: %d points, used %d, dir %.3f %.3f %.3f rms %.1f mm\n",
-                    sl.bottom_m, sl.num_points, sl.used, sl.direction_in_camera.x(),
-                    sl.direction_in_camera.y(), sl.direction_in_camera.z(), 1000 * sl.rms_m);
+                    sl.bottom_m,
+                    sl.num_points,
+                    sl.used,
+                    sl.direction_in_camera.x(),
+                    sl.direction_in_camera.y(),
+                    sl.direction_in_camera.z(),
+                    1000 * sl.rms_m);
       std::printf("  gravity %.3f %.3f %.3f plane n %.3f %.3f %.3f tilt %.1f\n",
-                  mr.gravity.down_in_camera.x(), mr.gravity.down_in_camera.y(),
-                  mr.gravity.down_in_camera.z(), mr.ground.plane.normal_up.x(),
-                  mr.ground.plane.normal_up.y(), mr.ground.plane.normal_up.z(), mr.ground.tilt_deg);
+                  mr.gravity.down_in_camera.x(),
+                  mr.gravity.down_in_camera.y(),
+                  mr.gravity.down_in_camera.z(),
+                  mr.ground.plane.normal_up.x(),
+                  mr.ground.plane.normal_up.y(),
+                  mr.ground.plane.normal_up.z(),
+                  mr.ground.tilt_deg);
       for (int h = 0; h < 3; ++h) {
         const SectionResult& r = mr.sections[h];
-        std::printf("  %s true %.2f: %s d %.2f circle %.2f (cov %.0f rms %.1f mm) d~ %.2f p~ %.1f "
-                    "N %.1f lines %d cut %d pts %d out %d band %.3f\n",
-                    kHeights[h], s.d_true[h], ToString(r.status), r.diameter_cm,
-                    100 * r.circle.diameter_m, r.circle.arc_coverage_deg, 1000 * r.circle.rms_m,
-                    r.initial_diameter_cm, r.mean_chord_depth_cm, r.chord_width_px,
-                    r.num_scanlines, r.num_cut_scanlines, r.num_points, r.num_outliers,
-                    r.band_half_height_m);
+        std::printf(
+            "  %s true %.2f: %s d %.2f circle %.2f (cov %.0f rms %.1f mm) d~ %.2f p~ %.1f "
+            "N %.1f lines %d cut %d pts %d out %d band %.3f\n",
+            kHeights[h],
+            s.d_true[h],
+            ToString(r.status),
+            r.diameter_cm,
+            100 * r.circle.diameter_m,
+            r.circle.arc_coverage_deg,
+            1000 * r.circle.rms_m,
+            r.initial_diameter_cm,
+            r.mean_chord_depth_cm,
+            r.chord_width_px,
+            r.num_scanlines,
+            r.num_cut_scanlines,
+            r.num_points,
+            r.num_outliers,
+            r.band_half_height_m);
       }
       WriteDepthPreviewPng(f.depth, "explain.png");
       DepthImage mask(f.depth.width_px, f.depth.height_px);
       for (size_t k = 0; k < mask.depth_m.size(); ++k)
-        mask.depth_m[k] = mr.trunk.mask.data.empty() ? 0.0f
-                          : mr.trunk.mask.data[k] ? 1.0f
-                          : mr.ground_region.mask.data[k] ? 2.0f : 0.0f;
+        mask.depth_m[k] = mr.trunk.mask.data.empty()      ? 0.0f
+                          : mr.trunk.mask.data[k]         ? 1.0f
+                          : mr.ground_region.mask.data[k] ? 2.0f
+                                                          : 0.0f;
       WriteDepthPreviewPng(mask, "explain_mask.png");
     }
     samples.push_back(s);
-    if (i % 20 == 0 || i + 1 == frames)
-      std::fprintf(stderr, "frame %d/%d\r", i + 1, frames);
+    if (i % 20 == 0 || i + 1 == frames) std::fprintf(stderr, "frame %d/%d\r", i + 1, frames);
   }
   std::fprintf(stderr, "\n");
-  const double secs =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("accuracy_3d: %d frames, seed %llu, ellipticity up to %.3f, %.0f s\n", frames,
-              static_cast<unsigned long long>(seed), g_max_ellipticity, secs);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("accuracy_3d: %d frames, seed %llu, ellipticity up to %.3f, %.0f s\n",
+              frames,
+              static_cast<unsigned long long>(seed),
+              g_max_ellipticity,
+              secs);
   std::map<std::string, int> statuses;
   for (const Sample& s : samples) ++statuses[s.status_ray];
   std::printf("frame statuses (ray LUT):");
@@ -217,7 +260,7 @@ int main(int argc, char** argv) {
   PrintTable("All frames", samples, [](const Sample&) { return std::string("all"); });
   PrintTable("Per sensor", samples, [](const Sample& s) { return s.sensor; });
   PrintTable("Per surface distance", samples, [](const Sample& s) {
-    return s.distance_m < 1.0 ? std::string("0.25-1 m")
+    return s.distance_m < 1.0   ? std::string("0.25-1 m")
            : s.distance_m < 2.0 ? std::string("1-2 m")
            : s.distance_m < 3.0 ? std::string("2-3 m")
                                 : std::string("3-5 m");
@@ -228,12 +271,16 @@ int main(int argc, char** argv) {
     if (s.sensor != "iphone" && s.distance_m <= 3.0) d455_3m.push_back(s);
     if (s.sensor == "iphone") iphone.push_back(s);
   }
-  PrintTable("Target sets (D455 up to 3 m; iPhone 0.25-5 m)", [&] {
-    std::vector<Sample> v = d455_3m;
-    v.insert(v.end(), iphone.begin(), iphone.end());
-    return v;
-  }(), [](const Sample& s) { return s.sensor == "iphone" ? std::string("iphone 0.25-5 m")
-                                                         : std::string("d455 <= 3 m"); });
+  PrintTable(
+      "Target sets (D455 up to 3 m; iPhone 0.25-5 m)",
+      [&] {
+        std::vector<Sample> v = d455_3m;
+        v.insert(v.end(), iphone.begin(), iphone.end());
+        return v;
+      }(),
+      [](const Sample& s) {
+        return s.sensor == "iphone" ? std::string("iphone 0.25-5 m") : std::string("d455 <= 3 m");
+      });
   if (!csv.empty()) {
     std::ofstream out(csv);
     out << "sensor,distance_m,tilt_deg,status_ray,status_paper";

@@ -39,7 +39,8 @@ struct Stem {
   const char* cloud;
   const char* reference;  ///< QSM file, or nullptr
   bool base_given = false;
-  Eigen::Vector3d base = Eigen::Vector3d::Zero();  ///< when given (from the QSM's first stem cylinder)
+  Eigen::Vector3d base =
+      Eigen::Vector3d::Zero();  ///< when given (from the QSM's first stem cylinder)
 };
 
 struct Stats {
@@ -119,8 +120,9 @@ int main(int argc, char** argv) {
   std::ofstream rows;
   if (!csv.empty()) {
     rows.open(csv);
-    rows << "stem,method,sensor,distance_m,azimuth_deg,status,scan_coverage,d030_cm,d130_cm,d270_cm,"
-            "straightness\n";
+    rows
+        << "stem,method,sensor,distance_m,azimuth_deg,status,scan_coverage,d030_cm,d130_cm,d270_cm,"
+           "straightness\n";
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::printf(
@@ -204,8 +206,7 @@ int main(int argc, char** argv) {
             for (const char* m : {"3d", "2d"}) {
               const double* v = m[0] == '3' ? v3 : v2;
               rows << stem.name << ',' << m << ',' << sensor << ',' << distance << ',' << az << ','
-                   << (m[0] == '3' ? ToString(m3.status) : ToString(m2.status)) << ','
-                   << coverage;
+                   << (m[0] == '3' ? ToString(m3.status) : ToString(m2.status)) << ',' << coverage;
               for (int q = 0; q < 4; ++q)
                 rows << ',' << (std::isfinite(v[q]) ? std::to_string(v[q]) : "");
               rows << '\n';
@@ -229,8 +230,12 @@ int main(int argc, char** argv) {
       }
     char slice_text[96] = "-";
     if (std::isfinite(slice.circle_diameter_cm))
-      std::snprintf(slice_text, sizeof(slice_text), "%.1f / %.1f / %.1f-%.1f",
-                    slice.circle_diameter_cm, slice.girth_diameter_cm, slice.caliper_min_cm,
+      std::snprintf(slice_text,
+                    sizeof(slice_text),
+                    "%.1f / %.1f / %.1f-%.1f",
+                    slice.circle_diameter_cm,
+                    slice.girth_diameter_cm,
+                    slice.caliper_min_cm,
                     slice.caliper_max_cm);
     for (const char* m : {"2d", "3d"}) {
       char diff[32] = "-";

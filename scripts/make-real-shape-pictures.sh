@@ -13,8 +13,8 @@ data="$root/../shared/data/real"
 [ -f "$data/treels/pine.xyz" ] || { echo "make-real-shape-pictures: no $data/treels/pine.xyz" >&2; exit 1; }
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-# The stem base as real_shapes estimates it (synth::EstimateStemBase).
-"$cli" synth --from-cloud "$data/treels/pine.xyz" --stem-base -0.060,0.149,-0.084 \
+# No --stem-base: estimated from the cloud (synth::EstimateStemBase), as real_shapes does.
+"$cli" synth --from-cloud "$data/treels/pine.xyz" \
   --sensor d455-848x480 --distance 2 --height 1.3 --azimuths 270 --out "$work/pine"
 "$cli" info "$work/pine" --preview "$root/docs/pictures/pine-d455-2m-depth.png" >/dev/null
 "$cli" render "$work/pine" --out "$work/pictures" --dbh-height 1.3

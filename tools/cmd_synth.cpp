@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/synth/from_cloud.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
@@ -52,15 +53,35 @@ int RunFromCloud(const SynthOptions& opt) {
     PrintError("synth: --out DIR is required");
     return 2;
   }
-  if (opt.stem_base.size() != 3) {
+  if (!opt.stem_base.empty() && opt.stem_base.size() != 3) {
     PrintError(
-        "synth: --from-cloud needs --stem-base X,Y,Z (where the stem meets the ground, in "
-        "the cloud's coordinates)");
+        "synth: --stem-base takes X,Y,Z (where the stem meets the ground, in the cloud's "
+        "coordinates)");
     return 2;
   }
   synth::CloudCaptureSpec spec;
   spec.cloud_path = opt.cloud;
-  spec.stem_base_m = Eigen::Vector3d(opt.stem_base[0], opt.stem_base[1], opt.stem_base[2]);
+  if (opt.stem_base.empty()) {
+    try {
+      spec.stem_base_m = synth::EstimateStemBase(ReadPointCloud(opt.cloud).points_m);
+    } catch (const CaptureError& e) {
+      PrintError(e.what());
+      return 1;
+    } catch (const std::invalid_argument& e) {
+      PrintError(std::string("synth: cannot estimate the stem base (give --stem-base): ") +
+                 e.what());
+      return 2;
+    }
+    spec.stem_base_estimated = true;
+    std::fprintf(stderr,
+                 "stem base estimated at (%.3f, %.3f, %.3f): the stem 1.0-1.6 m up and the "
+                 "lowest ground near it; give --stem-base X,Y,Z to set it\n",
+                 spec.stem_base_m.x(),
+                 spec.stem_base_m.y(),
+                 spec.stem_base_m.z());
+  } else {
+    spec.stem_base_m = Eigen::Vector3d(opt.stem_base[0], opt.stem_base[1], opt.stem_base[2]);
+  }
   spec.sensor = opt.sensor;
   spec.portrait = !opt.landscape;
   spec.distance_m = opt.distance_m;
@@ -224,7 +245,9 @@ void AddSynthCommand(CLI::App& app) {
                   opt->cloud,
                   "Render a real point cloud (.las, .pcd, .ply, .xyz/.txt) into a virtual camera");
   cmd->add_option(
-         "--stem-base", opt->stem_base, "--from-cloud: X,Y,Z where the stem meets the ground")
+         "--stem-base",
+         opt->stem_base,
+         "--from-cloud: X,Y,Z where the stem meets the ground (default: estimated from the cloud)")
       ->delimiter(',')
       ->expected(3);
   cmd->add_option(
@@ -244,11 +267,13 @@ void AddSynthCommand(CLI::App& app) {
                   opt->reference,
                   "--from-cloud: QSM cylinder file (TreeQSM .txt or rTwig .csv) for truth.json");
   cmd->add_flag("--no-ground", opt->no_ground, "--from-cloud: do not add a ground plane");
-  cmd->add_option("--splat-max-radius",
-                  opt->splat_max_radius_m,
-                  "--from-cloud: largest splat radius, m (docs/real-shapes.md)")
+  cmd->add_option(
+         "--splat-max-radius",
+         opt->splat_max_radius_m,
+         "--from-cloud: largest splat radius in dense scans, m (default 0.04; synth/splat.hpp)")
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--flat-splats", opt->flat_splats, "--from-cloud: flat discs instead of curved patches");
+  cmd->add_flag(
+      "--flat-splats", opt->flat_splats, "--from-cloud: flat discs instead of curved patches");
   cmd->add_option("--count", opt->count, "--suite: number of captures (default 60)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-tilt",

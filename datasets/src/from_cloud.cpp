@@ -139,15 +139,17 @@ double Percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
-/// A circle fitted (Kasa's algebraic fit) to the points within 0.5 m of `rough`, trimmed
-/// three times to the points within max(3 MAD, 2 cm) of it. False when it fails or lands
-/// implausibly (radius outside 1 cm - 1.5 m, centre more than 0.5 m from `rough`).
+/// A circle fitted (Kasa's algebraic fit) to the points within 0.5 m of `rough`, then refitted
+/// three times to the points (of all `pts`) within max(3 MAD, 2 cm) of the last circle, so
+/// that stems wider than the first window are found too. False when it fails or lands
+/// implausibly (radius outside 1 cm - 1.5 m, centre more than 0.5 m from `rough`). `kept_out`
+/// gets the points of the last fit.
 bool FitRing(const std::vector<Eigen::Vector2d>& pts,
              const Eigen::Vector2d& rough,
              Eigen::Vector2d* centre_out,
              double* radius_out,
              std::vector<Eigen::Vector2d>* kept_out) {
-  std::vector<Eigen::Vector2d> ring;
+  std::vector<Eigen::Vector2d> ring, fitted;
   for (const auto& p : pts)
     if ((p - rough).norm() <= 0.5) ring.push_back(p);
   Eigen::Vector2d centre = rough;
@@ -165,18 +167,19 @@ bool FitRing(const std::vector<Eigen::Vector2d>& pts,
     if (!x.allFinite() || !(r2 > 0.0)) return false;
     centre = rough + Eigen::Vector2d(x(0), x(1));
     radius = std::sqrt(r2);
+    fitted = ring;
     std::vector<double> dev;
     for (const auto& p : ring) dev.push_back(std::abs((p - centre).norm() - radius));
     const double keep = std::max(3.0 * Percentile(dev, 0.5), 0.02);
-    std::vector<Eigen::Vector2d> kept;
-    for (const auto& p : ring)
-      if (std::abs((p - centre).norm() - radius) <= keep) kept.push_back(p);
-    ring.swap(kept);
+    ring.clear();
+    for (const auto& p : pts)
+      if (std::abs((p - centre).norm() - radius) <= keep) ring.push_back(p);
   }
+  if (fitted.empty()) return false;
   if (!(radius > 0.01 && radius < 1.5 && (centre - rough).norm() < 0.5)) return false;
   *centre_out = centre;
   *radius_out = radius;
-  if (kept_out) *kept_out = ring;
+  if (kept_out) *kept_out = fitted;
   return true;
 }
 
@@ -235,7 +238,7 @@ double VisibleScanCoverage(const StemSlice& slice, double azimuth_deg) {
   for (const auto& p : slice.ring_m) {
     const Eigen::Vector2d d = p - slice.centre_m;
     const double a = std::remainder(std::atan2(d.y(), d.x()) * 180.0 / M_PI - azimuth_deg, 360.0);
-    if (std::abs(a) >= 70.0) continue;
+    if (!(std::abs(a) < 70.0)) continue;
     hit[std::min(kBins - 1, static_cast<int>((a + 70.0) / 10.0))] = true;
   }
   int n = 0;
@@ -262,7 +265,8 @@ Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& pts) {
       if (p.z() >= z_low + 0.1 && p.z() <= z_low + 0.4) slice.emplace_back(p.x(), p.y());
   }
   if (slice.empty()) throw std::invalid_argument("EstimateStemBase: no points near the bottom");
-  auto median_xy = [](const std::vector<Eigen::Vector2d>& q, const Eigen::Vector2d& c,
+  auto median_xy = [](const std::vector<Eigen::Vector2d>& q,
+                      const Eigen::Vector2d& c,
                       double radius) -> Eigen::Vector2d {
     std::vector<double> xs, ys;
     for (const auto& p : q)
@@ -282,8 +286,9 @@ Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& pts) {
   std::vector<Eigen::Vector3d> near;
   for (const auto& p : pts)
     if ((Eigen::Vector2d(p.x(), p.y()) - c).norm() <= 1.2) near.push_back(p);
-  std::sort(near.begin(), near.end(),
-            [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.z() < b.z(); });
+  std::sort(near.begin(), near.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return a.z() < b.z();
+  });
   double z_base = z_low;
   for (size_t i = 0; i < near.size(); ++i) {
     int close = 0;
@@ -379,6 +384,7 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
   j["cloud"] = spec.cloud_path;
   j["points"] = cloud.points_m.size();
   j["stem_base_m"] = {spec.stem_base_m.x(), spec.stem_base_m.y(), spec.stem_base_m.z()};
+  j["stem_base_estimated"] = spec.stem_base_estimated;
   j["sensor"] = spec.sensor;
   j["portrait"] = spec.portrait;
   j["distance_m"] = spec.distance_m;
@@ -402,10 +408,18 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
   // The scan's own section 1.3 m up (not a reference: what the cloud says), and per frame how
   // much of the side facing the camera the scan covers there (VisibleScanCoverage).
   j["scan_slice_1.3m"] = {
-      {"circle_diameter_cm", std::isfinite(slice.circle_diameter_cm) ? nlohmann::json(slice.circle_diameter_cm) : nlohmann::json()},
-      {"girth_diameter_cm", std::isfinite(slice.girth_diameter_cm) ? nlohmann::json(slice.girth_diameter_cm) : nlohmann::json()},
-      {"caliper_min_cm", std::isfinite(slice.caliper_min_cm) ? nlohmann::json(slice.caliper_min_cm) : nlohmann::json()},
-      {"caliper_max_cm", std::isfinite(slice.caliper_max_cm) ? nlohmann::json(slice.caliper_max_cm) : nlohmann::json()}};
+      {"circle_diameter_cm",
+       std::isfinite(slice.circle_diameter_cm) ? nlohmann::json(slice.circle_diameter_cm)
+                                               : nlohmann::json()},
+      {"girth_diameter_cm",
+       std::isfinite(slice.girth_diameter_cm) ? nlohmann::json(slice.girth_diameter_cm)
+                                              : nlohmann::json()},
+      {"caliper_min_cm",
+       std::isfinite(slice.caliper_min_cm) ? nlohmann::json(slice.caliper_min_cm)
+                                           : nlohmann::json()},
+      {"caliper_max_cm",
+       std::isfinite(slice.caliper_max_cm) ? nlohmann::json(slice.caliper_max_cm)
+                                           : nlohmann::json()}};
   nlohmann::json cov = nlohmann::json::array();
   for (double c : coverage) cov.push_back(std::isfinite(c) ? nlohmann::json(c) : nlohmann::json());
   j["scan_coverage_facing_camera_1.3m"] = cov;

@@ -18,6 +18,8 @@ void SplatParams::Check() const {
   if (!(max_radius_m > 0.0)) throw std::invalid_argument("SplatParams: max_radius_m must be > 0");
   if (!(max_radius_relative >= 1.0))
     throw std::invalid_argument("SplatParams: max_radius_relative must be >= 1");
+  if (curved && !(max_offset_factor > 0.0))
+    throw std::invalid_argument("SplatParams: max_offset_factor must be > 0");
   if (curved && patch_neighbours < 6)
     throw std::invalid_argument("SplatParams: patch_neighbours must be >= 6");
   if (!(max_curvature_factor >= 0.0))
@@ -50,8 +52,9 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
   out.patches.assign(pts.size(), SplatCloud::Patch::Zero());
   std::vector<double> spacing(pts.size());
   std::vector<int8_t> convex_side(pts.size(), 0);
+  const bool vote = p.curved && p.cull_back_faces;
   std::vector<int> neighbours(
-      p.curved ? pts.size() * static_cast<size_t>(std::max(p.patch_neighbours, 6) + 1) : 0, -1);
+      vote ? pts.size() * static_cast<size_t>(std::max(p.patch_neighbours, 6) + 1) : 0, -1);
   out.outside.assign(pts.size(), 0);
 #pragma omp parallel for schedule(dynamic, 256)
   for (long i = 0; i < static_cast<long>(pts.size()); ++i) {
@@ -79,14 +82,12 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
     const Eigen::Vector3d e1 = eig.eigenvectors().col(2).normalized();
     out.normals[static_cast<size_t>(i)] = nrm;
     out.tangents[static_cast<size_t>(i)] = e1;
-    spacing[static_cast<size_t>(i)] = n > 0 ? dist / n : NAN;
+    spacing[static_cast<size_t>(i)] = dist / std::max(n, 1);
   }
   {
-    std::vector<double> sorted;
-    for (double x : spacing)
-      if (std::isfinite(x)) sorted.push_back(x);
-    if (sorted.empty()) throw std::invalid_argument("MakeSplats: all points coincide");
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    std::vector<double> sorted = spacing;
+    std::nth_element(
+        sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
     out.median_spacing_m = sorted[sorted.size() / 2];
   }
   // The cap: max_radius_m, or max_radius_relative typical radii where the scan is sparser.
@@ -98,9 +99,8 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
     const Eigen::Vector3d nrm = out.normals[static_cast<size_t>(i)];
     const Eigen::Vector3d e1 = out.tangents[static_cast<size_t>(i)];
     const Eigen::Vector3d e2 = nrm.cross(e1);
-    // Duplicated points (quantised scans) have no spacing: give them a small disc.
-    const double si = spacing[static_cast<size_t>(i)];
-    const double r = std::isfinite(si) ? std::clamp(p.radius_factor * si, 0.0005, cap) : 0.0005;
+    // Points duplicated k times over (quantised scans) have spacing 0: they get 0.5 mm.
+    const double r = std::clamp(p.radius_factor * spacing[static_cast<size_t>(i)], 0.0005, cap);
     out.radii_m[static_cast<size_t>(i)] = r;
     // The patch: the height field w = f + g . q + 1/2 q^T H q over the tangent plane (q = (u, v)
     // along e1, e2, w along the normal), fitted by least squares to the point and its
@@ -111,14 +111,15 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
       const int kp = std::max(p.patch_neighbours, 6);
       std::vector<int> pidx(static_cast<size_t>(kp + 1));
       std::vector<float> pd2(static_cast<size_t>(kp + 1));
-      const int found =
-          tree.nearestKSearch((*cloud)[static_cast<size_t>(i)], kp + 1, pidx, pd2);
+      const int found = tree.nearestKSearch((*cloud)[static_cast<size_t>(i)], kp + 1, pidx, pd2);
       if (found >= 7) {
         Eigen::MatrixXd a(found, 6);
         Eigen::VectorXd b(found);
+        int self_row = -1;
         for (int j = 0; j < found; ++j) {
-          const Eigen::Vector3d d =
-              pts[static_cast<size_t>(pidx[static_cast<size_t>(j)])] - pts[static_cast<size_t>(i)];
+          const size_t nb = static_cast<size_t>(pidx[static_cast<size_t>(j)]);
+          if (nb == static_cast<size_t>(i)) self_row = j;
+          const Eigen::Vector3d d = pts[nb] - pts[static_cast<size_t>(i)];
           const double u = d.dot(e1), v = d.dot(e2);
           a.row(j) << 0.5 * u * u, u * v, 0.5 * v * v, u, v, 1.0;
           b(j) = d.dot(nrm);
@@ -131,14 +132,11 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
           const double kmax = p.max_curvature_factor / r;
           const Eigen::Vector2d k2 = he.eigenvalues().cwiseMax(-kmax).cwiseMin(kmax);
           hm = he.eigenvectors() * k2.asDiagonal() * he.eigenvectors().transpose();
-          // The fitted surface's slope at the point, kept within 45 degrees, and its offset
-          // from the point, kept within r.
+          // The fitted surface's slope at the point (each component within +/-1), and its
+          // offset from the point, kept within r.
           const Eigen::Vector2d g = Eigen::Vector2d(x(3), x(4)).cwiseMax(-1.0).cwiseMin(1.0);
           out.patches[static_cast<size_t>(i)] << hm(0, 0), hm(0, 1), hm(1, 1), g(0), g(1);
           out.centres_m[static_cast<size_t>(i)] += std::clamp(x(5), -r, r) * nrm;
-          // A point further off its neighbours' surface than max_offset_factor x r is a stray
-          // (a mixed return, a leaf): it is not drawn.
-          if (std::abs(x(5)) > p.max_offset_factor * r) out.radii_m[static_cast<size_t>(i)] = 0.0;
           // Which side is outside: a surface bends away from its outside (w = -u^2 / 2R on a
           // cylinder with w outwards), so the sign of the strongest curvature says it where
           // that bending stands clear of the fit's noise (over 3 residual RMS at the
@@ -146,19 +144,35 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
           const double k_strong = std::abs(he.eigenvalues()(0)) > std::abs(he.eigenvalues()(1))
                                       ? he.eigenvalues()(0)
                                       : he.eigenvalues()(1);
-          const double rms =
-              std::sqrt((a * x - b).squaredNorm() / std::max(1, found - 6)) + 1e-5;
+          const double rms = std::sqrt((a * x - b).squaredNorm() / std::max(1, found - 6)) + 1e-5;
+          // A point further off its neighbours' surface (fitted without it) than
+          // max_offset_factor x r, and than 4 of that fit's residual RMS (a noisy scan is not
+          // made of strays), is a stray (a mixed return, a leaf): it is not drawn.
+          if (self_row >= 0 && found >= 8) {
+            Eigen::MatrixXd a2(found - 1, 6);
+            Eigen::VectorXd b2(found - 1);
+            for (int j = 0, row = 0; j < found; ++j)
+              if (j != self_row) {
+                a2.row(row) = a.row(j);
+                b2(row++) = b(j);
+              }
+            const Eigen::VectorXd x2 = a2.colPivHouseholderQr().solve(b2);
+            const double rms2 =
+                std::sqrt((a2 * x2 - b2).squaredNorm() / std::max(1, found - 7)) + 1e-5;
+            if (x2.allFinite() && std::abs(x2(5)) > std::max(p.max_offset_factor * r, 4.0 * rms2))
+              out.radii_m[static_cast<size_t>(i)] = 0.0;
+          }
           const double reach2 = static_cast<double>(pd2[static_cast<size_t>(found - 1)]);
           if (0.5 * std::abs(k_strong) * reach2 > 3.0 * rms)
             convex_side[static_cast<size_t>(i)] = k_strong < 0.0 ? 1 : -1;
-          for (int j = 0; j < found; ++j)
+          for (int j = 0; j < found && vote; ++j)
             neighbours[static_cast<size_t>(i) * static_cast<size_t>(kp + 1) +
                        static_cast<size_t>(j)] = pidx[static_cast<size_t>(j)];
         }
       }
     }
   }
-  if (p.curved && p.cull_back_faces) {
+  if (vote) {
     // Each point takes the side its neighbours' clear curvatures agree on (a clear majority,
     // at least 3 votes); where they do not, the patch stays two-sided.
     const size_t kp1 = static_cast<size_t>(std::max(p.patch_neighbours, 6) + 1);
@@ -170,7 +184,8 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
         if (nb < 0 || convex_side[static_cast<size_t>(nb)] == 0) continue;
         const double c = out.normals[i].dot(out.normals[static_cast<size_t>(nb)]);
         if (std::abs(c) < 0.5) continue;
-        vote += c > 0.0 ? convex_side[static_cast<size_t>(nb)] : -convex_side[static_cast<size_t>(nb)];
+        vote +=
+            c > 0.0 ? convex_side[static_cast<size_t>(nb)] : -convex_side[static_cast<size_t>(nb)];
         ++voters;
       }
       if (std::abs(vote) >= 3 && 2 * std::abs(vote) > voters)
@@ -186,6 +201,11 @@ RenderedFrame RenderSplats(const SplatCloud& s,
                            double max_depth_m,
                            double ground_height_m) {
   k.Check();
+  const size_t n_splats = s.centres_m.size();
+  if (s.normals.size() != n_splats || s.tangents.size() != n_splats ||
+      s.radii_m.size() != n_splats || s.patches.size() != n_splats ||
+      (!s.outside.empty() && s.outside.size() != n_splats))
+    throw std::invalid_argument("RenderSplats: the splat cloud's arrays differ in size");
   const int w = k.width_px, h = k.height_px;
   RenderedFrame out;
   out.depth = DepthImage(w, h);
@@ -208,7 +228,7 @@ RenderedFrame RenderSplats(const SplatCloud& s,
       if (c.z() > max_depth_m + r) continue;
       const Eigen::Vector3d n = camera_from_world * s.normals[i];
       const Eigen::Vector3d e1 = camera_from_world * s.tangents[i];
-      const Eigen::Vector3d e2 = n.cross(e1);
+      const Eigen::Vector3d e2 = camera_from_world * s.normals[i].cross(s.tangents[i]);
       const SplatCloud::Patch& pa = s.patches[i];
       const int facing = s.outside.empty() ? 0 : s.outside[i];
       Eigen::Matrix2d hm;
@@ -216,8 +236,8 @@ RenderedFrame RenderSplats(const SplatCloud& s,
       const Eigen::Vector2d g(pa(3), pa(4));
       // The patch lies within a ball of radius rb about its point: |w| <= |H| r^2 / 2 + |g| r.
       const double wmax =
-          0.5 * std::max(std::abs(pa(0)) + std::abs(pa(1)), std::abs(pa(1)) + std::abs(pa(2))) *
-              r * r +
+          0.5 * std::max(std::abs(pa(0)) + std::abs(pa(1)), std::abs(pa(1)) + std::abs(pa(2))) * r *
+              r +
           g.lpNorm<1>() * r;
       const double rb = std::sqrt(r * r + wmax * wmax);
       if (!(c.z() - rb > 0.01)) continue;

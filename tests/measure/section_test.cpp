@@ -134,6 +134,30 @@ TEST(MeasureSection, AnEdgeHiddenBySomethingNearerIsOccludedNotMeasured) {
   EXPECT_EQ(behind.num_occluded_scanlines, 0);
 }
 
+TEST(MeasureSection, TwoSurfacesInOneBandAreFlaggedNotMeasured) {
+  // Every other image row around breast height pushed 30 cm back along its rays: the band
+  // holds two surfaces, as where a stem forks. Neither the chord nor the circle is a section.
+  auto p = Prepare(testing::UprightStem(0.30, 2.0, false));
+  ASSERT_EQ(p->in.scan_axis, ScanAxis::kRows);
+  OrganisedCloud& cloud = p->f.cloud;
+  for (int v = 0; v < cloud.height_px; v += 2)
+    for (int u = 0; u < cloud.width_px; ++u) {
+      const size_t i = static_cast<size_t>(v) * cloud.width_px + u;
+      Eigen::Vector3f& q = cloud.points_in_camera[i];
+      if (std::isfinite(p->heights[i]) && std::abs(p->heights[i] - 1.4f) < 0.05f)
+        q *= (q.z() + 0.3f) / q.z();
+    }
+  const SectionResult r = MeasureSection(p->in, 1.4);
+  EXPECT_EQ(r.status, MeasureStatus::kFitDisagreement);
+  EXPECT_GT(r.num_scanlines, 2);
+  SectionParams lax;
+  lax.max_outlier_fraction = 1.0;
+  // Without the rule the mixture passes both checks with a wrong diameter.
+  const SectionResult loose = MeasureSection(p->in, 1.4, lax);
+  EXPECT_EQ(loose.status, MeasureStatus::kOk);
+  EXPECT_GT(std::abs(loose.diameter_cm - 30.0), 3.0);
+}
+
 TEST(SectionParams, CheckRejectsBadValues) {
   SectionParams p;
   p.band_half_height_m = 0.0;
@@ -141,13 +165,16 @@ TEST(SectionParams, CheckRejectsBadValues) {
   p = SectionParams{};
   p.fit_tolerance_max_rel = 0.0;
   EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = SectionParams{};
+  p.max_outlier_fraction = 0.0;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
 }
 
 TEST(FitTolerance, LargestTermCappedAtHalfTheDiameter) {
-  const SectionParams p;  // 2 cm, 10 %, 3 sigma, at most 50 %
-  EXPECT_DOUBLE_EQ(FitTolerance(p, 10.0, 0.1), 2.0);   // the absolute term
-  EXPECT_DOUBLE_EQ(FitTolerance(p, 40.0, 0.1), 4.0);   // 10 % of d
-  EXPECT_DOUBLE_EQ(FitTolerance(p, 40.0, 2.0), 6.0);   // 3 standard errors
+  const SectionParams p;                              // 2 cm, 10 %, 3 sigma, at most 50 %
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 10.0, 0.1), 2.0);  // the absolute term
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 40.0, 0.1), 4.0);  // 10 % of d
+  EXPECT_DOUBLE_EQ(FitTolerance(p, 40.0, 2.0), 6.0);  // 3 standard errors
   // A circle too uncertain to check anything (two clusters at different depths, a fork)
   // does not let any chord through: the cap is half of d ...
   EXPECT_DOUBLE_EQ(FitTolerance(p, 16.6, 20.0), 8.3);

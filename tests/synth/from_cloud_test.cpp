@@ -62,9 +62,9 @@ TEST(ReadQsmReference, MalformedFilesAreNamed) {
 
 TEST(EstimateStemBase, FindsTheFootOfAnUprightStem) {
   const Eigen::Vector3d b = EstimateStemBase(Cylinder(0.15, 3.0, 0.01));
-  EXPECT_NEAR(b.x(), 1.0, 0.02);
-  EXPECT_NEAR(b.y(), -2.0, 0.02);
-  EXPECT_NEAR(b.z(), 10.0, 0.05);
+  EXPECT_NEAR(b.x(), 1.0, 0.002);
+  EXPECT_NEAR(b.y(), -2.0, 0.002);
+  EXPECT_NEAR(b.z(), 10.0, 1e-9);  // the lowest ring is dense
 }
 
 TEST(EstimateStemBase, FindsTheStemInAPlotClippedAroundIt) {
@@ -74,7 +74,8 @@ TEST(EstimateStemBase, FindsTheStemInAPlotClippedAroundIt) {
   std::uniform_real_distribution<double> side(-1.25, 1.25);
   std::normal_distribution<double> rough(0.0, 0.03);
   std::vector<Eigen::Vector3d> pts = Cylinder(0.12, 4.0, 0.01);
-  for (int i = 0; i < 40000; ++i) pts.emplace_back(1.4 + side(rng), -2.4 + side(rng), 10.0 + rough(rng));
+  for (int i = 0; i < 40000; ++i)
+    pts.emplace_back(1.4 + side(rng), -2.4 + side(rng), 10.0 + rough(rng));
   for (double t = 0.0; t < 1.2; t += 0.005) pts.emplace_back(1.0 + t, -2.0, 11.2 + 0.3 * t);
   for (int i = 0; i < 50; ++i) pts.emplace_back(1.4 + side(rng), -2.4 + side(rng), 9.6);
   const Eigen::Vector3d b = EstimateStemBase(pts);

@@ -37,6 +37,21 @@ TEST(MakeSplats, RadiiFollowTheSpacingAndNormalsThePlane) {
   EXPECT_THROW(MakeSplats({{0, 0, 0}, {1, 0, 0}}), std::invalid_argument);
 }
 
+TEST(MakeSplats, ANoisyDenseScanIsNotTakenForStrays) {
+  // 1 cm grid with 4 mm of noise: the offsets from the fitted surface are noise, not strays.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.004);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) pts.emplace_back(0.01 * i, 0.01 * j, noise(rng));
+  pts.emplace_back(0.3, 0.3, 0.08);  // one stray 8 cm off the surface
+  const SplatCloud c = MakeSplats(pts);
+  int drawn = 0;
+  for (size_t i = 0; i + 1 < pts.size(); ++i) drawn += c.radii_m[i] > 0.0;
+  EXPECT_GT(drawn, 0.98 * 3600);  // a few fall at the borders, where neighbourhoods are one-sided
+  EXPECT_EQ(c.radii_m.back(), 0.0);
+}
+
 TEST(RenderSplats, DenseCylinderCloudMatchesTheAnalyticRender) {
   // The analytic scene: an upright 30 cm cylinder 2 m in front of a level camera, flat ground.
   Scene scene = testing::UprightStem(0.30, 2.0, false);
@@ -75,7 +90,6 @@ TEST(RenderSplats, DenseCylinderCloudMatchesTheAnalyticRender) {
   ASSERT_EQ(r.kind[below], static_cast<uint8_t>(HitKind::kGround));
   EXPECT_NEAR(r.depth.depth_m[below], exact.exact.depth.depth_m[below], 1e-4);
 }
-
 
 // A sparse scan: 25 cm radius, points jittered about a 6 cm grid (about the spacing of a
 // thinned TLS stem), 2 mm of noise.
@@ -141,16 +155,20 @@ TEST(RenderSplats, CurvedPatchesKeepASparseStemsSilhouette) {
   SplatParams curved = flat;
   curved.curved = true;
   const int w = synth.intrinsics().width_px, h = synth.intrinsics().height_px;
-  const RowCoverage f = CompareRows(
-      RenderSplats(MakeSplats(pts, flat), synth.Pose(0), synth.intrinsics(), 30.0, NAN),
-      exact.exact, w, h);
+  const RowCoverage f =
+      CompareRows(RenderSplats(MakeSplats(pts, flat), synth.Pose(0), synth.intrinsics(), 30.0, NAN),
+                  exact.exact,
+                  w,
+                  h);
   const RowCoverage c = CompareRows(
       RenderSplats(MakeSplats(pts, curved), synth.Pose(0), synth.intrinsics(), 30.0, NAN),
-      exact.exact, w, h);
+      exact.exact,
+      w,
+      h);
   EXPECT_LT(c.holes, 0.002);
   EXPECT_LT(f.holes, 0.002);
-  EXPECT_LT(c.width_error, 0.6 * f.width_error) << "flat " << f.width_bias << " curved "
-                                                 << c.width_bias;
+  EXPECT_LT(c.width_error, 0.6 * f.width_error)
+      << "flat " << f.width_bias << " curved " << c.width_bias;
   EXPECT_LT(std::abs(c.width_bias), 2.0);
 }
 
@@ -161,7 +179,8 @@ TEST(RenderSplats, AGapInTheScanDoesNotShowTheInsideOfTheFarSide) {
   Scene scene = testing::UprightStem(0.30, 2.0, false);
   const CaptureSynthesizer synth(scene);
   const CameraPose pose = synth.Pose(0);
-  const Eigen::Vector3d to_camera = Eigen::Vector3d(pose.position_m.x(), pose.position_m.y(), 0.0).normalized();
+  const Eigen::Vector3d to_camera =
+      Eigen::Vector3d(pose.position_m.x(), pose.position_m.y(), 0.0).normalized();
   std::vector<Eigen::Vector3d> pts;
   for (const Eigen::Vector3d& p : CylinderCloud(0.15, 3.0, 0.005)) {
     const Eigen::Vector3d radial = Eigen::Vector3d(p.x(), p.y(), 0.0).normalized();

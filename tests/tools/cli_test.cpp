@@ -289,24 +289,37 @@ TEST(SynthFromCloud, ACylinderScanWithAReferenceIsComparedAtItsHeight) {
   WriteLas(tmp / "cyl.las", pts, 0.0005);
   // A TreeQSM stem: one cylinder, radius 0.15 m, from the base 4 m up (branch 1).
   std::ofstream(tmp / "qsm.txt") << "0.15\t4\t5\t7\t100\t0\t0\t1\t0\t0\t0\t0.15\t1\t0\t1\n";
-  RunResult r = RunCli("synth --from-cloud '" + (tmp / "cyl.las") +
-                           "' --stem-base 5,7,100 --reference '" + (tmp / "qsm.txt") +
-                           "' --distance 2 --height 1.3 --azimuth-count 3 --out '" + (tmp / "cap") + "'",
-                       tmp);
+  RunResult r =
+      RunCli("synth --from-cloud '" + (tmp / "cyl.las") + "' --stem-base 5,7,100 --reference '" +
+                 (tmp / "qsm.txt") + "' --distance 2 --height 1.3 --azimuth-count 3 --out '" +
+                 (tmp / "cap") + "'",
+             tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(Slurp(tmp / "cap/truth.json").find("\"dbh_height_m\": 1.3"), std::string::npos);
-  r = RunCli("compare '" + (tmp / "cap") + "' --out '" + (tmp / "cmp") + "' --quiet --no-plots", tmp);
+  r = RunCli("compare '" + (tmp / "cap") + "' --out '" + (tmp / "cmp") + "' --quiet --no-plots",
+             tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(Slurp(tmp / "cmp/measure/cap/results.json").find("\"section_heights_m\": [\n      0.3,\n      1.3,"),
+  EXPECT_NE(Slurp(tmp / "cmp/measure/cap/results.json")
+                .find("\"section_heights_m\": [\n      0.3,\n      1.3,"),
             std::string::npos);
   // The 3d DBH at 1.3 m within 1 cm of the reference's 30 cm.
   const std::string acc = Slurp(tmp / "cmp/accuracy.csv");
   const size_t at = acc.find("tree,3d,dbh_cm,all,all,1,1,");
   ASSERT_NE(at, std::string::npos) << acc;
   EXPECT_LT(std::stod(acc.substr(at + std::string("tree,3d,dbh_cm,all,all,1,1,").size())), 1.0);
+  // Without --stem-base the base is estimated, said, and recorded.
   r = RunCli("synth --from-cloud '" + (tmp / "cyl.las") + "' --out '" + (tmp / "cap2") + "'", tmp);
-  EXPECT_EQ(r.exit_code, 2);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("stem base estimated at (5.000, 7.000, 100.000)"), std::string::npos)
+      << r.err;
+  EXPECT_NE(Slurp(tmp / "cap2/from_cloud.json").find("\"stem_base_estimated\": true"),
+            std::string::npos);
+  r = RunCli("synth --from-cloud '" + (tmp / "cyl.las") + "' --stem-base 1,2 --out '" +
+                 (tmp / "cap3") + "'",
+             tmp);
+  EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("--stem-base"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "cap3"));
 }
 
 TEST(LutCommand, ReproducesTable1) {

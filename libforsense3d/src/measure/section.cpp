@@ -120,9 +120,10 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     return out;
   }
   if (static_cast<int>(band.size()) < p.min_scanlines) {
-    out.status = out.num_occluded_scanlines > 0 && out.num_occluded_scanlines >= out.num_cut_scanlines
-                     ? MeasureStatus::kOccluded
-                     : MeasureStatus::kStemCutByEdge;
+    out.status =
+        out.num_occluded_scanlines > 0 && out.num_occluded_scanlines >= out.num_cut_scanlines
+            ? MeasureStatus::kOccluded
+            : MeasureStatus::kStemCutByEdge;
     return out;
   }
 
@@ -348,8 +349,9 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
 }
 
 double FitTolerance(const SectionParams& p, double diameter_cm, double circle_sigma_cm) {
-  const double t = std::max(
-      {p.fit_tolerance_abs_cm, p.fit_tolerance_rel * diameter_cm, p.fit_tolerance_sigmas * circle_sigma_cm});
+  const double t = std::max({p.fit_tolerance_abs_cm,
+                             p.fit_tolerance_rel * diameter_cm,
+                             p.fit_tolerance_sigmas * circle_sigma_cm});
   return std::min(t, std::max(p.fit_tolerance_abs_cm, p.fit_tolerance_max_rel * diameter_cm));
 }
 

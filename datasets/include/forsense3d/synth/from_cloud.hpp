@@ -29,7 +29,8 @@ StemReference ReadQsmReference(const std::string& path, double base_z_m);
 struct CloudCaptureSpec {
   std::string cloud_path;
   Eigen::Vector3d stem_base_m = Eigen::Vector3d::Zero();  ///< where the stem meets the ground
-  std::string sensor = "d455-848x480";                    ///< synth/sensors.hpp
+  bool stem_base_estimated = false;     ///< by EstimateStemBase (recorded in from_cloud.json)
+  std::string sensor = "d455-848x480";  ///< synth/sensors.hpp
   bool portrait = true;
   double distance_m = 2.0;  ///< camera to the stem base's vertical, horizontally
   double height_m = 1.4;    ///< camera above the stem base
@@ -59,9 +60,9 @@ CloudFrame RenderCloudFrame(const SplatCloud& splats,
 
 /// Where a stem meets the ground when the source does not say: x, y of the stem 1.0-1.6 m
 /// above the cloud's lowest points (the median of that slice, refined by medians of the
-/// points within 0.5, 0.3 and 0.2 m of it, then the centre of a trimmed circle fit), at the height of the lowest point within 1.2 m
-/// of it that has 10 others within 5 cm (not a stray). Assumes one dominant stem; say so
-/// when it is used.
+/// points within 0.5, 0.3 and 0.2 m of it, then the centre of a trimmed circle fit), at the height
+/// of the lowest point within 1.2 m of it that has 10 others within 5 cm (not a stray). Assumes one
+/// dominant stem; say so when it is used.
 Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& points_m);
 
 /// The scan's own cross-section `height_m` above the base (a 10 cm slice): a circle fitted
@@ -75,7 +76,7 @@ struct StemSlice {
   double girth_diameter_cm = std::numeric_limits<double>::quiet_NaN();
   double caliper_min_cm = std::numeric_limits<double>::quiet_NaN();  ///< narrowest and widest
   double caliper_max_cm = std::numeric_limits<double>::quiet_NaN();  ///< extent, 5-degree steps
-  std::vector<Eigen::Vector2d> ring_m;  ///< the points kept
+  std::vector<Eigen::Vector2d> ring_m;                               ///< the points kept
 };
 StemSlice SliceStem(const std::vector<Eigen::Vector3d>& points_m,
                     const Eigen::Vector3d& base_m,

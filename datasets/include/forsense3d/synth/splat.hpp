@@ -16,13 +16,14 @@
 // splat is instead the patch of a quadric height field fitted to its 16 nearest neighbours
 // (moving least squares; the point moves onto it, its curvatures are bounded by 1 / r) and
 // bounded by the disc's radius: it follows the stem round to the silhouette. A point further
-// than r / 2 off that surface is a stray and is not drawn. Each patch's outside is the side
-// its strongest curvature bends away from, where that bending is over three times the fit's
-// residual and its neighbours agree; such patches are drawn only from outside, so a gap in
-// the scan shows what is behind the stem rather than the inside of its far side.
+// than r / 2 (and 4 residual RMS) off that surface is a stray and is not drawn. Each patch's
+// outside is the side its strongest curvature bends away from, where that bending is over three
+// times the fit's residual and its neighbours agree; such patches are drawn only from outside, so a
+// gap in the scan shows what is behind the stem rather than the inside of its far side.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "forsense3d/core/camera.hpp"
@@ -31,17 +32,17 @@
 namespace forsense3d::synth {
 
 struct SplatParams {
-  int neighbours = 8;           ///< k for the normal (PCA) and the spacing
-  double radius_factor = 0.75;  ///< r = factor x mean k-nearest-neighbour distance
-  double max_radius_m = 0.04;   ///< cap for isolated points in a dense scan ...
-  double max_radius_relative = 2.0;  ///< ... or this many typical radii in a sparse one
-  bool curved = true;           ///< curved patches (else flat discs)
-  int patch_neighbours = 16;    ///< neighbours the patch is fitted to
-  double max_offset_factor = 0.5;  ///< curved: points further than this x r off the fitted
-                                   ///< surface are strays and not drawn
-  bool cull_back_faces = true;  ///< curved: patches whose outside is known are one-sided
+  int neighbours = 8;                 ///< k for the normal (PCA) and the spacing
+  double radius_factor = 0.75;        ///< r = factor x mean k-nearest-neighbour distance
+  double max_radius_m = 0.04;         ///< cap for isolated points in a dense scan ...
+  double max_radius_relative = 2.0;   ///< ... or this many typical radii in a sparse one
+  bool curved = true;                 ///< curved patches (else flat discs)
+  int patch_neighbours = 16;          ///< neighbours the patch is fitted to
+  double max_offset_factor = 0.5;     ///< curved: points further than this x r (and 4 residual
+                                      ///< RMS) off the fitted surface are strays, not drawn
+  bool cull_back_faces = true;        ///< curved: patches whose outside is known are one-sided
   double max_curvature_factor = 1.0;  ///< principal curvatures kept within +/- factor / r
-  void Check() const;           ///< throws std::invalid_argument naming the bad field
+  void Check() const;                 ///< throws std::invalid_argument naming the bad field
 };
 
 /// The splats: centre, unit normal (sign arbitrary), a unit tangent, radius and curved patch

@@ -34,15 +34,15 @@ struct SectionParams {
   int min_scanlines = 1;
   int min_points = 8;
   double min_arc_coverage_deg = 100.0;
-  double fit_tolerance_abs_cm = 2.0;  ///< allowed |d_circle - d_chord|: the largest of these
-  double fit_tolerance_rel = 0.10;    ///< fraction of d
-  double fit_tolerance_sigmas = 3.0;  ///< standard errors of the circle's diameter
+  double fit_tolerance_abs_cm = 2.0;   ///< allowed |d_circle - d_chord|: the largest of these
+  double fit_tolerance_rel = 0.10;     ///< fraction of d
+  double fit_tolerance_sigmas = 3.0;   ///< standard errors of the circle's diameter
   double fit_tolerance_max_rel = 0.5;  ///< but never more than this fraction of d (or the
                                        ///< absolute tolerance): a circle too uncertain to
                                        ///< check the chord within half of d does not pass it
-  double max_outlier_fraction = 0.3;  ///< more arc points than this off the circle (> 3 sigma
-                                      ///< or > r / 4 + 3 mm): fit_disagreement (not one
-                                      ///< stem's section)
+  double max_outlier_fraction = 0.3;   ///< more arc points than this off the circle (> 3 sigma
+                                       ///< or > r / 4 + 3 mm): fit_disagreement (not one
+                                       ///< stem's section)
   CircleFitParams circle;
   int max_circle_points = 600;  ///< the circle fit uses an even subsample beyond this
   void Check() const;
