@@ -206,7 +206,8 @@ int main(int argc, char** argv) {
             for (const char* m : {"3d", "2d"}) {
               const double* v = m[0] == '3' ? v3 : v2;
               rows << stem.name << ',' << m << ',' << sensor << ',' << distance << ',' << az << ','
-                   << (m[0] == '3' ? ToString(m3.status) : ToString(m2.status)) << ',' << coverage;
+                   << (m[0] == '3' ? ToString(m3.status) : ToString(m2.status)) << ','
+                   << (std::isfinite(coverage) ? std::to_string(coverage) : "");
               for (int q = 0; q < 4; ++q)
                 rows << ',' << (std::isfinite(v[q]) ? std::to_string(v[q]) : "");
               rows << '\n';

@@ -71,12 +71,12 @@ Eigen::Vector3d EstimateStemBase(const std::vector<Eigen::Vector3d>& points_m);
 /// the points' extents across directions (a caliper's).
 /// Diameters NaN where no circle fits. What the cloud says, not a reference.
 struct StemSlice {
-  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
-  double circle_diameter_cm = std::numeric_limits<double>::quiet_NaN();
-  double girth_diameter_cm = std::numeric_limits<double>::quiet_NaN();
-  double caliper_min_cm = std::numeric_limits<double>::quiet_NaN();  ///< narrowest and widest
-  double caliper_max_cm = std::numeric_limits<double>::quiet_NaN();  ///< extent, 5-degree steps
-  std::vector<Eigen::Vector2d> ring_m;                               ///< the points kept
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();  ///< circle centre, cloud x, y
+  double circle_diameter_cm = std::numeric_limits<double>::quiet_NaN();  ///< trimmed fit
+  double girth_diameter_cm = std::numeric_limits<double>::quiet_NaN();   ///< hull perimeter / pi
+  double caliper_min_cm = std::numeric_limits<double>::quiet_NaN();      ///< narrowest and widest
+  double caliper_max_cm = std::numeric_limits<double>::quiet_NaN();      ///< extent, 5-degree steps
+  std::vector<Eigen::Vector2d> ring_m;  ///< the points kept by the fit, cloud x, y
 };
 StemSlice SliceStem(const std::vector<Eigen::Vector3d>& points_m,
                     const Eigen::Vector3d& base_m,
