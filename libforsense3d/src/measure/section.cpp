@@ -203,6 +203,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     return sum / static_cast<double>(lo.size());
   };
   std::vector<double> b_lo, b_hi;
+  double pixel_dtan = 0.0;
   for (size_t i = 0; i < lo_side.size(); ++i) {
     b_lo.push_back(lo_side[i].angle);
     b_hi.push_back(hi_side[i].angle);
@@ -212,6 +213,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     for (size_t i = 0; i < b_lo.size(); ++i) mids.push_back(0.5 * (b_lo[i] + b_hi[i]));
     beta_c = Median(mids);
     mean_dtan = width_of(b_lo, b_hi);
+    pixel_dtan = mean_dtan;
   } else {
     double n = 0.0;
     for (double wpx : widths_px) n += wpx;
@@ -299,6 +301,16 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         }
       }
       mean_dtan = width_of(b_lo, b_hi);
+      if (use_fit) {
+        // Two estimates of the angular width: the circle's tangents (exact on clean data, as
+        // uncertain as the circle's diameter under depth noise) and the runs' half-pixel
+        // edges (quantised: sqrt(2 / 12) pixel per line). Inverse-variance weighted.
+        const double sigma_c =
+            out.circle.diameter_sigma_m / std::max(out.mean_chord_depth_cm / 100.0, 0.1);
+        const double sigma_q = std::sqrt(2.0 / 12.0) / f_across;
+        const double wc = 1.0 / (sigma_c * sigma_c + 1e-18), wq = 1.0 / (sigma_q * sigma_q);
+        mean_dtan = (wc * mean_dtan + wq * pixel_dtan) / (wc + wq);
+      }
       out.chord_width_px = f_across * mean_dtan;
       q = chord(out.num_outliers > 0 && out.num_outliers < out.num_points / 2 ? &keep : nullptr);
     }
