@@ -1,17 +1,19 @@
 #include "forsense3d/measure/frame.hpp"
 
-#include "forsense3d/synth/generate.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "forsense3d/synth/generate.hpp"
 
 namespace forsense3d {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-synth::Scene Cylinder(double diameter_m, double surface_distance_m, const char* sensor,
+synth::Scene Cylinder(double diameter_m,
+                      double surface_distance_m,
+                      const char* sensor,
                       bool portrait = false) {
   synth::Scene s;
   synth::StemSpec st;
@@ -26,12 +28,13 @@ synth::Scene Cylinder(double diameter_m, double surface_distance_m, const char* 
   return s;
 }
 
-FrameMeasurement Measure(const synth::Scene& scene, const FrameParams& params = {},
+FrameMeasurement Measure(const synth::Scene& scene,
+                         const FrameParams& params = {},
                          bool noisy = false) {
   const synth::CaptureSynthesizer synth(scene);
   const synth::SyntheticFrame f = synth.RenderFrame(0);
-  return MeasureFrame(noisy ? f.depth : f.exact.depth, synth.intrinsics(), f.gravity_in_camera,
-                      params);
+  return MeasureFrame(
+      noisy ? f.depth : f.exact.depth, synth.intrinsics(), f.gravity_in_camera, params);
 }
 
 TEST(MeasureFrame, NoiseFreeUprightCylindersWithinOneMillimetre) {
@@ -51,6 +54,30 @@ TEST(MeasureFrame, NoiseFreeCylinderSeenByAnIphone) {
   ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
   EXPECT_NEAR(m.sections[1].diameter_cm, 25.0, 0.1);
   EXPECT_EQ(m.scan_axis, ScanAxis::kColumns);  // portrait: columns cross the stem
+}
+
+TEST(MeasureFrame, PixelEdgesSteadyTheWidthUnderTimeOfFlightNoise) {
+  // 30 cm cylinders 4 m from an iPhone with its noise, 12 seeds: combining the circle's
+  // tangents with the half-pixel edges (the default) errs less than the tangents alone.
+  FrameParams tangents_only;
+  tangents_only.section.combine_pixel_edges = false;
+  double err_combined = 0.0, err_tangents = 0.0;
+  int n = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    synth::Scene s = Cylinder(0.30, 4.0, "iphone-lidar", true);
+    s.noise.model = synth::NoiseSpec::Model::kSensorDefault;
+    s.seed = seed;
+    const FrameMeasurement a = Measure(s, {}, true);
+    const FrameMeasurement b = Measure(s, tangents_only, true);
+    if (a.sections[1].status != MeasureStatus::kOk || b.sections[1].status != MeasureStatus::kOk)
+      continue;
+    err_combined += std::abs(a.sections[1].diameter_cm - 30.0);
+    err_tangents += std::abs(b.sections[1].diameter_cm - 30.0);
+    ++n;
+  }
+  ASSERT_GE(n, 8);
+  EXPECT_LT(err_combined / n, err_tangents / n);
+  EXPECT_LT(err_combined / n, 1.0);
 }
 
 TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
@@ -88,13 +115,13 @@ TEST(MeasureFrame, RecoversGroundPlaneAndOrientation) {
   ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
   // Ground normal within 0.5 degrees of the true slope normal.
   const double a = 6.0 * kDeg, az = 120.0 * kDeg;
-  const Eigen::Vector3d n_world(-std::sin(a) * std::cos(az), -std::sin(a) * std::sin(az),
-                                std::cos(a));
+  const Eigen::Vector3d n_world(
+      -std::sin(a) * std::cos(az), -std::sin(a) * std::sin(az), std::cos(a));
   const Eigen::Vector3d n_cam = f.pose.world_from_camera.transpose() * n_world;
   EXPECT_LT(std::acos(std::min(1.0, m.ground.plane.normal_up.dot(n_cam))) / kDeg, 0.5);
   // Trunk axis within 0.5 degrees.
-  const Eigen::Vector3d axis_cam = f.pose.world_from_camera.transpose() *
-                                   synth.geometry().stems()[0].axis();
+  const Eigen::Vector3d axis_cam =
+      f.pose.world_from_camera.transpose() * synth.geometry().stems()[0].axis();
   EXPECT_LT(std::acos(std::min(1.0, m.orientation.axis_in_camera.dot(axis_cam))) / kDeg, 0.5);
   EXPECT_NEAR(m.lean_deg, 8.0, 0.5);
 }

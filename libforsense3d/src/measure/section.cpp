@@ -301,7 +301,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         }
       }
       mean_dtan = width_of(b_lo, b_hi);
-      if (use_fit) {
+      if (use_fit && p.combine_pixel_edges) {
         // Two estimates of the angular width: the circle's tangents (exact on clean data, as
         // uncertain as the circle's diameter under depth noise) and the runs' half-pixel
         // edges (quantised: sqrt(2 / 12) pixel per line). Inverse-variance weighted.

@@ -43,6 +43,9 @@ struct SectionParams {
   double max_outlier_fraction = 0.3;   ///< more arc points than this off the circle (> 3 sigma
                                        ///< or > r / 4 + 3 mm): fit_disagreement (not one
                                        ///< stem's section)
+  bool combine_pixel_edges = true;     ///< width: the circle's tangents and the half-pixel edges
+                                       ///< by inverse variance (docs/measurement.md); false:
+                                       ///< the tangents alone
   CircleFitParams circle;
   int max_circle_points = 600;  ///< the circle fit uses an even subsample beyond this
   void Check() const;
