@@ -1,11 +1,11 @@
 #include "forsense3d/measure/circle_fit.hpp"
 
-#include <Eigen/LU>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
+#include <ceres/sized_cost_function.h>
 #include <ceres/solver.h>
-#include <ceres/autodiff_cost_function.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -19,14 +19,28 @@ void CircleFitParams::Check() const {
 
 namespace {
 
-struct RadialResidual {
+// r = |p - c| - R, with its exact derivatives (cheaper than automatic differentiation).
+class RadialResidual final : public ceres::SizedCostFunction<1, 2, 1> {
+ public:
   RadialResidual(double x, double z) : x_(x), z_(z) {}
-  template <typename T>
-  bool operator()(const T* centre, const T* radius, T* residual) const {
-    const T dx = T(x_) - centre[0], dz = T(z_) - centre[1];
-    residual[0] = sqrt(dx * dx + dz * dz) - radius[0];
+  bool Evaluate(double const* const* parameters,
+                double* residuals,
+                double** jacobians) const override {
+    const double dx = x_ - parameters[0][0], dz = z_ - parameters[0][1];
+    const double rho = std::sqrt(dx * dx + dz * dz);
+    residuals[0] = rho - parameters[1][0];
+    if (jacobians) {
+      const double inv = rho > 0.0 ? 1.0 / rho : 0.0;
+      if (jacobians[0]) {
+        jacobians[0][0] = -dx * inv;
+        jacobians[0][1] = -dz * inv;
+      }
+      if (jacobians[1]) jacobians[1][0] = -1.0;
+    }
     return true;
   }
+
+ private:
   double x_, z_;
 };
 
@@ -44,7 +58,8 @@ double ArcCoverageDeg(const std::vector<Eigen::Vector2d>& points, const Eigen::V
 }
 
 CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
-                          const Eigen::Vector2d& initial_centre, double initial_radius,
+                          const Eigen::Vector2d& initial_centre,
+                          double initial_radius,
                           const CircleFitParams& params) {
   params.Check();
   CircleFitResult out;
@@ -52,11 +67,13 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
   if (points.size() < 3) return out;
   double centre[2] = {initial_centre.x(), initial_centre.y()};
   double radius = initial_radius;
-  ceres::Problem problem;
+  // One loss shared by every residual (the problem does not own it), instead of one each.
+  ceres::CauchyLoss loss(params.loss_scale_m);
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
   for (const auto& p : points) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<RadialResidual, 1, 2, 1>(new RadialResidual(p.x(), p.y())),
-        new ceres::CauchyLoss(params.loss_scale_m), centre, &radius);
+    problem.AddResidualBlock(new RadialResidual(p.x(), p.y()), &loss, centre, &radius);
   }
   problem.SetParameterLowerBound(&radius, 0, 1e-4);
   ceres::Solver::Options options;
@@ -97,7 +114,8 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
     }
     Eigen::FullPivLU<Eigen::Matrix3d> lu(jtj);
     if (lu.isInvertible())
-      out.diameter_sigma_m = 2.0 * std::sqrt(std::max(0.0, lu.inverse()(2, 2))) * out.robust_sigma_m;
+      out.diameter_sigma_m =
+          2.0 * std::sqrt(std::max(0.0, lu.inverse()(2, 2))) * out.robust_sigma_m;
   }
   return out;
 }
