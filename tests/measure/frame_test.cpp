@@ -77,7 +77,7 @@ TEST(MeasureFrame, PixelEdgesSteadyTheWidthUnderTimeOfFlightNoise) {
   }
   ASSERT_GE(n, 8);
   EXPECT_LT(err_combined / n, err_tangents / n);
-  EXPECT_LT(err_combined / n, 1.0);
+  EXPECT_LT(err_combined / n, 0.6);  // 0.42 cm when written, 1.01 with the tangents alone
 }
 
 TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
