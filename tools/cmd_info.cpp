@@ -57,12 +57,7 @@ int RunInfo(const InfoOptions& opt) {
   if (IsPointCloudPath(opt.capture) && !std::filesystem::is_directory(opt.capture))
     return RunCloudInfo(opt.capture);
   Capture cap;
-  try {
-    cap = OpenCapture(opt.capture);
-  } catch (const CaptureError& e) {
-    PrintError(e.what());
-    return 1;
-  }
+  if (!OpenCaptureOrSay(opt.capture, &cap)) return 1;
   std::printf("capture        %s\n", cap.root.c_str());
   std::printf("sensor         %s\n",
               cap.info.sensor.empty() ? "(not given)" : cap.info.sensor.c_str());

@@ -31,12 +31,7 @@ std::string Cm(double v) {
 
 int RunMeasure(const MeasureCliOptions& opt) {
   Capture cap;
-  try {
-    cap = OpenCapture(opt.capture);
-  } catch (const CaptureError& e) {
-    PrintError(e.what());
-    return 1;
-  }
+  if (!OpenCaptureOrSay(opt.capture, &cap)) return 1;
   MeasureOptions options;
   if (!ApplyMethodOptions("measure", opt.methods, &options)) return 2;
   options.frame.section.align_to_trunk = !opt.no_align;

@@ -27,12 +27,7 @@ struct RenderCliOptions {
 
 int RunRender(const RenderCliOptions& opt) {
   Capture cap;
-  try {
-    cap = OpenCapture(opt.capture);
-  } catch (const CaptureError& e) {
-    PrintError(e.what());
-    return 1;
-  }
+  if (!OpenCaptureOrSay(opt.capture, &cap)) return 1;
   MeasureOptions options;
   if (!ApplyMethodOptions("render", opt.methods, &options)) return 2;
   options.frame.upsample_to_rgb = opt.upsample;

@@ -10,7 +10,8 @@ class App;
 
 namespace forsense3d {
 struct MeasureOptions;
-}
+struct Capture;
+}  // namespace forsense3d
 
 namespace forsense3d::tools {
 
@@ -41,6 +42,10 @@ void SetDbhHeight(double height_m, MeasureOptions* options);
 
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);
+
+/// Opens the capture folder `path` into `*cap` (io/capture.hpp OpenCapture); prints the error
+/// and returns false when it cannot be read.
+bool OpenCaptureOrSay(const std::string& path, Capture* cap);
 
 /// Makes `cmd` run `run` when chosen; a non-zero return becomes the process's exit code.
 void OnRun(CLI::App* cmd, std::function<int()> run);

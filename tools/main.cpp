@@ -8,12 +8,23 @@
 #include <string>
 
 #include "commands.hpp"
+#include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/chord.hpp"
 
 namespace forsense3d::tools {
 
 void PrintError(const std::string& message) {
   std::cerr << "forsense3d: error: " << message << std::endl;
+}
+
+bool OpenCaptureOrSay(const std::string& path, Capture* cap) {
+  try {
+    *cap = OpenCapture(path);
+    return true;
+  } catch (const CaptureError& e) {
+    PrintError(e.what());
+    return false;
+  }
 }
 
 void OnRun(CLI::App* cmd, std::function<int()> run) {

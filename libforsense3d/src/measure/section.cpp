@@ -252,14 +252,21 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   out.circle =
       FitCircle(fit_pts, Eigen::Vector2d(0.0, CentreDistance(d0, p_chord)), 0.5 * d0, p.circle);
   std::vector<uint8_t> keep(pts.size(), 1);
+  // Points off the circle by more than 3 sigma or by more than a quarter of its radius (the
+  // test for more than one surface in the band, below).
+  int off_circle = 0;
   if (out.circle.converged) {
     const double r = 0.5 * out.circle.diameter_m;
     const double limit = std::max(3.0 * out.circle.robust_sigma_m, 0.003);
-    for (size_t i = 0; i < pts.size(); ++i)
-      if (std::abs((pts[i] - out.circle.centre).norm() - r) > limit) {
+    const double off_limit = std::min(limit, 0.25 * r + 0.003);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const double res = std::abs((pts[i] - out.circle.centre).norm() - r);
+      off_circle += res > off_limit;
+      if (res > limit) {
         keep[i] = 0;
         ++out.num_outliers;
       }
+    }
     if (out.num_outliers > 0 && out.num_outliers < out.num_points / 2) q = chord(&keep);
   }
   // Sub-pixel edges: the tangent from the camera to the circle through each run's outermost
@@ -344,11 +351,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   out.fit_tolerance_cm = FitTolerance(p, out.diameter_cm, 100.0 * out.circle.diameter_sigma_m);
   // Many arc points off the circle: the band holds more than one stem's surface (a fork, a
   // branch beside the stem), and neither the chord nor the circle is that of one section.
-  int far = 0;  // points off the circle by more than a quarter of its radius
-  for (const Eigen::Vector2d& q2 : pts)
-    far += std::abs((q2 - out.circle.centre).norm() - 0.5 * out.circle.diameter_m) >
-           0.125 * out.circle.diameter_m + 0.003;
-  if (std::max(out.num_outliers, far) > p.max_outlier_fraction * out.num_points) {
+  if (off_circle > p.max_outlier_fraction * out.num_points) {
     out.status = MeasureStatus::kFitDisagreement;
     return out;
   }
