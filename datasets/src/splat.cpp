@@ -53,14 +53,28 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
   std::vector<double> spacing(pts.size());
   std::vector<int8_t> convex_side(pts.size(), 0);
   const bool vote = p.curved && p.cull_back_faces;
-  std::vector<int> neighbours(
-      vote ? pts.size() * static_cast<size_t>(std::max(p.patch_neighbours, 6) + 1) : 0, -1);
+  // One nearest-neighbour search per point serves the normal and spacing (the first k + 1,
+  // the point itself included), the patch fit and the outside vote (the first kp + 1).
+  const int kp = p.curved ? std::max(p.patch_neighbours, 6) : 0;
+  const size_t row = static_cast<size_t>(std::max(k, kp) + 1);
+  std::vector<int> nb_idx(pts.size() * row, -1);
+  std::vector<float> nb_d2(pts.size() * row, 0.0f);
+  std::vector<int> nb_found(pts.size(), 0);
   out.outside.assign(pts.size(), 0);
 #pragma omp parallel for schedule(dynamic, 256)
   for (long i = 0; i < static_cast<long>(pts.size()); ++i) {
-    std::vector<int> idx(static_cast<size_t>(k + 1));
-    std::vector<float> d2(static_cast<size_t>(k + 1));
-    tree.nearestKSearch((*cloud)[static_cast<size_t>(i)], k + 1, idx, d2);
+    std::vector<int> found_idx(row);
+    std::vector<float> found_d2(row);
+    const int found = tree.nearestKSearch(
+        (*cloud)[static_cast<size_t>(i)], static_cast<int>(row), found_idx, found_d2);
+    const size_t base = static_cast<size_t>(i) * row;
+    for (int j = 0; j < found; ++j) {
+      nb_idx[base + static_cast<size_t>(j)] = found_idx[static_cast<size_t>(j)];
+      nb_d2[base + static_cast<size_t>(j)] = found_d2[static_cast<size_t>(j)];
+    }
+    nb_found[static_cast<size_t>(i)] = found;
+    const std::vector<int> idx(found_idx.begin(), found_idx.begin() + std::min(found, k + 1));
+    const float* d2 = found_d2.data();
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     double dist = 0.0;
     int n = 0;
@@ -108,16 +122,16 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
     // moves onto it (by f) and its principal curvatures are kept within
     // +/- max_curvature_factor / r.
     if (p.curved) {
-      const int kp = std::max(p.patch_neighbours, 6);
-      std::vector<int> pidx(static_cast<size_t>(kp + 1));
-      std::vector<float> pd2(static_cast<size_t>(kp + 1));
-      const int found = tree.nearestKSearch((*cloud)[static_cast<size_t>(i)], kp + 1, pidx, pd2);
+      const size_t base = static_cast<size_t>(i) * row;
+      const int* pidx = nb_idx.data() + base;
+      const float* pd2 = nb_d2.data() + base;
+      const int found = std::min(nb_found[static_cast<size_t>(i)], kp + 1);
       if (found >= 7) {
         Eigen::MatrixXd a(found, 6);
         Eigen::VectorXd b(found);
         int self_row = -1;
         for (int j = 0; j < found; ++j) {
-          const size_t nb = static_cast<size_t>(pidx[static_cast<size_t>(j)]);
+          const size_t nb = static_cast<size_t>(pidx[j]);
           if (nb == static_cast<size_t>(i)) self_row = j;
           const Eigen::Vector3d d = pts[nb] - pts[static_cast<size_t>(i)];
           const double u = d.dot(e1), v = d.dot(e2);
@@ -151,10 +165,10 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
           if (self_row >= 0 && found >= 8) {
             Eigen::MatrixXd a2(found - 1, 6);
             Eigen::VectorXd b2(found - 1);
-            for (int j = 0, row = 0; j < found; ++j)
+            for (int j = 0, kept = 0; j < found; ++j)
               if (j != self_row) {
-                a2.row(row) = a.row(j);
-                b2(row++) = b(j);
+                a2.row(kept) = a.row(j);
+                b2(kept++) = b(j);
               }
             const Eigen::VectorXd x2 = a2.colPivHouseholderQr().solve(b2);
             const double rms2 =
@@ -162,12 +176,9 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
             if (x2.allFinite() && std::abs(x2(5)) > std::max(p.max_offset_factor * r, 4.0 * rms2))
               out.radii_m[static_cast<size_t>(i)] = 0.0;
           }
-          const double reach2 = static_cast<double>(pd2[static_cast<size_t>(found - 1)]);
+          const double reach2 = static_cast<double>(pd2[found - 1]);
           if (0.5 * std::abs(k_strong) * reach2 > 3.0 * rms)
             convex_side[static_cast<size_t>(i)] = k_strong < 0.0 ? 1 : -1;
-          for (int j = 0; j < found && vote; ++j)
-            neighbours[static_cast<size_t>(i) * static_cast<size_t>(kp + 1) +
-                       static_cast<size_t>(j)] = pidx[static_cast<size_t>(j)];
         }
       }
     }
@@ -175,21 +186,21 @@ SplatCloud MakeSplats(const std::vector<Eigen::Vector3d>& pts, const SplatParams
   if (vote) {
     // Each point takes the side its neighbours' clear curvatures agree on (a clear majority,
     // at least 3 votes); where they do not, the patch stays two-sided.
-    const size_t kp1 = static_cast<size_t>(std::max(p.patch_neighbours, 6) + 1);
     out.outside.assign(pts.size(), 0);
     for (size_t i = 0; i < pts.size(); ++i) {
-      int vote = 0, voters = 0;
-      for (size_t j = 0; j < kp1; ++j) {
-        const int nb = neighbours[i * kp1 + j];
-        if (nb < 0 || convex_side[static_cast<size_t>(nb)] == 0) continue;
+      int tally = 0, voters = 0;
+      const int n = std::min(nb_found[i], kp + 1);
+      for (int j = 0; j < n; ++j) {
+        const int nb = nb_idx[i * row + static_cast<size_t>(j)];
+        if (convex_side[static_cast<size_t>(nb)] == 0) continue;
         const double c = out.normals[i].dot(out.normals[static_cast<size_t>(nb)]);
         if (std::abs(c) < 0.5) continue;
-        vote +=
+        tally +=
             c > 0.0 ? convex_side[static_cast<size_t>(nb)] : -convex_side[static_cast<size_t>(nb)];
         ++voters;
       }
-      if (std::abs(vote) >= 3 && 2 * std::abs(vote) > voters)
-        out.outside[i] = static_cast<int8_t>(vote > 0 ? 1 : -1);
+      if (std::abs(tally) >= 3 && 2 * std::abs(tally) > voters)
+        out.outside[i] = static_cast<int8_t>(tally > 0 ? 1 : -1);
     }
   }
   return out;
