@@ -33,6 +33,9 @@ struct Sample {
   // Per method (0 paper, 1 ray, 2 circle) and height: the estimate, NaN when not ok.
   double est[3][3];
   std::string status_ray, status_paper;
+  // The ray-exact breast-height section's width estimates (docs/measurement.md).
+  double dbh_tangent_weight = NAN, dbh_edge_sigma_px = NAN, dbh_circle_sigma_cm = NAN;
+  int dbh_edge_lines = 0;
 };
 
 struct Stats {
@@ -140,6 +143,16 @@ int main(int argc, char** argv) {
   app.add_option("--band-half-height",
                  band_half_height_m,
                  "Half height of the section band, m (default 0.01, Eq. 17)");
+  SectionParams section_defaults;
+  app.add_option("--edge-window-pitches",
+                 section_defaults.edge_window_pitches,
+                 "Half height of the window the pixel edges are fitted over, in pixel pitches "
+                 "(default 10; 0: the band alone)");
+  app.add_option("--edge-window-max",
+                 section_defaults.edge_window_max_half_height_m,
+                 "Largest half height of that window, m (default 0.15)");
+  std::string width = ToString(section_defaults.width);
+  app.add_option("--width", width, "Section width: tangents, pixel-edges or combined (default)");
   bool upsample = false;
   app.add_flag(
       "--upsample", upsample, "Measure on depth upsampled to the rgb grid (iPhone: 1920x1440)");
@@ -151,7 +164,16 @@ int main(int argc, char** argv) {
   FrameParams ray, paper;
   ray.section.model = ChordModel::kRayExact;
   paper.section.model = ChordModel::kPaper;
-  ray.section.band_half_height_m = paper.section.band_half_height_m = band_half_height_m;
+  section_defaults.band_half_height_m = band_half_height_m;
+  try {
+    section_defaults.width = ParseSectionWidth(width);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  ray.section = paper.section = section_defaults;
+  ray.section.model = ChordModel::kRayExact;
+  paper.section.model = ChordModel::kPaper;
   ray.upsample_to_rgb = paper.upsample_to_rgb = upsample;
   for (int i = 0; i < frames; ++i) {
     Sample s;
@@ -178,6 +200,11 @@ int main(int argc, char** argv) {
       s.est[1][h] = r.status == MeasureStatus::kOk ? r.diameter_cm : NAN;
       s.est[2][h] = r.status == MeasureStatus::kOk ? 100.0 * r.circle.diameter_m : NAN;
     }
+    const SectionResult& dbh = mr.sections[1];
+    s.dbh_tangent_weight = dbh.tangent_weight;
+    s.dbh_edge_sigma_px = dbh.edge_sigma_px;
+    s.dbh_edge_lines = dbh.num_edge_lines;
+    s.dbh_circle_sigma_cm = 100.0 * dbh.circle.diameter_sigma_m;
     if (i == explain) {
       std::printf(
           "frame %d: %s surface %.2f m tilt %.1f lean truth %.1f status %s; ground %d px, "
@@ -287,14 +314,15 @@ int main(int argc, char** argv) {
     for (int h = 0; h < 3; ++h) out << ',' << kHeights[h] << "_true";
     for (int m = 0; m < 3; ++m)
       for (int h = 0; h < 3; ++h) out << ",m" << m << '_' << kHeights[h];
-    out << '\n';
+    out << ",dbh_tangent_weight,dbh_edge_lines,dbh_edge_sigma_px,dbh_circle_sigma_cm\n";
     for (const Sample& s : samples) {
       out << s.sensor << ',' << s.distance_m << ',' << s.tilt_deg << ',' << s.status_ray << ','
           << s.status_paper;
       for (int h = 0; h < 3; ++h) out << ',' << s.d_true[h];
       for (int m = 0; m < 3; ++m)
         for (int h = 0; h < 3; ++h) out << ',' << s.est[m][h];
-      out << '\n';
+      out << ',' << s.dbh_tangent_weight << ',' << s.dbh_edge_lines << ',' << s.dbh_edge_sigma_px
+          << ',' << s.dbh_circle_sigma_cm << '\n';
     }
   }
   return 0;

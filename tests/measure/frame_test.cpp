@@ -60,7 +60,7 @@ TEST(MeasureFrame, PixelEdgesSteadyTheWidthUnderTimeOfFlightNoise) {
   // 30 cm cylinders 4 m from an iPhone with its noise, 12 seeds: combining the circle's
   // tangents with the half-pixel edges (the default) errs less than the tangents alone.
   FrameParams tangents_only;
-  tangents_only.section.combine_pixel_edges = false;
+  tangents_only.section.width = SectionWidth::kTangents;
   double err_combined = 0.0, err_tangents = 0.0;
   int n = 0;
   for (uint64_t seed = 1; seed <= 12; ++seed) {
@@ -77,7 +77,7 @@ TEST(MeasureFrame, PixelEdgesSteadyTheWidthUnderTimeOfFlightNoise) {
   }
   ASSERT_GE(n, 8);
   EXPECT_LT(err_combined / n, err_tangents / n);
-  EXPECT_LT(err_combined / n, 0.6);  // 0.42 cm when written, 1.01 with the tangents alone
+  EXPECT_LT(err_combined / n, 0.6);  // 0.41 cm when written, 1.01 with the tangents alone
 }
 
 TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {

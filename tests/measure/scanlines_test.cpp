@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace forsense3d {
 namespace {
 
@@ -46,6 +48,46 @@ TEST(LongestRuns, WalksColumnsWhenAsked) {
   cols.Pixel(2, 3, &u, &v);
   EXPECT_EQ(u, 2);
   EXPECT_EQ(v, 3);
+}
+
+TEST(TrunkRuns, BridgesSpeckleAtTheStemsDepthButNotTheBackground) {
+  // Trunk pixels 1-10 on each row at 2 m, with a 2-pixel gap at 5-6 that the trunk mask
+  // missed: at the stem's depth (row 0), without depth (row 1), on the background (row 2).
+  const int w = 12, h = 3;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  OrganisedCloud cloud;
+  cloud.width_px = w;
+  cloud.height_px = h;
+  cloud.points_in_camera.assign(w * h, Eigen::Vector3f(0.0f, 0.0f, 6.0f));
+  std::vector<uint8_t> trunk(w * h, 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 1; u <= 10; ++u) {
+      cloud.points_in_camera[v * w + u] = Eigen::Vector3f(0.0f, 0.0f, 2.0f + 0.002f * u);
+      trunk[v * w + u] = u < 5 || u > 6;
+    }
+  cloud.points_in_camera[w + 5] = cloud.points_in_camera[w + 6] = Eigen::Vector3f(nan, nan, nan);
+  cloud.points_in_camera[2 * w + 5] = cloud.points_in_camera[2 * w + 6] =
+      Eigen::Vector3f(0.0f, 0.0f, 6.0f);
+  const std::vector<ScanRun> runs = TrunkRuns(cloud, trunk, ScanAxis::kRows);
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].first, 1);
+  EXPECT_EQ(runs[0].last, 10);
+  EXPECT_EQ(runs[1].first, 1);
+  EXPECT_EQ(runs[1].last, 10);
+  EXPECT_EQ(runs[2].first, 1);  // two runs of 4: the first stays
+  EXPECT_EQ(runs[2].last, 4);
+  // A gap longer than kMaxRunGapPx ends the run even at the stem's depth.
+  std::vector<uint8_t> long_gap(w * h, 0);
+  OrganisedCloud wide = cloud;
+  wide.width_px = 2 * kMaxRunGapPx + 4;
+  wide.height_px = 1;
+  wide.points_in_camera.assign(static_cast<size_t>(wide.width_px), Eigen::Vector3f(0, 0, 2.0f));
+  long_gap.assign(static_cast<size_t>(wide.width_px), 0);
+  long_gap[0] = long_gap[1] = 1;
+  long_gap[static_cast<size_t>(kMaxRunGapPx + 3)] = 1;
+  const std::vector<ScanRun> split = TrunkRuns(wide, long_gap, ScanAxis::kRows);
+  ASSERT_EQ(split.size(), 1u);
+  EXPECT_EQ(split[0].last, 1);
 }
 
 }  // namespace

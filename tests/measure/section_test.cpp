@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "forsense3d/core/random.hpp"
 #include "forsense3d/measure/orientation.hpp"
 #include "synthetic_frame.hpp"
 
@@ -158,6 +159,82 @@ TEST(MeasureSection, TwoSurfacesInOneBandAreFlaggedNotMeasured) {
   EXPECT_GT(std::abs(loose.diameter_cm - 30.0), 3.0);
 }
 
+TEST(FitEdgeLine, SlantedQuantisedEdgesAverageWithinTheirStatedError) {
+  // A straight edge u(line) = u0 + b line seen as half-pixel edges floor(u) + 0.5 on 16
+  // lines, over 2000 seeded draws per slope: the fitted position's RMS error stays within the
+  // mean stated sigma, and falls well below one line's sqrt(1/12) once the edge crosses
+  // pixel columns.
+  Random rng(7);
+  for (double columns : {0.0, 0.5, 1.0, 2.0, 4.0}) {
+    double ss = 0.0, sigma_sum = 0.0;
+    const int trials = 2000, n = 16;
+    for (int t = 0; t < trials; ++t) {
+      const double u0 = rng.Uniform(10.0, 11.0);
+      const double b = (rng.Uniform() < 0.5 ? -1.0 : 1.0) * columns / (n - 1);
+      std::vector<double> lines, pos;
+      for (int i = 0; i < n; ++i) {
+        lines.push_back(i);
+        pos.push_back(std::floor(u0 + b * i) + 0.5);
+      }
+      const double line0 = 7.5;
+      const EdgeLine e = FitEdgeLine(lines, pos, line0);
+      ASSERT_TRUE(e.ok);
+      ss += std::pow(e.at_px - (u0 + b * line0), 2);
+      sigma_sum += e.sigma_px;
+    }
+    const double rms = std::sqrt(ss / trials), sigma = sigma_sum / trials;
+    EXPECT_LT(rms, 1.1 * sigma) << columns << " columns";
+    if (columns >= 2.0) EXPECT_LT(rms, 0.15) << columns << " columns";
+    if (columns == 0.0) EXPECT_NEAR(rms, std::sqrt(1.0 / 12.0), 0.02);
+  }
+}
+
+TEST(FitEdgeLine, DropsALineOffTheEdgeAndNeedsThreeLines) {
+  std::vector<double> lines, pos;
+  for (int i = 0; i < 10; ++i) {
+    lines.push_back(i);
+    pos.push_back(20.5 + 0.3 * i);
+  }
+  pos[4] += 5.0;  // a knot
+  const EdgeLine e = FitEdgeLine(lines, pos, 4.0);
+  ASSERT_TRUE(e.ok);
+  EXPECT_EQ(e.num_lines, 9);
+  EXPECT_NEAR(e.at_px, 21.7, 1e-9);
+  EXPECT_FALSE(FitEdgeLine({1.0, 2.0}, {3.0, 3.0}, 1.5).ok);
+  EXPECT_FALSE(FitEdgeLine({1.0, 1.0, 1.0}, {3.0, 4.0, 5.0}, 1.0).ok);  // all on one line
+}
+
+TEST(MeasureSection, FitsThePixelEdgesOverTheWindowAroundTheHeight) {
+  // 30 cm stem at 3 m: the window of 10 pitches holds more lines than the 2 cm band, and the
+  // noise-free diameter stays within 0.1 cm (the tangents are exact on clean data).
+  auto p = Prepare(testing::UprightStem(0.30, 3.0, false));
+  const SectionResult r = MeasureSection(p->in, 1.4);
+  ASSERT_EQ(r.status, MeasureStatus::kOk);
+  EXPECT_GT(r.num_edge_lines, 2 * r.num_scanlines);
+  EXPECT_GT(r.edge_sigma_px, 0.0);
+  EXPECT_GT(r.tangent_weight, 0.0);
+  EXPECT_LT(r.tangent_weight, 1.0);
+  EXPECT_NEAR(r.diameter_cm, 30.0, 0.1);
+  for (SectionWidth w : {SectionWidth::kTangents, SectionWidth::kPixelEdges}) {
+    SectionParams sp;
+    sp.width = w;
+    const SectionResult one = MeasureSection(p->in, 1.4, sp);
+    ASSERT_EQ(one.status, MeasureStatus::kOk) << ToString(w);
+    // The edges alone keep their quantisation here (an upright stem's edges cross no pixel
+    // column): within 2.5 of their stated sigma.
+    const double pixel_cm = 300.0 / p->in.intrinsics.fx_px;
+    EXPECT_NEAR(one.diameter_cm,
+                30.0,
+                w == SectionWidth::kTangents ? 0.1 : 2.5 * r.edge_sigma_px * pixel_cm)
+        << ToString(w);
+  }
+  SectionParams band_only;
+  band_only.edge_window_pitches = 0.0;
+  EXPECT_LE(MeasureSection(p->in, 1.4, band_only).num_edge_lines, r.num_scanlines);
+  EXPECT_EQ(ParseSectionWidth("pixel-edges"), SectionWidth::kPixelEdges);
+  EXPECT_THROW(ParseSectionWidth("edges"), std::invalid_argument);
+}
+
 TEST(SectionParams, CheckRejectsBadValues) {
   SectionParams p;
   p.band_half_height_m = 0.0;
@@ -167,6 +244,9 @@ TEST(SectionParams, CheckRejectsBadValues) {
   EXPECT_THROW(p.Check(), std::invalid_argument);
   p = SectionParams{};
   p.max_outlier_fraction = 0.0;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = SectionParams{};
+  p.edge_window_pitches = -1.0;
   EXPECT_THROW(p.Check(), std::invalid_argument);
 }
 

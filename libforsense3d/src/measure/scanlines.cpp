@@ -1,5 +1,6 @@
 #include "forsense3d/measure/scanlines.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace forsense3d {
@@ -8,8 +9,10 @@ ScanAxis ChooseScanAxis(const Eigen::Vector3d& g) {
   return std::abs(g.y()) >= std::abs(g.x()) ? ScanAxis::kRows : ScanAxis::kColumns;
 }
 
-std::vector<ScanRun> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
-                             const std::vector<uint8_t>* bridgeable, int max_gap) {
+std::vector<ScanRun> LongestRuns(const ScanGrid& grid,
+                                 const std::vector<uint8_t>& mask,
+                                 const std::vector<uint8_t>* bridgeable,
+                                 int max_gap) {
   std::vector<ScanRun> runs;
   const int n = grid.line_length();
   for (int line = 0; line < grid.num_lines(); ++line) {
@@ -42,13 +45,50 @@ std::vector<ScanRun> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t
   return runs;
 }
 
-std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud, const std::vector<uint8_t>& trunk,
+std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
+                               const std::vector<uint8_t>& trunk,
                                ScanAxis axis) {
-  std::vector<uint8_t> no_depth(cloud.points_in_camera.size());
-  for (size_t i = 0; i < no_depth.size(); ++i)
-    no_depth[i] = !(cloud.points_in_camera[i].z() == cloud.points_in_camera[i].z());
-  return LongestRuns(ScanGrid{axis, cloud.width_px, cloud.height_px}, trunk, &no_depth,
-                     kMaxRunGapPx);
+  const ScanGrid grid{axis, cloud.width_px, cloud.height_px};
+  const int n = grid.line_length();
+  auto z_at = [&](int line, int s) { return cloud.points_in_camera[grid.Index(line, s)].z(); };
+  std::vector<ScanRun> runs;
+  for (int line = 0; line < grid.num_lines(); ++line) {
+    ScanRun best{line, 0, -1}, cur{line, 0, -1};
+    for (int s = 0; s < n; ++s) {
+      if (!trunk[grid.Index(line, s)]) continue;
+      int e = s;  // the segment [s, e] of trunk pixels
+      while (e + 1 < n && trunk[grid.Index(line, e + 1)]) ++e;
+      bool joins = false;
+      if (cur.length() > 0 && s - cur.last - 1 <= kMaxRunGapPx) {
+        // The gap joins the segments when each of its pixels has no depth (a dropout) or lies
+        // at the stem's depth, between the depths of the two ends (a speckle the trunk
+        // condition missed inside the silhouette): not the background between two objects.
+        const float za = z_at(line, cur.last), zb = z_at(line, s);
+        joins = true;
+        for (int t = cur.last + 1; t < s && joins; ++t) {
+          const float z = z_at(line, t);
+          if (!(z == z)) continue;
+          if (!(za == za) || !(zb == zb)) {
+            joins = false;
+            break;
+          }
+          const float w = static_cast<float>(t - cur.last) / static_cast<float>(s - cur.last);
+          const float expect = za + w * (zb - za);
+          joins = std::abs(z - expect) <= std::max(0.03f, 0.03f * expect);
+        }
+      }
+      if (joins) {
+        cur.last = e;
+      } else {
+        if (cur.length() > best.length()) best = cur;
+        cur = ScanRun{line, s, e};
+      }
+      s = e;
+    }
+    if (cur.length() > best.length()) best = cur;
+    if (best.length() > 0) runs.push_back(best);
+  }
+  return runs;
 }
 
 }  // namespace forsense3d

@@ -19,6 +19,26 @@ StemFrame StemFrame::FromAxis(const Eigen::Vector3d& axis) {
   return f;
 }
 
+const char* ToString(SectionWidth width) {
+  switch (width) {
+    case SectionWidth::kTangents:
+      return "tangents";
+    case SectionWidth::kPixelEdges:
+      return "pixel-edges";
+    case SectionWidth::kCombined:
+      return "combined";
+  }
+  return "?";
+}
+
+SectionWidth ParseSectionWidth(const std::string& name) {
+  for (SectionWidth w :
+       {SectionWidth::kTangents, SectionWidth::kPixelEdges, SectionWidth::kCombined})
+    if (name == ToString(w)) return w;
+  throw std::invalid_argument("unknown section width \"" + name +
+                              "\" (known: tangents, pixel-edges, combined)");
+}
+
 void SectionParams::Check() const {
   if (max_circle_points < 3) throw std::invalid_argument("SectionParams: max_circle_points >= 3");
   if (!(band_half_height_m > 0.0)) throw std::invalid_argument("SectionParams: band_half_height_m");
@@ -26,6 +46,8 @@ void SectionParams::Check() const {
     throw std::invalid_argument("SectionParams: min_scanlines >= 1 and min_points >= 3");
   if (!(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0))
     throw std::invalid_argument("SectionParams: max_outlier_fraction must be in (0, 1]");
+  if (!(edge_window_pitches >= 0.0 && edge_window_max_half_height_m >= 0.0))
+    throw std::invalid_argument("SectionParams: edge window sizes must be >= 0");
   if (!(fit_tolerance_max_rel > 0.0))
     throw std::invalid_argument("SectionParams: fit_tolerance_max_rel must be > 0");
   if (!(fit_tolerance_abs_cm >= 0.0 && fit_tolerance_rel >= 0.0 && fit_tolerance_sigmas >= 0.0))
@@ -42,6 +64,63 @@ double Median(std::vector<double> v) {
 }
 
 }  // namespace
+
+EdgeLine FitEdgeLine(const std::vector<double>& line,
+                     const std::vector<double>& pos,
+                     double line0) {
+  EdgeLine out;
+  std::vector<uint8_t> use(line.size(), 1);
+  double a = 0.0, b = 0.0, mean_line = 0.0, sxx = 0.0;
+  int n = 0;
+  auto fit = [&] {
+    double sl = 0.0, sp = 0.0;
+    n = 0;
+    for (size_t i = 0; i < line.size(); ++i)
+      if (use[i]) {
+        sl += line[i];
+        sp += pos[i];
+        ++n;
+      }
+    if (n < 3) return false;
+    mean_line = sl / n;
+    const double mean_pos = sp / n;
+    double sxy = 0.0;
+    sxx = 0.0;
+    for (size_t i = 0; i < line.size(); ++i)
+      if (use[i]) {
+        sxx += (line[i] - mean_line) * (line[i] - mean_line);
+        sxy += (line[i] - mean_line) * (pos[i] - mean_pos);
+      }
+    if (!(sxx > 0.0)) return false;
+    b = sxy / sxx;
+    a = mean_pos - b * mean_line;
+    return true;
+  };
+  if (!fit()) return out;
+  std::vector<double> res;
+  for (size_t i = 0; i < line.size(); ++i) res.push_back(std::abs(pos[i] - a - b * line[i]));
+  const double limit = std::max(1.0, 3.0 * 1.4826 * Median(res));
+  for (size_t i = 0; i < line.size(); ++i) use[i] = res[i] <= limit;
+  if (!fit()) return out;
+  double ss = 0.0, lo = 1e300, hi = -1e300;
+  for (size_t i = 0; i < line.size(); ++i)
+    if (use[i]) {
+      const double r = pos[i] - a - b * line[i];
+      ss += r * r;
+      lo = std::min(lo, line[i]);
+      hi = std::max(hi, line[i]);
+    }
+  const double columns_crossed = std::abs(b) * (hi - lo);
+  const double quantisation = std::sqrt(1.0 / 12.0 / std::min<double>(n, 1.0 + columns_crossed));
+  const double s2 = ss / std::max(n - 2, 1);
+  const double residual =
+      std::sqrt(s2 * (1.0 / n + (line0 - mean_line) * (line0 - mean_line) / sxx));
+  out.ok = true;
+  out.at_px = a + b * line0;
+  out.sigma_px = std::max(quantisation, residual);
+  out.num_lines = n;
+  return out;
+}
 
 SectionResult MeasureSection(const SectionInput& in, double height_m, const SectionParams& p) {
   p.Check();
@@ -89,12 +168,21 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   for (const ScanRunAt& r : near) zs.push_back(r.z);
   const double pitch_m = zs.empty() ? 0.0 : Median(zs) / f_along;
   out.band_half_height_m = std::max(p.band_half_height_m, 1.5 * pitch_m);
+  const double edge_window_m =
+      p.edge_window_pitches > 0.0
+          ? std::clamp(p.edge_window_pitches * pitch_m,
+                       out.band_half_height_m,
+                       std::max(out.band_half_height_m, p.edge_window_max_half_height_m))
+          : out.band_half_height_m;
   std::vector<ScanRun> band;
+  std::vector<ScanRunAt> edge_window;  // usable runs within edge_window_m of the height
   for (const ScanRunAt& r : near) {
-    if (std::abs(r.h - height_m) > out.band_half_height_m) continue;
-    ++out.num_scanlines;
+    const double dh = std::abs(r.h - height_m);
+    if (dh > std::max(out.band_half_height_m, edge_window_m)) continue;
+    const bool in_band = dh <= out.band_half_height_m;
+    out.num_scanlines += in_band;
     if (r.run.first == 0 || r.run.last == grid.line_length() - 1) {
-      ++out.num_cut_scanlines;  // the silhouette is outside the image
+      out.num_cut_scanlines += in_band;  // the silhouette is outside the image
       continue;
     }
     // An end next to something nearer than the stem is the occluder's edge, not a tangent.
@@ -110,10 +198,11 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       return false;
     };
     if (occluded(r.run.first, -1) || occluded(r.run.last, +1)) {
-      ++out.num_occluded_scanlines;
+      out.num_occluded_scanlines += in_band;
       continue;
     }
-    band.push_back(r.run);
+    if (dh <= edge_window_m) edge_window.push_back(r);
+    if (in_band) band.push_back(r.run);
   }
   if (out.num_scanlines == 0) {
     out.status = MeasureStatus::kHeightOutOfView;
@@ -132,7 +221,9 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     const Eigen::Vector3d d = R * dir_in_camera;
     return std::atan2(d.x(), d.z());
   };
-  auto ray = [&](int line, double s) { return rows ? PixelRay(k, s, line) : PixelRay(k, line, s); };
+  auto ray = [&](double line, double s) {
+    return rows ? PixelRay(k, s, line) : PixelRay(k, line, s);
+  };
   // Per run and side: the half-pixel edge angle, the bracket in which the true tangent lies
   // (the end pixel's centre hits the trunk; the next one, or a mixed pixel after it, misses),
   // and the outermost arc point.
@@ -214,6 +305,41 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     beta_c = Median(mids);
     mean_dtan = width_of(b_lo, b_hi);
     pixel_dtan = mean_dtan;
+    // The half-pixel edges fitted along the edge window, at the scan line of the height.
+    std::vector<double> lines, hs, firsts, lasts;
+    for (const ScanRunAt& r : edge_window) {
+      lines.push_back(r.run.line);
+      hs.push_back(r.h);
+      firsts.push_back(r.run.first - 0.5);
+      lasts.push_back(r.run.last + 0.5);
+    }
+    if (edge_window.size() >= 3) {  // the scan line of the height: h = mh + slope (line - ml)
+      double sl = 0.0, sh = 0.0, sxx = 0.0, sxy = 0.0;
+      for (size_t i = 0; i < lines.size(); ++i) {
+        sl += lines[i];
+        sh += hs[i];
+      }
+      const double nw = static_cast<double>(lines.size());
+      const double ml = sl / nw, mh = sh / nw;
+      for (size_t i = 0; i < lines.size(); ++i) {
+        sxx += (lines[i] - ml) * (lines[i] - ml);
+        sxy += (lines[i] - ml) * (hs[i] - mh);
+      }
+      const double slope = sxx > 0.0 ? sxy / sxx : 0.0;
+      if (std::abs(slope) > 1e-9) {
+        const auto [lo_line, hi_line] = std::minmax_element(lines.begin(), lines.end());
+        const double line0 = std::clamp(ml + (height_m - mh) / slope, *lo_line, *hi_line);
+        const EdgeLine first = FitEdgeLine(lines, firsts, line0),
+                       last = FitEdgeLine(lines, lasts, line0);
+        if (first.ok && last.ok) {
+          const double a1 = angle_of(ray(line0, first.at_px)),
+                       a2 = angle_of(ray(line0, last.at_px));
+          pixel_dtan = std::tan(std::max(a1, a2) - beta_c) - std::tan(std::min(a1, a2) - beta_c);
+          out.edge_sigma_px = std::hypot(first.sigma_px, last.sigma_px);
+          out.num_edge_lines = std::min(first.num_lines, last.num_lines);
+        }
+      }
+    }
   } else {
     double n = 0.0;
     for (double wpx : widths_px) n += wpx;
@@ -308,16 +434,20 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         }
       }
       mean_dtan = width_of(b_lo, b_hi);
-      if (use_fit && p.combine_pixel_edges) {
-        // Two estimates of the angular width: the circle's tangents (exact on clean data, as
-        // uncertain as the circle's diameter under depth noise) and the runs' half-pixel
-        // edges (quantised: sqrt(2 / 12) pixel per line). Inverse-variance weighted.
+      if (use_fit && p.width == SectionWidth::kCombined) {
+        // Two estimates of the angular width: the circle's tangents (exact on clean data; their
+        // standard error taken as the circle's diameter's over the distance) and the fitted
+        // half-pixel edges (their own standard error), weighted by inverse variance.
         const double sigma_c =
             out.circle.diameter_sigma_m / std::max(out.mean_chord_depth_cm / 100.0, 0.1);
-        const double sigma_q = std::sqrt(2.0 / 12.0) / f_across;
+        const double sigma_q =
+            (out.num_edge_lines > 0 ? out.edge_sigma_px : std::sqrt(2.0 / 12.0)) / f_across;
+        out.tangent_sigma_px = f_across * sigma_c;
         const double wc = 1.0 / (sigma_c * sigma_c + 1e-18), wq = 1.0 / (sigma_q * sigma_q);
+        out.tangent_weight = wc / (wc + wq);
         mean_dtan = (wc * mean_dtan + wq * pixel_dtan) / (wc + wq);
       }
+      if (p.width == SectionWidth::kPixelEdges) mean_dtan = pixel_dtan;
       out.chord_width_px = f_across * mean_dtan;
       q = chord(out.num_outliers > 0 && out.num_outliers < out.num_points / 2 ? &keep : nullptr);
     }

@@ -290,7 +290,9 @@ std::string OptionsToJson(const MeasureOptions& o) {
                   {"fit_tolerance_sigmas", c.fit_tolerance_sigmas},
                   {"fit_tolerance_max_rel", c.fit_tolerance_max_rel},
                   {"max_outlier_fraction", c.max_outlier_fraction},
-                  {"combine_pixel_edges", c.combine_pixel_edges},
+                  {"width", ToString(c.width)},
+                  {"edge_window_pitches", c.edge_window_pitches},
+                  {"edge_window_max_half_height_m", c.edge_window_max_half_height_m},
                   {"max_circle_points", c.max_circle_points},
                   {"circle_loss_scale_m", c.circle.loss_scale_m},
                   {"circle_max_iterations", c.circle.max_iterations}};

@@ -12,12 +12,12 @@ enum class AggregateRule {
 };
 
 struct Aggregate {
-  double value = 0.0;   ///< NaN when no value was given
-  int num_input = 0;    ///< finite values given
-  int num_used = 0;     ///< inside [Q1 - k IQR, Q3 + k IQR]
-  int num_dropped = 0;  ///< outside it
+  double value = 0.0;         ///< NaN when no value was given
+  int num_input = 0;          ///< finite values given
+  int num_used = 0;           ///< inside [Q1 - k IQR, Q3 + k IQR]
+  int num_dropped = 0;        ///< outside it
   double q1 = 0.0, q3 = 0.0;  ///< quartiles (linear interpolation between order statistics)
-  double spread = 0.0;  ///< standard deviation of the used values (0 for one value)
+  double spread = 0.0;        ///< standard deviation of the used values (0 for one value)
 };
 
 /// Drops values outside [Q1 - k IQR, Q3 + k IQR] (non-finite values are ignored) and applies

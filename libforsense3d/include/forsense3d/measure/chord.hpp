@@ -44,19 +44,19 @@ ChordObservation InvertChordExact(double d_tilde, double p_tilde, ChordModel mod
 
 struct ChordLutParams {
   ChordModel model = ChordModel::kRayExact;
-  double d_min_cm = 3.0;     ///< range of true diameters sampled
+  double d_min_cm = 3.0;  ///< range of true diameters sampled
   double d_max_cm = 200.0;
-  double p_min_cm = 10.0;    ///< range of true chord depths sampled
+  double p_min_cm = 10.0;  ///< range of true chord depths sampled
   double p_max_cm = 1000.0;
-  int m1 = 996;              ///< samples of d (seed 001)
-  int n1 = 4996;             ///< samples of p
-  int m2 = 500;              ///< LUT rows (d~)
-  int n2 = 1000;             ///< LUT columns (p~)
-  void Check() const;        ///< throws std::invalid_argument naming the bad field
+  int m1 = 996;        ///< samples of d (seed 001)
+  int n1 = 4996;       ///< samples of p
+  int m2 = 500;        ///< LUT rows (d~)
+  int n2 = 1000;       ///< LUT columns (p~)
+  void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 
 struct ChordLutQuery {
-  bool in_range = false;     ///< false: (d~, p~) lies outside the tabulated domain
+  bool in_range = false;  ///< false: (d~, p~) lies outside the tabulated domain
   double d_cm = 0.0;
 };
 

@@ -17,9 +17,9 @@ struct GrabCutParams {
 };
 
 struct GrabCutResult {
-  bool ran = false;     ///< false when the colour image or the mask was unusable
-  PixelMask trunk;      ///< the refined trunk mask on the depth grid
-  int removed_px = 0;   ///< depth-grid trunk pixels GrabCut called background
+  bool ran = false;    ///< false when the colour image or the mask was unusable
+  PixelMask trunk;     ///< the refined trunk mask on the depth grid
+  int removed_px = 0;  ///< depth-grid trunk pixels GrabCut called background
 };
 
 /// Keeps the trunk pixels whose colour GrabCut assigns to the trunk. GrabCut starts from: sure
@@ -29,8 +29,10 @@ struct GrabCutResult {
 /// background = everything else. The colour stream must be registered to the depth view (same
 /// optical centre), as capture.json's rgb intrinsics are: depth pixel (u, v) is seen at
 /// u' = cx' + fx' (u - cx) / fx, likewise v.
-GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk, ScanAxis scan_axis,
-                                     const Intrinsics& depth_intrinsics, const RgbImage& rgb,
+GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk,
+                                     ScanAxis scan_axis,
+                                     const Intrinsics& depth_intrinsics,
+                                     const RgbImage& rgb,
                                      const Intrinsics& rgb_intrinsics,
                                      const GrabCutParams& params = {});
 

@@ -1,12 +1,11 @@
 // The gravity direction a frame is measured with.
 #pragma once
 
+#include <Eigen/Core>
+#include <optional>
+
 #include "forsense3d/lifting/lifting.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
-
-#include <Eigen/Core>
-
-#include <optional>
 
 namespace forsense3d {
 

@@ -1,13 +1,12 @@
 // Ground plane by RANSAC, refined by least squares on its inliers (seed 001, Eqs. 6-7).
 #pragma once
 
-#include "forsense3d/measure/status.hpp"
-
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <optional>
 #include <vector>
+
+#include "forsense3d/measure/status.hpp"
 
 namespace forsense3d {
 
@@ -22,19 +21,19 @@ struct Plane {
 struct GroundPlaneParams {
   double distance_threshold_m = 0.04;  ///< RANSAC inlier distance
   int max_iterations = 300;
-  int max_points = 8000;               ///< points are subsampled evenly beyond this
+  int max_points = 8000;  ///< points are subsampled evenly beyond this
   int min_inliers = 80;
-  double max_tilt_deg = 35.0;          ///< largest angle between the plane normal and -gravity
+  double max_tilt_deg = 35.0;  ///< largest angle between the plane normal and -gravity
   void Check() const;
 };
 
 struct GroundPlaneResult {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk or kNoGround
   Plane plane;
-  int num_points = 0;           ///< points given to RANSAC (after subsampling)
+  int num_points = 0;  ///< points given to RANSAC (after subsampling)
   int num_inliers = 0;
-  double rms_m = 0.0;           ///< inlier distance RMS after the least-squares refinement
-  double tilt_deg = 0.0;        ///< angle between the normal and -gravity
+  double rms_m = 0.0;     ///< inlier distance RMS after the least-squares refinement
+  double tilt_deg = 0.0;  ///< angle between the normal and -gravity
 };
 
 /// RANSAC (PCL SACSegmentation, deterministic) then a least-squares plane through the

@@ -1,11 +1,10 @@
 // Per-pixel normals of an organised cloud (seed 001, Eqs. 2-3).
 #pragma once
 
-#include "forsense3d/lifting/lifting.hpp"
-
 #include <Eigen/Core>
-
 #include <vector>
+
+#include "forsense3d/lifting/lifting.hpp"
 
 namespace forsense3d {
 

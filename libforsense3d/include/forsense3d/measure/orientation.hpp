@@ -1,15 +1,14 @@
 // Trunk growth orientation from stripe line fits (seed 001, section 2.3, Eqs. 8-12).
 #pragma once
 
+#include <Eigen/Core>
+#include <vector>
+
 #include "forsense3d/lifting/lifting.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
 #include "forsense3d/measure/scanlines.hpp"
 #include "forsense3d/measure/segmentation.hpp"
 #include "forsense3d/measure/status.hpp"
-
-#include <Eigen/Core>
-
-#include <vector>
 
 namespace forsense3d {
 
@@ -22,7 +21,7 @@ struct OrientationParams {
   double max_stripe_disagreement_deg = 8.0;  ///< stripes further apart than this disagree: the
                                              ///< largest agreeing group is kept, and with no
                                              ///< two agreeing there is no orientation
-  double max_lean_deg = 45.0;  ///< an axis leaning more is taken as a failed estimate
+  double max_lean_deg = 45.0;                ///< an axis leaning more is taken as a failed estimate
   void Check() const;
 };
 
@@ -32,24 +31,25 @@ struct StripeLine {
   bool used = false;
   Eigen::Vector3d point_in_camera = Eigen::Vector3d::Zero();      ///< on the fitted line
   Eigen::Vector3d direction_in_camera = Eigen::Vector3d::Zero();  ///< o_k, unit, upwards
-  double rms_m = 0.0;     ///< distance of the centre points from the line
+  double rms_m = 0.0;  ///< distance of the centre points from the line
 };
 
 struct OrientationResult {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kNoOrientation or kStemCutByEdge
-  int num_border_runs = 0;  ///< trunk runs left out because they touch the image border
+  int num_border_runs = 0;       ///< trunk runs left out because they touch the image border
   bool used_whole_span = false;  ///< the stripes disagreed: o is one line through all of them
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< o (Eq. 9), unit, upwards
   std::vector<StripeLine> stripes;
   std::vector<Eigen::Vector3d> centre_points_in_camera;  ///< centre pixel points of all stripes
   std::vector<Eigen::Vector2i> centre_pixels;
   Eigen::Vector3d c0_in_camera = Eigen::Vector3d::Zero();  ///< breast-height centre (Eq. 12)
-  Eigen::Vector2i c0_px = Eigen::Vector2i(-1, -1);          ///< (u0*, v0*) (Eq. 11)
-  double lean_deg = 0.0;   ///< angle between o and the upward vertical (-gravity)
+  Eigen::Vector2i c0_px = Eigen::Vector2i(-1, -1);         ///< (u0*, v0*) (Eq. 11)
+  double lean_deg = 0.0;  ///< angle between o and the upward vertical (-gravity)
 };
 
 /// Height of a point above the ground plane measured along the trunk axis (Eq. 10).
-double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
+double HeightAlongAxis(const Plane& ground,
+                       const Eigen::Vector3d& axis,
                        const Eigen::Vector3d& p_in_camera);
 
 /// For each scan line, the centre pixel of the trunk's longest run; the centres whose height
@@ -57,9 +57,12 @@ double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
 /// of the stripe directions (Eq. 9); c0 is the centre point nearest breast height along o
 /// (Eqs. 10-12).
 /// `runs` are the trunk's runs (TrunkRuns); computed from the mask when null.
-OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const PixelMask& trunk,
-                                           const Plane& ground, const Eigen::Vector3d& gravity_down,
-                                           ScanAxis axis, const OrientationParams& params = {},
+OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
+                                           const PixelMask& trunk,
+                                           const Plane& ground,
+                                           const Eigen::Vector3d& gravity_down,
+                                           ScanAxis axis,
+                                           const OrientationParams& params = {},
                                            const std::vector<ScanRun>* runs = nullptr);
 
 }  // namespace forsense3d

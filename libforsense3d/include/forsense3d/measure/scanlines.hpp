@@ -2,12 +2,11 @@
 // when the camera was held in portrait. Both stem methods walk the trunk along these lines.
 #pragma once
 
-#include "forsense3d/lifting/lifting.hpp"
-
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <vector>
+
+#include "forsense3d/lifting/lifting.hpp"
 
 namespace forsense3d {
 
@@ -58,12 +57,17 @@ struct ScanRun {
 /// The longest run of set pixels of `mask` (row-major w x h) on each line; lines with none are
 /// left out. Gaps of at most `max_gap` pixels that are all set in `bridgeable` (pixels without
 /// depth, say) do not end a run.
-std::vector<ScanRun> LongestRuns(const ScanGrid& grid, const std::vector<uint8_t>& mask,
-                             const std::vector<uint8_t>* bridgeable = nullptr, int max_gap = 0);
+std::vector<ScanRun> LongestRuns(const ScanGrid& grid,
+                                 const std::vector<uint8_t>& mask,
+                                 const std::vector<uint8_t>* bridgeable = nullptr,
+                                 int max_gap = 0);
 
 /// The trunk's runs both methods walk: the longest run of `trunk_mask` (row-major, the cloud's
-/// size) on each scan line, with gaps of up to kMaxRunGapPx pixels without depth bridged.
-std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud, const std::vector<uint8_t>& trunk_mask,
+/// size) on each scan line. A gap of up to kMaxRunGapPx pixels does not end a run when each of
+/// its pixels has no depth or lies within max(3 cm, 3%) of the depth interpolated between the
+/// gap's ends (speckle inside the silhouette that the trunk condition missed).
+std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
+                               const std::vector<uint8_t>& trunk_mask,
                                ScanAxis axis);
 
 }  // namespace forsense3d

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "forsense3d/core/camera.hpp"
@@ -25,6 +26,16 @@ struct StemFrame {
   static StemFrame FromAxis(const Eigen::Vector3d& axis_in_camera);
 };
 
+/// Where the section's angular width comes from (docs/measurement.md).
+enum class SectionWidth {
+  kTangents,    ///< the tangents from the circle fit's centre through each line's outermost point
+  kPixelEdges,  ///< the half-pixel edges of the runs, fitted along the edge window
+  kCombined,    ///< both, weighted by their standard errors
+};
+const char* ToString(SectionWidth width);
+/// "tangents", "pixel-edges" or "combined"; throws std::invalid_argument otherwise.
+SectionWidth ParseSectionWidth(const std::string& name);
+
 struct SectionParams {
   ChordModel model = ChordModel::kRayExact;  ///< LUT forward model (the accuracy benchmark's pick)
   bool align_to_trunk = true;  ///< false: the paper's "not transformed" variant (camera frame,
@@ -43,9 +54,13 @@ struct SectionParams {
   double max_outlier_fraction = 0.3;   ///< more arc points than this off the circle (> 3 sigma
                                        ///< or > r / 4 + 3 mm): fit_disagreement (not one
                                        ///< stem's section)
-  bool combine_pixel_edges = true;     ///< width: the circle's tangents and the half-pixel edges
-                                       ///< by inverse variance (docs/measurement.md); false:
-                                       ///< the tangents alone
+  SectionWidth width = SectionWidth::kCombined;
+  /// The half-pixel edges are fitted by a straight line per side over the scan lines within
+  /// this many pixel pitches of the height (at least the band, at most the cap below), which
+  /// averages their quantisation where the edge crosses pixel columns (docs/measurement.md).
+  /// 0: the band's lines alone.
+  double edge_window_pitches = 10.0;
+  double edge_window_max_half_height_m = 0.15;
   CircleFitParams circle;
   int max_circle_points = 600;  ///< the circle fit uses an even subsample beyond this
   void Check() const;
@@ -71,6 +86,10 @@ struct SectionResult {
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< the section plane's normal
   CircleFitResult circle;         ///< in the section's centre-aligned (x, z) coordinates
   double fit_tolerance_cm = 0.0;  ///< the tolerance the disagreement test used
+  int num_edge_lines = 0;         ///< scan lines of the edge window the edge fits used
+  double edge_sigma_px = 0.0;     ///< standard error of the fitted edges' width, pixels
+  double tangent_sigma_px = 0.0;  ///< standard error of the tangents' width, pixels
+  double tangent_weight = 0.0;    ///< share of the tangents in the width (0-1)
   std::vector<Eigen::Vector2d> arc_points_m;      ///< (x, z) in the section plane, z towards the
                                                   ///< section centre, camera at the origin
   std::vector<Eigen::Vector2d> raw_arc_points_m;  ///< (x, z) of the same points in the camera
@@ -81,6 +100,21 @@ struct SectionResult {
 /// fit_tolerance_rel x d and fit_tolerance_sigmas x the circle's standard error, capped at
 /// the larger of fit_tolerance_abs_cm and fit_tolerance_max_rel x d.
 double FitTolerance(const SectionParams& params, double diameter_cm, double circle_sigma_cm);
+
+/// One side's half-pixel edge positions `pos` (pixels along the scan lines) on the scan lines
+/// `line`, fitted by a straight line and evaluated at `line0`. Lines off the fit by more than
+/// a pixel and three robust sigmas (a knot, a mixed pixel) are dropped once. The standard
+/// error is the larger of the residuals' and the quantisation's: a quantised straight edge
+/// that crosses k pixel columns over the window has its fitted position off by at most
+/// sqrt(1/12) / sqrt(1 + k) pixel in RMS (sqrt(1/12) when it crosses none, as for one line;
+/// section_test checks this by simulation).
+struct EdgeLine {
+  bool ok = false;  ///< false: fewer than 3 lines, or all on one line
+  double at_px = 0.0;
+  double sigma_px = 0.0;
+  int num_lines = 0;  ///< lines the fit kept
+};
+EdgeLine FitEdgeLine(const std::vector<double>& line, const std::vector<double>& pos, double line0);
 
 /// What a section measurement needs from the earlier stages of a frame.
 struct SectionInput {

@@ -4,20 +4,20 @@
 namespace forsense3d {
 
 enum class MeasureStatus {
-  kNotRun,            ///< the stage did not run (an earlier stage failed)
+  kNotRun,  ///< the stage did not run (an earlier stage failed)
   kOk,
-  kNoData,            ///< the frame has (almost) no valid depth
-  kTooClose,          ///< the middle of the view has no depth: the sensor is inside its range
-  kNoTrunk,           ///< no trunk region found from the trunk seed
-  kNoGround,          ///< no ground region or no level ground plane
-  kNoOrientation,     ///< too few trunk centre points in the 1.0-1.8 m stripes
-  kHeightOutOfView,   ///< the measuring height is not in the frame (or not on the trunk mask)
-  kStemCutByEdge,     ///< the trunk touches the image border at this height
-  kTooFewPoints,      ///< too few arc points at this height
-  kOutOfLut,          ///< (d~, p~) lies outside the lookup table's domain
-  kLowArcCoverage,    ///< the arc spans too small an angle for a trustworthy circle
-  kFitDisagreement,   ///< chord+LUT and the circle fit differ by more than the tolerance
-  kOccluded,          ///< something nearer hides the stem's edge on every line at this height
+  kNoData,           ///< the frame has (almost) no valid depth
+  kTooClose,         ///< the middle of the view has no depth: the sensor is inside its range
+  kNoTrunk,          ///< no trunk region found from the trunk seed
+  kNoGround,         ///< no ground region or no level ground plane
+  kNoOrientation,    ///< too few trunk centre points in the 1.0-1.8 m stripes
+  kHeightOutOfView,  ///< the measuring height is not in the frame (or not on the trunk mask)
+  kStemCutByEdge,    ///< the trunk touches the image border at this height
+  kTooFewPoints,     ///< too few arc points at this height
+  kOutOfLut,         ///< (d~, p~) lies outside the lookup table's domain
+  kLowArcCoverage,   ///< the arc spans too small an angle for a trustworthy circle
+  kFitDisagreement,  ///< chord+LUT and the circle fit differ by more than the tolerance
+  kOccluded,         ///< something nearer hides the stem's edge on every line at this height
 };
 
 /// snake_case name used in CSV and JSON output ("ok", "no_trunk", ...).
