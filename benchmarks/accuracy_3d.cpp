@@ -50,6 +50,7 @@ struct Stats {
 };
 
 double g_max_ellipticity = 0.02;
+bool g_background = false;
 
 synth::Scene RandomScene(
     Random& rng, int index, std::string* sensor_label, double* surface_m, double* tilt) {
@@ -81,6 +82,23 @@ synth::Scene RandomScene(
   s.camera.roll_deg = rng.Uniform(-25, 25);
   s.camera.azimuth_deg = rng.Uniform(0, 360);
   *tilt = std::max(std::abs(s.camera.pitch_deg), std::abs(s.camera.roll_deg));
+  if (g_background) {
+    // Three more stems 1.5-6 m behind the measured one and up to 2 m to either side, from
+    // their own seeded stream (the measured scene stays the same): its silhouette then meets a
+    // background, with mixed pixels, at every height.
+    Random bg(9000 + static_cast<uint64_t>(index));
+    const double az = s.camera.azimuth_deg * M_PI / 180.0;
+    const Eigen::Vector2d away(-std::cos(az), -std::sin(az)), across(-std::sin(az), std::cos(az));
+    for (int k = 0; k < 3; ++k) {
+      synth::StemSpec b;
+      b.tree_id = 2 + k;
+      b.dbh_m = bg.Uniform(0.10, 0.50);
+      b.taper_cm_per_m = 1.0;
+      b.height_m = 10.0;
+      b.position_m = (bg.Uniform(1.5, 6.0) + st.dbh_m / 2) * away + bg.Uniform(-2.0, 2.0) * across;
+      s.stems.push_back(b);
+    }
+  }
   return s;
 }
 
@@ -143,6 +161,10 @@ int main(int argc, char** argv) {
   app.add_option("--band-half-height",
                  band_half_height_m,
                  "Half height of the section band, m (default 0.01, Eq. 17)");
+  app.add_flag("--background",
+               g_background,
+               "Put three more stems behind each measured one, so that its silhouette meets a "
+               "background at every height");
   SectionParams section_defaults;
   app.add_option("--edge-window-pitches",
                  section_defaults.edge_window_pitches,

@@ -80,6 +80,34 @@ TEST(MeasureFrame, PixelEdgesSteadyTheWidthUnderTimeOfFlightNoise) {
   EXPECT_LT(err_combined / n, 0.6);  // 0.41 cm when written, 1.01 with the tangents alone
 }
 
+TEST(MeasureFrame, CorrelatedDepthNoiseIsSeenInTheCircleResiduals) {
+  // A 30 cm cylinder 2 m from an iPhone: with the noise smoothed over a pixel (neighbouring
+  // pixels' errors correlated) the residuals' lag-one correlation is clearly positive, and the
+  // tangents get less weight than under white noise of the same size (8 seeds).
+  double rho_smooth = 0.0, rho_white = 0.0, w_smooth = 0.0, w_white = 0.0;
+  int n = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    synth::Scene s = Cylinder(0.30, 2.0, "iphone-lidar", true);
+    s.noise.model = synth::NoiseSpec::Model::kSensorDefault;
+    s.seed = seed;
+    const FrameMeasurement smooth = Measure(s, {}, true);
+    s.noise.tof_smooth_px = 0.0;
+    const FrameMeasurement white = Measure(s, {}, true);
+    if (smooth.sections[1].status != MeasureStatus::kOk ||
+        white.sections[1].status != MeasureStatus::kOk)
+      continue;
+    rho_smooth += smooth.sections[1].residual_correlation;
+    rho_white += white.sections[1].residual_correlation;
+    w_smooth += smooth.sections[1].tangent_weight;
+    w_white += white.sections[1].tangent_weight;
+    ++n;
+  }
+  ASSERT_GE(n, 6);
+  EXPECT_GT(rho_smooth / n, 0.3);
+  EXPECT_LT(rho_white / n, 0.15);
+  EXPECT_LT(w_smooth / n, w_white / n);  // 0.65 vs 0.06 and 0.13 vs 0.35 when written
+}
+
 TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
   // 20 degrees towards the camera and 20 degrees sideways.
   synth::Scene s = Cylinder(0.30, 2.0, "d455-848x480", true);

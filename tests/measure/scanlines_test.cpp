@@ -90,5 +90,33 @@ TEST(TrunkRuns, BridgesSpeckleAtTheStemsDepthButNotTheBackground) {
   EXPECT_EQ(split[0].last, 1);
 }
 
+TEST(RunEdgePx, AMixedPixelBeyondTheEndHoldsTheSilhouette) {
+  // One row: stem at 2 m on pixels 2-5, background at 4 m from pixel 7; pixel 6 between.
+  const int w = 10;
+  OrganisedCloud cloud;
+  cloud.width_px = w;
+  cloud.height_px = 1;
+  cloud.points_in_camera.assign(w, Eigen::Vector3f(0.0f, 0.0f, 4.0f));
+  std::vector<uint8_t> trunk(w, 0);
+  for (int u = 2; u <= 5; ++u) {
+    cloud.points_in_camera[u].z() = 2.0f;
+    trunk[u] = 1;
+  }
+  const ScanGrid grid{ScanAxis::kRows, w, 1};
+  cloud.points_in_camera[6].z() = 3.0f;  // mixed: the silhouette is inside pixel 6
+  EXPECT_DOUBLE_EQ(RunEdgePx(cloud, trunk, grid, 0, 5, +1), 6.0);
+  EXPECT_DOUBLE_EQ(RunEdgePx(cloud, trunk, grid, 0, 2, -1), 1.5);  // pixel 1 is background
+  cloud.points_in_camera[6].z() = 3.95f;  // at the background's depth: a plain edge
+  EXPECT_DOUBLE_EQ(RunEdgePx(cloud, trunk, grid, 0, 5, +1), 5.5);
+  cloud.points_in_camera[6].z() = 2.02f;  // at the stem's depth, only not in the mask
+  EXPECT_DOUBLE_EQ(RunEdgePx(cloud, trunk, grid, 0, 5, +1), 5.5);
+  // Nothing behind within two pixels (no depth there): no way to tell, a plain edge.
+  cloud.points_in_camera[6].z() = 3.0f;
+  for (int u : {7, 8})
+    cloud.points_in_camera[u] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  EXPECT_DOUBLE_EQ(RunEdgePx(cloud, trunk, grid, 0, 5, +1), 5.5);
+  EXPECT_DOUBLE_EQ(RunEdgePx(cloud, trunk, grid, 0, 9, +1), 9.5);  // at the image border
+}
+
 }  // namespace
 }  // namespace forsense3d

@@ -91,4 +91,28 @@ std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
   return runs;
 }
 
+double RunEdgePx(const OrganisedCloud& cloud,
+                 const std::vector<uint8_t>& trunk,
+                 const ScanGrid& grid,
+                 int line,
+                 int end,
+                 int outward) {
+  const double plain = end + 0.5 * outward;
+  const int s1 = end + outward;
+  if (s1 < 0 || s1 >= grid.line_length() || trunk[grid.Index(line, s1)]) return plain;
+  const float z_end = cloud.points_in_camera[grid.Index(line, end)].z(),
+              z1 = cloud.points_in_camera[grid.Index(line, s1)].z();
+  if (!(z_end == z_end) || !(z1 == z1)) return plain;
+  for (int step = 2; step <= 3; ++step) {
+    const int s = end + outward * step;
+    if (s < 0 || s >= grid.line_length()) return plain;
+    const float z = cloud.points_in_camera[grid.Index(line, s)].z();
+    if (!(z == z)) continue;  // no depth: look one further
+    const float jump = z - z_end;
+    if (!(jump > std::max(0.05f, 0.03f * z_end))) return plain;  // no silhouette behind
+    return z1 > z_end + 0.1f * jump && z1 < z - 0.1f * jump ? end + 1.0 * outward : plain;
+  }
+  return plain;
+}
+
 }  // namespace forsense3d

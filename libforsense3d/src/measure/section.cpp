@@ -240,7 +240,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   std::vector<Side> lo_side, hi_side;
   std::vector<double> widths_px;
   std::vector<Eigen::Vector2d> pts, raw;
-  double axial_sum = 0.0;  // of the arc points along the section's axis
+  std::vector<size_t> run_begin;  // index in pts of each band run's first point
+  double axial_sum = 0.0;         // of the arc points along the section's axis
   for (const ScanRun& r : band) {
     Side a, b;
     a.angle = angle_of(ray(r.line, r.first - 0.5));
@@ -254,6 +255,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       return EdgeCandidate{pts.size() - 1, std::min(in_a, out_a), std::max(in_a, out_a)};
     };
     std::vector<std::pair<int, size_t>> run_pts;  // scan position, index in pts
+    run_begin.push_back(pts.size());
     for (int s = r.first; s <= r.last; ++s) {
       const size_t i = grid.Index(r.line, s);
       const Eigen::Vector3f& pc = cloud.points_in_camera[i];
@@ -310,8 +312,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     for (const ScanRunAt& r : edge_window) {
       lines.push_back(r.run.line);
       hs.push_back(r.h);
-      firsts.push_back(r.run.first - 0.5);
-      lasts.push_back(r.run.last + 0.5);
+      firsts.push_back(RunEdgePx(cloud, in.trunk->data, grid, r.run.line, r.run.first, -1));
+      lasts.push_back(RunEdgePx(cloud, in.trunk->data, grid, r.run.line, r.run.last, +1));
     }
     if (edge_window.size() >= 3) {  // the scan line of the height: h = mh + slope (line - ml)
       double sl = 0.0, sh = 0.0, sxx = 0.0, sxy = 0.0;
@@ -438,8 +440,26 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         // Two estimates of the angular width: the circle's tangents (exact on clean data; their
         // standard error taken as the circle's diameter's over the distance) and the fitted
         // half-pixel edges (their own standard error), weighted by inverse variance.
-        const double sigma_c =
-            out.circle.diameter_sigma_m / std::max(out.mean_chord_depth_cm / 100.0, 0.1);
+        // The circle's covariance takes its residuals as independent; neighbouring pixels'
+        // depth noise is not (sensors filter it), so its variance is inflated by the AR(1)
+        // factor (1 + rho) / (1 - rho) of the residuals' lag-one correlation along the lines.
+        double s_xy = 0.0, s_xx = 0.0;
+        const double radius = 0.5 * out.circle.diameter_m;
+        for (size_t r = 0; r < run_begin.size(); ++r) {
+          const size_t end = r + 1 < run_begin.size() ? run_begin[r + 1] : pts.size();
+          for (size_t i = run_begin[r]; i + 1 < end; ++i) {
+            if (!keep[i] || !keep[i + 1]) continue;
+            const double a = (pts[i] - out.circle.centre).norm() - radius,
+                         b = (pts[i + 1] - out.circle.centre).norm() - radius;
+            s_xy += a * b;
+            s_xx += 0.5 * (a * a + b * b);
+          }
+        }
+        out.residual_correlation = s_xx > 0.0 ? std::clamp(s_xy / s_xx, 0.0, 0.95) : 0.0;
+        const double inflation =
+            std::sqrt((1.0 + out.residual_correlation) / (1.0 - out.residual_correlation));
+        const double sigma_c = inflation * out.circle.diameter_sigma_m /
+                               std::max(out.mean_chord_depth_cm / 100.0, 0.1);
         const double sigma_q =
             (out.num_edge_lines > 0 ? out.edge_sigma_px : std::sqrt(2.0 / 12.0)) / f_across;
         out.tangent_sigma_px = f_across * sigma_c;

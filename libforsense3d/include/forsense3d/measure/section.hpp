@@ -84,12 +84,14 @@ struct SectionResult {
   Eigen::Vector3d centre_in_camera = Eigen::Vector3d::Zero();  ///< chord + LUT section centre
   Eigen::Vector3d circle_centre_in_camera = Eigen::Vector3d::Zero();  ///< the circle fit's
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< the section plane's normal
-  CircleFitResult circle;         ///< in the section's centre-aligned (x, z) coordinates
-  double fit_tolerance_cm = 0.0;  ///< the tolerance the disagreement test used
-  int num_edge_lines = 0;         ///< scan lines of the edge window the edge fits used
-  double edge_sigma_px = 0.0;     ///< standard error of the fitted edges' width, pixels
-  double tangent_sigma_px = 0.0;  ///< standard error of the tangents' width, pixels
-  double tangent_weight = 0.0;    ///< share of the tangents in the width (0-1)
+  CircleFitResult circle;             ///< in the section's centre-aligned (x, z) coordinates
+  double fit_tolerance_cm = 0.0;      ///< the tolerance the disagreement test used
+  int num_edge_lines = 0;             ///< scan lines of the edge window the edge fits used
+  double edge_sigma_px = 0.0;         ///< standard error of the fitted edges' width, pixels
+  double tangent_sigma_px = 0.0;      ///< standard error of the tangents' width, pixels
+  double residual_correlation = 0.0;  ///< lag-one correlation of the circle's residuals along
+                                      ///< the scan lines (0-0.95)
+  double tangent_weight = 0.0;        ///< share of the tangents in the width (0-1)
   std::vector<Eigen::Vector2d> arc_points_m;      ///< (x, z) in the section plane, z towards the
                                                   ///< section centre, camera at the origin
   std::vector<Eigen::Vector2d> raw_arc_points_m;  ///< (x, z) of the same points in the camera
