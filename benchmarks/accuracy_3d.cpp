@@ -34,7 +34,7 @@ struct Sample {
   double est[3][3];
   std::string status_ray, status_paper;
   // The ray-exact breast-height section's width estimates (docs/measurement.md).
-  double dbh_tangent_weight = NAN, dbh_edge_sigma_px = NAN, dbh_circle_sigma_cm = NAN;
+  double dbh_tangent_weight = NAN, dbh_edge_sigma_px = NAN, dbh_tangent_sigma_px = NAN;
   int dbh_edge_lines = 0;
 };
 
@@ -184,8 +184,6 @@ int main(int argc, char** argv) {
   std::vector<Sample> samples;
   const auto t0 = std::chrono::steady_clock::now();
   FrameParams ray, paper;
-  ray.section.model = ChordModel::kRayExact;
-  paper.section.model = ChordModel::kPaper;
   section_defaults.band_half_height_m = band_half_height_m;
   try {
     section_defaults.width = ParseSectionWidth(width);
@@ -226,7 +224,7 @@ int main(int argc, char** argv) {
     s.dbh_tangent_weight = dbh.tangent_weight;
     s.dbh_edge_sigma_px = dbh.edge_sigma_px;
     s.dbh_edge_lines = dbh.num_edge_lines;
-    s.dbh_circle_sigma_cm = 100.0 * dbh.circle.diameter_sigma_m;
+    s.dbh_tangent_sigma_px = dbh.tangent_sigma_px;
     if (i == explain) {
       std::printf(
           "frame %d: %s surface %.2f m tilt %.1f lean truth %.1f status %s; ground %d px, "
@@ -336,7 +334,7 @@ int main(int argc, char** argv) {
     for (int h = 0; h < 3; ++h) out << ',' << kHeights[h] << "_true";
     for (int m = 0; m < 3; ++m)
       for (int h = 0; h < 3; ++h) out << ",m" << m << '_' << kHeights[h];
-    out << ",dbh_tangent_weight,dbh_edge_lines,dbh_edge_sigma_px,dbh_circle_sigma_cm\n";
+    out << ",dbh_tangent_weight,dbh_edge_lines,dbh_edge_sigma_px,dbh_tangent_sigma_px\n";
     for (const Sample& s : samples) {
       out << s.sensor << ',' << s.distance_m << ',' << s.tilt_deg << ',' << s.status_ray << ','
           << s.status_paper;
@@ -344,7 +342,7 @@ int main(int argc, char** argv) {
       for (int m = 0; m < 3; ++m)
         for (int h = 0; h < 3; ++h) out << ',' << s.est[m][h];
       out << ',' << s.dbh_tangent_weight << ',' << s.dbh_edge_lines << ',' << s.dbh_edge_sigma_px
-          << ',' << s.dbh_circle_sigma_cm << '\n';
+          << ',' << s.dbh_tangent_sigma_px << '\n';
     }
   }
   return 0;

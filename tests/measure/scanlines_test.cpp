@@ -88,6 +88,14 @@ TEST(TrunkRuns, BridgesSpeckleAtTheStemsDepthButNotTheBackground) {
   const std::vector<ScanRun> split = TrunkRuns(wide, long_gap, ScanAxis::kRows);
   ASSERT_EQ(split.size(), 1u);
   EXPECT_EQ(split[0].last, 1);
+  // Exactly kMaxRunGapPx pixels at the stem's depth still join.
+  long_gap[static_cast<size_t>(kMaxRunGapPx + 3)] = 0;
+  long_gap[static_cast<size_t>(kMaxRunGapPx + 2)] = 1;
+  EXPECT_EQ(TrunkRuns(wide, long_gap, ScanAxis::kRows)[0].last, kMaxRunGapPx + 2);
+  // A ramp between two surfaces 1 m apart is not one surface, though the gap follows it.
+  for (int u = 0; u < wide.width_px; ++u)
+    wide.points_in_camera[static_cast<size_t>(u)].z() = 2.0f + 1.0f * u / (kMaxRunGapPx + 2);
+  EXPECT_EQ(TrunkRuns(wide, long_gap, ScanAxis::kRows)[0].last, 1);
 }
 
 TEST(RunEdgePx, AMixedPixelBeyondTheEndHoldsTheSilhouette) {

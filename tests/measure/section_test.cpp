@@ -176,7 +176,8 @@ TEST(FitEdgeLine, SlantedQuantisedEdgesAverageWithinTheirStatedError) {
         lines.push_back(i);
         pos.push_back(std::floor(u0 + b * i) + 0.5);
       }
-      const double line0 = 7.5;
+      // Half the draws at the window's centre, half near its end (the slope's error adds).
+      const double line0 = t % 2 ? 7.5 : 1.0;
       const EdgeLine e = FitEdgeLine(lines, pos, line0);
       ASSERT_TRUE(e.ok);
       ss += std::pow(e.at_px - (u0 + b * line0), 2);
@@ -230,9 +231,29 @@ TEST(MeasureSection, FitsThePixelEdgesOverTheWindowAroundTheHeight) {
   }
   SectionParams band_only;
   band_only.edge_window_pitches = 0.0;
-  EXPECT_LE(MeasureSection(p->in, 1.4, band_only).num_edge_lines, r.num_scanlines);
+  const SectionResult b = MeasureSection(p->in, 1.4, band_only);
+  EXPECT_GT(b.num_edge_lines, 0);
+  EXPECT_LE(b.num_edge_lines, b.num_scanlines);
   EXPECT_EQ(ParseSectionWidth("pixel-edges"), SectionWidth::kPixelEdges);
   EXPECT_THROW(ParseSectionWidth("edges"), std::invalid_argument);
+}
+
+TEST(MeasureSection, EdgesCrossingPixelColumnsAverageTheirQuantisation) {
+  // Portrait, the camera rolled 12 degrees: the stem's edges cross pixel columns over the
+  // window, so the run edges alone come within 0.15 cm of the 30 cm truth at 3 m (a pixel is
+  // 0.7 cm there), with the fit evaluated on the scan line of the height.
+  synth::Scene scene = testing::UprightStem(0.30, 3.0, true);
+  scene.camera.roll_deg = 12.0;
+  auto p = Prepare(scene);
+  SectionParams edges;
+  edges.width = SectionWidth::kPixelEdges;
+  const SectionResult r = MeasureSection(p->in, 1.4, edges);
+  ASSERT_EQ(r.status, MeasureStatus::kOk);
+  EXPECT_GT(r.num_edge_lines, 10);
+  EXPECT_LT(r.edge_sigma_px, 0.25);
+  EXPECT_EQ(r.tangent_weight, 0.0);
+  EXPECT_NEAR(r.diameter_cm, 30.0, 0.15);
+  EXPECT_EQ(MeasureSection(p->in, 1.4).status, MeasureStatus::kOk);
 }
 
 TEST(SectionParams, CheckRejectsBadValues) {
@@ -247,6 +268,9 @@ TEST(SectionParams, CheckRejectsBadValues) {
   EXPECT_THROW(p.Check(), std::invalid_argument);
   p = SectionParams{};
   p.edge_window_pitches = -1.0;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = SectionParams{};
+  p.edge_window_max_half_height_m = 0.3;  // beyond the runs a section looks at
   EXPECT_THROW(p.Check(), std::invalid_argument);
 }
 

@@ -113,10 +113,9 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
       jtj += j * j.transpose() / (1.0 + res * res / s2);
     }
     Eigen::FullPivLU<Eigen::Matrix3d> lu(jtj);
-    if (lu.isInvertible()) {
-      out.covariance = lu.inverse() * (out.robust_sigma_m * out.robust_sigma_m);
-      out.diameter_sigma_m = 2.0 * std::sqrt(std::max(0.0, out.covariance(2, 2)));
-    }
+    if (lu.isInvertible())
+      out.diameter_sigma_m =
+          2.0 * std::sqrt(std::max(0.0, lu.inverse()(2, 2))) * out.robust_sigma_m;
   }
   return out;
 }

@@ -64,7 +64,9 @@ std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
         // at the stem's depth, between the depths of the two ends (a speckle the trunk
         // condition missed inside the silhouette): not the background between two objects.
         const float za = z_at(line, cur.last), zb = z_at(line, s);
-        joins = true;
+        // Both ends on one surface: a ramp of mixed pixels between a nearer and a farther
+        // object is not bridged.
+        joins = std::abs(za - zb) <= 2.0f * std::max(0.03f, 0.03f * std::min(za, zb));
         for (int t = cur.last + 1; t < s && joins; ++t) {
           const float z = z_at(line, t);
           if (!(z == z)) continue;

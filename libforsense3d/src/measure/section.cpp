@@ -46,8 +46,12 @@ void SectionParams::Check() const {
     throw std::invalid_argument("SectionParams: min_scanlines >= 1 and min_points >= 3");
   if (!(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0))
     throw std::invalid_argument("SectionParams: max_outlier_fraction must be in (0, 1]");
-  if (!(edge_window_pitches >= 0.0 && edge_window_max_half_height_m >= 0.0))
-    throw std::invalid_argument("SectionParams: edge window sizes must be >= 0");
+  if (!(edge_window_pitches >= 0.0))
+    throw std::invalid_argument("SectionParams: edge_window_pitches must be >= 0");
+  if (!(edge_window_max_half_height_m >= 0.0 && edge_window_max_half_height_m <= 0.25))
+    throw std::invalid_argument(
+        "SectionParams: edge_window_max_half_height_m must be in [0, 0.25] (the runs near a "
+        "height are those within 0.25 m)");
   if (!(fit_tolerance_max_rel > 0.0))
     throw std::invalid_argument("SectionParams: fit_tolerance_max_rel must be > 0");
   if (!(fit_tolerance_abs_cm >= 0.0 && fit_tolerance_rel >= 0.0 && fit_tolerance_sigmas >= 0.0))
@@ -111,10 +115,12 @@ EdgeLine FitEdgeLine(const std::vector<double>& line,
       hi = std::max(hi, line[i]);
     }
   const double columns_crossed = std::abs(b) * (hi - lo);
-  const double quantisation = std::sqrt(1.0 / 12.0 / std::min<double>(n, 1.0 + columns_crossed));
+  // Away from the window's centre the slope's error adds in: the usual leverage factor.
+  const double leverage = 1.0 + n * (line0 - mean_line) * (line0 - mean_line) / sxx;
+  const double quantisation =
+      std::sqrt(leverage / 12.0 / std::min<double>(n, 1.0 + columns_crossed));
   const double s2 = ss / std::max(n - 2, 1);
-  const double residual =
-      std::sqrt(s2 * (1.0 / n + (line0 - mean_line) * (line0 - mean_line) / sxx));
+  const double residual = std::sqrt(s2 * leverage / n);
   out.ok = true;
   out.at_px = a + b * line0;
   out.sigma_px = std::max(quantisation, residual);
@@ -336,9 +342,17 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         if (first.ok && last.ok) {
           const double a1 = angle_of(ray(line0, first.at_px)),
                        a2 = angle_of(ray(line0, last.at_px));
-          pixel_dtan = std::tan(std::max(a1, a2) - beta_c) - std::tan(std::min(a1, a2) - beta_c);
-          out.edge_sigma_px = std::hypot(first.sigma_px, last.sigma_px);
-          out.num_edge_lines = std::min(first.num_lines, last.num_lines);
+          const double fitted =
+              std::tan(std::max(a1, a2) - beta_c) - std::tan(std::min(a1, a2) - beta_c);
+          const double sigma_px = std::hypot(first.sigma_px, last.sigma_px);
+          // The window reaches beyond the band (a fork, a branch, the flare may start there):
+          // its fit must agree with the band's own edges within a pixel and 3 sigma, or the
+          // band's edges stand alone.
+          if (std::abs(fitted - pixel_dtan) * f_across <= 1.0 + 3.0 * sigma_px) {
+            pixel_dtan = fitted;
+            out.edge_sigma_px = sigma_px;
+            out.num_edge_lines = std::min(first.num_lines, last.num_lines);
+          }
         }
       }
     }
@@ -436,7 +450,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         }
       }
       mean_dtan = width_of(b_lo, b_hi);
-      if (use_fit && p.width == SectionWidth::kCombined) {
+      const bool combine = use_fit && p.width == SectionWidth::kCombined;
+      if (combine) {
         // Two estimates of the angular width: the circle's tangents (exact on clean data; their
         // standard error taken as the circle's diameter's over the distance) and the fitted
         // half-pixel edges (their own standard error), weighted by inverse variance.
@@ -467,6 +482,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
         out.tangent_weight = wc / (wc + wq);
         mean_dtan = (wc * mean_dtan + wq * pixel_dtan) / (wc + wq);
       }
+      if (!combine) out.tangent_weight = p.width == SectionWidth::kPixelEdges ? 0.0 : 1.0;
       if (p.width == SectionWidth::kPixelEdges) mean_dtan = pixel_dtan;
       out.chord_width_px = f_across * mean_dtan;
       q = chord(out.num_outliers > 0 && out.num_outliers < out.num_points / 2 ? &keep : nullptr);

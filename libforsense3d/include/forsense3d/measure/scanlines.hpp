@@ -42,10 +42,10 @@ struct ScanGrid {
   }
 };
 
-/// Gaps without depth up to this long (dropout holes) do not split a trunk run.
+/// Gaps up to this long (dropout holes, speckle; see TrunkRuns) do not split a trunk run.
 inline constexpr int kMaxRunGapPx = 8;
 
-/// A maximal run of mask pixels on one scan line: positions [first, last].
+/// A run of mask pixels on one scan line, with any bridged gaps: positions [first, last].
 struct ScanRun {
   int line = 0;
   int first = 0;
@@ -55,8 +55,8 @@ struct ScanRun {
 };
 
 /// The longest run of set pixels of `mask` (row-major w x h) on each line; lines with none are
-/// left out. Gaps of at most `max_gap` pixels that are all set in `bridgeable` (pixels without
-/// depth, say) do not end a run.
+/// left out. Gaps of at most `max_gap` pixels that are all set in `bridgeable` do not end a
+/// run (GrabCut's refinement uses it without; TrunkRuns bridges by depth instead).
 std::vector<ScanRun> LongestRuns(const ScanGrid& grid,
                                  const std::vector<uint8_t>& mask,
                                  const std::vector<uint8_t>* bridgeable = nullptr,

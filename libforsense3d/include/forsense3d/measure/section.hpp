@@ -54,13 +54,13 @@ struct SectionParams {
   double max_outlier_fraction = 0.3;   ///< more arc points than this off the circle (> 3 sigma
                                        ///< or > r / 4 + 3 mm): fit_disagreement (not one
                                        ///< stem's section)
-  SectionWidth width = SectionWidth::kCombined;
+  SectionWidth width = SectionWidth::kCombined;  ///< where the angular width comes from
   /// The half-pixel edges are fitted by a straight line per side over the scan lines within
   /// this many pixel pitches of the height (at least the band, at most the cap below), which
   /// averages their quantisation where the edge crosses pixel columns (docs/measurement.md).
   /// 0: the band's lines alone.
   double edge_window_pitches = 10.0;
-  double edge_window_max_half_height_m = 0.15;
+  double edge_window_max_half_height_m = 0.15;  ///< the window's cap (at most 0.25 m)
   CircleFitParams circle;
   int max_circle_points = 600;  ///< the circle fit uses an even subsample beyond this
   void Check() const;
@@ -111,10 +111,10 @@ double FitTolerance(const SectionParams& params, double diameter_cm, double circ
 /// sqrt(1/12) / sqrt(1 + k) pixel in RMS (sqrt(1/12) when it crosses none, as for one line;
 /// section_test checks this by simulation).
 struct EdgeLine {
-  bool ok = false;  ///< false: fewer than 3 lines, or all on one line
-  double at_px = 0.0;
-  double sigma_px = 0.0;
-  int num_lines = 0;  ///< lines the fit kept
+  bool ok = false;        ///< false: fewer than 3 lines, or all on one line
+  double at_px = 0.0;     ///< the fitted edge at line0, pixels along the scan line
+  double sigma_px = 0.0;  ///< its standard error, pixels
+  int num_lines = 0;      ///< lines the fit kept
 };
 EdgeLine FitEdgeLine(const std::vector<double>& line, const std::vector<double>& pos, double line0);
 
@@ -138,6 +138,10 @@ struct SectionInput {
 ///  - in the stem frame, projected along the axis, the tangent rays give the angular width;
 ///    the section is turned so that its centre direction is +z, which makes the chord AB
 ///    perpendicular to z; N_BH = f (tan b_B - tan b_A), p~ = mean z of the arc points (Eq. 20);
+///  - the width is then refined (params.width): the circle fit's tangents through each line's
+///    outermost point, and the run edges (RunEdgePx) fitted along the edge window
+///    (FitEdgeLine) and kept where they agree with the band's, weighted by their standard
+///    errors (docs/measurement.md);
 ///  - l~ = p~ N_BH / f (Eq. 22), d~ (Eq. 23), d from the LUT.
 SectionResult MeasureSection(const SectionInput& in,
                              double height_m,
