@@ -256,6 +256,27 @@ TEST(MeasureSection, EdgesCrossingPixelColumnsAverageTheirQuantisation) {
   EXPECT_EQ(MeasureSection(p->in, 1.4).status, MeasureStatus::kOk);
 }
 
+TEST(MeasureSection, ARunEndOnContinuousSurfaceIsNotAnEdge) {
+  // The trunk mask stops two pixels short of the silhouette on one side (as at the stem's foot,
+  // where the ground lies just behind it and the normals decide): those ends have no depth
+  // jump beyond them, so the width comes from the tangents, not from the run edges.
+  auto p = Prepare(testing::UprightStem(0.30, 2.0, false));
+  const ScanGrid grid{p->in.scan_axis, p->f.cloud.width_px, p->f.cloud.height_px};
+  for (const ScanRun& r : TrunkRuns(p->f.cloud, p->trunk.data, p->in.scan_axis))
+    for (int s = r.first; s < r.first + 2; ++s) p->trunk.data[grid.Index(r.line, s)] = 0;
+  const SectionResult r = MeasureSection(p->in, 1.4);
+  ASSERT_EQ(r.status, MeasureStatus::kOk);
+  EXPECT_EQ(r.num_soft_scanlines, r.num_scanlines);
+  EXPECT_GT(r.tangent_weight, 0.99);
+  SectionParams edges;
+  edges.width = SectionWidth::kPixelEdges;
+  const SectionResult e = MeasureSection(p->in, 1.4, edges);
+  ASSERT_EQ(e.status, MeasureStatus::kOk);
+  // Two pixels at 2 m are about 0.9 cm: the edges read that much narrow, the tangents do not.
+  EXPECT_LT(e.diameter_cm, 29.5);
+  EXPECT_NEAR(r.diameter_cm, 30.0, 0.2);
+}
+
 TEST(SectionParams, CheckRejectsBadValues) {
   SectionParams p;
   p.band_half_height_m = 0.0;

@@ -1,6 +1,7 @@
 #include "forsense3d/measure/section.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -181,7 +182,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
                        std::max(out.band_half_height_m, p.edge_window_max_half_height_m))
           : out.band_half_height_m;
   std::vector<ScanRun> band;
-  std::vector<ScanRunAt> edge_window;  // usable runs within edge_window_m of the height
+  std::vector<std::array<bool, 2>> band_soft;  // per band run: its first / last end is soft
+  std::vector<ScanRunAt> edge_window;          // usable runs within edge_window_m of the height
   for (const ScanRunAt& r : near) {
     const double dh = std::abs(r.h - height_m);
     if (dh > std::max(out.band_half_height_m, edge_window_m)) continue;
@@ -207,8 +209,28 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       out.num_occluded_scanlines += in_band;
       continue;
     }
-    if (dh <= edge_window_m) edge_window.push_back(r);
-    if (in_band) band.push_back(r.run);
+    // An end without a depth jump beyond it (the next pixel with depth lies within
+    // max(5 cm, 3%)) is where the trunk mask stopped on continuous surface - the stem's foot
+    // against the ground just behind it - not a silhouette: its run edge is not a width.
+    auto soft = [&](int end, int outward) {
+      const float z_end = cloud.points_in_camera[grid.Index(r.run.line, end)].z();
+      for (int step = 1; step <= 3; ++step) {
+        const int s = end + outward * step;
+        if (s < 0 || s >= grid.line_length()) return false;
+        const float z = cloud.points_in_camera[grid.Index(r.run.line, s)].z();
+        if (!(z == z)) continue;
+        return z_end == z_end && z - z_end < std::max(0.05f, 0.03f * z_end);
+      }
+      return false;
+    };
+    const bool soft_first = soft(r.run.first, -1), soft_last = soft(r.run.last, +1);
+    const bool soft_end = soft_first || soft_last;
+    if (in_band) out.num_soft_scanlines += soft_end;
+    if (dh <= edge_window_m && !soft_end) edge_window.push_back(r);
+    if (in_band) {
+      band.push_back(r.run);
+      band_soft.push_back({soft_first, soft_last});
+    }
   }
   if (out.num_scanlines == 0) {
     out.status = MeasureStatus::kHeightOutOfView;
@@ -248,16 +270,19 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   std::vector<Eigen::Vector2d> pts, raw;
   std::vector<size_t> run_begin;  // index in pts of each band run's first point
   double axial_sum = 0.0;         // of the arc points along the section's axis
-  for (const ScanRun& r : band) {
+  for (size_t bi = 0; bi < band.size(); ++bi) {
+    const ScanRun& r = band[bi];
     Side a, b;
     a.angle = angle_of(ray(r.line, r.first - 0.5));
     b.angle = angle_of(ray(r.line, r.last + 0.5));
     widths_px.push_back(r.length());
     // The tangent lies between an edge pixel's centre (which hit the stem) and two pixels
-    // beyond it (the next one missed, or was a mixed pixel).
+    // beyond it (the next one missed, or was a mixed pixel); beyond a soft end the next pixels
+    // may be stem too, so up to kMaxRunGapPx.
     auto candidate = [&](int s, int outward) {
+      const double reach = band_soft[bi][outward < 0 ? 0 : 1] ? kMaxRunGapPx : 2.0;
       const double in_a = angle_of(ray(r.line, s)),
-                   out_a = angle_of(ray(r.line, s + 2.0 * outward));
+                   out_a = angle_of(ray(r.line, s + reach * outward));
       return EdgeCandidate{pts.size() - 1, std::min(in_a, out_a), std::max(in_a, out_a)};
     };
     std::vector<std::pair<int, size_t>> run_pts;  // scan position, index in pts
@@ -475,8 +500,12 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
             std::sqrt((1.0 + out.residual_correlation) / (1.0 - out.residual_correlation));
         const double sigma_c = inflation * out.circle.diameter_sigma_m /
                                std::max(out.mean_chord_depth_cm / 100.0, 0.1);
+        // Run edges that are mostly mask stops, not silhouettes, give no width: tangents only.
+        const bool edges_usable = 2 * out.num_soft_scanlines <= static_cast<int>(band.size());
         const double sigma_q =
-            (out.num_edge_lines > 0 ? out.edge_sigma_px : std::sqrt(2.0 / 12.0)) / f_across;
+            edges_usable
+                ? (out.num_edge_lines > 0 ? out.edge_sigma_px : std::sqrt(2.0 / 12.0)) / f_across
+                : 1e9;
         out.tangent_sigma_px = f_across * sigma_c;
         const double wc = 1.0 / (sigma_c * sigma_c + 1e-18), wq = 1.0 / (sigma_q * sigma_q);
         out.tangent_weight = wc / (wc + wq);

@@ -86,6 +86,8 @@ struct SectionResult {
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< the section plane's normal
   CircleFitResult circle;             ///< in the section's centre-aligned (x, z) coordinates
   double fit_tolerance_cm = 0.0;      ///< the tolerance the disagreement test used
+  int num_soft_scanlines = 0;         ///< band lines with an end that no depth jump follows (a mask
+                                      ///< stop on continuous surface, not a silhouette)
   int num_edge_lines = 0;             ///< scan lines of the edge window the edge fits used
   double edge_sigma_px = 0.0;         ///< standard error of the fitted edges' width, pixels
   double tangent_sigma_px = 0.0;      ///< standard error of the tangents' width, pixels
