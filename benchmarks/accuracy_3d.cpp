@@ -280,6 +280,33 @@ int main(int argc, char** argv) {
             r.num_outliers,
             r.band_half_height_m);
       }
+      // The trunk runs against the render's exact stem pixels, on each scan line where they
+      // differ: where the mask stops short of (or runs past) the silhouette.
+      {
+        const ScanGrid grid{mr.scan_axis, f.depth.width_px, f.depth.height_px};
+        const OrganisedCloud cloud = LiftToCloud(f.depth, synth.intrinsics());
+        int same = 0;
+        for (const ScanRun& r : TrunkRuns(cloud, mr.trunk.mask.data, mr.scan_axis)) {
+          int first = -1, last = -1;
+          for (int t = 0; t < grid.line_length(); ++t)
+            if (f.exact.kind[grid.Index(r.line, t)] ==
+                static_cast<uint8_t>(synth::HitKind::kStem)) {
+              if (first < 0) first = t;
+              last = t;
+            }
+          if (first == r.first && last == r.last) {
+            ++same;
+            continue;
+          }
+          std::printf("  scan line %d: trunk run %d-%d, exact stem %d-%d\n",
+                      r.line,
+                      r.first,
+                      r.last,
+                      first,
+                      last);
+        }
+        std::printf("  scan lines whose trunk run equals the exact stem pixels: %d\n", same);
+      }
       WriteDepthPreviewPng(f.depth, "explain.png");
       DepthImage mask(f.depth.width_px, f.depth.height_px);
       for (size_t k = 0; k < mask.depth_m.size(); ++k)
