@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace forsense3d {
@@ -193,17 +194,21 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       out.num_cut_scanlines += in_band;  // the silhouette is outside the image
       continue;
     }
+    // The depth at a run end, and that of the first pixel with depth at most `steps` beyond it
+    // (pixels without depth, a stereo shadow say, are looked past); NaN at the image border.
+    auto z_at = [&](int s) { return cloud.points_in_camera[grid.Index(r.run.line, s)].z(); };
+    auto z_beyond = [&](int end, int outward, int steps) {
+      for (int step = 1; step <= steps; ++step) {
+        const int s = end + outward * step;
+        if (s < 0 || s >= grid.line_length()) break;
+        if (z_at(s) == z_at(s)) return z_at(s);
+      }
+      return std::numeric_limits<float>::quiet_NaN();
+    };
+    auto jump = [&](int end) { return std::max(0.05f, 0.03f * z_at(end)); };
     // An end next to something nearer than the stem is the occluder's edge, not a tangent.
     auto occluded = [&](int end, int outward) {
-      const float z_end = cloud.points_in_camera[grid.Index(r.run.line, end)].z();
-      for (int step = 1; step <= 2; ++step) {
-        const int s = end + outward * step;
-        if (s < 0 || s >= grid.line_length()) return false;
-        const float z = cloud.points_in_camera[grid.Index(r.run.line, s)].z();
-        if (!(z == z)) continue;  // no depth (a stereo shadow): look one further
-        return z_end == z_end && z < z_end - std::max(0.05f, 0.03f * z_end);
-      }
-      return false;
+      return z_beyond(end, outward, 2) < z_at(end) - jump(end);  // false on NaN
     };
     if (occluded(r.run.first, -1) || occluded(r.run.last, +1)) {
       out.num_occluded_scanlines += in_band;
@@ -213,15 +218,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     // max(5 cm, 3%)) is where the trunk mask stopped on continuous surface - the stem's foot
     // against the ground just behind it - not a silhouette: its run edge is not a width.
     auto soft = [&](int end, int outward) {
-      const float z_end = cloud.points_in_camera[grid.Index(r.run.line, end)].z();
-      for (int step = 1; step <= 3; ++step) {
-        const int s = end + outward * step;
-        if (s < 0 || s >= grid.line_length()) return false;
-        const float z = cloud.points_in_camera[grid.Index(r.run.line, s)].z();
-        if (!(z == z)) continue;
-        return z_end == z_end && z - z_end < std::max(0.05f, 0.03f * z_end);
-      }
-      return false;
+      return z_beyond(end, outward, 3) - z_at(end) < jump(end);  // false on NaN
     };
     const bool soft_first = soft(r.run.first, -1), soft_last = soft(r.run.last, +1);
     const bool soft_end = soft_first || soft_last;
