@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace forsense3d {
 
@@ -70,10 +71,6 @@ std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
         for (int t = cur.last + 1; t < s && joins; ++t) {
           const float z = z_at(line, t);
           if (!(z == z)) continue;
-          if (!(za == za) || !(zb == zb)) {
-            joins = false;
-            break;
-          }
           const float w = static_cast<float>(t - cur.last) / static_cast<float>(s - cur.last);
           const float expect = za + w * (zb - za);
           joins = std::abs(z - expect) <= std::max(0.03f, 0.03f * expect);
@@ -93,6 +90,17 @@ std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
   return runs;
 }
 
+float DepthBeyond(
+    const OrganisedCloud& cloud, const ScanGrid& grid, int line, int end, int outward, int steps) {
+  for (int step = 1; step <= steps; ++step) {
+    const int s = end + outward * step;
+    if (s < 0 || s >= grid.line_length()) break;
+    const float z = cloud.points_in_camera[grid.Index(line, s)].z();
+    if (z == z) return z;
+  }
+  return std::numeric_limits<float>::quiet_NaN();
+}
+
 double RunEdgePx(const OrganisedCloud& cloud,
                  const std::vector<uint8_t>& trunk,
                  const ScanGrid& grid,
@@ -105,16 +113,10 @@ double RunEdgePx(const OrganisedCloud& cloud,
   const float z_end = cloud.points_in_camera[grid.Index(line, end)].z(),
               z1 = cloud.points_in_camera[grid.Index(line, s1)].z();
   if (!(z_end == z_end) || !(z1 == z1)) return plain;
-  for (int step = 2; step <= 3; ++step) {
-    const int s = end + outward * step;
-    if (s < 0 || s >= grid.line_length()) return plain;
-    const float z = cloud.points_in_camera[grid.Index(line, s)].z();
-    if (!(z == z)) continue;  // no depth: look one further
-    const float jump = z - z_end;
-    if (!(jump > std::max(0.05f, 0.03f * z_end))) return plain;  // no silhouette behind
-    return z1 > z_end + 0.1f * jump && z1 < z - 0.1f * jump ? end + 1.0 * outward : plain;
-  }
-  return plain;
+  const float z = DepthBeyond(cloud, grid, line, s1, outward, 2);  // the background
+  const float jump = z - z_end;
+  if (!(jump > EdgeJumpM(z_end))) return plain;  // no silhouette behind (or no depth)
+  return z1 > z_end + 0.1f * jump && z1 < z - 0.1f * jump ? end + 1.0 * outward : plain;
 }
 
 }  // namespace forsense3d

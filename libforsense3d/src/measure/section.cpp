@@ -71,60 +71,75 @@ double Median(std::vector<double> v) {
 
 }  // namespace
 
+namespace {
+
+// Least squares y = mean_y + slope (x - mean_x) over the points with use[i] set (all when
+// use is null); ok when at least three are used and their x differ.
+struct LineFit {
+  bool ok = false;
+  int n = 0;
+  double mean_x = 0.0, mean_y = 0.0, slope = 0.0, sxx = 0.0;
+  double At(double x) const { return mean_y + slope * (x - mean_x); }
+};
+
+LineFit FitLine(const std::vector<double>& x,
+                const std::vector<double>& y,
+                const std::vector<uint8_t>* use = nullptr) {
+  LineFit f;
+  for (size_t i = 0; i < x.size(); ++i)
+    if (!use || (*use)[i]) {
+      f.mean_x += x[i];
+      f.mean_y += y[i];
+      ++f.n;
+    }
+  if (f.n < 3) return f;
+  f.mean_x /= f.n;
+  f.mean_y /= f.n;
+  double sxy = 0.0;
+  for (size_t i = 0; i < x.size(); ++i)
+    if (!use || (*use)[i]) {
+      f.sxx += (x[i] - f.mean_x) * (x[i] - f.mean_x);
+      sxy += (x[i] - f.mean_x) * (y[i] - f.mean_y);
+    }
+  if (!(f.sxx > 0.0)) return f;
+  f.slope = sxy / f.sxx;
+  f.ok = true;
+  return f;
+}
+
+}  // namespace
+
 EdgeLine FitEdgeLine(const std::vector<double>& line,
                      const std::vector<double>& pos,
                      double line0) {
   EdgeLine out;
   std::vector<uint8_t> use(line.size(), 1);
-  double a = 0.0, b = 0.0, mean_line = 0.0, sxx = 0.0;
-  int n = 0;
-  auto fit = [&] {
-    double sl = 0.0, sp = 0.0;
-    n = 0;
-    for (size_t i = 0; i < line.size(); ++i)
-      if (use[i]) {
-        sl += line[i];
-        sp += pos[i];
-        ++n;
-      }
-    if (n < 3) return false;
-    mean_line = sl / n;
-    const double mean_pos = sp / n;
-    double sxy = 0.0;
-    sxx = 0.0;
-    for (size_t i = 0; i < line.size(); ++i)
-      if (use[i]) {
-        sxx += (line[i] - mean_line) * (line[i] - mean_line);
-        sxy += (line[i] - mean_line) * (pos[i] - mean_pos);
-      }
-    if (!(sxx > 0.0)) return false;
-    b = sxy / sxx;
-    a = mean_pos - b * mean_line;
-    return true;
-  };
-  if (!fit()) return out;
+  LineFit f = FitLine(line, pos);
+  if (!f.ok) return out;
   std::vector<double> res;
-  for (size_t i = 0; i < line.size(); ++i) res.push_back(std::abs(pos[i] - a - b * line[i]));
+  for (size_t i = 0; i < line.size(); ++i) res.push_back(std::abs(pos[i] - f.At(line[i])));
   const double limit = std::max(1.0, 3.0 * 1.4826 * Median(res));
   for (size_t i = 0; i < line.size(); ++i) use[i] = res[i] <= limit;
-  if (!fit()) return out;
+  f = FitLine(line, pos, &use);
+  if (!f.ok) return out;
+  const int n = f.n;
   double ss = 0.0, lo = 1e300, hi = -1e300;
   for (size_t i = 0; i < line.size(); ++i)
     if (use[i]) {
-      const double r = pos[i] - a - b * line[i];
+      const double r = pos[i] - f.At(line[i]);
       ss += r * r;
       lo = std::min(lo, line[i]);
       hi = std::max(hi, line[i]);
     }
-  const double columns_crossed = std::abs(b) * (hi - lo);
+  const double columns_crossed = std::abs(f.slope) * (hi - lo);
   // Away from the window's centre the slope's error adds in: the usual leverage factor.
-  const double leverage = 1.0 + n * (line0 - mean_line) * (line0 - mean_line) / sxx;
+  const double leverage = 1.0 + n * (line0 - f.mean_x) * (line0 - f.mean_x) / f.sxx;
   const double quantisation =
       std::sqrt(leverage / 12.0 / std::min<double>(n, 1.0 + columns_crossed));
   const double s2 = ss / std::max(n - 2, 1);
   const double residual = std::sqrt(s2 * leverage / n);
   out.ok = true;
-  out.at_px = a + b * line0;
+  out.at_px = f.At(line0);
   out.sigma_px = std::max(quantisation, residual);
   out.num_lines = n;
   return out;
@@ -194,18 +209,11 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       out.num_cut_scanlines += in_band;  // the silhouette is outside the image
       continue;
     }
-    // The depth at a run end, and that of the first pixel with depth at most `steps` beyond it
-    // (pixels without depth, a stereo shadow say, are looked past); NaN at the image border.
     auto z_at = [&](int s) { return cloud.points_in_camera[grid.Index(r.run.line, s)].z(); };
     auto z_beyond = [&](int end, int outward, int steps) {
-      for (int step = 1; step <= steps; ++step) {
-        const int s = end + outward * step;
-        if (s < 0 || s >= grid.line_length()) break;
-        if (z_at(s) == z_at(s)) return z_at(s);
-      }
-      return std::numeric_limits<float>::quiet_NaN();
+      return DepthBeyond(cloud, grid, r.run.line, end, outward, steps);
     };
-    auto jump = [&](int end) { return std::max(0.05f, 0.03f * z_at(end)); };
+    auto jump = [&](int end) { return EdgeJumpM(z_at(end)); };
     // An end next to something nearer than the stem is the occluder's edge, not a tangent.
     auto occluded = [&](int end, int outward) {
       return z_beyond(end, outward, 2) < z_at(end) - jump(end);  // false on NaN
@@ -343,38 +351,27 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
       firsts.push_back(RunEdgePx(cloud, in.trunk->data, grid, r.run.line, r.run.first, -1));
       lasts.push_back(RunEdgePx(cloud, in.trunk->data, grid, r.run.line, r.run.last, +1));
     }
-    if (edge_window.size() >= 3) {  // the scan line of the height: h = mh + slope (line - ml)
-      double sl = 0.0, sh = 0.0, sxx = 0.0, sxy = 0.0;
-      for (size_t i = 0; i < lines.size(); ++i) {
-        sl += lines[i];
-        sh += hs[i];
-      }
-      const double nw = static_cast<double>(lines.size());
-      const double ml = sl / nw, mh = sh / nw;
-      for (size_t i = 0; i < lines.size(); ++i) {
-        sxx += (lines[i] - ml) * (lines[i] - ml);
-        sxy += (lines[i] - ml) * (hs[i] - mh);
-      }
-      const double slope = sxx > 0.0 ? sxy / sxx : 0.0;
-      if (std::abs(slope) > 1e-9) {
-        const auto [lo_line, hi_line] = std::minmax_element(lines.begin(), lines.end());
-        const double line0 = std::clamp(ml + (height_m - mh) / slope, *lo_line, *hi_line);
-        const EdgeLine first = FitEdgeLine(lines, firsts, line0),
-                       last = FitEdgeLine(lines, lasts, line0);
-        if (first.ok && last.ok) {
-          const double a1 = angle_of(ray(line0, first.at_px)),
-                       a2 = angle_of(ray(line0, last.at_px));
-          const double fitted =
-              std::tan(std::max(a1, a2) - beta_c) - std::tan(std::min(a1, a2) - beta_c);
-          const double sigma_px = std::hypot(first.sigma_px, last.sigma_px);
-          // The window reaches beyond the band (a fork, a branch, the flare may start there):
-          // its fit must agree with the band's own edges within a pixel and 3 sigma, or the
-          // band's edges stand alone.
-          if (std::abs(fitted - pixel_dtan) * f_across <= 1.0 + 3.0 * sigma_px) {
-            pixel_dtan = fitted;
-            out.edge_sigma_px = sigma_px;
-            out.num_edge_lines = std::min(first.num_lines, last.num_lines);
-          }
+    const LineFit height_of_line = FitLine(lines, hs);  // h along the window's scan lines
+    if (height_of_line.ok && std::abs(height_of_line.slope) > 1e-9) {
+      const auto [lo_line, hi_line] = std::minmax_element(lines.begin(), lines.end());
+      const double line0 = std::clamp(
+          height_of_line.mean_x + (height_m - height_of_line.mean_y) / height_of_line.slope,
+          *lo_line,
+          *hi_line);
+      const EdgeLine first = FitEdgeLine(lines, firsts, line0),
+                     last = FitEdgeLine(lines, lasts, line0);
+      if (first.ok && last.ok) {
+        const double a1 = angle_of(ray(line0, first.at_px)), a2 = angle_of(ray(line0, last.at_px));
+        const double fitted =
+            std::tan(std::max(a1, a2) - beta_c) - std::tan(std::min(a1, a2) - beta_c);
+        const double sigma_px = std::hypot(first.sigma_px, last.sigma_px);
+        // The window reaches beyond the band (a fork, a branch, the flare may start there):
+        // its fit must agree with the band's own edges within a pixel and 3 sigma, or the
+        // band's edges stand alone.
+        if (std::abs(fitted - pixel_dtan) * f_across <= 1.0 + 3.0 * sigma_px) {
+          pixel_dtan = fitted;
+          out.edge_sigma_px = sigma_px;
+          out.num_edge_lines = std::min(first.num_lines, last.num_lines);
         }
       }
     }

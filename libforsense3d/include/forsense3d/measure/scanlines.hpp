@@ -70,6 +70,16 @@ std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
                                const std::vector<uint8_t>& trunk_mask,
                                ScanAxis axis);
 
+/// The depth step beyond a run end that makes it an object's edge (a silhouette against the
+/// background behind, or an occluder in front): max(5 cm, 3%) of the end's depth z.
+inline float EdgeJumpM(float z_m) { return z_m * 0.03f > 0.05f ? z_m * 0.03f : 0.05f; }
+
+/// Depth of the first pixel with depth among the `steps` pixels beyond position `end` of line
+/// `line` (outward -1 or +1; pixels without depth are looked past); NaN when there is none
+/// before the image border.
+float DepthBeyond(
+    const OrganisedCloud& cloud, const ScanGrid& grid, int line, int end, int outward, int steps);
+
 /// Where the silhouette lies along line `line`, in pixels, beyond the run end `end` (outward
 /// -1 or +1): half a pixel beyond the end pixel, or the centre of the next pixel when that one
 /// is mixed (not trunk, its depth inside the middle 80% of the jump from the end pixel to the
