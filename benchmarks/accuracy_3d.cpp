@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-ellipticity",
                  g_max_ellipticity,
                  "Largest (a - b) / (a + b) of the stem sections (default 0.02)");
-  double band_half_height_m = SectionParams{}.band_half_height_m;
+  double band_half_height_m = SectionArcParams{}.band_half_height_m;
   app.add_option("--band-half-height",
                  band_half_height_m,
                  "Half height of the section band, m (default 0.01, Eq. 17)");
@@ -167,11 +167,11 @@ int main(int argc, char** argv) {
                "background at every height");
   SectionParams section_defaults;
   app.add_option("--edge-window-pitches",
-                 section_defaults.edge_window_pitches,
+                 section_defaults.arc.edge_window_pitches,
                  "Half height of the window the pixel edges are fitted over, in pixel pitches "
                  "(default 10; 0: the band alone)");
   app.add_option("--edge-window-max",
-                 section_defaults.edge_window_max_half_height_m,
+                 section_defaults.arc.edge_window_max_half_height_m,
                  "Largest half height of that window, m (default 0.15)");
   std::string width = ToString(section_defaults.width);
   app.add_option("--width", width, "Section width: tangents, pixel-edges or combined (default)");
@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
   std::vector<Sample> samples;
   const auto t0 = std::chrono::steady_clock::now();
   FrameParams ray, paper;
-  section_defaults.band_half_height_m = band_half_height_m;
+  section_defaults.arc.band_half_height_m = band_half_height_m;
   try {
     section_defaults.width = ParseSectionWidth(width);
   } catch (const std::invalid_argument& e) {
@@ -207,24 +207,24 @@ int main(int argc, char** argv) {
     s.d_true[1] = truth[0].dbh_cm;
     s.d_true[2] = truth[0].d270_cm;
     const std::optional<Intrinsics> rgb = synth.sensor().rgb;
-    const FrameMeasurement mr =
-        MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, ray, rgb);
-    const FrameMeasurement mp =
-        MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, paper, rgb);
+    // One lift serves both models and the explanation.
+    const LiftedFrame lifted = LiftFrameFor(f.depth, synth.intrinsics(), ray, rgb);
+    const FrameMeasurement mr = MeasureFrame(lifted, f.gravity_in_camera, ray, rgb);
+    const FrameMeasurement mp = MeasureFrame(lifted, f.gravity_in_camera, paper, rgb);
     s.status_ray = ToString(mr.status);
     s.status_paper = ToString(mp.status);
     for (int h = 0; h < 3; ++h) {
       const SectionResult& r = mr.sections[h];
       const SectionResult& p = mp.sections[h];
-      s.est[0][h] = p.status == MeasureStatus::kOk ? p.diameter_cm : NAN;
-      s.est[1][h] = r.status == MeasureStatus::kOk ? r.diameter_cm : NAN;
+      s.est[0][h] = p.ok() ? 100.0 * p.diameter_m() : NAN;
+      s.est[1][h] = r.ok() ? 100.0 * r.diameter_m() : NAN;
       s.est[2][h] = r.status == MeasureStatus::kOk ? 100.0 * r.circle.diameter_m : NAN;
     }
-    const SectionResult& dbh = mr.sections[1];
-    s.dbh_tangent_weight = dbh.tangent_weight;
-    s.dbh_edge_sigma_px = dbh.edge_sigma_px;
-    s.dbh_edge_lines = dbh.num_edge_lines;
-    s.dbh_tangent_sigma_px = dbh.tangent_sigma_px;
+    const SectionResult& dbh = mr.breast_height();
+    s.dbh_tangent_weight = dbh.width.tangent_weight;
+    s.dbh_edge_sigma_px = dbh.width.edge_sigma_px;
+    s.dbh_edge_lines = dbh.width.num_edge_lines;
+    s.dbh_tangent_sigma_px = dbh.width.tangent_sigma_px;
     if (i == explain) {
       std::printf(
           "frame %d: %s surface %.2f m tilt %.1f lean truth %.1f status %s; ground %d px, "
@@ -267,26 +267,25 @@ int main(int argc, char** argv) {
             kHeights[h],
             s.d_true[h],
             ToString(r.status),
-            r.diameter_cm,
+            100.0 * r.diameter_m(),
             100 * r.circle.diameter_m,
             r.circle.arc_coverage_deg,
             1000 * r.circle.rms_m,
-            r.initial_diameter_cm,
-            r.mean_chord_depth_cm,
-            r.chord_width_px,
-            r.num_scanlines,
-            r.num_cut_scanlines,
-            r.num_points,
+            100.0 * r.chord.initial_diameter_m,
+            100.0 * r.chord.mean_chord_depth_m,
+            r.width.chord_width_px,
+            r.arc.num_scanlines,
+            r.arc.num_cut_scanlines,
+            static_cast<int>(r.arc.points_in_section_m.size()),
             r.num_outliers,
-            r.band_half_height_m);
+            r.arc.band_half_height_m);
       }
       // The trunk runs against the render's exact stem pixels, on each scan line where they
       // differ: where the mask stops short of (or runs past) the silhouette.
-      {
+      if (lifted.depth.width_px == f.depth.width_px) {  // the render's grid (not upsampled)
         const ScanGrid grid{mr.scan_axis, f.depth.width_px, f.depth.height_px};
-        const OrganisedCloud cloud = LiftToCloud(f.depth, synth.intrinsics());
         int same = 0;
-        for (const ScanRun& r : TrunkRuns(cloud, mr.trunk.mask.data, mr.scan_axis)) {
+        for (const ScanRun& r : mr.trunk_runs) {
           int first = -1, last = -1;
           for (int t = 0; t < grid.line_length(); ++t)
             if (f.exact.kind[grid.Index(r.line, t)] ==

@@ -180,8 +180,8 @@ int main(int argc, char** argv) {
           const Method2dResult m2 = MeasureFrame2d(f.depth, k, f.gravity_in_camera, p2);
           double v3[4], v2[4];
           for (int h = 0; h < 3; ++h) {
-            v3[h] = m3.status == MeasureStatus::kOk && m3.sections[h].status == MeasureStatus::kOk
-                        ? m3.sections[h].diameter_cm
+            v3[h] = m3.status == MeasureStatus::kOk && m3.sections[h].ok()
+                        ? 100.0 * m3.sections[h].diameter_m()
                         : NAN;
             v2[h] = m2.status == MeasureStatus::kOk && m2.sections[h].status == MeasureStatus::kOk
                         ? m2.sections[h].row.diameter_cm

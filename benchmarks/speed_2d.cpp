@@ -1,5 +1,5 @@
-// Speed of the 2D depth-image method (seed 000) per frame, on one core, with the point-cloud
-// method on the same frames in the same run for the ratio.
+// Speed of the 2D depth-image method (the ForSense paper) per frame, on one core, with the
+// point-cloud method on the same frames in the same run for the ratio.
 //
 //   OMP_NUM_THREADS=1 taskset -c 0 build/benchmarks/speed_2d [--repeats N]
 //
@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
 #include "forsense3d/synth/generate.hpp"
@@ -22,11 +23,6 @@ using namespace forsense3d;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -69,7 +65,7 @@ int main(int argc, char** argv) {
       const auto b = Clock::now();
       if (i >= 2) t3.push_back(Ms(a, b));
     }
-    const double m2 = Median(t2), m3 = Median(t3);
+    const double m2 = UpperMedian(t2), m3 = UpperMedian(t3);
     std::printf("| %s %dx%d | %.4f | %s, %d | %.1f | %.0f |\n",
                 preset,
                 s.intrinsics().width_px,

@@ -6,11 +6,7 @@
 // 1920x1440 (preset iphone-single). In the same run, the stock PCL way on the same 848x480
 // cloud (KD-tree normal estimation and SACSegmentation on the unorganised cloud) is timed,
 // and the ratio printed.
-#include "forsense3d/measure/frame.hpp"
-#include "forsense3d/synth/generate.hpp"
-#include "forsense3d/synth/presets.hpp"
-
-#include <CLI/CLI.hpp>
+#include <malloc.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -18,22 +14,21 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
-#include <malloc.h>
-
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <vector>
 
+#include "forsense3d/core/robust_stats.hpp"
+#include "forsense3d/measure/frame.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
+
 using namespace forsense3d;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 struct Frame {
   DepthImage depth;
@@ -48,8 +43,8 @@ Frame Render(const char* preset) {
   return {f.depth, s.intrinsics(), s.sensor().rgb, f.gravity_in_camera};
 }
 
-void Report(const char* name, const Frame& f, const FrameParams& params, int repeats,
-            double* total_ms) {
+void Report(
+    const char* name, const Frame& f, const FrameParams& params, int repeats, double* total_ms) {
   std::vector<double> lift, normals, gravity, ground, trunk, orient, sections, total;
   MeasureStatus status = MeasureStatus::kNotRun;
   for (int i = 0; i < repeats + 2; ++i) {
@@ -65,13 +60,20 @@ void Report(const char* name, const Frame& f, const FrameParams& params, int rep
     sections.push_back(m.timings.sections_ms);
     total.push_back(m.timings.total_ms);
   }
-  *total_ms = Median(total);
+  *total_ms = UpperMedian(total);
   std::printf("\n%s (status %s), median of %d runs, ms:\n", name, ToString(status), repeats);
-  std::printf("| lift | normals | gravity+classes | ground region+plane | trunk | orientation | "
-              "3 sections | total |\n|---|---|---|---|---|---|---|---|\n");
-  std::printf("| %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", Median(lift),
-              Median(normals), Median(gravity), Median(ground), Median(trunk), Median(orient),
-              Median(sections), Median(total));
+  std::printf(
+      "| lift | normals | gravity+classes | ground region+plane | trunk | orientation | "
+      "3 sections | total |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf("| %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+              UpperMedian(lift),
+              UpperMedian(normals),
+              UpperMedian(gravity),
+              UpperMedian(ground),
+              UpperMedian(trunk),
+              UpperMedian(orient),
+              UpperMedian(sections),
+              UpperMedian(total));
 }
 
 }  // namespace
@@ -127,15 +129,23 @@ int main(int argc, char** argv) {
     pcl_normals.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     pcl_sac.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
   }
-  const double pcl_total = Median(pcl_normals) + Median(pcl_sac);
-  std::printf("\nStock PCL on the same D455 frame (%zu points): KD-tree normals (k = 16) %.1f ms, "
-              "SACSegmentation plane %.1f ms, together %.1f ms\n",
-              pc->points.size(), Median(pcl_normals), Median(pcl_sac), pcl_total);
-  std::printf("Ratio: the whole forsense3d frame pipeline takes %.3f of the time PCL needs for "
-              "normals and one plane alone (%.1fx faster)\n",
-              d455_ms / pcl_total, pcl_total / d455_ms);
+  const double pcl_total = UpperMedian(pcl_normals) + UpperMedian(pcl_sac);
+  std::printf(
+      "\nStock PCL on the same D455 frame (%zu points): KD-tree normals (k = 16) %.1f ms, "
+      "SACSegmentation plane %.1f ms, together %.1f ms\n",
+      pc->points.size(),
+      UpperMedian(pcl_normals),
+      UpperMedian(pcl_sac),
+      pcl_total);
+  std::printf(
+      "Ratio: the whole forsense3d frame pipeline takes %.3f of the time PCL needs for "
+      "normals and one plane alone (%.1fx faster)\n",
+      d455_ms / pcl_total,
+      pcl_total / d455_ms);
   std::printf("Targets: 848x480 under 10 ms: %s (%.2f ms); 1920x1440 under 60 ms: %s (%.2f ms)\n",
-              d455_ms < 10 ? "met" : "MISSED", d455_ms, iphone_ms < 60 ? "met" : "MISSED",
+              d455_ms < 10 ? "met" : "MISSED",
+              d455_ms,
+              iphone_ms < 60 ? "met" : "MISSED",
               iphone_ms);
   return 0;
 }

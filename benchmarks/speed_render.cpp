@@ -36,12 +36,14 @@ int main(int argc, char** argv) {
   for (const char* preset : {"d455-single", "iphone-single"}) {
     const synth::CaptureSynthesizer s(synth::ParseSceneJson(synth::ScenePresetByName(preset).json));
     const synth::SyntheticFrame f = s.RenderFrame(0);
-    const FrameMeasurement m3 = MeasureFrame(f.depth, s.intrinsics(), f.gravity_in_camera);
+    const LiftedFrame lifted = LiftFrame(f.depth, s.intrinsics());
+    const FrameMeasurement m3 = MeasureFrame(lifted, f.gravity_in_camera);
     const Method2dResult m2 = MeasureFrame2d(f.depth, s.intrinsics(), f.gravity_in_camera);
     viz::FrameView v;
     v.name = preset;
-    v.depth = v.depth_2d = &f.depth;
-    v.intrinsics = v.intrinsics_2d = s.intrinsics();
+    v.lifted = &lifted;
+    v.depth_2d = &f.depth;
+    v.intrinsics_2d = s.intrinsics();
     v.measurement_3d = &m3;
     v.measurement_2d = &m2;
     std::vector<double> ms;

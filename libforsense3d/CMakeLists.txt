@@ -1,15 +1,22 @@
 add_library(forsense3d STATIC
   src/core/camera.cpp
   src/core/random.cpp
+  src/core/robust_stats.cpp
   src/io/atomic_write.cpp
   src/io/capture.cpp
+  src/io/capture_writer.cpp
   src/io/point_cloud.cpp
   src/io/point_cloud_pcl.cpp
   src/io/preview.cpp
   src/io/truth.cpp
   src/lifting/lifting.cpp
+  src/pipeline/bins.cpp
   src/pipeline/compare.cpp
+  src/pipeline/compare_report.cpp
+  src/pipeline/error_stats.cpp
   src/pipeline/measure_capture.cpp
+  src/pipeline/results.cpp
+  src/pipeline/results_io.cpp
   src/measure/aggregate.cpp
   src/measure/chord.cpp
   src/measure/circle_fit.cpp
@@ -23,9 +30,20 @@ add_library(forsense3d STATIC
   src/measure/orientation.cpp
   src/measure/scanlines.cpp
   src/measure/section.cpp
+  src/measure/section_arc.cpp
+  src/measure/section_width.cpp
   src/measure/segmentation.cpp
   src/measure/status.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
 )
+# The version and git commit, rewritten at build time when they change.
+add_custom_target(forsense3d_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  COMMENT "Recording the version and git commit")
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/version.cpp PROPERTIES GENERATED TRUE)
+add_dependencies(forsense3d forsense3d_version)
 target_include_directories(forsense3d
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -3,7 +3,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
-"$root/scripts/build.sh"
+# Only the command line the demo runs (scripts/test.sh builds everything).
+FORSENSE3D_TARGETS=forsense3d_cli "$root/scripts/build.sh"
 build="${FORSENSE3D_BUILD_DIR:-$root/build}"
 cli="$build/tools/forsense3d"
 example="$root/datasets/examples/d455-single"

@@ -3,12 +3,13 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_writer.hpp"
 
 namespace forsense3d::testing {
 

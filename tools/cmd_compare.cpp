@@ -15,7 +15,9 @@
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/pipeline/compare.hpp"
+#include "forsense3d/pipeline/compare_report.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/pipeline/results_io.hpp"
 #include "forsense3d/viz/compare_plots.hpp"
 #include "forsense3d/viz/headless.hpp"
 
@@ -134,14 +136,16 @@ int RunCompare(const CompareCliOptions& opt) {
         SetDbhHeight(t->dbh_height_m, &here);
       c.measurement = MeasureCapture(c.capture, here);
       for (const FrameRow& r : c.measurement.frames)
-        if (r.status == "unreadable_frame" && r.method == c.measurement.frames.front().method)
+        if (r.status == MeasureStatus::kUnreadableFrame &&
+            r.method == c.measurement.frames.front().method)
           PrintError(r.detail + " (frame skipped)");
       // Each capture's measurement is kept, so a later compare can read it back.
       std::string name = fs::path(capture_path).filename().string();
       if (name.empty()) name = fs::path(capture_path).parent_path().filename().string();
       if (used_names[name]++ > 0) {
         const std::string base = name;
-        for (int k = used_names[base]; used_names.count(name); ++k) name = base + "-" + std::to_string(k);
+        for (int k = used_names[base]; used_names.count(name); ++k)
+          name = base + "-" + std::to_string(k);
         used_names[name] = 1;
       }
       WriteMeasurement(
@@ -149,11 +153,7 @@ int RunCompare(const CompareCliOptions& opt) {
     }
     captures.push_back(std::move(c));
     if (!opt.quiet)
-      std::fprintf(stderr,
-                   "compared capture %zu/%zu\r%s",
-                   i + 1,
-                   inputs.size(),
-                   i + 1 == inputs.size() ? "\n" : "");
+      PrintProgress("compared capture", static_cast<long>(i + 1), static_cast<long>(inputs.size()));
   }
   if (captures.empty()) {
     PrintError("compare: no capture with truth.json to compare");

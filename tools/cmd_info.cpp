@@ -103,12 +103,13 @@ int RunInfo(const InfoOptions& opt) {
     std::printf("gravity        none given (the measuring pipeline estimates it)\n");
   }
   if (!cap.truth_path.empty()) {
+    // A truth file with a problem costs its comparison, not the capture's description.
     try {
       const CaptureTruth truth = ReadTruth(cap.truth_path);
       std::printf("truth          %zu trees in truth.json\n", truth.trees.size());
     } catch (const CaptureError& e) {
-      PrintError(e.what());
-      return 1;
+      std::printf("truth          truth.json is not usable (compare skips this capture)\n");
+      std::fprintf(stderr, "forsense3d: warning: %s\n", e.what());
     }
   }
 
@@ -116,7 +117,8 @@ int RunInfo(const InfoOptions& opt) {
   double valid_fraction_sum = 0.0;
   float zmin = 1e30f, zmax = 0.0f;
   for (size_t i = 0; i < n; ++i) {
-    if (n > 100 && i % 100 == 0) std::fprintf(stderr, "checking frame %zu/%zu\r", i + 1, n);
+    if (n > 100 && (i % 100 == 0 || i + 1 == n))
+      PrintProgress("checking frame", static_cast<long>(i + 1), static_cast<long>(n));
     try {
       if (opt.headers_only) {
         CheckDepthFrameHeader(cap, i);

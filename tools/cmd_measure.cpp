@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/pipeline/results_io.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -34,7 +35,7 @@ int RunMeasure(const MeasureCliOptions& opt) {
   if (!OpenCaptureOrSay(opt.capture, &cap)) return 1;
   MeasureOptions options;
   if (!ApplyMethodOptions("measure", opt.methods, &options)) return 2;
-  options.frame.section.align_to_trunk = !opt.no_align;
+  options.frame.section.arc.align_to_trunk = !opt.no_align;
   options.frame.upsample_to_rgb = opt.upsample;
   options.frame.grabcut = opt.grabcut;
   if (opt.upsample && !cap.info.rgb) {
@@ -43,11 +44,11 @@ int RunMeasure(const MeasureCliOptions& opt) {
   }
   const bool show = !opt.quiet && cap.frames.size() > 1;
   const CaptureMeasurement m = MeasureCapture(cap, options, [&](int done, int total) {
-    if (show) std::fprintf(stderr, "measuring frame %d/%d\r", done, total);
-    if (show && done == total) std::fprintf(stderr, "\n");
+    if (show) PrintProgress("measuring frame", done, total);
   });
   for (const FrameRow& r : m.frames)
-    if (r.status == "unreadable_frame") PrintError(r.detail + " (frame skipped)");
+    if (r.status == MeasureStatus::kUnreadableFrame && r.method == m.frames.front().method)
+      PrintError(r.detail + " (frame skipped)");
   if (!opt.out.empty()) {
     WriteMeasurement(opt.out, opt.capture, m, options);
     std::printf("wrote %s/frames.csv, trees.csv, results.json\n", opt.out.c_str());
@@ -67,24 +68,24 @@ int RunMeasure(const MeasureCliOptions& opt) {
     char straight[32] = "-";
     if (std::isfinite(t.straightness.value))
       std::snprintf(straight, sizeof(straight), "%.3f", t.straightness.value);
-    std::printf("%-5d %-6s %6d %6d %8s %8s %8s %12s %8s  %s\n",
-                t.tree_id,
-                t.method.c_str(),
+    std::printf("%-5s %-6s %6d %6d %8s %8s %8s %12s %8s  %s\n",
+                t.tree_id.c_str(),
+                ToString(t.method),
                 t.n_frames,
                 t.n_frames_ok,
-                Cm(t.d030.value).c_str(),
-                Cm(t.dbh.value).c_str(),
-                Cm(t.d270.value).c_str(),
+                Cm(t.Get(Quantity::kD030).value).c_str(),
+                Cm(t.Get(Quantity::kDbh).value).c_str(),
+                Cm(t.Get(Quantity::kD270).value).c_str(),
                 straight,
-                Cm(t.lean.value).c_str(),
-                t.quality.c_str());
+                Cm(t.lean_deg.value).c_str(),
+                ToString(t.quality));
     if (t.n_frames_ok == 0) {
       // Say why: the first frame of this method.
       for (const FrameRow& r : m.frames)
         if (r.method == t.method) {
           std::printf("  %s: no frame could be measured; first frame: %s (%s)\n",
-                      t.method.c_str(),
-                      r.status.c_str(),
+                      ToString(t.method),
+                      ToString(r.status),
                       r.detail.c_str());
           break;
         }
@@ -100,9 +101,11 @@ void AddMeasureCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("measure", "Measure the stem diameters in a capture");
   cmd->add_option("capture", opt->capture, "Capture folder")->required();
   cmd->add_option("--out", opt->out, "Write frames.csv, trees.csv and results.json here");
-  cmd->add_option("--method",
-                  opt->methods.method,
-                  "3d (point cloud, default), 2d (seed 000's depth-image method) or all (both)");
+  cmd->add_option(
+      "--method",
+      opt->methods.method,
+      "3d (point cloud, default), 2d (the depth-image method of the ForSense paper, \"Measuring "
+      "tree stem diameters and straightness with depth-image computer vision\") or all (both)");
   AddMethodOptions(cmd, &opt->methods);
   cmd->add_flag("--upsample", opt->upsample, "Upsample depth to the rgb resolution first");
   cmd->add_flag("--no-align",

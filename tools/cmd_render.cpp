@@ -65,15 +65,12 @@ int RunRender(const RenderCliOptions& opt) {
     view.name = f.name;
     FrameMeasurement m3;
     Method2dResult m2;
-    DepthImage measured = depth;
+    LiftedFrame lifted;
     if (options.methods != MethodSelection::k2d) {
-      m3 = MeasureFrame(depth, cap.info.depth, gravity, options.frame, cap.info.rgb);
-      if (options.frame.upsample_to_rgb)
-        measured =
-            UpsampleDepthBilinear(depth, cap.info.depth, *cap.info.rgb, options.frame.upsample);
+      lifted = LiftFrameFor(depth, cap.info.depth, options.frame, cap.info.rgb);
+      m3 = MeasureFrame(lifted, gravity, options.frame, cap.info.rgb);
       view.measurement_3d = &m3;
-      view.depth = &measured;
-      view.intrinsics = m3.intrinsics;
+      view.lifted = &lifted;
     }
     if (options.methods != MethodSelection::k3d) {
       m2 = MeasureFrame2d(depth, cap.info.depth, gravity, options.method_2d);
@@ -98,9 +95,9 @@ int RunRender(const RenderCliOptions& opt) {
                 dir.c_str(),
                 r.time_ms);
     for (const std::string& s : r.skipped) std::printf("  not drawn: %s\n", s.c_str());
-    if (frames.size() > 1) std::fprintf(stderr, "rendered frame %zu/%zu\r", n + 1, frames.size());
+    if (frames.size() > 1)
+      PrintProgress("rendered frame", static_cast<long>(n + 1), static_cast<long>(frames.size()));
   }
-  if (frames.size() > 1) std::fprintf(stderr, "\n");
   return failed == static_cast<int>(frames.size()) ? 1 : 0;
 }
 

@@ -103,8 +103,7 @@ int RunFromCloud(const SynthOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   try {
     synth::WriteCloudCapture(spec, opt.out, opt.overwrite, [](int done, int total) {
-      if (total > 1)
-        std::fprintf(stderr, "rendering frame %d/%d\r%s", done, total, done == total ? "\n" : "");
+      if (total > 1) PrintProgress("rendering frame", done, total);
     });
   } catch (const CaptureError& e) {
     PrintError(e.what());
@@ -150,8 +149,7 @@ int RunSynth(const SynthOptions& opt) {
     p.max_tilt_deg = opt.max_tilt_deg;
     const auto start = std::chrono::steady_clock::now();
     synth::WriteSuite(p, opt.out, opt.overwrite, [](int done, int total) {
-      std::fprintf(stderr, "writing capture %d/%d\r", done, total);
-      if (done == total) std::fprintf(stderr, "\n");
+      PrintProgress("writing capture", done, total);
     });
     const double s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -208,8 +206,7 @@ int RunSynth(const SynthOptions& opt) {
   }
   const auto start = std::chrono::steady_clock::now();
   synth::WriteSyntheticCapture(scene, text, opt.out, opt.overwrite, [](int done, int total) {
-    if (total > 1) std::fprintf(stderr, "rendering frame %d/%d\r", done, total);
-    if (total > 1 && done == total) std::fprintf(stderr, "\n");
+    if (total > 1) PrintProgress("rendering frame", done, total);
   });
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s: scene \"%s\", seed %llu, %d frame(s), %zu tree(s) in %.1f s\n",

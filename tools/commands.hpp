@@ -40,6 +40,10 @@ bool ApplyMethodOptions(const std::string& command,
 /// Measures the middle section (DBH) at `height_m` with both methods.
 void SetDbhHeight(double height_m, MeasureOptions* options);
 
+/// Prints "WHAT DONE/TOTAL" to stderr: rewritten in place on a terminal (ending the line
+/// after the last), one line each when stderr is a file or a pipe (a log).
+void PrintProgress(const char* what, long done, long total);
+
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);
 

@@ -1,13 +1,16 @@
 // forsense3d: measure standing tree stems from depth-camera captures.
 #include <malloc.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
 
 #include "commands.hpp"
+#include "forsense3d/core/version.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/chord.hpp"
 
@@ -15,6 +18,14 @@ namespace forsense3d::tools {
 
 void PrintError(const std::string& message) {
   std::cerr << "forsense3d: error: " << message << std::endl;
+}
+
+void PrintProgress(const char* what, long done, long total) {
+  static const bool terminal = isatty(fileno(stderr)) != 0;
+  if (terminal)
+    std::fprintf(stderr, "\r%s %ld/%ld%s", what, done, total, done == total ? "\n" : "");
+  else
+    std::fprintf(stderr, "%s %ld/%ld\n", what, done, total);
 }
 
 bool OpenCaptureOrSay(const std::string& path, Capture* cap) {
@@ -49,7 +60,13 @@ int main(int argc, char** argv) {
   } else if (const char* home = std::getenv("HOME")) {
     forsense3d::ChordLut::EnableDiskCache(std::string(home) + "/.cache/forsense3d");
   }
-  CLI::App app{"forsense3d: stem diameters, straightness and lean from depth-camera captures"};
+  CLI::App app{
+      "forsense3d: stem diameters, straightness and lean from depth-camera captures.\n"
+      "Methods: Xiang, Fei and Zhang, \"Single Shot High-Accuracy Diameter at Breast Height "
+      "Measurement with Smartphone Embedded Sensors\", Sensors 2025, 25, 5060 (point cloud, "
+      "--method 3d), and \"Measuring tree stem diameters and straightness with depth-image "
+      "computer vision\" (the ForSense system, --method 2d)."};
+  app.set_version_flag("--version", forsense3d::VersionLine(), "Print the version and commit");
   app.require_subcommand(1);
   forsense3d::tools::AddInfoCommand(app);
   forsense3d::tools::AddSynthCommand(app);

@@ -11,6 +11,7 @@
 
 #include "forsense3d/core/random.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_writer.hpp"
 #include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/synth/noise.hpp"
@@ -338,7 +339,7 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
                     std::to_string(cloud.points_m.size()) + " points, median splat spacing " +
                     std::to_string(splats.median_spacing_m) + " m)";
   TreeTruth t;
-  t.tree_id = 1;
+  t.tree_id = "1";
   t.d030_cm = have_ref ? ref.d030_cm : kNan;
   t.dbh_cm = have_ref ? ref.d130_cm : kNan;
   t.dbh_height_m = have_ref ? 1.3 : 1.4;
@@ -372,7 +373,7 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
     int stem = 0;
     for (size_t p = 0; p < exact.kind.size(); ++p)
       stem += exact.kind[p] == static_cast<uint8_t>(HitKind::kStem) && depth.depth_m[p] > 0.0f;
-    ft.tree_ids = {1};
+    ft.tree_ids = {"1"};
     ft.stem_pixels = {stem};
     ft.distances_m = {spec.distance_m};
     ft.camera_height_m = spec.height_m;

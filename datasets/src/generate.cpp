@@ -10,6 +10,7 @@
 
 #include "forsense3d/core/random.hpp"
 #include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/capture_writer.hpp"
 #include "forsense3d/synth/noise.hpp"
 
 namespace forsense3d::synth {
@@ -93,7 +94,7 @@ SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
       ++counts[f.exact.tree_id[i]];
   const Eigen::Vector3d& c = f.pose.position_m;
   for (const auto& [id, n] : counts) {
-    f.truth.tree_ids.push_back(id);
+    f.truth.tree_ids.push_back(std::to_string(id));
     f.truth.stem_pixels.push_back(n);
     const StemGeometry* stem = geometry_.FindStem(id);
     const Eigen::Vector3d axis = stem ? stem->Centre(1.4) : Eigen::Vector3d(NAN, NAN, NAN);
@@ -189,7 +190,7 @@ std::vector<TreeTruth> CaptureSynthesizer::TreeTruths() const {
   std::vector<TreeTruth> out;
   for (const StemGeometry& s : geometry_.stems()) {
     TreeTruth t;
-    t.tree_id = s.spec().tree_id;
+    t.tree_id = std::to_string(s.spec().tree_id);
     t.d030_cm = 100.0 * s.CaliperDiameter(0.3);
     t.dbh_cm = 100.0 * s.CaliperDiameter(1.4);
     t.d270_cm = 100.0 * s.CaliperDiameter(2.7);

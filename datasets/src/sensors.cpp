@@ -23,7 +23,7 @@ const std::vector<SensorPreset>& SensorPresets() {
                  0.52,
                  10.0});
     // iPhone 13 Pro LiDAR: 256x192 depth registered to the 1920x1440 wide camera
-    // (f = 1452 px there; seed 001 quotes f = 1451.99 px), so f = 1452 / 7.5 at 256x192.
+    // (f = 1452 px there; Xiang et al. 2025 quote f = 1451.99 px), so f = 1452 / 7.5 at 256x192.
     const Intrinsics rgb{1920, 1440, 1452.0, 1452.0, 959.5, 719.5};
     p.push_back({"iphone-lidar",
                  "Apple iPhone LiDAR depth 256x192 (synthetic)",

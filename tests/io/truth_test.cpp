@@ -15,26 +15,28 @@ namespace {
 TEST(Truth, RoundTripsThroughJson) {
   CaptureTruth t;
   t.generator = "test";
-  t.trees.push_back({7, 31.2, 30.0, 28.1, 0.987, 3.5, 1.0, 2.0, 0.1});
-  t.frames.push_back({"000001", {7, 9}, {1200, 30}, {2.5, 6.25}, 1.41});
+  t.trees.push_back({"7", 31.2, 30.0, 28.1, 0.987, 3.5, 1.0, 2.0, 0.1});
+  t.frames.push_back({"000001", {"7", "9"}, {1200, 30}, {2.5, 6.25}, 1.41});
   testing::TempDir tmp;
   WriteFileAtomic(tmp / "truth.json", TruthToJson(t));
   const CaptureTruth r = ReadTruth(tmp / "truth.json");
   EXPECT_EQ(r.generator, "test");
   ASSERT_EQ(r.trees.size(), 1u);
-  EXPECT_EQ(r.trees[0].tree_id, 7);
+  EXPECT_EQ(r.trees[0].tree_id, "7");
   EXPECT_NEAR(r.trees[0].d030_cm, 31.2, 1e-9);
   EXPECT_NEAR(r.trees[0].dbh_cm, 30.0, 1e-9);
   EXPECT_NEAR(r.trees[0].d270_cm, 28.1, 1e-9);
   EXPECT_NEAR(r.trees[0].straightness_3d, 0.987, 1e-9);
   EXPECT_NEAR(r.trees[0].lean_deg, 3.5, 1e-9);
   ASSERT_EQ(r.frames.size(), 1u);
-  EXPECT_EQ(r.frames[0].tree_ids, (std::vector<int>{7, 9}));
+  EXPECT_EQ(r.frames[0].tree_ids, (std::vector<TreeId>{"7", "9"}));
   EXPECT_EQ(r.frames[0].stem_pixels, (std::vector<int>{1200, 30}));
   EXPECT_EQ(r.frames[0].distances_m, (std::vector<double>{2.5, 6.25}));
   EXPECT_DOUBLE_EQ(r.frames[0].camera_height_m, 1.41);
-  ASSERT_NE(r.FindTree(7), nullptr);
-  EXPECT_EQ(r.FindTree(8), nullptr);
+  ASSERT_NE(r.FindTree("7"), nullptr);
+  EXPECT_EQ(r.FindTree("8"), nullptr);
+  // Numeric tags stay JSON numbers, as the generator has always written them.
+  EXPECT_NE(TruthToJson(t).find("\"tree_id\": 7"), std::string::npos) << TruthToJson(t);
 }
 
 TEST(Truth, MissingValuesReadAsNan) {
@@ -67,6 +69,37 @@ TEST(Truth, MalformedFileNamesItself) {
   } catch (const CaptureError& e) {
     EXPECT_EQ(e.file(), tmp / "truth.json");
     EXPECT_NE(std::string(e.what()).find("tree_id"), std::string::npos);
+  }
+}
+
+TEST(Truth, TreesTaggedWithText) {
+  // Foresters tag trees "A-17" or "plot3-042": such ids read, match their frames and write back.
+  testing::TempDir tmp;
+  std::ofstream(tmp / "truth.json") << R"({"trees": [{"tree_id": "A-17", "dbh_cm": 31.0},
+                                                      {"tree_id": 5, "dbh_cm": 20.0}],
+                                           "frames": [{"frame": "a", "tree_ids": ["A-17", 5],
+                                                       "stem_pixels": [900, 40]}]})";
+  const CaptureTruth r = ReadTruth(tmp / "truth.json");
+  ASSERT_EQ(r.trees.size(), 2u);
+  EXPECT_EQ(r.trees[0].tree_id, "A-17");
+  EXPECT_EQ(r.trees[1].tree_id, "5");
+  ASSERT_NE(r.FindTree("A-17"), nullptr);
+  EXPECT_DOUBLE_EQ(r.FindTree("A-17")->dbh_cm, 31.0);
+  EXPECT_EQ(r.frames[0].tree_ids, (std::vector<TreeId>{"A-17", "5"}));
+  WriteFileAtomic(tmp / "again.json", TruthToJson(r));
+  const CaptureTruth again = ReadTruth(tmp / "again.json");
+  EXPECT_EQ(again.trees[0].tree_id, "A-17");
+  EXPECT_EQ(again.frames[0].tree_ids, r.frames[0].tree_ids);
+}
+
+TEST(Truth, AnIdThatIsNeitherNumberNorTextIsNamed) {
+  testing::TempDir tmp;
+  std::ofstream(tmp / "truth.json") << R"({"trees": [{"tree_id": 1}, {"tree_id": [2]}]})";
+  try {
+    ReadTruth(tmp / "truth.json");
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("tree 2"), std::string::npos) << e.what();
   }
 }
 

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
 
 namespace forsense3d {
 namespace {
@@ -34,6 +37,29 @@ TEST(AggregateIqr, FewValuesAreKeptAndNonFiniteIgnored) {
   EXPECT_EQ(a.num_used, 2);
   EXPECT_NEAR(a.value, 25.5, 1e-12);
   EXPECT_TRUE(std::isnan(AggregateIqr({}, AggregateRule::kMedian).value));
+}
+
+TEST(AggregateIqr, ReportsItsBoundsAndWhichValuesItKept) {
+  const std::vector<double> v = {10, 10, 11, NAN, 11, 11, 12, 12, 30};
+  const Aggregate a = AggregateIqr(v, AggregateRule::kMean);
+  EXPECT_NEAR(a.lower, 10.75 - 1.5 * 1.25, 1e-12);
+  EXPECT_NEAR(a.upper, 12.0 + 1.5 * 1.25, 1e-12);
+  ASSERT_EQ(a.kept.size(), v.size());
+  EXPECT_EQ(a.kept, (std::vector<uint8_t>{1, 1, 1, 0, 1, 1, 1, 1, 0}));  // NaN and 30 left out
+  // Fewer than four values: nothing is dropped, the bounds are open.
+  const Aggregate few = AggregateIqr({1.0, 50.0}, AggregateRule::kMedian);
+  EXPECT_TRUE(std::isinf(few.lower) && few.lower < 0.0);
+  EXPECT_TRUE(std::isinf(few.upper) && few.upper > 0.0);
+  EXPECT_EQ(few.kept, (std::vector<uint8_t>{1, 1}));
+  const Aggregate none = AggregateIqr({}, AggregateRule::kMedian);
+  EXPECT_TRUE(std::isnan(none.lower));
+  EXPECT_TRUE(none.kept.empty());
+}
+
+TEST(AggregateRule, NamesRoundTrip) {
+  for (AggregateRule r : {AggregateRule::kMedian, AggregateRule::kMean, AggregateRule::kMinimum})
+    EXPECT_EQ(ParseAggregateRule(ToString(r)), r);
+  EXPECT_THROW(ParseAggregateRule("mode"), std::invalid_argument);
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ TEST(MeasureFrame, NoiseFreeUprightCylindersWithinOneMillimetre) {
       SCOPED_TRACE(::testing::Message() << "d " << d << " m at " << dist << " m");
       const FrameMeasurement m = Measure(Cylinder(d, dist, "d455-848x480"));
       ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
-      EXPECT_NEAR(m.sections[1].diameter_cm, 100.0 * d, 0.1);
+      EXPECT_NEAR(100.0 * m.breast_height().diameter_m(), 100.0 * d, 0.1);
       EXPECT_NEAR(m.lean_deg, 0.0, 0.2);
     }
   }
@@ -52,7 +52,7 @@ TEST(MeasureFrame, NoiseFreeUprightCylindersWithinOneMillimetre) {
 TEST(MeasureFrame, NoiseFreeCylinderSeenByAnIphone) {
   const FrameMeasurement m = Measure(Cylinder(0.25, 1.0, "iphone-lidar", true));
   ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
-  EXPECT_NEAR(m.sections[1].diameter_cm, 25.0, 0.1);
+  EXPECT_NEAR(100.0 * m.breast_height().diameter_m(), 25.0, 0.1);
   EXPECT_EQ(m.scan_axis, ScanAxis::kColumns);  // portrait: columns cross the stem
 }
 
@@ -71,8 +71,8 @@ TEST(MeasureFrame, PixelEdgesSteadyTheWidthUnderTimeOfFlightNoise) {
     const FrameMeasurement b = Measure(s, tangents_only, true);
     if (a.sections[1].status != MeasureStatus::kOk || b.sections[1].status != MeasureStatus::kOk)
       continue;
-    err_combined += std::abs(a.sections[1].diameter_cm - 30.0);
-    err_tangents += std::abs(b.sections[1].diameter_cm - 30.0);
+    err_combined += std::abs(100.0 * a.breast_height().diameter_m() - 30.0);
+    err_tangents += std::abs(100.0 * b.breast_height().diameter_m() - 30.0);
     ++n;
   }
   ASSERT_GE(n, 8);
@@ -96,10 +96,10 @@ TEST(MeasureFrame, CorrelatedDepthNoiseIsSeenInTheCircleResiduals) {
     if (smooth.sections[1].status != MeasureStatus::kOk ||
         white.sections[1].status != MeasureStatus::kOk)
       continue;
-    rho_smooth += smooth.sections[1].residual_correlation;
-    rho_white += white.sections[1].residual_correlation;
-    w_smooth += smooth.sections[1].tangent_weight;
-    w_white += white.sections[1].tangent_weight;
+    rho_smooth += smooth.breast_height().width.residual_correlation;
+    rho_white += white.breast_height().width.residual_correlation;
+    w_smooth += smooth.breast_height().width.tangent_weight;
+    w_white += white.breast_height().width.tangent_weight;
     ++n;
   }
   ASSERT_GE(n, 6);
@@ -119,14 +119,14 @@ TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
   EXPECT_NEAR(aligned.lean_deg, s.stems[0].lean_deg, 0.5);
   for (int h = 0; h < 3; ++h) {
     if (aligned.sections[h].status != MeasureStatus::kOk) continue;
-    EXPECT_NEAR(aligned.sections[h].diameter_cm, 30.0, 0.2) << "height " << h;
+    EXPECT_NEAR(100.0 * aligned.sections[h].diameter_m(), 30.0, 0.2) << "height " << h;
   }
   FrameParams raw;
-  raw.section.align_to_trunk = false;
+  raw.section.arc.align_to_trunk = false;
   const FrameMeasurement unrotated = Measure(s, raw);
-  ASSERT_NE(unrotated.sections[1].diameter_cm, 0.0);
+  ASSERT_NE(unrotated.breast_height().diameter_m(), 0.0);
   // Without the rotation the section is an ellipse and the chord model misreads it.
-  EXPECT_GT(std::abs(unrotated.sections[1].diameter_cm - 30.0), 1.0);
+  EXPECT_GT(std::abs(100.0 * unrotated.breast_height().diameter_m() - 30.0), 1.0);
 }
 
 TEST(MeasureFrame, RecoversGroundPlaneAndOrientation) {
@@ -196,7 +196,7 @@ TEST(MeasureFrame, HeightOutOfViewIsReportedNotInvented) {
   ASSERT_EQ(m.status, MeasureStatus::kOk);
   EXPECT_EQ(m.sections[0].status, MeasureStatus::kHeightOutOfView);
   EXPECT_EQ(m.sections[2].status, MeasureStatus::kHeightOutOfView);
-  EXPECT_EQ(m.sections[0].diameter_cm, 0.0);
+  EXPECT_EQ(m.sections[0].diameter_m(), 0.0);
 }
 
 TEST(MeasureFrame, EmptyFrameHasNoData) {
@@ -211,7 +211,7 @@ TEST(MeasureFrame, NoisyD455FrameIsCloseAndFlaggedOk) {
   s.stems[0].bark.amplitude_m = 0.002;
   const FrameMeasurement m = Measure(s, {}, true);
   ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
-  EXPECT_NEAR(m.sections[1].diameter_cm, 30.0, 1.0);
+  EXPECT_NEAR(100.0 * m.breast_height().diameter_m(), 30.0, 1.0);
   EXPECT_TRUE(m.sections[1].circle.converged);
   EXPECT_GT(m.sections[1].circle.arc_coverage_deg, 120.0);
 }
@@ -233,7 +233,8 @@ TEST(MeasureFrame, FarNoisyStemKeepsItsOrientation) {
   const FrameMeasurement m = Measure(s, {}, /*noisy=*/true);
   ASSERT_EQ(m.orientation.status, MeasureStatus::kOk) << ToString(m.orientation.status);
   EXPECT_LT(m.lean_deg, 5.0);  // upright stem; noise at 5 m allows a few degrees
-  if (m.status == MeasureStatus::kOk) EXPECT_NEAR(m.sections[1].diameter_cm, 45.0, 2.0);
+  ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
+  EXPECT_NEAR(100.0 * m.breast_height().diameter_m(), 45.0, 2.0);
 }
 
 }  // namespace

@@ -82,7 +82,8 @@ double HeightAtPixel(const synth::CaptureSynthesizer& synth,
 }
 
 TEST(MeasureFrame2d, UprightCylinderLevelCameraAtBreastHeight) {
-  // Seed 000's setup: a D455 streaming 1280 x 720, held level at breast height 2-3 m away.
+  // The ForSense paper's setup: a D455 streaming 1280 x 720, held level at breast height 2-3 m
+  // away.
   for (bool portrait : {true, false})
     for (double distance : {2.0, 2.5}) {
       synth::Scene scene = testing::UprightStem(0.30, distance, portrait);
@@ -170,7 +171,7 @@ TEST(MeasureFrame2d, SidewaysBowGivesTheAnalyticStraightness) {
 }
 
 TEST(MeasureFrame2d, BowTowardsTheCameraIsInvisibleTo2d) {
-  // The 2D centre line cannot see a displacement along the line of sight (seed 000's own
+  // The 2D centre line cannot see a displacement along the line of sight (the ForSense paper's own
   // stated limitation): a 5 cm bow towards the camera still reads as straight.
   synth::Scene scene = testing::UprightStem(0.30, 2.5, true);
   synth::SweepSpec bow;

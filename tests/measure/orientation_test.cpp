@@ -1,11 +1,11 @@
 #include "forsense3d/measure/orientation.hpp"
 
-#include "forsense3d/measure/ground_plane.hpp"
-#include "synthetic_frame.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "forsense3d/measure/ground_plane.hpp"
+#include "synthetic_frame.hpp"
 
 namespace forsense3d {
 namespace {
@@ -14,12 +14,13 @@ TEST(EstimateTrunkOrientation, FindsTheAxisOfALeaningStemAndBreastHeight) {
   synth::Scene s = testing::UprightStem(0.3, 2.0, true);
   s.stems[0].lean_deg = 15.0;
   s.stems[0].lean_azimuth_deg = 45.0;
-  const testing::LiftedFrame f = testing::Lift(s);
+  const testing::SyntheticLift f = testing::Lift(s);
   const testing::Segmented seg = testing::Segment(f);
   const GroundPlaneResult& plane = seg.plane;
   const TrunkSegmentation& t = seg.trunk;
-  const OrientationResult o = EstimateTrunkOrientation(f.cloud, t.mask, plane.plane, f.gravity,
-                                                       ChooseScanAxis(f.gravity));
+  const ScanAxis axis = ChooseScanAxis(f.gravity);
+  const OrientationResult o = EstimateTrunkOrientation(
+      f.cloud, TrunkRuns(f.cloud, t.mask.data, axis), plane.plane, f.gravity, axis);
   ASSERT_EQ(o.status, MeasureStatus::kOk);
   int used = 0;
   for (const StripeLine& sl : o.stripes) used += sl.used;
@@ -44,12 +45,14 @@ TEST(HeightAlongAxis, IsThePlaneDistanceOverTheAxisCosine) {
 }
 
 TEST(EstimateTrunkOrientation, NoTrunkNoOrientation) {
-  const testing::LiftedFrame f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
+  const testing::SyntheticLift f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
   const PixelMask empty(f.cloud.width_px, f.cloud.height_px);
   Plane p;
   p.normal_up = -f.gravity;
   p.offset_m = 1.4;
-  EXPECT_EQ(EstimateTrunkOrientation(f.cloud, empty, p, f.gravity, ScanAxis::kRows).status,
+  const std::vector<ScanRun> runs = TrunkRuns(f.cloud, empty.data, ScanAxis::kRows);
+  EXPECT_TRUE(runs.empty());
+  EXPECT_EQ(EstimateTrunkOrientation(f.cloud, runs, p, f.gravity, ScanAxis::kRows).status,
             MeasureStatus::kNoOrientation);
 }
 

@@ -1,9 +1,9 @@
 #include "forsense3d/measure/segmentation.hpp"
 
+#include <gtest/gtest.h>
+
 #include "forsense3d/measure/ground_plane.hpp"
 #include "synthetic_frame.hpp"
-
-#include <gtest/gtest.h>
 
 namespace forsense3d {
 namespace {
@@ -12,7 +12,10 @@ using synth::HitKind;
 
 // Fraction of the pixels the renderer labelled `kind` that are in `mask`, and of the mask's
 // pixels that carry that label.
-void Overlap(const PixelMask& mask, const synth::RenderedFrame& f, HitKind kind, double* recall,
+void Overlap(const PixelMask& mask,
+             const synth::RenderedFrame& f,
+             HitKind kind,
+             double* recall,
              double* precision) {
   int in_both = 0, labelled = 0, masked = 0;
   for (size_t i = 0; i < mask.data.size(); ++i) {
@@ -26,7 +29,7 @@ void Overlap(const PixelMask& mask, const synth::RenderedFrame& f, HitKind kind,
 }
 
 TEST(ClassifyNormals, StemIsTrunkLikeAndGroundIsGroundLike) {
-  const testing::LiftedFrame f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
+  const testing::SyntheticLift f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
   int trunk_on_stem = 0, stem = 0, ground_on_ground = 0, ground = 0;
   for (size_t i = 0; i < f.frame.exact.kind.size(); ++i) {
     if (!f.normals.normals_in_camera[i].allFinite()) continue;
@@ -48,7 +51,7 @@ TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {
     // Pitched down so that the stem's foot is in view and the ground is one region.
     synth::Scene scene = testing::UprightStem(0.3, 2.0, portrait);
     scene.camera.pitch_deg = -20.0;
-    const testing::LiftedFrame f = testing::Lift(scene);
+    const testing::SyntheticLift f = testing::Lift(scene);
     const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
     ASSERT_EQ(g.status, MeasureStatus::kOk);
     ASSERT_TRUE(g.seed.found);
@@ -61,8 +64,7 @@ TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {
       if (g.mask.data[i]) pts.push_back(f.cloud.points_in_camera[i]);
     const GroundPlaneResult plane = FitGroundPlane(pts, f.gravity);
     ASSERT_EQ(plane.status, MeasureStatus::kOk);
-    const TrunkSegmentation t =
-        SegmentTrunk(f.cloud, f.normals, f.classes, f.gravity, plane.plane);
+    const TrunkSegmentation t = SegmentTrunk(f.cloud, f.normals, f.classes, f.gravity, plane.plane);
     ASSERT_EQ(t.status, MeasureStatus::kOk);
     EXPECT_EQ(t.attempts, 1);
     EXPECT_GT(t.height_span_m, 1.5);
@@ -77,7 +79,7 @@ TEST(SegmentTrunk, SkipsABushInFrontOfTheStem) {
   // A bush 60 cm across, 1 m in front of the stem, low enough to leave breast height clear
   // but inside the central seed window.
   s.blobs.push_back({Eigen::Vector3d(0.0, -1.2, 1.15), 0.25});
-  const testing::LiftedFrame f = testing::Lift(s);
+  const testing::SyntheticLift f = testing::Lift(s);
   const TrunkSegmentation t = testing::Segment(f).trunk;
   ASSERT_EQ(t.status, MeasureStatus::kOk);
   double recall, precision;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "../test_util.hpp"
+#include "forsense3d/pipeline/results_io.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 
@@ -29,16 +30,16 @@ TEST(MeasureCapture, MeasuresTheBundledExampleAndSkipsACorruptFrame) {
   EXPECT_EQ(calls, 4);
   ASSERT_EQ(m.frames.size(), 4u);
   EXPECT_EQ(m.num_unreadable, 1);
-  EXPECT_EQ(m.frames[2].status, "unreadable_frame");
+  EXPECT_EQ(m.frames[2].status, MeasureStatus::kUnreadableFrame);
   EXPECT_NE(m.frames[2].detail.find("000002.png"), std::string::npos);
   ASSERT_EQ(m.trees.size(), 1u);
   const TreeRow& t = m.trees[0];
   EXPECT_EQ(t.n_frames, 3);
   EXPECT_EQ(t.n_frames_ok, 3);
-  EXPECT_EQ(t.quality, "good");
+  EXPECT_EQ(t.quality, TreeQuality::kGood);
   const CaptureTruth truth = ReadTruth(cap.truth_path);
-  EXPECT_NEAR(t.dbh.value, truth.trees[0].dbh_cm, 1.5);
-  EXPECT_NEAR(t.d270.value, truth.trees[0].d270_cm, 1.5);
+  EXPECT_NEAR(t.Get(Quantity::kDbh).value, truth.trees[0].dbh_cm, 1.5);
+  EXPECT_NEAR(t.Get(Quantity::kD270).value, truth.trees[0].d270_cm, 1.5);
 
   WriteMeasurement(tmp / "out", dir, m, {});
   const std::string frames = Slurp(tmp / "out/frames.csv");
@@ -56,7 +57,9 @@ TEST(MeasureCapture, MeasuresTheBundledExampleAndSkipsACorruptFrame) {
   const nlohmann::json j = nlohmann::json::parse(Slurp(tmp / "out/results.json"));
   EXPECT_EQ(j["frames"].size(), 4u);
   EXPECT_EQ(j["parameters"]["section"]["model"], "ray");
-  EXPECT_NEAR(j["trees"][0]["dbh_cm"]["value"].get<double>(), t.dbh.value, 1e-9);
+  EXPECT_NEAR(j["trees"][0]["dbh_cm"]["value"].get<double>(), t.Get(Quantity::kDbh).value, 1e-9);
+  EXPECT_EQ(j["software"]["name"], "forsense3d");
+  EXPECT_FALSE(j["software"]["commit"].get<std::string>().empty());
 }
 
 TEST(MeasureCapture, NonOkFramesNeverEnterTheTreeValue) {
@@ -67,9 +70,9 @@ TEST(MeasureCapture, NonOkFramesNeverEnterTheTreeValue) {
   const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"));
   ASSERT_EQ(m.trees.size(), 1u);
   EXPECT_EQ(m.trees[0].n_frames_ok, 0);
-  EXPECT_TRUE(std::isnan(m.trees[0].dbh.value));
-  EXPECT_EQ(m.trees[0].quality, "no_ok_frames");
-  EXPECT_EQ(m.frames[0].status, "too_close");
+  EXPECT_TRUE(std::isnan(m.trees[0].Get(Quantity::kDbh).value));
+  EXPECT_EQ(m.trees[0].quality, TreeQuality::kNoOkFrames);
+  EXPECT_EQ(m.frames[0].status, MeasureStatus::kTooClose);
 }
 
 TEST(MeasureCapture, BothMethodsSideBySideWithTheirOwnAggregation) {
@@ -85,26 +88,27 @@ TEST(MeasureCapture, BothMethodsSideBySideWithTheirOwnAggregation) {
   const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
   ASSERT_EQ(m.frames.size(), 10u);  // one row per frame and method
   ASSERT_EQ(m.trees.size(), 2u);
-  EXPECT_EQ(m.trees[0].method, "3d");
-  EXPECT_EQ(m.trees[1].method, "2d");
+  EXPECT_EQ(m.trees[0].method, Method::k3d);
+  EXPECT_EQ(m.trees[1].method, Method::k2d);
   const TreeRow& t2 = m.trees[1];
-  EXPECT_EQ(t2.diameter_rule, "mean");
-  EXPECT_EQ(t2.straightness_rule, "minimum");
+  EXPECT_EQ(t2.diameter_rule, AggregateRule::kMean);
+  EXPECT_EQ(t2.straightness_rule, AggregateRule::kMinimum);
   // The tree row is the IQR-filtered mean of the ok 2D frames and the minimum straightness.
   std::vector<double> dbh, straightness;
   for (const FrameRow& r : m.frames)
-    if (r.method == "2d" && r.status == "ok") {
-      dbh.push_back(r.dbh_cm);
+    if (r.method == Method::k2d && r.ok()) {
+      dbh.push_back(r.Value(Quantity::kDbh));
       straightness.push_back(r.straightness);
     }
   ASSERT_GE(dbh.size(), 3u);
   const Aggregate mean = AggregateIqr(dbh, AggregateRule::kMean);
-  EXPECT_DOUBLE_EQ(t2.dbh.value, mean.value);
-  EXPECT_EQ(t2.dbh.num_used + t2.dbh.num_dropped, static_cast<int>(dbh.size()));
+  EXPECT_DOUBLE_EQ(t2.Get(Quantity::kDbh).value, mean.value);
+  EXPECT_EQ(t2.Get(Quantity::kDbh).num_used + t2.Get(Quantity::kDbh).num_dropped,
+            static_cast<int>(dbh.size()));
   EXPECT_DOUBLE_EQ(t2.straightness.value,
                    AggregateIqr(straightness, AggregateRule::kMinimum).value);
   const CaptureTruth truth = ReadTruth(OpenCapture(tmp / "cap").truth_path);
-  EXPECT_NEAR(t2.dbh.value, truth.trees[0].dbh_cm, 2.0);
+  EXPECT_NEAR(t2.Get(Quantity::kDbh).value, truth.trees[0].dbh_cm, 2.0);
   EXPECT_GT(t2.straightness.value, 0.9);
   EXPECT_TRUE(std::isnan(m.trees[0].straightness.value));  // the point-cloud row has none yet
 
@@ -137,13 +141,26 @@ TEST(MeasureCapture, UsesColourImagesForGrabCutWhenAsked) {
   scene.render_rgb = true;
   scene.walk.num_frames = 1;
   synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  const Capture cap = OpenCapture(tmp / "cap");
   MeasureOptions options;
   options.frame.grabcut = true;
-  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
+  const CaptureMeasurement m = MeasureCapture(cap, options);
   ASSERT_EQ(m.frames.size(), 1u);
-  EXPECT_EQ(m.frames[0].status, "ok") << m.frames[0].detail;
+  EXPECT_EQ(m.frames[0].status, MeasureStatus::kOk) << m.frames[0].detail;
   EXPECT_TRUE(m.frames[0].detail.empty()) << m.frames[0].detail;
   EXPECT_NE(OptionsToJson(options).find("\"grabcut\""), std::string::npos);
+  // GrabCut ran on the colour image: it reshaped the trunk mask the frame was measured with.
+  const CaptureMeasurement plain = MeasureCapture(cap);
+  ASSERT_EQ(plain.frames.size(), 1u);
+  EXPECT_GT(plain.frames[0].trunk_pixels, 0);
+  EXPECT_NE(m.frames[0].trunk_pixels, plain.frames[0].trunk_pixels);
+  // Without colour images the option changes nothing.
+  synth::Scene grey = scene;
+  grey.render_rgb = false;
+  synth::WriteSyntheticCapture(grey, "", tmp / "grey", false);
+  const Capture grey_cap = OpenCapture(tmp / "grey");
+  EXPECT_EQ(MeasureCapture(grey_cap, options).frames[0].trunk_pixels,
+            MeasureCapture(grey_cap).frames[0].trunk_pixels);
 }
 
 }  // namespace

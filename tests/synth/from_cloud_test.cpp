@@ -130,8 +130,8 @@ TEST(WriteCloudCapture, ACylinderScanMeasuresAsTheCylinder) {
   const CaptureMeasurement m = MeasureCapture(cap, options);
   ASSERT_EQ(m.trees.size(), 2u);
   EXPECT_EQ(m.trees[0].n_frames_ok, 3);
-  EXPECT_NEAR(m.trees[0].dbh.value, 30.0, 1.0);  // 3d, with the D455's noise
-  EXPECT_NEAR(m.trees[1].dbh.value, 30.0, 2.0);  // 2d
+  EXPECT_NEAR(m.trees[0].Get(Quantity::kDbh).value, 30.0, 1.0);  // 3d, with the D455's noise
+  EXPECT_NEAR(m.trees[1].Get(Quantity::kDbh).value, 30.0, 2.0);  // 2d
 }
 
 }  // namespace

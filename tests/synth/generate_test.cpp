@@ -68,8 +68,8 @@ TEST(CaptureSynthesizer, WalkBySeesTheTreesInTurn) {
   const SyntheticFrame last = synth.RenderFrame(280);  // x = 12.0 m: near tree 3
   ASSERT_FALSE(first.truth.tree_ids.empty());
   ASSERT_FALSE(last.truth.tree_ids.empty());
-  EXPECT_EQ(first.truth.tree_ids.front(), 1);
-  EXPECT_EQ(last.truth.tree_ids.back(), 3);
+  EXPECT_EQ(first.truth.tree_ids.front(), "1");
+  EXPECT_EQ(last.truth.tree_ids.back(), "3");
   EXPECT_NEAR(last.timestamp_s - first.timestamp_s, 260.0 / 30.0, 1e-9);
   EXPECT_NEAR((last.pose.position_m - first.pose.position_m).x(), 1.5 * 260.0 / 30.0, 1e-9);
   // Hand wobble: the gravity seen by the camera changes from frame to frame.
@@ -102,7 +102,7 @@ TEST(WriteSyntheticCapture, WritesACaptureThatReadsBack) {
   EXPECT_NEAR(truth.trees[0].dbh_cm, synth.TreeTruths()[0].dbh_cm, 1e-3);
   ASSERT_EQ(truth.frames.size(), 2u);
   EXPECT_EQ(truth.frames[1].frame, "000001");
-  EXPECT_EQ(truth.frames[1].tree_ids, std::vector<int>{1});
+  EXPECT_EQ(truth.frames[1].tree_ids, std::vector<TreeId>{"1"});
   // The aim-mode camera stands distance_m from the axis at breast height.
   ASSERT_EQ(truth.frames[1].distances_m.size(), 1u);
   EXPECT_NEAR(truth.frames[1].distances_m[0], scene.camera.distance_m, 0.05);

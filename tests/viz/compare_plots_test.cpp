@@ -18,17 +18,18 @@ Comparison MakeComparison() {
   Comparison c;
   Random rng(42);
   for (int i = 0; i < 30; ++i)
-    for (const char* method : {"2d", "3d"})
-      for (const char* q : {"dbh_cm", "d270_cm", "straightness"}) {
+    for (Method method : {Method::k2d, Method::k3d})
+      for (Quantity q : {Quantity::kDbh, Quantity::kD270, Quantity::kStraightness}) {
         MatchedValue v;
         v.capture = "c" + std::to_string(i / 3);
         v.frame = std::to_string(i);
         v.method = method;
         v.quantity = q;
-        const bool s = std::string(q) == "straightness";
+        const bool s = q == Quantity::kStraightness;
+        const bool two_d = method == Method::k2d;
         v.truth = s ? rng.Uniform(0.8, 1.0) : rng.Uniform(15, 50);
-        v.estimate = v.truth + rng.Normal(0.0, s ? 0.02 : (method[0] == '2' ? 2.0 : 0.5));
-        if (i == 7 && method[0] == '2') v.estimate = NAN;  // a frame the 2D method missed
+        v.estimate = v.truth + rng.Normal(0.0, s ? 0.02 : (two_d ? 2.0 : 0.5));
+        if (i == 7 && two_d) v.estimate = NAN;  // a frame the 2D method missed
         v.distance_m = 1.0 + 4.0 * i / 30.0;
         v.tilt_deg = 25.0 * (i % 5) / 5.0;
         v.camera = "848x480";

@@ -42,13 +42,13 @@ class FramePictures : public ::testing::Test {
     scene_.noise.model = synth::NoiseSpec::Model::kSensorDefault;
     synth_ = std::make_unique<synth::CaptureSynthesizer>(scene_);
     frame_ = synth_->RenderFrame(0);
-    m3_ = MeasureFrame(frame_.depth, synth_->intrinsics(), frame_.gravity_in_camera);
+    lifted_ = LiftFrame(frame_.depth, synth_->intrinsics());
+    m3_ = MeasureFrame(lifted_, frame_.gravity_in_camera);
     Method2dParams p;
     p.max_gap_px = 8;
     m2_ = MeasureFrame2d(frame_.depth, synth_->intrinsics(), frame_.gravity_in_camera, p);
     view_.name = "000000";
-    view_.depth = &frame_.depth;
-    view_.intrinsics = synth_->intrinsics();
+    view_.lifted = &lifted_;
     view_.measurement_3d = &m3_;
     view_.depth_2d = &frame_.depth;
     view_.intrinsics_2d = synth_->intrinsics();
@@ -57,6 +57,7 @@ class FramePictures : public ::testing::Test {
   synth::Scene scene_;
   std::unique_ptr<synth::CaptureSynthesizer> synth_;
   synth::SyntheticFrame frame_;
+  LiftedFrame lifted_;
   FrameMeasurement m3_;
   Method2dResult m2_;
   FrameView view_;

@@ -1,5 +1,5 @@
 // arc_<height>.png: one section's arc before and after the rotation with the chord + LUT circle
-// and the circle fit (seed 001, Fig. 6), and the radial residuals (VTK charts, offscreen).
+// and the circle fit (Xiang et al. 2025, Fig. 6), and the radial residuals (VTK charts, offscreen).
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartMatrix.h>
@@ -89,13 +89,13 @@ bool WriteArcPng(const SectionResult& s,
                  const std::string& title,
                  const std::string& path,
                  const FramePicturesParams& params) {
-  if (s.arc_points_m.empty()) return false;
+  if (s.arc.points_in_section_m.empty()) return false;
   vtkNew<vtkContextView> view;
   view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
   view->GetRenderWindow()->SetOffScreenRendering(1);
-    // No interactor: offscreen there is nothing to interact with, and its X initialisation
-    // races with other windows' connections (a crash seen under parallel runs).
-    view->GetRenderWindow()->SetInteractor(nullptr);
+  // No interactor: offscreen there is nothing to interact with, and its X initialisation
+  // races with other windows' connections (a crash seen under parallel runs).
+  view->GetRenderWindow()->SetInteractor(nullptr);
   view->GetRenderWindow()->SetSize(params.chart_width_px, params.chart_height_px);
   vtkNew<vtkChartMatrix> matrix;
   matrix->SetSize(vtkVector2i(2, 1));
@@ -106,16 +106,18 @@ bool WriteArcPng(const SectionResult& s,
 
   // Left: centimetres in the section plane, camera at the origin, z towards the stem.
   std::vector<Eigen::Vector2d> raw, turned;
-  for (const Eigen::Vector2d& p : s.raw_arc_points_m) raw.emplace_back(100 * p.x(), 100 * p.y());
-  for (const Eigen::Vector2d& p : s.arc_points_m) turned.emplace_back(100 * p.x(), 100 * p.y());
+  for (const Eigen::Vector2d& p : s.arc.points_in_camera_m)
+    raw.emplace_back(100 * p.x(), 100 * p.y());
+  for (const Eigen::Vector2d& p : s.arc.points_in_section_m)
+    turned.emplace_back(100 * p.x(), 100 * p.y());
   char label[128];
   AddSeries(arc, vtkChart::POINTS, raw, "arc before rotation", kRaw, 2.0f);
   AddSeries(arc, vtkChart::POINTS, turned, "arc after rotation", kArc, 2.0f);
-  if (s.diameter_cm > 0.0 && s.centre_distance_m > 0.0) {
-    std::snprintf(label, sizeof(label), "chord+LUT %.1f cm", s.diameter_cm);
+  if (s.diameter_m() > 0.0 && s.centre_distance_m() > 0.0) {
+    std::snprintf(label, sizeof(label), "chord+LUT %.1f cm", 100.0 * s.diameter_m());
     AddSeries(arc,
               vtkChart::LINE,
-              Circle({0.0, s.centre_distance_m}, 0.005 * s.diameter_cm, 100),
+              Circle({0.0, s.centre_distance_m()}, 0.5 * s.diameter_m(), 100),
               label,
               kChord,
               2.0f);
@@ -136,8 +138,8 @@ bool WriteArcPng(const SectionResult& s,
       x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x());
       z0 = std::min(z0, p.y()), z1 = std::max(z1, p.y());
     }
-  const double r_cm = 0.5 * std::max(s.diameter_cm, 1.0);
-  z1 = std::max(z1, 100.0 * s.centre_distance_m + r_cm);
+  const double r_cm = 0.5 * std::max(100.0 * s.diameter_m(), 1.0);
+  z1 = std::max(z1, 100.0 * s.centre_distance_m() + r_cm);
   const double span = 1.15 * std::max(x1 - x0, z1 - z0);
   const double cx = 0.5 * (x0 + x1), cz = 0.5 * (z0 + z1);
   arc->GetAxis(vtkAxis::BOTTOM)->SetBehavior(vtkAxis::FIXED);
@@ -151,7 +153,7 @@ bool WriteArcPng(const SectionResult& s,
   if (s.circle.converged) {
     std::vector<Eigen::Vector2d> r;
     const double radius = 0.5 * s.circle.diameter_m;
-    for (const Eigen::Vector2d& p : s.arc_points_m) {
+    for (const Eigen::Vector2d& p : s.arc.points_in_section_m) {
       const Eigen::Vector2d d = p - s.circle.centre;
       r.emplace_back(std::atan2(d.x(), -d.y()) * 180.0 / M_PI, 1000.0 * (d.norm() - radius));
     }

@@ -25,6 +25,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "forsense3d/core/robust_stats.hpp"
+#include "forsense3d/pipeline/bins.hpp"
 #include "vtk_util.hpp"
 
 namespace forsense3d::viz {
@@ -36,8 +38,8 @@ const unsigned char kMethodColour[2][3] = {{230, 120, 20}, {30, 90, 200}};  // 2
 const unsigned char kGrey[3] = {90, 90, 90};
 const unsigned char kLight[3] = {170, 170, 170};
 
-const unsigned char* MethodColour(const std::string& method) {
-  return method == "2d" ? kMethodColour[0] : kMethodColour[1];
+const unsigned char* MethodColour(Method method) {
+  return method == Method::k2d ? kMethodColour[0] : kMethodColour[1];
 }
 
 vtkPlot* AddSeries(vtkChartXY* chart,
@@ -103,8 +105,11 @@ struct Chart {
   }
 };
 
-std::string FileTag(const std::string& q) {
-  return q == "d030_cm" ? "d030" : q == "dbh_cm" ? "dbh" : q == "d270_cm" ? "d270" : "straightness";
+std::string FileTag(Quantity q) {
+  return q == Quantity::kD030   ? "d030"
+         : q == Quantity::kDbh  ? "dbh"
+         : q == Quantity::kD270 ? "d270"
+                                : "straightness";
 }
 
 }  // namespace
@@ -124,14 +129,15 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot be created: " + ec.message());
   auto file = [&](const std::string& name) { return (std::filesystem::path(dir) / name).string(); };
-  std::set<std::string> methods;
+  std::set<Method> methods;
   for (const MatchedValue& v : c.frame_values) methods.insert(v.method);
 
-  for (const char* q : kComparedQuantities) {
-    const bool diameter = std::string(q) != "straightness";
+  for (Quantity q : kQuantities) {
+    const bool diameter = IsDiameter(q);
+    const std::string label = Label(q);
     const std::string unit = diameter ? " (cm)" : "";
     // Pairs per method.
-    std::map<std::string, Points> pairs;
+    std::map<Method, Points> pairs;
     double lo = 1e9, hi = -1e9;
     for (const MatchedValue& v : c.frame_values)
       if (v.quantity == q && std::isfinite(v.estimate) && std::isfinite(v.truth)) {
@@ -142,11 +148,10 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
     for (const auto& [m, p] : pairs) n += static_cast<int>(p.size());
     if (n == 0) continue;
 
-    // Estimate against truth, with 1:1 and +/-5% (seed 001, Fig. 8b).
+    // Estimate against truth, with 1:1 and +/-5% (Xiang et al. 2025, Fig. 8b).
     {
-      const std::string title = QuantityLabel(q) + ": estimate against truth, frame level";
-      Chart ch(
-          params, title, "true " + QuantityLabel(q) + unit, "estimated " + QuantityLabel(q) + unit);
+      const std::string title = label + ": estimate against truth, frame level";
+      Chart ch(params, title, "true " + label + unit, "estimated " + label + unit);
       const double pad = 0.08 * std::max(hi - lo, diameter ? 5.0 : 0.1);
       const double a = lo - pad, b = hi + pad;
       AddSeries(ch.chart, false, {{a, a}, {b, b}}, "1:1", kGrey, 2.0f);
@@ -155,8 +160,12 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
         AddSeries(ch.chart, false, {{a, 0.95 * a}, {b, 0.95 * b}}, "-5%", kLight, 1.5f, false);
       }
       for (const auto& [m, p] : pairs)
-        AddSeries(
-            ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
+        AddSeries(ch.chart,
+                  true,
+                  p,
+                  ToString(m) + (" (" + std::to_string(p.size()) + ")"),
+                  MethodColour(m),
+                  1.0f);
       // The estimates may run far off; keep the truth range readable, clip the rest.
       ch.Range(a, b, a - (b - a) * 0.25, b + (b - a) * 0.25);
       const std::string name = diameter ? "scatter_" + FileTag(q) + ".png" : "straightness.png";
@@ -165,10 +174,10 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
     }
     // Bland-Altman: difference against mean, with each method's bias and 1.96 SD limits.
     {
-      const std::string title = QuantityLabel(q) + ": Bland-Altman, frame level";
+      const std::string title = label + ": Bland-Altman, frame level";
       Chart ch(params, title, "mean of estimate and truth" + unit, "estimate - truth" + unit);
       double x0 = 1e9, x1 = -1e9;
-      std::map<std::string, Points> ba;
+      std::map<Method, Points> ba;
       for (const auto& [m, p] : pairs)
         for (const auto& [t, e] : p) {
           ba[m].emplace_back(0.5 * (t + e), e - t);
@@ -180,12 +189,16 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
         mean /= static_cast<double>(p.size());
         for (const auto& [_, d] : p) ss += (d - mean) * (d - mean);
         const double sd = p.size() > 1 ? std::sqrt(ss / static_cast<double>(p.size() - 1)) : 0.0;
-        char label[96];
+        char text[96];
         std::snprintf(
-            label, sizeof(label), "%s bias %+.2f, limits +/-%.2f", m.c_str(), mean, 1.96 * sd);
-        AddSeries(
-            ch.chart, true, p, m + " (" + std::to_string(p.size()) + ")", MethodColour(m), 1.0f);
-        AddSeries(ch.chart, false, {{x0, mean}, {x1, mean}}, label, MethodColour(m), 2.0f);
+            text, sizeof(text), "%s bias %+.2f, limits +/-%.2f", ToString(m), mean, 1.96 * sd);
+        AddSeries(ch.chart,
+                  true,
+                  p,
+                  ToString(m) + (" (" + std::to_string(p.size()) + ")"),
+                  MethodColour(m),
+                  1.0f);
+        AddSeries(ch.chart, false, {{x0, mean}, {x1, mean}}, text, MethodColour(m), 2.0f);
         AddSeries(ch.chart,
                   false,
                   {{x0, mean + 1.96 * sd}, {x1, mean + 1.96 * sd}},
@@ -205,9 +218,10 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
       out.plots.push_back({file("bland_altman_" + FileTag(q) + ".png"), title, n});
     }
     if (!diameter) continue;
-    // Error boxes per distance and per tilt bin, each method side by side (seed 001, Fig. 10).
+    // Error boxes per distance and per tilt bin, each method side by side (Xiang et al. 2025, Fig.
+    // 10).
     for (const char* group : {"distance", "tilt"}) {
-      std::map<std::string, std::map<std::string, std::vector<double>>> errors;  // bin, method
+      std::map<std::string, std::map<Method, std::vector<double>>> errors;  // bin, method
       for (const MatchedValue& v : c.frame_values)
         if (v.quantity == q && std::isfinite(v.estimate) && std::isfinite(v.truth))
           errors[std::string(group) == "distance" ? DistanceBin(v.distance_m) : TiltBin(v.tilt_deg)]
@@ -216,7 +230,7 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
       std::vector<std::string> bins;
       for (const auto& [b, _] : errors) bins.push_back(b);
       std::sort(bins.begin(), bins.end(), BinLess);
-      const std::string title = QuantityLabel(q) + ": error per " + group + " bin, frame level";
+      const std::string title = label + ": error per " + group + " bin, frame level";
       Chart ch(params,
                title,
                std::string(group) == "distance" ? "distance from the stem axis (m)"
@@ -224,11 +238,11 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
                "estimate - truth (cm)");
       int drawn = 0;
       double y0 = 0.0, y1 = 0.0;
-      std::set<std::string> in_legend;
+      std::set<Method> in_legend;
       const double width = 0.32 / std::max<size_t>(1, methods.size());
       for (size_t i = 0; i < bins.size(); ++i) {
         size_t j = 0;
-        for (const std::string& m : methods) {
+        for (Method m : methods) {
           const auto it = errors[bins[i]].find(m);
           const double x =
               static_cast<double>(i) +
@@ -238,8 +252,8 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
           if (it == errors[bins[i]].end() || it->second.empty()) continue;
           const std::vector<double>& e = it->second;
           drawn += static_cast<int>(e.size());
-          const Aggregate box = AggregateIqr(e, AggregateRule::kMedian, 1e300);  // drop nothing
-          const double q1 = box.q1, q2 = box.value, q3 = box.q3;
+          const Quartiles box = QuartilesOfFinite(e);
+          const double q1 = box.q1, q2 = box.median, q3 = box.q3;
           const double iqr = q3 - q1;
           double w_lo = q1, w_hi = q3;
           Points outliers;
@@ -255,7 +269,7 @@ ComparePlotsResult WriteComparePlots(const Comparison& c,
               ch.chart,
               false,
               {{x - width, q1}, {x + width, q1}, {x + width, q3}, {x - width, q3}, {x - width, q1}},
-              m,
+              ToString(m),
               col,
               2.0f,
               first);

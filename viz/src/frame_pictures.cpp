@@ -23,7 +23,7 @@ FramePicturesResult WriteFramePictures(const FrameView& view,
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot be created: " + ec.message());
   auto file = [&](const std::string& name) { return (std::filesystem::path(dir) / name).string(); };
-  if (view.measurement_3d && view.depth) {
+  if (view.measurement_3d && view.lifted) {
     WriteScene3dPng(view, file("scene_3d.png"), params, &out.anchors, &out.num_cloud_points);
     out.files.push_back(file("scene_3d.png"));
     for (size_t i = 0; i < 3; ++i) {
@@ -38,7 +38,7 @@ FramePicturesResult WriteFramePictures(const FrameView& view,
       else
         out.skipped.push_back(std::string(name) + ": no arc points (" + ToString(s.status) + ")");
     }
-    WriteMasksPng(*view.depth, *view.measurement_3d, file("masks.png"));
+    WriteMasksPng(view.lifted->depth, *view.measurement_3d, file("masks.png"));
     out.files.push_back(file("masks.png"));
   } else {
     out.skipped.push_back("scene_3d.png, arc_*.png, masks.png: no point-cloud measurement");

@@ -1,5 +1,6 @@
-// overlay_2d.png (seed 000, Fig. 6: stem edges, centre line, straight line, the row of largest
-// deviation) and masks.png (seed 001, Fig. 1e-f: trunk and ground masks, seeds), with OpenCV.
+// overlay_2d.png (the ForSense paper, Fig. 6: stem edges, centre line, straight line, the row of
+// largest deviation) and masks.png (Xiang et al. 2025, Fig. 1e-f: trunk and ground masks, seeds),
+// with OpenCV.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -74,10 +74,10 @@ void WriteScene3dPng(const FrameView& view,
                      const FramePicturesParams& params,
                      SceneAnchors* anchors,
                      int* num_points) {
-  if (!view.depth || !view.measurement_3d)
-    throw std::invalid_argument("WriteScene3dPng: needs the depth and the 3D measurement");
+  if (!view.lifted || !view.measurement_3d)
+    throw std::invalid_argument("WriteScene3dPng: needs the lifted frame and the 3D measurement");
   const FrameMeasurement& m = *view.measurement_3d;
-  const OrganisedCloud cloud = LiftToCloud(*view.depth, view.intrinsics);
+  const OrganisedCloud& cloud = view.lifted->cloud;
   const Eigen::Vector3d up = -m.gravity.down_in_camera.normalized();
   const std::vector<uint8_t>* trunk =
       m.trunk.mask.data.size() == cloud.points_in_camera.size() ? &m.trunk.mask.data : nullptr;
@@ -85,7 +85,7 @@ void WriteScene3dPng(const FrameView& view,
       m.ground_region.mask.data.size() == cloud.points_in_camera.size() ? &m.ground_region.mask.data
                                                                         : nullptr;
   // What to look at: the breast-height section centre, else the trunk's middle, else the view's.
-  const SectionResult& bh = m.sections[1];
+  const SectionResult& bh = m.breast_height();
   Eigen::Vector3d focus = bh.centre_in_camera;
   if (!(focus.z() > 0.0)) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -172,18 +172,18 @@ void WriteScene3dPng(const FrameView& view,
   // The breast-height band and the circles.
   for (size_t i = 0; i < m.sections.size(); ++i) {
     const SectionResult& s = m.sections[i];
-    if (!(s.centre_in_camera.z() > 0.0) || !(s.diameter_cm > 0.0)) continue;
+    if (!(s.centre_in_camera.z() > 0.0) || !(s.diameter_m() > 0.0)) continue;
     const Eigen::Vector3d a = s.axis_in_camera.normalized();
-    const double r = 0.005 * s.diameter_cm;
+    const double r = 0.5 * s.diameter_m();
     renderer->AddActor(detail::PolylineActor(
         detail::CirclePoints(s.centre_in_camera, a, r), true, kChordCircle, 3.0));
     // A circle fit that ran away (kilometres across, on an arc that is not one) is left out:
     // drawn, it would set the view's depth range and hide everything else.
     double x0 = HUGE_VAL, x1 = -HUGE_VAL, z0 = HUGE_VAL, z1 = -HUGE_VAL;
-    for (const Eigen::Vector2d& q : s.arc_points_m)
+    for (const Eigen::Vector2d& q : s.arc.points_in_section_m)
       x0 = std::min(x0, q.x()), x1 = std::max(x1, q.x()), z0 = std::min(z0, q.y()),
       z1 = std::max(z1, q.y());
-    const double extent_m = s.arc_points_m.empty() ? 0.0 : std::max(x1 - x0, z1 - z0);
+    const double extent_m = s.arc.points_in_section_m.empty() ? 0.0 : std::max(x1 - x0, z1 - z0);
     if (s.circle.converged && s.circle.diameter_m < 3.0 * extent_m + 0.1)
       renderer->AddActor(detail::PolylineActor(
           detail::CirclePoints(s.circle_centre_in_camera, a, 0.5 * s.circle.diameter_m),
@@ -193,7 +193,8 @@ void WriteScene3dPng(const FrameView& view,
     if (i == 1)
       for (double side : {-1.0, 1.0})
         renderer->AddActor(detail::PolylineActor(
-            detail::CirclePoints(s.centre_in_camera + side * s.band_half_height_m * a, a, r + 0.01),
+            detail::CirclePoints(
+                s.centre_in_camera + side * s.arc.band_half_height_m * a, a, r + 0.01),
             true,
             kBand,
             1.5));
@@ -212,7 +213,7 @@ void WriteScene3dPng(const FrameView& view,
                     sizeof(v),
                     "D%.1f %.1f cm (circle %.1f)   ",
                     s.height_m,
-                    s.diameter_cm,
+                    100.0 * s.diameter_m(),
                     100.0 * s.circle.diameter_m);
     else
       std::snprintf(v, sizeof(v), "D%.1f %s   ", s.height_m, ToString(s.status));

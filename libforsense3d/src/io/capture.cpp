@@ -13,7 +13,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "forsense3d/io/atomic_write.hpp"
+#include "io/image_codec.hpp"
+#include "io/json_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -254,15 +255,7 @@ Capture OpenCapture(const std::string& dir) {
   const std::string json_path = (fs::path(dir) / "capture.json").string();
   if (!fs::exists(json_path, ec))
     throw CaptureError(json_path, "missing: not a forsense3d capture folder");
-  bool ok = false;
-  const std::string text = ReadWholeFile(json_path, &ok);
-  if (!ok) throw CaptureError(json_path, "cannot be read");
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw CaptureError(json_path, std::string("not valid JSON: ") + e.what());
-  }
+  const json j = detail::ReadJsonFile(json_path);
   if (!j.is_object()) throw CaptureError(json_path, "must hold a JSON object");
   if (!j.contains("format") || !j["format"].is_string())
     throw CaptureError(json_path,
@@ -342,13 +335,7 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
   const std::string bytes = ReadWholeFile(file, &ok);
   if (!ok) throw CaptureError(file, "cannot be read");
   ValidateHeader(ParsePngHeader(bytes, file), capture.info.depth, file);
-  cv::Mat raw;
-  try {
-    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-    raw = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    raw = cv::Mat();
-  }
+  const cv::Mat raw = detail::DecodeImage(bytes, cv::IMREAD_UNCHANGED);
   if (raw.empty()) throw CaptureError(file, "unreadable PNG (corrupt image data)");
   if (raw.type() != CV_16UC1) throw CaptureError(file, "depth PNG must be 16-bit single-channel");
   const Intrinsics& k = capture.info.depth;
@@ -366,164 +353,21 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
 
 RgbImage ReadRgbFrame(const Capture& capture, size_t index) {
   const FrameInfo& f = capture.frames.at(index);
-  if (f.rgb_path.empty()) throw CaptureError(capture.root + "/rgb", "no colour image for frame " + f.name);
+  if (f.rgb_path.empty())
+    throw CaptureError(capture.root + "/rgb", "no colour image for frame " + f.name);
   bool ok = false;
   const std::string bytes = ReadWholeFile(f.rgb_path, &ok);
   if (!ok) throw CaptureError(f.rgb_path, "cannot be read");
-  cv::Mat img;
-  try {
-    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-    img = cv::imdecode(buf, cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-    img = cv::Mat();
-  }
+  const cv::Mat img = detail::DecodeImage(bytes, cv::IMREAD_COLOR);
   if (img.empty()) throw CaptureError(f.rgb_path, "unreadable colour image");
   if (capture.info.rgb &&
       (img.cols != capture.info.rgb->width_px || img.rows != capture.info.rgb->height_px))
-    throw CaptureError(f.rgb_path, "colour image is " + std::to_string(img.cols) + "x" +
-                                       std::to_string(img.rows) + " but capture.json says " +
-                                       std::to_string(capture.info.rgb->width_px) + "x" +
-                                       std::to_string(capture.info.rgb->height_px));
-  RgbImage out(img.cols, img.rows);
-  for (int v = 0; v < img.rows; ++v)
-    for (int u = 0; u < img.cols; ++u) {
-      const cv::Vec3b& bgr = img.at<cv::Vec3b>(v, u);
-      uint8_t* o = out.at(u, v);
-      o[0] = bgr[2];
-      o[1] = bgr[1];
-      o[2] = bgr[0];
-    }
-  return out;
-}
-
-// ---------------------------------------------------------------------------------------------
-
-namespace {
-
-json IntrinsicsJson(const Intrinsics& k) {
-  return json{{"width", k.width_px},
-              {"height", k.height_px},
-              {"fx", k.fx_px},
-              {"fy", k.fy_px},
-              {"cx", k.cx_px},
-              {"cy", k.cy_px}};
-}
-
-std::string FormatDouble(double v) {
-  std::ostringstream ss;
-  ss << std::setprecision(17) << v;
-  return ss.str();
-}
-
-}  // namespace
-
-struct CaptureWriter::Impl {
-  StagingDirectory staging;
-  CaptureInfo info;
-  std::vector<FrameToWrite> rows;  // depth pointers not kept: only names, times, gravity
-  std::vector<std::pair<std::string, std::string>> text_files;
-  Impl(std::string dir, CaptureInfo i, bool overwrite)
-      : staging(std::move(dir), overwrite), info(std::move(i)) {}
-};
-
-CaptureWriter::CaptureWriter(std::string dir, CaptureInfo info, bool overwrite) {
-  info.depth.Check();
-  if (!(info.depth_scale_m > 0.0) || !std::isfinite(info.depth_scale_m))
-    throw std::invalid_argument("CaptureWriter: depth_scale_m must be finite and positive");
-  impl_ = std::make_unique<Impl>(std::move(dir), std::move(info), overwrite);
-  std::error_code ec;
-  fs::create_directories(fs::path(impl_->staging.path()) / "depth", ec);
-  if (ec) throw std::runtime_error(impl_->staging.path() + ": cannot create depth folder");
-}
-
-CaptureWriter::~CaptureWriter() = default;
-
-void CaptureWriter::AddFrame(const FrameToWrite& frame) {
-  if (frame.name.empty() || frame.name.find('/') != std::string::npos)
-    throw std::invalid_argument("CaptureWriter: bad frame name \"" + frame.name + "\"");
-  const Intrinsics& k = impl_->info.depth;
-  if (!frame.depth || frame.depth->width_px != k.width_px || frame.depth->height_px != k.height_px)
-    throw std::invalid_argument("CaptureWriter: frame " + frame.name +
-                                " does not match the capture's depth size");
-  cv::Mat raw(k.height_px, k.width_px, CV_16UC1);
-  const double inv_scale = 1.0 / impl_->info.depth_scale_m;
-  for (int v = 0; v < k.height_px; ++v) {
-    uint16_t* row = raw.ptr<uint16_t>(v);
-    for (int u = 0; u < k.width_px; ++u) {
-      const double z = frame.depth->at(u, v);
-      const double q = std::round(z * inv_scale);
-      row[u] = (std::isfinite(q) && q > 0.0 && q <= 65535.0) ? static_cast<uint16_t>(q) : 0;
-    }
-  }
-  const std::string path =
-      (fs::path(impl_->staging.path()) / "depth" / (frame.name + ".png")).string();
-  if (!cv::imwrite(path, raw, {cv::IMWRITE_PNG_COMPRESSION, 3}))
-    throw std::runtime_error(path + ": cannot write PNG");
-  FrameToWrite row = frame;
-  row.depth = nullptr;
-  impl_->rows.push_back(std::move(row));
-}
-
-void CaptureWriter::AddRgbFrame(const std::string& name, const RgbImage& image) {
-  const auto& k = impl_->info.rgb;
-  if (!k || image.width_px != k->width_px || image.height_px != k->height_px)
-    throw std::invalid_argument("CaptureWriter: colour frame " + name +
-                                " does not match the capture's rgb intrinsics");
-  cv::Mat bgr(image.height_px, image.width_px, CV_8UC3);
-  for (int v = 0; v < image.height_px; ++v)
-    for (int u = 0; u < image.width_px; ++u) {
-      const uint8_t* p = image.at(u, v);
-      bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(p[2], p[1], p[0]);
-    }
-  const fs::path dir = fs::path(impl_->staging.path()) / "rgb";
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  const std::string path = (dir / (name + ".png")).string();
-  if (!cv::imwrite(path, bgr, {cv::IMWRITE_PNG_COMPRESSION, 3}))
-    throw std::runtime_error(path + ": cannot write PNG");
-}
-
-void CaptureWriter::AddTextFile(const std::string& relative_name, const std::string& text) {
-  if (relative_name.empty() || relative_name.find("..") != std::string::npos ||
-      relative_name.front() == '/')
-    throw std::invalid_argument("CaptureWriter: bad file name \"" + relative_name + "\"");
-  impl_->text_files.emplace_back(relative_name, text);
-}
-
-void CaptureWriter::Commit() {
-  const CaptureInfo& info = impl_->info;
-  json j;
-  j["format"] = kCaptureFormat;
-  j["sensor"] = info.sensor;
-  json depth = IntrinsicsJson(info.depth);
-  depth["depth_scale"] = info.depth_scale_m;
-  j["depth"] = depth;
-  if (info.rgb) j["rgb"] = IntrinsicsJson(*info.rgb);
-  if (info.gravity_in_camera) {
-    const Eigen::Vector3d& g = *info.gravity_in_camera;
-    j["gravity"] = {g.x(), g.y(), g.z()};
-  }
-  const fs::path root(impl_->staging.path());
-  WriteFileAtomic((root / "capture.json").string(), j.dump(2) + "\n");
-  bool any_row_data = false;
-  for (const auto& r : impl_->rows) any_row_data |= r.timestamp_s || r.gravity_in_camera;
-  if (any_row_data) {
-    std::ostringstream csv;
-    csv << "frame,timestamp_s,gravity_x,gravity_y,gravity_z\n";
-    for (const auto& r : impl_->rows) {
-      csv << r.name << ',' << (r.timestamp_s ? FormatDouble(*r.timestamp_s) : "");
-      if (r.gravity_in_camera) {
-        const Eigen::Vector3d& g = *r.gravity_in_camera;
-        csv << ',' << FormatDouble(g.x()) << ',' << FormatDouble(g.y()) << ','
-            << FormatDouble(g.z()) << '\n';
-      } else {
-        csv << ",,,\n";
-      }
-    }
-    WriteFileAtomic((root / "frames.csv").string(), csv.str());
-  }
-  for (const auto& [name, text] : impl_->text_files) WriteFileAtomic((root / name).string(), text);
-  impl_->staging.Commit();
+    throw CaptureError(f.rgb_path,
+                       "colour image is " + std::to_string(img.cols) + "x" +
+                           std::to_string(img.rows) + " but capture.json says " +
+                           std::to_string(capture.info.rgb->width_px) + "x" +
+                           std::to_string(capture.info.rgb->height_px));
+  return detail::RgbFromBgr(img);
 }
 
 }  // namespace forsense3d

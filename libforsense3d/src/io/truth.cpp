@@ -4,6 +4,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "forsense3d/io/capture.hpp"
@@ -13,7 +14,7 @@ using nlohmann::json;
 
 namespace forsense3d {
 
-const TreeTruth* CaptureTruth::FindTree(int tree_id) const {
+const TreeTruth* CaptureTruth::FindTree(const TreeId& tree_id) const {
   for (const TreeTruth& t : trees)
     if (t.tree_id == tree_id) return &t;
   return nullptr;
@@ -22,6 +23,15 @@ const TreeTruth* CaptureTruth::FindTree(int tree_id) const {
 namespace {
 
 json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json IdJson(const TreeId& id) { return IsNumericTreeId(id) ? json(std::stoi(id)) : json(id); }
+
+/// A tree id: an integer or a non-empty string; nullopt otherwise.
+std::optional<TreeId> IdOf(const json& v) {
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  if (v.is_string() && !v.get<std::string>().empty()) return v.get<std::string>();
+  return std::nullopt;
+}
 
 double NumberOrNan(const json& obj, const char* key, const std::string& path) {
   if (!obj.contains(key) || obj.at(key).is_null()) return std::numeric_limits<double>::quiet_NaN();
@@ -36,7 +46,7 @@ std::string TruthToJson(const CaptureTruth& truth) {
   j["generator"] = truth.generator;
   json trees = json::array();
   for (const TreeTruth& t : truth.trees) {
-    trees.push_back({{"tree_id", t.tree_id},
+    trees.push_back({{"tree_id", IdJson(t.tree_id)},
                      {"d030_cm", NumberOrNull(t.d030_cm)},
                      {"dbh_cm", NumberOrNull(t.dbh_cm)},
                      {"dbh_height_m", t.dbh_height_m},
@@ -48,7 +58,9 @@ std::string TruthToJson(const CaptureTruth& truth) {
   j["trees"] = trees;
   json frames = json::array();
   for (const FrameTruth& f : truth.frames) {
-    json jf = {{"frame", f.frame}, {"tree_ids", f.tree_ids}, {"stem_pixels", f.stem_pixels}};
+    json ids = json::array();
+    for (const TreeId& id : f.tree_ids) ids.push_back(IdJson(id));
+    json jf = {{"frame", f.frame}, {"tree_ids", ids}, {"stem_pixels", f.stem_pixels}};
     if (!f.distances_m.empty()) jf["distances_m"] = f.distances_m;
     if (std::isfinite(f.camera_height_m)) jf["camera_height_m"] = f.camera_height_m;
     frames.push_back(jf);
@@ -64,10 +76,11 @@ CaptureTruth ReadTruth(const std::string& path) {
   CaptureTruth truth;
   if (j.contains("generator") && j["generator"].is_string()) truth.generator = j["generator"];
   for (const json& t : j["trees"]) {
-    if (!t.is_object() || !t.contains("tree_id") || !t["tree_id"].is_number_integer())
-      throw CaptureError(path, "every tree needs an integer tree_id");
+    const std::string which = "tree " + std::to_string(truth.trees.size() + 1);
+    if (!t.is_object() || !t.contains("tree_id") || !IdOf(t["tree_id"]))
+      throw CaptureError(path, which + ": needs a tree_id (a number or a tag such as \"A-17\")");
     TreeTruth tt;
-    tt.tree_id = t["tree_id"].get<int>();
+    tt.tree_id = *IdOf(t["tree_id"]);
     tt.d030_cm = NumberOrNan(t, "d030_cm", path);
     tt.dbh_cm = NumberOrNan(t, "dbh_cm", path);
     tt.dbh_height_m = t.contains("dbh_height_m") && t["dbh_height_m"].is_number()
@@ -90,7 +103,7 @@ CaptureTruth ReadTruth(const std::string& path) {
       ft.frame = f["frame"].is_string() ? f["frame"].get<std::string>() : f["frame"].dump();
       if (f.contains("tree_ids") && f["tree_ids"].is_array())
         for (const json& id : f["tree_ids"])
-          if (id.is_number_integer()) ft.tree_ids.push_back(id.get<int>());
+          if (const std::optional<TreeId> tag = IdOf(id)) ft.tree_ids.push_back(*tag);
       if (f.contains("stem_pixels") && f["stem_pixels"].is_array())
         for (const json& n : f["stem_pixels"])
           if (n.is_number_integer()) ft.stem_pixels.push_back(n.get<int>());

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace forsense3d {
 
@@ -90,6 +91,22 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
     }
   }
   return out;
+}
+
+LiftedFrame LiftFrame(DepthImage depth,
+                      const Intrinsics& depth_k,
+                      const std::optional<Intrinsics>& upsample_to,
+                      const UpsampleParams& upsample) {
+  LiftedFrame f;
+  if (upsample_to) {
+    f.depth = UpsampleDepthBilinear(depth, depth_k, *upsample_to, upsample);
+    f.intrinsics = *upsample_to;
+  } else {
+    f.depth = std::move(depth);
+    f.intrinsics = depth_k;
+  }
+  f.cloud = LiftToCloud(f.depth, f.intrinsics);
+  return f;
 }
 
 }  // namespace forsense3d

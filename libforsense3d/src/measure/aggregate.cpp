@@ -3,38 +3,57 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+
+#include "forsense3d/core/robust_stats.hpp"
 
 namespace forsense3d {
-namespace {
 
-double Quantile(const std::vector<double>& sorted, double q) {
-  const double pos = q * static_cast<double>(sorted.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < sorted.size() ? sorted[i] * (1.0 - f) + sorted[i + 1] * f : sorted[i];
+const char* ToString(AggregateRule rule) {
+  switch (rule) {
+    case AggregateRule::kMedian:
+      return "median";
+    case AggregateRule::kMean:
+      return "mean";
+    case AggregateRule::kMinimum:
+      return "minimum";
+  }
+  return "median";
 }
 
-}  // namespace
+AggregateRule ParseAggregateRule(const std::string& name) {
+  for (AggregateRule r : {AggregateRule::kMedian, AggregateRule::kMean, AggregateRule::kMinimum})
+    if (name == ToString(r)) return r;
+  throw std::invalid_argument("unknown aggregation rule \"" + name +
+                              "\" (known: median, mean, minimum)");
+}
 
 Aggregate AggregateIqr(const std::vector<double>& values, AggregateRule rule, double k) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   Aggregate a;
-  a.value = std::numeric_limits<double>::quiet_NaN();
+  a.value = a.lower = a.upper = std::numeric_limits<double>::quiet_NaN();
+  a.kept.assign(values.size(), 0);
   std::vector<double> v;
   for (double x : values)
     if (std::isfinite(x)) v.push_back(x);
   a.num_input = static_cast<int>(v.size());
   if (v.empty()) return a;
   std::sort(v.begin(), v.end());
-  a.q1 = Quantile(v, 0.25);
-  a.q3 = Quantile(v, 0.75);
-  std::vector<double> used;
+  a.q1 = QuantileOfSorted(v, 0.25);
+  a.q3 = QuantileOfSorted(v, 0.75);
   if (v.size() < 4) {
-    used = v;
+    a.lower = -kInf;
+    a.upper = kInf;
   } else {
-    const double iqr = a.q3 - a.q1, lo = a.q1 - k * iqr, hi = a.q3 + k * iqr;
-    for (double x : v)
-      if (x >= lo && x <= hi) used.push_back(x);
+    const double iqr = a.q3 - a.q1;
+    a.lower = a.q1 - k * iqr;
+    a.upper = a.q3 + k * iqr;
   }
+  std::vector<double> used;
+  for (double x : v)
+    if (x >= a.lower && x <= a.upper) used.push_back(x);
+  for (size_t i = 0; i < values.size(); ++i)
+    a.kept[i] = std::isfinite(values[i]) && values[i] >= a.lower && values[i] <= a.upper;
   a.num_used = static_cast<int>(used.size());
   a.num_dropped = a.num_input - a.num_used;
   double mean = 0.0;
@@ -44,9 +63,15 @@ Aggregate AggregateIqr(const std::vector<double>& values, AggregateRule rule, do
   for (double x : used) ss += (x - mean) * (x - mean);
   a.spread = used.size() > 1 ? std::sqrt(ss / static_cast<double>(used.size() - 1)) : 0.0;
   switch (rule) {
-    case AggregateRule::kMean: a.value = mean; break;
-    case AggregateRule::kMinimum: a.value = used.front(); break;
-    case AggregateRule::kMedian: a.value = Quantile(used, 0.5); break;
+    case AggregateRule::kMean:
+      a.value = mean;
+      break;
+    case AggregateRule::kMinimum:
+      a.value = used.front();
+      break;
+    case AggregateRule::kMedian:
+      a.value = QuantileOfSorted(used, 0.5);
+      break;
   }
   return a;
 }

@@ -1,15 +1,15 @@
 #include "forsense3d/measure/chord.hpp"
 
-#include "forsense3d/io/atomic_write.hpp"
-
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <cmath>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
+
+#include "forsense3d/io/atomic_write.hpp"
 
 namespace forsense3d {
 namespace {
@@ -43,9 +43,7 @@ double HalfWidthTangent(double d, double p) {
 
 }  // namespace
 
-const char* ToString(ChordModel model) {
-  return model == ChordModel::kPaper ? "paper" : "ray";
-}
+const char* ToString(ChordModel model) { return model == ChordModel::kPaper ? "paper" : "ray"; }
 
 ChordModel ParseChordModel(const std::string& name) {
   if (name == "paper") return ChordModel::kPaper;
@@ -125,7 +123,7 @@ ChordLut ChordLut::Build(const ChordLutParams& params) {
 
   // Barycentric interpolation of d over the two triangles of each (d, p) sample cell, written
   // to the LUT nodes the triangle covers.
-  auto raster = [&](const double (&x)[3], const double (&y)[3], const double (&val)[3]) {
+  auto raster = [&](const double(&x)[3], const double(&y)[3], const double(&val)[3]) {
     const double x0 = std::min({x[0], x[1], x[2]}), x1 = std::max({x[0], x[1], x[2]});
     const double y0 = std::min({y[0], y[1], y[2]}), y1 = std::max({y[0], y[1], y[2]});
     const int i0 = std::max(0, static_cast<int>(std::ceil(x0 - 1e-9)));
@@ -182,8 +180,14 @@ void ChordLut::Save(const std::string& path) const {
   auto put = [&](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
   const int32_t model = static_cast<int32_t>(params_.model);
   const int32_t ints[4] = {params_.m1, params_.n1, params_.m2, params_.n2};
-  const double ranges[8] = {params_.d_min_cm, params_.d_max_cm, params_.p_min_cm,
-                            params_.p_max_cm, dt_min_, dt_max_, pt_min_, pt_max_};
+  const double ranges[8] = {params_.d_min_cm,
+                            params_.d_max_cm,
+                            params_.p_min_cm,
+                            params_.p_max_cm,
+                            dt_min_,
+                            dt_max_,
+                            pt_min_,
+                            pt_max_};
   put(&model, sizeof(model));
   put(ints, sizeof(ints));
   put(ranges, sizeof(ranges));
@@ -202,10 +206,9 @@ bool ChordLut::Load(const std::string& path, const ChordLutParams& params, Chord
   in.read(reinterpret_cast<char*>(ints), sizeof(ints));
   in.read(reinterpret_cast<char*>(ranges), sizeof(ranges));
   if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) return false;
-  if (model != static_cast<int32_t>(params.model) || ints[0] != params.m1 ||
-      ints[1] != params.n1 || ints[2] != params.m2 || ints[3] != params.n2 ||
-      ranges[0] != params.d_min_cm || ranges[1] != params.d_max_cm ||
-      ranges[2] != params.p_min_cm || ranges[3] != params.p_max_cm)
+  if (model != static_cast<int32_t>(params.model) || ints[0] != params.m1 || ints[1] != params.n1 ||
+      ints[2] != params.m2 || ints[3] != params.n2 || ranges[0] != params.d_min_cm ||
+      ranges[1] != params.d_max_cm || ranges[2] != params.p_min_cm || ranges[3] != params.p_max_cm)
     return false;
   for (int i = 4; i < 8; i += 2)
     if (!std::isfinite(ranges[i]) || !std::isfinite(ranges[i + 1]) || !(ranges[i + 1] > ranges[i]))
@@ -219,8 +222,7 @@ bool ChordLut::Load(const std::string& path, const ChordLutParams& params, Chord
   lut.table_.resize(static_cast<size_t>(params.m2) * params.n2);
   in.read(reinterpret_cast<char*>(lut.table_.data()),
           static_cast<std::streamsize>(lut.table_.size() * sizeof(float)));
-  if (in.gcount() != static_cast<std::streamsize>(lut.table_.size() * sizeof(float)))
-    return false;
+  if (in.gcount() != static_cast<std::streamsize>(lut.table_.size() * sizeof(float))) return false;
   *out = std::move(lut);
   return true;
 }
@@ -233,8 +235,7 @@ const ChordLut& ChordLut::Default(ChordModel model) {
     ChordLutParams p;
     p.model = model;
     const std::string& dir = CacheDir();
-    const std::string path =
-        dir.empty() ? "" : dir + "/chord-lut-" + ToString(model) + "-v1.bin";
+    const std::string path = dir.empty() ? "" : dir + "/chord-lut-" + ToString(model) + "-v1.bin";
     if (!path.empty() && Load(path, p, &luts[k])) return;
     luts[k] = Build(p);
     if (!path.empty()) {
@@ -263,6 +264,35 @@ ChordLutQuery ChordLut::Query(double d_tilde, double p_tilde) const {
   q.in_range = true;
   q.d_cm = (1 - fx) * (1 - fy) * v00 + (1 - fx) * fy * v01 + fx * (1 - fy) * v10 + fx * fy * v11;
   return q;
+}
+
+ChordSolution SolveChord(const std::vector<Eigen::Vector2d>& pts,
+                         const std::vector<uint8_t>* keep,
+                         double width_tan,
+                         ChordModel model) {
+  double sum = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (!keep || (*keep)[i]) {
+      sum += pts[i].y();
+      ++n;
+    }
+  // The LUT is tabulated in centimetres.
+  const double p_tilde_cm = 100.0 * sum / std::max(n, 1);           // Eq. (20)
+  const double l_tilde_cm = p_tilde_cm * width_tan;                 // Eq. (22)
+  const double d_tilde_cm = ChordDiameter(l_tilde_cm, p_tilde_cm);  // Eq. (23)
+  const ChordLutQuery q = ChordLut::Default(model).Query(d_tilde_cm, p_tilde_cm);
+  ChordSolution s;
+  s.in_range = q.in_range;
+  s.mean_chord_depth_m = p_tilde_cm / 100.0;
+  s.initial_diameter_m = d_tilde_cm / 100.0;
+  s.chord_depth_m = p_tilde_cm / 100.0 * (q.in_range ? q.d_cm / d_tilde_cm : 1.0);
+  if (q.in_range) {
+    s.diameter_m = q.d_cm / 100.0;
+    const double p_cm = p_tilde_cm * q.d_cm / d_tilde_cm;
+    s.centre_distance_m = CentreDistance(q.d_cm, p_cm) / 100.0;
+  }
+  return s;
 }
 
 }  // namespace forsense3d

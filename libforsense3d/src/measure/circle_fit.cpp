@@ -9,6 +9,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+
+#include "forsense3d/core/robust_stats.hpp"
 
 namespace forsense3d {
 
@@ -96,8 +99,7 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
     abs_res.push_back(std::abs(r));
   }
   out.rms_m = std::sqrt(ss / static_cast<double>(points.size()));
-  std::nth_element(abs_res.begin(), abs_res.begin() + abs_res.size() / 2, abs_res.end());
-  out.robust_sigma_m = 1.4826 * abs_res[abs_res.size() / 2];
+  out.robust_sigma_m = 1.4826 * UpperMedian(std::move(abs_res));
   out.arc_coverage_deg = ArcCoverageDeg(points, out.centre);
   if (out.converged) {
     // Covariance of (cx, cz, r) from the Cauchy-weighted Gauss-Newton normal matrix, scaled

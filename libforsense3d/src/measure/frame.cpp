@@ -26,9 +26,35 @@ double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
+/// Heights of the trunk pixels (NaN elsewhere): along the axis (Eq. 10) when aligned, else
+/// above the ground plane (Eq. 7).
+std::vector<float> TrunkHeights(const OrganisedCloud& cloud,
+                                const PixelMask& trunk,
+                                const Plane& ground,
+                                const Eigen::Vector3d& axis,
+                                bool along_axis) {
+  std::vector<float> heights(cloud.points_in_camera.size(),
+                             std::numeric_limits<float>::quiet_NaN());
+  for (size_t i = 0; i < heights.size(); ++i) {
+    if (!trunk.data[i] || !(cloud.points_in_camera[i].z() > 0.0f)) continue;
+    const Eigen::Vector3d p = cloud.points_in_camera[i].cast<double>();
+    heights[i] =
+        static_cast<float>(along_axis ? HeightAlongAxis(ground, axis, p) : ground.Height(p));
+  }
+  return heights;
+}
+
 }  // namespace
 
-FrameMeasurement MeasureFrame(const DepthImage& depth_in,
+LiftedFrame LiftFrameFor(const DepthImage& depth,
+                         const Intrinsics& depth_k,
+                         const FrameParams& params,
+                         const std::optional<Intrinsics>& rgb) {
+  return LiftFrame(
+      depth, depth_k, params.upsample_to_rgb && rgb ? rgb : std::nullopt, params.upsample);
+}
+
+FrameMeasurement MeasureFrame(const DepthImage& depth,
                               const Intrinsics& depth_k,
                               const std::optional<Eigen::Vector3d>& gravity_down,
                               const FrameParams& params,
@@ -36,27 +62,33 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in,
                               const RgbImage* rgb_image) {
   params.Check();
   const auto t0 = Clock::now();
+  const LiftedFrame lifted = LiftFrameFor(depth, depth_k, params, rgb);
+  const double lift_ms = Ms(t0, Clock::now());
+  FrameMeasurement m = MeasureFrame(lifted, gravity_down, params, rgb, rgb_image);
+  m.timings.lift_ms = lift_ms;
+  m.timings.total_ms += lift_ms;
+  return m;
+}
+
+FrameMeasurement MeasureFrame(const LiftedFrame& frame,
+                              const std::optional<Eigen::Vector3d>& gravity_down,
+                              const FrameParams& params,
+                              const std::optional<Intrinsics>& rgb,
+                              const RgbImage* rgb_image) {
+  params.Check();
+  const auto t1 = Clock::now();
   FrameMeasurement m;
   auto finish = [&](MeasureStatus s, std::string detail) {
     m.status = s;
     m.status_detail = std::move(detail);
-    m.timings.total_ms = Ms(t0, Clock::now());
+    m.timings.total_ms = Ms(t1, Clock::now());
     return m;
   };
-  // Section 2.1: lifting (optionally at the rgb resolution).
-  DepthImage upsampled;
-  const DepthImage* depth = &depth_in;
-  m.intrinsics = depth_k;
-  if (params.upsample_to_rgb && rgb) {
-    upsampled = UpsampleDepthBilinear(depth_in, depth_k, *rgb, params.upsample);
-    depth = &upsampled;
-    m.intrinsics = *rgb;
-  }
-  const OrganisedCloud cloud = LiftToCloud(*depth, m.intrinsics);
-  const auto t1 = Clock::now();
-  m.timings.lift_ms = Ms(t0, t1);
-  const int valid = depth->NumValid();
-  if (valid < params.min_valid_fraction * static_cast<double>(depth->depth_m.size()))
+  // Section 2.1: the lifted frame (optionally at the rgb resolution).
+  const OrganisedCloud& cloud = frame.cloud;
+  m.intrinsics = frame.intrinsics;
+  const int valid = frame.depth.NumValid();
+  if (valid < params.min_valid_fraction * static_cast<double>(frame.depth.depth_m.size()))
     return finish(MeasureStatus::kNoData, "the frame has almost no valid depth");
 
   // Section 2.2: normals (Eqs. 2-3), gravity, classes (Eqs. 4-5), ground region.
@@ -97,10 +129,10 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in,
                       ? "the middle of the view has no depth"
                       : "no trunk grows from the central window");
 
-  // Section 2.3: orientation (Eqs. 8-12).
-  const std::vector<ScanRun> runs = TrunkRuns(cloud, m.trunk.mask.data, m.scan_axis);
+  // Section 2.3: orientation (Eqs. 8-12) from the trunk's runs along the scan lines.
+  m.trunk_runs = TrunkRuns(cloud, m.trunk.mask.data, m.scan_axis);
   m.orientation = EstimateTrunkOrientation(
-      cloud, m.trunk.mask, m.ground.plane, g, m.scan_axis, params.orientation, &runs);
+      cloud, m.trunk_runs, m.ground.plane, g, m.scan_axis, params.orientation);
   const auto t6 = Clock::now();
   m.timings.orientation_ms = Ms(t5, t6);
   if (m.orientation.status == MeasureStatus::kStemCutByEdge)
@@ -111,32 +143,22 @@ FrameMeasurement MeasureFrame(const DepthImage& depth_in,
 
   // Section 2.4: heights along the axis (Eq. 10), rotation, and the three sections.
   const Eigen::Vector3d& o = m.orientation.axis_in_camera;
-  std::vector<float> heights(cloud.points_in_camera.size(),
-                             std::numeric_limits<float>::quiet_NaN());
-  for (size_t i = 0; i < heights.size(); ++i) {
-    if (!m.trunk.mask.data[i] || !(cloud.points_in_camera[i].z() > 0.0f)) continue;
-    const Eigen::Vector3d p = cloud.points_in_camera[i].cast<double>();
-    heights[i] =
-        static_cast<float>(params.section.align_to_trunk ? HeightAlongAxis(m.ground.plane, o, p)
-                                                         : m.ground.plane.Height(p));
-  }
+  const std::vector<float> heights =
+      TrunkHeights(cloud, m.trunk.mask, m.ground.plane, o, params.section.arc.align_to_trunk);
   SectionInput in;
   in.cloud = &cloud;
   in.trunk = &m.trunk.mask;
   in.heights_m = &heights;
+  in.runs = &m.trunk_runs;
   in.intrinsics = m.intrinsics;
   in.scan_axis = m.scan_axis;
   in.frame = StemFrame::FromAxis(o);
-  in.runs = &runs;
   for (size_t k = 0; k < params.section_heights_m.size(); ++k)
     m.sections[k] = MeasureSection(in, params.section_heights_m[k], params.section);
   m.timings.sections_ms = Ms(t6, Clock::now());
-  const SectionResult& dbh = m.sections[1];
-  m.distance_m = dbh.centre_distance_m;
-  return finish(dbh.status,
-                dbh.status == MeasureStatus::kOk
-                    ? ""
-                    : std::string("breast height: ") + ToString(dbh.status));
+  const SectionResult& dbh = m.breast_height();
+  m.distance_m = dbh.centre_distance_m();
+  return finish(dbh.status, dbh.ok() ? "" : std::string("breast height: ") + ToString(dbh.status));
 }
 
 }  // namespace forsense3d

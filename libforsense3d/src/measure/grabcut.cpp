@@ -1,11 +1,12 @@
 #include "forsense3d/measure/grabcut.hpp"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "forsense3d/core/robust_stats.hpp"
 
 namespace forsense3d {
 
@@ -15,17 +16,13 @@ void GrabCutParams::Check() const {
   if (band_px < 1) throw std::invalid_argument("GrabCutParams: band_px must be >= 1");
 }
 
-namespace {
+namespace {}  // namespace
 
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
-
-GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk, ScanAxis axis, const Intrinsics& dk,
-                                     const RgbImage& rgb, const Intrinsics& rk,
+GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk,
+                                     ScanAxis axis,
+                                     const Intrinsics& dk,
+                                     const RgbImage& rgb,
+                                     const Intrinsics& rk,
                                      const GrabCutParams& params) {
   params.Check();
   GrabCutResult out;
@@ -38,16 +35,16 @@ GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk, ScanAxis axis, cons
   // its usual width (the median run length).
   std::vector<double> widths, slopes, offsets;
   for (const ScanRun& r : runs) widths.push_back(r.length());
-  const double width = Median(widths);
+  const double width = UpperMedian(widths);
   const size_t step = std::max<size_t>(1, runs.size() / 40);
   for (size_t i = 0; i < runs.size(); i += step)
     for (size_t j = i + step; j < runs.size(); j += step)
       if (runs[j].line != runs[i].line)
         slopes.push_back(static_cast<double>(runs[j].centre() - runs[i].centre()) /
                          (runs[j].line - runs[i].line));
-  const double b = slopes.empty() ? 0.0 : Median(slopes);
+  const double b = slopes.empty() ? 0.0 : UpperMedian(slopes);
   for (const ScanRun& r : runs) offsets.push_back(r.centre() - b * r.line);
-  const double a = Median(offsets);
+  const double a = UpperMedian(offsets);
   // Depth-grid classes.
   enum : uint8_t { kOut = 0, kSure = 1, kProbable = 2, kLeak = 3 };
   cv::Mat cls = cv::Mat::zeros(trunk.height_px, trunk.width_px, CV_8UC1);
@@ -58,19 +55,22 @@ GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk, ScanAxis axis, cons
       grid.Pixel(r.line, s, &u, &v);
       if (!trunk.at(u, v)) continue;
       const double off = std::abs(s - c);
-      cls.at<uint8_t>(v, u) = off <= 0.25 * width ? kSure
+      cls.at<uint8_t>(v, u) = off <= 0.25 * width          ? kSure
                               : off <= 0.575 * width + 1.0 ? kProbable
                                                            : kLeak;
     }
   }
-  const cv::Mat mask(trunk.height_px, trunk.width_px, CV_8UC1,
-                     const_cast<uint8_t*>(trunk.data.data()));
+  const cv::Mat mask(
+      trunk.height_px, trunk.width_px, CV_8UC1, const_cast<uint8_t*>(trunk.data.data()));
   cv::Mat near;
-  cv::dilate(mask > 0, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)),
-             cv::Point(-1, -1), params.band_px);
+  cv::dilate(mask > 0,
+             near,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)),
+             cv::Point(-1, -1),
+             params.band_px);
   // The colour image, downscaled, labelled through the depth pixel each of its pixels sees.
-  const double scale = std::min(1.0, static_cast<double>(params.max_side_px) /
-                                         std::max(rgb.width_px, rgb.height_px));
+  const double scale = std::min(
+      1.0, static_cast<double>(params.max_side_px) / std::max(rgb.width_px, rgb.height_px));
   const int w = std::max(1, static_cast<int>(std::lround(rgb.width_px * scale)));
   const int h = std::max(1, static_cast<int>(std::lround(rgb.height_px * scale)));
   const cv::Mat full(rgb.height_px, rgb.width_px, CV_8UC3, const_cast<uint8_t*>(rgb.rgb.data()));
@@ -86,8 +86,8 @@ GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk, ScanAxis axis, cons
       uint8_t c = cv::GC_BGD;
       if (u >= 0 && v >= 0 && u < trunk.width_px && v < trunk.height_px) {
         const uint8_t k = cls.at<uint8_t>(v, u);
-        c = k == kSure       ? cv::GC_FGD
-            : k == kProbable ? cv::GC_PR_FGD
+        c = k == kSure                             ? cv::GC_FGD
+            : k == kProbable                       ? cv::GC_PR_FGD
             : k == kLeak || near.at<uint8_t>(v, u) ? cv::GC_PR_BGD
                                                    : cv::GC_BGD;
       }

@@ -45,8 +45,8 @@ struct Cutoff {
 };
 
 /// The run of kept pixels on `row` (within [c0, c1]) nearest to `centre`: the run containing it,
-/// else the one whose nearest pixel is closest, the right one on a tie (seed 000: "the segment
-/// closest to the middle pixel row was selected", read as the middle of the row).
+/// else the one whose nearest pixel is closest, the right one on a tie (the ForSense paper: "the
+/// segment closest to the middle pixel row was selected", read as the middle of the row).
 bool NearestRun(const UprightAccess& img,
                 const Cutoff& cut,
                 int row,
@@ -142,7 +142,8 @@ Row2d MeasureRow(const UprightAccess& img,
 
 double DiameterEq1(double a_m, double b_m) {
   if (!(b_m > 0.0) || !(a_m > b_m)) return kNan;
-  return 2.0 * std::sqrt(a_m * a_m * b_m * b_m / (a_m * a_m - b_m * b_m));  // Eq. 1, seed 000
+  return 2.0 *
+         std::sqrt(a_m * a_m * b_m * b_m / (a_m * a_m - b_m * b_m));  // Eq. 1 of the ForSense paper
 }
 
 UprightView UprightView::Choose(const std::optional<Eigen::Vector3d>& g, int w, int h) {
@@ -204,6 +205,108 @@ void Method2dParams::Check() const {
     throw std::invalid_argument("Method2dParams.min_straightness_rows must be in [0, 1]");
 }
 
+namespace {
+
+/// The rows of one frame the 2D method measures: the view, the crop and the depth cutoff.
+struct RowMeasurer {
+  const UprightAccess& img;
+  const UprightView& view;
+  const Intrinsics& k;
+  Cutoff cut;
+  int c0 = 0, c1 = 0, centre_col = 0;
+  const Method2dParams& p;
+  Row2d At(int row) const {
+    return MeasureRow(
+        img, view, k, cut, row, c0, c1, centre_col, p.min_run_px, p.max_gap_px, p.reject_cut_runs);
+  }
+};
+
+/// Camera-to-stem distance at breast height: the camera is aimed at the stem, so the depth
+/// around the image centre is the stem's (the median of the window, else the nearest depth on
+/// the middle row). NaN when the searched columns have none there.
+double CentreDepth(const UprightAccess& img, const Method2dResult& out, int w, int rows) {
+  const int c0 = out.crop_first_col, c1 = out.crop_last_col;
+  std::vector<float> window;
+  for (int r = std::max(0, out.middle_row - w); r <= std::min(rows - 1, out.middle_row + w); ++r)
+    for (int c = std::max(c0, out.centre_col - w); c <= std::min(c1, out.centre_col + w); ++c)
+      if (img.at(r, c) > 0.0f) window.push_back(img.at(r, c));
+  if (window.empty()) {
+    for (int d = 1; window.empty() && (out.centre_col - d >= c0 || out.centre_col + d <= c1); ++d)
+      for (int c : {out.centre_col - d, out.centre_col + d})
+        if (c >= c0 && c <= c1 && img.at(out.middle_row, c) > 0.0f) {
+          window.push_back(img.at(out.middle_row, c));
+          break;
+        }
+  }
+  if (window.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
+  return window[window.size() / 2];
+}
+
+/// Straightness (Eq. 2 of the ForSense paper): the centre line against the straight line
+/// between the midpoints of the 0.3 and 2.7 m rows; MD at the depth of its row's edges.
+void Straightness2d(const RowMeasurer& rows, const Method2dParams& p, Method2dResult* out) {
+  const Section2d &bottom = out->sections[0], &top = out->sections[2];
+  if (bottom.status != MeasureStatus::kOk || top.status != MeasureStatus::kOk) {
+    out->straightness_status = bottom.status != MeasureStatus::kOk ? bottom.status : top.status;
+    return;
+  }
+  const int r_a = std::min(bottom.row.row, top.row.row),
+            r_b = std::max(bottom.row.row, top.row.row);
+  const double m_a = r_a == bottom.row.row ? bottom.row.midpoint_col : top.row.midpoint_col;
+  const double m_b = r_b == bottom.row.row ? bottom.row.midpoint_col : top.row.midpoint_col;
+  double worst_px = -1.0;
+  Row2d worst;
+  for (int r = r_a; r <= r_b; ++r) {
+    const Row2d row = rows.At(r);
+    if (row.status != MeasureStatus::kOk) continue;
+    ++out->num_centre_rows;
+    out->centre_line.emplace_back(r, row.midpoint_col);
+    out->edge_rows.emplace_back(r, row.first_col, row.last_col);
+    const double line = r_b == r_a ? m_a : m_a + (m_b - m_a) * (r - r_a) / (r_b - r_a);
+    const double dev = std::abs(row.midpoint_col - line);
+    if (dev > worst_px) {
+      worst_px = dev;
+      worst = row;
+    }
+  }
+  if (out->num_centre_rows < p.min_straightness_rows * (r_b - r_a + 1) || worst_px < 0.0) {
+    out->straightness_status = MeasureStatus::kTooFewPoints;
+    return;
+  }
+  const double z = 0.5 * (worst.left_edge_in_camera.z() + worst.right_edge_in_camera.z());
+  out->md_m = worst_px * z / rows.view.HorizontalFocalPx(rows.k);
+  out->dmd_cm = worst.diameter_cm;
+  out->md_row = worst.row;
+  out->straightness = 1.0 - out->md_m / (0.01 * out->dmd_cm);  // Eq. 2 of the ForSense paper
+  out->straightness_status = MeasureStatus::kOk;
+}
+
+/// The frame's one-line explanation: why breast height is not ok, and the heights measured on
+/// runs that reach the edge of the searched columns.
+std::string Detail2d(const Method2dResult& out) {
+  const Section2d& dbh = out.sections[1];
+  std::string detail, cut_heights;
+  for (const Section2d& s : out.sections)
+    if (s.status == MeasureStatus::kOk && s.row.cut_by_crop) {
+      char h[16];
+      std::snprintf(h, sizeof(h), "%.1f m", s.height_m);
+      cut_heights += (cut_heights.empty() ? "" : ", ") + std::string(h);
+    }
+  if (dbh.status == MeasureStatus::kStemCutByEdge)
+    detail = "the stem run reaches the edge of the searched columns";
+  else if (dbh.status == MeasureStatus::kHeightOutOfView)
+    detail = "breast height is outside the image";
+  else if (dbh.status != MeasureStatus::kOk)
+    detail = "no usable stem run at breast height";
+  if (!cut_heights.empty())
+    detail += (detail.empty() ? "" : "; ") +
+              ("measured runs reaching the edge of the searched columns at " + cut_heights);
+  return detail;
+}
+
+}  // namespace
+
 Method2dResult MeasureFrame2d(const DepthImage& depth,
                               const Intrinsics& k,
                               const std::optional<Eigen::Vector3d>& gravity,
@@ -223,7 +326,6 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
   out.crop_last_col = out.crop_first_col + crop_px - 1;
   out.middle_row = rows / 2;
   out.centre_col = std::clamp(cols / 2, out.crop_first_col, out.crop_last_col);
-  const int c0 = out.crop_first_col, c1 = out.crop_last_col;
   auto finish = [&](MeasureStatus status, std::string detail) {
     out.status = status;
     out.status_detail = std::move(detail);
@@ -233,47 +335,21 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
   };
   for (size_t i = 0; i < 3; ++i) out.sections[i].height_m = p.heights_m[i];
 
-  // Camera-to-stem distance at breast height: the camera is aimed at the stem, so the depth
-  // around the image centre is the stem's.
-  std::vector<float> window;
-  const int w = p.centre_window_px;
-  for (int r = std::max(0, out.middle_row - w); r <= std::min(rows - 1, out.middle_row + w); ++r)
-    for (int c = std::max(c0, out.centre_col - w); c <= std::min(c1, out.centre_col + w); ++c)
-      if (img.at(r, c) > 0.0f) window.push_back(img.at(r, c));
-  if (window.empty()) {
-    for (int d = 1; window.empty() && (out.centre_col - d >= c0 || out.centre_col + d <= c1); ++d)
-      for (int c : {out.centre_col - d, out.centre_col + d})
-        if (c >= c0 && c <= c1 && img.at(out.middle_row, c) > 0.0f) {
-          window.push_back(img.at(out.middle_row, c));
-          break;
-        }
-  }
-  if (window.empty())
+  const double centre_depth = CentreDepth(img, out, p.centre_window_px, rows);
+  if (!std::isfinite(centre_depth))
     return finish(MeasureStatus::kNoTrunk, "no depth on the middle row of the searched columns");
-  std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
-  out.stem_distance_m = window[window.size() / 2];
-  // Dynamic depth cutoff: +/- 25% of the camera-to-stem distance (seed 000).
+  out.stem_distance_m = centre_depth;
+  // Dynamic depth cutoff: +/- 25% of the camera-to-stem distance (the ForSense paper).
   Cutoff cut;
   cut.near_m = static_cast<float>(out.stem_distance_m * (1.0 - p.depth_cutoff_fraction));
   cut.far_m = static_cast<float>(out.stem_distance_m * (1.0 + p.depth_cutoff_fraction));
   out.cutoff_near_m = cut.near_m;
   out.cutoff_far_m = cut.far_m;
+  const RowMeasurer measure{
+      img, view, k, cut, out.crop_first_col, out.crop_last_col, out.centre_col, p};
 
-  auto row_at = [&](int row) {
-    return MeasureRow(img,
-                      view,
-                      k,
-                      cut,
-                      row,
-                      c0,
-                      c1,
-                      out.centre_col,
-                      p.min_run_px,
-                      p.max_gap_px,
-                      p.reject_cut_runs);
-  };
   // The middle row is breast height; its mean stem depth gives metres per pixel row.
-  const Row2d middle = row_at(out.middle_row);
+  const Row2d middle = measure.At(out.middle_row);
   if (middle.status == MeasureStatus::kTooFewPoints && middle.first_col < 0)
     return finish(MeasureStatus::kNoTrunk, "no stem run on the middle row");
   if (middle.first_col < 0 || !(middle.mean_depth_m > 0.0))
@@ -289,64 +365,11 @@ Method2dResult MeasureFrame2d(const DepthImage& depth,
       s.status = MeasureStatus::kHeightOutOfView;
       continue;
     }
-    s.row = row == out.middle_row ? middle : row_at(row);
+    s.row = row == out.middle_row ? middle : measure.At(row);
     s.status = s.row.status;
   }
-
-  // Straightness (Eq. 2): the centre line against the straight line between the end midpoints.
-  const Section2d &bottom = out.sections[0], &top = out.sections[2];
-  if (bottom.status != MeasureStatus::kOk || top.status != MeasureStatus::kOk) {
-    out.straightness_status = bottom.status != MeasureStatus::kOk ? bottom.status : top.status;
-  } else {
-    const int r_a = std::min(bottom.row.row, top.row.row),
-              r_b = std::max(bottom.row.row, top.row.row);
-    const double m_a = r_a == bottom.row.row ? bottom.row.midpoint_col : top.row.midpoint_col;
-    const double m_b = r_b == bottom.row.row ? bottom.row.midpoint_col : top.row.midpoint_col;
-    double worst_px = -1.0;
-    Row2d worst;
-    for (int r = r_a; r <= r_b; ++r) {
-      const Row2d row = row_at(r);
-      if (row.status != MeasureStatus::kOk) continue;
-      ++out.num_centre_rows;
-      out.centre_line.emplace_back(r, row.midpoint_col);
-      out.edge_rows.emplace_back(r, row.first_col, row.last_col);
-      const double line = r_b == r_a ? m_a : m_a + (m_b - m_a) * (r - r_a) / (r_b - r_a);
-      const double dev = std::abs(row.midpoint_col - line);
-      if (dev > worst_px) {
-        worst_px = dev;
-        worst = row;
-      }
-    }
-    if (out.num_centre_rows < p.min_straightness_rows * (r_b - r_a + 1) || worst_px < 0.0) {
-      out.straightness_status = MeasureStatus::kTooFewPoints;
-    } else {
-      // Pixels to metres at the depth of that row's edges.
-      const double z = 0.5 * (worst.left_edge_in_camera.z() + worst.right_edge_in_camera.z());
-      out.md_m = worst_px * z / view.HorizontalFocalPx(k);
-      out.dmd_cm = worst.diameter_cm;
-      out.md_row = worst.row;
-      out.straightness = 1.0 - out.md_m / (0.01 * out.dmd_cm);  // Eq. 2, seed 000
-      out.straightness_status = MeasureStatus::kOk;
-    }
-  }
-  const Section2d& dbh = out.sections[1];
-  std::string detail, cut_heights;
-  for (const Section2d& s : out.sections)
-    if (s.status == MeasureStatus::kOk && s.row.cut_by_crop) {
-      char h[16];
-      std::snprintf(h, sizeof(h), "%.1f m", s.height_m);
-      cut_heights += (cut_heights.empty() ? "" : ", ") + std::string(h);
-    }
-  if (dbh.status == MeasureStatus::kStemCutByEdge)
-    detail = "the stem run reaches the edge of the searched columns";
-  else if (dbh.status == MeasureStatus::kHeightOutOfView)
-    detail = "breast height is outside the image";
-  else if (dbh.status != MeasureStatus::kOk)
-    detail = "no usable stem run at breast height";
-  if (!cut_heights.empty())
-    detail += (detail.empty() ? "" : "; ") +
-              ("measured runs reaching the edge of the searched columns at " + cut_heights);
-  return finish(dbh.status, detail);
+  Straightness2d(measure, p, &out);
+  return finish(out.sections[1].status, Detail2d(out));
 }
 
 }  // namespace forsense3d

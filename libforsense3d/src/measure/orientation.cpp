@@ -1,7 +1,6 @@
 #include "forsense3d/measure/orientation.hpp"
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -15,8 +14,7 @@ void OrientationParams::Check() const {
     throw std::invalid_argument("OrientationParams: min_points_per_stripe must be >= 2");
 }
 
-double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
-                       const Eigen::Vector3d& p) {
+double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis, const Eigen::Vector3d& p) {
   // Eq. (10): the distance from p back along o to the plane.
   return ground.Height(p) / ground.normal_up.dot(axis);
 }
@@ -24,8 +22,10 @@ double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis,
 namespace {
 
 // Least-squares 3D line (Eq. 8): centroid and principal direction.
-bool FitLineOnce(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point,
-                 Eigen::Vector3d* dir, double* rms) {
+bool FitLineOnce(const std::vector<Eigen::Vector3d>& pts,
+                 Eigen::Vector3d* point,
+                 Eigen::Vector3d* dir,
+                 double* rms) {
   if (pts.size() < 2) return false;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : pts) c += p;
@@ -41,7 +41,9 @@ bool FitLineOnce(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point
 
 // The least-squares line, refitted without the points more than 2.5 RMS from it (centre
 // pixels of runs that a twig, a hole or a mixed edge pixel moved).
-bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Eigen::Vector3d* dir,
+bool FitLine(const std::vector<Eigen::Vector3d>& pts,
+             Eigen::Vector3d* point,
+             Eigen::Vector3d* dir,
              double* rms) {
   if (!FitLineOnce(pts, point, dir, rms)) return false;
   for (int iter = 0; iter < 2; ++iter) {
@@ -60,7 +62,8 @@ bool FitLine(const std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d* point, Ei
 // points of h_1..h_5 is four times longer and so far steadier; it is used when its direction is
 // known to better than max_stripe_disagreement_deg / 3, and otherwise there is no orientation.
 bool WholeSpanLine(const std::vector<std::vector<Eigen::Vector3d>>& stripe_pts,
-                   const OrientationParams& params, const Eigen::Vector3d& up,
+                   const OrientationParams& params,
+                   const Eigen::Vector3d& up,
                    Eigen::Vector3d* dir) {
   std::vector<Eigen::Vector3d> all;
   for (const auto& s : stripe_pts) all.insert(all.end(), s.begin(), s.end());
@@ -75,27 +78,27 @@ bool WholeSpanLine(const std::vector<std::vector<Eigen::Vector3d>>& stripe_pts,
   return sigma < params.max_stripe_disagreement_deg / 3.0 * M_PI / 180.0;
 }
 
-}  // namespace
+/// The trunk's centre points (one per scan line, Eq. 8) sorted into the stripes by their height
+/// above the ground (Eq. 7).
+struct StripeCentres {
+  std::vector<std::vector<Eigen::Vector3d>> per_stripe;
+  std::vector<Eigen::Vector2i> pixels;
+  std::vector<Eigen::Vector3d> points;
+  int border_runs = 0;  ///< runs left out because they touch the image border
+};
 
-OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const PixelMask& trunk,
-                                           const Plane& ground, const Eigen::Vector3d& gravity_down,
-                                           ScanAxis axis, const OrientationParams& params,
-                                           const std::vector<ScanRun>* runs) {
-  params.Check();
-  OrientationResult out;
-  out.status = MeasureStatus::kNoOrientation;
+StripeCentres GatherStripeCentres(const OrganisedCloud& cloud,
+                                  const std::vector<ScanRun>& runs,
+                                  const Plane& ground,
+                                  ScanAxis axis,
+                                  const OrientationParams& params) {
   const ScanGrid grid{axis, cloud.width_px, cloud.height_px};
-  const Eigen::Vector3d up = -gravity_down.normalized();
-  std::vector<std::vector<Eigen::Vector3d>> stripe_pts(params.num_stripes);
-  std::vector<Eigen::Vector2i> all_px;
-  std::vector<Eigen::Vector3d> all_pts;
-  int border_runs = 0;
-  std::vector<ScanRun> own_runs;
-  if (!runs) own_runs = TrunkRuns(cloud, trunk.data, axis);
-  for (const ScanRun& run : runs ? *runs : own_runs) {
+  StripeCentres c;
+  c.per_stripe.resize(static_cast<size_t>(params.num_stripes));
+  for (const ScanRun& run : runs) {
     // A run cut by the image border has its centre off the stem's centre line.
     if (run.first == 0 || run.last == grid.line_length() - 1) {
-      ++border_runs;
+      ++c.border_runs;
       continue;
     }
     // The centre pixel of the run, or the valid pixel nearest to it.
@@ -114,71 +117,99 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
     if (u < 0) continue;
     const Eigen::Vector3d p = cloud.at(u, v).cast<double>();
     const double hh = ground.Height(p);  // Eq. (7)
-    const int k = static_cast<int>(std::ceil((hh - params.stripes_bottom_m) / params.stripe_height_m)) - 1;
+    const int k =
+        static_cast<int>(std::ceil((hh - params.stripes_bottom_m) / params.stripe_height_m)) - 1;
     if (k < 0 || k >= params.num_stripes) continue;
-    stripe_pts[k].push_back(p);
-    all_px.emplace_back(u, v);
-    all_pts.push_back(p);
+    c.per_stripe[static_cast<size_t>(k)].push_back(p);
+    c.pixels.emplace_back(u, v);
+    c.points.push_back(p);
   }
-  int used = 0;
-  for (int k = 0; k < params.num_stripes; ++k) {
-    StripeLine s;
-    s.bottom_m = params.stripes_bottom_m + k * params.stripe_height_m;
-    s.num_points = static_cast<int>(stripe_pts[k].size());
-    if (s.num_points >= params.min_points_per_stripe &&
-        FitLine(stripe_pts[k], &s.point_in_camera, &s.direction_in_camera, &s.rms_m)) {
-      if (s.direction_in_camera.dot(up) < 0.0) s.direction_in_camera = -s.direction_in_camera;
-      s.used = true;
-      ++used;
-    }
-    out.stripes.push_back(s);
-  }
-  // Eq. (9): the mean direction of the stripes. With three or more, only the largest group
-  // that agrees within max_stripe_disagreement_deg is kept (a stripe half hidden by a branch,
-  // a bush or the frame edge points elsewhere).
+  return c;
+}
+
+/// Eq. (9)'s stripes: with three or more, only the largest group that agrees within
+/// max_stripe_disagreement_deg stays used (a stripe half hidden by a branch, a bush or the
+/// frame edge points elsewhere). Returns true when no group agrees (two stripes that
+/// disagree, or no two of three or more), so that the whole span's line is needed.
+bool KeepAgreeingStripes(const OrientationParams& params,
+                         std::vector<StripeLine>* stripes,
+                         int* used) {
   const double cos_max = std::cos(params.max_stripe_disagreement_deg * M_PI / 180.0);
   bool whole_span = false;
-  if (used == 2) {
+  if (*used == 2) {
     // Two stripes that disagree: no way to tell which is right.
     const StripeLine* pair[2] = {nullptr, nullptr};
-    for (const StripeLine& s : out.stripes)
+    for (const StripeLine& s : *stripes)
       if (s.used) pair[pair[0] ? 1 : 0] = &s;
-    if (pair[0]->direction_in_camera.dot(pair[1]->direction_in_camera) < cos_max)
-      whole_span = true;
+    if (pair[0]->direction_in_camera.dot(pair[1]->direction_in_camera) < cos_max) whole_span = true;
   }
-  if (used >= 3) {
-    std::vector<int> agree(out.stripes.size(), 0);
+  if (*used >= 3) {
+    std::vector<StripeLine>& st = *stripes;
+    std::vector<int> agree(st.size(), 0);
     int best = 0;
-    for (size_t i = 0; i < out.stripes.size(); ++i) {
-      if (!out.stripes[i].used) continue;
-      for (const StripeLine& o : out.stripes)
-        agree[i] += o.used && out.stripes[i].direction_in_camera.dot(o.direction_in_camera) >= cos_max;
+    for (size_t i = 0; i < st.size(); ++i) {
+      if (!st[i].used) continue;
+      for (const StripeLine& o : st)
+        agree[i] += o.used && st[i].direction_in_camera.dot(o.direction_in_camera) >= cos_max;
       best = std::max(best, agree[i]);
     }
     if (best < 2) whole_span = true;  // no two stripes agree
     // On a tie (two pairs), the group of the straightest stripe (smallest RMS about its line)
     // wins.
     int anchor = -1;
-    for (size_t i = 0; i < out.stripes.size(); ++i)
-      if (out.stripes[i].used && agree[i] == best &&
-          (anchor < 0 || out.stripes[i].rms_m < out.stripes[static_cast<size_t>(anchor)].rms_m))
+    for (size_t i = 0; i < st.size(); ++i)
+      if (st[i].used && agree[i] == best &&
+          (anchor < 0 || st[i].rms_m < st[static_cast<size_t>(anchor)].rms_m))
         anchor = static_cast<int>(i);
-    const Eigen::Vector3d ref = out.stripes[static_cast<size_t>(anchor)].direction_in_camera;
-    for (size_t i = 0; i < out.stripes.size(); ++i)
-      if (out.stripes[i].used && (agree[i] < best || out.stripes[i].direction_in_camera.dot(ref) < cos_max)) {
-        out.stripes[i].used = false;
-        --used;
+    const Eigen::Vector3d ref = st[static_cast<size_t>(anchor)].direction_in_camera;
+    for (size_t i = 0; i < st.size(); ++i)
+      if (st[i].used && (agree[i] < best || st[i].direction_in_camera.dot(ref) < cos_max)) {
+        st[i].used = false;
+        --*used;
       }
   }
+  return whole_span;
+}
+
+}  // namespace
+
+OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
+                                           const std::vector<ScanRun>& runs,
+                                           const Plane& ground,
+                                           const Eigen::Vector3d& gravity_down,
+                                           ScanAxis axis,
+                                           const OrientationParams& params) {
+  params.Check();
+  OrientationResult out;
+  out.status = MeasureStatus::kNoOrientation;
+  const Eigen::Vector3d up = -gravity_down.normalized();
+  // Eq. (8): the centre points, and a line through each stripe's.
+  const StripeCentres c = GatherStripeCentres(cloud, runs, ground, axis, params);
+  int used = 0;
+  for (int k = 0; k < params.num_stripes; ++k) {
+    const std::vector<Eigen::Vector3d>& pts = c.per_stripe[static_cast<size_t>(k)];
+    StripeLine s;
+    s.bottom_m = params.stripes_bottom_m + k * params.stripe_height_m;
+    s.num_points = static_cast<int>(pts.size());
+    if (s.num_points >= params.min_points_per_stripe &&
+        FitLine(pts, &s.point_in_camera, &s.direction_in_camera, &s.rms_m)) {
+      if (s.direction_in_camera.dot(up) < 0.0) s.direction_in_camera = -s.direction_in_camera;
+      s.used = true;
+      ++used;
+    }
+    out.stripes.push_back(s);
+  }
+  // Eq. (9): the mean direction of the stripes that agree.
+  const bool whole_span = KeepAgreeingStripes(params, &out.stripes, &used);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const StripeLine& s : out.stripes)
     if (s.used) sum += s.direction_in_camera;
-  out.centre_points_in_camera = all_pts;
-  out.centre_pixels = all_px;
-  out.num_border_runs = border_runs;
+  out.centre_points_in_camera = c.points;
+  out.centre_pixels = c.pixels;
+  out.num_border_runs = c.border_runs;
   if (used == 0 || !(sum.norm() > 0.0)) {
     // Every scan line across the stem reached the image border: it is cut by the frame.
-    if (border_runs > 0 && all_pts.size() < static_cast<size_t>(params.min_points_per_stripe))
+    if (c.border_runs > 0 && c.points.size() < static_cast<size_t>(params.min_points_per_stripe))
       out.status = MeasureStatus::kStemCutByEdge;
     return out;
   }
@@ -186,19 +217,19 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud, const Pi
   if (whole_span) {
     out.used_whole_span = true;
     for (StripeLine& s : out.stripes) s.used = false;
-    if (!WholeSpanLine(stripe_pts, params, up, &out.axis_in_camera)) return out;
+    if (!WholeSpanLine(c.per_stripe, params, up, &out.axis_in_camera)) return out;
   }
   out.lean_deg = std::acos(std::clamp(out.axis_in_camera.dot(up), -1.0, 1.0)) * 180.0 / M_PI;
   if (out.lean_deg > params.max_lean_deg) return out;
   // Eqs. (10)-(12): the centre point whose height along o is closest to breast height.
   double best = 1e30;
-  for (size_t i = 0; i < all_pts.size(); ++i) {
-    const double dh =
-        std::abs(HeightAlongAxis(ground, out.axis_in_camera, all_pts[i]) - params.breast_height_m);
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    const double dh = std::abs(HeightAlongAxis(ground, out.axis_in_camera, c.points[i]) -
+                               params.breast_height_m);
     if (dh < best) {
       best = dh;
-      out.c0_in_camera = all_pts[i];
-      out.c0_px = all_px[i];
+      out.c0_in_camera = c.points[i];
+      out.c0_px = c.pixels[i];
     }
   }
   out.status = MeasureStatus::kOk;

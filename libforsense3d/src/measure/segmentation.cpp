@@ -1,7 +1,6 @@
 #include "forsense3d/measure/segmentation.hpp"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -24,19 +23,17 @@ void SegmentationParams::Check() const {
     throw std::invalid_argument("SegmentationParams: attempts and pixel counts must be >= 1");
 }
 
-int PixelMask::Count() const {
-  int n = 0;
-  for (uint8_t b : data) n += b != 0;
-  return n;
-}
-
 namespace {
 
 // Breadth-first growth over the 4-neighbours `stride` pixels away that pass `accept` and are
 // depth-continuous (the allowed step grows with the stride).
 template <typename Accept>
-PixelMask Grow(const OrganisedCloud& cloud, int su, int sv, const SegmentationParams& p,
-               Accept&& accept, int stride = 1) {
+PixelMask Grow(const OrganisedCloud& cloud,
+               int su,
+               int sv,
+               const SegmentationParams& p,
+               Accept&& accept,
+               int stride = 1) {
   const int w = cloud.width_px, h = cloud.height_px;
   PixelMask mask(w, h);
   std::vector<int> queue;
@@ -48,8 +45,7 @@ PixelMask Grow(const OrganisedCloud& cloud, int su, int sv, const SegmentationPa
     const int i = queue[head];
     const int u = i % w, v = i / w;
     const float z = cloud.points_in_camera[i].z();
-    const float step =
-        static_cast<float>(s * std::max(p.depth_step_abs_m, p.depth_step_rel * z));
+    const float step = static_cast<float>(s * std::max(p.depth_step_abs_m, p.depth_step_rel * z));
     const int nu[4] = {u + s, u - s, u, u}, nv[4] = {v, v, v + s, v - s};
     for (int k = 0; k < 4; ++k) {
       if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
@@ -72,8 +68,8 @@ float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
 
 // Flood fill of the pixels without depth that touch the window [u0, u1] x [v0, v1]; true when
 // it reaches the image border that gravity points to.
-bool EmptyRegionReachesGroundSide(const OrganisedCloud& cloud, const Eigen::Vector3d& g, int u0,
-                                  int v0, int u1, int v1) {
+bool EmptyRegionReachesGroundSide(
+    const OrganisedCloud& cloud, const Eigen::Vector3d& g, int u0, int v0, int u1, int v1) {
   const int w = cloud.width_px, h = cloud.height_px;
   const bool rows = std::abs(g.y()) >= std::abs(g.x());
   const bool positive = rows ? g.y() > 0.0 : g.x() > 0.0;
@@ -102,7 +98,8 @@ bool EmptyRegionReachesGroundSide(const OrganisedCloud& cloud, const Eigen::Vect
 
 }  // namespace
 
-NormalClasses ClassifyNormals(const NormalImage& normals, const Eigen::Vector3d& gravity_down,
+NormalClasses ClassifyNormals(const NormalImage& normals,
+                              const Eigen::Vector3d& gravity_down,
                               const SegmentationParams& p) {
   p.Check();
   NormalClasses c{PixelMask(normals.width_px, normals.height_px),
@@ -111,20 +108,23 @@ NormalClasses ClassifyNormals(const NormalImage& normals, const Eigen::Vector3d&
   for (size_t i = 0; i < normals.normals_in_camera.size(); ++i) {
     const float d = AbsDot(normals, i, g);
     if (d < 0.0f) continue;
-    c.trunk.data[i] = d < p.eps_trunk;           // Eq. (4)
-    c.ground.data[i] = d > 1.0 - p.eps_ground;   // Eq. (5)
+    c.trunk.data[i] = d < p.eps_trunk;          // Eq. (4)
+    c.ground.data[i] = d > 1.0 - p.eps_ground;  // Eq. (5)
   }
   return c;
 }
 
-GroundSegmentation SegmentGround(const OrganisedCloud& cloud, const NormalImage& normals,
-                                 const NormalClasses& classes, const Eigen::Vector3d& gravity_down,
+GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
+                                 const NormalImage& normals,
+                                 const NormalClasses& classes,
+                                 const Eigen::Vector3d& gravity_down,
                                  const SegmentationParams& p) {
   p.Check();
   GroundSegmentation out;
   out.status = MeasureStatus::kNoGround;
   out.mask = PixelMask(cloud.width_px, cloud.height_px);
-  // Seed: the ground pixel whose depth is closest to the mean ground depth (seed 001, 2.2).
+  // Seed: the ground pixel whose depth is closest to the mean ground depth (Xiang et al.
+  // 2025, 2.2).
   double sum = 0.0;
   int n = 0;
   for (size_t i = 0; i < classes.ground.data.size(); ++i)
@@ -144,15 +144,20 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud, const NormalImage&
         best = i;
       }
     }
-  out.seed = {true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
+  out.seed = {
+      true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
   const float grow = static_cast<float>(1.0 - p.ground_grow_eps);
   // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
   // then fill each grown node's cell with its valid ground-like pixels.
   const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
   const PixelMask nodes = Grow(
-      cloud, out.seed.u_px, out.seed.v_px, p,
-      [&](int, int, int j) { return AbsDot(normals, static_cast<size_t>(j), g) > grow; }, stride);
+      cloud,
+      out.seed.u_px,
+      out.seed.v_px,
+      p,
+      [&](int, int, int j) { return AbsDot(normals, static_cast<size_t>(j), g) > grow; },
+      stride);
   const int w = cloud.width_px, h = cloud.height_px;
   for (int v = out.seed.v_px % stride; v < h; v += stride)
     for (int u = out.seed.u_px % stride; u < w; u += stride) {
@@ -167,15 +172,18 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud, const NormalImage&
   return out;
 }
 
-TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& normals,
-                               const NormalClasses& classes, const Eigen::Vector3d& gravity_down,
-                               const Plane& ground, const SegmentationParams& p) {
+TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud,
+                               const NormalImage& normals,
+                               const NormalClasses& classes,
+                               const Eigen::Vector3d& gravity_down,
+                               const Plane& ground,
+                               const SegmentationParams& p) {
   p.Check();
   const int w = cloud.width_px, h = cloud.height_px;
   TrunkSegmentation out;
   out.status = MeasureStatus::kNoTrunk;
   out.mask = PixelMask(w, h);
-  // Central window of M_t pixels, scaled from 500 px at 1440 px (seed 001).
+  // Central window of M_t pixels, scaled from 500 px at 1440 px (Xiang et al. 2025).
   const int m = std::max(3, static_cast<int>(std::lround(p.seed_window_fraction * std::min(w, h))));
   const int u0 = std::max(0, w / 2 - m / 2), u1 = std::min(w - 1, u0 + m - 1);
   const int v0 = std::max(0, h / 2 - m / 2), v1 = std::min(h - 1, v0 + m - 1);
@@ -195,8 +203,8 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud, const NormalImage& n
     // No depth in the middle of the view. If that empty region reaches the image border on
     // the ground side, something too close for the sensor blocks the view all the way down:
     // sky or open space ends at the horizon, above the ground that is in view.
-    if (out.centre_valid_fraction < 0.3 && EmptyRegionReachesGroundSide(cloud, gravity_down,
-                                                                        u0, v0, u1, v1))
+    if (out.centre_valid_fraction < 0.3 &&
+        EmptyRegionReachesGroundSide(cloud, gravity_down, u0, v0, u1, v1))
       out.status = MeasureStatus::kTooClose;
     return out;
   }

@@ -52,12 +52,15 @@ struct RgbImage {
 
   RgbImage() = default;
   RgbImage(int w, int h) : width_px(w), height_px(h), rgb(static_cast<size_t>(w) * h * 3, 0) {}
-  const uint8_t* at(int u, int v) const { return &rgb[(static_cast<size_t>(v) * width_px + u) * 3]; }
+  const uint8_t* at(int u, int v) const {
+    return &rgb[(static_cast<size_t>(v) * width_px + u) * 3];
+  }
   uint8_t* at(int u, int v) { return &rgb[(static_cast<size_t>(v) * width_px + u) * 3]; }
   bool empty() const { return rgb.empty(); }
 };
 
-/// Camera-frame point of pixel (u, v) at z-depth z (pinhole model; seed 001, Eq. 1 inverted).
+/// Camera-frame point of pixel (u, v) at z-depth z (pinhole model; Eq. 1 of
+/// Xiang et al. 2025, inverted).
 inline Eigen::Vector3d Deproject(const Intrinsics& k, double u_px, double v_px, double z_m) {
   return {(u_px - k.cx_px) * z_m / k.fx_px, (v_px - k.cy_px) * z_m / k.fy_px, z_m};
 }

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "forsense3d/core/tree_id.hpp"
+
 namespace forsense3d {
 
 /// Reference values of one tree. A value the file does not give is NaN.
@@ -12,7 +14,7 @@ namespace forsense3d {
 /// along the axis from the ground; an elliptical section's value is the mean of two
 /// perpendicular caliper readings along its major and minor axes.
 struct TreeTruth {
-  int tree_id = 0;
+  TreeId tree_id;                ///< the tree's tag (a number or any text)
   double d030_cm = 0.0;          ///< diameter at 0.3 m
   double dbh_cm = 0.0;           ///< diameter at dbh_height_m (1.4 m unless said)
   double d270_cm = 0.0;          ///< diameter at 2.7 m
@@ -27,7 +29,7 @@ struct TreeTruth {
 /// Which trees a frame sees.
 struct FrameTruth {
   std::string frame;             ///< frame name (file name without extension)
-  std::vector<int> tree_ids;     ///< trees with enough stem pixels in view
+  std::vector<TreeId> tree_ids;  ///< trees with enough stem pixels in view
   std::vector<int> stem_pixels;  ///< per tree_ids entry, the number of its stem pixels
   /// Per tree_ids entry, the horizontal distance from the camera to the stem axis at 1.4 m;
   /// empty when the file does not give it.
@@ -41,12 +43,13 @@ struct CaptureTruth {
   std::vector<FrameTruth> frames;
   std::string generator;  ///< what produced it (free text)
 
-  const TreeTruth* FindTree(int tree_id) const;
+  const TreeTruth* FindTree(const TreeId& tree_id) const;
 };
 
 /// JSON text of truth.json.
 std::string TruthToJson(const CaptureTruth& truth);
-/// Parses truth.json; throws CaptureError (io/capture.hpp) naming `path` when it is malformed.
+/// Parses truth.json; tree ids may be numbers or strings. Throws CaptureError (io/capture.hpp)
+/// naming `path` and the entry when it is malformed.
 CaptureTruth ReadTruth(const std::string& path);
 
 }  // namespace forsense3d

@@ -1,7 +1,10 @@
-// Lifting depth frames to organised point clouds (seed 001, section 2.1).
+// Lifting depth frames to organised point clouds (Xiang, Fei and Zhang, "Single Shot
+// High-Accuracy Diameter at Breast Height Measurement with Smartphone Embedded Sensors",
+// Sensors 2025, 25, 5060, section 2.1).
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "forsense3d/core/camera.hpp"
@@ -20,8 +23,8 @@ struct OrganisedCloud {
   bool valid(int u, int v) const { return at(u, v).z() == at(u, v).z(); }  // not NaN
 };
 
-/// Deprojects every pixel with depth (pinhole model, seed 001 Eq. 1): x = (u - cx) z / fx,
-/// y = (v - cy) z / fy. Pixels without data become NaN points. Throws std::invalid_argument
+/// Deprojects every pixel with depth (pinhole model, Eq. 1 of Xiang et al. 2025): x = (u - cx) z /
+/// fx, y = (v - cy) z / fy. Pixels without data become NaN points. Throws std::invalid_argument
 /// when the image and intrinsics sizes differ.
 OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& intrinsics);
 
@@ -36,12 +39,28 @@ struct UpsampleParams {
 };
 
 /// Bilinear interpolation of depth at every pixel of a higher-resolution stream that shares the
-/// depth stream's viewpoint (seed 001, section 2.1: depth at each RGB pixel). A target pixel
-/// (u', v') maps to the source at u = cx + fx (u' - cx') / fx', likewise v. Neighbours without
-/// data are left out and the remaining weights renormalised. The result has target's size.
+/// depth stream's viewpoint (Xiang et al. 2025, section 2.1: depth at each RGB pixel). A target
+/// pixel (u', v') maps to the source at u = cx + fx (u' - cx') / fx', likewise v. Neighbours
+/// without data are left out and the remaining weights renormalised. The result has target's size.
 DepthImage UpsampleDepthBilinear(const DepthImage& depth,
                                  const Intrinsics& depth_intrinsics,
                                  const Intrinsics& target_intrinsics,
                                  const UpsampleParams& params = {});
+
+/// A frame ready for measuring: the depth on the grid measured (the depth stream's, or the
+/// rgb stream's when upsampled), that grid's intrinsics and the cloud lifted from it. Made once
+/// per frame (LiftFrame) and shared by the measurement, the pictures and the diagnostics.
+struct LiftedFrame {
+  DepthImage depth;
+  Intrinsics intrinsics;
+  OrganisedCloud cloud;
+};
+
+/// Lifts `depth` (with `depth_intrinsics`); with `upsample_to`, first upsamples it to that
+/// grid (UpsampleDepthBilinear), as Xiang et al. 2025 (section 2.1) do to the rgb stream.
+LiftedFrame LiftFrame(DepthImage depth,
+                      const Intrinsics& depth_intrinsics,
+                      const std::optional<Intrinsics>& upsample_to = std::nullopt,
+                      const UpsampleParams& upsample = {});
 
 }  // namespace forsense3d

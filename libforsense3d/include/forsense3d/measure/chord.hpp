@@ -1,13 +1,18 @@
-// The chord model of a circular stem section and its lookup table (seed 001, section 2.4).
+// The chord model of a circular stem section and its lookup table (Xiang, Fei and Zhang,
+// "Single Shot High-Accuracy Diameter at Breast Height Measurement with Smartphone Embedded
+// Sensors", Sensors 2025, 25, 5060, section 2.4).
 //
 // Camera at O, circle of diameter d; tangent rays OA, OB; chord AB of length l at depth p = |OD|
 // (D the foot of the perpendicular from O to AB). A band of the trunk gives the mean depth p~ of
 // its visible arc points and (through its width) l~ = p~ l / p (Eq. 22); the initial estimate is
 // d~ = (l~ / (2 p~)) sqrt(l~^2 + 4 p~^2) (Eq. 23). The LUT maps (d~, p~) back to d.
 //
-// All lengths here are in centimetres, as in the paper's Table 1.
+// The model and the LUT take centimetres, as the paper's Table 1 does; SolveChord takes and
+// gives metres.
 #pragma once
 
+#include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,7 +21,7 @@ namespace forsense3d {
 
 /// How the visible arc is sampled when computing its mean depth p~ from (d, p).
 enum class ChordModel {
-  kPaper,     ///< uniformly along the chord coordinate, arc depth above it (seed 001, Eq. 21)
+  kPaper,  ///< uniformly along the chord coordinate, arc depth above it (Xiang et al. 2025, Eq. 21)
   kRayExact,  ///< by rays from O uniform in the tangent of their angle, as a camera's pixels do
 };
 const char* ToString(ChordModel model);
@@ -48,7 +53,7 @@ struct ChordLutParams {
   double d_max_cm = 200.0;
   double p_min_cm = 10.0;  ///< range of true chord depths sampled
   double p_max_cm = 1000.0;
-  int m1 = 996;        ///< samples of d (seed 001)
+  int m1 = 996;        ///< samples of d (Xiang et al. 2025)
   int n1 = 4996;       ///< samples of p
   int m2 = 500;        ///< LUT rows (d~)
   int n2 = 1000;       ///< LUT columns (p~)
@@ -91,5 +96,23 @@ class ChordLut {
   double dt_min_ = 0.0, dt_max_ = 0.0, pt_min_ = 0.0, pt_max_ = 0.0;
   std::vector<float> table_;
 };
+
+/// The chord solution of one section's arc: Eqs. (20)-(23) of Xiang et al. 2025 and the LUT.
+struct ChordSolution {
+  bool in_range = false;            ///< (d~, p~) lies inside the LUT's domain
+  double mean_chord_depth_m = 0.0;  ///< p~ (Eq. 20): mean depth of the arc points used
+  double initial_diameter_m = 0.0;  ///< d~ (Eq. 23), from l~ = p~ x width (Eq. 22)
+  double diameter_m = 0.0;          ///< d from the LUT; 0 out of its range
+  double chord_depth_m = 0.0;       ///< p = p~ d / d~, the depth of the chord AB (p~ out of range)
+  double centre_distance_m = 0.0;   ///< camera to the circle's centre (0 out of range)
+};
+
+/// Solves the chord of the arc points (x, z) in the section turned to its centre bearing,
+/// the points with `keep` set (all when null), for the angular width `width_tan` (the chord
+/// AB over its depth, tan b_B - tan b_A).
+ChordSolution SolveChord(const std::vector<Eigen::Vector2d>& points_in_section_m,
+                         const std::vector<uint8_t>* keep,
+                         double width_tan,
+                         ChordModel model);
 
 }  // namespace forsense3d

@@ -1,4 +1,6 @@
-// The point-cloud stem measurement of one depth frame (seed 001): every stage in order.
+// The point-cloud stem measurement of one depth frame (Xiang, Fei and Zhang, "Single Shot
+// High-Accuracy Diameter at Breast Height Measurement with Smartphone Embedded Sensors",
+// Sensors 2025, 25, 5060, and its extensions): every stage in order.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +24,8 @@ namespace forsense3d {
 
 /// The heights of the three sections, metres along the stem axis from the ground.
 inline constexpr std::array<double, 3> kSectionHeightsM = {0.3, 1.4, 2.7};
+/// Which of the three sections is breast height (DBH).
+inline constexpr size_t kBreastHeightSection = 1;
 
 struct FrameParams {
   bool upsample_to_rgb = false;  ///< bilinear depth upsampling to the rgb grid first (2.1)
@@ -58,20 +62,38 @@ struct FrameMeasurement {
   TrunkSegmentation trunk;  ///< after the GrabCut refinement when it ran
   GrabCutResult grabcut;    ///< ran = false when not asked for or no colour image
   OrientationResult orientation;
-  std::array<SectionResult, 3> sections;  ///< at kSectionHeightsM
+  std::vector<ScanRun> trunk_runs;        ///< the trunk mask's run on each scan line (TrunkRuns)
+  std::array<SectionResult, 3> sections;  ///< at FrameParams::section_heights_m
   double lean_deg = 0.0;
   double distance_m = 0.0;  ///< camera to the stem axis (at breast height)
   FrameTimings timings;
+  const SectionResult& breast_height() const { return sections[kBreastHeightSection]; }
 };
 
-/// Lifts, segments and measures one frame. `gravity_down` is the capture's gravity (camera
-/// frame, pointing down) when it has one; `rgb` the rgb intrinsics (for upsampling and
-/// GrabCut) and `rgb_image` the frame's colour image (for GrabCut) when there are.
+/// Segments and measures one lifted frame (LiftFrame; with params.upsample_to_rgb, lifted on
+/// the rgb grid). `gravity_down` is the capture's gravity (camera frame, pointing down) when
+/// it has one; `rgb` the rgb intrinsics and `rgb_image` the frame's colour image (for GrabCut)
+/// when there are. timings.lift_ms is 0: the lifting was the caller's.
+FrameMeasurement MeasureFrame(const LiftedFrame& frame,
+                              const std::optional<Eigen::Vector3d>& gravity_down,
+                              const FrameParams& params = {},
+                              const std::optional<Intrinsics>& rgb = std::nullopt,
+                              const RgbImage* rgb_image = nullptr);
+
+/// The frame lifted as `params` say (LiftFrameFor), then measured: the same as above, with the
+/// lifting timed.
 FrameMeasurement MeasureFrame(const DepthImage& depth,
                               const Intrinsics& depth_intrinsics,
                               const std::optional<Eigen::Vector3d>& gravity_down,
                               const FrameParams& params = {},
                               const std::optional<Intrinsics>& rgb = std::nullopt,
                               const RgbImage* rgb_image = nullptr);
+
+/// The lifted frame MeasureFrame measures: on the rgb grid when params.upsample_to_rgb and
+/// there is one, else on the depth grid.
+LiftedFrame LiftFrameFor(const DepthImage& depth,
+                         const Intrinsics& depth_intrinsics,
+                         const FrameParams& params,
+                         const std::optional<Intrinsics>& rgb);
 
 }  // namespace forsense3d

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 
 #include "forsense3d/lifting/lifting.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
@@ -13,8 +14,16 @@ enum class GravityOrigin {
   kGiven,          ///< from the capture (frames.csv or capture.json)
   kDominantPlane,  ///< minus the normal of the cloud's dominant plane
   kImageAxis,      ///< the image +y axis (nothing better known)
+  kNone,           ///< none known (the 2D method then takes the image's y axis as up)
 };
-const char* ToString(GravityOrigin origin);
+const char* ToString(GravityOrigin origin);  ///< "given", "dominant_plane", "image_axis", "none"
+/// One of those names; throws std::invalid_argument otherwise.
+GravityOrigin ParseGravityOrigin(const std::string& name);
+
+/// Angle (degrees) between gravity and the nearest image axis (+/-x, +/-y): 0 for a camera held
+/// level in landscape or portrait, the pitch for a pitched camera, the roll for a rolled one;
+/// NaN for a zero vector.
+double CameraTiltDeg(const Eigen::Vector3d& gravity_down_in_camera);
 
 struct GravityEstimate {
   Eigen::Vector3d down_in_camera = Eigen::Vector3d::UnitY();  ///< unit vector towards the ground

@@ -1,4 +1,5 @@
-// Ground plane by RANSAC, refined by least squares on its inliers (seed 001, Eqs. 6-7).
+// Ground plane by RANSAC, refined by least squares on its inliers (Xiang et al.
+// 2025, Eqs. 6-7).
 #pragma once
 
 #include <Eigen/Core>
@@ -6,17 +7,10 @@
 #include <optional>
 #include <vector>
 
+#include "forsense3d/core/plane.hpp"
 #include "forsense3d/measure/status.hpp"
 
 namespace forsense3d {
-
-/// n . p + offset = 0 with n a unit normal pointing up (away from the ground, against gravity).
-struct Plane {
-  Eigen::Vector3d normal_up = Eigen::Vector3d::UnitZ();
-  double offset_m = 0.0;
-  /// Signed height of a point above the plane (Eq. 7).
-  double Height(const Eigen::Vector3d& p) const { return normal_up.dot(p) + offset_m; }
-};
 
 struct GroundPlaneParams {
   double distance_threshold_m = 0.04;  ///< RANSAC inlier distance

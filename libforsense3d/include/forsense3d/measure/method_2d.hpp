@@ -1,5 +1,6 @@
-// The 2D depth-image method of seed 000 ("Diameter algorithm", "Straightness algorithm"): two
-// stem edges per image row, the two-edge chord formula (Eq. 1), the middle row taken as breast
+// The 2D depth-image method of the ForSense paper, "Measuring tree stem diameters and
+// straightness with depth-image computer vision" ("Diameter algorithm", "Straightness algorithm"):
+// two stem edges per image row, the two-edge chord formula (Eq. 1), the middle row taken as breast
 // height and a straight-line/centre-line straightness (Eq. 2). It is the baseline the
 // point-cloud method is compared against, implemented as the paper describes it: the camera is
 // assumed level and at breast height, and nothing corrects for tilt, lean or height.
@@ -16,8 +17,9 @@
 
 namespace forsense3d {
 
-/// Seed 000, Eq. 1: d = 2 sqrt(a^2 b^2 / (a^2 - b^2)), with a the mean distance from the camera
-/// to the two stem edges and b half the distance between them (metres). NaN unless a > b > 0.
+/// The ForSense paper, Eq. 1: d = 2 sqrt(a^2 b^2 / (a^2 - b^2)), with a the mean distance from the
+/// camera to the two stem edges and b half the distance between them (metres). NaN unless a > b >
+/// 0.
 double DiameterEq1(double a_m, double b_m);
 
 /// The depth image seen upright: rows run from the top of the stem down, columns across it.
@@ -46,7 +48,7 @@ struct UprightView {
 };
 
 struct Method2dParams {
-  double crop_fraction = 0.5;           ///< middle share of the columns searched (seed 000: 50%)
+  double crop_fraction = 0.5;           ///< middle share of the columns searched (the paper: 50%)
   double depth_cutoff_fraction = 0.25;  ///< keep depths within +/- this share of the stem distance
   double breast_height_m = 1.4;         ///< the height the middle row is taken to show
   std::array<double, 3> heights_m = {0.3, 1.4, 2.7};  ///< D1F, DBH, D9F

@@ -1,4 +1,4 @@
-// Per-pixel normals of an organised cloud (seed 001, Eqs. 2-3).
+// Per-pixel normals of an organised cloud (Xiang et al. 2025, Eqs. 2-3).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,5 @@
-// Trunk growth orientation from stripe line fits (seed 001, section 2.3, Eqs. 8-12).
+// Trunk growth orientation from stripe line fits (Xiang et al. 2025, section 2.3,
+// Eqs. 8-12).
 #pragma once
 
 #include <Eigen/Core>
@@ -56,13 +57,12 @@ double HeightAlongAxis(const Plane& ground,
 /// (Eq. 7) falls in a stripe give that stripe's 3D line (least squares, Eq. 8); o is the mean
 /// of the stripe directions (Eq. 9); c0 is the centre point nearest breast height along o
 /// (Eqs. 10-12).
-/// `runs` are the trunk's runs (TrunkRuns); computed from the mask when null.
+/// `runs` are the trunk mask's runs (TrunkRuns), made once per frame.
 OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
-                                           const PixelMask& trunk,
+                                           const std::vector<ScanRun>& runs,
                                            const Plane& ground,
                                            const Eigen::Vector3d& gravity_down,
                                            ScanAxis axis,
-                                           const OrientationParams& params = {},
-                                           const std::vector<ScanRun>* runs = nullptr);
+                                           const OrientationParams& params = {});
 
 }  // namespace forsense3d

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "forsense3d/core/camera.hpp"
 #include "forsense3d/lifting/lifting.hpp"
 
 namespace forsense3d {
@@ -39,6 +40,19 @@ struct ScanGrid {
   size_t Index(int line, int s) const {
     return axis == ScanAxis::kRows ? static_cast<size_t>(line) * width_px + s
                                    : static_cast<size_t>(s) * width_px + line;
+  }
+  /// Focal length (pixels) across the scan lines, along the stem.
+  double FocalAlongStemPx(const Intrinsics& k) const {
+    return axis == ScanAxis::kRows ? k.fy_px : k.fx_px;
+  }
+  /// Focal length (pixels) along the scan lines, across the stem.
+  double FocalAlongLinesPx(const Intrinsics& k) const {
+    return axis == ScanAxis::kRows ? k.fx_px : k.fy_px;
+  }
+  /// The ray (z = 1) through position s of line `line`; both may be fractional (half-pixel
+  /// edges, a line between two lines).
+  Eigen::Vector3d Ray(const Intrinsics& k, double line, double s) const {
+    return axis == ScanAxis::kRows ? PixelRay(k, s, line) : PixelRay(k, line, s);
   }
 };
 

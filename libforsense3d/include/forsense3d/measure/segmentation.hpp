@@ -1,4 +1,4 @@
-// Trunk and ground regions from normals against gravity (seed 001, section 2.2). The paper
+// Trunk and ground regions from normals against gravity (Xiang et al. 2025, section 2.2). The paper
 // segments with SAM from two seed pixels; here the regions grow from the same seeds over the
 // organised cloud with depth-continuity and normal criteria.
 #pragma once
@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "forsense3d/core/pixel_mask.hpp"
 #include "forsense3d/lifting/lifting.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
 #include "forsense3d/measure/normals.hpp"
@@ -17,7 +18,7 @@ namespace forsense3d {
 struct SegmentationParams {
   double eps_trunk = 0.3;                        ///< trunk condition |n_g . n| < eps_t (Eq. 4)
   double eps_ground = 0.1;                       ///< ground condition |n_g . n| > 1 - eps_g (Eq. 5)
-  double seed_window_fraction = 500.0 / 1440.0;  ///< M_t over the short image side (seed 001)
+  double seed_window_fraction = 500.0 / 1440.0;  ///< M_t over the short side (Xiang et al.)
   double ground_grow_eps = 0.3;                  ///< ground region grows over |n_g . n| > 1 - this
   double depth_step_abs_m = 0.02;  ///< neighbours join a region when their depths differ by
   double depth_step_rel = 0.04;    ///< less than max(abs, rel * depth)
@@ -28,18 +29,6 @@ struct SegmentationParams {
   int max_seed_attempts = 8;             ///< trunk seeds tried, nearest first
   int min_region_pixels = 60;
   void Check() const;
-};
-
-/// A binary image, row-major; 1 = in the region.
-struct PixelMask {
-  int width_px = 0;
-  int height_px = 0;
-  std::vector<uint8_t> data;
-
-  PixelMask() = default;
-  PixelMask(int w, int h) : width_px(w), height_px(h), data(static_cast<size_t>(w) * h, 0) {}
-  bool at(int u, int v) const { return data[static_cast<size_t>(v) * width_px + u] != 0; }
-  int Count() const;
 };
 
 struct PixelSeed {

@@ -1,6 +1,8 @@
 // Why a measurement is, or is not, usable.
 #pragma once
 
+#include <string>
+
 namespace forsense3d {
 
 enum class MeasureStatus {
@@ -18,9 +20,12 @@ enum class MeasureStatus {
   kLowArcCoverage,   ///< the arc spans too small an angle for a trustworthy circle
   kFitDisagreement,  ///< chord+LUT and the circle fit differ by more than the tolerance
   kOccluded,         ///< something nearer hides the stem's edge on every line at this height
+  kUnreadableFrame,  ///< the frame's file could not be read (the capture's other frames are)
 };
 
 /// snake_case name used in CSV and JSON output ("ok", "no_trunk", ...).
 const char* ToString(MeasureStatus status);
+/// The status of a ToString name; throws std::invalid_argument for any other text.
+MeasureStatus ParseMeasureStatus(const std::string& name);
 
 }  // namespace forsense3d

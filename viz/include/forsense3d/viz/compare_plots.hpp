@@ -1,7 +1,7 @@
 // Accuracy plots from `forsense3d compare` (VTK charts rendered offscreen to PNG): estimate
-// against truth per height with the 1:1 line and +/-5% (seed 001, Fig. 8b), error boxes per
-// distance and tilt bin for each method (seed 001, Fig. 10), Bland-Altman per height, and
-// straightness against its truth. Call EnsureDisplay() (viz/headless.hpp) first.
+// against truth per height with the 1:1 line and +/-5% (Xiang et al. 2025, Fig. 8b), error boxes
+// per distance and tilt bin for each method (Xiang et al. 2025, Fig. 10), Bland-Altman per height,
+// and straightness against its truth. Call EnsureDisplay() (viz/headless.hpp) first.
 #pragma once
 
 #include <string>

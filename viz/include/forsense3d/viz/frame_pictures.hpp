@@ -28,8 +28,7 @@ struct Palette {
 /// Everything one frame's pictures show.
 struct FrameView {
   std::string name;                                  ///< frame name, for titles
-  const DepthImage* depth = nullptr;                 ///< the grid the 3D method measured
-  Intrinsics intrinsics;                             ///< of that grid
+  const LiftedFrame* lifted = nullptr;               ///< the frame the 3D method measured
   const FrameMeasurement* measurement_3d = nullptr;  ///< may be null
   const DepthImage* depth_2d = nullptr;              ///< the sensor's depth grid (the 2D method's)
   Intrinsics intrinsics_2d;

@@ -1,0 +1,109 @@
+// The results of measuring a capture: one row per frame, tree and method, and one per tree and
+// method. Typed values inside (enums, NaN for "not measured"); pipeline/results_io.hpp turns them
+// into frames.csv, trees.csv and results.json and back.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "forsense3d/core/tree_id.hpp"
+#include "forsense3d/measure/aggregate.hpp"
+#include "forsense3d/measure/gravity.hpp"
+#include "forsense3d/measure/status.hpp"
+
+namespace forsense3d {
+
+/// The two stem methods, in the order tables list them (the baseline first).
+enum class Method {
+  k2d,  ///< the 2D depth-image method of the ForSense paper
+  k3d,  ///< the point-cloud method (Xiang et al. 2025 and its extensions)
+};
+const char* ToString(Method method);  ///< "3d", "2d"
+/// "3d" or "2d"; throws std::invalid_argument otherwise.
+Method ParseMethod(const std::string& text);
+
+/// How many ok frames a tree's values rest on.
+enum class TreeQuality {
+  kGood,        ///< 3 or more
+  kFewFrames,   ///< 1 or 2
+  kNoOkFrames,  ///< none
+};
+const char* ToString(TreeQuality quality);  ///< "good", "few_frames", "no_ok_frames"
+TreeQuality ParseTreeQuality(const std::string& text);
+TreeQuality QualityOf(int num_ok_frames);
+
+/// The measured quantities, in output order.
+enum class Quantity { kD030, kDbh, kD270, kStraightness };
+inline constexpr std::array<Quantity, 4> kQuantities = {
+    Quantity::kD030, Quantity::kDbh, Quantity::kD270, Quantity::kStraightness};
+/// The diameters, one per section height (FrameParams::section_heights_m), in order.
+inline constexpr std::array<Quantity, 3> kDiameters = {
+    Quantity::kD030, Quantity::kDbh, Quantity::kD270};
+inline constexpr size_t kNumHeights = kDiameters.size();
+const char* Key(Quantity q);    ///< "d030_cm", "dbh_cm", "d270_cm", "straightness"
+const char* Label(Quantity q);  ///< "D0.3", "DBH", "D2.7", "straightness"
+/// A Key; throws std::invalid_argument otherwise.
+Quantity ParseQuantity(const std::string& key);
+bool IsDiameter(Quantity q);
+/// The section index of a diameter (0, 1, 2).
+size_t HeightIndex(Quantity diameter);
+
+inline constexpr double kNotMeasured = std::numeric_limits<double>::quiet_NaN();
+
+/// One row of frames.csv: one frame, tree and method. Values are NaN unless measured (a
+/// diameter: unless that height's status is ok).
+struct FrameRow {
+  std::string frame;
+  TreeId tree_id = "1";
+  Method method = Method::k3d;
+  MeasureStatus status = MeasureStatus::kNotRun;  ///< kUnreadableFrame when it could not be read
+  std::string detail;                             ///< why, when not ok
+  std::array<double, kNumHeights> diameter_cm = {kNotMeasured, kNotMeasured, kNotMeasured};
+  /// Each height's own status; none for a frame that was not read.
+  std::array<std::optional<MeasureStatus>, kNumHeights> height_status;
+  double straightness = kNotMeasured;                ///< 1 - MD/DMD over 0.3-2.7 m
+  std::optional<MeasureStatus> straightness_status;  ///< none when the method does not measure it
+  double dbh_circle_fit_cm = kNotMeasured, circle_rms_cm = kNotMeasured,
+         arc_coverage_deg = kNotMeasured;
+  double dbh_d_tilde_cm = kNotMeasured, dbh_p_tilde_cm = kNotMeasured, dbh_width_px = kNotMeasured;
+  double distance_m = kNotMeasured;  ///< 3d: camera to the stem axis; 2d: depth at the centre
+  double lean_deg = kNotMeasured;    ///< stem axis from the vertical (3d only)
+  std::array<int, kNumHeights> section_rows_px = {-1, -1, -1};  ///< 2d: the upright rows taken
+                                                                ///< as the three heights
+  std::optional<GravityOrigin> gravity;     ///< where gravity came from; none: not known (2d)
+  int trunk_pixels = 0, ground_pixels = 0;  ///< sizes of the trunk and ground masks
+  std::array<int, 2> trunk_seed_px = {-1, -1}, ground_seed_px = {-1, -1};
+  double time_ms = 0.0;
+
+  bool ok() const { return status == MeasureStatus::kOk; }
+  /// The value of `q`: a diameter in cm or the straightness; NaN when not measured.
+  double Value(Quantity q) const;
+};
+
+/// One row of trees.csv: one tree and method.
+struct TreeRow {
+  TreeId tree_id = "1";
+  Method method = Method::k3d;
+  int n_frames = 0;     ///< frames that show the tree
+  int n_frames_ok = 0;  ///< of those, with an ok breast-height result
+  std::array<Aggregate, kNumHeights> diameter_cm;
+  Aggregate straightness;  ///< value NaN when the method does not measure it
+  Aggregate lean_deg;
+  AggregateRule diameter_rule = AggregateRule::kMedian;
+  AggregateRule straightness_rule = AggregateRule::kMinimum;
+  TreeQuality quality = TreeQuality::kNoOkFrames;
+
+  const Aggregate& Get(Quantity q) const;
+};
+
+struct CaptureMeasurement {
+  std::vector<FrameRow> frames;
+  std::vector<TreeRow> trees;
+  int num_unreadable = 0;
+};
+
+}  // namespace forsense3d

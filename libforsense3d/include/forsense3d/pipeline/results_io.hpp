@@ -1,0 +1,41 @@
+// Both directions of `forsense3d measure`'s outputs: frames.csv, trees.csv and results.json
+// (the rows, the parameters and the software version), side by side.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/pipeline/results.hpp"
+
+namespace forsense3d {
+
+/// frames.csv: a header line, then one line per frame row.
+std::string FramesCsv(const std::vector<FrameRow>& frames);
+/// trees.csv: a header line, then one line per tree row.
+std::string TreesCsv(const std::vector<TreeRow>& trees);
+/// results.json: the capture's path, the software version, the parameters and every row.
+std::string ResultsJson(const std::string& capture_path,
+                        const CaptureMeasurement& m,
+                        const MeasureOptions& options);
+/// The parameters as JSON text (for results.json and reproducibility).
+std::string OptionsToJson(const MeasureOptions& options);
+
+/// Writes DIR/frames.csv, DIR/trees.csv and DIR/results.json, each atomically. Throws
+/// std::runtime_error naming the file on failure.
+void WriteMeasurement(const std::string& dir,
+                      const std::string& capture_path,
+                      const CaptureMeasurement& m,
+                      const MeasureOptions& options);
+
+/// Reads frames.csv back (the columns it has; the rest keep their defaults). Throws
+/// CaptureError naming the file and line when it is unreadable or malformed.
+std::vector<FrameRow> ReadFramesCsv(const std::string& path);
+/// Reads trees.csv back, likewise.
+std::vector<TreeRow> ReadTreesCsv(const std::string& path);
+/// Reads an earlier `measure` output's results.json back. `capture_path` receives the capture
+/// it names. Throws CaptureError naming the file when it is unreadable or malformed.
+CaptureMeasurement ReadMeasurementResults(const std::string& results_json_path,
+                                          std::string* capture_path);
+
+}  // namespace forsense3d

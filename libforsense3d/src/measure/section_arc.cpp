@@ -1,0 +1,254 @@
+#include "forsense3d/measure/section_arc.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "forsense3d/core/robust_stats.hpp"
+
+namespace forsense3d {
+
+StemFrame StemFrame::FromAxis(const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d y = axis.normalized();
+  Eigen::Vector3d z = Eigen::Vector3d::UnitZ() - y.z() * y;
+  if (z.norm() < 1e-9) z = Eigen::Vector3d::UnitX() - y.x() * y;  // axis along the optical axis
+  z.normalize();
+  const Eigen::Vector3d x = y.cross(z);
+  StemFrame f;
+  f.stem_from_camera.row(0) = x;
+  f.stem_from_camera.row(1) = y;
+  f.stem_from_camera.row(2) = z;
+  return f;
+}
+
+void SectionInput::Check() const {
+  if (!cloud || !trunk || !heights_m || !runs)
+    throw std::invalid_argument("SectionInput: cloud, trunk, heights_m and runs are required");
+  const size_t n = cloud->points_in_camera.size();
+  if (trunk->data.size() != n || heights_m->size() != n)
+    throw std::invalid_argument("SectionInput: trunk mask and heights differ from the cloud");
+}
+
+void SectionArcParams::Check() const {
+  if (!(band_half_height_m > 0.0))
+    throw std::invalid_argument("SectionArcParams: band_half_height_m must be > 0");
+  if (min_scanlines < 1 || min_points < 3)
+    throw std::invalid_argument("SectionArcParams: min_scanlines >= 1 and min_points >= 3");
+  if (!(edge_window_pitches >= 0.0))
+    throw std::invalid_argument("SectionArcParams: edge_window_pitches must be >= 0");
+  if (!(edge_window_max_half_height_m >= 0.0 && edge_window_max_half_height_m <= 0.25))
+    throw std::invalid_argument(
+        "SectionArcParams: edge_window_max_half_height_m must be in [0, 0.25] (the runs near a "
+        "height are those within 0.25 m)");
+}
+
+namespace {
+
+/// Runs are looked at within this distance of the height (band, pitch, edge window).
+constexpr double kNearRunM = 0.25;
+
+/// A run with the height and depth of its centre pixel (or of the valid pixel nearest it).
+struct RunAt {
+  ScanRun run;
+  double height_m = 0.0;
+  double z_m = 0.0;
+};
+
+std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double height_m) {
+  const std::vector<float>& heights = *in.heights_m;
+  std::vector<RunAt> near;
+  for (const ScanRun& run : *in.runs) {
+    for (int off = 0; off <= run.length() / 2; ++off) {
+      bool found = false;
+      for (int s : {run.centre() - off, run.centre() + off}) {
+        if (s < run.first || s > run.last) continue;
+        const size_t i = grid.Index(run.line, s);
+        if (!(heights[i] == heights[i])) continue;
+        if (std::abs(heights[i] - height_m) < kNearRunM)
+          near.push_back({run, heights[i], in.cloud->points_in_camera[i].z()});
+        found = true;
+        break;
+      }
+      if (found) break;
+    }
+  }
+  return near;
+}
+
+/// How a run's ends meet what lies beyond them.
+struct RunEnds {
+  bool cut = false;       ///< touches the image border: the silhouette is outside the image
+  bool occluded = false;  ///< something nearer beside an end: the occluder's edge
+  bool soft_first = false, soft_last = false;  ///< no depth jump beyond: a mask stop
+};
+
+RunEnds ClassifyRunEnds(const OrganisedCloud& cloud, const ScanGrid& grid, const ScanRun& run) {
+  RunEnds e;
+  if (run.first == 0 || run.last == grid.line_length() - 1) {
+    e.cut = true;
+    return e;
+  }
+  auto z_at = [&](int s) { return cloud.points_in_camera[grid.Index(run.line, s)].z(); };
+  // Both comparisons are false on NaN (no depth beyond the end before the border).
+  auto occluded = [&](int end, int outward) {
+    return DepthBeyond(cloud, grid, run.line, end, outward, 2) < z_at(end) - EdgeJumpM(z_at(end));
+  };
+  e.occluded = occluded(run.first, -1) || occluded(run.last, +1);
+  if (e.occluded) return e;
+  // The next pixel with depth within max(5 cm, 3%): the trunk mask stopped on continuous
+  // surface (the stem's foot against the ground just behind it), not at a silhouette.
+  auto soft = [&](int end, int outward) {
+    return DepthBeyond(cloud, grid, run.line, end, outward, 3) - z_at(end) < EdgeJumpM(z_at(end));
+  };
+  e.soft_first = soft(run.first, -1);
+  e.soft_last = soft(run.last, +1);
+  return e;
+}
+
+/// The rotation the section is measured in: the stem frame, or (unaligned, the paper's
+/// comparison) the camera frame as it is with the scan direction as x (camera y when the
+/// columns cross the stem, in portrait).
+Eigen::Matrix3d SectionFromCamera(const SectionInput& in, bool aligned) {
+  if (aligned) return in.frame.stem_from_camera;
+  Eigen::Matrix3d unaligned = Eigen::Matrix3d::Identity();
+  if (in.scan_axis != ScanAxis::kRows) unaligned << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+  return unaligned;
+}
+
+/// Arc points, half-pixel edge directions and edge candidates of one band line.
+ArcLine GatherArcLine(const SectionInput& in,
+                      const ScanGrid& grid,
+                      const ScanRun& r,
+                      const RunEnds& ends,
+                      SectionArc* arc,
+                      double* axial_sum) {
+  const OrganisedCloud& cloud = *in.cloud;
+  const Eigen::Matrix3d& R = arc->section_from_camera;
+  const bool rows = grid.axis == ScanAxis::kRows;
+  auto angle_of = [&](double line, double s) {
+    const Eigen::Vector3d d = R * grid.Ray(in.intrinsics, line, s);
+    return std::atan2(d.x(), d.z());
+  };
+  ArcLine a;
+  a.run = r;
+  a.soft_first = ends.soft_first;
+  a.soft_last = ends.soft_last;
+  double lo = angle_of(r.line, r.first - 0.5), hi = angle_of(r.line, r.last + 0.5);
+  // The tangent lies between an edge pixel's centre (which hit the stem) and two pixels
+  // beyond it (the next one missed, or was a mixed pixel); beyond a soft end the next pixels
+  // may be stem too, so up to kMaxRunGapPx.
+  auto candidate = [&](int s, int outward, size_t index) {
+    const double reach = (outward < 0 ? a.soft_first : a.soft_last) ? kMaxRunGapPx : 2.0;
+    const double in_a = angle_of(r.line, s), out_a = angle_of(r.line, s + reach * outward);
+    return EdgeCandidate{index, std::min(in_a, out_a), std::max(in_a, out_a)};
+  };
+  std::vector<std::pair<int, size_t>> run_pts;  // scan position, index in the points
+  a.first_point = arc->points_in_stem_m.size();
+  for (int s = r.first; s <= r.last; ++s) {
+    const Eigen::Vector3f& pc = cloud.points_in_camera[grid.Index(r.line, s)];
+    if (!(pc.z() == pc.z())) continue;
+    const Eigen::Vector3d q = R * pc.cast<double>();
+    *axial_sum += q.y();
+    arc->points_in_stem_m.emplace_back(q.x(), q.z());
+    arc->points_in_camera_m.emplace_back(rows ? pc.x() : pc.y(), pc.z());
+    run_pts.emplace_back(s, arc->points_in_stem_m.size() - 1);
+  }
+  a.end_point = arc->points_in_stem_m.size();
+  std::vector<EdgeCandidate> first_side, last_side;
+  for (size_t j = 0; j < std::min<size_t>(3, (run_pts.size() + 2) / 3); ++j) {
+    first_side.push_back(candidate(run_pts[j].first, -1, run_pts[j].second));
+    const auto& last = run_pts[run_pts.size() - 1 - j];
+    last_side.push_back(candidate(last.first, +1, last.second));
+  }
+  if (lo > hi) {
+    std::swap(lo, hi);
+    std::swap(first_side, last_side);
+  }
+  a.lo_rad = lo;
+  a.hi_rad = hi;
+  a.lo_candidates = std::move(first_side);
+  a.hi_candidates = std::move(last_side);
+  return a;
+}
+
+}  // namespace
+
+SectionArc GatherSectionArc(const SectionInput& in, double height_m, const SectionArcParams& p) {
+  in.Check();
+  p.Check();
+  SectionArc arc;
+  arc.height_m = height_m;
+  arc.section_from_camera = SectionFromCamera(in, p.align_to_trunk);
+  const OrganisedCloud& cloud = *in.cloud;
+  const ScanGrid grid{in.scan_axis, cloud.width_px, cloud.height_px};
+  const std::vector<RunAt> near = RunsNear(in, grid, height_m);
+  // The band: 2 cm, or 1.5 pixel pitches where the image is coarser.
+  std::vector<double> zs;
+  for (const RunAt& r : near) zs.push_back(r.z_m);
+  const double pitch_m = zs.empty() ? 0.0 : UpperMedian(zs) / grid.FocalAlongStemPx(in.intrinsics);
+  arc.band_half_height_m = std::max(p.band_half_height_m, 1.5 * pitch_m);
+  arc.edge_window_half_height_m =
+      p.edge_window_pitches > 0.0
+          ? std::clamp(p.edge_window_pitches * pitch_m,
+                       arc.band_half_height_m,
+                       std::max(arc.band_half_height_m, p.edge_window_max_half_height_m))
+          : arc.band_half_height_m;
+  std::vector<std::pair<ScanRun, RunEnds>> band;
+  std::vector<const RunAt*> window;
+  for (const RunAt& r : near) {
+    const double dh = std::abs(r.height_m - height_m);
+    if (dh > std::max(arc.band_half_height_m, arc.edge_window_half_height_m)) continue;
+    const bool in_band = dh <= arc.band_half_height_m;
+    arc.num_scanlines += in_band;
+    const RunEnds ends = ClassifyRunEnds(cloud, grid, r.run);
+    if (ends.cut || ends.occluded) {
+      (ends.cut ? arc.num_cut_scanlines : arc.num_occluded_scanlines) += in_band;
+      continue;
+    }
+    const bool soft_end = ends.soft_first || ends.soft_last;
+    if (in_band) arc.num_soft_scanlines += soft_end;
+    if (dh <= arc.edge_window_half_height_m && !soft_end) window.push_back(&r);
+    if (in_band) band.emplace_back(r.run, ends);
+  }
+  if (arc.num_scanlines == 0) {
+    arc.status = MeasureStatus::kHeightOutOfView;
+    return arc;
+  }
+  if (static_cast<int>(band.size()) < p.min_scanlines) {
+    arc.status =
+        arc.num_occluded_scanlines > 0 && arc.num_occluded_scanlines >= arc.num_cut_scanlines
+            ? MeasureStatus::kOccluded
+            : MeasureStatus::kStemCutByEdge;
+    return arc;
+  }
+  double axial_sum = 0.0;
+  for (const auto& [run, ends] : band)
+    arc.lines.push_back(GatherArcLine(in, grid, run, ends, &arc, &axial_sum));
+  if (static_cast<int>(arc.points_in_stem_m.size()) < p.min_points) {
+    arc.status = MeasureStatus::kTooFewPoints;
+    return arc;
+  }
+  arc.mean_axial_m = axial_sum / static_cast<double>(arc.points_in_stem_m.size());
+  if (p.align_to_trunk) {
+    std::vector<double> mids;
+    for (const ArcLine& l : arc.lines) mids.push_back(0.5 * (l.lo_rad + l.hi_rad));
+    arc.centre_bearing_rad = UpperMedian(mids);
+    // The run edges of the edge window, for the pixel-edge width.
+    for (const RunAt* r : window)
+      arc.edge_window.push_back(
+          {r->run.line,
+           r->height_m,
+           RunEdgePx(cloud, in.trunk->data, grid, r->run.line, r->run.first, -1),
+           RunEdgePx(cloud, in.trunk->data, grid, r->run.line, r->run.last, +1)});
+  }
+  // Turn the section so that its centre direction is +z: the chord AB is then perpendicular to
+  // z and the depth of each arc point is its z (Eq. 20).
+  const double cb = std::cos(arc.centre_bearing_rad), sb = std::sin(arc.centre_bearing_rad);
+  arc.points_in_section_m.reserve(arc.points_in_stem_m.size());
+  for (const Eigen::Vector2d& q : arc.points_in_stem_m)
+    arc.points_in_section_m.emplace_back(cb * q.x() - sb * q.y(), sb * q.x() + cb * q.y());
+  arc.status = MeasureStatus::kOk;
+  return arc;
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,532 @@
+#include "forsense3d/pipeline/results_io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "forsense3d/core/version.hpp"
+#include "forsense3d/io/atomic_write.hpp"
+#include "io/csv.hpp"
+#include "io/json_file.hpp"
+
+using nlohmann::json;
+
+namespace forsense3d {
+namespace {
+
+// ---- cells -------------------------------------------------------------------------------
+
+std::string Num(double v, int digits) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+std::string StatusText(const std::optional<MeasureStatus>& s) { return s ? ToString(*s) : ""; }
+std::optional<MeasureStatus> ParseOptionalStatus(const std::string& t) {
+  if (t.empty()) return std::nullopt;
+  return ParseMeasureStatus(t);
+}
+std::string GravityText(const std::optional<GravityOrigin>& g) { return g ? ToString(*g) : ""; }
+std::optional<GravityOrigin> ParseOptionalGravity(const std::string& t) {
+  if (t.empty()) return std::nullopt;
+  return ParseGravityOrigin(t);
+}
+
+double ParseNum(const std::string& cell) {
+  if (cell.empty()) return kNotMeasured;
+  size_t used = 0;
+  const double v = std::stod(cell, &used);
+  if (used != cell.size()) throw std::invalid_argument("\"" + cell + "\" is not a number");
+  return v;
+}
+int ParseInt(const std::string& cell) {
+  size_t used = 0;
+  const int v = std::stoi(cell, &used);
+  if (used != cell.size()) throw std::invalid_argument("\"" + cell + "\" is not an integer");
+  return v;
+}
+
+/// A tree id in JSON: a number when the tag is one (as synthetic captures number their trees),
+/// else a string.
+json TreeIdJson(const TreeId& id) { return IsNumericTreeId(id) ? json(std::stoi(id)) : json(id); }
+TreeId TreeIdOf(const json& v) {
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  if (v.is_string()) return v.get<std::string>();
+  throw std::invalid_argument("tree_id must be a number or a string");
+}
+
+json JNum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// ---- frames.csv and trees.csv: one column table each serves writing and reading ----------
+
+template <typename Row>
+struct Column {
+  const char* name;
+  std::function<std::string(const Row&)> write;
+  std::function<void(Row&, const std::string&)> read;
+};
+
+std::vector<Column<FrameRow>> FrameColumns() {
+  using R = FrameRow;
+  auto number = [](const char* name, double R::*field, int digits) {
+    return Column<R>{name,
+                     [field, digits](const R& r) { return Num(r.*field, digits); },
+                     [field](R& r, const std::string& c) { r.*field = ParseNum(c); }};
+  };
+  std::vector<Column<R>> cols = {
+      {"frame",
+       [](const R& r) { return detail::CsvField(r.frame); },
+       [](R& r, const std::string& c) { r.frame = c; }},
+      {"tree_id",
+       [](const R& r) { return detail::CsvField(r.tree_id); },
+       [](R& r, const std::string& c) { r.tree_id = c; }},
+      {"method",
+       [](const R& r) { return std::string(ToString(r.method)); },
+       [](R& r, const std::string& c) { r.method = ParseMethod(c); }},
+      {"status",
+       [](const R& r) { return std::string(ToString(r.status)); },
+       [](R& r, const std::string& c) { r.status = ParseMeasureStatus(c); }}};
+  for (Quantity q : kDiameters) {
+    const size_t h = HeightIndex(q);
+    cols.push_back({Key(q),
+                    [h](const R& r) { return Num(r.diameter_cm[h], 2); },
+                    [h](R& r, const std::string& c) { r.diameter_cm[h] = ParseNum(c); }});
+  }
+  cols.push_back(number("straightness", &R::straightness, 4));
+  cols.push_back(number("dbh_circle_fit_cm", &R::dbh_circle_fit_cm, 2));
+  cols.push_back(number("circle_rms_cm", &R::circle_rms_cm, 3));
+  cols.push_back(number("arc_coverage_deg", &R::arc_coverage_deg, 1));
+  cols.push_back(number("distance_m", &R::distance_m, 3));
+  cols.push_back(number("lean_deg", &R::lean_deg, 2));
+  static const std::string kStatusNames[kNumHeights] = {"d030_status", "dbh_status", "d270_status"};
+  for (size_t h = 0; h < kNumHeights; ++h)
+    cols.push_back(
+        {kStatusNames[h].c_str(),
+         [h](const R& r) { return StatusText(r.height_status[h]); },
+         [h](R& r, const std::string& c) { r.height_status[h] = ParseOptionalStatus(c); }});
+  cols.push_back(
+      {"straightness_status",
+       [](const R& r) { return StatusText(r.straightness_status); },
+       [](R& r, const std::string& c) { r.straightness_status = ParseOptionalStatus(c); }});
+  cols.push_back(number("dbh_d_tilde_cm", &R::dbh_d_tilde_cm, 3));
+  cols.push_back(number("dbh_p_tilde_cm", &R::dbh_p_tilde_cm, 3));
+  cols.push_back(number("dbh_width_px", &R::dbh_width_px, 2));
+  cols.push_back({"gravity",
+                  [](const R& r) { return GravityText(r.gravity); },
+                  [](R& r, const std::string& c) { r.gravity = ParseOptionalGravity(c); }});
+  cols.push_back(number("time_ms", &R::time_ms, 1));
+  cols.push_back({"detail",
+                  [](const R& r) { return detail::CsvField(r.detail); },
+                  [](R& r, const std::string& c) { r.detail = c; }});
+  return cols;
+}
+
+std::vector<Column<TreeRow>> TreeColumns() {
+  using T = TreeRow;
+  auto count = [](const char* name, Quantity q, int Aggregate::*field) {
+    return Column<T>{name,
+                     [q, field](const T& t) { return std::to_string(t.Get(q).*field); },
+                     [q, field](T& t, const std::string& c) {
+                       Aggregate& a =
+                           IsDiameter(q) ? t.diameter_cm[HeightIndex(q)] : t.straightness;
+                       a.*field = ParseInt(c);
+                       a.num_input = a.num_used + a.num_dropped;
+                     }};
+  };
+  auto straightness_of = [](Method m) {
+    return Column<T>{
+        m == Method::k2d ? "straightness_2d" : "straightness_3d",
+        [m](const T& t) { return Num(t.method == m ? t.straightness.value : kNotMeasured, 4); },
+        [](T& t, const std::string& c) {
+          if (!c.empty()) t.straightness.value = ParseNum(c);
+        }};
+  };
+  std::vector<Column<T>> cols = {{"tree_id",
+                                  [](const T& t) { return detail::CsvField(t.tree_id); },
+                                  [](T& t, const std::string& c) { t.tree_id = c; }},
+                                 {"method",
+                                  [](const T& t) { return std::string(ToString(t.method)); },
+                                  [](T& t, const std::string& c) { t.method = ParseMethod(c); }},
+                                 {"n_frames",
+                                  [](const T& t) { return std::to_string(t.n_frames); },
+                                  [](T& t, const std::string& c) { t.n_frames = ParseInt(c); }},
+                                 {"n_frames_ok",
+                                  [](const T& t) { return std::to_string(t.n_frames_ok); },
+                                  [](T& t, const std::string& c) { t.n_frames_ok = ParseInt(c); }}};
+  for (Quantity q : kDiameters) {
+    const size_t h = HeightIndex(q);
+    cols.push_back({Key(q),
+                    [h](const T& t) { return Num(t.diameter_cm[h].value, 2); },
+                    [h](T& t, const std::string& c) { t.diameter_cm[h].value = ParseNum(c); }});
+  }
+  cols.push_back(straightness_of(Method::k2d));
+  cols.push_back(straightness_of(Method::k3d));
+  cols.push_back({"lean_deg",
+                  [](const T& t) { return Num(t.lean_deg.value, 2); },
+                  [](T& t, const std::string& c) { t.lean_deg.value = ParseNum(c); }});
+  cols.push_back({"quality",
+                  [](const T& t) { return std::string(ToString(t.quality)); },
+                  [](T& t, const std::string& c) { t.quality = ParseTreeQuality(c); }});
+  cols.push_back({"diameter_rule",
+                  [](const T& t) { return std::string(ToString(t.diameter_rule)); },
+                  [](T& t, const std::string& c) { t.diameter_rule = ParseAggregateRule(c); }});
+  cols.push_back({"straightness_rule",
+                  [](const T& t) { return std::string(ToString(t.straightness_rule)); },
+                  [](T& t, const std::string& c) { t.straightness_rule = ParseAggregateRule(c); }});
+  static const std::string kUsed[4] = {
+      "d030_n_used", "dbh_n_used", "d270_n_used", "straightness_n_used"};
+  static const std::string kDropped[4] = {
+      "d030_n_dropped", "dbh_n_dropped", "d270_n_dropped", "straightness_n_dropped"};
+  for (size_t i = 0; i < kQuantities.size(); ++i) {
+    cols.push_back(count(kUsed[i].c_str(), kQuantities[i], &Aggregate::num_used));
+    cols.push_back(count(kDropped[i].c_str(), kQuantities[i], &Aggregate::num_dropped));
+  }
+  auto spread = [](const char* name, Quantity q, int digits) {
+    return Column<T>{name,
+                     [q, digits](const T& t) {
+                       const Aggregate& a = t.Get(q);
+                       return Num(a.num_used > 0 ? a.spread : kNotMeasured, digits);
+                     },
+                     [q](T& t, const std::string& c) {
+                       (IsDiameter(q) ? t.diameter_cm[HeightIndex(q)] : t.straightness).spread =
+                           ParseNum(c);
+                     }};
+  };
+  cols.push_back(spread("dbh_spread_cm", Quantity::kDbh, 2));
+  cols.push_back(spread("straightness_spread", Quantity::kStraightness, 4));
+  return cols;
+}
+
+template <typename Row>
+std::string WriteCsv(const std::vector<Column<Row>>& cols, const std::vector<Row>& rows) {
+  std::ostringstream s;
+  for (size_t i = 0; i < cols.size(); ++i) s << (i ? "," : "") << cols[i].name;
+  s << '\n';
+  for (const Row& r : rows) {
+    for (size_t i = 0; i < cols.size(); ++i) s << (i ? "," : "") << cols[i].write(r);
+    s << '\n';
+  }
+  return s.str();
+}
+
+template <typename Row>
+std::vector<Row> ReadCsv(const std::vector<Column<Row>>& cols, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CaptureError(path, "cannot be read");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::vector<std::vector<std::string>> records = detail::ParseCsv(text.str());
+  if (records.empty()) throw CaptureError(path, "is empty (no header line)");
+  // Columns by their header name; a column the file lacks keeps its default.
+  std::vector<const Column<Row>*> by_index;
+  for (const std::string& name : records[0]) {
+    const Column<Row>* found = nullptr;
+    for (const Column<Row>& c : cols)
+      if (name == c.name) found = &c;
+    by_index.push_back(found);
+  }
+  std::vector<Row> rows;
+  for (size_t i = 1; i < records.size(); ++i) {
+    if (records[i].size() != by_index.size())
+      throw CaptureError(path,
+                         "line " + std::to_string(i + 1) + ": " +
+                             std::to_string(records[i].size()) + " fields, the header has " +
+                             std::to_string(by_index.size()));
+    Row r;
+    for (size_t k = 0; k < by_index.size(); ++k) {
+      if (!by_index[k]) continue;
+      try {
+        by_index[k]->read(r, records[i][k]);
+      } catch (const std::exception& e) {
+        throw CaptureError(
+            path, "line " + std::to_string(i + 1) + ", " + by_index[k]->name + ": " + e.what());
+      }
+    }
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+// ---- results.json ------------------------------------------------------------------------
+
+json FrameJson(const FrameRow& r) {
+  json j = {{"frame", r.frame},
+            {"tree_id", TreeIdJson(r.tree_id)},
+            {"method", ToString(r.method)},
+            {"status", ToString(r.status)},
+            {"detail", r.detail},
+            {"straightness", JNum(r.straightness)},
+            {"straightness_status", StatusText(r.straightness_status)},
+            {"section_rows_px", r.section_rows_px},
+            {"dbh_circle_fit_cm", JNum(r.dbh_circle_fit_cm)},
+            {"circle_rms_cm", JNum(r.circle_rms_cm)},
+            {"arc_coverage_deg", JNum(r.arc_coverage_deg)},
+            {"dbh_d_tilde_cm", JNum(r.dbh_d_tilde_cm)},
+            {"dbh_p_tilde_cm", JNum(r.dbh_p_tilde_cm)},
+            {"dbh_width_px", JNum(r.dbh_width_px)},
+            {"distance_m", JNum(r.distance_m)},
+            {"lean_deg", JNum(r.lean_deg)},
+            {"gravity", GravityText(r.gravity)},
+            {"trunk_pixels", r.trunk_pixels},
+            {"ground_pixels", r.ground_pixels},
+            {"trunk_seed_px", r.trunk_seed_px},
+            {"ground_seed_px", r.ground_seed_px},
+            {"time_ms", r.time_ms}};
+  static const char* kStatus[kNumHeights] = {"d030_status", "dbh_status", "d270_status"};
+  for (size_t h = 0; h < kNumHeights; ++h) {
+    j[Key(kDiameters[h])] = JNum(r.diameter_cm[h]);
+    j[kStatus[h]] = StatusText(r.height_status[h]);
+  }
+  return j;
+}
+
+json AggregateJson(const Aggregate& a) {
+  return json{{"value", JNum(a.value)},
+              {"n_used", a.num_used},
+              {"n_dropped", a.num_dropped},
+              {"spread", a.num_used > 0 ? JNum(a.spread) : json(nullptr)},
+              {"q1", a.num_input > 0 ? JNum(a.q1) : json(nullptr)},
+              {"q3", a.num_input > 0 ? JNum(a.q3) : json(nullptr)}};
+}
+
+json TreeJson(const TreeRow& t) {
+  json j = {{"tree_id", TreeIdJson(t.tree_id)},
+            {"method", ToString(t.method)},
+            {"n_frames", t.n_frames},
+            {"n_frames_ok", t.n_frames_ok},
+            {"straightness", AggregateJson(t.straightness)},
+            {"lean_deg", AggregateJson(t.lean_deg)},
+            {"diameter_rule", ToString(t.diameter_rule)},
+            {"straightness_rule", ToString(t.straightness_rule)},
+            {"quality", ToString(t.quality)}};
+  for (Quantity q : kDiameters) j[Key(q)] = AggregateJson(t.Get(q));
+  return j;
+}
+
+double NumOr(const json& o, const char* key) {
+  return o.contains(key) && o[key].is_number() ? o[key].get<double>() : kNotMeasured;
+}
+std::string StrOr(const json& o, const char* key) {
+  return o.contains(key) && o[key].is_string() ? o[key].get<std::string>() : std::string();
+}
+int IntOr(const json& o, const char* key, int fallback) {
+  return o.contains(key) && o[key].is_number_integer() ? o[key].get<int>() : fallback;
+}
+template <size_t N>
+void IntsOr(const json& o, const char* key, std::array<int, N>* out) {
+  if (!o.contains(key) || !o[key].is_array()) return;
+  for (size_t i = 0; i < N && i < o[key].size(); ++i)
+    if (o[key][i].is_number_integer()) (*out)[i] = o[key][i].get<int>();
+}
+
+FrameRow FrameOf(const json& f) {
+  FrameRow r;
+  r.frame = StrOr(f, "frame");
+  if (f.contains("tree_id")) r.tree_id = TreeIdOf(f["tree_id"]);
+  r.method = ParseMethod(StrOr(f, "method"));
+  r.status = ParseMeasureStatus(StrOr(f, "status"));
+  r.detail = StrOr(f, "detail");
+  static const char* kStatus[kNumHeights] = {"d030_status", "dbh_status", "d270_status"};
+  for (size_t h = 0; h < kNumHeights; ++h) {
+    r.diameter_cm[h] = NumOr(f, Key(kDiameters[h]));
+    r.height_status[h] = ParseOptionalStatus(StrOr(f, kStatus[h]));
+  }
+  r.straightness = NumOr(f, "straightness");
+  r.straightness_status = ParseOptionalStatus(StrOr(f, "straightness_status"));
+  r.dbh_circle_fit_cm = NumOr(f, "dbh_circle_fit_cm");
+  r.circle_rms_cm = NumOr(f, "circle_rms_cm");
+  r.arc_coverage_deg = NumOr(f, "arc_coverage_deg");
+  r.dbh_d_tilde_cm = NumOr(f, "dbh_d_tilde_cm");
+  r.dbh_p_tilde_cm = NumOr(f, "dbh_p_tilde_cm");
+  r.dbh_width_px = NumOr(f, "dbh_width_px");
+  r.distance_m = NumOr(f, "distance_m");
+  r.lean_deg = NumOr(f, "lean_deg");
+  r.gravity = ParseOptionalGravity(StrOr(f, "gravity"));
+  IntsOr(f, "section_rows_px", &r.section_rows_px);
+  r.trunk_pixels = IntOr(f, "trunk_pixels", 0);
+  r.ground_pixels = IntOr(f, "ground_pixels", 0);
+  IntsOr(f, "trunk_seed_px", &r.trunk_seed_px);
+  IntsOr(f, "ground_seed_px", &r.ground_seed_px);
+  r.time_ms = NumOr(f, "time_ms");
+  return r;
+}
+
+Aggregate AggregateOf(const json& t, const char* key) {
+  Aggregate a;
+  a.value = a.spread = a.q1 = a.q3 = kNotMeasured;
+  if (!t.contains(key) || !t[key].is_object()) return a;
+  const json& o = t[key];
+  a.value = NumOr(o, "value");
+  a.num_used = IntOr(o, "n_used", 0);
+  a.num_dropped = IntOr(o, "n_dropped", 0);
+  a.num_input = a.num_used + a.num_dropped;
+  a.spread = NumOr(o, "spread");
+  a.q1 = NumOr(o, "q1");
+  a.q3 = NumOr(o, "q3");
+  return a;
+}
+
+TreeRow TreeOf(const json& t) {
+  TreeRow r;
+  if (t.contains("tree_id")) r.tree_id = TreeIdOf(t["tree_id"]);
+  r.method = ParseMethod(StrOr(t, "method"));
+  r.n_frames = IntOr(t, "n_frames", 0);
+  r.n_frames_ok = IntOr(t, "n_frames_ok", 0);
+  for (Quantity q : kDiameters) r.diameter_cm[HeightIndex(q)] = AggregateOf(t, Key(q));
+  r.straightness = AggregateOf(t, "straightness");
+  r.lean_deg = AggregateOf(t, "lean_deg");
+  r.diameter_rule = ParseAggregateRule(StrOr(t, "diameter_rule"));
+  r.straightness_rule = ParseAggregateRule(StrOr(t, "straightness_rule"));
+  r.quality = ParseTreeQuality(StrOr(t, "quality"));
+  return r;
+}
+
+}  // namespace
+
+std::string FramesCsv(const std::vector<FrameRow>& frames) {
+  return WriteCsv(FrameColumns(), frames);
+}
+
+std::string TreesCsv(const std::vector<TreeRow>& trees) { return WriteCsv(TreeColumns(), trees); }
+
+std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
+  return ReadCsv(FrameColumns(), path);
+}
+
+std::vector<TreeRow> ReadTreesCsv(const std::string& path) { return ReadCsv(TreeColumns(), path); }
+
+std::string ResultsJson(const std::string& capture_path,
+                        const CaptureMeasurement& m,
+                        const MeasureOptions& options) {
+  json frames = json::array(), trees = json::array();
+  for (const FrameRow& r : m.frames) frames.push_back(FrameJson(r));
+  for (const TreeRow& t : m.trees) trees.push_back(TreeJson(t));
+  json results;
+  results["capture"] = capture_path;
+  results["software"] = {
+      {"name", "forsense3d"}, {"version", ProjectVersion()}, {"commit", GitCommit()}};
+  results["parameters"] = json::parse(OptionsToJson(options));
+  results["frames"] = frames;
+  results["trees"] = trees;
+  results["num_unreadable_frames"] = m.num_unreadable;
+  return results.dump(2) + "\n";
+}
+
+void WriteMeasurement(const std::string& dir,
+                      const std::string& capture_path,
+                      const CaptureMeasurement& m,
+                      const MeasureOptions& options) {
+  const std::filesystem::path d(dir);
+  WriteFileAtomic((d / "frames.csv").string(), FramesCsv(m.frames));
+  WriteFileAtomic((d / "trees.csv").string(), TreesCsv(m.trees));
+  WriteFileAtomic((d / "results.json").string(), ResultsJson(capture_path, m, options));
+}
+
+CaptureMeasurement ReadMeasurementResults(const std::string& path, std::string* capture_path) {
+  const json j = detail::ReadJsonFile(path);
+  if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array() || !j.contains("trees") ||
+      !j["trees"].is_array())
+    throw CaptureError(path, "is not a forsense3d measure results.json (no frames/trees)");
+  CaptureMeasurement m;
+  if (capture_path) *capture_path = StrOr(j, "capture");
+  auto entry = [&](const char* what, size_t i, const json& e, auto read) {
+    if (!e.is_object())
+      throw CaptureError(path, std::string(what) + " " + std::to_string(i) + " is not an object");
+    try {
+      return read(e);
+    } catch (const std::exception& ex) {
+      throw CaptureError(path, std::string(what) + " " + std::to_string(i) + ": " + ex.what());
+    }
+  };
+  for (size_t i = 0; i < j["frames"].size(); ++i)
+    m.frames.push_back(entry("frame", i, j["frames"][i], FrameOf));
+  for (size_t i = 0; i < j["trees"].size(); ++i)
+    m.trees.push_back(entry("tree", i, j["trees"][i], TreeOf));
+  m.num_unreadable = IntOr(j, "num_unreadable_frames", 0);
+  return m;
+}
+
+std::string OptionsToJson(const MeasureOptions& o) {
+  const FrameParams& f = o.frame;
+  json j;
+  j["methods"] = ToString(o.methods);
+  j["aggregate"] = {{"rule", ToString(o.rule)},
+                    {"rule_2d", ToString(o.rule_2d)},
+                    {"rule_2d_straightness", ToString(o.rule_2d_straightness)},
+                    {"iqr_k", o.iqr_k}};
+  const Method2dParams& m2 = o.method_2d;
+  j["method_2d"] = {{"crop_fraction", m2.crop_fraction},
+                    {"depth_cutoff_fraction", m2.depth_cutoff_fraction},
+                    {"breast_height_m", m2.breast_height_m},
+                    {"heights_m", m2.heights_m},
+                    {"centre_window_px", m2.centre_window_px},
+                    {"min_run_px", m2.min_run_px},
+                    {"max_gap_px", m2.max_gap_px},
+                    {"reject_cut_runs", m2.reject_cut_runs},
+                    {"min_straightness_rows", m2.min_straightness_rows}};
+  j["upsample_to_rgb"] = f.upsample_to_rgb;
+  j["upsample"] = {{"max_relative_step", f.upsample.max_relative_step},
+                   {"min_valid_weight", f.upsample.min_valid_weight}};
+  j["min_valid_fraction"] = f.min_valid_fraction;
+  j["section_heights_m"] = f.section_heights_m;
+  j["grabcut"] = {{"enabled", f.grabcut},
+                  {"iterations", f.grabcut_params.iterations},
+                  {"max_side_px", f.grabcut_params.max_side_px},
+                  {"band_px", f.grabcut_params.band_px}};
+  j["normals"] = {{"step_px", f.normals.step_px},
+                  {"smooth_radius_px", f.normals.smooth_radius_px},
+                  {"max_relative_spread", f.normals.max_relative_spread}};
+  j["ground_plane"] = {{"distance_threshold_m", f.ground.distance_threshold_m},
+                       {"max_iterations", f.ground.max_iterations},
+                       {"max_points", f.ground.max_points},
+                       {"min_inliers", f.ground.min_inliers},
+                       {"max_tilt_deg", f.ground.max_tilt_deg}};
+  const SegmentationParams& s = f.segmentation;
+  j["segmentation"] = {{"eps_trunk", s.eps_trunk},
+                       {"eps_ground", s.eps_ground},
+                       {"seed_window_fraction", s.seed_window_fraction},
+                       {"ground_grow_eps", s.ground_grow_eps},
+                       {"depth_step_abs_m", s.depth_step_abs_m},
+                       {"depth_step_rel", s.depth_step_rel},
+                       {"min_height_m", s.min_height_m},
+                       {"min_trunk_span_m", s.min_trunk_span_m},
+                       {"min_trunk_like_fraction", s.min_trunk_like_fraction},
+                       {"max_seed_attempts", s.max_seed_attempts},
+                       {"min_region_pixels", s.min_region_pixels}};
+  const OrientationParams& r = f.orientation;
+  j["orientation"] = {{"stripes_bottom_m", r.stripes_bottom_m},
+                      {"stripe_height_m", r.stripe_height_m},
+                      {"num_stripes", r.num_stripes},
+                      {"min_points_per_stripe", r.min_points_per_stripe},
+                      {"breast_height_m", r.breast_height_m},
+                      {"max_stripe_disagreement_deg", r.max_stripe_disagreement_deg},
+                      {"max_lean_deg", r.max_lean_deg}};
+  const SectionParams& c = f.section;
+  j["section"] = {{"model", ToString(c.model)},
+                  {"align_to_trunk", c.arc.align_to_trunk},
+                  {"band_half_height_m", c.arc.band_half_height_m},
+                  {"min_scanlines", c.arc.min_scanlines},
+                  {"min_points", c.arc.min_points},
+                  {"min_arc_coverage_deg", c.min_arc_coverage_deg},
+                  {"fit_tolerance_abs_cm", 100.0 * c.fit_tolerance_abs_m},
+                  {"fit_tolerance_rel", c.fit_tolerance_rel},
+                  {"fit_tolerance_sigmas", c.fit_tolerance_sigmas},
+                  {"fit_tolerance_max_rel", c.fit_tolerance_max_rel},
+                  {"max_outlier_fraction", c.max_outlier_fraction},
+                  {"width", ToString(c.width)},
+                  {"edge_window_pitches", c.arc.edge_window_pitches},
+                  {"edge_window_max_half_height_m", c.arc.edge_window_max_half_height_m},
+                  {"max_circle_points", c.max_circle_points},
+                  {"circle_loss_scale_m", c.circle.loss_scale_m},
+                  {"circle_max_iterations", c.circle.max_iterations}};
+  return j.dump(2);
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,152 @@
+#include "forsense3d/pipeline/results_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "../test_util.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/presets.hpp"
+#include "hand_made_comparison.hpp"
+
+namespace forsense3d {
+namespace {
+
+TEST(ReadMeasurementResults, WritingWhatWasReadGivesTheSameFiles) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("iphone-single").json);
+  scene.walk.num_frames = 4;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  std::ofstream(tmp / "cap/depth/000002.png") << "broken";
+  MeasureOptions options;
+  options.methods = MethodSelection::kAll;
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
+  WriteMeasurement(tmp / "a", tmp / "cap", m, options);
+  std::string capture;
+  const CaptureMeasurement r = ReadMeasurementResults(tmp / "a/results.json", &capture);
+  EXPECT_EQ(capture, tmp / "cap");
+  EXPECT_EQ(r.num_unreadable, 1);
+  WriteMeasurement(tmp / "b", capture, r, options);
+  for (const char* f : {"frames.csv", "trees.csv", "results.json"})
+    EXPECT_EQ(testing::Slurp(tmp / (std::string("a/") + f)),
+              testing::Slurp(tmp / (std::string("b/") + f)))
+        << f;
+}
+
+TEST(ReadMeasurementResults, ReadsWhatWriteMeasurementWrote) {
+  testing::TempDir tmp;
+  CaptureMeasurement m = testing::HandMade().measurement;
+  WriteMeasurement(tmp / "out", "/some/capture", m, {});
+  std::string capture;
+  const CaptureMeasurement r = ReadMeasurementResults(tmp / "out/results.json", &capture);
+  EXPECT_EQ(capture, "/some/capture");
+  ASSERT_EQ(r.frames.size(), m.frames.size());
+  for (size_t i = 0; i < r.frames.size(); ++i) {
+    EXPECT_EQ(r.frames[i].method, m.frames[i].method);
+    EXPECT_EQ(r.frames[i].status, m.frames[i].status);
+    const double dbh = m.frames[i].Value(Quantity::kDbh);
+    if (std::isfinite(dbh)) EXPECT_NEAR(r.frames[i].Value(Quantity::kDbh), dbh, 1e-9);
+    if (std::isfinite(m.frames[i].straightness))
+      EXPECT_NEAR(r.frames[i].straightness, m.frames[i].straightness, 1e-9);
+  }
+  ASSERT_EQ(r.trees.size(), 2u);
+  EXPECT_NEAR(r.trees[1].Get(Quantity::kDbh).value, 32.5, 1e-9);
+  EXPECT_NEAR(r.trees[1].straightness.value, 0.5, 1e-9);
+}
+
+TEST(ReadMeasurementResults, MalformedFileNamesItself) {
+  testing::TempDir tmp;
+  std::ofstream(tmp / "results.json") << "{\"frames\": 3}";
+  try {
+    ReadMeasurementResults(tmp / "results.json", nullptr);
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_EQ(e.file(), tmp / "results.json");
+  }
+}
+
+TEST(ReadFramesCsv, ReadsBackWhatWasWritten) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = 3;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  std::ofstream(tmp / "cap/depth/000001.png") << "broken";
+  MeasureOptions options;
+  options.methods = MethodSelection::kAll;
+  CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
+  m.frames[0].detail = "a detail, with a comma and \"quotes\"";
+  WriteMeasurement(tmp / "a", tmp / "cap", m, options);
+  const std::vector<FrameRow> frames = ReadFramesCsv(tmp / "a/frames.csv");
+  const std::vector<TreeRow> trees = ReadTreesCsv(tmp / "a/trees.csv");
+  ASSERT_EQ(frames.size(), m.frames.size());
+  ASSERT_EQ(trees.size(), m.trees.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(frames[i].frame, m.frames[i].frame);
+    EXPECT_EQ(frames[i].method, m.frames[i].method);
+    EXPECT_EQ(frames[i].status, m.frames[i].status);
+    EXPECT_EQ(frames[i].detail, m.frames[i].detail);
+    EXPECT_EQ(frames[i].height_status, m.frames[i].height_status);
+    EXPECT_EQ(frames[i].straightness_status, m.frames[i].straightness_status);
+    EXPECT_EQ(frames[i].gravity, m.frames[i].gravity);
+    for (Quantity q : kQuantities) {
+      const double v = m.frames[i].Value(q);
+      if (std::isfinite(v))
+        EXPECT_NEAR(frames[i].Value(q), v, 0.006);  // written to 2 (diameters) or 4 places
+      else
+        EXPECT_TRUE(std::isnan(frames[i].Value(q)));
+    }
+  }
+  EXPECT_EQ(frames[2].status, MeasureStatus::kUnreadableFrame);
+  for (size_t i = 0; i < trees.size(); ++i) {
+    EXPECT_EQ(trees[i].method, m.trees[i].method);
+    EXPECT_EQ(trees[i].quality, m.trees[i].quality);
+    EXPECT_EQ(trees[i].diameter_rule, m.trees[i].diameter_rule);
+    EXPECT_EQ(trees[i].n_frames_ok, m.trees[i].n_frames_ok);
+    EXPECT_NEAR(trees[i].Get(Quantity::kDbh).value, m.trees[i].Get(Quantity::kDbh).value, 0.006);
+    EXPECT_EQ(trees[i].Get(Quantity::kDbh).num_used, m.trees[i].Get(Quantity::kDbh).num_used);
+  }
+  // The CSV written from what was read is the same file.
+  EXPECT_EQ(FramesCsv(frames), testing::Slurp(tmp / "a/frames.csv"));
+  EXPECT_EQ(TreesCsv(trees), testing::Slurp(tmp / "a/trees.csv"));
+}
+
+TEST(ResultsIo, TreeTagsRoundTripAndNumbersStayNumbers) {
+  CaptureMeasurement m = testing::HandMade().measurement;
+  for (FrameRow& r : m.frames) r.tree_id = "plot3-042";
+  m.trees[0].tree_id = "plot3-042";
+  m.trees[1].tree_id = "17";
+  testing::TempDir tmp;
+  WriteMeasurement(tmp / "out", "/c", m, {});
+  const std::string json = testing::Slurp(tmp / "out/results.json");
+  EXPECT_NE(json.find("\"tree_id\": \"plot3-042\""), std::string::npos);
+  EXPECT_NE(json.find("\"tree_id\": 17"), std::string::npos);
+  const CaptureMeasurement r = ReadMeasurementResults(tmp / "out/results.json", nullptr);
+  EXPECT_EQ(r.frames[0].tree_id, "plot3-042");
+  EXPECT_EQ(r.trees[1].tree_id, "17");
+  EXPECT_EQ(ReadFramesCsv(tmp / "out/frames.csv")[0].tree_id, "plot3-042");
+  EXPECT_EQ(ReadTreesCsv(tmp / "out/trees.csv")[1].tree_id, "17");
+}
+
+TEST(ResultsIo, MalformedCsvNamesTheFileAndLine) {
+  testing::TempDir tmp;
+  std::ofstream(tmp / "frames.csv") << "frame,tree_id,method,status\n000000,1,3d,ok\n000001,1,3d\n";
+  try {
+    ReadFramesCsv(tmp / "frames.csv");
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_EQ(e.file(), tmp / "frames.csv");
+    EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
+  }
+  std::ofstream(tmp / "bad.csv") << "frame,tree_id,method,status\n000000,1,4d,ok\n";
+  try {
+    ReadFramesCsv(tmp / "bad.csv");
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("method"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadTreesCsv(tmp / "missing.csv"), CaptureError);
+}
+
+}  // namespace
+}  // namespace forsense3d
