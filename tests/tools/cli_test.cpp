@@ -193,6 +193,47 @@ TEST(MeasureCommand, ReportsABadFrameAndMeasuresTheRest) {
   EXPECT_NE(r.out.find("1     3d          2      2"), std::string::npos) << r.out;
 }
 
+TEST(MeasureCommand, ProgressLinesEndInALogFile) {
+  // stderr is a file here: one line per frame, none run together.
+  testing::TempDir tmp;
+  const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
+  const RunResult r = RunCli("measure '" + example + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("measuring frame 1/3\nmeasuring frame 2/3\nmeasuring frame 3/3\n"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+}
+
+TEST(Version, PrintsTheVersionAndCommit) {
+  testing::TempDir tmp;
+  const RunResult r = RunCli("--version", tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("forsense3d 0.", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("(commit "), std::string::npos) << r.out;
+}
+
+TEST(InfoCommand2, ATaggedOrBrokenTruthDoesNotCostTheCapture) {
+  testing::TempDir tmp;
+  const std::string cap = tmp / "cap";
+  fs::copy(std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single",
+           cap,
+           fs::copy_options::recursive);
+  std::ofstream(cap + "/truth.json") << R"({"trees": [{"tree_id": "A-17", "dbh_cm": 30.3}],
+      "frames": [{"frame": "000000", "tree_ids": ["A-17"], "stem_pixels": [900]}]})";
+  RunResult r = RunCli("info '" + cap + "'", tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 trees in truth.json"), std::string::npos) << r.out;
+  std::ofstream(cap + "/truth.json") << R"({"trees": [{"dbh_cm": 30.3}]})";
+  r = RunCli("info '" + cap + "'", tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("truth.json"), std::string::npos) << r.err;
+  r = RunCli("measure '" + cap + "' --quiet", tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("good"), std::string::npos) << r.out;
+}
+
 TEST(MeasureCommand, RejectsAMalformedCapture) {
   testing::TempDir tmp;
   ExpectOneErrorLine(RunCli("measure '" + (tmp / "none") + "'", tmp), "none", "no such");

@@ -1,6 +1,8 @@
 // CSV fields (private to the library): RFC 4180 quoting.
 #pragma once
 
+#include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,14 @@ inline std::string CsvField(const std::string& s) {
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
+}
+
+/// `v` with `digits` decimals, or an empty field when it is not finite (not measured).
+inline std::string CsvNumber(double v, int digits) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
 }
 
 /// The records of CSV `text` (RFC 4180: quoted fields may hold commas, doubled quotes and line

@@ -12,12 +12,7 @@
 namespace forsense3d {
 namespace {
 
-std::string Fmt(double v, int digits) {
-  if (!std::isfinite(v)) return "";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
+std::string Fmt(double v, int digits) { return detail::CsvNumber(v, digits); }
 std::string Dash(double v, int digits, bool sign = false) {
   if (!std::isfinite(v)) return "-";
   char buf[64];

@@ -21,12 +21,7 @@ namespace {
 
 // ---- cells -------------------------------------------------------------------------------
 
-std::string Num(double v, int digits) {
-  if (!std::isfinite(v)) return "";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
+std::string Num(double v, int digits) { return detail::CsvNumber(v, digits); }
 
 std::string StatusText(const std::optional<MeasureStatus>& s) { return s ? ToString(*s) : ""; }
 std::optional<MeasureStatus> ParseOptionalStatus(const std::string& t) {
