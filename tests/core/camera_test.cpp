@@ -77,5 +77,16 @@ TEST(DepthImage, CountsValidPixels) {
   EXPECT_FALSE(d.valid(0, 0));
 }
 
+TEST(MapPixel, FollowsTheSharedRay) {
+  // An rgb stream at 4x the depth stream's resolution, same viewpoint.
+  const Intrinsics depth{256, 192, 200.0, 200.0, 127.5, 95.5};
+  const Intrinsics rgb{1024, 768, 800.0, 800.0, 511.5, 383.5};
+  const Eigen::Vector2d in_rgb = MapPixel(depth, rgb, 10.0, 20.0);
+  EXPECT_TRUE(PixelRay(depth, 10.0, 20.0).isApprox(PixelRay(rgb, in_rgb.x(), in_rgb.y())));
+  const Eigen::Vector2d back = MapPixel(rgb, depth, in_rgb.x(), in_rgb.y());
+  EXPECT_NEAR(back.x(), 10.0, 1e-12);
+  EXPECT_NEAR(back.y(), 20.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace forsense3d

@@ -117,10 +117,14 @@ TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
   const FrameMeasurement aligned = Measure(s);
   ASSERT_EQ(aligned.status, MeasureStatus::kOk) << aligned.status_detail;
   EXPECT_NEAR(aligned.lean_deg, s.stems[0].lean_deg, 0.5);
+  ASSERT_TRUE(aligned.breast_height().ok());
+  int measured = 0;
   for (int h = 0; h < 3; ++h) {
-    if (aligned.sections[h].status != MeasureStatus::kOk) continue;
+    if (!aligned.sections[h].ok()) continue;  // a height the leaning stem takes out of view
     EXPECT_NEAR(100.0 * aligned.sections[h].diameter_m(), 30.0, 0.2) << "height " << h;
+    ++measured;
   }
+  EXPECT_GE(measured, 2);
   FrameParams raw;
   raw.section.arc.align_to_trunk = false;
   const FrameMeasurement unrotated = Measure(s, raw);

@@ -48,14 +48,12 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
   if (depth.width_px != src.width_px || depth.height_px != src.height_px)
     throw std::invalid_argument("UpsampleDepthBilinear: depth image and intrinsics sizes differ");
   DepthImage out(dst.width_px, dst.height_px);
-  const double sx = src.fx_px / dst.fx_px;
-  const double sy = src.fy_px / dst.fy_px;
   // Column lookups are the same on every row: precompute them.
   std::vector<int> u0s(dst.width_px);
   std::vector<float> fus(dst.width_px);
   for (int ut = 0; ut < dst.width_px; ++ut) {
     // Target pixels beyond the outermost source pixel centres take the edge values.
-    const double u = std::clamp(src.cx_px + (ut - dst.cx_px) * sx, 0.0, src.width_px - 1.0);
+    const double u = std::clamp(MapPixel(dst, src, ut, 0.0).x(), 0.0, src.width_px - 1.0);
     const double uf = std::floor(u);
     u0s[ut] = static_cast<int>(uf);
     fus[ut] = static_cast<float>(u - uf);
@@ -63,7 +61,7 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
   const int w = depth.width_px;
   const int h = depth.height_px;
   for (int vt = 0; vt < dst.height_px; ++vt) {
-    const double v = std::clamp(src.cy_px + (vt - dst.cy_px) * sy, 0.0, src.height_px - 1.0);
+    const double v = std::clamp(MapPixel(dst, src, 0.0, vt).y(), 0.0, src.height_px - 1.0);
     const double vf = std::floor(v);
     const int v0 = static_cast<int>(vf);
     const float fv = static_cast<float>(v - vf);

@@ -81,8 +81,9 @@ GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk,
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const double ur = (x + 0.5) / scale - 0.5, vr = (y + 0.5) / scale - 0.5;
-      const int u = static_cast<int>(std::lround(dk.cx_px + dk.fx_px * (ur - rk.cx_px) / rk.fx_px));
-      const int v = static_cast<int>(std::lround(dk.cy_px + dk.fy_px * (vr - rk.cy_px) / rk.fy_px));
+      const Eigen::Vector2d in_depth = MapPixel(rk, dk, ur, vr);
+      const int u = static_cast<int>(std::lround(in_depth.x()));
+      const int v = static_cast<int>(std::lround(in_depth.y()));
       uint8_t c = cv::GC_BGD;
       if (u >= 0 && v >= 0 && u < trunk.width_px && v < trunk.height_px) {
         const uint8_t k = cls.at<uint8_t>(v, u);
@@ -106,8 +107,8 @@ GrabCutResult RefineTrunkWithGrabCut(const PixelMask& trunk,
     for (int u = 0; u < trunk.width_px; ++u) {
       const size_t i = static_cast<size_t>(v) * trunk.width_px + u;
       if (!trunk.data[i]) continue;
-      const double ur = rk.cx_px + rk.fx_px * (u - dk.cx_px) / dk.fx_px;
-      const double vr = rk.cy_px + rk.fy_px * (v - dk.cy_px) / dk.fy_px;
+      const Eigen::Vector2d in_rgb = MapPixel(dk, rk, u, v);
+      const double ur = in_rgb.x(), vr = in_rgb.y();
       const int x = std::clamp(static_cast<int>(std::lround((ur + 0.5) * scale - 0.5)), 0, w - 1);
       const int y = std::clamp(static_cast<int>(std::lround((vr + 0.5) * scale - 0.5)), 0, h - 1);
       const uint8_t c = gc.at<uint8_t>(y, x);

@@ -71,6 +71,14 @@ inline Eigen::Vector2d Project(const Intrinsics& k, const Eigen::Vector3d& p_in_
           k.fy_px * p_in_camera.y() / p_in_camera.z() + k.cy_px};
 }
 
+/// The pixel of stream `to` on the ray through pixel (u, v) of stream `from`, for two streams
+/// that share a viewpoint (an rgb stream registered to the depth stream): u' = cx' + fx' (u -
+/// cx) / fx, likewise v.
+inline Eigen::Vector2d MapPixel(const Intrinsics& from, const Intrinsics& to, double u, double v) {
+  return {to.cx_px + to.fx_px * (u - from.cx_px) / from.fx_px,
+          to.cy_px + to.fy_px * (v - from.cy_px) / from.fy_px};
+}
+
 /// Direction of the ray through pixel (u, v), scaled so that its z component is 1: the ray
 /// parameter along it is then the z-depth.
 inline Eigen::Vector3d PixelRay(const Intrinsics& k, double u_px, double v_px) {
