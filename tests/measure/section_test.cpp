@@ -93,6 +93,40 @@ TEST(MeasureSection, NoisyDepthWithTheEstimatedAxis) {
   EXPECT_LT(r.width.tangent_weight, 1.0);
 }
 
+TEST(ChordCentreOfArc, FollowsTheAxisOfALeaningCylinderWithoutACircleFit) {
+  // A 30 cm cylinder leaning 10 degrees sideways, 2.5 m away, noise-free, with the true axis:
+  // the chord centres at 0.5-2.5 m lie on the axis within 5 mm, and their diameters within
+  // a pixel's quantisation of the truth (the half-pixel width, no tangents).
+  synth::Scene s = testing::UprightStem(0.30, 2.5, false);
+  s.stems[0].lean_deg = 10.0;
+  s.stems[0].lean_azimuth_deg = 0.0;
+  auto p = testing::PrepareSection(s);
+  const synth::CaptureSynthesizer synth(s);
+  const Eigen::Matrix3d camera_from_world = p->f.frame.pose.world_from_camera.transpose();
+  const synth::StemGeometry& stem = synth.geometry().stems()[0];
+  int n = 0;
+  for (double h = 0.5; h <= 2.5; h += 0.25) {
+    const ArcCentre c = ChordCentreOfArc(GatherSectionArc(p->in, h), p->in.intrinsics,
+                                         p->in.scan_axis);
+    if (c.status != MeasureStatus::kOk) continue;
+    ++n;
+    EXPECT_NEAR(100.0 * c.chord.diameter_m, 30.0, 0.6) << h;
+    // Distance from the true axis (a line through the stem's centres).
+    const Eigen::Vector3d a =
+        camera_from_world * (stem.Centre(0.5) - p->f.frame.pose.position_m);
+    const Eigen::Vector3d b =
+        camera_from_world * (stem.Centre(2.5) - p->f.frame.pose.position_m);
+    const Eigen::Vector3d dir = (b - a).normalized();
+    const Eigen::Vector3d off = (c.centre_in_camera - a) - (c.centre_in_camera - a).dot(dir) * dir;
+    EXPECT_LT(off.norm(), 0.005) << h;
+  }
+  EXPECT_GE(n, 7);
+  // A height off the stem keeps the arc's status.
+  EXPECT_EQ(ChordCentreOfArc(GatherSectionArc(p->in, 9.0), p->in.intrinsics, p->in.scan_axis)
+                .status,
+            MeasureStatus::kHeightOutOfView);
+}
+
 TEST(MeasureSection, AHeightOffTheMaskIsOutOfView) {
   auto p = testing::PrepareSection(testing::UprightStem(0.30, 2.0, false));
   EXPECT_EQ(testing::Section(p.get(), 9.0).status, MeasureStatus::kHeightOutOfView);

@@ -65,7 +65,7 @@ inline synth::Scene UprightStem(double d_m, double axis_distance_m, bool portrai
   return s;
 }
 
-// Section input for a noise-free upright stem, with the true axis and ground.
+// Section input for a noise-free stem, with its true axis and the level ground.
 struct PreparedSection {
   SyntheticLift f;
   PixelMask trunk;
@@ -78,9 +78,10 @@ inline std::unique_ptr<PreparedSection> PrepareSection(const synth::Scene& s) {
   auto p = std::make_unique<PreparedSection>();
   p->f = Lift(s);
   const Eigen::Matrix3d camera_from_world = p->f.frame.pose.world_from_camera.transpose();
-  const Eigen::Vector3d axis = camera_from_world * Eigen::Vector3d::UnitZ();
-  Plane ground;
-  ground.normal_up = axis;
+  const Eigen::Vector3d axis =
+      camera_from_world * synth::CaptureSynthesizer(s).geometry().stems()[0].axis();
+  Plane ground;  // level, at z = 0
+  ground.normal_up = camera_from_world * Eigen::Vector3d::UnitZ();
   ground.offset_m = p->f.frame.pose.position_m.z();
   p->trunk = PixelMask(p->f.cloud.width_px, p->f.cloud.height_px);
   p->heights.assign(p->trunk.data.size(), std::numeric_limits<float>::quiet_NaN());

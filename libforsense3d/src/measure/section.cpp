@@ -121,22 +121,43 @@ void RefineWidth(const SectionArc& arc,
 }
 
 /// The chord solution's centre and the circle fit's, back in the camera frame.
+/// The point at `distance_m` on the arc's centre bearing, (x, z) in its section plane.
+Eigen::Vector2d OnCentreBearing(const SectionArc& arc, double distance_m) {
+  return {distance_m * std::sin(arc.centre_bearing_rad),
+          distance_m * std::cos(arc.centre_bearing_rad)};
+}
+
 void PlaceCentres(const SectionArc& arc, SectionResult* out) {
-  const Eigen::Matrix3d camera_from_section = arc.section_from_camera.transpose();
-  out->axis_in_camera = camera_from_section.col(1);
-  const double dist = out->chord.centre_distance_m;
-  out->centre_in_camera =
-      camera_from_section * Eigen::Vector3d(dist * std::sin(arc.centre_bearing_rad),
-                                            arc.mean_axial_m,
-                                            dist * std::cos(arc.centre_bearing_rad));
-  if (out->circle.converged) {
-    const Eigen::Vector2d c = SectionToStem(arc, out->circle.centre);
-    out->circle_centre_in_camera =
-        camera_from_section * Eigen::Vector3d(c.x(), arc.mean_axial_m, c.y());
-  }
+  out->axis_in_camera = arc.section_from_camera.transpose().col(1);
+  out->centre_in_camera = ArcPointInCamera(arc, OnCentreBearing(arc, out->chord.centre_distance_m));
+  if (out->circle.converged)
+    out->circle_centre_in_camera = ArcPointInCamera(arc, SectionToStem(arc, out->circle.centre));
 }
 
 }  // namespace
+
+Eigen::Vector3d ArcPointInCamera(const SectionArc& arc, const Eigen::Vector2d& xz) {
+  return arc.section_from_camera.transpose() * Eigen::Vector3d(xz.x(), arc.mean_axial_m, xz.y());
+}
+
+ArcCentre ChordCentreOfArc(const SectionArc& arc,
+                           const Intrinsics& k,
+                           ScanAxis scan_axis,
+                           ChordModel model) {
+  ArcCentre out;
+  out.status = arc.status;
+  if (arc.status != MeasureStatus::kOk) return out;
+  const double width_tan = MeasurePixelEdgeWidth(arc, k, scan_axis).width_tan;
+  out.chord = SolveChord(arc.points_in_section_m, nullptr, width_tan, model);
+  if (!out.chord.in_range) {
+    out.status = MeasureStatus::kOutOfLut;
+    return out;
+  }
+  out.centre_in_section_plane_m = OnCentreBearing(arc, out.chord.centre_distance_m);
+  out.centre_in_camera = ArcPointInCamera(arc, out.centre_in_section_plane_m);
+  out.status = MeasureStatus::kOk;
+  return out;
+}
 
 SectionResult MeasureSection(const SectionInput& in, double height_m, const SectionParams& p) {
   p.Check();

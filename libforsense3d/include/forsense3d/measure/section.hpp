@@ -69,6 +69,25 @@ struct SectionResult {
 /// the larger of fit_tolerance_abs_m and fit_tolerance_max_rel x d.
 double FitTolerance(const SectionParams& params, double diameter_m, double circle_sigma_m);
 
+/// The camera-frame point of (x, z) in the arc's section plane (the stem frame's, or the
+/// unaligned one), at the arc points' mean position along the axis.
+Eigen::Vector3d ArcPointInCamera(const SectionArc& arc, const Eigen::Vector2d& xz_in_section_plane);
+
+/// A section's centre from its arc alone, without the circle fit or the width refinement: the
+/// half-pixel width (the edge window's fit where it agrees), the chord solution, and the centre
+/// on the centre bearing at the chord's centre distance. Cheap enough for many heights along
+/// the stem.
+struct ArcCentre {
+  MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, the arc's own status, or kOutOfLut
+  ChordSolution chord;
+  Eigen::Vector2d centre_in_section_plane_m = Eigen::Vector2d::Zero();  ///< (x, z), stem frame
+  Eigen::Vector3d centre_in_camera = Eigen::Vector3d::Zero();
+};
+ArcCentre ChordCentreOfArc(const SectionArc& arc,
+                           const Intrinsics& intrinsics,
+                           ScanAxis scan_axis,
+                           ChordModel model = ChordModel::kRayExact);
+
 /// Chord + LUT diameter at `height_m`, cross-checked by a circle fit:
 ///  - GatherSectionArc: the band's scan lines and their arc points, turned to the section's
 ///    centre bearing so that the chord AB is perpendicular to z;
