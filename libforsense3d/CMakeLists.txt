@@ -32,6 +32,7 @@ add_library(forsense3d STATIC
   src/measure/section.cpp
   src/measure/section_arc.cpp
   src/measure/section_width.cpp
+  src/measure/stem_profile.cpp
   src/measure/segmentation.cpp
   src/measure/status.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp

@@ -85,6 +85,7 @@ TEST(MeasureSection, NoisyDepthWithTheEstimatedAxis) {
   in.intrinsics = f.intrinsics;
   in.scan_axis = axis;
   in.frame = StemFrame::FromAxis(o.axis_in_camera);
+  in.ground = seg.plane.plane;
   const SectionResult r = MeasureSection(in, 1.4);
   ASSERT_EQ(r.status, MeasureStatus::kOk) << ToString(r.status);
   EXPECT_NEAR(100.0 * r.diameter_m(), 30.0, 1.0);

@@ -97,6 +97,7 @@ inline std::unique_ptr<PreparedSection> PrepareSection(const synth::Scene& s) {
   p->in.intrinsics = p->f.intrinsics;
   p->in.scan_axis = ChooseScanAxis(p->f.gravity);
   p->in.frame = StemFrame::FromAxis(axis);
+  p->in.ground = ground;
   p->in.runs = &p->runs;
   p->runs = TrunkRuns(p->f.cloud, p->trunk.data, p->in.scan_axis);
   return p;

@@ -153,6 +153,7 @@ FrameMeasurement MeasureFrame(const LiftedFrame& frame,
   in.intrinsics = m.intrinsics;
   in.scan_axis = m.scan_axis;
   in.frame = StemFrame::FromAxis(o);
+  in.ground = m.ground.plane;
   for (size_t k = 0; k < params.section_heights_m.size(); ++k)
     m.sections[k] = MeasureSection(in, params.section_heights_m[k], params.section);
   m.timings.sections_ms = Ms(t6, Clock::now());

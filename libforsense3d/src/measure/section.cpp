@@ -137,7 +137,15 @@ void PlaceCentres(const SectionArc& arc, SectionResult* out) {
 }  // namespace
 
 Eigen::Vector3d ArcPointInCamera(const SectionArc& arc, const Eigen::Vector2d& xz) {
-  return arc.section_from_camera.transpose() * Eigen::Vector3d(xz.x(), arc.mean_axial_m, xz.y());
+  // The points of one scan line lie at different heights when the camera looks up or down at
+  // the stem (the deeper ones further from the camera's level), so the arc points' mean axial
+  // position is not the height's: solve for the y at which (x, y, z) is at the arc's height.
+  const Eigen::Vector3d& g = arc.height_gradient;
+  const double y =
+      std::abs(g.y()) > 1e-6
+          ? (arc.height_m - arc.height_offset_m - g.x() * xz.x() - g.z() * xz.y()) / g.y()
+          : arc.mean_axial_m;
+  return arc.section_from_camera.transpose() * Eigen::Vector3d(xz.x(), y, xz.y());
 }
 
 ArcCentre ChordCentreOfArc(const SectionArc& arc,
@@ -153,7 +161,26 @@ ArcCentre ChordCentreOfArc(const SectionArc& arc,
     out.status = MeasureStatus::kOutOfLut;
     return out;
   }
-  out.centre_in_section_plane_m = OnCentreBearing(arc, out.chord.centre_distance_m);
+  // The centre bearing of the half-pixel edges is quantised to half a pixel; the arc points'
+  // depths place the centre across the line of sight to a fraction of one: the offset across it
+  // that fits the points best with the chord's radius and distance held (Gauss-Newton, kept
+  // within a pixel of the bearing).
+  const double r = 0.5 * out.chord.diameter_m, dist = out.chord.centre_distance_m;
+  const double max_dx = dist / ScanGrid{scan_axis, 0, 0}.FocalAlongLinesPx(k);
+  double dx = 0.0;
+  for (int iter = 0; iter < 3; ++iter) {
+    double num = 0.0, den = 0.0;
+    for (const Eigen::Vector2d& q : arc.points_in_section_m) {
+      const Eigen::Vector2d v = q - Eigen::Vector2d(dx, dist);
+      const double n = v.norm();
+      if (!(n > 0.0)) continue;
+      const double j = -v.x() / n;  // d(|v| - r) / d dx
+      num += j * (n - r);
+      den += j * j;
+    }
+    if (den > 0.0) dx = std::clamp(dx - num / den, -max_dx, max_dx);
+  }
+  out.centre_in_section_plane_m = SectionToStem(arc, Eigen::Vector2d(dx, dist));
   out.centre_in_camera = ArcPointInCamera(arc, out.centre_in_section_plane_m);
   out.status = MeasureStatus::kOk;
   return out;

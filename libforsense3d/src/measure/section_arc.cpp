@@ -179,6 +179,12 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
   SectionArc arc;
   arc.height_m = height_m;
   arc.section_from_camera = SectionFromCamera(in, p.align_to_trunk);
+  // Heights are affine in the point: Eq. (10) divides the plane distance by n . o.
+  const double scale = p.align_to_trunk
+                           ? in.ground.normal_up.dot(in.frame.stem_from_camera.row(1).transpose())
+                           : 1.0;
+  arc.height_gradient = arc.section_from_camera * in.ground.normal_up / scale;
+  arc.height_offset_m = in.ground.offset_m / scale;
   const OrganisedCloud& cloud = *in.cloud;
   const ScanGrid grid{in.scan_axis, cloud.width_px, cloud.height_px};
   const std::vector<RunAt> near = RunsNear(in, grid, height_m);

@@ -70,7 +70,8 @@ struct SectionResult {
 double FitTolerance(const SectionParams& params, double diameter_m, double circle_sigma_m);
 
 /// The camera-frame point of (x, z) in the arc's section plane (the stem frame's, or the
-/// unaligned one), at the arc points' mean position along the axis.
+/// unaligned one), at the arc's height above the ground (SectionArc::height_gradient); at the
+/// arc points' mean position along the axis where the height does not change along it.
 Eigen::Vector3d ArcPointInCamera(const SectionArc& arc, const Eigen::Vector2d& xz_in_section_plane);
 
 /// A section's centre from its arc alone, without the circle fit or the width refinement: the

@@ -11,6 +11,7 @@
 
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/core/pixel_mask.hpp"
+#include "forsense3d/core/plane.hpp"
 #include "forsense3d/lifting/lifting.hpp"
 #include "forsense3d/measure/scanlines.hpp"
 #include "forsense3d/measure/status.hpp"
@@ -40,6 +41,7 @@ struct SectionInput {
   Intrinsics intrinsics;
   ScanAxis scan_axis = ScanAxis::kRows;
   StemFrame frame;
+  Plane ground;  ///< the ground heights_m are measured from (places section centres at height)
   void Check() const;  ///< throws std::invalid_argument naming a missing input
 };
 
@@ -114,6 +116,11 @@ struct SectionArc {
                                     ///< (median of the lines' mid directions; 0 unaligned)
   Eigen::Matrix3d section_from_camera = Eigen::Matrix3d::Identity();  ///< the stem frame, or
                                                                       ///< the unaligned one
+  /// The height of a point q in section coordinates (x, y, z) is height_gradient . q +
+  /// height_offset_m: along the axis from the ground (Eq. 10) when aligned, else above it
+  /// (Eq. 7); heights_m follows the same rule.
+  Eigen::Vector3d height_gradient = Eigen::Vector3d::UnitY();
+  double height_offset_m = 0.0;
 };
 
 /// Gathers the band's scan lines and arc points at `height_m`:
