@@ -45,7 +45,7 @@ Frame Render(const char* preset) {
 
 void Report(
     const char* name, const Frame& f, const FrameParams& params, int repeats, double* total_ms) {
-  std::vector<double> lift, normals, gravity, ground, trunk, orient, sections, total;
+  std::vector<double> lift, normals, gravity, ground, trunk, orient, sections, profile, total;
   MeasureStatus status = MeasureStatus::kNotRun;
   for (int i = 0; i < repeats + 2; ++i) {
     const FrameMeasurement m = MeasureFrame(f.depth, f.intrinsics, f.gravity, params, f.rgb);
@@ -58,14 +58,15 @@ void Report(
     trunk.push_back(m.timings.trunk_ms);
     orient.push_back(m.timings.orientation_ms);
     sections.push_back(m.timings.sections_ms);
+    profile.push_back(m.timings.profile_ms);
     total.push_back(m.timings.total_ms);
   }
   *total_ms = UpperMedian(total);
   std::printf("\n%s (status %s), median of %d runs, ms:\n", name, ToString(status), repeats);
   std::printf(
       "| lift | normals | gravity+classes | ground region+plane | trunk | orientation | "
-      "3 sections | total |\n|---|---|---|---|---|---|---|---|\n");
-  std::printf("| %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+      "3 sections | stem profile | total |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
               UpperMedian(lift),
               UpperMedian(normals),
               UpperMedian(gravity),
@@ -73,6 +74,7 @@ void Report(
               UpperMedian(trunk),
               UpperMedian(orient),
               UpperMedian(sections),
+              UpperMedian(profile),
               UpperMedian(total));
 }
 

@@ -33,6 +33,7 @@ add_library(forsense3d STATIC
   src/measure/section_arc.cpp
   src/measure/section_width.cpp
   src/measure/stem_profile.cpp
+  src/measure/stem_form.cpp
   src/measure/segmentation.cpp
   src/measure/status.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp

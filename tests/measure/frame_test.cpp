@@ -108,6 +108,30 @@ TEST(MeasureFrame, CorrelatedDepthNoiseIsSeenInTheCircleResiduals) {
   EXPECT_LT(w_smooth / n, w_white / n);  // 0.65 vs 0.06 and 0.13 vs 0.35 when written
 }
 
+TEST(MeasureFrame, StraightnessIn3dSeesABowTowardsTheCamera) {
+  // A 3 cm bow over 0.3-2.7 m towards a portrait D455 2.5 m away (the 2D centre line cannot see
+  // it): the frame's 3D straightness comes within 0.02 of the truth, its sagitta within 1 cm,
+  // and the sweep is towards the camera; noise-free, then with the sensor's noise.
+  for (bool noisy : {false, true}) {
+    synth::Scene s = Cylinder(0.30, 2.35, "d455-848x480", true);
+    synth::SweepSpec bow;
+    bow.amplitude_m = 0.03;
+    bow.azimuth_deg = -90.0;  // towards the camera
+    s.stems[0].sweeps.push_back(bow);
+    s.noise.model =
+        noisy ? synth::NoiseSpec::Model::kSensorDefault : synth::NoiseSpec::Model::kNone;
+    const double truth = synth::CaptureSynthesizer(s).TreeTruths()[0].straightness_3d;
+    const FrameMeasurement m = Measure(s, {}, noisy);
+    ASSERT_EQ(m.form.status, MeasureStatus::kOk) << noisy << " " << ToString(m.form.status);
+    EXPECT_NEAR(m.form.straightness, truth, 0.02) << noisy;
+    EXPECT_NEAR(m.form.max_sagitta_m, 0.03, 0.01) << noisy;
+    EXPECT_EQ(m.form.sweep_direction, SweepDirection::kTowards) << noisy;
+    EXPECT_LT(truth, 0.92);
+    EXPECT_GT(m.profile.num_ok, 30) << noisy;
+    EXPECT_GT(m.profile.top_height_m, 2.7) << noisy;
+  }
+}
+
 TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
   // 20 degrees towards the camera and 20 degrees sideways.
   synth::Scene s = Cylinder(0.30, 2.0, "d455-848x480", true);

@@ -110,7 +110,9 @@ TEST(MeasureCapture, BothMethodsSideBySideWithTheirOwnAggregation) {
   const CaptureTruth truth = ReadTruth(OpenCapture(tmp / "cap").truth_path);
   EXPECT_NEAR(t2.Get(Quantity::kDbh).value, truth.trees[0].dbh_cm, 2.0);
   EXPECT_GT(t2.straightness.value, 0.9);
-  EXPECT_TRUE(std::isnan(m.trees[0].straightness.value));  // the point-cloud row has none yet
+  // The point-cloud row's straightness is in 3D, from its stem profiles: this stem is straight.
+  EXPECT_GT(m.trees[0].straightness.value, 0.95);
+  EXPECT_EQ(m.trees[0].straightness_rule, AggregateRule::kMedian);
 
   WriteMeasurement(tmp / "out", tmp / "cap", m, options);
   const std::string trees = Slurp(tmp / "out/trees.csv");

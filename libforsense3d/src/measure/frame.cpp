@@ -15,6 +15,8 @@ void FrameParams::Check() const {
   orientation.Check();
   section.Check();
   grabcut_params.Check();
+  profile.Check();
+  form.Check();
   if (!(min_valid_fraction >= 0.0 && min_valid_fraction < 1.0))
     throw std::invalid_argument("FrameParams: min_valid_fraction must be in [0, 1)");
 }
@@ -156,7 +158,16 @@ FrameMeasurement MeasureFrame(const LiftedFrame& frame,
   in.ground = m.ground.plane;
   for (size_t k = 0; k < params.section_heights_m.size(); ++k)
     m.sections[k] = MeasureSection(in, params.section_heights_m[k], params.section);
-  m.timings.sections_ms = Ms(t6, Clock::now());
+  const auto t7 = Clock::now();
+  m.timings.sections_ms = Ms(t6, t7);
+  // The stem profile and its form: straightness in 3D.
+  if (params.stem_profile) {
+    StemProfileParams pp = params.profile;
+    pp.arc = params.section.arc;
+    m.profile = MeasureStemProfile(in, pp);
+    m.form = MeasureStemForm(m.profile, params.form);
+    m.timings.profile_ms = Ms(t7, Clock::now());
+  }
   const SectionResult& dbh = m.breast_height();
   m.distance_m = dbh.centre_distance_m();
   return finish(dbh.status, dbh.ok() ? "" : std::string("breast height: ") + ToString(dbh.status));

@@ -504,6 +504,15 @@ std::string OptionsToJson(const MeasureOptions& o) {
                       {"max_stripe_disagreement_deg", r.max_stripe_disagreement_deg},
                       {"max_lean_deg", r.max_lean_deg}};
   const SectionParams& c = f.section;
+  j["stem_profile"] = {{"enabled", f.stem_profile},
+                       {"start_m", f.profile.start_m},
+                       {"step_m", f.profile.step_m},
+                       {"max_height_m", f.profile.max_height_m}};
+  j["stem_form"] = {{"from_m", f.form.from_m},
+                    {"to_m", f.form.to_m},
+                    {"smoothing_half_window_m", f.form.smoothing_half_window_m},
+                    {"end_tolerance_m", f.form.end_tolerance_m},
+                    {"min_coverage", f.form.min_coverage}};
   j["section"] = {{"model", ToString(c.model)},
                   {"align_to_trunk", c.arc.align_to_trunk},
                   {"band_half_height_m", c.arc.band_half_height_m},

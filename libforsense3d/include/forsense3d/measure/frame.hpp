@@ -18,6 +18,8 @@
 #include "forsense3d/measure/orientation.hpp"
 #include "forsense3d/measure/section.hpp"
 #include "forsense3d/measure/segmentation.hpp"
+#include "forsense3d/measure/stem_form.hpp"
+#include "forsense3d/measure/stem_profile.hpp"
 #include "forsense3d/measure/status.hpp"
 
 namespace forsense3d {
@@ -41,13 +43,16 @@ struct FrameParams {
   /// is compared with {0.3, 1.3, 2.7}.
   std::array<double, 3> section_heights_m = kSectionHeightsM;
   double min_valid_fraction = 0.01;  ///< frames with less valid depth are kNoData
+  bool stem_profile = true;  ///< the stem profile and its form (3D straightness) as well
+  StemProfileParams profile;  ///< its arc takes section.arc's band and edge window
+  StemFormParams form;
   void Check() const;
 };
 
 /// Wall-clock time of each stage (milliseconds).
 struct FrameTimings {
   double lift_ms = 0, normals_ms = 0, gravity_ms = 0, ground_ms = 0, trunk_ms = 0,
-         orientation_ms = 0, sections_ms = 0, total_ms = 0;
+         orientation_ms = 0, sections_ms = 0, profile_ms = 0, total_ms = 0;
 };
 
 struct FrameMeasurement {
@@ -64,6 +69,8 @@ struct FrameMeasurement {
   OrientationResult orientation;
   std::vector<ScanRun> trunk_runs;        ///< the trunk mask's run on each scan line (TrunkRuns)
   std::array<SectionResult, 3> sections;  ///< at FrameParams::section_heights_m
+  StemProfile profile;  ///< sections every few cm along the axis (when asked for)
+  StemForm form;        ///< 3D straightness and sweep from the profile's centre line
   double lean_deg = 0.0;
   double distance_m = 0.0;  ///< camera to the stem axis (at breast height)
   FrameTimings timings;

@@ -29,7 +29,7 @@ struct MeasureOptions {
   MethodSelection methods = MethodSelection::k3d;
   FrameParams frame;                             ///< the point-cloud method
   Method2dParams method_2d;                      ///< the 2D method
-  AggregateRule rule = AggregateRule::kMedian;   ///< point-cloud diameters and lean
+  AggregateRule rule = AggregateRule::kMedian;  ///< point-cloud diameters, lean, straightness
   AggregateRule rule_2d = AggregateRule::kMean;  ///< 2D diameters (the ForSense paper)
   AggregateRule rule_2d_straightness = AggregateRule::kMinimum;  ///< the ForSense paper
   double iqr_k = 1.5;

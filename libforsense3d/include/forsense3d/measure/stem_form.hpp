@@ -1,0 +1,53 @@
+// The stem's form from its profile's 3D centre line: straightness in 3D (1 - MD/DMD, the
+// ForSense paper's Eq. 2 with the depth the 2D centre line cannot see), the maximum sagitta,
+// sweep per metre, sinuosity and the direction of the sweep relative to the camera.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "forsense3d/measure/status.hpp"
+#include "forsense3d/measure/stem_profile.hpp"
+
+namespace forsense3d {
+
+struct StemFormParams {
+  double from_m = 0.3;  ///< the span the straight line joins (the ForSense paper's 0.3-2.7 m)
+  double to_m = 2.7;
+  /// The centre line is smoothed by a local quadratic fit over this half window along the
+  /// axis, within the span (a 2 cm bow over 2.4 m loses under 0.5 mm of its sagitta to it).
+  double smoothing_half_window_m = 0.25;
+  double end_tolerance_m = 0.1;  ///< an end section may be this far inside the span
+  double min_coverage = 0.6;     ///< share of the span's sections that must be ok
+  void Check() const;            ///< throws std::invalid_argument naming the bad field
+};
+
+/// Which way the stem sweeps at its largest deviation, seen from the camera.
+enum class SweepDirection { kTowards, kAway, kLeft, kRight };
+const char* ToString(SweepDirection direction);  ///< "towards", "away", "left", "right"
+
+struct StemForm {
+  MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kHeightOutOfView (the frame does not
+                                                  ///< see the span), kTooFewPoints
+  double straightness = std::numeric_limits<double>::quiet_NaN();   ///< 1 - MD / DMD
+  double max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< MD, in 3D
+  double dmd_m = std::numeric_limits<double>::quiet_NaN();  ///< the diameter where MD occurs
+  double md_height_m = std::numeric_limits<double>::quiet_NaN();
+  double sweep_cm_per_m = std::numeric_limits<double>::quiet_NaN();  ///< MD over the span
+  double sinuosity = std::numeric_limits<double>::quiet_NaN();  ///< centre line over chord length
+  /// Direction of MD's offset from the straight line, degrees seen from above: 0 towards the
+  /// camera, 90 to its right, 180 away, 270 to its left.
+  double sweep_azimuth_deg = std::numeric_limits<double>::quiet_NaN();
+  SweepDirection sweep_direction = SweepDirection::kTowards;
+  std::vector<double> heights_m;                     ///< of the smoothed centre line's points
+  std::vector<Eigen::Vector3d> centre_line_in_stem;  ///< smoothed, stem frame
+};
+
+/// The form of the profile's centre line between params.from_m and params.to_m: the ok
+/// sections' centres smoothed (local quadratic fits along the axis), the straight line through
+/// the smoothed centres at the span's ends, and the largest 3D distance from it.
+StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& params = {});
+
+}  // namespace forsense3d

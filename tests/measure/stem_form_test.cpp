@@ -1,0 +1,99 @@
+#include "forsense3d/measure/stem_form.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "forsense3d/core/random.hpp"
+
+namespace forsense3d {
+namespace {
+
+// A profile of a 30 cm stem 2 m ahead whose centre line bows by `amplitude_m` over 0.3-2.7 m
+// in the stem-frame direction (dx, dz), sections every 5 cm from 0.3 to 3.0 m.
+StemProfile Bowed(
+    double amplitude_m, double dx, double dz, double noise_m = 0.0, uint64_t seed = 1) {
+  Random rng(seed);
+  StemProfile p;
+  for (int i = 0; i <= 54; ++i) {
+    ProfileSection s;
+    s.height_m = 0.3 + 0.05 * i;
+    s.status = MeasureStatus::kOk;
+    s.diameter_m = 0.30;
+    const double t = (s.height_m - 0.3) / 2.4;
+    const double bow = t > 0.0 && t < 1.0 ? amplitude_m * std::sin(M_PI * t) : 0.0;
+    s.centre_in_stem = Eigen::Vector3d(bow * dx + noise_m * rng.Normal(),
+                                       s.height_m - 1.4,
+                                       2.0 + bow * dz + noise_m * rng.Normal());
+    p.sections.push_back(s);
+  }
+  return p;
+}
+
+TEST(MeasureStemForm, AStraightStemIsStraight) {
+  const StemForm f = MeasureStemForm(Bowed(0.0, 1.0, 0.0));
+  ASSERT_EQ(f.status, MeasureStatus::kOk);
+  EXPECT_NEAR(f.straightness, 1.0, 1e-9);
+  EXPECT_NEAR(f.max_sagitta_m, 0.0, 1e-9);
+  EXPECT_NEAR(f.sinuosity, 1.0, 1e-9);
+  EXPECT_EQ(f.centre_line_in_stem.size(), 49u);  // 0.3 to 2.7 m
+}
+
+TEST(MeasureStemForm, ABowGivesItsSagittaStraightnessAndDirection) {
+  // Straightness 1 - A / d for a bow of amplitude A on a stem of diameter d; the smoothing
+  // keeps the sagitta within half a millimetre.
+  struct Case {
+    double dx, dz;
+    SweepDirection direction;
+    double azimuth_deg;
+  };
+  for (const Case& c : {Case{0.0, -1.0, SweepDirection::kTowards, 0.0},
+                        Case{0.0, 1.0, SweepDirection::kAway, 180.0},
+                        Case{-1.0, 0.0, SweepDirection::kRight, 90.0},
+                        Case{1.0, 0.0, SweepDirection::kLeft, 270.0}}) {
+    const StemForm f = MeasureStemForm(Bowed(0.02, c.dx, c.dz));
+    ASSERT_EQ(f.status, MeasureStatus::kOk);
+    EXPECT_NEAR(f.max_sagitta_m, 0.02, 0.0005);
+    EXPECT_NEAR(f.straightness, 1.0 - 0.02 / 0.30, 0.002);
+    EXPECT_NEAR(f.md_height_m, 1.5, 0.051);
+    EXPECT_NEAR(f.sweep_cm_per_m, 100.0 * 0.02 / 2.4, 0.03);
+    EXPECT_GT(f.sinuosity, 1.0);
+    EXPECT_EQ(f.sweep_direction, c.direction) << ToString(f.sweep_direction);
+    EXPECT_NEAR(f.sweep_azimuth_deg, c.azimuth_deg, 1.0);
+  }
+}
+
+TEST(MeasureStemForm, SmoothingTamesNoiseWithoutErasingTheBend) {
+  // 2 mm of independent noise on every centre (seeded, 40 profiles): the straightness of a 2 cm
+  // bow stays within 0.02 of the truth, which the unsmoothed line does not manage.
+  StemFormParams raw;
+  raw.smoothing_half_window_m = 0.0;
+  double err = 0.0, err_raw = 0.0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    const StemProfile p = Bowed(0.02, 0.0, -1.0, 0.002, seed);
+    const double truth = 1.0 - 0.02 / 0.30;
+    err += std::abs(MeasureStemForm(p).straightness - truth);
+    err_raw += std::abs(MeasureStemForm(p, raw).straightness - truth);
+  }
+  EXPECT_LT(err / 40, 0.01);
+  EXPECT_LT(err / 40, err_raw / 40);
+}
+
+TEST(MeasureStemForm, AFrameThatDoesNotSeeTheSpanSaysSo) {
+  StemProfile p = Bowed(0.02, 0.0, -1.0);
+  p.sections.resize(30);  // up to 1.75 m only
+  EXPECT_EQ(MeasureStemForm(p).status, MeasureStatus::kHeightOutOfView);
+  StemProfile q = Bowed(0.02, 0.0, -1.0);
+  for (size_t i = 1; i + 10 < q.sections.size(); i += 2)
+    q.sections[i].status = MeasureStatus::kOccluded;
+  for (size_t i = 2; i + 10 < q.sections.size(); i += 4)
+    q.sections[i].status = MeasureStatus::kOccluded;
+  EXPECT_EQ(MeasureStemForm(q).status, MeasureStatus::kTooFewPoints);
+  StemFormParams bad;
+  bad.to_m = 0.2;
+  EXPECT_THROW(bad.Check(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace forsense3d
