@@ -110,6 +110,13 @@ TEST(MeasureCapture, BothMethodsSideBySideWithTheirOwnAggregation) {
   const CaptureTruth truth = ReadTruth(OpenCapture(tmp / "cap").truth_path);
   EXPECT_NEAR(t2.Get(Quantity::kDbh).value, truth.trees[0].dbh_cm, 2.0);
   EXPECT_GT(t2.straightness.value, 0.9);
+  // The point-cloud frames give the 3D centre line's sagitta and sweep direction too.
+  for (const FrameRow& r : m.frames)
+    if (r.method == Method::k3d && r.ok() && std::isfinite(r.straightness)) {
+      EXPECT_TRUE(std::isfinite(r.max_sagitta_cm));
+      EXPECT_LT(r.max_sagitta_cm, 2.0);
+      EXPECT_TRUE(r.sweep_direction.has_value());
+    }
   // The point-cloud row's straightness is in 3D, from its stem profiles: this stem is straight.
   EXPECT_GT(m.trees[0].straightness.value, 0.95);
   EXPECT_EQ(m.trees[0].straightness_rule, AggregateRule::kMedian);

@@ -89,6 +89,9 @@ TEST(ReadFramesCsv, ReadsBackWhatWasWritten) {
     EXPECT_EQ(frames[i].height_status, m.frames[i].height_status);
     EXPECT_EQ(frames[i].straightness_status, m.frames[i].straightness_status);
     EXPECT_EQ(frames[i].gravity, m.frames[i].gravity);
+    EXPECT_EQ(frames[i].sweep_direction, m.frames[i].sweep_direction);
+    if (std::isfinite(m.frames[i].max_sagitta_cm))
+      EXPECT_NEAR(frames[i].max_sagitta_cm, m.frames[i].max_sagitta_cm, 0.006);
     for (Quantity q : kQuantities) {
       const double v = m.frames[i].Value(q);
       if (std::isfinite(v))

@@ -31,6 +31,15 @@ const char* ToString(SweepDirection d) {
   return "towards";
 }
 
+SweepDirection ParseSweepDirection(const std::string& name) {
+  for (SweepDirection d : {SweepDirection::kTowards,
+                           SweepDirection::kAway,
+                           SweepDirection::kLeft,
+                           SweepDirection::kRight})
+    if (name == ToString(d)) return d;
+  throw std::invalid_argument("unknown sweep direction \"" + name + "\"");
+}
+
 namespace {
 
 /// The centre at height h of a local quadratic fit (least squares, each of x, y, z against the

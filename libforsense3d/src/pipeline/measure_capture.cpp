@@ -52,7 +52,12 @@ FrameRow RowOf3d(const std::string& name, const FrameMeasurement& m) {
   if (b.centre_distance_m() > 0.0) r.distance_m = b.centre_distance_m();
   if (m.orientation.status == MeasureStatus::kOk) r.lean_deg = m.lean_deg;
   if (m.form.status != MeasureStatus::kNotRun) r.straightness_status = m.form.status;
-  if (m.form.status == MeasureStatus::kOk) r.straightness = m.form.straightness;
+  if (m.form.status == MeasureStatus::kOk) {
+    r.straightness = m.form.straightness;
+    r.max_sagitta_cm = 100.0 * m.form.max_sagitta_m;
+    r.sweep_cm_per_m = m.form.sweep_cm_per_m;
+    r.sweep_direction = m.form.sweep_direction;
+  }
   r.gravity = m.gravity.origin;
   r.trunk_pixels = m.trunk.mask.empty() ? 0 : m.trunk.mask.Count();
   r.ground_pixels = m.ground_region.mask.empty() ? 0 : m.ground_region.mask.Count();
@@ -188,8 +193,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
     }
     if (progress) progress(i + 1, n);
   }
-  if (run_3d)
-    out.trees.push_back(values_3d.Tree(options.rule, options.rule, options.iqr_k));
+  if (run_3d) out.trees.push_back(values_3d.Tree(options.rule, options.rule, options.iqr_k));
   if (run_2d)
     out.trees.push_back(
         values_2d.Tree(options.rule_2d, options.rule_2d_straightness, options.iqr_k));

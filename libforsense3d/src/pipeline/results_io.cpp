@@ -110,6 +110,18 @@ std::vector<Column<FrameRow>> FrameColumns() {
       {"straightness_status",
        [](const R& r) { return StatusText(r.straightness_status); },
        [](R& r, const std::string& c) { r.straightness_status = ParseOptionalStatus(c); }});
+  cols.push_back(number("max_sagitta_cm", &R::max_sagitta_cm, 2));
+  cols.push_back(number("sweep_cm_per_m", &R::sweep_cm_per_m, 3));
+  cols.push_back({"sweep_direction",
+                  [](const R& r) {
+                    return std::string(r.sweep_direction ? ToString(*r.sweep_direction) : "");
+                  },
+                  [](R& r, const std::string& c) {
+                    if (c.empty())
+                      r.sweep_direction.reset();
+                    else
+                      r.sweep_direction = ParseSweepDirection(c);
+                  }});
   cols.push_back(number("dbh_d_tilde_cm", &R::dbh_d_tilde_cm, 3));
   cols.push_back(number("dbh_p_tilde_cm", &R::dbh_p_tilde_cm, 3));
   cols.push_back(number("dbh_width_px", &R::dbh_width_px, 2));
@@ -259,6 +271,9 @@ json FrameJson(const FrameRow& r) {
             {"detail", r.detail},
             {"straightness", JNum(r.straightness)},
             {"straightness_status", StatusText(r.straightness_status)},
+            {"max_sagitta_cm", JNum(r.max_sagitta_cm)},
+            {"sweep_cm_per_m", JNum(r.sweep_cm_per_m)},
+            {"sweep_direction", r.sweep_direction ? ToString(*r.sweep_direction) : ""},
             {"section_rows_px", r.section_rows_px},
             {"dbh_circle_fit_cm", JNum(r.dbh_circle_fit_cm)},
             {"circle_rms_cm", JNum(r.circle_rms_cm)},
@@ -335,6 +350,10 @@ FrameRow FrameOf(const json& f) {
   }
   r.straightness = NumOr(f, "straightness");
   r.straightness_status = ParseOptionalStatus(StrOr(f, "straightness_status"));
+  r.max_sagitta_cm = NumOr(f, "max_sagitta_cm");
+  r.sweep_cm_per_m = NumOr(f, "sweep_cm_per_m");
+  if (!StrOr(f, "sweep_direction").empty())
+    r.sweep_direction = ParseSweepDirection(StrOr(f, "sweep_direction"));
   r.dbh_circle_fit_cm = NumOr(f, "dbh_circle_fit_cm");
   r.circle_rms_cm = NumOr(f, "circle_rms_cm");
   r.arc_coverage_deg = NumOr(f, "arc_coverage_deg");

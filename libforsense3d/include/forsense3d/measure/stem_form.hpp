@@ -27,6 +27,8 @@ struct StemFormParams {
 /// Which way the stem sweeps at its largest deviation, seen from the camera.
 enum class SweepDirection { kTowards, kAway, kLeft, kRight };
 const char* ToString(SweepDirection direction);  ///< "towards", "away", "left", "right"
+/// One of those names; throws std::invalid_argument otherwise.
+SweepDirection ParseSweepDirection(const std::string& name);
 
 struct StemForm {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kHeightOutOfView (the frame does not

@@ -14,6 +14,7 @@
 #include "forsense3d/measure/aggregate.hpp"
 #include "forsense3d/measure/gravity.hpp"
 #include "forsense3d/measure/status.hpp"
+#include "forsense3d/measure/stem_form.hpp"
 
 namespace forsense3d {
 
@@ -67,6 +68,9 @@ struct FrameRow {
   std::array<std::optional<MeasureStatus>, kNumHeights> height_status;
   double straightness = kNotMeasured;                ///< 1 - MD/DMD over 0.3-2.7 m
   std::optional<MeasureStatus> straightness_status;  ///< none when the method does not measure it
+  double max_sagitta_cm = kNotMeasured;  ///< 3d: MD, the centre line's largest 3D deviation
+  double sweep_cm_per_m = kNotMeasured;  ///< 3d: MD over the 0.3-2.7 m span
+  std::optional<SweepDirection> sweep_direction;  ///< 3d: where MD points, seen from the camera
   double dbh_circle_fit_cm = kNotMeasured, circle_rms_cm = kNotMeasured,
          arc_coverage_deg = kNotMeasured;
   double dbh_d_tilde_cm = kNotMeasured, dbh_p_tilde_cm = kNotMeasured, dbh_width_px = kNotMeasured;
