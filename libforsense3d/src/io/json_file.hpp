@@ -3,8 +3,10 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
+#include "forsense3d/core/tree_id.hpp"
 #include "forsense3d/io/capture.hpp"
 
 namespace forsense3d::detail {
@@ -18,6 +20,18 @@ inline nlohmann::json ReadJsonFile(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw CaptureError(path, std::string("not valid JSON: ") + e.what());
   }
+}
+
+/// A tree id in JSON: a number when the tag is one (as synthetic captures number their trees),
+/// else a string; read back as the same text.
+inline nlohmann::json TreeIdToJson(const TreeId& id) {
+  return IsNumericTreeId(id) ? nlohmann::json(std::stoi(id)) : nlohmann::json(id);
+}
+/// The tree id in `v`: an integer or a non-empty string; nullopt otherwise.
+inline std::optional<TreeId> TreeIdFromJson(const nlohmann::json& v) {
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  if (v.is_string() && !v.get<std::string>().empty()) return v.get<std::string>();
+  return std::nullopt;
 }
 
 }  // namespace forsense3d::detail

@@ -24,15 +24,6 @@ namespace {
 
 json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json IdJson(const TreeId& id) { return IsNumericTreeId(id) ? json(std::stoi(id)) : json(id); }
-
-/// A tree id: an integer or a non-empty string; nullopt otherwise.
-std::optional<TreeId> IdOf(const json& v) {
-  if (v.is_number_integer()) return std::to_string(v.get<long long>());
-  if (v.is_string() && !v.get<std::string>().empty()) return v.get<std::string>();
-  return std::nullopt;
-}
-
 double NumberOrNan(const json& obj, const char* key, const std::string& path) {
   if (!obj.contains(key) || obj.at(key).is_null()) return std::numeric_limits<double>::quiet_NaN();
   if (!obj.at(key).is_number()) throw CaptureError(path, std::string(key) + " must be a number");
@@ -46,7 +37,7 @@ std::string TruthToJson(const CaptureTruth& truth) {
   j["generator"] = truth.generator;
   json trees = json::array();
   for (const TreeTruth& t : truth.trees) {
-    trees.push_back({{"tree_id", IdJson(t.tree_id)},
+    trees.push_back({{"tree_id", detail::TreeIdToJson(t.tree_id)},
                      {"d030_cm", NumberOrNull(t.d030_cm)},
                      {"dbh_cm", NumberOrNull(t.dbh_cm)},
                      {"dbh_height_m", t.dbh_height_m},
@@ -59,7 +50,7 @@ std::string TruthToJson(const CaptureTruth& truth) {
   json frames = json::array();
   for (const FrameTruth& f : truth.frames) {
     json ids = json::array();
-    for (const TreeId& id : f.tree_ids) ids.push_back(IdJson(id));
+    for (const TreeId& id : f.tree_ids) ids.push_back(detail::TreeIdToJson(id));
     json jf = {{"frame", f.frame}, {"tree_ids", ids}, {"stem_pixels", f.stem_pixels}};
     if (!f.distances_m.empty()) jf["distances_m"] = f.distances_m;
     if (std::isfinite(f.camera_height_m)) jf["camera_height_m"] = f.camera_height_m;
@@ -77,10 +68,10 @@ CaptureTruth ReadTruth(const std::string& path) {
   if (j.contains("generator") && j["generator"].is_string()) truth.generator = j["generator"];
   for (const json& t : j["trees"]) {
     const std::string which = "tree " + std::to_string(truth.trees.size() + 1);
-    if (!t.is_object() || !t.contains("tree_id") || !IdOf(t["tree_id"]))
+    if (!t.is_object() || !t.contains("tree_id") || !detail::TreeIdFromJson(t["tree_id"]))
       throw CaptureError(path, which + ": needs a tree_id (a number or a tag such as \"A-17\")");
     TreeTruth tt;
-    tt.tree_id = *IdOf(t["tree_id"]);
+    tt.tree_id = *detail::TreeIdFromJson(t["tree_id"]);
     tt.d030_cm = NumberOrNan(t, "d030_cm", path);
     tt.dbh_cm = NumberOrNan(t, "dbh_cm", path);
     tt.dbh_height_m = t.contains("dbh_height_m") && t["dbh_height_m"].is_number()
@@ -103,7 +94,8 @@ CaptureTruth ReadTruth(const std::string& path) {
       ft.frame = f["frame"].is_string() ? f["frame"].get<std::string>() : f["frame"].dump();
       if (f.contains("tree_ids") && f["tree_ids"].is_array())
         for (const json& id : f["tree_ids"])
-          if (const std::optional<TreeId> tag = IdOf(id)) ft.tree_ids.push_back(*tag);
+          if (const std::optional<TreeId> tag = detail::TreeIdFromJson(id))
+            ft.tree_ids.push_back(*tag);
       if (f.contains("stem_pixels") && f["stem_pixels"].is_array())
         for (const json& n : f["stem_pixels"])
           if (n.is_number_integer()) ft.stem_pixels.push_back(n.get<int>());

@@ -62,7 +62,6 @@ FrameMeasurement MeasureFrame(const DepthImage& depth,
                               const FrameParams& params,
                               const std::optional<Intrinsics>& rgb,
                               const RgbImage* rgb_image) {
-  params.Check();
   const auto t0 = Clock::now();
   const LiftedFrame lifted = LiftFrameFor(depth, depth_k, params, rgb);
   const double lift_ms = Ms(t0, Clock::now());

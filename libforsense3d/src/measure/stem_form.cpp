@@ -72,44 +72,31 @@ Eigen::Vector3d LocalQuadratic(const std::vector<double>& hs,
 StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
   p.Check();
   StemForm out;
+  // The ok sections inside the span; the smoothing stays inside it (the centre line may bend
+  // at its ends).
   std::vector<double> hs, ds;
   std::vector<Eigen::Vector3d> cs;
   int in_span = 0;
   for (const ProfileSection& s : profile.sections) {
-    const bool inside = s.height_m >= p.from_m - 1e-9 && s.height_m <= p.to_m + 1e-9;
-    in_span += inside;
+    if (s.height_m < p.from_m - 1e-9 || s.height_m > p.to_m + 1e-9) continue;
+    ++in_span;
     if (s.status != MeasureStatus::kOk) continue;
-    if (s.height_m < p.from_m - p.smoothing_half_window_m ||
-        s.height_m > p.to_m + p.smoothing_half_window_m)
-      continue;
     hs.push_back(s.height_m);
     cs.push_back(s.centre_in_stem);
     ds.push_back(s.diameter_m);
   }
-  std::vector<size_t> span;  // indices of the ok sections inside the span
-  for (size_t i = 0; i < hs.size(); ++i)
-    if (hs[i] >= p.from_m - 1e-9 && hs[i] <= p.to_m + 1e-9) span.push_back(i);
-  if (span.empty() || hs[span.front()] > p.from_m + p.end_tolerance_m ||
-      hs[span.back()] < p.to_m - p.end_tolerance_m) {
+  if (hs.empty() || hs.front() > p.from_m + p.end_tolerance_m ||
+      hs.back() < p.to_m - p.end_tolerance_m) {
     out.status = MeasureStatus::kHeightOutOfView;
     return out;
   }
-  if (span.size() < 3 || span.size() < p.min_coverage * in_span) {
+  if (hs.size() < 3 || hs.size() < p.min_coverage * in_span) {
     out.status = MeasureStatus::kTooFewPoints;
     return out;
   }
-  // The smoothing stays inside the span: the centre line may bend at its ends.
-  std::vector<double> span_h;
-  std::vector<Eigen::Vector3d> span_c;
-  for (size_t i : span) {
-    span_h.push_back(hs[i]);
-    span_c.push_back(cs[i]);
-  }
-  for (size_t i : span) {
-    out.heights_m.push_back(hs[i]);
-    out.centre_line_in_stem.push_back(
-        LocalQuadratic(span_h, span_c, hs[i], p.smoothing_half_window_m));
-  }
+  out.heights_m = hs;
+  for (double h : hs)
+    out.centre_line_in_stem.push_back(LocalQuadratic(hs, cs, h, p.smoothing_half_window_m));
   // Eq. (2) of the ForSense paper in 3D: the largest distance from the line joining the ends.
   const Eigen::Vector3d a = out.centre_line_in_stem.front(), b = out.centre_line_in_stem.back();
   const Eigen::Vector3d dir = (b - a).normalized();
@@ -129,7 +116,7 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
   }
   const double chord = (b - a).norm();
   out.md_height_m = out.heights_m[worst];
-  out.dmd_m = ds[span[worst]];
+  out.dmd_m = ds[worst];
   out.straightness = 1.0 - out.max_sagitta_m / out.dmd_m;
   out.sweep_cm_per_m = 100.0 * out.max_sagitta_m / chord;
   out.sinuosity = length / chord;

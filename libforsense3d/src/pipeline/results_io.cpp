@@ -48,13 +48,10 @@ int ParseInt(const std::string& cell) {
   return v;
 }
 
-/// A tree id in JSON: a number when the tag is one (as synthetic captures number their trees),
-/// else a string.
-json TreeIdJson(const TreeId& id) { return IsNumericTreeId(id) ? json(std::stoi(id)) : json(id); }
+json TreeIdJson(const TreeId& id) { return detail::TreeIdToJson(id); }
 TreeId TreeIdOf(const json& v) {
-  if (v.is_number_integer()) return std::to_string(v.get<long long>());
-  if (v.is_string()) return v.get<std::string>();
-  throw std::invalid_argument("tree_id must be a number or a string");
+  if (const std::optional<TreeId> id = detail::TreeIdFromJson(v)) return *id;
+  throw std::invalid_argument("tree_id must be a number or a non-empty string");
 }
 
 json JNum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
