@@ -14,6 +14,7 @@ add_library(forsense3d STATIC
   src/pipeline/compare.cpp
   src/pipeline/compare_report.cpp
   src/pipeline/error_stats.cpp
+  src/pipeline/log_products.cpp
   src/pipeline/measure_capture.cpp
   src/pipeline/results.cpp
   src/pipeline/results_io.cpp
@@ -34,6 +35,9 @@ add_library(forsense3d STATIC
   src/measure/section_width.cpp
   src/measure/stem_profile.cpp
   src/measure/stem_form.cpp
+  src/measure/stem_taper.cpp
+  src/measure/volume.cpp
+  src/measure/bucking.cpp
   src/measure/segmentation.cpp
   src/measure/status.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp

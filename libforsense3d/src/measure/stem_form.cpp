@@ -69,6 +69,17 @@ Eigen::Vector3d LocalQuadratic(const std::vector<double>& hs,
 
 }  // namespace
 
+std::vector<Eigen::Vector3d> SmoothCentreLine(const std::vector<double>& hs,
+                                              const std::vector<Eigen::Vector3d>& cs,
+                                              double half_window_m) {
+  if (hs.size() != cs.size())
+    throw std::invalid_argument("SmoothCentreLine: heights and centres differ in number");
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(hs.size());
+  for (double h : hs) out.push_back(LocalQuadratic(hs, cs, h, half_window_m));
+  return out;
+}
+
 StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
   p.Check();
   StemForm out;
@@ -95,8 +106,7 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
     return out;
   }
   out.heights_m = hs;
-  for (double h : hs)
-    out.centre_line_in_stem.push_back(LocalQuadratic(hs, cs, h, p.smoothing_half_window_m));
+  out.centre_line_in_stem = SmoothCentreLine(hs, cs, p.smoothing_half_window_m);
   // Eq. (2) of the ForSense paper in 3D: the largest distance from the line joining the ends.
   const Eigen::Vector3d a = out.centre_line_in_stem.front(), b = out.centre_line_in_stem.back();
   const Eigen::Vector3d dir = (b - a).normalized();

@@ -47,6 +47,14 @@ struct StemForm {
   std::vector<Eigen::Vector3d> centre_line_in_stem;  ///< smoothed, stem frame
 };
 
+/// Each centre replaced by a local quadratic fit (least squares of x, y and z against the
+/// height) to the centres within `half_window_m` of its height: noise along the axis is
+/// averaged while a bend longer than the window survives (a 2 cm bow over 2.4 m keeps all
+/// but 0.5 mm of its sagitta with a 0.25 m half window). Heights ascending.
+std::vector<Eigen::Vector3d> SmoothCentreLine(const std::vector<double>& heights_m,
+                                              const std::vector<Eigen::Vector3d>& centres,
+                                              double half_window_m);
+
 /// The form of the profile's centre line between params.from_m and params.to_m: the ok
 /// sections' centres smoothed (local quadratic fits along the axis), the straight line through
 /// the smoothed centres at the span's ends, and the largest 3D distance from it.
