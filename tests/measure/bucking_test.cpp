@@ -104,6 +104,9 @@ TEST(OptimiseBucking, EqualsBruteForceOnFiftyRandomSmallCases) {
       sum += log.value;
     }
     EXPECT_NEAR(sum, plan.total_value, 1e-9);
+    EXPECT_GE(plan.total_value + 1e-9,
+              BuckFixedLengths(t, p.products[0].min_length_m, p).total_value)
+        << "case " << c;
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <stdexcept>
 
@@ -93,6 +94,24 @@ TEST(MeasureStemForm, AFrameThatDoesNotSeeTheSpanSaysSo) {
   StemFormParams bad;
   bad.to_m = 0.2;
   EXPECT_THROW(bad.Check(), std::invalid_argument);
+}
+
+TEST(LeanFromVertical, AngleAndDirectionSeenFromTheCamera) {
+  const Eigen::Vector3d down(0.0, 1.0, 0.0);  // a level camera: y down
+  const double c = std::cos(10.0 * M_PI / 180.0), s = std::sin(10.0 * M_PI / 180.0);
+  const Lean towards = LeanFromVertical(Eigen::Vector3d(0.0, -c, -s), down);
+  EXPECT_NEAR(towards.lean_deg, 10.0, 1e-9);
+  EXPECT_NEAR(towards.azimuth_deg, 0.0, 1e-9);
+  EXPECT_NEAR(LeanFromVertical(Eigen::Vector3d(s, -c, 0.0), down).azimuth_deg, 90.0, 1e-9);
+  EXPECT_NEAR(LeanFromVertical(Eigen::Vector3d(0.0, -c, s), down).azimuth_deg, 180.0, 1e-9);
+  EXPECT_NEAR(LeanFromVertical(Eigen::Vector3d(-s, -c, 0.0), down).azimuth_deg, 270.0, 1e-9);
+  // The camera pitched 20 degrees down changes nothing about the stem.
+  const double p = 20.0 * M_PI / 180.0;
+  const Eigen::Matrix3d pitch = Eigen::AngleAxisd(p, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Lean pitched = LeanFromVertical(pitch * Eigen::Vector3d(s, -c, 0.0), pitch * down);
+  EXPECT_NEAR(pitched.lean_deg, 10.0, 1e-9);
+  EXPECT_NEAR(pitched.azimuth_deg, 90.0, 1e-9);
+  EXPECT_TRUE(std::isnan(LeanFromVertical(-down, down).azimuth_deg));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "synthetic_frame.hpp"
@@ -100,6 +101,43 @@ TEST(MeasureStemProfile, AHeightWithoutTheStemIsMarkedNotFilled) {
   }
   EXPECT_EQ(gap, 3);
   EXPECT_GT(above, 10);
+}
+
+TEST(MeasureStemProfile, CentreStandardErrorsMatchTheScatterOfTheErrors) {
+  // Noisy D455 frames (seeded) of a straight stem at 2.5 m: the section centres' errors
+  // against the true centre line, in units of their standard errors, have a mean square near
+  // one across the view and along the line of sight (measured: 1.03 and 1.48; the depth errors
+  // of neighbouring sections are a little correlated, so the scatter under-states them).
+  double sum_x = 0.0, sum_z = 0.0;
+  int n = 0;
+  for (uint64_t seed : {11u, 12u, 13u}) {
+    synth::Scene s = testing::UprightStem(0.30, 2.5, true);
+    s.noise.model = synth::NoiseSpec::Model::kSensorDefault;
+    s.seed = seed;
+    auto p = testing::PrepareSection(s, true);
+    const synth::CaptureSynthesizer synth(s);
+    const synth::StemGeometry& stem = synth.geometry().stems()[0];
+    const StemProfile prof = MeasureStemProfile(p->in);
+    for (const ProfileSection& sec : prof.sections) {
+      if (sec.status != MeasureStatus::kOk || !std::isfinite(sec.centre_se_across_m)) continue;
+      const Eigen::Vector3d err = p->in.frame.stem_from_camera *
+                                  (sec.centre_in_camera - TrueCentre(*p, stem, sec.height_m));
+      sum_x += std::pow(err.x() / sec.centre_se_across_m, 2);
+      sum_z += std::pow(err.z() / sec.centre_se_towards_m, 2);
+      ++n;
+      EXPECT_GT(sec.centre_se_towards_m, 0.0);
+      EXPECT_LT(sec.centre_se_towards_m, 0.05);  // D455 depth noise at 2.5 m: about 2 cm
+    }
+  }
+  ASSERT_GT(n, 60);
+  EXPECT_GT(sum_x / n, 0.4);
+  EXPECT_LT(sum_x / n, 2.5);
+  EXPECT_GT(sum_z / n, 0.4);
+  EXPECT_LT(sum_z / n, 2.5);
+  std::printf("mean squared error / SE: across %.2f, towards %.2f (%d sections)\n",
+              sum_x / n,
+              sum_z / n,
+              n);
 }
 
 TEST(StemProfileParams, CheckRejectsBadValues) {

@@ -65,7 +65,7 @@ inline synth::Scene UprightStem(double d_m, double axis_distance_m, bool portrai
   return s;
 }
 
-// Section input for a noise-free stem, with its true axis and the level ground.
+// Section input for a stem (noise-free unless `noisy`), with its true axis and the level ground.
 struct PreparedSection {
   SyntheticLift f;
   PixelMask trunk;
@@ -74,9 +74,9 @@ struct PreparedSection {
   SectionInput in;
 };
 
-inline std::unique_ptr<PreparedSection> PrepareSection(const synth::Scene& s) {
+inline std::unique_ptr<PreparedSection> PrepareSection(const synth::Scene& s, bool noisy = false) {
   auto p = std::make_unique<PreparedSection>();
-  p->f = Lift(s);
+  p->f = Lift(s, noisy);
   const Eigen::Matrix3d camera_from_world = p->f.frame.pose.world_from_camera.transpose();
   const Eigen::Vector3d axis =
       camera_from_world * synth::CaptureSynthesizer(s).geometry().stems()[0].axis();

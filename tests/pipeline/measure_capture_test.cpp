@@ -62,6 +62,50 @@ TEST(MeasureCapture, MeasuresTheBundledExampleAndSkipsACorruptFrame) {
   EXPECT_FALSE(j["software"]["commit"].get<std::string>().empty());
 }
 
+TEST(MeasureCapture, ProfilesVolumesAndBuckingPlansPerFrameAndPerTree) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = 3;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"));
+  ASSERT_EQ(m.trees.size(), 1u);
+  ASSERT_EQ(m.trees[0].n_frames_ok, 3);
+  int frame_rows = 0, fused_ok = 0;
+  for (const ProfileRow& r : m.profiles) {
+    if (!r.frame.empty()) {
+      ++frame_rows;
+      if (r.status != MeasureStatus::kOk) EXPECT_TRUE(std::isnan(r.diameter_cm));
+      continue;
+    }
+    EXPECT_TRUE(std::isnan(r.centre_in_camera_m[0]));  // no poses: no fused centre
+    if (r.status == MeasureStatus::kOk) {
+      ++fused_ok;
+      EXPECT_GE(r.n_frames, 1);
+      EXPECT_GT(r.diameter_cm, 10.0);
+    }
+  }
+  EXPECT_GT(frame_rows, 3 * 30);
+  EXPECT_GT(fused_ok, 30);
+  for (const FrameRow& f : m.frames) {
+    ASSERT_TRUE(f.ok());
+    EXPECT_GT(f.profile_top_m, 2.7);
+    EXPECT_GT(f.volume_m3, f.span_volume_m3 * 0.99);
+    EXPECT_NEAR(f.harvestable_m3, f.span_volume_m3 * f.straightness, 1e-12);
+    EXPECT_GE(f.bucking_value + 1e-12, f.fixed_logs_value);
+    EXPECT_TRUE(std::isfinite(f.lean_azimuth_deg) || f.lean_deg < 0.01);
+  }
+  // Each frame's plan and the tree's plan, which is one of the frames'.
+  int tree_logs = 0;
+  for (const LogRow& l : m.logs) {
+    EXPECT_GT(l.value, 0.0);
+    EXPECT_LE(l.cut_m, 4.0);
+    if (l.plan == "tree") ++tree_logs;
+  }
+  EXPECT_GE(tree_logs, 1);
+  EXPECT_TRUE(std::isfinite(m.trees[0].span_volume_m3.value));
+  EXPECT_TRUE(std::isfinite(m.trees[0].max_sagitta_cm.value));
+}
+
 TEST(MeasureCapture, NonOkFramesNeverEnterTheTreeValue) {
   testing::TempDir tmp;
   synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("too-close").json);

@@ -34,6 +34,28 @@ TEST(ReadMeasurementResults, WritingWhatWasReadGivesTheSameFiles) {
         << f;
 }
 
+TEST(ReadProfilesCsv, ProfilesAndLogsReadBackToTheSameFiles) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = 3;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"));
+  WriteMeasurement(tmp / "a", tmp / "cap", m, {});
+  const std::vector<ProfileRow> profiles = ReadProfilesCsv(tmp / "a/profiles.csv");
+  const std::vector<LogRow> logs = ReadLogsCsv(tmp / "a/logs.csv");
+  ASSERT_EQ(profiles.size(), m.profiles.size());
+  ASSERT_EQ(logs.size(), m.logs.size());
+  ASSERT_FALSE(logs.empty());
+  EXPECT_EQ(ProfilesCsv(profiles), testing::Slurp(tmp / "a/profiles.csv"));
+  EXPECT_EQ(LogsCsv(logs), testing::Slurp(tmp / "a/logs.csv"));
+  for (size_t i = 0; i < logs.size(); ++i) {
+    EXPECT_EQ(logs[i].product, m.logs[i].product);
+    EXPECT_NEAR(logs[i].volume_m3, m.logs[i].volume_m3, 1e-6);  // written to 1 cm^3
+  }
+  std::ofstream(tmp / "bad.csv") << "tree_id,frame,height_m\n1,a,high\n";
+  EXPECT_THROW(ReadProfilesCsv(tmp / "bad.csv"), CaptureError);
+}
+
 TEST(ReadMeasurementResults, ReadsWhatWriteMeasurementWrote) {
   testing::TempDir tmp;
   CaptureMeasurement m = testing::HandMade().measurement;

@@ -25,7 +25,7 @@ void LogProduct::Check() const {
 std::vector<LogProduct> BuckingParams::DefaultProducts() {
   LogProduct saw;  // the member defaults: a 2.4 m sawlog
   LogProduct short_saw{"short sawlog", 1.2, 2.1, 0.3, 12.0, 1.5, 60.0, 1.0, false};
-  LogProduct pulp{"pulpwood", 1.0, 3.0, 0.5, 5.0, 5.0, 25.0, 0.5, false};
+  LogProduct pulp{"pulpwood", 1.2, 3.6, 0.6, 5.0, 5.0, 25.0, 0.5, false};
   return {saw, short_saw, pulp};
 }
 
@@ -167,8 +167,11 @@ BuckingPlan BuckFixedLengths(const StemTaper& t, double length_m, const BuckingP
        from += cells * p.grid_m) {
     BuckedLog best;
     for (int pi = 0; pi < static_cast<int>(p.products.size()); ++pi) {
-      const LogProduct& prod = p.products[static_cast<size_t>(pi)];
-      if (length_m < prod.min_length_m - 1e-9 || length_m > prod.max_length_m + 1e-9) continue;
+      const std::vector<double> lengths = Lengths(p.products[static_cast<size_t>(pi)]);
+      if (std::none_of(lengths.begin(), lengths.end(), [&](double l) {
+            return std::abs(l - length_m) < 1e-6;
+          }))
+        continue;  // the product has no log of this length
       const BuckedLog log = MeasureLog(t, p, pi, from, length_m);
       if (log.value > best.value) best = log;
     }

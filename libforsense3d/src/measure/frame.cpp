@@ -17,6 +17,8 @@ void FrameParams::Check() const {
   grabcut_params.Check();
   profile.Check();
   form.Check();
+  taper.Check();
+  volume.Check();
   if (!(min_valid_fraction >= 0.0 && min_valid_fraction < 1.0))
     throw std::invalid_argument("FrameParams: min_valid_fraction must be in [0, 1)");
 }
@@ -141,6 +143,7 @@ FrameMeasurement MeasureFrame(const LiftedFrame& frame,
   if (m.orientation.status != MeasureStatus::kOk)
     return finish(MeasureStatus::kNoOrientation, "too few trunk centre points at 1.0-1.8 m");
   m.lean_deg = m.orientation.lean_deg;
+  m.lean_azimuth_deg = LeanFromVertical(m.orientation.axis_in_camera, g).azimuth_deg;
 
   // Section 2.4: heights along the axis (Eq. 10), rotation, and the three sections.
   const Eigen::Vector3d& o = m.orientation.axis_in_camera;
@@ -165,6 +168,16 @@ FrameMeasurement MeasureFrame(const LiftedFrame& frame,
     pp.arc = params.section.arc;
     m.profile = MeasureStemProfile(in, pp);
     m.form = MeasureStemForm(m.profile, params.form);
+    if (m.form.status == MeasureStatus::kOk) {
+      const Eigen::Vector3d chord_in_stem =
+          m.form.centre_line_in_stem.back() - m.form.centre_line_in_stem.front();
+      const Lean lean = LeanFromVertical(in.frame.stem_from_camera.transpose() * chord_in_stem, g);
+      m.form.lean_deg = lean.lean_deg;
+      m.form.lean_azimuth_deg = lean.azimuth_deg;
+    }
+    m.taper = BuildStemTaper(m.profile, params.taper);
+    m.volume = MeasureStemVolume(
+        m.taper, m.form.straightness, params.form.from_m, params.form.to_m, params.volume);
     m.timings.profile_ms = Ms(t7, Clock::now());
   }
   const SectionResult& dbh = m.breast_height();

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "forsense3d/measure/section.hpp"
+#include "forsense3d/measure/stem_form.hpp"
 
 namespace forsense3d {
 
@@ -14,6 +15,8 @@ void StemProfileParams::Check() const {
     throw std::invalid_argument("StemProfileParams: step_m must be at least 0.01 m");
   if (!(start_m >= 0.0 && max_height_m > start_m))
     throw std::invalid_argument("StemProfileParams: need 0 <= start_m < max_height_m");
+  if (!(error_half_window_m > 0.0))
+    throw std::invalid_argument("StemProfileParams: error_half_window_m must be > 0");
   arc.Check();
 }
 
@@ -28,6 +31,36 @@ double TopOfTheMask(const SectionInput& in) {
     if (std::isfinite(h)) top = std::max(top, static_cast<double>(h));
   }
   return top;
+}
+
+/// Each ok section's centre standard errors from the scatter of its neighbours' centres about
+/// their local quadratic (the same smoothing the form uses).
+void AddCentreErrors(StemProfile& prof, double half_window_m) {
+  std::vector<double> hs;
+  std::vector<Eigen::Vector3d> cs;
+  std::vector<size_t> idx;
+  for (size_t i = 0; i < prof.sections.size(); ++i)
+    if (prof.sections[i].status == MeasureStatus::kOk) {
+      hs.push_back(prof.sections[i].height_m);
+      cs.push_back(prof.sections[i].centre_in_stem);
+      idx.push_back(i);
+    }
+  const std::vector<Eigen::Vector3d> smooth = SmoothCentreLine(hs, cs, half_window_m);
+  for (size_t k = 0; k < hs.size(); ++k) {
+    double sxx = 0.0, szz = 0.0;
+    int n = 0;
+    for (size_t j = 0; j < hs.size(); ++j) {
+      if (std::abs(hs[j] - hs[k]) > half_window_m + 1e-9) continue;
+      const Eigen::Vector3d r = cs[j] - smooth[j];
+      sxx += r.x() * r.x();
+      szz += r.z() * r.z();
+      ++n;
+    }
+    if (n < 6) continue;
+    ProfileSection& s = prof.sections[idx[k]];
+    s.centre_se_across_m = std::sqrt(sxx / (n - 3));
+    s.centre_se_towards_m = std::sqrt(szz / (n - 3));
+  }
 }
 
 }  // namespace
@@ -55,6 +88,7 @@ StemProfile MeasureStemProfile(const SectionInput& in, const StemProfileParams& 
     }
     out.sections.push_back(s);
   }
+  AddCentreErrors(out, p.error_half_window_m);
   return out;
 }
 

@@ -1,7 +1,11 @@
 #include "forsense3d/pipeline/measure_capture.hpp"
 
 #include <cmath>
+#include <limits>
+#include <map>
 #include <stdexcept>
+
+#include "forsense3d/core/robust_stats.hpp"
 
 namespace forsense3d {
 
@@ -50,13 +54,23 @@ FrameRow RowOf3d(const std::string& name, const FrameMeasurement& m) {
     r.dbh_width_px = b.width.chord_width_px;
   }
   if (b.centre_distance_m() > 0.0) r.distance_m = b.centre_distance_m();
-  if (m.orientation.status == MeasureStatus::kOk) r.lean_deg = m.lean_deg;
+  if (m.orientation.status == MeasureStatus::kOk) {
+    r.lean_deg = m.lean_deg;
+    r.lean_azimuth_deg = m.lean_azimuth_deg;
+  }
+  r.profile_top_m = m.profile.top_height_m;
+  if (m.volume.status == MeasureStatus::kOk) {
+    r.volume_m3 = m.volume.gross_m3;
+    r.span_volume_m3 = m.volume.span_gross_m3;
+    r.harvestable_m3 = m.volume.harvestable_m3;
+  }
   if (m.form.status != MeasureStatus::kNotRun) r.straightness_status = m.form.status;
   if (m.form.status == MeasureStatus::kOk) {
     r.straightness = m.form.straightness;
     r.max_sagitta_cm = 100.0 * m.form.max_sagitta_m;
     r.sweep_cm_per_m = m.form.sweep_cm_per_m;
     r.sweep_direction = m.form.sweep_direction;
+    r.sinuosity = m.form.sinuosity;
   }
   r.gravity = m.gravity.origin;
   r.trunk_pixels = m.trunk.mask.empty() ? 0 : m.trunk.mask.Count();
@@ -95,7 +109,7 @@ struct MethodValues {
   Method method = Method::k3d;
   int frames = 0, ok = 0;
   std::array<std::vector<double>, kNumHeights> diameters;
-  std::vector<double> lean, straightness;
+  std::vector<double> lean, straightness, sagitta, sweep, sinuosity, span_volume, harvestable;
 
   void Add(const FrameRow& r) {
     ++frames;
@@ -104,6 +118,11 @@ struct MethodValues {
     for (size_t h = 0; h < kNumHeights; ++h) diameters[h].push_back(r.diameter_cm[h]);
     lean.push_back(r.lean_deg);
     straightness.push_back(r.straightness);
+    sagitta.push_back(r.max_sagitta_cm);
+    sweep.push_back(r.sweep_cm_per_m);
+    sinuosity.push_back(r.sinuosity);
+    span_volume.push_back(r.span_volume_m3);
+    harvestable.push_back(r.harvestable_m3);
   }
   TreeRow Tree(AggregateRule diameter_rule, AggregateRule straightness_rule, double k) const {
     TreeRow t;
@@ -114,6 +133,13 @@ struct MethodValues {
       t.diameter_cm[h] = AggregateIqr(diameters[h], diameter_rule, k);
     t.lean_deg = AggregateIqr(lean, diameter_rule, k);
     t.straightness = AggregateIqr(straightness, straightness_rule, k);
+    if (method == Method::k3d) {
+      t.max_sagitta_cm = AggregateIqr(sagitta, diameter_rule, k);
+      t.sweep_cm_per_m = AggregateIqr(sweep, diameter_rule, k);
+      t.sinuosity = AggregateIqr(sinuosity, diameter_rule, k);
+      t.span_volume_m3 = AggregateIqr(span_volume, diameter_rule, k);
+      t.harvestable_m3 = AggregateIqr(harvestable, diameter_rule, k);
+    }
     t.diameter_rule = diameter_rule;
     t.straightness_rule = straightness_rule;
     t.quality = QualityOf(ok);
@@ -131,11 +157,64 @@ FrameRow UnreadableRow(const std::string& name, Method method, const std::string
   return r;
 }
 
+/// The profile rows of one frame.
+std::vector<ProfileRow> ProfileRows(const std::string& frame, const StemProfile& profile) {
+  std::vector<ProfileRow> rows;
+  for (const ProfileSection& s : profile.sections) {
+    ProfileRow r;
+    r.frame = frame;
+    r.height_m = s.height_m;
+    r.status = s.status;
+    if (s.status == MeasureStatus::kOk) {
+      r.diameter_cm = 100.0 * s.diameter_m;
+      for (int k = 0; k < 3; ++k) {
+        r.centre_in_camera_m[k] = s.centre_in_camera[k];
+        r.centre_in_stem_m[k] = s.centre_in_stem[k];
+      }
+      r.centre_se_across_cm = 100.0 * s.centre_se_across_m;
+      r.centre_se_towards_cm = 100.0 * s.centre_se_towards_m;
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+/// The log rows of a plan.
+std::vector<LogRow> LogRows(const std::string& frame, const char* plan, const BuckingPlan& p) {
+  std::vector<LogRow> rows;
+  for (size_t i = 0; i < p.logs.size(); ++i) {
+    const BuckedLog& l = p.logs[i];
+    LogRow r;
+    r.frame = frame;
+    r.plan = plan;
+    r.log = static_cast<int>(i) + 1;
+    r.product = l.product_name;
+    r.from_m = l.from_m;
+    r.to_m = l.to_m;
+    r.cut_m = l.cut_m;
+    r.length_m = l.length_m;
+    r.small_end_diameter_cm = l.small_end_diameter_cm;
+    r.volume_m3 = l.volume_m3;
+    r.sweep_cm_per_m = l.sweep_cm_per_m;
+    r.straightness = l.straightness;
+    r.value = l.value;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+/// One point-cloud frame's results: its row, its profile rows and its optimal plan.
+struct Frame3d {
+  FrameRow row;
+  std::vector<ProfileRow> profile;
+  BuckingPlan plan;
+};
+
 /// The point-cloud row of frame `i`, with its colour image for GrabCut when asked for.
-FrameRow Measure3d(const Capture& capture,
-                   size_t i,
-                   const DepthImage& depth,
-                   const MeasureOptions& options) {
+Frame3d Measure3d(const Capture& capture,
+                  size_t i,
+                  const DepthImage& depth,
+                  const MeasureOptions& options) {
   const FrameInfo& f = capture.frames[i];
   RgbImage colour;
   std::string colour_problem;
@@ -152,10 +231,77 @@ FrameRow Measure3d(const Capture& capture,
                                           options.frame,
                                           capture.info.rgb,
                                           colour.empty() ? nullptr : &colour);
-  FrameRow row = RowOf3d(f.name, m);
+  Frame3d out;
+  out.row = RowOf3d(f.name, m);
   if (!colour_problem.empty())
-    row.detail = row.detail.empty() ? colour_problem : row.detail + "; " + colour_problem;
-  return row;
+    out.row.detail =
+        out.row.detail.empty() ? colour_problem : out.row.detail + "; " + colour_problem;
+  out.profile = ProfileRows(f.name, m.profile);
+  if (m.taper.status == MeasureStatus::kOk) {
+    out.plan = OptimiseBucking(m.taper, options.bucking);
+    out.row.bucking_value = out.plan.total_value;
+    out.row.fixed_logs_value =
+        BuckFixedLengths(m.taper, options.fixed_log_length_m, options.bucking).total_value;
+  }
+  return out;
+}
+
+/// The tree's profile fused over its ok frames: at each height the median of the frames' ok
+/// diameters, with their spread / sqrt(n) as its standard error.
+std::vector<ProfileRow> FusedProfile(const std::vector<const Frame3d*>& ok_frames) {
+  std::map<long, std::vector<double>> by_height;  // keyed by height in mm
+  for (const Frame3d* f : ok_frames)
+    for (const ProfileRow& r : f->profile) {
+      std::vector<double>& v = by_height[std::lround(1000.0 * r.height_m)];
+      if (r.status == MeasureStatus::kOk) v.push_back(r.diameter_cm);
+    }
+  std::vector<ProfileRow> rows;
+  for (const auto& [mm, ds] : by_height) {
+    ProfileRow r;
+    r.height_m = mm / 1000.0;
+    r.n_frames = static_cast<int>(ds.size());
+    r.status = ds.empty() ? MeasureStatus::kHeightOutOfView : MeasureStatus::kOk;
+    if (!ds.empty()) {
+      r.diameter_cm = MedianOfFinite(ds);
+      double mean = 0.0, ss = 0.0;
+      for (double d : ds) mean += d / ds.size();
+      for (double d : ds) ss += (d - mean) * (d - mean);
+      if (ds.size() > 1) r.diameter_se_cm = std::sqrt(ss / (ds.size() - 1) / ds.size());
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+/// The tree's fused profile and its plan: that of the ok frame whose straightness is nearest
+/// the tree's (the frame that sees the most stem when none has one).
+void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
+                           const TreeRow& tree,
+                           CaptureMeasurement& out) {
+  std::vector<const Frame3d*> ok;
+  for (const Frame3d& f : frames)
+    if (f.row.ok()) ok.push_back(&f);
+  for (ProfileRow r : FusedProfile(ok)) {
+    r.tree_id = tree.tree_id;
+    out.profiles.push_back(r);
+  }
+  const Frame3d* pick = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Frame3d* f : ok) {
+    if (f->plan.status != MeasureStatus::kOk) continue;
+    const double gap = std::isfinite(tree.straightness.value) && std::isfinite(f->row.straightness)
+                           ? std::abs(f->row.straightness - tree.straightness.value)
+                           : 1e3 - f->row.profile_top_m;
+    if (gap < best) {
+      best = gap;
+      pick = f;
+    }
+  }
+  if (!pick) return;
+  for (LogRow r : LogRows(pick->row.frame, "tree", pick->plan)) {
+    r.tree_id = tree.tree_id;
+    out.logs.push_back(r);
+  }
 }
 
 }  // namespace
@@ -167,6 +313,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
   const bool run_3d = options.methods != MethodSelection::k2d;
   const bool run_2d = options.methods != MethodSelection::k3d;
   MethodValues values_3d{Method::k3d}, values_2d{Method::k2d};
+  std::vector<Frame3d> frames_3d;
   const int n = static_cast<int>(capture.frames.size());
   for (int i = 0; i < n; ++i) {
     const size_t index = static_cast<size_t>(i);
@@ -174,9 +321,13 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
     try {
       const DepthImage depth = ReadDepthFrame(capture, index);
       if (run_3d) {
-        FrameRow row = Measure3d(capture, index, depth, options);
-        values_3d.Add(row);
-        out.frames.push_back(std::move(row));
+        Frame3d f3 = Measure3d(capture, index, depth, options);
+        values_3d.Add(f3.row);
+        out.frames.push_back(f3.row);
+        out.profiles.insert(out.profiles.end(), f3.profile.begin(), f3.profile.end());
+        const std::vector<LogRow> logs = LogRows(f.name, "frame", f3.plan);
+        out.logs.insert(out.logs.end(), logs.begin(), logs.end());
+        frames_3d.push_back(std::move(f3));
       }
       if (run_2d) {
         const std::optional<Eigen::Vector3d> gravity = capture.Gravity(index);
@@ -193,7 +344,10 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
     }
     if (progress) progress(i + 1, n);
   }
-  if (run_3d) out.trees.push_back(values_3d.Tree(options.rule, options.rule, options.iqr_k));
+  if (run_3d) {
+    out.trees.push_back(values_3d.Tree(options.rule, options.rule, options.iqr_k));
+    AddTreeProfileAndPlan(frames_3d, out.trees.back(), out);
+  }
   if (run_2d)
     out.trees.push_back(
         values_2d.Tree(options.rule_2d, options.rule_2d_straightness, options.iqr_k));

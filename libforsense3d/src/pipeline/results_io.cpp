@@ -11,42 +11,28 @@
 
 #include "forsense3d/core/version.hpp"
 #include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/pipeline/log_products.hpp"
 #include "io/csv.hpp"
 #include "io/json_file.hpp"
+#include "pipeline/column_table.hpp"
 
 using nlohmann::json;
 
 namespace forsense3d {
+using detail::Column;
+using detail::GravityText;
+using detail::Num;
+using detail::ParseInt;
+using detail::ParseNum;
+using detail::ParseOptionalGravity;
+using detail::ParseOptionalStatus;
+using detail::ReadCsv;
+using detail::StatusText;
+using detail::WriteCsv;
+}  // namespace forsense3d
+
+namespace forsense3d {
 namespace {
-
-// ---- cells -------------------------------------------------------------------------------
-
-std::string Num(double v, int digits) { return detail::CsvNumber(v, digits); }
-
-std::string StatusText(const std::optional<MeasureStatus>& s) { return s ? ToString(*s) : ""; }
-std::optional<MeasureStatus> ParseOptionalStatus(const std::string& t) {
-  if (t.empty()) return std::nullopt;
-  return ParseMeasureStatus(t);
-}
-std::string GravityText(const std::optional<GravityOrigin>& g) { return g ? ToString(*g) : ""; }
-std::optional<GravityOrigin> ParseOptionalGravity(const std::string& t) {
-  if (t.empty()) return std::nullopt;
-  return ParseGravityOrigin(t);
-}
-
-double ParseNum(const std::string& cell) {
-  if (cell.empty()) return kNotMeasured;
-  size_t used = 0;
-  const double v = std::stod(cell, &used);
-  if (used != cell.size()) throw std::invalid_argument("\"" + cell + "\" is not a number");
-  return v;
-}
-int ParseInt(const std::string& cell) {
-  size_t used = 0;
-  const int v = std::stoi(cell, &used);
-  if (used != cell.size()) throw std::invalid_argument("\"" + cell + "\" is not an integer");
-  return v;
-}
 
 json TreeIdJson(const TreeId& id) { return detail::TreeIdToJson(id); }
 TreeId TreeIdOf(const json& v) {
@@ -55,15 +41,6 @@ TreeId TreeIdOf(const json& v) {
 }
 
 json JNum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-// ---- frames.csv and trees.csv: one column table each serves writing and reading ----------
-
-template <typename Row>
-struct Column {
-  const char* name;
-  std::function<std::string(const Row&)> write;
-  std::function<void(Row&, const std::string&)> read;
-};
 
 std::vector<Column<FrameRow>> FrameColumns() {
   using R = FrameRow;
@@ -97,6 +74,7 @@ std::vector<Column<FrameRow>> FrameColumns() {
   cols.push_back(number("arc_coverage_deg", &R::arc_coverage_deg, 1));
   cols.push_back(number("distance_m", &R::distance_m, 3));
   cols.push_back(number("lean_deg", &R::lean_deg, 2));
+  cols.push_back(number("lean_azimuth_deg", &R::lean_azimuth_deg, 1));
   static const std::string kStatusNames[kNumHeights] = {"d030_status", "dbh_status", "d270_status"};
   for (size_t h = 0; h < kNumHeights; ++h)
     cols.push_back(
@@ -119,6 +97,13 @@ std::vector<Column<FrameRow>> FrameColumns() {
                     else
                       r.sweep_direction = ParseSweepDirection(c);
                   }});
+  cols.push_back(number("sinuosity", &R::sinuosity, 5));
+  cols.push_back(number("profile_top_m", &R::profile_top_m, 3));
+  cols.push_back(number("volume_m3", &R::volume_m3, 6));
+  cols.push_back(number("span_volume_m3", &R::span_volume_m3, 6));
+  cols.push_back(number("harvestable_m3", &R::harvestable_m3, 6));
+  cols.push_back(number("bucking_value", &R::bucking_value, 4));
+  cols.push_back(number("fixed_logs_value", &R::fixed_logs_value, 4));
   cols.push_back(number("dbh_d_tilde_cm", &R::dbh_d_tilde_cm, 3));
   cols.push_back(number("dbh_p_tilde_cm", &R::dbh_p_tilde_cm, 3));
   cols.push_back(number("dbh_width_px", &R::dbh_width_px, 2));
@@ -205,57 +190,17 @@ std::vector<Column<TreeRow>> TreeColumns() {
   };
   cols.push_back(spread("dbh_spread_cm", Quantity::kDbh, 2));
   cols.push_back(spread("straightness_spread", Quantity::kStraightness, 4));
+  auto aggregate = [](const char* name, Aggregate T::*field, int digits) {
+    return Column<T>{name,
+                     [field, digits](const T& t) { return Num((t.*field).value, digits); },
+                     [field](T& t, const std::string& c) { (t.*field).value = ParseNum(c); }};
+  };
+  cols.push_back(aggregate("max_sagitta_cm", &T::max_sagitta_cm, 3));
+  cols.push_back(aggregate("sweep_cm_per_m", &T::sweep_cm_per_m, 3));
+  cols.push_back(aggregate("sinuosity", &T::sinuosity, 5));
+  cols.push_back(aggregate("span_volume_m3", &T::span_volume_m3, 6));
+  cols.push_back(aggregate("harvestable_m3", &T::harvestable_m3, 6));
   return cols;
-}
-
-template <typename Row>
-std::string WriteCsv(const std::vector<Column<Row>>& cols, const std::vector<Row>& rows) {
-  std::ostringstream s;
-  for (size_t i = 0; i < cols.size(); ++i) s << (i ? "," : "") << cols[i].name;
-  s << '\n';
-  for (const Row& r : rows) {
-    for (size_t i = 0; i < cols.size(); ++i) s << (i ? "," : "") << cols[i].write(r);
-    s << '\n';
-  }
-  return s.str();
-}
-
-template <typename Row>
-std::vector<Row> ReadCsv(const std::vector<Column<Row>>& cols, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CaptureError(path, "cannot be read");
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::vector<std::vector<std::string>> records = detail::ParseCsv(text.str());
-  if (records.empty()) throw CaptureError(path, "is empty (no header line)");
-  // Columns by their header name; a column the file lacks keeps its default.
-  std::vector<const Column<Row>*> by_index;
-  for (const std::string& name : records[0]) {
-    const Column<Row>* found = nullptr;
-    for (const Column<Row>& c : cols)
-      if (name == c.name) found = &c;
-    by_index.push_back(found);
-  }
-  std::vector<Row> rows;
-  for (size_t i = 1; i < records.size(); ++i) {
-    if (records[i].size() != by_index.size())
-      throw CaptureError(path,
-                         "line " + std::to_string(i + 1) + ": " +
-                             std::to_string(records[i].size()) + " fields, the header has " +
-                             std::to_string(by_index.size()));
-    Row r;
-    for (size_t k = 0; k < by_index.size(); ++k) {
-      if (!by_index[k]) continue;
-      try {
-        by_index[k]->read(r, records[i][k]);
-      } catch (const std::exception& e) {
-        throw CaptureError(
-            path, "line " + std::to_string(i + 1) + ", " + by_index[k]->name + ": " + e.what());
-      }
-    }
-    rows.push_back(std::move(r));
-  }
-  return rows;
 }
 
 // ---- results.json ------------------------------------------------------------------------
@@ -280,6 +225,14 @@ json FrameJson(const FrameRow& r) {
             {"dbh_width_px", JNum(r.dbh_width_px)},
             {"distance_m", JNum(r.distance_m)},
             {"lean_deg", JNum(r.lean_deg)},
+            {"lean_azimuth_deg", JNum(r.lean_azimuth_deg)},
+            {"sinuosity", JNum(r.sinuosity)},
+            {"profile_top_m", JNum(r.profile_top_m)},
+            {"volume_m3", JNum(r.volume_m3)},
+            {"span_volume_m3", JNum(r.span_volume_m3)},
+            {"harvestable_m3", JNum(r.harvestable_m3)},
+            {"bucking_value", JNum(r.bucking_value)},
+            {"fixed_logs_value", JNum(r.fixed_logs_value)},
             {"gravity", GravityText(r.gravity)},
             {"trunk_pixels", r.trunk_pixels},
             {"ground_pixels", r.ground_pixels},
@@ -314,6 +267,13 @@ json TreeJson(const TreeRow& t) {
             {"straightness_rule", ToString(t.straightness_rule)},
             {"quality", ToString(t.quality)}};
   for (Quantity q : kDiameters) j[Key(q)] = AggregateJson(t.Get(q));
+  if (t.method == Method::k3d) {
+    j["max_sagitta_cm"] = AggregateJson(t.max_sagitta_cm);
+    j["sweep_cm_per_m"] = AggregateJson(t.sweep_cm_per_m);
+    j["sinuosity"] = AggregateJson(t.sinuosity);
+    j["span_volume_m3"] = AggregateJson(t.span_volume_m3);
+    j["harvestable_m3"] = AggregateJson(t.harvestable_m3);
+  }
   return j;
 }
 
@@ -359,6 +319,14 @@ FrameRow FrameOf(const json& f) {
   r.dbh_width_px = NumOr(f, "dbh_width_px");
   r.distance_m = NumOr(f, "distance_m");
   r.lean_deg = NumOr(f, "lean_deg");
+  r.lean_azimuth_deg = NumOr(f, "lean_azimuth_deg");
+  r.sinuosity = NumOr(f, "sinuosity");
+  r.profile_top_m = NumOr(f, "profile_top_m");
+  r.volume_m3 = NumOr(f, "volume_m3");
+  r.span_volume_m3 = NumOr(f, "span_volume_m3");
+  r.harvestable_m3 = NumOr(f, "harvestable_m3");
+  r.bucking_value = NumOr(f, "bucking_value");
+  r.fixed_logs_value = NumOr(f, "fixed_logs_value");
   r.gravity = ParseOptionalGravity(StrOr(f, "gravity"));
   IntsOr(f, "section_rows_px", &r.section_rows_px);
   r.trunk_pixels = IntOr(f, "trunk_pixels", 0);
@@ -393,6 +361,11 @@ TreeRow TreeOf(const json& t) {
   for (Quantity q : kDiameters) r.diameter_cm[HeightIndex(q)] = AggregateOf(t, Key(q));
   r.straightness = AggregateOf(t, "straightness");
   r.lean_deg = AggregateOf(t, "lean_deg");
+  r.max_sagitta_cm = AggregateOf(t, "max_sagitta_cm");
+  r.sweep_cm_per_m = AggregateOf(t, "sweep_cm_per_m");
+  r.sinuosity = AggregateOf(t, "sinuosity");
+  r.span_volume_m3 = AggregateOf(t, "span_volume_m3");
+  r.harvestable_m3 = AggregateOf(t, "harvestable_m3");
   r.diameter_rule = ParseAggregateRule(StrOr(t, "diameter_rule"));
   r.straightness_rule = ParseAggregateRule(StrOr(t, "straightness_rule"));
   r.quality = ParseTreeQuality(StrOr(t, "quality"));
@@ -437,6 +410,8 @@ void WriteMeasurement(const std::string& dir,
   const std::filesystem::path d(dir);
   WriteFileAtomic((d / "frames.csv").string(), FramesCsv(m.frames));
   WriteFileAtomic((d / "trees.csv").string(), TreesCsv(m.trees));
+  WriteFileAtomic((d / "profiles.csv").string(), ProfilesCsv(m.profiles));
+  WriteFileAtomic((d / "logs.csv").string(), LogsCsv(m.logs));
   WriteFileAtomic((d / "results.json").string(), ResultsJson(capture_path, m, options));
 }
 
@@ -529,6 +504,12 @@ std::string OptionsToJson(const MeasureOptions& o) {
                     {"smoothing_half_window_m", f.form.smoothing_half_window_m},
                     {"end_tolerance_m", f.form.end_tolerance_m},
                     {"min_coverage", f.form.min_coverage}};
+  j["stem_taper"] = {{"max_gap_m", f.taper.max_gap_m},
+                     {"diameter_half_window_m", f.taper.diameter_half_window_m},
+                     {"centre_half_window_m", f.taper.centre_half_window_m}};
+  j["volume"] = {{"formula", ToString(f.volume.formula)}, {"section_m", f.volume.section_m}};
+  j["bucking"] = json::parse(BuckingParamsToJson(o.bucking));
+  j["bucking"]["fixed_log_length_m"] = o.fixed_log_length_m;
   j["section"] = {{"model", ToString(c.model)},
                   {"align_to_trunk", c.arc.align_to_trunk},
                   {"band_half_height_m", c.arc.band_half_height_m},

@@ -41,7 +41,7 @@ struct BuckingParams {
   VolumeParams volume;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 
-  /// A 2.4 m sawlog (the ForSense paper's log), a 1.2-2.1 m short sawlog and 1-3 m pulpwood;
+  /// A 2.4 m sawlog (the ForSense paper's log), a 1.2-2.1 m short sawlog and 1.2-3.6 m pulpwood;
   /// values are relative.
   static std::vector<LogProduct> DefaultProducts();
 };
@@ -84,7 +84,8 @@ BuckedLog MeasureLog(const StemTaper& taper,
 BuckingPlan OptimiseBucking(const StemTaper& taper, const BuckingParams& params = {});
 
 /// The common manual rule to compare with: logs of one fixed length cut one after another
-/// from the base, each given the most valuable product of that length it meets (none: waste).
+/// from the base, each given the most valuable product that has logs of that length and that it
+/// meets (none: waste). It is one of the plans OptimiseBucking weighs, so never worth more.
 BuckingPlan BuckFixedLengths(const StemTaper& taper,
                              double length_m = 2.4,
                              const BuckingParams& params = {});

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,9 +19,11 @@
 #include "forsense3d/measure/orientation.hpp"
 #include "forsense3d/measure/section.hpp"
 #include "forsense3d/measure/segmentation.hpp"
+#include "forsense3d/measure/status.hpp"
 #include "forsense3d/measure/stem_form.hpp"
 #include "forsense3d/measure/stem_profile.hpp"
-#include "forsense3d/measure/status.hpp"
+#include "forsense3d/measure/stem_taper.hpp"
+#include "forsense3d/measure/volume.hpp"
 
 namespace forsense3d {
 
@@ -43,9 +46,11 @@ struct FrameParams {
   /// is compared with {0.3, 1.3, 2.7}.
   std::array<double, 3> section_heights_m = kSectionHeightsM;
   double min_valid_fraction = 0.01;  ///< frames with less valid depth are kNoData
-  bool stem_profile = true;  ///< the stem profile and its form (3D straightness) as well
-  StemProfileParams profile;  ///< its arc takes section.arc's band and edge window
+  bool stem_profile = true;          ///< the stem profile and its form (3D straightness) as well
+  StemProfileParams profile;         ///< its arc takes section.arc's band and edge window
   StemFormParams form;
+  StemTaperParams taper;  ///< the profile as volume sees it
+  VolumeParams volume;
   void Check() const;
 };
 
@@ -69,9 +74,14 @@ struct FrameMeasurement {
   OrientationResult orientation;
   std::vector<ScanRun> trunk_runs;        ///< the trunk mask's run on each scan line (TrunkRuns)
   std::array<SectionResult, 3> sections;  ///< at FrameParams::section_heights_m
-  StemProfile profile;  ///< sections every few cm along the axis (when asked for)
-  StemForm form;        ///< 3D straightness and sweep from the profile's centre line
-  double lean_deg = 0.0;
+  StemProfile profile;                    ///< sections every few cm along the axis (when asked for)
+  StemForm form;          ///< 3D straightness and sweep from the profile's centre line
+  StemTaper taper;        ///< the profile's diameters and centres, gaps bridged (volume, bucking)
+  StemVolume volume;      ///< gross volume over the taper, harvestable volume over 0.3-2.7 m
+  double lean_deg = 0.0;  ///< the axis o from the vertical
+  /// Where o leans, seen from the camera (0 towards, 90 right, 180 away, 270 left); NaN when
+  /// upright.
+  double lean_azimuth_deg = std::numeric_limits<double>::quiet_NaN();
   double distance_m = 0.0;  ///< camera to the stem axis (at breast height)
   FrameTimings timings;
   const SectionResult& breast_height() const { return sections[kBreastHeightSection]; }

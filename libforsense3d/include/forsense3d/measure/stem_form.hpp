@@ -43,9 +43,24 @@ struct StemForm {
   /// camera, 90 to its right, 180 away, 270 to its left.
   double sweep_azimuth_deg = std::numeric_limits<double>::quiet_NaN();
   SweepDirection sweep_direction = SweepDirection::kTowards;
+  /// The chord of the span (its ends' smoothed centres) from the vertical, and the direction
+  /// it leans to (azimuth as sweep_azimuth_deg); filled by MeasureFrame, which knows gravity.
+  double lean_deg = std::numeric_limits<double>::quiet_NaN();
+  double lean_azimuth_deg = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> heights_m;                     ///< of the smoothed centre line's points
   std::vector<Eigen::Vector3d> centre_line_in_stem;  ///< smoothed, stem frame
 };
+
+/// A direction's angle from the vertical, and where it leans seen from the camera: degrees
+/// from above, 0 towards the camera, 90 to its right, 180 away, 270 to its left (NaN when
+/// the direction is vertical).
+struct Lean {
+  double lean_deg = std::numeric_limits<double>::quiet_NaN();
+  double azimuth_deg = std::numeric_limits<double>::quiet_NaN();
+};
+/// `up_in_camera` points up the stem; `down_in_camera` is gravity (camera frame: x right,
+/// y down, z forward).
+Lean LeanFromVertical(const Eigen::Vector3d& up_in_camera, const Eigen::Vector3d& down_in_camera);
 
 /// Each centre replaced by a local quadratic fit (least squares of x, y and z against the
 /// height) to the centres within `half_window_m` of its height: noise along the axis is

@@ -20,6 +20,9 @@ struct StemProfileParams {
   double step_m = 0.05;        ///< between sections
   double max_height_m = 30.0;  ///< never above this
   SectionArcParams arc;        ///< the band and edge window of each section
+  /// The centres' standard errors come from their scatter about a local quadratic over this
+  /// half window (at least 6 ok sections in it; else the error is NaN).
+  double error_half_window_m = 0.25;
   ChordModel model = ChordModel::kRayExact;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
@@ -38,6 +41,12 @@ struct ProfileSection {
   /// The same in the stem frame (x across the view, y along the axis, z away from the camera).
   Eigen::Vector3d centre_in_stem =
       Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// Standard error of the centre across the view (stem x) and along the line of sight
+  /// (stem z): the RMS scatter of the ok centres within params.error_half_window_m about their
+  /// local quadratic, scaled for the fit's three degrees of freedom. It measures the noise of
+  /// one section's centre, not a bias common to its neighbours.
+  double centre_se_across_m = std::numeric_limits<double>::quiet_NaN();
+  double centre_se_towards_m = std::numeric_limits<double>::quiet_NaN();
   int num_scanlines = 0;  ///< band lines measured
 };
 

@@ -9,6 +9,7 @@
 
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/aggregate.hpp"
+#include "forsense3d/measure/bucking.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
 #include "forsense3d/pipeline/results.hpp"
@@ -29,16 +30,22 @@ struct MeasureOptions {
   MethodSelection methods = MethodSelection::k3d;
   FrameParams frame;                             ///< the point-cloud method
   Method2dParams method_2d;                      ///< the 2D method
-  AggregateRule rule = AggregateRule::kMedian;  ///< point-cloud diameters, lean, straightness
+  AggregateRule rule = AggregateRule::kMedian;   ///< point-cloud diameters, lean, straightness
   AggregateRule rule_2d = AggregateRule::kMean;  ///< 2D diameters (the ForSense paper)
   AggregateRule rule_2d_straightness = AggregateRule::kMinimum;  ///< the ForSense paper
   double iqr_k = 1.5;
+  BuckingParams bucking;            ///< log products, kerf and trim for the bucking plans
+  double fixed_log_length_m = 2.4;  ///< the fixed-length rule each plan is compared with
 };
 
 /// Measures every frame with the selected methods (a frame that cannot be read is recorded as
 /// kUnreadableFrame and skipped); the capture is taken to hold one tree (id "1"). Per method,
 /// a frame row each, then one tree row: the IQR rule over the frames whose breast-height
-/// result is ok, then the method's rule. `progress(done, total)` after each frame.
+/// result is ok, then the method's rule. The point-cloud method adds each frame's stem profile
+/// and optimal bucking plan (profiles, logs), the tree's profile fused over its ok frames (the
+/// median diameter at each height) and the tree's plan: that of the ok frame whose
+/// straightness is nearest the tree's (the centre lines of different views are not in one
+/// frame until frames carry poses). `progress(done, total)` after each frame.
 CaptureMeasurement MeasureCapture(const Capture& capture,
                                   const MeasureOptions& options = {},
                                   const std::function<void(int, int)>& progress = {});

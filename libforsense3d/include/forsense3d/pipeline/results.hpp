@@ -74,8 +74,17 @@ struct FrameRow {
   double dbh_circle_fit_cm = kNotMeasured, circle_rms_cm = kNotMeasured,
          arc_coverage_deg = kNotMeasured;
   double dbh_d_tilde_cm = kNotMeasured, dbh_p_tilde_cm = kNotMeasured, dbh_width_px = kNotMeasured;
-  double distance_m = kNotMeasured;  ///< 3d: camera to the stem axis; 2d: depth at the centre
-  double lean_deg = kNotMeasured;    ///< stem axis from the vertical (3d only)
+  double distance_m = kNotMeasured;        ///< 3d: camera to the stem axis; 2d: depth at the centre
+  double lean_deg = kNotMeasured;          ///< stem axis from the vertical (3d only)
+  double lean_azimuth_deg = kNotMeasured;  ///< 3d: where it leans, seen from the camera (0
+                                           ///< towards, 90 right, 180 away, 270 left)
+  double sinuosity = kNotMeasured;         ///< 3d: centre line length over chord, 0.3-2.7 m
+  double profile_top_m = kNotMeasured;     ///< 3d: the highest ok profile section
+  double volume_m3 = kNotMeasured;         ///< 3d: gross volume over the taper the frame saw
+  double span_volume_m3 = kNotMeasured;    ///< 3d: gross volume over 0.3-2.7 m
+  double harvestable_m3 = kNotMeasured;    ///< 3d: span_volume_m3 x straightness (V_H, Eq. 3)
+  double bucking_value = kNotMeasured;     ///< 3d: the optimal plan's value over the taper
+  double fixed_logs_value = kNotMeasured;  ///< 3d: fixed-length logs from the base, likewise
   std::array<int, kNumHeights> section_rows_px = {-1, -1, -1};  ///< 2d: the upright rows taken
                                                                 ///< as the three heights
   std::optional<GravityOrigin> gravity;     ///< where gravity came from; none: not known (2d)
@@ -97,6 +106,9 @@ struct TreeRow {
   std::array<Aggregate, kNumHeights> diameter_cm;
   Aggregate straightness;  ///< value NaN when the method does not measure it
   Aggregate lean_deg;
+  /// The point-cloud method's form and volume (the diameter rule over the ok frames); value
+  /// NaN for the 2D method.
+  Aggregate max_sagitta_cm, sweep_cm_per_m, sinuosity, span_volume_m3, harvestable_m3;
   AggregateRule diameter_rule = AggregateRule::kMedian;
   AggregateRule straightness_rule = AggregateRule::kMinimum;
   TreeQuality quality = TreeQuality::kNoOkFrames;
@@ -104,9 +116,44 @@ struct TreeRow {
   const Aggregate& Get(Quantity q) const;
 };
 
+/// One row of profiles.csv: a section of one frame's stem profile, or of a tree's profile
+/// fused over its ok frames (frame empty).
+struct ProfileRow {
+  TreeId tree_id = "1";
+  std::string frame;  ///< empty for the tree's fused profile
+  Method method = Method::k3d;
+  double height_m = 0.0;
+  MeasureStatus status = MeasureStatus::kNotRun;
+  double diameter_cm = kNotMeasured;
+  /// The frame's section centre (metres); NaN in fused rows until frames carry camera poses.
+  std::array<double, 3> centre_in_camera_m = {kNotMeasured, kNotMeasured, kNotMeasured};
+  std::array<double, 3> centre_in_stem_m = {kNotMeasured, kNotMeasured, kNotMeasured};
+  double centre_se_across_cm = kNotMeasured;  ///< standard errors of the centre
+  double centre_se_towards_cm = kNotMeasured;
+  double diameter_se_cm = kNotMeasured;  ///< fused rows: the frames' spread / sqrt(n)
+  int n_frames = 1;                      ///< fused rows: the ok frames at this height
+};
+
+/// One row of logs.csv: one log of a bucking plan.
+struct LogRow {
+  TreeId tree_id = "1";
+  std::string frame;  ///< the frame whose profile was bucked
+  std::string plan;   ///< "frame" (that frame's optimal plan) or "tree" (the tree's)
+  int log = 0;        ///< 1 at the butt
+  std::string product;
+  double from_m = 0.0, to_m = 0.0, cut_m = 0.0, length_m = 0.0;
+  double small_end_diameter_cm = kNotMeasured;  ///< under bark
+  double volume_m3 = kNotMeasured;
+  double sweep_cm_per_m = kNotMeasured;
+  double straightness = kNotMeasured;
+  double value = 0.0;
+};
+
 struct CaptureMeasurement {
   std::vector<FrameRow> frames;
   std::vector<TreeRow> trees;
+  std::vector<ProfileRow> profiles;  ///< every point-cloud frame's profile, then each tree's
+  std::vector<LogRow> logs;          ///< every frame's optimal plan, then each tree's
   int num_unreadable = 0;
 };
 

@@ -1,4 +1,5 @@
-// Both directions of `forsense3d measure`'s outputs: frames.csv, trees.csv and results.json
+// Both directions of `forsense3d measure`'s outputs: frames.csv, trees.csv, profiles.csv,
+// logs.csv and results.json
 // (the rows, the parameters and the software version), side by side.
 #pragma once
 
@@ -14,6 +15,14 @@ namespace forsense3d {
 std::string FramesCsv(const std::vector<FrameRow>& frames);
 /// trees.csv: a header line, then one line per tree row.
 std::string TreesCsv(const std::vector<TreeRow>& trees);
+/// profiles.csv: a header line, then one line per profile row (docs/outputs.md).
+std::string ProfilesCsv(const std::vector<ProfileRow>& rows);
+/// logs.csv: a header line, then one line per log.
+std::string LogsCsv(const std::vector<LogRow>& rows);
+/// Read back, likewise (CaptureError naming the file and line when malformed).
+std::vector<ProfileRow> ReadProfilesCsv(const std::string& path);
+std::vector<LogRow> ReadLogsCsv(const std::string& path);
+
 /// results.json: the capture's path, the software version, the parameters and every row.
 std::string ResultsJson(const std::string& capture_path,
                         const CaptureMeasurement& m,
@@ -21,7 +30,8 @@ std::string ResultsJson(const std::string& capture_path,
 /// The parameters as JSON text (for results.json and reproducibility).
 std::string OptionsToJson(const MeasureOptions& options);
 
-/// Writes DIR/frames.csv, DIR/trees.csv and DIR/results.json, each atomically. Throws
+/// Writes DIR/frames.csv, DIR/trees.csv, DIR/profiles.csv, DIR/logs.csv and DIR/results.json,
+/// each atomically. Throws
 /// std::runtime_error naming the file on failure.
 void WriteMeasurement(const std::string& dir,
                       const std::string& capture_path,

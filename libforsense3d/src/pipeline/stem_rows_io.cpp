@@ -1,0 +1,86 @@
+// profiles.csv and logs.csv: their column tables (pipeline/column_table.hpp).
+#include <string>
+#include <vector>
+
+#include "forsense3d/pipeline/results_io.hpp"
+#include "pipeline/column_table.hpp"
+
+namespace forsense3d {
+namespace {
+
+using detail::Column;
+using detail::NumberColumn;
+using detail::TextColumn;
+
+std::vector<Column<ProfileRow>> ProfileColumns() {
+  using R = ProfileRow;
+  std::vector<Column<R>> cols = {
+      TextColumn<R>("tree_id", &R::tree_id),
+      TextColumn<R>("frame", &R::frame),
+      {"method",
+       [](const R& r) { return std::string(ToString(r.method)); },
+       [](R& r, const std::string& c) { r.method = ParseMethod(c); }},
+      NumberColumn<R>("height_m", &R::height_m, 4),
+      {"status",
+       [](const R& r) { return std::string(ToString(r.status)); },
+       [](R& r, const std::string& c) { r.status = ParseMeasureStatus(c); }},
+      NumberColumn<R>("diameter_cm", &R::diameter_cm, 4)};
+  static const char* kCamera[3] = {"centre_x_camera_m", "centre_y_camera_m", "centre_z_camera_m"};
+  static const char* kStem[3] = {"centre_x_stem_m", "centre_y_stem_m", "centre_z_stem_m"};
+  for (size_t k = 0; k < 3; ++k) {
+    cols.push_back(
+        {kCamera[k],
+         [k](const R& r) { return detail::Num(r.centre_in_camera_m[k], 6); },
+         [k](R& r, const std::string& c) { r.centre_in_camera_m[k] = detail::ParseNum(c); }});
+  }
+  for (size_t k = 0; k < 3; ++k) {
+    cols.push_back(
+        {kStem[k],
+         [k](const R& r) { return detail::Num(r.centre_in_stem_m[k], 6); },
+         [k](R& r, const std::string& c) { r.centre_in_stem_m[k] = detail::ParseNum(c); }});
+  }
+  cols.push_back(NumberColumn<R>("centre_se_across_cm", &R::centre_se_across_cm, 3));
+  cols.push_back(NumberColumn<R>("centre_se_towards_cm", &R::centre_se_towards_cm, 3));
+  cols.push_back(NumberColumn<R>("diameter_se_cm", &R::diameter_se_cm, 3));
+  cols.push_back({"n_frames",
+                  [](const R& r) { return std::to_string(r.n_frames); },
+                  [](R& r, const std::string& c) { r.n_frames = detail::ParseInt(c); }});
+  return cols;
+}
+
+std::vector<Column<LogRow>> LogColumns() {
+  using R = LogRow;
+  return {TextColumn<R>("tree_id", &R::tree_id),
+          TextColumn<R>("frame", &R::frame),
+          TextColumn<R>("plan", &R::plan),
+          {"log",
+           [](const R& r) { return std::to_string(r.log); },
+           [](R& r, const std::string& c) { r.log = detail::ParseInt(c); }},
+          TextColumn<R>("product", &R::product),
+          NumberColumn<R>("from_m", &R::from_m, 4),
+          NumberColumn<R>("to_m", &R::to_m, 4),
+          NumberColumn<R>("cut_m", &R::cut_m, 4),
+          NumberColumn<R>("length_m", &R::length_m, 4),
+          NumberColumn<R>("small_end_diameter_cm", &R::small_end_diameter_cm, 4),
+          NumberColumn<R>("volume_m3", &R::volume_m3, 6),
+          NumberColumn<R>("sweep_cm_per_m", &R::sweep_cm_per_m, 3),
+          NumberColumn<R>("straightness", &R::straightness, 4),
+          NumberColumn<R>("value", &R::value, 5)};
+}
+
+}  // namespace
+
+std::string ProfilesCsv(const std::vector<ProfileRow>& rows) {
+  return detail::WriteCsv(ProfileColumns(), rows);
+}
+std::string LogsCsv(const std::vector<LogRow>& rows) {
+  return detail::WriteCsv(LogColumns(), rows);
+}
+std::vector<ProfileRow> ReadProfilesCsv(const std::string& path) {
+  return detail::ReadCsv(ProfileColumns(), path);
+}
+std::vector<LogRow> ReadLogsCsv(const std::string& path) {
+  return detail::ReadCsv(LogColumns(), path);
+}
+
+}  // namespace forsense3d
