@@ -34,6 +34,9 @@ struct SynthOptions {
   bool suite = false;
   int count = 60;
   double max_tilt_deg = 25.0;
+  bool form_suite = false;
+  double min_distance_m = 0.0, max_distance_m = 0.0;
+  std::vector<std::string> sensors;
   // --from-cloud
   std::string cloud;
   std::vector<double> stem_base;
@@ -147,6 +150,16 @@ int RunSynth(const SynthOptions& opt) {
     if (opt.frames > 0) p.frames_per_capture = opt.frames;
     if (opt.seed >= 0) p.seed = static_cast<uint64_t>(opt.seed);
     p.max_tilt_deg = opt.max_tilt_deg;
+    p.form = opt.form_suite;
+    if (opt.min_distance_m > 0.0) p.min_distance_m = opt.min_distance_m;
+    if (opt.max_distance_m > 0.0) p.max_distance_m = opt.max_distance_m;
+    if (!opt.sensors.empty()) p.sensors = opt.sensors;
+    try {
+      p.Check();
+    } catch (const std::invalid_argument& e) {
+      PrintError(std::string("synth: ") + e.what());
+      return 2;
+    }
     const auto start = std::chrono::steady_clock::now();
     synth::WriteSuite(p, opt.out, opt.overwrite, [](int done, int total) {
       PrintProgress("writing capture", done, total);
@@ -277,6 +290,18 @@ void AddSynthCommand(CLI::App& app) {
                   opt->max_tilt_deg,
                   "--suite: largest camera tilt from level, degrees (default 25)")
       ->check(CLI::Range(0.0, 59.0));
+  cmd->add_flag("--form",
+                opt->form_suite,
+                "--suite: a stem-form suite (every stem bowed 2-6 cm across the view, along the "
+                "line of sight or oblique in turn; flared feet; sloped, bumpy ground)");
+  cmd->add_option("--min-distance", opt->min_distance_m, "--suite: nearest camera, m (default 1)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-distance", opt->max_distance_m, "--suite: farthest camera, m (default 5)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sensors",
+                  opt->sensors,
+                  "--suite: sensors in turn (default d455-848x480 iphone-lidar d455-1280x720)")
+      ->delimiter(',');
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
   cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");
   OnRun(cmd, [opt]() { return RunSynth(*opt); });

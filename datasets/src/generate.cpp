@@ -76,6 +76,22 @@ CameraPose CaptureSynthesizer::Pose(int index) const {
       position, yaw + j[2], c.pitch_deg + j[0], c.roll_deg + (c.portrait ? 90.0 : 0.0) + j[1]);
 }
 
+namespace {
+
+/// The horizontal direction of a world vector seen from the camera: degrees from above, 0
+/// towards the camera, 90 to its right, 180 away, 270 to its left.
+double AzimuthSeenFrom(const CameraPose& pose, const Eigen::Vector3d& v_in_world) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d forward = pose.world_from_camera.col(2);
+  forward.z() = 0.0;
+  forward.normalize();
+  const Eigen::Vector3d towards = -forward, right = forward.cross(up);
+  const double az = std::atan2(v_in_world.dot(right), v_in_world.dot(towards)) * 180.0 / M_PI;
+  return az < 0.0 ? az + 360.0 : az;
+}
+
+}  // namespace
+
 SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
   if (index < 0 || index >= num_frames()) throw std::out_of_range("RenderFrame: bad index");
   SyntheticFrame f;
@@ -89,9 +105,26 @@ SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
   f.depth = ApplySensorNoise(f.exact.depth, intrinsics(), noise_, rng);
   f.truth.frame = f.name;
   std::map<int, int> counts;
+  std::map<int, std::pair<double, double>> spans;  // lowest and highest stem pixel, along the axis
+  const Intrinsics k = intrinsics();
   for (size_t i = 0; i < f.exact.kind.size(); ++i)
-    if (f.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem) && f.depth.depth_m[i] > 0.0f)
-      ++counts[f.exact.tree_id[i]];
+    if (f.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem) && f.depth.depth_m[i] > 0.0f) {
+      const int id = f.exact.tree_id[i];
+      ++counts[id];
+      const StemGeometry* stem = geometry_.FindStem(id);
+      if (!stem) continue;
+      const double z = f.exact.depth.depth_m[i];
+      const double u = static_cast<double>(i % static_cast<size_t>(k.width_px));
+      const double v = static_cast<double>(i / static_cast<size_t>(k.width_px));
+      const Eigen::Vector3d p_in_camera(
+          (u - k.cx_px) / k.fx_px * z, (v - k.cy_px) / k.fy_px * z, z);
+      const Eigen::Vector3d p = f.pose.position_m + f.pose.world_from_camera * p_in_camera;
+      double h = 0.0, phi = 0.0;
+      stem->StemCoordinates(p, &h, &phi);
+      auto [it, fresh] = spans.try_emplace(id, h, h);
+      it->second.first = std::min(it->second.first, h);
+      it->second.second = std::max(it->second.second, h);
+    }
   const Eigen::Vector3d& c = f.pose.position_m;
   for (const auto& [id, n] : counts) {
     f.truth.tree_ids.push_back(std::to_string(id));
@@ -99,6 +132,15 @@ SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
     const StemGeometry* stem = geometry_.FindStem(id);
     const Eigen::Vector3d axis = stem ? stem->Centre(1.4) : Eigen::Vector3d(NAN, NAN, NAN);
     f.truth.distances_m.push_back(std::hypot(axis.x() - c.x(), axis.y() - c.y()));
+    const auto span = spans.find(id);
+    f.truth.stem_span_m.push_back(
+        span == spans.end() ? std::array<double, 2>{NAN, NAN}
+                            : std::array<double, 2>{span->second.first, span->second.second});
+    f.truth.sweep_azimuth_deg.push_back(stem && stem->MaxDeviation().md_m > 1e-4
+                                            ? AzimuthSeenFrom(f.pose, stem->MaxDeviation().offset_m)
+                                            : NAN);
+    f.truth.lean_azimuth_deg.push_back(
+        stem && stem->LeanDeg() > 0.01 ? AzimuthSeenFrom(f.pose, stem->axis()) : NAN);
   }
   f.truth.camera_height_m = c.z() - geometry_.GroundPlaneHeight(c.x(), c.y());
   return f;
@@ -196,6 +238,7 @@ std::vector<TreeTruth> CaptureSynthesizer::TreeTruths() const {
     t.d270_cm = 100.0 * s.CaliperDiameter(2.7);
     t.straightness_3d = s.Straightness3d();
     t.lean_deg = s.LeanDeg();
+    t.max_sagitta_cm = 100.0 * s.MaxDeviation().md_m;
     t.base_x_m = s.base_m().x();
     t.base_y_m = s.base_m().y();
     t.base_z_m = s.base_m().z();

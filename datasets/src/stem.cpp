@@ -136,19 +136,25 @@ double StemGeometry::CaliperDiameter(double h) const {
   return 0.5 * ((hi[0] - lo[0]) + (hi[1] - lo[1]));
 }
 
-double StemGeometry::Straightness3d() const {
+StemGeometry::Deviation StemGeometry::MaxDeviation() const {
   const Eigen::Vector3d a = Centre(0.3), b = Centre(2.7);
   const Eigen::Vector3d dir = (b - a).normalized();
-  double md = 0.0, h_at = 1.4;
+  Deviation d;
   for (double h = 0.3; h <= 2.7 + 1e-9; h += 0.001) {
     const Eigen::Vector3d c = Centre(h) - a;
-    const double dist = (c - c.dot(dir) * dir).norm();
-    if (dist > md) {
-      md = dist;
-      h_at = h;
+    const Eigen::Vector3d off = c - c.dot(dir) * dir;
+    if (off.norm() > d.md_m) {
+      d.md_m = off.norm();
+      d.height_m = h;
+      d.offset_m = off;
     }
   }
-  return 1.0 - md / CaliperDiameter(h_at);
+  return d;
+}
+
+double StemGeometry::Straightness3d() const {
+  const Deviation d = MaxDeviation();
+  return 1.0 - d.md_m / CaliperDiameter(d.height_m);
 }
 
 double StemGeometry::LeanDeg() const { return std::acos(std::clamp(axis_.z(), -1.0, 1.0)) / kDeg; }

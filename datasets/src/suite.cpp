@@ -46,13 +46,13 @@ std::vector<Scene> SuiteScenes(const SuiteParams& p) {
     st.ellipse_azimuth_deg = rng.Uniform(0, 180);
     st.lean_deg = rng.Uniform(0, 3);
     st.lean_azimuth_deg = rng.Uniform(0, 360);
-    if (rng.Bernoulli(0.5)) {
-      SweepSpec bow;
+    // The random draws of the standard suite keep their order (its captures are unchanged).
+    SweepSpec bow;
+    const bool bowed = rng.Bernoulli(0.5);
+    if (bowed) {
       bow.amplitude_m = rng.Uniform(0.0, 0.06);
       bow.azimuth_deg = rng.Uniform(0, 360);
-      st.sweeps.push_back(bow);
     }
-    s.stems.push_back(st);
     s.ground.roughness_m = 0.01;
     s.ground.slope_deg = rng.Uniform(0, 5);
     s.ground.slope_azimuth_deg = rng.Uniform(0, 360);
@@ -61,6 +61,23 @@ std::vector<Scene> SuiteScenes(const SuiteParams& p) {
     s.camera.distance_m = rng.Uniform(p.min_distance_m, p.max_distance_m);
     s.camera.height_m = p.camera_height_m + rng.Uniform(-0.1, 0.1);
     s.camera.azimuth_deg = rng.Uniform(0, 360);
+    if (p.form) {
+      // The camera looks from camera.azimuth_deg towards the tree: a bow in that direction
+      // points at the camera. Across, along the line of sight, oblique, in turn.
+      static constexpr double kSeenFrom[3] = {90.0, 0.0, 45.0};
+      bow.amplitude_m = rng.Uniform(0.02, 0.06);
+      bow.azimuth_deg = s.camera.azimuth_deg + kSeenFrom[i % 3] +
+                        (rng.Bernoulli(0.5) ? 180.0 : 0.0) + rng.Uniform(-10.0, 10.0);
+      if (rng.Bernoulli(0.5)) {
+        st.flare.amplitude = rng.Uniform(0.1, 0.4);
+        st.flare.decay_height_m = rng.Uniform(0.15, 0.35);
+        st.flare.lobe_azimuth_deg = rng.Uniform(0, 360);
+      }
+      s.ground.roughness_m = 0.02;
+      s.ground.slope_deg = rng.Uniform(0, 10);
+    }
+    if (bowed || p.form) st.sweeps.push_back(bow);
+    s.stems.push_back(st);
     const double tilt = rng.Uniform(0.0, p.max_tilt_deg);
     const double direction = rng.Uniform(0.0, 2.0 * M_PI);
     s.camera.pitch_deg = tilt * std::cos(direction);
@@ -99,6 +116,7 @@ void WriteSuite(const SuiteParams& params,
   j["max_tilt_deg"] = params.max_tilt_deg;
   j["camera_height_m"] = params.camera_height_m;
   j["sensors"] = params.sensors;
+  j["form"] = params.form;
   nlohmann::json names = nlohmann::json::array();
   for (const Scene& s : scenes) names.push_back(s.name);
   j["captures"] = names;

@@ -35,6 +35,22 @@ TEST(Truth, RoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(r.frames[0].camera_height_m, 1.41);
   ASSERT_NE(r.FindTree("7"), nullptr);
   EXPECT_EQ(r.FindTree("8"), nullptr);
+  // The optional form fields are absent until given, then round-trip.
+  EXPECT_TRUE(std::isnan(r.trees[0].max_sagitta_cm));
+  EXPECT_TRUE(r.frames[0].sweep_azimuth_deg.empty());
+  t.trees[0].max_sagitta_cm = 2.5;
+  t.frames[0].sweep_azimuth_deg = {10.0, NAN};
+  t.frames[0].lean_azimuth_deg = {200.0, 30.0};
+  t.frames[0].stem_span_m = {std::array<double, 2>{0.0, 3.1}, std::array<double, 2>{1.0, 2.0}};
+  WriteFileAtomic(tmp / "form.json", TruthToJson(t));
+  const CaptureTruth f = ReadTruth(tmp / "form.json");
+  EXPECT_DOUBLE_EQ(f.trees[0].max_sagitta_cm, 2.5);
+  ASSERT_EQ(f.frames[0].sweep_azimuth_deg.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.frames[0].sweep_azimuth_deg[0], 10.0);
+  EXPECT_TRUE(std::isnan(f.frames[0].sweep_azimuth_deg[1]));
+  EXPECT_EQ(f.frames[0].lean_azimuth_deg, (std::vector<double>{200.0, 30.0}));
+  ASSERT_EQ(f.frames[0].stem_span_m.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.frames[0].stem_span_m[0][1], 3.1);
   // Numeric tags stay JSON numbers, as the generator has always written them.
   EXPECT_NE(TruthToJson(t).find("\"tree_id\": 7"), std::string::npos) << TruthToJson(t);
 }

@@ -24,6 +24,19 @@ TEST(TiltBin, FiveDegreeBins) {
   EXPECT_EQ(TiltBin(NAN), "unknown");
 }
 
+TEST(SweepBin, BowsByTheirDirectionSeenFromTheCamera) {
+  EXPECT_EQ(SweepBin(0.3, 90.0), "straight");
+  EXPECT_EQ(SweepBin(2.0, 10.0), "towards/away");
+  EXPECT_EQ(SweepBin(2.0, 190.0), "towards/away");
+  EXPECT_EQ(SweepBin(2.0, 350.0), "towards/away");
+  EXPECT_EQ(SweepBin(2.0, 80.0), "across");
+  EXPECT_EQ(SweepBin(2.0, 265.0), "across");
+  EXPECT_EQ(SweepBin(2.0, 45.0), "oblique");
+  EXPECT_EQ(SweepBin(2.0, -40.0), "oblique");
+  EXPECT_EQ(SweepBin(NAN, 45.0), "unknown");
+  EXPECT_EQ(SweepBin(2.0, NAN), "unknown");
+}
+
 TEST(BinLess, ReadingOrder) {
   std::vector<std::string> bins = {"unknown", "10-15 deg", ">=25 deg", "5-10 deg", "0-5 deg"};
   std::sort(bins.begin(), bins.end(), BinLess);

@@ -44,6 +44,31 @@ TEST(CaptureSynthesizer, TruthComesFromTheStemGeometry) {
   EXPECT_NEAR(t[0].straightness_3d, 1.0, 1e-9);
 }
 
+TEST(CaptureSynthesizer, FormTruthSeenFromTheCamera) {
+  // A 3 cm bow towards the camera (aimed from azimuth -90, so towards is -y) on a stem leaning
+  // 5 degrees to the camera's right (+x seen from -y).
+  Scene s = SmallScene(5);
+  s.walk.num_frames = 1;
+  s.camera.azimuth_deg = -90.0;
+  s.stems[0].sweeps.clear();
+  SweepSpec bow;
+  bow.amplitude_m = 0.03;
+  bow.azimuth_deg = -90.0;
+  s.stems[0].sweeps.push_back(bow);
+  s.stems[0].lean_deg = 5.0;
+  s.stems[0].lean_azimuth_deg = 0.0;
+  const CaptureSynthesizer synth(s);
+  EXPECT_NEAR(synth.TreeTruths()[0].max_sagitta_cm, 3.0, 0.05);
+  const FrameTruth t = synth.RenderFrame(0).truth;
+  ASSERT_EQ(t.sweep_azimuth_deg.size(), 1u);
+  const double az = t.sweep_azimuth_deg[0];
+  EXPECT_LT(std::min(az, 360.0 - az), 3.0) << az;  // towards the camera
+  EXPECT_NEAR(t.lean_azimuth_deg[0], 90.0, 3.0);   // to its right
+  ASSERT_EQ(t.stem_span_m.size(), 1u);
+  EXPECT_LT(t.stem_span_m[0][0], 0.5);  // this close camera sees the stem from 0.4 m
+  EXPECT_GT(t.stem_span_m[0][1], 1.4);
+}
+
 TEST(CaptureSynthesizer, AimedCameraStandsAtTheRequestedDistanceAndHeight) {
   const CaptureSynthesizer s(SmallScene(5));
   const CameraPose p = s.Pose(0);

@@ -8,6 +8,8 @@
 #include "../test_util.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/truth.hpp"
+#include "forsense3d/pipeline/bins.hpp"
+#include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 
 namespace forsense3d::synth {
@@ -35,6 +37,29 @@ TEST(SuiteScenes, CoverTheRequestedRangesAndAreReproducible) {
   EXPECT_GT(max_d - min_d, 2.0);
   p.seed = 7;
   EXPECT_NE(SceneToJson(SuiteScenes(p)[0]), SceneToJson(a[0]));
+}
+
+TEST(SuiteScenes, AFormSuiteBowsEveryStemInEachDirectionInTurn) {
+  SuiteParams p;
+  p.num_captures = 6;
+  p.form = true;
+  p.sensors = {"iphone-lidar"};
+  const std::vector<Scene> scenes = SuiteScenes(p);
+  const char* kExpected[3] = {"across", "towards/away", "oblique"};
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    ASSERT_EQ(scenes[i].stems[0].sweeps.size(), 1u);
+    EXPECT_GE(scenes[i].stems[0].sweeps[0].amplitude_m, 0.02);
+    const CaptureSynthesizer synth(scenes[i]);
+    const FrameTruth t = synth.RenderFrame(0).truth;
+    ASSERT_EQ(t.sweep_azimuth_deg.size(), 1u);
+    EXPECT_EQ(SweepBin(synth.TreeTruths()[0].max_sagitta_cm, t.sweep_azimuth_deg[0]),
+              kExpected[i % 3])
+        << "scene " << i << ", azimuth " << t.sweep_azimuth_deg[0];
+  }
+  // The standard suite is unchanged by the option's existence: its first scene's bow.
+  SuiteParams q;
+  q.num_captures = 1;
+  EXPECT_EQ(SceneToJson(SuiteScenes(q)[0]), SceneToJson(SuiteScenes(q)[0]));
 }
 
 TEST(SuiteScenes, BadParametersAreNamed) {

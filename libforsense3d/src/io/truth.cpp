@@ -46,6 +46,9 @@ std::string TruthToJson(const CaptureTruth& truth) {
                      {"lean_deg", NumberOrNull(t.lean_deg)},
                      {"base_m", {t.base_x_m, t.base_y_m, t.base_z_m}}});
   }
+  for (size_t i = 0; i < truth.trees.size(); ++i)
+    if (std::isfinite(truth.trees[i].max_sagitta_cm))
+      trees[i]["max_sagitta_cm"] = truth.trees[i].max_sagitta_cm;
   j["trees"] = trees;
   json frames = json::array();
   for (const FrameTruth& f : truth.frames) {
@@ -53,6 +56,19 @@ std::string TruthToJson(const CaptureTruth& truth) {
     for (const TreeId& id : f.tree_ids) ids.push_back(detail::TreeIdToJson(id));
     json jf = {{"frame", f.frame}, {"tree_ids", ids}, {"stem_pixels", f.stem_pixels}};
     if (!f.distances_m.empty()) jf["distances_m"] = f.distances_m;
+    auto numbers = [](const std::vector<double>& v) {
+      json a = json::array();
+      for (double x : v) a.push_back(NumberOrNull(x));
+      return a;
+    };
+    if (!f.sweep_azimuth_deg.empty()) jf["sweep_azimuth_deg"] = numbers(f.sweep_azimuth_deg);
+    if (!f.lean_azimuth_deg.empty()) jf["lean_azimuth_deg"] = numbers(f.lean_azimuth_deg);
+    if (!f.stem_span_m.empty()) {
+      json spans = json::array();
+      for (const auto& sp : f.stem_span_m)
+        spans.push_back({NumberOrNull(sp[0]), NumberOrNull(sp[1])});
+      jf["stem_span_m"] = spans;
+    }
     if (std::isfinite(f.camera_height_m)) jf["camera_height_m"] = f.camera_height_m;
     frames.push_back(jf);
   }
@@ -80,6 +96,7 @@ CaptureTruth ReadTruth(const std::string& path) {
     tt.d270_cm = NumberOrNan(t, "d270_cm", path);
     tt.straightness_3d = NumberOrNan(t, "straightness_3d", path);
     tt.lean_deg = NumberOrNan(t, "lean_deg", path);
+    tt.max_sagitta_cm = NumberOrNan(t, "max_sagitta_cm", path);
     if (t.contains("base_m") && t["base_m"].is_array() && t["base_m"].size() == 3) {
       tt.base_x_m = t["base_m"][0].get<double>();
       tt.base_y_m = t["base_m"][1].get<double>();
@@ -99,11 +116,25 @@ CaptureTruth ReadTruth(const std::string& path) {
       if (f.contains("stem_pixels") && f["stem_pixels"].is_array())
         for (const json& n : f["stem_pixels"])
           if (n.is_number_integer()) ft.stem_pixels.push_back(n.get<int>());
-      if (f.contains("distances_m") && f["distances_m"].is_array() &&
-          f["distances_m"].size() == ft.tree_ids.size())
-        for (const json& d : f["distances_m"])
-          ft.distances_m.push_back(d.is_number() ? d.get<double>()
-                                                 : std::numeric_limits<double>::quiet_NaN());
+      // A per-tree array: kept only when it has one entry per tree id.
+      auto per_tree = [&](const char* key, std::vector<double>* out) {
+        if (!f.contains(key) || !f[key].is_array() || f[key].size() != ft.tree_ids.size()) return;
+        for (const json& d : f[key])
+          out->push_back(d.is_number() ? d.get<double>()
+                                       : std::numeric_limits<double>::quiet_NaN());
+      };
+      per_tree("distances_m", &ft.distances_m);
+      per_tree("sweep_azimuth_deg", &ft.sweep_azimuth_deg);
+      per_tree("lean_azimuth_deg", &ft.lean_azimuth_deg);
+      if (f.contains("stem_span_m") && f["stem_span_m"].is_array() &&
+          f["stem_span_m"].size() == ft.tree_ids.size())
+        for (const json& sp : f["stem_span_m"]) {
+          std::array<double, 2> v = {std::numeric_limits<double>::quiet_NaN(),
+                                     std::numeric_limits<double>::quiet_NaN()};
+          for (size_t k = 0; k < 2 && sp.is_array() && k < sp.size(); ++k)
+            if (sp[k].is_number()) v[k] = sp[k].get<double>();
+          ft.stem_span_m.push_back(v);
+        }
       ft.camera_height_m = f.contains("camera_height_m") && f["camera_height_m"].is_number()
                                ? f["camera_height_m"].get<double>()
                                : std::numeric_limits<double>::quiet_NaN();

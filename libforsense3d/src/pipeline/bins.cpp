@@ -1,5 +1,6 @@
 #include "forsense3d/pipeline/bins.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -18,6 +19,17 @@ std::string TiltBin(double t) {
   if (t >= 25.0) return ">=25 deg";
   const int lo = 5 * static_cast<int>(std::floor(t / 5.0));
   return std::to_string(lo) + "-" + std::to_string(lo + 5) + " deg";
+}
+
+std::string SweepBin(double sagitta_cm, double azimuth_deg) {
+  if (!std::isfinite(sagitta_cm)) return "unknown";
+  if (sagitta_cm < 0.5) return "straight";
+  if (!std::isfinite(azimuth_deg)) return "unknown";
+  const double a = std::fmod(std::fmod(azimuth_deg, 180.0) + 180.0, 180.0);  // [0, 180)
+  const double off_sight = std::min(a, 180.0 - a);                           // [0, 90]
+  if (off_sight <= 22.5) return "towards/away";
+  if (off_sight >= 67.5) return "across";
+  return "oblique";
 }
 
 bool BinLess(const std::string& a, const std::string& b) {

@@ -24,6 +24,8 @@ const char* ToString(BinGroup group) {
       return "tilt";
     case BinGroup::kCamera:
       return "camera";
+    case BinGroup::kSweep:
+      return "sweep";
   }
   return "all";
 }
@@ -38,6 +40,8 @@ std::string MatchedValue::Bin(BinGroup group) const {
       return TiltBin(tilt_deg);
     case BinGroup::kCamera:
       return camera;
+    case BinGroup::kSweep:
+      return SweepBin(truth_sagitta_cm, sweep_azimuth_deg);
   }
   return "all";
 }
@@ -66,6 +70,10 @@ double TruthValue(const TreeTruth& t, Quantity q) {
       return t.d270_cm;
     case Quantity::kStraightness:
       return t.straightness_3d;
+    case Quantity::kSagitta:
+      return t.max_sagitta_cm;
+    case Quantity::kLean:
+      return t.lean_deg;
   }
   return kNan;
 }
@@ -86,7 +94,8 @@ const TreeTruth* CaptureTree(const CaptureTruth& truth) {
 
 struct FrameContext {
   const TreeTruth* tree = nullptr;
-  double distance_m = kNan, tilt_deg = kNan, camera_height_m = kNan;
+  double distance_m = kNan, tilt_deg = kNan, camera_height_m = kNan, sweep_azimuth_deg = kNan;
+  std::array<double, 2> stem_span_m = {kNan, kNan};
 };
 
 FrameContext ContextOf(const CaptureForComparison& c,
@@ -103,6 +112,9 @@ FrameContext ContextOf(const CaptureForComparison& c,
           most = f.stem_pixels[i];
           ctx.tree = t;
           ctx.distance_m = i < f.distances_m.size() ? f.distances_m[i] : kNan;
+          ctx.sweep_azimuth_deg = i < f.sweep_azimuth_deg.size() ? f.sweep_azimuth_deg[i] : kNan;
+          ctx.stem_span_m =
+              i < f.stem_span_m.size() ? f.stem_span_m[i] : std::array<double, 2>{kNan, kNan};
         }
       }
     ctx.camera_height_m = f.camera_height_m;
@@ -125,16 +137,29 @@ void MatchCapture(const CaptureForComparison& c, Comparison* out, PerTreeValues*
   if (!main_tree) return;
   const std::string camera = std::to_string(c.capture.info.depth.width_px) + "x" +
                              std::to_string(c.capture.info.depth.height_px);
-  std::map<Method, std::vector<double>> dist, tilt, height;  // per method, for trees
+  std::map<Method, std::vector<double>> dist, tilt, height, sweep;  // per method, for trees
   std::map<Method, std::map<Quantity, std::vector<double>>> ok_values;
   for (const FrameRow& r : c.measurement.frames) {
+    if (r.method == Method::k3d && std::isfinite(r.bucking_value) &&
+        std::isfinite(r.fixed_logs_value)) {
+      ++out->bucking.frames;
+      out->bucking.optimal_value += r.bucking_value;
+      out->bucking.fixed_value += r.fixed_logs_value;
+      if (r.bucking_value > r.fixed_logs_value + 1e-9) ++out->bucking.frames_gaining;
+      if (r.fixed_logs_value > 0.0) {
+        ++out->bucking.frames_with_fixed_log;
+        out->bucking.optimal_value_there += r.bucking_value;
+        out->bucking.fixed_value_there += r.fixed_logs_value;
+      }
+    }
     const FrameContext ctx = ContextOf(c, r.frame, main_tree);
     if (ctx.tree == main_tree) {  // the tree row's bins come from its own tree's frames
       dist[r.method].push_back(ctx.distance_m);
       tilt[r.method].push_back(ctx.tilt_deg);
       height[r.method].push_back(ctx.camera_height_m);
+      sweep[r.method].push_back(ctx.sweep_azimuth_deg);
     }
-    for (Quantity q : kQuantities) {
+    for (Quantity q : kComparedQuantities) {
       MatchedValue v;
       v.capture = c.name;
       v.frame = r.frame;
@@ -148,13 +173,16 @@ void MatchCapture(const CaptureForComparison& c, Comparison* out, PerTreeValues*
       v.tilt_deg = ctx.tilt_deg;
       v.camera_height_m = ctx.camera_height_m;
       v.camera = camera;
+      v.truth_sagitta_cm = ctx.tree->max_sagitta_cm;
+      v.sweep_azimuth_deg = ctx.sweep_azimuth_deg;
+      v.stem_span_m = ctx.stem_span_m;
       if (std::isfinite(v.estimate) && ctx.tree == main_tree)
         ok_values[r.method][q].push_back(v.estimate);
       out->frame_values.push_back(v);
     }
   }
   for (const TreeRow& t : c.measurement.trees) {
-    for (Quantity q : kQuantities) {
+    for (Quantity q : kComparedQuantities) {
       MatchedValue v;
       v.capture = c.name;
       v.method = t.method;
@@ -167,6 +195,10 @@ void MatchCapture(const CaptureForComparison& c, Comparison* out, PerTreeValues*
       v.tilt_deg = MedianOfFinite(tilt[t.method]);
       v.camera_height_m = MedianOfFinite(height[t.method]);
       v.camera = camera;
+      v.truth_sagitta_cm = main_tree->max_sagitta_cm;
+      // The first frame's view: a tree's frames see it from nearly one place.
+      v.sweep_azimuth_deg = sweep[t.method].empty() ? kNan : sweep[t.method].front();
+      v.stem_span_m = {kNan, kNan};
       out->tree_values.push_back(v);
     }
   }
@@ -180,7 +212,7 @@ void AccuracyRows(Level level, const std::vector<MatchedValue>& values, Comparis
   for (const MatchedValue& v : out->frame_values) methods.insert(v.method);
   for (const MatchedValue& v : out->tree_values) methods.insert(v.method);
   for (Method m : methods)
-    for (Quantity q : kQuantities) {
+    for (Quantity q : kComparedQuantities) {
       // group -> bin -> (estimates, truths)
       std::map<BinGroup, std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>>
           bins;

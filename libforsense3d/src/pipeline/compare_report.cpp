@@ -95,7 +95,7 @@ void StraightnessAndRepeatability(const Comparison& c, std::ostringstream& s) {
        "rule)\n\n| method | quantity | trees | mean SD | median SD | max SD | mean pair "
        "difference |\n|---|---|---|---|---|---|---|\n";
   for (Method m : methods)
-    for (Quantity q : kQuantities)
+    for (Quantity q : kComparedQuantities)
       for (const RepeatabilityRow& r : c.repeatability) {
         if (r.method != m || r.quantity != q) continue;
         const int d = q == Quantity::kStraightness ? 3 : 2;
@@ -103,6 +103,86 @@ void StraightnessAndRepeatability(const Comparison& c, std::ostringstream& s) {
           << Dash(r.mean_sd, d) << " | " << Dash(r.median_sd, d) << " | " << Dash(r.max_sd, d)
           << " | " << Dash(r.mean_pair_difference, d) << " |\n";
       }
+}
+
+/// Errors of one method's `q` over the frame values that pass `keep` (n = with an estimate,
+/// expected = all kept).
+struct Scored {
+  int expected = 0;
+  ErrorStats stats;
+};
+template <typename Keep>
+Scored Score(const Comparison& c, Method m, Quantity q, Keep keep) {
+  std::vector<double> e, t;
+  for (const MatchedValue& v : c.frame_values)
+    if (v.method == m && v.quantity == q && keep(v)) {
+      e.push_back(v.estimate);
+      t.push_back(v.truth);
+    }
+  return Scored{static_cast<int>(t.size()), ComputeErrorStats(e, t)};
+}
+
+std::string Share(const Scored& r) {
+  if (r.expected == 0) return "-";
+  char buf[64];
+  std::snprintf(
+      buf, sizeof(buf), "%d / %d (%.0f%%)", r.stats.n, r.expected, 100.0 * r.stats.n / r.expected);
+  return buf;
+}
+
+/// Stem form per bow direction over the frames that see 0.3-2.7 m, D0.3 against DBH over
+/// those that see 0.3 m, and lean.
+void FormTables(const Comparison& c, std::ostringstream& s) {
+  const std::vector<Method> methods = MethodsOf(c);
+  bool spans = false;
+  for (const MatchedValue& v : c.frame_values) spans |= std::isfinite(v.stem_span_m[1]);
+  if (!spans) return;  // a truth without the frames' stem spans
+  std::set<std::string> bin_set = {"all"};
+  for (const MatchedValue& v : c.frame_values) bin_set.insert(v.Bin(BinGroup::kSweep));
+  std::vector<std::string> bins(bin_set.begin(), bin_set.end());
+  std::sort(bins.begin(), bins.end(), BinLess);
+  s << "\nStem form per bow direction seen from the camera, over the frames whose truth shows "
+       "the stem from 0.3 to 2.7 m (straightness 1 - MD/DMD; sagitta MD in cm)\n\n"
+    << "| bow | method | measured | straightness MAE | bias | sagitta MAE | bias |\n"
+    << "|---|---|---|---|---|---|---|\n";
+  for (const std::string& b : bins)
+    for (Method m : methods) {
+      auto keep = [&](const MatchedValue& v) {
+        return v.SeesSpan(0.3, 2.7) && (b == "all" || v.Bin(BinGroup::kSweep) == b);
+      };
+      const Scored st = Score(c, m, Quantity::kStraightness, keep);
+      const Scored sa = Score(c, m, Quantity::kSagitta, keep);
+      if (st.expected == 0) continue;
+      s << "| " << b << " | " << ToString(m) << " | " << Share(st) << " | " << Dash(st.stats.mae, 3)
+        << " | " << Dash(st.stats.bias, 3, true) << " | " << Dash(sa.stats.mae, 2) << " | "
+        << Dash(sa.stats.bias, 2, true) << " |\n";
+    }
+  std::set<std::string> cams = {"all"};
+  for (const MatchedValue& v : c.frame_values) cams.insert(v.camera);
+  s << "\nD0.3 against DBH over the frames whose truth shows the stem at 0.3 m (cm)\n\n"
+    << "| camera | method | D0.3 measured | D0.3 MAE | D0.3 bias | DBH MAE | D0.3 - DBH MAE |\n"
+    << "|---|---|---|---|---|---|---|\n";
+  for (const std::string& cam : cams)
+    for (Method m : methods) {
+      auto keep = [&](const MatchedValue& v) {
+        return v.stem_span_m[0] <= 0.3 && v.stem_span_m[1] >= 1.4 &&
+               (cam == "all" || v.camera == cam);
+      };
+      const Scored d = Score(c, m, Quantity::kD030, keep);
+      const Scored b = Score(c, m, Quantity::kDbh, keep);
+      if (d.expected == 0) continue;
+      s << "| " << cam << " | " << ToString(m) << " | " << Share(d) << " | " << Dash(d.stats.mae, 2)
+        << " | " << Dash(d.stats.bias, 2, true) << " | " << Dash(b.stats.mae, 2) << " | "
+        << Dash(d.stats.mae - b.stats.mae, 2, true) << " |\n";
+    }
+  s << "\nLean from the vertical (degrees), frame level\n\n| method | measured | MAE | bias |\n"
+    << "|---|---|---|---|\n";
+  for (Method m : methods) {
+    const Scored l = Score(c, m, Quantity::kLean, [](const MatchedValue&) { return true; });
+    if (l.stats.n == 0) continue;
+    s << "| " << ToString(m) << " | " << Share(l) << " | " << Dash(l.stats.mae, 2) << " | "
+      << Dash(l.stats.bias, 2, true) << " |\n";
+  }
 }
 
 }  // namespace
@@ -145,6 +225,21 @@ std::string FormatComparisonTables(const Comparison& c) {
   for (BinGroup group : {BinGroup::kTilt, BinGroup::kDistance, BinGroup::kCamera})
     BinTable(c, group, s);
   StraightnessAndRepeatability(c, s);
+  FormTables(c, s);
+  if (c.bucking.frames > 0) {
+    const BuckingSummary& b = c.bucking;
+    auto gain = [](double optimal, double fixed) {
+      return fixed > 0.0 ? Dash(100.0 * (optimal / fixed - 1.0), 1, true) + "%" : std::string("-");
+    };
+    s << "\nBucking the measured profiles (point-cloud frames with a taper): the optimal plans "
+         "against fixed-length logs cut from the base\n\n| frames | optimal value | fixed-length "
+         "value | gain |\n|---|---|---|---|\n| all "
+      << b.frames << " (" << b.frames_gaining << " gaining) | " << Dash(b.optimal_value, 1) << " | "
+      << Dash(b.fixed_value, 1) << " | " << gain(b.optimal_value, b.fixed_value) << " |\n| "
+      << b.frames_with_fixed_log << " that hold one fixed log or more | "
+      << Dash(b.optimal_value_there, 1) << " | " << Dash(b.fixed_value_there, 1) << " | "
+      << gain(b.optimal_value_there, b.fixed_value_there) << " |\n";
+  }
   return s.str();
 }
 

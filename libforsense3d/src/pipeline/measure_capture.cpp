@@ -95,7 +95,10 @@ FrameRow RowOf2d(const std::string& name, const Method2dResult& m, bool gravity_
     r.section_rows_px[h] = s.row.row;
   }
   r.straightness_status = m.straightness_status;
-  if (m.straightness_status == MeasureStatus::kOk) r.straightness = m.straightness;
+  if (m.straightness_status == MeasureStatus::kOk) {
+    r.straightness = m.straightness;
+    r.max_sagitta_cm = 100.0 * m.md_m;
+  }
   const Row2d& b = m.sections[kBreastHeightSection].row;
   if (b.first_col >= 0) r.dbh_width_px = b.last_col - b.first_col + 1;
   if (m.stem_distance_m > 0.0) r.distance_m = m.stem_distance_m;
@@ -133,8 +136,8 @@ struct MethodValues {
       t.diameter_cm[h] = AggregateIqr(diameters[h], diameter_rule, k);
     t.lean_deg = AggregateIqr(lean, diameter_rule, k);
     t.straightness = AggregateIqr(straightness, straightness_rule, k);
+    t.max_sagitta_cm = AggregateIqr(sagitta, diameter_rule, k);
     if (method == Method::k3d) {
-      t.max_sagitta_cm = AggregateIqr(sagitta, diameter_rule, k);
       t.sweep_cm_per_m = AggregateIqr(sweep, diameter_rule, k);
       t.sinuosity = AggregateIqr(sinuosity, diameter_rule, k);
       t.span_volume_m3 = AggregateIqr(span_volume, diameter_rule, k);

@@ -1,6 +1,7 @@
 #include "forsense3d/pipeline/results.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace forsense3d {
 
@@ -46,6 +47,10 @@ const char* Key(Quantity q) {
       return "d270_cm";
     case Quantity::kStraightness:
       return "straightness";
+    case Quantity::kSagitta:
+      return "max_sagitta_cm";
+    case Quantity::kLean:
+      return "lean_deg";
   }
   return "straightness";
 }
@@ -60,17 +65,23 @@ const char* Label(Quantity q) {
       return "D2.7";
     case Quantity::kStraightness:
       return "straightness";
+    case Quantity::kSagitta:
+      return "sagitta";
+    case Quantity::kLean:
+      return "lean";
   }
   return "straightness";
 }
 
 Quantity ParseQuantity(const std::string& key) {
-  for (Quantity q : kQuantities)
+  for (Quantity q : kComparedQuantities)
     if (key == Key(q)) return q;
   throw std::invalid_argument("unknown quantity \"" + key + "\"");
 }
 
-bool IsDiameter(Quantity q) { return q != Quantity::kStraightness; }
+bool IsDiameter(Quantity q) {
+  return q == Quantity::kD030 || q == Quantity::kDbh || q == Quantity::kD270;
+}
 
 size_t HeightIndex(Quantity diameter) {
   switch (diameter) {
@@ -80,18 +91,24 @@ size_t HeightIndex(Quantity diameter) {
       return 1;
     case Quantity::kD270:
       return 2;
-    case Quantity::kStraightness:
+    default:
       break;
   }
-  throw std::invalid_argument("HeightIndex: straightness has no height");
+  throw std::invalid_argument(std::string("HeightIndex: ") + Key(diameter) + " has no height");
 }
 
 double FrameRow::Value(Quantity q) const {
-  return IsDiameter(q) ? diameter_cm[HeightIndex(q)] : straightness;
+  if (IsDiameter(q)) return diameter_cm[HeightIndex(q)];
+  if (q == Quantity::kSagitta) return max_sagitta_cm;
+  if (q == Quantity::kLean) return lean_deg;
+  return straightness;
 }
 
 const Aggregate& TreeRow::Get(Quantity q) const {
-  return IsDiameter(q) ? diameter_cm[HeightIndex(q)] : straightness;
+  if (IsDiameter(q)) return diameter_cm[HeightIndex(q)];
+  if (q == Quantity::kSagitta) return max_sagitta_cm;
+  if (q == Quantity::kLean) return lean_deg;
+  return straightness;
 }
 
 }  // namespace forsense3d

@@ -267,8 +267,8 @@ json TreeJson(const TreeRow& t) {
             {"straightness_rule", ToString(t.straightness_rule)},
             {"quality", ToString(t.quality)}};
   for (Quantity q : kDiameters) j[Key(q)] = AggregateJson(t.Get(q));
+  j["max_sagitta_cm"] = AggregateJson(t.max_sagitta_cm);
   if (t.method == Method::k3d) {
-    j["max_sagitta_cm"] = AggregateJson(t.max_sagitta_cm);
     j["sweep_cm_per_m"] = AggregateJson(t.sweep_cm_per_m);
     j["sinuosity"] = AggregateJson(t.sinuosity);
     j["span_volume_m3"] = AggregateJson(t.span_volume_m3);

@@ -41,6 +41,15 @@ class StemGeometry {
 
   /// Mean of the two caliper readings along the section's major and minor axes at height h.
   double CaliperDiameter(double h_m) const;
+  /// The centre line's largest distance MD from the straight line joining its centres at 0.3
+  /// and 2.7 m, where it occurs and which way it points (world frame, perpendicular to that
+  /// line).
+  struct Deviation {
+    double md_m = 0.0;
+    double height_m = 1.4;
+    Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+  };
+  Deviation MaxDeviation() const;
   /// 1 - MD/DMD of the centre line between 0.3 and 2.7 m (see io/truth.hpp).
   double Straightness3d() const;
   double LeanDeg() const;

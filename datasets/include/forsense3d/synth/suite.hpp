@@ -21,6 +21,10 @@ struct SuiteParams {
   double camera_height_m = 1.4;  ///< mean camera height; each capture within +/- 0.1 m
   /// Sensors in turn: capture i uses sensors[i % size] (names of synth/sensors.hpp), portrait.
   std::vector<std::string> sensors = {"d455-848x480", "iphone-lidar", "d455-1280x720"};
+  /// A stem-form suite: every stem bowed by 2-6 cm, the bow's direction seen from the camera
+  /// taking turns across the view, along the line of sight and oblique (each +/- 10 degrees);
+  /// half the feet flared; the ground sloped up to 10 degrees with 2 cm bumps.
+  bool form = false;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 
@@ -28,7 +32,8 @@ struct SuiteParams {
 /// parameters and i: stems 15-50 cm at breast height with taper, bark relief, ellipticity up
 /// to 0.02 and lean up to 3 degrees; half of them bowed by up to 6 cm in a random direction;
 /// ground sloped up to 5 degrees; the camera at a uniform distance and a uniform tilt magnitude
-/// whose direction (pitch versus roll) is random.
+/// whose direction (pitch versus roll) is random. With params.form, the stems and ground of a
+/// stem-form suite instead (SuiteParams::form).
 std::vector<Scene> SuiteScenes(const SuiteParams& params);
 
 /// Writes every scene of the suite as a capture DIR/<scene name> (each atomically, with

@@ -1,6 +1,7 @@
 // truth.json: ground truth that synthetic (or reference-measured) captures carry.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct TreeTruth {
   double base_y_m = 0.0;
   double base_z_m = 0.0;
   double dbh_height_m = 1.4;  ///< where dbh_cm is measured (1.3 m for some references)
+  /// MD of straightness_3d in cm: the 3D centre line's largest distance from the line joining
+  /// its centres at 0.3 and 2.7 m; NaN when not given.
+  double max_sagitta_cm = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Which trees a frame sees.
@@ -36,6 +40,14 @@ struct FrameTruth {
   std::vector<double> distances_m;
   double camera_height_m = std::numeric_limits<double>::quiet_NaN();  ///< camera above the
                                                                       ///< ground; NaN: not given
+  /// Per tree_ids entry, seen from this frame's camera (degrees from above: 0 towards the
+  /// camera, 90 to its right, 180 away, 270 to its left): where the stem's MD points, and
+  /// where its axis leans; NaN for a straight or upright stem; empty when not given.
+  std::vector<double> sweep_azimuth_deg;
+  std::vector<double> lean_azimuth_deg;
+  /// Per tree_ids entry, the lowest and highest height along the stem axis of its pixels in
+  /// view (informative: whether the frame can see 0.3-2.7 m); empty when not given.
+  std::vector<std::array<double, 2>> stem_span_m;
 };
 
 struct CaptureTruth {

@@ -4,6 +4,7 @@
 // (`forsense3d compare`; its files and tables: pipeline/compare_report.hpp).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -27,10 +28,10 @@ enum class Level { kFrame, kTree };
 const char* ToString(Level level);  ///< "frame", "tree"
 
 /// How the accuracy rows group values.
-enum class BinGroup { kAll, kDistance, kTilt, kCamera };
-inline constexpr BinGroup kBinGroups[4] = {
-    BinGroup::kAll, BinGroup::kDistance, BinGroup::kTilt, BinGroup::kCamera};
-const char* ToString(BinGroup group);  ///< "all", "distance", "tilt", "camera"
+enum class BinGroup { kAll, kDistance, kTilt, kCamera, kSweep };
+inline constexpr BinGroup kBinGroups[5] = {
+    BinGroup::kAll, BinGroup::kDistance, BinGroup::kTilt, BinGroup::kCamera, BinGroup::kSweep};
+const char* ToString(BinGroup group);  ///< "all", "distance", "tilt", "camera", "sweep"
 
 /// One estimate and its truth. The estimate is NaN when the method gave none (a frame that
 /// is not ok, a height out of view): such values count in n_expected but not in the errors.
@@ -41,11 +42,19 @@ struct MatchedValue {
   Quantity quantity = Quantity::kDbh;
   TreeId tree_id;  ///< the truth tree matched
   double estimate = 0.0, truth = 0.0;
-  double distance_m = 0.0;       ///< camera to the stem axis (truth.json); NaN when unknown
-  double tilt_deg = 0.0;         ///< CameraTiltDeg of the frame's gravity; NaN when unknown
-  double camera_height_m = 0.0;  ///< from truth.json; NaN when unknown
-  std::string camera;            ///< depth image size "WxH"
-  /// The bin of this value in `group` ("all", DistanceBin, TiltBin or the camera).
+  double distance_m = 0.0;         ///< camera to the stem axis (truth.json); NaN when unknown
+  double tilt_deg = 0.0;           ///< CameraTiltDeg of the frame's gravity; NaN when unknown
+  double camera_height_m = 0.0;    ///< from truth.json; NaN when unknown
+  std::string camera;              ///< depth image size "WxH"
+  double truth_sagitta_cm = 0.0;   ///< the tree's true maximum sagitta; NaN when unknown
+  double sweep_azimuth_deg = 0.0;  ///< where it points seen from the camera (truth.json)
+  /// The lowest and highest height of the tree's pixels in the frame (truth.json); NaN when
+  /// unknown. SeesSpan: the frame shows the stem from `from_m` to `to_m`.
+  std::array<double, 2> stem_span_m = {0.0, 0.0};
+  bool SeesSpan(double from_m, double to_m) const {
+    return stem_span_m[0] <= from_m && stem_span_m[1] >= to_m;
+  }
+  /// The bin of this value in `group` ("all", DistanceBin, TiltBin, the camera or SweepBin).
   std::string Bin(BinGroup group) const;
 };
 
@@ -70,8 +79,21 @@ struct RepeatabilityRow {
                                     ///< one tree's frames
 };
 
+/// The bucking plans' value over the point-cloud frames that have one: the optimal plan
+/// against fixed-length logs from the base, on the same measured profiles.
+struct BuckingSummary {
+  int frames = 0;
+  double optimal_value = 0.0, fixed_value = 0.0;
+  int frames_gaining = 0;  ///< where the optimal plan is worth more
+  /// The same over the frames where the fixed rule cuts at least one log (the others see
+  /// less stem than one fixed log takes).
+  int frames_with_fixed_log = 0;
+  double optimal_value_there = 0.0, fixed_value_there = 0.0;
+};
+
 struct Comparison {
   std::vector<MatchedValue> frame_values, tree_values;
+  BuckingSummary bucking;
   std::vector<AccuracyRow> accuracy;
   std::vector<RepeatabilityRow> repeatability;
   /// The accuracy row of (level, method, quantity, group, bin); null when there is none.

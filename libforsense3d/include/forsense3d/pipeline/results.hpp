@@ -38,15 +38,26 @@ TreeQuality ParseTreeQuality(const std::string& text);
 TreeQuality QualityOf(int num_ok_frames);
 
 /// The measured quantities, in output order.
-enum class Quantity { kD030, kDbh, kD270, kStraightness };
+enum class Quantity { kD030, kDbh, kD270, kStraightness, kSagitta, kLean };
+/// The quantities trees.csv counts its frames for.
 inline constexpr std::array<Quantity, 4> kQuantities = {
     Quantity::kD030, Quantity::kDbh, Quantity::kD270, Quantity::kStraightness};
+/// The quantities `compare` scores against truth: those, the maximum sagitta (cm) and the
+/// lean (degrees).
+inline constexpr std::array<Quantity, 6> kComparedQuantities = {Quantity::kD030,
+                                                                Quantity::kDbh,
+                                                                Quantity::kD270,
+                                                                Quantity::kStraightness,
+                                                                Quantity::kSagitta,
+                                                                Quantity::kLean};
 /// The diameters, one per section height (FrameParams::section_heights_m), in order.
 inline constexpr std::array<Quantity, 3> kDiameters = {
     Quantity::kD030, Quantity::kDbh, Quantity::kD270};
 inline constexpr size_t kNumHeights = kDiameters.size();
-const char* Key(Quantity q);    ///< "d030_cm", "dbh_cm", "d270_cm", "straightness"
-const char* Label(Quantity q);  ///< "D0.3", "DBH", "D2.7", "straightness"
+/// "d030_cm", "dbh_cm", "d270_cm", "straightness", "max_sagitta_cm", "lean_deg"
+const char* Key(Quantity q);
+/// "D0.3", "DBH", "D2.7", "straightness", "sagitta", "lean"
+const char* Label(Quantity q);
 /// A Key; throws std::invalid_argument otherwise.
 Quantity ParseQuantity(const std::string& key);
 bool IsDiameter(Quantity q);
@@ -68,7 +79,8 @@ struct FrameRow {
   std::array<std::optional<MeasureStatus>, kNumHeights> height_status;
   double straightness = kNotMeasured;                ///< 1 - MD/DMD over 0.3-2.7 m
   std::optional<MeasureStatus> straightness_status;  ///< none when the method does not measure it
-  double max_sagitta_cm = kNotMeasured;  ///< 3d: MD, the centre line's largest 3D deviation
+  double max_sagitta_cm = kNotMeasured;  ///< MD: 3d, the centre line's largest 3D deviation;
+                                         ///< 2d, the 2D centre line's, across the view
   double sweep_cm_per_m = kNotMeasured;  ///< 3d: MD over the 0.3-2.7 m span
   std::optional<SweepDirection> sweep_direction;  ///< 3d: where MD points, seen from the camera
   double dbh_circle_fit_cm = kNotMeasured, circle_rms_cm = kNotMeasured,
@@ -93,7 +105,8 @@ struct FrameRow {
   double time_ms = 0.0;
 
   bool ok() const { return status == MeasureStatus::kOk; }
-  /// The value of `q`: a diameter in cm or the straightness; NaN when not measured.
+  /// The value of `q` (a diameter or the sagitta in cm, the straightness, the lean in
+  /// degrees); NaN when not measured.
   double Value(Quantity q) const;
 };
 
@@ -106,8 +119,8 @@ struct TreeRow {
   std::array<Aggregate, kNumHeights> diameter_cm;
   Aggregate straightness;  ///< value NaN when the method does not measure it
   Aggregate lean_deg;
-  /// The point-cloud method's form and volume (the diameter rule over the ok frames); value
-  /// NaN for the 2D method.
+  /// Form and volume (the diameter rule over the ok frames): the maximum sagitta for both
+  /// methods, the rest for the point-cloud method only (NaN for the 2D method).
   Aggregate max_sagitta_cm, sweep_cm_per_m, sinuosity, span_volume_m3, harvestable_m3;
   AggregateRule diameter_rule = AggregateRule::kMedian;
   AggregateRule straightness_rule = AggregateRule::kMinimum;
