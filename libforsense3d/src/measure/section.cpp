@@ -27,6 +27,20 @@ double FitTolerance(const SectionParams& p, double diameter_m, double circle_sig
 
 namespace {
 
+/// The points that enter p~: the arc's depth points, and of those the kept ones when `keep`
+/// is given (all kept ones where that leaves fewer than three).
+const std::vector<uint8_t>* DepthMask(const SectionArc& arc,
+                                      const std::vector<uint8_t>* keep,
+                                      std::vector<uint8_t>* storage) {
+  storage->assign(arc.depth_points.begin(), arc.depth_points.end());
+  int n = 0;
+  for (size_t i = 0; i < storage->size(); ++i) {
+    if (keep && !(*keep)[i]) (*storage)[i] = 0;
+    n += (*storage)[i];
+  }
+  return n >= 3 ? storage : keep;
+}
+
 /// Rotation from the section coordinates (turned to the centre bearing) back to the stem
 /// frame's section plane, both (x, z).
 Eigen::Vector2d SectionToStem(const SectionArc& arc, const Eigen::Vector2d& q) {
@@ -116,7 +130,9 @@ void RefineWidth(const SectionArc& arc,
     }
     if (p.width == SectionWidth::kPixelEdges) width_tan = pixel.width_tan;
     out->width.chord_width_px = f_px * width_tan;
-    out->chord = SolveChord(arc.points_in_section_m, keep_for_chord, width_tan, p.model);
+    std::vector<uint8_t> mask;
+    out->chord = SolveChord(
+        arc.points_in_section_m, DepthMask(arc, keep_for_chord, &mask), width_tan, p.model);
   }
 }
 
@@ -156,7 +172,8 @@ ArcCentre ChordCentreOfArc(const SectionArc& arc,
   out.status = arc.status;
   if (arc.status != MeasureStatus::kOk) return out;
   const double width_tan = MeasurePixelEdgeWidth(arc, k, scan_axis).width_tan;
-  out.chord = SolveChord(arc.points_in_section_m, nullptr, width_tan, model);
+  std::vector<uint8_t> mask;
+  out.chord = SolveChord(arc.points_in_section_m, DepthMask(arc, nullptr, &mask), width_tan, model);
   if (!out.chord.in_range) {
     out.status = MeasureStatus::kOutOfLut;
     return out;
@@ -209,7 +226,9 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   // The first chord takes the band's own edges; the edge window's fit enters the combination.
   const double band_width_tan = pixel.band_width_tan;
   out.width.chord_width_px = f_px * band_width_tan;
-  out.chord = SolveChord(arc.points_in_section_m, nullptr, band_width_tan, p.model);
+  std::vector<uint8_t> mask;
+  out.chord =
+      SolveChord(arc.points_in_section_m, DepthMask(arc, nullptr, &mask), band_width_tan, p.model);
   // The circle fit; its residuals find the points that are not on the arc, which then leave p~.
   out.circle = FitSectionCircle(arc, out.chord, p);
   std::vector<uint8_t> keep;
@@ -217,7 +236,8 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
   const int num_points = static_cast<int>(arc.points_in_section_m.size());
   const bool drop_outliers = out.num_outliers > 0 && out.num_outliers < num_points / 2;
   if (drop_outliers)
-    out.chord = SolveChord(arc.points_in_section_m, &keep, band_width_tan, p.model);
+    out.chord =
+        SolveChord(arc.points_in_section_m, DepthMask(arc, &keep, &mask), band_width_tan, p.model);
   // Sub-pixel edges from the circle's tangents, combined with the pixel edges.
   if (p.arc.align_to_trunk && out.chord.in_range)
     RefineWidth(arc, pixel, drop_outliers ? &keep : nullptr, keep, f_px, p, &out);

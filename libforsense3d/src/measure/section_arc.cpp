@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "forsense3d/core/robust_stats.hpp"
@@ -47,15 +48,45 @@ namespace {
 /// Runs are looked at within this distance of the height (band, pitch, edge window).
 constexpr double kNearRunM = 0.25;
 
-/// A run with the height and depth of its centre pixel (or of the valid pixel nearest it).
+/// A run with the height and depth of its centre pixel (or of the valid pixel nearest it), and
+/// the heights at its ends (of the first and last pixels with a height and a depth like their
+/// neighbour's). A scan line is a plane
+/// through the camera: where the camera looks down on a section, the silhouette ends of a run
+/// lie lower on the stem than its centre (by about r tan of the depression angle: 9 cm for a
+/// 30 cm stem seen 30 degrees from level), and higher where it looks up.
 struct RunAt {
   ScanRun run;
   double height_m = 0.0;
   double z_m = 0.0;
+  double first_height_m = 0.0, last_height_m = 0.0;
+  double LowestM() const { return std::min({height_m, first_height_m, last_height_m}); }
+  double HighestM() const { return std::max({height_m, first_height_m, last_height_m}); }
 };
 
 std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double height_m) {
   const std::vector<float>& heights = *in.heights_m;
+  auto height_at = [&](const ScanRun& run, int s) {
+    return static_cast<double>(heights[grid.Index(run.line, s)]);
+  };
+  // The height at a run's end, walking in from `from` by `step`: the first pixel with a
+  // height whose depth agrees with the next pixel in (an end pixel may mix stem and
+  // background depth, a flying pixel, and its height then lies far off along the ray).
+  auto end_height = [&](const ScanRun& run, int from, int step, double fallback) {
+    const auto z_at = [&](int s) {
+      return in.cloud->points_in_camera[grid.Index(run.line, s)].z();
+    };
+    for (int s = from, tries = 0; s >= run.first && s <= run.last; s += step) {
+      const double h = height_at(run, s);
+      if (!(h == h)) continue;
+      const int next = s + step;
+      const bool inside = next >= run.first && next <= run.last;
+      if (tries++ < 3 && inside && z_at(next) == z_at(next) &&
+          std::abs(z_at(s) - z_at(next)) > EdgeJumpM(z_at(next)))
+        continue;
+      return h;
+    }
+    return fallback;
+  };
   std::vector<RunAt> near;
   for (const ScanRun& run : *in.runs) {
     for (int off = 0; off <= run.length() / 2; ++off) {
@@ -64,9 +95,13 @@ std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double
         if (s < run.first || s > run.last) continue;
         const size_t i = grid.Index(run.line, s);
         if (!(heights[i] == heights[i])) continue;
-        if (std::abs(heights[i] - height_m) < kNearRunM)
-          near.push_back({run, heights[i], in.cloud->points_in_camera[i].z()});
         found = true;
+        if (std::abs(heights[i] - height_m) >= kNearRunM + 0.25) break;  // far from any end too
+        RunAt r{run, heights[i], in.cloud->points_in_camera[i].z(), 0.0, 0.0};
+        r.first_height_m = end_height(run, run.first, +1, r.height_m);
+        r.last_height_m = end_height(run, run.last, -1, r.height_m);
+        if (r.LowestM() < height_m + kNearRunM && r.HighestM() > height_m - kNearRunM)
+          near.push_back(r);
         break;
       }
       if (found) break;
@@ -115,11 +150,23 @@ Eigen::Matrix3d SectionFromCamera(const SectionInput& in, bool aligned) {
   return unaligned;
 }
 
-/// Arc points, half-pixel edge directions and edge candidates of one band line.
+/// Which of a band line's points and ends lie in the band: the section is a slice of the stem
+/// between two heights, not a scan line.
+struct BandSlice {
+  double height_m = 0.0, half_height_m = 0.0;
+  bool first_end = false, last_end = false;  ///< the run's end pixel lies in the band
+  bool centre = false;  ///< the run's centre lies in the band: the whole run is arc points
+  bool Contains(double h) const { return std::abs(h - height_m) <= half_height_m; }
+};
+
+/// Arc points (the whole run where its centre is in the band, else its pixels in the band),
+/// half-pixel edge directions and edge candidates (of the ends in the band; NaN and none for
+/// an end outside it) of one band line.
 ArcLine GatherArcLine(const SectionInput& in,
                       const ScanGrid& grid,
                       const ScanRun& r,
                       const RunEnds& ends,
+                      const BandSlice& band,
                       SectionArc* arc,
                       double* axial_sum) {
   const OrganisedCloud& cloud = *in.cloud;
@@ -144,9 +191,11 @@ ArcLine GatherArcLine(const SectionInput& in,
   };
   std::vector<std::pair<int, size_t>> run_pts;  // scan position, index in the points
   a.first_point = arc->points_in_stem_m.size();
+  const std::vector<float>& heights = *in.heights_m;
   for (int s = r.first; s <= r.last; ++s) {
-    const Eigen::Vector3f& pc = cloud.points_in_camera[grid.Index(r.line, s)];
-    if (!(pc.z() == pc.z())) continue;
+    const size_t i = grid.Index(r.line, s);
+    const Eigen::Vector3f& pc = cloud.points_in_camera[i];
+    if (!(pc.z() == pc.z()) || (!band.centre && !band.Contains(heights[i]))) continue;
     const Eigen::Vector3d q = R * pc.cast<double>();
     *axial_sum += q.y();
     arc->points_in_stem_m.emplace_back(q.x(), q.z());
@@ -156,11 +205,15 @@ ArcLine GatherArcLine(const SectionInput& in,
   a.end_point = arc->points_in_stem_m.size();
   std::vector<EdgeCandidate> first_side, last_side;
   for (size_t j = 0; j < std::min<size_t>(3, (run_pts.size() + 2) / 3); ++j) {
-    first_side.push_back(candidate(run_pts[j].first, -1, run_pts[j].second));
+    if (band.first_end) first_side.push_back(candidate(run_pts[j].first, -1, run_pts[j].second));
     const auto& last = run_pts[run_pts.size() - 1 - j];
-    last_side.push_back(candidate(last.first, +1, last.second));
+    if (band.last_end) last_side.push_back(candidate(last.first, +1, last.second));
   }
-  if (lo > hi) {
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+  const bool swap = lo > hi;
+  if (!band.first_end) lo = kNan;
+  if (!band.last_end) hi = kNan;
+  if (swap) {
     std::swap(lo, hi);
     std::swap(first_side, last_side);
   }
@@ -199,12 +252,22 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
                        arc.band_half_height_m,
                        std::max(arc.band_half_height_m, p.edge_window_max_half_height_m))
           : arc.band_half_height_m;
-  std::vector<std::pair<ScanRun, RunEnds>> band;
+  // A line is in the band where any of it is (its centre, its ends or between); its ends count
+  // for the edges only where they themselves lie in the band (or the edge window).
+  struct BandLine {
+    ScanRun run;
+    RunEnds ends;
+    BandSlice slice;
+  };
+  std::vector<BandLine> band;
   std::vector<const RunAt*> window;
+  const double reach = std::max(arc.band_half_height_m, arc.edge_window_half_height_m);
   for (const RunAt& r : near) {
-    const double dh = std::abs(r.height_m - height_m);
-    if (dh > std::max(arc.band_half_height_m, arc.edge_window_half_height_m)) continue;
-    const bool in_band = dh <= arc.band_half_height_m;
+    if (r.LowestM() > height_m + reach || r.HighestM() < height_m - reach) continue;
+    const bool centre_in_band = std::abs(r.height_m - height_m) <= arc.band_half_height_m;
+    const bool in_band = centre_in_band ||
+                         std::abs(r.first_height_m - height_m) <= arc.band_half_height_m ||
+                         std::abs(r.last_height_m - height_m) <= arc.band_half_height_m;
     arc.num_scanlines += in_band;
     const RunEnds ends = ClassifyRunEnds(cloud, grid, r.run);
     if (ends.cut || ends.occluded) {
@@ -213,8 +276,15 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
     }
     const bool soft_end = ends.soft_first || ends.soft_last;
     if (in_band) arc.num_soft_scanlines += soft_end;
-    if (dh <= arc.edge_window_half_height_m && !soft_end) window.push_back(&r);
-    if (in_band) band.emplace_back(r.run, ends);
+    const bool in_window = std::abs(r.first_height_m - height_m) <= arc.edge_window_half_height_m ||
+                           std::abs(r.last_height_m - height_m) <= arc.edge_window_half_height_m;
+    if (in_window && !soft_end) window.push_back(&r);
+    if (in_band) {
+      BandSlice slice{height_m, arc.band_half_height_m, false, false, centre_in_band};
+      slice.first_end = slice.Contains(r.first_height_m);
+      slice.last_end = slice.Contains(r.last_height_m);
+      band.push_back({r.run, ends, slice});
+    }
   }
   if (arc.num_scanlines == 0) {
     arc.status = MeasureStatus::kHeightOutOfView;
@@ -228,22 +298,45 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
     return arc;
   }
   double axial_sum = 0.0;
-  for (const auto& [run, ends] : band)
-    arc.lines.push_back(GatherArcLine(in, grid, run, ends, &arc, &axial_sum));
+  // The slice's front must be in view: a line through it has its centre in the band. Where
+  // only lines that reach the band with an end remain (the front beyond the image edge), the
+  // frame does not see the section whole.
+  if (std::none_of(band.begin(), band.end(), [](const BandLine& b) { return b.slice.centre; })) {
+    arc.status = MeasureStatus::kHeightOutOfView;
+    return arc;
+  }
+  std::vector<uint8_t> line_centre_in_band;
+  for (const BandLine& b : band) {
+    ArcLine line = GatherArcLine(in, grid, b.run, b.ends, b.slice, &arc, &axial_sum);
+    if (line.end_point > line.first_point) {
+      arc.lines.push_back(std::move(line));
+      line_centre_in_band.push_back(b.slice.centre);
+    }
+  }
   if (static_cast<int>(arc.points_in_stem_m.size()) < p.min_points) {
     arc.status = MeasureStatus::kTooFewPoints;
     return arc;
   }
   arc.mean_axial_m = axial_sum / static_cast<double>(arc.points_in_stem_m.size());
   if (p.align_to_trunk) {
-    std::vector<double> mids;
-    for (const ArcLine& l : arc.lines) mids.push_back(0.5 * (l.lo_rad + l.hi_rad));
-    arc.centre_bearing_rad = UpperMedian(mids);
-    // The run edges of the edge window, for the pixel-edge width.
+    // The centre's direction: midway between the median edge directions of the two sides
+    // (an end outside the band has none).
+    std::vector<double> los, his;
+    for (const ArcLine& l : arc.lines) {
+      if (l.lo_rad == l.lo_rad) los.push_back(l.lo_rad);
+      if (l.hi_rad == l.hi_rad) his.push_back(l.hi_rad);
+    }
+    if (los.empty() || his.empty()) {
+      arc.status = MeasureStatus::kTooFewPoints;  // no silhouette on one side in the band
+      return arc;
+    }
+    arc.centre_bearing_rad = 0.5 * (UpperMedian(los) + UpperMedian(his));
+    // The run edges of the edge window, for the pixel-edge width, with their own heights.
     for (const RunAt* r : window)
       arc.edge_window.push_back(
           {r->run.line,
-           r->height_m,
+           r->first_height_m,
+           r->last_height_m,
            RunEdgePx(cloud, in.trunk->data, grid, r->run.line, r->run.first, -1),
            RunEdgePx(cloud, in.trunk->data, grid, r->run.line, r->run.last, +1)});
   }
@@ -253,6 +346,14 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
   arc.points_in_section_m.reserve(arc.points_in_stem_m.size());
   for (const Eigen::Vector2d& q : arc.points_in_stem_m)
     arc.points_in_section_m.emplace_back(cb * q.x() - sb * q.y(), sb * q.x() + cb * q.y());
+  // p~ from the lines whose centre is in the band: whole runs, as the LUT assumes; the lines
+  // that reach the band only with an end add their end points to the arc, not to p~.
+  arc.depth_points.assign(arc.points_in_section_m.size(), 0);
+  for (size_t k = 0; k < arc.lines.size(); ++k)
+    if (line_centre_in_band[k])
+      std::fill(arc.depth_points.begin() + static_cast<long>(arc.lines[k].first_point),
+                arc.depth_points.begin() + static_cast<long>(arc.lines[k].end_point),
+                1);
   arc.status = MeasureStatus::kOk;
   return arc;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "forsense3d/core/robust_stats.hpp"
@@ -119,10 +120,15 @@ LineTangents HalfPixelTangents(const SectionArc& arc) {
 }
 
 double MeanWidthTan(const LineTangents& t, double bearing_rad) {
-  double sum = 0.0;
-  for (size_t i = 0; i < t.lo_rad.size(); ++i)
-    sum += std::tan(t.hi_rad[i] - bearing_rad) - std::tan(t.lo_rad[i] - bearing_rad);
-  return sum / static_cast<double>(t.lo_rad.size());
+  // Each side over its own lines (a line may have one end in the band and not the other).
+  double sum_lo = 0.0, sum_hi = 0.0;
+  int n_lo = 0, n_hi = 0;
+  for (size_t i = 0; i < t.lo_rad.size(); ++i) {
+    if (t.lo_rad[i] == t.lo_rad[i]) sum_lo += std::tan(t.lo_rad[i] - bearing_rad), ++n_lo;
+    if (t.hi_rad[i] == t.hi_rad[i]) sum_hi += std::tan(t.hi_rad[i] - bearing_rad), ++n_hi;
+  }
+  if (n_lo == 0 || n_hi == 0) return std::numeric_limits<double>::quiet_NaN();
+  return sum_hi / n_hi - sum_lo / n_lo;
 }
 
 PixelEdgeWidth MeasurePixelEdgeWidth(const SectionArc& arc,
@@ -132,26 +138,43 @@ PixelEdgeWidth MeasurePixelEdgeWidth(const SectionArc& arc,
   const double bearing = arc.centre_bearing_rad;
   out.band_width_tan = MeanWidthTan(HalfPixelTangents(arc), bearing);
   out.width_tan = out.band_width_tan;
-  std::vector<double> lines, hs, firsts, lasts;
-  for (const EdgeWindowLine& w : arc.edge_window) {
-    lines.push_back(w.line);
-    hs.push_back(w.height_m);
-    firsts.push_back(w.first_edge_px);
-    lasts.push_back(w.last_edge_px);
-  }
-  const LineFit height_of_line = FitLine(lines, hs);  // h along the window's scan lines
-  if (!height_of_line.ok || !(std::abs(height_of_line.slope) > 1e-9)) return out;
-  const auto [lo_line, hi_line] = std::minmax_element(lines.begin(), lines.end());
-  const double line0 = std::clamp(
-      height_of_line.mean_x + (arc.height_m - height_of_line.mean_y) / height_of_line.slope,
-      *lo_line,
-      *hi_line);
-  const EdgeLine first = FitEdgeLine(lines, firsts, line0), last = FitEdgeLine(lines, lasts, line0);
-  if (!first.ok || !last.ok) return out;
+  // Each side on its own: the scan line where that side's edge is at the section's height
+  // (the two ends of one scan line lie at different heights where the stem leans across the
+  // view), and the edge there from a line fit over the window.
+  struct Side {
+    bool ok = false;
+    double line = 0.0;
+    EdgeLine edge;
+  };
+  auto side = [&](bool first_end) {
+    Side out_side;
+    std::vector<double> lines, hs, edges;
+    for (const EdgeWindowLine& w : arc.edge_window) {
+      const double h = first_end ? w.first_height_m : w.last_height_m;
+      if (std::abs(h - arc.height_m) > arc.edge_window_half_height_m) continue;
+      lines.push_back(w.line);
+      hs.push_back(h);
+      edges.push_back(first_end ? w.first_edge_px : w.last_edge_px);
+    }
+    const LineFit height_of_line = FitLine(lines, hs);  // h along the window's scan lines
+    if (!height_of_line.ok || !(std::abs(height_of_line.slope) > 1e-9)) return out_side;
+    const auto [lo_line, hi_line] = std::minmax_element(lines.begin(), lines.end());
+    out_side.line = std::clamp(
+        height_of_line.mean_x + (arc.height_m - height_of_line.mean_y) / height_of_line.slope,
+        *lo_line,
+        *hi_line);
+    out_side.edge = FitEdgeLine(lines, edges, out_side.line);
+    out_side.ok = out_side.edge.ok;
+    return out_side;
+  };
+  const Side s1 = side(true), s2 = side(false);
+  if (!s1.ok || !s2.ok || !std::isfinite(out.width_tan)) return out;
+  const EdgeLine& first = s1.edge;
+  const EdgeLine& last = s2.edge;
   // The grid's size does not matter for rays: only its axis.
   const ScanGrid grid{scan_axis, 0, 0};
-  const double a1 = DirectionRad(arc, grid, k, line0, first.at_px),
-               a2 = DirectionRad(arc, grid, k, line0, last.at_px);
+  const double a1 = DirectionRad(arc, grid, k, s1.line, first.at_px),
+               a2 = DirectionRad(arc, grid, k, s2.line, last.at_px);
   const double fitted = std::tan(std::max(a1, a2) - bearing) - std::tan(std::min(a1, a2) - bearing);
   const double sigma_px = std::hypot(first.sigma_px, last.sigma_px);
   if (std::abs(fitted - out.width_tan) * grid.FocalAlongLinesPx(k) <= 1.0 + 3.0 * sigma_px) {
@@ -164,9 +187,16 @@ PixelEdgeWidth MeasurePixelEdgeWidth(const SectionArc& arc,
 }
 
 double PixelCountWidthTan(const SectionArc& arc, const Intrinsics& k, ScanAxis scan_axis) {
-  double n = 0.0;
-  for (const ArcLine& l : arc.lines) n += l.run.length();
-  return n / static_cast<double>(arc.lines.size()) / ScanGrid{scan_axis, 0, 0}.FocalAlongLinesPx(k);
+  // The lines with both ends in the band; all lines where none has.
+  double n = 0.0, n_both = 0.0;
+  int lines_both = 0;
+  for (const ArcLine& l : arc.lines) {
+    n += l.run.length();
+    if (l.lo_rad == l.lo_rad && l.hi_rad == l.hi_rad) n_both += l.run.length(), ++lines_both;
+  }
+  const double mean =
+      lines_both > 0 ? n_both / lines_both : n / static_cast<double>(arc.lines.size());
+  return mean / ScanGrid{scan_axis, 0, 0}.FocalAlongLinesPx(k);
 }
 
 void FitTangentsToCircle(const SectionArc& arc,

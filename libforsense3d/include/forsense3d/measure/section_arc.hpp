@@ -70,12 +70,13 @@ struct EdgeCandidate {
   double bracket_lo_rad = 0.0, bracket_hi_rad = 0.0;
 };
 
-/// One scan line crossing the band.
+/// One scan line crossing the band: its points in the band, and its ends where they lie in it.
 struct ArcLine {
   ScanRun run;
   bool soft_first = false, soft_last = false;  ///< that end has no depth jump beyond it
   /// Directions (in the section plane, from the camera's forward axis, about the stem axis) of
-  /// the half-pixel edges of the run's two ends, lo < hi.
+  /// the half-pixel edges of the run's two ends, lo < hi; NaN for an end whose pixel lies
+  /// outside the band (its candidates are then empty).
   double lo_rad = 0.0, hi_rad = 0.0;
   std::vector<EdgeCandidate> lo_candidates, hi_candidates;  ///< outermost first
   size_t first_point = 0, end_point = 0;  ///< the line's arc points: [first_point, end_point)
@@ -85,9 +86,10 @@ struct ArcLine {
 /// both silhouettes), with the run edges the pixel-edge fit uses.
 struct EdgeWindowLine {
   int line = 0;
-  double height_m = 0.0;       ///< of the run's centre
-  double first_edge_px = 0.0;  ///< RunEdgePx of the run's first end, along the scan line
-  double last_edge_px = 0.0;   ///< and of its last end
+  double first_height_m = 0.0;  ///< of the run's first end pixel (its own height: a scan line
+  double last_height_m = 0.0;   ///< crosses heights where the camera looks up or down)
+  double first_edge_px = 0.0;   ///< RunEdgePx of the run's first end, along the scan line
+  double last_edge_px = 0.0;    ///< and of its last end
 };
 
 struct SectionArc {
@@ -103,6 +105,11 @@ struct SectionArc {
   int num_soft_scanlines = 0;      ///< of those, with an end that no depth jump follows (a mask
                                    ///< stop on continuous surface, not a silhouette)
   std::vector<ArcLine> lines;      ///< the band lines measured (not cut, not occluded)
+  /// Per arc point, 1 where it enters the chord depth p~ (Eq. 20): the whole runs of the lines
+  /// whose centre is in the band, as the LUT assumes; 0 for the end points of the lines that
+  /// reach the band only with an end (where the camera looks down or up on the section, the
+  /// silhouette at its height lies on other scan lines than its front).
+  std::vector<uint8_t> depth_points;
   std::vector<EdgeWindowLine> edge_window;
   /// (x, z) of the arc points in the section plane of the stem frame (camera at the origin).
   std::vector<Eigen::Vector2d> points_in_stem_m;
