@@ -267,6 +267,10 @@ void WriteSyntheticCapture(const Scene& scene,
     w.depth = &f.depth;
     w.timestamp_s = f.timestamp_s;
     if (per_frame_gravity) w.gravity_in_camera = f.gravity_in_camera;
+    CameraPoseInWorld pose{f.pose.world_from_camera, f.pose.position_m};
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(pose.position_m[k]) < 1e-12) pose.position_m[k] = 0.0;  // cos(90 deg) round-off
+    w.world_from_camera = pose;
     writer.AddFrame(w);
     if (scene.render_rgb) writer.AddRgbFrame(f.name, synth.RenderRgb(i));
     truth.frames.push_back(f.truth);

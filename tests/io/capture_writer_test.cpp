@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -42,6 +43,39 @@ TEST(CaptureWriter, RoundTripsFramesTimestampsAndGravity) {
       ASSERT_NEAR(got.depth_m[p], expected.depth_m[p], 0.0005 + 1e-6) << "pixel " << p;
     EXPECT_EQ(got.at(3, 4), 0.0f);
   }
+}
+
+TEST(CaptureWriter, RoundTripsCameraPoses) {
+  TempDir tmp;
+  CaptureInfo info;
+  info.depth = testing::SmallIntrinsics();
+  info.depth_scale_m = 0.001;
+  CaptureWriter w(tmp / "cap", info);
+  const DepthImage a = testing::RampDepth(info.depth);
+  CameraPoseInWorld pose;
+  pose.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  pose.position_m = Eigen::Vector3d(1.5, -2.0, 1.4);
+  FrameToWrite f0{"000000", &a, 0.0, std::nullopt, pose};
+  FrameToWrite f1{"000001", &a, 0.1, std::nullopt, std::nullopt};
+  w.AddFrame(f0);
+  w.AddFrame(f1);
+  w.Commit();
+  const Capture cap = OpenCapture(tmp / "cap");
+  ASSERT_TRUE(cap.frames[0].world_from_camera.has_value());
+  EXPECT_TRUE(cap.frames[0].world_from_camera->rotation.isApprox(pose.rotation, 1e-12));
+  EXPECT_TRUE(cap.frames[0].world_from_camera->position_m.isApprox(pose.position_m, 1e-12));
+  EXPECT_FALSE(cap.frames[1].world_from_camera.has_value());
+  // A pose with some cells missing, or a quaternion that is not a rotation, is an error.
+  std::ofstream(tmp / "cap/frames.csv")
+      << "frame,world_from_camera_tx,world_from_camera_ty,world_from_camera_tz,"
+         "world_from_camera_qw,world_from_camera_qx,world_from_camera_qy,world_from_camera_qz\n"
+         "000000,1,2,3,1,0,0,\n";
+  EXPECT_THROW(OpenCapture(tmp / "cap"), CaptureError);
+  std::ofstream(tmp / "cap/frames.csv")
+      << "frame,world_from_camera_tx,world_from_camera_ty,world_from_camera_tz,"
+         "world_from_camera_qw,world_from_camera_qx,world_from_camera_qy,world_from_camera_qz\n"
+         "000000,1,2,3,2,0,0,0\n";
+  EXPECT_THROW(OpenCapture(tmp / "cap"), CaptureError);
 }
 
 TEST(CaptureWriter, LeavesNothingBehindWithoutCommit) {

@@ -224,6 +224,24 @@ TEST(MeasureFrame, SensorTooClose) {
   EXPECT_EQ(m.status, MeasureStatus::kTooClose) << ToString(m.status);
 }
 
+TEST(MeasureFrame, AFlaredFootIsMeasuredAtItsOwnHeight) {
+  // Seen from 1.4 m, a scan line through the front of the stem at 0.3 m meets its silhouette
+  // about 9 cm lower, where a flared foot is wider; the section must take each side's edge
+  // where that edge is at 0.3 m (it read 1.3 cm wide before).
+  for (const char* sensor : {"d455-848x480", "iphone-lidar"}) {
+    synth::Scene s = Cylinder(0.30, 1.85, sensor, true);
+    s.stems[0].taper_cm_per_m = 1.0;
+    s.stems[0].flare.amplitude = 0.25;
+    s.stems[0].flare.decay_height_m = 0.25;
+    const FrameMeasurement m = Measure(s);
+    ASSERT_EQ(m.status, MeasureStatus::kOk) << sensor;
+    ASSERT_TRUE(m.sections[0].ok()) << sensor << ": " << ToString(m.sections[0].status);
+    const synth::CaptureSynthesizer synth(s);
+    const double truth_cm = 100.0 * synth.geometry().stems()[0].CaliperDiameter(0.3);
+    EXPECT_NEAR(100.0 * m.sections[0].diameter_m(), truth_cm, 0.4) << sensor;
+  }
+}
+
 TEST(MeasureFrame, HeightOutOfViewIsReportedNotInvented) {
   // An iPhone at 1.5 m sees about 0.4-2.4 m of the stem: 0.3 m and 2.7 m are out of view.
   const FrameMeasurement m = Measure(Cylinder(0.25, 1.4, "iphone-lidar", true));

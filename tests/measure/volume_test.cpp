@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <stdexcept>
 
@@ -79,6 +80,11 @@ TEST(VolumeBetweenM3, OneLongSectionShowsEachFormulasBias) {
     };
     // The taper interpolates diameter linearly between 5 cm samples: a few 1e-5 of its own.
     EXPECT_NEAR(ratio(VolumeFormula::kNewton), 1.0, 1e-4) << s.name;
+    std::printf("%s, one 4.8 m section: Smalian %.4f, Huber %.4f, Newton %.4f\n",
+                s.name,
+                ratio(VolumeFormula::kSmalian),
+                ratio(VolumeFormula::kHuber),
+                ratio(VolumeFormula::kNewton));
     if (s.k == 1) {
       EXPECT_NEAR(ratio(VolumeFormula::kSmalian), 1.0, 1e-4);
       EXPECT_NEAR(ratio(VolumeFormula::kHuber), 1.0, 1e-4);
@@ -134,8 +140,13 @@ TEST(MeasureStemVolume, ANoiseFreeTaperedStemWithinOnePercentWithEachFormula) {
        {VolumeFormula::kSmalian, VolumeFormula::kHuber, VolumeFormula::kNewton}) {
     VolumeParams p;
     p.formula = formula;
-    EXPECT_NEAR(VolumeBetweenM3(t, t.from_m(), t.to_m(), p) / exact, 1.0, 0.01)
-        << ToString(formula);
+    const double ratio = VolumeBetweenM3(t, t.from_m(), t.to_m(), p) / exact;
+    EXPECT_NEAR(ratio, 1.0, 0.01) << ToString(formula);
+    std::printf("%s: %.4f of the true volume over %.2f-%.2f m\n",
+                ToString(formula),
+                ratio,
+                t.from_m(),
+                t.to_m());
   }
 }
 

@@ -140,6 +140,23 @@ TEST(WriteSyntheticCapture, WritesACaptureThatReadsBack) {
 namespace forsense3d::synth {
 namespace {
 
+TEST(WriteSyntheticCapture, WritesEachFramesCameraPose) {
+  testing::TempDir tmp;
+  const Scene s = SmallScene(5);
+  WriteSyntheticCapture(s, "", tmp / "cap", false);
+  const Capture cap = OpenCapture(tmp / "cap");
+  const CaptureSynthesizer synth(s);
+  ASSERT_EQ(static_cast<int>(cap.frames.size()), synth.num_frames());
+  for (int i = 0; i < synth.num_frames(); ++i) {
+    const std::optional<CameraPoseInWorld>& p =
+        cap.frames[static_cast<size_t>(i)].world_from_camera;
+    ASSERT_TRUE(p.has_value());
+    const CameraPose truth = synth.RenderFrame(i).pose;
+    EXPECT_TRUE(p->rotation.isApprox(truth.world_from_camera, 1e-12));
+    EXPECT_TRUE(p->position_m.isApprox(truth.position_m, 1e-12));
+  }
+}
+
 TEST(BundledExamples, MatchWhatTheirPresetsRenderNow) {
   // datasets/examples is made by scripts/make-examples.sh; this catches a stale example.
   for (const char* name : {"d455-single", "iphone-single"}) {

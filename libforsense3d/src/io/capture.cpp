@@ -1,5 +1,6 @@
 #include "forsense3d/io/capture.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -143,6 +144,37 @@ std::optional<double> ParseCell(const std::string& cell,
   }
 }
 
+/// The pose columns of frames.csv: world_from_camera as a translation and a unit quaternion.
+constexpr const char* kPoseColumns[7] = {"world_from_camera_tx",
+                                         "world_from_camera_ty",
+                                         "world_from_camera_tz",
+                                         "world_from_camera_qw",
+                                         "world_from_camera_qx",
+                                         "world_from_camera_qy",
+                                         "world_from_camera_qz"};
+
+/// A row's pose: all seven cells or none; the quaternion normalised (a norm far from 1 is an
+/// error).
+template <typename Cell>
+std::optional<CameraPoseInWorld> ParsePose(const Cell& cell, const std::string& file, int line_no) {
+  std::optional<double> v[7];
+  int given = 0;
+  for (int i = 0; i < 7; ++i) {
+    v[i] = ParseCell(cell(kPoseColumns[i]), file, line_no, kPoseColumns[i]);
+    given += v[i].has_value();
+  }
+  if (given == 0) return std::nullopt;
+  const std::string where = "line " + std::to_string(line_no) + ": world_from_camera ";
+  if (given < 7) throw CaptureError(file, where + "needs all seven values or none");
+  const Eigen::Quaterniond q(*v[3], *v[4], *v[5], *v[6]);
+  if (!(std::abs(q.norm() - 1.0) < 1e-3))
+    throw CaptureError(file, where + "quaternion is not of unit length");
+  CameraPoseInWorld pose;
+  pose.rotation = q.normalized().toRotationMatrix();
+  pose.position_m = Eigen::Vector3d(*v[0], *v[1], *v[2]);
+  return pose;
+}
+
 void ReadFramesCsv(const std::string& file, std::vector<FrameInfo>& frames) {
   std::ifstream in(file);
   if (!in) throw CaptureError(file, "cannot be read");
@@ -153,6 +185,8 @@ void ReadFramesCsv(const std::string& file, std::vector<FrameInfo>& frames) {
   for (size_t i = 0; i < header.size(); ++i) col[ToLower(header[i])] = i;
   if (!col.count("frame")) throw CaptureError(file, "header has no \"frame\" column");
   const bool has_g = col.count("gravity_x") && col.count("gravity_y") && col.count("gravity_z");
+  bool has_pose = true;
+  for (const char* c : kPoseColumns) has_pose &= col.count(c) > 0;
   std::map<std::string, FrameInfo*> by_name;
   for (FrameInfo& f : frames) by_name[f.name] = &f;
   int line_no = 1;
@@ -186,6 +220,7 @@ void ReadFramesCsv(const std::string& file, std::vector<FrameInfo>& frames) {
             "line " + std::to_string(line_no) + ": gravity needs all three components or none");
       }
     }
+    if (has_pose) f.world_from_camera = ParsePose(cell, file, line_no);
   }
 }
 

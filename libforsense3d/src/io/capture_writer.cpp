@@ -1,5 +1,6 @@
 #include "forsense3d/io/capture_writer.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -119,20 +120,40 @@ void CaptureWriter::Commit() {
   }
   const fs::path root(impl_->staging.path());
   WriteFileAtomic((root / "capture.json").string(), j.dump(2) + "\n");
-  bool any_row_data = false;
-  for (const auto& r : impl_->rows) any_row_data |= r.timestamp_s || r.gravity_in_camera;
+  bool any_row_data = false, any_pose = false;
+  for (const auto& r : impl_->rows) {
+    any_row_data |= r.timestamp_s || r.gravity_in_camera || r.world_from_camera;
+    any_pose |= r.world_from_camera.has_value();
+  }
   if (any_row_data) {
     std::ostringstream csv;
-    csv << "frame,timestamp_s,gravity_x,gravity_y,gravity_z\n";
+    csv << "frame,timestamp_s,gravity_x,gravity_y,gravity_z";
+    if (any_pose)
+      csv << ",world_from_camera_tx,world_from_camera_ty,world_from_camera_tz,"
+             "world_from_camera_qw,world_from_camera_qx,world_from_camera_qy,world_from_camera_qz";
+    csv << '\n';
     for (const auto& r : impl_->rows) {
       csv << r.name << ',' << (r.timestamp_s ? FormatDouble(*r.timestamp_s) : "");
       if (r.gravity_in_camera) {
         const Eigen::Vector3d& g = *r.gravity_in_camera;
         csv << ',' << FormatDouble(g.x()) << ',' << FormatDouble(g.y()) << ','
-            << FormatDouble(g.z()) << '\n';
+            << FormatDouble(g.z());
       } else {
-        csv << ",,,\n";
+        csv << ",,,";
       }
+      if (any_pose) {
+        if (r.world_from_camera) {
+          const Eigen::Vector3d& t = r.world_from_camera->position_m;
+          Eigen::Quaterniond q(r.world_from_camera->rotation);
+          if (q.w() < 0.0) q.coeffs() *= -1.0;  // one of the two signs, always the same
+          csv << ',' << FormatDouble(t.x()) << ',' << FormatDouble(t.y()) << ','
+              << FormatDouble(t.z()) << ',' << FormatDouble(q.w()) << ',' << FormatDouble(q.x())
+              << ',' << FormatDouble(q.y()) << ',' << FormatDouble(q.z());
+        } else {
+          csv << ",,,,,,,";
+        }
+      }
+      csv << '\n';
     }
     WriteFileAtomic((root / "frames.csv").string(), csv.str());
   }

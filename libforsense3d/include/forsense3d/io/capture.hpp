@@ -48,12 +48,20 @@ enum class GravitySource { kFrame, kCapture, kNone };
 const char* ToString(GravitySource source);
 
 /// One frame of a capture as listed on disk.
+/// A camera's pose in a world frame (odometry, SLAM or a synthetic scene): a point p_c in the
+/// camera frame (x right, y down, z forward) lies at rotation * p_c + position_m in the world.
+struct CameraPoseInWorld {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world_from_camera's rotation
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();    ///< the camera centre in the world
+};
+
 struct FrameInfo {
   std::string name;                   ///< file name without extension, e.g. "000012"
   std::string depth_path;             ///< absolute or capture-relative path of the depth PNG
   std::string rgb_path;               ///< colour image path; empty when the frame has none
   std::optional<double> timestamp_s;  ///< from frames.csv
-  std::optional<Eigen::Vector3d> gravity_in_camera;  ///< from frames.csv; overrides the capture's
+  std::optional<Eigen::Vector3d> gravity_in_camera;    ///< from frames.csv; overrides the capture's
+  std::optional<CameraPoseInWorld> world_from_camera;  ///< from frames.csv, when it has poses
 };
 
 /// An opened, validated capture. Frames are in lexical order of their file names.

@@ -17,6 +17,7 @@ struct FrameToWrite {
   const DepthImage* depth = nullptr;  ///< metres; 0 = no data
   std::optional<double> timestamp_s;
   std::optional<Eigen::Vector3d> gravity_in_camera;
+  std::optional<CameraPoseInWorld> world_from_camera;
 };
 
 /// Writes a capture atomically: everything goes into a hidden sibling folder, which replaces
