@@ -37,6 +37,7 @@ add_library(forsense3d STATIC
   src/measure/stem_profile.cpp
   src/measure/stem_form.cpp
   src/measure/stem_taper.cpp
+  src/measure/profile_fusion.cpp
   src/measure/volume.cpp
   src/measure/bucking.cpp
   src/measure/segmentation.cpp

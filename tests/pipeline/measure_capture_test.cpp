@@ -77,11 +77,19 @@ TEST(MeasureCapture, ProfilesVolumesAndBuckingPlansPerFrameAndPerTree) {
       if (r.status != MeasureStatus::kOk) EXPECT_TRUE(std::isnan(r.diameter_cm));
       continue;
     }
-    EXPECT_TRUE(std::isnan(r.centre_in_camera_m[0]));  // no poses: no fused centre
+    EXPECT_TRUE(std::isnan(r.centre_in_camera_m[0]));  // no one camera's frame
     if (r.status == MeasureStatus::kOk) {
       ++fused_ok;
       EXPECT_GE(r.n_frames, 1);
       EXPECT_GT(r.diameter_cm, 10.0);
+      // The generator writes each frame's pose: the fused centre is in the scene's frame,
+      // where this upright stem stands at the origin (within the 1 cm a single view direction
+      // leaves along its line of sight on this elliptical, barked stem).
+      if (r.height_m > 0.5 && r.height_m < 2.5) {
+        EXPECT_LT(std::hypot(r.centre_in_world_m[0], r.centre_in_world_m[1]), 0.015) << r.height_m;
+        EXPECT_NEAR(r.centre_in_world_m[2], r.height_m, 0.05);
+        EXPECT_GT(r.centre_se_world_cm, 0.0);
+      }
     }
   }
   EXPECT_GT(frame_rows, 3 * 30);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "forsense3d/core/robust_stats.hpp"
+#include "forsense3d/measure/profile_fusion.hpp"
 
 namespace forsense3d {
 
@@ -211,6 +212,9 @@ struct Frame3d {
   FrameRow row;
   std::vector<ProfileRow> profile;
   BuckingPlan plan;
+  StemProfile sections;  ///< for the fusion of views with poses
+  Eigen::Matrix3d stem_from_camera = Eigen::Matrix3d::Identity();
+  std::optional<CameraPoseInWorld> world_from_camera;
 };
 
 /// The point-cloud row of frame `i`, with its colour image for GrabCut when asked for.
@@ -240,6 +244,9 @@ Frame3d Measure3d(const Capture& capture,
     out.row.detail =
         out.row.detail.empty() ? colour_problem : out.row.detail + "; " + colour_problem;
   out.profile = ProfileRows(f.name, m.profile);
+  out.sections = m.profile;
+  out.stem_from_camera = StemFrame::FromAxis(m.orientation.axis_in_camera).stem_from_camera;
+  out.world_from_camera = f.world_from_camera;
   if (m.taper.status == MeasureStatus::kOk) {
     out.plan = OptimiseBucking(m.taper, options.bucking);
     out.row.bucking_value = out.plan.total_value;
@@ -251,7 +258,7 @@ Frame3d Measure3d(const Capture& capture,
 
 /// The tree's profile fused over its ok frames: at each height the median of the frames' ok
 /// diameters, with their spread / sqrt(n) as its standard error.
-std::vector<ProfileRow> FusedProfile(const std::vector<const Frame3d*>& ok_frames) {
+std::vector<ProfileRow> FusedDiameters(const std::vector<const Frame3d*>& ok_frames) {
   std::map<long, std::vector<double>> by_height;  // keyed by height in mm
   for (const Frame3d* f : ok_frames)
     for (const ProfileRow& r : f->profile) {
@@ -276,6 +283,25 @@ std::vector<ProfileRow> FusedProfile(const std::vector<const Frame3d*>& ok_frame
   return rows;
 }
 
+/// Where every ok frame has a camera pose (two or more), the fused rows' centres in the world
+/// frame (FuseProfiles: each view's centre weighed by its standard errors about its own line
+/// of sight) and their standard error.
+void AddFusedCentres(const std::vector<const Frame3d*>& ok_frames, std::vector<ProfileRow>& rows) {
+  if (ok_frames.size() < 2) return;
+  std::vector<ProfileView> views;
+  for (const Frame3d* f : ok_frames) {
+    if (!f->world_from_camera) return;
+    views.push_back(ProfileView{&f->sections, f->stem_from_camera, *f->world_from_camera});
+  }
+  const FusedProfile fused = FuseProfiles(views);
+  for (ProfileRow& r : rows)
+    for (const FusedSection& s : fused.sections)
+      if (std::abs(s.height_m - r.height_m) < 1e-6 && s.num_views > 0) {
+        for (int k = 0; k < 3; ++k) r.centre_in_world_m[k] = s.centre_in_world[k];
+        r.centre_se_world_cm = 100.0 * s.centre_se_m;
+      }
+}
+
 /// The tree's fused profile and its plan: that of the ok frame whose straightness is nearest
 /// the tree's (the frame that sees the most stem when none has one).
 void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
@@ -284,7 +310,9 @@ void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
   std::vector<const Frame3d*> ok;
   for (const Frame3d& f : frames)
     if (f.row.ok()) ok.push_back(&f);
-  for (ProfileRow r : FusedProfile(ok)) {
+  std::vector<ProfileRow> fused = FusedDiameters(ok);
+  AddFusedCentres(ok, fused);
+  for (ProfileRow r : fused) {
     r.tree_id = tree.tree_id;
     out.profiles.push_back(r);
   }

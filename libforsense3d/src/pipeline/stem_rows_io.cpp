@@ -39,6 +39,14 @@ std::vector<Column<ProfileRow>> ProfileColumns() {
          [k](const R& r) { return detail::Num(r.centre_in_stem_m[k], 6); },
          [k](R& r, const std::string& c) { r.centre_in_stem_m[k] = detail::ParseNum(c); }});
   }
+  static const char* kWorld[3] = {"centre_x_world_m", "centre_y_world_m", "centre_z_world_m"};
+  for (size_t k = 0; k < 3; ++k) {
+    cols.push_back(
+        {kWorld[k],
+         [k](const R& r) { return detail::Num(r.centre_in_world_m[k], 6); },
+         [k](R& r, const std::string& c) { r.centre_in_world_m[k] = detail::ParseNum(c); }});
+  }
+  cols.push_back(NumberColumn<R>("centre_se_world_cm", &R::centre_se_world_cm, 3));
   cols.push_back(NumberColumn<R>("centre_se_across_cm", &R::centre_se_across_cm, 3));
   cols.push_back(NumberColumn<R>("centre_se_towards_cm", &R::centre_se_towards_cm, 3));
   cols.push_back(NumberColumn<R>("diameter_se_cm", &R::diameter_se_cm, 3));

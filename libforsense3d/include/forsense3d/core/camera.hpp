@@ -12,6 +12,13 @@
 namespace forsense3d {
 
 /// Pinhole intrinsics of one image stream.
+/// A camera's pose in a world frame (odometry, SLAM or a synthetic scene): a point p_c in the
+/// camera frame (x right, y down, z forward) lies at rotation * p_c + position_m in the world.
+struct CameraPoseInWorld {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world_from_camera's rotation
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();    ///< the camera centre in the world
+};
+
 struct Intrinsics {
   int width_px = 0;    ///< image width
   int height_px = 0;   ///< image height

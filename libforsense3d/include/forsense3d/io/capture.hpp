@@ -48,13 +48,6 @@ enum class GravitySource { kFrame, kCapture, kNone };
 const char* ToString(GravitySource source);
 
 /// One frame of a capture as listed on disk.
-/// A camera's pose in a world frame (odometry, SLAM or a synthetic scene): a point p_c in the
-/// camera frame (x right, y down, z forward) lies at rotation * p_c + position_m in the world.
-struct CameraPoseInWorld {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world_from_camera's rotation
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();    ///< the camera centre in the world
-};
-
 struct FrameInfo {
   std::string name;                   ///< file name without extension, e.g. "000012"
   std::string depth_path;             ///< absolute or capture-relative path of the depth PNG

@@ -138,11 +138,15 @@ struct ProfileRow {
   double height_m = 0.0;
   MeasureStatus status = MeasureStatus::kNotRun;
   double diameter_cm = kNotMeasured;
-  /// The frame's section centre (metres); NaN in fused rows until frames carry camera poses.
+  /// The frame's section centre (metres); NaN in fused rows.
   std::array<double, 3> centre_in_camera_m = {kNotMeasured, kNotMeasured, kNotMeasured};
   std::array<double, 3> centre_in_stem_m = {kNotMeasured, kNotMeasured, kNotMeasured};
   double centre_se_across_cm = kNotMeasured;  ///< standard errors of the centre
   double centre_se_towards_cm = kNotMeasured;
+  /// Fused rows, where every ok frame has a camera pose: the centre in the poses' world frame
+  /// (FuseProfiles) and its standard error in its loosest direction.
+  std::array<double, 3> centre_in_world_m = {kNotMeasured, kNotMeasured, kNotMeasured};
+  double centre_se_world_cm = kNotMeasured;
   double diameter_se_cm = kNotMeasured;  ///< fused rows: the frames' spread / sqrt(n)
   int n_frames = 1;                      ///< fused rows: the ok frames at this height
 };
