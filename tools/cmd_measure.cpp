@@ -102,8 +102,9 @@ int RunMeasure(const MeasureCliOptions& opt) {
       PrintError(r.detail + " (frame skipped)");
   if (!opt.out.empty()) {
     WriteMeasurement(opt.out, opt.capture, m, options);
-    std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json\n",
-                opt.out.c_str());
+    std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s\n",
+                opt.out.c_str(),
+                m.stem_models.empty() ? "" : " and the stem model stem_<tree>.ply");
   }
   std::printf("%-5s %-6s %6s %6s %8s %8s %8s %12s %8s  %s\n",
               "tree",
@@ -153,9 +154,10 @@ void AddMeasureCommand(CLI::App& app) {
   auto opt = std::make_shared<MeasureCliOptions>();
   CLI::App* cmd = app.add_subcommand("measure", "Measure the stem diameters in a capture");
   cmd->add_option("capture", opt->capture, "Capture folder")->required();
-  cmd->add_option("--out",
-                  opt->out,
-                  "Write frames.csv, trees.csv, profiles.csv, logs.csv and results.json here");
+  cmd->add_option(
+      "--out",
+      opt->out,
+      "Write frames.csv, trees.csv, profiles.csv, logs.csv, results.json and stem_<tree>.ply here");
   cmd->add_option(
       "--method",
       opt->methods.method,

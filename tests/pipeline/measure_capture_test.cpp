@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -110,6 +111,11 @@ TEST(MeasureCapture, ProfilesVolumesAndBuckingPlansPerFrameAndPerTree) {
     if (l.plan == "tree") ++tree_logs;
   }
   EXPECT_GE(tree_logs, 1);
+  ASSERT_EQ(m.stem_models.size(), 1u);
+  EXPECT_EQ(m.stem_models[0].ply.rfind("ply\nformat ascii 1.0\n", 0), 0u);
+  testing::TempDir tmp2;
+  WriteMeasurement(tmp2 / "out", tmp / "cap", m, {});
+  EXPECT_TRUE(std::filesystem::exists(tmp2 / "out/stem_1.ply"));
   EXPECT_TRUE(std::isfinite(m.trees[0].span_volume_m3.value));
   EXPECT_TRUE(std::isfinite(m.trees[0].max_sagitta_cm.value));
 }

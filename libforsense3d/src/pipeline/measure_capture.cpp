@@ -7,6 +7,7 @@
 
 #include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/measure/profile_fusion.hpp"
+#include "forsense3d/pipeline/stem_model.hpp"
 
 namespace forsense3d {
 
@@ -213,6 +214,7 @@ struct Frame3d {
   std::vector<ProfileRow> profile;
   BuckingPlan plan;
   StemProfile sections;  ///< for the fusion of views with poses
+  StemTaper taper;       ///< for the stem model
   Eigen::Matrix3d stem_from_camera = Eigen::Matrix3d::Identity();
   std::optional<CameraPoseInWorld> world_from_camera;
 };
@@ -245,6 +247,7 @@ Frame3d Measure3d(const Capture& capture,
         out.row.detail.empty() ? colour_problem : out.row.detail + "; " + colour_problem;
   out.profile = ProfileRows(f.name, m.profile);
   out.sections = m.profile;
+  out.taper = m.taper;
   out.stem_from_camera = StemFrame::FromAxis(m.orientation.axis_in_camera).stem_from_camera;
   out.world_from_camera = f.world_from_camera;
   if (m.taper.status == MeasureStatus::kOk) {
@@ -333,6 +336,10 @@ void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
     r.tree_id = tree.tree_id;
     out.logs.push_back(r);
   }
+  out.stem_models.push_back(
+      {tree.tree_id,
+       pick->row.frame,
+       StemModelPly(pick->taper, pick->stem_from_camera.transpose(), pick->plan.logs)});
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "forsense3d/pipeline/results_io.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -412,6 +413,13 @@ void WriteMeasurement(const std::string& dir,
   WriteFileAtomic((d / "trees.csv").string(), TreesCsv(m.trees));
   WriteFileAtomic((d / "profiles.csv").string(), ProfilesCsv(m.profiles));
   WriteFileAtomic((d / "logs.csv").string(), LogsCsv(m.logs));
+  for (const StemModelFile& f : m.stem_models) {
+    if (f.ply.empty()) continue;
+    std::string id = f.tree_id;  // a file name from the tag: letters, digits, '-' and '_'
+    for (char& c : id)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+    WriteFileAtomic((d / ("stem_" + id + ".ply")).string(), f.ply);
+  }
   WriteFileAtomic((d / "results.json").string(), ResultsJson(capture_path, m, options));
 }
 

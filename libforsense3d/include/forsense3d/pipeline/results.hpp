@@ -166,11 +166,20 @@ struct LogRow {
   double value = 0.0;
 };
 
+/// A tree's stem model (pipeline/stem_model.hpp): the taper of the frame its plan comes from,
+/// in that frame's camera coordinates, coloured by the plan's logs.
+struct StemModelFile {
+  TreeId tree_id = "1";
+  std::string frame;
+  std::string ply;  ///< the PLY text
+};
+
 struct CaptureMeasurement {
   std::vector<FrameRow> frames;
   std::vector<TreeRow> trees;
-  std::vector<ProfileRow> profiles;  ///< every point-cloud frame's profile, then each tree's
-  std::vector<LogRow> logs;          ///< every frame's optimal plan, then each tree's
+  std::vector<ProfileRow> profiles;        ///< every point-cloud frame's profile, then each tree's
+  std::vector<LogRow> logs;                ///< every frame's optimal plan, then each tree's
+  std::vector<StemModelFile> stem_models;  ///< one per tree with a plan
   int num_unreadable = 0;
 };
 

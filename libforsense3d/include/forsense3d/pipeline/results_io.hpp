@@ -30,8 +30,8 @@ std::string ResultsJson(const std::string& capture_path,
 /// The parameters as JSON text (for results.json and reproducibility).
 std::string OptionsToJson(const MeasureOptions& options);
 
-/// Writes DIR/frames.csv, DIR/trees.csv, DIR/profiles.csv, DIR/logs.csv and DIR/results.json,
-/// each atomically. Throws
+/// Writes DIR/frames.csv, DIR/trees.csv, DIR/profiles.csv, DIR/logs.csv, DIR/results.json and
+/// each tree's DIR/stem_<tree id>.ply, each atomically. Throws
 /// std::runtime_error naming the file on failure.
 void WriteMeasurement(const std::string& dir,
                       const std::string& capture_path,
