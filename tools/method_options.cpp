@@ -9,8 +9,10 @@ namespace forsense3d::tools {
 
 void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt) {
   cmd->add_option("--model", opt->model, "3d LUT forward model: ray (default) or paper");
-  cmd->add_option("--dbh-height", opt->dbh_height_m,
-                  "Height of the middle section, m (default 1.4; 1.3 where references are at 1.3 m)")
+  cmd->add_option(
+         "--dbh-height",
+         opt->dbh_height_m,
+         "Height of the middle section, m (default 1.4; 1.3 where references are at 1.3 m)")
       ->check(CLI::Range(0.5, 2.5));
   cmd->add_option("--2d-max-gap-px",
                   opt->max_gap_2d_px,

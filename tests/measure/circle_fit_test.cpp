@@ -1,16 +1,21 @@
 #include "forsense3d/measure/circle_fit.hpp"
 
-#include "forsense3d/core/random.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "forsense3d/core/random.hpp"
+
 namespace forsense3d {
 namespace {
 
-std::vector<Eigen::Vector2d> Arc(const Eigen::Vector2d& c, double r, double from_deg,
-                                 double to_deg, int n, double noise, Random& rng) {
+std::vector<Eigen::Vector2d> Arc(const Eigen::Vector2d& c,
+                                 double r,
+                                 double from_deg,
+                                 double to_deg,
+                                 int n,
+                                 double noise,
+                                 Random& rng) {
   std::vector<Eigen::Vector2d> pts;
   for (int i = 0; i < n; ++i) {
     const double a = (from_deg + (to_deg - from_deg) * i / (n - 1)) * M_PI / 180.0;

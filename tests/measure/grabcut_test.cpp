@@ -1,9 +1,9 @@
 #include "forsense3d/measure/grabcut.hpp"
 
+#include <gtest/gtest.h>
+
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/synth/generate.hpp"
-
-#include <gtest/gtest.h>
 
 namespace forsense3d {
 namespace {
@@ -35,15 +35,15 @@ TEST(RefineTrunkWithGrabCut, RemovesABushTheDepthRegionGrewInto) {
   const synth::SyntheticFrame f = synth.RenderFrame(0);
   const RgbImage rgb = synth.RenderRgb(0);
   FrameParams plain;
-  const FrameMeasurement without = MeasureFrame(f.exact.depth, synth.intrinsics(),
-                                                f.gravity_in_camera, plain, synth.sensor().rgb);
+  const FrameMeasurement without = MeasureFrame(
+      f.exact.depth, synth.intrinsics(), f.gravity_in_camera, plain, synth.sensor().rgb);
   ASSERT_EQ(without.trunk.status, MeasureStatus::kOk);
   const int bush_before = Count(without.trunk.mask, f.exact, synth::HitKind::kClutter);
   ASSERT_GT(bush_before, 200) << "the scene should make the depth region leak into the bush";
   FrameParams with = plain;
   with.grabcut = true;
-  const FrameMeasurement refined = MeasureFrame(f.exact.depth, synth.intrinsics(),
-                                                f.gravity_in_camera, with, synth.sensor().rgb, &rgb);
+  const FrameMeasurement refined = MeasureFrame(
+      f.exact.depth, synth.intrinsics(), f.gravity_in_camera, with, synth.sensor().rgb, &rgb);
   ASSERT_TRUE(refined.grabcut.ran);
   const int bush_after = Count(refined.trunk.mask, f.exact, synth::HitKind::kClutter);
   const int stem_before = Count(without.trunk.mask, f.exact, synth::HitKind::kStem);

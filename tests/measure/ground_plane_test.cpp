@@ -1,19 +1,22 @@
 #include "forsense3d/measure/ground_plane.hpp"
 
-#include "forsense3d/core/random.hpp"
-
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+
+#include "forsense3d/core/random.hpp"
 
 namespace forsense3d {
 namespace {
 
 // Points on a plane 1.4 m below a camera tilted by `tilt_deg`, with Gaussian noise and
 // a fraction of outliers (a trunk standing on it).
-std::vector<Eigen::Vector3f> GroundPoints(const Eigen::Vector3d& up, double height, double noise,
-                                          double outlier_fraction, uint64_t seed) {
+std::vector<Eigen::Vector3f> GroundPoints(const Eigen::Vector3d& up,
+                                          double height,
+                                          double noise,
+                                          double outlier_fraction,
+                                          uint64_t seed) {
   Random rng(seed);
   const Eigen::Vector3d a = up.unitOrthogonal(), b = up.cross(a);
   std::vector<Eigen::Vector3f> pts;

@@ -107,25 +107,23 @@ TEST(ChordCentreOfArc, FollowsTheAxisOfALeaningCylinderWithoutACircleFit) {
   const synth::StemGeometry& stem = synth.geometry().stems()[0];
   int n = 0;
   for (double h = 0.5; h <= 2.5; h += 0.25) {
-    const ArcCentre c = ChordCentreOfArc(GatherSectionArc(p->in, h), p->in.intrinsics,
-                                         p->in.scan_axis);
+    const ArcCentre c =
+        ChordCentreOfArc(GatherSectionArc(p->in, h), p->in.intrinsics, p->in.scan_axis);
     if (c.status != MeasureStatus::kOk) continue;
     ++n;
     EXPECT_NEAR(100.0 * c.chord.diameter_m, 30.0, 0.6) << h;
     // Distance from the true axis (a line through the stem's centres).
-    const Eigen::Vector3d a =
-        camera_from_world * (stem.Centre(0.5) - p->f.frame.pose.position_m);
-    const Eigen::Vector3d b =
-        camera_from_world * (stem.Centre(2.5) - p->f.frame.pose.position_m);
+    const Eigen::Vector3d a = camera_from_world * (stem.Centre(0.5) - p->f.frame.pose.position_m);
+    const Eigen::Vector3d b = camera_from_world * (stem.Centre(2.5) - p->f.frame.pose.position_m);
     const Eigen::Vector3d dir = (b - a).normalized();
     const Eigen::Vector3d off = (c.centre_in_camera - a) - (c.centre_in_camera - a).dot(dir) * dir;
     EXPECT_LT(off.norm(), 0.005) << h;
   }
   EXPECT_GE(n, 7);
   // A height off the stem keeps the arc's status.
-  EXPECT_EQ(ChordCentreOfArc(GatherSectionArc(p->in, 9.0), p->in.intrinsics, p->in.scan_axis)
-                .status,
-            MeasureStatus::kHeightOutOfView);
+  EXPECT_EQ(
+      ChordCentreOfArc(GatherSectionArc(p->in, 9.0), p->in.intrinsics, p->in.scan_axis).status,
+      MeasureStatus::kHeightOutOfView);
 }
 
 TEST(MeasureSection, AHeightOffTheMaskIsOutOfView) {

@@ -81,8 +81,17 @@ DisplayStatus Start() {
     }
     // -noreset: an X server resets when its last client disconnects, and a window opened
     // during the reset fails ("bad X server connection"); each VTK window is a client.
-    execl(xvfb.c_str(), xvfb.c_str(), "-displayfd", fd.c_str(), "-screen", "0", "1920x1440x24",
-          "-nolisten", "tcp", "-noreset", static_cast<char*>(nullptr));
+    execl(xvfb.c_str(),
+          xvfb.c_str(),
+          "-displayfd",
+          fd.c_str(),
+          "-screen",
+          "0",
+          "1920x1440x24",
+          "-nolisten",
+          "tcp",
+          "-noreset",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   close(fds[1]);
@@ -97,8 +106,10 @@ DisplayStatus Start() {
       const ssize_t n = read(fds[0], buf, sizeof(buf));
       if (n <= 0) break;  // Xvfb closed the pipe without a number: it failed
       for (ssize_t i = 0; i < n; ++i) {
-        if (buf[i] == '\n') done = true;
-        else if (!done) number += buf[i];
+        if (buf[i] == '\n')
+          done = true;
+        else if (!done)
+          number += buf[i];
       }
     }
   }

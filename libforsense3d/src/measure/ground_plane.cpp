@@ -9,7 +9,6 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -38,7 +37,9 @@ struct RansacPlane {
 
 // Least-squares plane (centroid and smallest principal direction) through the points within
 // `threshold` of `plane`; returns the inlier count.
-int RefinePlane(const std::vector<Eigen::Vector3f>& pts, double threshold, Plane& plane,
+int RefinePlane(const std::vector<Eigen::Vector3f>& pts,
+                double threshold,
+                Plane& plane,
                 double* rms) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();

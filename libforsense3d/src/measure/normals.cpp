@@ -1,7 +1,6 @@
 #include "forsense3d/measure/normals.hpp"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -123,9 +122,8 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
     const float cnt = box.n[i];
     const float z = cnt >= min_count ? box.z[i] / cnt : 0.0f;
     const float var = cnt >= min_count ? box.zz[i] / cnt - z * z : 1e30f;
-    mean[i] = var <= spread * spread * z * z
-                  ? Eigen::Vector3f(box.x[i] / cnt, box.y[i] / cnt, z)
-                  : Eigen::Vector3f(nan, nan, nan);
+    mean[i] = var <= spread * spread * z * z ? Eigen::Vector3f(box.x[i] / cnt, box.y[i] / cnt, z)
+                                             : Eigen::Vector3f(nan, nan, nan);
   }
   auto at = [&](int gu, int gv) -> const Eigen::Vector3f& {
     return mean[static_cast<size_t>(gv) * gw + gu];

@@ -1,12 +1,12 @@
 // PCL's integral-image normals on the same organised cloud, for comparison with ComputeNormals.
-#include "forsense3d/measure/normals.hpp"
-
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
 #include <cmath>
 #include <limits>
+
+#include "forsense3d/measure/normals.hpp"
 
 namespace forsense3d {
 

@@ -224,8 +224,8 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
   // Eqs. (10)-(12): the centre point whose height along o is closest to breast height.
   double best = 1e30;
   for (size_t i = 0; i < c.points.size(); ++i) {
-    const double dh = std::abs(HeightAlongAxis(ground, out.axis_in_camera, c.points[i]) -
-                               params.breast_height_m);
+    const double dh =
+        std::abs(HeightAlongAxis(ground, out.axis_in_camera, c.points[i]) - params.breast_height_m);
     if (dh < best) {
       best = dh;
       out.c0_in_camera = c.points[i];
