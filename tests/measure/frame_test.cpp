@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
+#include "forsense3d/measure/method_2d.hpp"
 #include "forsense3d/synth/generate.hpp"
 
 namespace forsense3d {
@@ -129,6 +131,19 @@ TEST(MeasureFrame, StraightnessIn3dSeesABowTowardsTheCamera) {
     EXPECT_LT(truth, 0.92);
     EXPECT_GT(m.profile.num_ok, 30) << noisy;
     EXPECT_GT(m.profile.top_height_m, 2.7) << noisy;
+    if (!noisy) {
+      // The 2D method's centre line lies in the image: the bow does not move it.
+      const synth::CaptureSynthesizer synth(s);
+      const synth::SyntheticFrame f = synth.RenderFrame(0);
+      const Method2dResult m2 =
+          MeasureFrame2d(f.exact.depth, synth.intrinsics(), f.gravity_in_camera);
+      ASSERT_EQ(m2.straightness_status, MeasureStatus::kOk);
+      EXPECT_GT(m2.straightness, truth + 0.05);  // measured: 1.000 against the truth's 0.900
+      std::printf("bow towards the camera, truth %.3f: 3d %.3f, 2d %.3f\n",
+                  truth,
+                  m.form.straightness,
+                  m2.straightness);
+    }
   }
 }
 
