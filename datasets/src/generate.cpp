@@ -8,6 +8,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "forsense3d/core/azimuth.hpp"
 #include "forsense3d/core/random.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture_writer.hpp"
@@ -76,22 +77,6 @@ CameraPose CaptureSynthesizer::Pose(int index) const {
       position, yaw + j[2], c.pitch_deg + j[0], c.roll_deg + (c.portrait ? 90.0 : 0.0) + j[1]);
 }
 
-namespace {
-
-/// The horizontal direction of a world vector seen from the camera: degrees from above, 0
-/// towards the camera, 90 to its right, 180 away, 270 to its left.
-double AzimuthSeenFrom(const CameraPose& pose, const Eigen::Vector3d& v_in_world) {
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d forward = pose.world_from_camera.col(2);
-  forward.z() = 0.0;
-  forward.normalize();
-  const Eigen::Vector3d towards = -forward, right = forward.cross(up);
-  const double az = std::atan2(v_in_world.dot(right), v_in_world.dot(towards)) * 180.0 / M_PI;
-  return az < 0.0 ? az + 360.0 : az;
-}
-
-}  // namespace
-
 SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
   if (index < 0 || index >= num_frames()) throw std::out_of_range("RenderFrame: bad index");
   SyntheticFrame f;
@@ -136,11 +121,16 @@ SyntheticFrame CaptureSynthesizer::RenderFrame(int index) const {
     f.truth.stem_span_m.push_back(
         span == spans.end() ? std::array<double, 2>{NAN, NAN}
                             : std::array<double, 2>{span->second.first, span->second.second});
-    f.truth.sweep_azimuth_deg.push_back(stem && stem->MaxDeviation().md_m > 1e-4
-                                            ? AzimuthSeenFrom(f.pose, stem->MaxDeviation().offset_m)
-                                            : NAN);
+    // Seen from this camera: world vectors into its frame, against its gravity.
+    const Eigen::Matrix3d camera_from_world = f.pose.world_from_camera.transpose();
+    const StemGeometry::Deviation md = stem ? stem->MaxDeviation() : StemGeometry::Deviation{};
+    f.truth.sweep_azimuth_deg.push_back(
+        md.md_m > 1e-4 ? AzimuthSeenFromCamera(camera_from_world * md.offset_m, f.gravity_in_camera)
+                       : NAN);
     f.truth.lean_azimuth_deg.push_back(
-        stem && stem->LeanDeg() > 0.01 ? AzimuthSeenFrom(f.pose, stem->axis()) : NAN);
+        stem && stem->LeanDeg() > 0.01
+            ? AzimuthSeenFromCamera(camera_from_world * stem->axis(), f.gravity_in_camera)
+            : NAN);
   }
   f.truth.camera_height_m = c.z() - geometry_.GroundPlaneHeight(c.x(), c.y());
   return f;

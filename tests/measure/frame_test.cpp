@@ -158,10 +158,9 @@ TEST(MeasureFrame, LeaningCylinderNeedsTheRotation) {
   EXPECT_NEAR(aligned.lean_deg, s.stems[0].lean_deg, 0.5);
   // As much towards the camera as to its right: 45 degrees seen from the camera.
   EXPECT_NEAR(aligned.lean_azimuth_deg, 45.0, 3.0);
-  if (aligned.form.status == MeasureStatus::kOk) {
-    EXPECT_NEAR(aligned.form.lean_deg, s.stems[0].lean_deg, 1.0);
-    EXPECT_NEAR(aligned.form.lean_azimuth_deg, 45.0, 5.0);
-  }
+  ASSERT_EQ(aligned.form.status, MeasureStatus::kOk) << ToString(aligned.form.status);
+  EXPECT_NEAR(aligned.form.lean_deg, s.stems[0].lean_deg, 1.0);
+  EXPECT_NEAR(aligned.form.lean_azimuth_deg, 45.0, 5.0);
   ASSERT_TRUE(aligned.breast_height().ok());
   int measured = 0;
   for (int h = 0; h < 3; ++h) {

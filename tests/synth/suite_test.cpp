@@ -56,10 +56,18 @@ TEST(SuiteScenes, AFormSuiteBowsEveryStemInEachDirectionInTurn) {
               kExpected[i % 3])
         << "scene " << i << ", azimuth " << t.sweep_azimuth_deg[0];
   }
-  // The standard suite is unchanged by the option's existence: its first scene's bow.
+  // The standard suite is what it was before the option existed (values its scenes had then,
+  // seed 2026): the random draws keep their order.
   SuiteParams q;
-  q.num_captures = 1;
-  EXPECT_EQ(SceneToJson(SuiteScenes(q)[0]), SceneToJson(SuiteScenes(q)[0]));
+  q.num_captures = 2;
+  const std::vector<Scene> standard = SuiteScenes(q);
+  EXPECT_DOUBLE_EQ(standard[0].stems[0].dbh_m, 0.35224888864795356);
+  EXPECT_DOUBLE_EQ(standard[0].camera.distance_m, 1.1206400027379542);
+  ASSERT_EQ(standard[0].stems[0].sweeps.size(), 1u);
+  EXPECT_DOUBLE_EQ(standard[0].stems[0].sweeps[0].amplitude_m, 0.008476822405857346);
+  EXPECT_DOUBLE_EQ(standard[1].stems[0].dbh_m, 0.29655998006431783);
+  EXPECT_TRUE(standard[1].stems[0].sweeps.empty());
+  EXPECT_DOUBLE_EQ(standard[0].stems[0].flare.amplitude, 0.0);
 }
 
 TEST(SuiteScenes, BadParametersAreNamed) {

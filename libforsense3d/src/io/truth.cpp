@@ -37,18 +37,17 @@ std::string TruthToJson(const CaptureTruth& truth) {
   j["generator"] = truth.generator;
   json trees = json::array();
   for (const TreeTruth& t : truth.trees) {
-    trees.push_back({{"tree_id", detail::TreeIdToJson(t.tree_id)},
-                     {"d030_cm", NumberOrNull(t.d030_cm)},
-                     {"dbh_cm", NumberOrNull(t.dbh_cm)},
-                     {"dbh_height_m", t.dbh_height_m},
-                     {"d270_cm", NumberOrNull(t.d270_cm)},
-                     {"straightness_3d", NumberOrNull(t.straightness_3d)},
-                     {"lean_deg", NumberOrNull(t.lean_deg)},
-                     {"base_m", {t.base_x_m, t.base_y_m, t.base_z_m}}});
+    json jt = {{"tree_id", detail::TreeIdToJson(t.tree_id)},
+               {"d030_cm", NumberOrNull(t.d030_cm)},
+               {"dbh_cm", NumberOrNull(t.dbh_cm)},
+               {"dbh_height_m", t.dbh_height_m},
+               {"d270_cm", NumberOrNull(t.d270_cm)},
+               {"straightness_3d", NumberOrNull(t.straightness_3d)},
+               {"lean_deg", NumberOrNull(t.lean_deg)},
+               {"base_m", {t.base_x_m, t.base_y_m, t.base_z_m}}};
+    if (std::isfinite(t.max_sagitta_cm)) jt["max_sagitta_cm"] = t.max_sagitta_cm;
+    trees.push_back(jt);
   }
-  for (size_t i = 0; i < truth.trees.size(); ++i)
-    if (std::isfinite(truth.trees[i].max_sagitta_cm))
-      trees[i]["max_sagitta_cm"] = truth.trees[i].max_sagitta_cm;
   j["trees"] = trees;
   json frames = json::array();
   for (const FrameTruth& f : truth.frames) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "forsense3d/core/azimuth.hpp"
+
 namespace forsense3d {
 
 void StemFormParams::Check() const {
@@ -46,13 +48,7 @@ Lean LeanFromVertical(const Eigen::Vector3d& up_in_camera, const Eigen::Vector3d
   const Eigen::Vector3d u = -down_in_camera.normalized();
   const Eigen::Vector3d d = up_in_camera.normalized();
   out.lean_deg = std::acos(std::clamp(d.dot(u), -1.0, 1.0)) * 180.0 / M_PI;
-  const Eigen::Vector3d h = d - d.dot(u) * u;
-  const Eigen::Vector3d forward = Eigen::Vector3d::UnitZ() - u.z() * u;
-  if (h.norm() < 1e-9 || forward.norm() < 1e-9) return out;
-  const Eigen::Vector3d towards = -forward.normalized();
-  const Eigen::Vector3d right = u.cross(towards);  // the camera's right (+x, level)
-  const double az = std::atan2(h.dot(right), h.dot(towards)) * 180.0 / M_PI;
-  out.azimuth_deg = az < 0.0 ? az + 360.0 : az;
+  out.azimuth_deg = AzimuthSeenFromCamera(d, down_in_camera);
   return out;
 }
 

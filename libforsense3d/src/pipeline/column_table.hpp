@@ -2,6 +2,7 @@
 // file serves both writing and reading, so the two cannot drift apart.
 #pragma once
 
+#include <array>
 #include <fstream>
 #include <functional>
 #include <optional>
@@ -73,6 +74,18 @@ Column<Row> TextColumn(const char* name, std::string Row::*field) {
   return Column<Row>{name,
                      [field](const Row& r) { return CsvField(r.*field); },
                      [field](Row& r, const std::string& c) { r.*field = c; }};
+}
+
+/// Three number columns over a 3-vector field of the row (x, y, z), `digits` decimals each.
+template <typename Row>
+void AddVectorColumns(std::vector<Column<Row>>& cols,
+                      const char* const (&names)[3],
+                      std::array<double, 3> Row::*field,
+                      int digits) {
+  for (size_t k = 0; k < 3; ++k)
+    cols.push_back({names[k],
+                    [field, k, digits](const Row& r) { return Num((r.*field)[k], digits); },
+                    [field, k](Row& r, const std::string& c) { (r.*field)[k] = ParseNum(c); }});
 }
 
 template <typename Row>

@@ -25,27 +25,13 @@ std::vector<Column<ProfileRow>> ProfileColumns() {
        [](const R& r) { return std::string(ToString(r.status)); },
        [](R& r, const std::string& c) { r.status = ParseMeasureStatus(c); }},
       NumberColumn<R>("diameter_cm", &R::diameter_cm, 4)};
-  static const char* kCamera[3] = {"centre_x_camera_m", "centre_y_camera_m", "centre_z_camera_m"};
-  static const char* kStem[3] = {"centre_x_stem_m", "centre_y_stem_m", "centre_z_stem_m"};
-  for (size_t k = 0; k < 3; ++k) {
-    cols.push_back(
-        {kCamera[k],
-         [k](const R& r) { return detail::Num(r.centre_in_camera_m[k], 6); },
-         [k](R& r, const std::string& c) { r.centre_in_camera_m[k] = detail::ParseNum(c); }});
-  }
-  for (size_t k = 0; k < 3; ++k) {
-    cols.push_back(
-        {kStem[k],
-         [k](const R& r) { return detail::Num(r.centre_in_stem_m[k], 6); },
-         [k](R& r, const std::string& c) { r.centre_in_stem_m[k] = detail::ParseNum(c); }});
-  }
-  static const char* kWorld[3] = {"centre_x_world_m", "centre_y_world_m", "centre_z_world_m"};
-  for (size_t k = 0; k < 3; ++k) {
-    cols.push_back(
-        {kWorld[k],
-         [k](const R& r) { return detail::Num(r.centre_in_world_m[k], 6); },
-         [k](R& r, const std::string& c) { r.centre_in_world_m[k] = detail::ParseNum(c); }});
-  }
+  static const char* const kCamera[3] = {
+      "centre_x_camera_m", "centre_y_camera_m", "centre_z_camera_m"};
+  static const char* const kStem[3] = {"centre_x_stem_m", "centre_y_stem_m", "centre_z_stem_m"};
+  static const char* const kWorld[3] = {"centre_x_world_m", "centre_y_world_m", "centre_z_world_m"};
+  detail::AddVectorColumns<R>(cols, kCamera, &R::centre_in_camera_m, 6);
+  detail::AddVectorColumns<R>(cols, kStem, &R::centre_in_stem_m, 6);
+  detail::AddVectorColumns<R>(cols, kWorld, &R::centre_in_world_m, 6);
   cols.push_back(NumberColumn<R>("centre_se_world_cm", &R::centre_se_world_cm, 3));
   cols.push_back(NumberColumn<R>("centre_se_across_cm", &R::centre_se_across_cm, 3));
   cols.push_back(NumberColumn<R>("centre_se_towards_cm", &R::centre_se_towards_cm, 3));
