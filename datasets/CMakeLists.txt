@@ -10,6 +10,7 @@ add_library(forsense3d_synth STATIC
   src/splat.cpp
   src/stem.cpp
   src/suite.cpp
+  src/walkby.cpp
 )
 target_include_directories(forsense3d_synth PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(forsense3d_synth PUBLIC forsense3d PRIVATE nlohmann_json::nlohmann_json

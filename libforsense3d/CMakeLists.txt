@@ -45,6 +45,7 @@ add_library(forsense3d STATIC
   src/measure/scanlines.cpp
   src/measure/section.cpp
   src/measure/section_arc.cpp
+  src/measure/section_outline.cpp
   src/measure/section_width.cpp
   src/measure/stem_profile.cpp
   src/measure/stem_form.cpp

@@ -18,6 +18,7 @@
 #include "forsense3d/synth/presets.hpp"
 #include "forsense3d/synth/scene.hpp"
 #include "forsense3d/synth/suite.hpp"
+#include "forsense3d/synth/walkby.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -49,7 +50,29 @@ struct SynthOptions {
   bool no_ground = false;
   double splat_max_radius_m = synth::SplatParams{}.max_radius_m;
   bool flat_splats = false;
+  // --walkby
+  bool walkby = false;
+  int rows = 1, positions = 10;
+  double fps = 30.0, max_ovality = 0.12;
 };
+
+/// The walk-by scene of the options (synth/walkby.hpp).
+synth::Scene WalkbyFromOptions(const SynthOptions& opt) {
+  synth::WalkbyParams p;
+  if (opt.seed >= 0) p.seed = static_cast<uint64_t>(opt.seed);
+  p.name = "walkby-" + std::to_string(p.seed);
+  if (!opt.sensors.empty()) p.sensor = opt.sensors.front();
+  p.portrait = !opt.landscape;
+  p.rows = opt.rows;
+  p.positions_per_row = opt.positions;
+  p.fps = opt.fps;
+  p.max_ovality = opt.max_ovality;
+  if (opt.min_distance_m > 0.0) p.min_distance_m = opt.min_distance_m;
+  if (opt.max_distance_m > 0.0) p.max_distance_m = std::max(opt.max_distance_m, p.min_distance_m);
+  synth::Scene scene = synth::WalkbyScene(p);
+  if (opt.frames > 0) scene.walk.num_frames = opt.frames;
+  return scene;
+}
 
 int RunFromCloud(const SynthOptions& opt) {
   if (opt.out.empty()) {
@@ -174,8 +197,40 @@ int RunSynth(const SynthOptions& opt) {
                 s);
     return 0;
   }
+  if (opt.walkby) {
+    if (!opt.preset.empty() || !opt.scene_file.empty()) {
+      PrintError("synth: --walkby takes neither --preset nor --scene");
+      return 2;
+    }
+    if (opt.out.empty()) {
+      PrintError("synth: --out DIR is required");
+      return 2;
+    }
+    synth::Scene scene;
+    try {
+      scene = WalkbyFromOptions(opt);
+    } catch (const std::invalid_argument& e) {
+      PrintError(std::string("synth: ") + e.what());
+      return 2;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    synth::WriteSyntheticCapture(
+        scene, synth::SceneToJson(scene), opt.out, opt.overwrite, [](int done, int total) {
+          PrintProgress("rendering frame", done, total);
+        });
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("wrote %s: walk-by \"%s\", %d frame(s), %zu tree(s), %zu gap(s) in %.1f s\n",
+                opt.out.c_str(),
+                scene.name.c_str(),
+                scene.walk.num_frames,
+                scene.stems.size(),
+                scene.gaps.size(),
+                s);
+    return 0;
+  }
   if (opt.preset.empty() == opt.scene_file.empty()) {
-    PrintError("synth: give exactly one of --preset NAME, --scene FILE.json or --suite");
+    PrintError("synth: give exactly one of --preset NAME, --scene FILE.json, --suite or --walkby");
     return 2;
   }
   if (opt.out.empty()) {
@@ -262,7 +317,8 @@ void AddSynthCommand(CLI::App& app) {
       ->expected(3);
   cmd->add_option(
       "--sensor", opt->sensor, "--from-cloud: d455-848x480 (default), d455-1280x720, iphone-lidar");
-  cmd->add_flag("--landscape", opt->landscape, "--from-cloud: hold the camera in landscape");
+  cmd->add_flag(
+      "--landscape", opt->landscape, "--from-cloud, --walkby: hold the camera in landscape");
   cmd->add_option("--distance", opt->distance_m, "--from-cloud: camera to the stem, m (default 2)");
   cmd->add_option(
       "--height", opt->height_m, "--from-cloud: camera above the stem base, m (default 1.4)");
@@ -294,14 +350,33 @@ void AddSynthCommand(CLI::App& app) {
                 opt->form_suite,
                 "--suite: a stem-form suite (every stem bowed 2-6 cm across the view, along the "
                 "line of sight or oblique in turn; flared feet; sloped, bumpy ground)");
-  cmd->add_option("--min-distance", opt->min_distance_m, "--suite: nearest camera, m (default 1)")
+  cmd->add_option("--min-distance",
+                  opt->min_distance_m,
+                  "--suite: nearest camera, m (default 1; --walkby: 1.5)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--max-distance", opt->max_distance_m, "--suite: farthest camera, m (default 5)")
+  cmd->add_option("--max-distance",
+                  opt->max_distance_m,
+                  "--suite: farthest camera, m (default 5; --walkby: 4)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--sensors",
                   opt->sensors,
-                  "--suite: sensors in turn (default d455-848x480 iphone-lidar d455-1280x720)")
+                  "--suite: sensors in turn (default d455-848x480 iphone-lidar d455-1280x720); "
+                  "--walkby: the sensor (default d455-848x480)")
       ->delimiter(',');
+  cmd->add_flag("--walkby",
+                opt->walkby,
+                "Write a walk-by survey: planted rows of out-of-round stems 2-4 m apart, bushes, "
+                "the surveyor walking past 1.5-4 m away at 1.2 m/s (synth/walkby.hpp)");
+  cmd->add_option("--rows", opt->rows, "--walkby: planted rows, 1 or 2 (default 1)")
+      ->check(CLI::Range(1, 2));
+  cmd->add_option("--trees", opt->positions, "--walkby: planting positions per row (default 10)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--fps", opt->fps, "--walkby: frames per second (default 30)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-ovality",
+                  opt->max_ovality,
+                  "--walkby: largest (Dmax - Dmin) / Dmean (default 0.12)")
+      ->check(CLI::Range(0.0, 0.3));
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
   cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");
   OnRun(cmd, [opt]() { return RunSynth(*opt); });

@@ -234,6 +234,9 @@ std::vector<TreeTruth> CaptureSynthesizer::TreeTruths() const {
     t.base_x_m = s.base_m().x();
     t.base_y_m = s.base_m().y();
     t.base_z_m = s.base_m().z();
+    const Eigen::Vector3d c = s.Centre(1.4);
+    t.dbh_centre_m = {c.x(), c.y(), c.z()};
+    t.row = s.spec().row;
     out.push_back(t);
   }
   return out;
@@ -251,6 +254,8 @@ void WriteSyntheticCapture(const Scene& scene,
   truth.generator =
       "forsense3d synth, scene \"" + scene.name + "\", seed " + std::to_string(scene.seed);
   truth.trees = synth.TreeTruths();
+  for (const GapSpec& g : scene.gaps)
+    truth.gaps.push_back(GapTruth{g.row, g.position_m.x(), g.position_m.y()});
   const bool per_frame_gravity = !info.gravity_in_camera.has_value();
   for (int i = 0; i < synth.num_frames(); ++i) {
     const SyntheticFrame f = synth.RenderFrame(i);

@@ -112,6 +112,7 @@ void ReadArray(ObjectReader& r, const char* key, std::vector<T>& out, F&& read_o
 
 void ReadStem(ObjectReader& r, StemSpec& s) {
   r.Int("tree_id", s.tree_id);
+  r.Int("row", s.row);
   r.Vec<2>("position_m", s.position_m);
   r.Num("dbh_m", s.dbh_m);
   r.Num("taper_cm_per_m", s.taper_cm_per_m);
@@ -278,6 +279,10 @@ Scene ParseSceneJson(const std::string& text) {
     b.Vec<3>("centre_m", sp.centre_m);
     b.Num("radius_m", sp.radius_m);
   });
+  ReadArray(r, "gaps", s.gaps, [](ObjectReader& g, GapSpec& gap) {
+    g.Int("row", gap.row);
+    g.Vec<2>("position_m", gap.position_m);
+  });
   ReadArray(r, "walls", s.walls, [](ObjectReader& w, WallSpec& wall) {
     w.Vec<3>("point_m", wall.point_m);
     w.Vec<3>("normal", wall.normal);
@@ -400,6 +405,7 @@ std::string SceneToJson(const Scene& s) {
                        {"lobe_azimuth_deg", st.flare.lobe_azimuth_deg}}},
                      {"sweeps", sweeps},
                      {"stubs", stubs}});
+    if (st.row > 0) stems.back()["row"] = st.row;
   }
   j["stems"] = stems;
   const GroundSpec& g = s.ground;
@@ -422,6 +428,12 @@ std::string SceneToJson(const Scene& s) {
   for (const WallSpec& w : s.walls)
     walls.push_back({{"point_m", Vec(w.point_m)}, {"normal", Vec(w.normal)}});
   j["walls"] = walls;
+  if (!s.gaps.empty()) {
+    json gaps = json::array();
+    for (const GapSpec& gap : s.gaps)
+      gaps.push_back({{"row", gap.row}, {"position_m", Vec(gap.position_m)}});
+    j["gaps"] = gaps;
+  }
   const CameraSpec& cam = s.camera;
   j["camera"] = {{"sensor", cam.sensor},
                  {"portrait", cam.portrait},

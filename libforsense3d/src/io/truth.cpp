@@ -49,9 +49,18 @@ std::string TruthToJson(const CaptureTruth& truth) {
     const char* tape_keys[3] = {"tape_d030_cm", "tape_dbh_cm", "tape_d270_cm"};
     for (int k = 0; k < 3; ++k)
       if (std::isfinite(t.tape_cm[k])) jt[tape_keys[k]] = t.tape_cm[k];
+    if (std::isfinite(t.dbh_centre_m[0]))
+      jt["dbh_centre_m"] = {t.dbh_centre_m[0], t.dbh_centre_m[1], t.dbh_centre_m[2]};
+    if (t.row > 0) jt["row"] = t.row;
     trees.push_back(jt);
   }
   j["trees"] = trees;
+  if (!truth.gaps.empty()) {
+    json gaps = json::array();
+    for (const GapTruth& g : truth.gaps)
+      gaps.push_back({{"row", g.row}, {"position_m", {g.x_m, g.y_m}}});
+    j["gaps"] = gaps;
+  }
   json frames = json::array();
   for (const FrameTruth& f : truth.frames) {
     json ids = json::array();
@@ -107,8 +116,25 @@ CaptureTruth ReadTruth(const std::string& path) {
       tt.base_y_m = t["base_m"][1].get<double>();
       tt.base_z_m = t["base_m"][2].get<double>();
     }
+    if (t.contains("dbh_centre_m") && t["dbh_centre_m"].is_array() && t["dbh_centre_m"].size() == 3)
+      for (int k = 0; k < 3; ++k)
+        if (t["dbh_centre_m"][k].is_number())
+          tt.dbh_centre_m[k] = t["dbh_centre_m"][k].get<double>();
+    if (t.contains("row") && t["row"].is_number_integer()) tt.row = t["row"].get<int>();
     truth.trees.push_back(tt);
   }
+  if (j.contains("gaps") && j["gaps"].is_array())
+    for (const json& g : j["gaps"]) {
+      if (!g.is_object() || !g.contains("position_m") || !g["position_m"].is_array() ||
+          g["position_m"].size() != 2 || !g["position_m"][0].is_number() ||
+          !g["position_m"][1].is_number())
+        throw CaptureError(path, "gaps: each needs \"position_m\": [x, y]");
+      GapTruth gt;
+      if (g.contains("row") && g["row"].is_number_integer()) gt.row = g["row"].get<int>();
+      gt.x_m = g["position_m"][0].get<double>();
+      gt.y_m = g["position_m"][1].get<double>();
+      truth.gaps.push_back(gt);
+    }
   if (j.contains("frames") && j["frames"].is_array()) {
     for (const json& f : j["frames"]) {
       if (!f.is_object() || !f.contains("frame")) continue;

@@ -7,6 +7,7 @@
 
 #include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/measure/profile_fusion.hpp"
+#include "forsense3d/measure/section_outline.hpp"
 #include "forsense3d/pipeline/stem_model.hpp"
 
 namespace forsense3d {
@@ -217,7 +218,52 @@ struct Frame3d {
   StemTaper taper;       ///< for the stem model
   Eigen::Matrix3d stem_from_camera = Eigen::Matrix3d::Identity();
   std::optional<CameraPoseInWorld> world_from_camera;
+  /// With a pose: each height's view for the fused section outline, and the stem axis.
+  std::array<OutlineView, kNumHeights> outline_views;
+  Eigen::Vector3d axis_in_world = Eigen::Vector3d::Zero();
 };
+
+/// A posed view of the sections at 0.3 m, DBH and 2.7 m for the fused outline: each ok
+/// section's arc points in the world frame (at most 96, evenly taken), its diameter and the
+/// camera's position.
+void AddOutlineViews(const FrameMeasurement& m, const CameraPoseInWorld& pose, Frame3d& out) {
+  constexpr size_t kMaxPoints = 96;
+  for (size_t h = 0; h < kNumHeights; ++h) {
+    const SectionResult& s = m.sections[h];
+    if (!s.ok()) continue;
+    OutlineView& view = out.outline_views[h];
+    const std::vector<Eigen::Vector2d>& pts = s.arc.points_in_stem_m;
+    const size_t step = std::max<size_t>(1, (pts.size() + kMaxPoints - 1) / kMaxPoints);
+    for (size_t i = 0; i < pts.size(); i += step)
+      view.points_in_world_m.push_back(
+          (pose.rotation * ArcPointInCamera(s.arc, pts[i]) + pose.position_m).cast<float>());
+    view.camera_in_world_m = pose.position_m;
+    view.diameter_m = s.diameter_m();
+  }
+  if (m.orientation.status == MeasureStatus::kOk)
+    out.axis_in_world = pose.rotation * m.orientation.axis_in_camera.normalized();
+}
+
+/// The tree's sections fused into their outlines (measure/section_outline.hpp) over its ok
+/// posed frames.
+void AddOutlines(const std::vector<Frame3d>& frames, TreeRow& tree) {
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  for (const Frame3d& f : frames) {
+    if (!f.row.ok() || !f.world_from_camera) continue;
+    axis += axis.dot(f.axis_in_world) < 0.0 ? -f.axis_in_world : f.axis_in_world;
+  }
+  if (!(axis.norm() > 0.0)) return;
+  for (size_t h = 0; h < kNumHeights; ++h) {
+    std::vector<OutlineView> views;
+    for (const Frame3d& f : frames)
+      if (f.row.ok() && f.world_from_camera && !f.outline_views[h].points_in_world_m.empty())
+        views.push_back(f.outline_views[h]);
+    const SectionOutline o = FuseSectionOutline(views, axis.normalized());
+    if (o.status != MeasureStatus::kOk) continue;
+    tree.outline_cm[h] = 100.0 * o.tape_diameter_m;
+    if (h == kBreastHeightSection) tree.outline_azimuth_range_deg = o.azimuth_range_deg;
+  }
+}
 
 /// Frame `i`'s colour image for GrabCut when asked for; `problem` says why there is none.
 RgbImage ColourFor(const Capture& capture,
@@ -253,6 +299,7 @@ Frame3d FromMeasurement(const Capture& capture,
   out.taper = m.taper;
   out.stem_from_camera = StemFrame::FromAxis(m.orientation.axis_in_camera).stem_from_camera;
   out.world_from_camera = f.world_from_camera;
+  if (f.world_from_camera) AddOutlineViews(m, *f.world_from_camera, out);
   if (m.taper.status == MeasureStatus::kOk) {
     out.plan = OptimiseBucking(m.taper, options.bucking);
     out.row.bucking_value = out.plan.total_value;
@@ -315,10 +362,16 @@ void TrackStems(const Capture& capture,
     const Eigen::Vector3d p = pose ? Eigen::Vector3d(pose->rotation * c + pose->position_m) : c;
     size_t best = tracks.size();
     double best_d = options.track_radius_m;
+    bool near_taken = false;  // a second region of a stem already placed in this frame
     for (size_t k = 0; k < tracks.size(); ++k) {
       const double d = (tracks[k].Centre() - p).norm();
-      if (!taken[k] && d < best_d) best_d = d, best = k;
+      if (d >= options.track_radius_m) continue;
+      if (taken[k])
+        near_taken = true;
+      else if (d < best_d)
+        best_d = d, best = k;
     }
+    if (best == tracks.size() && near_taken) continue;
     if (best == tracks.size()) {
       tracks.emplace_back();
       taken.push_back(false);
@@ -489,12 +542,17 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
       }
       TreeRow tree = values.Tree(options.rule, options.rule, options.iqr_k);
       tree.tree_id = id;
+      const Eigen::Vector3d at = tracks[k].Centre();
+      tree.position_m = {at.x(), at.y(), at.z()};
+      tree.position_frame = tracks[k].frames.front().world_from_camera ? "world" : "camera";
+      AddOutlines(tracks[k].frames, tree);
       out.trees.push_back(tree);
       AddTreeProfileAndPlan(tracks[k].frames, out.trees.back(), out);
     }
     out.frames.insert(out.frames.end(), without_tree.begin(), without_tree.end());
   } else if (run_3d) {
     out.trees.push_back(values_3d.Tree(options.rule, options.rule, options.iqr_k));
+    AddOutlines(frames_3d, out.trees.back());
     AddTreeProfileAndPlan(frames_3d, out.trees.back(), out);
   }
   if (run_2d)

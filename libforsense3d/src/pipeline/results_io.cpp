@@ -201,6 +201,22 @@ std::vector<Column<TreeRow>> TreeColumns() {
   cols.push_back(aggregate("sinuosity", &T::sinuosity, 5));
   cols.push_back(aggregate("span_volume_m3", &T::span_volume_m3, 6));
   cols.push_back(aggregate("harvestable_m3", &T::harvestable_m3, 6));
+  static const char* kPosition[3] = {"x_m", "y_m", "z_m"};
+  for (int k = 0; k < 3; ++k)
+    cols.push_back({kPosition[k],
+                    [k](const T& t) { return Num(t.position_m[k], 3); },
+                    [k](T& t, const std::string& c) { t.position_m[k] = ParseNum(c); }});
+  cols.push_back({"position_frame",
+                  [](const T& t) { return t.position_frame; },
+                  [](T& t, const std::string& c) { t.position_frame = c; }});
+  static const char* kOutline[3] = {"outline_d030_cm", "outline_dbh_cm", "outline_d270_cm"};
+  for (int k = 0; k < 3; ++k)
+    cols.push_back({kOutline[k],
+                    [k](const T& t) { return Num(t.outline_cm[k], 2); },
+                    [k](T& t, const std::string& c) { t.outline_cm[k] = ParseNum(c); }});
+  cols.push_back({"outline_azimuth_range_deg",
+                  [](const T& t) { return Num(t.outline_azimuth_range_deg, 1); },
+                  [](T& t, const std::string& c) { t.outline_azimuth_range_deg = ParseNum(c); }});
   return cols;
 }
 
@@ -274,6 +290,15 @@ json TreeJson(const TreeRow& t) {
     j["sinuosity"] = AggregateJson(t.sinuosity);
     j["span_volume_m3"] = AggregateJson(t.span_volume_m3);
     j["harvestable_m3"] = AggregateJson(t.harvestable_m3);
+  }
+  if (!t.position_frame.empty()) {
+    j["position_m"] = {JNum(t.position_m[0]), JNum(t.position_m[1]), JNum(t.position_m[2])};
+    j["position_frame"] = t.position_frame;
+  }
+  if (std::isfinite(t.outline_cm[1]) || std::isfinite(t.outline_cm[0]) ||
+      std::isfinite(t.outline_cm[2])) {
+    j["outline_cm"] = {JNum(t.outline_cm[0]), JNum(t.outline_cm[1]), JNum(t.outline_cm[2])};
+    j["outline_azimuth_range_deg"] = JNum(t.outline_azimuth_range_deg);
   }
   return j;
 }
@@ -370,6 +395,14 @@ TreeRow TreeOf(const json& t) {
   r.diameter_rule = ParseAggregateRule(StrOr(t, "diameter_rule"));
   r.straightness_rule = ParseAggregateRule(StrOr(t, "straightness_rule"));
   r.quality = ParseTreeQuality(StrOr(t, "quality"));
+  r.position_frame = StrOr(t, "position_frame");
+  if (t.contains("position_m") && t["position_m"].is_array() && t["position_m"].size() == 3)
+    for (int k = 0; k < 3; ++k)
+      if (t["position_m"][k].is_number()) r.position_m[k] = t["position_m"][k].get<double>();
+  if (t.contains("outline_cm") && t["outline_cm"].is_array() && t["outline_cm"].size() == 3)
+    for (int k = 0; k < 3; ++k)
+      if (t["outline_cm"][k].is_number()) r.outline_cm[k] = t["outline_cm"][k].get<double>();
+  r.outline_azimuth_range_deg = NumOr(t, "outline_azimuth_range_deg");
   return r;
 }
 

@@ -58,6 +58,7 @@ struct BranchStubSpec {
 ///   r = r_ell (1 + F exp(-h/h_f) (1 + L cos(n (phi - phi_l)))) + bark(phi, h)
 struct StemSpec {
   int tree_id = 1;
+  int row = 0;                           ///< the planted row it stands in (0: none; truth only)
   Eigen::Vector2d position_m{0.0, 0.0};  ///< where the axis meets the ground (x, y)
   double dbh_m = 0.30;                   ///< mean diameter of the smooth section at 1.4 m
   double taper_cm_per_m = 1.0;           ///< diameter loss per metre of height
@@ -99,6 +100,12 @@ struct ClutterSpec {
   double undergrowth_radius_m = 0.15;  ///< blob radius (each drawn in [0.5, 1] of it)
   double undergrowth_spread_m = 0.7;   ///< horizontal distance from the stem axis
   double undergrowth_max_height_m = 0.5;
+};
+
+/// A planting position of a row where no tree stands (written to truth.json as a gap).
+struct GapSpec {
+  int row = 1;
+  Eigen::Vector2d position_m{0.0, 0.0};
 };
 
 /// Where the camera is for the first (or only) frame.
@@ -160,6 +167,7 @@ struct Scene {
   ClutterSpec clutter;
   std::vector<SphereSpec> blobs;  ///< extra spheres placed by hand
   std::vector<WallSpec> walls;
+  std::vector<GapSpec> gaps;  ///< informative: planted rows' empty positions
   CameraSpec camera;
   WalkSpec walk;
   NoiseSpec noise;

@@ -34,6 +34,18 @@ struct TreeTruth {
   std::array<double, 3> tape_cm = {std::numeric_limits<double>::quiet_NaN(),
                                    std::numeric_limits<double>::quiet_NaN(),
                                    std::numeric_limits<double>::quiet_NaN()};
+  /// The centre of the section at dbh_height_m (scene frame, metres: where a survey places the
+  /// tree); NaN when not given.
+  std::array<double, 3> dbh_centre_m = {std::numeric_limits<double>::quiet_NaN(),
+                                        std::numeric_limits<double>::quiet_NaN(),
+                                        std::numeric_limits<double>::quiet_NaN()};
+  int row = 0;  ///< the planted row the tree stands in (1, 2, ...); 0 when not given
+};
+
+/// A planting position of a row where no tree stands (a gap a survey should report).
+struct GapTruth {
+  int row = 0;
+  double x_m = 0.0, y_m = 0.0;  ///< scene frame
 };
 
 /// Which trees a frame sees.
@@ -59,7 +71,8 @@ struct FrameTruth {
 struct CaptureTruth {
   std::vector<TreeTruth> trees;
   std::vector<FrameTruth> frames;
-  std::string generator;  ///< what produced it (free text)
+  std::vector<GapTruth> gaps;  ///< empty when the file gives none
+  std::string generator;       ///< what produced it (free text)
 
   const TreeTruth* FindTree(const TreeId& tree_id) const;
 };

@@ -125,6 +125,17 @@ struct TreeRow {
   AggregateRule diameter_rule = AggregateRule::kMedian;
   AggregateRule straightness_rule = AggregateRule::kMinimum;
   TreeQuality quality = TreeQuality::kNoOkFrames;
+  /// Where the tree stands (measure --all-trees): the mean of its frames' breast-height
+  /// centres, in the frames' world frame (`position_frame` "world") or, without poses, in the
+  /// camera frame ("camera"); NaN and "" otherwise.
+  std::array<double, 3> position_m = {kNotMeasured, kNotMeasured, kNotMeasured};
+  std::string position_frame;
+  /// The views fused into the section's outline (measure/section_outline.hpp) at 0.3 m, DBH and
+  /// 2.7 m: the outline's perimeter / pi, what a tape reads; NaN where fewer than two posed
+  /// views measured the height. `outline_azimuth_range_deg`: the directions the DBH views
+  /// covered around the stem.
+  std::array<double, kNumHeights> outline_cm = {kNotMeasured, kNotMeasured, kNotMeasured};
+  double outline_azimuth_range_deg = kNotMeasured;
 
   const Aggregate& Get(Quantity q) const;
 };
