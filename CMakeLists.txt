@@ -35,6 +35,8 @@ foreach(lib z bz2 lz4 zstd sqlite3 rosbag_storage roslz4 roscpp_serialization ro
   find_library(FORSENSE3D_LIB_${lib} ${lib} REQUIRED)
   list(APPEND FORSENSE3D_RECORDING_LIBS ${FORSENSE3D_LIB_${lib}})
 endforeach()
+# The GeoPackage layer of a survey's trees (libgdal-dev; only src/pipeline/geopackage.cpp).
+find_library(FORSENSE3D_LIB_gdal gdal REQUIRED)
 set(FORSENSE3D_ROS_INCLUDE_DIRS /usr/include/pluginlib /usr/include/class_loader
     /usr/include/rcpputils /usr/include/rcutils /usr/include/ament_index_cpp)
 

@@ -24,11 +24,13 @@ add_library(forsense3d STATIC
   src/pipeline/compare.cpp
   src/pipeline/compare_report.cpp
   src/pipeline/error_stats.cpp
+  src/pipeline/geopackage.cpp
   src/pipeline/log_products.cpp
   src/pipeline/measure_capture.cpp
   src/pipeline/results.cpp
   src/pipeline/results_io.cpp
   src/pipeline/stem_rows_io.cpp
+  src/pipeline/survey.cpp
   src/pipeline/stem_model.cpp
   src/pipeline/results_db.cpp
   src/measure/aggregate.cpp
@@ -71,7 +73,7 @@ target_include_directories(forsense3d
 target_link_libraries(forsense3d
   PUBLIC Eigen3::Eigen
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
-          ${PCL_LIBRARIES} Ceres::ceres ${FORSENSE3D_RECORDING_LIBS})
+          ${PCL_LIBRARIES} Ceres::ceres ${FORSENSE3D_RECORDING_LIBS} ${FORSENSE3D_LIB_gdal})
 target_include_directories(forsense3d SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(forsense3d PRIVATE ${PCL_DEFINITIONS})
 # Only src/io/ros1_bag_writer.cpp includes the ROS headers.

@@ -9,7 +9,7 @@ PACKAGES=(
   libgtest-dev nlohmann-json3-dev libcli11-dev
   xvfb xauth libgl1-mesa-dri
   librosbag-storage-dev libsensor-msgs-dev libbz2-dev liblz4-dev libzstd-dev
-  libsqlite3-dev libgdal-dev zlib1g-dev
+  libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev
 )
 
 missing=()

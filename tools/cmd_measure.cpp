@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -39,6 +41,10 @@ struct MeasureCliOptions {
   bool grabcut = false;
   bool quiet = false;
   bool all_trees = false;
+  std::string tags;            ///< a file: tags in walking order, or tag,x_m,y_m
+  double area_ha = NAN;        ///< the plot's area
+  std::vector<double> origin;  ///< latitude, longitude of the position frame's origin
+  double heading_deg = NAN;    ///< compass bearing of the position frame's x axis
   std::string products;
   std::string write_products;
   std::string db;
@@ -101,7 +107,63 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
   options->frame.upsample_to_rgb = opt.upsample;
   options->frame.grabcut = opt.grabcut;
   options->all_trees = opt.all_trees;
+  const bool survey_options =
+      !opt.tags.empty() || std::isfinite(opt.area_ha) || !opt.origin.empty();
+  if (survey_options && !opt.all_trees) {
+    PrintError("measure: --tags, --area and --origin describe a survey: they need --all-trees");
+    return false;
+  }
+  if (!opt.tags.empty()) {
+    std::ifstream in(opt.tags);
+    if (!in) {
+      PrintError("measure: --tags " + opt.tags + ": cannot be read");
+      return false;
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    options->tags_text = ss.str();
+    if (options->tags_text.empty()) options->tags_text = "\n";  // reported as empty
+  }
+  options->survey.area_ha = opt.area_ha;
+  if (!opt.origin.empty()) {
+    if (opt.origin.size() != 2 || !std::isfinite(opt.heading_deg)) {
+      PrintError(
+          "measure: --origin LAT,LON needs --heading DEG (the compass bearing of the "
+          "poses' x axis)");
+      return false;
+    }
+    options->geo = GeoReference{opt.origin[0], opt.origin[1], opt.heading_deg};
+  }
+  try {
+    options->survey.Check();
+    if (options->geo) options->geo->Check();
+  } catch (const std::invalid_argument& e) {
+    PrintError(std::string("measure: ") + e.what());
+    return false;
+  }
   return true;
+}
+
+/// The survey's plot statistics, rows and gaps in a few lines.
+void PrintSurvey(const SurveyStats& s) {
+  std::printf("survey: %d trees with a position (%s frame), QMD %s cm, basal area %.3f m2",
+              s.stems,
+              s.position_frame.c_str(),
+              Cm(s.qmd_cm).c_str(),
+              s.basal_area_m2);
+  if (std::isfinite(s.stems_per_ha))
+    std::printf("; %.0f stems/ha, %.2f m2/ha basal area", s.stems_per_ha, s.basal_area_m2_per_ha);
+  std::printf("\n");
+  for (const SurveyRow& r : s.rows) {
+    std::printf("  row %d: %d stems, spacing %s m, %zu gap%s",
+                r.row,
+                r.stems,
+                Fixed(r.spacing_m, "%.2f").c_str(),
+                r.gaps_m.size(),
+                r.gaps_m.size() == 1 ? "" : "s");
+    for (const auto& g : r.gaps_m) std::printf(" (%.2f, %.2f)", g[0], g[1]);
+    std::printf("\n");
+  }
 }
 
 int RunMeasure(const MeasureCliOptions& opt) {
@@ -124,6 +186,7 @@ int RunMeasure(const MeasureCliOptions& opt) {
   for (const FrameRow& r : m.frames)
     if (r.status == MeasureStatus::kUnreadableFrame && r.method == m.frames.front().method)
       PrintError(r.detail + " (frame skipped)");
+  for (const std::string& w : m.warnings) PrintError("warning: " + w);
   if (!opt.out.empty()) {
     WriteMeasurement(opt.out, opt.capture, m, options);
     std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s\n",
@@ -131,6 +194,7 @@ int RunMeasure(const MeasureCliOptions& opt) {
                 m.stem_models.empty() ? "" : " and the stem model stem_<tree>.ply");
   }
   int rc = 0;
+  if (m.survey) PrintSurvey(*m.survey);
   if (!opt.db.empty()) {
     try {
       ResultsDb db = ResultsDb::Open(opt.db);
@@ -401,6 +465,21 @@ void AddMeasureCommand(CLI::App& app) {
                 opt->all_trees,
                 "Measure every stem in view, tracked across frames by position (in the world "
                 "where the frames have camera poses), numbered as first seen");
+  cmd->add_option("--tags",
+                  opt->tags,
+                  "--all-trees: the trees' tags, one per line in walking order, or a CSV with "
+                  "columns tag,x_m,y_m (positions in the poses' frame)");
+  cmd->add_option("--area", opt->area_ha, "--all-trees: the plot's area, hectares (stems/ha)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--origin",
+                  opt->origin,
+                  "--all-trees: LAT,LON (WGS 84) of the poses' origin, for latitude and longitude "
+                  "and the GeoPackage trees.gpkg")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--heading",
+                  opt->heading_deg,
+                  "--all-trees with --origin: compass bearing of the poses' x axis, degrees");
   cmd->add_option("--products",
                   opt->products,
                   "Log products for the bucking plans (JSON; see --write-products). Default: a "

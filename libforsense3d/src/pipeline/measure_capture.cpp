@@ -474,6 +474,44 @@ void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
        StemModelPly(pick->taper, pick->stem_from_camera.transpose(), pick->plan.logs)});
 }
 
+/// The vertical of the trees' position frame: against the frames' gravity, turned into the
+/// world by their poses (the camera frame's where there are none).
+Eigen::Vector3d UpInPositionFrame(const Capture& capture) {
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  bool posed = false;
+  for (size_t i = 0; i < capture.frames.size();
+       i += std::max<size_t>(1, capture.frames.size() / 50)) {
+    const std::optional<Eigen::Vector3d> g = capture.Gravity(i);
+    if (!g) continue;
+    const std::optional<CameraPoseInWorld>& pose = capture.frames[i].world_from_camera;
+    if (pose) {
+      up -= pose->rotation * g->normalized();
+      posed = true;
+    } else if (!posed) {
+      up -= g->normalized();
+    }
+  }
+  return up.norm() > 0.0 ? Eigen::Vector3d(up.normalized()) : Eigen::Vector3d(0.0, -1.0, 0.0);
+}
+
+/// The survey products of measure --all-trees: tags, rows and gaps, the plot's statistics and
+/// positions on the Earth.
+void AddSurvey(const Capture& capture, const MeasureOptions& options, CaptureMeasurement& out) {
+  bool any = false;
+  for (const TreeRow& t : out.trees) any = any || !t.position_frame.empty();
+  if (!any) return;
+  const Eigen::Vector3d up = UpInPositionFrame(capture);
+  if (!options.tags_text.empty()) {
+    const std::vector<std::string> w = ApplyTags(out.trees, options.tags_text);
+    out.warnings.insert(out.warnings.end(), w.begin(), w.end());
+  }
+  out.survey = ComputeSurveyStats(out.trees, up, options.survey);
+  if (options.geo) {
+    GeoReferenceTrees(out.trees, up, *options.geo);
+    out.survey->geo_referenced = true;
+  }
+}
+
 }  // namespace
 
 CaptureMeasurement MeasureCapture(const Capture& capture,
@@ -550,6 +588,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
       AddTreeProfileAndPlan(tracks[k].frames, out.trees.back(), out);
     }
     out.frames.insert(out.frames.end(), without_tree.begin(), without_tree.end());
+    AddSurvey(capture, options, out);
   } else if (run_3d) {
     out.trees.push_back(values_3d.Tree(options.rule, options.rule, options.iqr_k));
     AddOutlines(frames_3d, out.trees.back());

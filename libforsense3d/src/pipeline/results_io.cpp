@@ -12,6 +12,7 @@
 
 #include "forsense3d/core/version.hpp"
 #include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/pipeline/geopackage.hpp"
 #include "forsense3d/pipeline/log_products.hpp"
 #include "io/csv.hpp"
 #include "io/json_file.hpp"
@@ -217,6 +218,17 @@ std::vector<Column<TreeRow>> TreeColumns() {
   cols.push_back({"outline_azimuth_range_deg",
                   [](const T& t) { return Num(t.outline_azimuth_range_deg, 1); },
                   [](T& t, const std::string& c) { t.outline_azimuth_range_deg = ParseNum(c); }});
+  cols.push_back({"row",
+                  [](const T& t) { return t.row > 0 ? std::to_string(t.row) : std::string(); },
+                  [](T& t, const std::string& c) { t.row = c.empty() ? 0 : ParseInt(c); }});
+  cols.push_back(
+      {"tag", [](const T& t) { return t.tag; }, [](T& t, const std::string& c) { t.tag = c; }});
+  cols.push_back({"latitude_deg",
+                  [](const T& t) { return Num(t.latitude_deg, 8); },
+                  [](T& t, const std::string& c) { t.latitude_deg = ParseNum(c); }});
+  cols.push_back({"longitude_deg",
+                  [](const T& t) { return Num(t.longitude_deg, 8); },
+                  [](T& t, const std::string& c) { t.longitude_deg = ParseNum(c); }});
   return cols;
 }
 
@@ -290,6 +302,12 @@ json TreeJson(const TreeRow& t) {
     j["sinuosity"] = AggregateJson(t.sinuosity);
     j["span_volume_m3"] = AggregateJson(t.span_volume_m3);
     j["harvestable_m3"] = AggregateJson(t.harvestable_m3);
+  }
+  if (t.row > 0) j["row"] = t.row;
+  if (!t.tag.empty()) j["tag"] = t.tag;
+  if (std::isfinite(t.latitude_deg)) {
+    j["latitude_deg"] = t.latitude_deg;
+    j["longitude_deg"] = t.longitude_deg;
   }
   if (!t.position_frame.empty()) {
     j["position_m"] = {JNum(t.position_m[0]), JNum(t.position_m[1]), JNum(t.position_m[2])};
@@ -396,6 +414,10 @@ TreeRow TreeOf(const json& t) {
   r.straightness_rule = ParseAggregateRule(StrOr(t, "straightness_rule"));
   r.quality = ParseTreeQuality(StrOr(t, "quality"));
   r.position_frame = StrOr(t, "position_frame");
+  r.row = IntOr(t, "row", 0);
+  r.tag = StrOr(t, "tag");
+  r.latitude_deg = NumOr(t, "latitude_deg");
+  r.longitude_deg = NumOr(t, "longitude_deg");
   if (t.contains("position_m") && t["position_m"].is_array() && t["position_m"].size() == 3)
     for (int k = 0; k < 3; ++k)
       if (t["position_m"][k].is_number()) r.position_m[k] = t["position_m"][k].get<double>();
@@ -434,6 +456,27 @@ std::string ResultsJson(const std::string& capture_path,
   results["frames"] = frames;
   results["trees"] = trees;
   results["num_unreadable_frames"] = m.num_unreadable;
+  if (m.survey) {
+    const SurveyStats& sv = *m.survey;
+    json rows = json::array();
+    for (const SurveyRow& r : sv.rows) {
+      json gaps = json::array();
+      for (const auto& g : r.gaps_m) gaps.push_back({g[0], g[1], g[2]});
+      rows.push_back(
+          {{"row", r.row}, {"stems", r.stems}, {"spacing_m", JNum(r.spacing_m)}, {"gaps_m", gaps}});
+    }
+    results["survey"] = {{"stems", sv.stems},
+                         {"stems_with_dbh", sv.stems_with_dbh},
+                         {"area_ha", JNum(sv.area_ha)},
+                         {"stems_per_ha", JNum(sv.stems_per_ha)},
+                         {"basal_area_m2", sv.basal_area_m2},
+                         {"basal_area_m2_per_ha", JNum(sv.basal_area_m2_per_ha)},
+                         {"qmd_cm", JNum(sv.qmd_cm)},
+                         {"position_frame", sv.position_frame},
+                         {"geo_referenced", sv.geo_referenced},
+                         {"rows", rows}};
+  }
+  if (!m.warnings.empty()) results["warnings"] = m.warnings;
   return results.dump(2) + "\n";
 }
 
@@ -453,6 +496,8 @@ void WriteMeasurement(const std::string& dir,
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
     WriteFileAtomic((d / ("stem_" + id + ".ply")).string(), f.ply);
   }
+  if (m.survey && m.survey->geo_referenced)
+    WriteTreesGeoPackage((d / "trees.gpkg").string(), m.trees);
   WriteFileAtomic((d / "results.json").string(), ResultsJson(capture_path, m, options));
 }
 
@@ -568,6 +613,17 @@ std::string OptionsToJson(const MeasureOptions& o) {
                   {"max_circle_points", c.max_circle_points},
                   {"circle_loss_scale_m", c.circle.loss_scale_m},
                   {"circle_max_iterations", c.circle.max_iterations}};
+  j["all_trees"] = {{"enabled", o.all_trees},
+                    {"track_radius_m", o.track_radius_m},
+                    {"max_trees_per_frame", o.max_trees_per_frame},
+                    {"row_width_m", o.survey.row_width_m},
+                    {"gap_factor", o.survey.gap_factor},
+                    {"area_ha", JNum(o.survey.area_ha)},
+                    {"tags", !o.tags_text.empty()}};
+  if (o.geo)
+    j["all_trees"]["geo"] = {{"origin_latitude_deg", o.geo->origin_latitude_deg},
+                             {"origin_longitude_deg", o.geo->origin_longitude_deg},
+                             {"heading_deg", o.geo->heading_deg}};
   return j.dump(2);
 }
 

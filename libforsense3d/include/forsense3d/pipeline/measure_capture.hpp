@@ -13,6 +13,7 @@
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
 #include "forsense3d/pipeline/results.hpp"
+#include "forsense3d/pipeline/survey.hpp"
 
 namespace forsense3d {
 
@@ -43,6 +44,12 @@ struct MeasureOptions {
   bool all_trees = false;
   double track_radius_m = 0.6;  ///< a stem this near a tree's centre is that tree
   int max_trees_per_frame = 12;
+  /// With all_trees: the survey's rows, gaps and plot statistics (CaptureMeasurement::survey),
+  /// the user's tags (ApplyTags: a list in walking order or a CSV of tag and position; empty:
+  /// none) and, where given, latitude and longitude.
+  SurveyParams survey;
+  std::string tags_text;
+  std::optional<GeoReference> geo;
 };
 
 /// Measures every frame with the selected methods (a frame that cannot be read is recorded as

@@ -136,6 +136,12 @@ struct TreeRow {
   /// covered around the stem.
   std::array<double, kNumHeights> outline_cm = {kNotMeasured, kNotMeasured, kNotMeasured};
   double outline_azimuth_range_deg = kNotMeasured;
+  /// Survey products (pipeline/survey.hpp): the planted row it stands in (0: none), the
+  /// user's tag for it, and its latitude and longitude (WGS 84) where the survey is
+  /// geo-referenced.
+  int row = 0;
+  std::string tag;
+  double latitude_deg = kNotMeasured, longitude_deg = kNotMeasured;
 
   const Aggregate& Get(Quantity q) const;
 };
@@ -185,6 +191,29 @@ struct StemModelFile {
   std::string ply;  ///< the PLY text
 };
 
+/// A planted row of a walk-by survey (pipeline/survey.hpp).
+struct SurveyRow {
+  int row = 0;  ///< 1, 2, ... from the walking direction's right-hand side to its left
+  int stems = 0;
+  double spacing_m = kNotMeasured;  ///< median between neighbours
+  /// Where a missing tree should stand (the trees' position frame).
+  std::vector<std::array<double, 3>> gaps_m;
+};
+
+/// A walk-by survey's trees as a plot (pipeline/survey.hpp).
+struct SurveyStats {
+  int stems = 0;  ///< trees with a position
+  int stems_with_dbh = 0;
+  double area_ha = kNotMeasured;  ///< as the user gave it
+  double stems_per_ha = kNotMeasured;
+  double basal_area_m2 = 0.0;  ///< sum of pi/4 DBH^2
+  double basal_area_m2_per_ha = kNotMeasured;
+  double qmd_cm = kNotMeasured;  ///< quadratic mean diameter sqrt(mean DBH^2)
+  std::vector<SurveyRow> rows;
+  std::string position_frame;   ///< "world" or "camera"
+  bool geo_referenced = false;  ///< the trees carry latitude and longitude
+};
+
 struct CaptureMeasurement {
   std::vector<FrameRow> frames;
   std::vector<TreeRow> trees;
@@ -192,6 +221,8 @@ struct CaptureMeasurement {
   std::vector<LogRow> logs;                ///< every frame's optimal plan, then each tree's
   std::vector<StemModelFile> stem_models;  ///< one per tree with a plan
   int num_unreadable = 0;
+  std::optional<SurveyStats> survey;  ///< measure --all-trees with a placed tree
+  std::vector<std::string> warnings;  ///< about the inputs (tags that do not fit the trees)
 };
 
 }  // namespace forsense3d

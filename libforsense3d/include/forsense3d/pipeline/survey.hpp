@@ -1,0 +1,83 @@
+// A walk-by survey's trees as a whole: rows, gaps, plot statistics, tags and geographic
+// positions (`forsense3d measure --all-trees`), and its score against a synthetic truth.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "forsense3d/io/truth.hpp"
+#include "forsense3d/pipeline/results.hpp"
+
+namespace forsense3d {
+
+/// Where the trees' position frame lies on the Earth: the latitude and longitude of its
+/// origin, and the compass bearing (degrees clockwise from north) of its first horizontal axis
+/// (the world x axis projected on the horizontal; for a y-up frame such as ARKit's, its x).
+struct GeoReference {
+  double origin_latitude_deg = 0.0, origin_longitude_deg = 0.0;
+  double heading_deg = 0.0;
+  void Check() const;  ///< throws std::invalid_argument naming the bad field
+};
+
+struct SurveyParams {
+  /// Trees whose positions lie within this across the walking direction of the row's line
+  /// belong to one row, metres.
+  double row_width_m = 1.2;
+  /// A gap in a row: two neighbours farther apart than this many times the row's median
+  /// spacing; the missing trees stand at the spacing between them.
+  double gap_factor = 1.6;
+  double area_ha = std::numeric_limits<double>::quiet_NaN();  ///< the plot's area, when given
+  void Check() const;  ///< throws std::invalid_argument naming the bad field
+};
+
+/// The point-cloud trees with a position (TreeRow::position_m, in a frame whose vertical is
+/// `up_in_world`) grouped into rows parallel to the walking direction (the principal direction
+/// of the positions; rows numbered from its right-hand side), each row's spacing and gaps, and
+/// the plot's statistics. The trees' `row` field is set. A tree's DBH is its outline reading where
+/// it has one, else its per-frame value.
+SurveyStats ComputeSurveyStats(std::vector<TreeRow>& trees,
+                               const Eigen::Vector3d& up_in_world,
+                               const SurveyParams& params = {});
+
+/// Each placed tree's latitude and longitude from its position (a local tangent plane: metres
+/// north and east on a sphere of the WGS 84 mean radius; good to centimetres over a plot).
+void GeoReferenceTrees(std::vector<TreeRow>& trees,
+                       const Eigen::Vector3d& up_in_world,
+                       const GeoReference& geo);
+
+/// Tags for the survey's trees (TreeRow::tag). Either a list in walking order (one tag per
+/// line: the k-th placed tree gets the k-th tag), or a CSV with a header naming `tag`, `x_m`
+/// and `y_m` (positions in the trees' frame, metres): each tree takes the nearest tag within
+/// `radius_m`. Returns warnings (counts that differ, trees without a tag, tags used twice).
+std::vector<std::string> ApplyTags(std::vector<TreeRow>& trees,
+                                   const std::string& tags_text,
+                                   double radius_m = 1.0);
+
+/// The survey scored against a synthetic truth (truth.json with dbh_centre_m): each measured
+/// tree matched to the nearest true tree within `match_radius_m` at breast height.
+struct SurveyScore {
+  int truth_trees = 0;   ///< trees the truth's frames show in 3 frames or more
+  int measured = 0;      ///< point-cloud trees with a position
+  int matched = 0;       ///< true trees found once
+  int missed = 0;        ///< true trees found by no measured tree
+  int duplicates = 0;    ///< measured trees matched to a true tree another already matched
+  int extra = 0;         ///< measured trees matched to no true tree
+  bool in_order = true;  ///< the measured numbers follow the true walking order
+  int n_dbh = 0;
+  double dbh_mae_cm = 0.0;       ///< per-frame median DBH against the calipers
+  double dbh_tape_mae_cm = 0.0;  ///< per-frame median DBH against the tape
+  int n_outline = 0;
+  double outline_tape_mae_cm = 0.0;  ///< fused outline against the tape
+  double median_tape_mae_cm = 0.0;   ///< per-frame median against the tape, same trees
+  double position_mean_m = 0.0, position_max_m = 0.0;  ///< horizontal, at breast height
+  /// Neighbouring matched trees' distance apart, measured against true (mean |error|).
+  double spacing_mae_m = 0.0;
+  int n_spacings = 0;
+};
+SurveyScore ScoreSurvey(const CaptureTruth& truth,
+                        const std::vector<TreeRow>& trees,
+                        double match_radius_m = 0.5);
+
+}  // namespace forsense3d

@@ -1,0 +1,161 @@
+#include "forsense3d/pipeline/survey.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace forsense3d {
+namespace {
+
+TreeRow Placed(const std::string& id, double x, double y, double dbh_cm) {
+  TreeRow t;
+  t.tree_id = id;
+  t.position_m = {x, y, 1.4};
+  t.position_frame = "world";
+  t.diameter_cm[1].value = dbh_cm;
+  return t;
+}
+
+/// Two rows 3 m apart along +x, 2.5 m spacing; the first row lacks its 4th and 5th trees.
+std::vector<TreeRow> TwoRows() {
+  std::vector<TreeRow> trees;
+  int id = 1;
+  for (int k = 0; k < 8; ++k)
+    if (k != 3 && k != 4)
+      trees.push_back(Placed(std::to_string(id++), 2.5 * k, 0.05 * (k % 2), 30.0));
+  for (int k = 0; k < 8; ++k)
+    trees.push_back(Placed(std::to_string(id++), 1.25 + 2.5 * k, 3.0, 20.0));
+  return trees;
+}
+
+TEST(Survey, RowsSpacingGapsAndPlotStatistics) {
+  std::vector<TreeRow> trees = TwoRows();
+  TreeRow unplaced;  // a tree without a position takes no part
+  unplaced.tree_id = "99";
+  trees.push_back(unplaced);
+  SurveyParams p;
+  p.area_ha = 0.01;
+  const SurveyStats s = ComputeSurveyStats(trees, Eigen::Vector3d::UnitZ(), p);
+  EXPECT_EQ(s.stems, 14);
+  ASSERT_EQ(s.rows.size(), 2u);
+  EXPECT_EQ(s.rows[0].stems, 6);
+  EXPECT_EQ(s.rows[1].stems, 8);
+  EXPECT_NEAR(s.rows[0].spacing_m, 2.5, 0.01);
+  EXPECT_NEAR(s.rows[1].spacing_m, 2.5, 0.01);
+  ASSERT_EQ(s.rows[0].gaps_m.size(), 2u);
+  EXPECT_NEAR(s.rows[0].gaps_m[0][0], 7.5, 0.01);
+  EXPECT_NEAR(s.rows[0].gaps_m[1][0], 10.0, 0.01);
+  EXPECT_TRUE(s.rows[1].gaps_m.empty());
+  EXPECT_EQ(trees[0].row, 1);
+  EXPECT_EQ(trees[6].row, 2);
+  EXPECT_EQ(trees.back().row, 0);
+  // 6 stems of 30 cm and 8 of 20 cm.
+  const double ba = 6 * M_PI / 4 * 0.09 + 8 * M_PI / 4 * 0.04;
+  EXPECT_NEAR(s.basal_area_m2, ba, 1e-9);
+  EXPECT_NEAR(s.basal_area_m2_per_ha, ba / 0.01, 1e-6);
+  EXPECT_NEAR(s.stems_per_ha, 1400.0, 1e-9);
+  EXPECT_NEAR(s.qmd_cm, std::sqrt((6 * 900.0 + 8 * 400.0) / 14), 1e-9);
+}
+
+TEST(Survey, TheOutlineReadingIsTheTreesDbhWhereThereIsOne) {
+  std::vector<TreeRow> trees = {Placed("1", 0, 0, 30.0), Placed("2", 3, 0, 30.0)};
+  trees[1].outline_cm[1] = 40.0;
+  const SurveyStats s = ComputeSurveyStats(trees, Eigen::Vector3d::UnitZ());
+  EXPECT_NEAR(s.qmd_cm, std::sqrt((900.0 + 1600.0) / 2), 1e-9);
+  EXPECT_TRUE(std::isnan(s.stems_per_ha));  // no area given
+}
+
+TEST(Survey, AYUpFrameSuchAsArkitsIsHandled) {
+  // The same row in a frame whose vertical is +y: positions (x, 1.4, z).
+  std::vector<TreeRow> trees;
+  for (int k = 0; k < 6; ++k) {
+    if (k == 2) continue;
+    TreeRow t = Placed(std::to_string(k), 3.0 * k, 0.0, 25.0);
+    t.position_m = {3.0 * k, 1.4, -2.0};
+    trees.push_back(t);
+  }
+  const SurveyStats s = ComputeSurveyStats(trees, Eigen::Vector3d::UnitY());
+  ASSERT_EQ(s.rows.size(), 1u);
+  ASSERT_EQ(s.rows[0].gaps_m.size(), 1u);
+  EXPECT_NEAR(s.rows[0].gaps_m[0][0], 6.0, 1e-6);
+  EXPECT_NEAR(s.rows[0].gaps_m[0][1], 1.4, 1e-6);
+  EXPECT_NEAR(s.rows[0].gaps_m[0][2], -2.0, 1e-6);
+}
+
+TEST(Survey, LatitudeAndLongitudeFromTheOriginAndHeading) {
+  // Heading 90: the x axis points east, y north... no: y is 90 degrees anticlockwise of x,
+  // i.e. north when x points east.
+  std::vector<TreeRow> trees = {Placed("1", 100.0, 0.0, 30), Placed("2", 0.0, 100.0, 30)};
+  GeoReferenceTrees(trees, Eigen::Vector3d::UnitZ(), GeoReference{-37.5, 145.0, 90.0});
+  const double m_per_deg_lat = 6371008.8 * M_PI / 180.0;
+  EXPECT_NEAR(trees[0].latitude_deg, -37.5, 1e-9);
+  EXPECT_NEAR(
+      (trees[0].longitude_deg - 145.0) * m_per_deg_lat * std::cos(-37.5 * M_PI / 180), 100.0, 1e-6);
+  EXPECT_NEAR((trees[1].latitude_deg + 37.5) * m_per_deg_lat, 100.0, 1e-6);
+  EXPECT_NEAR(trees[1].longitude_deg, 145.0, 1e-9);
+  EXPECT_THROW(GeoReferenceTrees(trees, Eigen::Vector3d::UnitZ(), GeoReference{95.0, 0.0, 0.0}),
+               std::invalid_argument);
+}
+
+TEST(Survey, TagsInWalkingOrderOrByPosition) {
+  std::vector<TreeRow> trees = {
+      Placed("1", 0, 0, 30), Placed("2", 3, 0, 30), Placed("3", 6, 0, 30)};
+  EXPECT_TRUE(ApplyTags(trees, "A-1\nA-2\r\nA-3\n").empty());
+  EXPECT_EQ(trees[1].tag, "A-2");
+  EXPECT_EQ(trees[2].tag, "A-3");
+  // Two tags for three trees: said, and the last tree keeps none.
+  for (TreeRow& t : trees) t.tag.clear();
+  const std::vector<std::string> w = ApplyTags(trees, "tag\nB-1\nB-2\n");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("2 tags for 3 trees"), std::string::npos) << w[0];
+  EXPECT_EQ(trees[0].tag, "B-1");
+  EXPECT_TRUE(trees[2].tag.empty());
+  // By position: each tree takes the nearest tag within a metre.
+  for (TreeRow& t : trees) t.tag.clear();
+  const std::vector<std::string> w2 =
+      ApplyTags(trees, "x_m,y_m,tag\n6.2,0.1,C-3\n0.1,-0.2,C-1\n20,0,C-far\n");
+  EXPECT_EQ(trees[0].tag, "C-1");
+  EXPECT_TRUE(trees[1].tag.empty());
+  EXPECT_EQ(trees[2].tag, "C-3");
+  ASSERT_EQ(w2.size(), 1u);
+  EXPECT_NE(w2[0].find("tree 2 has no tag"), std::string::npos) << w2[0];
+  EXPECT_FALSE(ApplyTags(trees, "").empty());
+}
+
+TEST(Survey, ScoreAgainstTruthCountsMatchesExtrasAndOrder) {
+  CaptureTruth truth;
+  for (int k = 0; k < 4; ++k) {
+    TreeTruth t;
+    t.tree_id = std::to_string(k + 1);
+    t.dbh_cm = 30.0;
+    t.tape_cm = {NAN, 30.2, NAN};
+    t.dbh_centre_m = {3.0 * k, 0.0, 1.4};
+    t.row = 1;
+    truth.trees.push_back(t);
+  }
+  for (int f = 0; f < 3; ++f) truth.frames.push_back({"f", {"1", "2", "3", "4"}, {}, {}});
+  std::vector<TreeRow> trees = {Placed("1", 0.05, 0, 30.5),
+                                Placed("2", 3.0, 0.1, 29.5),
+                                Placed("3", 3.1, 0.0, 29.0),
+                                Placed("4", 9.0, 0.0, 30.0),
+                                Placed("5", 20.0, 0.0, 30.0)};
+  trees[0].outline_cm[1] = 30.3;
+  const SurveyScore s = ScoreSurvey(truth, trees);
+  EXPECT_EQ(s.truth_trees, 4);
+  EXPECT_EQ(s.measured, 5);
+  EXPECT_EQ(s.matched, 3);
+  EXPECT_EQ(s.missed, 1);
+  EXPECT_EQ(s.duplicates, 1);
+  EXPECT_EQ(s.extra, 1);
+  EXPECT_TRUE(s.in_order);
+  EXPECT_NEAR(s.dbh_mae_cm, (0.5 + 0.5 + 0.0) / 3, 1e-9);
+  EXPECT_EQ(s.n_outline, 1);
+  EXPECT_NEAR(s.outline_tape_mae_cm, 0.1, 1e-9);
+  EXPECT_NEAR(s.median_tape_mae_cm, 0.3, 1e-9);
+  EXPECT_NEAR(s.position_max_m, 0.1, 1e-9);
+  std::swap(trees[0], trees[3]);
+  EXPECT_FALSE(ScoreSurvey(truth, trees).in_order);
+}
+
+}  // namespace
+}  // namespace forsense3d
