@@ -1,6 +1,7 @@
 // forsense3d convert INPUT --out OUTPUT: a recording (or capture) to a capture folder, or a
 // capture (or recording) to a RealSense-SDK-layout ROS 1 bag.
 #include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -31,6 +32,9 @@ constexpr const char* kDepthTopic = "/device_0/sensor_0/Depth_0/image/data";
 constexpr const char* kInfoTopic = "/device_0/sensor_0/Depth_0/info/camera_info";
 constexpr const char* kUnitsTopic = "/device_0/sensor_0/option/Depth Units/value";
 constexpr const char* kAccelTopic = "/device_0/sensor_2/Accel_0/imu/data";
+/// The camera poses where the capture has them (geometry_msgs/PoseStamped, the depth camera's
+/// optical frame in the poses' world frame; docs/recordings.md).
+constexpr const char* kPoseTopic = "/camera/pose";
 
 uint64_t FrameTimeNs(const Capture& cap, size_t i) {
   // Frames without a time are spaced at 30 fps from 1 s.
@@ -68,6 +72,19 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
     w.WriteFloat32(kUnitsTopic, t0, static_cast<float>(cap.info.depth_scale_m));
     w.WriteCameraInfo(kInfoTopic, t0, info);
     const double scale = cap.info.depth_scale_m;
+    // The poses first: small messages that share the first chunks, so that a reader gets them
+    // all without decompressing the images.
+    for (size_t i = 0; i < cap.frames.size(); ++i)
+      if (const auto& pose = cap.frames[i].world_from_camera) {
+        poses = true;
+        RosPose msg;
+        msg.header.stamp_ns = FrameTimeNs(cap, i);
+        msg.header.frame_id = "world";
+        msg.position_m = pose->position_m;
+        const Eigen::Quaterniond q(pose->rotation);
+        msg.orientation_xyzw = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+        w.WritePose(kPoseTopic, msg.header.stamp_ns, msg);
+      }
     for (size_t i = 0; i < cap.frames.size(); ++i) {
       DepthImage d;
       try {
@@ -78,7 +95,6 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
         continue;
       }
       const uint64_t t = FrameTimeNs(cap, i);
-      poses |= cap.frames[i].world_from_camera.has_value();
       // The accelerometer reads the reaction to gravity, in the depth sensor's axes.
       if (const auto g = cap.Gravity(i)) {
         RosImu imu;
@@ -125,9 +141,7 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
               written,
               opt.compression.c_str(),
               cap.truth_path.empty() ? "" : ", and its truth beside it (.truth.json)");
-  if (poses)
-    std::fprintf(stderr,
-                 "forsense3d: warning: the bag keeps no camera poses (the SDK layout has none)\n");
+  if (poses) std::printf("  with the camera poses on %s (geometry_msgs/PoseStamped)\n", kPoseTopic);
   if (cap.info.rgb)
     std::fprintf(stderr,
                  "forsense3d: warning: the colour images are not written (the SDK layout's colour "

@@ -464,7 +464,7 @@ void AddMeasureCommand(CLI::App& app) {
   cmd->add_flag("--all-trees",
                 opt->all_trees,
                 "Measure every stem in view, tracked across frames by position (in the world "
-                "where the frames have camera poses), numbered as first seen");
+                "where the frames have camera poses), numbered in walking order");
   cmd->add_option("--tags",
                   opt->tags,
                   "--all-trees: the trees' tags, one per line in walking order, or a CSV with "

@@ -87,6 +87,46 @@ TEST(Recording, TheSdkLayoutOpensAsACapture) {
   EXPECT_TRUE(listed);
 }
 
+TEST(Recording, CameraPosesAreInterpolatedToTheFrames) {
+  testing::TempDir tmp;
+  {
+    Ros1BagWriter w(tmp / "posed.bag");
+    w.WriteCameraInfo("/device_0/sensor_0/Depth_0/info/camera_info", 1000, Info());
+    // Poses at 10 Hz half-way between the frames; the camera walks along x and turns about z.
+    for (int k = 0; k < 6; ++k) {
+      RosPose p;
+      p.header.stamp_ns = FrameTime(0) + static_cast<uint64_t>(k) * 100000000ull - 50000000ull;
+      p.position_m = Eigen::Vector3d(0.1 * k, 0.0, 1.4);
+      const double half = 0.5 * 0.02 * k;
+      p.orientation_xyzw = Eigen::Vector4d(0.0, 0.0, std::sin(half), std::cos(half));
+      w.WritePose("/slam/pose", p.header.stamp_ns, p);
+    }
+    for (int i = 0; i < 3; ++i)
+      w.WriteImage("/device_0/sensor_0/Depth_0/image/data",
+                   FrameTime(0) + static_cast<uint64_t>(i) * 100000000ull,
+                   Depth16(1000));
+    // A frame 0.5 s after the last pose has none.
+    w.WriteImage(
+        "/device_0/sensor_0/Depth_0/image/data", FrameTime(0) + 1000000000ull, Depth16(1000));
+    w.Close();
+  }
+  const Capture cap = OpenRecording(tmp / "posed.bag");
+  ASSERT_EQ(cap.frames.size(), 4u);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(cap.frames[i].world_from_camera) << i;
+    const CameraPoseInWorld& p = *cap.frames[i].world_from_camera;
+    EXPECT_NEAR(p.position_m.x(), 0.1 * i + 0.05, 1e-9);  // half-way between two poses
+    const double yaw = std::atan2(p.rotation(1, 0), p.rotation(0, 0));
+    EXPECT_NEAR(yaw, 0.02 * i + 0.01, 1e-9);
+  }
+  EXPECT_FALSE(cap.frames[3].world_from_camera);
+  bool listed = false;
+  for (const std::string& s : cap.streams)
+    listed |=
+        s.find("camera poses: /slam/pose (6 poses; 3 of 4 frames posed)") != std::string::npos;
+  EXPECT_TRUE(listed);
+}
+
 TEST(Recording, RealsenseRosLayoutsWithAndWithoutAlignedColour) {
   testing::TempDir tmp;
   {

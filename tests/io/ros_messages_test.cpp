@@ -178,3 +178,37 @@ TEST(RosMessages, DepthEncodingsAndBadImages) {
 
 }  // namespace
 }  // namespace forsense3d
+
+namespace forsense3d {
+namespace {
+
+TEST(RosMessages, PosesFromPoseStampedAndOdometry) {
+  RosPose p;
+  p.header.stamp_ns = 1500000000ull;
+  p.header.frame_id = "world";
+  p.position_m = Eigen::Vector3d(1.0, -2.0, 1.4);
+  p.orientation_xyzw = Eigen::Vector4d(0.0, 0.0, std::sin(0.3), std::cos(0.3));
+  const std::vector<uint8_t> b = EncodePoseStampedRos1(p);
+  const RosPose q = DecodePoseStamped(b.data(), b.size(), RosSerialization::kRos1);
+  EXPECT_EQ(q.header.stamp_ns, p.header.stamp_ns);
+  EXPECT_EQ(q.header.frame_id, "world");
+  EXPECT_EQ(q.position_m, p.position_m);
+  EXPECT_EQ(q.orientation_xyzw, p.orientation_xyzw);
+  EXPECT_THROW(DecodePoseStamped(b.data(), b.size() - 8, RosSerialization::kRos1), MessageError);
+  // nav_msgs/Odometry: the PoseStamped's header, a child frame, then the same pose (and
+  // covariances and a twist that are not read).
+  std::vector<uint8_t> odom(b.begin(), b.begin() + 4 + 8 + 4 + 5);  // seq, stamp, "world"
+  const std::string child = "camera_depth_optical_frame";
+  const uint32_t n = static_cast<uint32_t>(child.size());
+  for (int k = 0; k < 4; ++k) odom.push_back(static_cast<uint8_t>(n >> (8 * k)));
+  odom.insert(odom.end(), child.begin(), child.end());
+  odom.insert(odom.end(), b.begin() + 21, b.end());        // the pose
+  odom.insert(odom.end(), (36 + 6 + 36) * 8, uint8_t{0});  // covariance, twist
+  const RosPose o = DecodeOdometry(odom.data(), odom.size(), RosSerialization::kRos1);
+  EXPECT_EQ(o.child_frame_id, child);
+  EXPECT_EQ(o.position_m, p.position_m);
+  EXPECT_EQ(o.orientation_xyzw, p.orientation_xyzw);
+}
+
+}  // namespace
+}  // namespace forsense3d

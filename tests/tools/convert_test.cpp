@@ -40,12 +40,8 @@ void ExpectSameMeasurement(const std::string& a, const std::string& b, const std
       << what;
   for (const char* f : {"trees.csv", "logs.csv"})
     EXPECT_EQ(testing::Slurp(a + "/" + f), testing::Slurp(b + "/" + f)) << what << " " << f;
-  // The fused rows' world centres need camera poses, which a bag does not keep.
-  const std::vector<std::string> world = {
-      "centre_x_world_m", "centre_y_world_m", "centre_z_world_m", "centre_se_world_cm"};
-  EXPECT_EQ(Without(testing::Slurp(a + "/profiles.csv"), world),
-            Without(testing::Slurp(b + "/profiles.csv"), world))
-      << what;
+  // The fused rows' world centres too: the bag carries the camera poses (/camera/pose).
+  EXPECT_EQ(testing::Slurp(a + "/profiles.csv"), testing::Slurp(b + "/profiles.csv")) << what;
 }
 
 TEST(ConvertCommand, ACaptureAndTheBagsItConvertsToMeasureTheSame) {

@@ -1,6 +1,7 @@
 // The only file that includes the ROS headers (boost, pluginlib).
 #include "forsense3d/io/ros1_bag_writer.hpp"
 
+#include <geometry_msgs/PoseStamped.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -110,6 +111,19 @@ void Ros1BagWriter::WriteImu(const std::string& topic, uint64_t time_ns, const R
   m.linear_acceleration.x = imu.linear_acceleration.x();
   m.linear_acceleration.y = imu.linear_acceleration.y();
   m.linear_acceleration.z = imu.linear_acceleration.z();
+  impl_->Write(topic, time_ns, m);
+}
+
+void Ros1BagWriter::WritePose(const std::string& topic, uint64_t time_ns, const RosPose& pose) {
+  geometry_msgs::PoseStamped m;
+  m.header = Header(pose.header);
+  m.pose.position.x = pose.position_m.x();
+  m.pose.position.y = pose.position_m.y();
+  m.pose.position.z = pose.position_m.z();
+  m.pose.orientation.x = pose.orientation_xyzw[0];
+  m.pose.orientation.y = pose.orientation_xyzw[1];
+  m.pose.orientation.z = pose.orientation_xyzw[2];
+  m.pose.orientation.w = pose.orientation_xyzw[3];
   impl_->Write(topic, time_ns, m);
 }
 

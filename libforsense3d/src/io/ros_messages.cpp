@@ -214,6 +214,29 @@ RosImu DecodeImu(const uint8_t* data, size_t size, RosSerialization s) {
   });
 }
 
+RosPose DecodePoseStamped(const uint8_t* data, size_t size, RosSerialization s) {
+  return Decode("geometry_msgs/PoseStamped", [&] {
+    MsgReader r(data, size, s);
+    RosPose p;
+    p.header = r.Header();
+    p.position_m = r.Vector3("pose.position");
+    for (int i = 0; i < 4; ++i) p.orientation_xyzw[i] = r.Prim<double>("pose.orientation");
+    return p;
+  });
+}
+
+RosPose DecodeOdometry(const uint8_t* data, size_t size, RosSerialization s) {
+  return Decode("nav_msgs/Odometry", [&] {
+    MsgReader r(data, size, s);
+    RosPose p;
+    p.header = r.Header();
+    p.child_frame_id = r.String("child_frame_id");
+    p.position_m = r.Vector3("pose.pose.position");
+    for (int i = 0; i < 4; ++i) p.orientation_xyzw[i] = r.Prim<double>("pose.pose.orientation");
+    return p;  // the covariances and the twist that follow are not needed
+  });
+}
+
 float DecodeFloat32(const uint8_t* data, size_t size, RosSerialization s) {
   return Decode("std_msgs/Float32", [&] {
     MsgReader r(data, size, s);
@@ -338,7 +361,19 @@ std::vector<uint8_t> EncodeImu(const RosImu& imu, RosSerialization s) {
   return w.Take();
 }
 
+std::vector<uint8_t> EncodePoseStamped(const RosPose& p, RosSerialization s) {
+  MsgWriter w(s);
+  w.Header(p.header);
+  for (int i = 0; i < 3; ++i) w.Prim<double>(p.position_m[i]);
+  for (int i = 0; i < 4; ++i) w.Prim<double>(p.orientation_xyzw[i]);
+  return w.Take();
+}
+
 }  // namespace
+
+std::vector<uint8_t> EncodePoseStampedRos1(const RosPose& pose) {
+  return EncodePoseStamped(pose, RosSerialization::kRos1);
+}
 
 std::vector<uint8_t> EncodeImageRos1(const RosImage& im) {
   return EncodeImage(im, RosSerialization::kRos1);

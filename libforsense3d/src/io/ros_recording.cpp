@@ -3,6 +3,7 @@
 // any namespace), detected from the topics present; and the ROS 1 bag's message store.
 #include "ros_recording.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -97,6 +98,70 @@ std::vector<size_t> Messages(const RosMessageStore& st,
     if (t.name == topic && t.type == type) out.push_back(i);
   }
   return out;
+}
+
+/// The recording's camera poses, time-sorted: every message of the first
+/// geometry_msgs/PoseStamped topic, else of the first nav_msgs/Odometry topic (the pose of the
+/// depth camera's optical frame in the header's world frame). A message that does not decode
+/// is warned about and left out.
+std::vector<std::pair<uint64_t, CameraPoseInWorld>> ReadPoses(const RosMessageStore& st,
+                                                              std::string* topic,
+                                                              std::vector<std::string>* warnings) {
+  std::vector<std::pair<uint64_t, CameraPoseInWorld>> poses;
+  for (const char* type : {"geometry_msgs/PoseStamped", "nav_msgs/Odometry"}) {
+    const std::vector<const RosMessageStore::Topic*> topics = OfType(st, type);
+    if (topics.empty()) continue;
+    *topic = topics.front()->name;
+    int bad = 0;
+    for (size_t i : Messages(st, *topic, type)) {
+      try {
+        const std::vector<uint8_t> b = st.Read(i);
+        const RosPose p = std::string(type) == "nav_msgs/Odometry"
+                              ? DecodeOdometry(b.data(), b.size(), st.serialization)
+                              : DecodePoseStamped(b.data(), b.size(), st.serialization);
+        const Eigen::Quaterniond q(p.orientation_xyzw[3],
+                                   p.orientation_xyzw[0],
+                                   p.orientation_xyzw[1],
+                                   p.orientation_xyzw[2]);
+        if (!(std::abs(q.norm() - 1.0) < 1e-3) || !p.position_m.allFinite())
+          throw MessageError("not a pose (its quaternion is not of unit length)");
+        poses.emplace_back(st.messages[i].time_ns,
+                           CameraPoseInWorld{q.normalized().toRotationMatrix(), p.position_m});
+      } catch (const std::exception& e) {
+        if (bad++ == 0) warnings->push_back(*topic + " (" + st.Where(i) + "): " + e.what());
+      }
+    }
+    if (bad > 1)
+      warnings->push_back(*topic + ": " + std::to_string(bad) + " poses could not be read");
+    break;
+  }
+  std::sort(
+      poses.begin(), poses.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return poses;
+}
+
+/// The camera pose at time t: interpolated between the poses on either side when they are
+/// within 100 ms of each other (position linearly, rotation by slerp), else the nearest
+/// within 20 ms; none otherwise.
+std::optional<CameraPoseInWorld> PoseAt(
+    const std::vector<std::pair<uint64_t, CameraPoseInWorld>>& poses, uint64_t t) {
+  if (poses.empty()) return std::nullopt;
+  const auto after = std::lower_bound(
+      poses.begin(), poses.end(), t, [](const auto& p, uint64_t v) { return p.first < v; });
+  if (after != poses.end() && after->first == t) return after->second;
+  if (after != poses.begin() && after != poses.end() &&
+      after->first - (after - 1)->first <= 100000000ull) {
+    const auto& a = *(after - 1);
+    const auto& b = *after;
+    const double w = static_cast<double>(t - a.first) / static_cast<double>(b.first - a.first);
+    const Eigen::Quaterniond qa(a.second.rotation), qb(b.second.rotation);
+    return CameraPoseInWorld{qa.slerp(w, qb).toRotationMatrix(),
+                             (1.0 - w) * a.second.position_m + w * b.second.position_m};
+  }
+  const auto near = [&](auto it) { return it->first > t ? it->first - t : t - it->first; };
+  if (after != poses.end() && near(after) <= 20000000ull) return after->second;
+  if (after != poses.begin() && near(after - 1) <= 20000000ull) return (after - 1)->second;
+  return std::nullopt;
 }
 
 /// The shortest decimal that reads back as `f` (a Float32 depth unit of 0.001 is 0.001, not
@@ -377,6 +442,11 @@ Capture CaptureFromRosMessages(std::shared_ptr<const RosMessageStore> store,
     }
   }
 
+  std::string pose_topic;
+  const std::vector<std::pair<uint64_t, CameraPoseInWorld>> poses =
+      ReadPoses(st, &pose_topic, &cap.warnings);
+  int posed = 0;
+
   auto source = std::make_shared<RosSource>(store, units);
   source->accel = accel;
   source->window_ns = static_cast<uint64_t>(options.gravity_window_s * 1e9);
@@ -397,6 +467,8 @@ Capture CaptureFromRosMessages(std::shared_ptr<const RosMessageStore> store,
       }
       if (colour_msg != SIZE_MAX) f.rgb_path = path;
     }
+    f.world_from_camera = PoseAt(poses, t);
+    posed += f.world_from_camera.has_value();
     cap.frames.push_back(f);
     source->depth_message.push_back(m);
     source->colour_message.push_back(colour_msg);
@@ -414,10 +486,15 @@ Capture CaptureFromRosMessages(std::shared_ptr<const RosMessageStore> store,
   if (!layout.colour.empty())
     cap.streams.push_back("colour: " + layout.colour + " (" + std::to_string(colour.size()) +
                           " images" + (cap.info.rgb ? ")" : ", not used)"));
+  if (!pose_topic.empty())
+    cap.streams.push_back("camera poses: " + pose_topic + " (" + std::to_string(poses.size()) +
+                          " poses; " + std::to_string(posed) + " of " +
+                          std::to_string(cap.frames.size()) + " frames posed)");
   std::map<std::string, int> skipped;
   for (const RosMessageStore::Topic& t : st.topics)
     if (t.name != layout.depth && t.name != layout.depth_info && t.name != layout.units &&
-        t.name != layout.accel && t.name != layout.colour && t.name != layout.colour_info)
+        t.name != layout.accel && t.name != layout.colour && t.name != layout.colour_info &&
+        t.name != pose_topic)
       ++skipped[t.type];
   for (const auto& [type, n] : skipped)
     cap.streams.push_back("not used: " + std::to_string(n) + " topic" + (n == 1 ? "" : "s") +

@@ -333,6 +333,26 @@ struct Track {
   Eigen::Vector3d Centre() const { return sum / std::max(n, 1); }
 };
 
+/// Sorts world-frame tracks by their position along the camera's path (its first to its last
+/// posed frame); leaves them as they are without poses or where the camera did not move.
+void OrderAlongWalk(const Capture& capture, std::vector<Track>& tracks) {
+  const CameraPoseInWorld* first = nullptr;
+  const CameraPoseInWorld* last = nullptr;
+  for (const FrameInfo& f : capture.frames)
+    if (f.world_from_camera) {
+      if (!first) first = &*f.world_from_camera;
+      last = &*f.world_from_camera;
+    }
+  if (!first) return;
+  for (const Track& t : tracks)
+    if (!t.frames.front().world_from_camera) return;
+  const Eigen::Vector3d along = last->position_m - first->position_m;
+  if (along.norm() < 1.0) return;  // a camera that stayed in one place: as first seen
+  std::stable_sort(tracks.begin(), tracks.end(), [&](const Track& a, const Track& b) {
+    return a.Centre().dot(along) < b.Centre().dot(along);
+  });
+}
+
 /// Every stem of frame `i`, each added to the track whose centre is nearest (within the
 /// radius) or to a new one. A stem without a breast-height centre (cut by the border, hidden,
 /// its orientation unknown) cannot be placed and is left out.
@@ -563,7 +583,10 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
     if (progress) progress(i + 1, n);
   }
   if (run_3d && options.all_trees) {
-    // Trees in the order they were first seen (tracks are made in that order).
+    // Trees in walking order: along the camera's path where the frames have poses (trees
+    // side by side in two rows are seen at different times), else as first seen (the tracks'
+    // order).
+    OrderAlongWalk(capture, tracks);
     for (size_t k = 0; k < tracks.size(); ++k) {
       const TreeId id = std::to_string(k + 1);
       MethodValues values{Method::k3d};

@@ -263,7 +263,8 @@ SurveyScore ScoreSurvey(const CaptureTruth& truth,
   s.truth_trees = static_cast<int>(expected.size());
   std::map<const TreeTruth*, const TreeRow*> found;
   std::vector<std::pair<const TreeRow*, const TreeTruth*>> pairs;  // in the survey's order
-  double pos_sum = 0.0, dbh_sum = 0.0, dbh_tape_sum = 0.0, out_sum = 0.0, med_sum = 0.0;
+  double pos_sum = 0.0, dbh_sum = 0.0, dbh_tape_sum = 0.0, out_sum = 0.0, med_sum = 0.0,
+         out_cal_sum = 0.0;
   for (const TreeRow& t : trees) {
     if (!HasPosition(t) || t.position_frame != "world") continue;
     ++s.measured;
@@ -296,6 +297,7 @@ SurveyScore ScoreSurvey(const CaptureTruth& truth,
     if (std::isfinite(t.outline_cm[1]) && std::isfinite(best->tape_cm[1]) && std::isfinite(dbh)) {
       ++s.n_outline;
       out_sum += std::abs(t.outline_cm[1] - best->tape_cm[1]);
+      out_cal_sum += std::abs(t.outline_cm[1] - best->dbh_cm);
       med_sum += std::abs(dbh - best->tape_cm[1]);
     }
   }
@@ -317,6 +319,7 @@ SurveyScore ScoreSurvey(const CaptureTruth& truth,
   }
   if (s.n_outline > 0) {
     s.outline_tape_mae_cm = out_sum / s.n_outline;
+    s.outline_caliper_mae_cm = out_cal_sum / s.n_outline;
     s.median_tape_mae_cm = med_sum / s.n_outline;
   }
   // Spacing: each matched tree to its nearest matched neighbour in the same true row.

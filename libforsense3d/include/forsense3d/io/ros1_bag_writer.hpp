@@ -26,6 +26,8 @@ class Ros1BagWriter {
   void WriteImage(const std::string& topic, uint64_t time_ns, const RosImage& image);
   void WriteCameraInfo(const std::string& topic, uint64_t time_ns, const RosCameraInfo& info);
   void WriteImu(const std::string& topic, uint64_t time_ns, const RosImu& imu);
+  /// geometry_msgs/PoseStamped: the camera's pose in the header's (world) frame.
+  void WritePose(const std::string& topic, uint64_t time_ns, const RosPose& pose);
   void WriteFloat32(const std::string& topic, uint64_t time_ns, float value);
   /// Writes the index and moves the bag into place.
   void Close();

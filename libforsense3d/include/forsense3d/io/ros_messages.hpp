@@ -57,7 +57,18 @@ struct RosImu {
   Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();
 };
 
+/// geometry_msgs/PoseStamped, or the pose of nav_msgs/Odometry: the pose of the frame the
+/// message names (for a camera recording, the depth camera) in the header's frame (a world).
+struct RosPose {
+  RosHeader header;
+  std::string child_frame_id;  ///< nav_msgs/Odometry only
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector4d orientation_xyzw = Eigen::Vector4d(0.0, 0.0, 0.0, 1.0);  ///< unit quaternion
+};
+
 RosImage DecodeImage(const uint8_t* data, size_t size, RosSerialization s);
+RosPose DecodePoseStamped(const uint8_t* data, size_t size, RosSerialization s);
+RosPose DecodeOdometry(const uint8_t* data, size_t size, RosSerialization s);
 RosCameraInfo DecodeCameraInfo(const uint8_t* data, size_t size, RosSerialization s);
 RosImu DecodeImu(const uint8_t* data, size_t size, RosSerialization s);
 float DecodeFloat32(const uint8_t* data, size_t size, RosSerialization s);  ///< std_msgs/Float32
@@ -74,6 +85,7 @@ RgbImage RgbFromImage(const RosImage& image);
 std::vector<uint8_t> EncodeImageRos1(const RosImage& image);
 std::vector<uint8_t> EncodeCameraInfoRos1(const RosCameraInfo& info);
 std::vector<uint8_t> EncodeImuRos1(const RosImu& imu);
+std::vector<uint8_t> EncodePoseStampedRos1(const RosPose& pose);
 // CDR (little endian, with its encapsulation header), for the ROS 2 writers and tests.
 std::vector<uint8_t> EncodeImageCdr(const RosImage& image);
 std::vector<uint8_t> EncodeCameraInfoCdr(const RosCameraInfo& info);

@@ -39,8 +39,9 @@ struct MeasureOptions {
   double fixed_log_length_m = 2.4;  ///< the fixed-length rule each plan is compared with
   /// Every stem in each frame (MeasureFrameTrees), tracked across frames by its breast-height
   /// centre: in the world frame where the frames have camera poses, else in the camera frame
-  /// (a camera held still). Trees are numbered in the order they are first seen. Off: the
-  /// stem in the middle of the view, as one tree "1".
+  /// (a camera held still). Trees are numbered in walking order: along the camera's path
+  /// where the frames have poses, else as first seen. Off: the stem in the middle of the view,
+  /// as one tree "1".
   bool all_trees = false;
   double track_radius_m = 0.6;  ///< a stem this near a tree's centre is that tree
   int max_trees_per_frame = 12;

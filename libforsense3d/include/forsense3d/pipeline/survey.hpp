@@ -69,8 +69,9 @@ struct SurveyScore {
   double dbh_mae_cm = 0.0;       ///< per-frame median DBH against the calipers
   double dbh_tape_mae_cm = 0.0;  ///< per-frame median DBH against the tape
   int n_outline = 0;
-  double outline_tape_mae_cm = 0.0;  ///< fused outline against the tape
-  double median_tape_mae_cm = 0.0;   ///< per-frame median against the tape, same trees
+  double outline_tape_mae_cm = 0.0;     ///< fused outline against the tape
+  double outline_caliper_mae_cm = 0.0;  ///< fused outline against the calipers
+  double median_tape_mae_cm = 0.0;      ///< per-frame median against the tape, same trees
   double position_mean_m = 0.0, position_max_m = 0.0;  ///< horizontal, at breast height
   /// Neighbouring matched trees' distance apart, measured against true (mean |error|).
   double spacing_mae_m = 0.0;

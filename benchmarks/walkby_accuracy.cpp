@@ -1,0 +1,166 @@
+// Accuracy of walk-by surveys (measure --all-trees) on synthetic walk-bys (synth/walkby.hpp):
+// D455 past two planted rows and an iPhone past one, in turn, with the recordings' poses.
+// Per walk and in all: true trees found once, missed, duplicated and extra; the walking
+// order; DBH MAE of the per-frame median against the calipers and the tape; the fused
+// outline against the tape beside the per-frame median on the same trees; positions and
+// spacing against the truth.
+//
+//   build/benchmarks/walkby_accuracy --dir DIR [--walks 4] [--fps 30] [--trees 8] [--seed 1]
+//
+// The walk-bys are written to DIR/walk-NN (kept, and reused by a later run with the same
+// parameters).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/truth.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/pipeline/survey.hpp"
+#include "forsense3d/synth/generate.hpp"
+#include "forsense3d/synth/walkby.hpp"
+
+using namespace forsense3d;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Accuracy of walk-by surveys on synthetic walk-bys"};
+  std::string dir;
+  int walks = 4, trees = 8;
+  double fps = 30.0, max_ovality = 0.12;
+  uint64_t seed = 1;
+  app.add_option("--dir", dir, "Folder for the walk-bys (written once, then reused)")->required();
+  app.add_option("--walks", walks, "Walk-bys, D455 and iPhone in turn (default 4)");
+  app.add_option("--fps", fps, "Frames per second (default 30)");
+  app.add_option("--trees", trees, "Planting positions per row (default 8)");
+  app.add_option("--max-ovality", max_ovality, "Largest (Dmax - Dmin) / Dmean (default 0.12)");
+  app.add_option("--seed", seed, "First walk's seed (default 1)");
+  CLI11_PARSE(app, argc, argv);
+
+  std::printf("%-8s %-6s %4s %6s %5s %5s %5s %5s %5s %8s %8s %8s %8s %8s %8s\n",
+              "walk",
+              "sensor",
+              "rows",
+              "frames",
+              "true",
+              "found",
+              "miss",
+              "dup",
+              "extra",
+              "order",
+              "dbh_mae",
+              "tape_mae",
+              "outline",
+              "pos_max",
+              "spacing");
+  SurveyScore all;
+  double dbh_sum = 0, tape_sum = 0, out_sum = 0, med_sum = 0, pos_sum = 0, sp_sum = 0,
+         out_cal_sum = 0;
+  int pos_n = 0;
+  for (int w = 0; w < walks; ++w) {
+    synth::WalkbyParams p;
+    p.seed = seed + static_cast<uint64_t>(w);
+    const bool d455 = w % 2 == 0;
+    p.sensor = d455 ? "d455-848x480" : "iphone-lidar";
+    p.rows = d455 ? 2 : 1;
+    p.positions_per_row = d455 ? trees : trees + 2;
+    p.max_distance_m = d455 ? 4.0 : 3.0;
+    p.fps = fps;
+    p.max_ovality = max_ovality;
+    char name[32];
+    std::snprintf(name, sizeof(name), "walk-%02d", w);
+    p.name = name;
+    const synth::Scene scene = synth::WalkbyScene(p);
+    const std::string path = (std::filesystem::path(dir) / name).string();
+    const std::string json = synth::SceneToJson(scene);
+    bool fresh = true;
+    if (std::filesystem::exists(path + "/scene.json")) {
+      std::FILE* f = std::fopen((path + "/scene.json").c_str(), "rb");
+      std::string old;
+      char buf[4096];
+      size_t n = 0;
+      while (f && (n = std::fread(buf, 1, sizeof(buf), f)) > 0) old.append(buf, n);
+      if (f) std::fclose(f);
+      fresh = old != json;
+    }
+    if (fresh) {
+      std::fprintf(stderr, "writing %s (%d frames)\n", path.c_str(), scene.walk.num_frames);
+      synth::WriteSyntheticCapture(scene, json, path, /*overwrite=*/true);
+    }
+    const Capture cap = OpenCapture(path);
+    const CaptureTruth truth = ReadTruth(path + "/truth.json");
+    MeasureOptions options;
+    options.all_trees = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    const CaptureMeasurement m = MeasureCapture(cap, options);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const SurveyScore sc = ScoreSurvey(truth, m.trees);
+    std::printf(
+        "%-8s %-6s %4d %6zu %5d %5d %5d %5d %5d %8s %8.2f %8.2f %4.2f/%4.2f %8.3f %8.3f  (%.0f "
+        "fps)\n",
+        name,
+        d455 ? "d455" : "iphone",
+        p.rows,
+        cap.frames.size(),
+        sc.truth_trees,
+        sc.matched,
+        sc.missed,
+        sc.duplicates,
+        sc.extra,
+        sc.in_order ? "yes" : "NO",
+        sc.dbh_mae_cm,
+        sc.dbh_tape_mae_cm,
+        sc.outline_tape_mae_cm,
+        sc.median_tape_mae_cm,
+        sc.position_max_m,
+        sc.spacing_mae_m,
+        cap.frames.size() / s);
+    std::fflush(stdout);
+    all.truth_trees += sc.truth_trees;
+    all.matched += sc.matched;
+    all.missed += sc.missed;
+    all.duplicates += sc.duplicates;
+    all.extra += sc.extra;
+    all.in_order = all.in_order && sc.in_order;
+    all.n_dbh += sc.n_dbh;
+    dbh_sum += sc.dbh_mae_cm * sc.n_dbh;
+    tape_sum += sc.dbh_tape_mae_cm * sc.n_dbh;
+    all.n_outline += sc.n_outline;
+    out_sum += sc.outline_tape_mae_cm * sc.n_outline;
+    med_sum += sc.median_tape_mae_cm * sc.n_outline;
+    out_cal_sum += sc.outline_caliper_mae_cm * sc.n_outline;
+    all.position_max_m = std::max(all.position_max_m, sc.position_max_m);
+    pos_sum += sc.position_mean_m * sc.matched;
+    pos_n += sc.matched;
+    sp_sum += sc.spacing_mae_m * sc.n_spacings;
+    all.n_spacings += sc.n_spacings;
+  }
+  std::printf("\nall: %d true trees, %d found once, %d missed, %d duplicated, %d extra; order %s\n",
+              all.truth_trees,
+              all.matched,
+              all.missed,
+              all.duplicates,
+              all.extra,
+              all.in_order ? "kept" : "BROKEN");
+  if (all.n_dbh > 0)
+    std::printf(
+        "DBH MAE (per-frame median, %d trees): %.2f cm against the calipers, %.2f against "
+        "the tape\n",
+        all.n_dbh,
+        dbh_sum / all.n_dbh,
+        tape_sum / all.n_dbh);
+  if (all.n_outline > 0)
+    std::printf(
+        "against the tape (%d trees with an outline): fused outline %.2f cm, per-frame "
+        "median %.2f cm\n",
+        all.n_outline,
+        out_sum / all.n_outline,
+        med_sum / all.n_outline);
+  if (pos_n > 0)
+    std::printf("positions: mean %.3f m, max %.3f m; spacing error %.3f m over %d neighbours\n",
+                pos_sum / pos_n,
+                all.position_max_m,
+                all.n_spacings ? sp_sum / all.n_spacings : 0.0,
+                all.n_spacings);
+  return 0;
+}
