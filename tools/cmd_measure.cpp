@@ -169,6 +169,9 @@ void PrintSurvey(const SurveyStats& s) {
 int RunMeasure(const MeasureCliOptions& opt) {
   MeasureOptions options;
   if (!BuildOptions(opt, &options)) return 2;
+  // One recording: its frames are measured by the workers.
+  options.threads =
+      opt.jobs > 0 ? opt.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (!opt.write_products.empty()) {
     WriteFileAtomic(opt.write_products, BuckingParamsToJson(options.bucking));
     std::printf("wrote %s\n", opt.write_products.c_str());
@@ -180,11 +183,33 @@ int RunMeasure(const MeasureCliOptions& opt) {
     return 1;
   }
   const bool show = !opt.quiet && cap.frames.size() > 1;
-  const CaptureMeasurement m = MeasureCapture(cap, options, [&](int done, int total) {
+  const auto on_progress = [&](int done, int total) {
     if (show) PrintProgress("measuring frame", done, total);
-  });
+  };
+  // A survey into the database alone streams: each tree's rows go to the database as soon as
+  // the walk has passed it, so memory does not grow with the recording.
+  const bool stream = !opt.db.empty() && opt.out.empty() && options.all_trees;
+  std::unique_ptr<ResultsDb> db;
+  int rc = 0;
+  CaptureMeasurement m;
+  if (stream) {
+    try {
+      db = std::make_unique<ResultsDb>(ResultsDb::Open(opt.db));
+      db->BeginRecording(opt.capture, cap, options);
+      m = MeasureCapture(
+          cap, options, on_progress, [&](CaptureMeasurement& part) { db->AddRows(part); });
+      db->CommitRecording(m);
+      std::printf("wrote the recording's rows to %s\n", opt.db.c_str());
+    } catch (const DbError& e) {
+      PrintError(std::string(e.what()) + " (the recording is not in the database)");
+      return 1;
+    }
+  } else {
+    m = MeasureCapture(cap, options, on_progress);
+  }
   for (const FrameRow& r : m.frames)
-    if (r.status == MeasureStatus::kUnreadableFrame && r.method == m.frames.front().method)
+    if (r.status == MeasureStatus::kUnreadableFrame && !m.frames.empty() &&
+        r.method == m.frames.front().method)
       PrintError(r.detail + " (frame skipped)");
   for (const std::string& w : m.warnings) PrintError("warning: " + w);
   if (!opt.out.empty()) {
@@ -193,12 +218,11 @@ int RunMeasure(const MeasureCliOptions& opt) {
                 opt.out.c_str(),
                 m.stem_models.empty() ? "" : " and the stem model stem_<tree>.ply");
   }
-  int rc = 0;
   if (m.survey) PrintSurvey(*m.survey);
-  if (!opt.db.empty()) {
+  if (!opt.db.empty() && !stream) {
     try {
-      ResultsDb db = ResultsDb::Open(opt.db);
-      db.WriteRecording(opt.capture, cap, m, options);
+      ResultsDb out_db = ResultsDb::Open(opt.db);
+      out_db.WriteRecording(opt.capture, cap, m, options);
       std::printf("wrote the recording's rows to %s\n", opt.db.c_str());
     } catch (const DbError& e) {
       PrintError(std::string(e.what()) + " (the recording is not in the database)");
@@ -437,7 +461,10 @@ void AddMeasureCommand(CLI::App& app) {
                   "Capture folders or recordings (bags, rosbag2, MCAP, Stray Scanner, TUM); "
                   "several are measured by a pool of workers")
       ->required();
-  cmd->add_option("--jobs", opt->jobs, "Workers for several recordings (default: all cores)")
+  cmd->add_option(
+         "--jobs",
+         opt->jobs,
+         "Workers: recordings at once, or one recording's frames at once (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--shard",
                   opt->shard,

@@ -296,20 +296,59 @@ bool SceneGeometry::IntersectGround(const Eigen::Vector3d& o,
   return false;
 }
 
+SceneGeometry::Candidates SceneGeometry::All() const {
+  Candidates c;
+  for (const StemGeometry& s : stems_) c.stems.push_back(&s);
+  for (const Stub& s : stubs_) c.stubs.push_back(&s);
+  for (const SphereSpec& s : spheres_) c.spheres.push_back(&s);
+  return c;
+}
+
+SceneGeometry::Candidates SceneGeometry::Within(const Eigen::Vector3d& o, double reach_m) const {
+  // Distance from o to the segment a + s (b - a), s in [0, 1].
+  auto segment_distance = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector3d ab = b - a;
+    const double s = std::clamp((o - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
+    return (a + s * ab - o).norm();
+  };
+  Candidates c;
+  for (const StemGeometry& s : stems_) {
+    const Eigen::Vector3d a = s.base_m() + StemGeometry::min_height_m() * s.axis();
+    const Eigen::Vector3d b = s.base_m() + s.spec().height_m * s.axis();
+    if (segment_distance(a, b) - s.bounding_radius_m() <= reach_m) c.stems.push_back(&s);
+  }
+  for (const Stub& s : stubs_)
+    if (segment_distance(s.start_m, s.start_m + s.length_m * s.dir) - s.radius_m <= reach_m)
+      c.stubs.push_back(&s);
+  for (const SphereSpec& s : spheres_)
+    if ((s.centre_m - o).norm() - s.radius_m <= reach_m) c.spheres.push_back(&s);
+  return c;
+}
+
 Hit SceneGeometry::Intersect(const Eigen::Vector3d& o,
                              const Eigen::Vector3d& d,
                              double t_min,
                              double t_max) const {
+  return IntersectAmong(All(), o, d, t_min, t_max);
+}
+
+Hit SceneGeometry::IntersectAmong(const Candidates& c,
+                                  const Eigen::Vector3d& o,
+                                  const Eigen::Vector3d& d,
+                                  double t_min,
+                                  double t_max) const {
   Hit best;
   double t_best = t_max;
-  for (const StemGeometry& stem : stems_) {
+  for (const StemGeometry* stem_ptr : c.stems) {
+    const StemGeometry& stem = *stem_ptr;
     double t;
     if (IntersectStem(stem, o, d, t_min, t_best, &t)) {
       t_best = t;
       best = {t, HitKind::kStem, stem.spec().tree_id};
     }
   }
-  for (const Stub& st : stubs_) {
+  for (const Stub* st_ptr : c.stubs) {
+    const Stub& st = *st_ptr;
     const Eigen::Vector3d delta = o - st.start_m;
     const double dw = d.dot(st.dir), ow = delta.dot(st.dir);
     const Eigen::Vector3d dp = d - dw * st.dir, op = delta - ow * st.dir;
@@ -336,7 +375,8 @@ Hit SceneGeometry::Intersect(const Eigen::Vector3d& o,
       }
     }
   }
-  for (const SphereSpec& sp : spheres_) {
+  for (const SphereSpec* sp_ptr : c.spheres) {
+    const SphereSpec& sp = *sp_ptr;
     const Eigen::Vector3d delta = o - sp.centre_m;
     double t;
     if (QuadraticFirstRoot(
@@ -375,11 +415,16 @@ RenderedFrame SceneGeometry::Render(const CameraPose& pose,
   const size_t n = static_cast<size_t>(k.width_px) * k.height_px;
   out.kind.assign(n, static_cast<uint8_t>(HitKind::kNone));
   out.tree_id.assign(n, -1);
+  // Only the objects a ray can reach before max_depth_m (t is z-depth: a ray goes |ray| t).
+  double longest_ray = 1.0;
+  for (int v : {0, k.height_px - 1})
+    for (int u : {0, k.width_px - 1}) longest_ray = std::max(longest_ray, PixelRay(k, u, v).norm());
+  const Candidates near = Within(pose.position_m, max_depth_m * longest_ray);
 #pragma omp parallel for schedule(dynamic, 4)
   for (int v = 0; v < k.height_px; ++v) {
     for (int u = 0; u < k.width_px; ++u) {
       const Eigen::Vector3d d = pose.world_from_camera * PixelRay(k, u, v);
-      const Hit hit = Intersect(pose.position_m, d, 1e-3, max_depth_m);
+      const Hit hit = IntersectAmong(near, pose.position_m, d, 1e-3, max_depth_m);
       if (hit.kind == HitKind::kNone) continue;
       const size_t i = static_cast<size_t>(v) * k.width_px + u;
       out.depth.depth_m[i] = static_cast<float>(hit.t);

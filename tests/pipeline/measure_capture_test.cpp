@@ -273,6 +273,74 @@ TEST(MeasureCapture, AllTreesOfAWalkByAreFoundOnceInWalkingOrder) {
   for (const TreeRow& t : m.trees) rows += t.n_frames;
   EXPECT_EQ(rows, static_cast<int>(m.frames.size()));
   EXPECT_GE(static_cast<int>(m.frames.size()), static_cast<int>(cap.frames.size()));
+  // Where each tree stands (the poses' world: the scene's frame), and its outline.
+  for (size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_EQ(m.trees[k].position_frame, "world");
+    EXPECT_NEAR(m.trees[k].position_m[0], truth[k].dbh_centre_m[0], 0.10) << k;
+    EXPECT_NEAR(m.trees[k].position_m[1], truth[k].dbh_centre_m[1], 0.10) << k;
+    EXPECT_GT(m.trees[k].outline_azimuth_range_deg, 10.0) << k;
+    EXPECT_NEAR(m.trees[k].outline_cm[1], truth[k].tape_cm[1], 1.2) << k;
+  }
+  ASSERT_TRUE(m.survey);
+  ASSERT_EQ(m.survey->rows.size(), 1u);
+  EXPECT_EQ(m.survey->rows[0].stems, 3);
+  EXPECT_NEAR(m.survey->rows[0].spacing_m, 5.5, 0.2);
+
+  // Two workers give the same rows (frame order is kept whatever the workers do).
+  MeasureOptions two = options;
+  two.threads = 2;
+  const CaptureMeasurement m2 = MeasureCapture(cap, two);
+  EXPECT_EQ(TreesCsv(m2.trees), TreesCsv(m.trees));
+  EXPECT_EQ(ProfilesCsv(m2.profiles), ProfilesCsv(m.profiles));
+  EXPECT_EQ(LogsCsv(m2.logs), LogsCsv(m.logs));
+  ASSERT_EQ(m2.frames.size(), m.frames.size());
+  for (size_t i = 0; i < m.frames.size(); ++i) {
+    EXPECT_EQ(m2.frames[i].tree_id, m.frames[i].tree_id);
+    EXPECT_EQ(m2.frames[i].frame, m.frames[i].frame);
+    const double a = m2.frames[i].diameter_cm[1], b = m.frames[i].diameter_cm[1];
+    EXPECT_TRUE((std::isnan(a) && std::isnan(b)) || a == b) << i;
+  }
+
+  // Streamed: each tree's rows are handed on once the walk has passed it (here after 10
+  // frames unseen), in walking order; together they are the rows kept in memory otherwise.
+  MeasureOptions streaming = options;
+  streaming.finish_after_frames = 10;
+  CaptureMeasurement streamed;
+  std::vector<TreeId> handed;
+  const CaptureMeasurement rest = MeasureCapture(cap, streaming, {}, [&](CaptureMeasurement& part) {
+    for (const FrameRow& r : part.frames)
+      if (!r.tree_id.empty() && (handed.empty() || handed.back() != r.tree_id))
+        handed.push_back(r.tree_id);
+    streamed.frames.insert(streamed.frames.end(), part.frames.begin(), part.frames.end());
+    streamed.profiles.insert(streamed.profiles.end(), part.profiles.begin(), part.profiles.end());
+  });
+  EXPECT_EQ(TreesCsv(rest.trees), TreesCsv(m.trees));
+  EXPECT_GE(handed.size(), 2u);  // the first trees went before the walk ended
+  for (size_t k = 0; k < handed.size(); ++k) EXPECT_EQ(handed[k], std::to_string(k + 1));
+  EXPECT_EQ(streamed.frames.size() + rest.frames.size(), m.frames.size());
+  EXPECT_EQ(streamed.profiles.size() + rest.profiles.size(), m.profiles.size());
+}
+
+TEST(MeasureCapture, AWalkWithNoTreesRecordsEveryFrameAsSuch) {
+  // Ground and a wall, no stem: every frame keeps a row saying why, no tree, no survey.
+  testing::TempDir tmp;
+  synth::Scene scene;
+  scene.walls.push_back(synth::WallSpec{});
+  scene.camera.position_m = Eigen::Vector3d(0.0, -2.0, 1.4);
+  scene.camera.yaw_deg = 90.0;
+  scene.walk.num_frames = 3;
+  synth::WriteSyntheticCapture(scene, synth::SceneToJson(scene), tmp / "empty", false);
+  MeasureOptions options;
+  options.all_trees = true;
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "empty"), options);
+  EXPECT_TRUE(m.trees.empty());
+  EXPECT_FALSE(m.survey);
+  ASSERT_EQ(m.frames.size(), 3u);
+  for (const FrameRow& r : m.frames) {
+    EXPECT_TRUE(r.tree_id.empty());
+    EXPECT_NE(r.status, MeasureStatus::kOk);
+    EXPECT_FALSE(r.detail.empty());
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -118,6 +119,48 @@ TEST(ResultsDb, ReRunningARecordingReplacesItsRows) {
   EXPECT_EQ(ResultsDb::Open(path).Recordings().size(), 2u);
 }
 
+TEST(ResultsDb, ARecordingWrittenInPartsIsOneTransaction) {
+  testing::TempDir tmp;
+  const std::string path = tmp / "s.db";
+  ResultsDb db = ResultsDb::Open(path);
+  const Fake a = MakeFake(6, 4, 30.0);
+  db.WriteRecording(tmp / "rec", a.capture, a.m, MeasureOptions());
+  // Streamed again, in three parts: frames 0-1, 2-3, then the rest with the trees.
+  const Fake b = MakeFake(6, 4, 33.0);
+  db.BeginRecording(tmp / "rec", b.capture, MeasureOptions());
+  EXPECT_THROW(db.BeginRecording(tmp / "other", b.capture, MeasureOptions()), DbError);
+  for (int part = 0; part < 2; ++part) {
+    CaptureMeasurement rows;
+    rows.frames.assign(b.m.frames.begin() + 2 * part, b.m.frames.begin() + 2 * part + 2);
+    rows.profiles.assign(b.m.profiles.begin() + 8 * part, b.m.profiles.begin() + 8 * part + 8);
+    db.AddRows(rows);
+  }
+  // A reader sees the earlier rows until the commit.
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM measurements WHERE dbh_cm = 30.0"), 6);
+  CaptureMeasurement rest;
+  rest.frames.assign(b.m.frames.begin() + 4, b.m.frames.end());
+  rest.profiles.assign(b.m.profiles.begin() + 16, b.m.profiles.end());
+  rest.trees = b.m.trees;
+  rest.logs = b.m.logs;
+  db.CommitRecording(rest);
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM measurements WHERE dbh_cm = 33.0"), 6);
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM measurements"), 6);
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM profiles"), 24);
+  std::string why;
+  EXPECT_TRUE(db.Consistent(&why)) << why;
+  ASSERT_EQ(db.Recordings().size(), 1u);
+  EXPECT_EQ(db.Recordings()[0].num_profiles, 24);
+  // Aborted half-way: the recording keeps its committed rows.
+  db.BeginRecording(tmp / "rec", a.capture, MeasureOptions());
+  CaptureMeasurement some;
+  some.frames = a.m.frames;
+  db.AddRows(some);
+  db.AbortRecording();
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM measurements WHERE dbh_cm = 33.0"), 6);
+  EXPECT_TRUE(db.Consistent(&why)) << why;
+  EXPECT_THROW(db.AddRows(some), DbError);  // no recording open
+}
+
 TEST(ResultsDb, AWriterKilledMidRecordingLeavesTheDatabaseConsistent) {
   testing::TempDir tmp;
   const std::string path = tmp / "kill.db";
@@ -153,6 +196,39 @@ TEST(ResultsDb, AWriterKilledMidRecordingLeavesTheDatabaseConsistent) {
       EXPECT_TRUE(r.num_frames == 200 || r.num_frames == 50) << r.path;
   }
   EXPECT_EQ(killed_mid_write, 4);
+}
+
+TEST(ResultsDb, ADiskThatFillsMidRecordingIsSaidAndLosesNothing) {
+  // A child process whose files may not grow past 256 KiB (RLIMIT_FSIZE: writes beyond it fail
+  // as on a full disk) writes a large recording into a database holding a smaller one.
+  testing::TempDir tmp;
+  const std::string path = tmp / "full.db";
+  const Fake small = MakeFake(3, 2, 25.0);
+  ResultsDb::Open(path).WriteRecording(tmp / "small", small.capture, small.m, MeasureOptions());
+  const pid_t pid = fork();
+  if (pid == 0) {
+    signal(SIGXFSZ, SIG_IGN);
+    struct rlimit lim = {256 * 1024, 256 * 1024};
+    setrlimit(RLIMIT_FSIZE, &lim);
+    const Fake big = MakeFake(400, 60, 31.0);
+    try {
+      ResultsDb db = ResultsDb::Open(path);
+      db.WriteRecording(tmp / "big", big.capture, big.m, MeasureOptions());
+    } catch (const DbError& e) {
+      const std::string what = e.what();
+      _exit(what.find(path) != std::string::npos ? 3 : 4);
+    }
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3) << "the writer must fail with a DbError naming the file";
+  ResultsDb db = ResultsDb::Open(path);
+  std::string why;
+  EXPECT_TRUE(db.Consistent(&why)) << why;
+  ASSERT_EQ(db.Recordings().size(), 1u);  // the earlier recording, whole
+  EXPECT_EQ(db.Recordings()[0].num_frames, 3);
 }
 
 TEST(ResultsDb, ShardsMergeIntoOneDatabase) {

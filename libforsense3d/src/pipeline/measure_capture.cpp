@@ -1,9 +1,11 @@
 #include "forsense3d/pipeline/measure_capture.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <thread>
 
 #include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/measure/profile_fusion.hpp"
@@ -329,6 +331,7 @@ Frame3d Measure3d(const Capture& capture,
 struct Track {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();  ///< of its breast-height centres
   int n = 0;
+  int last_seen = -1;  ///< the frame it was last placed in
   std::vector<Frame3d> frames;
   Eigen::Vector3d Centre() const { return sum / std::max(n, 1); }
 };
@@ -353,15 +356,19 @@ void OrderAlongWalk(const Capture& capture, std::vector<Track>& tracks) {
   });
 }
 
-/// Every stem of frame `i`, each added to the track whose centre is nearest (within the
-/// radius) or to a new one. A stem without a breast-height centre (cut by the border, hidden,
-/// its orientation unknown) cannot be placed and is left out.
-void TrackStems(const Capture& capture,
-                size_t i,
-                const DepthImage& depth,
-                const MeasureOptions& options,
-                std::vector<Track>& tracks,
-                std::vector<FrameRow>& without_tree) {
+/// The stems of one frame, measured (by any worker): each with a breast-height centre placed
+/// in the world (with the frame's pose) or the camera frame; a stem without one (cut by the
+/// border, hidden, its orientation unknown) cannot be placed and is left out.
+struct FrameStems {
+  std::vector<Frame3d> stems;
+  std::vector<Eigen::Vector3d> centres;
+  std::optional<FrameRow> without_tree;  ///< no stem placed: the frame's row, saying why
+};
+
+FrameStems MeasureStems(const Capture& capture,
+                        size_t i,
+                        const DepthImage& depth,
+                        const MeasureOptions& options) {
   std::string problem;
   const RgbImage colour = ColourFor(capture, i, options, &problem);
   const LiftedFrame lifted =
@@ -373,13 +380,34 @@ void TrackStems(const Capture& capture,
                                                                 capture.info.rgb,
                                                                 colour.empty() ? nullptr : &colour);
   const std::optional<CameraPoseInWorld>& pose = capture.frames[i].world_from_camera;
-  std::vector<bool> taken(tracks.size(), false);  // one stem per track in a frame
-  int placed = 0;
+  FrameStems out;
   for (const FrameMeasurement& m : stems) {
     const Eigen::Vector3d c = m.breast_height().centre_in_camera;
     if (!(c.z() > 0.0) || !c.allFinite()) continue;
-    ++placed;
-    const Eigen::Vector3d p = pose ? Eigen::Vector3d(pose->rotation * c + pose->position_m) : c;
+    out.centres.push_back(pose ? Eigen::Vector3d(pose->rotation * c + pose->position_m) : c);
+    out.stems.push_back(FromMeasurement(capture, i, m, problem, options));
+  }
+  // A frame without a tree is recorded as such: its row (no tree id) says why.
+  if (out.stems.empty()) {
+    FrameRow r = RowOf3d(capture.frames[i].name, stems.front());
+    r.tree_id = "";
+    if (r.status == MeasureStatus::kOk) r.status = MeasureStatus::kNoTrunk;
+    if (r.detail.empty()) r.detail = "no stem could be placed in this frame";
+    out.without_tree = r;
+  }
+  return out;
+}
+
+/// Each placed stem of a frame (in frame order) joins the track whose centre is nearest
+/// (within the radius; one stem per track in a frame) or starts a new one.
+void TrackStems(FrameStems&& frame,
+                int frame_index,
+                const MeasureOptions& options,
+                std::vector<Track>& tracks,
+                std::vector<FrameRow>& without_tree) {
+  std::vector<bool> taken(tracks.size(), false);
+  for (size_t s = 0; s < frame.stems.size(); ++s) {
+    const Eigen::Vector3d& p = frame.centres[s];
     size_t best = tracks.size();
     double best_d = options.track_radius_m;
     bool near_taken = false;  // a second region of a stem already placed in this frame
@@ -399,16 +427,42 @@ void TrackStems(const Capture& capture,
     taken[best] = true;
     tracks[best].sum += p;
     ++tracks[best].n;
-    tracks[best].frames.push_back(FromMeasurement(capture, i, m, problem, options));
+    tracks[best].last_seen = frame_index;
+    tracks[best].frames.push_back(std::move(frame.stems[s]));
   }
-  // A frame without a tree is recorded as such: its row (no tree id) says why.
-  if (placed == 0) {
-    FrameRow r = RowOf3d(capture.frames[i].name, stems.front());
-    r.tree_id = "";
-    if (r.status == MeasureStatus::kOk) r.status = MeasureStatus::kNoTrunk;
-    if (r.detail.empty()) r.detail = "no stem could be placed in this frame";
-    without_tree.push_back(r);
+  if (frame.without_tree) without_tree.push_back(*frame.without_tree);
+}
+
+/// One frame's results with every selected method, made by any worker and used in frame
+/// order.
+struct FrameWork {
+  std::optional<Frame3d> single;    ///< the stem in the middle of the view
+  std::optional<FrameStems> stems;  ///< all_trees
+  std::optional<FrameRow> row_2d;
+  std::string unreadable;  ///< why the frame could not be read; empty when it could
+};
+
+FrameWork MeasureOneFrame(const Capture& capture, size_t i, const MeasureOptions& options) {
+  FrameWork w;
+  const bool run_3d = options.methods != MethodSelection::k2d;
+  const bool run_2d = options.methods != MethodSelection::k3d;
+  try {
+    const DepthImage depth = ReadDepthFrame(capture, i);
+    if (run_3d && options.all_trees)
+      w.stems = MeasureStems(capture, i, depth, options);
+    else if (run_3d)
+      w.single = Measure3d(capture, i, depth, options);
+    if (run_2d) {
+      const std::optional<Eigen::Vector3d> gravity = capture.Gravity(i);
+      const Method2dResult m =
+          MeasureFrame2d(depth, capture.info.depth, gravity, options.method_2d);
+      w.row_2d = RowOf2d(capture.frames[i].name, m, gravity.has_value());
+    }
+  } catch (const CaptureError& e) {
+    w = FrameWork{};
+    w.unreadable = e.what();
   }
+  return w;
 }
 
 /// The tree's profile fused over its ok frames: at each height the median of the frames' ok
@@ -494,6 +548,78 @@ void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
        StemModelPly(pick->taper, pick->stem_from_camera.transpose(), pick->plan.logs)});
 }
 
+/// A finished track as tree `id`: its frames' rows, fused profile and plan into `rows`, its
+/// tree row onto `trees`.
+void FinishTrack(Track& track,
+                 const TreeId& id,
+                 const MeasureOptions& options,
+                 std::vector<TreeRow>& trees,
+                 CaptureMeasurement& rows) {
+  MethodValues values{Method::k3d};
+  for (Frame3d& f3 : track.frames) {
+    f3.row.tree_id = id;
+    for (ProfileRow& r : f3.profile) r.tree_id = id;
+    values.Add(f3.row);
+    rows.frames.push_back(f3.row);
+    rows.profiles.insert(rows.profiles.end(), f3.profile.begin(), f3.profile.end());
+    for (LogRow r : LogRows(f3.row.frame, "frame", f3.plan)) {
+      r.tree_id = id;
+      rows.logs.push_back(r);
+    }
+  }
+  TreeRow tree = values.Tree(options.rule, options.rule, options.iqr_k);
+  tree.tree_id = id;
+  const Eigen::Vector3d at = track.Centre();
+  tree.position_m = {at.x(), at.y(), at.z()};
+  tree.position_frame = track.frames.front().world_from_camera ? "world" : "camera";
+  AddOutlines(track.frames, tree);
+  AddTreeProfileAndPlan(track.frames, tree, rows);
+  trees.push_back(tree);
+}
+
+/// Streaming (MeasureCapture's `rows_out`): the tracks not placed in the last
+/// `finish_after_frames` frames are finished and their rows handed on, in walking order (a
+/// track goes only when no track still open lies before it along the camera's path so far,
+/// or, without poses, was made before it).
+void FinishPassedTracks(const Capture& capture,
+                        int frame_index,
+                        const MeasureOptions& options,
+                        std::vector<Track>& tracks,
+                        int& next_id,
+                        std::vector<TreeRow>& trees,
+                        const std::function<void(CaptureMeasurement&)>& rows_out) {
+  const CameraPoseInWorld* first = nullptr;
+  for (const FrameInfo& f : capture.frames)
+    if (f.world_from_camera) {
+      first = &*f.world_from_camera;
+      break;
+    }
+  const std::optional<CameraPoseInWorld>& now = capture.frames[frame_index].world_from_camera;
+  Eigen::Vector3d along = Eigen::Vector3d::Zero();
+  if (first && now) along = now->position_m - first->position_m;
+  const bool by_path = along.norm() >= 1.0;
+  for (const Track& t : tracks)
+    if (!t.frames.front().world_from_camera) return;  // no poses: the order they were made in
+  std::vector<size_t> order(tracks.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  if (by_path)
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return tracks[a].Centre().dot(along) < tracks[b].Centre().dot(along);
+    });
+  std::vector<uint8_t> done(tracks.size(), 0);
+  for (size_t k : order) {
+    if (frame_index - tracks[k].last_seen < options.finish_after_frames) break;
+    CaptureMeasurement rows;
+    FinishTrack(tracks[k], std::to_string(next_id++), options, trees, rows);
+    rows_out(rows);
+    done[k] = 1;
+  }
+  std::vector<Track> open;
+  for (size_t k = 0; k < tracks.size(); ++k)
+    if (!done[k]) open.push_back(std::move(tracks[k]));
+  tracks = std::move(open);
+}
+
 /// The vertical of the trees' position frame: against the frames' gravity, turned into the
 /// world by their poses (the camera frame's where there are none).
 Eigen::Vector3d UpInPositionFrame(const Capture& capture) {
@@ -536,7 +662,8 @@ void AddSurvey(const Capture& capture, const MeasureOptions& options, CaptureMea
 
 CaptureMeasurement MeasureCapture(const Capture& capture,
                                   const MeasureOptions& options,
-                                  const std::function<void(int, int)>& progress) {
+                                  const std::function<void(int, int)>& progress,
+                                  const std::function<void(CaptureMeasurement&)>& rows_out) {
   CaptureMeasurement out;
   const bool run_3d = options.methods != MethodSelection::k2d;
   const bool run_2d = options.methods != MethodSelection::k3d;
@@ -544,72 +671,74 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
   std::vector<Frame3d> frames_3d;
   std::vector<Track> tracks;           // options.all_trees
   std::vector<FrameRow> without_tree;  // options.all_trees: frames where no stem was placed
+  int next_id = 1;                     // options.all_trees: the next tree's number
   const int n = static_cast<int>(capture.frames.size());
-  for (int i = 0; i < n; ++i) {
-    const size_t index = static_cast<size_t>(i);
-    const FrameInfo& f = capture.frames[index];
-    try {
-      const DepthImage depth = ReadDepthFrame(capture, index);
-      if (run_3d && options.all_trees) {
-        TrackStems(capture, index, depth, options, tracks, without_tree);
-      } else if (run_3d) {
-        Frame3d f3 = Measure3d(capture, index, depth, options);
-        values_3d.Add(f3.row);
-        out.frames.push_back(f3.row);
-        out.profiles.insert(out.profiles.end(), f3.profile.begin(), f3.profile.end());
-        const std::vector<LogRow> logs = LogRows(f.name, "frame", f3.plan);
-        out.logs.insert(out.logs.end(), logs.begin(), logs.end());
-        frames_3d.push_back(std::move(f3));
+  // Frames are measured by `threads` workers a block at a time and used in frame order, so the
+  // results do not depend on the number of workers.
+  const int threads = std::max(1, options.threads);
+  const int block = threads == 1 ? 1 : 4 * threads;
+  std::vector<FrameWork> work;
+  for (int first = 0; first < n; first += block) {
+    const int count = std::min(block, n - first);
+    work.assign(static_cast<size_t>(count), FrameWork{});
+    std::atomic<int> next{0};
+    auto worker = [&] {
+      for (int k = next++; k < count; k = next++)
+        work[static_cast<size_t>(k)] =
+            MeasureOneFrame(capture, static_cast<size_t>(first + k), options);
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::min(threads, count); ++t) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+    for (int k = 0; k < count; ++k) {
+      const int i = first + k;
+      FrameWork& w = work[static_cast<size_t>(k)];
+      const FrameInfo& f = capture.frames[static_cast<size_t>(i)];
+      if (!w.unreadable.empty()) {
+        if (run_3d && options.all_trees) {
+          FrameRow r = UnreadableRow(f.name, Method::k3d, w.unreadable);
+          r.tree_id = "";  // no tree can be told in a frame that cannot be read
+          without_tree.push_back(r);
+        } else if (run_3d) {
+          out.frames.push_back(UnreadableRow(f.name, Method::k3d, w.unreadable));
+        }
+        if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, w.unreadable));
+        ++out.num_unreadable;
+      } else {
+        if (w.stems) TrackStems(std::move(*w.stems), i, options, tracks, without_tree);
+        if (w.single) {
+          Frame3d& f3 = *w.single;
+          values_3d.Add(f3.row);
+          out.frames.push_back(f3.row);
+          out.profiles.insert(out.profiles.end(), f3.profile.begin(), f3.profile.end());
+          const std::vector<LogRow> logs = LogRows(f.name, "frame", f3.plan);
+          out.logs.insert(out.logs.end(), logs.begin(), logs.end());
+          frames_3d.push_back(std::move(f3));
+        }
+        if (w.row_2d) {
+          values_2d.Add(*w.row_2d);
+          out.frames.push_back(std::move(*w.row_2d));
+        }
       }
-      if (run_2d) {
-        const std::optional<Eigen::Vector3d> gravity = capture.Gravity(index);
-        const Method2dResult m =
-            MeasureFrame2d(depth, capture.info.depth, gravity, options.method_2d);
-        FrameRow row = RowOf2d(f.name, m, gravity.has_value());
-        values_2d.Add(row);
-        out.frames.push_back(std::move(row));
+      if (rows_out && run_3d && options.all_trees) {
+        FinishPassedTracks(capture, i, options, tracks, next_id, out.trees, rows_out);
+        if (!without_tree.empty()) {
+          CaptureMeasurement rows;
+          rows.frames = std::move(without_tree);
+          without_tree.clear();
+          rows_out(rows);
+        }
       }
-    } catch (const CaptureError& e) {
-      if (run_3d && options.all_trees) {
-        FrameRow r = UnreadableRow(f.name, Method::k3d, e.what());
-        r.tree_id = "";  // no tree can be told in a frame that cannot be read
-        without_tree.push_back(r);
-      } else if (run_3d) {
-        out.frames.push_back(UnreadableRow(f.name, Method::k3d, e.what()));
-      }
-      if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, e.what()));
-      ++out.num_unreadable;
+      if (progress) progress(i + 1, n);
     }
-    if (progress) progress(i + 1, n);
   }
   if (run_3d && options.all_trees) {
     // Trees in walking order: along the camera's path where the frames have poses (trees
     // side by side in two rows are seen at different times), else as first seen (the tracks'
     // order).
     OrderAlongWalk(capture, tracks);
-    for (size_t k = 0; k < tracks.size(); ++k) {
-      const TreeId id = std::to_string(k + 1);
-      MethodValues values{Method::k3d};
-      for (Frame3d& f3 : tracks[k].frames) {
-        f3.row.tree_id = id;
-        for (ProfileRow& r : f3.profile) r.tree_id = id;
-        values.Add(f3.row);
-        out.frames.push_back(f3.row);
-        out.profiles.insert(out.profiles.end(), f3.profile.begin(), f3.profile.end());
-        for (LogRow r : LogRows(f3.row.frame, "frame", f3.plan)) {
-          r.tree_id = id;
-          out.logs.push_back(r);
-        }
-      }
-      TreeRow tree = values.Tree(options.rule, options.rule, options.iqr_k);
-      tree.tree_id = id;
-      const Eigen::Vector3d at = tracks[k].Centre();
-      tree.position_m = {at.x(), at.y(), at.z()};
-      tree.position_frame = tracks[k].frames.front().world_from_camera ? "world" : "camera";
-      AddOutlines(tracks[k].frames, tree);
-      out.trees.push_back(tree);
-      AddTreeProfileAndPlan(tracks[k].frames, out.trees.back(), out);
-    }
+    for (Track& t : tracks) FinishTrack(t, std::to_string(next_id++), options, out.trees, out);
     out.frames.insert(out.frames.end(), without_tree.begin(), without_tree.end());
     AddSurvey(capture, options, out);
   } else if (run_3d) {

@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
@@ -77,6 +78,8 @@ void ResultsDbParams::Check() const {
 struct ResultsDb::Impl {
   std::string path;
   sqlite3* db = nullptr;
+  sqlite3_int64 open_recording = 0;  ///< BeginRecording's recording id until its commit
+  std::array<int64_t, 4> counts{};   ///< its measurements, trees, profiles and logs so far
 
   ~Impl() {
     if (db) sqlite3_close(db);
@@ -263,7 +266,15 @@ void ResultsDb::WriteRecording(const std::string& recording_path,
                                const Capture& capture,
                                const CaptureMeasurement& m,
                                const MeasureOptions& options) {
+  BeginRecording(recording_path, capture, options);
+  CommitRecording(m);
+}
+
+void ResultsDb::BeginRecording(const std::string& recording_path,
+                               const Capture& capture,
+                               const MeasureOptions& options) {
   Impl& d = *impl_;
+  if (d.open_recording != 0) throw DbError(d.path + ": a recording is being written already");
   std::error_code ec;
   const std::string key = std::filesystem::absolute(recording_path, ec).lexically_normal().string();
   d.Exec("BEGIN IMMEDIATE", "starting the recording's transaction");
@@ -273,7 +284,7 @@ void ResultsDb::WriteRecording(const std::string& recording_path,
     d.Prepare(
         "INSERT INTO recordings(path, format, num_frames, measured_at, software_version, "
         "parameters, num_measurements, num_trees, num_profiles, num_logs) "
-        "VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        "VALUES(?, ?, ?, ?, ?, ?, 0, 0, 0, 0)",
         &rec,
         "writing the recording");
     sqlite3_bind_text(rec.s, 1, key.c_str(), -1, SQLITE_TRANSIENT);
@@ -283,10 +294,6 @@ void ResultsDb::WriteRecording(const std::string& recording_path,
     sqlite3_bind_text(rec.s, 5, VersionLine().c_str(), -1, SQLITE_TRANSIENT);
     const std::string params = OptionsToJson(options);
     sqlite3_bind_text(rec.s, 6, params.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int(rec.s, 7, static_cast<int>(m.frames.size()));
-    sqlite3_bind_int(rec.s, 8, static_cast<int>(m.trees.size()));
-    sqlite3_bind_int(rec.s, 9, static_cast<int>(m.profiles.size()));
-    sqlite3_bind_int(rec.s, 10, static_cast<int>(m.logs.size()));
     d.Step(rec, "writing the recording");
     const sqlite3_int64 id = sqlite3_last_insert_rowid(d.db);
     Impl::Stmt fr;
@@ -313,15 +320,59 @@ void ResultsDb::WriteRecording(const std::string& recording_path,
       }
       d.Step(fr, "writing the frames");
     }
-    d.InsertCsv("measurements", id, FramesCsv(m.frames));
-    d.InsertCsv("trees", id, TreesCsv(m.trees));
-    d.InsertCsv("profiles", id, ProfilesCsv(m.profiles));
-    d.InsertCsv("logs", id, LogsCsv(m.logs));
-    d.Exec("COMMIT", "committing the recording");
+    d.open_recording = id;
+    d.counts = {0, 0, 0, 0};
   } catch (...) {
     sqlite3_exec(d.db, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+}
+
+void ResultsDb::AddRows(const CaptureMeasurement& part) {
+  Impl& d = *impl_;
+  if (d.open_recording == 0) throw DbError(d.path + ": AddRows without BeginRecording");
+  try {
+    if (!part.frames.empty()) d.InsertCsv("measurements", d.open_recording, FramesCsv(part.frames));
+    if (!part.profiles.empty())
+      d.InsertCsv("profiles", d.open_recording, ProfilesCsv(part.profiles));
+    if (!part.logs.empty()) d.InsertCsv("logs", d.open_recording, LogsCsv(part.logs));
+    d.counts[0] += static_cast<int64_t>(part.frames.size());
+    d.counts[2] += static_cast<int64_t>(part.profiles.size());
+    d.counts[3] += static_cast<int64_t>(part.logs.size());
+  } catch (...) {
+    AbortRecording();
+    throw;
+  }
+}
+
+void ResultsDb::CommitRecording(const CaptureMeasurement& rest) {
+  Impl& d = *impl_;
+  AddRows(rest);
+  try {
+    if (!rest.trees.empty()) d.InsertCsv("trees", d.open_recording, TreesCsv(rest.trees));
+    d.counts[1] += static_cast<int64_t>(rest.trees.size());
+    Impl::Stmt up;
+    d.Prepare(
+        "UPDATE recordings SET num_measurements = ?, num_trees = ?, num_profiles = ?, "
+        "num_logs = ? WHERE id = ?",
+        &up,
+        "counting the recording's rows");
+    for (int k = 0; k < 4; ++k) sqlite3_bind_int64(up.s, k + 1, d.counts[static_cast<size_t>(k)]);
+    sqlite3_bind_int64(up.s, 5, d.open_recording);
+    d.Step(up, "counting the recording's rows");
+    d.Exec("COMMIT", "committing the recording");
+    d.open_recording = 0;
+  } catch (...) {
+    AbortRecording();
+    throw;
+  }
+}
+
+void ResultsDb::AbortRecording() {
+  Impl& d = *impl_;
+  if (d.open_recording == 0) return;
+  sqlite3_exec(d.db, "ROLLBACK", nullptr, nullptr, nullptr);
+  d.open_recording = 0;
 }
 
 void ResultsDb::Merge(const std::string& other_path) {

@@ -73,6 +73,26 @@ class SceneGeometry {
                        double max_depth_m = 30.0) const;
 
  private:
+  struct Stub {
+    Eigen::Vector3d start_m, dir;
+    double length_m, radius_m;
+    int tree_id;
+  };
+  /// The objects a ray may hit (all, or those within reach of one frame's camera).
+  struct Candidates {
+    std::vector<const StemGeometry*> stems;
+    std::vector<const Stub*> stubs;
+    std::vector<const SphereSpec*> spheres;
+  };
+  Candidates All() const;
+  /// Those whose nearest point lies within `reach_m` of `origin` (the others cannot be hit
+  /// before the ray has gone that far).
+  Candidates Within(const Eigen::Vector3d& origin, double reach_m) const;
+  Hit IntersectAmong(const Candidates& c,
+                     const Eigen::Vector3d& o,
+                     const Eigen::Vector3d& d,
+                     double t_min,
+                     double t_max) const;
   bool IntersectStem(const StemGeometry& stem,
                      const Eigen::Vector3d& o,
                      const Eigen::Vector3d& d,
@@ -90,11 +110,6 @@ class SceneGeometry {
   std::vector<StemGeometry> stems_;
   std::vector<SphereSpec> spheres_;
   std::vector<WallSpec> walls_;
-  struct Stub {
-    Eigen::Vector3d start_m, dir;
-    double length_m, radius_m;
-    int tree_id;
-  };
   std::vector<Stub> stubs_;
   struct Wave {
     double kx, ky, phase, weight;

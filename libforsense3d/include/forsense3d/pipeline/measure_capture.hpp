@@ -51,6 +51,10 @@ struct MeasureOptions {
   SurveyParams survey;
   std::string tags_text;
   std::optional<GeoReference> geo;
+  /// Frames measured at once by this many workers (the results are the same for any number).
+  int threads = 1;
+  /// Streaming (MeasureCapture's rows_out): a tree not placed in this many frames is finished.
+  int finish_after_frames = 150;
 };
 
 /// Measures every frame with the selected methods (a frame that cannot be read is recorded as
@@ -63,8 +67,16 @@ struct MeasureOptions {
 /// frame until frames carry poses). `progress(done, total)` after each frame. With
 /// options.all_trees the point-cloud method measures every stem and each tracked stem is a
 /// tree (the 2D method still measures the middle one, as tree "1").
+///
+/// Streaming, for recordings of any length in bounded memory (with options.all_trees):
+/// `rows_out`, when given, receives each tree's frame, profile and log rows (and its stem
+/// model) as soon as the tree has not been placed for options.finish_after_frames frames, and
+/// the frames without a tree as they come; the trees are then numbered in the order they are
+/// handed on (walking order along the path so far). The returned measurement holds the tree
+/// rows, the survey and the rows not yet handed on.
 CaptureMeasurement MeasureCapture(const Capture& capture,
                                   const MeasureOptions& options = {},
-                                  const std::function<void(int, int)>& progress = {});
+                                  const std::function<void(int, int)>& progress = {},
+                                  const std::function<void(CaptureMeasurement&)>& rows_out = {});
 
 }  // namespace forsense3d

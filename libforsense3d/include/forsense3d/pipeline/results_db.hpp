@@ -53,6 +53,18 @@ class ResultsDb {
                       const CaptureMeasurement& m,
                       const MeasureOptions& options);
 
+  /// The same in parts, for a recording measured as a stream (MeasureCapture's rows_out):
+  /// BeginRecording opens the recording's transaction (its earlier rows deleted, its frames
+  /// written), AddRows adds measurement, profile and log rows, CommitRecording adds the last
+  /// rows and the trees and commits. Nothing is visible to readers before the commit; a failure
+  /// (DbError) or AbortRecording rolls the recording back, and so does a killed process.
+  void BeginRecording(const std::string& recording_path,
+                      const Capture& capture,
+                      const MeasureOptions& options);
+  void AddRows(const CaptureMeasurement& part);
+  void CommitRecording(const CaptureMeasurement& rest);
+  void AbortRecording();
+
   /// Copies every recording of the database at `other_path` into this one, each replacing the
   /// rows of a recording with the same path (the shards of one survey). Throws DbError.
   void Merge(const std::string& other_path);

@@ -1,0 +1,126 @@
+// Throughput of a walk-by survey end to end: a RealSense-layout bag (depth, accelerometer and
+// camera poses) read, every stem in every frame measured and tracked, and the rows streamed
+// into the results database, on all cores. Each length runs in its own child process, so that
+// its peak memory is its own. Target: at least 60 frames per second (twice the D455's 30 fps),
+// and a peak memory that does not grow with the recording's length.
+//
+//   build/benchmarks/walkby_throughput --bag WALK.bag [--frames 1000,3000] [--threads N]
+//
+// The bag: `forsense3d synth --walkby --rows 2 --trees 45 --min-distance 3 --max-distance 3
+// --landscape --frames 3000 --seed 77 --out W && forsense3d convert W --out WALK.bag`
+// (scripts/walkby-throughput.sh does both and runs this).
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "forsense3d/io/recording.hpp"
+#include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/pipeline/results_db.hpp"
+
+using namespace forsense3d;
+
+namespace {
+
+struct Run {
+  int frames = 0;
+  double seconds = 0.0;
+  int trees = 0;
+  double stems_per_frame = 0.0;
+  long peak_kb = 0;
+};
+
+/// Measures the bag's first `frames` frames into a fresh database; in the calling process.
+Run MeasureBag(const std::string& bag, int frames, int threads, const std::string& db_path) {
+  Run run;
+  const auto t0 = std::chrono::steady_clock::now();
+  RecordingOptions ro;
+  ro.end_frame = frames;
+  const Capture cap = OpenRecording(bag, ro);
+  MeasureOptions options;
+  options.all_trees = true;
+  options.threads = threads;
+  std::filesystem::remove(db_path);
+  ResultsDb db = ResultsDb::Open(db_path);
+  db.BeginRecording(bag, cap, options);
+  long stem_rows = 0;
+  CaptureMeasurement m = MeasureCapture(cap, options, {}, [&](CaptureMeasurement& part) {
+    for (const FrameRow& r : part.frames) stem_rows += !r.tree_id.empty();
+    db.AddRows(part);
+  });
+  for (const FrameRow& r : m.frames) stem_rows += !r.tree_id.empty();
+  db.CommitRecording(m);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.frames = static_cast<int>(cap.frames.size());
+  run.trees = static_cast<int>(m.trees.size());
+  run.stems_per_frame = static_cast<double>(stem_rows) / std::max(run.frames, 1);
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  run.peak_kb = ru.ru_maxrss;
+  return run;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Throughput of a walk-by survey from a bag into the results database"};
+  std::string bag;
+  std::vector<int> lengths = {1000, 3000};
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--bag", bag, "The walk-by bag")->required()->check(CLI::ExistingFile);
+  app.add_option("--frames", lengths, "Recording lengths measured, each in its own process")
+      ->delimiter(',');
+  app.add_option("--threads", threads, "Workers (default: all cores)");
+  CLI11_PARSE(app, argc, argv);
+
+  std::printf("%8s %9s %8s %8s %12s %8s %14s\n",
+              "frames",
+              "seconds",
+              "fps",
+              "x30fps",
+              "stems/frame",
+              "trees",
+              "peak_memory_MB");
+  for (int n : lengths) {
+    int fds[2];
+    if (pipe(fds) != 0) return 1;
+    const pid_t pid = fork();
+    if (pid == 0) {  // the child: one measurement, its figures down the pipe
+      close(fds[0]);
+      Run r;
+      try {
+        r = MeasureBag(bag, n, threads, bag + ".throughput-" + std::to_string(n) + ".db");
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        _exit(1);
+      }
+      if (write(fds[1], &r, sizeof(r)) != static_cast<ssize_t>(sizeof(r))) _exit(1);
+      _exit(0);
+    }
+    close(fds[1]);
+    Run r;
+    const bool got = read(fds[0], &r, sizeof(r)) == static_cast<ssize_t>(sizeof(r));
+    close(fds[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!got || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::printf("%8d   failed\n", n);
+      continue;
+    }
+    std::printf("%8d %9.1f %8.1f %8.2f %12.2f %8d %14.1f\n",
+                r.frames,
+                r.seconds,
+                r.frames / r.seconds,
+                r.frames / r.seconds / 30.0,
+                r.stems_per_frame,
+                r.trees,
+                r.peak_kb / 1024.0);
+    std::fflush(stdout);
+  }
+  return 0;
+}
