@@ -7,7 +7,7 @@
 //   build/benchmarks/walkby_throughput --bag WALK.bag [--frames 1000,3000] [--threads N]
 //
 // The bag: `forsense3d synth --walkby --rows 2 --trees 45 --min-distance 3 --max-distance 3
-// --landscape --frames 3000 --seed 77 --out W && forsense3d convert W --out WALK.bag`
+// --frames 3000 --seed 77 --out W && forsense3d convert W --out WALK.bag`
 // (scripts/walkby-throughput.sh does both and runs this).
 #include <sys/resource.h>
 #include <sys/wait.h>
