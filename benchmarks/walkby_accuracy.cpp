@@ -1,5 +1,7 @@
 // Accuracy of walk-by surveys (measure --all-trees) on synthetic walk-bys (synth/walkby.hpp):
-// D455 past two planted rows and an iPhone past one, in turn, with the recordings' poses.
+// D455 past two planted rows and an iPhone past one, in turn, with the recordings' poses, each
+// written from its capture folder as the device would record it (the D455 as a RealSense bag,
+// the iPhone as a Stray Scanner folder) and measured from there.
 // Per walk and in all: true trees found once, missed, duplicated and extra; the walking
 // order; DBH MAE of the per-frame median against the calipers and the tape; the fused
 // outline against the tape beside the per-frame median on the same trees; positions and
@@ -8,13 +10,16 @@
 //   build/benchmarks/walkby_accuracy --dir DIR [--walks 4] [--fps 30] [--trees 8] [--seed 1]
 //
 // The walk-bys are written to DIR/walk-NN (kept, and reused by a later run with the same
-// parameters).
+// parameters), with DIR/walk-NN.bag or DIR/walk-NN.stray beside each.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/recording.hpp"
+#include "forsense3d/io/ros1_bag_writer.hpp"
+#include "forsense3d/io/stray_writer.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
 #include "forsense3d/pipeline/survey.hpp"
@@ -87,14 +92,29 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "writing %s (%d frames)\n", path.c_str(), scene.walk.num_frames);
       synth::WriteSyntheticCapture(scene, json, path, /*overwrite=*/true);
     }
-    const Capture cap = OpenCapture(path);
+    // The D455 walk-bys are measured from RealSense bags, the iPhone ones from Stray Scanner
+    // folders, as `convert` writes them from the capture (with the poses).
     const CaptureTruth truth = ReadTruth(path + "/truth.json");
+    const Capture folder = OpenCapture(path);
+    std::string recording = path + (d455 ? ".bag" : ".stray");
+    Eigen::Matrix3d truth_from_measured = Eigen::Matrix3d::Identity();
+    if (d455) {
+      if (fresh || !std::filesystem::exists(recording)) {
+        Ros1BagWriter w(recording);
+        WriteCaptureAsBag(folder, w);
+        w.Close();
+      }
+    } else {
+      const StrayWriteResult r = WriteStrayScannerFolder(folder, recording, /*overwrite=*/true);
+      truth_from_measured = r.arkit_from_world.transpose();
+    }
+    const Capture cap = OpenRecording(recording);
     MeasureOptions options;
     options.all_trees = true;
     const auto t0 = std::chrono::steady_clock::now();
     const CaptureMeasurement m = MeasureCapture(cap, options);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const SurveyScore sc = ScoreSurvey(truth, m.trees);
+    const SurveyScore sc = ScoreSurvey(truth, m.trees, 0.5, truth_from_measured);
     std::printf(
         "%-8s %-6s %4d %6zu %5d %5d %5d %5d %5d %8s %8.2f %8.2f %4.2f/%4.2f %8.3f %8.3f  (%.0f "
         "fps)\n",

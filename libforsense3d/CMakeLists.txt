@@ -10,11 +10,13 @@ add_library(forsense3d STATIC
   src/io/point_cloud_pcl.cpp
   src/io/preview.cpp
   src/io/decompress.cpp
+  src/io/bag_from_capture.cpp
   src/io/ros1_bag.cpp
   src/io/ros1_bag_writer.cpp
   src/io/ros_messages.cpp
   src/io/recording.cpp
   src/io/ros_recording.cpp
+  src/io/stray_writer.cpp
   src/io/recording_folders.cpp
   src/io/rosbag2.cpp
   src/io/mcap.cpp
@@ -72,7 +74,7 @@ target_include_directories(forsense3d
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(forsense3d
   PUBLIC Eigen3::Eigen
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json
           ${PCL_LIBRARIES} Ceres::ceres ${FORSENSE3D_RECORDING_LIBS} ${FORSENSE3D_LIB_gdal})
 target_include_directories(forsense3d SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(forsense3d PRIVATE ${PCL_DEFINITIONS})

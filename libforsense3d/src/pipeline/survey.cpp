@@ -251,8 +251,17 @@ std::vector<std::string> ApplyTags(std::vector<TreeRow>& trees,
 }
 
 SurveyScore ScoreSurvey(const CaptureTruth& truth,
-                        const std::vector<TreeRow>& trees,
-                        double match_radius_m) {
+                        const std::vector<TreeRow>& measured_trees,
+                        double match_radius_m,
+                        const Eigen::Matrix3d& truth_from_measured) {
+  // The measured positions in the truth's frame.
+  std::vector<TreeRow> trees = measured_trees;
+  for (TreeRow& t : trees)
+    if (HasPosition(t)) {
+      const Eigen::Vector3d p =
+          truth_from_measured * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]);
+      t.position_m = {p.x(), p.y(), p.z()};
+    }
   SurveyScore s;
   std::map<TreeId, int> frames_seen;
   for (const FrameTruth& f : truth.frames)

@@ -4,9 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/ros_messages.hpp"
 
 namespace forsense3d {
@@ -36,5 +39,21 @@ class Ros1BagWriter {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// What WriteCaptureAsBag wrote.
+struct BagFromCapture {
+  int written = 0;                   ///< depth frames
+  std::vector<std::string> skipped;  ///< the frames that could not be read, and why
+  bool poses = false;                ///< camera poses were written
+};
+
+/// A capture in the RealSense SDK's layout: /device_0/sensor_0/Depth_0/image/data (mono16 at
+/// the capture's depth scale, given as the Depth Units option) and its camera info, an
+/// accelerometer sample at each frame's time (-9.80665 g), and the camera poses where the
+/// capture has them (geometry_msgs/PoseStamped on /camera/pose, all written first so that a
+/// reader gets them without decompressing the images). `progress(done, total)` per frame.
+BagFromCapture WriteCaptureAsBag(const Capture& capture,
+                                 Ros1BagWriter& writer,
+                                 const std::function<void(int, int)>& progress = {});
 
 }  // namespace forsense3d

@@ -77,8 +77,11 @@ struct SurveyScore {
   double spacing_mae_m = 0.0;
   int n_spacings = 0;
 };
+/// `truth_from_measured` turns the measured positions into the truth's frame (a recording
+/// written in another world, such as a Stray Scanner folder's y-up one: StrayWriteResult).
 SurveyScore ScoreSurvey(const CaptureTruth& truth,
                         const std::vector<TreeRow>& trees,
-                        double match_radius_m = 0.5);
+                        double match_radius_m = 0.5,
+                        const Eigen::Matrix3d& truth_from_measured = Eigen::Matrix3d::Identity());
 
 }  // namespace forsense3d
