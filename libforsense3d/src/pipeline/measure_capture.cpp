@@ -676,7 +676,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
   // Frames are measured by `threads` workers a block at a time and used in frame order, so the
   // results do not depend on the number of workers.
   const int threads = std::max(1, options.threads);
-  const int block = threads == 1 ? 1 : 4 * threads;
+  const int block = threads == 1 ? 1 : 32 * threads;
   std::vector<FrameWork> work;
   for (int first = 0; first < n; first += block) {
     const int count = std::min(block, n - first);
