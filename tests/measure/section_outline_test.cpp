@@ -114,7 +114,7 @@ TEST(SectionOutline, NoisyViewsOfAnOvalBeatTheirMedianWidth) {
   for (int seed = 0; seed < 10; ++seed) {
     Random rng(100 + seed);
     const double theta = rng.Uniform(0.0, M_PI);
-    const Ellipse e{0.165, 0.135, theta, 0.0, 0.0};  // 20% ovality
+    const Ellipse e{0.1605, 0.1395, theta, 0.0, 0.0};  // 14% ovality
     std::vector<OutlineView> views = ViewsOf(e, WalkPast(3.0, 1.5, 40), 0.01, rng);
     std::vector<double> widths;
     for (OutlineView& v : views) {
@@ -161,6 +161,16 @@ TEST(SectionOutline, TiltedAxisSectionsAreCutAcrossTheAxis) {
   ASSERT_EQ(o.status, MeasureStatus::kOk);
   EXPECT_NEAR(o.tape_diameter_m, 0.30, 0.001);
   EXPECT_NEAR((o.centre_in_world_m - q * Eigen::Vector3d(0, 0, 1.4)).norm(), 0.0, 0.002);
+}
+
+TEST(SectionOutline, AnImplausibleOutlineIsAFailedFit) {
+  // A section 50% oval (no stem's): more than max_ovality, so a failed fit, not a reading.
+  Random rng(5);
+  const Ellipse e{0.2, 0.12, 0.0};
+  std::vector<OutlineView> views = ViewsOf(e, WalkPast(3.0, 1.5, 12), 0.0, rng);
+  const SectionOutline o = FuseSectionOutline(views, Eigen::Vector3d::UnitZ());
+  EXPECT_EQ(o.status, MeasureStatus::kFitDisagreement);
+  EXPECT_TRUE(std::isnan(o.tape_diameter_m));
 }
 
 TEST(SectionOutline, ParamsAreChecked) {

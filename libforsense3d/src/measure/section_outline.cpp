@@ -17,6 +17,8 @@ void SectionOutlineParams::Check() const {
     throw std::invalid_argument("SectionOutlineParams: outlier_sigmas must be > 0");
   if (!(min_azimuth_range_deg >= 0.0 && min_azimuth_range_deg < 360.0))
     throw std::invalid_argument("SectionOutlineParams: min_azimuth_range_deg must be in [0, 360)");
+  if (!(max_ovality > 0.0) || !(max_correction > 0.0))
+    throw std::invalid_argument("SectionOutlineParams: max_ovality and max_correction must be > 0");
   if (outline_samples < 16)
     throw std::invalid_argument("SectionOutlineParams: outline_samples must be >= 16");
 }
@@ -294,10 +296,19 @@ SectionOutline FuseSectionOutline(const std::vector<OutlineView>& views,
   for (uint8_t k : keep) n_used += k;
   out.azimuth_range_deg = AngularRangeDeg(directions);
   if (out.azimuth_range_deg < params.min_azimuth_range_deg) return out;
-  out.status = MeasureStatus::kOk;
+  std::vector<double> diameters;
+  for (const OutlineView* view : used) diameters.push_back(view->diameter_m);
+  const double median_diameter = MedianOfFinite(diameters);
   out.tape_diameter_m = MedianOfFinite(estimates);
   out.fitted_diameter_m = mean_width;
   out.ovality = (w_max - w_min) / mean_width;
+  if (!(out.ovality <= params.max_ovality) || !(std::abs(out.tape_diameter_m - median_diameter) <=
+                                                params.max_correction * median_diameter)) {
+    out.status = MeasureStatus::kFitDisagreement;
+    out.tape_diameter_m = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  out.status = MeasureStatus::kOk;
   out.num_points = n_used;
   out.centre_in_world_m = centre.x() * u + centre.y() * v + axial * a;
   for (const Eigen::Vector2d& p : poly)

@@ -32,6 +32,10 @@ struct SectionOutlineParams {
   double width_se_m = 0.003;  ///< smallest standard error taken for a view's diameter
   /// Prior standard deviation of e = (a - b) / (a + b) (ovality / 2), worth one view.
   double prior_eccentricity = 0.1;
+  /// An outline more oval than this, or whose reading differs from the views' median diameter
+  /// by more than max_correction (a fraction of it), is a failed fit: kFitDisagreement.
+  double max_ovality = 0.3;
+  double max_correction = 0.1;
   int min_views = 2;  ///< fewer: kTooFewPoints
   /// Views whose directions span less (a camera held still) add nothing to one view's width:
   /// kTooFewPoints, degrees.
@@ -42,8 +46,9 @@ struct SectionOutlineParams {
 };
 
 struct SectionOutline {
-  /// kOk, or kTooFewPoints: fewer than min_views views, or their directions span less than
-  /// min_azimuth_range_deg, or the fit failed.
+  /// kOk; kTooFewPoints: fewer than min_views views, or their directions span less than
+  /// min_azimuth_range_deg, or the fit failed; kFitDisagreement: an implausible outline (more
+  /// oval than max_ovality, or its reading beyond max_correction of the views' median).
   MeasureStatus status = MeasureStatus::kNotRun;
   double tape_diameter_m = std::numeric_limits<double>::quiet_NaN();  ///< the estimate
   /// The fitted outline's own perimeter / pi (raw points: informative, noisier).
