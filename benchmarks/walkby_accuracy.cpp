@@ -100,9 +100,9 @@ int main(int argc, char** argv) {
     Eigen::Matrix3d truth_from_measured = Eigen::Matrix3d::Identity();
     if (d455) {
       if (fresh || !std::filesystem::exists(recording)) {
-        Ros1BagWriter w(recording);
-        WriteCaptureAsBag(folder, w);
-        w.Close();
+        Ros1BagWriter bag(recording);
+        WriteCaptureAsBag(folder, bag);
+        bag.Close();
       }
     } else {
       const StrayWriteResult r = WriteStrayScannerFolder(folder, recording, /*overwrite=*/true);
@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
         sc.median_tape_mae_cm,
         sc.position_max_m,
         sc.spacing_mae_m,
-        cap.frames.size() / s);
+        static_cast<double>(cap.frames.size()) / s);
     std::fflush(stdout);
     all.truth_trees += sc.truth_trees;
     all.matched += sc.matched;
@@ -172,10 +172,11 @@ int main(int argc, char** argv) {
   if (all.n_outline > 0)
     std::printf(
         "against the tape (%d trees with an outline): fused outline %.2f cm, per-frame "
-        "median %.2f cm\n",
+        "median %.2f cm; the outline against the calipers %.2f cm\n",
         all.n_outline,
         out_sum / all.n_outline,
-        med_sum / all.n_outline);
+        med_sum / all.n_outline,
+        out_cal_sum / all.n_outline);
   if (pos_n > 0)
     std::printf("positions: mean %.3f m, max %.3f m; spacing error %.3f m over %d neighbours\n",
                 pos_sum / pos_n,
