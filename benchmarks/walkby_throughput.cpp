@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
                 r.frames / r.seconds / 30.0,
                 r.stems_per_frame,
                 r.trees,
-                r.peak_kb / 1024.0);
+                static_cast<double>(r.peak_kb) / 1024.0);
     std::fflush(stdout);
   }
   return 0;

@@ -225,7 +225,7 @@ SectionOutline FuseSectionOutline(const std::vector<OutlineView>& views,
   for (const OutlineView& view : views) {
     if (view.points_in_world_m.size() < 3 || !(view.diameter_m > 0.0)) continue;
     used.push_back(&view);
-    const double w = 1.0 / view.points_in_world_m.size();
+    const double w = 1.0 / static_cast<double>(view.points_in_world_m.size());
     for (const Eigen::Vector3f& pf : view.points_in_world_m) {
       const Eigen::Vector3d p = pf.cast<double>();
       pts.push_back({Eigen::Vector2d(p.dot(u), p.dot(v)), w});
