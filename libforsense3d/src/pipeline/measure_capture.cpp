@@ -336,24 +336,30 @@ struct Track {
   Eigen::Vector3d Centre() const { return sum / std::max(n, 1); }
 };
 
-/// Sorts world-frame tracks by their position along the camera's path (its first to its last
-/// posed frame); leaves them as they are without poses or where the camera did not move.
-void OrderAlongWalk(const Capture& capture, std::vector<Track>& tracks) {
-  const CameraPoseInWorld* first = nullptr;
-  const CameraPoseInWorld* last = nullptr;
+/// The camera's first posed frame in the capture, or null.
+const CameraPoseInWorld* FirstPose(const Capture& capture) {
   for (const FrameInfo& f : capture.frames)
-    if (f.world_from_camera) {
-      if (!first) first = &*f.world_from_camera;
-      last = &*f.world_from_camera;
-    }
-  if (!first) return;
+    if (f.world_from_camera) return &*f.world_from_camera;
+  return nullptr;
+}
+
+/// The tracks' order along the camera's path from `from` to `to` (its first and its last or
+/// current pose); the order they were made in (first seen) without poses, or where the camera
+/// moved less than a metre.
+std::vector<size_t> WalkingOrder(const std::vector<Track>& tracks,
+                                 const CameraPoseInWorld* from,
+                                 const std::optional<CameraPoseInWorld>& to) {
+  std::vector<size_t> order(tracks.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  if (!from || !to) return order;
   for (const Track& t : tracks)
-    if (!t.frames.front().world_from_camera) return;
-  const Eigen::Vector3d along = last->position_m - first->position_m;
-  if (along.norm() < 1.0) return;  // a camera that stayed in one place: as first seen
-  std::stable_sort(tracks.begin(), tracks.end(), [&](const Track& a, const Track& b) {
-    return a.Centre().dot(along) < b.Centre().dot(along);
+    if (!t.frames.front().world_from_camera) return order;
+  const Eigen::Vector3d along = to->position_m - from->position_m;
+  if (along.norm() < 1.0) return order;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return tracks[a].Centre().dot(along) < tracks[b].Centre().dot(along);
   });
+  return order;
 }
 
 /// The stems of one frame, measured (by any worker): each with a breast-height centre placed
@@ -578,42 +584,27 @@ void FinishTrack(Track& track,
 }
 
 /// Streaming (MeasureCapture's `rows_out`): the tracks not placed in the last
-/// `finish_after_frames` frames are finished and their rows handed on, in walking order (a
-/// track goes only when no track still open lies before it along the camera's path so far,
-/// or, without poses, was made before it).
-void FinishPassedTracks(const Capture& capture,
+/// `finish_after_frames` frames are finished and their rows handed on, in walking order so far
+/// (a track goes only when every track before it has gone).
+void FinishPassedTracks(const CameraPoseInWorld* first_pose,
+                        const std::optional<CameraPoseInWorld>& pose_now,
                         int frame_index,
                         const MeasureOptions& options,
                         std::vector<Track>& tracks,
                         int& next_id,
                         std::vector<TreeRow>& trees,
                         const std::function<void(CaptureMeasurement&)>& rows_out) {
-  const CameraPoseInWorld* first = nullptr;
-  for (const FrameInfo& f : capture.frames)
-    if (f.world_from_camera) {
-      first = &*f.world_from_camera;
-      break;
-    }
-  const std::optional<CameraPoseInWorld>& now = capture.frames[frame_index].world_from_camera;
-  Eigen::Vector3d along = Eigen::Vector3d::Zero();
-  if (first && now) along = now->position_m - first->position_m;
-  const bool by_path = along.norm() >= 1.0;
-  for (const Track& t : tracks)
-    if (!t.frames.front().world_from_camera) return;  // no poses: the order they were made in
-  std::vector<size_t> order(tracks.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  if (by_path)
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      return tracks[a].Centre().dot(along) < tracks[b].Centre().dot(along);
-    });
   std::vector<uint8_t> done(tracks.size(), 0);
-  for (size_t k : order) {
+  bool any = false;
+  for (size_t k : WalkingOrder(tracks, first_pose, pose_now)) {
     if (frame_index - tracks[k].last_seen < options.finish_after_frames) break;
     CaptureMeasurement rows;
     FinishTrack(tracks[k], std::to_string(next_id++), options, trees, rows);
     rows_out(rows);
     done[k] = 1;
+    any = true;
   }
+  if (!any) return;
   std::vector<Track> open;
   for (size_t k = 0; k < tracks.size(); ++k)
     if (!done[k]) open.push_back(std::move(tracks[k]));
@@ -672,6 +663,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
   std::vector<Track> tracks;           // options.all_trees
   std::vector<FrameRow> without_tree;  // options.all_trees: frames where no stem was placed
   int next_id = 1;                     // options.all_trees: the next tree's number
+  const CameraPoseInWorld* first_pose = FirstPose(capture);
   const int n = static_cast<int>(capture.frames.size());
   // Frames are measured by `threads` workers a block at a time and used in frame order, so the
   // results do not depend on the number of workers.
@@ -722,7 +714,14 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
         }
       }
       if (rows_out && run_3d && options.all_trees) {
-        FinishPassedTracks(capture, i, options, tracks, next_id, out.trees, rows_out);
+        FinishPassedTracks(first_pose,
+                           capture.frames[static_cast<size_t>(i)].world_from_camera,
+                           i,
+                           options,
+                           tracks,
+                           next_id,
+                           out.trees,
+                           rows_out);
         if (!without_tree.empty()) {
           CaptureMeasurement rows;
           rows.frames = std::move(without_tree);
@@ -737,8 +736,14 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
     // Trees in walking order: along the camera's path where the frames have poses (trees
     // side by side in two rows are seen at different times), else as first seen (the tracks'
     // order).
-    OrderAlongWalk(capture, tracks);
-    for (Track& t : tracks) FinishTrack(t, std::to_string(next_id++), options, out.trees, out);
+    const CameraPoseInWorld* last_pose = nullptr;
+    for (const FrameInfo& fi : capture.frames)
+      if (fi.world_from_camera) last_pose = &*fi.world_from_camera;
+    for (size_t k :
+         WalkingOrder(tracks,
+                      first_pose,
+                      last_pose ? std::optional<CameraPoseInWorld>(*last_pose) : std::nullopt))
+      FinishTrack(tracks[k], std::to_string(next_id++), options, out.trees, out);
     out.frames.insert(out.frames.end(), without_tree.begin(), without_tree.end());
     AddSurvey(capture, options, out);
   } else if (run_3d) {
