@@ -202,9 +202,6 @@ class StraySource : public FrameSource {
   }
 };
 
-/// ARKit's camera (x right, y up, z back) to this project's (x right, y down, z forward).
-const Eigen::Matrix3d kArkitFromCamera = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-
 /// A CoreMotion device-frame vector (x right and y up in portrait, z out of the screen) in this
 /// project's camera frame. ARKit's camera x points right with the device in landscape right
 /// (its top to the left): device -y; its y, device +x; its z, device +z. So ours is
@@ -356,7 +353,7 @@ Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions
       if (o.p.allFinite() && o.q.allFinite() && o.q.norm() > 0.5) {
         const Eigen::Quaterniond q(o.q[3], o.q[0], o.q[1], o.q[2]);
         const Eigen::Matrix3d world_from_camera =
-            q.normalized().toRotationMatrix() * kArkitFromCamera;
+            q.normalized().toRotationMatrix() * ArkitFromCamera();
         CameraPoseInWorld pose;
         pose.rotation = world_from_camera;
         pose.position_m = o.p;

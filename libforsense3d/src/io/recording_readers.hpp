@@ -1,6 +1,7 @@
 // The recording readers behind OpenRecording (private to io/).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,13 @@ std::vector<size_t> PickedFrames(size_t n, const RecordingOptions& options);
 std::string FrameName(size_t index);
 
 Capture OpenRos1BagRecording(const std::string& path, const RecordingOptions& options);
+/// ARKit's camera (x right, y up, z back) against this project's (x right, y down, z
+/// forward): the same matrix both ways. The Stray Scanner reader and writer share it.
+inline const Eigen::Matrix3d& ArkitFromCamera() {
+  static const Eigen::Matrix3d m = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  return m;
+}
+
 Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions& options);
 Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options);
 Capture OpenRosbag2Recording(const std::string& input, const RecordingOptions& options);

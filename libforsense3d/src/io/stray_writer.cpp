@@ -11,15 +11,13 @@
 #include <stdexcept>
 
 #include "forsense3d/io/atomic_write.hpp"
+#include "io/recording_readers.hpp"
 
 namespace forsense3d {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-/// Our camera (x right, y down, z forward) in ARKit's (x right, y up, z back).
-const Eigen::Matrix3d kArkitFromCamera = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
 
 std::string Name(int k) {
   char buf[16];
@@ -98,7 +96,7 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
     writer.write(frame);
     const auto& pose = cap.frames[i].world_from_camera;
     if (!pose) continue;
-    const Eigen::Matrix3d r = out.arkit_from_world * pose->rotation * kArkitFromCamera;
+    const Eigen::Matrix3d r = out.arkit_from_world * pose->rotation * detail::ArkitFromCamera();
     const Eigen::Vector3d p = out.arkit_from_world * pose->position_m;
     const Eigen::Quaterniond q(r);
     const double t = cap.frames[i].timestamp_s ? *cap.frames[i].timestamp_s : n / 30.0;
