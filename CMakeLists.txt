@@ -21,7 +21,7 @@ endif()
 set(FORSENSE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio rgbd)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP)
 find_package(Ceres REQUIRED)

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
@@ -22,6 +23,7 @@
 #include "forsense3d/io/stray_writer.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/pipeline/odometry.hpp"
 #include "forsense3d/pipeline/survey.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/walkby.hpp"
@@ -62,6 +64,8 @@ int main(int argc, char** argv) {
   double dbh_sum = 0, tape_sum = 0, out_sum = 0, med_sum = 0, pos_sum = 0, sp_sum = 0,
          out_cal_sum = 0;
   int pos_n = 0;
+  SurveyScore odo_all;  // the D455 walks on estimated poses
+  double odo_sp_sum = 0, odo_drift_sum = 0, odo_path_sum = 0;
   for (int w = 0; w < walks; ++w) {
     synth::WalkbyParams p;
     p.seed = seed + static_cast<uint64_t>(w);
@@ -97,7 +101,7 @@ int main(int argc, char** argv) {
     const CaptureTruth truth = ReadTruth(path + "/truth.json");
     const Capture folder = OpenCapture(path);
     std::string recording = path + (d455 ? ".bag" : ".stray");
-    Eigen::Matrix3d truth_from_measured = Eigen::Matrix3d::Identity();
+    CameraPoseInWorld truth_from_measured;
     if (d455) {
       if (fresh || !std::filesystem::exists(recording)) {
         Ros1BagWriter bag(recording);
@@ -106,11 +110,12 @@ int main(int argc, char** argv) {
       }
     } else {
       const StrayWriteResult r = WriteStrayScannerFolder(folder, recording, /*overwrite=*/true);
-      truth_from_measured = r.arkit_from_world.transpose();
+      truth_from_measured.rotation = r.arkit_from_world.transpose();
     }
     const Capture cap = OpenRecording(recording);
     MeasureOptions options;
     options.all_trees = true;
+    options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const auto t0 = std::chrono::steady_clock::now();
     const CaptureMeasurement m = MeasureCapture(cap, options);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -154,6 +159,64 @@ int main(int argc, char** argv) {
     pos_n += sc.matched;
     sp_sum += sc.spacing_mae_m * sc.n_spacings;
     all.n_spacings += sc.n_spacings;
+    if (!d455) continue;
+    // The same D455 bag without its poses, as a RealSense camera records it: poses estimated
+    // from the depth frames (pipeline/odometry.hpp), their drift against the recorded ones,
+    // and the survey on them (trees matched within 1 m of the truth, the estimate's first
+    // frame placed on the recorded one).
+    Capture bare = cap;
+    for (FrameInfo& f : bare.frames) f.world_from_camera.reset();
+    std::vector<std::optional<CameraPoseInWorld>> recorded;
+    for (const FrameInfo& f : cap.frames) recorded.push_back(f.world_from_camera);
+    const auto t1 = std::chrono::steady_clock::now();
+    const CaptureMeasurement mo = MeasureCapture(bare, options);
+    const double so = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    const OdometryResult odo = EstimateCameraPoses(bare, options.odometry, options.threads);
+    const OdometryDrift drift = MeasureOdometryDrift(odo.world_from_camera, recorded);
+    CameraPoseInWorld truth_from_odometry;
+    for (size_t i = 0; i < odo.world_from_camera.size(); ++i)
+      if (odo.world_from_camera[i] && recorded[i]) {
+        truth_from_odometry = *recorded[i];
+        break;
+      }
+    const SurveyScore so_sc = ScoreSurvey(truth, mo.trees, 1.0, truth_from_odometry);
+    std::printf(
+        "%-8s odometry: drift %.3f m at the end (%.2f%% of %.1f m), max %.3f m, heading "
+        "%+.1f deg; %d/%d ICP steps, stems shifted it up to %.3f m; trees %d/%d found once, "
+        "%d missed, %d dup, %d extra, order %s; spacing error %.3f m over %d, positions mean "
+        "%.3f max %.3f m; DBH MAE %.2f cm  (%.0f fps)\n",
+        name,
+        drift.end_error_m,
+        drift.end_error_percent(),
+        drift.path_length_m,
+        drift.max_error_m,
+        drift.end_heading_error_deg,
+        odo.num_icp,
+        static_cast<int>(cap.frames.size()) - 1,
+        mo.odometry ? mo.odometry->max_stem_correction_m : 0.0,
+        so_sc.matched,
+        so_sc.truth_trees,
+        so_sc.missed,
+        so_sc.duplicates,
+        so_sc.extra,
+        so_sc.in_order ? "yes" : "NO",
+        so_sc.spacing_mae_m,
+        so_sc.n_spacings,
+        so_sc.position_mean_m,
+        so_sc.position_max_m,
+        so_sc.dbh_mae_cm,
+        static_cast<double>(cap.frames.size()) / so);
+    std::fflush(stdout);
+    odo_all.truth_trees += so_sc.truth_trees;
+    odo_all.matched += so_sc.matched;
+    odo_all.missed += so_sc.missed;
+    odo_all.duplicates += so_sc.duplicates;
+    odo_all.extra += so_sc.extra;
+    odo_all.in_order = odo_all.in_order && so_sc.in_order;
+    odo_sp_sum += so_sc.spacing_mae_m * so_sc.n_spacings;
+    odo_all.n_spacings += so_sc.n_spacings;
+    odo_drift_sum += drift.end_error_m;
+    odo_path_sum += drift.path_length_m;
   }
   std::printf("\nall: %d true trees, %d found once, %d missed, %d duplicated, %d extra; order %s\n",
               all.truth_trees,
@@ -183,5 +246,21 @@ int main(int argc, char** argv) {
                 all.position_max_m,
                 all.n_spacings ? sp_sum / all.n_spacings : 0.0,
                 all.n_spacings);
+  if (odo_path_sum > 0)
+    std::printf(
+        "estimated poses (D455 walks without their poses): drift %.3f m over %.1f m walked "
+        "(%.2f%%); %d/%d true trees found once, %d missed, %d duplicated, %d extra, order %s; "
+        "spacing error %.3f m over %d neighbours\n",
+        odo_drift_sum,
+        odo_path_sum,
+        100.0 * odo_drift_sum / odo_path_sum,
+        odo_all.matched,
+        odo_all.truth_trees,
+        odo_all.missed,
+        odo_all.duplicates,
+        odo_all.extra,
+        odo_all.in_order ? "kept" : "BROKEN",
+        odo_all.n_spacings ? odo_sp_sum / odo_all.n_spacings : 0.0,
+        odo_all.n_spacings);
   return 0;
 }

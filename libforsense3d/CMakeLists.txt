@@ -29,6 +29,7 @@ add_library(forsense3d STATIC
   src/pipeline/geopackage.cpp
   src/pipeline/log_products.cpp
   src/pipeline/measure_capture.cpp
+  src/pipeline/odometry.cpp
   src/pipeline/results.cpp
   src/pipeline/results_io.cpp
   src/pipeline/stem_rows_io.cpp
@@ -74,7 +75,7 @@ target_include_directories(forsense3d
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(forsense3d
   PUBLIC Eigen3::Eigen
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_rgbd nlohmann_json::nlohmann_json
           ${PCL_LIBRARIES} Ceres::ceres ${FORSENSE3D_RECORDING_LIBS} ${FORSENSE3D_LIB_gdal})
 target_include_directories(forsense3d SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(forsense3d PRIVATE ${PCL_DEFINITIONS})

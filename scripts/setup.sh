@@ -5,7 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
-  libeigen3-dev libopencv-dev libpcl-dev libflann-dev libceres-dev libvtk9-dev
+  libeigen3-dev libopencv-dev libopencv-contrib-dev libpcl-dev libflann-dev libceres-dev libvtk9-dev
   libgtest-dev nlohmann-json3-dev libcli11-dev
   xvfb xauth libgl1-mesa-dri
   librosbag-storage-dev libsensor-msgs-dev libbz2-dev liblz4-dev libzstd-dev

@@ -220,6 +220,7 @@ struct Frame3d {
   StemTaper taper;       ///< for the stem model
   Eigen::Matrix3d stem_from_camera = Eigen::Matrix3d::Identity();
   std::optional<CameraPoseInWorld> world_from_camera;
+  bool pose_from_odometry = false;  ///< FrameInfo::pose_from_odometry
   /// With a pose: each height's view for the fused section outline, and the stem axis.
   std::array<OutlineView, kNumHeights> outline_views;
   Eigen::Vector3d axis_in_world = Eigen::Vector3d::Zero();
@@ -301,6 +302,7 @@ Frame3d FromMeasurement(const Capture& capture,
   out.taper = m.taper;
   out.stem_from_camera = StemFrame::FromAxis(m.orientation.axis_in_camera).stem_from_camera;
   out.world_from_camera = f.world_from_camera;
+  out.pose_from_odometry = f.pose_from_odometry;
   if (f.world_from_camera) AddOutlineViews(m, *f.world_from_camera, out);
   if (m.taper.status == MeasureStatus::kOk) {
     out.plan = OptimiseBucking(m.taper, options.bucking);
@@ -404,15 +406,41 @@ FrameStems MeasureStems(const Capture& capture,
   return out;
 }
 
+/// Poses estimated from the depth frames drift; the tracked stems hold them. Each frame's
+/// placed stems are shifted by `shift_m` (the drift seen so far), and the horizontal offset of
+/// the stems it matches to trees seen in three or more frames before, from those trees'
+/// centres (their median), is added to the shift by `gain`.
+struct StemAnchor {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< the vertical in the poses' world
+  Eigen::Vector3d shift_m = Eigen::Vector3d::Zero();
+  double gain = 0.5;
+  double max_shift_m = 0.0;  ///< the largest |shift_m| (OdometrySummary)
+};
+
+/// A frame's view moved by `shift_m` in the world (its pose, its outline views).
+void ShiftFrame(Frame3d& f, const Eigen::Vector3d& shift_m) {
+  if (f.world_from_camera) f.world_from_camera->position_m += shift_m;
+  for (OutlineView& v : f.outline_views) {
+    v.camera_in_world_m += shift_m;
+    for (Eigen::Vector3f& p : v.points_in_world_m) p += shift_m.cast<float>();
+  }
+}
+
 /// Each placed stem of a frame (in frame order) joins the track whose centre is nearest
 /// (within the radius; one stem per track in a frame) or starts a new one.
 void TrackStems(FrameStems&& frame,
                 int frame_index,
                 const MeasureOptions& options,
                 std::vector<Track>& tracks,
-                std::vector<FrameRow>& without_tree) {
+                std::vector<FrameRow>& without_tree,
+                StemAnchor* anchor) {
   std::vector<bool> taken(tracks.size(), false);
+  std::vector<double> offsets[3];  // anchor: matched stems' offsets from their trees
   for (size_t s = 0; s < frame.stems.size(); ++s) {
+    if (anchor) {
+      frame.centres[s] += anchor->shift_m;
+      ShiftFrame(frame.stems[s], anchor->shift_m);
+    }
     const Eigen::Vector3d& p = frame.centres[s];
     size_t best = tracks.size();
     double best_d = options.track_radius_m;
@@ -431,10 +459,19 @@ void TrackStems(FrameStems&& frame,
       taken.push_back(false);
     }
     taken[best] = true;
+    if (anchor && tracks[best].n >= 3) {
+      Eigen::Vector3d off = tracks[best].Centre() - p;
+      off -= anchor->up * anchor->up.dot(off);
+      for (int c = 0; c < 3; ++c) offsets[c].push_back(off[c]);
+    }
     tracks[best].sum += p;
     ++tracks[best].n;
     tracks[best].last_seen = frame_index;
     tracks[best].frames.push_back(std::move(frame.stems[s]));
+  }
+  if (anchor && !offsets[0].empty()) {
+    for (int c = 0; c < 3; ++c) anchor->shift_m[c] += anchor->gain * MedianOfFinite(offsets[c]);
+    anchor->max_shift_m = std::max(anchor->max_shift_m, anchor->shift_m.norm());
   }
   if (frame.without_tree) without_tree.push_back(*frame.without_tree);
 }
@@ -577,7 +614,9 @@ void FinishTrack(Track& track,
   tree.tree_id = id;
   const Eigen::Vector3d at = track.Centre();
   tree.position_m = {at.x(), at.y(), at.z()};
-  tree.position_frame = track.frames.front().world_from_camera ? "world" : "camera";
+  tree.position_frame = !track.frames.front().world_from_camera   ? "camera"
+                        : track.frames.front().pose_from_odometry ? "odometry"
+                                                                  : "world";
   AddOutlines(track.frames, tree);
   AddTreeProfileAndPlan(track.frames, tree, rows);
   trees.push_back(tree);
@@ -649,12 +688,11 @@ void AddSurvey(const Capture& capture, const MeasureOptions& options, CaptureMea
   }
 }
 
-}  // namespace
-
-CaptureMeasurement MeasureCapture(const Capture& capture,
-                                  const MeasureOptions& options,
-                                  const std::function<void(int, int)>& progress,
-                                  const std::function<void(CaptureMeasurement&)>& rows_out) {
+CaptureMeasurement MeasureFrames(const Capture& capture,
+                                 const MeasureOptions& options,
+                                 const std::function<void(int, int)>& progress,
+                                 const std::function<void(CaptureMeasurement&)>& rows_out,
+                                 StemAnchor* anchor) {
   CaptureMeasurement out;
   const bool run_3d = options.methods != MethodSelection::k2d;
   const bool run_2d = options.methods != MethodSelection::k3d;
@@ -698,7 +736,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
         if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, w.unreadable));
         ++out.num_unreadable;
       } else {
-        if (w.stems) TrackStems(std::move(*w.stems), i, options, tracks, without_tree);
+        if (w.stems) TrackStems(std::move(*w.stems), i, options, tracks, without_tree, anchor);
         if (w.single) {
           Frame3d& f3 = *w.single;
           values_3d.Add(f3.row);
@@ -754,6 +792,42 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
   if (run_2d)
     out.trees.push_back(
         values_2d.Tree(options.rule_2d, options.rule_2d_straightness, options.iqr_k));
+  return out;
+}
+
+}  // namespace
+
+CaptureMeasurement MeasureCapture(const Capture& capture,
+                                  const MeasureOptions& options,
+                                  const std::function<void(int, int)>& progress,
+                                  const std::function<void(CaptureMeasurement&)>& rows_out) {
+  const bool walk = options.all_trees && options.methods != MethodSelection::k2d;
+  if (!walk || !options.estimate_poses || FirstPose(capture) || capture.frames.size() < 2)
+    return MeasureFrames(capture, options, progress, rows_out, nullptr);
+  // No recorded poses: estimated from the depth frames, and held by the tracked stems.
+  const OdometryResult odometry =
+      EstimateCameraPoses(capture, options.odometry, std::max(1, options.threads));
+  Capture posed = capture;
+  for (size_t i = 0; i < posed.frames.size(); ++i) {
+    posed.frames[i].world_from_camera = odometry.world_from_camera[i];
+    posed.frames[i].pose_from_odometry = true;
+  }
+  StemAnchor anchor;
+  anchor.up = UpInPositionFrame(posed);
+  anchor.gain = options.stem_correction_gain;
+  CaptureMeasurement out = MeasureFrames(posed, options, progress, rows_out, &anchor);
+  OdometrySummary& s = out.odometry.emplace();
+  s.frames = static_cast<int>(capture.frames.size());
+  s.icp_steps = odometry.num_icp;
+  s.kept_steps = odometry.num_kept;
+  s.unreadable = odometry.num_unreadable;
+  s.path_length_m = odometry.path_length_m;
+  s.mean_icp_rms_m = odometry.mean_icp_rms_m;
+  s.max_stem_correction_m = anchor.max_shift_m;
+  if (odometry.num_kept > 0)
+    out.warnings.push_back(std::to_string(odometry.num_kept) + " of " + std::to_string(s.frames) +
+                           " frames: the camera's motion could not be measured from the depth "
+                           "(ICP failed); the previous motion was kept");
   return out;
 }
 

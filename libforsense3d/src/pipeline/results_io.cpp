@@ -476,6 +476,16 @@ std::string ResultsJson(const std::string& capture_path,
                          {"geo_referenced", sv.geo_referenced},
                          {"rows", rows}};
   }
+  if (m.odometry) {
+    const OdometrySummary& o = *m.odometry;
+    results["odometry"] = {{"frames", o.frames},
+                           {"icp_steps", o.icp_steps},
+                           {"kept_steps", o.kept_steps},
+                           {"unreadable_frames", o.unreadable},
+                           {"path_length_m", o.path_length_m},
+                           {"mean_icp_rms_m", o.mean_icp_rms_m},
+                           {"max_stem_correction_m", o.max_stem_correction_m}};
+  }
   if (!m.warnings.empty()) results["warnings"] = m.warnings;
   return results.dump(2) + "\n";
 }

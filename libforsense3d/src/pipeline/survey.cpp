@@ -253,13 +253,15 @@ std::vector<std::string> ApplyTags(std::vector<TreeRow>& trees,
 SurveyScore ScoreSurvey(const CaptureTruth& truth,
                         const std::vector<TreeRow>& measured_trees,
                         double match_radius_m,
-                        const Eigen::Matrix3d& truth_from_measured) {
+                        const CameraPoseInWorld& truth_from_measured) {
   // The measured positions in the truth's frame.
   std::vector<TreeRow> trees = measured_trees;
   for (TreeRow& t : trees)
     if (HasPosition(t)) {
       const Eigen::Vector3d p =
-          truth_from_measured * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]);
+          truth_from_measured.rotation *
+              Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]) +
+          truth_from_measured.position_m;
       t.position_m = {p.x(), p.y(), p.z()};
     }
   SurveyScore s;
@@ -275,7 +277,7 @@ SurveyScore ScoreSurvey(const CaptureTruth& truth,
   double pos_sum = 0.0, dbh_sum = 0.0, dbh_tape_sum = 0.0, out_sum = 0.0, med_sum = 0.0,
          out_cal_sum = 0.0;
   for (const TreeRow& t : trees) {
-    if (!HasPosition(t) || t.position_frame != "world") continue;
+    if (!HasPosition(t) || t.position_frame == "camera") continue;
     ++s.measured;
     const TreeTruth* best = nullptr;
     double best_d = match_radius_m;

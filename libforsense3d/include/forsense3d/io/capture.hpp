@@ -55,6 +55,9 @@ struct FrameInfo {
   std::optional<double> timestamp_s;  ///< from frames.csv
   std::optional<Eigen::Vector3d> gravity_in_camera;    ///< from frames.csv; overrides the capture's
   std::optional<CameraPoseInWorld> world_from_camera;  ///< from frames.csv, when it has poses
+  /// world_from_camera was estimated from the depth frames (pipeline/odometry.hpp), not
+  /// recorded: its world is the first frame's camera frame, and it drifts.
+  bool pose_from_odometry = false;
 };
 
 /// Where a capture's frames come from when they are not PNG files in a capture folder: a

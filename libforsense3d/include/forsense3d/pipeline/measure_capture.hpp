@@ -12,6 +12,7 @@
 #include "forsense3d/measure/bucking.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
+#include "forsense3d/pipeline/odometry.hpp"
 #include "forsense3d/pipeline/results.hpp"
 #include "forsense3d/pipeline/survey.hpp"
 
@@ -51,6 +52,13 @@ struct MeasureOptions {
   SurveyParams survey;
   std::string tags_text;
   std::optional<GeoReference> geo;
+  /// With all_trees, where the recording has no camera poses (a D455's): estimate them from
+  /// the depth frames (pipeline/odometry.hpp; CaptureMeasurement::odometry), the tracked stems
+  /// holding the estimate's drift where it moves them (trees' position_frame "odometry").
+  bool estimate_poses = true;
+  OdometryParams odometry;
+  /// Share of the tracked stems' offset from the estimated poses' placing removed each frame.
+  double stem_correction_gain = 0.5;
   /// Frames measured at once by this many workers (the results are the same for any number).
   int threads = 1;
   /// Streaming (MeasureCapture's rows_out): a tree not placed in this many frames is finished.

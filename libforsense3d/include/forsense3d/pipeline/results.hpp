@@ -210,8 +210,21 @@ struct SurveyStats {
   double basal_area_m2_per_ha = kNotMeasured;
   double qmd_cm = kNotMeasured;  ///< quadratic mean diameter sqrt(mean DBH^2)
   std::vector<SurveyRow> rows;
-  std::string position_frame;   ///< "world" or "camera"
+  std::string position_frame;   ///< "world", "odometry" or "camera"
   bool geo_referenced = false;  ///< the trees carry latitude and longitude
+};
+
+/// Camera poses estimated from the depth frames (pipeline/odometry.hpp) for a walk-by whose
+/// recording has none: how many steps ICP measured, how many kept the last motion instead,
+/// the path and the steps' residual.
+struct OdometrySummary {
+  int frames = 0;
+  int icp_steps = 0;
+  int kept_steps = 0;  ///< ICP failed: the previous motion was kept
+  int unreadable = 0;  ///< frames without a pose
+  double path_length_m = 0.0;
+  double mean_icp_rms_m = 0.0;
+  double max_stem_correction_m = 0.0;  ///< the largest shift the tracked stems made (drift seen)
 };
 
 struct CaptureMeasurement {
@@ -221,8 +234,9 @@ struct CaptureMeasurement {
   std::vector<LogRow> logs;                ///< every frame's optimal plan, then each tree's
   std::vector<StemModelFile> stem_models;  ///< one per tree with a plan
   int num_unreadable = 0;
-  std::optional<SurveyStats> survey;  ///< measure --all-trees with a placed tree
-  std::vector<std::string> warnings;  ///< about the inputs (tags that do not fit the trees)
+  std::optional<SurveyStats> survey;        ///< measure --all-trees with a placed tree
+  std::optional<OdometrySummary> odometry;  ///< poses estimated from the depth frames
+  std::vector<std::string> warnings;        ///< about the inputs (tags that do not fit the trees)
 };
 
 }  // namespace forsense3d

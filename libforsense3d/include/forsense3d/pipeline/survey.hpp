@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "forsense3d/core/camera.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/results.hpp"
 
@@ -78,10 +79,11 @@ struct SurveyScore {
   int n_spacings = 0;
 };
 /// `truth_from_measured` turns the measured positions into the truth's frame (a recording
-/// written in another world, such as a Stray Scanner folder's y-up one: StrayWriteResult).
+/// written in another world, such as a Stray Scanner folder's y-up one: StrayWriteResult; or
+/// poses estimated from the depth frames, whose world is the first frame's camera).
 SurveyScore ScoreSurvey(const CaptureTruth& truth,
                         const std::vector<TreeRow>& trees,
                         double match_radius_m = 0.5,
-                        const Eigen::Matrix3d& truth_from_measured = Eigen::Matrix3d::Identity());
+                        const CameraPoseInWorld& truth_from_measured = {});
 
 }  // namespace forsense3d

@@ -1,0 +1,399 @@
+// Frame-to-frame ICP odometry on the depth frames (OpenCV contrib's rgbd::ICPOdometry, a
+// point-to-plane ICP over an image pyramid), chained and held to gravity.
+#include "forsense3d/pipeline/odometry.hpp"
+
+#include <Eigen/Geometry>
+#include <atomic>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/rgbd/depth.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "forsense3d/io/capture.hpp"
+
+namespace forsense3d {
+
+void OdometryParams::Check() const {
+  auto bad = [](const char* f) { throw std::invalid_argument(std::string("OdometryParams.") + f); };
+  if (downsample < 1) bad("downsample must be at least 1");
+  if (!(min_depth_m > 0.0) || !(max_depth_m > min_depth_m))
+    bad("min_depth_m/max_depth_m must satisfy 0 < min < max");
+  if (!(max_depth_diff_m > 0.0)) bad("max_depth_diff_m must be positive");
+  if (!(points_fraction > 0.0 && points_fraction <= 1.0)) bad("points_fraction must be in (0, 1]");
+  if (!(max_step_translation_m > 0.0)) bad("max_step_translation_m must be positive");
+  if (!(max_step_rotation_deg > 0.0)) bad("max_step_rotation_deg must be positive");
+  if (!(gravity_gain >= 0.0 && gravity_gain <= 1.0)) bad("gravity_gain must be in [0, 1]");
+  if (!(keyframe_distance_m > 0.0)) bad("keyframe_distance_m must be positive");
+  if (!(keyframe_turn_deg > 0.0)) bad("keyframe_turn_deg must be positive");
+  if (chunk_frames < 2) bad("chunk_frames must be at least 2");
+}
+
+const char* ToString(OdometryStep step) {
+  switch (step) {
+    case OdometryStep::kFirst:
+      return "first";
+    case OdometryStep::kIcp:
+      return "icp";
+    case OdometryStep::kKept:
+      return "kept";
+    case OdometryStep::kUnreadable:
+      return "unreadable";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// The depth image at 1/downsample of its size (every n-th pixel, so that no depth is mixed
+/// across a stem's edge), as OpenCV's CV_32FC1 in metres; 0 where there is none.
+cv::Mat DepthMat(const DepthImage& d, int n) {
+  cv::Mat m(d.height_px / n, d.width_px / n, CV_32FC1);
+  for (int v = 0; v < m.rows; ++v) {
+    float* row = m.ptr<float>(v);
+    for (int u = 0; u < m.cols; ++u) {
+      const float z = d.at(u * n, v * n);
+      row[u] = std::isfinite(z) && z > 0.0f ? z : 0.0f;
+    }
+  }
+  return m;
+}
+
+cv::Mat CameraMatrix(const Intrinsics& k, int n) {
+  return (cv::Mat_<double>(3, 3) << k.fx_px / n,
+          0.0,
+          k.cx_px / n,
+          0.0,
+          k.fy_px / n,
+          k.cy_px / n,
+          0.0,
+          0.0,
+          1.0);
+}
+
+cv::Ptr<cv::rgbd::ICPOdometry> MakeIcp(const Intrinsics& k, const OdometryParams& p) {
+  return cv::rgbd::ICPOdometry::create(CameraMatrix(k, p.downsample),
+                                       static_cast<float>(p.min_depth_m),
+                                       static_cast<float>(p.max_depth_m),
+                                       static_cast<float>(p.max_depth_diff_m),
+                                       static_cast<float>(p.points_fraction));
+}
+
+Eigen::Matrix4d ToEigen(const cv::Mat& rt) {
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = rt.at<double>(r, c);
+  return m;
+}
+
+/// current_from_previous (OpenCV's Rt: dst_p = Rt * src_p) of a previous_from_current step.
+cv::Mat ToRt(const CameraPoseInWorld& previous_from_current) {
+  cv::Mat rt = cv::Mat::eye(4, 4, CV_64FC1);
+  const Eigen::Matrix3d r = previous_from_current.rotation.transpose();
+  const Eigen::Vector3d t = -r * previous_from_current.position_m;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) rt.at<double>(i, j) = r(i, j);
+    rt.at<double>(i, 3) = t(i);
+  }
+  return rt;
+}
+
+double AngleDeg(const Eigen::Matrix3d& r) { return Eigen::AngleAxisd(r).angle() * 180.0 / kPi; }
+
+/// The step's point residual: pixels of `from` on a coarse grid moved into `to` by the step
+/// and compared with `to`'s depth where they land. The rms of the agreeing ones (within
+/// max_depth_diff_m) and their share of those that land on a depth.
+void StepResidual(const cv::Mat& from,
+                  const cv::Mat& to,
+                  const cv::Mat& k,
+                  const Eigen::Matrix4d& current_from_previous,
+                  double max_diff_m,
+                  double* rms_m,
+                  double* agree_share) {
+  const double fx = k.at<double>(0, 0), fy = k.at<double>(1, 1), cx = k.at<double>(0, 2),
+               cy = k.at<double>(1, 2);
+  double ss = 0.0;
+  int agree = 0, landed = 0;
+  for (int v = 0; v < from.rows; v += 4)
+    for (int u = 0; u < from.cols; u += 4) {
+      const float z = from.at<float>(v, u);
+      if (!(z > 0.0f)) continue;
+      const Eigen::Vector4d p((u - cx) * z / fx, (v - cy) * z / fy, z, 1.0);
+      const Eigen::Vector4d q = current_from_previous * p;
+      if (!(q.z() > 0.0)) continue;
+      const int u2 = static_cast<int>(std::lround(fx * q.x() / q.z() + cx));
+      const int v2 = static_cast<int>(std::lround(fy * q.y() / q.z() + cy));
+      if (u2 < 0 || v2 < 0 || u2 >= to.cols || v2 >= to.rows) continue;
+      const float z2 = to.at<float>(v2, u2);
+      if (!(z2 > 0.0f)) continue;
+      ++landed;
+      const double d = q.z() - z2;
+      if (std::abs(d) > max_diff_m) continue;
+      ++agree;
+      ss += d * d;
+    }
+  *rms_m = agree > 0 ? std::sqrt(ss / agree) : 0.0;
+  *agree_share = landed > 0 ? static_cast<double>(agree) / landed : 0.0;
+}
+
+/// The least share of a step's landed points that must agree for the step to be accepted.
+constexpr double kMinAgreeShare = 0.5;
+
+struct Step {
+  /// Where the camera stands in the camera frame of frame `reference` (a keyframe, or the
+  /// previous readable frame where ICP failed); null where ICP failed.
+  std::optional<CameraPoseInWorld> reference_from_current;
+  size_t reference = 0;
+  double rms_m = 0.0;
+  bool readable = false;
+  int gap = 1;  ///< frames since the previous readable frame
+};
+
+std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
+                                     cv::Ptr<cv::rgbd::OdometryFrame>& from,
+                                     cv::Ptr<cv::rgbd::OdometryFrame>& to,
+                                     const cv::Mat& k,
+                                     const OdometryParams& p,
+                                     const CameraPoseInWorld& guess,
+                                     double* rms_m) {
+  cv::Mat rt;
+  bool ok = false;
+  try {
+    ok = icp.compute(from, to, rt, ToRt(guess));
+  } catch (const cv::Exception&) {
+    ok = false;  // too few correspondences at some pyramid level
+  }
+  if (!ok || rt.empty()) return std::nullopt;
+  const Eigen::Matrix4d current_from_previous = ToEigen(rt);
+  if (!current_from_previous.allFinite()) return std::nullopt;
+  const Eigen::Matrix4d previous_from_current = current_from_previous.inverse();
+  CameraPoseInWorld step;
+  step.rotation = previous_from_current.topLeftCorner<3, 3>();
+  step.position_m = previous_from_current.topRightCorner<3, 1>();
+  double rms = 0.0, share = 0.0;
+  StepResidual(from->depth, to->depth, k, current_from_previous, p.max_depth_diff_m, &rms, &share);
+  if (share < kMinAgreeShare) return std::nullopt;
+  if (rms_m) *rms_m = rms;
+  return step;
+}
+
+cv::Ptr<cv::rgbd::OdometryFrame> PrepareFrame(const cv::rgbd::ICPOdometry& icp,
+                                              const DepthImage& depth,
+                                              int downsample) {
+  cv::Ptr<cv::rgbd::OdometryFrame> f =
+      cv::rgbd::OdometryFrame::create(cv::Mat(), DepthMat(depth, downsample));
+  icp.prepareFrameCache(f, cv::rgbd::OdometryFrame::CACHE_ALL);
+  return f;
+}
+
+CameraPoseInWorld Compose(const CameraPoseInWorld& a, const CameraPoseInWorld& b) {
+  CameraPoseInWorld c;
+  c.rotation = a.rotation * b.rotation;
+  c.position_m = a.rotation * b.position_m + a.position_m;
+  return c;
+}
+
+CameraPoseInWorld Inverse(const CameraPoseInWorld& a) {
+  CameraPoseInWorld c;
+  c.rotation = a.rotation.transpose();
+  c.position_m = -(c.rotation * a.position_m);
+  return c;
+}
+
+/// The steps of frames [first, last), each against the current keyframe (frame-to-keyframe
+/// ICP: the error of one step is not summed frame after frame while the camera stays near the
+/// keyframe), chained from a frame or two before `first` so that the first step has a motion
+/// to start from. A frame becomes the keyframe once it is keyframe_distance_m or
+/// keyframe_turn_deg from the last, or when ICP fails.
+void RunChunk(const Capture& capture,
+              const OdometryParams& p,
+              size_t first,
+              size_t last,
+              std::vector<Step>& steps) {
+  const cv::Ptr<cv::rgbd::ICPOdometry> icp = MakeIcp(capture.info.depth, p);
+  const cv::Mat k = CameraMatrix(capture.info.depth, p.downsample);
+  cv::Ptr<cv::rgbd::OdometryFrame> key;
+  size_t key_index = 0, previous_index = 0;
+  bool any = false;
+  CameraPoseInWorld key_from_previous;
+  CameraPoseInWorld velocity;  // the last step's motion per frame (previous_from_current)
+  for (size_t i = first >= 2 ? first - 2 : 0; i < last; ++i) {
+    cv::Ptr<cv::rgbd::OdometryFrame> current;
+    try {
+      current = PrepareFrame(*icp, ReadDepthFrame(capture, i), p.downsample);
+    } catch (const CaptureError&) {
+      continue;  // no pose for it; the next readable frame steps from the previous one
+    }
+    if (i >= first) steps[i].readable = true;
+    if (!any) {
+      key = current;
+      key_index = previous_index = i;
+      any = true;
+      continue;
+    }
+    const int gap = static_cast<int>(i - previous_index);
+    CameraPoseInWorld guess = key_from_previous;
+    for (int g = 0; g < gap; ++g) guess = Compose(guess, velocity);
+    double rms = 0.0;
+    std::optional<CameraPoseInWorld> s = Icp(*icp, key, current, k, p, guess, &rms);
+    if (s) {  // the motion since the previous frame, within the limits
+      const CameraPoseInWorld moved = Compose(Inverse(key_from_previous), *s);
+      if (moved.position_m.norm() > gap * p.max_step_translation_m ||
+          AngleDeg(moved.rotation) > gap * p.max_step_rotation_deg)
+        s.reset();
+    }
+    Step step;
+    step.readable = true;
+    step.gap = gap;
+    if (s) {
+      step.reference_from_current = s;
+      step.reference = key_index;
+      step.rms_m = rms;
+      if (gap == 1) velocity = Compose(Inverse(key_from_previous), *s);
+      key_from_previous = *s;
+    } else {
+      step.reference = previous_index;  // the motion kept from the previous frame
+    }
+    if (i >= first) steps[i] = step;
+    if (!s || s->position_m.norm() > p.keyframe_distance_m ||
+        AngleDeg(s->rotation) > p.keyframe_turn_deg) {
+      key = current;
+      key_index = i;
+      key_from_previous = CameraPoseInWorld{};
+    }
+    previous_index = i;
+  }
+}
+
+/// The rotation turning `a` onto `b` by `gain` of the angle between them.
+Eigen::Matrix3d PartialAlignment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double gain) {
+  const Eigen::Vector3d axis = a.cross(b);
+  const double s = axis.norm(), c = a.dot(b);
+  if (s < 1e-12) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(gain * std::atan2(s, c), axis / s).toRotationMatrix();
+}
+
+}  // namespace
+
+std::optional<CameraPoseInWorld> EstimateOdometryStep(const DepthImage& from,
+                                                      const DepthImage& to,
+                                                      const Intrinsics& depth_intrinsics,
+                                                      const OdometryParams& params,
+                                                      const CameraPoseInWorld& guess,
+                                                      double* rms_m) {
+  params.Check();
+  const cv::Ptr<cv::rgbd::ICPOdometry> icp = MakeIcp(depth_intrinsics, params);
+  cv::Ptr<cv::rgbd::OdometryFrame> a = PrepareFrame(*icp, from, params.downsample);
+  cv::Ptr<cv::rgbd::OdometryFrame> b = PrepareFrame(*icp, to, params.downsample);
+  return Icp(*icp, a, b, CameraMatrix(depth_intrinsics, params.downsample), params, guess, rms_m);
+}
+
+OdometryResult EstimateCameraPoses(const Capture& capture,
+                                   const OdometryParams& params,
+                                   int threads,
+                                   const std::function<void(int, int)>& progress) {
+  params.Check();
+  const size_t n = capture.frames.size();
+  std::vector<Step> steps(n);
+  const size_t chunk = static_cast<size_t>(params.chunk_frames);
+  const int num_chunks = static_cast<int>((n + chunk - 1) / chunk);
+  std::atomic<int> next{0}, done{0};
+  auto worker = [&] {
+    for (int c = next++; c < num_chunks; c = next++) {
+      const size_t first = static_cast<size_t>(c) * chunk;
+      RunChunk(capture, params, first, std::min(n, first + chunk), steps);
+      const int d = ++done;
+      if (progress && threads == 1) progress(d, num_chunks);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(std::max(threads, 1), num_chunks); ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (progress && threads != 1) progress(num_chunks, num_chunks);
+
+  // Chained in frame order; a failed step keeps the last measured motion, and the tilt is
+  // drawn towards the gravity of the first frame that has one.
+  OdometryResult out;
+  out.world_from_camera.assign(n, std::nullopt);
+  out.steps.assign(n, OdometryStep::kUnreadable);
+  std::optional<CameraPoseInWorld> pose;  // the previous readable frame's
+  CameraPoseInWorld velocity;             // previous_from_current of the last measured step
+  std::optional<Eigen::Vector3d> down_in_world;
+  double rms_sum = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const Step& s = steps[i];
+    if (!s.readable) {
+      ++out.num_unreadable;
+      continue;
+    }
+    std::optional<CameraPoseInWorld> next;
+    if (!pose) {
+      next = CameraPoseInWorld{};
+      out.steps[i] = OdometryStep::kFirst;
+    } else if (s.reference_from_current && out.world_from_camera[s.reference]) {
+      next = Compose(*out.world_from_camera[s.reference], *s.reference_from_current);
+      if (s.gap == 1) velocity = Compose(Inverse(*pose), *next);
+      out.steps[i] = OdometryStep::kIcp;
+      ++out.num_icp;
+      rms_sum += s.rms_m;
+    } else {
+      CameraPoseInWorld step;
+      for (int g = 0; g < s.gap; ++g) step = Compose(step, velocity);
+      next = Compose(*pose, step);
+      out.steps[i] = OdometryStep::kKept;
+      ++out.num_kept;
+    }
+    if (pose) out.path_length_m += (next->position_m - pose->position_m).norm();
+    // The tilt is drawn towards the first frame's gravity; only a frame's own gravity (an
+    // accelerometer's) says how this camera is held, the capture's one value does not.
+    GravitySource origin = GravitySource::kNone;
+    const std::optional<Eigen::Vector3d> g = capture.Gravity(i, &origin);
+    if (g && origin == GravitySource::kFrame) {
+      const Eigen::Vector3d down = next->rotation * g->normalized();
+      if (!down_in_world)
+        down_in_world = down;
+      else
+        next->rotation =
+            PartialAlignment(down, *down_in_world, params.gravity_gain) * next->rotation;
+    }
+    out.world_from_camera[i] = next;
+    pose = next;
+  }
+  out.mean_icp_rms_m = out.num_icp > 0 ? rms_sum / out.num_icp : 0.0;
+  return out;
+}
+
+OdometryDrift MeasureOdometryDrift(const std::vector<std::optional<CameraPoseInWorld>>& estimated,
+                                   const std::vector<std::optional<CameraPoseInWorld>>& truth,
+                                   const Eigen::Vector3d& up_in_truth) {
+  OdometryDrift d;
+  const size_t n = std::min(estimated.size(), truth.size());
+  std::optional<CameraPoseInWorld> align;  // truth_from_estimate
+  const CameraPoseInWorld* last_truth = nullptr;
+  for (size_t i = 0; i < n; ++i) {
+    if (!estimated[i] || !truth[i]) continue;
+    if (!align) {
+      align = CameraPoseInWorld{};
+      align->rotation = truth[i]->rotation * estimated[i]->rotation.transpose();
+      align->position_m = truth[i]->position_m - align->rotation * estimated[i]->position_m;
+    }
+    if (last_truth) d.path_length_m += (truth[i]->position_m - last_truth->position_m).norm();
+    last_truth = &*truth[i];
+    const CameraPoseInWorld e = Compose(*align, *estimated[i]);
+    d.end_error_m = (e.position_m - truth[i]->position_m).norm();
+    d.max_error_m = std::max(d.max_error_m, d.end_error_m);
+    // The heading: the optical axis turned into the horizontal plane.
+    const Eigen::Vector3d up = up_in_truth.normalized();
+    Eigen::Vector3d a = e.rotation.col(2), b = truth[i]->rotation.col(2);
+    a -= up * up.dot(a);
+    b -= up * up.dot(b);
+    if (a.norm() > 1e-9 && b.norm() > 1e-9)
+      d.end_heading_error_deg = std::atan2(a.cross(b).dot(up), a.dot(b)) * 180.0 / kPi;
+  }
+  return d;
+}
+
+}  // namespace forsense3d
