@@ -13,6 +13,7 @@
 // parameters), with DIR/walk-NN.bag or DIR/walk-NN.stray beside each.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -29,6 +30,62 @@
 #include "forsense3d/synth/walkby.hpp"
 
 using namespace forsense3d;
+
+namespace {
+
+/// The survey's trees placed on the truth's: the rigid motion about the vertical (z) that
+/// brings the measured breast-height positions (turned by `start` first) onto the nearest true
+/// trees, by a 2D ICP whose match radius shrinks from 3 m to 0.5 m. For poses estimated from
+/// the depth frames, whose start (before the first stem is in view) the depth cannot place.
+CameraPoseInWorld AlignSurveyToTruth(const std::vector<TreeRow>& trees,
+                                     const CaptureTruth& truth,
+                                     const CameraPoseInWorld& start) {
+  std::vector<Eigen::Vector2d> from, to;
+  for (const TreeRow& t : trees) {
+    if (!std::isfinite(t.position_m[0])) continue;
+    const Eigen::Vector3d p =
+        start.rotation * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]) +
+        start.position_m;
+    from.emplace_back(p.x(), p.y());
+  }
+  for (const TreeTruth& t : truth.trees)
+    if (std::isfinite(t.dbh_centre_m[0])) to.emplace_back(t.dbh_centre_m[0], t.dbh_centre_m[1]);
+  Eigen::Matrix2d r = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  for (int it = 0; it < 40; ++it) {
+    const double radius = std::max(0.5, 3.0 - 0.1 * it);
+    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;
+    for (const Eigen::Vector2d& f : from) {
+      const Eigen::Vector2d p = r * f + shift;
+      const Eigen::Vector2d* best = nullptr;
+      double best_d = radius;
+      for (const Eigen::Vector2d& q : to)
+        if ((q - p).norm() < best_d) best_d = (q - p).norm(), best = &q;
+      if (best) pairs.emplace_back(f, *best);
+    }
+    if (pairs.size() < 2) break;
+    Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
+    for (const auto& [a, b] : pairs) ca += a / pairs.size(), cb += b / pairs.size();
+    double sxx = 0.0, sxy = 0.0;
+    for (const auto& [a, b] : pairs) {
+      const Eigen::Vector2d u = a - ca, v = b - cb;
+      sxx += u.dot(v);
+      sxy += u.x() * v.y() - u.y() * v.x();
+    }
+    const double angle = std::atan2(sxy, sxx);
+    r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+    shift = cb - r * ca;
+  }
+  CameraPoseInWorld align;
+  align.rotation.topLeftCorner<2, 2>() = r;
+  align.position_m.head<2>() = shift;
+  CameraPoseInWorld out;
+  out.rotation = align.rotation * start.rotation;
+  out.position_m = align.rotation * start.position_m + align.position_m;
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Accuracy of walk-by surveys on synthetic walk-bys"};
@@ -65,7 +122,8 @@ int main(int argc, char** argv) {
          out_cal_sum = 0;
   int pos_n = 0;
   SurveyScore odo_all;  // the D455 walks on estimated poses
-  double odo_sp_sum = 0, odo_drift_sum = 0, odo_path_sum = 0;
+  double odo_sp_sum = 0, odo_drift_sum = 0, odo_path_sum = 0, odo_segment_sum = 0;
+  int odo_walks = 0;
   for (int w = 0; w < walks; ++w) {
     synth::WalkbyParams p;
     p.seed = seed + static_cast<uint64_t>(w);
@@ -162,8 +220,8 @@ int main(int argc, char** argv) {
     if (!d455) continue;
     // The same D455 bag without its poses, as a RealSense camera records it: poses estimated
     // from the depth frames (pipeline/odometry.hpp), their drift against the recorded ones,
-    // and the survey on them (trees matched within 1 m of the truth, the estimate's first
-    // frame placed on the recorded one).
+    // and the survey on them (the trees placed on the truth's by a rigid motion about the
+    // vertical, then matched within 0.5 m).
     Capture bare = cap;
     for (FrameInfo& f : bare.frames) f.world_from_camera.reset();
     std::vector<std::optional<CameraPoseInWorld>> recorded;
@@ -179,16 +237,19 @@ int main(int argc, char** argv) {
         truth_from_odometry = *recorded[i];
         break;
       }
-    const SurveyScore so_sc = ScoreSurvey(truth, mo.trees, 1.0, truth_from_odometry);
+    const SurveyScore so_sc =
+        ScoreSurvey(truth, mo.trees, 0.5, AlignSurveyToTruth(mo.trees, truth, truth_from_odometry));
     std::printf(
-        "%-8s odometry: drift %.3f m at the end (%.2f%% of %.1f m), max %.3f m, heading "
-        "%+.1f deg; %d/%d ICP steps, stems shifted it up to %.3f m; trees %d/%d found once, "
+        "%-8s odometry: drift %.3f m at the end (%.2f%% of %.1f m; %.2f%% over 5 m), max %.3f "
+        "m, heading %+.1f deg; %d/%d ICP steps, stems shifted it up to %.3f m; trees %d/%d found "
+        "once, "
         "%d missed, %d dup, %d extra, order %s; spacing error %.3f m over %d, positions mean "
         "%.3f max %.3f m; DBH MAE %.2f cm  (%.0f fps)\n",
         name,
         drift.end_error_m,
         drift.end_error_percent(),
         drift.path_length_m,
+        drift.segment_error_percent,
         drift.max_error_m,
         drift.end_heading_error_deg,
         odo.num_icp,
@@ -217,6 +278,8 @@ int main(int argc, char** argv) {
     odo_all.n_spacings += so_sc.n_spacings;
     odo_drift_sum += drift.end_error_m;
     odo_path_sum += drift.path_length_m;
+    odo_segment_sum += drift.segment_error_percent;
+    ++odo_walks;
   }
   std::printf("\nall: %d true trees, %d found once, %d missed, %d duplicated, %d extra; order %s\n",
               all.truth_trees,
@@ -249,11 +312,13 @@ int main(int argc, char** argv) {
   if (odo_path_sum > 0)
     std::printf(
         "estimated poses (D455 walks without their poses): drift %.3f m over %.1f m walked "
-        "(%.2f%%); %d/%d true trees found once, %d missed, %d duplicated, %d extra, order %s; "
+        "(%.2f%%; %.2f%% over 5 m stretches, mean of the walks' medians); %d/%d true trees found "
+        "once, %d missed, %d duplicated, %d extra, order %s; "
         "spacing error %.3f m over %d neighbours\n",
         odo_drift_sum,
         odo_path_sum,
         100.0 * odo_drift_sum / odo_path_sum,
+        odo_segment_sum / std::max(1, odo_walks),
         odo_all.matched,
         odo_all.truth_trees,
         odo_all.missed,

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "forsense3d/io/recording.hpp"
+#include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
 #include "forsense3d/pipeline/results_db.hpp"
 
@@ -36,12 +37,15 @@ struct Run {
 };
 
 /// Measures the bag's first `frames` frames into a fresh database; in the calling process.
-Run MeasureBag(const std::string& bag, int frames, int threads, const std::string& db_path) {
+Run MeasureBag(
+    const std::string& bag, int frames, int threads, bool hide_poses, const std::string& db_path) {
   Run run;
   const auto t0 = std::chrono::steady_clock::now();
   RecordingOptions ro;
   ro.end_frame = frames;
-  const Capture cap = OpenRecording(bag, ro);
+  Capture cap = OpenRecording(bag, ro);
+  if (hide_poses)  // as a D455 records it: the poses are estimated from the depth frames
+    for (FrameInfo& f : cap.frames) f.world_from_camera.reset();
   MeasureOptions options;
   options.all_trees = true;
   options.threads = threads;
@@ -76,7 +80,33 @@ int main(int argc, char** argv) {
   app.add_option("--frames", lengths, "Recording lengths measured, each in its own process")
       ->delimiter(',');
   app.add_option("--threads", threads, "Workers (default: all cores)");
+  bool hide_poses = false;
+  app.add_flag("--hide-poses",
+               hide_poses,
+               "Measure without the bag's camera poses (estimated from the depth frames, as for "
+               "a D455's own recording)");
+  std::string truth_path;
+  app.add_option("--truth", truth_path, "The walk-by's truth.json: the trees in view per frame")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
+  if (!truth_path.empty()) {
+    const CaptureTruth truth = ReadTruth(truth_path);
+    for (int n : lengths) {
+      long in_view = 0, three = 0, count = 0;
+      for (const FrameTruth& f : truth.frames) {
+        if (count == n) break;
+        in_view += static_cast<long>(f.tree_ids.size());
+        three += f.tree_ids.size() >= 3;
+        ++count;
+      }
+      if (count > 0)
+        std::printf("first %ld frames: %.2f trees in view on average, 3 or more in %.0f%%\n",
+                    count,
+                    static_cast<double>(in_view) / count,
+                    100.0 * static_cast<double>(three) / count);
+    }
+  }
+  if (hide_poses) std::printf("the bag's poses hidden: estimated from the depth frames\n");
 
   std::printf("%8s %9s %8s %8s %12s %8s %14s\n",
               "frames",
@@ -94,7 +124,8 @@ int main(int argc, char** argv) {
       close(fds[0]);
       Run r;
       try {
-        r = MeasureBag(bag, n, threads, bag + ".throughput-" + std::to_string(n) + ".db");
+        r = MeasureBag(
+            bag, n, threads, hide_poses, bag + ".throughput-" + std::to_string(n) + ".db");
       } catch (const std::exception& e) {
         std::fprintf(stderr, "%s\n", e.what());
         _exit(1);

@@ -41,6 +41,7 @@ struct MeasureCliOptions {
   bool grabcut = false;
   bool quiet = false;
   bool all_trees = false;
+  bool no_odometry = false;
   std::string tags;            ///< a file: tags in walking order, or tag,x_m,y_m
   double area_ha = NAN;        ///< the plot's area
   std::vector<double> origin;  ///< latitude, longitude of the position frame's origin
@@ -107,6 +108,7 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
   options->frame.upsample_to_rgb = opt.upsample;
   options->frame.grabcut = opt.grabcut;
   options->all_trees = opt.all_trees;
+  options->estimate_poses = !opt.no_odometry;
   const bool survey_options =
       !opt.tags.empty() || std::isfinite(opt.area_ha) || !opt.origin.empty();
   if (survey_options && !opt.all_trees) {
@@ -186,6 +188,9 @@ int RunMeasure(const MeasureCliOptions& opt) {
   const auto on_progress = [&](int done, int total) {
     if (show) PrintProgress("measuring frame", done, total);
   };
+  const auto on_odometry = [&](int done, int total) {
+    if (show) PrintProgress("camera poses from the depth, frame", done, total);
+  };
   // A survey into the database alone streams: each tree's rows go to the database as soon as
   // the walk has passed it, so memory does not grow with the recording.
   const bool stream = !opt.db.empty() && opt.out.empty() && options.all_trees;
@@ -197,7 +202,11 @@ int RunMeasure(const MeasureCliOptions& opt) {
       db = std::make_unique<ResultsDb>(ResultsDb::Open(opt.db));
       db->BeginRecording(opt.capture, cap, options);
       m = MeasureCapture(
-          cap, options, on_progress, [&](CaptureMeasurement& part) { db->AddRows(part); });
+          cap,
+          options,
+          on_progress,
+          [&](CaptureMeasurement& part) { db->AddRows(part); },
+          on_odometry);
       db->CommitRecording(m);
       std::printf("wrote the recording's rows to %s\n", opt.db.c_str());
     } catch (const DbError& e) {
@@ -205,8 +214,18 @@ int RunMeasure(const MeasureCliOptions& opt) {
       return 1;
     }
   } else {
-    m = MeasureCapture(cap, options, on_progress);
+    m = MeasureCapture(cap, options, on_progress, {}, on_odometry);
   }
+  if (m.odometry)
+    std::printf(
+        "camera poses estimated from the depth frames (the recording has none): %d of %d "
+        "steps by ICP, %d kept the last motion; path %.1f m; the stems moved the estimate by "
+        "up to %.2f m\n",
+        m.odometry->icp_steps,
+        m.odometry->frames - 1,
+        m.odometry->kept_steps,
+        m.odometry->path_length_m,
+        m.odometry->max_stem_correction_m);
   for (const FrameRow& r : m.frames)
     if (r.status == MeasureStatus::kUnreadableFrame && !m.frames.empty() &&
         r.method == m.frames.front().method)
@@ -490,8 +509,13 @@ void AddMeasureCommand(CLI::App& app) {
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   cmd->add_flag("--all-trees",
                 opt->all_trees,
-                "Measure every stem in view, tracked across frames by position (in the world "
-                "where the frames have camera poses), numbered in walking order");
+                "Measure every stem in view, tracked across frames by position in the world "
+                "(by the recording's camera poses, or by poses estimated from the depth "
+                "frames), numbered in walking order");
+  cmd->add_flag("--no-odometry",
+                opt->no_odometry,
+                "--all-trees on a recording without camera poses: track in the camera frame "
+                "instead of estimating the poses from the depth frames");
   cmd->add_option("--tags",
                   opt->tags,
                   "--all-trees: the trees' tags, one per line in walking order, or a CSV with "

@@ -54,6 +54,7 @@ struct SynthOptions {
   bool walkby = false;
   int rows = 1, positions = 10;
   double fps = 30.0, max_ovality = 0.12;
+  double min_spacing_m = 0.0, max_spacing_m = 0.0;  ///< 0: the walk-by's defaults
 };
 
 /// The walk-by scene of the options (synth/walkby.hpp).
@@ -67,6 +68,8 @@ synth::Scene WalkbyFromOptions(const SynthOptions& opt) {
   p.positions_per_row = opt.positions;
   p.fps = opt.fps;
   p.max_ovality = opt.max_ovality;
+  if (opt.min_spacing_m > 0.0) p.min_spacing_m = opt.min_spacing_m;
+  if (opt.max_spacing_m > 0.0) p.max_spacing_m = std::max(opt.max_spacing_m, p.min_spacing_m);
   if (opt.min_distance_m > 0.0) p.min_distance_m = opt.min_distance_m;
   if (opt.max_distance_m > 0.0) p.max_distance_m = std::max(opt.max_distance_m, p.min_distance_m);
   synth::Scene scene = synth::WalkbyScene(p);
@@ -370,6 +373,14 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--rows", opt->rows, "--walkby: planted rows, 1 or 2 (default 1)")
       ->check(CLI::Range(1, 2));
   cmd->add_option("--trees", opt->positions, "--walkby: planting positions per row (default 10)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--min-spacing",
+                  opt->min_spacing_m,
+                  "--walkby: the closest a row's spacing is drawn, m (default 2)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-spacing",
+                  opt->max_spacing_m,
+                  "--walkby: the widest a row's spacing is drawn, m (default 4)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--fps", opt->fps, "--walkby: frames per second (default 30)")
       ->check(CLI::PositiveNumber);

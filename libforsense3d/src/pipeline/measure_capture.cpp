@@ -800,13 +800,14 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
 CaptureMeasurement MeasureCapture(const Capture& capture,
                                   const MeasureOptions& options,
                                   const std::function<void(int, int)>& progress,
-                                  const std::function<void(CaptureMeasurement&)>& rows_out) {
+                                  const std::function<void(CaptureMeasurement&)>& rows_out,
+                                  const std::function<void(int, int)>& odometry_progress) {
   const bool walk = options.all_trees && options.methods != MethodSelection::k2d;
   if (!walk || !options.estimate_poses || FirstPose(capture) || capture.frames.size() < 2)
     return MeasureFrames(capture, options, progress, rows_out, nullptr);
   // No recorded poses: estimated from the depth frames, and held by the tracked stems.
-  const OdometryResult odometry =
-      EstimateCameraPoses(capture, options.odometry, std::max(1, options.threads));
+  const OdometryResult odometry = EstimateCameraPoses(
+      capture, options.odometry, std::max(1, options.threads), odometry_progress);
   Capture posed = capture;
   for (size_t i = 0; i < posed.frames.size(); ++i) {
     posed.frames[i].world_from_camera = odometry.world_from_camera[i];

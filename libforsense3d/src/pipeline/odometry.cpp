@@ -2,9 +2,13 @@
 // point-to-plane ICP over an image pyramid), chained and held to gravity.
 #include "forsense3d/pipeline/odometry.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd/depth.hpp>
 #include <stdexcept>
@@ -26,6 +30,7 @@ void OdometryParams::Check() const {
   if (!(gravity_gain >= 0.0 && gravity_gain <= 1.0)) bad("gravity_gain must be in [0, 1]");
   if (!(keyframe_distance_m > 0.0)) bad("keyframe_distance_m must be positive");
   if (!(keyframe_turn_deg > 0.0)) bad("keyframe_turn_deg must be positive");
+  if (!(min_constraint >= 0.0 && min_constraint < 1.0)) bad("min_constraint must be in [0, 1)");
   if (chunk_frames < 2) bad("chunk_frames must be at least 2");
 }
 
@@ -74,11 +79,13 @@ cv::Mat CameraMatrix(const Intrinsics& k, int n) {
 }
 
 cv::Ptr<cv::rgbd::ICPOdometry> MakeIcp(const Intrinsics& k, const OdometryParams& p) {
-  return cv::rgbd::ICPOdometry::create(CameraMatrix(k, p.downsample),
-                                       static_cast<float>(p.min_depth_m),
-                                       static_cast<float>(p.max_depth_m),
-                                       static_cast<float>(p.max_depth_diff_m),
-                                       static_cast<float>(p.points_fraction));
+  cv::Ptr<cv::rgbd::ICPOdometry> icp =
+      cv::rgbd::ICPOdometry::create(CameraMatrix(k, p.downsample),
+                                    static_cast<float>(p.min_depth_m),
+                                    static_cast<float>(p.max_depth_m),
+                                    static_cast<float>(p.max_depth_diff_m),
+                                    static_cast<float>(p.points_fraction));
+  return icp;
 }
 
 Eigen::Matrix4d ToEigen(const cv::Mat& rt) {
@@ -147,9 +154,87 @@ struct Step {
   std::optional<CameraPoseInWorld> reference_from_current;
   size_t reference = 0;
   double rms_m = 0.0;
+  bool remapped = false;  ///< a direction the view did not constrain came from the motion
   bool readable = false;
   int gap = 1;  ///< frames since the previous readable frame
 };
+
+CameraPoseInWorld Compose(const CameraPoseInWorld& a, const CameraPoseInWorld& b);
+CameraPoseInWorld Inverse(const CameraPoseInWorld& a);
+Eigen::Matrix3d Orthonormal(const Eigen::Matrix3d& r);
+
+/// Where the view constrains the step: the point-to-plane information matrix of `to`'s points
+/// (every 4th pixel of pyramid level 0, with their normals), H = sum J J^T with
+/// J = ((p / r) x n, n), r the points' rms range so that turns and shifts weigh alike (point-
+/// to-plane ICP: a residual n . (w x p + t)). Per point, each eigenvalue of H / N is the mean
+/// squared constraint along its direction: a flat ground gives ~0 for the shifts along it and
+/// the turn about its normal.
+struct Constraint {
+  Eigen::Matrix<double, 6, 6> directions = Eigen::Matrix<double, 6, 6>::Identity();
+  Eigen::Matrix<double, 6, 1> strength = Eigen::Matrix<double, 6, 1>::Ones();  ///< per point
+  double range_m = 1.0;
+};
+
+Constraint ViewConstraint(const cv::rgbd::OdometryFrame& to) {
+  Constraint c;
+  if (to.pyramidCloud.empty() || to.pyramidNormals.empty()) return c;
+  const cv::Mat& cloud = to.pyramidCloud[0];
+  const cv::Mat& normals = to.pyramidNormals[0];
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pn;
+  double ss = 0.0;
+  for (int v = 0; v < cloud.rows; v += 4)
+    for (int u = 0; u < cloud.cols; u += 4) {
+      const cv::Vec3f& p = cloud.at<cv::Vec3f>(v, u);
+      const cv::Vec3f& n = normals.at<cv::Vec3f>(v, u);
+      const Eigen::Vector3d pe(p[0], p[1], p[2]), ne(n[0], n[1], n[2]);
+      if (!(p[2] > 0.0f) || !pe.allFinite() || !ne.allFinite() || ne.norm() < 0.5) continue;
+      pn.emplace_back(pe, ne.normalized());
+      ss += pe.squaredNorm();
+    }
+  if (pn.size() < 50) return c;
+  c.range_m = std::sqrt(ss / pn.size());
+  Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const auto& [p, n] : pn) {
+    Eigen::Matrix<double, 6, 1> j;
+    j << (p / c.range_m).cross(n), n;
+    h += j * j.transpose();
+  }
+  h /= static_cast<double>(pn.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(h);
+  c.directions = eig.eigenvectors();
+  c.strength = eig.eigenvalues();
+  return c;
+}
+
+/// The step with its poorly constrained directions (strength below `min_strength`) taken from
+/// `guess` instead (the step's change from the guess projected onto the constrained ones).
+/// `remapped` is set when any was.
+CameraPoseInWorld Remap(const CameraPoseInWorld& step,
+                        const CameraPoseInWorld& guess,
+                        const Constraint& c,
+                        double min_strength,
+                        bool* remapped) {
+  const CameraPoseInWorld d = Compose(Inverse(guess), step);  // in the current frame
+  const Eigen::AngleAxisd aa(d.rotation);
+  Eigen::Matrix<double, 6, 1> delta;
+  delta << aa.angle() * aa.axis() * c.range_m, d.position_m;
+  Eigen::Matrix<double, 6, 1> kept = Eigen::Matrix<double, 6, 1>::Zero();
+  *remapped = false;
+  for (int i = 0; i < 6; ++i) {
+    if (c.strength[i] < min_strength) {
+      *remapped = true;
+      continue;
+    }
+    kept += c.directions.col(i) * c.directions.col(i).dot(delta);
+  }
+  if (!*remapped) return step;
+  CameraPoseInWorld out;
+  const Eigen::Vector3d w = kept.head<3>() / c.range_m;
+  out.rotation = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
+                              : Eigen::Matrix3d::Identity();
+  out.position_m = kept.tail<3>();
+  return Compose(guess, out);
+}
 
 std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
                                      cv::Ptr<cv::rgbd::OdometryFrame>& from,
@@ -157,7 +242,8 @@ std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
                                      const cv::Mat& k,
                                      const OdometryParams& p,
                                      const CameraPoseInWorld& guess,
-                                     double* rms_m) {
+                                     double* rms_m,
+                                     bool* remapped = nullptr) {
   cv::Mat rt;
   bool ok = false;
   try {
@@ -170,10 +256,18 @@ std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
   if (!current_from_previous.allFinite()) return std::nullopt;
   const Eigen::Matrix4d previous_from_current = current_from_previous.inverse();
   CameraPoseInWorld step;
-  step.rotation = previous_from_current.topLeftCorner<3, 3>();
+  step.rotation = Orthonormal(previous_from_current.topLeftCorner<3, 3>());
   step.position_m = previous_from_current.topRightCorner<3, 1>();
+  bool remap = false;
+  const Constraint constraint = ViewConstraint(*to);
+  step = Remap(step, guess, constraint, p.min_constraint, &remap);
+  if (remapped) *remapped = remap;
+  const CameraPoseInWorld moved_back = Inverse(step);  // current_from_previous
+  Eigen::Matrix4d cfp = Eigen::Matrix4d::Identity();
+  cfp.topLeftCorner<3, 3>() = moved_back.rotation;
+  cfp.topRightCorner<3, 1>() = moved_back.position_m;
   double rms = 0.0, share = 0.0;
-  StepResidual(from->depth, to->depth, k, current_from_previous, p.max_depth_diff_m, &rms, &share);
+  StepResidual(from->depth, to->depth, k, cfp, p.max_depth_diff_m, &rms, &share);
   if (share < kMinAgreeShare) return std::nullopt;
   if (rms_m) *rms_m = rms;
   return step;
@@ -188,9 +282,22 @@ cv::Ptr<cv::rgbd::OdometryFrame> PrepareFrame(const cv::rgbd::ICPOdometry& icp,
   return f;
 }
 
+/// The rotation nearest `r` (its SVD's U V^T): ICP's results and long chains of products
+/// drift off orthonormal, and inverses by transposition would amplify it.
+Eigen::Matrix3d Orthonormal(const Eigen::Matrix3d& r) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d q = svd.matrixU() * svd.matrixV().transpose();
+  if (q.determinant() < 0.0) {
+    Eigen::Matrix3d u = svd.matrixU();
+    u.col(2) = -u.col(2);
+    q = u * svd.matrixV().transpose();
+  }
+  return q;
+}
+
 CameraPoseInWorld Compose(const CameraPoseInWorld& a, const CameraPoseInWorld& b) {
   CameraPoseInWorld c;
-  c.rotation = a.rotation * b.rotation;
+  c.rotation = Orthonormal(a.rotation * b.rotation);
   c.position_m = a.rotation * b.position_m + a.position_m;
   return c;
 }
@@ -218,7 +325,10 @@ void RunChunk(const Capture& capture,
   size_t key_index = 0, previous_index = 0;
   bool any = false;
   CameraPoseInWorld key_from_previous;
-  CameraPoseInWorld velocity;  // the last step's motion per frame (previous_from_current)
+  // The motion expected per frame (previous_from_current): the last step's shift, without its
+  // turn (a hand-held camera's heading holds on average; a turn kept would spin it where the
+  // view cannot say).
+  CameraPoseInWorld velocity;
   for (size_t i = first >= 2 ? first - 2 : 0; i < last; ++i) {
     cv::Ptr<cv::rgbd::OdometryFrame> current;
     try {
@@ -237,7 +347,8 @@ void RunChunk(const Capture& capture,
     CameraPoseInWorld guess = key_from_previous;
     for (int g = 0; g < gap; ++g) guess = Compose(guess, velocity);
     double rms = 0.0;
-    std::optional<CameraPoseInWorld> s = Icp(*icp, key, current, k, p, guess, &rms);
+    bool remapped = false;
+    std::optional<CameraPoseInWorld> s = Icp(*icp, key, current, k, p, guess, &rms, &remapped);
     if (s) {  // the motion since the previous frame, within the limits
       const CameraPoseInWorld moved = Compose(Inverse(key_from_previous), *s);
       if (moved.position_m.norm() > gap * p.max_step_translation_m ||
@@ -251,7 +362,8 @@ void RunChunk(const Capture& capture,
       step.reference_from_current = s;
       step.reference = key_index;
       step.rms_m = rms;
-      if (gap == 1) velocity = Compose(Inverse(key_from_previous), *s);
+      step.remapped = remapped;
+      if (gap == 1) velocity.position_m = Compose(Inverse(key_from_previous), *s).position_m;
       key_from_previous = *s;
     } else {
       step.reference = previous_index;  // the motion kept from the previous frame
@@ -299,20 +411,25 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
   std::vector<Step> steps(n);
   const size_t chunk = static_cast<size_t>(params.chunk_frames);
   const int num_chunks = static_cast<int>((n + chunk - 1) / chunk);
-  std::atomic<int> next{0}, done{0};
+  std::atomic<int> next{0};
+  std::mutex progress_mutex;
+  int frames_done = 0;
   auto worker = [&] {
     for (int c = next++; c < num_chunks; c = next++) {
       const size_t first = static_cast<size_t>(c) * chunk;
-      RunChunk(capture, params, first, std::min(n, first + chunk), steps);
-      const int d = ++done;
-      if (progress && threads == 1) progress(d, num_chunks);
+      const size_t last = std::min(n, first + chunk);
+      RunChunk(capture, params, first, last, steps);
+      if (progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        frames_done += static_cast<int>(last - first);
+        progress(frames_done, static_cast<int>(n));
+      }
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < std::min(std::max(threads, 1), num_chunks); ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
-  if (progress && threads != 1) progress(num_chunks, num_chunks);
 
   // Chained in frame order; a failed step keeps the last measured motion, and the tilt is
   // drawn towards the gravity of the first frame that has one.
@@ -320,7 +437,7 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
   out.world_from_camera.assign(n, std::nullopt);
   out.steps.assign(n, OdometryStep::kUnreadable);
   std::optional<CameraPoseInWorld> pose;  // the previous readable frame's
-  CameraPoseInWorld velocity;             // previous_from_current of the last measured step
+  CameraPoseInWorld velocity;             // the last measured step's shift (previous_from_current)
   std::optional<Eigen::Vector3d> down_in_world;
   double rms_sum = 0.0;
   for (size_t i = 0; i < n; ++i) {
@@ -335,9 +452,10 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
       out.steps[i] = OdometryStep::kFirst;
     } else if (s.reference_from_current && out.world_from_camera[s.reference]) {
       next = Compose(*out.world_from_camera[s.reference], *s.reference_from_current);
-      if (s.gap == 1) velocity = Compose(Inverse(*pose), *next);
+      if (s.gap == 1) velocity.position_m = Compose(Inverse(*pose), *next).position_m;
       out.steps[i] = OdometryStep::kIcp;
       ++out.num_icp;
+      if (s.remapped) ++out.num_remapped;
       rms_sum += s.rms_m;
     } else {
       CameraPoseInWorld step;
@@ -368,8 +486,10 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
 
 OdometryDrift MeasureOdometryDrift(const std::vector<std::optional<CameraPoseInWorld>>& estimated,
                                    const std::vector<std::optional<CameraPoseInWorld>>& truth,
-                                   const Eigen::Vector3d& up_in_truth) {
+                                   const Eigen::Vector3d& up_in_truth,
+                                   double segment_m) {
   OdometryDrift d;
+  d.segment_m = segment_m;
   const size_t n = std::min(estimated.size(), truth.size());
   std::optional<CameraPoseInWorld> align;  // truth_from_estimate
   const CameraPoseInWorld* last_truth = nullptr;
@@ -392,6 +512,35 @@ OdometryDrift MeasureOdometryDrift(const std::vector<std::optional<CameraPoseInW
     b -= up * up.dot(b);
     if (a.norm() > 1e-9 && b.norm() > 1e-9)
       d.end_heading_error_deg = std::atan2(a.cross(b).dot(up), a.dot(b)) * 180.0 / kPi;
+  }
+  // Relative errors over segment_m of path.
+  std::vector<size_t> both;
+  std::vector<double> along;  // the truth's path length up to each of `both`
+  for (size_t i = 0; i < n; ++i) {
+    if (!estimated[i] || !truth[i]) continue;
+    along.push_back(both.empty()
+                        ? 0.0
+                        : along.back() +
+                              (truth[i]->position_m - truth[both.back()]->position_m).norm());
+    both.push_back(i);
+  }
+  std::vector<double> errors;
+  size_t b = 0;
+  for (size_t a = 0; a < both.size(); ++a) {
+    while (b < both.size() && along[b] - along[a] < segment_m) ++b;
+    if (b == both.size()) break;
+    const CameraPoseInWorld& ea = *estimated[both[a]];
+    const CameraPoseInWorld& ta = *truth[both[a]];
+    const Eigen::Vector3d moved_est =
+        ea.rotation.transpose() * (estimated[both[b]]->position_m - ea.position_m);
+    const Eigen::Vector3d moved_true =
+        ta.rotation.transpose() * (truth[both[b]]->position_m - ta.position_m);
+    errors.push_back((moved_est - moved_true).norm() / (along[b] - along[a]));
+  }
+  d.num_segments = static_cast<int>(errors.size());
+  if (!errors.empty()) {
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    d.segment_error_percent = 100.0 * errors[errors.size() / 2];
   }
   return d;
 }

@@ -629,7 +629,22 @@ std::string OptionsToJson(const MeasureOptions& o) {
                     {"row_width_m", o.survey.row_width_m},
                     {"gap_factor", o.survey.gap_factor},
                     {"area_ha", JNum(o.survey.area_ha)},
-                    {"tags", !o.tags_text.empty()}};
+                    {"tags", !o.tags_text.empty()},
+                    {"estimate_poses", o.estimate_poses},
+                    {"stem_correction_gain", o.stem_correction_gain}};
+  if (o.all_trees && o.estimate_poses) {
+    const OdometryParams& p = o.odometry;
+    j["all_trees"]["odometry"] = {{"downsample", p.downsample},
+                                  {"min_depth_m", p.min_depth_m},
+                                  {"max_depth_m", p.max_depth_m},
+                                  {"max_depth_diff_m", p.max_depth_diff_m},
+                                  {"points_fraction", p.points_fraction},
+                                  {"max_step_translation_m", p.max_step_translation_m},
+                                  {"max_step_rotation_deg", p.max_step_rotation_deg},
+                                  {"keyframe_distance_m", p.keyframe_distance_m},
+                                  {"keyframe_turn_deg", p.keyframe_turn_deg},
+                                  {"gravity_gain", p.gravity_gain}};
+  }
   if (o.geo)
     j["all_trees"]["geo"] = {{"origin_latitude_deg", o.geo->origin_latitude_deg},
                              {"origin_longitude_deg", o.geo->origin_longitude_deg},

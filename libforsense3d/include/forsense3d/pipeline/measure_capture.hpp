@@ -82,9 +82,18 @@ struct MeasureOptions {
 /// the frames without a tree as they come; the trees are then numbered in the order they are
 /// handed on (walking order along the path so far). The returned measurement holds the tree
 /// rows, the survey and the rows not yet handed on.
+///
+/// With options.all_trees on a recording without camera poses (and options.estimate_poses),
+/// the poses are first estimated from the depth frames (EstimateCameraPoses, reporting to
+/// `odometry_progress(frames done, total)`), and the tracked stems hold their drift: each
+/// frame's stems are shifted by the drift seen so far, and by the part
+/// (options.stem_correction_gain) of their median horizontal offset from the trees they
+/// match that is left. Where ICP fails, the camera keeps its last motion and the stems alone
+/// hold it. CaptureMeasurement::odometry says how the poses were found.
 CaptureMeasurement MeasureCapture(const Capture& capture,
                                   const MeasureOptions& options = {},
                                   const std::function<void(int, int)>& progress = {},
-                                  const std::function<void(CaptureMeasurement&)>& rows_out = {});
+                                  const std::function<void(CaptureMeasurement&)>& rows_out = {},
+                                  const std::function<void(int, int)>& odometry_progress = {});
 
 }  // namespace forsense3d

@@ -23,8 +23,12 @@ struct OdometryParams {
   double points_fraction = 0.15;        ///< share of each pyramid level's pixels used
   double max_step_translation_m = 0.3;  ///< a step that moves farther has failed
   double max_step_rotation_deg = 10.0;  ///< or turns farther
-  double keyframe_distance_m = 0.5;     ///< a frame this far from the keyframe becomes one
-  double keyframe_turn_deg = 5.0;       ///< or one turned this far
+  /// A direction of the step (a shift, or a turn times the points' range) that the view
+  /// constrains less than this (mean squared constraint per point, 0-1; a flat ground gives
+  /// ~0 along itself) is taken from the previous motion instead (degenerate ICP).
+  double min_constraint = 0.02;
+  double keyframe_distance_m = 0.12;  ///< a frame this far from the keyframe becomes one
+  double keyframe_turn_deg = 5.0;     ///< or one turned this far
   /// Share of the camera's tilt against the frame's gravity removed at each frame (a
   /// complementary filter: the accelerometer's noise is averaged, the ICP's tilt drift held).
   double gravity_gain = 0.05;
@@ -48,10 +52,11 @@ struct OdometryResult {
   std::vector<std::optional<CameraPoseInWorld>> world_from_camera;
   std::vector<OdometryStep> steps;  ///< per frame: how its pose was found
   int num_icp = 0;                  ///< steps measured by ICP
-  int num_kept = 0;                 ///< steps where ICP failed and the motion was kept
-  int num_unreadable = 0;           ///< frames without a pose
-  double path_length_m = 0.0;       ///< the camera's path, summed over the steps
-  double mean_icp_rms_m = 0.0;      ///< mean of the ICP steps' point-to-plane residual
+  int num_remapped = 0;         ///< ICP steps with a direction the view left free, from the motion
+  int num_kept = 0;             ///< steps where ICP failed and the motion was kept
+  int num_unreadable = 0;       ///< frames without a pose
+  double path_length_m = 0.0;   ///< the camera's path, summed over the steps
+  double mean_icp_rms_m = 0.0;  ///< mean of the ICP steps' point-to-plane residual
 };
 
 /// One step: where the camera of `to` stands in the camera frame of `from` (previous_from_
@@ -65,7 +70,8 @@ std::optional<CameraPoseInWorld> EstimateOdometryStep(const DepthImage& from,
                                                       double* rms_m = nullptr);
 
 /// Every frame's pose by frame-to-keyframe steps, chained, `threads` workers each chaining runs of
-/// params.chunk_frames frames. `progress(done, total)` after each run.
+/// params.chunk_frames frames. `progress(frames done, total)` after each run (from the
+/// workers, one call at a time).
 OdometryResult EstimateCameraPoses(const Capture& capture,
                                    const OdometryParams& params,
                                    int threads = 1,
@@ -73,18 +79,25 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
 
 /// The drift of `estimated` against `truth` (both per frame; frames without either are left
 /// out), after placing the estimate's first frame on the truth's: the camera's position error
-/// at the last frame, and the largest, over the path length.
+/// at the last frame, and the largest, over the path length; and the relative error over
+/// stretches of `segment_m` of path (TUM's relative pose error, in translation): for each
+/// frame, the error of the camera's motion to the frame segment_m farther along, as a share
+/// of segment_m, its median over the frames.
 struct OdometryDrift {
   double path_length_m = 0.0;          ///< the truth's path
   double end_error_m = 0.0;            ///< at the last frame with both
   double max_error_m = 0.0;            ///< at any frame
   double end_heading_error_deg = 0.0;  ///< the camera's turn about the vertical at the end
+  double segment_m = 0.0;
+  double segment_error_percent = 0.0;  ///< median relative error over segment_m stretches
+  int num_segments = 0;
   double end_error_percent() const {
     return path_length_m > 0 ? 100.0 * end_error_m / path_length_m : 0.0;
   }
 };
 OdometryDrift MeasureOdometryDrift(const std::vector<std::optional<CameraPoseInWorld>>& estimated,
                                    const std::vector<std::optional<CameraPoseInWorld>>& truth,
-                                   const Eigen::Vector3d& up_in_truth = Eigen::Vector3d::UnitZ());
+                                   const Eigen::Vector3d& up_in_truth = Eigen::Vector3d::UnitZ(),
+                                   double segment_m = 5.0);
 
 }  // namespace forsense3d

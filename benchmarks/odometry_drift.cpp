@@ -1,0 +1,82 @@
+// Drift of the poses estimated from the depth frames (pipeline/odometry.hpp) against the poses
+// a recording carries (a synthetic walk-by's, or a recording with odometry): the estimate is
+// made with the recorded poses hidden, its first frame placed on the recorded one.
+//
+//   build/benchmarks/odometry_drift RECORDING [--every N] [--threads N]
+//
+// Prints the path, the end and largest position errors and the heading error; with --every N,
+// a line per N frames (frame, how its pose was found, position error, heading error).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/recording.hpp"
+#include "forsense3d/pipeline/odometry.hpp"
+
+using namespace forsense3d;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Drift of the poses estimated from the depth frames"};
+  std::string path;
+  int every = 0, threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  OdometryParams params;
+  app.add_option("recording", path, "A recording or capture folder with camera poses")->required();
+  app.add_option("--every", every, "A line per N frames (default: none)");
+  app.add_option("--threads", threads, "Workers (default: all cores)");
+  app.add_option("--max-depth", params.max_depth_m, "OdometryParams::max_depth_m");
+  app.add_option(
+      "--keyframe-distance", params.keyframe_distance_m, "OdometryParams::keyframe_distance_m");
+  app.add_option("--downsample", params.downsample, "OdometryParams::downsample");
+  app.add_option("--min-constraint", params.min_constraint, "OdometryParams::min_constraint");
+  app.add_option("--gravity-gain", params.gravity_gain, "OdometryParams::gravity_gain");
+  CLI11_PARSE(app, argc, argv);
+
+  Capture cap = OpenRecording(path);
+  std::vector<std::optional<CameraPoseInWorld>> recorded;
+  for (FrameInfo& f : cap.frames) {
+    recorded.push_back(f.world_from_camera);
+    f.world_from_camera.reset();
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const OdometryResult r = EstimateCameraPoses(cap, params, threads);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (every > 0) {
+    for (size_t i = 0; i < cap.frames.size(); i += static_cast<size_t>(every)) {
+      std::vector<std::optional<CameraPoseInWorld>> upto(r.world_from_camera.begin(),
+                                                         r.world_from_camera.begin() + i + 1);
+      const OdometryDrift d = MeasureOdometryDrift(upto, recorded);
+      std::printf("%6zu %-10s %8.3f m %+7.2f deg  (path %.2f m)\n",
+                  i,
+                  ToString(r.steps[i]),
+                  d.end_error_m,
+                  d.end_heading_error_deg,
+                  d.path_length_m);
+    }
+  }
+  const OdometryDrift d = MeasureOdometryDrift(r.world_from_camera, recorded);
+  std::printf(
+      "%s: %zu frames, %d ICP steps (%d remapped), %d kept, %d unreadable; path %.2f m (recorded "
+      "%.2f m); "
+      "drift at the end %.3f m (%.2f%%), largest %.3f m, heading %+.2f deg; over 5 m stretches "
+      "%.2f%% (median of %d); ICP rms %.4f m; "
+      "%.0f frames/s\n",
+      path.c_str(),
+      cap.frames.size(),
+      r.num_icp,
+      r.num_remapped,
+      r.num_kept,
+      r.num_unreadable,
+      r.path_length_m,
+      d.path_length_m,
+      d.end_error_m,
+      d.end_error_percent(),
+      d.max_error_m,
+      d.end_heading_error_deg,
+      d.segment_error_percent,
+      d.num_segments,
+      r.mean_icp_rms_m,
+      static_cast<double>(cap.frames.size()) / s);
+  return 0;
+}
