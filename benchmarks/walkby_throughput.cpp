@@ -102,8 +102,8 @@ int main(int argc, char** argv) {
       if (count > 0)
         std::printf("first %ld frames: %.2f trees in view on average, 3 or more in %.0f%%\n",
                     count,
-                    static_cast<double>(in_view) / count,
-                    100.0 * static_cast<double>(three) / count);
+                    static_cast<double>(in_view) / static_cast<double>(count),
+                    100.0 * static_cast<double>(three) / static_cast<double>(count));
     }
   }
   if (hide_poses) std::printf("the bag's poses hidden: estimated from the depth frames\n");

@@ -312,11 +312,18 @@ SceneGeometry::Candidates SceneGeometry::Within(const Eigen::Vector3d& o, double
     return (a + s * ab - o).norm();
   };
   Candidates c;
+  // Nearest first: a ray that hits a near stem then clips the far ones' intervals, which
+  // are then refused before they are traced.
+  std::vector<std::pair<double, const StemGeometry*>> stems;
   for (const StemGeometry& s : stems_) {
     const Eigen::Vector3d a = s.base_m() + StemGeometry::min_height_m() * s.axis();
     const Eigen::Vector3d b = s.base_m() + s.spec().height_m * s.axis();
-    if (segment_distance(a, b) - s.bounding_radius_m() <= reach_m) c.stems.push_back(&s);
+    const double near_m = segment_distance(a, b) - s.bounding_radius_m();
+    if (near_m <= reach_m) stems.emplace_back(near_m, &s);
   }
+  std::stable_sort(
+      stems.begin(), stems.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (const auto& [near_m, s] : stems) c.stems.push_back(s);
   for (const Stub& s : stubs_)
     if (segment_distance(s.start_m, s.start_m + s.length_m * s.dir) - s.radius_m <= reach_m)
       c.stubs.push_back(&s);
@@ -339,6 +346,13 @@ Hit SceneGeometry::IntersectAmong(const Candidates& c,
                                   double t_max) const {
   Hit best;
   double t_best = t_max;
+  // The ground first: most rays that reach a stem's foot or pass behind it meet the ground
+  // sooner, and the stems are then traced only up to it.
+  double t_ground;
+  if (IntersectGround(o, d, t_min, t_best, &t_ground)) {
+    t_best = t_ground;
+    best = {t_ground, HitKind::kGround, -1};
+  }
   for (const StemGeometry* stem_ptr : c.stems) {
     const StemGeometry& stem = *stem_ptr;
     double t;
@@ -401,8 +415,6 @@ Hit SceneGeometry::IntersectAmong(const Candidates& c,
       best = {t, HitKind::kWall, -1};
     }
   }
-  double t;
-  if (IntersectGround(o, d, t_min, t_best, &t)) best = {t, HitKind::kGround, -1};
   return best;
 }
 

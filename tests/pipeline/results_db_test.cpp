@@ -94,7 +94,45 @@ TEST(ResultsDb, SchemaHoldsEveryTableWithUnits) {
                   "column_name = 'dbh_cm' AND unit = 'cm'"),
             1);
   EXPECT_EQ(Count(path, "SELECT count(*) FROM meta WHERE key = 'schema_version'"), 1);
-  EXPECT_EQ(Count(path, "SELECT count(*) FROM recordings WHERE parameters LIKE '{%'"), 1);
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM survey"), 0);  // not a survey
+
+  // A walk-by's survey: the plot's line and one per planted row.
+  Fake walk = MakeFake(2, 1, 25.0);
+  SurveyStats& s = walk.m.survey.emplace();
+  s.stems = 5;
+  s.stems_with_dbh = 4;
+  s.area_ha = 0.02;
+  s.stems_per_ha = 250.0;
+  s.basal_area_m2 = 0.2;
+  s.basal_area_m2_per_ha = 10.0;
+  s.qmd_cm = 25.2;
+  s.position_frame = "world";
+  SurveyRow row;
+  row.row = 1;
+  row.stems = 5;
+  row.stems_with_dbh = 4;
+  row.basal_area_m2 = 0.2;
+  row.qmd_cm = 25.2;
+  row.spacing_m = 3.0;
+  row.gaps_m = {{6.0, 0.0, 1.4}, {9.0, 0.1, 1.4}};
+  s.rows.push_back(row);
+  db.WriteRecording(tmp / "walk", walk.capture, walk.m, MeasureOptions());
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM survey"), 2);
+  EXPECT_EQ(Count(path,
+                  "SELECT count(*) FROM survey WHERE row = 'all' AND stems = 5 AND "
+                  "basal_area_m2_per_ha = 10.0 AND num_gaps = 2"),
+            1);
+  EXPECT_EQ(Count(path,
+                  "SELECT count(*) FROM survey WHERE row = 1 AND spacing_m = 3.0 AND gaps_m = "
+                  "'6.000 0.000 1.400;9.000 0.100 1.400' AND stems_per_ha IS NULL"),
+            1);
+  EXPECT_EQ(Count(path,
+                  "SELECT count(*) FROM units WHERE table_name = 'survey' AND column_name = "
+                  "'basal_area_m2_per_ha' AND unit = 'm2/ha'"),
+            1);
+  db.WriteRecording(tmp / "walk", walk.capture, walk.m, MeasureOptions());  // replaced
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM survey"), 2);
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM recordings WHERE parameters LIKE '{%'"), 2);
   std::string why;
   EXPECT_TRUE(db.Consistent(&why)) << why;
 }

@@ -55,6 +55,12 @@ TEST(Survey, RowsSpacingGapsAndPlotStatistics) {
   EXPECT_NEAR(s.basal_area_m2_per_ha, ba / 0.01, 1e-6);
   EXPECT_NEAR(s.stems_per_ha, 1400.0, 1e-9);
   EXPECT_NEAR(s.qmd_cm, std::sqrt((6 * 900.0 + 8 * 400.0) / 14), 1e-9);
+  // Each row's own.
+  EXPECT_EQ(s.rows[0].stems_with_dbh, 6);
+  EXPECT_NEAR(s.rows[0].basal_area_m2, 6 * M_PI / 4 * 0.09, 1e-9);
+  EXPECT_NEAR(s.rows[0].qmd_cm, 30.0, 1e-9);
+  EXPECT_NEAR(s.rows[1].basal_area_m2, 8 * M_PI / 4 * 0.04, 1e-9);
+  EXPECT_NEAR(s.rows[1].qmd_cm, 20.0, 1e-9);
 }
 
 TEST(Survey, TheOutlineReadingIsTheTreesDbhWhereThereIsOne) {

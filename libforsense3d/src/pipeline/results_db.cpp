@@ -30,10 +30,12 @@ std::string FramesHeader() { return FramesCsv({}); }
 std::string TreesHeader() { return TreesCsv({}); }
 std::string ProfilesHeader() { return ProfilesCsv({}); }
 std::string LogsHeader() { return LogsCsv({}); }
+std::string SurveyHeader() { return SurveyCsv({}); }
 const RowTable kRowTables[] = {{"measurements", FramesHeader},
                                {"trees", TreesHeader},
                                {"profiles", ProfilesHeader},
-                               {"logs", LogsHeader}};
+                               {"logs", LogsHeader},
+                               {"survey", SurveyHeader}};
 
 std::vector<std::string> HeaderColumns(const std::string& csv) {
   const auto rows = detail::ParseCsv(csv);
@@ -48,6 +50,10 @@ std::string UnitOf(const std::string& column) {
     const std::string t(s);
     return column.size() > t.size() && column.compare(column.size() - t.size(), t.size(), t) == 0;
   };
+  if (ends("_m2_per_ha")) return "m2/ha";
+  if (ends("_per_ha")) return "1/ha";
+  if (ends("_ha")) return "ha";
+  if (ends("_m2")) return "m2";
   if (ends("_cm")) return "cm";
   if (ends("_m3")) return "m3";
   if (ends("_cm_per_m")) return "cm/m";
@@ -197,7 +203,7 @@ struct ResultsDb::Impl {
     std::vector<sqlite3_int64> ids;
     while (sqlite3_step(find.s) == SQLITE_ROW) ids.push_back(sqlite3_column_int64(find.s, 0));
     for (sqlite3_int64 id : ids) {
-      for (const char* t : {"frames", "measurements", "trees", "profiles", "logs"})
+      for (const char* t : {"frames", "measurements", "trees", "profiles", "logs", "survey"})
         Exec("DELETE FROM " + Quoted(t) + " WHERE recording_id = " + std::to_string(id),
              "removing the recording's earlier rows");
       Exec("DELETE FROM recordings WHERE id = " + std::to_string(id),
@@ -350,6 +356,7 @@ void ResultsDb::CommitRecording(const CaptureMeasurement& rest) {
   AddRows(rest);
   try {
     if (!rest.trees.empty()) d.InsertCsv("trees", d.open_recording, TreesCsv(rest.trees));
+    if (rest.survey) d.InsertCsv("survey", d.open_recording, SurveyCsv(*rest.survey));
     d.counts[1] += static_cast<int64_t>(rest.trees.size());
     Impl::Stmt up;
     d.Prepare(
@@ -409,10 +416,11 @@ void ResultsDb::Merge(const std::string& other_path) {
                 std::to_string(their_id),
             "copying a recording");
         const sqlite3_int64 id = sqlite3_last_insert_rowid(d.db);
-        for (const char* t : {"frames", "measurements", "trees", "profiles", "logs"}) {
+        for (const char* t : {"frames", "measurements", "trees", "profiles", "logs", "survey"}) {
           // The columns both have (a shard of another version may have fewer or more).
           const std::vector<std::string> mine = d.TableColumns("main", t),
                                          other = d.TableColumns("other", t);
+          if (other.empty()) continue;  // a shard written before the table was
           const std::set<std::string> have(other.begin(), other.end());
           std::string cols;
           for (const std::string& c : mine)
@@ -486,7 +494,7 @@ bool ResultsDb::Consistent(std::string* why) const {
                     ": " + std::to_string(sqlite3_column_int(st.s, k + 1)) + " rows where " +
                     std::to_string(sqlite3_column_int(st.s, k)) + " were written");
   // Rows whose recording is gone.
-  for (const char* t : {"frames", "measurements", "trees", "profiles", "logs"}) {
+  for (const char* t : {"frames", "measurements", "trees", "profiles", "logs", "survey"}) {
     Impl::Stmt o;
     impl_->Prepare("SELECT count(*) FROM " + Quoted(t) +
                        " WHERE recording_id NOT IN (SELECT id FROM recordings)",

@@ -436,6 +436,71 @@ std::string FramesCsv(const std::vector<FrameRow>& frames) {
 
 std::string TreesCsv(const std::vector<TreeRow>& trees) { return WriteCsv(TreeColumns(), trees); }
 
+namespace {
+
+/// One line of survey.csv: the plot's or a planted row's.
+struct SurveyLine {
+  std::string row;  ///< "all", or the row's number
+  double stems = 0, stems_with_dbh = 0, spacing_m = kNotMeasured, num_gaps = 0;
+  std::string gaps_m;
+  double area_ha = kNotMeasured, stems_per_ha = kNotMeasured, basal_area_m2 = 0.0,
+         basal_area_m2_per_ha = kNotMeasured, qmd_cm = kNotMeasured;
+  std::string position_frame;
+};
+
+std::vector<Column<SurveyLine>> SurveyColumns() {
+  using R = SurveyLine;
+  return {detail::TextColumn<R>("row", &R::row),
+          detail::NumberColumn<R>("stems", &R::stems, 9),
+          detail::NumberColumn<R>("stems_with_dbh", &R::stems_with_dbh, 9),
+          detail::NumberColumn<R>("spacing_m", &R::spacing_m, 4),
+          detail::NumberColumn<R>("num_gaps", &R::num_gaps, 9),
+          detail::TextColumn<R>("gaps_m", &R::gaps_m),
+          detail::NumberColumn<R>("area_ha", &R::area_ha, 6),
+          detail::NumberColumn<R>("stems_per_ha", &R::stems_per_ha, 6),
+          detail::NumberColumn<R>("basal_area_m2", &R::basal_area_m2, 6),
+          detail::NumberColumn<R>("basal_area_m2_per_ha", &R::basal_area_m2_per_ha, 6),
+          detail::NumberColumn<R>("qmd_cm", &R::qmd_cm, 4),
+          detail::TextColumn<R>("position_frame", &R::position_frame)};
+}
+
+}  // namespace
+
+std::string SurveyCsv(const SurveyStats& s) {
+  std::vector<SurveyLine> lines;
+  SurveyLine all;
+  all.row = "all";
+  all.stems = s.stems;
+  all.stems_with_dbh = s.stems_with_dbh;
+  all.area_ha = s.area_ha;
+  all.stems_per_ha = s.stems_per_ha;
+  all.basal_area_m2 = s.basal_area_m2;
+  all.basal_area_m2_per_ha = s.basal_area_m2_per_ha;
+  all.qmd_cm = s.qmd_cm;
+  all.position_frame = s.position_frame;
+  for (const SurveyRow& r : s.rows) all.num_gaps += static_cast<double>(r.gaps_m.size());
+  lines.push_back(all);
+  for (const SurveyRow& r : s.rows) {
+    SurveyLine l;
+    l.row = std::to_string(r.row);
+    l.stems = r.stems;
+    l.stems_with_dbh = r.stems_with_dbh;
+    l.spacing_m = r.spacing_m;
+    l.num_gaps = static_cast<double>(r.gaps_m.size());
+    for (const auto& g : r.gaps_m) {
+      char buf[96];
+      std::snprintf(
+          buf, sizeof(buf), "%s%.3f %.3f %.3f", l.gaps_m.empty() ? "" : ";", g[0], g[1], g[2]);
+      l.gaps_m += buf;
+    }
+    l.basal_area_m2 = r.basal_area_m2;
+    l.qmd_cm = r.qmd_cm;
+    l.position_frame = s.position_frame;
+    lines.push_back(l);
+  }
+  return WriteCsv(SurveyColumns(), lines);
+}
+
 std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
   return ReadCsv(FrameColumns(), path);
 }
@@ -462,8 +527,13 @@ std::string ResultsJson(const std::string& capture_path,
     for (const SurveyRow& r : sv.rows) {
       json gaps = json::array();
       for (const auto& g : r.gaps_m) gaps.push_back({g[0], g[1], g[2]});
-      rows.push_back(
-          {{"row", r.row}, {"stems", r.stems}, {"spacing_m", JNum(r.spacing_m)}, {"gaps_m", gaps}});
+      rows.push_back({{"row", r.row},
+                      {"stems", r.stems},
+                      {"stems_with_dbh", r.stems_with_dbh},
+                      {"basal_area_m2", r.basal_area_m2},
+                      {"qmd_cm", JNum(r.qmd_cm)},
+                      {"spacing_m", JNum(r.spacing_m)},
+                      {"gaps_m", gaps}});
     }
     results["survey"] = {{"stems", sv.stems},
                          {"stems_with_dbh", sv.stems_with_dbh},
@@ -506,6 +576,7 @@ void WriteMeasurement(const std::string& dir,
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
     WriteFileAtomic((d / ("stem_" + id + ".ply")).string(), f.ply);
   }
+  if (m.survey) WriteFileAtomic((d / "survey.csv").string(), SurveyCsv(*m.survey));
   if (m.survey && m.survey->geo_referenced)
     WriteTreesGeoPackage((d / "trees.gpkg").string(), m.trees);
   WriteFileAtomic((d / "results.json").string(), ResultsJson(capture_path, m, options));

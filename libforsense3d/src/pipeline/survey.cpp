@@ -119,7 +119,16 @@ SurveyStats ComputeSurveyStats(std::vector<TreeRow>& trees,
       return xy[a].dot(along) < xy[b].dot(along);
     });
     row.stems = static_cast<int>(members.size());
-    for (size_t m : members) trees[placed[m]].row = row.row;
+    double row_d2 = 0.0;
+    for (size_t m : members) {
+      trees[placed[m]].row = row.row;
+      const double d = DbhOf(trees[placed[m]]);
+      if (!std::isfinite(d)) continue;
+      ++row.stems_with_dbh;
+      row_d2 += d * d;
+      row.basal_area_m2 += M_PI / 4.0 * (d / 100.0) * (d / 100.0);
+    }
+    if (row.stems_with_dbh > 0) row.qmd_cm = std::sqrt(row_d2 / row.stems_with_dbh);
     std::vector<double> spacings;
     for (size_t k = 1; k < members.size(); ++k)
       spacings.push_back((xy[members[k]] - xy[members[k - 1]]).dot(along));

@@ -195,6 +195,9 @@ struct StemModelFile {
 struct SurveyRow {
   int row = 0;  ///< 1, 2, ... from the walking direction's right-hand side to its left
   int stems = 0;
+  int stems_with_dbh = 0;
+  double basal_area_m2 = 0.0;       ///< sum of pi/4 DBH^2 over the row's trees
+  double qmd_cm = kNotMeasured;     ///< the row's quadratic mean diameter
   double spacing_m = kNotMeasured;  ///< median between neighbours
   /// Where a missing tree should stand (the trees' position frame).
   std::vector<std::array<double, 3>> gaps_m;
