@@ -46,6 +46,7 @@ struct MeasureCliOptions {
   double area_ha = NAN;        ///< the plot's area
   std::vector<double> origin;  ///< latitude, longitude of the position frame's origin
   double heading_deg = NAN;    ///< compass bearing of the position frame's x axis
+  std::string gps;             ///< a GPS track CSV
   std::string products;
   std::string write_products;
   std::string db;
@@ -110,9 +111,10 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
   options->all_trees = opt.all_trees;
   options->estimate_poses = !opt.no_odometry;
   const bool survey_options =
-      !opt.tags.empty() || std::isfinite(opt.area_ha) || !opt.origin.empty();
+      !opt.tags.empty() || std::isfinite(opt.area_ha) || !opt.origin.empty() || !opt.gps.empty();
   if (survey_options && !opt.all_trees) {
-    PrintError("measure: --tags, --area and --origin describe a survey: they need --all-trees");
+    PrintError(
+        "measure: --tags, --area, --origin and --gps describe a survey: they need --all-trees");
     return false;
   }
   if (!opt.tags.empty()) {
@@ -135,6 +137,25 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
       return false;
     }
     options->geo = GeoReference{opt.origin[0], opt.origin[1], opt.heading_deg};
+  }
+  if (!opt.gps.empty()) {
+    if (!opt.origin.empty()) {
+      PrintError("measure: give --origin/--heading or --gps, not both");
+      return false;
+    }
+    std::ifstream in(opt.gps);
+    if (!in) {
+      PrintError("measure: --gps " + opt.gps + ": cannot be read");
+      return false;
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    try {
+      options->gps_track = ParseGpsTrack(ss.str());
+    } catch (const std::invalid_argument& e) {
+      PrintError("measure: --gps " + opt.gps + ": " + e.what());
+      return false;
+    }
   }
   try {
     options->survey.Check();
@@ -166,6 +187,15 @@ void PrintSurvey(const SurveyStats& s) {
     for (const auto& g : r.gaps_m) std::printf(" (%.2f, %.2f)", g[0], g[1]);
     std::printf("\n");
   }
+  if (s.gps_fixes_used > 0)
+    std::printf(
+        "  placed on the GPS track: %d fixes, %.1f m rms from the camera's path; the frame's "
+        "origin at %.7f, %.7f, its x axis at %.1f degrees\n",
+        s.gps_fixes_used,
+        s.gps_rms_m,
+        s.origin_latitude_deg,
+        s.origin_longitude_deg,
+        s.heading_deg);
 }
 
 int RunMeasure(const MeasureCliOptions& opt) {
@@ -233,8 +263,9 @@ int RunMeasure(const MeasureCliOptions& opt) {
   for (const std::string& w : m.warnings) PrintError("warning: " + w);
   if (!opt.out.empty()) {
     WriteMeasurement(opt.out, opt.capture, m, options);
-    std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s\n",
+    std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s%s\n",
                 opt.out.c_str(),
+                m.survey ? ", survey.csv" : "",
                 m.stem_models.empty() ? "" : " and the stem model stem_<tree>.ply");
   }
   if (m.survey) PrintSurvey(*m.survey);
@@ -531,6 +562,11 @@ void AddMeasureCommand(CLI::App& app) {
   cmd->add_option("--heading",
                   opt->heading_deg,
                   "--all-trees with --origin: compass bearing of the poses' x axis, degrees");
+  cmd->add_option("--gps",
+                  opt->gps,
+                  "--all-trees: a GPS track (CSV with columns timestamp_s,latitude_deg,"
+                  "longitude_deg on the recording's clock): latitude and longitude from the "
+                  "camera's path fitted to it, and the GeoPackage trees.gpkg");
   cmd->add_option("--products",
                   opt->products,
                   "Log products for the bucking plans (JSON; see --write-products). Default: a "

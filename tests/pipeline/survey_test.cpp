@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+#include <string>
+
+#include "forsense3d/core/random.hpp"
 
 namespace forsense3d {
 namespace {
@@ -161,6 +165,82 @@ TEST(Survey, ScoreAgainstTruthCountsMatchesExtrasAndOrder) {
   EXPECT_NEAR(s.position_max_m, 0.1, 1e-9);
   std::swap(trees[0], trees[3]);
   EXPECT_FALSE(ScoreSurvey(truth, trees).in_order);
+}
+
+}  // namespace
+}  // namespace forsense3d
+
+namespace forsense3d {
+namespace {
+
+TEST(Survey, AGpsTrackPlacesTheCamerasPathOnTheEarth) {
+  // The camera walks 30 m along its frame's x axis; the frame's x points north-east (45
+  // degrees) from an origin at 45 S, 170 E. Fixes every 2 s with 1 m of seeded noise in each
+  // of east and north: the fitted heading within 5 degrees (its standard error is about 1.6)
+  // and the trees placed within 1.5 m.
+  const GeoReference truth{-45.0, 170.0, 45.0};
+  std::vector<std::pair<double, Eigen::Vector3d>> camera;
+  for (int i = 0; i <= 300; ++i) camera.emplace_back(0.1 * i, Eigen::Vector3d(0.1 * i, -2.0, 1.4));
+  std::vector<TreeRow> at_fixes;  // the camera's positions at the fixes, as trees
+  for (int k = 0; k <= 15; ++k) {
+    TreeRow t = Placed(std::to_string(k), 2.0 * k, -2.0, 0.0);
+    t.position_m[2] = 1.4;
+    at_fixes.push_back(t);
+  }
+  GeoReferenceTrees(at_fixes, Eigen::Vector3d::UnitZ(), truth);
+  Random rng(7);
+  std::vector<GpsFix> track;
+  constexpr double kMetresPerDeg = 6371008.8 * M_PI / 180.0;
+  for (size_t k = 0; k < at_fixes.size(); ++k)
+    track.push_back(
+        GpsFix{2.0 * static_cast<double>(k),
+               at_fixes[k].latitude_deg + rng.Normal(0.0, 1.0) / kMetresPerDeg,
+               at_fixes[k].longitude_deg +
+                   rng.Normal(0.0, 1.0) / (kMetresPerDeg * std::cos(-45.0 * M_PI / 180.0))});
+  track.push_back(GpsFix{500.0, 0.0, 0.0});  // after the recording: left out
+  std::string why;
+  const std::optional<GpsFit> fit =
+      FitGeoReferenceToGps(track, camera, Eigen::Vector3d::UnitZ(), &why);
+  ASSERT_TRUE(fit) << why;
+  EXPECT_EQ(fit->fixes_used, 16);
+  EXPECT_NEAR(fit->geo.heading_deg, 45.0, 5.0);
+  EXPECT_GT(fit->rms_m, 0.7);
+  EXPECT_LT(fit->rms_m, 2.5);
+  std::vector<TreeRow> trees = {Placed("a", 5.0, 3.0, 30.0), Placed("b", 25.0, 3.0, 30.0)};
+  std::vector<TreeRow> expected = trees;
+  GeoReferenceTrees(trees, Eigen::Vector3d::UnitZ(), fit->geo);
+  GeoReferenceTrees(expected, Eigen::Vector3d::UnitZ(), truth);
+  for (size_t k = 0; k < trees.size(); ++k) {
+    EXPECT_NEAR(trees[k].latitude_deg, expected[k].latitude_deg, 1.5 / kMetresPerDeg) << k;
+    EXPECT_NEAR(trees[k].longitude_deg,
+                expected[k].longitude_deg,
+                1.5 / (kMetresPerDeg * std::cos(-45.0 * M_PI / 180.0)))
+        << k;
+  }
+  // Too few fixes within the recording, or all at one spot: no fit, and why.
+  EXPECT_FALSE(FitGeoReferenceToGps({track.back()}, camera, Eigen::Vector3d::UnitZ(), &why));
+  EXPECT_NE(why.find("3 or more"), std::string::npos);
+  std::vector<GpsFix> still(5, track.front());
+  for (int k = 0; k < 5; ++k) still[k].timestamp_s = 0.2 * k;
+  EXPECT_FALSE(FitGeoReferenceToGps(still, camera, Eigen::Vector3d::UnitZ(), &why));
+  EXPECT_NE(why.find("5 m"), std::string::npos);
+}
+
+TEST(Survey, AGpsTrackIsReadFromItsCsvAndABadLineIsNamed) {
+  const std::vector<GpsFix> t = ParseGpsTrack(
+      "timestamp_s,latitude_deg,longitude_deg,accuracy_m\n10.0,-37.5,145.25,3\n\n11.5, -37.50001 "
+      ",145.2501,4\n");
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_DOUBLE_EQ(t[1].timestamp_s, 11.5);
+  EXPECT_DOUBLE_EQ(t[1].latitude_deg, -37.50001);
+  try {
+    ParseGpsTrack("timestamp_s,latitude_deg,longitude_deg\n1,2,3\n2,north,3\n");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ParseGpsTrack("time,lat,lon\n1,2,3\n"), std::invalid_argument);
+  EXPECT_THROW(ParseGpsTrack(""), std::invalid_argument);
 }
 
 }  // namespace

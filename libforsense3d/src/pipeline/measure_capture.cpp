@@ -682,9 +682,28 @@ void AddSurvey(const Capture& capture, const MeasureOptions& options, CaptureMea
     out.warnings.insert(out.warnings.end(), w.begin(), w.end());
   }
   out.survey = ComputeSurveyStats(out.trees, up, options.survey);
-  if (options.geo) {
-    GeoReferenceTrees(out.trees, up, *options.geo);
+  std::optional<GeoReference> geo = options.geo;
+  if (!geo && !options.gps_track.empty()) {
+    std::vector<std::pair<double, Eigen::Vector3d>> camera_track;
+    for (const FrameInfo& f : capture.frames)
+      if (f.timestamp_s && f.world_from_camera)
+        camera_track.emplace_back(*f.timestamp_s, f.world_from_camera->position_m);
+    std::string why;
+    if (const std::optional<GpsFit> fit =
+            FitGeoReferenceToGps(options.gps_track, camera_track, up, &why)) {
+      geo = fit->geo;
+      out.survey->gps_fixes_used = fit->fixes_used;
+      out.survey->gps_rms_m = fit->rms_m;
+    } else {
+      out.warnings.push_back("GPS track not used: " + why);
+    }
+  }
+  if (geo) {
+    GeoReferenceTrees(out.trees, up, *geo);
     out.survey->geo_referenced = true;
+    out.survey->origin_latitude_deg = geo->origin_latitude_deg;
+    out.survey->origin_longitude_deg = geo->origin_longitude_deg;
+    out.survey->heading_deg = geo->heading_deg;
   }
 }
 

@@ -545,6 +545,15 @@ std::string ResultsJson(const std::string& capture_path,
                          {"position_frame", sv.position_frame},
                          {"geo_referenced", sv.geo_referenced},
                          {"rows", rows}};
+    if (sv.geo_referenced) {
+      results["survey"]["origin_latitude_deg"] = sv.origin_latitude_deg;
+      results["survey"]["origin_longitude_deg"] = sv.origin_longitude_deg;
+      results["survey"]["heading_deg"] = sv.heading_deg;
+    }
+    if (sv.gps_fixes_used > 0) {
+      results["survey"]["gps_fixes_used"] = sv.gps_fixes_used;
+      results["survey"]["gps_rms_m"] = sv.gps_rms_m;
+    }
   }
   if (m.odometry) {
     const OdometrySummary& o = *m.odometry;
@@ -716,6 +725,7 @@ std::string OptionsToJson(const MeasureOptions& o) {
                                   {"keyframe_turn_deg", p.keyframe_turn_deg},
                                   {"gravity_gain", p.gravity_gain}};
   }
+  if (!o.gps_track.empty()) j["all_trees"]["gps_fixes"] = o.gps_track.size();
   if (o.geo)
     j["all_trees"]["geo"] = {{"origin_latitude_deg", o.geo->origin_latitude_deg},
                              {"origin_longitude_deg", o.geo->origin_longitude_deg},

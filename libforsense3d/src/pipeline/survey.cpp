@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include "forsense3d/core/robust_stats.hpp"
@@ -172,6 +173,131 @@ void GeoReferenceTrees(std::vector<TreeRow>& trees,
     t.longitude_deg = geo.origin_longitude_deg +
                       east / (kEarthRadiusM * std::cos(geo.origin_latitude_deg * kDeg)) / kDeg;
   }
+}
+
+std::vector<GpsFix> ParseGpsTrack(const std::string& csv_text) {
+  std::vector<GpsFix> out;
+  std::istringstream in(csv_text);
+  std::string line;
+  int number = 0, t_col = -1, lat_col = -1, lon_col = -1;
+  auto cells = [](const std::string& l) {
+    std::vector<std::string> c;
+    std::string cell;
+    std::istringstream ls(l);
+    while (std::getline(ls, cell, ',')) {
+      const size_t a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
+      c.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
+    }
+    return c;
+  };
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::vector<std::string> c = cells(line);
+    if (t_col < 0) {
+      for (int k = 0; k < static_cast<int>(c.size()); ++k) {
+        if (c[k] == "timestamp_s") t_col = k;
+        if (c[k] == "latitude_deg") lat_col = k;
+        if (c[k] == "longitude_deg") lon_col = k;
+      }
+      if (t_col < 0 || lat_col < 0 || lon_col < 0)
+        throw std::invalid_argument(
+            "GPS track line " + std::to_string(number) +
+            ": the header must name timestamp_s, latitude_deg and longitude_deg");
+      continue;
+    }
+    const int need = std::max({t_col, lat_col, lon_col});
+    GpsFix f;
+    char* end = nullptr;
+    bool ok = static_cast<int>(c.size()) > need;
+    if (ok) {
+      f.timestamp_s = std::strtod(c[t_col].c_str(), &end);
+      ok = end && *end == '\0' && !c[t_col].empty();
+      f.latitude_deg = std::strtod(c[lat_col].c_str(), &end);
+      ok = ok && end && *end == '\0' && !c[lat_col].empty();
+      f.longitude_deg = std::strtod(c[lon_col].c_str(), &end);
+      ok = ok && end && *end == '\0' && !c[lon_col].empty();
+    }
+    ok = ok && std::isfinite(f.timestamp_s) && std::abs(f.latitude_deg) <= 90.0 &&
+         std::abs(f.longitude_deg) <= 180.0;
+    if (!ok)
+      throw std::invalid_argument("GPS track line " + std::to_string(number) +
+                                  ": not a timestamp, latitude and longitude: " + line);
+    out.push_back(f);
+  }
+  if (t_col < 0) throw std::invalid_argument("GPS track: empty (no header)");
+  return out;
+}
+
+std::optional<GpsFit> FitGeoReferenceToGps(
+    const std::vector<GpsFix>& track,
+    const std::vector<std::pair<double, Eigen::Vector3d>>& camera_track,
+    const Eigen::Vector3d& up_in_world,
+    std::string* why) {
+  auto fail = [&](const std::string& w) -> std::optional<GpsFit> {
+    if (why) *why = w;
+    return std::nullopt;
+  };
+  if (track.empty()) return fail("the GPS track has no fixes");
+  if (camera_track.size() < 2) return fail("the recording has fewer than two posed, timed frames");
+  constexpr double kEarthRadiusM = 6371008.8;  // as GeoReferenceTrees
+  constexpr double kDeg = M_PI / 180.0;
+  Eigen::Vector3d e1, e2;
+  HorizontalBasis(up_in_world.normalized(), &e1, &e2);
+  const double lat0 = track.front().latitude_deg, lon0 = track.front().longitude_deg;
+  // Pairs: the camera (x, y along e1, e2) and the fix (east, north of the first fix).
+  std::vector<Eigen::Vector2d> from, to;
+  for (const GpsFix& f : track) {
+    if (f.timestamp_s < camera_track.front().first || f.timestamp_s > camera_track.back().first)
+      continue;
+    const auto after = std::lower_bound(
+        camera_track.begin(),
+        camera_track.end(),
+        f.timestamp_s,
+        [](const std::pair<double, Eigen::Vector3d>& c, double t) { return c.first < t; });
+    Eigen::Vector3d p = after->second;
+    if (after != camera_track.begin() && after->first > f.timestamp_s) {
+      const auto before = after - 1;
+      const double s = (f.timestamp_s - before->first) / (after->first - before->first);
+      p = before->second + s * (after->second - before->second);
+    }
+    from.emplace_back(p.dot(e1), p.dot(e2));
+    to.emplace_back((f.longitude_deg - lon0) * kDeg * kEarthRadiusM * std::cos(lat0 * kDeg),
+                    (f.latitude_deg - lat0) * kDeg * kEarthRadiusM);
+  }
+  if (from.size() < 3)
+    return fail(std::to_string(from.size()) +
+                " GPS fixes fall within the recording's time span; 3 or more are needed (are "
+                "the fixes on the recording's clock?)");
+  Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
+  for (size_t k = 0; k < from.size(); ++k) ca += from[k], cb += to[k];
+  ca /= static_cast<double>(from.size());
+  cb /= static_cast<double>(from.size());
+  double spread = 0.0, sxx = 0.0, sxy = 0.0;
+  for (size_t k = 0; k < from.size(); ++k) {
+    const Eigen::Vector2d u = from[k] - ca, v = to[k] - cb;
+    spread = std::max(spread, u.norm());
+    sxx += u.dot(v);
+    sxy += u.x() * v.y() - u.y() * v.x();
+  }
+  if (2.0 * spread < 5.0)
+    return fail("the GPS fixes cover under 5 m of the camera's path: the heading is not fixed");
+  const double theta = std::atan2(sxy, sxx);  // (east, north) = R(theta) (x, y) + shift
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(theta).toRotationMatrix();
+  const Eigen::Vector2d shift = cb - r * ca;
+  GpsFit fit;
+  fit.fixes_used = static_cast<int>(from.size());
+  double ss = 0.0;
+  for (size_t k = 0; k < from.size(); ++k) ss += (r * from[k] + shift - to[k]).squaredNorm();
+  fit.rms_m = std::sqrt(ss / static_cast<double>(from.size()));
+  // GeoReferenceTrees: east = x sin h - y cos h, north = x cos h + y sin h, i.e. a turn by
+  // 90 degrees - h; its origin is where (x, y) = 0 lands.
+  double heading = 90.0 - theta / kDeg;
+  heading = std::fmod(std::fmod(heading, 360.0) + 360.0, 360.0);
+  fit.geo.heading_deg = heading;
+  fit.geo.origin_latitude_deg = lat0 + shift.y() / kEarthRadiusM / kDeg;
+  fit.geo.origin_longitude_deg = lon0 + shift.x() / (kEarthRadiusM * std::cos(lat0 * kDeg)) / kDeg;
+  return fit;
 }
 
 std::vector<std::string> ApplyTags(std::vector<TreeRow>& trees,

@@ -52,6 +52,9 @@ struct MeasureOptions {
   SurveyParams survey;
   std::string tags_text;
   std::optional<GeoReference> geo;
+  /// Or a GPS track on the recording's clock: the GeoReference fitted to the camera's path
+  /// (FitGeoReferenceToGps; ignored where `geo` is given).
+  std::vector<GpsFix> gps_track;
   /// With all_trees, where the recording has no camera poses (a D455's): estimate them from
   /// the depth frames (pipeline/odometry.hpp; CaptureMeasurement::odometry), the tracked stems
   /// holding the estimate's drift where it moves them (trees' position_frame "odometry").

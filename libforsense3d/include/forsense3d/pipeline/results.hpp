@@ -215,6 +215,11 @@ struct SurveyStats {
   std::vector<SurveyRow> rows;
   std::string position_frame;   ///< "world", "odometry" or "camera"
   bool geo_referenced = false;  ///< the trees carry latitude and longitude
+  /// Where a GPS track placed the survey (measure --gps): the fixes used and their residual.
+  int gps_fixes_used = 0;
+  double gps_rms_m = kNotMeasured;
+  double origin_latitude_deg = kNotMeasured, origin_longitude_deg = kNotMeasured;
+  double heading_deg = kNotMeasured;  ///< of the position frame's x axis, as given or fitted
 };
 
 /// Camera poses estimated from the depth frames (pipeline/odometry.hpp) for a walk-by whose

@@ -4,7 +4,9 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "forsense3d/core/camera.hpp"
@@ -47,6 +49,35 @@ SurveyStats ComputeSurveyStats(std::vector<TreeRow>& trees,
 void GeoReferenceTrees(std::vector<TreeRow>& trees,
                        const Eigen::Vector3d& up_in_world,
                        const GeoReference& geo);
+
+/// One fix of a GPS track, on the recording's clock (FrameInfo::timestamp_s).
+struct GpsFix {
+  double timestamp_s = 0.0;
+  double latitude_deg = 0.0, longitude_deg = 0.0;  ///< WGS 84
+};
+
+/// A GPS track from CSV text: a header naming `timestamp_s`, `latitude_deg` and
+/// `longitude_deg` (other columns ignored), a fix per line. Throws std::invalid_argument
+/// naming the line that cannot be read.
+std::vector<GpsFix> ParseGpsTrack(const std::string& csv_text);
+
+/// The GeoReference that best places the camera's path on a GPS track: each fix within the
+/// recording's time span is paired with the camera's position then (interpolated between the
+/// frames' poses), and the rotation about the vertical and the shift that carry the positions
+/// onto the fixes (metres east and north of the first fix) are fitted by least squares (2D
+/// Kabsch). Needs 3 fixes or more spread over 5 m or more of the path; null otherwise, with
+/// `why` saying what is missing.
+struct GpsFit {
+  GeoReference geo;
+  int fixes_used = 0;
+  double rms_m = 0.0;  ///< the fixes' horizontal residual after the fit
+};
+/// `camera_track`: (timestamp_s, camera position in the trees' position frame) in time order.
+std::optional<GpsFit> FitGeoReferenceToGps(
+    const std::vector<GpsFix>& track,
+    const std::vector<std::pair<double, Eigen::Vector3d>>& camera_track,
+    const Eigen::Vector3d& up_in_world,
+    std::string* why = nullptr);
 
 /// Tags for the survey's trees (TreeRow::tag). Either a list in walking order (one tag per
 /// line: the k-th placed tree gets the k-th tag), or a CSV with a header naming `tag`, `x_m`
