@@ -5,9 +5,11 @@
 // and a peak memory that does not grow with the recording's length.
 //
 //   build/benchmarks/walkby_throughput --bag WALK.bag [--frames 1000,3000] [--threads N]
+//       [--truth WALK/truth.json] [--hide-poses]
 //
-// The bag: `forsense3d synth --walkby --rows 2 --trees 45 --min-distance 3 --max-distance 3
-// --frames 3000 --seed 77 --out W && forsense3d convert W --out WALK.bag`
+// The bag: `forsense3d synth --walkby --rows 2 --trees 45 --min-spacing 2 --max-spacing 2.5
+// --min-distance 3.5 --max-distance 3.5 --frames 3000 --seed 77 --out W && forsense3d convert W
+// --out WALK.bag`
 // (scripts/walkby-throughput.sh does both and runs this).
 #include <sys/resource.h>
 #include <sys/wait.h>

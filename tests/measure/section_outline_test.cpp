@@ -135,7 +135,7 @@ TEST(SectionOutline, NoisyViewsOfAnOvalBeatTheirMedianWidth) {
 TEST(SectionOutline, ACameraHeldStillAddsNothingToItsWidth) {
   Random rng(3);
   const Ellipse e{0.16, 0.14, 0.3};
-  const std::vector<Eigen::Vector2d> cams(5, Eigen::Vector2d(0.0, -2.5));
+  const std::vector<Eigen::Vector2d> cams(8, Eigen::Vector2d(0.0, -2.5));
   const SectionOutline o = FuseSectionOutline(ViewsOf(e, cams, 0.0, rng), Eigen::Vector3d::UnitZ());
   EXPECT_EQ(o.status, MeasureStatus::kTooFewPoints);
   EXPECT_NEAR(o.azimuth_range_deg, 0.0, 1e-9);
@@ -144,6 +144,20 @@ TEST(SectionOutline, ACameraHeldStillAddsNothingToItsWidth) {
                                                 Eigen::Vector3d::UnitZ());
   EXPECT_EQ(one.status, MeasureStatus::kTooFewPoints);
   EXPECT_EQ(one.num_views, 1);
+}
+
+TEST(SectionOutline, AFewViewsGiveNoOutline) {
+  // Five views spread over a walk (a tree hidden for most of it) are fewer than the ellipse's
+  // five unknowns need; six give an outline.
+  Random rng(5);
+  const Ellipse e{0.16, 0.14, 0.3};
+  const SectionOutline five =
+      FuseSectionOutline(ViewsOf(e, WalkPast(3.0, 1.5, 5), 0.0, rng), Eigen::Vector3d::UnitZ());
+  EXPECT_EQ(five.status, MeasureStatus::kTooFewPoints);
+  EXPECT_EQ(five.num_views, 5);
+  const SectionOutline six =
+      FuseSectionOutline(ViewsOf(e, WalkPast(3.0, 1.5, 6), 0.0, rng), Eigen::Vector3d::UnitZ());
+  EXPECT_EQ(six.status, MeasureStatus::kOk);
 }
 
 TEST(SectionOutline, TiltedAxisSectionsAreCutAcrossTheAxis) {

@@ -319,6 +319,20 @@ TEST(MeasureCapture, AllTreesOfAWalkByAreFoundOnceInWalkingOrder) {
   for (size_t k = 0; k < handed.size(); ++k) EXPECT_EQ(handed[k], std::to_string(k + 1));
   EXPECT_EQ(streamed.frames.size() + rest.frames.size(), m.frames.size());
   EXPECT_EQ(streamed.profiles.size() + rest.profiles.size(), m.profiles.size());
+
+  // A stem must be placed in min_tree_frames frames to be a tree: asking for more frames
+  // than any tree has leaves none, and every frame's rows say why.
+  MeasureOptions strict = options;
+  strict.min_tree_frames = 1000;
+  const CaptureMeasurement none = MeasureCapture(cap, strict);
+  EXPECT_TRUE(none.trees.empty());
+  EXPECT_EQ(none.frames.size(), m.frames.size());
+  int dropped = 0;
+  for (const FrameRow& r : none.frames) {
+    EXPECT_TRUE(r.tree_id.empty());
+    dropped += r.detail.find("not counted as a tree") != std::string::npos;
+  }
+  EXPECT_EQ(dropped, rows - without);
 }
 
 TEST(MeasureCapture, AWalkWithNoTreesRecordsEveryFrameAsSuch) {

@@ -622,6 +622,24 @@ void FinishTrack(Track& track,
   trees.push_back(tree);
 }
 
+/// A stem placed in fewer than options.min_tree_frames frames is no tree of the survey (a
+/// fragment seen once, a region placed wrongly): its frames' rows go to `without_tree`, with
+/// no tree id and saying why. True when it was dropped.
+bool DropBriefTrack(Track& track,
+                    const MeasureOptions& options,
+                    std::vector<FrameRow>& without_tree) {
+  if (track.n >= options.min_tree_frames) return false;
+  for (const Frame3d& f : track.frames) {
+    FrameRow r = f.row;
+    r.tree_id = "";
+    r.detail = "a stem placed in " + std::to_string(track.n) + " frame" +
+               (track.n == 1 ? "" : "s") + " only: not counted as a tree" +
+               (r.detail.empty() ? "" : "; " + r.detail);
+    without_tree.push_back(r);
+  }
+  return true;
+}
+
 /// Streaming (MeasureCapture's `rows_out`): the tracks not placed in the last
 /// `finish_after_frames` frames are finished and their rows handed on, in walking order so far
 /// (a track goes only when every track before it has gone).
@@ -638,7 +656,8 @@ void FinishPassedTracks(const CameraPoseInWorld* first_pose,
   for (size_t k : WalkingOrder(tracks, first_pose, pose_now)) {
     if (frame_index - tracks[k].last_seen < options.finish_after_frames) break;
     CaptureMeasurement rows;
-    FinishTrack(tracks[k], std::to_string(next_id++), options, trees, rows);
+    if (!DropBriefTrack(tracks[k], options, rows.frames))
+      FinishTrack(tracks[k], std::to_string(next_id++), options, trees, rows);
     rows_out(rows);
     done[k] = 1;
     any = true;
@@ -800,7 +819,8 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
          WalkingOrder(tracks,
                       first_pose,
                       last_pose ? std::optional<CameraPoseInWorld>(*last_pose) : std::nullopt))
-      FinishTrack(tracks[k], std::to_string(next_id++), options, out.trees, out);
+      if (!DropBriefTrack(tracks[k], options, without_tree))
+        FinishTrack(tracks[k], std::to_string(next_id++), options, out.trees, out);
     out.frames.insert(out.frames.end(), without_tree.begin(), without_tree.end());
     AddSurvey(capture, options, out);
   } else if (run_3d) {

@@ -705,6 +705,7 @@ std::string OptionsToJson(const MeasureOptions& o) {
                   {"circle_max_iterations", c.circle.max_iterations}};
   j["all_trees"] = {{"enabled", o.all_trees},
                     {"track_radius_m", o.track_radius_m},
+                    {"min_tree_frames", o.min_tree_frames},
                     {"max_trees_per_frame", o.max_trees_per_frame},
                     {"row_width_m", o.survey.row_width_m},
                     {"gap_factor", o.survey.gap_factor},

@@ -36,7 +36,10 @@ struct SectionOutlineParams {
   /// by more than max_correction (a fraction of it), is a failed fit: kFitDisagreement.
   double max_ovality = 0.3;
   double max_correction = 0.1;
-  int min_views = 2;  ///< fewer: kTooFewPoints
+  /// Fewer views: kTooFewPoints. The ellipse has five unknowns (centre, mean radius, e); a
+  /// tree seen in a few frames only (hidden behind the row in front for most of the walk) is
+  /// read from its per-frame median instead.
+  int min_views = 6;
   /// Views whose directions span less (a camera held still) add nothing to one view's width:
   /// kTooFewPoints, degrees.
   double min_azimuth_range_deg = 10.0;

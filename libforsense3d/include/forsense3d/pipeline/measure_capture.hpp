@@ -45,6 +45,9 @@ struct MeasureOptions {
   /// as one tree "1".
   bool all_trees = false;
   double track_radius_m = 0.6;  ///< a stem this near a tree's centre is that tree
+  /// A stem placed in fewer frames is no tree (its frame rows stay, without a tree id, saying
+  /// why).
+  int min_tree_frames = 3;
   int max_trees_per_frame = 12;
   /// With all_trees: the survey's rows, gaps and plot statistics (CaptureMeasurement::survey),
   /// the user's tags (ApplyTags: a list in walking order or a CSV of tag and position; empty:
