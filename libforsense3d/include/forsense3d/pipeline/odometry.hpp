@@ -27,6 +27,7 @@ struct OdometryParams {
   /// constrains less than this (mean squared constraint per point, 0-1; a flat ground gives
   /// ~0 along itself) is taken from the previous motion instead (degenerate ICP).
   double min_constraint = 0.02;
+  /// (OpenCV's ICP also refuses a result 0.15 m or 15 degrees from the keyframe.)
   double keyframe_distance_m = 0.12;  ///< a frame this far from the keyframe becomes one
   double keyframe_turn_deg = 5.0;     ///< or one turned this far
   /// Share of the camera's tilt against the frame's gravity removed at each frame (a
