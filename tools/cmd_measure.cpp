@@ -260,7 +260,7 @@ int RunMeasure(const MeasureCliOptions& opt) {
     if (r.status == MeasureStatus::kUnreadableFrame && !m.frames.empty() &&
         r.method == m.frames.front().method)
       PrintError(r.detail + " (frame skipped)");
-  for (const std::string& w : m.warnings) PrintError("warning: " + w);
+  for (const std::string& w : m.warnings) PrintWarning(w);
   if (!opt.out.empty()) {
     WriteMeasurement(opt.out, opt.capture, m, options);
     std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s%s\n",

@@ -48,6 +48,8 @@ void PrintProgress(const char* what, long done, long total);
 
 /// Prints "forsense3d: error: MESSAGE" to stderr.
 void PrintError(const std::string& message);
+/// Prints "forsense3d: warning: MESSAGE" to stderr (the run goes on).
+void PrintWarning(const std::string& message);
 
 /// How a command opens its input: --format, --frames A:B, --every N (io/recording.hpp).
 struct RecordingCliOptions {

@@ -21,6 +21,10 @@ void PrintError(const std::string& message) {
   std::cerr << "forsense3d: error: " << message << std::endl;
 }
 
+void PrintWarning(const std::string& message) {
+  std::cerr << "forsense3d: warning: " << message << std::endl;
+}
+
 void PrintProgress(const char* what, long done, long total) {
   static const bool terminal = isatty(fileno(stderr)) != 0;
   if (terminal)

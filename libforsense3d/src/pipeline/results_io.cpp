@@ -441,20 +441,29 @@ namespace {
 /// One line of survey.csv: the plot's or a planted row's.
 struct SurveyLine {
   std::string row;  ///< "all", or the row's number
-  double stems = 0, stems_with_dbh = 0, spacing_m = kNotMeasured, num_gaps = 0;
+  int stems = 0, stems_with_dbh = 0, num_gaps = 0;
+  double spacing_m = kNotMeasured;
   std::string gaps_m;
   double area_ha = kNotMeasured, stems_per_ha = kNotMeasured, basal_area_m2 = 0.0,
          basal_area_m2_per_ha = kNotMeasured, qmd_cm = kNotMeasured;
   std::string position_frame;
 };
 
+/// A whole-number column (written without decimals).
+template <typename Row>
+Column<Row> IntColumn(const char* name, int Row::*field) {
+  return Column<Row>{name,
+                     [field](const Row& r) { return std::to_string(r.*field); },
+                     [field](Row& r, const std::string& c) { r.*field = detail::ParseInt(c); }};
+}
+
 std::vector<Column<SurveyLine>> SurveyColumns() {
   using R = SurveyLine;
   return {detail::TextColumn<R>("row", &R::row),
-          detail::NumberColumn<R>("stems", &R::stems, 9),
-          detail::NumberColumn<R>("stems_with_dbh", &R::stems_with_dbh, 9),
+          IntColumn<R>("stems", &R::stems),
+          IntColumn<R>("stems_with_dbh", &R::stems_with_dbh),
           detail::NumberColumn<R>("spacing_m", &R::spacing_m, 4),
-          detail::NumberColumn<R>("num_gaps", &R::num_gaps, 9),
+          IntColumn<R>("num_gaps", &R::num_gaps),
           detail::TextColumn<R>("gaps_m", &R::gaps_m),
           detail::NumberColumn<R>("area_ha", &R::area_ha, 6),
           detail::NumberColumn<R>("stems_per_ha", &R::stems_per_ha, 6),
@@ -478,7 +487,7 @@ std::string SurveyCsv(const SurveyStats& s) {
   all.basal_area_m2_per_ha = s.basal_area_m2_per_ha;
   all.qmd_cm = s.qmd_cm;
   all.position_frame = s.position_frame;
-  for (const SurveyRow& r : s.rows) all.num_gaps += static_cast<double>(r.gaps_m.size());
+  for (const SurveyRow& r : s.rows) all.num_gaps += static_cast<int>(r.gaps_m.size());
   lines.push_back(all);
   for (const SurveyRow& r : s.rows) {
     SurveyLine l;
@@ -486,7 +495,7 @@ std::string SurveyCsv(const SurveyStats& s) {
     l.stems = r.stems;
     l.stems_with_dbh = r.stems_with_dbh;
     l.spacing_m = r.spacing_m;
-    l.num_gaps = static_cast<double>(r.gaps_m.size());
+    l.num_gaps = static_cast<int>(r.gaps_m.size());
     for (const auto& g : r.gaps_m) {
       char buf[96];
       std::snprintf(
