@@ -50,32 +50,23 @@ CameraPoseInWorld AlignSurveyToTruth(const std::vector<TreeRow>& trees,
   }
   for (const TreeTruth& t : truth.trees)
     if (std::isfinite(t.dbh_centre_m[0])) to.emplace_back(t.dbh_centre_m[0], t.dbh_centre_m[1]);
-  Eigen::Matrix2d r = Eigen::Matrix2d::Identity();
-  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  Rigid2d motion;
   for (int it = 0; it < 40; ++it) {
     const double radius = std::max(0.5, 3.0 - 0.1 * it);
-    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;
+    std::vector<Eigen::Vector2d> a, b;  // each measured tree and its nearest true one
     for (const Eigen::Vector2d& f : from) {
-      const Eigen::Vector2d p = r * f + shift;
+      const Eigen::Vector2d p = motion.Apply(f);
       const Eigen::Vector2d* best = nullptr;
       double best_d = radius;
       for (const Eigen::Vector2d& q : to)
         if ((q - p).norm() < best_d) best_d = (q - p).norm(), best = &q;
-      if (best) pairs.emplace_back(f, *best);
+      if (best) a.push_back(f), b.push_back(*best);
     }
-    if (pairs.size() < 2) break;
-    Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
-    for (const auto& [a, b] : pairs) ca += a / pairs.size(), cb += b / pairs.size();
-    double sxx = 0.0, sxy = 0.0;
-    for (const auto& [a, b] : pairs) {
-      const Eigen::Vector2d u = a - ca, v = b - cb;
-      sxx += u.dot(v);
-      sxy += u.x() * v.y() - u.y() * v.x();
-    }
-    const double angle = std::atan2(sxy, sxx);
-    r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
-    shift = cb - r * ca;
+    if (a.size() < 2) break;
+    motion = FitRigid2d(a, b);
   }
+  const Eigen::Matrix2d r = motion.Rotation();
+  const Eigen::Vector2d shift = motion.shift_m;
   CameraPoseInWorld align;
   align.rotation.topLeftCorner<2, 2>() = r;
   align.position_m.head<2>() = shift;
@@ -83,6 +74,16 @@ CameraPoseInWorld AlignSurveyToTruth(const std::vector<TreeRow>& trees,
   out.rotation = align.rotation * start.rotation;
   out.position_m = align.rotation * start.position_m + align.position_m;
   return out;
+}
+
+/// The counts of `s` added to `all` (trees found, missed, duplicated, extra; the order).
+void AddCounts(SurveyScore& all, const SurveyScore& s) {
+  all.truth_trees += s.truth_trees;
+  all.matched += s.matched;
+  all.missed += s.missed;
+  all.duplicates += s.duplicates;
+  all.extra += s.extra;
+  all.in_order = all.in_order && s.in_order;
 }
 
 }  // namespace
@@ -199,12 +200,7 @@ int main(int argc, char** argv) {
         sc.spacing_mae_m,
         static_cast<double>(cap.frames.size()) / s);
     std::fflush(stdout);
-    all.truth_trees += sc.truth_trees;
-    all.matched += sc.matched;
-    all.missed += sc.missed;
-    all.duplicates += sc.duplicates;
-    all.extra += sc.extra;
-    all.in_order = all.in_order && sc.in_order;
+    AddCounts(all, sc);
     all.n_dbh += sc.n_dbh;
     dbh_sum += sc.dbh_mae_cm * sc.n_dbh;
     tape_sum += sc.dbh_tape_mae_cm * sc.n_dbh;
@@ -268,12 +264,7 @@ int main(int argc, char** argv) {
         so_sc.dbh_mae_cm,
         static_cast<double>(cap.frames.size()) / so);
     std::fflush(stdout);
-    odo_all.truth_trees += so_sc.truth_trees;
-    odo_all.matched += so_sc.matched;
-    odo_all.missed += so_sc.missed;
-    odo_all.duplicates += so_sc.duplicates;
-    odo_all.extra += so_sc.extra;
-    odo_all.in_order = odo_all.in_order && so_sc.in_order;
+    AddCounts(odo_all, so_sc);
     odo_sp_sum += so_sc.spacing_mae_m * so_sc.n_spacings;
     odo_all.n_spacings += so_sc.n_spacings;
     odo_drift_sum += drift.end_error_m;

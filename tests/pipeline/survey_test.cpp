@@ -226,6 +226,18 @@ TEST(Survey, AGpsTrackPlacesTheCamerasPathOnTheEarth) {
   EXPECT_NE(why.find("5 m"), std::string::npos);
 }
 
+TEST(Survey, ARigidMotionOfThePlaneIsFittedToItsPairs) {
+  const Rigid2d truth{0.4, Eigen::Vector2d(3.0, -1.0)};
+  std::vector<Eigen::Vector2d> from = {{0, 0}, {2, 0}, {0, 3}, {5, 4}}, to;
+  for (const Eigen::Vector2d& p : from) to.push_back(truth.Apply(p));
+  const Rigid2d fit = FitRigid2d(from, to);
+  EXPECT_NEAR(fit.angle_rad, 0.4, 1e-12);
+  EXPECT_NEAR((fit.shift_m - truth.shift_m).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(fit.rms_m, 0.0, 1e-12);
+  to[3].x() += 1.0;  // one pair off: a residual
+  EXPECT_GT(FitRigid2d(from, to).rms_m, 0.1);
+}
+
 TEST(Survey, AGpsTrackIsReadFromItsCsvAndABadLineIsNamed) {
   const std::vector<GpsFix> t = ParseGpsTrack(
       "timestamp_s,latitude_deg,longitude_deg,accuracy_m\n10.0,-37.5,145.25,3\n\n11.5, -37.50001 "
@@ -237,7 +249,7 @@ TEST(Survey, AGpsTrackIsReadFromItsCsvAndABadLineIsNamed) {
     ParseGpsTrack("timestamp_s,latitude_deg,longitude_deg\n1,2,3\n2,north,3\n");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("record 3"), std::string::npos) << e.what();
   }
   EXPECT_THROW(ParseGpsTrack("time,lat,lon\n1,2,3\n"), std::invalid_argument);
   EXPECT_THROW(ParseGpsTrack(""), std::invalid_argument);

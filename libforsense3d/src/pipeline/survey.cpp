@@ -5,10 +5,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
 #include "forsense3d/core/robust_stats.hpp"
+#include "io/csv.hpp"
+#include "pipeline/column_table.hpp"
 
 namespace forsense3d {
 
@@ -176,56 +177,67 @@ void GeoReferenceTrees(std::vector<TreeRow>& trees,
 }
 
 std::vector<GpsFix> ParseGpsTrack(const std::string& csv_text) {
-  std::vector<GpsFix> out;
-  std::istringstream in(csv_text);
-  std::string line;
-  int number = 0, t_col = -1, lat_col = -1, lon_col = -1;
-  auto cells = [](const std::string& l) {
-    std::vector<std::string> c;
-    std::string cell;
-    std::istringstream ls(l);
-    while (std::getline(ls, cell, ',')) {
-      const size_t a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
-      c.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
-    }
-    return c;
+  const std::vector<std::vector<std::string>> records = detail::ParseCsv(csv_text);
+  if (records.empty()) throw std::invalid_argument("GPS track: empty (no header)");
+  auto trim = [](const std::string& c) {
+    const size_t a = c.find_first_not_of(" \t"), b = c.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : c.substr(a, b - a + 1);
   };
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> c = cells(line);
-    if (t_col < 0) {
-      for (int k = 0; k < static_cast<int>(c.size()); ++k) {
-        if (c[k] == "timestamp_s") t_col = k;
-        if (c[k] == "latitude_deg") lat_col = k;
-        if (c[k] == "longitude_deg") lon_col = k;
-      }
-      if (t_col < 0 || lat_col < 0 || lon_col < 0)
-        throw std::invalid_argument(
-            "GPS track line " + std::to_string(number) +
-            ": the header must name timestamp_s, latitude_deg and longitude_deg");
-      continue;
-    }
-    const int need = std::max({t_col, lat_col, lon_col});
+  int t_col = -1, lat_col = -1, lon_col = -1;
+  for (int k = 0; k < static_cast<int>(records[0].size()); ++k) {
+    const std::string name = trim(records[0][k]);
+    if (name == "timestamp_s") t_col = k;
+    if (name == "latitude_deg") lat_col = k;
+    if (name == "longitude_deg") lon_col = k;
+  }
+  if (t_col < 0 || lat_col < 0 || lon_col < 0)
+    throw std::invalid_argument(
+        "GPS track: the header must name timestamp_s, latitude_deg and longitude_deg");
+  const size_t need = static_cast<size_t>(std::max({t_col, lat_col, lon_col}));
+  std::vector<GpsFix> out;
+  for (size_t i = 1; i < records.size(); ++i) {
+    const std::vector<std::string>& c = records[i];
     GpsFix f;
-    char* end = nullptr;
-    bool ok = static_cast<int>(c.size()) > need;
-    if (ok) {
-      f.timestamp_s = std::strtod(c[t_col].c_str(), &end);
-      ok = end && *end == '\0' && !c[t_col].empty();
-      f.latitude_deg = std::strtod(c[lat_col].c_str(), &end);
-      ok = ok && end && *end == '\0' && !c[lat_col].empty();
-      f.longitude_deg = std::strtod(c[lon_col].c_str(), &end);
-      ok = ok && end && *end == '\0' && !c[lon_col].empty();
+    bool ok = c.size() > need;
+    try {
+      if (ok) {
+        f.timestamp_s = detail::ParseNum(trim(c[t_col]));
+        f.latitude_deg = detail::ParseNum(trim(c[lat_col]));
+        f.longitude_deg = detail::ParseNum(trim(c[lon_col]));
+      }
+    } catch (const std::exception&) {  // std::stod's, or ParseNum's trailing text
+      ok = false;
     }
     ok = ok && std::isfinite(f.timestamp_s) && std::abs(f.latitude_deg) <= 90.0 &&
          std::abs(f.longitude_deg) <= 180.0;
     if (!ok)
-      throw std::invalid_argument("GPS track line " + std::to_string(number) +
-                                  ": not a timestamp, latitude and longitude: " + line);
+      throw std::invalid_argument("GPS track record " + std::to_string(i + 1) +
+                                  " (the header is 1): not a timestamp, latitude and longitude");
     out.push_back(f);
   }
-  if (t_col < 0) throw std::invalid_argument("GPS track: empty (no header)");
+  return out;
+}
+
+Rigid2d FitRigid2d(const std::vector<Eigen::Vector2d>& from,
+                   const std::vector<Eigen::Vector2d>& to) {
+  Rigid2d out;
+  const size_t n = std::min(from.size(), to.size());
+  if (n == 0) return out;
+  Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
+  for (size_t k = 0; k < n; ++k) ca += from[k], cb += to[k];
+  ca /= static_cast<double>(n);
+  cb /= static_cast<double>(n);
+  double sxx = 0.0, sxy = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2d u = from[k] - ca, v = to[k] - cb;
+    sxx += u.dot(v);
+    sxy += u.x() * v.y() - u.y() * v.x();
+  }
+  out.angle_rad = std::atan2(sxy, sxx);
+  out.shift_m = cb - out.Rotation() * ca;
+  double ss = 0.0;
+  for (size_t k = 0; k < n; ++k) ss += (out.Apply(from[k]) - to[k]).squaredNorm();
+  out.rms_m = std::sqrt(ss / static_cast<double>(n));
   return out;
 }
 
@@ -269,27 +281,18 @@ std::optional<GpsFit> FitGeoReferenceToGps(
     return fail(std::to_string(from.size()) +
                 " GPS fixes fall within the recording's time span; 3 or more are needed (are "
                 "the fixes on the recording's clock?)");
-  Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
-  for (size_t k = 0; k < from.size(); ++k) ca += from[k], cb += to[k];
-  ca /= static_cast<double>(from.size());
-  cb /= static_cast<double>(from.size());
-  double spread = 0.0, sxx = 0.0, sxy = 0.0;
-  for (size_t k = 0; k < from.size(); ++k) {
-    const Eigen::Vector2d u = from[k] - ca, v = to[k] - cb;
-    spread = std::max(spread, u.norm());
-    sxx += u.dot(v);
-    sxy += u.x() * v.y() - u.y() * v.x();
-  }
+  double spread = 0.0;  // the fixes' camera positions around their centroid
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : from) centre += p / static_cast<double>(from.size());
+  for (const Eigen::Vector2d& p : from) spread = std::max(spread, (p - centre).norm());
   if (2.0 * spread < 5.0)
     return fail("the GPS fixes cover under 5 m of the camera's path: the heading is not fixed");
-  const double theta = std::atan2(sxy, sxx);  // (east, north) = R(theta) (x, y) + shift
-  const Eigen::Matrix2d r = Eigen::Rotation2Dd(theta).toRotationMatrix();
-  const Eigen::Vector2d shift = cb - r * ca;
+  const Rigid2d motion = FitRigid2d(from, to);  // (east, north) = R(theta) (x, y) + shift
+  const double theta = motion.angle_rad;
+  const Eigen::Vector2d shift = motion.shift_m;
   GpsFit fit;
   fit.fixes_used = static_cast<int>(from.size());
-  double ss = 0.0;
-  for (size_t k = 0; k < from.size(); ++k) ss += (r * from[k] + shift - to[k]).squaredNorm();
-  fit.rms_m = std::sqrt(ss / static_cast<double>(from.size()));
+  fit.rms_m = motion.rms_m;
   // GeoReferenceTrees: east = x sin h - y cos h, north = x cos h + y sin h, i.e. a turn by
   // 90 degrees - h; its origin is where (x, y) = 0 lands.
   double heading = 90.0 - theta / kDeg;

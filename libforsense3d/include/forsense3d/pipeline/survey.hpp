@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
@@ -50,6 +51,23 @@ void GeoReferenceTrees(std::vector<TreeRow>& trees,
                        const Eigen::Vector3d& up_in_world,
                        const GeoReference& geo);
 
+/// A rigid motion of the plane: a turn by angle_rad, then a shift.
+struct Rigid2d {
+  double angle_rad = 0.0;
+  Eigen::Vector2d shift_m = Eigen::Vector2d::Zero();
+  double rms_m = 0.0;  ///< the pairs' residual after the fit
+  Eigen::Matrix2d Rotation() const {
+    Eigen::Matrix2d r;
+    r << std::cos(angle_rad), -std::sin(angle_rad), std::sin(angle_rad), std::cos(angle_rad);
+    return r;
+  }
+  Eigen::Vector2d Apply(const Eigen::Vector2d& p) const { return Rotation() * p + shift_m; }
+};
+/// The rigid motion carrying `from` onto `to` (pairs by index) in the least-squares sense
+/// (2D Kabsch: the turn from the pairs' centred cross and dot products).
+Rigid2d FitRigid2d(const std::vector<Eigen::Vector2d>& from,
+                   const std::vector<Eigen::Vector2d>& to);
+
 /// One fix of a GPS track, on the recording's clock (FrameInfo::timestamp_s).
 struct GpsFix {
   double timestamp_s = 0.0;
@@ -57,8 +75,8 @@ struct GpsFix {
 };
 
 /// A GPS track from CSV text: a header naming `timestamp_s`, `latitude_deg` and
-/// `longitude_deg` (other columns ignored), a fix per line. Throws std::invalid_argument
-/// naming the line that cannot be read.
+/// `longitude_deg` (other columns ignored), a fix per record. Throws std::invalid_argument
+/// naming the record that cannot be read (the header is record 1; empty lines are skipped).
 std::vector<GpsFix> ParseGpsTrack(const std::string& csv_text);
 
 /// The GeoReference that best places the camera's path on a GPS track: each fix within the
