@@ -24,6 +24,15 @@ struct ConvertOptions {
   bool overwrite = false, quiet = false;
 };
 
+/// The capture's truth.json, where it has one, copied to `path` (a failure is said, not fatal).
+void CopyTruth(const Capture& cap, const std::string& path) {
+  if (cap.truth_path.empty()) return;
+  std::error_code ec;
+  std::filesystem::copy_file(
+      cap.truth_path, path, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) PrintError(path + ": cannot be written: " + ec.message());
+}
+
 int ToBag(const Capture& cap, const ConvertOptions& opt) {
   if (std::filesystem::exists(opt.out) && !opt.overwrite) {
     PrintError(opt.out + " exists (use --overwrite to replace it)");
@@ -53,14 +62,7 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
     PrintError(e.what());
     return 1;
   }
-  if (!cap.truth_path.empty()) {
-    std::error_code ec;
-    std::filesystem::copy_file(cap.truth_path,
-                               opt.out + ".truth.json",
-                               std::filesystem::copy_options::overwrite_existing,
-                               ec);
-    if (ec) PrintError(opt.out + ".truth.json: cannot be written: " + ec.message());
-  }
+  CopyTruth(cap, opt.out + ".truth.json");
   std::printf("wrote %s: %d depth frames (RealSense SDK layout, %s)%s\n",
               opt.out.c_str(),
               written,
@@ -68,9 +70,9 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
               cap.truth_path.empty() ? "" : ", and its truth beside it (.truth.json)");
   if (poses) std::printf("  with the camera poses on /camera/pose (geometry_msgs/PoseStamped)\n");
   if (cap.info.rgb)
-    std::fprintf(stderr,
-                 "forsense3d: warning: the colour images are not written (the SDK layout's colour "
-                 "is not registered to the depth view)\n");
+    PrintWarning(
+        "the colour images are not written (the SDK layout's colour is not registered to the "
+        "depth view)");
   return failed > 0 && written == 0 ? 1 : 0;
 }
 
@@ -134,14 +136,7 @@ int ToCapture(const Capture& cap, const ConvertOptions& opt) {
 int ToStray(const Capture& cap, const ConvertOptions& opt) {
   try {
     const StrayWriteResult r = WriteStrayScannerFolder(cap, opt.out, opt.overwrite);
-    if (!cap.truth_path.empty()) {
-      std::error_code ec;
-      std::filesystem::copy_file(cap.truth_path,
-                                 opt.out + "/truth.json",
-                                 std::filesystem::copy_options::overwrite_existing,
-                                 ec);
-      if (ec) PrintError(opt.out + "/truth.json: cannot be written: " + ec.message());
-    }
+    CopyTruth(cap, opt.out + "/truth.json");
     std::printf(
         "wrote %s: %d depth frames, %d with a pose (Stray Scanner folder; poses in "
         "ARKit's y-up world)\n",
