@@ -8,6 +8,10 @@
 // spacing against the truth.
 //
 //   build/benchmarks/walkby_accuracy --dir DIR [--walks 4] [--fps 30] [--trees 8] [--seed 1]
+//                                    [--forks 0.3]
+//
+// With --forks, that share of the planting positions holds a tree forked below breast height
+// (two stems, two trees of one fork group); the forked stems found and flagged are counted.
 //
 // The walk-bys are written to DIR/walk-NN (kept, and reused by a later run with the same
 // parameters), with DIR/walk-NN.bag or DIR/walk-NN.stray beside each.
@@ -84,6 +88,9 @@ void AddCounts(SurveyScore& all, const SurveyScore& s) {
   all.duplicates += s.duplicates;
   all.extra += s.extra;
   all.in_order = all.in_order && s.in_order;
+  all.truth_forked += s.truth_forked;
+  all.forked_flagged += s.forked_flagged;
+  all.false_forks += s.false_forks;
 }
 
 }  // namespace
@@ -92,7 +99,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Accuracy of walk-by surveys on synthetic walk-bys"};
   std::string dir;
   int walks = 4, trees = 8;
-  double fps = 30.0, max_ovality = 0.12;
+  double fps = 30.0, max_ovality = 0.12, forks = 0.0;
   uint64_t seed = 1;
   app.add_option("--dir", dir, "Folder for the walk-bys (written once, then reused)")->required();
   app.add_option("--walks", walks, "Walk-bys, D455 and iPhone in turn (default 4)");
@@ -100,6 +107,8 @@ int main(int argc, char** argv) {
   app.add_option("--trees", trees, "Planting positions per row (default 8)");
   app.add_option("--max-ovality", max_ovality, "Largest (Dmax - Dmin) / Dmean (default 0.12)");
   app.add_option("--seed", seed, "First walk's seed (default 1)");
+  app.add_option("--forks", forks, "Share of planting positions with a forked tree (default 0)")
+      ->check(CLI::Range(0.0, 0.5));
   CLI11_PARSE(app, argc, argv);
 
   std::printf("%-8s %-6s %4s %6s %5s %5s %5s %5s %5s %8s %8s %8s %8s %8s %8s\n",
@@ -135,6 +144,7 @@ int main(int argc, char** argv) {
     p.max_distance_m = d455 ? 4.0 : 3.0;
     p.fps = fps;
     p.max_ovality = max_ovality;
+    p.fork_fraction = forks;
     char name[32];
     std::snprintf(name, sizeof(name), "walk-%02d", w);
     p.name = name;
@@ -199,6 +209,12 @@ int main(int argc, char** argv) {
         sc.position_max_m,
         sc.spacing_mae_m,
         static_cast<double>(cap.frames.size()) / s);
+    if (sc.truth_forked > 0 || sc.false_forks > 0)
+      std::printf("%-8s forks: %d of %d forked stems found and flagged, %d flagged wrongly\n",
+                  name,
+                  sc.forked_flagged,
+                  sc.truth_forked,
+                  sc.false_forks);
     std::fflush(stdout);
     AddCounts(all, sc);
     all.n_dbh += sc.n_dbh;
@@ -279,6 +295,13 @@ int main(int argc, char** argv) {
               all.duplicates,
               all.extra,
               all.in_order ? "kept" : "BROKEN");
+  if (all.truth_forked > 0 || all.false_forks > 0)
+    std::printf(
+        "forks: %d of %d stems of forked trees found and flagged forked; %d trees "
+        "flagged forked wrongly\n",
+        all.forked_flagged,
+        all.truth_forked,
+        all.false_forks);
   if (all.n_dbh > 0)
     std::printf(
         "DBH MAE (per-frame median, %d trees): %.2f cm against the calipers, %.2f against "

@@ -53,7 +53,7 @@ struct SynthOptions {
   // --walkby
   bool walkby = false;
   int rows = 1, positions = 10;
-  double fps = 30.0, max_ovality = 0.12;
+  double fps = 30.0, max_ovality = 0.12, forks = 0.0;
   double min_spacing_m = 0.0, max_spacing_m = 0.0;  ///< 0: the walk-by's defaults
 };
 
@@ -68,6 +68,7 @@ synth::Scene WalkbyFromOptions(const SynthOptions& opt) {
   p.positions_per_row = opt.positions;
   p.fps = opt.fps;
   p.max_ovality = opt.max_ovality;
+  p.fork_fraction = opt.forks;
   if (opt.min_spacing_m > 0.0) p.min_spacing_m = opt.min_spacing_m;
   if (opt.max_spacing_m > 0.0) p.max_spacing_m = std::max(opt.max_spacing_m, p.min_spacing_m);
   if (opt.min_distance_m > 0.0) p.min_distance_m = opt.min_distance_m;
@@ -388,6 +389,11 @@ void AddSynthCommand(CLI::App& app) {
                   opt->max_ovality,
                   "--walkby: largest (Dmax - Dmin) / Dmean (default 0.12)")
       ->check(CLI::Range(0.0, 0.3));
+  cmd->add_option("--forks",
+                  opt->forks,
+                  "--walkby: share of planting positions holding a tree forked below breast "
+                  "height, 0-0.5 (default 0)")
+      ->check(CLI::Range(0.0, 0.5));
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
   cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");
   OnRun(cmd, [opt]() { return RunSynth(*opt); });

@@ -237,6 +237,10 @@ std::vector<TreeTruth> CaptureSynthesizer::TreeTruths() const {
     const Eigen::Vector3d c = s.Centre(1.4);
     t.dbh_centre_m = {c.x(), c.y(), c.z()};
     t.row = s.spec().row;
+    if (s.spec().fork_group > 0) {
+      t.fork_group = s.spec().fork_group;
+      t.fork_height_m = s.spec().fork_height_m;
+    }
     out.push_back(t);
   }
   return out;

@@ -113,6 +113,8 @@ void ReadArray(ObjectReader& r, const char* key, std::vector<T>& out, F&& read_o
 void ReadStem(ObjectReader& r, StemSpec& s) {
   r.Int("tree_id", s.tree_id);
   r.Int("row", s.row);
+  r.Int("fork_group", s.fork_group);
+  r.Num("fork_height_m", s.fork_height_m);
   r.Vec<2>("position_m", s.position_m);
   r.Num("dbh_m", s.dbh_m);
   r.Num("taper_cm_per_m", s.taper_cm_per_m);
@@ -190,6 +192,9 @@ void Scene::Check() const {
     Require(s.height_m > 1.0 && s.height_m < 60.0, id + ": height_m must be in (1, 60) m");
     Require(s.lean_deg >= 0.0 && s.lean_deg < 60.0, id + ": lean_deg must be in [0, 60)");
     Require(std::abs(s.ellipticity) < 0.5, id + ": |ellipticity| must be below 0.5");
+    Require(s.fork_group >= 0, id + ": fork_group must be >= 0");
+    Require(s.fork_group == 0 || (s.fork_height_m >= 0.0 && s.fork_height_m < s.height_m),
+            id + ": fork_height_m must be in [0, height_m) for a forked stem");
     Require(s.bark.amplitude_m >= 0.0 && s.bark.amplitude_m < 0.05,
             id + ": bark.amplitude_m must be in [0, 0.05) m");
     Require(s.bark.ridges >= 1 && s.bark.ridges <= 200, id + ": bark.ridges must be 1-200");
@@ -406,6 +411,10 @@ std::string SceneToJson(const Scene& s) {
                      {"sweeps", sweeps},
                      {"stubs", stubs}});
     if (st.row > 0) stems.back()["row"] = st.row;
+    if (st.fork_group > 0) {
+      stems.back()["fork_group"] = st.fork_group;
+      stems.back()["fork_height_m"] = st.fork_height_m;
+    }
   }
   j["stems"] = stems;
   const GroundSpec& g = s.ground;

@@ -1,6 +1,7 @@
 #include "forsense3d/synth/walkby.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -49,7 +50,50 @@ StemSpec DrawStem(Random& rng, const WalkbyParams& p) {
   return st;
 }
 
+/// A forked tree at `parent`'s planting position (ForkedStems): each stem 70-85% of its DBH,
+/// parting at 0.4-1.0 m towards a random azimuth, sections elliptical up to the parent's.
+std::array<StemSpec, 2> DrawForkedStems(Random& rng, const StemSpec& parent, int group) {
+  const double fork_h = rng.Uniform(0.4, 1.0);
+  const double part_az = rng.Uniform(0.0, 360.0);
+  const std::array<double, 2> dbh = {std::max(0.08, parent.dbh_m * rng.Uniform(0.7, 0.85)),
+                                     std::max(0.08, parent.dbh_m * rng.Uniform(0.7, 0.85))};
+  std::array<StemSpec, 2> out = ForkedStems(parent, fork_h, part_az, dbh, group);
+  for (StemSpec& st : out) {
+    st.ellipticity = rng.Uniform(0.0, std::max(parent.ellipticity, 0.01));
+    st.ellipse_azimuth_deg = rng.Uniform(0.0, 180.0);
+  }
+  return out;
+}
+
 }  // namespace
+
+std::array<StemSpec, 2> ForkedStems(const StemSpec& parent,
+                                    double fork_height_m,
+                                    double part_azimuth_deg,
+                                    const std::array<double, 2>& dbh_m,
+                                    int group) {
+  std::array<StemSpec, 2> out = {parent, parent};
+  double radius_sum = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    StemSpec& st = out[static_cast<size_t>(k)];
+    st.dbh_m = dbh_m[static_cast<size_t>(k)];
+    st.sweeps.clear();
+    st.fork_group = group;
+    st.fork_height_m = fork_height_m;
+    radius_sum += 0.5 * st.dbh_m - 0.005 * st.taper_cm_per_m * (fork_height_m - 1.4);
+  }
+  const double s0 = 0.3 * radius_sum;
+  const double lean = std::atan((radius_sum - s0) / (2.0 * fork_height_m)) / kDeg;
+  const Eigen::Vector2d u(std::cos(part_azimuth_deg * kDeg), std::sin(part_azimuth_deg * kDeg));
+  for (int k = 0; k < 2; ++k) {
+    const double sign = k == 0 ? 1.0 : -1.0;
+    StemSpec& st = out[static_cast<size_t>(k)];
+    st.position_m = parent.position_m + sign * 0.5 * s0 * u;
+    st.lean_deg = lean;
+    st.lean_azimuth_deg = std::fmod(part_azimuth_deg + (k == 0 ? 0.0 : 180.0), 360.0);
+  }
+  return out;
+}
 
 void WalkbyParams::Check() const {
   auto require = [](bool ok, const char* what) {
@@ -62,6 +106,7 @@ void WalkbyParams::Check() const {
           "need 1 <= min_spacing_m <= max_spacing_m <= 20");
   require(row_spacing_m >= 1.0 && row_spacing_m <= 20.0, "row_spacing_m must be in [1, 20]");
   require(gap_fraction >= 0.0 && gap_fraction < 0.5, "gap_fraction must be in [0, 0.5)");
+  require(fork_fraction >= 0.0 && fork_fraction <= 0.5, "fork_fraction must be in [0, 0.5]");
   require(min_distance_m >= 0.5 && max_distance_m >= min_distance_m && max_distance_m <= 15.0,
           "need 0.5 <= min_distance_m <= max_distance_m <= 15");
   require(speed_m_s > 0.05 && speed_m_s < 5.0, "speed_m_s must be in (0.05, 5)");
@@ -75,6 +120,8 @@ void WalkbyParams::Check() const {
 Scene WalkbyScene(const WalkbyParams& p) {
   p.Check();
   Random rng = Random::Derived(p.seed, 0x3a1cb7u);
+  Random fork_rng = Random::Derived(p.seed, 0x5f0c2du);  // forks leave the other draws alone
+  int fork_groups = 0;
   Scene s;
   s.name = p.name;
   s.seed = p.seed;
@@ -104,7 +151,12 @@ Scene WalkbyScene(const WalkbyParams& p) {
       }
       st.position_m = at;
       st.row = row;
-      planted.push_back({at.x(), st});
+      if (!end && p.fork_fraction > 0.0 && fork_rng.Bernoulli(p.fork_fraction)) {
+        for (const StemSpec& fork : DrawForkedStems(fork_rng, st, ++fork_groups))
+          planted.push_back({fork.position_m.x(), fork});
+      } else {
+        planted.push_back({at.x(), st});
+      }
       x_min = std::min(x_min, at.x());
       x_max = std::max(x_max, at.x());
     }

@@ -47,7 +47,10 @@ TEST(Truth, RoundTripsThroughJson) {
   EXPECT_EQ(r.trees[0].row, 0);
   EXPECT_TRUE(std::isnan(r.trees[0].dbh_centre_m[0]));
   EXPECT_TRUE(r.gaps.empty());
+  EXPECT_EQ(r.trees[0].fork_group, 0);
   t.trees[0].row = 2;
+  t.trees[0].fork_group = 3;
+  t.trees[0].fork_height_m = 0.65;
   t.trees[0].dbh_centre_m = {1.5, -0.25, 1.42};
   t.gaps = {GapTruth{2, 4.5, 3.0}};
   WriteFileAtomic(tmp / "form.json", TruthToJson(t));
@@ -57,6 +60,8 @@ TEST(Truth, RoundTripsThroughJson) {
   EXPECT_DOUBLE_EQ(f.trees[0].tape_cm[1], 30.4);
   EXPECT_TRUE(std::isnan(f.trees[0].tape_cm[2]));
   EXPECT_EQ(f.trees[0].row, 2);
+  EXPECT_EQ(f.trees[0].fork_group, 3);
+  EXPECT_DOUBLE_EQ(f.trees[0].fork_height_m, 0.65);
   EXPECT_DOUBLE_EQ(f.trees[0].dbh_centre_m[1], -0.25);
   ASSERT_EQ(f.gaps.size(), 1u);
   EXPECT_EQ(f.gaps[0].row, 2);

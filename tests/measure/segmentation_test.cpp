@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "forsense3d/measure/ground_plane.hpp"
+#include "forsense3d/synth/walkby.hpp"
 #include "synthetic_frame.hpp"
 
 namespace forsense3d {
@@ -88,12 +91,80 @@ TEST(SegmentTrunk, SkipsABushInFrontOfTheStem) {
   EXPECT_GT(recall, 0.8);
 }
 
+// Two stems of `dbh_m` from one base at the origin, parting across the view (along x) at
+// `fork_height_m` (synth::ForkedStems). The camera 2.5 m away, pitched down to see the foot.
+synth::Scene ForkedStem(double dbh_m, double fork_height_m) {
+  synth::Scene s = testing::UprightStem(dbh_m, 2.5, true);
+  s.camera.pitch_deg = -10.0;
+  const auto stems = synth::ForkedStems(s.stems.front(), fork_height_m, 0.0, {dbh_m, dbh_m}, 1);
+  s.stems = {stems[0], stems[1]};
+  s.stems[1].tree_id = 2;
+  return s;
+}
+
+std::vector<TrunkSegmentation> AllTrunks(const testing::SyntheticLift& f) {
+  const testing::Segmented s = testing::Segment(f);
+  EXPECT_EQ(s.plane.status, MeasureStatus::kOk);
+  return SegmentAllTrunks(f.cloud, f.normals, f.classes, f.gravity, s.plane.plane);
+}
+
+TEST(SegmentAllTrunks, SplitsAStemForkedBelowBreastHeightIntoTwo) {
+  for (bool noisy : {false, true}) {
+    SCOPED_TRACE(noisy ? "noisy" : "exact");
+    const testing::SyntheticLift f = testing::Lift(ForkedStem(0.2, 0.7), noisy);
+    const std::vector<TrunkSegmentation> trunks = AllTrunks(f);
+    ASSERT_EQ(trunks.size(), 2u);
+    EXPECT_NE(trunks[0].fork_id, 0);
+    EXPECT_EQ(trunks[0].fork_id, trunks[1].fork_id);
+    for (const TrunkSegmentation& t : trunks) {
+      // Where the silhouettes part, seen square on: within a slab or two of the truth.
+      EXPECT_NEAR(t.fork_height_m, 0.7, 0.15);
+      double recall, precision;
+      Overlap(t.mask, f.frame.exact, HitKind::kStem, &recall, &precision);
+      EXPECT_GT(precision, 0.99);
+    }
+  }
+}
+
+TEST(SegmentAllTrunks, CutsAStemForkedAboveBreastHeightAtTheFork) {
+  const testing::SyntheticLift f = testing::Lift(ForkedStem(0.2, 2.0));
+  const std::vector<TrunkSegmentation> trunks = AllTrunks(f);
+  ASSERT_EQ(trunks.size(), 1u);
+  EXPECT_NE(trunks[0].fork_id, 0);
+  EXPECT_NEAR(trunks[0].fork_height_m, 2.0, 0.2);
+}
+
+TEST(SegmentAllTrunks, KeepsAnUnforkedStemWhole) {
+  synth::Scene s = testing::UprightStem(0.3, 2.5, true);
+  s.camera.pitch_deg = -10.0;
+  const std::vector<TrunkSegmentation> trunks = AllTrunks(testing::Lift(s, true));
+  ASSERT_EQ(trunks.size(), 1u);
+  EXPECT_EQ(trunks[0].fork_id, 0);
+  EXPECT_TRUE(std::isnan(trunks[0].fork_height_m));
+}
+
+TEST(SegmentAllTrunks, SplitsTwoStemsJoinedByABushWithoutAFork) {
+  synth::Scene s = testing::UprightStem(0.2, 3.0, true);
+  s.camera.pitch_deg = -10.0;
+  s.stems.push_back(s.stems.front());
+  s.stems[0].position_m = Eigen::Vector2d(-0.45, 0.0);
+  s.stems[1].tree_id = 2;
+  s.stems[1].position_m = Eigen::Vector2d(0.45, 0.0);
+  s.blobs.push_back({Eigen::Vector3d(0.0, 0.0, 0.1), 0.42});  // between and around their feet
+  const std::vector<TrunkSegmentation> trunks = AllTrunks(testing::Lift(s));
+  ASSERT_EQ(trunks.size(), 2u);
+  for (const TrunkSegmentation& t : trunks) EXPECT_EQ(t.fork_id, 0);
+}
+
 TEST(SegmentationParams, CheckRejectsBadValues) {
   SegmentationParams p;
   p.eps_trunk = 1.5;
   EXPECT_THROW(p.Check(), std::invalid_argument);
   p = {};
   p.ground_grow_eps = 0.05;  // below eps_ground
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = {};
+  p.fork_min_run_m = 0.01;  // shorter than a slab
   EXPECT_THROW(p.Check(), std::invalid_argument);
 }
 

@@ -9,9 +9,12 @@
 #include <sstream>
 
 #include "../test_util.hpp"
+#include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/results_io.hpp"
+#include "forsense3d/pipeline/survey.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
+#include "forsense3d/synth/walkby.hpp"
 
 namespace forsense3d {
 namespace {
@@ -235,6 +238,48 @@ TEST(MeasureCapture, UsesColourImagesForGrabCutWhenAsked) {
 
 namespace forsense3d {
 namespace {
+
+TEST(MeasureCapture, BothStemsOfATreeForkedBelowBreastHeightAreTreesFlaggedForked) {
+  // The d455-walkby preset at 7.5 fps with its middle tree forked at 0.7 m into two stems of
+  // 24 and 26 cm parting along the walk (synth::ForkedStems): four trees, the middle two
+  // flagged forked, in one fork group, the fork's height within 0.3 m, and each stem's DBH
+  // within 1.5 cm of its own.
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-walkby").json);
+  scene.walk.num_frames /= 4;
+  scene.walk.fps /= 4.0;
+  const std::array<synth::StemSpec, 2> fork =
+      synth::ForkedStems(scene.stems[1], 0.7, 0.0, {0.24, 0.26}, 1);
+  scene.stems = {scene.stems[0], fork[1], fork[0], scene.stems[2]};  // fork[1] at smaller x
+  for (size_t k = 0; k < scene.stems.size(); ++k) scene.stems[k].tree_id = static_cast<int>(k) + 1;
+  synth::WriteSyntheticCapture(scene, "", tmp / "walk", false);
+  const Capture cap = OpenCapture(tmp / "walk");
+  MeasureOptions options;
+  options.all_trees = true;
+  const CaptureMeasurement m = MeasureCapture(cap, options);
+  const CaptureTruth truth = ReadTruth(tmp / "walk/truth.json");
+  ASSERT_EQ(m.trees.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    const bool forked = k == 1 || k == 2;
+    EXPECT_EQ(m.trees[k].forked, forked) << k;
+    EXPECT_NEAR(m.trees[k].Get(Quantity::kDbh).value, truth.trees[k].dbh_cm, 1.5) << k;
+    if (!forked) continue;
+    EXPECT_EQ(truth.trees[k].fork_group, 1);
+    EXPECT_NEAR(m.trees[k].fork_height_m, 0.7, 0.3) << k;
+  }
+  EXPECT_EQ(m.trees[1].fork_group, m.trees[2].fork_group);
+  EXPECT_NE(m.trees[1].fork_group, 0);
+  ASSERT_TRUE(m.survey);
+  EXPECT_EQ(m.survey->forked_stems, 2);
+  EXPECT_EQ(m.survey->forked_trees, 1);
+  ASSERT_EQ(m.survey->rows.size(), 1u);
+  EXPECT_EQ(m.survey->rows[0].forked_stems, 2);
+  const SurveyScore score = ScoreSurvey(truth, m.trees);
+  EXPECT_EQ(score.matched, 4);
+  EXPECT_EQ(score.truth_forked, 2);
+  EXPECT_EQ(score.forked_flagged, 2);
+  EXPECT_EQ(score.false_forks, 0);
+}
 
 TEST(MeasureCapture, AllTreesOfAWalkByAreFoundOnceInWalkingOrder) {
   // The d455-walkby preset (three stems 5.5 m apart, the camera walked past 2.5 m away with its

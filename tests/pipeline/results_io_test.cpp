@@ -59,6 +59,10 @@ TEST(ReadProfilesCsv, ProfilesAndLogsReadBackToTheSameFiles) {
 TEST(ReadMeasurementResults, ReadsWhatWriteMeasurementWrote) {
   testing::TempDir tmp;
   CaptureMeasurement m = testing::HandMade().measurement;
+  m.trees[1].forked = true;
+  m.trees[1].fork_group = 4;
+  m.trees[1].fork_height_m = 0.8;
+  m.frames[0].fork_height_m = 0.75;
   WriteMeasurement(tmp / "out", "/some/capture", m, {});
   std::string capture;
   const CaptureMeasurement r = ReadMeasurementResults(tmp / "out/results.json", &capture);
@@ -75,6 +79,16 @@ TEST(ReadMeasurementResults, ReadsWhatWriteMeasurementWrote) {
   ASSERT_EQ(r.trees.size(), 2u);
   EXPECT_NEAR(r.trees[1].Get(Quantity::kDbh).value, 32.5, 1e-9);
   EXPECT_NEAR(r.trees[1].straightness.value, 0.5, 1e-9);
+  EXPECT_FALSE(r.trees[0].forked);
+  EXPECT_TRUE(r.trees[1].forked);
+  EXPECT_EQ(r.trees[1].fork_group, 4);
+  EXPECT_DOUBLE_EQ(r.trees[1].fork_height_m, 0.8);
+  EXPECT_DOUBLE_EQ(r.frames[0].fork_height_m, 0.75);
+  const std::vector<TreeRow> csv = ReadTreesCsv(tmp / "out/trees.csv");
+  ASSERT_EQ(csv.size(), 2u);
+  EXPECT_TRUE(csv[1].forked);
+  EXPECT_EQ(csv[1].fork_group, 4);
+  EXPECT_NEAR(csv[1].fork_height_m, 0.8, 1e-9);
 }
 
 TEST(ReadMeasurementResults, MalformedFileNamesItself) {

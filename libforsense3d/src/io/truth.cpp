@@ -52,6 +52,10 @@ std::string TruthToJson(const CaptureTruth& truth) {
     if (std::isfinite(t.dbh_centre_m[0]))
       jt["dbh_centre_m"] = {t.dbh_centre_m[0], t.dbh_centre_m[1], t.dbh_centre_m[2]};
     if (t.row > 0) jt["row"] = t.row;
+    if (t.fork_group > 0) {
+      jt["fork_group"] = t.fork_group;
+      if (std::isfinite(t.fork_height_m)) jt["fork_height_m"] = t.fork_height_m;
+    }
     trees.push_back(jt);
   }
   j["trees"] = trees;
@@ -121,6 +125,9 @@ CaptureTruth ReadTruth(const std::string& path) {
         if (t["dbh_centre_m"][k].is_number())
           tt.dbh_centre_m[k] = t["dbh_centre_m"][k].get<double>();
     if (t.contains("row") && t["row"].is_number_integer()) tt.row = t["row"].get<int>();
+    if (t.contains("fork_group") && t["fork_group"].is_number_integer())
+      tt.fork_group = t["fork_group"].get<int>();
+    tt.fork_height_m = NumberOrNan(t, "fork_height_m", path);
     truth.trees.push_back(tt);
   }
   if (j.contains("gaps") && j["gaps"].is_array())

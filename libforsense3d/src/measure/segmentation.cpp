@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <stdexcept>
 
 namespace forsense3d {
@@ -21,6 +22,11 @@ void SegmentationParams::Check() const {
     throw std::invalid_argument("SegmentationParams: depth steps must be positive");
   if (max_seed_attempts < 1 || min_region_pixels < 1)
     throw std::invalid_argument("SegmentationParams: attempts and pixel counts must be >= 1");
+  if (!(fork_slab_m > 0.0) || !(fork_min_gap_m > 0.0) || !(fork_min_run_m >= fork_slab_m) ||
+      !(fork_max_split_height_m >= 0.0))
+    throw std::invalid_argument(
+        "SegmentationParams: fork slab, gap and run must be positive (run >= slab), the split "
+        "height >= 0");
 }
 
 namespace {
@@ -172,6 +178,139 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   return out;
 }
 
+RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
+                                    const PixelMask& region,
+                                    const Plane& ground,
+                                    const Eigen::Vector3d& side_in_camera,
+                                    const SegmentationParams& p) {
+  RegionSplitResult out;
+  const Eigen::Vector3d side = side_in_camera.normalized();
+  // Each pixel's height and place across the view, by slab.
+  std::vector<double> heights(region.data.size(), 0.0), across(region.data.size(), 0.0);
+  double lo = 1e9, hi = -1e9;
+  for (size_t k = 0; k < region.data.size(); ++k)
+    if (region.data[k]) {
+      const Eigen::Vector3d q = cloud.points_in_camera[k].cast<double>();
+      heights[k] = ground.Height(q);
+      across[k] = side.dot(q);
+      lo = std::min(lo, heights[k]);
+      hi = std::max(hi, heights[k]);
+    }
+  if (!(hi > lo)) return out;
+  const int num_slabs = static_cast<int>((hi - lo) / p.fork_slab_m) + 1;
+  auto slab_of = [&](size_t k) {
+    return std::min(num_slabs - 1, static_cast<int>((heights[k] - lo) / p.fork_slab_m));
+  };
+  std::vector<std::vector<double>> slabs(static_cast<size_t>(num_slabs));
+  for (size_t k = 0; k < region.data.size(); ++k)
+    if (region.data[k]) slabs[static_cast<size_t>(slab_of(k))].push_back(across[k]);
+  struct SlabSplit {
+    bool data = false, parted = false;
+    double mid = 0.0, gap = 0.0, width = 0.0;  // gap centre and width; the narrower side
+  };
+  std::vector<SlabSplit> split(static_cast<size_t>(num_slabs));
+  constexpr size_t kMinSide = 3;
+  for (int s = 0; s < num_slabs; ++s) {
+    std::vector<double>& a = slabs[static_cast<size_t>(s)];
+    SlabSplit& r = split[static_cast<size_t>(s)];
+    if (a.size() < 2 * kMinSide) continue;
+    r.data = true;
+    std::sort(a.begin(), a.end());
+    size_t at = kMinSide - 1;  // the widest gap with kMinSide pixels on either side
+    for (size_t k = kMinSide; k + kMinSide < a.size(); ++k)
+      if (a[k + 1] - a[k] > a[at + 1] - a[at]) at = k;
+    r.gap = a[at + 1] - a[at];
+    r.mid = 0.5 * (a[at] + a[at + 1]);
+    r.width = std::min(a[at] - a.front(), a.back() - a[at + 1]);
+    r.parted = r.gap >= p.fork_min_gap_m && r.width >= p.fork_min_gap_m;
+  }
+  // Runs of parted slabs, each ended below by two unparted slabs in a row (one unparted slab
+  // inside is noise): the highest that spans fork_min_run_m with 80% of its slabs parted is
+  // the parting. Above it, one of a fork's stems may have left the view.
+  int start = -1, top = -1, above = 0;
+  {
+    int run_top = -1, run_start = -1, streak = 0, data_above = 0;
+    auto close_run = [&]() {
+      if (run_top < 0) return false;
+      int with_data = 0, parted = 0;
+      for (int s = run_start; s <= run_top; ++s) {
+        with_data += split[static_cast<size_t>(s)].data;
+        parted += split[static_cast<size_t>(s)].parted;
+      }
+      if ((run_top - run_start + 1) * p.fork_slab_m >= p.fork_min_run_m &&
+          parted >= 0.8 * with_data) {
+        start = run_start, top = run_top;
+        return true;
+      }
+      run_top = -1;
+      return false;
+    };
+    for (int s = num_slabs - 1; s >= 0 && start < 0; --s) {
+      const SlabSplit& r = split[static_cast<size_t>(s)];
+      if (!r.data) continue;
+      if (r.parted) {
+        if (run_top < 0) run_top = s, above = data_above;
+        run_start = s;
+        streak = 0;
+      } else if (++streak >= 2 && close_run()) {
+        break;
+      } else if (streak >= 2) {
+        streak = 0;
+      }
+      ++data_above;
+    }
+    if (start < 0) close_run();
+  }
+  if (start < 0) return out;
+  // The gap and its centre against height over the run (least squares).
+  double n = 0, sh = 0, shh = 0, sg = 0, shg = 0, sm = 0, shm = 0, width = 0;
+  for (int s = start; s <= top; ++s) {
+    const SlabSplit& r = split[static_cast<size_t>(s)];
+    if (!r.parted) continue;
+    const double hs = lo + (s + 0.5) * p.fork_slab_m;
+    n += 1, sh += hs, shh += hs * hs, sg += r.gap, shg += hs * r.gap;
+    sm += r.mid, shm += hs * r.mid, width += r.width;
+  }
+  width /= n;
+  const double det = n * shh - sh * sh;
+  const double gap_slope = det > 1e-12 ? (n * shg - sh * sg) / det : 0.0;
+  const double mid_slope = det > 1e-12 ? (n * shm - sh * sm) / det : 0.0;
+  const double split_h = lo + start * p.fork_slab_m;
+  const double gap_at_split = (sg - gap_slope * sh) / n + gap_slope * split_h;
+  const double widening = gap_slope * (top - start + 1) * p.fork_slab_m;
+  auto mid_at = [&](double hs) { return (sm - mid_slope * sh) / n + mid_slope * hs; };
+  const bool meets = gap_at_split <= std::max(p.fork_min_gap_m, 0.35 * width);
+  // Where the stems meet: the gap's line taken down to zero, within the region.
+  const double meet_h = std::clamp(split_h - gap_at_split / std::max(gap_slope, 1e-6), lo, split_h);
+  if (meets && widening >= p.fork_min_gap_m)
+    out.kind = meet_h > p.fork_max_split_height_m ? RegionSplit::kHighFork : RegionSplit::kFork;
+  else if (gap_at_split > width && above <= 1)  // two stems in view to the region's top
+    out.kind = RegionSplit::kApart;
+  else
+    return out;
+  out.split_height_m = split_h;
+  if (out.kind != RegionSplit::kApart) out.fork_height_m = meet_h;
+  if (out.kind == RegionSplit::kHighFork) {
+    PixelMask below(region.width_px, region.height_px);
+    for (size_t k = 0; k < region.data.size(); ++k)
+      below.data[k] = region.data[k] && slab_of(k) < start;
+    out.parts.push_back(std::move(below));
+    return out;
+  }
+  PixelMask left(region.width_px, region.height_px), right(region.width_px, region.height_px);
+  for (size_t k = 0; k < region.data.size(); ++k) {
+    if (!region.data[k]) continue;
+    const int s = slab_of(k);
+    if (s < start) continue;
+    const SlabSplit& r = split[static_cast<size_t>(s)];
+    const double mid = r.parted ? r.mid : mid_at(lo + (s + 0.5) * p.fork_slab_m);
+    (across[k] < mid ? left : right).data[k] = 1;
+  }
+  out.parts.push_back(std::move(left));
+  out.parts.push_back(std::move(right));
+  return out;
+}
+
 namespace {
 
 /// Grows a region from each seed in turn (nearest first, the regions already grown skipped) and
@@ -186,6 +325,7 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
                                          std::vector<std::pair<float, int>> candidates,
                                          int max_regions,
                                          int max_attempts,
+                                         bool split_forks,
                                          int* attempts) {
   const int w = cloud.width_px, h = cloud.height_px;
   std::vector<TrunkSegmentation> stems;
@@ -200,20 +340,20 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
     if (AbsDot(normals, static_cast<size_t>(j), g) > ground_like) return false;
     return ground.Height(cloud.points_in_camera[j].cast<double>()) > p.min_height_m;
   };
-  while (!candidates.empty() && static_cast<int>(stems.size()) < max_regions) {
-    std::pop_heap(candidates.begin(), candidates.end(), std::greater<>());
-    const int i = candidates.back().second;
-    candidates.pop_back();
-    if (*attempts >= max_attempts) break;
-    if (tried.data[i]) continue;
-    ++*attempts;
-    const int su = i % w, sv = i / w;
-    PixelMask region = Grow(cloud, su, sv, p, accept);
+  // Keeps `region` when it is a stem: tall, or its surface stands vertical (most normals meet
+  // the trunk condition, as for a big stem seen close up). A bush or a stone is neither.
+  auto keep_if_stem = [&](PixelMask&& region, int su, int sv, double fork_height_m, int fork_id) {
     double lo = 1e9, hi = -1e9, left = 1e9, right = -1e9;
     int count = 0, with_normal = 0, trunk_like = 0;
+    long seed_d2 = -1;  // a part of a split region: its pixel nearest the seed
+    int pu = su, pv = sv;
     for (size_t k = 0; k < region.data.size(); ++k)
       if (region.data[k]) {
-        tried.data[k] = 1;
+        const int ku = static_cast<int>(k % static_cast<size_t>(w)),
+                  kv = static_cast<int>(k / static_cast<size_t>(w));
+        const long d2 =
+            static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
+        if (seed_d2 < 0 || d2 < seed_d2) seed_d2 = d2, pu = ku, pv = kv;
         const double hk = ground.Height(cloud.points_in_camera[k].cast<double>());
         lo = std::min(lo, hk);
         hi = std::max(hi, hk);
@@ -226,17 +366,55 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
           trunk_like += classes.trunk.data[k];
         }
       }
-    // A stem is tall, or its surface stands vertical (most normals meet the trunk condition,
-    // as for a big stem seen close up). A bush or a stone is neither.
     const bool tall = hi - lo >= 2.0 * (right - left);
     const bool vertical = tall || trunk_like >= p.min_trunk_like_fraction * with_normal;
-    if (count >= p.min_region_pixels && hi - lo >= p.min_trunk_span_m && vertical) {
-      TrunkSegmentation t;
-      t.status = MeasureStatus::kOk;
-      t.seed = {true, su, sv};
-      t.mask = std::move(region);
-      t.height_span_m = hi - lo;
-      stems.push_back(std::move(t));
+    if (count < p.min_region_pixels || hi - lo < p.min_trunk_span_m || !vertical) return false;
+    TrunkSegmentation t;
+    t.status = MeasureStatus::kOk;
+    t.seed = {true, pu, pv};
+    t.mask = std::move(region);
+    t.height_span_m = hi - lo;
+    t.fork_height_m = fork_height_m;
+    t.fork_id = fork_id;
+    stems.push_back(std::move(t));
+    return true;
+  };
+  int forks = 0;
+  while (!candidates.empty() && static_cast<int>(stems.size()) < max_regions) {
+    std::pop_heap(candidates.begin(), candidates.end(), std::greater<>());
+    const int i = candidates.back().second;
+    candidates.pop_back();
+    if (*attempts >= max_attempts) break;
+    if (tried.data[i]) continue;
+    ++*attempts;
+    const int su = i % w, sv = i / w;
+    PixelMask region = Grow(cloud, su, sv, p, accept);
+    for (size_t k = 0; k < region.data.size(); ++k) tried.data[k] |= region.data[k];
+    RegionSplitResult split;
+    if (split_forks) split = SplitForkedRegion(cloud, region, ground, side, p);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    switch (split.kind) {
+      case RegionSplit::kNone:
+        keep_if_stem(std::move(region), su, sv, nan, 0);
+        break;
+      case RegionSplit::kHighFork:
+        keep_if_stem(std::move(split.parts[0]), su, sv, split.fork_height_m, ++forks);
+        break;
+      case RegionSplit::kFork:
+      case RegionSplit::kApart: {
+        const bool fork = split.kind == RegionSplit::kFork;
+        const int id = fork ? ++forks : 0;
+        const size_t before = stems.size();
+        for (PixelMask& part : split.parts)
+          if (static_cast<int>(stems.size()) < max_regions)
+            keep_if_stem(std::move(part), su, sv, fork ? split.fork_height_m : nan, id);
+        // A fork with one stem kept (the other too small) is no fork in this frame.
+        if (fork && stems.size() == before + 1) {
+          stems.back().fork_id = 0;
+          stems.back().fork_height_m = nan;
+        }
+        break;
+      }
     }
   }
   return stems;
@@ -290,6 +468,7 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud,
                                                    std::move(candidates),
                                                    1,
                                                    p.max_seed_attempts,
+                                                   false,
                                                    &attempts);
   if (!stems.empty()) {
     const double valid_fraction = out.centre_valid_fraction;
@@ -330,6 +509,7 @@ std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
                                                    std::move(candidates),
                                                    max_trunks,
                                                    std::max(p.max_seed_attempts, 40 * max_trunks),
+                                                   true,
                                                    &attempts);
   // Left to right in the image.
   auto centre_u = [&](const TrunkSegmentation& t) {

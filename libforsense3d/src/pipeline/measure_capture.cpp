@@ -64,6 +64,7 @@ FrameRow RowOf3d(const std::string& name, const FrameMeasurement& m) {
     r.lean_azimuth_deg = m.lean_azimuth_deg;
   }
   r.profile_top_m = m.profile.top_height_m;
+  r.fork_height_m = m.trunk.fork_height_m;
   if (m.volume.status == MeasureStatus::kOk) {
     r.volume_m3 = m.volume.gross_m3;
     r.span_volume_m3 = m.volume.span_gross_m3;
@@ -224,6 +225,7 @@ struct Frame3d {
   /// With a pose: each height's view for the fused section outline, and the stem axis.
   std::array<OutlineView, kNumHeights> outline_views;
   Eigen::Vector3d axis_in_world = Eigen::Vector3d::Zero();
+  int fork_id = 0;  ///< TrunkSegmentation::fork_id: its fork sibling in the frame has the same
 };
 
 /// A posed view of the sections at 0.3 m, DBH and 2.7 m for the fused outline: each ok
@@ -294,6 +296,7 @@ Frame3d FromMeasurement(const Capture& capture,
   const FrameInfo& f = capture.frames[i];
   Frame3d out;
   out.row = RowOf3d(f.name, m);
+  out.fork_id = m.trunk.fork_id;
   if (!colour_problem.empty())
     out.row.detail =
         out.row.detail.empty() ? colour_problem : out.row.detail + "; " + colour_problem;
@@ -335,7 +338,16 @@ struct Track {
   int n = 0;
   int last_seen = -1;  ///< the frame it was last placed in
   std::vector<Frame3d> frames;
+  /// Fork groups (TreeRow::fork_group) given to it in the frames that saw it forked, with
+  /// their counts.
+  std::map<int, int> fork_votes;
   Eigen::Vector3d Centre() const { return sum / std::max(n, 1); }
+  int ForkGroup() const {
+    int best = 0, votes = 0;
+    for (const auto& [group, n_votes] : fork_votes)
+      if (n_votes > votes) best = group, votes = n_votes;
+    return best;
+  }
 };
 
 /// The camera's first posed frame in the capture, or null.
@@ -427,14 +439,20 @@ void ShiftFrame(Frame3d& f, const Eigen::Vector3d& shift_m) {
 }
 
 /// Each placed stem of a frame (in frame order) joins the track whose centre is nearest
-/// (within the radius; one stem per track in a frame) or starts a new one.
+/// (within the radius; one stem per track in a frame) or starts a new one. A stem near a track
+/// another stem took in this frame is a second region of that stem and is left out, unless
+/// the two are the stems of a fork. The frame's forks vote their tracks into one fork group
+/// (the group either track has most votes for, or a new one from `fork_groups`).
 void TrackStems(FrameStems&& frame,
                 int frame_index,
                 const MeasureOptions& options,
                 std::vector<Track>& tracks,
                 std::vector<FrameRow>& without_tree,
-                StemAnchor* anchor) {
+                StemAnchor* anchor,
+                int& fork_groups) {
   std::vector<bool> taken(tracks.size(), false);
+  std::vector<int> taken_by_fork(tracks.size(), 0);  // the fork id of the stem that took it
+  std::map<int, std::vector<size_t>> forks;          // fork id -> its stems' tracks
   std::vector<double> offsets[3];  // anchor: matched stems' offsets from their trees
   for (size_t s = 0; s < frame.stems.size(); ++s) {
     if (anchor) {
@@ -445,11 +463,12 @@ void TrackStems(FrameStems&& frame,
     size_t best = tracks.size();
     double best_d = options.track_radius_m;
     bool near_taken = false;  // a second region of a stem already placed in this frame
+    const int fork_id = frame.stems[s].fork_id;
     for (size_t k = 0; k < tracks.size(); ++k) {
       const double d = (tracks[k].Centre() - p).norm();
       if (d >= options.track_radius_m) continue;
       if (taken[k])
-        near_taken = true;
+        near_taken = near_taken || fork_id == 0 || taken_by_fork[k] != fork_id;
       else if (d < best_d)
         best_d = d, best = k;
     }
@@ -457,8 +476,11 @@ void TrackStems(FrameStems&& frame,
     if (best == tracks.size()) {
       tracks.emplace_back();
       taken.push_back(false);
+      taken_by_fork.push_back(0);
     }
     taken[best] = true;
+    taken_by_fork[best] = fork_id;
+    if (fork_id != 0) forks[fork_id].push_back(best);
     if (anchor && tracks[best].n >= 3) {
       Eigen::Vector3d off = tracks[best].Centre() - p;
       off -= anchor->up * anchor->up.dot(off);
@@ -468,6 +490,15 @@ void TrackStems(FrameStems&& frame,
     ++tracks[best].n;
     tracks[best].last_seen = frame_index;
     tracks[best].frames.push_back(std::move(frame.stems[s]));
+  }
+  for (const auto& [id, members] : forks) {
+    int group = 0, votes = 0;
+    for (size_t k : members) {
+      const int g = tracks[k].ForkGroup();
+      if (g != 0 && tracks[k].fork_votes[g] > votes) group = g, votes = tracks[k].fork_votes[g];
+    }
+    if (group == 0) group = ++fork_groups;
+    for (size_t k : members) ++tracks[k].fork_votes[group];
   }
   if (anchor && !offsets[0].empty()) {
     for (int c = 0; c < 3; ++c) anchor->shift_m[c] += anchor->gain * MedianOfFinite(offsets[c]);
@@ -591,6 +622,21 @@ void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
        StemModelPly(pick->taper, pick->stem_from_camera.transpose(), pick->plan.logs)});
 }
 
+/// A track seen forked in 2 or more frames and a fifth of them is a forked tree: its fork
+/// group and the lower quartile of its frames' fork heights (a view along the parting sees
+/// the stems part higher than one across it).
+void AddForks(const Track& track, TreeRow& tree) {
+  std::vector<double> heights;
+  for (const Frame3d& f : track.frames)
+    if (std::isfinite(f.row.fork_height_m)) heights.push_back(f.row.fork_height_m);
+  const int seen = static_cast<int>(heights.size());
+  if (seen < 2 || 5 * seen < static_cast<int>(track.frames.size())) return;
+  tree.forked = true;
+  tree.fork_group = track.ForkGroup();
+  std::sort(heights.begin(), heights.end());
+  tree.fork_height_m = heights[(heights.size() - 1) / 4];
+}
+
 /// A finished track as tree `id`: its frames' rows, fused profile and plan into `rows`, its
 /// tree row onto `trees`.
 void FinishTrack(Track& track,
@@ -618,6 +664,7 @@ void FinishTrack(Track& track,
                         : track.frames.front().pose_from_odometry ? "odometry"
                                                                   : "world";
   AddOutlines(track.frames, tree);
+  AddForks(track, tree);
   AddTreeProfileAndPlan(track.frames, tree, rows);
   trees.push_back(tree);
 }
@@ -739,6 +786,7 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
   std::vector<Track> tracks;           // options.all_trees
   std::vector<FrameRow> without_tree;  // options.all_trees: frames where no stem was placed
   int next_id = 1;                     // options.all_trees: the next tree's number
+  int fork_groups = 0;                 // options.all_trees: fork groups given so far
   const CameraPoseInWorld* first_pose = FirstPose(capture);
   const int n = static_cast<int>(capture.frames.size());
   // Frames are measured by `threads` workers a block at a time and used in frame order, so the
@@ -774,7 +822,8 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
         if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, w.unreadable));
         ++out.num_unreadable;
       } else {
-        if (w.stems) TrackStems(std::move(*w.stems), i, options, tracks, without_tree, anchor);
+        if (w.stems)
+          TrackStems(std::move(*w.stems), i, options, tracks, without_tree, anchor, fork_groups);
         if (w.single) {
           Frame3d& f3 = *w.single;
           values_3d.Add(f3.row);

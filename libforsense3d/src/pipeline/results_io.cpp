@@ -101,6 +101,7 @@ std::vector<Column<FrameRow>> FrameColumns() {
                   }});
   cols.push_back(number("sinuosity", &R::sinuosity, 5));
   cols.push_back(number("profile_top_m", &R::profile_top_m, 3));
+  cols.push_back(number("fork_height_m", &R::fork_height_m, 2));
   cols.push_back(number("volume_m3", &R::volume_m3, 6));
   cols.push_back(number("span_volume_m3", &R::span_volume_m3, 6));
   cols.push_back(number("harvestable_m3", &R::harvestable_m3, 6));
@@ -229,6 +230,15 @@ std::vector<Column<TreeRow>> TreeColumns() {
   cols.push_back({"longitude_deg",
                   [](const T& t) { return Num(t.longitude_deg, 8); },
                   [](T& t, const std::string& c) { t.longitude_deg = ParseNum(c); }});
+  cols.push_back({"forked",
+                  [](const T& t) { return std::string(t.forked ? "1" : "0"); },
+                  [](T& t, const std::string& c) { t.forked = c == "1"; }});
+  cols.push_back({"fork_group",
+                  [](const T& t) { return t.fork_group > 0 ? std::to_string(t.fork_group) : ""; },
+                  [](T& t, const std::string& c) { t.fork_group = c.empty() ? 0 : ParseInt(c); }});
+  cols.push_back({"fork_height_m",
+                  [](const T& t) { return Num(t.fork_height_m, 2); },
+                  [](T& t, const std::string& c) { t.fork_height_m = ParseNum(c); }});
   return cols;
 }
 
@@ -257,6 +267,7 @@ json FrameJson(const FrameRow& r) {
             {"lean_azimuth_deg", JNum(r.lean_azimuth_deg)},
             {"sinuosity", JNum(r.sinuosity)},
             {"profile_top_m", JNum(r.profile_top_m)},
+            {"fork_height_m", JNum(r.fork_height_m)},
             {"volume_m3", JNum(r.volume_m3)},
             {"span_volume_m3", JNum(r.span_volume_m3)},
             {"harvestable_m3", JNum(r.harvestable_m3)},
@@ -308,6 +319,11 @@ json TreeJson(const TreeRow& t) {
   if (std::isfinite(t.latitude_deg)) {
     j["latitude_deg"] = t.latitude_deg;
     j["longitude_deg"] = t.longitude_deg;
+  }
+  if (t.forked) {
+    j["forked"] = true;
+    j["fork_group"] = t.fork_group;
+    j["fork_height_m"] = JNum(t.fork_height_m);
   }
   if (!t.position_frame.empty()) {
     j["position_m"] = {JNum(t.position_m[0]), JNum(t.position_m[1]), JNum(t.position_m[2])};
@@ -366,6 +382,7 @@ FrameRow FrameOf(const json& f) {
   r.lean_azimuth_deg = NumOr(f, "lean_azimuth_deg");
   r.sinuosity = NumOr(f, "sinuosity");
   r.profile_top_m = NumOr(f, "profile_top_m");
+  r.fork_height_m = NumOr(f, "fork_height_m");
   r.volume_m3 = NumOr(f, "volume_m3");
   r.span_volume_m3 = NumOr(f, "span_volume_m3");
   r.harvestable_m3 = NumOr(f, "harvestable_m3");
@@ -425,6 +442,9 @@ TreeRow TreeOf(const json& t) {
     for (int k = 0; k < 3; ++k)
       if (t["outline_cm"][k].is_number()) r.outline_cm[k] = t["outline_cm"][k].get<double>();
   r.outline_azimuth_range_deg = NumOr(t, "outline_azimuth_range_deg");
+  r.forked = t.contains("forked") && t["forked"].is_boolean() && t["forked"].get<bool>();
+  r.fork_group = IntOr(t, "fork_group", 0);
+  r.fork_height_m = NumOr(t, "fork_height_m");
   return r;
 }
 
@@ -441,7 +461,7 @@ namespace {
 /// One line of survey.csv: the plot's or a planted row's.
 struct SurveyLine {
   std::string row;  ///< "all", or the row's number
-  int stems = 0, stems_with_dbh = 0, num_gaps = 0;
+  int stems = 0, stems_with_dbh = 0, forked_stems = 0, forked_trees = 0, num_gaps = 0;
   double spacing_m = kNotMeasured;
   std::string gaps_m;
   double area_ha = kNotMeasured, stems_per_ha = kNotMeasured, basal_area_m2 = 0.0,
@@ -462,6 +482,8 @@ std::vector<Column<SurveyLine>> SurveyColumns() {
   return {detail::TextColumn<R>("row", &R::row),
           IntColumn<R>("stems", &R::stems),
           IntColumn<R>("stems_with_dbh", &R::stems_with_dbh),
+          IntColumn<R>("forked_stems", &R::forked_stems),
+          IntColumn<R>("forked_trees", &R::forked_trees),
           detail::NumberColumn<R>("spacing_m", &R::spacing_m, 4),
           IntColumn<R>("num_gaps", &R::num_gaps),
           detail::TextColumn<R>("gaps_m", &R::gaps_m),
@@ -481,6 +503,8 @@ std::string SurveyCsv(const SurveyStats& s) {
   all.row = "all";
   all.stems = s.stems;
   all.stems_with_dbh = s.stems_with_dbh;
+  all.forked_stems = s.forked_stems;
+  all.forked_trees = s.forked_trees;
   all.area_ha = s.area_ha;
   all.stems_per_ha = s.stems_per_ha;
   all.basal_area_m2 = s.basal_area_m2;
@@ -494,6 +518,8 @@ std::string SurveyCsv(const SurveyStats& s) {
     l.row = std::to_string(r.row);
     l.stems = r.stems;
     l.stems_with_dbh = r.stems_with_dbh;
+    l.forked_stems = r.forked_stems;
+    l.forked_trees = r.forked_trees;
     l.spacing_m = r.spacing_m;
     l.num_gaps = static_cast<int>(r.gaps_m.size());
     for (const auto& g : r.gaps_m) {
@@ -539,6 +565,8 @@ std::string ResultsJson(const std::string& capture_path,
       rows.push_back({{"row", r.row},
                       {"stems", r.stems},
                       {"stems_with_dbh", r.stems_with_dbh},
+                      {"forked_stems", r.forked_stems},
+                      {"forked_trees", r.forked_trees},
                       {"basal_area_m2", r.basal_area_m2},
                       {"qmd_cm", JNum(r.qmd_cm)},
                       {"spacing_m", JNum(r.spacing_m)},
@@ -546,6 +574,8 @@ std::string ResultsJson(const std::string& capture_path,
     }
     results["survey"] = {{"stems", sv.stems},
                          {"stems_with_dbh", sv.stems_with_dbh},
+                         {"forked_stems", sv.forked_stems},
+                         {"forked_trees", sv.forked_trees},
                          {"area_ha", JNum(sv.area_ha)},
                          {"stems_per_ha", JNum(sv.stems_per_ha)},
                          {"basal_area_m2", sv.basal_area_m2},

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "forsense3d/core/robust_stats.hpp"
@@ -45,6 +46,24 @@ bool HasPosition(const TreeRow& t) {
 }
 
 /// The tree's DBH for plot statistics: the outline's reading (the tape's) where there is one.
+/// The forked stems among `members` (indices into `trees`, through `index`) and their fork
+/// groups.
+template <typename Index>
+void CountForks(const std::vector<TreeRow>& trees,
+                const std::vector<size_t>& members,
+                Index&& index,
+                int* stems,
+                int* groups) {
+  std::set<int> seen;
+  for (size_t m : members) {
+    const TreeRow& t = trees[index(m)];
+    if (!t.forked) continue;
+    ++*stems;
+    seen.insert(t.fork_group);
+  }
+  *groups = static_cast<int>(seen.size());
+}
+
 double DbhOf(const TreeRow& t) {
   return std::isfinite(t.outline_cm[1]) ? t.outline_cm[1] : t.diameter_cm[1].value;
 }
@@ -82,6 +101,8 @@ SurveyStats ComputeSurveyStats(std::vector<TreeRow>& trees,
     out.basal_area_m2 += M_PI / 4.0 * (d / 100.0) * (d / 100.0);
   }
   if (out.stems_with_dbh > 0) out.qmd_cm = std::sqrt(sum_d2 / out.stems_with_dbh);
+  CountForks(
+      trees, placed, [](size_t i) { return i; }, &out.forked_stems, &out.forked_trees);
   if (std::isfinite(params.area_ha)) {
     out.stems_per_ha = out.stems / params.area_ha;
     out.basal_area_m2_per_ha = out.basal_area_m2 / params.area_ha;
@@ -131,6 +152,8 @@ SurveyStats ComputeSurveyStats(std::vector<TreeRow>& trees,
       row.basal_area_m2 += M_PI / 4.0 * (d / 100.0) * (d / 100.0);
     }
     if (row.stems_with_dbh > 0) row.qmd_cm = std::sqrt(row_d2 / row.stems_with_dbh);
+    CountForks(
+        trees, members, [&](size_t m) { return placed[m]; }, &row.forked_stems, &row.forked_trees);
     std::vector<double> spacings;
     for (size_t k = 1; k < members.size(); ++k)
       spacings.push_back((xy[members[k]] - xy[members[k - 1]]).dot(along));
@@ -450,11 +473,18 @@ SurveyScore ScoreSurvey(const CaptureTruth& truth,
       med_sum += std::abs(dbh - best->tape_cm[1]);
     }
   }
-  for (const TreeTruth* t : expected)
-    if (found.count(t))
+  for (const TreeTruth* t : expected) {
+    const auto f = found.find(t);
+    if (f != found.end())
       ++s.matched;
     else
       ++s.missed;
+    if (t->fork_group == 0) continue;
+    ++s.truth_forked;
+    if (f != found.end() && f->second->forked) ++s.forked_flagged;
+  }
+  for (const auto& [t, row] : found)
+    if (row->forked && t->fork_group == 0) ++s.false_forks;
   // Walking order: the truth numbers its trees in walking order; the survey's numbers must
   // rise with them.
   for (size_t k = 1; k < pairs.size(); ++k) {

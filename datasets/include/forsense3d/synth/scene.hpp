@@ -58,7 +58,11 @@ struct BranchStubSpec {
 ///   r = r_ell (1 + F exp(-h/h_f) (1 + L cos(n (phi - phi_l)))) + bark(phi, h)
 struct StemSpec {
   int tree_id = 1;
-  int row = 0;                           ///< the planted row it stands in (0: none; truth only)
+  int row = 0;  ///< the planted row it stands in (0: none; truth only)
+  /// Stems of one forked tree share a fork group (0: not forked; truth only): they grow from
+  /// one base and part at fork_height_m, where their mean sections touch.
+  int fork_group = 0;
+  double fork_height_m = 0.0;
   Eigen::Vector2d position_m{0.0, 0.0};  ///< where the axis meets the ground (x, y)
   double dbh_m = 0.30;                   ///< mean diameter of the smooth section at 1.4 m
   double taper_cm_per_m = 1.0;           ///< diameter loss per metre of height

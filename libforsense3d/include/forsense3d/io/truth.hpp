@@ -40,6 +40,11 @@ struct TreeTruth {
                                         std::numeric_limits<double>::quiet_NaN(),
                                         std::numeric_limits<double>::quiet_NaN()};
   int row = 0;  ///< the planted row the tree stands in (1, 2, ...); 0 when not given
+  /// Stems of one forked tree (parted below breast height, so each is measured as a tree)
+  /// share a fork group; 0 when not forked or not given. fork_height_m: where they part, along
+  /// the vertical from the ground; NaN when not given.
+  int fork_group = 0;
+  double fork_height_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A planting position of a row where no tree stands (a gap a survey should report).

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "forsense3d/core/pixel_mask.hpp"
@@ -28,6 +29,14 @@ struct SegmentationParams {
                                          ///< of its normals meet Eq. 4
   int max_seed_attempts = 8;             ///< trunk seeds tried, nearest first
   int min_region_pixels = 60;
+  // Forks (SegmentAllTrunks): a region whose height slabs part into two stems across the view.
+  double fork_slab_m = 0.05;     ///< height slabs the region is cut into
+  double fork_min_gap_m = 0.03;  ///< an empty gap across a slab, between two stems this wide
+  double fork_min_run_m = 0.4;   ///< the two stems seen over at least this height above the
+                                 ///< parting
+  /// Stems parting below this height are two stems (each a tree, as inventories count them);
+  /// above it, one forked stem, cut at the fork.
+  double fork_max_split_height_m = 1.3;
   void Check() const;
 };
 
@@ -66,6 +75,12 @@ struct TrunkSegmentation {
   int attempts = 0;                    ///< seeds tried
   double height_span_m = 0;            ///< of the accepted region above the ground plane
   double centre_valid_fraction = 0.0;  ///< valid depth in the central window
+  /// A forked stem (SegmentAllTrunks): where the region parts into two stems, height above the
+  /// ground plane (m), where the gap between them closes (RegionSplitResult::fork_height_m);
+  /// NaN when it does not. fork_id: the same number for the stems of one fork
+  /// in a frame's result (0: not forked); a fork above fork_max_split_height_m has one stem.
+  double fork_height_m = std::numeric_limits<double>::quiet_NaN();
+  int fork_id = 0;
 };
 
 /// Trunk seed and region: grows from the nearest trunk-condition pixel of the central M_t
@@ -84,6 +99,10 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud,
 /// Every stem in the view: seeds on a grid over the whole image, nearest first, each grown and
 /// kept as SegmentTrunk keeps one (a region grown once is not seeded again), up to `max_trunks`;
 /// left to right in the image. Empty when there is none.
+/// A region whose upper height slabs part into two across the view (SplitForkedRegion) is
+/// split: into two stems above the parting when they meet there and diverge (a fork below
+/// fork_max_split_height_m, both flagged) or stand apart (two stems joined low down by
+/// undergrowth, not flagged); cut at the fork when it is higher (one stem, flagged).
 std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
                                                 const NormalImage& normals,
                                                 const NormalClasses& classes,
@@ -91,5 +110,39 @@ std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
                                                 const Plane& ground,
                                                 const SegmentationParams& params = {},
                                                 int max_trunks = 12);
+
+/// How a region parts into two stems (SplitForkedRegion).
+enum class RegionSplit {
+  kNone,      ///< one stem
+  kFork,      ///< two stems that meet at the parting and diverge above it
+  kHighFork,  ///< the same above fork_max_split_height_m: one stem, cut at the fork
+  kApart,     ///< two stems that stand apart, joined below the parting (by undergrowth)
+};
+
+struct RegionSplitResult {
+  RegionSplit kind = RegionSplit::kNone;
+  double split_height_m = std::numeric_limits<double>::quiet_NaN();  ///< where the parts
+                                                                     ///< start, above the ground
+  /// kFork, kHighFork: where the two stems meet, the gap's line taken down to zero (the parts
+  /// start higher, where the gap is fork_min_gap_m wide); NaN otherwise.
+  double fork_height_m = std::numeric_limits<double>::quiet_NaN();
+  std::vector<PixelMask> parts;  ///< kFork, kApart: left and right above the parting;
+                                 ///< kHighFork: the stem below it; kNone: empty
+};
+
+/// Cuts `region` into height slabs (fork_slab_m, heights above `ground`) and finds in each the
+/// widest empty gap across the view (along the horizontal `side_in_camera`): two stems where
+/// it and both sides are at least fork_min_gap_m wide. Reading down from the top, the slabs
+/// part over a run of at least fork_min_run_m (80% of them parted) that ends where two slabs
+/// in a row are one stem: the parting. A straight-line fit of the gap against height there
+/// tells the kinds apart: meeting (gap within max(fork_min_gap_m, 0.35 of the stems' mean width)
+/// at the parting) and widening by at least fork_min_gap_m over the run is a fork; a gap wider
+/// than the stems is two stems apart; anything else (a thin occluder in front of one stem) is
+/// left whole. Pixels below the parting are in no part for kFork and kApart.
+RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
+                                    const PixelMask& region,
+                                    const Plane& ground,
+                                    const Eigen::Vector3d& side_in_camera,
+                                    const SegmentationParams& params = {});
 
 }  // namespace forsense3d

@@ -92,6 +92,9 @@ struct FrameRow {
                                            ///< towards, 90 right, 180 away, 270 left)
   double sinuosity = kNotMeasured;         ///< 3d: centre line length over chord, 0.3-2.7 m
   double profile_top_m = kNotMeasured;     ///< 3d: the highest ok profile section
+  /// 3d, every stem in view: where the stem's region parts from its fork sibling, or forks
+  /// above (height above the ground, m: segmentation.hpp); NaN when it does not.
+  double fork_height_m = kNotMeasured;
   double volume_m3 = kNotMeasured;         ///< 3d: gross volume over the taper the frame saw
   double span_volume_m3 = kNotMeasured;    ///< 3d: gross volume over 0.3-2.7 m
   double harvestable_m3 = kNotMeasured;    ///< 3d: span_volume_m3 x straightness (V_H, Eq. 3)
@@ -142,6 +145,14 @@ struct TreeRow {
   int row = 0;
   std::string tag;
   double latitude_deg = kNotMeasured, longitude_deg = kNotMeasured;
+  /// A forked tree (measure --all-trees): seen forked in 2 or more of its frames and a fifth
+  /// of them. A tree forked below breast height is two stems, each a tree, that share a
+  /// fork_group (a number, not consecutive; 0 when not forked); one forked higher is one tree
+  /// with its own group. fork_height_m: the lower quartile of its frames' fork heights (a view
+  /// along the parting sees the stems part higher); NaN when not forked.
+  bool forked = false;
+  int fork_group = 0;
+  double fork_height_m = kNotMeasured;
 
   const Aggregate& Get(Quantity q) const;
 };
@@ -196,6 +207,8 @@ struct SurveyRow {
   int row = 0;  ///< 1, 2, ... from the walking direction's right-hand side to its left
   int stems = 0;
   int stems_with_dbh = 0;
+  int forked_stems = 0;             ///< stems flagged forked (TreeRow::forked)
+  int forked_trees = 0;             ///< their fork groups: trees forked, whether one stem or two
   double basal_area_m2 = 0.0;       ///< sum of pi/4 DBH^2 over the row's trees
   double qmd_cm = kNotMeasured;     ///< the row's quadratic mean diameter
   double spacing_m = kNotMeasured;  ///< median between neighbours
@@ -207,7 +220,8 @@ struct SurveyRow {
 struct SurveyStats {
   int stems = 0;  ///< trees with a position
   int stems_with_dbh = 0;
-  double area_ha = kNotMeasured;  ///< as the user gave it
+  int forked_stems = 0, forked_trees = 0;  ///< as SurveyRow's, over the plot
+  double area_ha = kNotMeasured;           ///< as the user gave it
   double stems_per_ha = kNotMeasured;
   double basal_area_m2 = 0.0;  ///< sum of pi/4 DBH^2
   double basal_area_m2_per_ha = kNotMeasured;

@@ -126,6 +126,11 @@ struct SurveyScore {
   /// Neighbouring matched trees' distance apart, measured against true (mean |error|).
   double spacing_mae_m = 0.0;
   int n_spacings = 0;
+  /// Forks: the expected true stems of forked trees (TreeTruth::fork_group), those of them
+  /// found and flagged forked, and the found trees flagged forked whose true tree is not.
+  int truth_forked = 0;
+  int forked_flagged = 0;
+  int false_forks = 0;
 };
 /// `truth_from_measured` turns the measured positions into the truth's frame (a recording
 /// written in another world, such as a Stray Scanner folder's y-up one: StrayWriteResult; or
