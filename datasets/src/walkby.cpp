@@ -131,8 +131,13 @@ Scene WalkbyScene(const WalkbyParams& p) {
 
   // Planting positions, row by row; a stem or a gap at each.
   struct Planted {
-    double x = 0.0;
+    double x = 0.0;  ///< of the axis at breast height, where a survey places the tree
     StemSpec stem;
+  };
+  auto planted_at = [](const StemSpec& st) {
+    return Planted{st.position_m.x() +
+                       1.4 * std::tan(st.lean_deg * kDeg) * std::cos(st.lean_azimuth_deg * kDeg),
+                   st};
   };
   std::vector<Planted> planted;
   double x_min = 1e9, x_max = -1e9;
@@ -153,9 +158,9 @@ Scene WalkbyScene(const WalkbyParams& p) {
       st.row = row;
       if (!end && p.fork_fraction > 0.0 && fork_rng.Bernoulli(p.fork_fraction)) {
         for (const StemSpec& fork : DrawForkedStems(fork_rng, st, ++fork_groups))
-          planted.push_back({fork.position_m.x(), fork});
+          planted.push_back(planted_at(fork));
       } else {
-        planted.push_back({at.x(), st});
+        planted.push_back(planted_at(st));
       }
       x_min = std::min(x_min, at.x());
       x_max = std::max(x_max, at.x());

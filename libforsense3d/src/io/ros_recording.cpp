@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <mutex>
 #include <regex>
 
 #include "forsense3d/io/mcap.hpp"
@@ -188,8 +189,37 @@ class RosSource : public FrameSource {
   /// Minus the mean of the accelerometer samples within the window of the frame's time: at
   /// rest the accelerometer reads the reaction to gravity, pointing up (librealsense: the depth
   /// sensor's axes, x right, y down, z forward). Read when asked for: the frame's chunk is
-  /// decompressed for its depth anyway, and the samples lie beside it.
+  /// decompressed for its depth anyway, and the samples lie beside it. Kept once read (the
+  /// odometry and the stems both ask).
   std::optional<Eigen::Vector3d> Gravity(size_t index) const override {
+    {
+      std::lock_guard<std::mutex> lock(gravity_mutex_);
+      const auto found = gravity_.find(index);
+      if (found != gravity_.end()) return found->second;
+    }
+    const std::optional<Eigen::Vector3d> g = ReadGravity(index);
+    std::lock_guard<std::mutex> lock(gravity_mutex_);
+    gravity_[index] = g;
+    return g;
+  }
+
+  DepthImage ReadDepth(size_t index) const override {
+    return Decode(index, depth_message.at(index), "depth", [&](const RosImage& im) {
+      return DepthFromImage(im, units_m_);
+    });
+  }
+  RgbImage ReadRgb(size_t index) const override {
+    const size_t m = colour_message.at(index);
+    if (m == SIZE_MAX)
+      throw CaptureError(store_->path, "no colour image for frame " + names.at(index));
+    return Decode(index, m, "colour", [&](const RosImage& im) { return RgbFromImage(im); });
+  }
+
+ private:
+  mutable std::mutex gravity_mutex_;
+  mutable std::map<size_t, std::optional<Eigen::Vector3d>> gravity_;
+
+  std::optional<Eigen::Vector3d> ReadGravity(size_t index) const {
     const uint64_t t = store_->messages[depth_message.at(index)].time_ns;
     auto lo = std::lower_bound(accel.begin(),
                                accel.end(),
@@ -211,19 +241,6 @@ class RosSource : public FrameSource {
     return Eigen::Vector3d(-sum.normalized());
   }
 
-  DepthImage ReadDepth(size_t index) const override {
-    return Decode(index, depth_message.at(index), "depth", [&](const RosImage& im) {
-      return DepthFromImage(im, units_m_);
-    });
-  }
-  RgbImage ReadRgb(size_t index) const override {
-    const size_t m = colour_message.at(index);
-    if (m == SIZE_MAX)
-      throw CaptureError(store_->path, "no colour image for frame " + names.at(index));
-    return Decode(index, m, "colour", [&](const RosImage& im) { return RgbFromImage(im); });
-  }
-
- private:
   template <typename F>
   auto Decode(size_t index, size_t message, const char* what, F f) const
       -> decltype(f(RosImage())) {

@@ -1,8 +1,7 @@
 #include "forsense3d/measure/circle_fit.hpp"
 
-#include <ceres/loss_function.h>
+#include <ceres/cost_function.h>
 #include <ceres/problem.h>
-#include <ceres/sized_cost_function.h>
 #include <ceres/solver.h>
 
 #include <Eigen/LU>
@@ -22,29 +21,43 @@ void CircleFitParams::Check() const {
 
 namespace {
 
-// r = |p - c| - R, with its exact derivatives (cheaper than automatic differentiation).
-class RadialResidual final : public ceres::SizedCostFunction<1, 2, 1> {
+// Every point's radial residual r = |p - c| - R under the Cauchy loss
+// rho(r^2) = s^2 log(1 + r^2 / s^2), as one block of residuals
+// f = sign(r) sqrt(rho(r^2)), whose sum of squares is the robust cost itself, with exact
+// derivatives df/dtheta = (r / (f (1 + r^2 / s^2))) dr/dtheta (-> dr/dtheta as r -> 0). One
+// block instead of one per point: the same minimum at a fraction of the solver's bookkeeping.
+class RobustRadialResiduals final : public ceres::CostFunction {
  public:
-  RadialResidual(double x, double z) : x_(x), z_(z) {}
+  RobustRadialResiduals(const std::vector<Eigen::Vector2d>& points, double scale_m)
+      : points_(points), s2_(scale_m * scale_m) {
+    set_num_residuals(static_cast<int>(points.size()));
+    mutable_parameter_block_sizes()->push_back(2);
+    mutable_parameter_block_sizes()->push_back(1);
+  }
   bool Evaluate(double const* const* parameters,
                 double* residuals,
                 double** jacobians) const override {
-    const double dx = x_ - parameters[0][0], dz = z_ - parameters[0][1];
-    const double rho = std::sqrt(dx * dx + dz * dz);
-    residuals[0] = rho - parameters[1][0];
-    if (jacobians) {
-      const double inv = rho > 0.0 ? 1.0 / rho : 0.0;
+    for (size_t i = 0; i < points_.size(); ++i) {
+      const double dx = points_[i].x() - parameters[0][0], dz = points_[i].y() - parameters[0][1];
+      const double rho = std::sqrt(dx * dx + dz * dz);
+      const double r = rho - parameters[1][0];
+      const double f = std::copysign(std::sqrt(s2_ * std::log1p(r * r / s2_)), r);
+      residuals[i] = f;
+      if (!jacobians) continue;
+      const double scale = std::abs(f) > 1e-12 ? r / (f * (1.0 + r * r / s2_)) : 1.0;
+      const double inv = rho > 0.0 ? scale / rho : 0.0;
       if (jacobians[0]) {
-        jacobians[0][0] = -dx * inv;
-        jacobians[0][1] = -dz * inv;
+        jacobians[0][2 * i] = -dx * inv;
+        jacobians[0][2 * i + 1] = -dz * inv;
       }
-      if (jacobians[1]) jacobians[1][0] = -1.0;
+      if (jacobians[1]) jacobians[1][i] = -scale;
     }
     return true;
   }
 
  private:
-  double x_, z_;
+  const std::vector<Eigen::Vector2d>& points_;
+  double s2_;
 };
 
 }  // namespace
@@ -70,14 +83,9 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
   if (points.size() < 3) return out;
   double centre[2] = {initial_centre.x(), initial_centre.y()};
   double radius = initial_radius;
-  // One loss shared by every residual (the problem does not own it), instead of one each.
-  ceres::CauchyLoss loss(params.loss_scale_m);
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  for (const auto& p : points) {
-    problem.AddResidualBlock(new RadialResidual(p.x(), p.y()), &loss, centre, &radius);
-  }
+  ceres::Problem problem;
+  problem.AddResidualBlock(
+      new RobustRadialResiduals(points, params.loss_scale_m), nullptr, centre, &radius);
   problem.SetParameterLowerBound(&radius, 0, 1e-4);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;

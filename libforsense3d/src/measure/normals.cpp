@@ -147,17 +147,20 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   NormalImage out;
   out.width_px = w;
   out.height_px = h;
-  out.normals_in_camera.assign(static_cast<size_t>(w) * h, Eigen::Vector3f(nan, nan, nan));
+  out.normals_in_camera.resize(static_cast<size_t>(w) * h);  // each pixel written once below
+  const Eigen::Vector3f none(nan, nan, nan);
   const int half = stride / 2;
   for (int v = 0; v < h; ++v) {
     const int gv = std::min(gh - 1, (v + half) / stride);
+    Eigen::Vector3f* row = &out.normals_in_camera[static_cast<size_t>(v) * w];
     for (int u = 0; u < w; ++u) {
       const Eigen::Vector3f& p = cloud.at(u, v);
+      row[u] = none;
       if (!(p.z() == p.z())) continue;
       const size_t g = static_cast<size_t>(gv) * gw + std::min(gw - 1, (u + half) / stride);
       const Eigen::Vector3f& n = grid_normal[g];
       if (!(n.x() == n.x()) || std::abs(p.z() - mean[g].z()) > spread * p.z()) continue;
-      out.normals_in_camera[static_cast<size_t>(v) * w + u] = n;
+      row[u] = n;
     }
   }
   return out;

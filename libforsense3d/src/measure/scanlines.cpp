@@ -10,16 +10,50 @@ ScanAxis ChooseScanAxis(const Eigen::Vector3d& g) {
   return std::abs(g.y()) >= std::abs(g.x()) ? ScanAxis::kRows : ScanAxis::kColumns;
 }
 
+namespace {
+
+/// The lines and positions along them that hold the mask's pixels ([lo, hi] each; empty when
+/// hi < lo), from one row-major pass: scanning a stem's lines across the whole image (column
+/// by column in portrait) costs more than the runs.
+struct MaskBounds {
+  int line_lo = 0, line_hi = -1, s_lo = 0, s_hi = -1;
+};
+MaskBounds BoundsOf(const ScanGrid& grid, const std::vector<uint8_t>& mask) {
+  int u_lo = grid.width_px, u_hi = -1, v_lo = grid.height_px, v_hi = -1;
+  for (int v = 0; v < grid.height_px; ++v) {
+    const uint8_t* row = &mask[static_cast<size_t>(v) * grid.width_px];
+    const uint8_t* end = row + grid.width_px;
+    const uint8_t* first = std::find_if(row, end, [](uint8_t b) { return b != 0; });
+    if (first == end) continue;
+    const uint8_t* last = end - 1;
+    while (!*last) --last;
+    u_lo = std::min(u_lo, static_cast<int>(first - row));
+    u_hi = std::max(u_hi, static_cast<int>(last - row));
+    v_lo = std::min(v_lo, v);
+    v_hi = v;
+  }
+  MaskBounds b;
+  if (u_hi < 0) return b;
+  if (grid.axis == ScanAxis::kRows)
+    b = {v_lo, v_hi, u_lo, u_hi};
+  else
+    b = {u_lo, u_hi, v_lo, v_hi};
+  return b;
+}
+
+}  // namespace
+
 std::vector<ScanRun> LongestRuns(const ScanGrid& grid,
                                  const std::vector<uint8_t>& mask,
                                  const std::vector<uint8_t>* bridgeable,
                                  int max_gap) {
   std::vector<ScanRun> runs;
   const int n = grid.line_length();
-  for (int line = 0; line < grid.num_lines(); ++line) {
+  const MaskBounds bounds = BoundsOf(grid, mask);
+  for (int line = bounds.line_lo; line <= bounds.line_hi; ++line) {
     ScanRun best{line, 0, -1};
     int start = -1, last_on = -1;
-    for (int s = 0; s <= n; ++s) {
+    for (int s = bounds.s_lo; s <= n; ++s) {
       const bool on = s < n && mask[grid.Index(line, s)] != 0;
       if (on) {
         if (start < 0) start = s;
@@ -53,9 +87,10 @@ std::vector<ScanRun> TrunkRuns(const OrganisedCloud& cloud,
   const int n = grid.line_length();
   auto z_at = [&](int line, int s) { return cloud.points_in_camera[grid.Index(line, s)].z(); };
   std::vector<ScanRun> runs;
-  for (int line = 0; line < grid.num_lines(); ++line) {
+  const MaskBounds bounds = BoundsOf(grid, trunk);
+  for (int line = bounds.line_lo; line <= bounds.line_hi; ++line) {
     ScanRun best{line, 0, -1}, cur{line, 0, -1};
-    for (int s = 0; s < n; ++s) {
+    for (int s = bounds.s_lo; s <= bounds.s_hi; ++s) {
       if (!trunk[grid.Index(line, s)]) continue;
       int e = s;  // the segment [s, e] of trunk pixels
       while (e + 1 < n && trunk[grid.Index(line, e + 1)]) ++e;

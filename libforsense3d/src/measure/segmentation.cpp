@@ -32,16 +32,17 @@ void SegmentationParams::Check() const {
 namespace {
 
 // Breadth-first growth over the 4-neighbours `stride` pixels away that pass `accept` and are
-// depth-continuous (the allowed step grows with the stride).
+// depth-continuous (the allowed step grows with the stride), skipping and marking the pixels
+// of `mask`: the grown pixels' indices, the seed first.
 template <typename Accept>
-PixelMask Grow(const OrganisedCloud& cloud,
-               int su,
-               int sv,
-               const SegmentationParams& p,
-               Accept&& accept,
-               int stride = 1) {
+std::vector<int> GrowInto(PixelMask& mask,
+                          const OrganisedCloud& cloud,
+                          int su,
+                          int sv,
+                          const SegmentationParams& p,
+                          Accept&& accept,
+                          int stride = 1) {
   const int w = cloud.width_px, h = cloud.height_px;
-  PixelMask mask(w, h);
   std::vector<int> queue;
   queue.reserve(4096);
   mask.data[static_cast<size_t>(sv) * w + su] = 1;
@@ -64,6 +65,18 @@ PixelMask Grow(const OrganisedCloud& cloud,
       queue.push_back(j);
     }
   }
+  return queue;
+}
+
+template <typename Accept>
+PixelMask Grow(const OrganisedCloud& cloud,
+               int su,
+               int sv,
+               const SegmentationParams& p,
+               Accept&& accept,
+               int stride = 1) {
+  PixelMask mask(cloud.width_px, cloud.height_px);
+  GrowInto(mask, cloud, su, sv, p, std::forward<Accept>(accept), stride);
   return mask;
 }
 
@@ -178,50 +191,76 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   return out;
 }
 
-RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
-                                    const PixelMask& region,
+namespace {
+
+/// SplitForkedRegion over the region's pixel indices.
+RegionSplitResult SplitForkedPixels(const OrganisedCloud& cloud,
+                                    const std::vector<int>& pixels,
                                     const Plane& ground,
                                     const Eigen::Vector3d& side_in_camera,
                                     const SegmentationParams& p) {
   RegionSplitResult out;
   const Eigen::Vector3d side = side_in_camera.normalized();
-  // Each pixel's height and place across the view, by slab.
-  std::vector<double> heights(region.data.size(), 0.0), across(region.data.size(), 0.0);
-  double lo = 1e9, hi = -1e9;
-  for (size_t k = 0; k < region.data.size(); ++k)
-    if (region.data[k]) {
-      const Eigen::Vector3d q = cloud.points_in_camera[k].cast<double>();
-      heights[k] = ground.Height(q);
-      across[k] = side.dot(q);
-      lo = std::min(lo, heights[k]);
-      hi = std::max(hi, heights[k]);
-    }
+  // Each pixel's height and place across the view.
+  std::vector<float> heights(pixels.size()), across(pixels.size());
+  float lo = 1e9f, hi = -1e9f, a_lo = 1e9f, a_hi = -1e9f;
+  const Eigen::Vector3f up = ground.normal_up.cast<float>(), side_f = side.cast<float>();
+  const float offset = static_cast<float>(ground.offset_m);
+  for (size_t k = 0; k < pixels.size(); ++k) {
+    const Eigen::Vector3f& q = cloud.points_in_camera[static_cast<size_t>(pixels[k])];
+    heights[k] = up.dot(q) + offset;
+    across[k] = side_f.dot(q);
+    lo = std::min(lo, heights[k]);
+    hi = std::max(hi, heights[k]);
+    a_lo = std::min(a_lo, across[k]);
+    a_hi = std::max(a_hi, across[k]);
+  }
   if (!(hi > lo)) return out;
   const int num_slabs = static_cast<int>((hi - lo) / p.fork_slab_m) + 1;
   auto slab_of = [&](size_t k) {
     return std::min(num_slabs - 1, static_cast<int>((heights[k] - lo) / p.fork_slab_m));
   };
-  std::vector<std::vector<double>> slabs(static_cast<size_t>(num_slabs));
-  for (size_t k = 0; k < region.data.size(); ++k)
-    if (region.data[k]) slabs[static_cast<size_t>(slab_of(k))].push_back(across[k]);
+  // Each slab's pixels counted in bins across the view, a sixth of the smallest gap wide (at
+  // most 2,000 bins).
+  const double bin = std::max(p.fork_min_gap_m / 6.0, (a_hi - a_lo) / 2000.0);
+  const int num_bins = static_cast<int>((a_hi - a_lo) / bin) + 1;
+  std::vector<int> counts(static_cast<size_t>(num_slabs) * num_bins, 0);
+  for (size_t k = 0; k < pixels.size(); ++k) {
+    const int b = std::min(num_bins - 1, static_cast<int>((across[k] - a_lo) / bin));
+    ++counts[static_cast<size_t>(slab_of(k)) * num_bins + b];
+  }
   struct SlabSplit {
     bool data = false, parted = false;
     double mid = 0.0, gap = 0.0, width = 0.0;  // gap centre and width; the narrower side
   };
   std::vector<SlabSplit> split(static_cast<size_t>(num_slabs));
-  constexpr size_t kMinSide = 3;
+  constexpr int kMinSide = 3;
   for (int s = 0; s < num_slabs; ++s) {
-    std::vector<double>& a = slabs[static_cast<size_t>(s)];
+    const int* c = &counts[static_cast<size_t>(s) * num_bins];
+    int total = 0, first = -1, last = -1;
+    for (int b = 0; b < num_bins; ++b)
+      if (c[b]) {
+        total += c[b];
+        if (first < 0) first = b;
+        last = b;
+      }
     SlabSplit& r = split[static_cast<size_t>(s)];
-    if (a.size() < 2 * kMinSide) continue;
+    if (total < 2 * kMinSide) continue;
     r.data = true;
-    std::sort(a.begin(), a.end());
-    size_t at = kMinSide - 1;  // the widest gap with kMinSide pixels on either side
-    for (size_t k = kMinSide; k + kMinSide < a.size(); ++k)
-      if (a[k + 1] - a[k] > a[at + 1] - a[at]) at = k;
-    r.gap = a[at + 1] - a[at];
-    r.mid = 0.5 * (a[at] + a[at + 1]);
-    r.width = std::min(a[at] - a.front(), a.back() - a[at + 1]);
+    // The widest gap between occupied bins with kMinSide pixels on either side.
+    int left = 0, prev = -1, gap_from = -1, gap_to = -1;
+    for (int b = first; b <= last; ++b) {
+      if (!c[b]) continue;
+      if (prev >= 0 && left >= kMinSide && total - left >= kMinSide &&
+          (gap_from < 0 || b - prev > gap_to - gap_from))
+        gap_from = prev, gap_to = b;
+      left += c[b];
+      prev = b;
+    }
+    if (gap_from < 0) continue;
+    r.gap = (gap_to - gap_from) * bin;
+    r.mid = a_lo + (0.5 * (gap_from + gap_to) + 0.5) * bin;
+    r.width = std::min(gap_from - first, last - gap_to) * bin;
     r.parted = r.gap >= p.fork_min_gap_m && r.width >= p.fork_min_gap_m;
   }
   // Runs of parted slabs, each ended below by two unparted slabs in a row (one unparted slab
@@ -281,7 +320,8 @@ RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
   auto mid_at = [&](double hs) { return (sm - mid_slope * sh) / n + mid_slope * hs; };
   const bool meets = gap_at_split <= std::max(p.fork_min_gap_m, 0.35 * width);
   // Where the stems meet: the gap's line taken down to zero, within the region.
-  const double meet_h = std::clamp(split_h - gap_at_split / std::max(gap_slope, 1e-6), lo, split_h);
+  const double meet_h = std::clamp(
+      split_h - gap_at_split / std::max(gap_slope, 1e-6), static_cast<double>(lo), split_h);
   if (meets && widening >= p.fork_min_gap_m)
     out.kind = meet_h > p.fork_max_split_height_m ? RegionSplit::kHighFork : RegionSplit::kFork;
   else if (gap_at_split > width && above <= 1)  // two stems in view to the region's top
@@ -290,25 +330,42 @@ RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
     return out;
   out.split_height_m = split_h;
   if (out.kind != RegionSplit::kApart) out.fork_height_m = meet_h;
+  const int w = cloud.width_px, h = cloud.height_px;
   if (out.kind == RegionSplit::kHighFork) {
-    PixelMask below(region.width_px, region.height_px);
-    for (size_t k = 0; k < region.data.size(); ++k)
-      below.data[k] = region.data[k] && slab_of(k) < start;
+    PixelMask below(w, h);
+    for (size_t k = 0; k < pixels.size(); ++k)
+      below.data[static_cast<size_t>(pixels[k])] = slab_of(k) < start;
     out.parts.push_back(std::move(below));
     return out;
   }
-  PixelMask left(region.width_px, region.height_px), right(region.width_px, region.height_px);
-  for (size_t k = 0; k < region.data.size(); ++k) {
-    if (!region.data[k]) continue;
+  PixelMask left(w, h), right(w, h);
+  for (size_t k = 0; k < pixels.size(); ++k) {
     const int s = slab_of(k);
     if (s < start) continue;
     const SlabSplit& r = split[static_cast<size_t>(s)];
     const double mid = r.parted ? r.mid : mid_at(lo + (s + 0.5) * p.fork_slab_m);
-    (across[k] < mid ? left : right).data[k] = 1;
+    (across[k] < mid ? left : right).data[static_cast<size_t>(pixels[k])] = 1;
   }
   out.parts.push_back(std::move(left));
   out.parts.push_back(std::move(right));
   return out;
+}
+
+std::vector<int> PixelsOf(const PixelMask& mask) {
+  std::vector<int> pixels;
+  for (size_t k = 0; k < mask.data.size(); ++k)
+    if (mask.data[k]) pixels.push_back(static_cast<int>(k));
+  return pixels;
+}
+
+}  // namespace
+
+RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
+                                    const PixelMask& region,
+                                    const Plane& ground,
+                                    const Eigen::Vector3d& side_in_camera,
+                                    const SegmentationParams& p) {
+  return SplitForkedPixels(cloud, PixelsOf(region), ground, side_in_camera, p);
 }
 
 namespace {
@@ -326,7 +383,8 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
                                          int max_regions,
                                          int max_attempts,
                                          bool split_forks,
-                                         int* attempts) {
+                                         int* attempts,
+                                         std::vector<double>* mean_u_px = nullptr) {
   const int w = cloud.width_px, h = cloud.height_px;
   std::vector<TrunkSegmentation> stems;
   std::make_heap(candidates.begin(), candidates.end(), std::greater<>());
@@ -342,43 +400,51 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
   };
   // Keeps `region` when it is a stem: tall, or its surface stands vertical (most normals meet
   // the trunk condition, as for a big stem seen close up). A bush or a stone is neither.
-  auto keep_if_stem = [&](PixelMask&& region, int su, int sv, double fork_height_m, int fork_id) {
-    double lo = 1e9, hi = -1e9, left = 1e9, right = -1e9;
-    int count = 0, with_normal = 0, trunk_like = 0;
-    long seed_d2 = -1;  // a part of a split region: its pixel nearest the seed
-    int pu = su, pv = sv;
-    for (size_t k = 0; k < region.data.size(); ++k)
-      if (region.data[k]) {
-        const int ku = static_cast<int>(k % static_cast<size_t>(w)),
-                  kv = static_cast<int>(k / static_cast<size_t>(w));
-        const long d2 =
-            static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
-        if (seed_d2 < 0 || d2 < seed_d2) seed_d2 = d2, pu = ku, pv = kv;
-        const double hk = ground.Height(cloud.points_in_camera[k].cast<double>());
-        lo = std::min(lo, hk);
-        hi = std::max(hi, hk);
-        const double across = side.dot(cloud.points_in_camera[k].cast<double>());
-        left = std::min(left, across);
-        right = std::max(right, across);
-        ++count;
-        if (AbsDot(normals, k, g) >= 0.0f) {
-          ++with_normal;
-          trunk_like += classes.trunk.data[k];
+  auto keep_if_stem =
+      [&](const std::vector<int>& pixels, int su, int sv, double fork_height_m, int fork_id) {
+        const int count = static_cast<int>(pixels.size());
+        if (count < p.min_region_pixels) return false;
+        double lo = 1e9, hi = -1e9, left = 1e9, right = -1e9;
+        int with_normal = 0, trunk_like = 0;
+        long seed_d2 = -1;  // a part of a split region: its pixel nearest the seed
+        int pu = su, pv = sv;
+        for (const int pixel : pixels) {
+          const size_t k = static_cast<size_t>(pixel);
+          const int ku = pixel % w, kv = pixel / w;
+          const long d2 =
+              static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
+          if (seed_d2 < 0 || d2 < seed_d2) seed_d2 = d2, pu = ku, pv = kv;
+          const Eigen::Vector3d q = cloud.points_in_camera[k].cast<double>();
+          const double hk = ground.Height(q);
+          lo = std::min(lo, hk);
+          hi = std::max(hi, hk);
+          const double across = side.dot(q);
+          left = std::min(left, across);
+          right = std::max(right, across);
+          if (AbsDot(normals, k, g) >= 0.0f) {
+            ++with_normal;
+            trunk_like += classes.trunk.data[k];
+          }
         }
-      }
-    const bool tall = hi - lo >= 2.0 * (right - left);
-    const bool vertical = tall || trunk_like >= p.min_trunk_like_fraction * with_normal;
-    if (count < p.min_region_pixels || hi - lo < p.min_trunk_span_m || !vertical) return false;
-    TrunkSegmentation t;
-    t.status = MeasureStatus::kOk;
-    t.seed = {true, pu, pv};
-    t.mask = std::move(region);
-    t.height_span_m = hi - lo;
-    t.fork_height_m = fork_height_m;
-    t.fork_id = fork_id;
-    stems.push_back(std::move(t));
-    return true;
-  };
+        const bool tall = hi - lo >= 2.0 * (right - left);
+        const bool vertical = tall || trunk_like >= p.min_trunk_like_fraction * with_normal;
+        if (hi - lo < p.min_trunk_span_m || !vertical) return false;
+        TrunkSegmentation t;
+        t.status = MeasureStatus::kOk;
+        t.seed = {true, pu, pv};
+        t.mask = PixelMask(w, h);
+        double sum_u = 0.0;
+        for (const int pixel : pixels) {
+          t.mask.data[static_cast<size_t>(pixel)] = 1;
+          sum_u += pixel % w;
+        }
+        if (mean_u_px) mean_u_px->push_back(sum_u / count);
+        t.height_span_m = hi - lo;
+        t.fork_height_m = fork_height_m;
+        t.fork_id = fork_id;
+        stems.push_back(std::move(t));
+        return true;
+      };
   int forks = 0;
   while (!candidates.empty() && static_cast<int>(stems.size()) < max_regions) {
     std::pop_heap(candidates.begin(), candidates.end(), std::greater<>());
@@ -388,26 +454,28 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
     if (tried.data[i]) continue;
     ++*attempts;
     const int su = i % w, sv = i / w;
-    PixelMask region = Grow(cloud, su, sv, p, accept);
-    for (size_t k = 0; k < region.data.size(); ++k) tried.data[k] |= region.data[k];
+    // The region's pixels are marked tried as it grows: a region grown once is not seeded
+    // again, nor grown into.
+    const std::vector<int> region = GrowInto(tried, cloud, su, sv, p, accept);
     RegionSplitResult split;
-    if (split_forks) split = SplitForkedRegion(cloud, region, ground, side, p);
+    if (split_forks && static_cast<int>(region.size()) >= p.min_region_pixels)
+      split = SplitForkedPixels(cloud, region, ground, side, p);
     const double nan = std::numeric_limits<double>::quiet_NaN();
     switch (split.kind) {
       case RegionSplit::kNone:
-        keep_if_stem(std::move(region), su, sv, nan, 0);
+        keep_if_stem(region, su, sv, nan, 0);
         break;
       case RegionSplit::kHighFork:
-        keep_if_stem(std::move(split.parts[0]), su, sv, split.fork_height_m, ++forks);
+        keep_if_stem(PixelsOf(split.parts[0]), su, sv, split.fork_height_m, ++forks);
         break;
       case RegionSplit::kFork:
       case RegionSplit::kApart: {
         const bool fork = split.kind == RegionSplit::kFork;
         const int id = fork ? ++forks : 0;
         const size_t before = stems.size();
-        for (PixelMask& part : split.parts)
+        for (const PixelMask& part : split.parts)
           if (static_cast<int>(stems.size()) < max_regions)
-            keep_if_stem(std::move(part), su, sv, fork ? split.fork_height_m : nan, id);
+            keep_if_stem(PixelsOf(part), su, sv, fork ? split.fork_height_m : nan, id);
         // A fork with one stem kept (the other too small) is no fork in this frame.
         if (fork && stems.size() == before + 1) {
           stems.back().fork_id = 0;
@@ -500,6 +568,7 @@ std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
         candidates.emplace_back(cloud.points_in_camera[i].z(), i);
     }
   int attempts = 0;
+  std::vector<double> mean_u;  // each stem's mean column
   std::vector<TrunkSegmentation> stems = GrowStems(cloud,
                                                    normals,
                                                    classes,
@@ -510,17 +579,11 @@ std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
                                                    max_trunks,
                                                    std::max(p.max_seed_attempts, 40 * max_trunks),
                                                    true,
-                                                   &attempts);
+                                                   &attempts,
+                                                   &mean_u);
   // Left to right in the image.
-  auto centre_u = [&](const TrunkSegmentation& t) {
-    double sum = 0.0;
-    int n = 0;
-    for (size_t k = 0; k < t.mask.data.size(); ++k)
-      if (t.mask.data[k]) sum += static_cast<double>(k % static_cast<size_t>(w)), ++n;
-    return n ? sum / n : 0.0;
-  };
   std::vector<std::pair<double, size_t>> order;
-  for (size_t k = 0; k < stems.size(); ++k) order.emplace_back(centre_u(stems[k]), k);
+  for (size_t k = 0; k < stems.size(); ++k) order.emplace_back(mean_u[k], k);
   std::sort(order.begin(), order.end());
   std::vector<TrunkSegmentation> out;
   for (const auto& [u, k] : order) {

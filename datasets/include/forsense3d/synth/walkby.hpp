@@ -44,7 +44,8 @@ struct WalkbyParams {
 /// bark ridges, lean up to 3 degrees and some bows. The surveyor walks along -y = distance at
 /// speed_m_s in +x, the camera at 1.3-1.5 m looking across the rows (heading within 8 degrees
 /// of +y), from before the first tree enters the view until the last has left it, with hand
-/// wobble and bobbing. Trees are numbered in walking order (by x); empty positions are the
+/// wobble and bobbing. Trees are numbered in walking order (by the x of their axes at breast
+/// height, where a survey places them); empty positions are the
 /// scene's gaps. A forked position's two stems (ForkStems) are two trees of one fork group.
 Scene WalkbyScene(const WalkbyParams& params);
 
