@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 
@@ -799,23 +800,45 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
   const CameraPoseInWorld* first_pose = FirstPose(capture);
   const int n = static_cast<int>(capture.frames.size());
   // Frames are measured by `threads` workers a block at a time and used in frame order, so the
-  // results do not depend on the number of workers.
+  // results do not depend on the number of workers. While the calling thread uses a block (the
+  // tracking, the finished trees, the rows handed on), the other workers measure the next.
   const int threads = std::max(1, options.threads);
   const int block = threads == 1 ? 1 : 32 * threads;
-  std::vector<FrameWork> work;
-  for (int first = 0; first < n; first += block) {
-    const int count = std::min(block, n - first);
-    work.assign(static_cast<size_t>(count), FrameWork{});
+  struct Block {
+    int first = 0, count = 0;
+    std::vector<FrameWork> work;
     std::atomic<int> next{0};
-    auto worker = [&] {
-      for (int k = next++; k < count; k = next++)
-        work[static_cast<size_t>(k)] =
-            MeasureOneFrame(capture, static_cast<size_t>(first + k), options);
-    };
     std::vector<std::thread> pool;
-    for (int t = 1; t < std::min(threads, count); ++t) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
+    ~Block() {  // left early (a write failed): the workers stop after their frame
+      next = count;
+      for (std::thread& t : pool) t.join();
+    }
+  };
+  auto measure = [&](Block& b) {
+    for (int k = b.next++; k < b.count; k = b.next++)
+      b.work[static_cast<size_t>(k)] =
+          MeasureOneFrame(capture, static_cast<size_t>(b.first + k), options);
+  };
+  auto start = [&](int first) {
+    auto b = std::make_unique<Block>();
+    b->first = first;
+    b->count = std::max(0, std::min(block, n - first));
+    b->work.resize(static_cast<size_t>(b->count));
+    for (int t = 1; t < std::min(threads, b->count); ++t)
+      b->pool.emplace_back([&measure, raw = b.get()] { measure(*raw); });
+    return b;
+  };
+  auto finish = [&](Block& b) {  // the calling thread helps, then waits for the rest
+    measure(b);
+    for (std::thread& t : b.pool) t.join();
+    b.pool.clear();
+  };
+  std::unique_ptr<Block> current = start(0);
+  finish(*current);
+  while (current->count > 0) {
+    const int first = current->first, count = current->count;
+    std::unique_ptr<Block> upcoming = start(first + block);
+    std::vector<FrameWork>& work = current->work;
     for (int k = 0; k < count; ++k) {
       const int i = first + k;
       FrameWork& w = work[static_cast<size_t>(k)];
@@ -865,6 +888,8 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
       }
       if (progress) progress(i + 1, n);
     }
+    finish(*upcoming);
+    current = std::move(upcoming);
   }
   if (run_3d && options.all_trees) {
     // Trees in walking order: along the camera's path where the frames have poses (trees
