@@ -202,9 +202,18 @@ TEST(Odometry, WhereIcpFailsTheTrackedStemsHoldTheWalk) {
   ASSERT_FALSE(m.warnings.empty());
   EXPECT_NE(m.warnings.front().find("ICP failed"), std::string::npos);
   EXPECT_EQ(m.trees.size(), 3u);
-  // Without the stems' hold, the same walk in the camera frame splits its trees.
+  // Without the stems' hold, the trees crowd where the still camera saw them pass: the first
+  // and the last stand less than half as far apart as with it (11 m truly).
   options.stem_correction_gain = 0.0;
-  EXPECT_GT(MeasureCapture(cap, options).trees.size(), 3u);
+  const CaptureMeasurement loose = MeasureCapture(cap, options);
+  ASSERT_GE(loose.trees.size(), 2u);
+  auto span = [](const CaptureMeasurement& c) {
+    const auto& a = c.trees.front().position_m;
+    const auto& b = c.trees.back().position_m;
+    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  };
+  EXPECT_GT(span(m), 3.0);
+  EXPECT_LT(span(loose), 0.5 * span(m));
 }
 
 }  // namespace

@@ -425,9 +425,11 @@ FrameStems MeasureStems(const Capture& capture,
 }
 
 /// Poses estimated from the depth frames drift; the tracked stems hold them. Each frame's
-/// placed stems are shifted by `shift_m` (the drift seen so far), and the horizontal offset of
-/// the stems it matches to trees seen in three or more frames before, from those trees'
-/// centres (their median), is added to the shift by `gain`.
+/// placed stems are shifted by `shift_m` (the drift seen so far), and the offset of the stems
+/// it matches to trees seen in three or more frames before, from those trees' centres (their
+/// median, per axis), is added to the shift by `gain`: along the ground and up (a camera whose
+/// estimated height drifts sees its stems rise or sink). Stems are matched to tracks by their
+/// distance along the ground, which the height's drift leaves alone.
 struct StemAnchor {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< the vertical in the poses' world
   Eigen::Vector3d shift_m = Eigen::Vector3d::Zero();
@@ -471,7 +473,9 @@ void TrackStems(FrameStems&& frame,
     bool near_taken = false;  // a second region of a stem already placed in this frame
     const int fork_id = frame.stems[s].fork_id;
     for (size_t k = 0; k < tracks.size(); ++k) {
-      const double d = (tracks[k].Centre() - p).norm();
+      Eigen::Vector3d apart = tracks[k].Centre() - p;
+      if (anchor) apart -= anchor->up * anchor->up.dot(apart);
+      const double d = apart.norm();
       if (d >= options.track_radius_m) continue;
       if (taken[k])
         near_taken = near_taken || fork_id == 0 || taken_by_fork[k] != fork_id;
@@ -488,8 +492,7 @@ void TrackStems(FrameStems&& frame,
     taken_by_fork[best] = fork_id;
     if (fork_id != 0) forks[fork_id].push_back(best);
     if (anchor && tracks[best].n >= 3) {
-      Eigen::Vector3d off = tracks[best].Centre() - p;
-      off -= anchor->up * anchor->up.dot(off);
+      const Eigen::Vector3d off = tracks[best].Centre() - p;
       for (int c = 0; c < 3; ++c) offsets[c].push_back(off[c]);
     }
     tracks[best].sum += p;
