@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "forsense3d/core/allocator.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/pipeline/odometry.hpp"
@@ -18,6 +19,7 @@
 using namespace forsense3d;
 
 int main(int argc, char** argv) {
+  KeepFrameBuffersAllocated();  // as the CLI does
   CLI::App app{"Drift of the poses estimated from the depth frames"};
   std::string path;
   int every = 0, threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -12,7 +12,6 @@
 // scan's own section at 1.3 m (synth::SliceStem). A last column keeps only the frames whose
 // camera faces a side of the stem the scan covers (synth::VisibleScanCoverage >= 0.8): the
 // others look through a gap in the scan.
-#include <malloc.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -24,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "forsense3d/core/allocator.hpp"
 #include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
@@ -92,8 +92,7 @@ std::string Ref(double v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  KeepFrameBuffersAllocated();
   CLI::App app{"Real stem shapes rendered into virtual depth cameras, measured by both methods"};
   std::string data = std::string(FORSENSE3D_SOURCE_DIR) + "/../shared/data/real";
   std::string csv;

@@ -5,7 +5,6 @@
 //
 // Frames: a noisy D455 848x480 portrait frame (preset d455-single) and the same scene seen by
 // the D455 at 1280x720, also portrait. Target: under 1 ms per 848x480 frame.
-#include <malloc.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "forsense3d/core/allocator.hpp"
 #include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/method_2d.hpp"
@@ -31,8 +31,7 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  KeepFrameBuffersAllocated();
   CLI::App app{"Speed of the 2D depth-image method per frame"};
   int repeats = 200;
   app.add_option("--repeats", repeats, "Timed runs per frame (default 200)");

@@ -6,7 +6,6 @@
 // 1920x1440 (preset iphone-single). In the same run, the stock PCL way on the same 848x480
 // cloud (KD-tree normal estimation and SACSegmentation on the unorganised cloud) is timed,
 // and the ratio printed.
-#include <malloc.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -20,6 +19,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "forsense3d/core/allocator.hpp"
 #include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/synth/generate.hpp"
@@ -88,8 +88,7 @@ int main(int argc, char** argv) {
   // Keep freed frame buffers in the heap for the next frame instead of returning them to the
   // kernel: on this machine a first touch of fresh pages costs more than the arithmetic. The
   // forsense3d command line does the same.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  KeepFrameBuffersAllocated();
 
   const Frame d455 = Render("d455-single");
   const Frame iphone = Render("iphone-single");

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "forsense3d/core/allocator.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
@@ -96,6 +97,7 @@ void AddCounts(SurveyScore& all, const SurveyScore& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  KeepFrameBuffersAllocated();  // as the CLI does
   CLI::App app{"Accuracy of walk-by surveys on synthetic walk-bys"};
   std::string dir;
   int walks = 4, trees = 8;

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "forsense3d/core/allocator.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
@@ -74,6 +75,7 @@ Run MeasureBag(
 }  // namespace
 
 int main(int argc, char** argv) {
+  KeepFrameBuffersAllocated();  // as the CLI does
   CLI::App app{"Throughput of a walk-by survey from a bag into the results database"};
   std::string bag;
   std::vector<int> lengths = {1000, 3000};

@@ -1,4 +1,5 @@
 add_library(forsense3d STATIC
+  src/core/allocator.cpp
   src/core/azimuth.cpp
   src/core/camera.cpp
   src/core/random.cpp

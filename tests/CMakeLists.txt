@@ -12,6 +12,7 @@ function(forsense3d_test name source)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+forsense3d_test(allocator_test core/allocator_test.cpp)
 forsense3d_test(azimuth_test core/azimuth_test.cpp)
 forsense3d_test(camera_test core/camera_test.cpp)
 forsense3d_test(random_test core/random_test.cpp)

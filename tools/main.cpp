@@ -1,5 +1,4 @@
 // forsense3d: measure standing tree stems from depth-camera captures.
-#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -10,6 +9,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "forsense3d/core/allocator.hpp"
 #include "forsense3d/core/version.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
@@ -78,8 +78,7 @@ void OnRun(CLI::App* cmd, std::function<int()> run) {
 int main(int argc, char** argv) {
   // Frame buffers are allocated and freed frame after frame: keep them in the heap rather than
   // returning them to the kernel, whose fresh pages cost a page fault each on first touch.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  forsense3d::KeepFrameBuffersAllocated();
   // The chord lookup tables are kept between runs.
   if (const char* dir = std::getenv("FORSENSE3D_CACHE_DIR")) {
     forsense3d::ChordLut::EnableDiskCache(dir);

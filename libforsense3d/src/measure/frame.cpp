@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace forsense3d {
 
@@ -142,7 +143,7 @@ FrameMeasurement MeasureFromTrunk(const LiftedFrame& frame,
     m.status = s;
     m.status_detail = std::move(detail);
     m.timings.total_ms = before_ms + Ms(t4, Clock::now());
-    return m;
+    return std::move(m);  // each call is the function's last act: no copy of the masks
   };
   const OrganisedCloud& cloud = frame.cloud;
   const Eigen::Vector3d& g = m.gravity.down_in_camera;

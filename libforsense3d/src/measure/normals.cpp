@@ -62,36 +62,40 @@ struct GridBoxSums {
         tn[i] = static_cast<float>(sn);
       }
     }
-    // Vertical pass over the grid columns, kept at the grid rows.
+    // Vertical pass down the grid columns, kept at the grid rows: all columns' running sums
+    // move a row at a time (row-major, as the sums lie in memory).
     const size_t size = static_cast<size_t>(gh) * gw;
     for (auto* v : {&x, &y, &z, &zz, &n}) v->resize(size);
-    for (int gu = 0; gu < gw; ++gu) {
-      double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
-      auto add = [&](int v, double sign) {
-        const size_t i = static_cast<size_t>(v) * gw + gu;
-        sx += sign * tx[i];
-        sy += sign * ty[i];
-        sz += sign * tz[i];
-        szz += sign * tzz[i];
-        sn += sign * tn[i];
-      };
-      for (int v = 0; v < std::min(r, h); ++v) add(v, 1.0);
-      for (int v = 0; v < h; ++v) {
-        if (v + r < h) add(v + r, 1.0);
-        if (v - r - 1 >= 0) add(v - r - 1, -1.0);
-        if (v % stride) continue;
-        const size_t i = static_cast<size_t>(v / stride) * gw + gu;
-        x[i] = static_cast<float>(sx);
-        y[i] = static_cast<float>(sy);
-        z[i] = static_cast<float>(sz);
-        zz[i] = static_cast<float>(szz);
-        n[i] = static_cast<float>(sn);
+    for (auto* a : {&ax, &ay, &az, &azz, &an}) a->assign(static_cast<size_t>(gw), 0.0);
+    auto add = [&](int v, double sign) {
+      const size_t row = static_cast<size_t>(v) * gw;
+      for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
+        ax[gu] += sign * tx[row + gu];
+        ay[gu] += sign * ty[row + gu];
+        az[gu] += sign * tz[row + gu];
+        azz[gu] += sign * tzz[row + gu];
+        an[gu] += sign * tn[row + gu];
+      }
+    };
+    for (int v = 0; v < std::min(r, h); ++v) add(v, 1.0);
+    for (int v = 0; v < h; ++v) {
+      if (v + r < h) add(v + r, 1.0);
+      if (v - r - 1 >= 0) add(v - r - 1, -1.0);
+      if (v % stride) continue;
+      const size_t row = static_cast<size_t>(v / stride) * gw;
+      for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
+        x[row + gu] = static_cast<float>(ax[gu]);
+        y[row + gu] = static_cast<float>(ay[gu]);
+        z[row + gu] = static_cast<float>(az[gu]);
+        zz[row + gu] = static_cast<float>(azz[gu]);
+        n[row + gu] = static_cast<float>(an[gu]);
       }
     }
   }
 
  private:
   std::vector<float> tx, ty, tz, tzz, tn;
+  std::vector<double> ax, ay, az, azz, an;  // the vertical pass's running sums, per column
 };
 
 }  // namespace

@@ -342,12 +342,7 @@ struct Track {
   /// Fork groups (TreeRow::fork_group) given to it in the frames that saw it forked, with
   /// their counts.
   std::map<int, int> fork_votes;
-  Eigen::Vector3d sum_ok = Eigen::Vector3d::Zero();  ///< of those with an ok breast height
-  int n_ok = 0;
   Eigen::Vector3d Centre() const { return sum / std::max(n, 1); }
-  /// Where the tree stands: the mean of its ok frames' centres (a view that could not measure
-  /// the stem, such as a fork seen as one, may place it off), of all where none is ok.
-  Eigen::Vector3d Position() const { return n_ok > 0 ? Eigen::Vector3d(sum_ok / n_ok) : Centre(); }
   int ForkGroup() const {
     int best = 0, votes = 0;
     for (const auto& [group, n_votes] : fork_votes)
@@ -496,10 +491,6 @@ void TrackStems(FrameStems&& frame,
       for (int c = 0; c < 3; ++c) offsets[c].push_back(off[c]);
     }
     tracks[best].sum += p;
-    if (frame.stems[s].row.ok()) {
-      tracks[best].sum_ok += p;
-      ++tracks[best].n_ok;
-    }
     ++tracks[best].n;
     tracks[best].last_seen = frame_index;
     tracks[best].frames.push_back(std::move(frame.stems[s]));
@@ -671,7 +662,7 @@ void FinishTrack(Track& track,
   }
   TreeRow tree = values.Tree(options.rule, options.rule, options.iqr_k);
   tree.tree_id = id;
-  const Eigen::Vector3d at = track.Position();
+  const Eigen::Vector3d at = track.Centre();
   tree.position_m = {at.x(), at.y(), at.z()};
   tree.position_frame = !track.frames.front().world_from_camera   ? "camera"
                         : track.frames.front().pose_from_odometry ? "odometry"

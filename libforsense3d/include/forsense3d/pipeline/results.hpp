@@ -128,8 +128,8 @@ struct TreeRow {
   AggregateRule diameter_rule = AggregateRule::kMedian;
   AggregateRule straightness_rule = AggregateRule::kMinimum;
   TreeQuality quality = TreeQuality::kNoOkFrames;
-  /// Where the tree stands (measure --all-trees): the mean of its ok frames' breast-height
-  /// centres (of all its frames' where none is ok), in the frames' world frame (`position_frame`
+  /// Where the tree stands (measure --all-trees): the mean of its frames' breast-height
+  /// centres, in the frames' world frame (`position_frame`
   /// "world") or, without poses, in the camera frame ("camera"); NaN and "" otherwise.
   std::array<double, 3> position_m = {kNotMeasured, kNotMeasured, kNotMeasured};
   std::string position_frame;
