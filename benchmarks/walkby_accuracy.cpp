@@ -38,49 +38,6 @@ using namespace forsense3d;
 
 namespace {
 
-/// The survey's trees placed on the truth's: the rigid motion about the vertical (z) that
-/// brings the measured breast-height positions (turned by `start` first) onto the nearest true
-/// trees, by a 2D ICP whose match radius shrinks from 3 m to 0.5 m. For poses estimated from
-/// the depth frames, whose start (before the first stem is in view) the depth cannot place.
-CameraPoseInWorld AlignSurveyToTruth(const std::vector<TreeRow>& trees,
-                                     const CaptureTruth& truth,
-                                     const CameraPoseInWorld& start) {
-  std::vector<Eigen::Vector2d> from, to;
-  for (const TreeRow& t : trees) {
-    if (!std::isfinite(t.position_m[0])) continue;
-    const Eigen::Vector3d p =
-        start.rotation * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]) +
-        start.position_m;
-    from.emplace_back(p.x(), p.y());
-  }
-  for (const TreeTruth& t : truth.trees)
-    if (std::isfinite(t.dbh_centre_m[0])) to.emplace_back(t.dbh_centre_m[0], t.dbh_centre_m[1]);
-  Rigid2d motion;
-  for (int it = 0; it < 40; ++it) {
-    const double radius = std::max(0.5, 3.0 - 0.1 * it);
-    std::vector<Eigen::Vector2d> a, b;  // each measured tree and its nearest true one
-    for (const Eigen::Vector2d& f : from) {
-      const Eigen::Vector2d p = motion.Apply(f);
-      const Eigen::Vector2d* best = nullptr;
-      double best_d = radius;
-      for (const Eigen::Vector2d& q : to)
-        if ((q - p).norm() < best_d) best_d = (q - p).norm(), best = &q;
-      if (best) a.push_back(f), b.push_back(*best);
-    }
-    if (a.size() < 2) break;
-    motion = FitRigid2d(a, b);
-  }
-  const Eigen::Matrix2d r = motion.Rotation();
-  const Eigen::Vector2d shift = motion.shift_m;
-  CameraPoseInWorld align;
-  align.rotation.topLeftCorner<2, 2>() = r;
-  align.position_m.head<2>() = shift;
-  CameraPoseInWorld out;
-  out.rotation = align.rotation * start.rotation;
-  out.position_m = align.rotation * start.position_m + align.position_m;
-  return out;
-}
-
 /// The counts of `s` added to `all` (trees found, missed, duplicated, extra; the order).
 void AddCounts(SurveyScore& all, const SurveyScore& s) {
   all.truth_trees += s.truth_trees;

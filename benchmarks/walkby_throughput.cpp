@@ -10,7 +10,8 @@
 // The bag: `forsense3d synth --walkby --rows 2 --trees 45 --min-spacing 2 --max-spacing 2.5
 // --min-distance 3.5 --max-distance 3.5 --frames 3000 --seed 77 --out W && forsense3d convert W
 // --out WALK.bag`
-// (scripts/walkby-throughput.sh does both and runs this).
+// (scripts/walkby-throughput.sh does both and runs this). With --truth, each run's survey is
+// scored against the truth of its frames (on hidden poses, piecewise: ScoreSurveyPiecewise).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,6 +27,7 @@
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/measure_capture.hpp"
 #include "forsense3d/pipeline/results_db.hpp"
+#include "forsense3d/pipeline/survey.hpp"
 
 using namespace forsense3d;
 
@@ -37,16 +39,25 @@ struct Run {
   int trees = 0;
   double stems_per_frame = 0.0;
   long peak_kb = 0;
+  bool scored = false;  // with --truth: the survey against it
+  int truth_trees = 0, matched = 0, missed = 0, duplicates = 0, extra = 0;
+  double position_mean_m = 0.0, position_max_m = 0.0;
 };
 
 /// Measures the bag's first `frames` frames into a fresh database; in the calling process.
-Run MeasureBag(
-    const std::string& bag, int frames, int threads, bool hide_poses, const std::string& db_path) {
+Run MeasureBag(const std::string& bag,
+               int frames,
+               int threads,
+               bool hide_poses,
+               const std::string& db_path,
+               const std::string& truth_path) {
   Run run;
   const auto t0 = std::chrono::steady_clock::now();
   RecordingOptions ro;
   ro.end_frame = frames;
   Capture cap = OpenRecording(bag, ro);
+  std::optional<CameraPoseInWorld> first_pose;  // the truth's pose of the first frame
+  if (!cap.frames.empty()) first_pose = cap.frames.front().world_from_camera;
   if (hide_poses)  // as a D455 records it: the poses are estimated from the depth frames
     for (FrameInfo& f : cap.frames) f.world_from_camera.reset();
   MeasureOptions options;
@@ -69,6 +80,23 @@ Run MeasureBag(
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
   run.peak_kb = ru.ru_maxrss;
+  if (!truth_path.empty()) {
+    // The truth of the frames measured; on estimated poses each run of 16 trees placed on it
+    // by its own rigid motion (ScoreSurveyPiecewise).
+    CaptureTruth truth = ReadTruth(truth_path);
+    if (truth.frames.size() > cap.frames.size()) truth.frames.resize(cap.frames.size());
+    const SurveyScore s = hide_poses && first_pose
+                              ? ScoreSurveyPiecewise(truth, m.trees, *first_pose)
+                              : ScoreSurvey(truth, m.trees);
+    run.scored = true;
+    run.truth_trees = s.truth_trees;
+    run.matched = s.matched;
+    run.missed = s.missed;
+    run.duplicates = s.duplicates;
+    run.extra = s.extra;
+    run.position_mean_m = s.position_mean_m;
+    run.position_max_m = s.position_max_m;
+  }
   return run;
 }
 
@@ -90,7 +118,10 @@ int main(int argc, char** argv) {
                "Measure without the bag's camera poses (estimated from the depth frames, as for "
                "a D455's own recording)");
   std::string truth_path;
-  app.add_option("--truth", truth_path, "The walk-by's truth.json: the trees in view per frame")
+  app.add_option("--truth",
+                 truth_path,
+                 "The walk-by's truth.json: the trees in view per frame, and the survey scored "
+                 "against it")
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   if (!truth_path.empty()) {
@@ -128,8 +159,12 @@ int main(int argc, char** argv) {
       close(fds[0]);
       Run r;
       try {
-        r = MeasureBag(
-            bag, n, threads, hide_poses, bag + ".throughput-" + std::to_string(n) + ".db");
+        r = MeasureBag(bag,
+                       n,
+                       threads,
+                       hide_poses,
+                       bag + ".throughput-" + std::to_string(n) + ".db",
+                       truth_path);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "%s\n", e.what());
         _exit(1);
@@ -155,6 +190,19 @@ int main(int argc, char** argv) {
                 r.stems_per_frame,
                 r.trees,
                 static_cast<double>(r.peak_kb) / 1024.0);
+    if (r.scored)
+      std::printf(
+          "         against the truth%s: %d of %d true trees found once, %d missed, %d "
+          "twice or more, %d reported trees matching none within 0.5 m; positions mean %.3f "
+          "m, max %.3f m\n",
+          hide_poses ? " (each run of 16 trees placed by its own rigid motion)" : "",
+          r.matched,
+          r.truth_trees,
+          r.missed,
+          r.duplicates,
+          r.extra,
+          r.position_mean_m,
+          r.position_max_m);
     std::fflush(stdout);
   }
   return 0;

@@ -26,4 +26,5 @@ if [ ! -f "$out/walk.bag" ]; then
 fi
 "$build/benchmarks/walkby_throughput" --bag "$out/walk.bag" --truth "$out/walk/truth.json" \
   --frames 1000,3000
-"$build/benchmarks/walkby_throughput" --bag "$out/walk.bag" --frames 1000,3000 --hide-poses
+"$build/benchmarks/walkby_throughput" --bag "$out/walk.bag" --truth "$out/walk/truth.json" \
+  --frames 1000,3000 --hide-poses

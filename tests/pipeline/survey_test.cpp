@@ -167,6 +167,46 @@ TEST(Survey, ScoreAgainstTruthCountsMatchesExtrasAndOrder) {
   EXPECT_FALSE(ScoreSurvey(truth, trees).in_order);
 }
 
+TEST(Survey, ALongSurveyOnABentPathIsScoredRunByRun) {
+  // 32 true trees 3 m apart along x. The survey's positions: the first 16 shifted by
+  // (0.4, 0.3) m and the rest turned by 4 degrees about the 17th and shifted alike (a path
+  // bent by the heading's drift: the last tree 3 m off). One rigid motion cannot place both halves;
+  // one per run of 16 places every tree.
+  CaptureTruth truth;
+  std::vector<TreeRow> trees;
+  const double a = 4.0 * M_PI / 180.0;
+  for (int k = 0; k < 32; ++k) {
+    TreeTruth t;
+    t.tree_id = std::to_string(k + 1);
+    t.dbh_centre_m = {3.0 * k, 0.0, 1.4};
+    truth.trees.push_back(t);
+    const double x = 3.0 * k, y = 0.0;
+    if (k < 16) {
+      trees.push_back(Placed(t.tree_id, x + 0.4, y + 0.3, 30.0));
+    } else {
+      const double u = x - 48.0;
+      trees.push_back(Placed(
+          t.tree_id, 48.0 + std::cos(a) * u - std::sin(a) * y + 0.4, std::sin(a) * u + 0.3, 30.0));
+    }
+  }
+  for (int f = 0; f < 3; ++f) {
+    FrameTruth ft;
+    for (const TreeTruth& t : truth.trees) ft.tree_ids.push_back(t.tree_id);
+    truth.frames.push_back(ft);
+  }
+  const SurveyScore piecewise = ScoreSurveyPiecewise(truth, trees, CameraPoseInWorld{});
+  EXPECT_EQ(piecewise.truth_trees, 32);
+  EXPECT_EQ(piecewise.measured, 32);
+  EXPECT_EQ(piecewise.matched, 32);
+  EXPECT_EQ(piecewise.missed, 0);
+  EXPECT_EQ(piecewise.duplicates, 0);
+  EXPECT_EQ(piecewise.extra, 0);
+  EXPECT_LT(piecewise.position_max_m, 0.01);
+  const SurveyScore whole =
+      ScoreSurvey(truth, trees, 0.5, AlignSurveyToTruth(trees, truth, CameraPoseInWorld{}));
+  EXPECT_LT(whole.matched, 28);
+}
+
 }  // namespace
 }  // namespace forsense3d
 

@@ -15,21 +15,17 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   cloud.width_px = depth.width_px;
   cloud.height_px = depth.height_px;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  cloud.points_in_camera.resize(depth.depth_m.size());  // each pixel written once below
-  const Eigen::Vector3f none(nan, nan, nan);
+  cloud.points_in_camera.assign(depth.depth_m.size(), Eigen::Vector3f(nan, nan, nan));
   const double inv_fx = 1.0 / k.fx_px;
   const double inv_fy = 1.0 / k.fy_px;
   for (int v = 0; v < depth.height_px; ++v) {
     const double y_per_z = (v - k.cy_px) * inv_fy;
-    Eigen::Vector3f* row = &cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px];
     for (int u = 0; u < depth.width_px; ++u) {
       const float z = depth.at(u, v);
-      if (!(z > 0.0f)) {
-        row[u] = none;
-        continue;
-      }
+      if (!(z > 0.0f)) continue;
       const double x_per_z = (u - k.cx_px) * inv_fx;
-      row[u] = Eigen::Vector3f(static_cast<float>(x_per_z * z), static_cast<float>(y_per_z * z), z);
+      cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px + u] =
+          Eigen::Vector3f(static_cast<float>(x_per_z * z), static_cast<float>(y_per_z * z), z);
     }
   }
   return cloud;

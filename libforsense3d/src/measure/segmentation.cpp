@@ -406,14 +406,18 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
         if (count < p.min_region_pixels) return false;
         double lo = 1e9, hi = -1e9, left = 1e9, right = -1e9;
         int with_normal = 0, trunk_like = 0;
-        long seed_d2 = -1;  // a part of a split region: its pixel nearest the seed
+        // A part of a split region may not hold the seed: its pixel nearest the seed stands in.
+        const bool has_seed = pixels.front() == sv * w + su;
+        long seed_d2 = -1;
         int pu = su, pv = sv;
         for (const int pixel : pixels) {
           const size_t k = static_cast<size_t>(pixel);
-          const int ku = pixel % w, kv = pixel / w;
-          const long d2 =
-              static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
-          if (seed_d2 < 0 || d2 < seed_d2) seed_d2 = d2, pu = ku, pv = kv;
+          if (!has_seed) {
+            const int ku = pixel % w, kv = pixel / w;
+            const long d2 =
+                static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
+            if (seed_d2 < 0 || d2 < seed_d2) seed_d2 = d2, pu = ku, pv = kv;
+          }
           const Eigen::Vector3d q = cloud.points_in_camera[k].cast<double>();
           const double hk = ground.Height(q);
           lo = std::min(lo, hk);
@@ -433,12 +437,15 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
         t.status = MeasureStatus::kOk;
         t.seed = {true, pu, pv};
         t.mask = PixelMask(w, h);
-        double sum_u = 0.0;
-        for (const int pixel : pixels) {
-          t.mask.data[static_cast<size_t>(pixel)] = 1;
-          sum_u += pixel % w;
+        for (const int pixel : pixels) t.mask.data[static_cast<size_t>(pixel)] = 1;
+        if (mean_u_px) {  // row by row over the mask: no division per pixel
+          double sum_u = 0.0;
+          for (int v = 0; v < h; ++v) {
+            const uint8_t* row = &t.mask.data[static_cast<size_t>(v) * w];
+            for (int u = 0; u < w; ++u) sum_u += row[u] ? u : 0;
+          }
+          mean_u_px->push_back(sum_u / count);
         }
-        if (mean_u_px) mean_u_px->push_back(sum_u / count);
         t.height_span_m = hi - lo;
         t.fork_height_m = fork_height_m;
         t.fork_id = fork_id;

@@ -526,4 +526,99 @@ SurveyScore ScoreSurvey(const CaptureTruth& truth,
   return s;
 }
 
+CameraPoseInWorld AlignSurveyToTruth(const std::vector<TreeRow>& trees,
+                                     const CaptureTruth& truth,
+                                     const CameraPoseInWorld& start) {
+  std::vector<Eigen::Vector2d> from, to;
+  for (const TreeRow& t : trees) {
+    if (!std::isfinite(t.position_m[0])) continue;
+    const Eigen::Vector3d p =
+        start.rotation * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]) +
+        start.position_m;
+    from.emplace_back(p.x(), p.y());
+  }
+  for (const TreeTruth& t : truth.trees)
+    if (std::isfinite(t.dbh_centre_m[0])) to.emplace_back(t.dbh_centre_m[0], t.dbh_centre_m[1]);
+  Rigid2d motion;
+  for (int it = 0; it < 40; ++it) {
+    const double radius = std::max(0.5, 3.0 - 0.1 * it);
+    std::vector<Eigen::Vector2d> a, b;  // each measured tree and its nearest true one
+    for (const Eigen::Vector2d& f : from) {
+      const Eigen::Vector2d p = motion.Apply(f);
+      const Eigen::Vector2d* best = nullptr;
+      double best_d = radius;
+      for (const Eigen::Vector2d& q : to)
+        if ((q - p).norm() < best_d) best_d = (q - p).norm(), best = &q;
+      if (best) a.push_back(f), b.push_back(*best);
+    }
+    if (a.size() < 2) break;
+    motion = FitRigid2d(a, b);
+  }
+  const Eigen::Matrix2d r = motion.Rotation();
+  const Eigen::Vector2d shift = motion.shift_m;
+  CameraPoseInWorld align;
+  align.rotation.topLeftCorner<2, 2>() = r;
+  align.position_m.head<2>() = shift;
+  CameraPoseInWorld out;
+  out.rotation = align.rotation * start.rotation;
+  out.position_m = align.rotation * start.position_m + align.position_m;
+  return out;
+}
+
+SurveyScore ScoreSurveyPiecewise(const CaptureTruth& truth,
+                                 const std::vector<TreeRow>& trees,
+                                 const CameraPoseInWorld& start,
+                                 int run_trees,
+                                 double match_radius_m) {
+  SurveyScore s;
+  std::map<TreeId, int> frames_seen;
+  for (const FrameTruth& f : truth.frames)
+    for (const TreeId& id : f.tree_ids) ++frames_seen[id];
+  std::vector<const TreeRow*> placed;
+  for (const TreeRow& t : trees)
+    if (HasPosition(t)) placed.push_back(&t);
+  s.measured = static_cast<int>(placed.size());
+  std::map<const TreeTruth*, int> found;
+  double pos_sum = 0.0;
+  const size_t run = static_cast<size_t>(std::max(2, run_trees));
+  for (size_t first = 0; first < placed.size(); first += run) {
+    std::vector<TreeRow> part;
+    for (size_t k = first; k < std::min(placed.size(), first + run); ++k)
+      part.push_back(*placed[k]);
+    const CameraPoseInWorld align = AlignSurveyToTruth(part, truth, start);
+    for (const TreeRow& t : part) {
+      const Eigen::Vector3d p =
+          align.rotation * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]) +
+          align.position_m;
+      const TreeTruth* best = nullptr;
+      double best_d = match_radius_m;
+      for (const TreeTruth& tt : truth.trees) {
+        if (!std::isfinite(tt.dbh_centre_m[0])) continue;
+        const double d = std::hypot(p.x() - tt.dbh_centre_m[0], p.y() - tt.dbh_centre_m[1]);
+        if (d < best_d) best_d = d, best = &tt;
+      }
+      if (!best) {
+        ++s.extra;
+      } else if (found[best]++ > 0) {
+        ++s.duplicates;
+      } else {
+        pos_sum += best_d;
+        s.position_max_m = std::max(s.position_max_m, best_d);
+      }
+    }
+  }
+  for (const TreeTruth& t : truth.trees) {
+    if (frames_seen[t.tree_id] < 3 || !std::isfinite(t.dbh_centre_m[0])) continue;
+    ++s.truth_trees;
+    if (found.count(&t) && found[&t] > 0)
+      ++s.matched;
+    else
+      ++s.missed;
+  }
+  int unique = 0;
+  for (const auto& [t, n] : found) unique += n > 0;
+  if (unique > 0) s.position_mean_m = pos_sum / unique;
+  return s;
+}
+
 }  // namespace forsense3d
