@@ -581,11 +581,12 @@ SurveyScore ScoreSurveyPiecewise(const CaptureTruth& truth,
   std::map<const TreeTruth*, int> found;
   double pos_sum = 0.0;
   const size_t run = static_cast<size_t>(std::max(2, run_trees));
+  CameraPoseInWorld align = start;  // each run starts from the run before it: the drift is slow
   for (size_t first = 0; first < placed.size(); first += run) {
     std::vector<TreeRow> part;
     for (size_t k = first; k < std::min(placed.size(), first + run); ++k)
       part.push_back(*placed[k]);
-    const CameraPoseInWorld align = AlignSurveyToTruth(part, truth, start);
+    align = AlignSurveyToTruth(part, truth, align);
     for (const TreeRow& t : part) {
       const Eigen::Vector3d p =
           align.rotation * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]) +

@@ -145,8 +145,9 @@ CameraPoseInWorld AlignSurveyToTruth(const std::vector<TreeRow>& trees,
                                      const CameraPoseInWorld& start);
 
 /// A long survey on estimated poses scored piecewise: its trees, in their order, in runs of
-/// `run_trees`, each run placed on the truth by its own AlignSurveyToTruth (one rigid motion
-/// cannot fit a path bent by the heading's drift), each tree then matched to the nearest true
+/// `run_trees`, each run placed on the truth by its own AlignSurveyToTruth started from the run
+/// before it's (one rigid motion cannot fit a path bent by the heading's drift; the first run
+/// starts from `start`), each tree then matched to the nearest true
 /// tree within `match_radius_m`. Fills the counts (truth_trees: those the truth's frames show in
 /// 3 or more frames; matched, missed, duplicates, extra) and position_mean_m / position_max_m.
 SurveyScore ScoreSurveyPiecewise(const CaptureTruth& truth,
