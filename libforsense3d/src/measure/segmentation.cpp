@@ -404,13 +404,36 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
       [&](const std::vector<int>& pixels, int su, int sv, double fork_height_m, int fork_id) {
         const int count = static_cast<int>(pixels.size());
         if (count < p.min_region_pixels) return false;
+        // A large region (a stem close up on a fine grid) is marked in its mask first and read
+        // in memory order: its pixels in growing order would each cost a cache miss.
+        PixelMask mask;
+        size_t first = 0, last = 0;
+        const bool by_rows = count > 20000;
+        if (by_rows) {
+          mask = PixelMask(w, h);
+          first = mask.data.size();
+          for (const int pixel : pixels) {
+            const size_t k = static_cast<size_t>(pixel);
+            mask.data[k] = 1;
+            first = std::min(first, k);
+            last = std::max(last, k);
+          }
+        }
+        auto each = [&](auto&& visit) {
+          if (!by_rows) {
+            for (const int pixel : pixels) visit(pixel);
+            return;
+          }
+          for (size_t k = first; k <= last; ++k)
+            if (mask.data[k]) visit(static_cast<int>(k));
+        };
         double lo = 1e9, hi = -1e9, left = 1e9, right = -1e9;
         int with_normal = 0, trunk_like = 0;
         // A part of a split region may not hold the seed: its pixel nearest the seed stands in.
         const bool has_seed = pixels.front() == sv * w + su;
         long seed_d2 = -1;
         int pu = su, pv = sv;
-        for (const int pixel : pixels) {
+        each([&](const int pixel) {
           const size_t k = static_cast<size_t>(pixel);
           if (!has_seed) {
             const int ku = pixel % w, kv = pixel / w;
@@ -429,15 +452,19 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
             ++with_normal;
             trunk_like += classes.trunk.data[k];
           }
-        }
+        });
         const bool tall = hi - lo >= 2.0 * (right - left);
         const bool vertical = tall || trunk_like >= p.min_trunk_like_fraction * with_normal;
         if (hi - lo < p.min_trunk_span_m || !vertical) return false;
         TrunkSegmentation t;
         t.status = MeasureStatus::kOk;
         t.seed = {true, pu, pv};
-        t.mask = PixelMask(w, h);
-        for (const int pixel : pixels) t.mask.data[static_cast<size_t>(pixel)] = 1;
+        if (by_rows) {
+          t.mask = std::move(mask);
+        } else {
+          t.mask = PixelMask(w, h);
+          for (const int pixel : pixels) t.mask.data[static_cast<size_t>(pixel)] = 1;
+        }
         if (mean_u_px) {  // row by row over the mask: no division per pixel
           double sum_u = 0.0;
           for (int v = 0; v < h; ++v) {
