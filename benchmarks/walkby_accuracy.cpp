@@ -200,7 +200,11 @@ int main(int argc, char** argv) {
     const auto t1 = std::chrono::steady_clock::now();
     const CaptureMeasurement mo = MeasureCapture(bare, options);
     const double so = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    const OdometryResult odo = EstimateCameraPoses(bare, options.odometry, options.threads);
+    if (!mo.odometry) {
+      std::printf("%-8s odometry: not run\n", name);
+      continue;
+    }
+    const OdometrySummary& odo = *mo.odometry;  // the poses MeasureCapture estimated
     const OdometryDrift drift = MeasureOdometryDrift(odo.world_from_camera, recorded);
     CameraPoseInWorld truth_from_odometry;
     for (size_t i = 0; i < odo.world_from_camera.size(); ++i)
@@ -223,9 +227,9 @@ int main(int argc, char** argv) {
         drift.segment_error_percent,
         drift.max_error_m,
         drift.end_heading_error_deg,
-        odo.num_icp,
+        odo.icp_steps,
         static_cast<int>(cap.frames.size()) - 1,
-        mo.odometry ? mo.odometry->max_stem_correction_m : 0.0,
+        odo.max_stem_correction_m,
         so_sc.matched,
         so_sc.truth_trees,
         so_sc.missed,

@@ -8,11 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -118,14 +116,7 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
     return false;
   }
   if (!opt.tags.empty()) {
-    std::ifstream in(opt.tags);
-    if (!in) {
-      PrintError("measure: --tags " + opt.tags + ": cannot be read");
-      return false;
-    }
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    options->tags_text = ss.str();
+    if (!ReadTextFile(opt.tags, "measure: --tags " + opt.tags, &options->tags_text)) return false;
     if (options->tags_text.empty()) options->tags_text = "\n";  // reported as empty
   }
   options->survey.area_ha = opt.area_ha;
@@ -143,15 +134,10 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
       PrintError("measure: give --origin/--heading or --gps, not both");
       return false;
     }
-    std::ifstream in(opt.gps);
-    if (!in) {
-      PrintError("measure: --gps " + opt.gps + ": cannot be read");
-      return false;
-    }
-    std::ostringstream ss;
-    ss << in.rdbuf();
+    std::string text;
+    if (!ReadTextFile(opt.gps, "measure: --gps " + opt.gps, &text)) return false;
     try {
-      options->gps_track = ParseGpsTrack(ss.str());
+      options->gps_track = ParseGpsTrack(text);
     } catch (const std::invalid_argument& e) {
       PrintError("measure: --gps " + opt.gps + ": " + e.what());
       return false;

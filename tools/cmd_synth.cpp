@@ -2,11 +2,9 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -245,14 +243,7 @@ int RunSynth(const SynthOptions& opt) {
   if (!opt.preset.empty()) {
     text = synth::ScenePresetByName(opt.preset).json;
   } else {
-    std::ifstream in(opt.scene_file);
-    if (!in) {
-      PrintError(opt.scene_file + ": cannot be read");
-      return 1;
-    }
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
+    if (!ReadTextFile(opt.scene_file, opt.scene_file, &text)) return 1;
   }
   // Command-line overrides go into the JSON itself, so scene.json records what was rendered.
   if (opt.seed >= 0 || opt.frames > 0) {

@@ -51,6 +51,10 @@ void PrintError(const std::string& message);
 /// Prints "forsense3d: warning: MESSAGE" to stderr (the run goes on).
 void PrintWarning(const std::string& message);
 
+/// The whole of the text file `path` into `text`; false, with "WHAT: cannot be read" printed
+/// (PrintError), where it cannot be opened.
+bool ReadTextFile(const std::string& path, const std::string& what, std::string* text);
+
 /// How a command opens its input: --format, --frames A:B, --every N (io/recording.hpp).
 struct RecordingCliOptions {
   std::string format;  ///< empty: detected

@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include "commands.hpp"
@@ -23,6 +25,18 @@ void PrintError(const std::string& message) {
 
 void PrintWarning(const std::string& message) {
   std::cerr << "forsense3d: warning: " << message << std::endl;
+}
+
+bool ReadTextFile(const std::string& path, const std::string& what, std::string* text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    PrintError(what + ": cannot be read");
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  *text = ss.str();
+  return true;
 }
 
 void PrintProgress(const char* what, long done, long total) {

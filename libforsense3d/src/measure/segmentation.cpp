@@ -193,13 +193,18 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
 
 namespace {
 
-/// SplitForkedRegion over the region's pixel indices.
-RegionSplitResult SplitForkedPixels(const OrganisedCloud& cloud,
-                                    const std::vector<int>& pixels,
-                                    const Plane& ground,
-                                    const Eigen::Vector3d& side_in_camera,
-                                    const SegmentationParams& p) {
-  RegionSplitResult out;
+/// SplitForkedRegion over the region's pixel indices, its parts as pixel indices too.
+struct PixelSplit {
+  RegionSplit kind = RegionSplit::kNone;
+  double fork_height_m = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::vector<int>> parts;
+};
+PixelSplit SplitForkedPixels(const OrganisedCloud& cloud,
+                             const std::vector<int>& pixels,
+                             const Plane& ground,
+                             const Eigen::Vector3d& side_in_camera,
+                             const SegmentationParams& p) {
+  PixelSplit out;
   const Eigen::Vector3d side = side_in_camera.normalized();
   // Each pixel's height and place across the view.
   std::vector<float> heights(pixels.size()), across(pixels.size());
@@ -328,34 +333,22 @@ RegionSplitResult SplitForkedPixels(const OrganisedCloud& cloud,
     out.kind = RegionSplit::kApart;
   else
     return out;
-  out.split_height_m = split_h;
   if (out.kind != RegionSplit::kApart) out.fork_height_m = meet_h;
-  const int w = cloud.width_px, h = cloud.height_px;
   if (out.kind == RegionSplit::kHighFork) {
-    PixelMask below(w, h);
+    out.parts.emplace_back();
     for (size_t k = 0; k < pixels.size(); ++k)
-      below.data[static_cast<size_t>(pixels[k])] = slab_of(k) < start;
-    out.parts.push_back(std::move(below));
+      if (slab_of(k) < start) out.parts[0].push_back(pixels[k]);
     return out;
   }
-  PixelMask left(w, h), right(w, h);
+  out.parts.resize(2);  // left, right
   for (size_t k = 0; k < pixels.size(); ++k) {
     const int s = slab_of(k);
     if (s < start) continue;
     const SlabSplit& r = split[static_cast<size_t>(s)];
     const double mid = r.parted ? r.mid : mid_at(lo + (s + 0.5) * p.fork_slab_m);
-    (across[k] < mid ? left : right).data[static_cast<size_t>(pixels[k])] = 1;
+    out.parts[across[k] < mid ? 0 : 1].push_back(pixels[k]);
   }
-  out.parts.push_back(std::move(left));
-  out.parts.push_back(std::move(right));
   return out;
-}
-
-std::vector<int> PixelsOf(const PixelMask& mask) {
-  std::vector<int> pixels;
-  for (size_t k = 0; k < mask.data.size(); ++k)
-    if (mask.data[k]) pixels.push_back(static_cast<int>(k));
-  return pixels;
 }
 
 }  // namespace
@@ -365,7 +358,19 @@ RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
                                     const Plane& ground,
                                     const Eigen::Vector3d& side_in_camera,
                                     const SegmentationParams& p) {
-  return SplitForkedPixels(cloud, PixelsOf(region), ground, side_in_camera, p);
+  std::vector<int> pixels;
+  for (size_t k = 0; k < region.data.size(); ++k)
+    if (region.data[k]) pixels.push_back(static_cast<int>(k));
+  const PixelSplit split = SplitForkedPixels(cloud, pixels, ground, side_in_camera, p);
+  RegionSplitResult out;
+  out.kind = split.kind;
+  out.fork_height_m = split.fork_height_m;
+  for (const std::vector<int>& part : split.parts) {
+    PixelMask mask(region.width_px, region.height_px);
+    for (const int pixel : part) mask.data[static_cast<size_t>(pixel)] = 1;
+    out.parts.push_back(std::move(mask));
+  }
+  return out;
 }
 
 namespace {
@@ -439,7 +444,9 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
             const int ku = pixel % w, kv = pixel / w;
             const long d2 =
                 static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
-            if (seed_d2 < 0 || d2 < seed_d2) seed_d2 = d2, pu = ku, pv = kv;
+            // Ties to the lower index: the same pixel in whatever order the part comes.
+            if (seed_d2 < 0 || d2 < seed_d2 || (d2 == seed_d2 && pixel < pv * w + pu))
+              seed_d2 = d2, pu = ku, pv = kv;
           }
           const Eigen::Vector3d q = cloud.points_in_camera[k].cast<double>();
           const double hk = ground.Height(q);
@@ -491,7 +498,7 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
     // The region's pixels are marked tried as it grows: a region grown once is not seeded
     // again, nor grown into.
     const std::vector<int> region = GrowInto(tried, cloud, su, sv, p, accept);
-    RegionSplitResult split;
+    PixelSplit split;
     if (split_forks && static_cast<int>(region.size()) >= p.min_region_pixels)
       split = SplitForkedPixels(cloud, region, ground, side, p);
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -500,16 +507,16 @@ std::vector<TrunkSegmentation> GrowStems(const OrganisedCloud& cloud,
         keep_if_stem(region, su, sv, nan, 0);
         break;
       case RegionSplit::kHighFork:
-        keep_if_stem(PixelsOf(split.parts[0]), su, sv, split.fork_height_m, ++forks);
+        keep_if_stem(split.parts[0], su, sv, split.fork_height_m, ++forks);
         break;
       case RegionSplit::kFork:
       case RegionSplit::kApart: {
         const bool fork = split.kind == RegionSplit::kFork;
         const int id = fork ? ++forks : 0;
         const size_t before = stems.size();
-        for (const PixelMask& part : split.parts)
+        for (const std::vector<int>& part : split.parts)
           if (static_cast<int>(stems.size()) < max_regions)
-            keep_if_stem(PixelsOf(part), su, sv, fork ? split.fork_height_m : nan, id);
+            keep_if_stem(part, su, sv, fork ? split.fork_height_m : nan, id);
         // A fork with one stem kept (the other too small) is no fork in this frame.
         if (fork && stems.size() == before + 1) {
           stems.back().fork_id = 0;

@@ -68,6 +68,18 @@ Column<Row> NumberColumn(const char* name, double Row::*field, int digits) {
                      [field](Row& r, const std::string& c) { r.*field = ParseNum(c); }};
 }
 
+/// A whole-number column over an int field; with `zero_empty`, 0 is written (and read) as an
+/// empty cell (not given).
+template <typename Row>
+Column<Row> IntColumn(const char* name, int Row::*field, bool zero_empty = false) {
+  return Column<Row>{
+      name,
+      [field, zero_empty](const Row& r) {
+        return zero_empty && r.*field == 0 ? std::string() : std::to_string(r.*field);
+      },
+      [field](Row& r, const std::string& c) { r.*field = c.empty() ? 0 : ParseInt(c); }};
+}
+
 /// A text column over a string field (quoted when it must be).
 template <typename Row>
 Column<Row> TextColumn(const char* name, std::string Row::*field) {

@@ -638,7 +638,7 @@ void AddForks(const Track& track, TreeRow& tree) {
   tree.forked = true;
   tree.fork_group = track.ForkGroup();
   std::sort(heights.begin(), heights.end());
-  tree.fork_height_m = heights[(heights.size() - 1) / 4];
+  tree.fork_height_m = QuantileOfSorted(heights, 0.25);
 }
 
 /// A finished track as tree `id`: its frames' rows, fused profile and plan into `rows`, its
@@ -940,6 +940,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
   s.unreadable = odometry.num_unreadable;
   s.path_length_m = odometry.path_length_m;
   s.mean_icp_rms_m = odometry.mean_icp_rms_m;
+  s.world_from_camera = odometry.world_from_camera;
   s.max_stem_correction_m = anchor.max_shift_m;
   if (odometry.num_kept > 0)
     out.warnings.push_back(std::to_string(odometry.num_kept) + " of " + std::to_string(s.frames) +

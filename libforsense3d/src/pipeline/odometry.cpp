@@ -13,7 +13,9 @@
 #include <opencv2/rgbd/depth.hpp>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
+#include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/io/capture.hpp"
 
 namespace forsense3d {
@@ -79,13 +81,11 @@ cv::Mat CameraMatrix(const Intrinsics& k, int n) {
 }
 
 cv::Ptr<cv::rgbd::ICPOdometry> MakeIcp(const Intrinsics& k, const OdometryParams& p) {
-  cv::Ptr<cv::rgbd::ICPOdometry> icp =
-      cv::rgbd::ICPOdometry::create(CameraMatrix(k, p.downsample),
-                                    static_cast<float>(p.min_depth_m),
-                                    static_cast<float>(p.max_depth_m),
-                                    static_cast<float>(p.max_depth_diff_m),
-                                    static_cast<float>(p.points_fraction));
-  return icp;
+  return cv::rgbd::ICPOdometry::create(CameraMatrix(k, p.downsample),
+                                       static_cast<float>(p.min_depth_m),
+                                       static_cast<float>(p.max_depth_m),
+                                       static_cast<float>(p.max_depth_diff_m),
+                                       static_cast<float>(p.points_fraction));
 }
 
 Eigen::Matrix4d ToEigen(const cv::Mat& rt) {
@@ -538,10 +538,7 @@ OdometryDrift MeasureOdometryDrift(const std::vector<std::optional<CameraPoseInW
     errors.push_back((moved_est - moved_true).norm() / (along[b] - along[a]));
   }
   d.num_segments = static_cast<int>(errors.size());
-  if (!errors.empty()) {
-    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-    d.segment_error_percent = 100.0 * errors[errors.size() / 2];
-  }
+  if (!errors.empty()) d.segment_error_percent = 100.0 * UpperMedian(std::move(errors));
   return d;
 }
 

@@ -23,7 +23,9 @@ using nlohmann::json;
 namespace forsense3d {
 using detail::Column;
 using detail::GravityText;
+using detail::IntColumn;
 using detail::Num;
+using detail::NumberColumn;
 using detail::ParseInt;
 using detail::ParseNum;
 using detail::ParseOptionalGravity;
@@ -216,29 +218,17 @@ std::vector<Column<TreeRow>> TreeColumns() {
     cols.push_back({kOutline[k],
                     [k](const T& t) { return Num(t.outline_cm[k], 2); },
                     [k](T& t, const std::string& c) { t.outline_cm[k] = ParseNum(c); }});
-  cols.push_back({"outline_azimuth_range_deg",
-                  [](const T& t) { return Num(t.outline_azimuth_range_deg, 1); },
-                  [](T& t, const std::string& c) { t.outline_azimuth_range_deg = ParseNum(c); }});
-  cols.push_back({"row",
-                  [](const T& t) { return t.row > 0 ? std::to_string(t.row) : std::string(); },
-                  [](T& t, const std::string& c) { t.row = c.empty() ? 0 : ParseInt(c); }});
+  cols.push_back(NumberColumn<T>("outline_azimuth_range_deg", &T::outline_azimuth_range_deg, 1));
+  cols.push_back(IntColumn<T>("row", &T::row, /*zero_empty=*/true));
   cols.push_back(
       {"tag", [](const T& t) { return t.tag; }, [](T& t, const std::string& c) { t.tag = c; }});
-  cols.push_back({"latitude_deg",
-                  [](const T& t) { return Num(t.latitude_deg, 8); },
-                  [](T& t, const std::string& c) { t.latitude_deg = ParseNum(c); }});
-  cols.push_back({"longitude_deg",
-                  [](const T& t) { return Num(t.longitude_deg, 8); },
-                  [](T& t, const std::string& c) { t.longitude_deg = ParseNum(c); }});
+  cols.push_back(NumberColumn<T>("latitude_deg", &T::latitude_deg, 8));
+  cols.push_back(NumberColumn<T>("longitude_deg", &T::longitude_deg, 8));
   cols.push_back({"forked",
                   [](const T& t) { return std::string(t.forked ? "1" : "0"); },
                   [](T& t, const std::string& c) { t.forked = c == "1"; }});
-  cols.push_back({"fork_group",
-                  [](const T& t) { return t.fork_group > 0 ? std::to_string(t.fork_group) : ""; },
-                  [](T& t, const std::string& c) { t.fork_group = c.empty() ? 0 : ParseInt(c); }});
-  cols.push_back({"fork_height_m",
-                  [](const T& t) { return Num(t.fork_height_m, 2); },
-                  [](T& t, const std::string& c) { t.fork_height_m = ParseNum(c); }});
+  cols.push_back(IntColumn<T>("fork_group", &T::fork_group, /*zero_empty=*/true));
+  cols.push_back(NumberColumn<T>("fork_height_m", &T::fork_height_m, 2));
   return cols;
 }
 
@@ -468,14 +458,6 @@ struct SurveyLine {
          basal_area_m2_per_ha = kNotMeasured, qmd_cm = kNotMeasured;
   std::string position_frame;
 };
-
-/// A whole-number column (written without decimals).
-template <typename Row>
-Column<Row> IntColumn(const char* name, int Row::*field) {
-  return Column<Row>{name,
-                     [field](const Row& r) { return std::to_string(r.*field); },
-                     [field](Row& r, const std::string& c) { r.*field = detail::ParseInt(c); }};
-}
 
 std::vector<Column<SurveyLine>> SurveyColumns() {
   using R = SurveyLine;

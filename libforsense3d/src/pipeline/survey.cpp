@@ -45,7 +45,6 @@ bool HasPosition(const TreeRow& t) {
          std::isfinite(t.position_m[1]) && std::isfinite(t.position_m[2]);
 }
 
-/// The tree's DBH for plot statistics: the outline's reading (the tape's) where there is one.
 /// The forked stems among `members` (indices into `trees`, through `index`) and their fork
 /// groups.
 template <typename Index>
@@ -64,6 +63,7 @@ void CountForks(const std::vector<TreeRow>& trees,
   *groups = static_cast<int>(seen.size());
 }
 
+/// The tree's DBH for plot statistics: the outline's reading (the tape's) where there is one.
 double DbhOf(const TreeRow& t) {
   return std::isfinite(t.outline_cm[1]) ? t.outline_cm[1] : t.diameter_cm[1].value;
 }
@@ -570,56 +570,25 @@ SurveyScore ScoreSurveyPiecewise(const CaptureTruth& truth,
                                  const CameraPoseInWorld& start,
                                  int run_trees,
                                  double match_radius_m) {
-  SurveyScore s;
-  std::map<TreeId, int> frames_seen;
-  for (const FrameTruth& f : truth.frames)
-    for (const TreeId& id : f.tree_ids) ++frames_seen[id];
-  std::vector<const TreeRow*> placed;
+  // Each run's trees placed on the truth by the run's own motion, then scored as one survey.
+  std::vector<TreeRow> placed;
   for (const TreeRow& t : trees)
-    if (HasPosition(t)) placed.push_back(&t);
-  s.measured = static_cast<int>(placed.size());
-  std::map<const TreeTruth*, int> found;
-  double pos_sum = 0.0;
+    if (HasPosition(t)) placed.push_back(t);
   const size_t run = static_cast<size_t>(std::max(2, run_trees));
   CameraPoseInWorld align = start;  // each run starts from the run before it: the drift is slow
   for (size_t first = 0; first < placed.size(); first += run) {
-    std::vector<TreeRow> part;
-    for (size_t k = first; k < std::min(placed.size(), first + run); ++k)
-      part.push_back(*placed[k]);
-    align = AlignSurveyToTruth(part, truth, align);
-    for (const TreeRow& t : part) {
+    const auto begin = placed.begin() + static_cast<std::ptrdiff_t>(first);
+    const auto end =
+        placed.begin() + static_cast<std::ptrdiff_t>(std::min(placed.size(), first + run));
+    align = AlignSurveyToTruth(std::vector<TreeRow>(begin, end), truth, align);
+    for (auto t = begin; t != end; ++t) {
       const Eigen::Vector3d p =
-          align.rotation * Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]) +
+          align.rotation * Eigen::Vector3d(t->position_m[0], t->position_m[1], t->position_m[2]) +
           align.position_m;
-      const TreeTruth* best = nullptr;
-      double best_d = match_radius_m;
-      for (const TreeTruth& tt : truth.trees) {
-        if (!std::isfinite(tt.dbh_centre_m[0])) continue;
-        const double d = std::hypot(p.x() - tt.dbh_centre_m[0], p.y() - tt.dbh_centre_m[1]);
-        if (d < best_d) best_d = d, best = &tt;
-      }
-      if (!best) {
-        ++s.extra;
-      } else if (found[best]++ > 0) {
-        ++s.duplicates;
-      } else {
-        pos_sum += best_d;
-        s.position_max_m = std::max(s.position_max_m, best_d);
-      }
+      t->position_m = {p.x(), p.y(), p.z()};
     }
   }
-  for (const TreeTruth& t : truth.trees) {
-    if (frames_seen[t.tree_id] < 3 || !std::isfinite(t.dbh_centre_m[0])) continue;
-    ++s.truth_trees;
-    if (found.count(&t) && found[&t] > 0)
-      ++s.matched;
-    else
-      ++s.missed;
-  }
-  int unique = 0;
-  for (const auto& [t, n] : found) unique += n > 0;
-  if (unique > 0) s.position_mean_m = pos_sum / unique;
-  return s;
+  return ScoreSurvey(truth, placed, match_radius_m);
 }
 
 }  // namespace forsense3d

@@ -121,10 +121,9 @@ enum class RegionSplit {
 
 struct RegionSplitResult {
   RegionSplit kind = RegionSplit::kNone;
-  double split_height_m = std::numeric_limits<double>::quiet_NaN();  ///< where the parts
-                                                                     ///< start, above the ground
-  /// kFork, kHighFork: where the two stems meet, the gap's line taken down to zero (the parts
-  /// start higher, where the gap is fork_min_gap_m wide); NaN otherwise.
+  /// kFork, kHighFork: where the two stems meet, height above the ground, the gap's line taken
+  /// down to zero (the parts start higher, where the gap is fork_min_gap_m wide); NaN
+  /// otherwise.
   double fork_height_m = std::numeric_limits<double>::quiet_NaN();
   std::vector<PixelMask> parts;  ///< kFork, kApart: left and right above the parting;
                                  ///< kHighFork: the stem below it; kNone: empty

@@ -93,9 +93,10 @@ struct MeasureOptions {
 /// the poses are first estimated from the depth frames (EstimateCameraPoses, reporting to
 /// `odometry_progress(frames done, total)`), and the tracked stems hold their drift: each
 /// frame's stems are shifted by the drift seen so far, and by the part
-/// (options.stem_correction_gain) of their median horizontal offset from the trees they
-/// match that is left. Where ICP fails, the camera keeps its last motion and the stems alone
-/// hold it. CaptureMeasurement::odometry says how the poses were found.
+/// (options.stem_correction_gain) of their median offset (along the ground and up) from the
+/// trees they match that is left; stems match trees by their distance along the ground. Where ICP
+/// fails, the camera keeps its last motion and the stems alone hold it.
+/// CaptureMeasurement::odometry says how the poses were found.
 CaptureMeasurement MeasureCapture(const Capture& capture,
                                   const MeasureOptions& options = {},
                                   const std::function<void(int, int)>& progress = {},

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "forsense3d/core/camera.hpp"
 #include "forsense3d/core/tree_id.hpp"
 #include "forsense3d/measure/aggregate.hpp"
 #include "forsense3d/measure/gravity.hpp"
@@ -247,6 +248,9 @@ struct OdometrySummary {
   double path_length_m = 0.0;
   double mean_icp_rms_m = 0.0;
   double max_stem_correction_m = 0.0;  ///< the largest shift the tracked stems made (drift seen)
+  /// The estimated pose of each frame (EstimateCameraPoses; none where unreadable), before the
+  /// stems' shifts: for scoring the estimate against recorded poses. Not written to files.
+  std::vector<std::optional<CameraPoseInWorld>> world_from_camera;
 };
 
 struct CaptureMeasurement {

@@ -20,8 +20,9 @@ std::string ProfilesCsv(const std::vector<ProfileRow>& rows);
 /// logs.csv: a header line, then one line per log.
 std::string LogsCsv(const std::vector<LogRow>& rows);
 /// survey.csv (measure --all-trees): a header line, then the plot ("all") and each planted
-/// row: stems, stems with a DBH, spacing, gaps (count, and their positions "x y z" joined by
-/// ';'), basal area, QMD, and per hectare where the area is given (the plot's line).
+/// row: stems, stems with a DBH, forked stems and forked trees, spacing, gaps (count, and their
+/// positions "x y z" joined by ';'), basal area, QMD, and per hectare where the area is given
+/// (the plot's line).
 std::string SurveyCsv(const SurveyStats& survey);
 /// Read back, likewise (CaptureError naming the file and line when malformed).
 std::vector<ProfileRow> ReadProfilesCsv(const std::string& path);

@@ -135,6 +135,11 @@ struct SurveyScore {
 /// `truth_from_measured` turns the measured positions into the truth's frame (a recording
 /// written in another world, such as a Stray Scanner folder's y-up one: StrayWriteResult; or
 /// poses estimated from the depth frames, whose world is the first frame's camera).
+SurveyScore ScoreSurvey(const CaptureTruth& truth,
+                        const std::vector<TreeRow>& trees,
+                        double match_radius_m = 0.5,
+                        const CameraPoseInWorld& truth_from_measured = {});
+
 /// The survey's trees placed on the truth's, for scoring a survey on poses estimated from the
 /// depth frames (whose start the depth cannot place): the rigid motion about the vertical (z)
 /// that brings the measured breast-height positions, turned by `start` first (the truth's pose
@@ -147,18 +152,11 @@ CameraPoseInWorld AlignSurveyToTruth(const std::vector<TreeRow>& trees,
 /// A long survey on estimated poses scored piecewise: its trees, in their order, in runs of
 /// `run_trees`, each run placed on the truth by its own AlignSurveyToTruth started from the run
 /// before it's (one rigid motion cannot fit a path bent by the heading's drift; the first run
-/// starts from `start`), each tree then matched to the nearest true
-/// tree within `match_radius_m`. Fills the counts (truth_trees: those the truth's frames show in
-/// 3 or more frames; matched, missed, duplicates, extra) and position_mean_m / position_max_m.
+/// starts from `start`); the trees so placed are then scored by ScoreSurvey.
 SurveyScore ScoreSurveyPiecewise(const CaptureTruth& truth,
                                  const std::vector<TreeRow>& trees,
                                  const CameraPoseInWorld& start,
                                  int run_trees = 16,
                                  double match_radius_m = 0.5);
-
-SurveyScore ScoreSurvey(const CaptureTruth& truth,
-                        const std::vector<TreeRow>& trees,
-                        double match_radius_m = 0.5,
-                        const CameraPoseInWorld& truth_from_measured = {});
 
 }  // namespace forsense3d
