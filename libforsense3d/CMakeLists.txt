@@ -44,6 +44,8 @@ add_library(forsense3d STATIC
   src/measure/grabcut.cpp
   src/measure/method_2d.cpp
   src/measure/gravity.cpp
+  src/measure/scene_gravity.cpp
+  src/measure/height_reference.cpp
   src/measure/ground_plane.cpp
   src/measure/normals.cpp
   src/measure/normals_pcl.cpp

@@ -212,12 +212,52 @@ TEST(MeasureFrame, NoTrunkInView) {
   EXPECT_EQ(m.status, MeasureStatus::kNoTrunk) << ToString(m.status);
 }
 
-TEST(MeasureFrame, NoGroundInView) {
+TEST(MeasureFrame, NoGroundInViewMeasuresFromTheSectionOnTheOpticalAxis) {
+  // The camera 1.2 m above where the ground would be, pitched down 8 degrees: the optical axis
+  // meets the stem's front about 0.14 m lower, which becomes breast height.
   synth::Scene s = Cylinder(0.30, 1.0, "d455-848x480");
   s.ground.enabled = false;
+  s.camera.height_m = 1.2;
+  s.camera.pitch_deg = -8.0;
   s.walls.push_back({Eigen::Vector3d(0.0, 4.0, 0.0), Eigen::Vector3d(0.0, -1.0, 0.0)});
+  for (const bool with_gravity : {true, false}) {
+    SCOPED_TRACE(with_gravity ? "gravity given" : "no gravity");
+    const synth::CaptureSynthesizer synth(s);
+    const synth::SyntheticFrame f = synth.RenderFrame(0);
+    const FrameMeasurement m =
+        MeasureFrame(f.exact.depth,
+                     synth.intrinsics(),
+                     with_gravity ? std::optional<Eigen::Vector3d>(f.gravity_in_camera)
+                                  : std::nullopt);
+    ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
+    EXPECT_EQ(m.ground.status, MeasureStatus::kNoGround);
+    EXPECT_EQ(m.height_reference, HeightReference::kCamera);
+    EXPECT_EQ(m.gravity.origin, with_gravity ? GravityOrigin::kGiven : GravityOrigin::kStemAxis);
+    EXPECT_NEAR(100.0 * m.breast_height().diameter_m(), 30.0, 0.15);
+    // Breast height is where the optical axis meets the stem's surface.
+    const Intrinsics& k = synth.intrinsics();
+    const int u = static_cast<int>(std::lround(k.cx_px)), v = static_cast<int>(std::lround(k.cy_px));
+    const Eigen::Vector3d on_axis = Deproject(k, u, v, f.exact.depth.at(u, v));
+    EXPECT_NEAR(HeightAlongAxis(m.height_plane, m.orientation.axis_in_camera, on_axis), 1.4, 0.01);
+    EXPECT_EQ(std::isnan(m.lean_deg), !with_gravity);
+  }
+}
+
+TEST(MeasureFrame, ACloseUpOfTheFootTakesItsAxisFromTheVisibleSpan) {
+  // A camera 0.45 m above the ground, 0.7 m from a 12 cm stem, pitched down 15 degrees: the
+  // stem is seen up to about 0.8 m, below the 1.0-1.8 m stripes.
+  synth::Scene s = Cylinder(0.12, 0.64, "d455-848x480", true);
+  s.camera.height_m = 0.45;
+  s.camera.pitch_deg = -15.0;
+  s.stems[0].lean_deg = 3.0;
+  s.stems[0].lean_azimuth_deg = 30.0;
   const FrameMeasurement m = Measure(s);
-  EXPECT_EQ(m.status, MeasureStatus::kNoGround) << ToString(m.status);
+  ASSERT_EQ(m.orientation.status, MeasureStatus::kOk);
+  EXPECT_TRUE(m.orientation.stripes_over_visible_span);
+  EXPECT_NEAR(m.lean_deg, 3.0, 0.5);
+  EXPECT_EQ(m.breast_height().status, MeasureStatus::kHeightOutOfView);
+  ASSERT_EQ(m.sections[0].status, MeasureStatus::kOk);
+  EXPECT_NEAR(100.0 * m.sections[0].diameter_m(), 12.0, 0.15);
 }
 
 TEST(MeasureFrame, StemCutByTheFrameEdge) {

@@ -8,40 +8,6 @@
 namespace forsense3d {
 namespace {
 
-const Intrinsics kK{320, 240, 250.0, 250.0, 159.5, 119.5};
-
-// A level camera 1.5 m above flat ground (y down): ground below the horizon, sky above.
-OrganisedCloud GroundOnly(const Eigen::Vector3d& down) {
-  DepthImage d(kK.width_px, kK.height_px);
-  for (int v = 0; v < kK.height_px; ++v)
-    for (int u = 0; u < kK.width_px; ++u) {
-      const double s = down.dot(PixelRay(kK, u, v));
-      if (s > 1e-3) d.at(u, v) = static_cast<float>(std::min(1.5 / s, 30.0));
-    }
-  return LiftToCloud(d, kK);
-}
-
-TEST(ResolveGravity, PrefersTheCapturesGravity) {
-  const OrganisedCloud c = GroundOnly(Eigen::Vector3d::UnitY());
-  const GravityEstimate g = ResolveGravity(Eigen::Vector3d(0, 2, 0.1), c);
-  EXPECT_EQ(g.origin, GravityOrigin::kGiven);
-  EXPECT_NEAR(g.down_in_camera.norm(), 1.0, 1e-12);
-}
-
-TEST(ResolveGravity, EstimatesFromTheDominantPlane) {
-  const Eigen::Vector3d down = Eigen::Vector3d(0.15, 1.0, -0.2).normalized();
-  const GravityEstimate g = ResolveGravity(std::nullopt, GroundOnly(down));
-  EXPECT_EQ(g.origin, GravityOrigin::kDominantPlane);
-  EXPECT_GT(g.down_in_camera.dot(down), 0.9999);
-}
-
-TEST(ResolveGravity, FallsBackToTheImageAxis) {
-  const GravityEstimate g = ResolveGravity(std::nullopt, LiftToCloud(DepthImage(320, 240), kK));
-  EXPECT_EQ(g.origin, GravityOrigin::kImageAxis);
-  EXPECT_TRUE(g.down_in_camera.isApprox(Eigen::Vector3d::UnitY()));
-  EXPECT_STREQ(ToString(g.origin), "image_axis");
-}
-
 TEST(CameraTiltDeg, PitchRollAndPortrait) {
   const double d = M_PI / 180.0;
   EXPECT_NEAR(CameraTiltDeg({0, 1, 0}), 0.0, 1e-9);
@@ -53,10 +19,17 @@ TEST(CameraTiltDeg, PitchRollAndPortrait) {
 
 TEST(GravityOrigin, NamesRoundTrip) {
   for (GravityOrigin o : {GravityOrigin::kGiven,
-                          GravityOrigin::kDominantPlane,
-                          GravityOrigin::kImageAxis,
+                          GravityOrigin::kGround,
+                          GravityOrigin::kStemAxis,
+                          GravityOrigin::kAssumed,
                           GravityOrigin::kNone})
     EXPECT_EQ(ParseGravityOrigin(ToString(o)), o);
+  EXPECT_STREQ(ToString(GravityOrigin::kGiven), "recording");
+  EXPECT_STREQ(ToString(GravityOrigin::kStemAxis), "stem_axis");
+  // The names of results written before the scene's estimate.
+  EXPECT_EQ(ParseGravityOrigin("given"), GravityOrigin::kGiven);
+  EXPECT_EQ(ParseGravityOrigin("dominant_plane"), GravityOrigin::kGround);
+  EXPECT_EQ(ParseGravityOrigin("image_axis"), GravityOrigin::kAssumed);
   EXPECT_THROW(ParseGravityOrigin("up"), std::invalid_argument);
   EXPECT_TRUE(std::isnan(CameraTiltDeg(Eigen::Vector3d::Zero())));
 }

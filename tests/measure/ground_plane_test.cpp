@@ -57,12 +57,23 @@ TEST(FitGroundPlane, TooFewPointsIsNoGround) {
   EXPECT_EQ(FitGroundPlane(pts, Eigen::Vector3d::UnitY()).status, MeasureStatus::kNoGround);
 }
 
-TEST(FitDominantPlane, FacesTheCamera) {
+TEST(FitScenePlanes, FindsTheLargestFirstEachFacingTheCamera) {
   const Eigen::Vector3d up = Eigen::Vector3d(0.0, -1.0, 0.1).normalized();
-  const auto plane = FitDominantPlane(GroundPoints(up, 1.2, 0.005, 0.1, 4));
-  ASSERT_TRUE(plane.has_value());
-  EXPECT_GT(plane->normal_up.dot(up), 0.999);
-  EXPECT_GT(plane->offset_m, 0.0);
+  std::vector<Eigen::Vector3f> pts = GroundPoints(up, 1.2, 0.005, 0.1, 4);
+  // A wall 3 m ahead holding about half as many points.
+  Random rng(11);
+  const size_t n = pts.size() / 2;
+  for (size_t i = 0; i < n; ++i)
+    pts.emplace_back(static_cast<float>(rng.Uniform(-1.5, 1.5)),
+                     static_cast<float>(rng.Uniform(-1.0, 1.0)),
+                     static_cast<float>(3.0 + rng.Normal(0.0, 0.005)));
+  const std::vector<ScenePlane> planes = FitScenePlanes(pts, 4, 0.05);
+  ASSERT_EQ(planes.size(), 2u);
+  EXPECT_GT(planes[0].plane.normal_up.dot(up), 0.999);
+  EXPECT_NEAR(planes[0].plane.offset_m, 1.2, 0.01);
+  EXPECT_GT(planes[1].plane.normal_up.dot(-Eigen::Vector3d::UnitZ()), 0.999);
+  EXPECT_NEAR(planes[1].plane.offset_m, 3.0, 0.01);
+  EXPECT_GT(planes[0].num_inliers, planes[1].num_inliers);
 }
 
 }  // namespace

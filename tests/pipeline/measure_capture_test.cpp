@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "../test_util.hpp"
+#include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/results_io.hpp"
 #include "forsense3d/pipeline/survey.hpp"
@@ -400,6 +401,50 @@ TEST(MeasureCapture, AWalkWithNoTreesRecordsEveryFrameAsSuch) {
     EXPECT_NE(r.status, MeasureStatus::kOk);
     EXPECT_FALSE(r.detail.empty());
   }
+}
+
+std::string RealData(const std::string& rel) {
+  return std::string(FORSENSE3D_SOURCE_DIR) + "/../shared/data/real/" + rel;
+}
+
+// Real phone time-of-flight shots (../shared/data/real/holcomb-tof): no gravity recorded, no
+// ground in range. The 16.1 cm trunk (tape) is measured from the section the optical axis
+// meets, with gravity along its own axis.
+TEST(MeasureCapture, RealTimeOfFlightShotsWithoutGravityOrGround) {
+  int measured = 0;
+  for (const char* shot : {"holcomb-s2-c22", "holcomb-s2-c23", "holcomb-s2-c24"}) {
+    SCOPED_TRACE(shot);
+    const Capture cap = OpenCapture(RealData(std::string("holcomb-tof/") + shot));
+    ASSERT_FALSE(cap.info.gravity_in_camera.has_value());
+    const CaptureMeasurement m = MeasureCapture(cap, {});
+    ASSERT_EQ(m.frames.size(), 1u);
+    const FrameRow& f = m.frames[0];
+    EXPECT_EQ(f.gravity, GravityOrigin::kStemAxis);
+    EXPECT_EQ(f.height_reference, HeightReference::kCamera);
+    EXPECT_TRUE(std::isnan(f.lean_deg));  // the axis is the vertical: no lean to measure
+    if (!f.ok()) continue;
+    ++measured;
+    EXPECT_NEAR(f.diameter_cm[kBreastHeightSection], ReadTruth(cap.truth_path).trees[0].dbh_cm, 1.0);
+    EXPECT_NEAR(f.distance_m, 1.2, 0.2);
+    ASSERT_EQ(m.trees.size(), 1u);
+    EXPECT_EQ(m.trees[0].height_reference, "camera");
+  }
+  EXPECT_GE(measured, 2);
+}
+
+// A real RealSense SDK recording of an office (../shared/data/real/realsense-sdk): no tree, so
+// no diameter.
+TEST(MeasureCapture, RealSdkRecordingWithoutATreeHasNoDiameter) {
+  const Capture cap = OpenRecording(RealData("realsense-sdk/single_depth_color_640x480.bag"));
+  const CaptureMeasurement m = MeasureCapture(cap, {});
+  ASSERT_EQ(m.frames.size(), 2u);
+  for (const FrameRow& f : m.frames) {
+    EXPECT_EQ(f.status, MeasureStatus::kNoTrunk) << f.detail;
+    for (double d : f.diameter_cm) EXPECT_TRUE(std::isnan(d));
+  }
+  ASSERT_EQ(m.trees.size(), 1u);
+  EXPECT_EQ(m.trees[0].n_frames_ok, 0);
+  EXPECT_TRUE(std::isnan(m.trees[0].Get(Quantity::kDbh).value));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ void FrameParams::Check() const {
   ground.Check();
   segmentation.Check();
   orientation.Check();
+  scene_gravity.Check();
   section.Check();
   grabcut_params.Check();
   profile.Check();
@@ -82,7 +83,9 @@ struct FrameScene {
   NormalClasses classes;
 };
 
-/// Fills `m` up to the ground plane. False when the frame ends there (m.status says why).
+/// Fills `m` up to the ground plane; with no ground in view, m.height_reference is kCamera and
+/// m.height_plane a plane below every point (CameraReferencePlane places it once the trunk is
+/// known). False when the frame ends there (m.status says why).
 bool MeasureScene(const LiftedFrame& frame,
                   const std::optional<Eigen::Vector3d>& gravity_down,
                   const FrameParams& params,
@@ -102,12 +105,20 @@ bool MeasureScene(const LiftedFrame& frame,
   if (valid < params.min_valid_fraction * static_cast<double>(frame.depth.depth_m.size()))
     return finish(MeasureStatus::kNoData, "the frame has almost no valid depth");
 
-  // Section 2.2: normals (Eqs. 2-3), gravity, classes (Eqs. 4-5), ground region.
+  // Section 2.2: normals (Eqs. 2-3), gravity (the recording's, else the scene's), classes
+  // (Eqs. 4-5), ground region.
   scene.normals = ComputeNormals(cloud, params.normals);
   const NormalImage& normals = scene.normals;
   const auto t2 = Clock::now();
   m.timings.normals_ms = Ms(t1, t2);
-  m.gravity = ResolveGravity(gravity_down, cloud, params.ground);
+  if (gravity_down && gravity_down->allFinite() && gravity_down->norm() > 0.0) {
+    m.gravity.down_in_camera = gravity_down->normalized();
+    m.gravity.origin = GravityOrigin::kGiven;
+  } else {
+    m.scene_gravity =
+        EstimateSceneGravity(cloud, normals, params.segmentation, params.scene_gravity);
+    m.gravity = m.scene_gravity.gravity;
+  }
   const Eigen::Vector3d& g = m.gravity.down_in_camera;
   m.scan_axis = ChooseScanAxis(g);
   scene.classes = ClassifyNormals(normals, g, params.segmentation);
@@ -115,20 +126,59 @@ bool MeasureScene(const LiftedFrame& frame,
   const auto t3 = Clock::now();
   m.timings.gravity_ms = Ms(t2, t3);
   m.ground_region = SegmentGround(cloud, normals, classes, g, params.segmentation);
-  if (m.ground_region.status != MeasureStatus::kOk)
-    return finish(MeasureStatus::kNoGround, "no ground region in view");
-  // Eq. (6): the ground plane.
-  std::vector<Eigen::Vector3f> ground_pts;
-  ground_pts.reserve(static_cast<size_t>(m.ground_region.mask.Count()));
-  for (size_t i = 0; i < m.ground_region.mask.data.size(); ++i)
-    if (m.ground_region.mask.data[i]) ground_pts.push_back(cloud.points_in_camera[i]);
-  m.ground = FitGroundPlane(ground_pts, g, params.ground);
+  m.ground.status = MeasureStatus::kNoGround;
+  if (m.ground_region.status == MeasureStatus::kOk) {
+    // Eq. (6): the ground plane.
+    std::vector<Eigen::Vector3f> ground_pts;
+    ground_pts.reserve(static_cast<size_t>(m.ground_region.mask.Count()));
+    for (size_t i = 0; i < m.ground_region.mask.data.size(); ++i)
+      if (m.ground_region.mask.data[i]) ground_pts.push_back(cloud.points_in_camera[i]);
+    m.ground = FitGroundPlane(ground_pts, g, params.ground);
+  }
+  // No ground in view (or no level plane in the ground region): the heights are measured from
+  // the section the optical axis meets.
+  if (m.ground.status == MeasureStatus::kOk) {
+    m.height_reference = HeightReference::kGround;
+    m.height_plane = m.ground.plane;
+  } else {
+    m.height_reference = HeightReference::kCamera;
+    m.height_plane = PlaneBelowEverything(cloud, -g);
+  }
   const auto t4 = Clock::now();
   m.timings.ground_ms = Ms(t3, t4);
-  if (m.ground.status != MeasureStatus::kOk)
-    return finish(MeasureStatus::kNoGround, "no level ground plane in the ground region");
   m.timings.total_ms = Ms(t1, t4);
   return true;
+}
+
+/// The trunk's centre point on the scan line nearest the principal point (or the nearest line
+/// with a run): where the optical axis meets the stem. False when no run has one.
+bool TrunkPointOnOpticalAxis(const OrganisedCloud& cloud,
+                             const std::vector<ScanRun>& runs,
+                             ScanAxis axis,
+                             const Intrinsics& k,
+                             Eigen::Vector3d* point) {
+  const ScanGrid grid{axis, cloud.width_px, cloud.height_px};
+  const double principal_line = axis == ScanAxis::kRows ? k.cy_px : k.cx_px;
+  double best = 1e30;
+  for (const ScanRun& run : runs) {
+    const double d = std::abs(run.line - principal_line);
+    if (d >= best) continue;
+    for (int off = 0; off <= run.length() / 2; ++off) {
+      bool found = false;
+      for (int s : {run.centre() - off, run.centre() + off}) {
+        if (s < run.first || s > run.last) continue;
+        int u = 0, v = 0;
+        grid.Pixel(run.line, s, &u, &v);
+        if (!cloud.valid(u, v)) continue;
+        *point = cloud.at(u, v).cast<double>();
+        best = d;
+        found = true;
+        break;
+      }
+      if (found) break;
+    }
+  }
+  return best < 1e30;
 }
 
 /// From the trunk mask in m.trunk on: GrabCut, orientation, the sections, the profile and form.
@@ -160,23 +210,47 @@ FrameMeasurement MeasureFromTrunk(const LiftedFrame& frame,
                       ? "the middle of the view has no depth"
                       : "no trunk grows from the central window");
 
+  // No gravity recorded, and the region grown is not a stem: its normals do not turn about an
+  // axis, and no ground it stands on is in view (EstimateSceneGravity).
+  if (m.gravity.origin == GravityOrigin::kAssumed)
+    return finish(MeasureStatus::kNoTrunk,
+                  "no stem in the central window (no gravity recorded; the region there is no "
+                  "cylinder)");
+
   // Section 2.3: orientation (Eqs. 8-12) from the trunk's runs along the scan lines.
   m.trunk_runs = TrunkRuns(cloud, m.trunk.mask.data, m.scan_axis);
+  const double breast_height_m = params.section_heights_m[kBreastHeightSection];
+  if (m.height_reference == HeightReference::kCamera) {
+    // No ground: the section on the optical axis is at breast height, first with the trunk
+    // taken as upright, then (below) along the axis found.
+    Eigen::Vector3d on_axis;
+    if (!TrunkPointOnOpticalAxis(cloud, m.trunk_runs, m.scan_axis, m.intrinsics, &on_axis))
+      return finish(MeasureStatus::kNoTrunk, "no trunk run with depth");
+    m.height_plane = CameraReferencePlane(on_axis, -g, -g, breast_height_m);
+  }
   m.orientation = EstimateTrunkOrientation(
-      cloud, m.trunk_runs, m.ground.plane, g, m.scan_axis, params.orientation);
+      cloud, m.trunk_runs, m.height_plane, g, m.scan_axis, params.orientation);
   const auto t6 = Clock::now();
   m.timings.orientation_ms = Ms(t5, t6);
   if (m.orientation.status == MeasureStatus::kStemCutByEdge)
     return finish(MeasureStatus::kStemCutByEdge, "the stem runs out of the image at the sides");
   if (m.orientation.status != MeasureStatus::kOk)
-    return finish(MeasureStatus::kNoOrientation, "too few trunk centre points at 1.0-1.8 m");
-  m.lean_deg = m.orientation.lean_deg;
-  m.lean_azimuth_deg = LeanFromVertical(m.orientation.axis_in_camera, g).azimuth_deg;
+    return finish(MeasureStatus::kNoOrientation,
+                  "too few trunk centre points along the visible stem for its axis");
+  const Eigen::Vector3d& o = m.orientation.axis_in_camera;
+  if (m.height_reference == HeightReference::kCamera)
+    m.height_plane = CameraReferencePlane(
+        OpticalAxisMeetsLine(m.orientation.c0_in_camera, o), o, -g, breast_height_m);
+  if (m.gravity.origin == GravityOrigin::kStemAxis) {
+    m.lean_deg = std::numeric_limits<double>::quiet_NaN();  // the axis is the vertical
+  } else {
+    m.lean_deg = m.orientation.lean_deg;
+    m.lean_azimuth_deg = LeanFromVertical(o, g).azimuth_deg;
+  }
 
   // Section 2.4: heights along the axis (Eq. 10), rotation, and the three sections.
-  const Eigen::Vector3d& o = m.orientation.axis_in_camera;
   const std::vector<float> heights =
-      TrunkHeights(cloud, m.trunk.mask, m.ground.plane, o, params.section.arc.align_to_trunk);
+      TrunkHeights(cloud, m.trunk.mask, m.height_plane, o, params.section.arc.align_to_trunk);
   SectionInput in;
   in.cloud = &cloud;
   in.trunk = &m.trunk.mask;
@@ -185,7 +259,7 @@ FrameMeasurement MeasureFromTrunk(const LiftedFrame& frame,
   in.intrinsics = m.intrinsics;
   in.scan_axis = m.scan_axis;
   in.frame = StemFrame::FromAxis(o);
-  in.ground = m.ground.plane;
+  in.ground = m.height_plane;
   for (size_t k = 0; k < params.section_heights_m.size(); ++k)
     m.sections[k] = MeasureSection(in, params.section_heights_m[k], params.section);
   const auto t7 = Clock::now();
@@ -229,7 +303,7 @@ FrameMeasurement MeasureFrame(const LiftedFrame& frame,
                          scene.normals,
                          scene.classes,
                          m.gravity.down_in_camera,
-                         m.ground.plane,
+                         m.height_plane,
                          params.segmentation);
   m.timings.trunk_ms = Ms(t, Clock::now());
   m.timings.total_ms += m.timings.trunk_ms;
@@ -251,7 +325,7 @@ std::vector<FrameMeasurement> MeasureFrameTrees(const LiftedFrame& frame,
                                                            scene.normals,
                                                            scene.classes,
                                                            m.gravity.down_in_camera,
-                                                           m.ground.plane,
+                                                           m.height_plane,
                                                            params.segmentation,
                                                            max_trees);
   const double trunk_ms = Ms(t, Clock::now());

@@ -63,14 +63,19 @@ int RefinePlane(const std::vector<Eigen::Vector3f>& pts,
   return n;
 }
 
-RansacPlane Ransac(const std::vector<Eigen::Vector3f>& all, const GroundPlaneParams& params) {
-  RansacPlane out;
-  // Even subsampling keeps the run time bounded and deterministic.
-  const size_t stride = std::max<size_t>(1, all.size() / static_cast<size_t>(params.max_points));
+/// Even subsampling keeps the run time bounded and deterministic.
+std::vector<Eigen::Vector3f> Subsample(const std::vector<Eigen::Vector3f>& all, int max_points) {
+  const size_t stride = std::max<size_t>(1, all.size() / static_cast<size_t>(max_points));
   std::vector<Eigen::Vector3f> pts;
   pts.reserve(all.size() / stride + 1);
   for (size_t i = 0; i < all.size(); i += stride)
     if (all[i].allFinite()) pts.push_back(all[i]);
+  return pts;
+}
+
+/// RANSAC on points already subsampled.
+RansacPlane RansacOn(const std::vector<Eigen::Vector3f>& pts, const GroundPlaneParams& params) {
+  RansacPlane out;
   out.num_points = static_cast<int>(pts.size());
   if (out.num_points < params.min_inliers) return out;
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
@@ -102,6 +107,19 @@ RansacPlane Ransac(const std::vector<Eigen::Vector3f>& all, const GroundPlanePar
   return out;
 }
 
+RansacPlane Ransac(const std::vector<Eigen::Vector3f>& all, const GroundPlaneParams& params) {
+  return RansacOn(Subsample(all, params.max_points), params);
+}
+
+/// The plane with the origin (the camera) on its positive side.
+Plane FacingCamera(Plane p) {
+  if (p.offset_m < 0.0) {
+    p.normal_up = -p.normal_up;
+    p.offset_m = -p.offset_m;
+  }
+  return p;
+}
+
 }  // namespace
 
 GroundPlaneResult FitGroundPlane(const std::vector<Eigen::Vector3f>& points,
@@ -126,17 +144,26 @@ GroundPlaneResult FitGroundPlane(const std::vector<Eigen::Vector3f>& points,
   return r;
 }
 
-std::optional<Plane> FitDominantPlane(const std::vector<Eigen::Vector3f>& points,
-                                      const GroundPlaneParams& params) {
+std::vector<ScenePlane> FitScenePlanes(const std::vector<Eigen::Vector3f>& points,
+                                       int max_planes,
+                                       double min_fraction,
+                                       const GroundPlaneParams& params) {
   params.Check();
-  const RansacPlane rp = Ransac(points, params);
-  if (!rp.ok || rp.num_inliers < 0.2 * rp.num_points) return std::nullopt;
-  Plane p = rp.plane;
-  if (p.offset_m < 0.0) {  // the origin (camera) must be on the positive side
-    p.normal_up = -p.normal_up;
-    p.offset_m = -p.offset_m;
+  std::vector<ScenePlane> planes;
+  std::vector<Eigen::Vector3f> left = Subsample(points, params.max_points);
+  const double total = static_cast<double>(left.size());
+  while (static_cast<int>(planes.size()) < max_planes) {
+    const RansacPlane rp = RansacOn(left, params);
+    if (!rp.ok || rp.num_inliers < min_fraction * total) break;
+    planes.push_back({FacingCamera(rp.plane), rp.num_inliers});
+    std::vector<Eigen::Vector3f> rest;
+    rest.reserve(left.size());
+    for (const Eigen::Vector3f& p : left)
+      if (std::abs(rp.plane.Height(p.cast<double>())) > params.distance_threshold_m)
+        rest.push_back(p);
+    left.swap(rest);
   }
-  return p;
+  return planes;
 }
 
 }  // namespace forsense3d

@@ -12,6 +12,8 @@ void OrientationParams::Check() const {
   if (num_stripes < 1) throw std::invalid_argument("OrientationParams: num_stripes must be >= 1");
   if (min_points_per_stripe < 2)
     throw std::invalid_argument("OrientationParams: min_points_per_stripe must be >= 2");
+  if (!(min_visible_span_m > 0.0))
+    throw std::invalid_argument("OrientationParams: min_visible_span_m must be > 0");
 }
 
 double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis, const Eigen::Vector3d& p) {
@@ -84,6 +86,7 @@ struct StripeCentres {
   std::vector<std::vector<Eigen::Vector3d>> per_stripe;
   std::vector<Eigen::Vector2i> pixels;
   std::vector<Eigen::Vector3d> points;
+  std::vector<double> all_heights_m;  ///< of every centre point, in a stripe or not
   int border_runs = 0;  ///< runs left out because they touch the image border
 };
 
@@ -117,6 +120,7 @@ StripeCentres GatherStripeCentres(const OrganisedCloud& cloud,
     if (u < 0) continue;
     const Eigen::Vector3d p = cloud.at(u, v).cast<double>();
     const double hh = ground.Height(p);  // Eq. (7)
+    c.all_heights_m.push_back(hh);
     const int k =
         static_cast<int>(std::ceil((hh - params.stripes_bottom_m) / params.stripe_height_m)) - 1;
     if (k < 0 || k >= params.num_stripes) continue;
@@ -171,20 +175,14 @@ bool KeepAgreeingStripes(const OrientationParams& params,
   return whole_span;
 }
 
-}  // namespace
 
-OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
-                                           const std::vector<ScanRun>& runs,
-                                           const Plane& ground,
-                                           const Eigen::Vector3d& gravity_down,
-                                           ScanAxis axis,
-                                           const OrientationParams& params) {
-  params.Check();
+/// Eqs. (8)-(12) over the stripes of `params`, from the centre points `c` gathered for them.
+OrientationResult FitStripes(const StripeCentres& c,
+                             const Plane& ground,
+                             const Eigen::Vector3d& up,
+                             const OrientationParams& params) {
   OrientationResult out;
   out.status = MeasureStatus::kNoOrientation;
-  const Eigen::Vector3d up = -gravity_down.normalized();
-  // Eq. (8): the centre points, and a line through each stripe's.
-  const StripeCentres c = GatherStripeCentres(cloud, runs, ground, axis, params);
   int used = 0;
   for (int k = 0; k < params.num_stripes; ++k) {
     const std::vector<Eigen::Vector3d>& pts = c.per_stripe[static_cast<size_t>(k)];
@@ -233,6 +231,40 @@ OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
     }
   }
   out.status = MeasureStatus::kOk;
+  return out;
+}
+
+}  // namespace
+
+OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
+                                           const std::vector<ScanRun>& runs,
+                                           const Plane& ground,
+                                           const Eigen::Vector3d& gravity_down,
+                                           ScanAxis axis,
+                                           const OrientationParams& params) {
+  params.Check();
+  const Eigen::Vector3d up = -gravity_down.normalized();
+  // Eq. (8): the centre points, and a line through each stripe's.
+  const StripeCentres c = GatherStripeCentres(cloud, runs, ground, axis, params);
+  OrientationResult out = FitStripes(c, ground, up, params);
+  int with_points = 0;
+  for (const StripeLine& s : out.stripes)
+    with_points += s.num_points >= params.min_points_per_stripe;
+  if (out.status == MeasureStatus::kOk || with_points >= 2 || c.all_heights_m.size() < 2)
+    return out;
+  // The stem is not seen at h_1..h_5 (a close-up of its foot, a span above 2 m): the stripes
+  // laid over the span it is seen over (its centre points' 2nd to 98th percentile heights).
+  std::vector<double> h = c.all_heights_m;
+  std::sort(h.begin(), h.end());
+  const double lo = h[h.size() / 50], hi = h[h.size() - 1 - h.size() / 50];
+  if (hi - lo < params.min_visible_span_m) return out;
+  OrientationParams visible = params;
+  visible.stripes_bottom_m = lo;
+  visible.stripe_height_m = (hi - lo) / params.num_stripes;
+  const StripeCentres cv = GatherStripeCentres(cloud, runs, ground, axis, visible);
+  OrientationResult over_span = FitStripes(cv, ground, up, visible);
+  over_span.stripes_over_visible_span = true;
+  if (over_span.status == MeasureStatus::kOk) return over_span;
   return out;
 }
 

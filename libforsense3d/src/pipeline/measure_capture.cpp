@@ -80,6 +80,7 @@ FrameRow RowOf3d(const std::string& name, const FrameMeasurement& m) {
     r.sinuosity = m.form.sinuosity;
   }
   r.gravity = m.gravity.origin;
+  if (m.status != MeasureStatus::kNoData) r.height_reference = m.height_reference;
   r.trunk_pixels = m.trunk.mask.empty() ? 0 : m.trunk.mask.Count();
   r.ground_pixels = m.ground_region.mask.empty() ? 0 : m.ground_region.mask.Count();
   r.trunk_seed_px = {m.trunk.seed.u_px, m.trunk.seed.v_px};
@@ -110,6 +111,7 @@ FrameRow RowOf2d(const std::string& name, const Method2dResult& m, bool gravity_
   if (b.first_col >= 0) r.dbh_width_px = b.last_col - b.first_col + 1;
   if (m.stem_distance_m > 0.0) r.distance_m = m.stem_distance_m;
   r.gravity = gravity_given ? GravityOrigin::kGiven : GravityOrigin::kNone;
+  r.height_reference = HeightReference::kCamera;  // its middle row is breast height
   r.time_ms = m.time_ms;
   return r;
 }
@@ -120,11 +122,14 @@ struct MethodValues {
   int frames = 0, ok = 0;
   std::array<std::vector<double>, kNumHeights> diameters;
   std::vector<double> lean, straightness, sagitta, sweep, sinuosity, span_volume, harvestable;
+  std::string height_reference;  ///< of the ok frames; "mixed" when they differ
 
   void Add(const FrameRow& r) {
     ++frames;
     if (!r.ok()) return;  // a frame that is not ok never enters a tree's value
     ++ok;
+    const std::string ref = r.height_reference ? ToString(*r.height_reference) : "";
+    height_reference = ok == 1 || ref == height_reference ? ref : "mixed";
     for (size_t h = 0; h < kNumHeights; ++h) diameters[h].push_back(r.diameter_cm[h]);
     lean.push_back(r.lean_deg);
     straightness.push_back(r.straightness);
@@ -153,6 +158,7 @@ struct MethodValues {
     t.diameter_rule = diameter_rule;
     t.straightness_rule = straightness_rule;
     t.quality = QualityOf(ok);
+    t.height_reference = height_reference;
     return t;
   }
 };

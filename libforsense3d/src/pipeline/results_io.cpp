@@ -112,9 +112,19 @@ std::vector<Column<FrameRow>> FrameColumns() {
   cols.push_back(number("dbh_d_tilde_cm", &R::dbh_d_tilde_cm, 3));
   cols.push_back(number("dbh_p_tilde_cm", &R::dbh_p_tilde_cm, 3));
   cols.push_back(number("dbh_width_px", &R::dbh_width_px, 2));
-  cols.push_back({"gravity",
+  cols.push_back({"gravity_source",
                   [](const R& r) { return GravityText(r.gravity); },
                   [](R& r, const std::string& c) { r.gravity = ParseOptionalGravity(c); }});
+  cols.push_back({"height_reference",
+                  [](const R& r) {
+                    return std::string(r.height_reference ? ToString(*r.height_reference) : "");
+                  },
+                  [](R& r, const std::string& c) {
+                    if (c.empty())
+                      r.height_reference.reset();
+                    else
+                      r.height_reference = ParseHeightReference(c);
+                  }});
   cols.push_back(number("time_ms", &R::time_ms, 1));
   cols.push_back({"detail",
                   [](const R& r) { return detail::CsvField(r.detail); },
@@ -213,6 +223,9 @@ std::vector<Column<TreeRow>> TreeColumns() {
   cols.push_back({"position_frame",
                   [](const T& t) { return t.position_frame; },
                   [](T& t, const std::string& c) { t.position_frame = c; }});
+  cols.push_back({"height_reference",
+                  [](const T& t) { return t.height_reference; },
+                  [](T& t, const std::string& c) { t.height_reference = c; }});
   static const char* kOutline[3] = {"outline_d030_cm", "outline_dbh_cm", "outline_d270_cm"};
   for (int k = 0; k < 3; ++k)
     cols.push_back({kOutline[k],
@@ -263,7 +276,9 @@ json FrameJson(const FrameRow& r) {
             {"harvestable_m3", JNum(r.harvestable_m3)},
             {"bucking_value", JNum(r.bucking_value)},
             {"fixed_logs_value", JNum(r.fixed_logs_value)},
-            {"gravity", GravityText(r.gravity)},
+            {"gravity_source", GravityText(r.gravity)},
+            {"height_reference",
+             r.height_reference ? ToString(*r.height_reference) : std::string()},
             {"trunk_pixels", r.trunk_pixels},
             {"ground_pixels", r.ground_pixels},
             {"trunk_seed_px", r.trunk_seed_px},
@@ -295,7 +310,8 @@ json TreeJson(const TreeRow& t) {
             {"lean_deg", AggregateJson(t.lean_deg)},
             {"diameter_rule", ToString(t.diameter_rule)},
             {"straightness_rule", ToString(t.straightness_rule)},
-            {"quality", ToString(t.quality)}};
+            {"quality", ToString(t.quality)},
+            {"height_reference", t.height_reference}};
   for (Quantity q : kDiameters) j[Key(q)] = AggregateJson(t.Get(q));
   j["max_sagitta_cm"] = AggregateJson(t.max_sagitta_cm);
   if (t.method == Method::k3d) {
@@ -378,7 +394,10 @@ FrameRow FrameOf(const json& f) {
   r.harvestable_m3 = NumOr(f, "harvestable_m3");
   r.bucking_value = NumOr(f, "bucking_value");
   r.fixed_logs_value = NumOr(f, "fixed_logs_value");
-  r.gravity = ParseOptionalGravity(StrOr(f, "gravity"));
+  r.gravity = ParseOptionalGravity(
+      f.contains("gravity_source") ? StrOr(f, "gravity_source") : StrOr(f, "gravity"));
+  if (const std::string ref = StrOr(f, "height_reference"); !ref.empty())
+    r.height_reference = ParseHeightReference(ref);
   IntsOr(f, "section_rows_px", &r.section_rows_px);
   r.trunk_pixels = IntOr(f, "trunk_pixels", 0);
   r.ground_pixels = IntOr(f, "ground_pixels", 0);
@@ -420,6 +439,7 @@ TreeRow TreeOf(const json& t) {
   r.diameter_rule = ParseAggregateRule(StrOr(t, "diameter_rule"));
   r.straightness_rule = ParseAggregateRule(StrOr(t, "straightness_rule"));
   r.quality = ParseTreeQuality(StrOr(t, "quality"));
+  r.height_reference = StrOr(t, "height_reference");
   r.position_frame = StrOr(t, "position_frame");
   r.row = IntOr(t, "row", 0);
   r.tag = StrOr(t, "tag");

@@ -15,8 +15,10 @@
 #include "forsense3d/measure/grabcut.hpp"
 #include "forsense3d/measure/gravity.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
+#include "forsense3d/measure/height_reference.hpp"
 #include "forsense3d/measure/normals.hpp"
 #include "forsense3d/measure/orientation.hpp"
+#include "forsense3d/measure/scene_gravity.hpp"
 #include "forsense3d/measure/section.hpp"
 #include "forsense3d/measure/segmentation.hpp"
 #include "forsense3d/measure/status.hpp"
@@ -36,6 +38,7 @@ struct FrameParams {
   bool upsample_to_rgb = false;  ///< bilinear depth upsampling to the rgb grid first (2.1)
   UpsampleParams upsample;
   NormalParams normals;
+  SceneGravityParams scene_gravity;  ///< gravity from the scene when the capture has none
   GroundPlaneParams ground;
   SegmentationParams segmentation;
   bool grabcut = false;  ///< refine the trunk mask with GrabCut when a colour image is given
@@ -66,9 +69,15 @@ struct FrameMeasurement {
   std::string status_detail;                      ///< one line explaining a non-ok status
   Intrinsics intrinsics;                          ///< of the grid measured (rgb when upsampled)
   GravityEstimate gravity;
+  SceneGravityResult scene_gravity;  ///< how it was found when the capture gave none
   ScanAxis scan_axis = ScanAxis::kRows;
   GroundSegmentation ground_region;
-  GroundPlaneResult ground;
+  GroundPlaneResult ground;  ///< status kNoGround when no ground is in view (height_reference
+                             ///< is then kCamera)
+  HeightReference height_reference = HeightReference::kGround;
+  /// The plane heights are measured from: the ground plane; with no ground in view,
+  /// CameraReferencePlane (the section the optical axis meets at the breast height).
+  Plane height_plane;
   TrunkSegmentation trunk;  ///< after the GrabCut refinement when it ran
   GrabCutResult grabcut;    ///< ran = false when not asked for or no colour image
   OrientationResult orientation;
@@ -78,7 +87,8 @@ struct FrameMeasurement {
   StemForm form;          ///< 3D straightness and sweep from the profile's centre line
   StemTaper taper;        ///< the profile's diameters and centres, gaps bridged (volume, bucking)
   StemVolume volume;      ///< gross volume over the taper, harvestable volume over 0.3-2.7 m
-  double lean_deg = 0.0;  ///< the axis o from the vertical
+  double lean_deg = 0.0;  ///< the axis o from the vertical; NaN when gravity came from the
+                          ///< stem's own axis
   /// Where o leans, seen from the camera (0 towards, 90 right, 180 away, 270 left); NaN when
   /// upright.
   double lean_azimuth_deg = std::numeric_limits<double>::quiet_NaN();

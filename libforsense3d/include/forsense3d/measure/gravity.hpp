@@ -2,22 +2,24 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <optional>
 #include <string>
-
-#include "forsense3d/lifting/lifting.hpp"
-#include "forsense3d/measure/ground_plane.hpp"
 
 namespace forsense3d {
 
+/// Where a frame's gravity came from (frames.csv's gravity_source).
 enum class GravityOrigin {
-  kGiven,          ///< from the capture (frames.csv or capture.json)
-  kDominantPlane,  ///< minus the normal of the cloud's dominant plane
-  kImageAxis,      ///< the image +y axis (nothing better known)
-  kNone,           ///< none known (the 2D method then takes the image's y axis as up)
+  kGiven,     ///< "recording": from the capture (an IMU: frames.csv, capture.json, a bag)
+  kGround,    ///< "ground": minus the normal of a ground plane found in the scene, consistent
+              ///< with the stem standing on it (scene_gravity.hpp)
+  kStemAxis,  ///< "stem_axis": along the stem's own axis (no ground consistent with it in view);
+              ///< the lean is then not measurable
+  kAssumed,   ///< "assumed": the image's +y axis, nothing in the scene says better
+  kNone,      ///< "none": none known (the 2D method then takes the image's y axis as up)
 };
-const char* ToString(GravityOrigin origin);  ///< "given", "dominant_plane", "image_axis", "none"
-/// One of those names; throws std::invalid_argument otherwise.
+/// "recording", "ground", "stem_axis", "assumed", "none".
+const char* ToString(GravityOrigin origin);
+/// One of those names (or the older "given", "dominant_plane", "image_axis"); throws
+/// std::invalid_argument otherwise.
 GravityOrigin ParseGravityOrigin(const std::string& name);
 
 /// Angle (degrees) between gravity and the nearest image axis (+/-x, +/-y): 0 for a camera held
@@ -27,14 +29,7 @@ double CameraTiltDeg(const Eigen::Vector3d& gravity_down_in_camera);
 
 struct GravityEstimate {
   Eigen::Vector3d down_in_camera = Eigen::Vector3d::UnitY();  ///< unit vector towards the ground
-  GravityOrigin origin = GravityOrigin::kImageAxis;
+  GravityOrigin origin = GravityOrigin::kAssumed;
 };
-
-/// The capture's gravity when given; else the dominant plane's downward normal when the plane
-/// is within 45 degrees of an image axis direction (so a wall is not taken for the ground);
-/// else the image +y axis.
-GravityEstimate ResolveGravity(const std::optional<Eigen::Vector3d>& given,
-                               const OrganisedCloud& cloud,
-                               const GroundPlaneParams& plane_params = {});
 
 }  // namespace forsense3d

@@ -37,10 +37,18 @@ GroundPlaneResult FitGroundPlane(const std::vector<Eigen::Vector3f>& points_in_c
                                  const Eigen::Vector3d& gravity_down,
                                  const GroundPlaneParams& params = {});
 
-/// The plane with the most support among `points_in_camera`, of any orientation, with its
-/// normal facing the camera (the origin); nullopt when no plane holds min_inliers points and
-/// 20% of the points.
-std::optional<Plane> FitDominantPlane(const std::vector<Eigen::Vector3f>& points_in_camera,
-                                      const GroundPlaneParams& params = {});
+/// A plane of the scene (FitScenePlanes).
+struct ScenePlane {
+  Plane plane;  ///< normal facing the camera (the origin on its positive side)
+  int num_inliers = 0;
+};
+
+/// Up to `max_planes` planes of any orientation, found in turn (RANSAC and the least-squares
+/// refinement, as FitGroundPlane) on the points no earlier plane holds, each holding at least
+/// min_inliers and `min_fraction` of the (subsampled) points; largest first.
+std::vector<ScenePlane> FitScenePlanes(const std::vector<Eigen::Vector3f>& points_in_camera,
+                                       int max_planes,
+                                       double min_fraction,
+                                       const GroundPlaneParams& params = {});
 
 }  // namespace forsense3d

@@ -23,6 +23,11 @@ struct OrientationParams {
                                              ///< largest agreeing group is kept, and with no
                                              ///< two agreeing there is no orientation
   double max_lean_deg = 45.0;                ///< an axis leaning more is taken as a failed estimate
+  /// Where fewer than two stripes of h_1..h_5 hold min_points_per_stripe centre points (the
+  /// stem is seen elsewhere: a close-up of its foot, a span starting at 2 m), num_stripes
+  /// stripes are laid over the span its centre points cover instead, when it is at least this
+  /// long.
+  double min_visible_span_m = 0.3;
   void Check() const;
 };
 
@@ -39,6 +44,8 @@ struct OrientationResult {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kNoOrientation or kStemCutByEdge
   int num_border_runs = 0;       ///< trunk runs left out because they touch the image border
   bool used_whole_span = false;  ///< the stripes disagreed: o is one line through all of them
+  bool stripes_over_visible_span = false;  ///< the stripes lie over the span the stem is seen
+                                           ///< over, not h_1..h_5
   Eigen::Vector3d axis_in_camera = Eigen::Vector3d::Zero();  ///< o (Eq. 9), unit, upwards
   std::vector<StripeLine> stripes;
   std::vector<Eigen::Vector3d> centre_points_in_camera;  ///< centre pixel points of all stripes
@@ -56,7 +63,8 @@ double HeightAlongAxis(const Plane& ground,
 /// For each scan line, the centre pixel of the trunk's longest run; the centres whose height
 /// (Eq. 7) falls in a stripe give that stripe's 3D line (least squares, Eq. 8); o is the mean
 /// of the stripe directions (Eq. 9); c0 is the centre point nearest breast height along o
-/// (Eqs. 10-12).
+/// (Eqs. 10-12). Where the stem is not seen at h_1..h_5, the stripes lie over the span it is
+/// seen over (OrientationParams::min_visible_span_m).
 /// `runs` are the trunk mask's runs (TrunkRuns), made once per frame.
 OrientationResult EstimateTrunkOrientation(const OrganisedCloud& cloud,
                                            const std::vector<ScanRun>& runs,

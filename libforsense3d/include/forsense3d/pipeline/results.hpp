@@ -14,6 +14,7 @@
 #include "forsense3d/core/tree_id.hpp"
 #include "forsense3d/measure/aggregate.hpp"
 #include "forsense3d/measure/gravity.hpp"
+#include "forsense3d/measure/height_reference.hpp"
 #include "forsense3d/measure/status.hpp"
 #include "forsense3d/measure/stem_form.hpp"
 
@@ -103,7 +104,12 @@ struct FrameRow {
   double fixed_logs_value = kNotMeasured;  ///< 3d: fixed-length logs from the base, likewise
   std::array<int, kNumHeights> section_rows_px = {-1, -1, -1};  ///< 2d: the upright rows taken
                                                                 ///< as the three heights
-  std::optional<GravityOrigin> gravity;     ///< where gravity came from; none: not known (2d)
+  std::optional<GravityOrigin> gravity;     ///< where gravity came from (gravity_source); none:
+                                            ///< not known (2d)
+  /// What the heights count from: the ground plane, or (no ground in view; always for the 2D
+  /// method, whose middle row is breast height) the section the optical axis meets; none for a
+  /// frame that was not read.
+  std::optional<HeightReference> height_reference;
   int trunk_pixels = 0, ground_pixels = 0;  ///< sizes of the trunk and ground masks
   std::array<int, 2> trunk_seed_px = {-1, -1}, ground_seed_px = {-1, -1};
   double time_ms = 0.0;
@@ -134,6 +140,9 @@ struct TreeRow {
   /// "world") or, without poses, in the camera frame ("camera"); NaN and "" otherwise.
   std::array<double, 3> position_m = {kNotMeasured, kNotMeasured, kNotMeasured};
   std::string position_frame;
+  /// What its ok frames' heights count from: "ground", "camera" (height_reference.hpp),
+  /// "mixed" when they differ, "" without ok frames.
+  std::string height_reference;
   /// The views fused into the section's outline (measure/section_outline.hpp) at 0.3 m, DBH and
   /// 2.7 m: the outline's perimeter / pi, what a tape reads; NaN where fewer than two posed
   /// views measured the height. `outline_azimuth_range_deg`: the directions the DBH views
