@@ -250,13 +250,7 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     out.status = MeasureStatus::kLowArcCoverage;
     return out;
   }
-  // The circle's standard error assumes independent residuals; neighbouring points' depth
-  // errors are correlated (a time-of-flight sensor's smoothing, stereo matching windows), which
-  // leaves fewer independent points: the AR(1) inflation sqrt((1 + rho) / (1 - rho)) of the
-  // lag-one correlation rho along the scan lines.
-  const double rho = std::clamp(out.width.residual_correlation, 0.0, 0.95);
-  out.fit_tolerance_m = FitTolerance(
-      p, out.chord.diameter_m, out.circle.diameter_sigma_m * std::sqrt((1.0 + rho) / (1.0 - rho)));
+  out.fit_tolerance_m = FitTolerance(p, out.chord.diameter_m, out.circle.diameter_sigma_m);
   // Many arc points off the circle: the band holds more than one stem's surface (a fork, a
   // branch beside the stem), and neither the chord nor the circle is that of one section.
   const bool two_surfaces = off_circle > p.max_outlier_fraction * num_points;
