@@ -36,6 +36,8 @@ struct Sample {
   // The ray-exact breast-height section's width estimates (docs/measurement.md).
   double dbh_tangent_weight = NAN, dbh_edge_sigma_px = NAN, dbh_tangent_sigma_px = NAN;
   int dbh_edge_lines = 0;
+  std::string height_reference;
+  double dbh_width_px = NAN;
 };
 
 struct Stats {
@@ -221,6 +223,8 @@ int main(int argc, char** argv) {
       s.est[2][h] = r.status == MeasureStatus::kOk ? 100.0 * r.circle.diameter_m : NAN;
     }
     const SectionResult& dbh = mr.breast_height();
+    s.height_reference = ToString(mr.height_reference);
+    s.dbh_width_px = dbh.width.chord_width_px;
     s.dbh_tangent_weight = dbh.width.tangent_weight;
     s.dbh_edge_sigma_px = dbh.width.edge_sigma_px;
     s.dbh_edge_lines = dbh.width.num_edge_lines;
@@ -330,6 +334,21 @@ int main(int argc, char** argv) {
   std::printf("frame statuses (ray LUT):");
   for (const auto& [k, v] : statuses) std::printf(" %s %d", k.c_str(), v);
   std::printf("\n");
+  // The truth's heights count from the ground. A frame with no ground in view measures from
+  // the section its optical axis meets (height_reference camera): its own table, not the
+  // others'.
+  std::vector<Sample> aimed;
+  {
+    std::vector<Sample> grounded;
+    for (const Sample& s : samples) (s.height_reference == "camera" ? aimed : grounded).push_back(s);
+    samples.swap(grounded);
+  }
+  std::printf("frames with no ground in view, measured from the aimed section: %zu\n",
+              aimed.size());
+  PrintTable("No ground in view: heights from the section on the optical axis (truth above the "
+             "ground)",
+             aimed,
+             [](const Sample& s) { return s.sensor; });
   PrintTable("All frames", samples, [](const Sample&) { return std::string("all"); });
   PrintTable("Per sensor", samples, [](const Sample& s) { return s.sensor; });
   PrintTable("Per surface distance", samples, [](const Sample& s) {
@@ -360,7 +379,8 @@ int main(int argc, char** argv) {
     for (int h = 0; h < 3; ++h) out << ',' << kHeights[h] << "_true";
     for (int m = 0; m < 3; ++m)
       for (int h = 0; h < 3; ++h) out << ",m" << m << '_' << kHeights[h];
-    out << ",dbh_tangent_weight,dbh_edge_lines,dbh_edge_sigma_px,dbh_tangent_sigma_px\n";
+    out << ",dbh_tangent_weight,dbh_edge_lines,dbh_edge_sigma_px,dbh_tangent_sigma_px,"
+           "height_reference,dbh_width_px\n";
     for (const Sample& s : samples) {
       out << s.sensor << ',' << s.distance_m << ',' << s.tilt_deg << ',' << s.status_ray << ','
           << s.status_paper;
@@ -368,7 +388,8 @@ int main(int argc, char** argv) {
       for (int m = 0; m < 3; ++m)
         for (int h = 0; h < 3; ++h) out << ',' << s.est[m][h];
       out << ',' << s.dbh_tangent_weight << ',' << s.dbh_edge_lines << ',' << s.dbh_edge_sigma_px
-          << ',' << s.dbh_tangent_sigma_px << '\n';
+          << ',' << s.dbh_tangent_sigma_px << ',' << s.height_reference << ','
+          << s.dbh_width_px << '\n';
     }
   }
   return 0;

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "forsense3d/core/random.hpp"
+
 namespace forsense3d {
 namespace {
 
@@ -81,6 +83,53 @@ TEST(UpsampleParams, CheckRejectsBadValues) {
   p = {};
   p.max_relative_step = -1.0;
   EXPECT_THROW(p.Check(), std::invalid_argument);
+}
+
+// A tilted plane z = 2 + 0.002 u (metres), sampled at a share of its pixels (seeded).
+DepthImage SampledPlane(double share, uint64_t seed) {
+  Random rng(seed);
+  DepthImage d(kDepthK.width_px, kDepthK.height_px);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u)
+      if (rng.Uniform() < share) d.at(u, v) = static_cast<float>(2.0 + 0.002 * u);
+  return d;
+}
+
+TEST(DensifySparseDepth, FillsScatteredSamplesOnTheirSurface) {
+  const DensifyResult r = DensifySparseDepth(SampledPlane(0.2, 5));
+  ASSERT_TRUE(r.densified);
+  EXPECT_LT(r.connected_fraction, 0.05);
+  EXPECT_GT(r.depth.NumValid(), 0.85 * kDepthK.width_px * kDepthK.height_px);
+  for (int v = 2; v < kDepthK.height_px - 2; v += 7)
+    for (int u = 2; u < kDepthK.width_px - 2; u += 7)
+      if (r.depth.valid(u, v)) EXPECT_NEAR(r.depth.at(u, v), 2.0 + 0.002 * u, 0.005);
+}
+
+TEST(DensifySparseDepth, LeavesDenseFramesAsTheyAre) {
+  const DepthImage d = SampledPlane(0.97, 6);  // a surface with dropout holes
+  const DensifyResult r = DensifySparseDepth(d);
+  EXPECT_FALSE(r.densified);
+  EXPECT_GT(r.connected_fraction, 0.8);
+  EXPECT_EQ(r.depth.depth_m, d.depth_m);
+  DensifyParams off;
+  off.enabled = false;
+  EXPECT_FALSE(DensifySparseDepth(SampledPlane(0.2, 5), off).densified);
+}
+
+TEST(DensifySparseDepth, DoesNotBridgeADepthEdge) {
+  // Samples of a near surface (1 m) left of column 128 and a far one (3 m) right of it.
+  DepthImage d = SampledPlane(0.2, 7);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u)
+      if (d.valid(u, v)) d.at(u, v) = u < 128 ? 1.0f : 3.0f;
+  const DensifyResult r = DensifySparseDepth(d);
+  ASSERT_TRUE(r.densified);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u) {
+      if (!r.depth.valid(u, v)) continue;
+      EXPECT_FLOAT_EQ(r.depth.at(u, v), u < 126 ? 1.0f : u >= 130 ? 3.0f : r.depth.at(u, v));
+      EXPECT_TRUE(r.depth.at(u, v) == 1.0f || r.depth.at(u, v) == 3.0f);
+    }
 }
 
 }  // namespace

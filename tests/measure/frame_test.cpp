@@ -260,6 +260,33 @@ TEST(MeasureFrame, ACloseUpOfTheFootTakesItsAxisFromTheVisibleSpan) {
   EXPECT_NEAR(100.0 * m.sections[0].diameter_m(), 12.0, 0.15);
 }
 
+TEST(MeasureFrame, ThinStemsAtCloseRange) {
+  // 4 cm at 0.6 m and 6 cm at 1.2 m (some 28 and 21 pixels wide) on a D455.
+  for (const auto& [d, dist] : {std::pair{0.04, 0.6}, std::pair{0.06, 1.2}}) {
+    SCOPED_TRACE(::testing::Message() << d << " m at " << dist << " m");
+    const FrameMeasurement m = Measure(Cylinder(d, dist, "d455-848x480", true));
+    ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
+    EXPECT_NEAR(100.0 * m.breast_height().diameter_m(), 100.0 * d, 0.15);
+  }
+}
+
+TEST(MeasureFrame, AStemAFewPixelsWideIsTooNarrow) {
+  // 5 cm at 1.2 m on the iPhone's 256x192 depth: about 8 pixels. Measured from the chord alone
+  // (too few pixels for the circle to check it) ...
+  const synth::Scene s = Cylinder(0.05, 1.2, "iphone-lidar", true);
+  const FrameMeasurement chord_only = Measure(s);
+  ASSERT_EQ(chord_only.status, MeasureStatus::kOk) << chord_only.status_detail;
+  const double width_px = chord_only.breast_height().width.chord_width_px;
+  EXPECT_LT(width_px, 10.0);
+  EXPECT_NEAR(100.0 * chord_only.breast_height().diameter_m(), 5.0, 0.4);
+  // ... and too narrow where the least width is above it.
+  FrameParams p;
+  p.section.min_width_px = p.section.min_circle_check_width_px = width_px + 1.0;
+  const FrameMeasurement narrow = Measure(s, p);
+  EXPECT_EQ(narrow.breast_height().status, MeasureStatus::kTooNarrow) << narrow.status_detail;
+  EXPECT_EQ(narrow.status, MeasureStatus::kTooNarrow);
+}
+
 TEST(MeasureFrame, StemCutByTheFrameEdge) {
   // An 80 cm stem 0.6 m away, 30 degrees off the optical axis: one silhouette is outside the
   // image (the D455 sees 45 degrees either side), the ground beside the stem is in view.

@@ -291,6 +291,8 @@ TEST(FitTolerance, LargestTermCappedAtHalfTheDiameter) {
   EXPECT_NEAR(FitTolerance(p, 0.166, 0.20), 0.083, 1e-12);
   // ... or the absolute tolerance for thin stems.
   EXPECT_NEAR(FitTolerance(p, 0.03, 0.20), 0.02, 1e-12);
+  // Where every band line ends at a silhouette, an out-of-round section's 20 %.
+  EXPECT_NEAR(FitTolerance(p, 0.40, 0.001, true), 0.08, 1e-12);
 }
 
 }  // namespace

@@ -91,6 +91,60 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
   return out;
 }
 
+void DensifyParams::Check() const {
+  if (!(max_connected_fraction >= 0.0 && max_connected_fraction <= 1.0))
+    throw std::invalid_argument("DensifyParams: max_connected_fraction must be in [0, 1]");
+  if (radius_px < 1 || min_samples < 1)
+    throw std::invalid_argument("DensifyParams: radius_px and min_samples must be >= 1");
+  if (!(max_spread_abs_m >= 0.0 && max_spread_rel >= 0.0))
+    throw std::invalid_argument("DensifyParams: spreads must be >= 0");
+}
+
+DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& params) {
+  params.Check();
+  DensifyResult r;
+  const int w = depth.width_px, h = depth.height_px;
+  int valid = 0, connected = 0;
+  for (int v = 1; v + 1 < h; ++v)
+    for (int u = 1; u + 1 < w; ++u) {
+      if (!depth.valid(u, v)) continue;
+      ++valid;
+      connected += depth.valid(u - 1, v) && depth.valid(u + 1, v) && depth.valid(u, v - 1) &&
+                   depth.valid(u, v + 1);
+    }
+  r.connected_fraction = valid > 0 ? static_cast<double>(connected) / valid : 0.0;
+  if (!params.enabled || valid == 0 || r.connected_fraction >= params.max_connected_fraction) {
+    r.depth = depth;
+    return r;
+  }
+  r.depth = depth;
+  r.densified = true;
+  const int k = params.radius_px;
+  std::vector<float> samples;
+  samples.reserve(static_cast<size_t>((2 * k + 1) * (2 * k + 1)));
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      if (depth.valid(u, v)) continue;
+      samples.clear();
+      for (int dv = -k; dv <= k; ++dv) {
+        const int vv = v + dv;
+        if (vv < 0 || vv >= h) continue;
+        for (int du = -k; du <= k; ++du) {
+          const int uu = u + du;
+          if (uu >= 0 && uu < w && depth.valid(uu, vv)) samples.push_back(depth.at(uu, vv));
+        }
+      }
+      if (static_cast<int>(samples.size()) < params.min_samples) continue;
+      std::sort(samples.begin(), samples.end());
+      const float median = samples[samples.size() / 2];
+      const double spread = samples.back() - samples.front();
+      if (spread > std::max(params.max_spread_abs_m, params.max_spread_rel * median)) continue;
+      r.depth.at(u, v) = median;
+      ++r.num_filled;
+    }
+  return r;
+}
+
 LiftedFrame LiftFrame(DepthImage depth,
                       const Intrinsics& depth_k,
                       const std::optional<Intrinsics>& upsample_to,

@@ -9,6 +9,7 @@
 namespace forsense3d {
 
 void FrameParams::Check() const {
+  densify.Check();
   upsample.Check();
   normals.Check();
   ground.Check();
@@ -56,8 +57,14 @@ LiftedFrame LiftFrameFor(const DepthImage& depth,
                          const Intrinsics& depth_k,
                          const FrameParams& params,
                          const std::optional<Intrinsics>& rgb) {
-  return LiftFrame(
-      depth, depth_k, params.upsample_to_rgb && rgb ? rgb : std::nullopt, params.upsample);
+  // Scattered samples (projected LiDAR) filled first, on the grid they were recorded on.
+  DensifyResult dense = DensifySparseDepth(depth, params.densify);
+  LiftedFrame f = LiftFrame(std::move(dense.depth),
+                            depth_k,
+                            params.upsample_to_rgb && rgb ? rgb : std::nullopt,
+                            params.upsample);
+  f.densified = dense.densified;
+  return f;
 }
 
 FrameMeasurement MeasureFrame(const DepthImage& depth,

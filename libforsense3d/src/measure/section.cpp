@@ -11,16 +11,25 @@ void SectionParams::Check() const {
   if (max_circle_points < 3) throw std::invalid_argument("SectionParams: max_circle_points >= 3");
   if (!(max_outlier_fraction > 0.0 && max_outlier_fraction <= 1.0))
     throw std::invalid_argument("SectionParams: max_outlier_fraction must be in (0, 1]");
+  if (!(min_width_px >= 1.0 && min_circle_check_width_px >= min_width_px))
+    throw std::invalid_argument(
+        "SectionParams: min_width_px must be >= 1 and min_circle_check_width_px >= it");
   if (!(fit_tolerance_max_rel > 0.0))
     throw std::invalid_argument("SectionParams: fit_tolerance_max_rel must be > 0");
-  if (!(fit_tolerance_abs_m >= 0.0 && fit_tolerance_rel >= 0.0 && fit_tolerance_sigmas >= 0.0))
-    throw std::invalid_argument("SectionParams: fit tolerances must be >= 0");
+  if (!(fit_tolerance_abs_m >= 0.0 && fit_tolerance_rel >= 0.0 && fit_tolerance_sigmas >= 0.0 &&
+        fit_tolerance_rel_silhouettes >= fit_tolerance_rel))
+    throw std::invalid_argument(
+        "SectionParams: fit tolerances must be >= 0 (the silhouettes' at least the other)");
   circle.Check();
 }
 
-double FitTolerance(const SectionParams& p, double diameter_m, double circle_sigma_m) {
+double FitTolerance(const SectionParams& p,
+                    double diameter_m,
+                    double circle_sigma_m,
+                    bool all_silhouettes) {
+  const double rel = all_silhouettes ? p.fit_tolerance_rel_silhouettes : p.fit_tolerance_rel;
   const double t = std::max({p.fit_tolerance_abs_m,
-                             p.fit_tolerance_rel * diameter_m,
+                             rel * diameter_m,
                              p.fit_tolerance_sigmas * circle_sigma_m});
   return std::min(t, std::max(p.fit_tolerance_abs_m, p.fit_tolerance_max_rel * diameter_m));
 }
@@ -246,11 +255,20 @@ SectionResult MeasureSection(const SectionInput& in, double height_m, const Sect
     return out;
   }
   PlaceCentres(arc, &out);
+  if (out.width.chord_width_px < p.min_width_px) {
+    out.status = MeasureStatus::kTooNarrow;
+    return out;
+  }
+  if (out.width.chord_width_px < p.min_circle_check_width_px) {
+    out.status = MeasureStatus::kOk;  // the chord alone: no circle to check it with
+    return out;
+  }
   if (!out.circle.converged || out.circle.arc_coverage_deg < p.min_arc_coverage_deg) {
     out.status = MeasureStatus::kLowArcCoverage;
     return out;
   }
-  out.fit_tolerance_m = FitTolerance(p, out.chord.diameter_m, out.circle.diameter_sigma_m);
+  out.fit_tolerance_m = FitTolerance(
+      p, out.chord.diameter_m, out.circle.diameter_sigma_m, arc.num_soft_scanlines == 0);
   // Many arc points off the circle: the band holds more than one stem's surface (a fork, a
   // branch beside the stem), and neither the chord nor the circle is that of one section.
   const bool two_surfaces = off_circle > p.max_outlier_fraction * num_points;

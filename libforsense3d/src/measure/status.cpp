@@ -34,6 +34,8 @@ const char* ToString(MeasureStatus status) {
       return "fit_disagreement";
     case MeasureStatus::kOccluded:
       return "occluded";
+    case MeasureStatus::kTooNarrow:
+      return "too_narrow";
     case MeasureStatus::kUnreadableFrame:
       return "unreadable_frame";
   }

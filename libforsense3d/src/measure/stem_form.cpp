@@ -81,6 +81,32 @@ Eigen::Vector3d LocalQuadratic(const std::vector<double>& hs,
 
 }  // namespace
 
+std::vector<double> LocalQuadraticWeights(const std::vector<double>& hs,
+                                          double h,
+                                          double half_window) {
+  std::vector<double> w(hs.size(), 0.0);
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  int n = 0;
+  for (size_t i = 0; i < hs.size(); ++i) {
+    const double d = hs[i] - h;
+    if (std::abs(d) > half_window + 1e-9) continue;
+    const Eigen::Vector3d basis(1.0, d, d * d);
+    ata += basis * basis.transpose();
+    ++n;
+  }
+  if (n == 0) return w;
+  // The fit at d = 0 is e0^T (A^T A)^-1 A^T c: weight e0^T (A^T A)^-1 basis_i (the mean's 1 / n
+  // with fewer than five).
+  const Eigen::Vector3d row = n < 5 ? Eigen::Vector3d::Zero()
+                                    : Eigen::Vector3d(ata.ldlt().solve(Eigen::Vector3d::UnitX()));
+  for (size_t i = 0; i < hs.size(); ++i) {
+    const double d = hs[i] - h;
+    if (std::abs(d) > half_window + 1e-9) continue;
+    w[i] = n < 5 ? 1.0 / n : row.dot(Eigen::Vector3d(1.0, d, d * d));
+  }
+  return w;
+}
+
 std::vector<Eigen::Vector3d> SmoothCentreLine(const std::vector<double>& hs,
                                               const std::vector<Eigen::Vector3d>& cs,
                                               double half_window_m) {
@@ -97,7 +123,7 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
   StemForm out;
   // The ok sections inside the span; the smoothing stays inside it (the centre line may bend
   // at its ends).
-  std::vector<double> hs, ds;
+  std::vector<double> hs, ds, var;  // var: the centre's noise variance across the axis
   std::vector<Eigen::Vector3d> cs;
   int in_span = 0;
   for (const ProfileSection& s : profile.sections) {
@@ -107,6 +133,8 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
     hs.push_back(s.height_m);
     cs.push_back(s.centre_in_stem);
     ds.push_back(s.diameter_m);
+    var.push_back(s.centre_se_across_m * s.centre_se_across_m +
+                  s.centre_se_towards_m * s.centre_se_towards_m);
   }
   if (hs.empty() || hs.front() > p.from_m + p.end_tolerance_m ||
       hs.back() < p.to_m - p.end_tolerance_m) {
@@ -122,21 +150,56 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
   // Eq. (2) of the ForSense paper in 3D: the largest distance from the line joining the ends.
   const Eigen::Vector3d a = out.centre_line_in_stem.front(), b = out.centre_line_in_stem.back();
   const Eigen::Vector3d dir = (b - a).normalized();
+  const double chord = (b - a).norm();
+  // The centres' noise inflates every offset (and the largest of many most): each offset's
+  // noise variance s^2 is its smoothed centre's, sum w_i^2 var_i over the local quadratic's
+  // weights, plus the ends' ((1 - t)^2 s_a^2 + t^2 s_b^2 at the fraction t along the chord).
+  // The largest squared noise of N independent stretches (the span over the smoothing window)
+  // is about s^2 ln N for a two-dimensional Gaussian, so the offsets compared are
+  // sqrt(max(0, |o|^2 - L s^2)) with L = max(1, ln N).
+  std::vector<double> noise_var(hs.size(), 0.0);
+  std::vector<double> finite;
+  for (double v : var)
+    if (std::isfinite(v)) finite.push_back(v);
+  const bool remove = p.remove_noise && !finite.empty();
+  if (remove) {
+    std::nth_element(finite.begin(), finite.begin() + static_cast<std::ptrdiff_t>(finite.size() / 2),
+                     finite.end());
+    const double typical = finite[finite.size() / 2];
+    for (double& v : var)
+      if (!std::isfinite(v)) v = typical;
+    for (size_t k = 0; k < hs.size(); ++k) {
+      const std::vector<double> w = LocalQuadraticWeights(hs, hs[k], p.smoothing_half_window_m);
+      for (size_t i = 0; i < w.size(); ++i) noise_var[k] += w[i] * w[i] * var[i];
+    }
+  }
+  const double independent =
+      (hs.back() - hs.front()) / std::max(1e-3, 2.0 * p.smoothing_half_window_m);
+  const double extreme = std::max(1.0, std::log(std::max(1.0, independent)));
   double length = 0.0;
   size_t worst = 0;
   Eigen::Vector3d worst_offset = Eigen::Vector3d::Zero();
+  double worst_noise = 0.0;
   out.max_sagitta_m = -1.0;
+  out.raw_max_sagitta_m = 0.0;
   for (size_t k = 0; k < out.centre_line_in_stem.size(); ++k) {
     const Eigen::Vector3d& c = out.centre_line_in_stem[k];
     if (k > 0) length += (c - out.centre_line_in_stem[k - 1]).norm();
     const Eigen::Vector3d off = (c - a) - (c - a).dot(dir) * dir;
-    if (off.norm() > out.max_sagitta_m) {
-      out.max_sagitta_m = off.norm();
+    out.raw_max_sagitta_m = std::max(out.raw_max_sagitta_m, off.norm());
+    const double t = chord > 0.0 ? std::clamp((c - a).dot(dir) / chord, 0.0, 1.0) : 0.0;
+    const double s2 = remove ? noise_var[k] + (1.0 - t) * (1.0 - t) * noise_var.front() +
+                                   t * t * noise_var.back()
+                             : 0.0;
+    const double sagitta = std::sqrt(std::max(0.0, off.squaredNorm() - extreme * s2));
+    if (sagitta > out.max_sagitta_m) {
+      out.max_sagitta_m = sagitta;
       worst = k;
       worst_offset = off;
+      worst_noise = std::sqrt(extreme * s2);
     }
   }
-  const double chord = (b - a).norm();
+  out.md_noise_m = worst_noise;
   out.md_index = static_cast<int>(worst);
   out.md_height_m = out.heights_m[worst];
   out.dmd_m = ds[worst];

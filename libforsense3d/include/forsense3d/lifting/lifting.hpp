@@ -47,6 +47,35 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
                                  const Intrinsics& target_intrinsics,
                                  const UpsampleParams& params = {});
 
+/// Depth that holds scattered samples rather than surfaces with holes (LiDAR depth projected
+/// into a colour view: 15-25% of the pixels) is filled before it is lifted, so that regions
+/// grow over 4-neighbours and normals find their tangents.
+struct DensifyParams {
+  bool enabled = true;
+  /// Sparse: fewer than this share of the valid pixels have all four neighbours valid (a dense
+  /// frame's surfaces have most; scattered samples almost none).
+  double max_connected_fraction = 0.5;
+  int radius_px = 2;             ///< an empty pixel is filled from the samples this close
+  int min_samples = 3;           ///< when there are at least this many
+  double max_spread_abs_m = 0.03;  ///< and their depths agree within max(abs, rel x depth)
+  double max_spread_rel = 0.03;
+  void Check() const;
+};
+
+struct DensifyResult {
+  DepthImage depth;             ///< the input itself when it is not sparse
+  bool densified = false;
+  double connected_fraction = 0.0;  ///< of the input's valid pixels
+  int num_filled = 0;
+};
+
+/// Fills each empty pixel of a sparse frame (DensifyParams) with the median of the valid
+/// samples within radius_px (a square window) when there are min_samples of them agreeing in
+/// depth; samples on different surfaces (a stem's edge before the background) leave it empty.
+/// One pass: the filled pixels do not fill others. A frame that is not sparse is returned as
+/// it is.
+DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& params = {});
+
 /// A frame ready for measuring: the depth on the grid measured (the depth stream's, or the
 /// rgb stream's when upsampled), that grid's intrinsics and the cloud lifted from it. Made once
 /// per frame (LiftFrame) and shared by the measurement, the pictures and the diagnostics.
@@ -54,6 +83,7 @@ struct LiftedFrame {
   DepthImage depth;
   Intrinsics intrinsics;
   OrganisedCloud cloud;
+  bool densified = false;  ///< the depth was sparse and filled first (DensifySparseDepth)
 };
 
 /// Lifts `depth` (with `depth_intrinsics`); with `upsample_to`, first upsamples it to that

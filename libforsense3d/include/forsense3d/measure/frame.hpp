@@ -35,6 +35,7 @@ inline constexpr std::array<double, 3> kSectionHeightsM = {0.3, 1.4, 2.7};
 inline constexpr size_t kBreastHeightSection = 1;
 
 struct FrameParams {
+  DensifyParams densify;         ///< sparse depth filled first (DensifySparseDepth)
   bool upsample_to_rgb = false;  ///< bilinear depth upsampling to the rgb grid first (2.1)
   UpsampleParams upsample;
   NormalParams normals;

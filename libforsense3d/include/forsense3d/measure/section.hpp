@@ -23,7 +23,13 @@ struct SectionParams {
   SectionWidth width = SectionWidth::kCombined;  ///< where the angular width comes from
   double min_arc_coverage_deg = 100.0;
   double fit_tolerance_abs_m = 0.02;   ///< allowed |d_circle - d_chord|: the largest of these
-  double fit_tolerance_rel = 0.10;     ///< fraction of d
+  double fit_tolerance_rel = 0.10;  ///< fraction of d, where an end of a band line is soft
+  /// The same where every band line ends at a silhouette (a depth jump at both ends, so the
+  /// chord's width is sound): the front arc of an oval section whose axis across the view is
+  /// a and along the line of sight b curves with radius a^2 / b, so the circle reads a / b of
+  /// the chord's diameter, and real stems are some 20% out of round (the section outline calls
+  /// 30% a failed fit).
+  double fit_tolerance_rel_silhouettes = 0.20;
   double fit_tolerance_sigmas = 3.0;   ///< standard errors of the circle's diameter
   double fit_tolerance_max_rel = 0.5;  ///< but never more than this fraction of d (or the
                                        ///< absolute tolerance): a circle too uncertain to
@@ -31,6 +37,13 @@ struct SectionParams {
   double max_outlier_fraction = 0.3;   ///< more arc points than this off the circle (> 3 sigma
                                        ///< or > r / 4 + 3 mm): fit_disagreement (not one
                                        ///< stem's section)
+  /// A stem narrower than this (pixels across, N_BH) is kTooNarrow: a pixel of its edges is a
+  /// third of its width.
+  double min_width_px = 3.0;
+  /// Below this width the circle fit cannot resolve the arc's curvature from the few noisy
+  /// points of each line (its coverage, outliers and disagreement are not tested; the chord
+  /// and LUT stand on the width and the mean depth alone).
+  double min_circle_check_width_px = 10.0;
   CircleFitParams circle;
   int max_circle_points = 600;  ///< the circle fit uses an even subsample beyond this
   void Check() const;
@@ -65,9 +78,13 @@ struct SectionResult {
 };
 
 /// The allowed |d_circle - d_chord| in metres: the largest of fit_tolerance_abs_m,
-/// fit_tolerance_rel x d and fit_tolerance_sigmas x the circle's standard error, capped at
-/// the larger of fit_tolerance_abs_m and fit_tolerance_max_rel x d.
-double FitTolerance(const SectionParams& params, double diameter_m, double circle_sigma_m);
+/// fit_tolerance_rel x d (fit_tolerance_rel_silhouettes where every band line ends at a
+/// silhouette) and fit_tolerance_sigmas x the circle's standard error, capped at the larger of
+/// fit_tolerance_abs_m and fit_tolerance_max_rel x d.
+double FitTolerance(const SectionParams& params,
+                    double diameter_m,
+                    double circle_sigma_m,
+                    bool all_silhouettes = false);
 
 /// The camera-frame point of (x, z) in the arc's section plane (the stem frame's, or the
 /// unaligned one), at the arc's height above the ground (SectionArc::height_gradient); at the

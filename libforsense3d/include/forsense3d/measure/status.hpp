@@ -20,6 +20,7 @@ enum class MeasureStatus {
   kLowArcCoverage,   ///< the arc spans too small an angle for a trustworthy circle
   kFitDisagreement,  ///< chord+LUT and the circle fit differ by more than the tolerance
   kOccluded,         ///< something nearer hides the stem's edge on every line at this height
+  kTooNarrow,        ///< the stem is only a few pixels wide at this height: no width to measure
   kUnreadableFrame,  ///< the frame's file could not be read (the capture's other frames are)
 };
 

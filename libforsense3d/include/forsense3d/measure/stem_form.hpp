@@ -21,6 +21,10 @@ struct StemFormParams {
   double smoothing_half_window_m = 0.25;
   double end_tolerance_m = 0.1;  ///< an end section may be this far inside the span
   double min_coverage = 0.6;     ///< share of the span's sections that must be ok
+  /// Take the centres' noise out of MD (MeasureStemForm): each offset's expected noise,
+  /// from the sections' standard errors through the smoothing, and the largest of the
+  /// independent stretches' noise.
+  bool remove_noise = true;
   void Check() const;            ///< throws std::invalid_argument naming the bad field
 };
 
@@ -34,7 +38,12 @@ struct StemForm {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kHeightOutOfView (the frame does not
                                                   ///< see the span), kTooFewPoints
   double straightness = std::numeric_limits<double>::quiet_NaN();   ///< 1 - MD / DMD
-  double max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< MD, in 3D
+  double max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< MD, in 3D, the noise
+                                                                    ///< taken out
+  double raw_max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< before that
+  /// The noise taken out at MD's point: sqrt(L) x the offset's standard error there (0 when
+  /// not removed or the errors are unknown).
+  double md_noise_m = 0.0;
   double dmd_m = std::numeric_limits<double>::quiet_NaN();  ///< the diameter where MD occurs
   double md_height_m = std::numeric_limits<double>::quiet_NaN();
   double sweep_cm_per_m = std::numeric_limits<double>::quiet_NaN();  ///< MD over the span
@@ -64,6 +73,13 @@ struct Lean {
 /// `up_in_camera` points up the stem; `down_in_camera` is gravity (camera frame: x right,
 /// y down, z forward).
 Lean LeanFromVertical(const Eigen::Vector3d& up_in_camera, const Eigen::Vector3d& down_in_camera);
+
+/// The weights of the local quadratic fit at `height_m` (SmoothCentreLine) on each centre:
+/// the smoothed centre is sum w_i c_i. Zero outside the window; the mean's where fewer than
+/// five centres are in it.
+std::vector<double> LocalQuadraticWeights(const std::vector<double>& heights_m,
+                                          double height_m,
+                                          double half_window_m);
 
 /// Each centre replaced by a local quadratic fit (least squares of x, y and z against the
 /// height) to the centres within `half_window_m` of its height: noise along the axis is
