@@ -32,16 +32,35 @@ FramePicturesResult WriteFramePictures(const FrameView& view,
       const SectionResult& s = view.measurement_3d->sections[i];
       // Named by the height measured (arc_1.3m.png when DBH is measured at 1.3 m).
       const double h = s.height_m > 0 ? s.height_m : kSectionHeightsM[i];
-      char name[32], title[64];
+      // The heights count from the ground, or (no ground in view) from the section the optical
+      // axis meets, taken as breast height ("from the aim"); gravity not from the recording is
+      // named.
+      const FrameMeasurement& m3 = *view.measurement_3d;
+      const GravityOrigin g = m3.gravity.origin;
+      char name[32], title[96];
       std::snprintf(name, sizeof(name), "arc_%.1fm.png", h);
-      std::snprintf(title, sizeof(title), "frame %s, section at %.1f m", view.name.c_str(), h);
+      std::snprintf(title,
+                    sizeof(title),
+                    "frame %s, %.1f m%s%s",
+                    view.name.c_str(),
+                    h,
+                    m3.height_reference == HeightReference::kCamera ? " from the aim" : "",
+                    g == GravityOrigin::kStemAxis ? ", g: stem axis"
+                    : g == GravityOrigin::kGround ? ", g: ground"
+                                                  : "");
       if (WriteArcPng(s, title, file(name), params))
         out.files.push_back(file(name));
       else
         out.skipped.push_back(std::string(name) + ": no arc points (" + ToString(s.status) + ")");
     }
-    char title[64];
-    std::snprintf(title, sizeof(title), "frame %s", view.name.c_str());
+    char title[128];
+    std::snprintf(title,
+                  sizeof(title),
+                  "frame %s%s",
+                  view.name.c_str(),
+                  view.measurement_3d->height_reference == HeightReference::kCamera
+                      ? ", from the aim"
+                      : "");
     if (WriteProfilePng(*view.measurement_3d, view.plan_3d, title, file("profile.png"), params))
       out.files.push_back(file("profile.png"));
     else
