@@ -34,6 +34,7 @@ struct SynthOptions {
   int count = 60;
   double max_tilt_deg = 25.0;
   bool form_suite = false;
+  std::string condition;
   double min_distance_m = 0.0, max_distance_m = 0.0;
   std::vector<std::string> sensors;
   // --from-cloud
@@ -176,6 +177,7 @@ int RunSynth(const SynthOptions& opt) {
     if (opt.seed >= 0) p.seed = static_cast<uint64_t>(opt.seed);
     p.max_tilt_deg = opt.max_tilt_deg;
     p.form = opt.form_suite;
+    p.condition = opt.condition;
     if (opt.min_distance_m > 0.0) p.min_distance_m = opt.min_distance_m;
     if (opt.max_distance_m > 0.0) p.max_distance_m = opt.max_distance_m;
     if (!opt.sensors.empty()) p.sensors = opt.sensors;
@@ -341,6 +343,10 @@ void AddSynthCommand(CLI::App& app) {
                   opt->max_tilt_deg,
                   "--suite: largest camera tilt from level, degrees (default 25)")
       ->check(CLI::Range(0.0, 59.0));
+  cmd->add_option("--condition",
+                  opt->condition,
+                  "--suite: a field condition applied to every scene: no-gravity, no-ground, "
+                  "base, close, thin, sparse, tof-3.5m (docs/accuracy.md, field conditions)");
   cmd->add_flag("--form",
                 opt->form_suite,
                 "--suite: a stem-form suite (every stem bowed 2-6 cm across the view, along the "

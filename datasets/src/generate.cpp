@@ -209,7 +209,7 @@ CaptureInfo CaptureSynthesizer::Info() const {
   info.rgb = sensor_->rgb;
   // A static camera has one gravity for the capture; a moving one gets per-frame values.
   const bool moving = scene_.walk.jitter_deg > 0.0;
-  if (!moving) {
+  if (!moving && scene_.record_gravity) {
     Eigen::Vector3d g = Pose(0).GravityInCamera();
     for (int i = 0; i < 3; ++i)
       if (std::abs(g[i]) < 1e-12) g[i] = 0.0;  // cos(90 deg) round-off
@@ -260,7 +260,7 @@ void WriteSyntheticCapture(const Scene& scene,
   truth.trees = synth.TreeTruths();
   for (const GapSpec& g : scene.gaps)
     truth.gaps.push_back(GapTruth{g.row, g.position_m.x(), g.position_m.y()});
-  const bool per_frame_gravity = !info.gravity_in_camera.has_value();
+  const bool per_frame_gravity = !info.gravity_in_camera.has_value() && scene.record_gravity;
   for (int i = 0; i < synth.num_frames(); ++i) {
     const SyntheticFrame f = synth.RenderFrame(i);
     FrameToWrite w;

@@ -158,6 +158,10 @@ DepthImage ApplySensorNoise(const DepthImage& exact_in,
   // Noise must not resurrect pixels outside the range.
   for (float& z : out.depth_m)
     if (s.max_range_m > 0.0 && z > s.max_range_m) z = 0.0f;
+  // Scattered samples: each pixel keeps its depth with probability sample_fraction.
+  if (s.sample_fraction < 1.0)
+    for (float& z : out.depth_m)
+      if (rng.Uniform() >= s.sample_fraction) z = 0.0f;
   return out;
 }
 

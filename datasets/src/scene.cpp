@@ -179,6 +179,8 @@ NoiseSpec::Model ParseNoiseModel(const std::string& name) {
 void Scene::Check() const {
   Require(!stems.empty() || !walls.empty(), "needs at least one stem or wall");
   Require(depth_scale_m > 0.0 && Finite(depth_scale_m), "depth_scale_m must be positive");
+  Require(noise.sample_fraction > 0.0 && noise.sample_fraction <= 1.0,
+          "noise.sample_fraction must be in (0, 1]");
   if (render_rgb)
     Require(SensorByName(camera.sensor).rgb.has_value(), "rgb: the sensor has no rgb stream");
   std::set<int> ids;
@@ -261,6 +263,7 @@ Scene ParseSceneJson(const std::string& text) {
   r.U64("seed", s.seed);
   r.Num("depth_scale_m", s.depth_scale_m);
   r.Bool("rgb", s.render_rgb);
+  r.Bool("record_gravity", s.record_gravity);
   ReadArray(r, "stems", s.stems, [](ObjectReader& sr, StemSpec& st) { ReadStem(sr, st); });
   if (r.Has("ground")) {
     ObjectReader g(r.At("ground"), "ground");
@@ -336,6 +339,7 @@ Scene ParseSceneJson(const std::string& text) {
     n.Num("tof_edge_blur_prob", s.noise.tof_edge_blur_prob);
     n.Num("min_range_m", s.noise.min_range_m);
     n.Num("max_range_m", s.noise.max_range_m);
+    n.Num("sample_fraction", s.noise.sample_fraction);
     n.Done();
   }
   r.Done();
@@ -373,6 +377,7 @@ std::string SceneToJson(const Scene& s) {
   j["seed"] = s.seed;
   j["depth_scale_m"] = s.depth_scale_m;
   j["rgb"] = s.render_rgb;
+  j["record_gravity"] = s.record_gravity;
   json stems = json::array();
   for (const StemSpec& st : s.stems) {
     json sweeps = json::array();
@@ -473,7 +478,8 @@ std::string SceneToJson(const Scene& s) {
                 {"tof_smooth_px", n.tof_smooth_px},
                 {"tof_edge_blur_prob", n.tof_edge_blur_prob},
                 {"min_range_m", n.min_range_m},
-                {"max_range_m", n.max_range_m}};
+                {"max_range_m", n.max_range_m},
+                {"sample_fraction", n.sample_fraction}};
   return j.dump(2) + "\n";
 }
 

@@ -1,5 +1,6 @@
 #include "forsense3d/synth/suite.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -23,8 +24,66 @@ void SuiteParams::Check() const {
   if (!(camera_height_m > 0.2 && camera_height_m < 5.0))
     throw std::invalid_argument("suite: camera_height_m must be in (0.2, 5)");
   if (sensors.empty()) throw std::invalid_argument("suite: sensors must not be empty");
+  if (!condition.empty()) {
+    const std::vector<std::string>& known = FieldConditions();
+    if (std::find(known.begin(), known.end(), condition) == known.end()) {
+      std::string list;
+      for (const std::string& c : known) list += (list.empty() ? "" : ", ") + c;
+      throw std::invalid_argument("suite: unknown condition \"" + condition + "\" (known: " +
+                                  list + ")");
+    }
+  }
   for (const std::string& s : sensors) SensorByName(s);  // throws for an unknown name
 }
+
+const std::vector<std::string>& FieldConditions() {
+  static const std::vector<std::string> conditions = {
+      "no-gravity", "no-ground", "base", "close", "thin", "sparse", "tof-3.5m"};
+  return conditions;
+}
+
+namespace {
+
+/// Pitch (degrees, up positive) that aims the optical axis at `target_m` on a stem `distance_m`
+/// away from a camera `height_m` above the ground.
+double AimPitchDeg(double target_m, double height_m, double distance_m) {
+  return std::atan2(target_m - height_m, distance_m) * 180.0 / M_PI;
+}
+
+/// Changes scene `s` (the standard suite's scene i) as the field condition says; its own
+/// random stream, so that the standard draws are the same with and without a condition.
+void ApplyFieldCondition(const std::string& condition, uint64_t seed, int i, Scene& s) {
+  Random rng = Random::Derived(seed, 0xf1e1d000u + static_cast<uint64_t>(i));
+  StemSpec& st = s.stems[0];
+  const double roll = s.camera.roll_deg;
+  const bool iphone = s.camera.sensor == "iphone-lidar";
+  if (condition == "no-gravity") {
+    s.record_gravity = false;
+  } else if (condition == "no-ground") {
+    s.ground.enabled = false;
+    s.camera.height_m = rng.Uniform(1.3, 1.5);
+    s.camera.distance_m = rng.Uniform(0.8, 2.5);
+    s.camera.pitch_deg = AimPitchDeg(1.4, s.camera.height_m, s.camera.distance_m);
+    s.camera.roll_deg = roll;
+  } else if (condition == "base") {
+    s.camera.height_m = rng.Uniform(0.3, 0.6);
+    s.camera.distance_m = rng.Uniform(0.6, 1.2) + 0.5 * st.dbh_m;
+    s.camera.pitch_deg = AimPitchDeg(0.3, s.camera.height_m, s.camera.distance_m);
+    s.camera.roll_deg = roll;
+  } else if (condition == "close") {
+    s.camera.distance_m = rng.Uniform(iphone ? 0.3 : 0.5, 1.5) + 0.5 * st.dbh_m;
+  } else if (condition == "thin") {
+    st.dbh_m = rng.Uniform(0.03, 0.15);
+    s.camera.distance_m = rng.Uniform(0.5, 2.5);
+  } else if (condition == "sparse") {
+    s.noise.sample_fraction = rng.Uniform(0.15, 0.25);
+  } else if (condition == "tof-3.5m") {
+    s.noise.max_range_m = 3.5;
+    s.camera.distance_m = rng.Uniform(1.0, 3.2);
+  }
+}
+
+}  // namespace
 
 std::vector<Scene> SuiteScenes(const SuiteParams& p) {
   p.Check();
@@ -85,6 +144,7 @@ std::vector<Scene> SuiteScenes(const SuiteParams& p) {
     s.walk.num_frames = p.frames_per_capture;
     s.walk.jitter_deg = 0.5;
     s.walk.bob_m = 0.01;
+    if (!p.condition.empty()) ApplyFieldCondition(p.condition, p.seed, i, s);
     s.Check();
     scenes.push_back(std::move(s));
   }
@@ -117,6 +177,7 @@ void WriteSuite(const SuiteParams& params,
   j["camera_height_m"] = params.camera_height_m;
   j["sensors"] = params.sensors;
   j["form"] = params.form;
+  j["condition"] = params.condition;
   nlohmann::json names = nlohmann::json::array();
   for (const Scene& s : scenes) names.push_back(s.name);
   j["captures"] = names;

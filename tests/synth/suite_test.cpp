@@ -70,6 +70,64 @@ TEST(SuiteScenes, AFormSuiteBowsEveryStemInEachDirectionInTurn) {
   EXPECT_DOUBLE_EQ(standard[0].stems[0].flare.amplitude, 0.0);
 }
 
+TEST(SuiteScenes, FieldConditionsChangeTheStandardScenes) {
+  SuiteParams p;
+  p.num_captures = 12;
+  p.sensors = {"d455-848x480", "iphone-lidar"};
+  const std::vector<Scene> standard = SuiteScenes(p);
+  for (const std::string& c : FieldConditions()) {
+    SCOPED_TRACE(c);
+    p.condition = c;
+    const std::vector<Scene> field = SuiteScenes(p);
+    ASSERT_EQ(field.size(), standard.size());
+    for (size_t i = 0; i < field.size(); ++i) {
+      const Scene& f = field[i];
+      const Scene& s = standard[i];
+      EXPECT_EQ(f.camera.sensor, s.camera.sensor);  // the same scene, changed
+      EXPECT_EQ(f.stems[0].lean_deg, s.stems[0].lean_deg);
+      const Scene round = ParseSceneJson(SceneToJson(f));
+      EXPECT_EQ(SceneToJson(round), SceneToJson(f));
+      if (c == "no-gravity") EXPECT_FALSE(f.record_gravity);
+      if (c == "no-ground") {
+        EXPECT_FALSE(f.ground.enabled);
+        // Aimed at 1.4 m on the stem.
+        EXPECT_NEAR(f.camera.height_m + f.camera.distance_m *
+                                            std::tan(f.camera.pitch_deg * M_PI / 180.0),
+                    1.4,
+                    1e-9);
+      }
+      if (c == "base") EXPECT_LE(f.camera.height_m, 0.6);
+      if (c == "thin") EXPECT_LE(f.stems[0].dbh_m, 0.15);
+      if (c == "sparse") {
+        EXPECT_GE(f.noise.sample_fraction, 0.15);
+        EXPECT_LE(f.noise.sample_fraction, 0.25);
+      }
+      if (c == "tof-3.5m") EXPECT_EQ(f.noise.max_range_m, 3.5);
+    }
+  }
+  p.condition = "fog";
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+}
+
+TEST(WriteSuite, FieldConditionsReachTheCaptures) {
+  testing::TempDir tmp;
+  SuiteParams p;
+  p.num_captures = 2;
+  p.frames_per_capture = 1;
+  p.sensors = {"iphone-lidar"};
+  p.condition = "no-gravity";
+  WriteSuite(p, tmp / "g", false);
+  EXPECT_FALSE(OpenCapture(tmp / "g/suite-000").Gravity(0).has_value());
+  p.condition = "sparse";
+  WriteSuite(p, tmp / "s", false);
+  const Capture cap = OpenCapture(tmp / "s/suite-000");
+  const DepthImage d = ReadDepthFrame(cap, 0);
+  const CaptureSynthesizer synth(SuiteScenes(p)[0]);
+  const double share = static_cast<double>(d.NumValid()) /
+                       static_cast<double>(synth.RenderFrame(0).exact.depth.NumValid());
+  EXPECT_NEAR(share, SuiteScenes(p)[0].noise.sample_fraction, 0.05);
+}
+
 TEST(SuiteScenes, BadParametersAreNamed) {
   SuiteParams p;
   p.sensors = {"no-such-sensor"};

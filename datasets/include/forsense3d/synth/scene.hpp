@@ -159,6 +159,9 @@ struct NoiseSpec {
   // Range limits (0 = the sensor preset's).
   double min_range_m = 0.0;
   double max_range_m = 0.0;
+  /// The share of pixels that keep their depth, drawn at random: below 1, scattered samples
+  /// like LiDAR depth projected into a colour view (15-25% of its pixels).
+  double sample_fraction = 1.0;
 };
 
 struct Scene {
@@ -166,6 +169,7 @@ struct Scene {
   uint64_t seed = 1;
   double depth_scale_m = 0.001;  ///< written into capture.json
   bool render_rgb = false;       ///< also render colour images (the sensor's rgb stream)
+  bool record_gravity = true;    ///< false: the capture carries no gravity (no IMU recorded)
   std::vector<StemSpec> stems;
   GroundSpec ground;
   ClutterSpec clutter;

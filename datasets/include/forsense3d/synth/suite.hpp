@@ -25,8 +25,24 @@ struct SuiteParams {
   /// taking turns across the view, along the line of sight and oblique (each +/- 10 degrees);
   /// half the feet flared; the ground sloped up to 10 degrees with 2 cm bumps.
   bool form = false;
+  /// A field condition (FieldConditions), or empty for the standard suite: the same scenes,
+  /// changed as the condition says.
+  std::string condition;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
+
+/// The field conditions of `synth --suite --condition NAME`, each applied to every scene:
+///  - "no-gravity": the captures carry no gravity (no IMU recorded);
+///  - "no-ground": no ground in view (as a time-of-flight sensor whose range ends behind the
+///    trunk), the camera 1.3-1.5 m high and 0.8-2.5 m away, aimed at the stem at 1.4 m;
+///  - "base": the camera 0.3-0.6 m high and 0.6-1.2 m from the stem's axis, aimed at 0.3 m:
+///    it sees the lowest metre;
+///  - "close": the stem's surface 0.5-1.5 m away (D455; 0.3-1.5 m for the iPhone);
+///  - "thin": stems 3-15 cm at breast height, 0.5-2.5 m away;
+///  - "sparse": 15-25% of the pixels keep depth, scattered (LiDAR projected into a colour
+///    view);
+///  - "tof-3.5m": a sensor whose range ends at 3.5 m, the camera 1-3.2 m away.
+const std::vector<std::string>& FieldConditions();
 
 /// The suite's scenes, named "suite-000", "suite-001", ... Scene i depends only on the
 /// parameters and i: stems 15-50 cm at breast height with taper, bark relief, ellipticity up
