@@ -52,6 +52,7 @@ struct Stats {
 };
 
 double g_max_ellipticity = 0.02;
+bool g_landscape_d455 = false;  // --landscape-d455
 bool g_background = false;
 
 synth::Scene RandomScene(
@@ -83,6 +84,17 @@ synth::Scene RandomScene(
   s.camera.pitch_deg = rng.Uniform(-25, 25);
   s.camera.roll_deg = rng.Uniform(-25, 25);
   s.camera.azimuth_deg = rng.Uniform(0, 360);
+  if (g_landscape_d455) {
+    // The foreign captures' losses: landscape D455 frames 2-4 m from the stem, the camera
+    // 1.2-1.6 m high, pitched 0-17 degrees up or down, not rolled.
+    s.camera.sensor = "d455-848x480";
+    s.camera.portrait = false;
+    *sensor_label = "d455-landscape";
+    *surface_m = rng.Uniform(2.0, 4.0);
+    s.camera.distance_m = *surface_m + st.dbh_m / 2;
+    s.camera.pitch_deg = rng.Uniform(0.0, 17.0) * (rng.Bernoulli(0.5) ? 1.0 : -1.0);
+    s.camera.roll_deg = 0.0;
+  }
   *tilt = std::max(std::abs(s.camera.pitch_deg), std::abs(s.camera.roll_deg));
   if (g_background) {
     // Three more stems 1.5-6 m behind the measured one and up to 2 m to either side, from
@@ -163,6 +175,10 @@ int main(int argc, char** argv) {
   app.add_option("--band-half-height",
                  band_half_height_m,
                  "Half height of the section band, m (default 0.01, Eq. 17)");
+  app.add_flag("--landscape-d455",
+               g_landscape_d455,
+               "Every frame a landscape D455 frame 2-4 m from the stem, the camera 1.2-1.6 m high, "
+               "pitched 0-17 degrees (the share measured at each height is the point)");
   app.add_flag("--background",
                g_background,
                "Put three more stems behind each measured one, so that its silhouette meets a "
