@@ -18,6 +18,19 @@ TEST(Quantity, KeysLabelsAndHeights) {
   EXPECT_THROW(ParseQuantity("dbh"), std::invalid_argument);
 }
 
+TEST(FrameRow, AHeightMeasuredWhereOnlyBreastHeightIsOutOfView) {
+  FrameRow r;
+  r.status = MeasureStatus::kHeightOutOfView;  // a close-up of the foot
+  r.height_status = {MeasureStatus::kOk, MeasureStatus::kHeightOutOfView, std::nullopt};
+  EXPECT_TRUE(r.HeightOk(0));
+  EXPECT_FALSE(r.HeightOk(1));
+  EXPECT_FALSE(r.HeightOk(2));
+  r.status = MeasureStatus::kFitDisagreement;  // a failed breast height: nothing counts
+  EXPECT_FALSE(r.HeightOk(0));
+  r.status = MeasureStatus::kOk;
+  EXPECT_TRUE(r.HeightOk(2));
+}
+
 TEST(Method, NamesAndTableOrder) {
   EXPECT_EQ(ParseMethod("2d"), Method::k2d);
   EXPECT_STREQ(ToString(Method::k3d), "3d");

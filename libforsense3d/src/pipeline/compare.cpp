@@ -175,7 +175,7 @@ void MatchCapture(const CaptureForComparison& c, Comparison* out, PerTreeValues*
       v.tree_id = ctx.tree->tree_id;
       v.truth = TruthValue(*ctx.tree, q);
       if (!std::isfinite(v.truth)) continue;
-      v.estimate = r.ok() ? r.Value(q) : kNan;
+      v.estimate = r.ok() || (IsDiameter(q) && r.HeightOk(HeightIndex(q))) ? r.Value(q) : kNan;
       v.distance_m = ctx.distance_m;
       v.tilt_deg = ctx.tilt_deg;
       v.camera_height_m = ctx.camera_height_m;

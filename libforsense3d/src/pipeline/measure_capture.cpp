@@ -126,7 +126,13 @@ struct MethodValues {
 
   void Add(const FrameRow& r) {
     ++frames;
-    if (!r.ok()) return;  // a frame that is not ok never enters a tree's value
+    if (!r.ok()) {
+      // A frame that is not ok never enters a tree's value, except a height it measured where
+      // only its breast height was out of view.
+      for (size_t h = 0; h < kNumHeights; ++h)
+        if (r.HeightOk(h)) diameters[h].push_back(r.diameter_cm[h]);
+      return;
+    }
     ++ok;
     const std::string ref = r.height_reference ? ToString(*r.height_reference) : "";
     height_reference = ok == 1 || ref == height_reference ? ref : "mixed";

@@ -115,6 +115,12 @@ struct FrameRow {
   double time_ms = 0.0;
 
   bool ok() const { return status == MeasureStatus::kOk; }
+  /// Height h's diameter is a measurement: the frame is ok, or only its breast height is out of
+  /// view (a close-up of the foot, a span above 2 m) and h's own section is ok.
+  bool HeightOk(size_t h) const {
+    return ok() || (status == MeasureStatus::kHeightOutOfView && h < kNumHeights &&
+                    height_status[h] == MeasureStatus::kOk);
+  }
   /// The value of `q` (a diameter or the sagitta in cm, the straightness, the lean in
   /// degrees); NaN when not measured.
   double Value(Quantity q) const;
