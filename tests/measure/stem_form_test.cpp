@@ -32,6 +32,52 @@ StemProfile Bowed(
   return p;
 }
 
+TEST(LocalQuadraticWeights, ReproduceAQuadraticAndSumToOne) {
+  std::vector<double> hs;
+  for (int i = 0; i <= 20; ++i) hs.push_back(0.3 + 0.05 * i);
+  const std::vector<double> w = LocalQuadraticWeights(hs, 0.8, 0.25);
+  double sum = 0.0, fit = 0.0;
+  for (size_t i = 0; i < hs.size(); ++i) {
+    sum += w[i];
+    fit += w[i] * (1.0 + 2.0 * hs[i] - 3.0 * hs[i] * hs[i]);
+    if (std::abs(hs[i] - 0.8) > 0.25 + 1e-9) EXPECT_EQ(w[i], 0.0);
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_NEAR(fit, 1.0 + 1.6 - 3.0 * 0.64, 1e-12);
+}
+
+// Noisy centres of a straight stem, their standard errors given as the profile gives them:
+// MD read from the noise alone is mostly taken out; a 4 cm bow keeps its sagitta.
+TEST(MeasureStemForm, TheCentresNoiseIsTakenOutOfMd) {
+  constexpr double kNoise = 0.004;
+  double raw = 0.0, cleaned = 0.0, bow = 0.0;
+  const int trials = 40;
+  for (int k = 0; k < trials; ++k) {
+    for (const double amplitude : {0.0, 0.04}) {
+      StemProfile p = Bowed(amplitude, 1.0, 0.0, kNoise, 100 + static_cast<uint64_t>(k));
+      for (ProfileSection& s : p.sections) s.centre_se_across_m = s.centre_se_towards_m = kNoise;
+      const StemForm f = MeasureStemForm(p);
+      ASSERT_EQ(f.status, MeasureStatus::kOk);
+      EXPECT_LE(f.max_sagitta_m, f.raw_max_sagitta_m + 1e-12);
+      if (amplitude == 0.0) {
+        raw += f.raw_max_sagitta_m / trials;
+        cleaned += f.max_sagitta_m / trials;
+      } else {
+        bow += f.max_sagitta_m / trials;
+      }
+    }
+  }
+  EXPECT_GT(raw, 0.003);           // the noise alone reads as a few millimetres of bow
+  EXPECT_LT(cleaned, 0.5 * raw);   // most of it is taken out
+  EXPECT_NEAR(bow, 0.04, 0.002);   // a real bow stays
+  StemFormParams keep;
+  keep.remove_noise = false;
+  StemProfile p = Bowed(0.0, 1.0, 0.0, kNoise, 7);
+  for (ProfileSection& s : p.sections) s.centre_se_across_m = s.centre_se_towards_m = kNoise;
+  const StemForm f = MeasureStemForm(p, keep);
+  EXPECT_EQ(f.max_sagitta_m, f.raw_max_sagitta_m);
+}
+
 TEST(MeasureStemForm, AStraightStemIsStraight) {
   const StemForm f = MeasureStemForm(Bowed(0.0, 1.0, 0.0));
   ASSERT_EQ(f.status, MeasureStatus::kOk);

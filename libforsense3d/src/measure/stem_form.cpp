@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "forsense3d/core/azimuth.hpp"
+#include "forsense3d/core/random.hpp"
 
 namespace forsense3d {
 
@@ -52,35 +53,6 @@ Lean LeanFromVertical(const Eigen::Vector3d& up_in_camera, const Eigen::Vector3d
   return out;
 }
 
-namespace {
-
-/// The centre at height h of a local quadratic fit (least squares, each of x, y, z against the
-/// height) to the centres within `half_window` of h; the mean where too few points are near.
-Eigen::Vector3d LocalQuadratic(const std::vector<double>& hs,
-                               const std::vector<Eigen::Vector3d>& cs,
-                               double h,
-                               double half_window) {
-  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d atc = Eigen::Matrix3d::Zero();  // rows: 1, d, d^2; columns: x, y, z
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (size_t i = 0; i < hs.size(); ++i) {
-    const double d = hs[i] - h;
-    if (std::abs(d) > half_window + 1e-9) continue;
-    const Eigen::Vector3d basis(1.0, d, d * d);
-    ata += basis * basis.transpose();
-    atc += basis * cs[i].transpose();
-    sum += cs[i];
-    ++n;
-  }
-  if (n == 0) return Eigen::Vector3d::Zero();
-  if (n < 5) return sum / n;
-  const Eigen::Matrix3d coef = ata.ldlt().solve(atc);
-  return coef.row(0).transpose();  // the fit at d = 0
-}
-
-}  // namespace
-
 std::vector<double> LocalQuadraticWeights(const std::vector<double>& hs,
                                           double h,
                                           double half_window) {
@@ -112,18 +84,79 @@ std::vector<Eigen::Vector3d> SmoothCentreLine(const std::vector<double>& hs,
                                               double half_window_m) {
   if (hs.size() != cs.size())
     throw std::invalid_argument("SmoothCentreLine: heights and centres differ in number");
+  // Each centre: the local quadratic fit at its height (the mean where fewer than five
+  // centres are near), as the weighted sum of the centres.
   std::vector<Eigen::Vector3d> out;
   out.reserve(hs.size());
-  for (double h : hs) out.push_back(LocalQuadratic(hs, cs, h, half_window_m));
+  for (double h : hs) {
+    const std::vector<double> w = LocalQuadraticWeights(hs, h, half_window_m);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < w.size(); ++i) c += w[i] * cs[i];
+    out.push_back(c);
+  }
   return out;
 }
+
+namespace {
+
+/// NaN entries replaced by the median of the finite ones (0 when none is finite).
+void FillUnknownWithMedian(std::vector<double>* v) {
+  std::vector<double> finite;
+  for (double x : *v)
+    if (std::isfinite(x)) finite.push_back(x);
+  double fill = 0.0;
+  if (!finite.empty()) {
+    std::nth_element(finite.begin(),
+                     finite.begin() + static_cast<std::ptrdiff_t>(finite.size() / 2),
+                     finite.end());
+    fill = finite[finite.size() / 2];
+  }
+  for (double& x : *v)
+    if (!std::isfinite(x)) x = fill;
+}
+
+/// E[MD^2] of the centres' noise alone (MeasureStemForm): 64 seeded draws.
+double NoiseOnlyMdSquared(const std::vector<double>& hs,
+                          const std::vector<double>& se_x,
+                          const std::vector<double>& se_z,
+                          const std::vector<double>& ts,
+                          const Eigen::Vector3d& dir,
+                          double half_window_m) {
+  const size_t n = hs.size();
+  bool any = false;
+  for (size_t i = 0; i < n; ++i) any |= se_x[i] > 0.0 || se_z[i] > 0.0;
+  if (!any || n < 2) return 0.0;
+  std::vector<std::vector<double>> w(n);
+  for (size_t k = 0; k < n; ++k) w[k] = LocalQuadraticWeights(hs, hs[k], half_window_m);
+  Random rng(0x5eed5a9u + n);
+  constexpr int kDraws = 64;
+  std::vector<Eigen::Vector3d> noise(n), smooth(n);
+  double sum = 0.0;
+  for (int d = 0; d < kDraws; ++d) {
+    for (size_t i = 0; i < n; ++i)
+      noise[i] = Eigen::Vector3d(se_x[i] * rng.Normal(), 0.0, se_z[i] * rng.Normal());
+    for (size_t k = 0; k < n; ++k) {
+      smooth[k].setZero();
+      for (size_t i = 0; i < n; ++i) smooth[k] += w[k][i] * noise[i];
+    }
+    double md2 = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d e = smooth[k] - (1.0 - ts[k]) * smooth.front() - ts[k] * smooth.back();
+      md2 = std::max(md2, (e - e.dot(dir) * dir).squaredNorm());
+    }
+    sum += md2;
+  }
+  return sum / kDraws;
+}
+
+}  // namespace
 
 StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
   p.Check();
   StemForm out;
   // The ok sections inside the span; the smoothing stays inside it (the centre line may bend
   // at its ends).
-  std::vector<double> hs, ds, var;  // var: the centre's noise variance across the axis
+  std::vector<double> hs, ds, var_x, var_z;  // the centres' noise variances (x, z)
   std::vector<Eigen::Vector3d> cs;
   int in_span = 0;
   for (const ProfileSection& s : profile.sections) {
@@ -133,8 +166,8 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
     hs.push_back(s.height_m);
     cs.push_back(s.centre_in_stem);
     ds.push_back(s.diameter_m);
-    var.push_back(s.centre_se_across_m * s.centre_se_across_m +
-                  s.centre_se_towards_m * s.centre_se_towards_m);
+    var_x.push_back(s.centre_se_across_m * s.centre_se_across_m);
+    var_z.push_back(s.centre_se_towards_m * s.centre_se_towards_m);
   }
   if (hs.empty() || hs.front() > p.from_m + p.end_tolerance_m ||
       hs.back() < p.to_m - p.end_tolerance_m) {
@@ -151,55 +184,42 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
   const Eigen::Vector3d a = out.centre_line_in_stem.front(), b = out.centre_line_in_stem.back();
   const Eigen::Vector3d dir = (b - a).normalized();
   const double chord = (b - a).norm();
-  // The centres' noise inflates every offset (and the largest of many most): each offset's
-  // noise variance s^2 is its smoothed centre's, sum w_i^2 var_i over the local quadratic's
-  // weights, plus the ends' ((1 - t)^2 s_a^2 + t^2 s_b^2 at the fraction t along the chord).
-  // The largest squared noise of N independent stretches (the span over the smoothing window)
-  // is about s^2 ln N for a two-dimensional Gaussian, so the offsets compared are
-  // sqrt(max(0, |o|^2 - L s^2)) with L = max(1, ln N).
-  std::vector<double> noise_var(hs.size(), 0.0);
-  std::vector<double> finite;
-  for (double v : var)
-    if (std::isfinite(v)) finite.push_back(v);
-  const bool remove = p.remove_noise && !finite.empty();
-  if (remove) {
-    std::nth_element(finite.begin(), finite.begin() + static_cast<std::ptrdiff_t>(finite.size() / 2),
-                     finite.end());
-    const double typical = finite[finite.size() / 2];
-    for (double& v : var)
-      if (!std::isfinite(v)) v = typical;
-    for (size_t k = 0; k < hs.size(); ++k) {
-      const std::vector<double> w = LocalQuadraticWeights(hs, hs[k], p.smoothing_half_window_m);
-      for (size_t i = 0; i < w.size(); ++i) noise_var[k] += w[i] * w[i] * var[i];
-    }
-  }
-  const double independent =
-      (hs.back() - hs.front()) / std::max(1e-3, 2.0 * p.smoothing_half_window_m);
-  const double extreme = std::max(1.0, std::log(std::max(1.0, independent)));
+  FillUnknownWithMedian(&var_x);
+  FillUnknownWithMedian(&var_z);
   double length = 0.0;
   size_t worst = 0;
   Eigen::Vector3d worst_offset = Eigen::Vector3d::Zero();
-  double worst_noise = 0.0;
-  out.max_sagitta_m = -1.0;
-  out.raw_max_sagitta_m = 0.0;
+  double raw = -1.0;
+  std::vector<double> ts(hs.size(), 0.0);  // each point's fraction along the chord
   for (size_t k = 0; k < out.centre_line_in_stem.size(); ++k) {
     const Eigen::Vector3d& c = out.centre_line_in_stem[k];
     if (k > 0) length += (c - out.centre_line_in_stem[k - 1]).norm();
+    ts[k] = chord > 0.0 ? std::clamp((c - a).dot(dir) / chord, 0.0, 1.0) : 0.0;
     const Eigen::Vector3d off = (c - a) - (c - a).dot(dir) * dir;
-    out.raw_max_sagitta_m = std::max(out.raw_max_sagitta_m, off.norm());
-    const double t = chord > 0.0 ? std::clamp((c - a).dot(dir) / chord, 0.0, 1.0) : 0.0;
-    const double s2 = remove ? noise_var[k] + (1.0 - t) * (1.0 - t) * noise_var.front() +
-                                   t * t * noise_var.back()
-                             : 0.0;
-    const double sagitta = std::sqrt(std::max(0.0, off.squaredNorm() - extreme * s2));
-    if (sagitta > out.max_sagitta_m) {
-      out.max_sagitta_m = sagitta;
+    if (off.norm() > raw) {
+      raw = off.norm();
       worst = k;
       worst_offset = off;
-      worst_noise = std::sqrt(extreme * s2);
     }
   }
-  out.md_noise_m = worst_noise;
+  out.raw_max_sagitta_m = raw;
+  // The centres' noise makes every offset larger on average and the largest of them larger
+  // still. Its share of MD^2 is E[MD_noise^2], the squared MD of the centres' noise alone on a
+  // straight stem: each section's centre drawn from its standard errors (across the view,
+  // along the line of sight), smoothed with the same weights, its offsets from the line
+  // through its smoothed ends taken to first order (P_perp(n_k - (1 - t_k) n_a - t_k n_b)),
+  // over 64 seeded draws. MD = sqrt(max(0, MD_raw^2 - E[MD_noise^2])).
+  out.max_sagitta_m = raw;
+  if (p.remove_noise) {
+    std::vector<double> se_x, se_z;
+    for (size_t i = 0; i < hs.size(); ++i) {
+      se_x.push_back(std::sqrt(std::max(0.0, var_x[i])));
+      se_z.push_back(std::sqrt(std::max(0.0, var_z[i])));
+    }
+    const double noise2 = NoiseOnlyMdSquared(hs, se_x, se_z, ts, dir, p.smoothing_half_window_m);
+    out.md_noise_m = std::sqrt(noise2);
+    out.max_sagitta_m = std::sqrt(std::max(0.0, raw * raw - noise2));
+  }
   out.md_index = static_cast<int>(worst);
   out.md_height_m = out.heights_m[worst];
   out.dmd_m = ds[worst];

@@ -21,9 +21,8 @@ struct StemFormParams {
   double smoothing_half_window_m = 0.25;
   double end_tolerance_m = 0.1;  ///< an end section may be this far inside the span
   double min_coverage = 0.6;     ///< share of the span's sections that must be ok
-  /// Take the centres' noise out of MD (MeasureStemForm): each offset's expected noise,
-  /// from the sections' standard errors through the smoothing, and the largest of the
-  /// independent stretches' noise.
+  /// Take the centres' noise out of MD (MeasureStemForm): MD^2 less the mean squared MD of the
+  /// sections' noise alone (drawn from their standard errors, smoothed the same way).
   bool remove_noise = true;
   void Check() const;            ///< throws std::invalid_argument naming the bad field
 };
@@ -41,8 +40,8 @@ struct StemForm {
   double max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< MD, in 3D, the noise
                                                                     ///< taken out
   double raw_max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< before that
-  /// The noise taken out at MD's point: sqrt(L) x the offset's standard error there (0 when
-  /// not removed or the errors are unknown).
+  /// The noise taken out: sqrt(E[MD_noise^2]), the RMS MD of the centres' noise alone on a
+  /// straight stem (0 when not removed or the errors are unknown).
   double md_noise_m = 0.0;
   double dmd_m = std::numeric_limits<double>::quiet_NaN();  ///< the diameter where MD occurs
   double md_height_m = std::numeric_limits<double>::quiet_NaN();
