@@ -291,6 +291,11 @@ int RunMeasure(const MeasureCliOptions& opt) {
                 straight,
                 Cm(t.lean_deg.value).c_str(),
                 ToString(t.quality));
+    for (size_t k = 0; k < t.protocol_heights_m.size(); ++k)
+      std::printf("  at %.2f m: %s cm (%d frames)\n",
+                  t.protocol_heights_m[k],
+                  Cm(t.protocol_diameter_cm[k].value).c_str(),
+                  t.protocol_diameter_cm[k].num_used);
     if (t.method == Method::k3d && t.n_frames_ok > 0) PrintForm(t, m);
     if (t.n_frames_ok == 0) {
       // Say why: the first frame of this method.

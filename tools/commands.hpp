@@ -31,6 +31,7 @@ struct MethodCliOptions {
   int max_gap_2d_px = 0;
   bool reject_cut_2d = false;
   double dbh_height_m = 1.4;
+  std::string heights;  ///< --heights H1,H2,...
 };
 /// Adds --model, --dbh-height, --2d-max-gap-px and --2d-reject-cut (the caller adds --method).
 void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt);

@@ -1,5 +1,7 @@
 // The method options `measure` and `compare` share.
 #include <CLI/CLI.hpp>
+#include <sstream>
+#include <string>
 
 #include "commands.hpp"
 #include "forsense3d/measure/chord.hpp"
@@ -14,6 +16,10 @@ void AddMethodOptions(CLI::App* cmd, MethodCliOptions* opt) {
          opt->dbh_height_m,
          "Height of the middle section, m (default 1.4; 1.3 where references are at 1.3 m)")
       ->check(CLI::Range(0.5, 2.5));
+  cmd->add_option("--heights",
+                  opt->heights,
+                  "3d: also measure sections at these heights (m, comma-separated: a protocol's, "
+                  "e.g. 0.3,1.3), beside 0.3, DBH and 2.7 m");
   cmd->add_option("--2d-max-gap-px",
                   opt->max_gap_2d_px,
                   "2d: bridge dropout gaps up to this many pixels in a stem row (default 0, "
@@ -40,6 +46,26 @@ bool ApplyMethodOptions(const std::string& command,
     return false;
   }
   options->frame.section.model = ParseChordModel(opt.model);
+  options->frame.protocol_heights_m.clear();
+  if (!opt.heights.empty()) {
+    std::stringstream list(opt.heights);
+    std::string item;
+    while (std::getline(list, item, ',')) {
+      size_t used = 0;
+      double h = 0.0;
+      try {
+        h = std::stod(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != item.size() || !(h > 0.0 && h <= 30.0)) {
+        PrintError(command + ": --heights: \"" + item +
+                   "\" is not a height in metres (0 < H <= 30)");
+        return false;
+      }
+      options->frame.protocol_heights_m.push_back(h);
+    }
+  }
   options->method_2d.max_gap_px = opt.max_gap_2d_px;
   options->method_2d.reject_cut_runs = opt.reject_cut_2d;
   SetDbhHeight(opt.dbh_height_m, options);

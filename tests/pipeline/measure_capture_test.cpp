@@ -447,5 +447,49 @@ TEST(MeasureCapture, RealSdkRecordingWithoutATreeHasNoDiameter) {
   EXPECT_TRUE(std::isnan(m.trees[0].Get(Quantity::kDbh).value));
 }
 
+// A protocol's own heights (--heights), measured beside the three and written out.
+TEST(MeasureCapture, MeasuresTheHeightsAProtocolNames) {
+  testing::TempDir tmp;
+  synth::Scene scene;
+  synth::StemSpec st;
+  st.dbh_m = 0.30;
+  st.taper_cm_per_m = 0.0;
+  scene.stems.push_back(st);
+  scene.camera.portrait = true;
+  scene.camera.distance_m = 2.0;
+  scene.walk.num_frames = 3;
+  scene.walk.jitter_deg = 0.5;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  MeasureOptions options;
+  options.frame.protocol_heights_m = {1.0, 2.0};
+  const CaptureMeasurement m = MeasureCapture(OpenCapture(tmp / "cap"), options);
+  ASSERT_EQ(m.frames.size(), 3u);
+  for (const FrameRow& f : m.frames) {
+    ASSERT_EQ(f.protocol_heights_m, options.frame.protocol_heights_m);
+    for (size_t k = 0; k < 2; ++k) {
+      ASSERT_EQ(f.protocol_status[k], MeasureStatus::kOk);
+      EXPECT_NEAR(f.protocol_diameter_cm[k], 30.0, 0.6);
+    }
+  }
+  ASSERT_EQ(m.trees.size(), 1u);
+  ASSERT_EQ(m.trees[0].protocol_diameter_cm.size(), 2u);
+  EXPECT_NEAR(m.trees[0].protocol_diameter_cm[1].value, 30.0, 0.5);
+  EXPECT_EQ(m.trees[0].protocol_diameter_cm[1].num_used, 3);
+  WriteMeasurement(tmp / "out", tmp / "cap", m, options);
+  const std::string frames = Slurp(tmp / "out/frames.csv");
+  EXPECT_NE(frames.find(",d_1.00m_cm,d_1.00m_status,d_2.00m_cm,d_2.00m_status"), std::string::npos);
+  EXPECT_NE(Slurp(tmp / "out/trees.csv").find("d_2.00m_cm,d_2.00m_n_used"), std::string::npos);
+  std::string capture_path;
+  const CaptureMeasurement back =
+      ReadMeasurementResults(tmp / "out/results.json", &capture_path);
+  ASSERT_EQ(back.frames.size(), 3u);
+  EXPECT_EQ(back.frames[0].protocol_heights_m, options.frame.protocol_heights_m);
+  EXPECT_NEAR(back.frames[0].protocol_diameter_cm[0], m.frames[0].protocol_diameter_cm[0], 1e-3);
+  ASSERT_EQ(back.trees[0].protocol_diameter_cm.size(), 2u);
+  EXPECT_NEAR(back.trees[0].protocol_diameter_cm[1].value,
+              m.trees[0].protocol_diameter_cm[1].value,
+              1e-3);
+}
+
 }  // namespace
 }  // namespace forsense3d

@@ -22,6 +22,9 @@ void FrameParams::Check() const {
   form.Check();
   taper.Check();
   volume.Check();
+  for (const double h : protocol_heights_m)
+    if (!(h > 0.0 && h <= 30.0))
+      throw std::invalid_argument("FrameParams: protocol heights must be in (0, 30] m");
   if (!(min_valid_fraction >= 0.0 && min_valid_fraction < 1.0))
     throw std::invalid_argument("FrameParams: min_valid_fraction must be in [0, 1)");
 }
@@ -269,6 +272,8 @@ FrameMeasurement MeasureFromTrunk(const LiftedFrame& frame,
   in.ground = m.height_plane;
   for (size_t k = 0; k < params.section_heights_m.size(); ++k)
     m.sections[k] = MeasureSection(in, params.section_heights_m[k], params.section);
+  for (const double h : params.protocol_heights_m)
+    m.protocol_sections.push_back(MeasureSection(in, h, params.section));
   const auto t7 = Clock::now();
   m.timings.sections_ms = Ms(t6, t7);
   // The stem profile and its form: straightness in 3D.

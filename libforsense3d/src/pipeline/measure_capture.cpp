@@ -48,6 +48,11 @@ FrameRow RowOf3d(const std::string& name, const FrameMeasurement& m) {
     if (s.ok()) r.diameter_cm[h] = 100.0 * s.diameter_m();
     r.height_status[h] = s.status;
   }
+  for (const SectionResult& s : m.protocol_sections) {
+    r.protocol_heights_m.push_back(s.height_m);
+    r.protocol_diameter_cm.push_back(s.ok() ? 100.0 * s.diameter_m() : kNotMeasured);
+    r.protocol_status.push_back(s.status);
+  }
   const SectionResult& b = m.breast_height();
   if (b.circle.converged) {
     r.dbh_circle_fit_cm = 100.0 * b.circle.diameter_m;
@@ -123,9 +128,17 @@ struct MethodValues {
   std::array<std::vector<double>, kNumHeights> diameters;
   std::vector<double> lean, straightness, sagitta, sweep, sinuosity, span_volume, harvestable;
   std::string height_reference;  ///< of the ok frames; "mixed" when they differ
+  std::vector<double> protocol_heights;
+  std::vector<std::vector<double>> protocol;  ///< per protocol height
 
   void Add(const FrameRow& r) {
     ++frames;
+    if (protocol_heights.empty() && !r.protocol_heights_m.empty()) {
+      protocol_heights = r.protocol_heights_m;
+      protocol.resize(protocol_heights.size());
+    }
+    for (size_t k = 0; k < protocol.size() && k < r.protocol_diameter_cm.size(); ++k)
+      if (r.ProtocolHeightOk(k)) protocol[k].push_back(r.protocol_diameter_cm[k]);
     if (!r.ok()) {
       // A frame that is not ok never enters a tree's value, except a height it measured where
       // only its breast height was out of view.
@@ -165,6 +178,9 @@ struct MethodValues {
     t.straightness_rule = straightness_rule;
     t.quality = QualityOf(ok);
     t.height_reference = height_reference;
+    t.protocol_heights_m = protocol_heights;
+    for (const std::vector<double>& v : protocol)
+      t.protocol_diameter_cm.push_back(AggregateIqr(v, diameter_rule, k));
     return t;
   }
 };

@@ -216,6 +216,12 @@ struct ResultsDb::Impl {
     const auto rows = detail::ParseCsv(csv);
     if (rows.size() <= 1) return 0;
     const std::vector<std::string>& cols = rows.front();
+    // Columns a capture adds (a protocol's heights, --heights) join the table.
+    const std::vector<std::string> have = TableColumns("main", table);
+    const std::set<std::string> present(have.begin(), have.end());
+    for (const std::string& c : cols)
+      if (!present.count(c))
+        Exec("ALTER TABLE " + Quoted(table) + " ADD COLUMN " + Quoted(c), "adding a column");
     std::string sql = "INSERT INTO " + Quoted(table) + "(recording_id";
     for (const std::string& c : cols) sql += ", " + Quoted(c);
     sql += ") VALUES(?";

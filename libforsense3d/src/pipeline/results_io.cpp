@@ -276,6 +276,15 @@ json FrameJson(const FrameRow& r) {
             {"harvestable_m3", JNum(r.harvestable_m3)},
             {"bucking_value", JNum(r.bucking_value)},
             {"fixed_logs_value", JNum(r.fixed_logs_value)},
+            {"protocol_sections",
+             [&r] {
+               json a = json::array();
+               for (size_t k = 0; k < r.protocol_heights_m.size(); ++k)
+                 a.push_back({{"height_m", r.protocol_heights_m[k]},
+                              {"diameter_cm", JNum(r.protocol_diameter_cm[k])},
+                              {"status", StatusText(r.protocol_status[k])}});
+               return a;
+             }()},
             {"gravity_source", GravityText(r.gravity)},
             {"height_reference",
              r.height_reference ? ToString(*r.height_reference) : std::string()},
@@ -312,6 +321,13 @@ json TreeJson(const TreeRow& t) {
             {"straightness_rule", ToString(t.straightness_rule)},
             {"quality", ToString(t.quality)},
             {"height_reference", t.height_reference}};
+  if (!t.protocol_heights_m.empty()) {
+    json a = json::array();
+    for (size_t k = 0; k < t.protocol_heights_m.size(); ++k)
+      a.push_back({{"height_m", t.protocol_heights_m[k]},
+                   {"diameter_cm", AggregateJson(t.protocol_diameter_cm[k])}});
+    j["protocol_heights"] = a;
+  }
   for (Quantity q : kDiameters) j[Key(q)] = AggregateJson(t.Get(q));
   j["max_sagitta_cm"] = AggregateJson(t.max_sagitta_cm);
   if (t.method == Method::k3d) {
@@ -396,6 +412,12 @@ FrameRow FrameOf(const json& f) {
   r.fixed_logs_value = NumOr(f, "fixed_logs_value");
   r.gravity = ParseOptionalGravity(
       f.contains("gravity_source") ? StrOr(f, "gravity_source") : StrOr(f, "gravity"));
+  if (f.contains("protocol_sections") && f["protocol_sections"].is_array())
+    for (const json& p : f["protocol_sections"]) {
+      r.protocol_heights_m.push_back(NumOr(p, "height_m"));
+      r.protocol_diameter_cm.push_back(NumOr(p, "diameter_cm"));
+      r.protocol_status.push_back(ParseOptionalStatus(StrOr(p, "status")));
+    }
   if (const std::string ref = StrOr(f, "height_reference"); !ref.empty())
     r.height_reference = ParseHeightReference(ref);
   IntsOr(f, "section_rows_px", &r.section_rows_px);
@@ -440,6 +462,11 @@ TreeRow TreeOf(const json& t) {
   r.straightness_rule = ParseAggregateRule(StrOr(t, "straightness_rule"));
   r.quality = ParseTreeQuality(StrOr(t, "quality"));
   r.height_reference = StrOr(t, "height_reference");
+  if (t.contains("protocol_heights") && t["protocol_heights"].is_array())
+    for (const json& p : t["protocol_heights"]) {
+      r.protocol_heights_m.push_back(NumOr(p, "height_m"));
+      r.protocol_diameter_cm.push_back(AggregateOf(p, "diameter_cm"));
+    }
   r.position_frame = StrOr(t, "position_frame");
   r.row = IntOr(t, "row", 0);
   r.tag = StrOr(t, "tag");
@@ -460,11 +487,77 @@ TreeRow TreeOf(const json& t) {
 
 }  // namespace
 
-std::string FramesCsv(const std::vector<FrameRow>& frames) {
-  return WriteCsv(FrameColumns(), frames);
+namespace {
+
+/// "d_1.30m": a protocol height's column stem.
+std::string ProtocolColumn(double height_m) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "d_%.2fm", height_m);
+  return name;
 }
 
-std::string TreesCsv(const std::vector<TreeRow>& trees) { return WriteCsv(TreeColumns(), trees); }
+/// The protocol heights of the first row that has them (the rows of one capture share them).
+template <typename Row>
+std::vector<double> ProtocolHeightsOf(const std::vector<Row>& rows) {
+  for (const Row& r : rows)
+    if (!r.protocol_heights_m.empty()) return r.protocol_heights_m;
+  return {};
+}
+
+}  // namespace
+
+std::string FramesCsv(const std::vector<FrameRow>& frames) {
+  std::vector<Column<FrameRow>> cols = FrameColumns();
+  // The protocol's heights (--heights) after the others: d_<H>m_cm and d_<H>m_status each.
+  const std::vector<double> heights = ProtocolHeightsOf(frames);
+  std::vector<std::string> names;
+  names.reserve(2 * heights.size());
+  for (size_t k = 0; k < heights.size(); ++k) {
+    names.push_back(ProtocolColumn(heights[k]) + "_cm");
+    cols.push_back({names.back().c_str(),
+                    [k](const FrameRow& r) {
+                      return Num(k < r.protocol_diameter_cm.size() ? r.protocol_diameter_cm[k]
+                                                                   : kNotMeasured,
+                                 2);
+                    },
+                    [](FrameRow&, const std::string&) {}});
+    names.push_back(ProtocolColumn(heights[k]) + "_status");
+    cols.push_back({names.back().c_str(),
+                    [k](const FrameRow& r) {
+                      return StatusText(k < r.protocol_status.size() ? r.protocol_status[k]
+                                                                     : std::nullopt);
+                    },
+                    [](FrameRow&, const std::string&) {}});
+  }
+  return WriteCsv(cols, frames);
+}
+
+std::string TreesCsv(const std::vector<TreeRow>& trees) {
+  std::vector<Column<TreeRow>> cols = TreeColumns();
+  const std::vector<double> heights = ProtocolHeightsOf(trees);
+  std::vector<std::string> names;
+  names.reserve(2 * heights.size());
+  for (size_t k = 0; k < heights.size(); ++k) {
+    names.push_back(ProtocolColumn(heights[k]) + "_cm");
+    cols.push_back({names.back().c_str(),
+                    [k](const TreeRow& t) {
+                      return Num(k < t.protocol_diameter_cm.size()
+                                     ? t.protocol_diameter_cm[k].value
+                                     : kNotMeasured,
+                                 2);
+                    },
+                    [](TreeRow&, const std::string&) {}});
+    names.push_back(ProtocolColumn(heights[k]) + "_n_used");
+    cols.push_back(
+        {names.back().c_str(),
+         [k](const TreeRow& t) {
+           return std::to_string(
+               k < t.protocol_diameter_cm.size() ? t.protocol_diameter_cm[k].num_used : 0);
+         },
+         [](TreeRow&, const std::string&) {}});
+  }
+  return WriteCsv(cols, trees);
+}
 
 namespace {
 

@@ -49,6 +49,9 @@ struct FrameParams {
   /// Heights of the three sections (metres along the axis); a reference measured at 1.3 m
   /// is compared with {0.3, 1.3, 2.7}.
   std::array<double, 3> section_heights_m = kSectionHeightsM;
+  /// Heights a protocol names (an orchard's 0.3 m, a caliper's 1.3 m: `--heights`), measured
+  /// beside the three, metres along the axis; each in (0, 30].
+  std::vector<double> protocol_heights_m;
   double min_valid_fraction = 0.01;  ///< frames with less valid depth are kNoData
   bool stem_profile = true;          ///< the stem profile and its form (3D straightness) as well
   StemProfileParams profile;         ///< its arc takes section.arc's band and edge window
@@ -84,6 +87,7 @@ struct FrameMeasurement {
   OrientationResult orientation;
   std::vector<ScanRun> trunk_runs;        ///< the trunk mask's run on each scan line (TrunkRuns)
   std::array<SectionResult, 3> sections;  ///< at FrameParams::section_heights_m
+  std::vector<SectionResult> protocol_sections;  ///< at FrameParams::protocol_heights_m
   StemProfile profile;                    ///< sections every few cm along the axis (when asked for)
   StemForm form;          ///< 3D straightness and sweep from the profile's centre line
   StemTaper taper;        ///< the profile's diameters and centres, gaps bridged (volume, bucking)

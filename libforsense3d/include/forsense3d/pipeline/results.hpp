@@ -104,6 +104,12 @@ struct FrameRow {
   double fixed_logs_value = kNotMeasured;  ///< 3d: fixed-length logs from the base, likewise
   std::array<int, kNumHeights> section_rows_px = {-1, -1, -1};  ///< 2d: the upright rows taken
                                                                 ///< as the three heights
+  /// The protocol's heights (FrameParams::protocol_heights_m, `--heights`), each with its
+  /// diameter (NaN unless its section is ok) and status (none: the method does not measure
+  /// them, as the 2D method's three rows are fixed).
+  std::vector<double> protocol_heights_m;
+  std::vector<double> protocol_diameter_cm;
+  std::vector<std::optional<MeasureStatus>> protocol_status;
   std::optional<GravityOrigin> gravity;     ///< where gravity came from (gravity_source); none:
                                             ///< not known (2d)
   /// What the heights count from: the ground plane, or (no ground in view; always for the 2D
@@ -120,6 +126,11 @@ struct FrameRow {
   bool HeightOk(size_t h) const {
     return ok() || (status == MeasureStatus::kHeightOutOfView && h < kNumHeights &&
                     height_status[h] == MeasureStatus::kOk);
+  }
+  /// The same for the protocol's height k.
+  bool ProtocolHeightOk(size_t k) const {
+    return k < protocol_status.size() && protocol_status[k] == MeasureStatus::kOk &&
+           (ok() || status == MeasureStatus::kHeightOutOfView);
   }
   /// The value of `q` (a diameter or the sagitta in cm, the straightness, the lean in
   /// degrees); NaN when not measured.
@@ -149,6 +160,9 @@ struct TreeRow {
   /// What its ok frames' heights count from: "ground", "camera" (height_reference.hpp),
   /// "mixed" when they differ, "" without ok frames.
   std::string height_reference;
+  /// The protocol's heights and each one's diameter over the frames (the diameter rule).
+  std::vector<double> protocol_heights_m;
+  std::vector<Aggregate> protocol_diameter_cm;
   /// The views fused into the section's outline (measure/section_outline.hpp) at 0.3 m, DBH and
   /// 2.7 m: the outline's perimeter / pi, what a tape reads; NaN where fewer than two posed
   /// views measured the height. `outline_azimuth_range_deg`: the directions the DBH views
