@@ -356,15 +356,17 @@ int main(int argc, char** argv) {
   std::vector<Sample> aimed;
   {
     std::vector<Sample> grounded;
-    for (const Sample& s : samples) (s.height_reference == "camera" ? aimed : grounded).push_back(s);
+    for (const Sample& s : samples)
+      (s.height_reference == "camera" ? aimed : grounded).push_back(s);
     samples.swap(grounded);
   }
   std::printf("frames with no ground in view, measured from the aimed section: %zu\n",
               aimed.size());
-  PrintTable("No ground in view: heights from the section on the optical axis (truth above the "
-             "ground)",
-             aimed,
-             [](const Sample& s) { return s.sensor; });
+  PrintTable(
+      "No ground in view: heights from the section on the optical axis (truth above the "
+      "ground)",
+      aimed,
+      [](const Sample& s) { return s.sensor; });
   PrintTable("All frames", samples, [](const Sample&) { return std::string("all"); });
   PrintTable("Per sensor", samples, [](const Sample& s) { return s.sensor; });
   PrintTable("Per surface distance", samples, [](const Sample& s) {
@@ -404,8 +406,8 @@ int main(int argc, char** argv) {
       for (int m = 0; m < 3; ++m)
         for (int h = 0; h < 3; ++h) out << ',' << s.est[m][h];
       out << ',' << s.dbh_tangent_weight << ',' << s.dbh_edge_lines << ',' << s.dbh_edge_sigma_px
-          << ',' << s.dbh_tangent_sigma_px << ',' << s.height_reference << ','
-          << s.dbh_width_px << '\n';
+          << ',' << s.dbh_tangent_sigma_px << ',' << s.height_reference << ',' << s.dbh_width_px
+          << '\n';
     }
   }
   return 0;

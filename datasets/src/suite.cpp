@@ -29,8 +29,8 @@ void SuiteParams::Check() const {
     if (std::find(known.begin(), known.end(), condition) == known.end()) {
       std::string list;
       for (const std::string& c : known) list += (list.empty() ? "" : ", ") + c;
-      throw std::invalid_argument("suite: unknown condition \"" + condition + "\" (known: " +
-                                  list + ")");
+      throw std::invalid_argument("suite: unknown condition \"" + condition + "\" (known: " + list +
+                                  ")");
     }
   }
   for (const std::string& s : sensors) SensorByName(s);  // throws for an unknown name

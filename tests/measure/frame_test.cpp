@@ -224,11 +224,10 @@ TEST(MeasureFrame, NoGroundInViewMeasuresFromTheSectionOnTheOpticalAxis) {
     SCOPED_TRACE(with_gravity ? "gravity given" : "no gravity");
     const synth::CaptureSynthesizer synth(s);
     const synth::SyntheticFrame f = synth.RenderFrame(0);
-    const FrameMeasurement m =
-        MeasureFrame(f.exact.depth,
-                     synth.intrinsics(),
-                     with_gravity ? std::optional<Eigen::Vector3d>(f.gravity_in_camera)
-                                  : std::nullopt);
+    const FrameMeasurement m = MeasureFrame(
+        f.exact.depth,
+        synth.intrinsics(),
+        with_gravity ? std::optional<Eigen::Vector3d>(f.gravity_in_camera) : std::nullopt);
     ASSERT_EQ(m.status, MeasureStatus::kOk) << m.status_detail;
     EXPECT_EQ(m.ground.status, MeasureStatus::kNoGround);
     EXPECT_EQ(m.height_reference, HeightReference::kCamera);
@@ -236,7 +235,8 @@ TEST(MeasureFrame, NoGroundInViewMeasuresFromTheSectionOnTheOpticalAxis) {
     EXPECT_NEAR(100.0 * m.breast_height().diameter_m(), 30.0, 0.15);
     // Breast height is where the optical axis meets the stem's surface.
     const Intrinsics& k = synth.intrinsics();
-    const int u = static_cast<int>(std::lround(k.cx_px)), v = static_cast<int>(std::lround(k.cy_px));
+    const int u = static_cast<int>(std::lround(k.cx_px)),
+              v = static_cast<int>(std::lround(k.cy_px));
     const Eigen::Vector3d on_axis = Deproject(k, u, v, f.exact.depth.at(u, v));
     EXPECT_NEAR(HeightAlongAxis(m.height_plane, m.orientation.axis_in_camera, on_axis), 1.4, 0.01);
     EXPECT_EQ(std::isnan(m.lean_deg), !with_gravity);

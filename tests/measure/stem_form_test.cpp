@@ -67,9 +67,9 @@ TEST(MeasureStemForm, TheCentresNoiseIsTakenOutOfMd) {
       }
     }
   }
-  EXPECT_GT(raw, 0.003);           // the noise alone reads as a few millimetres of bow
-  EXPECT_LT(cleaned, 0.5 * raw);   // most of it is taken out
-  EXPECT_NEAR(bow, 0.04, 0.002);   // a real bow stays
+  EXPECT_GT(raw, 0.003);          // the noise alone reads as a few millimetres of bow
+  EXPECT_LT(cleaned, 0.5 * raw);  // most of it is taken out
+  EXPECT_NEAR(bow, 0.04, 0.002);  // a real bow stays
   StemFormParams keep;
   keep.remove_noise = false;
   StemProfile p = Bowed(0.0, 1.0, 0.0, kNoise, 7);

@@ -424,7 +424,8 @@ TEST(MeasureCapture, RealTimeOfFlightShotsWithoutGravityOrGround) {
     EXPECT_TRUE(std::isnan(f.lean_deg));  // the axis is the vertical: no lean to measure
     if (!f.ok()) continue;
     ++measured;
-    EXPECT_NEAR(f.diameter_cm[kBreastHeightSection], ReadTruth(cap.truth_path).trees[0].dbh_cm, 1.0);
+    EXPECT_NEAR(
+        f.diameter_cm[kBreastHeightSection], ReadTruth(cap.truth_path).trees[0].dbh_cm, 1.0);
     EXPECT_NEAR(f.distance_m, 1.2, 0.2);
     ASSERT_EQ(m.trees.size(), 1u);
     EXPECT_EQ(m.trees[0].height_reference, "camera");
@@ -480,15 +481,13 @@ TEST(MeasureCapture, MeasuresTheHeightsAProtocolNames) {
   EXPECT_NE(frames.find(",d_1.00m_cm,d_1.00m_status,d_2.00m_cm,d_2.00m_status"), std::string::npos);
   EXPECT_NE(Slurp(tmp / "out/trees.csv").find("d_2.00m_cm,d_2.00m_n_used"), std::string::npos);
   std::string capture_path;
-  const CaptureMeasurement back =
-      ReadMeasurementResults(tmp / "out/results.json", &capture_path);
+  const CaptureMeasurement back = ReadMeasurementResults(tmp / "out/results.json", &capture_path);
   ASSERT_EQ(back.frames.size(), 3u);
   EXPECT_EQ(back.frames[0].protocol_heights_m, options.frame.protocol_heights_m);
   EXPECT_NEAR(back.frames[0].protocol_diameter_cm[0], m.frames[0].protocol_diameter_cm[0], 1e-3);
   ASSERT_EQ(back.trees[0].protocol_diameter_cm.size(), 2u);
-  EXPECT_NEAR(back.trees[0].protocol_diameter_cm[1].value,
-              m.trees[0].protocol_diameter_cm[1].value,
-              1e-3);
+  EXPECT_NEAR(
+      back.trees[0].protocol_diameter_cm[1].value, m.trees[0].protocol_diameter_cm[1].value, 1e-3);
 }
 
 }  // namespace

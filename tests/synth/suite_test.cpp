@@ -91,10 +91,10 @@ TEST(SuiteScenes, FieldConditionsChangeTheStandardScenes) {
       if (c == "no-ground") {
         EXPECT_FALSE(f.ground.enabled);
         // Aimed at 1.4 m on the stem.
-        EXPECT_NEAR(f.camera.height_m + f.camera.distance_m *
-                                            std::tan(f.camera.pitch_deg * M_PI / 180.0),
-                    1.4,
-                    1e-9);
+        EXPECT_NEAR(
+            f.camera.height_m + f.camera.distance_m * std::tan(f.camera.pitch_deg * M_PI / 180.0),
+            1.4,
+            1e-9);
       }
       if (c == "base") EXPECT_LE(f.camera.height_m, 0.6);
       if (c == "thin") EXPECT_LE(f.stems[0].dbh_m, 0.15);

@@ -54,13 +54,12 @@ FramePicturesResult WriteFramePictures(const FrameView& view,
         out.skipped.push_back(std::string(name) + ": no arc points (" + ToString(s.status) + ")");
     }
     char title[128];
-    std::snprintf(title,
-                  sizeof(title),
-                  "frame %s%s",
-                  view.name.c_str(),
-                  view.measurement_3d->height_reference == HeightReference::kCamera
-                      ? ", from the aim"
-                      : "");
+    std::snprintf(
+        title,
+        sizeof(title),
+        "frame %s%s",
+        view.name.c_str(),
+        view.measurement_3d->height_reference == HeightReference::kCamera ? ", from the aim" : "");
     if (WriteProfilePng(*view.measurement_3d, view.plan_3d, title, file("profile.png"), params))
       out.files.push_back(file("profile.png"));
     else

@@ -87,7 +87,7 @@ struct StripeCentres {
   std::vector<Eigen::Vector2i> pixels;
   std::vector<Eigen::Vector3d> points;
   std::vector<double> all_heights_m;  ///< of every centre point, in a stripe or not
-  int border_runs = 0;  ///< runs left out because they touch the image border
+  int border_runs = 0;                ///< runs left out because they touch the image border
 };
 
 StripeCentres GatherStripeCentres(const OrganisedCloud& cloud,
@@ -174,7 +174,6 @@ bool KeepAgreeingStripes(const OrientationParams& params,
   }
   return whole_span;
 }
-
 
 /// Eqs. (8)-(12) over the stripes of `params`, from the centre points `c` gathered for them.
 OrientationResult FitStripes(const StripeCentres& c,

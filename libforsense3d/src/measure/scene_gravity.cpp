@@ -19,11 +19,13 @@ void SceneGravityParams::Check() const {
     throw std::invalid_argument("SceneGravityParams: max_below_ground_m must be >= 0");
   if (!(max_axis_eigen_ratio > 0.0 && max_axis_eigen_ratio <= 1.0) ||
       !(min_arc_eigen_share >= 0.0 && min_arc_eigen_share < 0.5))
-    throw std::invalid_argument("SceneGravityParams: eigenvalue ratio in (0, 1], share in [0, 0.5)");
+    throw std::invalid_argument(
+        "SceneGravityParams: eigenvalue ratio in (0, 1], share in [0, 0.5)");
   if (iterations < 0) throw std::invalid_argument("SceneGravityParams: iterations must be >= 0");
   if (!(min_radius_m > 0.0 && max_radius_m > min_radius_m && max_circle_rms_fraction > 0.0))
-    throw std::invalid_argument("SceneGravityParams: need 0 < min_radius_m < max_radius_m and "
-                                "max_circle_rms_fraction > 0");
+    throw std::invalid_argument(
+        "SceneGravityParams: need 0 < min_radius_m < max_radius_m and "
+        "max_circle_rms_fraction > 0");
   plane.Check();
 }
 
@@ -208,8 +210,8 @@ SceneGravityResult EstimateSceneGravity(const OrganisedCloud& cloud,
     c.stem_tilt_deg = std::min(AngleDeg(axis.axis_in_camera, c.plane.normal_up),
                                AngleDeg(-axis.axis_in_camera, c.plane.normal_up));
     c.stem_lowest_m = LowestAbove(cloud, trunk.mask, c.plane);
-    c.consistent =
-        c.stem_tilt_deg <= params.max_stem_tilt_deg && c.stem_lowest_m >= -params.max_below_ground_m;
+    c.consistent = c.stem_tilt_deg <= params.max_stem_tilt_deg &&
+                   c.stem_lowest_m >= -params.max_below_ground_m;
     if (!c.consistent) continue;
     r.chosen_candidate = static_cast<int>(k);
     r.found_stem = true;
@@ -223,8 +225,8 @@ SceneGravityResult EstimateSceneGravity(const OrganisedCloud& cloud,
   } else {
     // No ground the stem stands on: the stem's own axis, grown with either image axis as up.
     StemGuess stem;
-    for (const Eigen::Vector3d& up : {Eigen::Vector3d(-Eigen::Vector3d::UnitY()),
-                                      Eigen::Vector3d(-Eigen::Vector3d::UnitX())}) {
+    for (const Eigen::Vector3d& up :
+         {Eigen::Vector3d(-Eigen::Vector3d::UnitY()), Eigen::Vector3d(-Eigen::Vector3d::UnitX())}) {
       StemGuess g = GuessStem(cloud, normals, up, segmentation, params);
       if (g.axis.found && (!stem.axis.found || g.axis.circle_rms_m / g.axis.radius_m <
                                                    stem.axis.circle_rms_m / stem.axis.radius_m))

@@ -28,9 +28,8 @@ double FitTolerance(const SectionParams& p,
                     double circle_sigma_m,
                     bool all_silhouettes) {
   const double rel = all_silhouettes ? p.fit_tolerance_rel_silhouettes : p.fit_tolerance_rel;
-  const double t = std::max({p.fit_tolerance_abs_m,
-                             rel * diameter_m,
-                             p.fit_tolerance_sigmas * circle_sigma_m});
+  const double t =
+      std::max({p.fit_tolerance_abs_m, rel * diameter_m, p.fit_tolerance_sigmas * circle_sigma_m});
   return std::min(t, std::max(p.fit_tolerance_abs_m, p.fit_tolerance_max_rel * diameter_m));
 }
 

@@ -69,8 +69,8 @@ std::vector<double> LocalQuadraticWeights(const std::vector<double>& hs,
   if (n == 0) return w;
   // The fit at d = 0 is e0^T (A^T A)^-1 A^T c: weight e0^T (A^T A)^-1 basis_i (the mean's 1 / n
   // with fewer than five).
-  const Eigen::Vector3d row = n < 5 ? Eigen::Vector3d::Zero()
-                                    : Eigen::Vector3d(ata.ldlt().solve(Eigen::Vector3d::UnitX()));
+  const Eigen::Vector3d row =
+      n < 5 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(ata.ldlt().solve(Eigen::Vector3d::UnitX()));
   for (size_t i = 0; i < hs.size(); ++i) {
     const double d = hs[i] - h;
     if (std::abs(d) > half_window + 1e-9) continue;

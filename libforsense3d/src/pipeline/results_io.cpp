@@ -248,51 +248,51 @@ std::vector<Column<TreeRow>> TreeColumns() {
 // ---- results.json ------------------------------------------------------------------------
 
 json FrameJson(const FrameRow& r) {
-  json j = {{"frame", r.frame},
-            {"tree_id", TreeIdJson(r.tree_id)},
-            {"method", ToString(r.method)},
-            {"status", ToString(r.status)},
-            {"detail", r.detail},
-            {"straightness", JNum(r.straightness)},
-            {"straightness_status", StatusText(r.straightness_status)},
-            {"max_sagitta_cm", JNum(r.max_sagitta_cm)},
-            {"sweep_cm_per_m", JNum(r.sweep_cm_per_m)},
-            {"sweep_direction", r.sweep_direction ? ToString(*r.sweep_direction) : ""},
-            {"section_rows_px", r.section_rows_px},
-            {"dbh_circle_fit_cm", JNum(r.dbh_circle_fit_cm)},
-            {"circle_rms_cm", JNum(r.circle_rms_cm)},
-            {"arc_coverage_deg", JNum(r.arc_coverage_deg)},
-            {"dbh_d_tilde_cm", JNum(r.dbh_d_tilde_cm)},
-            {"dbh_p_tilde_cm", JNum(r.dbh_p_tilde_cm)},
-            {"dbh_width_px", JNum(r.dbh_width_px)},
-            {"distance_m", JNum(r.distance_m)},
-            {"lean_deg", JNum(r.lean_deg)},
-            {"lean_azimuth_deg", JNum(r.lean_azimuth_deg)},
-            {"sinuosity", JNum(r.sinuosity)},
-            {"profile_top_m", JNum(r.profile_top_m)},
-            {"fork_height_m", JNum(r.fork_height_m)},
-            {"volume_m3", JNum(r.volume_m3)},
-            {"span_volume_m3", JNum(r.span_volume_m3)},
-            {"harvestable_m3", JNum(r.harvestable_m3)},
-            {"bucking_value", JNum(r.bucking_value)},
-            {"fixed_logs_value", JNum(r.fixed_logs_value)},
-            {"protocol_sections",
-             [&r] {
-               json a = json::array();
-               for (size_t k = 0; k < r.protocol_heights_m.size(); ++k)
-                 a.push_back({{"height_m", r.protocol_heights_m[k]},
-                              {"diameter_cm", JNum(r.protocol_diameter_cm[k])},
-                              {"status", StatusText(r.protocol_status[k])}});
-               return a;
-             }()},
-            {"gravity_source", GravityText(r.gravity)},
-            {"height_reference",
-             r.height_reference ? ToString(*r.height_reference) : std::string()},
-            {"trunk_pixels", r.trunk_pixels},
-            {"ground_pixels", r.ground_pixels},
-            {"trunk_seed_px", r.trunk_seed_px},
-            {"ground_seed_px", r.ground_seed_px},
-            {"time_ms", r.time_ms}};
+  json j = {
+      {"frame", r.frame},
+      {"tree_id", TreeIdJson(r.tree_id)},
+      {"method", ToString(r.method)},
+      {"status", ToString(r.status)},
+      {"detail", r.detail},
+      {"straightness", JNum(r.straightness)},
+      {"straightness_status", StatusText(r.straightness_status)},
+      {"max_sagitta_cm", JNum(r.max_sagitta_cm)},
+      {"sweep_cm_per_m", JNum(r.sweep_cm_per_m)},
+      {"sweep_direction", r.sweep_direction ? ToString(*r.sweep_direction) : ""},
+      {"section_rows_px", r.section_rows_px},
+      {"dbh_circle_fit_cm", JNum(r.dbh_circle_fit_cm)},
+      {"circle_rms_cm", JNum(r.circle_rms_cm)},
+      {"arc_coverage_deg", JNum(r.arc_coverage_deg)},
+      {"dbh_d_tilde_cm", JNum(r.dbh_d_tilde_cm)},
+      {"dbh_p_tilde_cm", JNum(r.dbh_p_tilde_cm)},
+      {"dbh_width_px", JNum(r.dbh_width_px)},
+      {"distance_m", JNum(r.distance_m)},
+      {"lean_deg", JNum(r.lean_deg)},
+      {"lean_azimuth_deg", JNum(r.lean_azimuth_deg)},
+      {"sinuosity", JNum(r.sinuosity)},
+      {"profile_top_m", JNum(r.profile_top_m)},
+      {"fork_height_m", JNum(r.fork_height_m)},
+      {"volume_m3", JNum(r.volume_m3)},
+      {"span_volume_m3", JNum(r.span_volume_m3)},
+      {"harvestable_m3", JNum(r.harvestable_m3)},
+      {"bucking_value", JNum(r.bucking_value)},
+      {"fixed_logs_value", JNum(r.fixed_logs_value)},
+      {"protocol_sections",
+       [&r] {
+         json a = json::array();
+         for (size_t k = 0; k < r.protocol_heights_m.size(); ++k)
+           a.push_back({{"height_m", r.protocol_heights_m[k]},
+                        {"diameter_cm", JNum(r.protocol_diameter_cm[k])},
+                        {"status", StatusText(r.protocol_status[k])}});
+         return a;
+       }()},
+      {"gravity_source", GravityText(r.gravity)},
+      {"height_reference", r.height_reference ? ToString(*r.height_reference) : std::string()},
+      {"trunk_pixels", r.trunk_pixels},
+      {"ground_pixels", r.ground_pixels},
+      {"trunk_seed_px", r.trunk_seed_px},
+      {"ground_seed_px", r.ground_seed_px},
+      {"time_ms", r.time_ms}};
   static const char* kStatus[kNumHeights] = {"d030_status", "dbh_status", "d270_status"};
   for (size_t h = 0; h < kNumHeights; ++h) {
     j[Key(kDiameters[h])] = JNum(r.diameter_cm[h]);
@@ -410,8 +410,8 @@ FrameRow FrameOf(const json& f) {
   r.harvestable_m3 = NumOr(f, "harvestable_m3");
   r.bucking_value = NumOr(f, "bucking_value");
   r.fixed_logs_value = NumOr(f, "fixed_logs_value");
-  r.gravity = ParseOptionalGravity(
-      f.contains("gravity_source") ? StrOr(f, "gravity_source") : StrOr(f, "gravity"));
+  r.gravity = ParseOptionalGravity(f.contains("gravity_source") ? StrOr(f, "gravity_source")
+                                                                : StrOr(f, "gravity"));
   if (f.contains("protocol_sections") && f["protocol_sections"].is_array())
     for (const json& p : f["protocol_sections"]) {
       r.protocol_heights_m.push_back(NumOr(p, "height_m"));
@@ -541,20 +541,19 @@ std::string TreesCsv(const std::vector<TreeRow>& trees) {
     names.push_back(ProtocolColumn(heights[k]) + "_cm");
     cols.push_back({names.back().c_str(),
                     [k](const TreeRow& t) {
-                      return Num(k < t.protocol_diameter_cm.size()
-                                     ? t.protocol_diameter_cm[k].value
-                                     : kNotMeasured,
+                      return Num(k < t.protocol_diameter_cm.size() ? t.protocol_diameter_cm[k].value
+                                                                   : kNotMeasured,
                                  2);
                     },
                     [](TreeRow&, const std::string&) {}});
     names.push_back(ProtocolColumn(heights[k]) + "_n_used");
-    cols.push_back(
-        {names.back().c_str(),
-         [k](const TreeRow& t) {
-           return std::to_string(
-               k < t.protocol_diameter_cm.size() ? t.protocol_diameter_cm[k].num_used : 0);
-         },
-         [](TreeRow&, const std::string&) {}});
+    cols.push_back({names.back().c_str(),
+                    [k](const TreeRow& t) {
+                      return std::to_string(k < t.protocol_diameter_cm.size()
+                                                ? t.protocol_diameter_cm[k].num_used
+                                                : 0);
+                    },
+                    [](TreeRow&, const std::string&) {}});
   }
   return WriteCsv(cols, trees);
 }

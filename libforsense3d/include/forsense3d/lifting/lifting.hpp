@@ -55,15 +55,15 @@ struct DensifyParams {
   /// Sparse: fewer than this share of the valid pixels have all four neighbours valid (a dense
   /// frame's surfaces have most; scattered samples almost none).
   double max_connected_fraction = 0.5;
-  int radius_px = 2;             ///< an empty pixel is filled from the samples this close
-  int min_samples = 3;           ///< when there are at least this many
+  int radius_px = 2;               ///< an empty pixel is filled from the samples this close
+  int min_samples = 3;             ///< when there are at least this many
   double max_spread_abs_m = 0.03;  ///< and their depths agree within max(abs, rel x depth)
   double max_spread_rel = 0.03;
   void Check() const;
 };
 
 struct DensifyResult {
-  DepthImage depth;             ///< the input itself when it is not sparse
+  DepthImage depth;  ///< the input itself when it is not sparse
   bool densified = false;
   double connected_fraction = 0.0;  ///< of the input's valid pixels
   int num_filled = 0;

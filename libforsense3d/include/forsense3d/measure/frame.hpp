@@ -88,7 +88,7 @@ struct FrameMeasurement {
   std::vector<ScanRun> trunk_runs;        ///< the trunk mask's run on each scan line (TrunkRuns)
   std::array<SectionResult, 3> sections;  ///< at FrameParams::section_heights_m
   std::vector<SectionResult> protocol_sections;  ///< at FrameParams::protocol_heights_m
-  StemProfile profile;                    ///< sections every few cm along the axis (when asked for)
+  StemProfile profile;    ///< sections every few cm along the axis (when asked for)
   StemForm form;          ///< 3D straightness and sweep from the profile's centre line
   StemTaper taper;        ///< the profile's diameters and centres, gaps bridged (volume, bucking)
   StemVolume volume;      ///< gross volume over the taper, harvestable volume over 0.3-2.7 m

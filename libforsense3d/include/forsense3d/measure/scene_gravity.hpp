@@ -32,15 +32,15 @@ struct SceneGravityParams {
   double min_radius_m = 0.005;
   double max_radius_m = 1.5;
   double max_circle_rms_fraction = 3.0;
-  int iterations = 2;                 ///< re-segmentations with the axis found as "up"
-  GroundPlaneParams plane;            ///< the RANSAC of each candidate
+  int iterations = 2;       ///< re-segmentations with the axis found as "up"
+  GroundPlaneParams plane;  ///< the RANSAC of each candidate
   void Check() const;
 };
 
 /// A plane of the scene tried as the ground.
 struct GroundCandidate {
-  Plane plane;           ///< normal towards the camera's side
-  int num_inliers = 0;   ///< of the subsampled points
+  Plane plane;          ///< normal towards the camera's side
+  int num_inliers = 0;  ///< of the subsampled points
   double camera_height_m = 0.0;
   double stem_tilt_deg = -1.0;  ///< angle between the stem's axis and the normal (-1: no stem)
   double stem_lowest_m = 0.0;   ///< the stem's lowest points above it

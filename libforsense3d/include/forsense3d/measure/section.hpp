@@ -22,8 +22,8 @@ struct SectionParams {
                          ///< paper's "not transformed" variant, width from the pixel count)
   SectionWidth width = SectionWidth::kCombined;  ///< where the angular width comes from
   double min_arc_coverage_deg = 100.0;
-  double fit_tolerance_abs_m = 0.02;   ///< allowed |d_circle - d_chord|: the largest of these
-  double fit_tolerance_rel = 0.10;  ///< fraction of d, where an end of a band line is soft
+  double fit_tolerance_abs_m = 0.02;  ///< allowed |d_circle - d_chord|: the largest of these
+  double fit_tolerance_rel = 0.10;    ///< fraction of d, where an end of a band line is soft
   /// The same where every band line ends at a silhouette (a depth jump at both ends, so the
   /// chord's width is sound): the front arc of an oval section whose axis across the view is
   /// a and along the line of sight b curves with radius a^2 / b, so the circle reads a / b of

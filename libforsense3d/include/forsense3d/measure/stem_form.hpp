@@ -24,7 +24,7 @@ struct StemFormParams {
   /// Take the centres' noise out of MD (MeasureStemForm): MD^2 less the mean squared MD of the
   /// sections' noise alone (drawn from their standard errors, smoothed the same way).
   bool remove_noise = true;
-  void Check() const;            ///< throws std::invalid_argument naming the bad field
+  void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 
 /// Which way the stem sweeps at its largest deviation, seen from the camera.
@@ -36,9 +36,9 @@ SweepDirection ParseSweepDirection(const std::string& name);
 struct StemForm {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk, kHeightOutOfView (the frame does not
                                                   ///< see the span), kTooFewPoints
-  double straightness = std::numeric_limits<double>::quiet_NaN();   ///< 1 - MD / DMD
-  double max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< MD, in 3D, the noise
-                                                                    ///< taken out
+  double straightness = std::numeric_limits<double>::quiet_NaN();       ///< 1 - MD / DMD
+  double max_sagitta_m = std::numeric_limits<double>::quiet_NaN();      ///< MD, in 3D, the noise
+                                                                        ///< taken out
   double raw_max_sagitta_m = std::numeric_limits<double>::quiet_NaN();  ///< before that
   /// The noise taken out: sqrt(E[MD_noise^2]), the RMS MD of the centres' noise alone on a
   /// straight stem (0 when not removed or the errors are unknown).

@@ -110,8 +110,8 @@ struct FrameRow {
   std::vector<double> protocol_heights_m;
   std::vector<double> protocol_diameter_cm;
   std::vector<std::optional<MeasureStatus>> protocol_status;
-  std::optional<GravityOrigin> gravity;     ///< where gravity came from (gravity_source); none:
-                                            ///< not known (2d)
+  std::optional<GravityOrigin> gravity;  ///< where gravity came from (gravity_source); none:
+                                         ///< not known (2d)
   /// What the heights count from: the ground plane, or (no ground in view; always for the 2D
   /// method, whose middle row is breast height) the section the optical axis meets; none for a
   /// frame that was not read.
