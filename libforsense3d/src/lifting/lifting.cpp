@@ -100,9 +100,7 @@ void DensifyParams::Check() const {
     throw std::invalid_argument("DensifyParams: spreads must be >= 0");
 }
 
-DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& params) {
-  params.Check();
-  DensifyResult r;
+double ConnectedFraction(const DepthImage& depth) {
   const int w = depth.width_px, h = depth.height_px;
   int valid = 0, connected = 0;
   for (int v = 1; v + 1 < h; ++v)
@@ -112,8 +110,16 @@ DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& p
       connected += depth.valid(u - 1, v) && depth.valid(u + 1, v) && depth.valid(u, v - 1) &&
                    depth.valid(u, v + 1);
     }
-  r.connected_fraction = valid > 0 ? static_cast<double>(connected) / valid : 0.0;
-  if (!params.enabled || valid == 0 || r.connected_fraction >= params.max_connected_fraction) {
+  return valid > 0 ? static_cast<double>(connected) / valid : 0.0;
+}
+
+DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& params) {
+  params.Check();
+  DensifyResult r;
+  const int w = depth.width_px, h = depth.height_px;
+  r.connected_fraction = ConnectedFraction(depth);
+  if (!params.enabled || r.connected_fraction == 0.0 ||
+      r.connected_fraction >= params.max_connected_fraction) {
     r.depth = depth;
     return r;
   }

@@ -60,12 +60,13 @@ LiftedFrame LiftFrameFor(const DepthImage& depth,
                          const Intrinsics& depth_k,
                          const FrameParams& params,
                          const std::optional<Intrinsics>& rgb) {
-  // Scattered samples (projected LiDAR) filled first, on the grid they were recorded on.
+  const std::optional<Intrinsics> upsample_to = params.upsample_to_rgb && rgb ? rgb : std::nullopt;
+  // Scattered samples (projected LiDAR) filled first, on the grid they were recorded on; a
+  // dense frame is lifted as it is.
+  if (!params.densify.enabled || ConnectedFraction(depth) >= params.densify.max_connected_fraction)
+    return LiftFrame(depth, depth_k, upsample_to, params.upsample);
   DensifyResult dense = DensifySparseDepth(depth, params.densify);
-  LiftedFrame f = LiftFrame(std::move(dense.depth),
-                            depth_k,
-                            params.upsample_to_rgb && rgb ? rgb : std::nullopt,
-                            params.upsample);
+  LiftedFrame f = LiftFrame(std::move(dense.depth), depth_k, upsample_to, params.upsample);
   f.densified = dense.densified;
   return f;
 }

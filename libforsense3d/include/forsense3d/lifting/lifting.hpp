@@ -62,6 +62,9 @@ struct DensifyParams {
   void Check() const;
 };
 
+/// The share of a frame's valid pixels (inside its border) whose four neighbours are valid.
+double ConnectedFraction(const DepthImage& depth);
+
 struct DensifyResult {
   DepthImage depth;  ///< the input itself when it is not sparse
   bool densified = false;
