@@ -297,6 +297,27 @@ TEST(ResultsDb, ShardsMergeIntoOneDatabase) {
   EXPECT_TRUE(all.Consistent());
 }
 
+TEST(ResultsDb, AProtocolsHeightsJoinTheTablesAndSurviveAMerge) {
+  testing::TempDir tmp;
+  Fake a = MakeFake(2, 1, 30.0);
+  for (FrameRow& r : a.m.frames) {
+    r.protocol_heights_m = {1.3};
+    r.protocol_diameter_cm = {30.4};
+    r.protocol_status = {MeasureStatus::kOk};
+  }
+  {
+    ResultsDb shard = ResultsDb::Open(tmp / "shard.db");
+    shard.WriteRecording("/survey/r1", a.capture, a.m, MeasureOptions());
+  }
+  EXPECT_EQ(
+      Count(tmp / "shard.db", "SELECT count(*) FROM measurements WHERE \"d_1.30m_cm\" = 30.4"), 2);
+  ResultsDb all = ResultsDb::Open(tmp / "all.db");
+  all.Merge(tmp / "shard.db");
+  EXPECT_EQ(Count(tmp / "all.db", "SELECT count(*) FROM measurements WHERE \"d_1.30m_cm\" = 30.4"),
+            2);
+  EXPECT_TRUE(all.Consistent());
+}
+
 TEST(ResultsDb, LockedReadOnlyAndForeignFilesAreClearErrors) {
   testing::TempDir tmp;
   const Fake a = MakeFake(2, 1, 30.0);

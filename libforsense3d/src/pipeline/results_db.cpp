@@ -424,9 +424,17 @@ void ResultsDb::Merge(const std::string& other_path) {
         const sqlite3_int64 id = sqlite3_last_insert_rowid(d.db);
         for (const char* t : {"frames", "measurements", "trees", "profiles", "logs", "survey"}) {
           // The columns both have (a shard of another version may have fewer or more).
-          const std::vector<std::string> mine = d.TableColumns("main", t),
-                                         other = d.TableColumns("other", t);
+          std::vector<std::string> mine = d.TableColumns("main", t);
+          const std::vector<std::string> other = d.TableColumns("other", t);
           if (other.empty()) continue;  // a shard written before the table was
+          // A protocol's heights (--heights: d_<H>m_...) join the merged table.
+          const std::set<std::string> in_main(mine.begin(), mine.end());
+          for (const std::string& c : other)
+            if (!in_main.count(c) && c.rfind("d_", 0) == 0 && c.find("m_") != std::string::npos) {
+              d.Exec("ALTER TABLE main." + Quoted(t) + " ADD COLUMN " + Quoted(c),
+                     "adding a column");
+              mine.push_back(c);
+            }
           const std::set<std::string> have(other.begin(), other.end());
           std::string cols;
           for (const std::string& c : mine)
