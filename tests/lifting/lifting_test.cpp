@@ -110,7 +110,7 @@ TEST(DensifySparseDepth, LeavesDenseFramesAsTheyAre) {
   const DensifyResult r = DensifySparseDepth(d);
   EXPECT_FALSE(r.densified);
   EXPECT_GT(r.connected_fraction, 0.8);
-  EXPECT_EQ(r.depth.depth_m, d.depth_m);
+  EXPECT_TRUE(r.depth.empty());  // not copied
   DensifyParams off;
   off.enabled = false;
   EXPECT_FALSE(DensifySparseDepth(SampledPlane(0.2, 5), off).densified);

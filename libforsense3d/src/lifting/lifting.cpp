@@ -100,6 +100,9 @@ void DensifyParams::Check() const {
     throw std::invalid_argument("DensifyParams: spreads must be >= 0");
 }
 
+namespace {
+
+/// The share of a frame's valid pixels (inside its border) whose four neighbours are valid.
 double ConnectedFraction(const DepthImage& depth) {
   const int w = depth.width_px, h = depth.height_px;
   int valid = 0, connected = 0;
@@ -113,16 +116,16 @@ double ConnectedFraction(const DepthImage& depth) {
   return valid > 0 ? static_cast<double>(connected) / valid : 0.0;
 }
 
+}  // namespace
+
 DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& params) {
   params.Check();
   DensifyResult r;
   const int w = depth.width_px, h = depth.height_px;
+  if (!params.enabled) return r;
   r.connected_fraction = ConnectedFraction(depth);
-  if (!params.enabled || r.connected_fraction == 0.0 ||
-      r.connected_fraction >= params.max_connected_fraction) {
-    r.depth = depth;
-    return r;
-  }
+  if (r.connected_fraction == 0.0 || r.connected_fraction >= params.max_connected_fraction)
+    return r;  // not sparse: nothing to fill, and no copy
   r.depth = depth;
   r.densified = true;
   const int k = params.radius_px;

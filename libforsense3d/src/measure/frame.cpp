@@ -63,9 +63,8 @@ LiftedFrame LiftFrameFor(const DepthImage& depth,
   const std::optional<Intrinsics> upsample_to = params.upsample_to_rgb && rgb ? rgb : std::nullopt;
   // Scattered samples (projected LiDAR) filled first, on the grid they were recorded on; a
   // dense frame is lifted as it is.
-  if (!params.densify.enabled || ConnectedFraction(depth) >= params.densify.max_connected_fraction)
-    return LiftFrame(depth, depth_k, upsample_to, params.upsample);
   DensifyResult dense = DensifySparseDepth(depth, params.densify);
+  if (!dense.densified) return LiftFrame(depth, depth_k, upsample_to, params.upsample);
   LiftedFrame f = LiftFrame(std::move(dense.depth), depth_k, upsample_to, params.upsample);
   f.densified = dense.densified;
   return f;

@@ -79,6 +79,28 @@ std::vector<double> LocalQuadraticWeights(const std::vector<double>& hs,
   return w;
 }
 
+namespace {
+
+/// Each point's local-quadratic weights on every centre (LocalQuadraticWeights), one row a point.
+using SmoothingWeights = std::vector<std::vector<double>>;
+SmoothingWeights WeightsAt(const std::vector<double>& hs, double half_window_m) {
+  SmoothingWeights w;
+  w.reserve(hs.size());
+  for (double h : hs) w.push_back(LocalQuadraticWeights(hs, h, half_window_m));
+  return w;
+}
+
+/// The weighted sums: each row's smoothed value.
+std::vector<Eigen::Vector3d> Smooth(const SmoothingWeights& w,
+                                    const std::vector<Eigen::Vector3d>& values) {
+  std::vector<Eigen::Vector3d> out(w.size(), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < w.size(); ++k)
+    for (size_t i = 0; i < values.size(); ++i) out[k] += w[k][i] * values[i];
+  return out;
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector3d> SmoothCentreLine(const std::vector<double>& hs,
                                               const std::vector<Eigen::Vector3d>& cs,
                                               double half_window_m) {
@@ -86,15 +108,7 @@ std::vector<Eigen::Vector3d> SmoothCentreLine(const std::vector<double>& hs,
     throw std::invalid_argument("SmoothCentreLine: heights and centres differ in number");
   // Each centre: the local quadratic fit at its height (the mean where fewer than five
   // centres are near), as the weighted sum of the centres.
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(hs.size());
-  for (double h : hs) {
-    const std::vector<double> w = LocalQuadraticWeights(hs, h, half_window_m);
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < w.size(); ++i) c += w[i] * cs[i];
-    out.push_back(c);
-  }
-  return out;
+  return Smooth(WeightsAt(hs, half_window_m), cs);
 }
 
 namespace {
@@ -116,29 +130,23 @@ void FillUnknownWithMedian(std::vector<double>* v) {
 }
 
 /// E[MD^2] of the centres' noise alone (MeasureStemForm): 64 seeded draws.
-double NoiseOnlyMdSquared(const std::vector<double>& hs,
+double NoiseOnlyMdSquared(const SmoothingWeights& w,
                           const std::vector<double>& se_x,
                           const std::vector<double>& se_z,
                           const std::vector<double>& ts,
-                          const Eigen::Vector3d& dir,
-                          double half_window_m) {
-  const size_t n = hs.size();
+                          const Eigen::Vector3d& dir) {
+  const size_t n = w.size();
   bool any = false;
   for (size_t i = 0; i < n; ++i) any |= se_x[i] > 0.0 || se_z[i] > 0.0;
   if (!any || n < 2) return 0.0;
-  std::vector<std::vector<double>> w(n);
-  for (size_t k = 0; k < n; ++k) w[k] = LocalQuadraticWeights(hs, hs[k], half_window_m);
   Random rng(0x5eed5a9u + n);
   constexpr int kDraws = 64;
-  std::vector<Eigen::Vector3d> noise(n), smooth(n);
+  std::vector<Eigen::Vector3d> noise(n);
   double sum = 0.0;
   for (int d = 0; d < kDraws; ++d) {
     for (size_t i = 0; i < n; ++i)
       noise[i] = Eigen::Vector3d(se_x[i] * rng.Normal(), 0.0, se_z[i] * rng.Normal());
-    for (size_t k = 0; k < n; ++k) {
-      smooth[k].setZero();
-      for (size_t i = 0; i < n; ++i) smooth[k] += w[k][i] * noise[i];
-    }
+    const std::vector<Eigen::Vector3d> smooth = Smooth(w, noise);
     double md2 = 0.0;
     for (size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d e = smooth[k] - (1.0 - ts[k]) * smooth.front() - ts[k] * smooth.back();
@@ -179,7 +187,8 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
     return out;
   }
   out.heights_m = hs;
-  out.centre_line_in_stem = SmoothCentreLine(hs, cs, p.smoothing_half_window_m);
+  const SmoothingWeights weights = WeightsAt(hs, p.smoothing_half_window_m);
+  out.centre_line_in_stem = Smooth(weights, cs);
   // Eq. (2) of the ForSense paper in 3D: the largest distance from the line joining the ends.
   const Eigen::Vector3d a = out.centre_line_in_stem.front(), b = out.centre_line_in_stem.back();
   const Eigen::Vector3d dir = (b - a).normalized();
@@ -216,7 +225,7 @@ StemForm MeasureStemForm(const StemProfile& profile, const StemFormParams& p) {
       se_x.push_back(std::sqrt(std::max(0.0, var_x[i])));
       se_z.push_back(std::sqrt(std::max(0.0, var_z[i])));
     }
-    const double noise2 = NoiseOnlyMdSquared(hs, se_x, se_z, ts, dir, p.smoothing_half_window_m);
+    const double noise2 = NoiseOnlyMdSquared(weights, se_x, se_z, ts, dir);
     out.md_noise_m = std::sqrt(noise2);
     out.max_sagitta_m = std::sqrt(std::max(0.0, raw * raw - noise2));
   }

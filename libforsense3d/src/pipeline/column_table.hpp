@@ -88,6 +88,22 @@ Column<Row> TextColumn(const char* name, std::string Row::*field) {
                      [field](Row& r, const std::string& c) { r.*field = c; }};
 }
 
+/// A column over an optional enum field: its ToString name, empty when unset; `parse` reads it.
+template <typename Row, typename Enum>
+Column<Row> OptionalEnumColumn(const char* name,
+                               std::optional<Enum> Row::*field,
+                               Enum (*parse)(const std::string&)) {
+  return Column<Row>{
+      name,
+      [field](const Row& r) { return std::string((r.*field) ? ToString(*(r.*field)) : ""); },
+      [field, parse](Row& r, const std::string& c) {
+        if (c.empty())
+          (r.*field).reset();
+        else
+          r.*field = parse(c);
+      }};
+}
+
 /// Three number columns over a 3-vector field of the row (x, y, z), `digits` decimals each.
 template <typename Row>
 void AddVectorColumns(std::vector<Column<Row>>& cols,

@@ -91,16 +91,8 @@ std::vector<Column<FrameRow>> FrameColumns() {
        [](R& r, const std::string& c) { r.straightness_status = ParseOptionalStatus(c); }});
   cols.push_back(number("max_sagitta_cm", &R::max_sagitta_cm, 2));
   cols.push_back(number("sweep_cm_per_m", &R::sweep_cm_per_m, 3));
-  cols.push_back({"sweep_direction",
-                  [](const R& r) {
-                    return std::string(r.sweep_direction ? ToString(*r.sweep_direction) : "");
-                  },
-                  [](R& r, const std::string& c) {
-                    if (c.empty())
-                      r.sweep_direction.reset();
-                    else
-                      r.sweep_direction = ParseSweepDirection(c);
-                  }});
+  cols.push_back(
+      detail::OptionalEnumColumn<R>("sweep_direction", &R::sweep_direction, ParseSweepDirection));
   cols.push_back(number("sinuosity", &R::sinuosity, 5));
   cols.push_back(number("profile_top_m", &R::profile_top_m, 3));
   cols.push_back(number("fork_height_m", &R::fork_height_m, 2));
@@ -115,16 +107,8 @@ std::vector<Column<FrameRow>> FrameColumns() {
   cols.push_back({"gravity_source",
                   [](const R& r) { return GravityText(r.gravity); },
                   [](R& r, const std::string& c) { r.gravity = ParseOptionalGravity(c); }});
-  cols.push_back({"height_reference",
-                  [](const R& r) {
-                    return std::string(r.height_reference ? ToString(*r.height_reference) : "");
-                  },
-                  [](R& r, const std::string& c) {
-                    if (c.empty())
-                      r.height_reference.reset();
-                    else
-                      r.height_reference = ParseHeightReference(c);
-                  }});
+  cols.push_back(detail::OptionalEnumColumn<R>(
+      "height_reference", &R::height_reference, ParseHeightReference));
   cols.push_back(number("time_ms", &R::time_ms, 1));
   cols.push_back({"detail",
                   [](const R& r) { return detail::CsvField(r.detail); },

@@ -62,9 +62,6 @@ struct DensifyParams {
   void Check() const;
 };
 
-/// The share of a frame's valid pixels (inside its border) whose four neighbours are valid.
-double ConnectedFraction(const DepthImage& depth);
-
 struct DensifyResult {
   DepthImage depth;  ///< the input itself when it is not sparse
   bool densified = false;
@@ -75,8 +72,8 @@ struct DensifyResult {
 /// Fills each empty pixel of a sparse frame (DensifyParams) with the median of the valid
 /// samples within radius_px (a square window) when there are min_samples of them agreeing in
 /// depth; samples on different surfaces (a stem's edge before the background) leave it empty.
-/// One pass: the filled pixels do not fill others. A frame that is not sparse is returned as
-/// it is.
+/// One pass: the filled pixels do not fill others. A frame that is not sparse is not copied
+/// (densified false, depth empty): measure the input itself.
 DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& params = {});
 
 /// A frame ready for measuring: the depth on the grid measured (the depth stream's, or the
