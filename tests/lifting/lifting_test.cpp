@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "forsense3d/core/random.hpp"
@@ -130,6 +131,51 @@ TEST(DensifySparseDepth, DoesNotBridgeADepthEdge) {
       EXPECT_FLOAT_EQ(r.depth.at(u, v), u < 126 ? 1.0f : u >= 130 ? 3.0f : r.depth.at(u, v));
       EXPECT_TRUE(r.depth.at(u, v) == 1.0f || r.depth.at(u, v) == 3.0f);
     }
+}
+
+TEST(DensifySparseDepth, EndsAnEdgeHalfWayBetweenTheSides) {
+  // The near surface covers columns 0-127: filled up to its last sample alone, each row would
+  // end about 1/0.2 - 1 = 4 columns short on average; filled by the nearest sample it ends
+  // near column 127.5 on average.
+  DepthImage d = SampledPlane(0.2, 8);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u)
+      if (d.valid(u, v)) d.at(u, v) = u < 128 ? 1.0f : 3.0f;
+  const DensifyResult r = DensifySparseDepth(d);
+  ASSERT_TRUE(r.densified);
+  double sum = 0.0;
+  int rows = 0;
+  for (int v = 2; v + 2 < d.height_px; ++v) {
+    int last_near = -1, first_far = d.width_px;
+    for (int u = 100; u < 156; ++u) {
+      if (!r.depth.valid(u, v)) continue;
+      if (r.depth.at(u, v) == 1.0f) last_near = u;
+      if (r.depth.at(u, v) == 3.0f && first_far == d.width_px) first_far = u;
+    }
+    ASSERT_LT(last_near, first_far);
+    sum += last_near;
+    ++rows;
+  }
+  EXPECT_NEAR(sum / rows, 127.0, 0.6);
+}
+
+TEST(DensifySparseDepth, DoesNotGrowASurfaceIntoAnEmptyBackground) {
+  // Samples left of column 128 only (a stem before the sky): no pixel more than one column
+  // right of them is filled.
+  DepthImage d = SampledPlane(0.2, 9);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 128; u < d.width_px; ++u) d.at(u, v) = 0.0f;
+  int last_sample = 0;
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < 128; ++u)
+      if (d.valid(u, v)) last_sample = std::max(last_sample, u);
+  const DensifyResult r = DensifySparseDepth(d);
+  ASSERT_TRUE(r.densified);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = last_sample + 2; u < d.width_px; ++u) EXPECT_FALSE(r.depth.valid(u, v)) << u;
+  int filled = 0;  // and the sampled side is filled up to its last samples
+  for (int v = 3; v + 3 < d.height_px; ++v) filled += r.depth.valid(124, v);
+  EXPECT_GT(filled, 0.9 * (d.height_px - 6));
 }
 
 }  // namespace

@@ -94,8 +94,9 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
 void DensifyParams::Check() const {
   if (!(max_connected_fraction >= 0.0 && max_connected_fraction <= 1.0))
     throw std::invalid_argument("DensifyParams: max_connected_fraction must be in [0, 1]");
-  if (radius_px < 1 || min_samples < 1)
-    throw std::invalid_argument("DensifyParams: radius_px and min_samples must be >= 1");
+  if (radius_px < 1 || min_samples < 1 || min_surface_samples < 1)
+    throw std::invalid_argument(
+        "DensifyParams: radius_px, min_samples and min_surface_samples must be >= 1");
   if (!(max_spread_abs_m >= 0.0 && max_spread_rel >= 0.0))
     throw std::invalid_argument("DensifyParams: spreads must be >= 0");
 }
@@ -128,28 +129,81 @@ DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& p
     return r;  // not sparse: nothing to fill, and no copy
   r.depth = depth;
   r.densified = true;
-  const int k = params.radius_px;
-  std::vector<float> samples;
-  samples.reserve(static_cast<size_t>((2 * k + 1) * (2 * k + 1)));
+  struct Sample {
+    float depth_m;
+    int du_px, dv_px;
+    int dist2_px() const { return du_px * du_px + dv_px * dv_px; }
+  };
+  std::vector<Sample> samples;
+  std::vector<double> angles;
+  samples.reserve(static_cast<size_t>((2 * params.radius_px + 1) * (2 * params.radius_px + 1)));
+  // The depth the empty pixel (u, v) takes from the samples within radius k, or 0 for none.
+  const auto fill_from = [&](int u, int v, int k) -> float {
+    samples.clear();
+    for (int dv = -k; dv <= k; ++dv) {
+      const int vv = v + dv;
+      if (vv < 0 || vv >= h) continue;
+      for (int du = -k; du <= k; ++du) {
+        const int uu = u + du;
+        if (uu >= 0 && uu < w && depth.valid(uu, vv)) samples.push_back({depth.at(uu, vv), du, dv});
+      }
+    }
+    if (static_cast<int>(samples.size()) < params.min_samples) return 0.0f;
+    // Inside the sampled region: the samples surround the pixel (it lies in their convex
+    // hull, its edges included: no gap of more than 180 degrees between the directions to
+    // them). A pixel beyond a surface's last samples, with nothing behind it (the sky beside a
+    // stem), is left empty: the surface does not grow into it, whichever way its edge runs.
+    angles.clear();
+    for (const Sample& q : samples) angles.push_back(std::atan2(q.dv_px, q.du_px));
+    std::sort(angles.begin(), angles.end());
+    double widest_gap = angles.front() + 2.0 * M_PI - angles.back();
+    for (size_t i = 1; i < angles.size(); ++i)
+      widest_gap = std::max(widest_gap, angles[i] - angles[i - 1]);
+    if (widest_gap > M_PI + 1e-9) return 0.0f;
+    // The pixel takes the surface of its nearest sample (ties to the nearer depth): the
+    // samples within max(abs, rel x depth) of that sample's depth. An edge between a stem and
+    // the background behind it ends half-way between their last samples rather than at the
+    // last sample of either.
+    const Sample* nearest = &samples.front();
+    for (const Sample& q : samples)
+      if (q.dist2_px() < nearest->dist2_px() ||
+          (q.dist2_px() == nearest->dist2_px() && q.depth_m < nearest->depth_m))
+        nearest = &q;
+    const double tol_m =
+        std::max(params.max_spread_abs_m, params.max_spread_rel * nearest->depth_m);
+    // The surface's depth at the pixel: its samples' mean weighted by inverse squared distance.
+    double sum_w = 0.0, sum_wz = 0.0;
+    int n = 0;
+    for (const Sample& q : samples) {
+      if (std::abs(q.depth_m - nearest->depth_m) > tol_m) continue;
+      const double wq = 1.0 / q.dist2_px();
+      sum_w += wq;
+      sum_wz += wq * q.depth_m;
+      ++n;
+    }
+    if (n < params.min_surface_samples) return 0.0f;
+    return static_cast<float>(sum_wz / sum_w);
+  };
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       if (depth.valid(u, v)) continue;
-      samples.clear();
-      for (int dv = -k; dv <= k; ++dv) {
-        const int vv = v + dv;
-        if (vv < 0 || vv >= h) continue;
-        for (int du = -k; du <= k; ++du) {
-          const int uu = u + du;
-          if (uu >= 0 && uu < w && depth.valid(uu, vv)) samples.push_back(depth.at(uu, vv));
+      // The smallest window (radius 1, 2, ... radius_px) that fills it.
+      float z = 0.0f;
+      for (int k = 1; k <= params.radius_px && z == 0.0f; ++k) z = fill_from(u, v, k);
+      // Outside the samples' hull, a pixel beside a sample (4-neighbours) takes the nearest of
+      // them in depth. The hull of scattered samples ends short of the surface's true edge (by
+      // about 0.7 px at 20% sampling): this puts the edge back out, on average, to within
+      // about 0.1 px of it, and grows no surface by more than the one pixel.
+      if (z == 0.0f)
+        for (const auto& [du, dv] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < 0 || uu >= w || vv < 0 || vv >= h || !depth.valid(uu, vv)) continue;
+          if (z == 0.0f || depth.at(uu, vv) < z) z = depth.at(uu, vv);
         }
+      if (z > 0.0f) {
+        r.depth.at(u, v) = z;
+        ++r.num_filled;
       }
-      if (static_cast<int>(samples.size()) < params.min_samples) continue;
-      std::sort(samples.begin(), samples.end());
-      const float median = samples[samples.size() / 2];
-      const double spread = samples.back() - samples.front();
-      if (spread > std::max(params.max_spread_abs_m, params.max_spread_rel * median)) continue;
-      r.depth.at(u, v) = median;
-      ++r.num_filled;
     }
   return r;
 }

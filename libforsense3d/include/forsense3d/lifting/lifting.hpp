@@ -55,10 +55,12 @@ struct DensifyParams {
   /// Sparse: fewer than this share of the valid pixels have all four neighbours valid (a dense
   /// frame's surfaces have most; scattered samples almost none).
   double max_connected_fraction = 0.5;
-  int radius_px = 2;               ///< an empty pixel is filled from the samples this close
-  int min_samples = 3;             ///< when there are at least this many
-  double max_spread_abs_m = 0.03;  ///< and their depths agree within max(abs, rel x depth)
+  int radius_px = 3;    ///< the largest window an empty pixel is filled from (a square)
+  int min_samples = 3;  ///< samples that window must hold
+  /// Samples within max(abs, rel x depth) of each other's depth lie on one surface.
+  double max_spread_abs_m = 0.03;
   double max_spread_rel = 0.03;
+  int min_surface_samples = 2;  ///< and the nearest sample's surface has at least this many
   void Check() const;
 };
 
@@ -69,10 +71,17 @@ struct DensifyResult {
   int num_filled = 0;
 };
 
-/// Fills each empty pixel of a sparse frame (DensifyParams) with the median of the valid
-/// samples within radius_px (a square window) when there are min_samples of them agreeing in
-/// depth; samples on different surfaces (a stem's edge before the background) leave it empty.
-/// One pass: the filled pixels do not fill others. A frame that is not sparse is not copied
+/// Fills each empty pixel of a sparse frame (DensifyParams) from the valid samples around it,
+/// in the smallest square window (radius 1, 2, ... radius_px) that fills it. The window must
+/// hold min_samples that surround the pixel (it lies in their convex hull), so a surface does
+/// not grow past its samples into an empty background (the sky beside a stem). The pixel takes
+/// the depth of its nearest sample's surface (the samples within max(abs, rel x depth) of that
+/// sample's depth, at least min_surface_samples of them): their inverse-squared-distance mean.
+/// Between a stem and the background behind it each side is filled up to half-way between
+/// their last samples. Outside the hull a pixel beside a sample (4-neighbours) takes its
+/// depth: the hull of scattered samples ends short of the surface's edge (about 0.7 px at 20%
+/// sampling), and this puts the edge back out to within about 0.1 px of it on average. One
+/// pass: the filled pixels do not fill others. A frame that is not sparse is not copied
 /// (densified false, depth empty): measure the input itself.
 DensifyResult DensifySparseDepth(const DepthImage& depth, const DensifyParams& params = {});
 
