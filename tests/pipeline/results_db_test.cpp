@@ -69,6 +69,84 @@ int Count(const std::string& db_path, const std::string& sql) {
   return n;
 }
 
+/// The text of a query's first cell, and its SQLite type.
+std::pair<std::string, std::string> TextAndType(const std::string& db_path,
+                                                const std::string& sql) {
+  sqlite3* db = nullptr;
+  sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  sqlite3_stmt* st = nullptr;
+  std::pair<std::string, std::string> out;
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) == SQLITE_OK &&
+      sqlite3_step(st) == SQLITE_ROW) {
+    const unsigned char* t = sqlite3_column_text(st, 0);
+    out.first = t ? reinterpret_cast<const char*>(t) : "(null)";
+    static const char* const kTypes[] = {"?", "integer", "real", "text", "blob", "null"};
+    out.second = kTypes[sqlite3_column_type(st, 0)];
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return out;
+}
+
+TEST(ResultsDb, NamesIdsAndTagsComeBackAsWritten) {
+  // Frame names, tree ids and tags that read as numbers stay text; the measurements join
+  // the frames on every row.
+  testing::TempDir tmp;
+  const std::string path = tmp / "r.db";
+  ResultsDb db = ResultsDb::Open(path);
+  Fake f = MakeFake(13, 2, 30.0);
+  for (size_t i = 0; i < f.capture.frames.size(); ++i) {  // 000000 ... 000012
+    const std::string name = std::to_string(1000000 + i).substr(1);
+    f.capture.frames[i].name = name;
+    f.m.frames[i].frame = name;
+    f.m.profiles[2 * i].frame = name;
+    f.m.profiles[2 * i + 1].frame = name;
+  }
+  for (FrameRow& r : f.m.frames) r.tree_id = "01";
+  f.m.trees.front().tree_id = "01";
+  f.m.trees.front().tag = "007";
+  TreeRow t2 = f.m.trees.front();
+  t2.tree_id = "1e3";
+  t2.tag = "1e3";
+  t2.row = 0;  // not given: NULL
+  t2.n_frames = 12;
+  f.m.trees.front().row = 4;
+  f.m.trees.push_back(t2);
+  db.WriteRecording(tmp / "rec", f.capture, f.m, MeasureOptions());
+  EXPECT_EQ(TextAndType(path, "SELECT frame FROM measurements WHERE frame = '000012'"),
+            std::make_pair(std::string("000012"), std::string("text")));
+  EXPECT_EQ(TextAndType(path, "SELECT frame FROM measurements ORDER BY rowid LIMIT 1"),
+            std::make_pair(std::string("000000"), std::string("text")));
+  EXPECT_EQ(TextAndType(path, "SELECT tree_id FROM measurements LIMIT 1"),
+            std::make_pair(std::string("01"), std::string("text")));
+  EXPECT_EQ(TextAndType(path, "SELECT tag FROM trees WHERE tree_id = '01'"),
+            std::make_pair(std::string("007"), std::string("text")));
+  EXPECT_EQ(TextAndType(path, "SELECT tag FROM trees WHERE tree_id = '1e3'"),
+            std::make_pair(std::string("1e3"), std::string("text")));
+  EXPECT_EQ(TextAndType(path, "SELECT n_frames FROM trees WHERE tree_id = '1e3'"),
+            std::make_pair(std::string("12"), std::string("integer")));
+  EXPECT_EQ(TextAndType(path, "SELECT row FROM trees WHERE tree_id = '01'"),
+            std::make_pair(std::string("4"), std::string("integer")));
+  EXPECT_EQ(TextAndType(path, "SELECT row FROM trees WHERE tree_id = '1e3'").second, "null");
+  EXPECT_EQ(TextAndType(path, "SELECT dbh_cm FROM measurements LIMIT 1").second, "real");
+  EXPECT_EQ(TextAndType(path, "SELECT frame FROM profiles LIMIT 1").second, "text");
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM measurements"), 13);
+  EXPECT_EQ(
+      Count(path, "SELECT count(*) FROM measurements m JOIN frames f USING (recording_id, frame)"),
+      13);
+  EXPECT_EQ(
+      Count(path, "SELECT count(*) FROM profiles p JOIN frames f USING (recording_id, frame)"), 26);
+  // The declared types.
+  EXPECT_EQ(Count(path,
+                  "SELECT count(*) FROM pragma_table_info('measurements') WHERE "
+                  "(name = 'frame' AND type = 'TEXT') OR (name = 'dbh_cm' AND type = 'REAL')"),
+            2);
+  EXPECT_EQ(Count(path,
+                  "SELECT count(*) FROM pragma_table_info('trees') WHERE "
+                  "(name = 'tag' AND type = 'TEXT') OR (name = 'n_frames' AND type = 'INTEGER')"),
+            2);
+}
+
 TEST(ResultsDb, SchemaHoldsEveryTableWithUnits) {
   testing::TempDir tmp;
   const std::string path = tmp / "r.db";

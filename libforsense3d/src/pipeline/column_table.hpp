@@ -3,8 +3,10 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -51,41 +53,107 @@ inline int ParseInt(const std::string& cell) {
   return v;
 }
 
-// ---- a column table: its name, and how a row writes and reads the cell --------------------
+// ---- a column table: its name, type, and how a row writes and reads the cell -------------
 
+/// A column's SQL type in the results database (ResultsDb): frame names, tree ids, tags and
+/// enum names TEXT, measured numbers REAL, counts INTEGER.
+enum class SqlType { kText, kReal, kInteger };
+inline const char* SqlTypeName(SqlType t) {
+  return t == SqlType::kReal ? "REAL" : t == SqlType::kInteger ? "INTEGER" : "TEXT";
+}
+
+/// `write` gives the cell's text: for a text column the value itself (WriteCsv quotes it
+/// where it must), for a number its CSV digits. A number column also gives `number`, the value
+/// itself, which the database binds (NaN: not measured, NULL).
 template <typename Row>
 struct Column {
-  const char* name;
+  std::string name;
   std::function<std::string(const Row&)> write;
   std::function<void(Row&, const std::string&)> read;
+  SqlType type = SqlType::kText;
+  std::function<double(const Row&)> number;
 };
+
+/// A number column: `get` the value, written with `digits` significant digits; `set` takes
+/// the parsed cell (NaN when empty).
+template <typename Row>
+Column<Row> RealColumn(std::string name,
+                       std::function<double(const Row&)> get,
+                       int digits,
+                       std::function<void(Row&, double)> set) {
+  return Column<Row>{std::move(name),
+                     [get, digits](const Row& r) { return Num(get(r), digits); },
+                     [set](Row& r, const std::string& c) { set(r, ParseNum(c)); },
+                     SqlType::kReal,
+                     get};
+}
+
+/// A count column: `get` the value; with `zero_empty`, 0 is written (and read) as an empty
+/// cell (not given), NULL in the database.
+template <typename Row>
+Column<Row> CountColumn(std::string name,
+                        std::function<int(const Row&)> get,
+                        std::function<void(Row&, int)> set,
+                        bool zero_empty = false) {
+  return Column<Row>{std::move(name),
+                     [get, zero_empty](const Row& r) {
+                       const int v = get(r);
+                       return zero_empty && v == 0 ? std::string() : std::to_string(v);
+                     },
+                     [set](Row& r, const std::string& c) { set(r, c.empty() ? 0 : ParseInt(c)); },
+                     SqlType::kInteger,
+                     [get, zero_empty](const Row& r) {
+                       const int v = get(r);
+                       return zero_empty && v == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                                   : static_cast<double>(v);
+                     }};
+}
+
+/// A text column: `get` the text, `set` from the cell.
+template <typename Row>
+Column<Row> StringColumn(std::string name,
+                         std::function<std::string(const Row&)> get,
+                         std::function<void(Row&, const std::string&)> set) {
+  return Column<Row>{std::move(name), std::move(get), std::move(set), SqlType::kText, nullptr};
+}
 
 /// A number column over a double field of the row, written with `digits` significant digits.
 template <typename Row>
 Column<Row> NumberColumn(const char* name, double Row::*field, int digits) {
-  return Column<Row>{name,
-                     [field, digits](const Row& r) { return Num(r.*field, digits); },
-                     [field](Row& r, const std::string& c) { r.*field = ParseNum(c); }};
+  return RealColumn<Row>(
+      name,
+      [field](const Row& r) { return r.*field; },
+      digits,
+      [field](Row& r, double v) { r.*field = v; });
 }
 
 /// A whole-number column over an int field; with `zero_empty`, 0 is written (and read) as an
 /// empty cell (not given).
 template <typename Row>
 Column<Row> IntColumn(const char* name, int Row::*field, bool zero_empty = false) {
-  return Column<Row>{
+  return CountColumn<Row>(
       name,
-      [field, zero_empty](const Row& r) {
-        return zero_empty && r.*field == 0 ? std::string() : std::to_string(r.*field);
-      },
-      [field](Row& r, const std::string& c) { r.*field = c.empty() ? 0 : ParseInt(c); }};
+      [field](const Row& r) { return r.*field; },
+      [field](Row& r, int v) { r.*field = v; },
+      zero_empty);
 }
 
-/// A text column over a string field (quoted when it must be).
+/// A text column over a string field.
 template <typename Row>
 Column<Row> TextColumn(const char* name, std::string Row::*field) {
-  return Column<Row>{name,
-                     [field](const Row& r) { return CsvField(r.*field); },
-                     [field](Row& r, const std::string& c) { r.*field = c; }};
+  return StringColumn<Row>(
+      name,
+      [field](const Row& r) { return r.*field; },
+      [field](Row& r, const std::string& c) { r.*field = c; });
+}
+
+/// A column over an enum field: its ToString name; `parse` reads it.
+template <typename Row, typename Enum>
+Column<Row> EnumColumn(const char* name, Enum Row::*field, Enum (*parse)(const std::string&)) {
+  return StringColumn<Row>(
+      name,
+      [field](const Row& r) { return std::string(ToString(r.*field)); },
+      [field, parse](Row& r, const std::string& c) { r.*field = parse(c); });
 }
 
 /// A column over an optional enum field: its ToString name, empty when unset; `parse` reads it.
@@ -93,7 +161,7 @@ template <typename Row, typename Enum>
 Column<Row> OptionalEnumColumn(const char* name,
                                std::optional<Enum> Row::*field,
                                Enum (*parse)(const std::string&)) {
-  return Column<Row>{
+  return StringColumn<Row>(
       name,
       [field](const Row& r) { return std::string((r.*field) ? ToString(*(r.*field)) : ""); },
       [field, parse](Row& r, const std::string& c) {
@@ -101,7 +169,7 @@ Column<Row> OptionalEnumColumn(const char* name,
           (r.*field).reset();
         else
           r.*field = parse(c);
-      }};
+      });
 }
 
 /// Three number columns over a 3-vector field of the row (x, y, z), `digits` decimals each.
@@ -111,9 +179,48 @@ void AddVectorColumns(std::vector<Column<Row>>& cols,
                       std::array<double, 3> Row::*field,
                       int digits) {
   for (size_t k = 0; k < 3; ++k)
-    cols.push_back({names[k],
-                    [field, k, digits](const Row& r) { return Num((r.*field)[k], digits); },
-                    [field, k](Row& r, const std::string& c) { (r.*field)[k] = ParseNum(c); }});
+    cols.push_back(RealColumn<Row>(
+        names[k],
+        [field, k](const Row& r) { return (r.*field)[k]; },
+        digits,
+        [field, k](Row& r, double v) { (r.*field)[k] = v; }));
+}
+
+/// A table's cells as the database takes them: each column's name and type, and per row each
+/// cell's value (NULL: an empty text or count, a NaN number).
+struct Cell {
+  enum Kind { kNull, kNumber, kText } kind = kNull;
+  double number = 0.0;
+  std::string text;
+};
+struct CellTable {
+  std::vector<std::string> names;
+  std::vector<SqlType> types;
+  std::vector<std::vector<Cell>> rows;
+};
+
+template <typename Row>
+CellTable Cells(const std::vector<Column<Row>>& cols, const std::vector<Row>& rows) {
+  CellTable t;
+  for (const Column<Row>& c : cols) {
+    t.names.push_back(c.name);
+    t.types.push_back(c.type);
+  }
+  for (const Row& r : rows) {
+    std::vector<Cell> cells(cols.size());
+    for (size_t i = 0; i < cols.size(); ++i) {
+      Cell& cell = cells[i];
+      if (cols[i].number) {
+        cell.number = cols[i].number(r);
+        if (std::isfinite(cell.number)) cell.kind = Cell::kNumber;
+      } else {
+        cell.text = cols[i].write(r);
+        if (!cell.text.empty()) cell.kind = Cell::kText;
+      }
+    }
+    t.rows.push_back(std::move(cells));
+  }
+  return t;
 }
 
 template <typename Row>
@@ -122,7 +229,13 @@ std::string WriteCsv(const std::vector<Column<Row>>& cols, const std::vector<Row
   for (size_t i = 0; i < cols.size(); ++i) s << (i ? "," : "") << cols[i].name;
   s << '\n';
   for (const Row& r : rows) {
-    for (size_t i = 0; i < cols.size(); ++i) s << (i ? "," : "") << cols[i].write(r);
+    for (size_t i = 0; i < cols.size(); ++i) {
+      s << (i ? "," : "");
+      if (cols[i].type == SqlType::kText)
+        s << CsvField(cols[i].write(r));
+      else
+        s << cols[i].write(r);
+    }
     s << '\n';
   }
   return s.str();
@@ -165,5 +278,13 @@ std::vector<Row> ReadCsv(const std::vector<Column<Row>>& cols, const std::string
   }
   return rows;
 }
+
+/// The result tables' cells (results_io.cpp, stem_rows_io.cpp): the columns of the CSV each
+/// writes (FramesCsv and the others), with their types, for the database.
+CellTable FramesCells(const std::vector<FrameRow>& frames);
+CellTable TreesCells(const std::vector<TreeRow>& trees);
+CellTable ProfilesCells(const std::vector<ProfileRow>& rows);
+CellTable LogsCells(const std::vector<LogRow>& rows);
+CellTable SurveyCells(const SurveyStats& survey);
 
 }  // namespace forsense3d::detail

@@ -4,7 +4,6 @@
 
 #include <Eigen/Geometry>
 #include <array>
-#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -14,33 +13,30 @@
 
 #include "forsense3d/core/version.hpp"
 #include "forsense3d/pipeline/results_io.hpp"
-#include "io/csv.hpp"
+#include "pipeline/column_table.hpp"
 
 namespace forsense3d {
 namespace {
 
-constexpr int kSchemaVersion = 1;
+/// 2: the measurement tables' columns are typed (TEXT, REAL, INTEGER) and their values bound
+/// as such; 1 had untyped columns and numbers parsed from the CSV text.
+constexpr int kSchemaVersion = 2;
 
-/// The measurement tables and the CSV each mirrors.
+/// The measurement tables and the CSV each mirrors: its columns and their SQL types.
 struct RowTable {
   const char* name;
-  std::string (*header)();
+  detail::CellTable (*columns)();
 };
-std::string FramesHeader() { return FramesCsv({}); }
-std::string TreesHeader() { return TreesCsv({}); }
-std::string ProfilesHeader() { return ProfilesCsv({}); }
-std::string LogsHeader() { return LogsCsv({}); }
-std::string SurveyHeader() { return SurveyCsv({}); }
-const RowTable kRowTables[] = {{"measurements", FramesHeader},
-                               {"trees", TreesHeader},
-                               {"profiles", ProfilesHeader},
-                               {"logs", LogsHeader},
-                               {"survey", SurveyHeader}};
-
-std::vector<std::string> HeaderColumns(const std::string& csv) {
-  const auto rows = detail::ParseCsv(csv);
-  return rows.empty() ? std::vector<std::string>() : rows.front();
-}
+detail::CellTable FramesColumns() { return detail::FramesCells({}); }
+detail::CellTable TreesColumns() { return detail::TreesCells({}); }
+detail::CellTable ProfilesColumns() { return detail::ProfilesCells({}); }
+detail::CellTable LogsColumns() { return detail::LogsCells({}); }
+detail::CellTable SurveyColumns() { return detail::SurveyCells({}); }
+const RowTable kRowTables[] = {{"measurements", FramesColumns},
+                               {"trees", TreesColumns},
+                               {"profiles", ProfilesColumns},
+                               {"logs", LogsColumns},
+                               {"survey", SurveyColumns}};
 
 std::string Quoted(const std::string& name) { return "\"" + name + "\""; }
 
@@ -130,12 +126,20 @@ struct ResultsDb::Impl {
     sqlite3_clear_bindings(st.s);
   }
 
-  std::vector<std::string> TableColumns(const std::string& schema, const std::string& table) const {
+  /// The table's column names; with `types`, their declared types too.
+  std::vector<std::string> TableColumns(const std::string& schema,
+                                        const std::string& table,
+                                        std::vector<std::string>* types = nullptr) const {
     Stmt st;
     Prepare("PRAGMA " + schema + ".table_info(" + Quoted(table) + ")", &st, "reading a table");
     std::vector<std::string> cols;
-    while (sqlite3_step(st.s) == SQLITE_ROW)
+    while (sqlite3_step(st.s) == SQLITE_ROW) {
       cols.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st.s, 1)));
+      if (types) {
+        const unsigned char* t = sqlite3_column_text(st.s, 2);
+        types->emplace_back(t ? reinterpret_cast<const char*>(t) : "");
+      }
+    }
     return cols;
   }
 
@@ -163,17 +167,15 @@ struct ResultsDb::Impl {
         "PRIMARY KEY(table_name, column_name))",
         "creating units");
     for (const RowTable& t : kRowTables) {
-      const std::vector<std::string> cols = HeaderColumns(t.header());
+      const detail::CellTable table = t.columns();
+      const std::vector<std::string>& cols = table.names;
       std::string sql = "CREATE TABLE IF NOT EXISTS " + Quoted(t.name) +
                         "(recording_id INTEGER NOT NULL REFERENCES recordings(id)";
-      for (const std::string& c : cols) sql += ", " + Quoted(c);
+      for (size_t i = 0; i < cols.size(); ++i)
+        sql += ", " + Quoted(cols[i]) + " " + detail::SqlTypeName(table.types[i]);
       Exec(sql + ")", "creating a measurement table");
       // A database written by an older version gains the columns this one writes.
-      const std::vector<std::string> have = TableColumns("main", t.name);
-      const std::set<std::string> present(have.begin(), have.end());
-      for (const std::string& c : cols)
-        if (!present.count(c))
-          Exec("ALTER TABLE " + Quoted(t.name) + " ADD COLUMN " + Quoted(c), "adding a column");
+      AddMissingColumns(t.name, table);
       Exec("CREATE INDEX IF NOT EXISTS " + std::string(t.name) + "_recording ON " + Quoted(t.name) +
                "(recording_id)",
            "creating an index");
@@ -211,43 +213,46 @@ struct ResultsDb::Impl {
     }
   }
 
-  /// Rows of a CSV text into `table` for recording `id`: empty cells NULL, numbers REAL.
-  int InsertCsv(const std::string& table, sqlite3_int64 id, const std::string& csv) {
-    const auto rows = detail::ParseCsv(csv);
-    if (rows.size() <= 1) return 0;
-    const std::vector<std::string>& cols = rows.front();
-    // Columns a capture adds (a protocol's heights, --heights) join the table.
+  /// The columns of `cells` that `table` lacks (a protocol's heights, --heights; a database
+  /// written by an older version) join it, with their types.
+  void AddMissingColumns(const std::string& table, const detail::CellTable& cells) {
     const std::vector<std::string> have = TableColumns("main", table);
     const std::set<std::string> present(have.begin(), have.end());
-    for (const std::string& c : cols)
-      if (!present.count(c))
-        Exec("ALTER TABLE " + Quoted(table) + " ADD COLUMN " + Quoted(c), "adding a column");
+    for (size_t i = 0; i < cells.names.size(); ++i)
+      if (!present.count(cells.names[i]))
+        Exec("ALTER TABLE " + Quoted(table) + " ADD COLUMN " + Quoted(cells.names[i]) + " " +
+                 detail::SqlTypeName(cells.types[i]),
+             "adding a column");
+  }
+
+  /// The rows of `cells` into `table` for recording `id`, each value bound as its column's
+  /// type says: text as text, numbers as REAL or INTEGER, an empty or NaN cell as NULL.
+  int InsertCells(const std::string& table, sqlite3_int64 id, const detail::CellTable& cells) {
+    if (cells.rows.empty()) return 0;
+    AddMissingColumns(table, cells);
     std::string sql = "INSERT INTO " + Quoted(table) + "(recording_id";
-    for (const std::string& c : cols) sql += ", " + Quoted(c);
+    for (const std::string& c : cells.names) sql += ", " + Quoted(c);
     sql += ") VALUES(?";
-    for (size_t i = 0; i < cols.size(); ++i) sql += ", ?";
+    for (size_t i = 0; i < cells.names.size(); ++i) sql += ", ?";
     Stmt st;
     Prepare(sql + ")", &st, "writing measurements");
-    for (size_t r = 1; r < rows.size(); ++r) {
+    for (const std::vector<detail::Cell>& row : cells.rows) {
       sqlite3_bind_int64(st.s, 1, id);
-      for (size_t c = 0; c < cols.size(); ++c) {
+      for (size_t c = 0; c < row.size(); ++c) {
         const int k = static_cast<int>(c) + 2;
-        const std::string cell = c < rows[r].size() ? rows[r][c] : std::string();
-        if (cell.empty()) {
+        const detail::Cell& cell = row[c];
+        if (cell.kind == detail::Cell::kNull)
           sqlite3_bind_null(st.s, k);
-          continue;
-        }
-        char* end = nullptr;
-        errno = 0;
-        const double v = std::strtod(cell.c_str(), &end);
-        if (end && *end == '\0' && errno == 0)
-          sqlite3_bind_double(st.s, k, v);
+        else if (cell.kind == detail::Cell::kText)
+          sqlite3_bind_text(st.s, k, cell.text.c_str(), -1, SQLITE_TRANSIENT);
+        else if (cells.types[c] == detail::SqlType::kInteger)
+          sqlite3_bind_int64(st.s, k, static_cast<sqlite3_int64>(cell.number));
         else
-          sqlite3_bind_text(st.s, k, cell.c_str(), -1, SQLITE_TRANSIENT);
+          sqlite3_bind_double(st.s, k, cell.number);
       }
       Step(st, "writing measurements");
     }
-    return static_cast<int>(rows.size() - 1);
+    return static_cast<int>(cells.rows.size());
   }
 };
 
@@ -344,10 +349,11 @@ void ResultsDb::AddRows(const CaptureMeasurement& part) {
   Impl& d = *impl_;
   if (d.open_recording == 0) throw DbError(d.path + ": AddRows without BeginRecording");
   try {
-    if (!part.frames.empty()) d.InsertCsv("measurements", d.open_recording, FramesCsv(part.frames));
+    if (!part.frames.empty())
+      d.InsertCells("measurements", d.open_recording, detail::FramesCells(part.frames));
     if (!part.profiles.empty())
-      d.InsertCsv("profiles", d.open_recording, ProfilesCsv(part.profiles));
-    if (!part.logs.empty()) d.InsertCsv("logs", d.open_recording, LogsCsv(part.logs));
+      d.InsertCells("profiles", d.open_recording, detail::ProfilesCells(part.profiles));
+    if (!part.logs.empty()) d.InsertCells("logs", d.open_recording, detail::LogsCells(part.logs));
     d.counts[0] += static_cast<int64_t>(part.frames.size());
     d.counts[2] += static_cast<int64_t>(part.profiles.size());
     d.counts[3] += static_cast<int64_t>(part.logs.size());
@@ -361,8 +367,9 @@ void ResultsDb::CommitRecording(const CaptureMeasurement& rest) {
   Impl& d = *impl_;
   AddRows(rest);
   try {
-    if (!rest.trees.empty()) d.InsertCsv("trees", d.open_recording, TreesCsv(rest.trees));
-    if (rest.survey) d.InsertCsv("survey", d.open_recording, SurveyCsv(*rest.survey));
+    if (!rest.trees.empty())
+      d.InsertCells("trees", d.open_recording, detail::TreesCells(rest.trees));
+    if (rest.survey) d.InsertCells("survey", d.open_recording, detail::SurveyCells(*rest.survey));
     d.counts[1] += static_cast<int64_t>(rest.trees.size());
     Impl::Stmt up;
     d.Prepare(
@@ -425,16 +432,23 @@ void ResultsDb::Merge(const std::string& other_path) {
         for (const char* t : {"frames", "measurements", "trees", "profiles", "logs", "survey"}) {
           // The columns both have (a shard of another version may have fewer or more).
           std::vector<std::string> mine = d.TableColumns("main", t);
-          const std::vector<std::string> other = d.TableColumns("other", t);
+          std::vector<std::string> other_types;
+          const std::vector<std::string> other = d.TableColumns("other", t, &other_types);
           if (other.empty()) continue;  // a shard written before the table was
-          // A protocol's heights (--heights: d_<H>m_...) join the merged table.
+          // A protocol's heights (--heights: d_<H>m_...) join the merged table, typed as in
+          // the shard.
           const std::set<std::string> in_main(mine.begin(), mine.end());
-          for (const std::string& c : other)
+          for (size_t i = 0; i < other.size(); ++i) {
+            const std::string& c = other[i];
             if (!in_main.count(c) && c.rfind("d_", 0) == 0 && c.find("m_") != std::string::npos) {
-              d.Exec("ALTER TABLE main." + Quoted(t) + " ADD COLUMN " + Quoted(c),
+              const std::string& type = other_types[i];
+              const bool known = type == "TEXT" || type == "REAL" || type == "INTEGER";
+              d.Exec("ALTER TABLE main." + Quoted(t) + " ADD COLUMN " + Quoted(c) +
+                         (known ? " " + type : std::string()),
                      "adding a column");
               mine.push_back(c);
             }
+          }
           const std::set<std::string> have(other.begin(), other.end());
           std::string cols;
           for (const std::string& c : mine)

@@ -22,16 +22,22 @@ using nlohmann::json;
 
 namespace forsense3d {
 using detail::Column;
+using detail::CountColumn;
+using detail::EnumColumn;
 using detail::GravityText;
 using detail::IntColumn;
 using detail::Num;
 using detail::NumberColumn;
+using detail::OptionalEnumColumn;
 using detail::ParseInt;
 using detail::ParseNum;
 using detail::ParseOptionalGravity;
 using detail::ParseOptionalStatus;
 using detail::ReadCsv;
+using detail::RealColumn;
 using detail::StatusText;
+using detail::StringColumn;
+using detail::TextColumn;
 using detail::WriteCsv;
 }  // namespace forsense3d
 
@@ -49,28 +55,19 @@ json JNum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 std::vector<Column<FrameRow>> FrameColumns() {
   using R = FrameRow;
   auto number = [](const char* name, double R::*field, int digits) {
-    return Column<R>{name,
-                     [field, digits](const R& r) { return Num(r.*field, digits); },
-                     [field](R& r, const std::string& c) { r.*field = ParseNum(c); }};
+    return NumberColumn<R>(name, field, digits);
   };
-  std::vector<Column<R>> cols = {
-      {"frame",
-       [](const R& r) { return detail::CsvField(r.frame); },
-       [](R& r, const std::string& c) { r.frame = c; }},
-      {"tree_id",
-       [](const R& r) { return detail::CsvField(r.tree_id); },
-       [](R& r, const std::string& c) { r.tree_id = c; }},
-      {"method",
-       [](const R& r) { return std::string(ToString(r.method)); },
-       [](R& r, const std::string& c) { r.method = ParseMethod(c); }},
-      {"status",
-       [](const R& r) { return std::string(ToString(r.status)); },
-       [](R& r, const std::string& c) { r.status = ParseMeasureStatus(c); }}};
+  std::vector<Column<R>> cols = {TextColumn<R>("frame", &R::frame),
+                                 TextColumn<R>("tree_id", &R::tree_id),
+                                 EnumColumn<R>("method", &R::method, ParseMethod),
+                                 EnumColumn<R>("status", &R::status, ParseMeasureStatus)};
   for (Quantity q : kDiameters) {
     const size_t h = HeightIndex(q);
-    cols.push_back({Key(q),
-                    [h](const R& r) { return Num(r.diameter_cm[h], 2); },
-                    [h](R& r, const std::string& c) { r.diameter_cm[h] = ParseNum(c); }});
+    cols.push_back(RealColumn<R>(
+        Key(q),
+        [h](const R& r) { return r.diameter_cm[h]; },
+        2,
+        [h](R& r, double v) { r.diameter_cm[h] = v; }));
   }
   cols.push_back(number("straightness", &R::straightness, 4));
   cols.push_back(number("dbh_circle_fit_cm", &R::dbh_circle_fit_cm, 2));
@@ -79,20 +76,20 @@ std::vector<Column<FrameRow>> FrameColumns() {
   cols.push_back(number("distance_m", &R::distance_m, 3));
   cols.push_back(number("lean_deg", &R::lean_deg, 2));
   cols.push_back(number("lean_azimuth_deg", &R::lean_azimuth_deg, 1));
-  static const std::string kStatusNames[kNumHeights] = {"d030_status", "dbh_status", "d270_status"};
+  static const char* const kStatusNames[kNumHeights] = {"d030_status", "dbh_status", "d270_status"};
   for (size_t h = 0; h < kNumHeights; ++h)
-    cols.push_back(
-        {kStatusNames[h].c_str(),
-         [h](const R& r) { return StatusText(r.height_status[h]); },
-         [h](R& r, const std::string& c) { r.height_status[h] = ParseOptionalStatus(c); }});
-  cols.push_back(
-      {"straightness_status",
-       [](const R& r) { return StatusText(r.straightness_status); },
-       [](R& r, const std::string& c) { r.straightness_status = ParseOptionalStatus(c); }});
+    cols.push_back(StringColumn<R>(
+        kStatusNames[h],
+        [h](const R& r) { return StatusText(r.height_status[h]); },
+        [h](R& r, const std::string& c) { r.height_status[h] = ParseOptionalStatus(c); }));
+  cols.push_back(StringColumn<R>(
+      "straightness_status",
+      [](const R& r) { return StatusText(r.straightness_status); },
+      [](R& r, const std::string& c) { r.straightness_status = ParseOptionalStatus(c); }));
   cols.push_back(number("max_sagitta_cm", &R::max_sagitta_cm, 2));
   cols.push_back(number("sweep_cm_per_m", &R::sweep_cm_per_m, 3));
   cols.push_back(
-      detail::OptionalEnumColumn<R>("sweep_direction", &R::sweep_direction, ParseSweepDirection));
+      OptionalEnumColumn<R>("sweep_direction", &R::sweep_direction, ParseSweepDirection));
   cols.push_back(number("sinuosity", &R::sinuosity, 5));
   cols.push_back(number("profile_top_m", &R::profile_top_m, 3));
   cols.push_back(number("fork_height_m", &R::fork_height_m, 2));
@@ -104,126 +101,106 @@ std::vector<Column<FrameRow>> FrameColumns() {
   cols.push_back(number("dbh_d_tilde_cm", &R::dbh_d_tilde_cm, 3));
   cols.push_back(number("dbh_p_tilde_cm", &R::dbh_p_tilde_cm, 3));
   cols.push_back(number("dbh_width_px", &R::dbh_width_px, 2));
-  cols.push_back({"gravity_source",
-                  [](const R& r) { return GravityText(r.gravity); },
-                  [](R& r, const std::string& c) { r.gravity = ParseOptionalGravity(c); }});
-  cols.push_back(detail::OptionalEnumColumn<R>(
-      "height_reference", &R::height_reference, ParseHeightReference));
+  cols.push_back(OptionalEnumColumn<R>("gravity_source", &R::gravity, ParseGravityOrigin));
+  cols.push_back(
+      OptionalEnumColumn<R>("height_reference", &R::height_reference, ParseHeightReference));
   cols.push_back(number("time_ms", &R::time_ms, 1));
-  cols.push_back({"detail",
-                  [](const R& r) { return detail::CsvField(r.detail); },
-                  [](R& r, const std::string& c) { r.detail = c; }});
+  cols.push_back(TextColumn<R>("detail", &R::detail));
   return cols;
 }
 
 std::vector<Column<TreeRow>> TreeColumns() {
   using T = TreeRow;
   auto count = [](const char* name, Quantity q, int Aggregate::*field) {
-    return Column<T>{name,
-                     [q, field](const T& t) { return std::to_string(t.Get(q).*field); },
-                     [q, field](T& t, const std::string& c) {
-                       Aggregate& a =
-                           IsDiameter(q) ? t.diameter_cm[HeightIndex(q)] : t.straightness;
-                       a.*field = ParseInt(c);
-                       a.num_input = a.num_used + a.num_dropped;
-                     }};
+    return CountColumn<T>(
+        name,
+        [q, field](const T& t) { return t.Get(q).*field; },
+        [q, field](T& t, int v) {
+          Aggregate& a = IsDiameter(q) ? t.diameter_cm[HeightIndex(q)] : t.straightness;
+          a.*field = v;
+          a.num_input = a.num_used + a.num_dropped;
+        });
   };
   auto straightness_of = [](Method m) {
-    return Column<T>{
+    return RealColumn<T>(
         m == Method::k2d ? "straightness_2d" : "straightness_3d",
-        [m](const T& t) { return Num(t.method == m ? t.straightness.value : kNotMeasured, 4); },
-        [](T& t, const std::string& c) {
-          if (!c.empty()) t.straightness.value = ParseNum(c);
-        }};
+        [m](const T& t) { return t.method == m ? t.straightness.value : kNotMeasured; },
+        4,
+        [](T& t, double v) {
+          if (std::isfinite(v)) t.straightness.value = v;
+        });
   };
-  std::vector<Column<T>> cols = {{"tree_id",
-                                  [](const T& t) { return detail::CsvField(t.tree_id); },
-                                  [](T& t, const std::string& c) { t.tree_id = c; }},
-                                 {"method",
-                                  [](const T& t) { return std::string(ToString(t.method)); },
-                                  [](T& t, const std::string& c) { t.method = ParseMethod(c); }},
-                                 {"n_frames",
-                                  [](const T& t) { return std::to_string(t.n_frames); },
-                                  [](T& t, const std::string& c) { t.n_frames = ParseInt(c); }},
-                                 {"n_frames_ok",
-                                  [](const T& t) { return std::to_string(t.n_frames_ok); },
-                                  [](T& t, const std::string& c) { t.n_frames_ok = ParseInt(c); }}};
+  std::vector<Column<T>> cols = {TextColumn<T>("tree_id", &T::tree_id),
+                                 EnumColumn<T>("method", &T::method, ParseMethod),
+                                 IntColumn<T>("n_frames", &T::n_frames),
+                                 IntColumn<T>("n_frames_ok", &T::n_frames_ok)};
   for (Quantity q : kDiameters) {
     const size_t h = HeightIndex(q);
-    cols.push_back({Key(q),
-                    [h](const T& t) { return Num(t.diameter_cm[h].value, 2); },
-                    [h](T& t, const std::string& c) { t.diameter_cm[h].value = ParseNum(c); }});
+    cols.push_back(RealColumn<T>(
+        Key(q),
+        [h](const T& t) { return t.diameter_cm[h].value; },
+        2,
+        [h](T& t, double v) { t.diameter_cm[h].value = v; }));
   }
   cols.push_back(straightness_of(Method::k2d));
   cols.push_back(straightness_of(Method::k3d));
-  cols.push_back({"lean_deg",
-                  [](const T& t) { return Num(t.lean_deg.value, 2); },
-                  [](T& t, const std::string& c) { t.lean_deg.value = ParseNum(c); }});
-  cols.push_back({"quality",
-                  [](const T& t) { return std::string(ToString(t.quality)); },
-                  [](T& t, const std::string& c) { t.quality = ParseTreeQuality(c); }});
-  cols.push_back({"diameter_rule",
-                  [](const T& t) { return std::string(ToString(t.diameter_rule)); },
-                  [](T& t, const std::string& c) { t.diameter_rule = ParseAggregateRule(c); }});
-  cols.push_back({"straightness_rule",
-                  [](const T& t) { return std::string(ToString(t.straightness_rule)); },
-                  [](T& t, const std::string& c) { t.straightness_rule = ParseAggregateRule(c); }});
-  static const std::string kUsed[4] = {
+  cols.push_back(RealColumn<T>(
+      "lean_deg",
+      [](const T& t) { return t.lean_deg.value; },
+      2,
+      [](T& t, double v) { t.lean_deg.value = v; }));
+  cols.push_back(EnumColumn<T>("quality", &T::quality, ParseTreeQuality));
+  cols.push_back(EnumColumn<T>("diameter_rule", &T::diameter_rule, ParseAggregateRule));
+  cols.push_back(EnumColumn<T>("straightness_rule", &T::straightness_rule, ParseAggregateRule));
+  static const char* const kUsed[4] = {
       "d030_n_used", "dbh_n_used", "d270_n_used", "straightness_n_used"};
-  static const std::string kDropped[4] = {
+  static const char* const kDropped[4] = {
       "d030_n_dropped", "dbh_n_dropped", "d270_n_dropped", "straightness_n_dropped"};
   for (size_t i = 0; i < kQuantities.size(); ++i) {
-    cols.push_back(count(kUsed[i].c_str(), kQuantities[i], &Aggregate::num_used));
-    cols.push_back(count(kDropped[i].c_str(), kQuantities[i], &Aggregate::num_dropped));
+    cols.push_back(count(kUsed[i], kQuantities[i], &Aggregate::num_used));
+    cols.push_back(count(kDropped[i], kQuantities[i], &Aggregate::num_dropped));
   }
   auto spread = [](const char* name, Quantity q, int digits) {
-    return Column<T>{name,
-                     [q, digits](const T& t) {
-                       const Aggregate& a = t.Get(q);
-                       return Num(a.num_used > 0 ? a.spread : kNotMeasured, digits);
-                     },
-                     [q](T& t, const std::string& c) {
-                       (IsDiameter(q) ? t.diameter_cm[HeightIndex(q)] : t.straightness).spread =
-                           ParseNum(c);
-                     }};
+    return RealColumn<T>(
+        name,
+        [q](const T& t) {
+          const Aggregate& a = t.Get(q);
+          return a.num_used > 0 ? a.spread : kNotMeasured;
+        },
+        digits,
+        [q](T& t, double v) {
+          (IsDiameter(q) ? t.diameter_cm[HeightIndex(q)] : t.straightness).spread = v;
+        });
   };
   cols.push_back(spread("dbh_spread_cm", Quantity::kDbh, 2));
   cols.push_back(spread("straightness_spread", Quantity::kStraightness, 4));
   auto aggregate = [](const char* name, Aggregate T::*field, int digits) {
-    return Column<T>{name,
-                     [field, digits](const T& t) { return Num((t.*field).value, digits); },
-                     [field](T& t, const std::string& c) { (t.*field).value = ParseNum(c); }};
+    return RealColumn<T>(
+        name,
+        [field](const T& t) { return (t.*field).value; },
+        digits,
+        [field](T& t, double v) { (t.*field).value = v; });
   };
   cols.push_back(aggregate("max_sagitta_cm", &T::max_sagitta_cm, 3));
   cols.push_back(aggregate("sweep_cm_per_m", &T::sweep_cm_per_m, 3));
   cols.push_back(aggregate("sinuosity", &T::sinuosity, 5));
   cols.push_back(aggregate("span_volume_m3", &T::span_volume_m3, 6));
   cols.push_back(aggregate("harvestable_m3", &T::harvestable_m3, 6));
-  static const char* kPosition[3] = {"x_m", "y_m", "z_m"};
-  for (int k = 0; k < 3; ++k)
-    cols.push_back({kPosition[k],
-                    [k](const T& t) { return Num(t.position_m[k], 3); },
-                    [k](T& t, const std::string& c) { t.position_m[k] = ParseNum(c); }});
-  cols.push_back({"position_frame",
-                  [](const T& t) { return t.position_frame; },
-                  [](T& t, const std::string& c) { t.position_frame = c; }});
-  cols.push_back({"height_reference",
-                  [](const T& t) { return t.height_reference; },
-                  [](T& t, const std::string& c) { t.height_reference = c; }});
-  static const char* kOutline[3] = {"outline_d030_cm", "outline_dbh_cm", "outline_d270_cm"};
-  for (int k = 0; k < 3; ++k)
-    cols.push_back({kOutline[k],
-                    [k](const T& t) { return Num(t.outline_cm[k], 2); },
-                    [k](T& t, const std::string& c) { t.outline_cm[k] = ParseNum(c); }});
+  static const char* const kPosition[3] = {"x_m", "y_m", "z_m"};
+  detail::AddVectorColumns<T>(cols, kPosition, &T::position_m, 3);
+  cols.push_back(TextColumn<T>("position_frame", &T::position_frame));
+  cols.push_back(TextColumn<T>("height_reference", &T::height_reference));
+  static const char* const kOutline[3] = {"outline_d030_cm", "outline_dbh_cm", "outline_d270_cm"};
+  detail::AddVectorColumns<T>(cols, kOutline, &T::outline_cm, 2);
   cols.push_back(NumberColumn<T>("outline_azimuth_range_deg", &T::outline_azimuth_range_deg, 1));
   cols.push_back(IntColumn<T>("row", &T::row, /*zero_empty=*/true));
-  cols.push_back(
-      {"tag", [](const T& t) { return t.tag; }, [](T& t, const std::string& c) { t.tag = c; }});
+  cols.push_back(TextColumn<T>("tag", &T::tag));
   cols.push_back(NumberColumn<T>("latitude_deg", &T::latitude_deg, 8));
   cols.push_back(NumberColumn<T>("longitude_deg", &T::longitude_deg, 8));
-  cols.push_back({"forked",
-                  [](const T& t) { return std::string(t.forked ? "1" : "0"); },
-                  [](T& t, const std::string& c) { t.forked = c == "1"; }});
+  cols.push_back(CountColumn<T>(
+      "forked",
+      [](const T& t) { return t.forked ? 1 : 0; },
+      [](T& t, int v) { t.forked = v == 1; }));
   cols.push_back(IntColumn<T>("fork_group", &T::fork_group, /*zero_empty=*/true));
   cols.push_back(NumberColumn<T>("fork_height_m", &T::fork_height_m, 2));
   return cols;
@@ -490,57 +467,73 @@ std::vector<double> ProtocolHeightsOf(const std::vector<Row>& rows) {
 
 }  // namespace
 
-std::string FramesCsv(const std::vector<FrameRow>& frames) {
-  std::vector<Column<FrameRow>> cols = FrameColumns();
-  // The protocol's heights (--heights) after the others: d_<H>m_cm and d_<H>m_status each.
+namespace {
+
+/// frames.csv's columns, and after them the protocol's heights (--heights): d_<H>m_cm and
+/// d_<H>m_status each (written, not read back: results.json keeps them).
+std::vector<Column<FrameRow>> FrameColumnsFor(const std::vector<FrameRow>& frames) {
+  using R = FrameRow;
+  std::vector<Column<R>> cols = FrameColumns();
   const std::vector<double> heights = ProtocolHeightsOf(frames);
-  std::vector<std::string> names;
-  names.reserve(2 * heights.size());
   for (size_t k = 0; k < heights.size(); ++k) {
-    names.push_back(ProtocolColumn(heights[k]) + "_cm");
-    cols.push_back({names.back().c_str(),
-                    [k](const FrameRow& r) {
-                      return Num(k < r.protocol_diameter_cm.size() ? r.protocol_diameter_cm[k]
-                                                                   : kNotMeasured,
-                                 2);
-                    },
-                    [](FrameRow&, const std::string&) {}});
-    names.push_back(ProtocolColumn(heights[k]) + "_status");
-    cols.push_back({names.back().c_str(),
-                    [k](const FrameRow& r) {
-                      return StatusText(k < r.protocol_status.size() ? r.protocol_status[k]
-                                                                     : std::nullopt);
-                    },
-                    [](FrameRow&, const std::string&) {}});
+    cols.push_back(RealColumn<R>(
+        ProtocolColumn(heights[k]) + "_cm",
+        [k](const R& r) {
+          return k < r.protocol_diameter_cm.size() ? r.protocol_diameter_cm[k] : kNotMeasured;
+        },
+        2,
+        [](R&, double) {}));
+    cols.push_back(StringColumn<R>(
+        ProtocolColumn(heights[k]) + "_status",
+        [k](const R& r) {
+          return StatusText(k < r.protocol_status.size() ? r.protocol_status[k] : std::nullopt);
+        },
+        [](R&, const std::string&) {}));
   }
-  return WriteCsv(cols, frames);
+  return cols;
+}
+
+/// trees.csv's columns, and the protocol's heights: d_<H>m_cm and d_<H>m_n_used each.
+std::vector<Column<TreeRow>> TreeColumnsFor(const std::vector<TreeRow>& trees) {
+  using T = TreeRow;
+  std::vector<Column<T>> cols = TreeColumns();
+  const std::vector<double> heights = ProtocolHeightsOf(trees);
+  for (size_t k = 0; k < heights.size(); ++k) {
+    cols.push_back(RealColumn<T>(
+        ProtocolColumn(heights[k]) + "_cm",
+        [k](const T& t) {
+          return k < t.protocol_diameter_cm.size() ? t.protocol_diameter_cm[k].value : kNotMeasured;
+        },
+        2,
+        [](T&, double) {}));
+    cols.push_back(CountColumn<T>(
+        ProtocolColumn(heights[k]) + "_n_used",
+        [k](const T& t) {
+          return k < t.protocol_diameter_cm.size() ? t.protocol_diameter_cm[k].num_used : 0;
+        },
+        [](T&, int) {}));
+  }
+  return cols;
+}
+
+}  // namespace
+
+std::string FramesCsv(const std::vector<FrameRow>& frames) {
+  return WriteCsv(FrameColumnsFor(frames), frames);
 }
 
 std::string TreesCsv(const std::vector<TreeRow>& trees) {
-  std::vector<Column<TreeRow>> cols = TreeColumns();
-  const std::vector<double> heights = ProtocolHeightsOf(trees);
-  std::vector<std::string> names;
-  names.reserve(2 * heights.size());
-  for (size_t k = 0; k < heights.size(); ++k) {
-    names.push_back(ProtocolColumn(heights[k]) + "_cm");
-    cols.push_back({names.back().c_str(),
-                    [k](const TreeRow& t) {
-                      return Num(k < t.protocol_diameter_cm.size() ? t.protocol_diameter_cm[k].value
-                                                                   : kNotMeasured,
-                                 2);
-                    },
-                    [](TreeRow&, const std::string&) {}});
-    names.push_back(ProtocolColumn(heights[k]) + "_n_used");
-    cols.push_back({names.back().c_str(),
-                    [k](const TreeRow& t) {
-                      return std::to_string(k < t.protocol_diameter_cm.size()
-                                                ? t.protocol_diameter_cm[k].num_used
-                                                : 0);
-                    },
-                    [](TreeRow&, const std::string&) {}});
-  }
-  return WriteCsv(cols, trees);
+  return WriteCsv(TreeColumnsFor(trees), trees);
 }
+
+namespace detail {
+CellTable FramesCells(const std::vector<FrameRow>& frames) {
+  return Cells(FrameColumnsFor(frames), frames);
+}
+CellTable TreesCells(const std::vector<TreeRow>& trees) {
+  return Cells(TreeColumnsFor(trees), trees);
+}
+}  // namespace detail
 
 namespace {
 
@@ -573,9 +566,7 @@ std::vector<Column<SurveyLine>> SurveyColumns() {
           detail::TextColumn<R>("position_frame", &R::position_frame)};
 }
 
-}  // namespace
-
-std::string SurveyCsv(const SurveyStats& s) {
+std::vector<SurveyLine> SurveyLines(const SurveyStats& s) {
   std::vector<SurveyLine> lines;
   SurveyLine all;
   all.row = "all";
@@ -611,8 +602,16 @@ std::string SurveyCsv(const SurveyStats& s) {
     l.position_frame = s.position_frame;
     lines.push_back(l);
   }
-  return WriteCsv(SurveyColumns(), lines);
+  return lines;
 }
+
+}  // namespace
+
+std::string SurveyCsv(const SurveyStats& s) { return WriteCsv(SurveyColumns(), SurveyLines(s)); }
+
+namespace detail {
+CellTable SurveyCells(const SurveyStats& s) { return Cells(SurveyColumns(), SurveyLines(s)); }
+}  // namespace detail
 
 std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
   return ReadCsv(FrameColumns(), path);

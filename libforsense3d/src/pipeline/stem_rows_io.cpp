@@ -14,17 +14,12 @@ using detail::TextColumn;
 
 std::vector<Column<ProfileRow>> ProfileColumns() {
   using R = ProfileRow;
-  std::vector<Column<R>> cols = {
-      TextColumn<R>("tree_id", &R::tree_id),
-      TextColumn<R>("frame", &R::frame),
-      {"method",
-       [](const R& r) { return std::string(ToString(r.method)); },
-       [](R& r, const std::string& c) { r.method = ParseMethod(c); }},
-      NumberColumn<R>("height_m", &R::height_m, 4),
-      {"status",
-       [](const R& r) { return std::string(ToString(r.status)); },
-       [](R& r, const std::string& c) { r.status = ParseMeasureStatus(c); }},
-      NumberColumn<R>("diameter_cm", &R::diameter_cm, 4)};
+  std::vector<Column<R>> cols = {TextColumn<R>("tree_id", &R::tree_id),
+                                 TextColumn<R>("frame", &R::frame),
+                                 detail::EnumColumn<R>("method", &R::method, ParseMethod),
+                                 NumberColumn<R>("height_m", &R::height_m, 4),
+                                 detail::EnumColumn<R>("status", &R::status, ParseMeasureStatus),
+                                 NumberColumn<R>("diameter_cm", &R::diameter_cm, 4)};
   static const char* const kCamera[3] = {
       "centre_x_camera_m", "centre_y_camera_m", "centre_z_camera_m"};
   static const char* const kStem[3] = {"centre_x_stem_m", "centre_y_stem_m", "centre_z_stem_m"};
@@ -36,9 +31,7 @@ std::vector<Column<ProfileRow>> ProfileColumns() {
   cols.push_back(NumberColumn<R>("centre_se_across_cm", &R::centre_se_across_cm, 3));
   cols.push_back(NumberColumn<R>("centre_se_towards_cm", &R::centre_se_towards_cm, 3));
   cols.push_back(NumberColumn<R>("diameter_se_cm", &R::diameter_se_cm, 3));
-  cols.push_back({"n_frames",
-                  [](const R& r) { return std::to_string(r.n_frames); },
-                  [](R& r, const std::string& c) { r.n_frames = detail::ParseInt(c); }});
+  cols.push_back(detail::IntColumn<R>("n_frames", &R::n_frames));
   return cols;
 }
 
@@ -47,9 +40,7 @@ std::vector<Column<LogRow>> LogColumns() {
   return {TextColumn<R>("tree_id", &R::tree_id),
           TextColumn<R>("frame", &R::frame),
           TextColumn<R>("plan", &R::plan),
-          {"log",
-           [](const R& r) { return std::to_string(r.log); },
-           [](R& r, const std::string& c) { r.log = detail::ParseInt(c); }},
+          detail::IntColumn<R>("log", &R::log),
           TextColumn<R>("product", &R::product),
           NumberColumn<R>("from_m", &R::from_m, 4),
           NumberColumn<R>("to_m", &R::to_m, 4),
@@ -69,6 +60,12 @@ std::string ProfilesCsv(const std::vector<ProfileRow>& rows) {
 }
 std::string LogsCsv(const std::vector<LogRow>& rows) {
   return detail::WriteCsv(LogColumns(), rows);
+}
+detail::CellTable detail::ProfilesCells(const std::vector<ProfileRow>& rows) {
+  return Cells(ProfileColumns(), rows);
+}
+detail::CellTable detail::LogsCells(const std::vector<LogRow>& rows) {
+  return Cells(LogColumns(), rows);
 }
 std::vector<ProfileRow> ReadProfilesCsv(const std::string& path) {
   return detail::ReadCsv(ProfileColumns(), path);
