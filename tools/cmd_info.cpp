@@ -65,9 +65,15 @@ int RunInfo(const InfoOptions& opt) {
   std::printf("sensor         %s\n",
               cap.info.sensor.empty() ? "(not given)" : cap.info.sensor.c_str());
   PrintIntrinsics("depth", cap.info.depth);
-  std::printf("depth scale    %g m per unit (max %.3f m)\n",
+  std::printf("depth scale    %g m per unit (code %u, %.3f m, is no data)\n",
               cap.info.depth_scale_m,
-              65535.0 * cap.info.depth_scale_m);
+              static_cast<unsigned>(kSaturatedDepthCode),
+              kSaturatedDepthCode * cap.info.depth_scale_m);
+  if (cap.info.max_range_m > 0.0)
+    std::printf("max range      %.3f m (the recording's): depth beyond it is no data\n",
+                cap.info.max_range_m);
+  else
+    std::printf("max range      none stated: depth beyond %.0f m is no data\n", kDefaultMaxRangeM);
   if (cap.info.rgb)
     PrintIntrinsics("rgb", *cap.info.rgb);
   else
@@ -122,6 +128,7 @@ int RunInfo(const InfoOptions& opt) {
 
   size_t bad = 0;
   double valid_fraction_sum = 0.0;
+  DepthDrops drops;
   float zmin = 1e30f, zmax = 0.0f;
   for (size_t i = 0; i < n; ++i) {
     if (n > 100 && (i % 100 == 0 || i + 1 == n))
@@ -131,7 +138,7 @@ int RunInfo(const InfoOptions& opt) {
         CheckDepthFrameHeader(cap, i);
         continue;
       }
-      const DepthImage d = ReadDepthFrame(cap, i);
+      const DepthImage d = ReadDepthFrame(cap, i, &drops);
       const int valid = d.NumValid();
       valid_fraction_sum += static_cast<double>(valid) / static_cast<double>(d.depth_m.size());
       for (float z : d.depth_m)
@@ -150,6 +157,15 @@ int RunInfo(const InfoOptions& opt) {
                 100.0 * valid_fraction_sum / static_cast<double>(n - bad),
                 zmin,
                 zmax);
+  if (!opt.headers_only && bad < n && drops.total() > 0)
+    std::printf(
+        "no-data codes  %ld pixels dropped: %ld saturated (code %u), %ld beyond the "
+        "maximum range, %ld not finite\n",
+        drops.total(),
+        drops.saturated,
+        static_cast<unsigned>(kSaturatedDepthCode),
+        drops.beyond_range,
+        drops.not_finite);
   if (!opt.preview.empty()) {
     size_t index = 0;
     if (!opt.preview_frame.empty()) {

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -248,6 +250,74 @@ TEST(ReadRgbFrame, WrongSizeOrMissingImageIsACaptureError) {
     EXPECT_NE(std::string(e.what()).find("50x40 but capture.json says 128x96"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(ReadDepthFrame, TheSaturatedCodeAndDepthBeyondTheRangeAreNoData) {
+  TempDir tmp;
+  fs::create_directories(tmp / "depth");
+  cv::Mat m(48, 64, CV_16UC1, cv::Scalar(1500));
+  for (int u = 0; u < 10; ++u) m.at<uint16_t>(5, u) = 65535;  // the saturated code
+  for (int u = 0; u < 4; ++u) m.at<uint16_t>(6, u) = 30000;   // 30 m: beyond 20 m
+  for (int u = 0; u < 3; ++u) m.at<uint16_t>(7, u) = 4500;    // 4.5 m
+  cv::imwrite(tmp / "depth/000000.png", m);
+  WriteText(tmp / "capture.json", CaptureJson(kGoodDepth));
+  {
+    const Capture cap = OpenCapture(tmp.str());
+    EXPECT_EQ(cap.info.max_range_m, 0.0);
+    DepthDrops drops;
+    const DepthImage d = ReadDepthFrame(cap, 0, &drops);
+    EXPECT_EQ(drops.saturated, 10);
+    EXPECT_EQ(drops.beyond_range, 4);
+    EXPECT_EQ(drops.total(), 14);
+    EXPECT_EQ(d.NumValid(), 48 * 64 - 14);
+    EXPECT_FALSE(d.valid(0, 5));
+    EXPECT_FALSE(d.valid(0, 6));
+    EXPECT_FLOAT_EQ(d.at(0, 7), 4.5f);
+    EXPECT_FLOAT_EQ(d.at(20, 20), 1.5f);
+  }
+  // The range capture.json states: 4.5 m is beyond 4 m.
+  WriteText(tmp / "capture.json", CaptureJson(std::string(kGoodDepth) + R"(, "max_range_m": 4.0)"));
+  const Capture cap = OpenCapture(tmp.str());
+  EXPECT_EQ(cap.info.max_range_m, 4.0);
+  DepthDrops drops;
+  const DepthImage d = ReadDepthFrame(cap, 0, &drops);
+  EXPECT_EQ(drops.saturated, 10);
+  EXPECT_EQ(drops.beyond_range, 7);
+  EXPECT_FALSE(d.valid(0, 7));
+  WriteText(tmp / "capture.json", CaptureJson(std::string(kGoodDepth) + R"(, "max_range_m": -1)"));
+  ExpectCaptureError(tmp.str(), "capture.json", "max_range_m");
+}
+
+/// A recording's frames as its reader gives them: in metres already.
+class MetresSource : public FrameSource {
+ public:
+  explicit MetresSource(DepthImage d) : d_(std::move(d)) {}
+  DepthImage ReadDepth(size_t) const override { return d_; }
+
+ private:
+  DepthImage d_;
+};
+
+TEST(ReadDepthFrame, ARecordingsSaturatedCodeInMetresIsNoDataToo) {
+  DepthImage d(64, 48);
+  for (float& z : d.depth_m) z = 2.0f;
+  d.at(0, 0) = 65535 * 0.001f;  // a 16-bit bag's saturated code, converted by its reader
+  d.at(1, 0) = std::numeric_limits<float>::quiet_NaN();  // a float image's no data
+  d.at(2, 0) = 25.0f;                                    // beyond the default 20 m
+  Capture cap;
+  cap.info.depth.width_px = 64;
+  cap.info.depth.height_px = 48;
+  cap.info.depth_scale_m = 0.001;
+  cap.frames.resize(1);
+  cap.source = std::make_shared<MetresSource>(d);
+  DepthDrops drops;
+  const DepthImage back = ReadDepthFrame(cap, 0, &drops);
+  EXPECT_EQ(drops.saturated, 1);
+  EXPECT_EQ(drops.not_finite, 1);
+  EXPECT_EQ(drops.beyond_range, 1);
+  EXPECT_EQ(back.NumValid(), 64 * 48 - 3);
+  cap.info.max_range_m = 1.5;  // a bag's "Max Distance": every pixel beyond it
+  EXPECT_EQ(ReadDepthFrame(cap, 0).NumValid(), 0);
 }
 
 }  // namespace

@@ -138,5 +138,29 @@ TEST(CaptureWriter, RoundTripsColourFrames) {
   EXPECT_EQ(back.rgb, img.rgb);  // PNG is lossless, channel order kept
 }
 
+TEST(CaptureWriter, WritesDepthBelowTheSaturatedCodeAndTheStatedRange) {
+  TempDir tmp;
+  CaptureInfo info;
+  info.depth.width_px = 64;
+  info.depth.height_px = 48;
+  info.depth.fx_px = info.depth.fy_px = 50.0;
+  info.depth.cx_px = 32.0;
+  info.depth.cy_px = 24.0;
+  info.max_range_m = 6.0;
+  DepthImage depth(64, 48);
+  for (float& z : depth.depth_m) z = 2.0f;
+  depth.at(1, 1) = 65.535f;  // the saturated code's depth: not written
+  {
+    CaptureWriter w(tmp / "cap", info, false);
+    w.AddFrame({"000000", &depth});
+    w.Commit();
+  }
+  const Capture cap = OpenCapture(tmp / "cap");
+  EXPECT_EQ(cap.info.max_range_m, 6.0);
+  const DepthImage back = ReadDepthFrame(cap, 0);
+  EXPECT_FALSE(back.valid(1, 1));
+  EXPECT_FLOAT_EQ(back.at(2, 2), 2.0f);
+}
+
 }  // namespace
 }  // namespace forsense3d

@@ -335,6 +335,12 @@ Capture OpenCapture(const std::string& dir) {
   if (!std::isfinite(scale) || scale <= 0.0)
     throw CaptureError(json_path, "depth.depth_scale must be finite and positive");
   cap.info.depth_scale_m = scale;
+  if (j["depth"].contains("max_range_m") && !j["depth"]["max_range_m"].is_null()) {
+    const double r = RequireNumber(j["depth"], "max_range_m", "depth", json_path);
+    if (!std::isfinite(r) || r <= 0.0)
+      throw CaptureError(json_path, "depth.max_range_m must be finite and positive");
+    cap.info.max_range_m = r;
+  }
   if (j.contains("rgb") && !j["rgb"].is_null())
     cap.info.rgb = ParseIntrinsics(j["rgb"], "rgb", json_path);
   if (j.contains("gravity") && !j["gravity"].is_null()) {
@@ -402,7 +408,39 @@ RgbImage FrameSource::ReadRgb(size_t) const {
   throw CaptureError("", "the recording has no colour stream");
 }
 
-DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
+namespace {
+
+/// The saturated code, non-finite values and depth beyond the maximum range set to 0 (no
+/// data), counted in `drops`. `saturated_m` is the saturated code in metres (for depth that
+/// came from a recording already converted), negative when the codes were checked already.
+void DropNoData(DepthImage& img, double max_range_m, float saturated_m, DepthDrops* drops) {
+  const float max_m = static_cast<float>(max_range_m > 0.0 ? max_range_m : kDefaultMaxRangeM);
+  DepthDrops d;
+  for (float& z : img.depth_m) {
+    if (z == 0.0f) continue;
+    if (!std::isfinite(z)) {
+      ++d.not_finite;
+      z = 0.0f;
+    } else if (saturated_m > 0.0f && z == saturated_m) {
+      ++d.saturated;
+      z = 0.0f;
+    } else if (z > max_m) {
+      ++d.beyond_range;
+      z = 0.0f;
+    } else if (z < 0.0f) {
+      z = 0.0f;
+    }
+  }
+  if (drops) {
+    drops->saturated += d.saturated;
+    drops->beyond_range += d.beyond_range;
+    drops->not_finite += d.not_finite;
+  }
+}
+
+}  // namespace
+
+DepthImage ReadDepthFrame(const Capture& capture, size_t index, DepthDrops* drops) {
   if (capture.source) {
     DepthImage d = capture.source->ReadDepth(index);
     const Intrinsics& k = capture.info.depth;
@@ -411,6 +449,11 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
                          "depth image of " + std::to_string(d.width_px) + " x " +
                              std::to_string(d.height_px) + " pixels, the camera info says " +
                              std::to_string(k.width_px) + " x " + std::to_string(k.height_px));
+    DropNoData(
+        d,
+        capture.info.max_range_m,
+        static_cast<float>(kSaturatedDepthCode) * static_cast<float>(capture.info.depth_scale_m),
+        drops);
     return d;
   }
   const std::string& file = capture.frames.at(index).depth_path;
@@ -426,11 +469,18 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index) {
     throw CaptureError(file, "depth PNG size differs from capture.json");
   DepthImage img(k.width_px, k.height_px);
   const float scale = static_cast<float>(capture.info.depth_scale_m);
+  long saturated = 0;
   for (int v = 0; v < raw.rows; ++v) {
     const uint16_t* row = raw.ptr<uint16_t>(v);
     float* out = img.depth_m.data() + static_cast<size_t>(v) * k.width_px;
-    for (int u = 0; u < raw.cols; ++u) out[u] = static_cast<float>(row[u]) * scale;
+    for (int u = 0; u < raw.cols; ++u) {
+      const bool no_data = row[u] == kSaturatedDepthCode;
+      saturated += no_data;
+      out[u] = no_data ? 0.0f : static_cast<float>(row[u]) * scale;
+    }
   }
+  if (drops) drops->saturated += saturated;
+  DropNoData(img, capture.info.max_range_m, -1.0f, drops);
   return img;
 }
 

@@ -72,7 +72,10 @@ void CaptureWriter::AddFrame(const FrameToWrite& frame) {
     for (int u = 0; u < k.width_px; ++u) {
       const double z = frame.depth->at(u, v);
       const double q = std::round(z * inv_scale);
-      row[u] = (std::isfinite(q) && q > 0.0 && q <= 65535.0) ? static_cast<uint16_t>(q) : 0;
+      // The saturated code is no data (kSaturatedDepthCode): depth is written up to one unit
+      // below it.
+      row[u] =
+          (std::isfinite(q) && q > 0.0 && q < kSaturatedDepthCode) ? static_cast<uint16_t>(q) : 0;
     }
   }
   const std::string path =
@@ -112,6 +115,7 @@ void CaptureWriter::Commit() {
   j["sensor"] = info.sensor;
   json depth = IntrinsicsJson(info.depth);
   depth["depth_scale"] = info.depth_scale_m;
+  if (info.max_range_m > 0.0) depth["max_range_m"] = info.max_range_m;
   j["depth"] = depth;
   if (info.rgb) j["rgb"] = IntrinsicsJson(*info.rgb);
   if (info.gravity_in_camera) {

@@ -21,7 +21,7 @@ namespace {
 
 struct Layout {
   std::string name;
-  std::string depth, depth_info, units, accel, colour, colour_info;
+  std::string depth, depth_info, units, max_distance, accel, colour, colour_info;
 };
 
 bool EndsWith(const std::string& s, const std::string& tail) {
@@ -54,6 +54,7 @@ bool SdkLayout(const RosMessageStore& st, Layout* out) {
   out->depth = best_topic;
   out->depth_info = sensor + "Depth_" + std::to_string(std::get<2>(best_key)) + "/info/camera_info";
   out->units = sensor + "option/Depth Units/value";
+  out->max_distance = sensor + "option/Max Distance/value";
   const std::regex accel_re("^" + device + "sensor_\\d+/Accel_\\d+/imu/data$");
   for (const RosMessageStore::Topic* t : OfType(st, "sensor_msgs/Imu"))
     if (std::regex_match(t->name, accel_re) && (out->accel.empty() || t->name < out->accel))
@@ -438,6 +439,21 @@ Capture CaptureFromRosMessages(std::shared_ptr<const RosMessageStore> store,
     }
   }
   cap.info.depth_scale_m = units;
+  // The depth range the device was set to (the SDK's "Max Distance" option, where it records
+  // one): depth beyond it is no data.
+  if (!layout.max_distance.empty())
+    for (size_t i : Messages(st, layout.max_distance, "std_msgs/Float32")) {
+      try {
+        const std::vector<uint8_t> b = st.Read(i);
+        const double r = ShortestDecimal(DecodeFloat32(b.data(), b.size(), st.serialization));
+        if (!(r > 0.0 && r < 1000.0))
+          throw MessageError("a maximum distance of " + std::to_string(r) + " m");
+        cap.info.max_range_m = r;
+      } catch (const std::exception& e) {
+        cap.warnings.push_back(layout.max_distance + ": " + e.what() + "; not used");
+      }
+      break;
+    }
   cap.info.sensor = "";  // the recording does not say, and nothing is read from a name
   // Gravity from the accelerometer: its samples near each frame (RosSource::Gravity).
   std::vector<std::pair<uint64_t, size_t>> accel;
@@ -510,8 +526,8 @@ Capture CaptureFromRosMessages(std::shared_ptr<const RosMessageStore> store,
   std::map<std::string, int> skipped;
   for (const RosMessageStore::Topic& t : st.topics)
     if (t.name != layout.depth && t.name != layout.depth_info && t.name != layout.units &&
-        t.name != layout.accel && t.name != layout.colour && t.name != layout.colour_info &&
-        t.name != pose_topic)
+        t.name != layout.max_distance && t.name != layout.accel && t.name != layout.colour &&
+        t.name != layout.colour_info && t.name != pose_topic)
       ++skipped[t.type];
   for (const auto& [type, n] : skipped)
     cap.streams.push_back("not used: " + std::to_string(n) + " topic" + (n == 1 ? "" : "s") +

@@ -41,6 +41,26 @@ struct CaptureInfo {
   double depth_scale_m = 0.001;   ///< metres per depth PNG unit
   std::optional<Intrinsics> rgb;  ///< colour stream intrinsics, registered to the depth view
   std::optional<Eigen::Vector3d> gravity_in_camera;  ///< unit vector pointing down, camera frame
+  /// The depth stream's maximum range as the recording states it (capture.json's
+  /// depth.max_range_m, a RealSense SDK bag's "Max Distance" option); 0 when it states none,
+  /// and kDefaultMaxRangeM applies. Depth beyond it is no data (ReadDepthFrame).
+  double max_range_m = 0.0;
+};
+
+/// The maximum range where a recording states none: no depth camera forsense3d reads measures
+/// a stem beyond it (time-of-flight phones 4-5 m, the D455 some 20 m at most), and the 16-bit
+/// codes above it (65.535 m at 1 mm units) are recorders' and filters' no-data values.
+inline constexpr double kDefaultMaxRangeM = 20.0;
+
+/// The 16-bit depth code that is no data in every format read (the saturated value).
+inline constexpr uint16_t kSaturatedDepthCode = 65535;
+
+/// Pixels ReadDepthFrame took as no data, beyond the zeros.
+struct DepthDrops {
+  long saturated = 0;     ///< kSaturatedDepthCode (or its value in metres, from a recording)
+  long beyond_range = 0;  ///< beyond the recording's maximum range (kDefaultMaxRangeM if none)
+  long not_finite = 0;    ///< NaN or infinite (float depth images)
+  long total() const { return saturated + beyond_range + not_finite; }
 };
 
 /// Where a frame's gravity direction came from.
@@ -102,8 +122,10 @@ Capture OpenCapture(const std::string& dir);
 /// Decodes and validates frame `index` to metres (from the recording through Capture::source
 /// when there is one). Throws CaptureError naming the PNG (or the recording and its record)
 /// when it is unreadable, not 16-bit single-channel, or not of the size capture.json (the
-/// camera info) gives.
-DepthImage ReadDepthFrame(const Capture& capture, size_t index);
+/// camera info) gives. The saturated code (65535), depth beyond the maximum range
+/// (CaptureInfo::max_range_m, else kDefaultMaxRangeM) and non-finite values read as 0 (no
+/// data); `drops`, when given, counts them.
+DepthImage ReadDepthFrame(const Capture& capture, size_t index, DepthDrops* drops = nullptr);
 
 /// Decodes frame `index`'s colour image. Throws CaptureError naming the file when there is
 /// none, it is unreadable, or its size differs from capture.json's rgb intrinsics.
