@@ -144,7 +144,7 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
     }
   }
   try {
-    options->survey.Check();
+    options->Check();  // every field, before any recording is opened or worker started
     if (options->geo) options->geo->Check();
   } catch (const std::invalid_argument& e) {
     PrintError(std::string("measure: ") + e.what());
@@ -445,9 +445,14 @@ int RunBatch(const MeasureCliOptions& opt) {
         summary = in + ": " + std::to_string(cap.frames.size()) + " frames, " + std::to_string(ok) +
                   " ok;" + trees;
       } catch (const std::exception& e) {
+        // Whatever one recording throws costs that recording: the others are measured.
         ++failed;
         std::lock_guard<std::mutex> lock(mutex);
         if (std::string(e.what()).size() > 0) PrintError(in + ": " + e.what() + " (skipped)");
+      } catch (...) {
+        ++failed;
+        std::lock_guard<std::mutex> lock(mutex);
+        PrintError(in + ": an exception of unknown type (skipped)");
       }
       ++recordings_done;
       std::lock_guard<std::mutex> lock(mutex);

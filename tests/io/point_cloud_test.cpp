@@ -69,6 +69,12 @@ TEST(Las, CorruptHeadersGiveClearErrors) {
   bad[105] = 10;  // record length 10 < 20
   ExpectError(write("rec.las", bad), "too short for point format 0");
   ExpectError(write("x.laz", good), "LAZ (compressed LAS) is not supported");
+  // A LAS 1.4 header that claims 375 bytes in a file of 240: nothing is read past its end.
+  bad = good.substr(0, 240);
+  bad[25] = 4;
+  const uint16_t claimed = 375;
+  std::memcpy(&bad[94], &claimed, 2);
+  ExpectError(write("short14.las", bad), "header size 375, the file has 240 bytes");
   ExpectError(tmp / "missing.las", "cannot be read");
 }
 

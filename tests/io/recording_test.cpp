@@ -411,6 +411,17 @@ TEST(Recording, StrayScannerFolders) {
     EXPECT_EQ(e.file(), dir + "/depth/000001.png");
   }
   EXPECT_NO_THROW(ReadDepthFrame(cap, 2));
+  // A negative or huge frame number is an error naming the row, not some other frame.
+  for (const char* frame : {"-1", "1e300", "4294967296123", "2.5"}) {
+    std::ofstream(dir + "/odometry.csv") << "timestamp,frame,x,y,z,qx,qy,qz,qw,fx,fy,cx,cy\n"
+                                         << "1," << frame << ",0,0,0,0,0,0,1,300,300,119.5,89.5\n";
+    try {
+      OpenRecording(dir);
+      ADD_FAILURE() << frame;
+    } catch (const CaptureError& e) {
+      EXPECT_NE(std::string(e.what()).find("row 2: frame"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Recording, StrayScannerNpyDepth) {
@@ -473,6 +484,22 @@ TEST(Recording, TumFolders) {
   } catch (const CaptureError& e) {
     EXPECT_NE(e.problem().find("calibration.txt"), std::string::npos);
   }
+  // A depth.txt that names a file outside the folder is refused, naming the line.
+  std::ofstream(dir + "/calibration.txt") << "525.0 525.0 319.5 239.5\n";
+  for (const std::string& escape : {std::string("../outside.png"),
+                                    std::string("/etc/passwd"),
+                                    std::string("depth/../../x.png")}) {
+    std::ofstream(dir + "/depth.txt") << "100.5 depth/100.5.png\n101.5 " << escape << "\n";
+    try {
+      OpenRecording(dir);
+      ADD_FAILURE() << escape;
+    } catch (const CaptureError& e) {
+      EXPECT_NE(e.problem().find("line 2"), std::string::npos) << e.what();
+      EXPECT_NE(e.problem().find("outside the recording's folder"), std::string::npos);
+    }
+  }
+  std::ofstream(dir + "/depth.txt") << "100.5 depth/./100.5.png\n";  // inside: fine
+  EXPECT_EQ(OpenRecording(dir).frames.size(), 1u);
 }
 
 }  // namespace
@@ -570,6 +597,52 @@ TEST(Recording, Rosbag2SqliteFolders) {
     ADD_FAILURE();
   } catch (const CaptureError& e) {
     EXPECT_NE(e.file().find("metadata.yaml"), std::string::npos);
+  }
+}
+
+TEST(Recording, ADb3IsReadAsUntrusted) {
+  testing::TempDir tmp;
+  const std::string dir = tmp / "rec";
+  std::filesystem::create_directories(dir);
+  WriteDb3(dir + "/rec_0.db3", 0, 3);
+  // metadata.yaml naming files outside the folder: left out, said.
+  WriteDb3(tmp / "outside.db3", 3, 2);
+  std::ofstream(dir + "/metadata.yaml") << "rosbag2_bagfile_information:\n"
+                                           "  relative_file_paths:\n    - rec_0.db3\n"
+                                           "    - ../outside.db3\n    - " +
+                                               (tmp / "outside.db3") + "\n";
+  Capture cap = OpenRecording(dir);
+  EXPECT_EQ(cap.frames.size(), 3u);
+  int outside = 0;
+  for (const std::string& w : cap.warnings)
+    outside += w.find("outside the recording's folder") != std::string::npos;
+  EXPECT_EQ(outside, 2);
+  // "messages" a view that never ends (a recursive CTE): refused at once, not scanned.
+  const std::string bad = tmp / "view.db3";
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(bad.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT, type TEXT, "
+                           "serialization_format TEXT, offered_qos_profiles TEXT);"
+                           "INSERT INTO topics VALUES(1, '/camera/depth/image_rect_raw', "
+                           "'sensor_msgs/msg/Image', 'cdr', '');"
+                           "CREATE VIEW messages AS WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL "
+                           "SELECT x + 1 FROM c) SELECT x AS id, 1 AS topic_id, x AS timestamp, "
+                           "x'00' AS data FROM c;",
+                           nullptr,
+                           nullptr,
+                           nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  try {
+    const Capture c = OpenRecording(bad);
+    bool said = false;
+    for (const std::string& w : c.warnings) said |= w.find("not a table") != std::string::npos;
+    EXPECT_TRUE(said);
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a table"), std::string::npos) << e.what();
   }
 }
 

@@ -5,8 +5,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "../test_util.hpp"
 #include "forsense3d/io/recording.hpp"
@@ -488,6 +491,78 @@ TEST(MeasureCapture, MeasuresTheHeightsAProtocolNames) {
   ASSERT_EQ(back.trees[0].protocol_diameter_cm.size(), 2u);
   EXPECT_NEAR(
       back.trees[0].protocol_diameter_cm[1].value, m.trees[0].protocol_diameter_cm[1].value, 1e-3);
+}
+
+/// The frames of `inner`, except that reading frame 1 throws a std::runtime_error, frame 2
+/// std::bad_alloc and frame 3 an int.
+class ThrowingSource : public FrameSource {
+ public:
+  explicit ThrowingSource(Capture inner) : inner_(std::move(inner)) {}
+  DepthImage ReadDepth(size_t i) const override {
+    if (i == 1) throw std::runtime_error("injected in frame 1");
+    if (i == 2) throw std::bad_alloc();
+    if (i == 3) throw 42;
+    return ReadDepthFrame(inner_, i);
+  }
+
+ private:
+  Capture inner_;
+};
+
+TEST(MeasureCapture, AnyExceptionInAFrameIsThatFramesErrorRow) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = 5;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  const Capture inner = OpenCapture(tmp / "cap");
+  Capture cap = inner;
+  cap.source = std::make_shared<ThrowingSource>(inner);
+  for (int threads : {1, 2}) {
+    MeasureOptions o;
+    o.methods = MethodSelection::kAll;
+    o.threads = threads;
+    const CaptureMeasurement m = MeasureCapture(cap, o);
+    EXPECT_EQ(m.num_errors, 3);
+    EXPECT_EQ(m.num_unreadable, 0);
+    int errors = 0, ok = 0;
+    for (const FrameRow& r : m.frames) {
+      if (r.frame == "000001" || r.frame == "000002" || r.frame == "000003") {
+        EXPECT_EQ(r.status, MeasureStatus::kError) << r.frame;
+        ++errors;
+      } else {
+        ok += r.status == MeasureStatus::kOk;
+      }
+      if (r.frame == "000001") EXPECT_NE(r.detail.find("injected in frame 1"), std::string::npos);
+      if (r.frame == "000003")
+        EXPECT_NE(r.detail.find("unknown type"), std::string::npos) << r.detail;
+    }
+    EXPECT_EQ(errors, 6);  // both methods
+    EXPECT_GE(ok, 2);      // the 3d rows of frames 0 and 4 at least
+    ASSERT_FALSE(m.trees.empty());
+    EXPECT_EQ(m.trees[0].n_frames, 2);
+  }
+  // The written rows say so.
+  WriteMeasurement(tmp / "out", tmp / "cap", MeasureCapture(cap), {});
+  EXPECT_NE(Slurp(tmp / "out/frames.csv").find("000002,1,3d,error,"), std::string::npos);
+}
+
+TEST(MeasureCapture, ABadOptionIsTheCallersErrorBeforeAnyFrame) {
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = 2;
+  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
+  const Capture cap = OpenCapture(tmp / "cap");
+  MeasureOptions o;
+  o.threads = 0;
+  EXPECT_THROW(MeasureCapture(cap, o), std::invalid_argument);
+  o = {};
+  o.frame.section.max_outlier_fraction = 0.0;
+  int calls = 0;
+  EXPECT_THROW(MeasureCapture(cap, o, [&](int, int) { ++calls; }), std::invalid_argument);
+  EXPECT_EQ(calls, 0);
+  o = {};
+  o.track_radius_m = 0.0;
+  EXPECT_THROW(MeasureCapture(cap, o), std::invalid_argument);
 }
 
 }  // namespace

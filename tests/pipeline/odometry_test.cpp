@@ -6,6 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
+#include <new>
+#include <stdexcept>
 
 #include "../test_util.hpp"
 #include "forsense3d/io/capture.hpp"
@@ -214,6 +218,43 @@ TEST(Odometry, WhereIcpFailsTheTrackedStemsHoldTheWalk) {
   };
   EXPECT_GT(span(m), 3.0);
   EXPECT_LT(span(loose), 0.5 * span(m));
+}
+
+/// The frames of `inner`, except that reading frame `bad` throws what `thrower` throws.
+class ThrowingSource : public FrameSource {
+ public:
+  ThrowingSource(Capture inner, size_t bad, std::function<void()> thrower)
+      : inner_(std::move(inner)), bad_(bad), thrower_(std::move(thrower)) {}
+  DepthImage ReadDepth(size_t i) const override {
+    if (i == bad_) thrower_();
+    return ReadDepthFrame(inner_, i);
+  }
+
+ private:
+  Capture inner_;
+  size_t bad_;
+  std::function<void()> thrower_;
+};
+
+TEST(Odometry, AnExceptionInAChunkReachesTheCallerAndStopsTheOthers) {
+  const Capture cap = WithoutPoses(OpenCapture(WalkDir()));
+  OdometryParams p;
+  p.chunk_frames = 8;
+  for (int threads : {1, 2}) {
+    Capture c = cap;
+    c.source = std::make_shared<ThrowingSource>(
+        cap, 20, [] { throw std::runtime_error("injected in frame 20"); });
+    try {
+      EstimateCameraPoses(c, p, threads);
+      FAIL() << "no exception with " << threads << " threads";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("injected"), std::string::npos);
+    }
+    c.source = std::make_shared<ThrowingSource>(cap, 3, [] { throw std::bad_alloc(); });
+    EXPECT_THROW(EstimateCameraPoses(c, p, threads), std::bad_alloc);
+    c.source = std::make_shared<ThrowingSource>(cap, 30, [] { throw 42; });
+    EXPECT_THROW(EstimateCameraPoses(c, p, threads), int);
+  }
 }
 
 }  // namespace

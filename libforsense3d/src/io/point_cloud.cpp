@@ -88,6 +88,12 @@ PointCloudData ReadLas(const std::string& path) {
                        "LAS version " + std::to_string(major) + "." + std::to_string(minor) +
                            " is not supported (1.0-1.4 are)");
   const uint16_t header_size = Get<uint16_t>(b, 94);
+  // Nothing past the header is read before the file is known to hold it (a 1.4 header's
+  // 64-bit point count lies at byte 247).
+  if (header_size < 227 || header_size > b.size())
+    throw CaptureError(path,
+                       "malformed LAS header (header size " + std::to_string(header_size) +
+                           ", the file has " + std::to_string(b.size()) + " bytes)");
   const uint32_t offset = Get<uint32_t>(b, 96);
   const uint8_t format_byte = static_cast<uint8_t>(b[104]);
   if (format_byte & 0xC0)

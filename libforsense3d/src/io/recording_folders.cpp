@@ -298,7 +298,15 @@ Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions
       // Frame numbers as the depth files name them ("000005", or 5).
       std::string name = Trim(row[col["frame"]]);
       double num = 0.0;
-      if (Number(name, &num) && std::isfinite(num)) name = FrameName(static_cast<size_t>(num));
+      if (Number(name, &num) && std::isfinite(num)) {
+        // A frame number is a whole number the depth files can name (at most nine digits):
+        // cast to size_t, a negative or huge one would name some other frame.
+        if (!(num >= 0.0 && num < 1e9 && num == std::floor(num)))
+          throw CaptureError(od_path,
+                             "row " + std::to_string(r + 1) + ": frame \"" + name +
+                                 "\" is not a frame number (0 to 999999999)");
+        name = FrameName(static_cast<size_t>(num));
+      }
       odometry[name] = o;
     }
     size_t missing = 0;
@@ -498,6 +506,10 @@ Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options
     if (lines[i].size() < 2 || !Number(lines[i][0], &t))
       throw CaptureError(depth_txt,
                          "line " + std::to_string(i + 1) + ": expected \"timestamp filename\"");
+    if (!StaysInsideFolder(lines[i][1]))
+      throw CaptureError(depth_txt,
+                         "line " + std::to_string(i + 1) + ": \"" + lines[i][1] +
+                             "\" is outside the recording's folder");
     frames.emplace_back(t, (root / lines[i][1]).string());
   }
   if (frames.empty()) throw CaptureError(depth_txt, "lists no depth images");

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,16 @@ Capture OpenRosbag2Recording(const std::string& input, const RecordingOptions& o
 Capture OpenMcapRecording(const std::string& input,
                           const std::vector<std::string>& files,
                           const RecordingOptions& options);
+
+/// Whether a path a recording names (metadata.yaml's files, TUM's depth.txt) stays inside its
+/// folder: relative, and no ".." that climbs out of it once normalised. Paths from a file are
+/// never trusted to point elsewhere.
+inline bool StaysInsideFolder(const std::string& relative) {
+  const std::filesystem::path p(relative);
+  if (relative.empty() || p.is_absolute() || p.has_root_name() || p.has_root_directory())
+    return false;
+  const std::filesystem::path n = p.lexically_normal();
+  return !n.empty() && *n.begin() != "..";
+}
 
 }  // namespace forsense3d::detail

@@ -38,7 +38,9 @@ std::vector<const RosMessageStore::Topic*> OfType(const RosMessageStore& st,
 
 /// The SDK's layout: the lowest-numbered depth stream, and its device's other topics.
 bool SdkLayout(const RosMessageStore& st, Layout* out) {
-  static const std::regex depth_re("^/device_(\\d+)/sensor_(\\d+)/Depth_(\\d+)/image/data$");
+  // At most nine digits each, so std::stol never overflows (a longer number is no SDK topic).
+  static const std::regex depth_re(
+      "^/device_(\\d{1,9})/sensor_(\\d{1,9})/Depth_(\\d{1,9})/image/data$");
   std::smatch m;
   std::string best_topic;
   std::tuple<long, long, long> best_key{1L << 40, 0, 0};
@@ -400,11 +402,17 @@ Capture CaptureFromRosMessages(std::shared_ptr<const RosMessageStore> store,
     std::string topics;
     for (const RosMessageStore::Topic& t : st.topics)
       topics += "\n  " + t.name + " (" + t.type + ")";
-    throw CaptureError(path,
-                       "no depth stream in a layout forsense3d knows (the RealSense SDK's "
-                       "/device_N/sensor_M/Depth_K/image/data, or realsense-ros's "
-                       "/camera/depth/image_rect_raw); its topics:" +
-                           (topics.empty() ? std::string(" none") : topics));
+    throw CaptureError(
+        path,
+        "no depth stream in a layout forsense3d knows (the RealSense SDK's "
+        "/device_N/sensor_M/Depth_K/image/data, or realsense-ros's "
+        "/camera/depth/image_rect_raw); its topics:" +
+            (topics.empty() ? std::string(" none") : topics) +
+            [&] {  // what reading it found (a damaged or refused file)
+              std::string said;
+              for (const std::string& w : st.warnings) said += "\n  " + w;
+              return said.empty() ? said : "\nwhile reading it:" + said;
+            }());
   }
   // Messages of another type on the depth topic are reported and skipped.
   for (const RosMessageStore::Topic& t : st.topics)

@@ -4,9 +4,11 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
@@ -116,6 +118,13 @@ class SqliteStore : public RosMessageStore {
     size_t file = 0;
     sqlite3_int64 id = 0;
   };
+  /// SQLite's progress handler: a statement is interrupted once a file's budget of virtual
+  /// machine steps (in thousands, from its size) is spent.
+  struct WorkBudget {
+    std::atomic<long long> left{0};
+    static int Step(void* self) { return --static_cast<WorkBudget*>(self)->left < 0 ? 1 : 0; }
+  };
+  std::vector<std::unique_ptr<WorkBudget>> budgets_;
 
   void Scan(size_t f) {
     const std::string& file = files_[f];
@@ -129,6 +138,40 @@ class SqliteStore : public RosMessageStore {
       return;
     }
     dbs_.back() = db;
+    // An untrusted file: SQLite's defensive mode, no functions run from its schema, bounded
+    // lengths, and a bound on the work any statement may do (a view or trigger that scans
+    // forever is stopped); `messages` and `topics` must be tables, not views.
+    sqlite3_db_config(db, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
+    sqlite3_db_config(db, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, nullptr);
+    sqlite3_db_config(db, SQLITE_DBCONFIG_ENABLE_TRIGGER, 0, nullptr);
+    sqlite3_db_config(db, SQLITE_DBCONFIG_ENABLE_VIEW, 0, nullptr);
+    sqlite3_limit(db, SQLITE_LIMIT_LENGTH, 1 << 30);  // one message: 1 GiB at most
+    sqlite3_limit(db, SQLITE_LIMIT_SQL_LENGTH, 1 << 16);
+    sqlite3_limit(db, SQLITE_LIMIT_COLUMN, 100);
+    sqlite3_limit(db, SQLITE_LIMIT_EXPR_DEPTH, 100);
+    sqlite3_limit(db, SQLITE_LIMIT_COMPOUND_SELECT, 4);
+    sqlite3_limit(db, SQLITE_LIMIT_ATTACHED, 0);
+    std::error_code size_ec;
+    const uintmax_t bytes = fs::file_size(file, size_ec);
+    budgets_.push_back(std::make_unique<WorkBudget>());
+    budgets_.back()->left = 100000 + (size_ec ? 0 : static_cast<long long>(bytes / 64));
+    sqlite3_progress_handler(db, 1000, &WorkBudget::Step, budgets_.back().get());
+    for (const char* table : {"topics", "messages"}) {
+      sqlite3_stmt* q = nullptr;
+      const std::string sql =
+          std::string("SELECT type FROM sqlite_master WHERE name = '") + table + "'";
+      std::string type;
+      if (sqlite3_prepare_v2(db, sql.c_str(), -1, &q, nullptr) == SQLITE_OK &&
+          sqlite3_step(q) == SQLITE_ROW && sqlite3_column_text(q, 0))
+        type = reinterpret_cast<const char*>(sqlite3_column_text(q, 0));
+      sqlite3_finalize(q);
+      if (type != "table") {
+        warnings.push_back(file + ": \"" + table + "\" is " +
+                           (type.empty() ? std::string("missing") : "a " + type + ", not a table") +
+                           "; its messages are left out");
+        return;
+      }
+    }
     // Topics: id -> our topic index (CDR only).
     std::map<sqlite3_int64, size_t> topic_of;
     sqlite3_stmt* st = nullptr;
@@ -197,6 +240,11 @@ Capture OpenRosbag2Recording(const std::string& input, const RecordingOptions& o
     if (fs::exists(yaml, ec)) {
       std::vector<std::string> mcap;
       for (const std::string& f : ListedFiles(yaml.string())) {
+        if (!StaysInsideFolder(f)) {
+          warnings.push_back(yaml.string() + " lists " + f +
+                             ", which is outside the recording's folder: left out");
+          continue;
+        }
         const fs::path p = fs::path(input) / f;
         if (p.extension() == ".mcap") {
           if (fs::exists(p, ec))

@@ -38,12 +38,14 @@ const char* ToString(MeasureStatus status) {
       return "too_narrow";
     case MeasureStatus::kUnreadableFrame:
       return "unreadable_frame";
+    case MeasureStatus::kError:
+      return "error";
   }
   return "unknown";
 }
 
 MeasureStatus ParseMeasureStatus(const std::string& name) {
-  for (int i = 0; i <= static_cast<int>(MeasureStatus::kUnreadableFrame); ++i) {
+  for (int i = 0; i <= static_cast<int>(MeasureStatus::kError); ++i) {
     const auto s = static_cast<MeasureStatus>(i);
     if (name == ToString(s)) return s;
   }

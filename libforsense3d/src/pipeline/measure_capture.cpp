@@ -185,13 +185,17 @@ struct MethodValues {
   }
 };
 
-/// The row of a frame that could not be read.
-FrameRow UnreadableRow(const std::string& name, Method method, const std::string& why) {
+/// The row of a frame that could not be read (kUnreadableFrame) or whose measuring failed
+/// (kError).
+FrameRow UnreadableRow(const std::string& name,
+                       Method method,
+                       const std::string& why,
+                       MeasureStatus status = MeasureStatus::kUnreadableFrame) {
   FrameRow r;
   r.frame = name;
   r.method = method;
-  r.status = MeasureStatus::kUnreadableFrame;
-  r.detail = why;
+  r.status = status;
+  r.detail = status == MeasureStatus::kError ? "error: " + why : why;
   return r;
 }
 
@@ -546,6 +550,7 @@ struct FrameWork {
   std::optional<FrameStems> stems;  ///< all_trees
   std::optional<FrameRow> row_2d;
   std::string unreadable;  ///< why the frame could not be read; empty when it could
+  std::string error;       ///< why measuring it failed unexpectedly; empty when it did not
 };
 
 FrameWork MeasureOneFrame(const Capture& capture, size_t i, const MeasureOptions& options) {
@@ -567,6 +572,14 @@ FrameWork MeasureOneFrame(const Capture& capture, size_t i, const MeasureOptions
   } catch (const CaptureError& e) {
     w = FrameWork{};
     w.unreadable = e.what();
+  } catch (const std::exception& e) {
+    // Anything else (OpenCV, memory, a stage's check): this frame's error, not the capture's.
+    w = FrameWork{};
+    w.error = e.what();
+    if (w.error.empty()) w.error = "an exception without a message";
+  } catch (...) {
+    w = FrameWork{};
+    w.error = "an exception of unknown type";
   }
   return w;
 }
@@ -805,6 +818,32 @@ void AddSurvey(const Capture& capture, const MeasureOptions& options, CaptureMea
   }
 }
 
+}  // namespace
+
+void MeasureOptions::Check() const {
+  frame.Check();
+  method_2d.Check();
+  bucking.Check();
+  survey.Check();
+  odometry.Check();
+  auto bad = [](const char* what) {
+    throw std::invalid_argument(std::string("MeasureOptions: ") + what);
+  };
+  if (!(iqr_k >= 0.0 && std::isfinite(iqr_k))) bad("iqr_k must be finite and >= 0");
+  if (!(fixed_log_length_m > 0.0 && std::isfinite(fixed_log_length_m)))
+    bad("fixed_log_length_m must be finite and positive");
+  if (!(track_radius_m > 0.0 && std::isfinite(track_radius_m)))
+    bad("track_radius_m must be finite and positive");
+  if (min_tree_frames < 1) bad("min_tree_frames must be >= 1");
+  if (max_trees_per_frame < 1) bad("max_trees_per_frame must be >= 1");
+  if (!(stem_correction_gain >= 0.0 && stem_correction_gain <= 1.0))
+    bad("stem_correction_gain must be in [0, 1]");
+  if (threads < 1) bad("threads must be >= 1");
+  if (finish_after_frames < 1) bad("finish_after_frames must be >= 1");
+}
+
+namespace {
+
 CaptureMeasurement MeasureFrames(const Capture& capture,
                                  const MeasureOptions& options,
                                  const std::function<void(int, int)>& progress,
@@ -865,16 +904,20 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
       const int i = first + k;
       FrameWork& w = work[static_cast<size_t>(k)];
       const FrameInfo& f = capture.frames[static_cast<size_t>(i)];
-      if (!w.unreadable.empty()) {
+      if (!w.unreadable.empty() || !w.error.empty()) {
+        const bool error = w.unreadable.empty();
+        const std::string& why = error ? w.error : w.unreadable;
+        const MeasureStatus status =
+            error ? MeasureStatus::kError : MeasureStatus::kUnreadableFrame;
         if (run_3d && options.all_trees) {
-          FrameRow r = UnreadableRow(f.name, Method::k3d, w.unreadable);
+          FrameRow r = UnreadableRow(f.name, Method::k3d, why, status);
           r.tree_id = "";  // no tree can be told in a frame that cannot be read
           without_tree.push_back(r);
         } else if (run_3d) {
-          out.frames.push_back(UnreadableRow(f.name, Method::k3d, w.unreadable));
+          out.frames.push_back(UnreadableRow(f.name, Method::k3d, why, status));
         }
-        if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, w.unreadable));
-        ++out.num_unreadable;
+        if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, why, status));
+        ++(error ? out.num_errors : out.num_unreadable);
       } else {
         if (w.stems)
           TrackStems(std::move(*w.stems), i, options, tracks, without_tree, anchor, fork_groups);
@@ -946,6 +989,7 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
                                   const std::function<void(int, int)>& progress,
                                   const std::function<void(CaptureMeasurement&)>& rows_out,
                                   const std::function<void(int, int)>& odometry_progress) {
+  options.Check();  // before any worker starts: a bad option is the caller's error
   const bool walk = options.all_trees && options.methods != MethodSelection::k2d;
   if (!walk || !options.estimate_poses || FirstPose(capture) || capture.frames.size() < 2)
     return MeasureFrames(capture, options, progress, rows_out, nullptr);

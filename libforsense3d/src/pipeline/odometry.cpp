@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd/depth.hpp>
@@ -414,22 +415,40 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
   std::atomic<int> next{0};
   std::mutex progress_mutex;
   int frames_done = 0;
+  // The first exception of any chunk (an unreadable frame is not one: RunChunk records it)
+  // stops the other workers after their chunk and reaches the caller once all have stopped.
+  std::exception_ptr failure;
   auto worker = [&] {
-    for (int c = next++; c < num_chunks; c = next++) {
-      const size_t first = static_cast<size_t>(c) * chunk;
-      const size_t last = std::min(n, first + chunk);
-      RunChunk(capture, params, first, last, steps);
-      if (progress) {
-        const std::lock_guard<std::mutex> lock(progress_mutex);
-        frames_done += static_cast<int>(last - first);
-        progress(frames_done, static_cast<int>(n));
+    try {
+      for (int c = next++; c < num_chunks; c = next++) {
+        const size_t first = static_cast<size_t>(c) * chunk;
+        const size_t last = std::min(n, first + chunk);
+        RunChunk(capture, params, first, last, steps);
+        if (progress) {
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          frames_done += static_cast<int>(last - first);
+          progress(frames_done, static_cast<int>(n));
+        }
       }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      if (!failure) failure = std::current_exception();
+      next = num_chunks;
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(std::max(threads, 1), num_chunks); ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  {
+    struct Joined {  // every started worker is joined, whatever leaves this scope
+      std::vector<std::thread> pool;
+      ~Joined() {
+        for (std::thread& t : pool)
+          if (t.joinable()) t.join();
+      }
+    } workers;
+    for (int t = 1; t < std::min(std::max(threads, 1), num_chunks); ++t)
+      workers.pool.emplace_back(worker);
+    worker();
+  }
+  if (failure) std::rethrow_exception(failure);
 
   // Chained in frame order; a failed step keeps the last measured motion, and the tilt is
   // drawn towards the gravity of the first frame that has one.

@@ -633,6 +633,7 @@ std::string ResultsJson(const std::string& capture_path,
   results["frames"] = frames;
   results["trees"] = trees;
   results["num_unreadable_frames"] = m.num_unreadable;
+  results["num_error_frames"] = m.num_errors;
   if (m.survey) {
     const SurveyStats& sv = *m.survey;
     json rows = json::array();
@@ -728,6 +729,7 @@ CaptureMeasurement ReadMeasurementResults(const std::string& path, std::string* 
   for (size_t i = 0; i < j["trees"].size(); ++i)
     m.trees.push_back(entry("tree", i, j["trees"][i], TreeOf));
   m.num_unreadable = IntOr(j, "num_unreadable_frames", 0);
+  m.num_errors = IntOr(j, "num_error_frames", 0);
   return m;
 }
 

@@ -22,6 +22,7 @@ enum class MeasureStatus {
   kOccluded,         ///< something nearer hides the stem's edge on every line at this height
   kTooNarrow,        ///< the stem is only a few pixels wide at this height: no width to measure
   kUnreadableFrame,  ///< the frame's file could not be read (the capture's other frames are)
+  kError,            ///< measuring the frame failed unexpectedly (the message in the detail)
 };
 
 /// snake_case name used in CSV and JSON output ("ok", "no_trunk", ...).

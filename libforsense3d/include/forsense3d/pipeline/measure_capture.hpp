@@ -69,6 +69,9 @@ struct MeasureOptions {
   int threads = 1;
   /// Streaming (MeasureCapture's rows_out): a tree not placed in this many frames is finished.
   int finish_after_frames = 150;
+  /// Throws std::invalid_argument naming the first bad field (MeasureCapture calls it before
+  /// any worker starts).
+  void Check() const;
 };
 
 /// Measures every frame with the selected methods (a frame that cannot be read is recorded as

@@ -289,7 +289,8 @@ struct CaptureMeasurement {
   std::vector<LogRow> logs;                ///< every frame's optimal plan, then each tree's
   std::vector<StemModelFile> stem_models;  ///< one per tree with a plan
   int num_unreadable = 0;
-  std::optional<SurveyStats> survey;        ///< measure --all-trees with a placed tree
+  int num_errors = 0;                 ///< frames whose measuring failed unexpectedly (status error)
+  std::optional<SurveyStats> survey;  ///< measure --all-trees with a placed tree
   std::optional<OdometrySummary> odometry;  ///< poses estimated from the depth frames
   std::vector<std::string> warnings;        ///< about the inputs (tags that do not fit the trees)
 };
