@@ -222,6 +222,21 @@ TEST(Ros1Bag, LengthFieldsAndPayloadsThatLieAreReportedWithTheirOffset) {
         << bag.index().problem->message;
     EXPECT_GE(bag.index().messages.size(), 1u);
   }
+  // A record header of 2 MiB (the file long enough to hold it) is damage, not allocated.
+  {
+    std::vector<uint8_t> b = full;
+    b.resize(b.size() + (3u << 20), 0);
+    const uint32_t two_mib = 2u << 20;
+    std::memcpy(b.data() + 13, &two_mib, 4);  // the bag header record, after the magic
+    WriteAll(tmp / "head.bag", b, b.size());
+    Ros1BagParams scan;
+    scan.use_index = false;
+    const Ros1Bag bag = Ros1Bag::Open(tmp / "head.bag", scan);
+    ASSERT_TRUE(bag.index().problem);
+    EXPECT_NE(bag.index().problem->message.find("over the limit"), std::string::npos)
+        << bag.index().problem->message;
+    EXPECT_EQ(bag.index().problem->offset, 13u);
+  }
   // A chunk claiming more decompressed bytes than the limit is refused before decoding.
   {
     Ros1BagParams p;

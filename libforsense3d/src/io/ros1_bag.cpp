@@ -19,6 +19,9 @@
 namespace forsense3d {
 namespace {
 
+/// The longest record header read (its fields are a few short values).
+constexpr uint32_t kMaxRecordHeaderBytes = 1u << 20;
+
 using detail::ByteError;
 using detail::ByteReader;
 
@@ -198,14 +201,20 @@ struct Ros1Bag::Impl {
           throw ByteError(pos,
                           "record header of " + std::to_string(header_len) +
                               " bytes runs past the end of the file");
-        std::vector<uint8_t> head = ReadAt(pos, 4 + header_len + 4);
+        // A record header holds a few short fields (a connection's definition is in its
+        // data): a longer one is damage, not a record to allocate for.
+        if (header_len > kMaxRecordHeaderBytes)
+          throw ByteError(pos,
+                          "record header of " + std::to_string(header_len) +
+                              " bytes, over the limit of " + std::to_string(kMaxRecordHeaderBytes));
+        std::vector<uint8_t> head = ReadAt(pos, 4ull + header_len + 4ull);
         ByteReader hr(head.data(), head.size(), pos);
         hr.Skip(4, "record header length");
         const Fields fields =
             ParseFields(hr.Bytes(header_len, "record header"), header_len, pos + 4);
         const uint8_t op = FieldValue<uint8_t>(fields, "op", pos);
         const uint32_t data_len = hr.U32("record data length");
-        const uint64_t data_at = pos + 4 + header_len + 4;
+        const uint64_t data_at = pos + 4ull + header_len + 4ull;
         if (data_len > size - data_at)
           throw ByteError(pos,
                           "record data of " + std::to_string(data_len) +
@@ -225,6 +234,13 @@ struct Ros1Bag::Impl {
                             "chunk of " + std::to_string(c.size) +
                                 " decompressed bytes, over the limit of " +
                                 std::to_string(params.max_chunk_bytes));
+          // Its stored bytes are checked before they are read: an uncompressed chunk holds
+          // exactly its size, a compressed one no more than the limit.
+          if ((c.compression == "none" && c.data_size != c.size) ||
+              c.data_size > params.max_chunk_bytes)
+            throw ByteError(pos,
+                            "chunk of " + std::to_string(c.data_size) + " stored bytes for " +
+                                std::to_string(c.size) + " decompressed (" + c.compression + ")");
           index.chunks.push_back(c);
           if (!from_index)
             ScanChunk(DecompressChunk(c), static_cast<int>(index.chunks.size()) - 1, pos);
