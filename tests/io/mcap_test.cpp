@@ -202,6 +202,19 @@ TEST(Mcap, LyingLengthsAndBadPayloadsAreReportedWithTheirOffset) {
     ASSERT_TRUE(f.index().problem);
     EXPECT_NE(f.index().problem->message.find("over the limit"), std::string::npos);
   }
+  // All its chunks over the recording's decompression budget: the chunks within it are
+  // listed, the first past it is the file's problem.
+  {
+    McapParams p;
+    p.max_total_decompressed_bytes = 1;
+    Write(tmp / "a.mcap", bytes, bytes.size());
+    const McapFile f = McapFile::Open(tmp / "a.mcap", p);
+    ASSERT_TRUE(f.index().problem);
+    EXPECT_NE(f.index().problem->message.find("budget"), std::string::npos)
+        << f.index().problem->message;
+    EXPECT_TRUE(f.index().messages.empty());
+    EXPECT_GT(McapFile::Open(tmp / "a.mcap").index().messages.size(), 0u);  // the default
+  }
   // A damaged zstd payload.
   {
     std::string b = bytes;

@@ -237,6 +237,23 @@ TEST(Ros1Bag, LengthFieldsAndPayloadsThatLieAreReportedWithTheirOffset) {
         << bag.index().problem->message;
     EXPECT_EQ(bag.index().problem->offset, 13u);
   }
+  // The bag's decompression budget spent: opened chunk by chunk, the chunks within it are
+  // listed and the rest is the bag's problem; from its index, a message past it cannot be read.
+  {
+    Ros1BagParams p;
+    p.use_index = false;
+    p.max_total_decompressed_bytes = whole.index().chunks.at(0).size;
+    const Ros1Bag bag = Ros1Bag::Open(tmp / "full.bag", p);
+    ASSERT_TRUE(bag.index().problem);
+    EXPECT_NE(bag.index().problem->message.find("budget"), std::string::npos)
+        << bag.index().problem->message;
+    EXPECT_EQ(bag.index().chunks.size(), 2u);  // the second listed, not decompressed
+    p.use_index = true;
+    p.max_total_decompressed_bytes = 1;
+    const Ros1Bag indexed = Ros1Bag::Open(tmp / "full.bag", p);
+    EXPECT_FALSE(indexed.index().problem);
+    EXPECT_THROW(indexed.ReadMessage(0), CaptureError);
+  }
   // A chunk claiming more decompressed bytes than the limit is refused before decoding.
   {
     Ros1BagParams p;

@@ -3,7 +3,9 @@
 // that size is an error.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -17,5 +19,30 @@ std::vector<uint8_t> Decompress(const std::string& method,
                                 const uint8_t* data,
                                 size_t size,
                                 size_t expected_size);
+
+/// The decompressed bytes one recording may cost in all (its chunks when it is opened and when
+/// its messages are read): `limit_bytes`, or where that is 0, 64 times the file's size plus
+/// 1 GiB. Without it, a small file of highly compressible chunks would cost its number of
+/// chunks times the per-chunk limit. Safe to use from several threads.
+class DecompressionBudget {
+ public:
+  DecompressionBudget(uint64_t limit_bytes, uint64_t file_bytes)
+      : limit_(limit_bytes > 0 ? limit_bytes : 64 * file_bytes + (1ull << 30)) {}
+  /// Takes `bytes` from the budget; throws std::runtime_error when it would be overspent.
+  void Spend(uint64_t bytes) {
+    const uint64_t before = used_.fetch_add(bytes);
+    if (before + bytes > limit_)
+      throw std::runtime_error(
+          "the recording's decompressed bytes would pass its budget of " + std::to_string(limit_) +
+          " bytes (64 times the file's size plus 1 GiB unless the reader's "
+          "max_total_decompressed_bytes says otherwise): a recording of highly compressible "
+          "chunks");
+  }
+  uint64_t limit_bytes() const { return limit_; }
+
+ private:
+  uint64_t limit_;
+  std::atomic<uint64_t> used_{0};
+};
 
 }  // namespace forsense3d::detail

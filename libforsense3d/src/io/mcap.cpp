@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 
@@ -56,6 +57,7 @@ struct McapFile::Impl {
   mutable std::mutex mutex;
   detail::BoundedFile file;
   mutable int cached_chunk = -1;
+  std::unique_ptr<detail::DecompressionBudget> budget;  ///< made when the file is opened
   mutable std::vector<uint8_t> cached;
 
   std::vector<uint8_t> ReadAt(uint64_t offset, uint64_t n) const { return file.ReadAt(offset, n); }
@@ -64,6 +66,7 @@ struct McapFile::Impl {
     const std::vector<uint8_t> raw = ReadAt(c.data_offset, c.data_size);
     std::vector<uint8_t> out;
     try {
+      budget->Spend(c.size);
       out = detail::Decompress(
           c.compression.empty() ? "none" : c.compression, raw.data(), raw.size(), c.size);
     } catch (const std::runtime_error& e) {
@@ -225,6 +228,8 @@ McapFile McapFile::Open(const std::string& path, const McapParams& params) {
   impl->params = params;
   impl->file.Open(path, kMagic, 8, "not an MCAP file (it does not start with the MCAP magic)");
   impl->index.file_size = impl->file.size();
+  impl->budget = std::make_unique<detail::DecompressionBudget>(params.max_total_decompressed_bytes,
+                                                               impl->file.size());
   impl->Scan();
   return McapFile(std::move(impl));
 }

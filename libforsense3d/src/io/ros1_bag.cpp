@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 
@@ -139,7 +140,8 @@ struct Ros1Bag::Impl {
   detail::BoundedFile file;
   /// Decompressed chunks, most recently used last.
   mutable std::vector<std::pair<int, std::shared_ptr<const std::vector<uint8_t>>>> cache;
-  std::map<size_t, std::vector<uint8_t>> small;  ///< chunked messages of at most 4 KiB
+  std::unique_ptr<detail::DecompressionBudget> budget;  ///< made when the file is opened
+  std::map<size_t, std::vector<uint8_t>> small;         ///< chunked messages of at most 4 KiB
   static constexpr uint32_t kSmallMessageBytes = 4096;
 
   std::vector<uint8_t> ReadAt(uint64_t offset, uint64_t n) const { return file.ReadAt(offset, n); }
@@ -147,6 +149,7 @@ struct Ros1Bag::Impl {
   std::vector<uint8_t> DecompressChunk(const BagChunk& c) const {
     const std::vector<uint8_t> raw = ReadAt(c.data_offset, c.data_size);
     try {
+      budget->Spend(c.size);
       return detail::Decompress(c.compression, raw.data(), raw.size(), c.size);
     } catch (const std::runtime_error& e) {
       throw ByteError(c.data_offset, std::string("chunk payload: ") + e.what());
@@ -347,6 +350,8 @@ Ros1Bag Ros1Bag::Open(const std::string& path, const Ros1BagParams& params) {
       path, kMagic, kMagicSize, "not a ROS bag 2.0 file (it does not start with \"#ROSBAG V2.0\")");
   const uint64_t size = impl->file.size();
   impl->index.file_size = size;
+  impl->budget =
+      std::make_unique<detail::DecompressionBudget>(params.max_total_decompressed_bytes, size);
   // A closed bag is listed from its index; where that fails, chunk by chunk from the start.
   if (params.use_index && impl->HeaderPointsAtIndex()) {
     impl->Scan(true);

@@ -15,7 +15,10 @@ namespace forsense3d {
 
 struct McapParams {
   uint64_t max_chunk_bytes = 256ull << 20;  ///< the largest decompressed chunk accepted
-  void Check() const;                       ///< throws std::invalid_argument naming the bad field
+  /// All the bytes decompressed from the file, opening and reading (0: 64 times the file's
+  /// size plus 1 GiB).
+  uint64_t max_total_decompressed_bytes = 0;
+  void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 
 struct McapChannel {

@@ -18,6 +18,10 @@ struct Ros1BagParams {
   /// The largest decompressed chunk accepted (the ROS writer's chunks are about 768 KiB; one
   /// 1920x1440 depth image is 5.5 MB).
   uint64_t max_chunk_bytes = 256ull << 20;
+  /// All the bytes decompressed from the bag, opening and reading (0: 64 times the file's
+  /// size plus 1 GiB). The messages listed are bounded with it (each is a record of 30 bytes
+  /// or more).
+  uint64_t max_total_decompressed_bytes = 0;
   /// A closed bag (its header points at its index) is listed from its index records, without
   /// decompressing its chunks; a damaged chunk is then found when one of its messages is read.
   /// Off: every chunk is decompressed and checked while opening.
