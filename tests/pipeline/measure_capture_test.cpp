@@ -509,12 +509,17 @@ class ThrowingSource : public FrameSource {
   Capture inner_;
 };
 
+/// The d455-single preset's capture of `frames` frames, written to `dir` and opened.
+Capture SingleStemCapture(const std::string& dir, int frames) {
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
+  scene.walk.num_frames = frames;
+  synth::WriteSyntheticCapture(scene, "", dir, false);
+  return OpenCapture(dir);
+}
+
 TEST(MeasureCapture, AnyExceptionInAFrameIsThatFramesErrorRow) {
   testing::TempDir tmp;
-  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
-  scene.walk.num_frames = 5;
-  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
-  const Capture inner = OpenCapture(tmp / "cap");
+  const Capture inner = SingleStemCapture(tmp / "cap", 5);
   Capture cap = inner;
   cap.source = std::make_shared<ThrowingSource>(inner);
   for (int threads : {1, 2}) {
@@ -548,10 +553,7 @@ TEST(MeasureCapture, AnyExceptionInAFrameIsThatFramesErrorRow) {
 
 TEST(MeasureCapture, ABadOptionIsTheCallersErrorBeforeAnyFrame) {
   testing::TempDir tmp;
-  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-single").json);
-  scene.walk.num_frames = 2;
-  synth::WriteSyntheticCapture(scene, "", tmp / "cap", false);
-  const Capture cap = OpenCapture(tmp / "cap");
+  const Capture cap = SingleStemCapture(tmp / "cap", 2);
   MeasureOptions o;
   o.threads = 0;
   EXPECT_THROW(MeasureCapture(cap, o), std::invalid_argument);
