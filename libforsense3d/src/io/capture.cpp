@@ -411,8 +411,8 @@ RgbImage FrameSource::ReadRgb(size_t) const {
 namespace {
 
 /// The saturated code, non-finite values and depth beyond the maximum range set to 0 (no
-/// data), counted in `drops`. `saturated_m` is the saturated code in metres (for depth that
-/// came from a recording already converted), negative when the codes were checked already.
+/// data), counted in `drops`. `saturated_m` is the saturated code in metres: the code times
+/// the depth scale, as the frame's reader converted it.
 void DropNoData(DepthImage& img, double max_range_m, float saturated_m, DepthDrops* drops) {
   const float max_m = static_cast<float>(max_range_m > 0.0 ? max_range_m : kDefaultMaxRangeM);
   DepthDrops d;
@@ -421,7 +421,7 @@ void DropNoData(DepthImage& img, double max_range_m, float saturated_m, DepthDro
     if (!std::isfinite(z)) {
       ++d.not_finite;
       z = 0.0f;
-    } else if (saturated_m > 0.0f && z == saturated_m) {
+    } else if (z == saturated_m) {
       ++d.saturated;
       z = 0.0f;
     } else if (z > max_m) {
@@ -469,18 +469,13 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index, DepthDrops* drop
     throw CaptureError(file, "depth PNG size differs from capture.json");
   DepthImage img(k.width_px, k.height_px);
   const float scale = static_cast<float>(capture.info.depth_scale_m);
-  long saturated = 0;
   for (int v = 0; v < raw.rows; ++v) {
     const uint16_t* row = raw.ptr<uint16_t>(v);
     float* out = img.depth_m.data() + static_cast<size_t>(v) * k.width_px;
-    for (int u = 0; u < raw.cols; ++u) {
-      const bool no_data = row[u] == kSaturatedDepthCode;
-      saturated += no_data;
-      out[u] = no_data ? 0.0f : static_cast<float>(row[u]) * scale;
-    }
+    for (int u = 0; u < raw.cols; ++u) out[u] = static_cast<float>(row[u]) * scale;
   }
-  if (drops) drops->saturated += saturated;
-  DropNoData(img, capture.info.max_range_m, -1.0f, drops);
+  // The same product as each pixel's: the saturated code compares exactly.
+  DropNoData(img, capture.info.max_range_m, static_cast<float>(kSaturatedDepthCode) * scale, drops);
   return img;
 }
 
