@@ -11,6 +11,14 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(FORSENSE3D_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FORSENSE3D_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(FORSENSE3D_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(FORSENSE3D_SANITIZE)
+  # scripts/test.sh --sanitize: a separate build folder; any report fails the test that made it.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -26,6 +34,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP)
 find_package(Ceres REQUIRED)
 find_package(CLI11 REQUIRED)
+# oneTBB: the capture's frames, the odometry's chunks and a batch's recordings run on it.
+find_package(TBB REQUIRED COMPONENTS tbb)
 # Only the components the library uses, to keep configuring and linking light.
 find_package(PCL REQUIRED COMPONENTS common features search sample_consensus segmentation kdtree io)
 # The recording readers' decompression (bz2, lz4 frames, zstd) and Debian's ROS 1 bag writer
@@ -40,13 +50,32 @@ find_library(FORSENSE3D_LIB_gdal gdal REQUIRED)
 set(FORSENSE3D_ROS_INCLUDE_DIRS /usr/include/pluginlib /usr/include/class_loader
     /usr/include/rcpputils /usr/include/rcutils /usr/include/ament_index_cpp)
 
+# libFuzzer targets for every reader (tests/fuzz/, scripts/fuzz.sh): clang only, in a build
+# folder of their own; everything is then built with coverage instrumentation, ASan and UBSan.
+option(FORSENSE3D_FUZZ "Build the libFuzzer targets (clang 14: CC=clang-14 CXX=clang++-14)" OFF)
+if(FORSENSE3D_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FORSENSE3D_FUZZ needs clang's libFuzzer, not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure a fresh build folder with CC=clang-14 CXX=clang++-14 "
+                        "(scripts/fuzz.sh does)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(libforsense3d)
 add_subdirectory(datasets)
 add_subdirectory(viz)
 add_subdirectory(tools)
-add_subdirectory(benchmarks)
+if(FORSENSE3D_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
 
 if(FORSENSE3D_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(FORSENSE3D_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

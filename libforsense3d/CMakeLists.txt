@@ -79,7 +79,7 @@ target_include_directories(forsense3d
 target_link_libraries(forsense3d
   PUBLIC Eigen3::Eigen
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_rgbd nlohmann_json::nlohmann_json
-          ${PCL_LIBRARIES} Ceres::ceres ${FORSENSE3D_RECORDING_LIBS} ${FORSENSE3D_LIB_gdal})
+          TBB::tbb ${PCL_LIBRARIES} Ceres::ceres ${FORSENSE3D_RECORDING_LIBS} ${FORSENSE3D_LIB_gdal})
 target_include_directories(forsense3d SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(forsense3d PRIVATE ${PCL_DEFINITIONS})
 # Only src/io/ros1_bag_writer.cpp includes the ROS headers.

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages forsense3d needs: apt-get as root, sudo otherwise.
 # Does nothing (quickly) when everything is already installed.
+# Usage: scripts/setup.sh [--fuzz]   --fuzz: also clang 14, its libFuzzer and sanitizer runtimes
+# and llvm-symbolizer (scripts/fuzz.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -9,8 +11,17 @@ PACKAGES=(
   libgtest-dev nlohmann-json3-dev libcli11-dev
   xvfb xauth libgl1-mesa-dri
   librosbag-storage-dev libsensor-msgs-dev libbz2-dev liblz4-dev libzstd-dev
-  libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev
+  libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev libtbb-dev
 )
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14) ;;
+    *)
+      echo "setup: error: unknown option $arg (usage: setup.sh [--fuzz])" >&2
+      exit 2
+      ;;
+  esac
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -11,6 +11,6 @@ add_executable(forsense3d_cli
   method_options.cpp
 )
 set_target_properties(forsense3d_cli PROPERTIES OUTPUT_NAME forsense3d)
-target_link_libraries(forsense3d_cli PRIVATE forsense3d forsense3d_synth forsense3d_viz CLI11::CLI11
+target_link_libraries(forsense3d_cli PRIVATE forsense3d forsense3d_synth forsense3d_viz CLI11::CLI11 TBB::tbb
                       nlohmann_json::nlohmann_json)
 target_compile_options(forsense3d_cli PRIVATE ${FORSENSE3D_WARNINGS})

@@ -1,4 +1,6 @@
 // forsense3d measure CAPTURE: per-frame and per-tree stem measurements.
+#include <oneapi/tbb/parallel_pipeline.h>
+#include <oneapi/tbb/task_arena.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -327,8 +329,8 @@ bool ParseShard(const std::string& text, int* index, int* count) {
   }
 }
 
-/// Several recordings: a pool of workers, each measuring whole recordings; the database written
-/// one recording at a time; one line per recording; progress on stderr.
+/// Several recordings: `--jobs` workers, each measuring whole recordings; the database written
+/// in input order; one line per recording; progress on stderr.
 int RunBatch(const MeasureCliOptions& opt) {
   MeasureOptions options;
   if (!BuildOptions(opt, &options)) return 2;
@@ -381,7 +383,6 @@ int RunBatch(const MeasureCliOptions& opt) {
     }
   }
   std::mutex mutex;  // stdout, stderr, the database
-  std::atomic<size_t> next{0};
   std::atomic<long> frames_done{0}, frames_total{0};
   std::atomic<int> recordings_done{0}, failed{0};
   const bool terminal = isatty(fileno(stderr)) != 0 && !opt.quiet;
@@ -413,61 +414,81 @@ int RunBatch(const MeasureCliOptions& opt) {
                   eta);
     return std::string(line);
   };
-  auto worker = [&]() {
-    for (size_t k = next++; k < inputs.size(); k = next++) {
-      const std::string& in = inputs[k];
-      std::string summary;
+  // A oneTBB pipeline in an arena of `jobs` workers: recordings opened, measured and their
+  // folders written in parallel; the database and the lines written in input order. Whatever one
+  // recording throws costs that recording: it is reported and skipped, the others are measured.
+  struct Measured {
+    size_t k = 0;
+    Capture cap;
+    CaptureMeasurement m;
+    bool failed = false;
+  };
+  auto say_failure = [&](const std::string& in, const std::string& why) {
+    ++failed;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!why.empty()) PrintError(in + ": " + why + " (skipped)");
+  };
+  auto measure_one = [&](size_t k) {
+    Measured r;
+    r.k = k;
+    const std::string& in = inputs[k];
+    try {
+      bool opened;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        opened = OpenRecordingOrSay(in, opt.recording, &r.cap);
+      }
+      if (!opened) throw std::runtime_error("");
+      frames_total += static_cast<long>(r.cap.frames.size());
+      int last = 0;
+      r.m = MeasureCapture(r.cap, options, [&](int done, int) {
+        frames_done += done - last;
+        last = done;
+      });
+      if (!out_dirs[k].empty()) WriteMeasurement(out_dirs[k], in, r.m, options);
+    } catch (const std::exception& e) {
+      r.failed = true;
+      say_failure(in, e.what());
+    } catch (...) {
+      r.failed = true;
+      say_failure(in, "an exception of unknown type");
+    }
+    return r;
+  };
+  auto report_one = [&](Measured& r) {
+    const std::string& in = inputs[r.k];
+    std::string summary;
+    if (!r.failed) {
       try {
-        Capture cap;
-        bool opened;
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          opened = OpenRecordingOrSay(in, opt.recording, &cap);
-        }
-        if (!opened) throw std::runtime_error("");
-        frames_total += static_cast<long>(cap.frames.size());
-        int last = 0;
-        const CaptureMeasurement m = MeasureCapture(cap, options, [&](int done, int) {
-          frames_done += done - last;
-          last = done;
-        });
-        if (!out_dirs[k].empty()) WriteMeasurement(out_dirs[k], in, m, options);
         if (db) {
           std::lock_guard<std::mutex> lock(mutex);
-          db->WriteRecording(in, cap, m, options);
+          db->WriteRecording(in, r.cap, r.m, options);
         }
         int ok = 0;
-        for (const FrameRow& r : m.frames) ok += r.status == MeasureStatus::kOk;
+        for (const FrameRow& row : r.m.frames) ok += row.status == MeasureStatus::kOk;
         std::string trees;
-        for (const TreeRow& t : m.trees)
+        for (const TreeRow& t : r.m.trees)
           trees += " " + t.tree_id + " (" + ToString(t.method) + ") DBH " +
                    Cm(t.Get(Quantity::kDbh).value) + " cm;";
-        summary = in + ": " + std::to_string(cap.frames.size()) + " frames, " + std::to_string(ok) +
-                  " ok;" + trees;
+        summary = in + ": " + std::to_string(r.cap.frames.size()) + " frames, " +
+                  std::to_string(ok) + " ok;" + trees;
       } catch (const std::exception& e) {
-        // Whatever one recording throws costs that recording: the others are measured.
-        ++failed;
-        std::lock_guard<std::mutex> lock(mutex);
-        if (std::string(e.what()).size() > 0) PrintError(in + ": " + e.what() + " (skipped)");
+        say_failure(in, e.what());
       } catch (...) {
-        ++failed;
-        std::lock_guard<std::mutex> lock(mutex);
-        PrintError(in + ": an exception of unknown type (skipped)");
+        say_failure(in, "an exception of unknown type");
       }
-      ++recordings_done;
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!summary.empty()) {
-        if (terminal) std::fprintf(stderr, "\r\033[K");
-        std::printf("%s\n", summary.c_str());
-        std::fflush(stdout);
-      }
-      if (!opt.quiet && !terminal) std::fprintf(stderr, "%s\n", progress_line().c_str());
     }
+    ++recordings_done;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!summary.empty()) {
+      if (terminal) std::fprintf(stderr, "\r\033[K");
+      std::printf("%s\n", summary.c_str());
+      std::fflush(stdout);
+    }
+    if (!opt.quiet && !terminal) std::fprintf(stderr, "%s\n", progress_line().c_str());
   };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   std::atomic<bool> finished{false};
-  std::thread ticker;
+  std::thread ticker;  // the progress line on a terminal, four times a second
   if (terminal)
     ticker = std::thread([&]() {
       while (!finished) {
@@ -478,7 +499,20 @@ int RunBatch(const MeasureCliOptions& opt) {
         std::this_thread::sleep_for(std::chrono::milliseconds(250));
       }
     });
-  for (std::thread& t : pool) t.join();
+  size_t next = 0;
+  tbb::task_arena arena(jobs);
+  arena.execute([&] {
+    tbb::parallel_pipeline(
+        static_cast<size_t>(jobs),
+        tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
+                                       [&](tbb::flow_control& fc) {
+                                         if (next >= inputs.size()) fc.stop();
+                                         return next++;
+                                       }) &
+            tbb::make_filter<size_t, Measured>(tbb::filter_mode::parallel, measure_one) &
+            tbb::make_filter<Measured, void>(tbb::filter_mode::serial_in_order,
+                                             [&](Measured r) { report_one(r); }));
+  });
   finished = true;
   if (ticker.joinable()) ticker.join();
   if (terminal) std::fprintf(stderr, "\r\033[K%s\n", progress_line().c_str());

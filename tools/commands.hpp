@@ -62,6 +62,8 @@ struct RecordingCliOptions {
   std::string frames;  ///< "A:B"; empty: all
   int every = 1;
   bool keep_low_confidence = false;
+  double max_decompressed_gib = 0.0;  ///< 0: the reader's default (64 x the file + 1 GiB)
+  uint64_t max_messages = 0;          ///< 0: the reader's default (50 million)
 };
 void AddRecordingOptions(CLI::App* cmd, RecordingCliOptions* opt);
 

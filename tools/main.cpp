@@ -58,6 +58,16 @@ void AddRecordingOptions(CLI::App* cmd, RecordingCliOptions* opt) {
                   "Frames A:B of the recording (from frame A up to, not including, B; either "
                   "may be left out)");
   cmd->add_option("--every", opt->every, "Every Nth of those frames")->check(CLI::PositiveNumber);
+  cmd->add_option("--max-decompressed-gib",
+                  opt->max_decompressed_gib,
+                  "ROS 1 bags and MCAP: the most GiB one file may decompress, opening and reading "
+                  "(default: 64 times its size plus 1 GiB)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-messages",
+                  opt->max_messages,
+                  "ROS 1 bags and MCAP: the most messages one file lists (default: 50 million); "
+                  "those past it are reported as the file's damage")
+      ->check(CLI::PositiveNumber);
 }
 
 bool OpenRecordingOrSay(const std::string& path, const RecordingCliOptions& opt, Capture* cap) {
@@ -67,6 +77,9 @@ bool OpenRecordingOrSay(const std::string& path, const RecordingCliOptions& opt,
     if (!opt.frames.empty()) ParseFrameRange(opt.frames, &options);
     options.every = opt.every;
     options.keep_low_confidence = opt.keep_low_confidence;
+    options.max_decompressed_bytes =
+        static_cast<uint64_t>(opt.max_decompressed_gib * static_cast<double>(1ull << 30));
+    options.max_messages = opt.max_messages;
     *cap = OpenRecording(path, options);
   } catch (const CaptureError& e) {
     PrintError(e.what());

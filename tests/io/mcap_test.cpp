@@ -215,6 +215,17 @@ TEST(Mcap, LyingLengthsAndBadPayloadsAreReportedWithTheirOffset) {
     EXPECT_TRUE(f.index().messages.empty());
     EXPECT_GT(McapFile::Open(tmp / "a.mcap").index().messages.size(), 0u);  // the default
   }
+  // The message bound: the messages past it are the file's problem.
+  {
+    McapParams p;
+    p.max_messages = 2;
+    Write(tmp / "a.mcap", bytes, bytes.size());
+    const McapFile f = McapFile::Open(tmp / "a.mcap", p);
+    ASSERT_TRUE(f.index().problem);
+    EXPECT_NE(f.index().problem->message.find("more than 2 messages"), std::string::npos)
+        << f.index().problem->message;
+    EXPECT_EQ(f.index().messages.size(), 2u);
+  }
   // A damaged zstd payload.
   {
     std::string b = bytes;

@@ -246,9 +246,25 @@ TEST(Recording, ATruncatedBagStillGivesTheFramesBeforeTheDamage) {
   const Capture cap = OpenRecording(tmp / "cut.bag");
   ASSERT_FALSE(cap.warnings.empty());
   EXPECT_NE(cap.warnings[0].find("damaged at byte"), std::string::npos) << cap.warnings[0];
+  // What is kept and what is lost.
+  EXPECT_NE(cap.warnings[0].find("in 5 whole chunks) are read; the last "), std::string::npos)
+      << cap.warnings[0];
+  EXPECT_NE(cap.warnings[0].find("% of the file) are lost"), std::string::npos) << cap.warnings[0];
   EXPECT_GE(cap.frames.size(), 3u);
   EXPECT_LT(cap.frames.size(), 8u);
   for (size_t i = 0; i < cap.frames.size(); ++i) EXPECT_NO_THROW(ReadDepthFrame(cap, i));
+  // The bounds come from the options: the decompressed bytes and the messages listed.
+  RecordingOptions o;
+  o.max_messages = whole.index().messages.size() / 2;
+  const Capture few = OpenRecording(tmp / "full.bag", o);
+  ASSERT_FALSE(few.warnings.empty());
+  EXPECT_NE(few.warnings[0].find("more than " + std::to_string(o.max_messages) + " messages"),
+            std::string::npos)
+      << few.warnings[0];
+  EXPECT_LT(few.frames.size(), 8u);
+  o = {};
+  o.max_decompressed_bytes = 1;
+  EXPECT_THROW(OpenRecording(tmp / "full.bag", o), CaptureError);  // not even the camera info
 }
 
 TEST(Recording, FramesArePickedByRangeAndStep) {
@@ -299,6 +315,8 @@ TEST(Recording, FormatsAreDetectedOrNamed) {
     EXPECT_NE(e.problem().find("not a forsense3d capture folder"), std::string::npos);
   }
   EXPECT_EQ(ParseRecordingFormat("bag"), RecordingFormat::kRos1Bag);
+  EXPECT_EQ(ParseRecordingFormat("rosbag2"), RecordingFormat::kRosbag2);
+  EXPECT_EQ(ParseRecordingFormat("mcap"), RecordingFormat::kMcap);
   EXPECT_THROW(ParseRecordingFormat("avi"), std::invalid_argument);
 }
 

@@ -254,6 +254,18 @@ TEST(Ros1Bag, LengthFieldsAndPayloadsThatLieAreReportedWithTheirOffset) {
     EXPECT_FALSE(indexed.index().problem);
     EXPECT_THROW(indexed.ReadMessage(0), CaptureError);
   }
+  // The message bound: the messages past it are the bag's problem, from its index or its scan.
+  for (bool use_index : {true, false}) {
+    Ros1BagParams p;
+    p.use_index = use_index;
+    p.max_messages = 2;
+    const Ros1Bag bag = Ros1Bag::Open(tmp / "full.bag", p);
+    ASSERT_TRUE(bag.index().problem) << use_index;
+    EXPECT_NE(bag.index().problem->message.find("more than 2 messages"), std::string::npos)
+        << bag.index().problem->message;
+    EXPECT_EQ(bag.index().messages.size(), 2u);
+    EXPECT_NO_THROW(bag.ReadMessage(1));
+  }
   // A chunk claiming more decompressed bytes than the limit is refused before decoding.
   {
     Ros1BagParams p;

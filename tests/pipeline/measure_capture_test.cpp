@@ -8,11 +8,13 @@
 #include <memory>
 #include <new>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
 #include "../test_util.hpp"
 #include "forsense3d/io/recording.hpp"
+#include "forsense3d/io/ros1_bag.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/pipeline/results_io.hpp"
 #include "forsense3d/pipeline/survey.hpp"
@@ -451,6 +453,95 @@ TEST(MeasureCapture, RealSdkRecordingWithoutATreeHasNoDiameter) {
   EXPECT_TRUE(std::isnan(m.trees[0].Get(Quantity::kDbh).value));
 }
 
+// The real SDK bag cut at every 5% and 100 copies with bits flipped (seeded): each opens with
+// the frames of its whole chunks or is refused with a message naming the file; no copy costs
+// the process, and every frame listed is measured or is its own row's problem.
+TEST(MeasureCapture, TheRealSdkBagCutOrBitFlippedCostsOnlyWhatIsDamaged) {
+  const std::string real = RealData("realsense-sdk/single_depth_color_640x480.bag");
+  if (!std::filesystem::exists(real)) GTEST_SKIP() << "the real bag is not at " << real;
+  testing::TempDir tmp;
+  std::ifstream in(real, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  const Ros1Bag whole = Ros1Bag::Open(real);
+  // The end of each depth frame's chunk, and of the last chunk holding a message the capture
+  // needs before any frame (the camera info, the depth units).
+  std::vector<uint64_t> frame_chunk_end;
+  uint64_t needed_end = 0;
+  const Ros1BagIndex& ix = whole.index();
+  for (const BagMessage& m : ix.messages) {
+    const BagConnection* c = ix.Connection(m.connection);
+    ASSERT_NE(c, nullptr);
+    ASSERT_GE(m.chunk, 0);
+    const BagChunk& ch = ix.chunks[static_cast<size_t>(m.chunk)];
+    const uint64_t end = ch.data_offset + ch.data_size;
+    if (c->topic.find("Depth_0/image/data") != std::string::npos)
+      frame_chunk_end.push_back(end);
+    else if (c->topic.find("Depth_0/info/camera_info") != std::string::npos ||
+             c->topic.find("Depth Units") != std::string::npos)
+      needed_end = std::max(needed_end, end);
+  }
+  ASSERT_EQ(frame_chunk_end.size(), 2u);
+  // Opens, reads and measures `path`: the frames listed, or -1 when it is refused.
+  auto measure = [&](const std::string& path) -> int {
+    Capture cap;
+    try {
+      cap = OpenRecording(path);
+    } catch (const CaptureError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      return -1;
+    }
+    MeasureOptions o;
+    o.threads = 2;
+    const CaptureMeasurement m = MeasureCapture(cap, o);
+    EXPECT_EQ(m.frames.size(), cap.frames.size());
+    for (const FrameRow& r : m.frames)
+      EXPECT_FALSE(r.status == MeasureStatus::kError) << path << ": " << r.detail;
+    return static_cast<int>(cap.frames.size());
+  };
+  for (int pct = 5; pct < 100; pct += 5) {
+    const size_t cut = bytes.size() * static_cast<size_t>(pct) / 100;
+    const std::string path = tmp / ("cut" + std::to_string(pct) + ".bag");
+    std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(cut));
+    int whole_frames = 0;
+    for (uint64_t end : frame_chunk_end) whole_frames += end <= cut && needed_end <= cut;
+    const int got = measure(path);
+    if (whole_frames > 0)
+      EXPECT_GE(got, whole_frames) << "cut at " << pct << "%";
+    else
+      EXPECT_LE(got, 2) << "cut at " << pct << "%";
+  }
+  // Bits flipped anywhere (even copies), or only in the payloads of the chunks after the first
+  // (odd copies: the first holds the camera info, without which nothing can be measured).
+  std::vector<std::pair<uint64_t, uint64_t>> later_payloads;
+  for (size_t k = 1; k < ix.chunks.size(); ++k)
+    later_payloads.emplace_back(ix.chunks[k].data_offset, ix.chunks[k].data_size);
+  ASSERT_FALSE(later_payloads.empty());
+  std::mt19937 rng(24);
+  int refused_anywhere = 0;
+  for (int copy = 0; copy < 100; ++copy) {
+    std::string b = bytes;
+    const int flips = 1 + static_cast<int>(rng() % 8);
+    for (int k = 0; k < flips; ++k) {
+      size_t at = rng() % b.size();
+      if (copy % 2 == 1) {
+        const auto& [first, size] = later_payloads[rng() % later_payloads.size()];
+        at = static_cast<size_t>(first + rng() % size);
+      }
+      b[at] ^= static_cast<char>(1u << (rng() % 8));
+    }
+    const std::string path = tmp / ("flip" + std::to_string(copy) + ".bag");
+    std::ofstream(path, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+    const int frames = measure(path);
+    if (copy % 2 == 1)
+      EXPECT_EQ(frames, 2) << "copy " << copy << ": the frames of a damaged chunk are its rows";
+    else
+      refused_anywhere += frames < 0;
+  }
+  // Most flips anywhere land in the first chunk (72% of the file, the camera info in it): those
+  // copies are refused with the reason, the others measured.
+  RecordProperty("refused_of_50_flipped_anywhere", refused_anywhere);
+}
+
 // A protocol's own heights (--heights), measured beside the three and written out.
 TEST(MeasureCapture, MeasuresTheHeightsAProtocolNames) {
   testing::TempDir tmp;
@@ -549,6 +640,27 @@ TEST(MeasureCapture, AnyExceptionInAFrameIsThatFramesErrorRow) {
   // The written rows say so.
   WriteMeasurement(tmp / "out", tmp / "cap", MeasureCapture(cap), {});
   EXPECT_NE(Slurp(tmp / "out/frames.csv").find("000002,1,3d,error,"), std::string::npos);
+}
+
+TEST(MeasureCapture, AThrowWhereTheRowsAreUsedReachesTheCallerAndStopsTheFrames) {
+  testing::TempDir tmp;
+  const Capture cap = SingleStemCapture(tmp / "cap", 8);
+  for (int threads : {1, 2}) {
+    MeasureOptions o;
+    o.threads = threads;
+    int last = 0;
+    auto progress = [&](int done, int) {
+      last = done;
+      if (done == 3) throw std::runtime_error("injected where frame 3's rows are used");
+    };
+    try {
+      MeasureCapture(cap, o, progress);
+      ADD_FAILURE() << "no exception with " << threads << " threads";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "injected where frame 3's rows are used");
+    }
+    EXPECT_EQ(last, 3) << "the frames after the throw are not used";
+  }
 }
 
 TEST(MeasureCapture, ABadOptionIsTheCallersErrorBeforeAnyFrame) {

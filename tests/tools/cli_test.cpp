@@ -347,5 +347,97 @@ TEST(LutCommand, ReproducesTable1) {
   EXPECT_NE(RunCli("lut --query 500 20", tmp).exit_code, 0);
 }
 
+// The bad-input matrix (docs/bad-input.md): an empty file of each kind the command line reads,
+// a recording of no frames, and an output folder that cannot be written, each one clear error
+// line and the exit code the matrix gives.
+TEST(BadInput, EmptyFilesNoFramesAndAnUnwritableOutputAreClearErrors) {
+  testing::TempDir tmp;
+  const std::string cap = tmp / "cap";
+  testing::WriteSmallCapture(cap);
+  auto empty = [&](const std::string& name) {
+    std::ofstream(tmp / name).close();
+    return tmp / name;
+  };
+  for (const char* file : {"a.bag", "a.mcap", "a.db3"})
+    ExpectOneErrorLine(RunCli("info '" + empty(file) + "'", tmp), file, "the file is empty");
+  ExpectOneErrorLine(RunCli("info '" + empty("a.las") + "'", tmp), "a.las", "too short");
+  ExpectOneErrorLine(RunCli("info '" + empty("a.pcd") + "'", tmp), "a.pcd", "not a readable PCD");
+  ExpectOneErrorLine(RunCli("info '" + empty("a.ply") + "'", tmp), "a.ply", "not a readable PLY");
+  ExpectOneErrorLine(RunCli("info '" + empty("a.xyz") + "'", tmp), "a.xyz", "holds no points");
+  // An empty capture.json; an empty TUM depth.txt; an empty rosbag2 metadata.yaml.
+  fs::copy(cap, tmp / "c1", fs::copy_options::recursive);
+  std::ofstream(tmp / "c1/capture.json").close();
+  ExpectOneErrorLine(RunCli("info '" + (tmp / "c1") + "'", tmp), "capture.json", "not valid JSON");
+  fs::create_directories(tmp / "tum");
+  std::ofstream(tmp / "tum/depth.txt").close();
+  std::ofstream(tmp / "tum/calibration.txt") << "525 525 319.5 239.5\n";
+  RunResult r = RunCli("info '" + (tmp / "tum") + "'", tmp);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("depth.txt"), std::string::npos) << r.err;
+  fs::create_directories(tmp / "r2");
+  std::ofstream(tmp / "r2/metadata.yaml").close();
+  r = RunCli("info '" + (tmp / "r2") + "' --format rosbag2", tmp);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err.rfind("forsense3d: error: ", 0), 0u) << r.err;
+  // Empty option files: a tag list is a warning, a GPS track and a products file are errors.
+  const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
+  r = RunCli("measure '" + example + "' --quiet --all-trees --tags '" + empty("tags.csv") + "'",
+             tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: the tag list is empty"), std::string::npos) << r.err;
+  ExpectOneErrorLine(
+      RunCli("measure '" + cap + "' --quiet --all-trees --gps '" + empty("gps.csv") + "'", tmp),
+      "gps.csv",
+      "empty");
+  ExpectOneErrorLine(
+      RunCli("measure '" + cap + "' --quiet --products '" + empty("p.json") + "'", tmp),
+      "p.json",
+      "not valid JSON");
+  // An empty truth.json costs the comparison, not the measurement.
+  fs::copy(cap, tmp / "c2", fs::copy_options::recursive);
+  std::ofstream(tmp / "c2/truth.json").close();
+  r = RunCli("measure '" + (tmp / "c2") + "' --quiet", tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  // No frames: the range asked for holds none.
+  ExpectOneErrorLine(RunCli("measure '" + cap + "' --frames 9: --quiet", tmp),
+                     "cap",
+                     "no frames in the range asked for");
+  // An output folder where a file is.
+  std::ofstream(tmp / "afile") << "x";
+  r = RunCli("measure '" + cap + "' --quiet --out '" + (tmp / "afile/sub") + "'", tmp);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("afile/sub: cannot create the output folder"), std::string::npos) << r.err;
+}
+
+// The disk full mid-write (a file-size limit, so that writes fail as they do on a full disk):
+// a clear error, and the output folder as it was before: no half-written file, no mixture.
+TEST(BadInput, ADiskFullMidWriteLosesNothing) {
+  testing::TempDir tmp;
+  const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
+  const std::string out = tmp / "out";
+  RunResult r = RunCli("measure '" + example + "' --quiet --out '" + out + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // frames.csv and trees.csv are under 2 KiB and written first; profiles.csv is over it.
+  const std::string frames = Slurp(out + "/frames.csv"), trees = Slurp(out + "/trees.csv");
+  const std::string profiles = Slurp(out + "/profiles.csv");
+  ASSERT_LT(frames.size() + trees.size(), 2048u);
+  ASSERT_GT(profiles.size(), 2048u);
+  // ulimit -f counts 1 KiB blocks; SIGXFSZ ignored, so a write past it fails with EFBIG.
+  const std::string cmd = "ulimit -f 2; trap '' XFSZ; env -u DISPLAY '" +
+                          std::string(FORSENSE3D_CLI) + "' measure '" + example +
+                          "' --quiet --frames 1: --out '" + out + "' >'" + (tmp / "o.txt") +
+                          "' 2>'" + (tmp / "e.txt") + "' </dev/null";
+  const int status = std::system(("bash -c \"" + cmd + "\"").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = Slurp(tmp / "e.txt");
+  EXPECT_NE(err.find("write failed: File too large"), std::string::npos) << err;
+  EXPECT_EQ(Slurp(out + "/frames.csv"), frames);
+  EXPECT_EQ(Slurp(out + "/trees.csv"), trees);
+  EXPECT_EQ(Slurp(out + "/profiles.csv"), profiles);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+}
+
 }  // namespace
 }  // namespace forsense3d

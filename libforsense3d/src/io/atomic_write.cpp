@@ -2,9 +2,11 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -14,7 +16,7 @@ namespace forsense3d {
 namespace {
 
 std::string UniqueSuffix() {
-  static int counter = 0;
+  static std::atomic<int> counter{0};  // a batch's workers write at the same time
   return std::to_string(::getpid()) + "-" + std::to_string(++counter);
 }
 
@@ -25,17 +27,21 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   std::error_code ec;
   if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
   const fs::path tmp = target.string() + ".tmp-" + UniqueSuffix();
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot open for writing");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw std::runtime_error(path + ": write failed");
-    }
-  }
+  // A full disk or a file-size limit fails the write, the flush or the close: each is checked,
+  // and the half-written file is removed, so the target is the old file or the whole new one.
+  auto fail = [&](const char* what, int err) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path + ": " + what +
+                             (err ? std::string(": ") + std::strerror(err) : ""));
+  };
+  std::FILE* out = std::fopen(tmp.c_str(), "wb");
+  if (!out) fail("cannot open for writing", errno);
+  errno = 0;
+  const size_t written = std::fwrite(content.data(), 1, content.size(), out);
+  int err = written == content.size() ? 0 : (errno ? errno : EIO);
+  if (std::fflush(out) != 0 && !err) err = errno ? errno : EIO;
+  if (std::fclose(out) != 0 && !err) err = errno ? errno : EIO;
+  if (err) fail("write failed", err);
   fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);
@@ -85,6 +91,51 @@ void StagingDirectory::Commit() {
   } else {
     fs::rename(staging_, final_, ec);
     if (ec) throw std::runtime_error(final_ + ": cannot move the finished folder into place");
+  }
+  committed_ = true;
+}
+
+StagedFiles::StagedFiles(std::string dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_, ec))
+    throw std::runtime_error(dir_ + ": cannot create the output folder" +
+                             (ec ? ": " + ec.message() : std::string(": a file is in its way")));
+  staging_ = (fs::path(dir_) / (".partial-" + UniqueSuffix())).string();
+  fs::create_directory(staging_, ec);
+  if (ec) throw std::runtime_error(dir_ + ": cannot write in the output folder: " + ec.message());
+}
+
+StagedFiles::~StagedFiles() {
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+std::string StagedFiles::Path(const std::string& name) {
+  names_.push_back(name);
+  return (fs::path(staging_) / name).string();
+}
+
+void StagedFiles::Write(const std::string& name, const std::string& content) {
+  const std::string path = Path(name);
+  try {
+    WriteFileAtomic(path, content);
+  } catch (const std::runtime_error& e) {
+    // Named where the user looks for it, not in the hidden folder.
+    std::string what = e.what();
+    if (what.rfind(path, 0) == 0)
+      what = (fs::path(dir_) / name).string() + what.substr(path.size());
+    throw std::runtime_error(what);
+  }
+}
+
+void StagedFiles::Commit() {
+  for (const std::string& name : names_) {
+    std::error_code ec;
+    fs::rename(fs::path(staging_) / name, fs::path(dir_) / name, ec);
+    if (ec)
+      throw std::runtime_error((fs::path(dir_) / name).string() +
+                               ": cannot move the finished file into place: " + ec.message());
   }
   committed_ = true;
 }

@@ -84,8 +84,9 @@ int RequireInt(const json& obj,
                const std::string& where,
                const std::string& file) {
   const double v = RequireNumber(obj, key, where, file);
-  if (!std::isfinite(v) || v != std::floor(v) || v < 1 || v > 100000)
-    throw CaptureError(file, where + "." + key + " must be a positive whole number of pixels");
+  if (!std::isfinite(v) || v != std::floor(v) || v < 1 || v > 16384)
+    throw CaptureError(file,
+                       where + "." + key + " must be a whole number of pixels from 1 to 16384");
   return static_cast<int>(v);
 }
 

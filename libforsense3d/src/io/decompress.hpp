@@ -35,8 +35,8 @@ class DecompressionBudget {
       throw std::runtime_error(
           "the recording's decompressed bytes would pass its budget of " + std::to_string(limit_) +
           " bytes (64 times the file's size plus 1 GiB unless the reader's "
-          "max_total_decompressed_bytes says otherwise): a recording of highly compressible "
-          "chunks");
+          "max_total_decompressed_bytes, --max-decompressed-gib, says otherwise): a recording "
+          "of highly compressible chunks");
   }
   uint64_t limit_bytes() const { return limit_; }
 
@@ -44,5 +44,18 @@ class DecompressionBudget {
   uint64_t limit_;
   std::atomic<uint64_t> used_{0};
 };
+
+/// The most messages one recording lists when its reader's max_messages is 0: a day of 30 Hz
+/// depth with a 400 Hz accelerometer is 37 million.
+constexpr uint64_t kDefaultMaxMessages = 50'000'000;
+
+/// Throws std::runtime_error when a recording that has listed `listed` messages may list no
+/// more (`max_messages`, or kDefaultMaxMessages where that is 0).
+inline void CheckMessageCount(size_t listed, uint64_t max_messages) {
+  const uint64_t limit = max_messages > 0 ? max_messages : kDefaultMaxMessages;
+  if (listed >= limit)
+    throw std::runtime_error("more than " + std::to_string(limit) +
+                             " messages (the reader's max_messages; --max-messages)");
+}
 
 }  // namespace forsense3d::detail

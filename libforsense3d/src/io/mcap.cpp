@@ -62,6 +62,16 @@ struct McapFile::Impl {
 
   std::vector<uint8_t> ReadAt(uint64_t offset, uint64_t n) const { return file.ReadAt(offset, n); }
 
+  /// Lists message `m`, found at byte `at`, within the file's message bound.
+  void AddMessage(const McapMessage& m, uint64_t at) {
+    try {
+      detail::CheckMessageCount(index.messages.size(), params.max_messages);
+    } catch (const std::runtime_error& e) {
+      throw ByteError(at, e.what());
+    }
+    index.messages.push_back(m);
+  }
+
   std::vector<uint8_t> DecompressChunk(const McapChunk& c) const {
     const std::vector<uint8_t> raw = ReadAt(c.data_offset, c.data_size);
     std::vector<uint8_t> out;
@@ -107,7 +117,7 @@ struct McapFile::Impl {
       m.chunk = chunk;
       m.offset = content_pos + r.position();
       m.size = r.left();
-      index.messages.push_back(m);
+      AddMessage(m, r.offset());
     }
   }
 
@@ -200,7 +210,7 @@ struct McapFile::Impl {
             r.U64("publish time");
             m.offset = content + 22;
             m.size = len - 22;
-            index.messages.push_back(m);
+            AddMessage(m, pos);
           } else {
             Record(op, r, -1, content);
           }

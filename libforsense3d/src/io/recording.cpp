@@ -33,7 +33,9 @@ RecordingFormat ParseRecordingFormat(const std::string& name) {
   for (RecordingFormat f : {RecordingFormat::kCapture,
                             RecordingFormat::kRos1Bag,
                             RecordingFormat::kStrayScanner,
-                            RecordingFormat::kTum})
+                            RecordingFormat::kTum,
+                            RecordingFormat::kRosbag2,
+                            RecordingFormat::kMcap})
     if (name == ToString(f)) return f;
   throw std::invalid_argument("unknown recording format \"" + name +
                               "\" (known: capture, bag, stray, tum, rosbag2, mcap)");
@@ -94,6 +96,8 @@ RecordingFormat DetectRecordingFormat(const std::string& path) {
   if (!in) throw CaptureError(path, "cannot be read");
   char head[16] = {};
   in.read(head, sizeof(head));
+  if (in.gcount() == 0)
+    throw CaptureError(path, "the file is empty (0 bytes): copied half-way or never written?");
   if (std::memcmp(head, "#ROSBAG V2.0", 12) == 0) return RecordingFormat::kRos1Bag;
   if (std::memcmp(head, "SQLite format 3", 16) == 0) return RecordingFormat::kRosbag2;
   if (std::memcmp(head, "\x89MCAP0\r\n", 8) == 0) return RecordingFormat::kMcap;

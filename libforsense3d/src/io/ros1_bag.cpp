@@ -146,6 +146,16 @@ struct Ros1Bag::Impl {
 
   std::vector<uint8_t> ReadAt(uint64_t offset, uint64_t n) const { return file.ReadAt(offset, n); }
 
+  /// Lists message `m`, found at byte `at`, within the bag's message bound.
+  void AddMessage(const BagMessage& m, uint64_t at) {
+    try {
+      detail::CheckMessageCount(index.messages.size(), params.max_messages);
+    } catch (const std::runtime_error& e) {
+      throw ByteError(at, e.what());
+    }
+    index.messages.push_back(m);
+  }
+
   std::vector<uint8_t> DecompressChunk(const BagChunk& c) const {
     const std::vector<uint8_t> raw = ReadAt(c.data_offset, c.data_size);
     try {
@@ -166,11 +176,12 @@ struct Ros1Bag::Impl {
         if (rec.op == kConnection)
           AddConnection(rec.fields, data.data() + rec.data_pos, rec.data_len, rec.offset, &index);
         else if (rec.op == kMessageData) {
-          index.messages.push_back(BagMessage{FieldValue<uint32_t>(rec.fields, "conn", rec.offset),
-                                              TimeNs(rec.fields, rec.offset),
-                                              chunk,
-                                              rec.data_pos,
-                                              rec.data_len});
+          AddMessage(BagMessage{FieldValue<uint32_t>(rec.fields, "conn", rec.offset),
+                                TimeNs(rec.fields, rec.offset),
+                                chunk,
+                                rec.data_pos,
+                                rec.data_len},
+                     rec.offset);
           // Small messages (accelerometer samples, camera info, options) are kept: reading
           // them later would decompress their chunk again.
           if (rec.data_len <= kSmallMessageBytes)
@@ -267,21 +278,23 @@ struct Ros1Bag::Impl {
               throw ByteError(pos,
                               "index entry at byte " + std::to_string(off) + " of a " +
                                   std::to_string(c.size) + "-byte chunk");
-            index.messages.push_back(BagMessage{conn,
-                                                (t & 0xffffffffull) * 1000000000ull + (t >> 32),
-                                                static_cast<int>(index.chunks.size()) - 1,
-                                                off,
-                                                0});
+            AddMessage(BagMessage{conn,
+                                  (t & 0xffffffffull) * 1000000000ull + (t >> 32),
+                                  static_cast<int>(index.chunks.size()) - 1,
+                                  off,
+                                  0},
+                       pos);
           }
         } else if (op == kConnection) {
           const std::vector<uint8_t> data = ReadAt(data_at, data_len);
           AddConnection(fields, data.data(), data.size(), pos, &index);
         } else if (op == kMessageData) {
-          index.messages.push_back(BagMessage{FieldValue<uint32_t>(fields, "conn", pos),
-                                              TimeNs(fields, pos),
-                                              -1,
-                                              data_at,
-                                              data_len});
+          AddMessage(BagMessage{FieldValue<uint32_t>(fields, "conn", pos),
+                                TimeNs(fields, pos),
+                                -1,
+                                data_at,
+                                data_len},
+                     pos);
         }
         // Index data (0x04), chunk info (0x06) and unknown records are passed over: the
         // scan lists every message itself.

@@ -262,17 +262,42 @@ class RosSource : public FrameSource {
   double units_m_;
 };
 
+Ros1BagParams BagParams(const RecordingOptions& options) {
+  Ros1BagParams params;
+  params.max_total_decompressed_bytes = options.max_decompressed_bytes;
+  params.max_messages = options.max_messages;
+  return params;
+}
+
+/// What a damaged or cut file's reader keeps and loses: "the N messages before it are read;
+/// the last B bytes (P% of the file) are not".
+std::string KeptAndLost(size_t messages, size_t chunks, uint64_t offset, uint64_t file_size) {
+  const uint64_t lost = file_size > offset ? file_size - offset : 0;
+  char pct[32];
+  std::snprintf(
+      pct,
+      sizeof(pct),
+      "%.1f",
+      file_size ? 100.0 * static_cast<double>(lost) / static_cast<double>(file_size) : 0.0);
+  return "the " + std::to_string(messages) + " messages before it (in " + std::to_string(chunks) +
+         " whole chunks) are read; the last " + std::to_string(lost) + " bytes (" + pct +
+         "% of the file) are lost";
+}
+
 /// ROS 1 bags through the bounded scanner.
 class Ros1Store : public RosMessageStore {
  public:
-  explicit Ros1Store(const std::string& file) : bag_(Ros1Bag::Open(file)) {
+  Ros1Store(const std::string& file, const RecordingOptions& options)
+      : bag_(Ros1Bag::Open(file, BagParams(options))) {
     path = file;
     format = "ROS 1 bag";
     serialization = RosSerialization::kRos1;
     const Ros1BagIndex& ix = bag_.index();
     if (ix.problem)
-      warnings.push_back("the bag is damaged at byte " + std::to_string(ix.problem->offset) + ": " +
-                         ix.problem->message + "; the messages before it are read");
+      warnings.push_back(
+          "the bag is damaged at byte " + std::to_string(ix.problem->offset) + ": " +
+          ix.problem->message + "; " +
+          KeptAndLost(ix.messages.size(), ix.chunks.size(), ix.problem->offset, ix.file_size));
     if (!ix.has_index && !ix.problem)
       warnings.push_back("the bag has no index (its recording was cut off); read record by record");
     std::map<uint32_t, size_t> topic_of;
@@ -309,16 +334,23 @@ class Ros1Store : public RosMessageStore {
 /// MCAP files (one, or a rosbag2 folder's several) through the bounded scanner.
 class McapStore : public RosMessageStore {
  public:
-  McapStore(const std::string& input, const std::vector<std::string>& files) {
+  McapStore(const std::string& input,
+            const std::vector<std::string>& files,
+            const RecordingOptions& options) {
+    McapParams params;
+    params.max_total_decompressed_bytes = options.max_decompressed_bytes;
+    params.max_messages = options.max_messages;
     path = input;
     format = "MCAP";
     serialization = RosSerialization::kCdr;
     for (const std::string& f : files) {
-      files_.push_back(McapFile::Open(f));
+      files_.push_back(McapFile::Open(f, params));
       const McapIndex& ix = files_.back().index();
       if (ix.problem)
-        warnings.push_back(f + ": damaged at byte " + std::to_string(ix.problem->offset) + ": " +
-                           ix.problem->message + "; the messages before it are read");
+        warnings.push_back(
+            f + ": damaged at byte " + std::to_string(ix.problem->offset) + ": " +
+            ix.problem->message + "; " +
+            KeptAndLost(ix.messages.size(), ix.chunks.size(), ix.problem->offset, ix.file_size));
       else if (!ix.has_footer)
         warnings.push_back(f + ": no footer (the recording was cut off); read record by record");
       std::map<uint16_t, size_t> topic_of;
@@ -381,7 +413,7 @@ class McapStore : public RosMessageStore {
 Capture OpenMcapRecording(const std::string& input,
                           const std::vector<std::string>& files,
                           const RecordingOptions& options) {
-  return CaptureFromRosMessages(std::make_shared<const McapStore>(input, files), options);
+  return CaptureFromRosMessages(std::make_shared<const McapStore>(input, files, options), options);
 }
 
 std::string Ros1TypeName(const std::string& type) {
@@ -544,7 +576,7 @@ Capture CaptureFromRosMessages(std::shared_ptr<const RosMessageStore> store,
 }
 
 Capture OpenRos1BagRecording(const std::string& path, const RecordingOptions& options) {
-  return CaptureFromRosMessages(std::make_shared<const Ros1Store>(path), options);
+  return CaptureFromRosMessages(std::make_shared<const Ros1Store>(path, options), options);
 }
 
 }  // namespace forsense3d::detail

@@ -91,8 +91,9 @@ std::string TruthToJson(const CaptureTruth& truth) {
   return j.dump(1) + "\n";
 }
 
-CaptureTruth ReadTruth(const std::string& path) {
-  const json j = detail::ReadJsonFile(path);
+namespace {
+
+CaptureTruth TruthFromJson(const json& j, const std::string& path) {
   if (!j.is_object() || !j.contains("trees") || !j["trees"].is_array())
     throw CaptureError(path, "must hold an object with a \"trees\" array");
   CaptureTruth truth;
@@ -180,6 +181,17 @@ CaptureTruth ReadTruth(const std::string& path) {
     }
   }
   return truth;
+}
+
+}  // namespace
+
+CaptureTruth ReadTruth(const std::string& path) {
+  const json j = detail::ReadJsonFile(path);
+  try {
+    return TruthFromJson(j, path);
+  } catch (const json::exception& e) {
+    throw CaptureError(path, std::string("a value of the wrong type: ") + e.what());
+  }
 }
 
 }  // namespace forsense3d

@@ -211,8 +211,9 @@ bool ChordLut::Load(const std::string& path, const ChordLutParams& params, Chord
       ranges[1] != params.d_max_cm || ranges[2] != params.p_min_cm || ranges[3] != params.p_max_cm)
     return false;
   for (int i = 4; i < 8; i += 2)
-    if (!std::isfinite(ranges[i]) || !std::isfinite(ranges[i + 1]) || !(ranges[i + 1] > ranges[i]))
-      return false;
+    if (!std::isfinite(ranges[i]) || !std::isfinite(ranges[i + 1]) ||
+        !(ranges[i + 1] > ranges[i]) || !std::isfinite(ranges[i + 1] - ranges[i]))
+      return false;  // a width that overflows would make every query's index NaN
   ChordLut lut;
   lut.params_ = params;
   lut.dt_min_ = ranges[4];
@@ -254,7 +255,7 @@ ChordLutQuery ChordLut::Query(double d_tilde, double p_tilde) const {
   if (!std::isfinite(d_tilde) || !std::isfinite(p_tilde)) return q;
   const double x = (d_tilde - dt_min_) * (params_.m2 - 1) / (dt_max_ - dt_min_);
   const double y = (p_tilde - pt_min_) * (params_.n2 - 1) / (pt_max_ - pt_min_);
-  if (x < 0.0 || y < 0.0 || x > params_.m2 - 1 || y > params_.n2 - 1) return q;
+  if (!(x >= 0.0 && y >= 0.0 && x <= params_.m2 - 1 && y <= params_.n2 - 1)) return q;  // NaN too
   const int i = std::min(static_cast<int>(x), params_.m2 - 2);
   const int j = std::min(static_cast<int>(y), params_.n2 - 2);
   const double fx = x - i, fy = y - j;

@@ -100,7 +100,13 @@ Column<Row> CountColumn(std::string name,
                        const int v = get(r);
                        return zero_empty && v == 0 ? std::string() : std::to_string(v);
                      },
-                     [set](Row& r, const std::string& c) { set(r, c.empty() ? 0 : ParseInt(c)); },
+                     [set](Row& r, const std::string& c) {
+                       const int v = c.empty() ? 0 : ParseInt(c);
+                       // A count is 0 .. 1e9, so that two of them add up inside an int.
+                       if (v < 0 || v > 1000000000)
+                         throw std::invalid_argument("\"" + c + "\" is not a count");
+                       set(r, v);
+                     },
                      SqlType::kInteger,
                      [get, zero_empty](const Row& r) {
                        const int v = get(r);

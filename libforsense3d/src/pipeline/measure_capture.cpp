@@ -1,12 +1,14 @@
 #include "forsense3d/pipeline/measure_capture.hpp"
 
-#include <atomic>
+#include <oneapi/tbb/parallel_pipeline.h>
+#include <oneapi/tbb/task_arena.h>
+
 #include <cmath>
 #include <limits>
 #include <map>
 #include <memory>
 #include <stdexcept>
-#include <thread>
+#include <utility>
 
 #include "forsense3d/core/robust_stats.hpp"
 #include "forsense3d/measure/profile_fusion.hpp"
@@ -860,102 +862,82 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
   int fork_groups = 0;                 // options.all_trees: fork groups given so far
   const CameraPoseInWorld* first_pose = FirstPose(capture);
   const int n = static_cast<int>(capture.frames.size());
-  // Frames are measured by `threads` workers a block at a time and used in frame order, so the
-  // results do not depend on the number of workers. While the calling thread uses a block (the
-  // tracking, the finished trees, the rows handed on), the other workers measure the next.
+  // Frames are read and measured by a oneTBB pipeline in an arena of `threads` workers, and used
+  // in frame order (the tracking, the finished trees, the rows handed on), so the results do not
+  // depend on the number of workers. Any exception (a frame's own is its row already; this is
+  // one from handing rows on, or from the tracking) cancels the frames in flight and reaches the
+  // caller once they have stopped.
   const int threads = std::max(1, options.threads);
-  const int block = threads == 1 ? 1 : 32 * threads;
-  struct Block {
-    int first = 0, count = 0;
-    std::vector<FrameWork> work;
-    std::atomic<int> next{0};
-    std::vector<std::thread> pool;
-    ~Block() {  // left early (a write failed): the workers stop after their frame
-      next = count;
-      for (std::thread& t : pool) t.join();
-    }
-  };
-  auto measure = [&](Block& b) {
-    for (int k = b.next++; k < b.count; k = b.next++)
-      b.work[static_cast<size_t>(k)] =
-          MeasureOneFrame(capture, static_cast<size_t>(b.first + k), options);
-  };
-  auto start = [&](int first) {
-    auto b = std::make_unique<Block>();
-    b->first = first;
-    b->count = std::max(0, std::min(block, n - first));
-    b->work.resize(static_cast<size_t>(b->count));
-    for (int t = 1; t < std::min(threads, b->count); ++t)
-      b->pool.emplace_back([&measure, raw = b.get()] { measure(*raw); });
-    return b;
-  };
-  auto finish = [&](Block& b) {  // the calling thread helps, then waits for the rest
-    measure(b);
-    for (std::thread& t : b.pool) t.join();
-    b.pool.clear();
-  };
-  std::unique_ptr<Block> current = start(0);
-  finish(*current);
-  while (current->count > 0) {
-    const int first = current->first, count = current->count;
-    std::unique_ptr<Block> upcoming = start(first + block);
-    std::vector<FrameWork>& work = current->work;
-    for (int k = 0; k < count; ++k) {
-      const int i = first + k;
-      FrameWork& w = work[static_cast<size_t>(k)];
-      const FrameInfo& f = capture.frames[static_cast<size_t>(i)];
-      if (!w.unreadable.empty() || !w.error.empty()) {
-        const bool error = w.unreadable.empty();
-        const std::string& why = error ? w.error : w.unreadable;
-        const MeasureStatus status =
-            error ? MeasureStatus::kError : MeasureStatus::kUnreadableFrame;
-        if (run_3d && options.all_trees) {
-          FrameRow r = UnreadableRow(f.name, Method::k3d, why, status);
-          r.tree_id = "";  // no tree can be told in a frame that cannot be read
-          without_tree.push_back(r);
-        } else if (run_3d) {
-          out.frames.push_back(UnreadableRow(f.name, Method::k3d, why, status));
-        }
-        if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, why, status));
-        ++(error ? out.num_errors : out.num_unreadable);
-      } else {
-        if (w.stems)
-          TrackStems(std::move(*w.stems), i, options, tracks, without_tree, anchor, fork_groups);
-        if (w.single) {
-          Frame3d& f3 = *w.single;
-          values_3d.Add(f3.row);
-          out.frames.push_back(f3.row);
-          out.profiles.insert(out.profiles.end(), f3.profile.begin(), f3.profile.end());
-          const std::vector<LogRow> logs = LogRows(f.name, "frame", f3.plan);
-          out.logs.insert(out.logs.end(), logs.begin(), logs.end());
-          frames_3d.push_back(std::move(f3));
-        }
-        if (w.row_2d) {
-          values_2d.Add(*w.row_2d);
-          out.frames.push_back(std::move(*w.row_2d));
-        }
+  auto use = [&](int i, FrameWork& w) {
+    const FrameInfo& f = capture.frames[static_cast<size_t>(i)];
+    if (!w.unreadable.empty() || !w.error.empty()) {
+      const bool error = w.unreadable.empty();
+      const std::string& why = error ? w.error : w.unreadable;
+      const MeasureStatus status = error ? MeasureStatus::kError : MeasureStatus::kUnreadableFrame;
+      if (run_3d && options.all_trees) {
+        FrameRow r = UnreadableRow(f.name, Method::k3d, why, status);
+        r.tree_id = "";  // no tree can be told in a frame that cannot be read
+        without_tree.push_back(r);
+      } else if (run_3d) {
+        out.frames.push_back(UnreadableRow(f.name, Method::k3d, why, status));
       }
-      if (rows_out && run_3d && options.all_trees) {
-        FinishPassedTracks(first_pose,
-                           capture.frames[static_cast<size_t>(i)].world_from_camera,
-                           i,
-                           options,
-                           tracks,
-                           next_id,
-                           out.trees,
-                           rows_out);
-        if (!without_tree.empty()) {
-          CaptureMeasurement rows;
-          rows.frames = std::move(without_tree);
-          without_tree.clear();
-          rows_out(rows);
-        }
+      if (run_2d) out.frames.push_back(UnreadableRow(f.name, Method::k2d, why, status));
+      ++(error ? out.num_errors : out.num_unreadable);
+    } else {
+      if (w.stems)
+        TrackStems(std::move(*w.stems), i, options, tracks, without_tree, anchor, fork_groups);
+      if (w.single) {
+        Frame3d& f3 = *w.single;
+        values_3d.Add(f3.row);
+        out.frames.push_back(f3.row);
+        out.profiles.insert(out.profiles.end(), f3.profile.begin(), f3.profile.end());
+        const std::vector<LogRow> logs = LogRows(f.name, "frame", f3.plan);
+        out.logs.insert(out.logs.end(), logs.begin(), logs.end());
+        frames_3d.push_back(std::move(f3));
       }
-      if (progress) progress(i + 1, n);
+      if (w.row_2d) {
+        values_2d.Add(*w.row_2d);
+        out.frames.push_back(std::move(*w.row_2d));
+      }
     }
-    finish(*upcoming);
-    current = std::move(upcoming);
-  }
+    if (rows_out && run_3d && options.all_trees) {
+      FinishPassedTracks(first_pose,
+                         capture.frames[static_cast<size_t>(i)].world_from_camera,
+                         i,
+                         options,
+                         tracks,
+                         next_id,
+                         out.trees,
+                         rows_out);
+      if (!without_tree.empty()) {
+        CaptureMeasurement rows;
+        rows.frames = std::move(without_tree);
+        without_tree.clear();
+        rows_out(rows);
+      }
+    }
+    if (progress) progress(i + 1, n);
+  };
+  int next_frame = 0;
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_pipeline(static_cast<size_t>(4 * threads),
+                           tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
+                                                       [&](tbb::flow_control& fc) {
+                                                         if (next_frame >= n) fc.stop();
+                                                         return next_frame++;
+                                                       }) &
+                               tbb::make_filter<int, std::pair<int, FrameWork>>(
+                                   tbb::filter_mode::parallel,
+                                   [&](int i) {
+                                     return std::make_pair(
+                                         i,
+                                         MeasureOneFrame(capture, static_cast<size_t>(i), options));
+                                   }) &
+                               tbb::make_filter<std::pair<int, FrameWork>, void>(
+                                   tbb::filter_mode::serial_in_order,
+                                   [&](std::pair<int, FrameWork> w) { use(w.first, w.second); }));
+  });
   if (run_3d && options.all_trees) {
     // Trees in walking order: along the camera's path where the frames have poses (trees
     // side by side in two rows are seen at different times), else as first seen (the tracks'

@@ -2,18 +2,20 @@
 // point-to-plane ICP over an image pyramid), chained and held to gravity.
 #include "forsense3d/pipeline/odometry.hpp"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/partitioner.h>
+#include <oneapi/tbb/task_arena.h>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd/depth.hpp>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 
 #include "forsense3d/core/robust_stats.hpp"
@@ -412,43 +414,30 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
   std::vector<Step> steps(n);
   const size_t chunk = static_cast<size_t>(params.chunk_frames);
   const int num_chunks = static_cast<int>((n + chunk - 1) / chunk);
-  std::atomic<int> next{0};
   std::mutex progress_mutex;
   int frames_done = 0;
-  // The first exception of any chunk (an unreadable frame is not one: RunChunk records it)
-  // stops the other workers after their chunk and reaches the caller once all have stopped.
-  std::exception_ptr failure;
-  auto worker = [&] {
-    try {
-      for (int c = next++; c < num_chunks; c = next++) {
-        const size_t first = static_cast<size_t>(c) * chunk;
-        const size_t last = std::min(n, first + chunk);
-        RunChunk(capture, params, first, last, steps);
-        if (progress) {
-          const std::lock_guard<std::mutex> lock(progress_mutex);
-          frames_done += static_cast<int>(last - first);
-          progress(frames_done, static_cast<int>(n));
-        }
-      }
-    } catch (...) {
-      const std::lock_guard<std::mutex> lock(progress_mutex);
-      if (!failure) failure = std::current_exception();
-      next = num_chunks;
-    }
-  };
-  {
-    struct Joined {  // every started worker is joined, whatever leaves this scope
-      std::vector<std::thread> pool;
-      ~Joined() {
-        for (std::thread& t : pool)
-          if (t.joinable()) t.join();
-      }
-    } workers;
-    for (int t = 1; t < std::min(std::max(threads, 1), num_chunks); ++t)
-      workers.pool.emplace_back(worker);
-    worker();
-  }
-  if (failure) std::rethrow_exception(failure);
+  // The chunks are independent (each starts from identity): a oneTBB loop over them in an arena
+  // of `threads` workers. The first exception of any chunk (an unreadable frame is not one:
+  // RunChunk records it) cancels the chunks not yet started and reaches the caller once the
+  // running ones have stopped.
+  tbb::task_arena arena(std::max(threads, 1));
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, num_chunks, 1),
+        [&](const tbb::blocked_range<int>& range) {
+          for (int c = range.begin(); c < range.end(); ++c) {
+            const size_t first = static_cast<size_t>(c) * chunk;
+            const size_t last = std::min(n, first + chunk);
+            RunChunk(capture, params, first, last, steps);
+            if (progress) {
+              const std::lock_guard<std::mutex> lock(progress_mutex);
+              frames_done += static_cast<int>(last - first);
+              progress(frames_done, static_cast<int>(n));
+            }
+          }
+        },
+        tbb::simple_partitioner());
+  });
 
   // Chained in frame order; a failed step keeps the last measured motion, and the tilt is
   // drawn towards the gravity of the first frame that has one.

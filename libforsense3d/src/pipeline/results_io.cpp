@@ -396,8 +396,14 @@ Aggregate AggregateOf(const json& t, const char* key) {
   if (!t.contains(key) || !t[key].is_object()) return a;
   const json& o = t[key];
   a.value = NumOr(o, "value");
-  a.num_used = IntOr(o, "n_used", 0);
-  a.num_dropped = IntOr(o, "n_dropped", 0);
+  auto count = [&](const char* name) {
+    const int n = IntOr(o, name, 0);
+    if (n < 0 || n > 1000000000)
+      throw std::invalid_argument(std::string(key) + "." + name + " is not a count");
+    return n;
+  };
+  a.num_used = count("n_used");
+  a.num_dropped = count("n_dropped");
   a.num_input = a.num_used + a.num_dropped;
   a.spread = NumOr(o, "spread");
   a.q1 = NumOr(o, "q1");
@@ -690,22 +696,23 @@ void WriteMeasurement(const std::string& dir,
                       const std::string& capture_path,
                       const CaptureMeasurement& m,
                       const MeasureOptions& options) {
-  const std::filesystem::path d(dir);
-  WriteFileAtomic((d / "frames.csv").string(), FramesCsv(m.frames));
-  WriteFileAtomic((d / "trees.csv").string(), TreesCsv(m.trees));
-  WriteFileAtomic((d / "profiles.csv").string(), ProfilesCsv(m.profiles));
-  WriteFileAtomic((d / "logs.csv").string(), LogsCsv(m.logs));
+  // All written whole before any is moved into `dir`: a full disk loses nothing there.
+  StagedFiles files(dir);
+  files.Write("frames.csv", FramesCsv(m.frames));
+  files.Write("trees.csv", TreesCsv(m.trees));
+  files.Write("profiles.csv", ProfilesCsv(m.profiles));
+  files.Write("logs.csv", LogsCsv(m.logs));
   for (const StemModelFile& f : m.stem_models) {
     if (f.ply.empty()) continue;
     std::string id = f.tree_id;  // a file name from the tag: letters, digits, '-' and '_'
     for (char& c : id)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-    WriteFileAtomic((d / ("stem_" + id + ".ply")).string(), f.ply);
+    files.Write("stem_" + id + ".ply", f.ply);
   }
-  if (m.survey) WriteFileAtomic((d / "survey.csv").string(), SurveyCsv(*m.survey));
-  if (m.survey && m.survey->geo_referenced)
-    WriteTreesGeoPackage((d / "trees.gpkg").string(), m.trees);
-  WriteFileAtomic((d / "results.json").string(), ResultsJson(capture_path, m, options));
+  if (m.survey) files.Write("survey.csv", SurveyCsv(*m.survey));
+  if (m.survey && m.survey->geo_referenced) WriteTreesGeoPackage(files.Path("trees.gpkg"), m.trees);
+  files.Write("results.json", ResultsJson(capture_path, m, options));
+  files.Commit();
 }
 
 CaptureMeasurement ReadMeasurementResults(const std::string& path, std::string* capture_path) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace forsense3d {
 
@@ -27,6 +28,32 @@ class StagingDirectory {
   std::string final_;
   std::string staging_;
   bool overwrite_ = false;
+  bool committed_ = false;
+};
+
+/// Files written together into an existing or new folder `dir`: each is written whole into a
+/// hidden folder inside `dir` (`.partial-PID-N`), and Commit() moves them all into `dir` once
+/// every one was written. A failed write (a full disk, a file-size limit) leaves `dir` as it
+/// was; the hidden folder is removed on destruction.
+class StagedFiles {
+ public:
+  /// Throws std::runtime_error naming `dir` when it cannot be created.
+  explicit StagedFiles(std::string dir);
+  ~StagedFiles();
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+
+  /// Where to write `name` now (for writers that take a path); Commit() moves it.
+  std::string Path(const std::string& name);
+  /// Writes `content` as `name` (WriteFileAtomic's checks).
+  void Write(const std::string& name, const std::string& content);
+  /// Moves every file named so far into `dir`.
+  void Commit();
+
+ private:
+  std::string dir_;
+  std::string staging_;
+  std::vector<std::string> names_;
   bool committed_ = false;
 };
 

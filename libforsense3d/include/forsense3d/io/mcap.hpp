@@ -18,6 +18,8 @@ struct McapParams {
   /// All the bytes decompressed from the file, opening and reading (0: 64 times the file's
   /// size plus 1 GiB).
   uint64_t max_total_decompressed_bytes = 0;
+  /// The most messages listed (0: 50 million); the messages past it are the file's damage.
+  uint64_t max_messages = 0;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 

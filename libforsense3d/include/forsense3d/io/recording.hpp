@@ -35,6 +35,10 @@ struct RecordingOptions {
   double gravity_window_s = 0.1;
   /// Stray Scanner: keep the depth of pixels whose confidence is low (0); dropped by default.
   bool keep_low_confidence = false;
+  /// ROS 1 bags, MCAP and rosbag2 files: the decompressed bytes one file may cost (0: 64 times
+  /// its size plus 1 GiB) and the most messages it lists (0: 50 million).
+  uint64_t max_decompressed_bytes = 0;
+  uint64_t max_messages = 0;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 

@@ -22,6 +22,8 @@ struct Ros1BagParams {
   /// size plus 1 GiB). The messages listed are bounded with it (each is a record of 30 bytes
   /// or more).
   uint64_t max_total_decompressed_bytes = 0;
+  /// The most messages listed (0: 50 million); the messages past it are the bag's damage.
+  uint64_t max_messages = 0;
   /// A closed bag (its header points at its index) is listed from its index records, without
   /// decompressing its chunks; a damaged chunk is then found when one of its messages is read.
   /// Off: every chunk is decompressed and checked while opening.
