@@ -24,11 +24,18 @@ if [ "$sanitize" -eq 1 ]; then
   FORSENSE3D_BUILD_DIR="$build" "$root/scripts/build.sh" -DFORSENSE3D_SANITIZE=ON \
     -DFORSENSE3D_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -g1 -DNDEBUG" \
     "-DCMAKE_C_FLAGS_RELEASE=-O1 -g1 -DNDEBUG"
-  # Leaks in the system's libraries (OpenGL drivers, fontconfig, OpenMP's thread pool) are
-  # theirs: the suppressions name only those libraries.
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1"
-  export LSAN_OPTIONS="suppressions=$root/scripts/lsan-suppressions.txt:print_suppressions=0"
+  # Every process of the suite (the tests and the command line they run) with dlclose made a
+  # no-op, so that the libraries loaded and unloaded on the way (OpenGL drivers, plugins) keep
+  # naming what they hold: LeakSanitizer then needs no suppressions.
+  cc -shared -fPIC -O1 -o "$build/keep_libraries_loaded.so" \
+    "$root/tests/sanitize/keep_libraries_loaded.c"
+  export LD_PRELOAD="$build/keep_libraries_loaded.so"
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:verify_asan_link_order=0:malloc_context_size=10:detect_stack_use_after_return=0:check_initialization_order=1:strict_string_checks=1"
   export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+  if command -v llvm-symbolizer >/dev/null 2>&1; then
+    ASAN_SYMBOLIZER_PATH="$(command -v llvm-symbolizer)"
+    export ASAN_SYMBOLIZER_PATH
+  fi
 else
   build="${FORSENSE3D_BUILD_DIR:-$root/build}"
   "$root/scripts/build.sh"

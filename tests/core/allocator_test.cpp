@@ -12,7 +12,9 @@ namespace forsense3d {
 namespace {
 
 TEST(KeepFrameBuffersAllocated, AFrameSizedBufferComesFromTheHeapAndStaysThere) {
-#if !defined(__GLIBC__)
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's allocator, not glibc's (scripts/test.sh --sanitize)";
+#elif !defined(__GLIBC__)
   GTEST_SKIP() << "not glibc's allocator";
 #else
   ASSERT_TRUE(KeepFrameBuffersAllocated());

@@ -250,6 +250,28 @@ TEST(ReadRgbFrame, WrongSizeOrMissingImageIsACaptureError) {
     EXPECT_NE(std::string(e.what()).find("50x40 but capture.json says 128x96"), std::string::npos)
         << e.what();
   }
+  // A small PNG whose header claims 30000x30000 pixels is refused before it is decoded; an
+  // image in another format is refused.
+  fs::remove(tmp / "rgb/000000.jpg");
+  cv::imwrite(tmp / "rgb/000000.png", cv::Mat(40, 50, CV_8UC3, cv::Scalar(1, 2, 3)));
+  std::string png = testing::Slurp(tmp / "rgb/000000.png");
+  const char huge[8] = {0, 0, 0x75, 0x30, 0, 0, 0x75, 0x30};  // 30000, big-endian
+  png.replace(16, 8, huge, 8);
+  WriteText(tmp / "rgb/000000.png", png);
+  try {
+    ReadRgbFrame(OpenCapture(tmp.str()), 0);
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("30000x30000 pixels (at most 16384"), std::string::npos)
+        << e.what();
+  }
+  WriteText(tmp / "rgb/000000.png", "BM not a png");
+  try {
+    ReadRgbFrame(OpenCapture(tmp.str()), 0);
+    FAIL();
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a PNG or JPEG"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ReadDepthFrame, TheSaturatedCodeAndDepthBeyondTheRangeAreNoData) {

@@ -199,6 +199,17 @@ TEST(BuckingParams, CheckNamesTheBadProduct) {
   p = BuckingParams{};
   p.grid_m = 0.0;
   EXPECT_THROW(p.Check(), std::invalid_argument);
+  // Values a products file may hold that would overflow the grid or ask for millions of
+  // lengths: refused.
+  p = BuckingParams{};
+  p.products[0].max_length_m = 1e300;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = BuckingParams{};
+  p.products[2].length_step_m = 1e-6;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p = BuckingParams{};
+  p.trim_m = 1e300;
+  EXPECT_THROW(p.Check(), std::invalid_argument);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 namespace forsense3d {
 namespace {
@@ -125,6 +126,16 @@ TEST(ChordLut, SavesAndLoadsIdentically) {
   other.model = ChordModel::kPaper;
   EXPECT_FALSE(ChordLut::Load(path, other, &loaded));  // made with other parameters
   EXPECT_FALSE(ChordLut::Load(path + ".missing", p, &loaded));
+  // A cache whose d~ range is finite at both ends but whose width overflows (every query's
+  // index would be NaN): not used.
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    const double lo = -1.7e308, hi = 1.7e308;
+    f.seekp(8 + 4 + 16 + 4 * 8);  // magic, model, m1 n1 m2 n2, then ranges[4] and [5]
+    f.write(reinterpret_cast<const char*>(&lo), 8);
+    f.write(reinterpret_cast<const char*>(&hi), 8);
+  }
+  EXPECT_FALSE(ChordLut::Load(path, p, &loaded));
   std::remove(path.c_str());
 }
 

@@ -187,5 +187,42 @@ TEST(ResultsIo, MalformedCsvNamesTheFileAndLine) {
   EXPECT_THROW(ReadTreesCsv(tmp / "missing.csv"), CaptureError);
 }
 
+// Counts read back are 0 .. 1e9 (two of them add up inside an int): a results file with a
+// count out of that range is the file's error, not an overflow.
+TEST(ReadMeasurementResults, ACountOutOfRangeIsTheFilesError) {
+  testing::TempDir tmp;
+  WriteMeasurement(tmp / "out", "/some/capture", testing::HandMade().measurement, {});
+  std::string json = testing::Slurp(tmp / "out/results.json");
+  const size_t at = json.find("\"n_used\": ");
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = json.find_first_of(",\n}", at + 10);
+  json.replace(at, end - at, "\"n_used\": 2147483647");
+  std::ofstream(tmp / "big.json") << json;
+  try {
+    ReadMeasurementResults(tmp / "big.json", nullptr);
+    ADD_FAILURE() << "no error";
+  } catch (const CaptureError& e) {
+    EXPECT_NE(std::string(e.what()).find("n_used is not a count"), std::string::npos) << e.what();
+  }
+  std::string csv = testing::Slurp(tmp / "out/trees.csv");
+  const std::vector<TreeRow> ok = ReadTreesCsv(tmp / "out/trees.csv");
+  ASSERT_FALSE(ok.empty());
+  // The first tree's n_frames is a count column: made negative.
+  const size_t header_end = csv.find('\n');
+  const std::string header = csv.substr(0, header_end);
+  int column = 0;
+  for (size_t k = 0, start = 0; k <= header.size(); ++k)
+    if (k == header.size() || header[k] == ',') {
+      if (header.substr(start, k - start) == "n_frames") break;
+      ++column, start = k + 1;
+    }
+  size_t cell = header_end + 1;
+  for (int c = 0; c < column; ++c) cell = csv.find(',', cell) + 1;
+  const size_t cell_end = csv.find_first_of(",\n", cell);
+  csv.replace(cell, cell_end - cell, "-5");
+  std::ofstream(tmp / "bad.csv") << csv;
+  EXPECT_THROW(ReadTreesCsv(tmp / "bad.csv"), CaptureError);
+}
+
 }  // namespace
 }  // namespace forsense3d

@@ -491,6 +491,13 @@ RgbImage ReadRgbFrame(const Capture& capture, size_t index) {
   bool ok = false;
   const std::string bytes = ReadWholeFile(f.rgb_path, &ok);
   if (!ok) throw CaptureError(f.rgb_path, "cannot be read");
+  uint32_t w = 0, h = 0;
+  if (!detail::EncodedImageSize(bytes, &w, &h))
+    throw CaptureError(f.rgb_path, "not a PNG or JPEG image (or its header is cut short)");
+  if (w == 0 || h == 0 || w > 16384 || h > 16384)
+    throw CaptureError(f.rgb_path,
+                       "a colour image of " + std::to_string(w) + "x" + std::to_string(h) +
+                           " pixels (at most 16384 a side)");
   const cv::Mat img = detail::DecodeImage(bytes, cv::IMREAD_COLOR);
   if (img.empty()) throw CaptureError(f.rgb_path, "unreadable colour image");
   if (capture.info.rgb &&

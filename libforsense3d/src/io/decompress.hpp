@@ -45,6 +45,9 @@ class DecompressionBudget {
   std::atomic<uint64_t> used_{0};
 };
 
+/// The most connections (ROS 1) or channels (MCAP) one file describes: recorders write tens.
+constexpr size_t kMaxTopics = 10000;
+
 /// The most messages one recording lists when its reader's max_messages is 0: a day of 30 Hz
 /// depth with a 400 Hz accelerometer is 37 million.
 constexpr uint64_t kDefaultMaxMessages = 50'000'000;

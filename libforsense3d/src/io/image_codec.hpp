@@ -2,6 +2,7 @@
 // library; OpenCV stays in .cpp files and here).
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -18,6 +19,43 @@ inline cv::Mat DecodeImage(const std::string& bytes, int flags) {
   } catch (const cv::Exception&) {
     return cv::Mat();
   }
+}
+
+/// The width and height a PNG's IHDR or a JPEG's start-of-frame marker gives, read before
+/// decoding so that a small file claiming a huge image is refused unallocated; false when
+/// `bytes` is neither or its header is cut short.
+inline bool EncodedImageSize(const std::string& bytes, uint32_t* width, uint32_t* height) {
+  auto u8 = [&](size_t i) { return static_cast<uint32_t>(static_cast<unsigned char>(bytes[i])); };
+  auto be16 = [&](size_t i) { return u8(i) << 8 | u8(i + 1); };
+  auto be32 = [&](size_t i) { return be16(i) << 16 | be16(i + 2); };
+  if (bytes.size() >= 24 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+      bytes.compare(12, 4, "IHDR") == 0) {
+    *width = be32(16);
+    *height = be32(20);
+    return true;
+  }
+  if (bytes.size() < 4 || u8(0) != 0xFF || u8(1) != 0xD8) return false;
+  size_t i = 2;  // JPEG: markers, each FF xx and a 2-byte length, until a start of frame
+  while (i + 4 <= bytes.size()) {
+    if (u8(i) != 0xFF) return false;
+    const uint32_t marker = u8(i + 1);
+    if (marker == 0xFF) {  // fill byte
+      ++i;
+      continue;
+    }
+    const uint32_t length = be16(i + 2);
+    const bool sof =
+        marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (sof) {
+      if (i + 9 > bytes.size()) return false;
+      *height = be16(i + 5);
+      *width = be16(i + 7);
+      return true;
+    }
+    if (length < 2) return false;
+    i += 2 + length;
+  }
+  return false;
 }
 
 /// A single-channel greyscale PNG of `bit_depth` bits (8 or 16), its header checked before

@@ -107,7 +107,13 @@ struct McapFile::Impl {
       c.message_encoding = Str(r, "message encoding");
       const auto it = schemas.find(schema);
       if (it != schemas.end()) c.schema_name = it->second;
-      if (!index.Channel(c.id)) index.channels.push_back(c);
+      if (!index.Channel(c.id)) {
+        // Recorders write tens of channels; the bound keeps the lookups above linear.
+        if (index.channels.size() >= detail::kMaxTopics)
+          throw ByteError(r.offset(),
+                          "more than " + std::to_string(detail::kMaxTopics) + " channels");
+        index.channels.push_back(c);
+      }
     } else if (op == 0x05) {  // message
       McapMessage m;
       m.channel = r.U16("channel id");

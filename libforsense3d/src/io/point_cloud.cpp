@@ -126,9 +126,9 @@ PointCloudData ReadLas(const std::string& path) {
                            ", the file has " + std::to_string(b.size()) + " bytes");
   const double sx = Get<double>(b, 131), sy = Get<double>(b, 139), sz = Get<double>(b, 147);
   const double ox = Get<double>(b, 155), oy = Get<double>(b, 163), oz = Get<double>(b, 171);
-  if (!(sx > 0 && sy > 0 && sz > 0) || !std::isfinite(ox + oy + oz))
-    throw CaptureError(path,
-                       "malformed LAS header (scale factors must be positive, offsets finite)");
+  if (!(sx > 0 && sy > 0 && sz > 0) || !std::isfinite(sx + sy + sz) || !std::isfinite(ox + oy + oz))
+    throw CaptureError(
+        path, "malformed LAS header (scale factors must be positive and finite, offsets finite)");
   PointCloudData out;
   out.points_m.reserve(count);
   for (uint64_t i = 0; i < count; ++i) {

@@ -115,7 +115,11 @@ void AddConnection(
   const auto type = inner.find("type"), md5 = inner.find("md5sum");
   if (type != inner.end()) c.type = type->second;
   if (md5 != inner.end()) c.md5sum = md5->second;
-  if (!index->Connection(c.id)) index->connections.push_back(c);
+  if (index->Connection(c.id)) return;
+  // Recorders write tens of connections; the bound keeps the lookups above linear.
+  if (index->connections.size() >= detail::kMaxTopics)
+    throw ByteError(offset, "more than " + std::to_string(detail::kMaxTopics) + " connections");
+  index->connections.push_back(c);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "recording_readers.hpp"
@@ -54,7 +55,12 @@ std::vector<std::string> ListedFiles(const std::string& yaml_path) {
       in_list = false;
     }
   }
-  return files;
+  // A file listed twice is read once.
+  std::vector<std::string> once;
+  std::set<std::string> seen;
+  for (const std::string& f : files)
+    if (seen.insert(f).second) once.push_back(f);
+  return once;
 }
 
 class SqliteStore : public RosMessageStore {

@@ -9,10 +9,13 @@ namespace forsense3d {
 void LogProduct::Check() const {
   const std::string who = "LogProduct \"" + name + "\": ";
   if (name.empty()) throw std::invalid_argument("LogProduct: name must not be empty");
-  if (!(min_length_m > 0.0 && max_length_m >= min_length_m))
-    throw std::invalid_argument(who + "need 0 < min_length_m <= max_length_m");
-  if (max_length_m > min_length_m && !(length_step_m > 0.0))
-    throw std::invalid_argument(who + "length_step_m must be > 0 when lengths vary");
+  // Logs are at most 100 m (no stem is taller) in at most 10,000 lengths.
+  if (!(min_length_m > 0.0 && max_length_m >= min_length_m && max_length_m <= 100.0))
+    throw std::invalid_argument(who + "need 0 < min_length_m <= max_length_m <= 100");
+  if (max_length_m > min_length_m &&
+      !(length_step_m > 0.0 && (max_length_m - min_length_m) / length_step_m <= 10000.0))
+    throw std::invalid_argument(
+        who + "length_step_m must be > 0 and give at most 10000 lengths when lengths vary");
   if (!(min_small_end_diameter_cm >= 0.0))
     throw std::invalid_argument(who + "min_small_end_diameter_cm must be >= 0");
   if (!(max_sweep_cm_per_m >= 0.0))
@@ -32,9 +35,12 @@ std::vector<LogProduct> BuckingParams::DefaultProducts() {
 void BuckingParams::Check() const {
   if (products.empty()) throw std::invalid_argument("BuckingParams: no log products");
   for (const LogProduct& p : products) p.Check();
-  if (!(kerf_m >= 0.0)) throw std::invalid_argument("BuckingParams: kerf_m must be >= 0");
-  if (!(trim_m >= 0.0)) throw std::invalid_argument("BuckingParams: trim_m must be >= 0");
-  if (!(grid_m >= 0.005)) throw std::invalid_argument("BuckingParams: grid_m must be >= 0.005");
+  if (!(kerf_m >= 0.0 && kerf_m <= 1.0))
+    throw std::invalid_argument("BuckingParams: kerf_m must be in [0, 1]");
+  if (!(trim_m >= 0.0 && trim_m <= 10.0))
+    throw std::invalid_argument("BuckingParams: trim_m must be in [0, 10]");
+  if (!(grid_m >= 0.005 && grid_m <= 10.0))
+    throw std::invalid_argument("BuckingParams: grid_m must be in [0.005, 10]");
   volume.Check();
 }
 
