@@ -93,3 +93,21 @@ forsense3d_test(compare_plots_test viz/compare_plots_test.cpp forsense3d_viz ope
 forsense3d_test(point_cloud_test io/point_cloud_test.cpp)
 forsense3d_test(splat_test synth/splat_test.cpp)
 forsense3d_test(from_cloud_test synth/from_cloud_test.cpp)
+
+# Inputs the fuzzers found (scripts/fuzz.sh), once fixed, kept in tests/fuzz/regressions/TARGET/
+# and replayed through the same target in the suite (under the sanitizers in
+# scripts/test.sh --sanitize): fuzz_TARGET.cpp with a plain main() instead of libFuzzer's.
+file(GLOB fuzz_regression_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/*)
+foreach(dir ${fuzz_regression_dirs})
+  get_filename_component(target ${dir} NAME)
+  file(GLOB inputs CONFIGURE_DEPENDS ${dir}/*)
+  if(IS_DIRECTORY ${dir} AND inputs)
+    add_executable(replay_${target} fuzz/fuzz_${target}.cpp fuzz/replay_main.cpp)
+    target_link_libraries(replay_${target} PRIVATE forsense3d forsense3d_synth opencv_core
+                          opencv_imgcodecs ${FORSENSE3D_LIB_sqlite3} ${FORSENSE3D_LIB_lz4}
+                          ${FORSENSE3D_LIB_zstd} ${FORSENSE3D_LIB_bz2} ${FORSENSE3D_LIB_z})
+    target_include_directories(replay_${target} PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/src)
+    add_test(NAME FuzzRegressions.${target} COMMAND replay_${target} ${dir})
+  endif()
+endforeach()

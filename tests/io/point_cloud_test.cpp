@@ -91,6 +91,27 @@ TEST(Xyz, ReadsWithHeaderCommentsAndSeparators) {
   ExpectError(tmp / "c.xyz", "holds no points");
 }
 
+// Headers whose lines disagree, which PCL's reader trusts (a missing COUNT made it index an
+// empty cloud: the fuzzer's input, tests/fuzz/regressions/pcd/).
+TEST(PcdPly, APcdHeaderWhoseLinesDisagreeIsRefused) {
+  testing::TempDir tmp;
+  auto pcd = [&](const std::string& name, const std::string& header) {
+    std::ofstream(tmp / name) << "# .PCD v0.7\nVERSION 0.7\n"
+                              << header << "VIEWPOINT 0 0 0 1 0 0 0\nDATA ascii\n1 2 3\n4 5 6\n";
+    return tmp / name;
+  };
+  ExpectError(
+      pcd("nocount.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"),
+      "no \"COUNT\" in its header");
+  ExpectError(pcd("sizes.pcd",
+                  "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"),
+              "3 FIELDS but 2 SIZE");
+  ExpectError(
+      pcd("points.pcd",
+          "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 2\n"),
+      "WIDTH x HEIGHT (3 x 1) is not its POINTS (2)");
+}
+
 TEST(PcdPly, ReadThroughPcl) {
   testing::TempDir tmp;
   std::ofstream(tmp / "a.pcd") << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"

@@ -61,7 +61,7 @@ void CheckHeader(const std::string& path, bool ply) {
     uint64_t min_binary = 0, properties = 0;
   };
   std::vector<Element> elements;
-  uint64_t pcd_points = 0, pcd_fields = 0;
+  uint64_t pcd_points = 0, pcd_fields = 0, pcd_types = 0, pcd_width = 0, pcd_height = 0;
   std::vector<uint64_t> pcd_sizes, pcd_counts;
   bool header_done = false;
   for (int n = 0; n < 200 && std::getline(in, line); ++n) {
@@ -105,10 +105,14 @@ void CheckHeader(const std::string& path, bool ply) {
         std::vector<uint64_t>& v = key == "SIZE" ? pcd_sizes : pcd_counts;
         for (std::string f; ls >> f;) v.push_back(HeaderCount(path, f, key.c_str()));
       }
-      if (key == "POINTS") {
+      if (key == "TYPE")
+        for (std::string f; ls >> f;) ++pcd_types;
+      if (key == "POINTS" || key == "WIDTH" || key == "HEIGHT") {
         std::string count;
         ls >> count;
-        pcd_points = HeaderCount(path, count, "POINTS");
+        (key == "POINTS"  ? pcd_points
+         : key == "WIDTH" ? pcd_width
+                          : pcd_height) = HeaderCount(path, count, key.c_str());
       }
       if (key == "DATA") {
         ls >> pcd_data;
@@ -120,7 +124,8 @@ void CheckHeader(const std::string& path, bool ply) {
   const char* what = ply ? "PLY" : "PCD";
   const std::vector<std::string> need =
       ply ? std::vector<std::string>{"ply", "format", "element", "end_header"}
-          : std::vector<std::string>{"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"};
+          : std::vector<std::string>{
+                "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "POINTS", "DATA"};
   for (const std::string& k : need)
     if (!keys.count(k))
       throw CaptureError(
@@ -148,6 +153,20 @@ void CheckHeader(const std::string& path, bool ply) {
                e.name == "vertex" ? "vertices" : e.name + " elements");
     return;
   }
+  // PCL trusts these to agree (a header without COUNT, or with fewer sizes than fields, makes
+  // its reader index an empty cloud).
+  if (pcd_sizes.size() != pcd_fields || pcd_types != pcd_fields || pcd_counts.size() != pcd_fields)
+    throw CaptureError(path,
+                       "its PCD header gives " + std::to_string(pcd_fields) + " FIELDS but " +
+                           std::to_string(pcd_sizes.size()) + " SIZE, " +
+                           std::to_string(pcd_types) + " TYPE and " +
+                           std::to_string(pcd_counts.size()) + " COUNT entries");
+  if (pcd_height == 0 || pcd_width > pcd_points / pcd_height ||
+      pcd_width * pcd_height != pcd_points)
+    throw CaptureError(path,
+                       "its PCD header's WIDTH x HEIGHT (" + std::to_string(pcd_width) + " x " +
+                           std::to_string(pcd_height) + ") is not its POINTS (" +
+                           std::to_string(pcd_points) + ")");
   uint64_t point_bytes = 0;  // each field's size times its count (both capped, no overflow)
   for (size_t i = 0; i < pcd_sizes.size(); ++i)
     point_bytes += std::min<uint64_t>(pcd_sizes[i], 1u << 20) *

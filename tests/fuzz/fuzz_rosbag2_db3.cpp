@@ -1,0 +1,27 @@
+// A rosbag2 .db3 (SQLite) file: OpenRecording on the input as a lone .db3, read as untrusted
+// (defensive mode, limits, a work budget; topics and messages tables, CDR messages), the capture
+// built from its topics, then every frame read (the first kMaxFrames).
+#include <cstddef>
+#include <cstdint>
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/recording.hpp"
+#include "fuzz_util.hpp"
+
+using namespace forsense3d;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const std::string path = fuzz::ScratchPath("input.db3");
+  fuzz::RemoveSqliteSidecars(path);
+  fuzz::WriteFile(path, data, size);
+  try {
+    RecordingOptions options;
+    options.format = RecordingFormat::kRosbag2;
+    const Capture capture = OpenRecording(path, options);
+    fuzz::ReadFrames(capture);
+  } catch (const CaptureError&) {
+  } catch (const std::exception& e) {
+    fuzz::Undocumented(e);
+  }
+  return 0;
+}

@@ -1,0 +1,155 @@
+// Shared by the libFuzzer targets (scripts/fuzz.sh): a scratch folder per process, writing an
+// input to a file there (the readers take paths), reading a capture's frames as the tools do,
+// and decoding a recording's messages by their type.
+//
+// A thrown exception is the reader's answer to bad input, not a finding: each target catches
+// the types its reader documents, then std::exception through Undocumented(), which aborts (a
+// finding) only when FORSENSE3D_FUZZ_STRICT is set, so that `scripts/fuzz.sh --strict` also
+// reports exception types a header does not promise.
+#pragma once
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/ros_messages.hpp"
+
+namespace forsense3d::fuzz {
+
+namespace fs = std::filesystem;
+
+/// The frames read per input where a reader opens a whole recording.
+inline constexpr size_t kMaxFrames = 64;
+/// The messages read per input from a ROS 1 bag or an MCAP file.
+inline constexpr size_t kMaxMessages = 1 << 16;
+
+/// This process's scratch folder, in memory where /dev/shm exists: made on first use, reused
+/// by every input, removed at exit (a crash leaves it; its name carries the process id).
+inline const fs::path& ScratchDir() {
+  // Never destroyed: the exit handler below runs after the function's statics are gone.
+  static const fs::path* const dir = [] {
+    std::error_code ec;
+    const fs::path base =
+        fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path();
+    auto* d = new fs::path(base / ("forsense3d-fuzz-" + std::to_string(getpid())));
+    fs::remove_all(*d, ec);
+    fs::create_directories(*d);
+    std::atexit([] {
+      std::error_code e;
+      fs::remove_all(ScratchDir(), e);
+    });
+    return d;
+  }();
+  return *dir;
+}
+
+/// A path inside the scratch folder, its parent folders made.
+inline std::string ScratchPath(const std::string& relative) {
+  const fs::path p = ScratchDir() / relative;
+  fs::create_directories(p.parent_path());
+  return p.string();
+}
+
+/// Replaces `path` with `size` bytes.
+inline void WriteFile(const std::string& path, const uint8_t* data, size_t size) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  if (!out) {
+    std::fprintf(stderr, "fuzz: cannot write %s\n", path.c_str());
+    std::abort();
+  }
+}
+inline void WriteFile(const std::string& path, const std::string& bytes) {
+  WriteFile(path, reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+}
+
+/// An SQLite file's journals and write-ahead log, which a previous input could leave beside it.
+inline void RemoveSqliteSidecars(const std::string& path) {
+  std::error_code ec;
+  for (const char* tail : {"-journal", "-wal", "-shm"}) fs::remove(path + tail, ec);
+}
+
+/// The input as text.
+inline std::string Text(const uint8_t* data, size_t size) {
+  return std::string(reinterpret_cast<const char*>(data), size);
+}
+
+/// An exception type the reader does not document: a finding under FORSENSE3D_FUZZ_STRICT.
+inline void Undocumented(const std::exception& e) {
+  static const bool strict = std::getenv("FORSENSE3D_FUZZ_STRICT") != nullptr;
+  if (!strict) return;
+  std::fprintf(stderr, "fuzz: undocumented exception: %s\n", e.what());
+  std::abort();
+}
+
+/// Reads what the tools read of each frame (the first kMaxFrames): the header check, the depth
+/// with its no-data counts, the colour image where there is one, and the gravity. A frame that
+/// cannot be read (CaptureError) costs that frame only, as in `measure`.
+inline void ReadFrames(const Capture& capture) {
+  const size_t n = std::min(capture.frames.size(), kMaxFrames);
+  for (size_t i = 0; i < n; ++i) {
+    try {
+      CheckDepthFrameHeader(capture, i);
+      DepthDrops drops;
+      const DepthImage depth = ReadDepthFrame(capture, i, &drops);
+      if (depth.depth_m.size() != static_cast<size_t>(depth.width_px) * depth.height_px) {
+        std::fprintf(stderr, "fuzz: frame %zu: a depth image of the wrong size\n", i);
+        std::abort();
+      }
+    } catch (const CaptureError&) {
+    }
+    if (!capture.frames[i].rgb_path.empty()) {
+      try {
+        ReadRgbFrame(capture, i);
+      } catch (const CaptureError&) {
+      }
+    }
+    GravitySource origin = GravitySource::kNone;
+    capture.Gravity(i, &origin);
+  }
+}
+
+/// Decodes message bytes as the ROS type `type` (ROS 1 spelling or ROS 2's with /msg/), and
+/// what the recording readers make of it: depth and colour images, intrinsics. MessageError is
+/// the decoders' documented answer.
+inline void DecodeAs(const std::string& type, const std::vector<uint8_t>& b, RosSerialization s) {
+  const std::string t =
+      type.find("/msg/") == std::string::npos
+          ? type
+          : type.substr(0, type.find("/msg/")) + "/" + type.substr(type.find("/msg/") + 5);
+  try {
+    if (t == "sensor_msgs/Image") {
+      const RosImage im = DecodeImage(b.data(), b.size(), s);
+      try {
+        DepthFromImage(im, 0.001);
+      } catch (const MessageError&) {
+      }
+      try {
+        RgbFromImage(im);
+      } catch (const MessageError&) {
+      }
+    } else if (t == "sensor_msgs/CameraInfo") {
+      DecodeCameraInfo(b.data(), b.size(), s).ToIntrinsics();
+    } else if (t == "sensor_msgs/Imu") {
+      DecodeImu(b.data(), b.size(), s);
+    } else if (t == "std_msgs/Float32") {
+      DecodeFloat32(b.data(), b.size(), s);
+    } else if (t == "geometry_msgs/PoseStamped") {
+      DecodePoseStamped(b.data(), b.size(), s);
+    } else if (t == "nav_msgs/Odometry") {
+      DecodeOdometry(b.data(), b.size(), s);
+    }
+  } catch (const MessageError&) {
+  }
+}
+
+}  // namespace forsense3d::fuzz
