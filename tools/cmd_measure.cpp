@@ -499,6 +499,10 @@ int RunBatch(const MeasureCliOptions& opt) {
         std::this_thread::sleep_for(std::chrono::milliseconds(250));
       }
     });
+  // Only indices travel through the pipeline; each recording's result waits in a slot of ours
+  // (at most `jobs` are in flight, so recording k's slot k % jobs is its own until reported).
+  std::vector<Measured> slots(static_cast<size_t>(jobs));
+  auto slot = [&](size_t k) -> Measured& { return slots[k % static_cast<size_t>(jobs)]; };
   size_t next = 0;
   tbb::task_arena arena(jobs);
   arena.execute([&] {
@@ -509,9 +513,16 @@ int RunBatch(const MeasureCliOptions& opt) {
                                          if (next >= inputs.size()) fc.stop();
                                          return next++;
                                        }) &
-            tbb::make_filter<size_t, Measured>(tbb::filter_mode::parallel, measure_one) &
-            tbb::make_filter<Measured, void>(tbb::filter_mode::serial_in_order,
-                                             [&](Measured r) { report_one(r); }));
+            tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel,
+                                             [&](size_t k) {
+                                               slot(k) = measure_one(k);
+                                               return k;
+                                             }) &
+            tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [&](size_t k) {
+              Measured r = std::move(slot(k));
+              slot(k) = Measured{};
+              report_one(r);
+            }));
   });
   finished = true;
   if (ticker.joinable()) ticker.join();

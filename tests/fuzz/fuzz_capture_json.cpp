@@ -17,12 +17,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return d;
   }();
   fuzz::WriteFile(dir + "/capture.json", data, size);
-  try {
-    const Capture capture = OpenCapture(dir);
-    fuzz::ReadFrames(capture);
-  } catch (const CaptureError&) {
-  } catch (const std::exception& e) {
-    fuzz::Undocumented(e);
-  }
+  fuzz::FuzzOpenCapture(dir);
   return 0;
 }

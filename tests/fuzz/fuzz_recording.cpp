@@ -15,12 +15,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = fuzz::ScratchPath("input.recording");
   fuzz::RemoveSqliteSidecars(path);
   fuzz::WriteFile(path, data, size);
-  try {
-    const Capture capture = OpenRecording(path);
-    fuzz::ReadFrames(capture);
-  } catch (const CaptureError&) {
-  } catch (const std::exception& e) {
-    fuzz::Undocumented(e);
-  }
+  fuzz::FuzzOpenRecording(path);
   return 0;
 }

@@ -14,14 +14,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = fuzz::ScratchPath("input.db3");
   fuzz::RemoveSqliteSidecars(path);
   fuzz::WriteFile(path, data, size);
-  try {
-    RecordingOptions options;
-    options.format = RecordingFormat::kRosbag2;
-    const Capture capture = OpenRecording(path, options);
-    fuzz::ReadFrames(capture);
-  } catch (const CaptureError&) {
-  } catch (const std::exception& e) {
-    fuzz::Undocumented(e);
-  }
+  fuzz::FuzzOpenRecording(path, RecordingFormat::kRosbag2);
   return 0;
 }

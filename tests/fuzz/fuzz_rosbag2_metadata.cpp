@@ -22,14 +22,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return folder;
   }();
   fuzz::WriteFile(dir + "/metadata.yaml", data, size);
-  try {
-    RecordingOptions options;
-    options.format = RecordingFormat::kRosbag2;
-    const Capture capture = OpenRecording(dir, options);
-    fuzz::ReadFrames(capture);
-  } catch (const CaptureError&) {
-  } catch (const std::exception& e) {
-    fuzz::Undocumented(e);
-  }
+  fuzz::FuzzOpenRecording(dir, RecordingFormat::kRosbag2);
   return 0;
 }

@@ -43,14 +43,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int k = data[0] % kFiles;
   const std::string dir = FolderFor(k);
   fuzz::WriteFile(dir + "/" + kFile[k], data + 1, size - 1);
-  try {
-    RecordingOptions options;
-    options.format = RecordingFormat::kTum;
-    const Capture capture = OpenRecording(dir, options);
-    fuzz::ReadFrames(capture);
-  } catch (const CaptureError&) {
-  } catch (const std::exception& e) {
-    fuzz::Undocumented(e);
-  }
+  fuzz::FuzzOpenRecording(dir, RecordingFormat::kTum);
   return 0;
 }

@@ -16,11 +16,14 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/point_cloud.hpp"
+#include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros_messages.hpp"
 
 namespace forsense3d::fuzz {
@@ -150,6 +153,45 @@ inline void DecodeAs(const std::string& type, const std::vector<uint8_t>& b, Ros
     }
   } catch (const MessageError&) {
   }
+}
+
+/// OpenCapture on `dir`, then its frames read as `measure` reads them (ReadFrames). CaptureError
+/// is the reader's answer to bad input.
+inline void FuzzOpenCapture(const std::string& dir) {
+  try {
+    ReadFrames(OpenCapture(dir));
+  } catch (const CaptureError&) {
+  } catch (const std::exception& e) {
+    Undocumented(e);
+  }
+}
+
+/// OpenRecording on `path` (as `format`, or as sniffed), then its frames read.
+inline void FuzzOpenRecording(const std::string& path,
+                              std::optional<RecordingFormat> format = std::nullopt) {
+  try {
+    RecordingOptions options;
+    options.format = format;
+    ReadFrames(OpenRecording(path, options));
+  } catch (const CaptureError&) {
+  } catch (const std::exception& e) {
+    Undocumented(e);
+  }
+}
+
+/// A point cloud target: the input saved as input.EXTENSION and read with ReadPointCloud, which
+/// picks the reader by the extension. An empty cloud is documented as an error, never a result.
+inline int FuzzPointCloud(const uint8_t* data, size_t size, const std::string& extension) {
+  static const std::string path = ScratchPath("input." + extension);
+  WriteFile(path, data, size);
+  try {
+    const PointCloudData cloud = ReadPointCloud(path);
+    if (cloud.points_m.empty()) std::abort();
+  } catch (const CaptureError&) {
+  } catch (const std::exception& e) {
+    Undocumented(e);
+  }
+  return 0;
 }
 
 }  // namespace forsense3d::fuzz

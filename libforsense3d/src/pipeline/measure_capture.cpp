@@ -918,25 +918,29 @@ CaptureMeasurement MeasureFrames(const Capture& capture,
     }
     if (progress) progress(i + 1, n);
   };
+  // Only frame numbers travel through the pipeline; each frame's work waits in a slot of ours
+  // (at most `tokens` frames are in flight, so frame i's slot i % tokens is its own until it has
+  // been used). A cancelled pipeline does not destroy the items in flight: here they are freed
+  // with the slots.
+  const int tokens = 4 * threads;
+  std::vector<FrameWork> slots(static_cast<size_t>(tokens));
+  auto slot = [&](int i) -> FrameWork& { return slots[static_cast<size_t>(i % tokens)]; };
   int next_frame = 0;
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    tbb::parallel_pipeline(static_cast<size_t>(4 * threads),
-                           tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
-                                                       [&](tbb::flow_control& fc) {
-                                                         if (next_frame >= n) fc.stop();
-                                                         return next_frame++;
-                                                       }) &
-                               tbb::make_filter<int, std::pair<int, FrameWork>>(
-                                   tbb::filter_mode::parallel,
-                                   [&](int i) {
-                                     return std::make_pair(
-                                         i,
-                                         MeasureOneFrame(capture, static_cast<size_t>(i), options));
-                                   }) &
-                               tbb::make_filter<std::pair<int, FrameWork>, void>(
-                                   tbb::filter_mode::serial_in_order,
-                                   [&](std::pair<int, FrameWork> w) { use(w.first, w.second); }));
+    tbb::parallel_pipeline(
+        static_cast<size_t>(tokens),
+        tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) {
+          if (next_frame >= n) fc.stop();
+          return next_frame++;
+        }) & tbb::make_filter<int, int>(tbb::filter_mode::parallel, [&](int i) {
+          slot(i) = MeasureOneFrame(capture, static_cast<size_t>(i), options);
+          return i;
+        }) & tbb::make_filter<int, void>(tbb::filter_mode::serial_in_order, [&](int i) {
+          FrameWork w = std::move(slot(i));
+          slot(i) = FrameWork{};
+          use(i, w);
+        }));
   });
   if (run_3d && options.all_trees) {
     // Trees in walking order: along the camera's path where the frames have poses (trees
