@@ -7,6 +7,7 @@ add_library(forsense3d STATIC
   src/io/atomic_write.cpp
   src/io/capture.cpp
   src/io/capture_writer.cpp
+  src/io/pcd.cpp
   src/io/point_cloud.cpp
   src/io/point_cloud_pcl.cpp
   src/io/preview.cpp

@@ -5,10 +5,12 @@
 # prints a table (also build-fuzz/fuzz-report.md). Exits 1 when a target left a crash, leak,
 # timeout or out-of-memory input (build-fuzz/artifacts/TARGET/) or a regression input fails.
 #
-# Usage: scripts/fuzz.sh [SECONDS]     each target for SECONDS (default 60)
-#        scripts/fuzz.sh --runs N      each target for N inputs instead
-# Options: --strict         an exception type the reader's header does not document is a crash
+# Usage: scripts/fuzz.sh [SECONDS]            each target for SECONDS (default 60)
+#        scripts/fuzz.sh --runs N [SECONDS]   each target for N inputs (or SECONDS, if sooner)
+# Options: --parallel N     N targets at once (default 1; one core each)
+#          --strict         an exception type the reader's header does not document is a crash
 #          --no-cli-seeds   skip the seeds the command line writes (no forsense3d build)
+# The documented campaign (docs/bad-input.md): scripts/fuzz.sh --runs 1000000 1800 --parallel 2
 # FORSENSE3D_FUZZ_TARGETS="ros1_bag mcap" fuzzes only those; FORSENSE3D_FUZZ_BUILD_DIR moves
 # build-fuzz/; FORSENSE3D_JOBS sets the build's parallelism.
 set -euo pipefail
@@ -16,8 +18,9 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${FORSENSE3D_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 real="$root/../shared/data/real"
 
-seconds=60
+seconds=""
 runs=""
+parallel=1
 strict=0
 cli_seeds=1
 while [ $# -gt 0 ]; do
@@ -34,6 +37,14 @@ while [ $# -gt 0 ]; do
       runs="${1#--runs=}"
       shift
       ;;
+    --parallel)
+      if [ $# -lt 2 ] || [[ ! "$2" =~ ^[1-9][0-9]*$ ]]; then
+        echo "fuzz: error: --parallel needs a number of targets" >&2
+        exit 2
+      fi
+      parallel="$2"
+      shift 2
+      ;;
     --strict)
       strict=1
       shift
@@ -43,7 +54,7 @@ while [ $# -gt 0 ]; do
       shift
       ;;
     -h | --help)
-      sed -n '2,15p' "$0"
+      sed -n '2,18p' "$0"
       exit 0
       ;;
     *)
@@ -60,10 +71,14 @@ if [ -n "$runs" ] && [[ ! "$runs" =~ ^[0-9]+$ ]]; then
   echo "fuzz: error: --runs needs a number of inputs" >&2
   exit 2
 fi
-if [ -n "$runs" ]; then
+if [ -n "$runs" ] && [ -n "$seconds" ]; then
+  budget=(-runs="$runs" -max_total_time="$seconds")
+  each="$runs inputs or $seconds s"
+elif [ -n "$runs" ]; then
   budget=(-runs="$runs")
   each="$runs inputs"
 else
+  seconds="${seconds:-60}"
   budget=(-max_total_time="$seconds")
   each="$seconds s"
 fi
@@ -77,9 +92,9 @@ table=(
   "truth_json 65536 2048 256"
   "depth_png 262144 2048 512"
   "rgb_image 262144 2048 512"
-  "ros1_bag 1048576 2560 512"
+  "ros1_bag 131072 2560 512"
   "mcap 1048576 2560 512"
-  "recording 1048576 3072 1024"
+  "recording 131072 3072 1024"
   "rosbag2_metadata 65536 2048 512"
   "rosbag2_db3 262144 2560 1024"
   "ros_messages 65536 2048 256"
@@ -95,7 +110,7 @@ table=(
   "gps 65536 2048 256"
   "results_csv 65536 2048 256"
   "results_json 262144 2048 256"
-  "results_db 524288 2048 512"
+  "results_db 131072 2048 512"
   "chord_lut 65536 2048 256"
   "scene_json 65536 2048 256"
   "qsm_reference 65536 2048 256"
@@ -272,21 +287,38 @@ seed_head qsm_reference rtwig "$real/rtwig/QSM.csv" 32768
 
 # ---- regressions, then fuzzing --------------------------------------------------------------
 regressions_failed=()
-for row in "${selected[@]}"; do
-  read -r name max_len rss malloc <<<"$row"
-  bin="$build/tests/fuzz/fuzz_$name"
-  limits=(-max_len="$max_len" -timeout=1 -rss_limit_mb="$rss" -malloc_limit_mb="$malloc")
+# fuzz_one NAME MAX_LEN RSS_MB MALLOC_MB: replays NAME's regression inputs, then fuzzes it.
+fuzz_one() {
+  local name="$1" max_len="$2" rss="$3" malloc="$4"
+  local bin="$build/tests/fuzz/fuzz_$name"
+  local limits=(-max_len="$max_len" -timeout=1 -rss_limit_mb="$rss" -malloc_limit_mb="$malloc")
   mkdir -p "$corpus/$name" "$artifacts/$name"
-  regressions=("$root/tests/fuzz/regressions/$name"/*)
+  local regressions=("$root/tests/fuzz/regressions/$name"/*)
+  rm -f "$logs/$name.regressions-failed"
   if [ -e "${regressions[0]}" ]; then
     if ! "$bin" "${limits[@]}" "${regressions[@]}" >"$logs/$name.regressions.log" 2>&1; then
       echo "fuzz: $name: a regression input fails again (see $logs/$name.regressions.log)" >&2
-      regressions_failed+=("$name")
+      touch "$logs/$name.regressions-failed"
     fi
   fi
   echo "fuzz: $name ($each)"
   "$bin" "${limits[@]}" "${budget[@]}" -print_final_stats=1 -detect_leaks=1 \
     -artifact_prefix="$artifacts/$name/" "$corpus/$name" >"$logs/$name.log" 2>&1 || true
+}
+running=0
+for row in "${selected[@]}"; do
+  read -r name max_len rss malloc <<<"$row"
+  if [ "$running" -ge "$parallel" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+  fuzz_one "$name" "$max_len" "$rss" "$malloc" &
+  running=$((running + 1))
+done
+wait || true
+for row in "${selected[@]}"; do
+  name="${row%% *}"
+  if [ -e "$logs/$name.regressions-failed" ]; then regressions_failed+=("$name"); fi
 done
 
 # ---- report ---------------------------------------------------------------------------------

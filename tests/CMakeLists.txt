@@ -91,6 +91,10 @@ forsense3d_test(headless_test viz/headless_test.cpp forsense3d_viz)
 forsense3d_test(frame_pictures_test viz/frame_pictures_test.cpp forsense3d_viz opencv_core opencv_imgcodecs)
 forsense3d_test(compare_plots_test viz/compare_plots_test.cpp forsense3d_viz opencv_core opencv_imgcodecs)
 forsense3d_test(point_cloud_test io/point_cloud_test.cpp)
+# It cross-checks the PCD reader with the files PCL's writer makes.
+target_include_directories(point_cloud_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(point_cloud_test PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(point_cloud_test PRIVATE ${PCL_LIBRARIES})
 forsense3d_test(splat_test synth/splat_test.cpp)
 forsense3d_test(from_cloud_test synth/from_cloud_test.cpp)
 

@@ -11,6 +11,7 @@
 using namespace forsense3d;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   static const std::string dir = [] {
     const std::string d = fuzz::ScratchPath("capture");
     fuzz::WriteFixtureCapture(d, 1, /*rgb=*/true);

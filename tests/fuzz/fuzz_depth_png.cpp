@@ -29,6 +29,7 @@ std::pair<int, int> HeaderSize(const uint8_t* data, size_t size) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   static const std::string dir = fuzz::ScratchPath("capture");
   static const std::string png = fuzz::ScratchPath("capture/depth/000000.png");
   static std::pair<int, int> written = {0, 0};

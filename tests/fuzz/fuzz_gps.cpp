@@ -15,6 +15,7 @@
 using namespace forsense3d;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   static const std::vector<std::pair<double, Eigen::Vector3d>> camera_track = [] {
     std::vector<std::pair<double, Eigen::Vector3d>> t;
     for (int i = 0; i <= 100; ++i) t.emplace_back(0.1 * i, Eigen::Vector3d(0.2 * i, 0.01 * i, 1.4));

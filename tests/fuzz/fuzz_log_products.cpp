@@ -35,6 +35,7 @@ StemTaper FixedTaper() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   static const std::string path = fuzz::ScratchPath("products.json");
   static const StemTaper taper = FixedTaper();
   fuzz::WriteFile(path, data, size);

@@ -13,6 +13,7 @@
 using namespace forsense3d;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   if (size < 1) return 0;
   static const std::string path = fuzz::ScratchPath("results.csv");
   fuzz::WriteFile(path, data + 1, size - 1);

@@ -35,6 +35,7 @@ void ReadAll(const std::string& path, bool use_index) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   static const std::string path = fuzz::ScratchPath("input.bag");
   fuzz::WriteFile(path, data, size);
   for (const bool use_index : {true, false}) {

@@ -11,6 +11,7 @@
 using namespace forsense3d;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   static const std::string path = fuzz::ScratchPath("input.db3");
   fuzz::RemoveSqliteSidecars(path);
   fuzz::WriteFile(path, data, size);

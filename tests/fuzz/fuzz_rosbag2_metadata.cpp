@@ -13,6 +13,7 @@
 using namespace forsense3d;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   static const std::string dir = [] {
     const std::string d = fuzz::ScratchPath("rosbag2/metadata.yaml");
     const std::string folder = d.substr(0, d.rfind('/'));

@@ -11,6 +11,7 @@
 using namespace forsense3d;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   try {
     const synth::Scene scene = synth::ParseSceneJson(fuzz::Text(data, size));
     scene.Check();

@@ -13,6 +13,7 @@
 using namespace forsense3d;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   std::vector<TreeRow> trees(4);
   for (int i = 0; i < 3; ++i) {
     trees[i].tree_id = std::to_string(i + 1);

@@ -39,6 +39,7 @@ std::string FolderFor(int k) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz::InputHeapBudget heap_budget(size);
   if (size < 1) return 0;
   const int k = data[0] % kFiles;
   const std::string dir = FolderFor(k);

@@ -11,13 +11,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <optional>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,13 @@
 #include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros_messages.hpp"
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FORSENSE3D_FUZZ_COUNT_HEAP 1
+#include <sanitizer/allocator_interface.h>
+#endif
+#endif
 
 namespace forsense3d::fuzz {
 
@@ -34,6 +42,65 @@ namespace fs = std::filesystem;
 inline constexpr size_t kMaxFrames = 64;
 /// The messages read per input from a ROS 1 bag or an MCAP file.
 inline constexpr size_t kMaxMessages = 1 << 16;
+
+/// The heap one input may hold at once beyond what was held before it: 50 times its size plus
+/// 64 MiB (docs/bad-input.md). libFuzzer's -malloc_limit_mb and -rss_limit_mb bound one
+/// allocation and the whole process; this bounds what the readers make of one input.
+inline size_t HeapBudgetBytes(size_t input_bytes) { return 50 * input_bytes + (size_t{64} << 20); }
+
+namespace detail {
+inline std::atomic<int64_t> live_heap_bytes{0};
+inline std::atomic<int64_t> peak_heap_bytes{0};
+#ifdef FORSENSE3D_FUZZ_COUNT_HEAP
+inline void CountMalloc(const volatile void*, size_t bytes) {
+  const int64_t now =
+      live_heap_bytes.fetch_add(static_cast<int64_t>(bytes)) + static_cast<int64_t>(bytes);
+  int64_t peak = peak_heap_bytes.load();
+  while (now > peak && !peak_heap_bytes.compare_exchange_weak(peak, now)) {
+  }
+}
+inline void CountFree(const volatile void* p) {
+  // The hook runs before the block is released, so its size is still known.
+  live_heap_bytes.fetch_sub(
+      static_cast<int64_t>(__sanitizer_get_allocated_size(const_cast<const void*>(p))));
+}
+#endif
+}  // namespace detail
+
+/// Counts the heap while one input runs (under AddressSanitizer, whose allocator reports every
+/// block) and aborts, a finding, when its peak passes HeapBudgetBytes. Without ASan (the
+/// suite's replay of found inputs) it counts nothing.
+class InputHeapBudget {
+ public:
+  explicit InputHeapBudget(size_t input_bytes) : input_bytes_(input_bytes) {
+#ifdef FORSENSE3D_FUZZ_COUNT_HEAP
+    static const bool installed = [] {
+      return __sanitizer_install_malloc_and_free_hooks(detail::CountMalloc, detail::CountFree) != 0;
+    }();
+    (void)installed;
+#endif
+    start_ = detail::live_heap_bytes.load();
+    detail::peak_heap_bytes.store(start_);
+  }
+  ~InputHeapBudget() {
+    const int64_t used = detail::peak_heap_bytes.load() - start_;
+    if (used > static_cast<int64_t>(HeapBudgetBytes(input_bytes_))) {
+      std::fprintf(stderr,
+                   "fuzz: an input of %zu bytes held %lld bytes of heap at once, over its "
+                   "budget of %zu (50 times its size plus 64 MiB)\n",
+                   input_bytes_,
+                   static_cast<long long>(used),
+                   HeapBudgetBytes(input_bytes_));
+      std::abort();
+    }
+  }
+  InputHeapBudget(const InputHeapBudget&) = delete;
+  InputHeapBudget& operator=(const InputHeapBudget&) = delete;
+
+ private:
+  size_t input_bytes_;
+  int64_t start_ = 0;
+};
 
 /// This process's scratch folder, in memory where /dev/shm exists: made on first use, reused
 /// by every input, removed at exit (a crash leaves it; its name carries the process id).

@@ -7,5 +7,6 @@
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const forsense3d::fuzz::InputHeapBudget heap_budget(size);
   return forsense3d::fuzz::FuzzPointCloud(data, size, "xyz");
 }

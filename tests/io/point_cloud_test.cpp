@@ -1,6 +1,8 @@
 #include "forsense3d/io/point_cloud.hpp"
 
 #include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 
 #include <cstring>
 #include <filesystem>
@@ -91,8 +93,9 @@ TEST(Xyz, ReadsWithHeaderCommentsAndSeparators) {
   ExpectError(tmp / "c.xyz", "holds no points");
 }
 
-// Headers whose lines disagree, which PCL's reader trusts (a missing COUNT made it index an
-// empty cloud: the fuzzer's input, tests/fuzz/regressions/pcd/).
+// Headers whose lines disagree, which PCL's reader trusted (a missing COUNT made it index an
+// empty cloud, damaged ASCII data made it read address 0: the fuzzer's inputs,
+// tests/fuzz/regressions/pcd/). COUNT itself may be left out, as in PCD v0.6.
 TEST(PcdPly, APcdHeaderWhoseLinesDisagreeIsRefused) {
   testing::TempDir tmp;
   auto pcd = [&](const std::string& name, const std::string& header) {
@@ -100,9 +103,11 @@ TEST(PcdPly, APcdHeaderWhoseLinesDisagreeIsRefused) {
                               << header << "VIEWPOINT 0 0 0 1 0 0 0\nDATA ascii\n1 2 3\n4 5 6\n";
     return tmp / name;
   };
-  ExpectError(
-      pcd("nocount.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"),
-      "no \"COUNT\" in its header");
+  EXPECT_EQ(
+      ReadPointCloud(
+          pcd("nocount.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"))
+          .points_m.size(),
+      2u);
   ExpectError(pcd("sizes.pcd",
                   "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"),
               "3 FIELDS but 2 SIZE");
@@ -110,9 +115,101 @@ TEST(PcdPly, APcdHeaderWhoseLinesDisagreeIsRefused) {
       pcd("points.pcd",
           "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 2\n"),
       "WIDTH x HEIGHT (3 x 1) is not its POINTS (2)");
+  ExpectError(
+      pcd("type.pcd",
+          "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"),
+      "has TYPE \"Q\"");
+  ExpectError(
+      pcd("size.pcd",
+          "FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"),
+      "has SIZE 3 for TYPE F");
+  ExpectError(pcd("noz.pcd", "FIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nPOINTS 2\n"),
+              "have no z field");
+  // ASCII points short of their values, and data that ends before POINTS do.
+  std::ofstream(tmp / "short.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 3\n"
+                                      "DATA ascii\n1 2 3\n4 5\n7 8 9 10 11 12\n";
+  ExpectError(tmp / "short.pcd", "point 1 (the line after 1 points) holds 2 of its 3 values");
+  std::ofstream(tmp / "ends.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 3\n"
+                                     "DATA ascii\n1.000 2.000 3.000\n4.000 5.000 6.000\n";
+  ExpectError(tmp / "ends.pcd", "ends after 2 of 3 points");
 }
 
-TEST(PcdPly, ReadThroughPcl) {
+/// A PCL cloud of `n` seeded points with intensity, written by PCL's own writer as `data`.
+pcl::PointCloud<pcl::PointXYZI> PclCloud(int n) {
+  Random rng(17);
+  pcl::PointCloud<pcl::PointXYZI> c;
+  for (int i = 0; i < n; ++i) {
+    pcl::PointXYZI p;
+    p.x = static_cast<float>(rng.Uniform(-5, 5));
+    // Repeated values, so that LZF finds back-references to take.
+    p.y = static_cast<float>(std::floor(i / 7) * 0.25);
+    p.z = static_cast<float>(i % 3);
+    p.intensity = static_cast<float>(i);
+    c.push_back(p);
+  }
+  return c;
+}
+
+TEST(Pcd, ReadsWhatPclsWriterWritesInEachEncoding) {
+  testing::TempDir tmp;
+  const pcl::PointCloud<pcl::PointXYZI> cloud = PclCloud(5000);
+  for (const char* data : {"ascii", "binary", "binary_compressed"}) {
+    const std::string path = tmp / (std::string(data) + ".pcd");
+    const std::string d = data;
+    const int rc = d == "ascii"    ? pcl::io::savePCDFileASCII(path, cloud)
+                   : d == "binary" ? pcl::io::savePCDFileBinary(path, cloud)
+                                   : pcl::io::savePCDFileBinaryCompressed(path, cloud);
+    ASSERT_EQ(rc, 0) << data;
+    const PointCloudData r = ReadPointCloud(path);
+    ASSERT_EQ(r.points_m.size(), cloud.size()) << data;
+    EXPECT_EQ(r.format, "PCD " + d);
+    for (size_t i = 0; i < cloud.size(); i += 97) {
+      // ASCII holds what PCL prints of each float (8 significant digits).
+      const double tol = d == "ascii" ? 1e-6 * 5 : 0.0;
+      EXPECT_NEAR(r.points_m[i].x(), cloud[i].x, tol) << data << " point " << i;
+      EXPECT_NEAR(r.points_m[i].y(), cloud[i].y, tol) << data << " point " << i;
+      EXPECT_NEAR(r.points_m[i].z(), cloud[i].z, tol) << data << " point " << i;
+    }
+  }
+  // Compressed data cut short, or one of its back-references pointed before the start.
+  const std::string whole = tmp / "binary_compressed.pcd";
+  std::ifstream in(whole, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t body = bytes.find("DATA binary_compressed\n") + 23;
+  std::ofstream(tmp / "cut.pcd", std::ios::binary) << bytes.substr(0, bytes.size() - 100);
+  ExpectError(tmp / "cut.pcd", "bytes, but");
+  std::string flipped = bytes;
+  uint32_t packed = 0;
+  std::memcpy(&packed, bytes.data() + body, 4);
+  flipped.resize(body + 8 + packed);
+  // The first byte is a literal run's control byte; make it a long back-reference.
+  flipped[body + 8] = static_cast<char>(0xff);
+  std::ofstream(tmp / "flipped.pcd", std::ios::binary) << flipped;
+  ExpectError(tmp / "flipped.pcd", "a back-reference before the start");
+}
+
+TEST(Pcd, IntegerFieldsAndCountsOfSeveralValuesRead) {
+  // x y z as 16-bit integers after a 3-value field, binary.
+  testing::TempDir tmp;
+  {
+    std::ofstream out(tmp / "ints.pcd", std::ios::binary);
+    out << "VERSION .7\nFIELDS normal x y z\nSIZE 4 2 2 2\nTYPE F I I U\nCOUNT 3 1 1 1\n"
+           "WIDTH 2\nHEIGHT 1\nDATA binary\n";
+    for (int p = 0; p < 2; ++p) {
+      const float n[3] = {0, 0, 1};
+      const int16_t xy[2] = {static_cast<int16_t>(-3 - p), 4};
+      const uint16_t z = 500;
+      out.write(reinterpret_cast<const char*>(n), sizeof(n));
+      out.write(reinterpret_cast<const char*>(xy), sizeof(xy));
+      out.write(reinterpret_cast<const char*>(&z), sizeof(z));
+    }
+  }
+  const PointCloudData r = ReadPointCloud(tmp / "ints.pcd");
+  ASSERT_EQ(r.points_m.size(), 2u);
+  EXPECT_EQ(r.points_m[1], Eigen::Vector3d(-4, 4, 500));
+}
+
+TEST(PcdPly, ReadAsciiFiles) {
   testing::TempDir tmp;
   std::ofstream(tmp / "a.pcd") << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
                                   "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
@@ -127,7 +224,7 @@ TEST(PcdPly, ReadThroughPcl) {
   ASSERT_EQ(r.points_m.size(), 3u);
   EXPECT_EQ(r.points_m[2], Eigen::Vector3d(0, 1, 0.5));
   std::ofstream(tmp / "bad.pcd") << "not a pcd";
-  ExpectError(tmp / "bad.pcd", "not a readable PCD file");
+  ExpectError(tmp / "bad.pcd", "not a readable PCD file (line 1, \"not a pcd\"");
   std::ofstream(tmp / "bad.ply") << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
                                     "end_header\n1\n";
   ExpectError(tmp / "bad.ply", "have no y field");

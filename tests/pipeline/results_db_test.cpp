@@ -375,6 +375,71 @@ TEST(ResultsDb, ShardsMergeIntoOneDatabase) {
   EXPECT_TRUE(all.Consistent());
 }
 
+/// Runs `sql` on the SQLite file at `path` (the test's own changes to a shard).
+void ExecOn(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* err = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
+  EXPECT_EQ(rc, SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(db);
+}
+
+TEST(ResultsDb, AShardThatIsDamagedOrHoldsViewsIsRefusedAndChangesNothing) {
+  testing::TempDir tmp;
+  const Fake a = MakeFake(3, 2, 30.0);
+  ResultsDb all = ResultsDb::Open(tmp / "all.db");
+  {
+    ResultsDb good = ResultsDb::Open(tmp / "good.db");
+    good.WriteRecording("/survey/r1", a.capture, a.m, MeasureOptions());
+  }
+  all.Merge(tmp / "good.db");
+  auto shard = [&](const std::string& name) {
+    {
+      ResultsDb s = ResultsDb::Open(tmp / name);
+      s.WriteRecording("/survey/" + name, a.capture, a.m, MeasureOptions());
+    }
+    ExecOn(tmp / name, "PRAGMA journal_mode = DELETE");
+    return std::string(tmp / name);
+  };
+  // A table replaced by a view that counts without end.
+  const std::string view = shard("view.db");
+  ExecOn(view,
+         "DROP TABLE profiles; CREATE VIEW profiles AS WITH RECURSIVE n(x) AS (SELECT 1 UNION ALL "
+         "SELECT x + 1 FROM n) SELECT x AS recording_id FROM n");
+  try {
+    all.Merge(view);
+    ADD_FAILURE() << "a shard whose profiles is a view was merged";
+  } catch (const DbError& e) {
+    EXPECT_NE(std::string(e.what()).find("profiles is a view"), std::string::npos) << e.what();
+  }
+  // A recording without its path.
+  const std::string null_path = shard("null-path.db");
+  ExecOn(null_path,
+         "PRAGMA writable_schema = ON; UPDATE sqlite_master SET sql = replace(sql, 'path TEXT "
+         "UNIQUE NOT NULL', 'path TEXT UNIQUE') WHERE name = 'recordings'; PRAGMA writable_schema "
+         "= OFF;");
+  ExecOn(null_path, "UPDATE recordings SET path = NULL");
+  EXPECT_THROW(all.Merge(null_path), DbError);
+  // Pages overwritten past the header: the file still opens, its b-trees do not.
+  const std::string damaged = shard("damaged.db");
+  const auto bytes = std::filesystem::file_size(damaged);
+  ASSERT_GT(bytes, 8192u);
+  {
+    std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(4096 + 100);
+    const std::string junk(static_cast<size_t>(bytes) - 4096 - 200, '\x5a');
+    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  EXPECT_THROW(all.Merge(damaged), DbError);
+  // None of it entered.
+  ASSERT_EQ(all.Recordings().size(), 1u);
+  EXPECT_EQ(all.Recordings()[0].path, "/survey/r1");
+  std::string why;
+  EXPECT_TRUE(all.Consistent(&why)) << why;
+}
+
 TEST(ResultsDb, AProtocolsHeightsJoinTheTablesAndSurviveAMerge) {
   testing::TempDir tmp;
   Fake a = MakeFake(2, 1, 30.0);

@@ -65,7 +65,8 @@ PointCloudData ReadPointCloud(const std::string& path) {
                        "LAZ (compressed LAS) is not supported: decompress it to .las first "
                        "(for example with laszip or PDAL)");
   if (e == ".las") return ReadLas(path);
-  if (e == ".pcd" || e == ".ply") return ReadPcdOrPly(path);
+  if (e == ".pcd") return ReadPcd(path);
+  if (e == ".ply") return ReadPly(path);
   if (e == ".xyz" || e == ".txt" || e == ".pts" || e == ".asc" || e == ".csv") return ReadXyz(path);
   throw CaptureError(path,
                      "unknown point cloud extension \"" + e +

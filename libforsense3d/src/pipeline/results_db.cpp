@@ -119,6 +119,19 @@ struct ResultsDb::Impl {
     const int rc = sqlite3_prepare_v2(db, sql.c_str(), -1, &st->s, nullptr);
     if (rc != SQLITE_OK) Fail(what, rc);
   }
+  /// Steps `st` through its rows, `row()` on each; a step that ends in an error (a damaged
+  /// file, an interrupt) throws rather than reading as the end of the rows.
+  template <typename Row>
+  void EachRow(Stmt& st, const char* what, Row&& row) const {
+    int rc = 0;
+    while ((rc = sqlite3_step(st.s)) == SQLITE_ROW) row();
+    if (rc != SQLITE_DONE) Fail(what, rc);
+  }
+  /// Column `k` as text; "" where it is NULL.
+  static std::string Text(Stmt& st, int k) {
+    const unsigned char* t = sqlite3_column_text(st.s, k);
+    return t ? reinterpret_cast<const char*>(t) : std::string();
+  }
   void Step(Stmt& st, const char* what) const {
     const int rc = sqlite3_step(st.s);
     if (rc != SQLITE_DONE && rc != SQLITE_ROW) Fail(what, rc);
@@ -133,14 +146,34 @@ struct ResultsDb::Impl {
     Stmt st;
     Prepare("PRAGMA " + schema + ".table_info(" + Quoted(table) + ")", &st, "reading a table");
     std::vector<std::string> cols;
-    while (sqlite3_step(st.s) == SQLITE_ROW) {
-      cols.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st.s, 1)));
-      if (types) {
-        const unsigned char* t = sqlite3_column_text(st.s, 2);
-        types->emplace_back(t ? reinterpret_cast<const char*>(t) : "");
-      }
-    }
+    EachRow(st, "reading a table", [&] {
+      cols.push_back(Text(st, 1));
+      if (types) types->push_back(Text(st, 2));
+    });
     return cols;
+  }
+
+  /// Refuses a shard (attached as `other`) that is damaged or whose tables are views: a view
+  /// can scan without end, and the merge copies from what it names as tables.
+  void CheckShard(const std::string& shard_path) const {
+    {
+      Stmt st;
+      Prepare("PRAGMA other.quick_check(1)", &st, "checking the shard");
+      std::string verdict;
+      EachRow(st, "checking the shard", [&] { verdict = Text(st, 0); });
+      if (verdict != "ok") throw DbError(shard_path + ": a damaged database (" + verdict + ")");
+    }
+    Stmt st;
+    Prepare(
+        "SELECT name FROM other.sqlite_master WHERE type = 'view' AND name IN "
+        "('recordings', 'frames', 'measurements', 'trees', 'profiles', 'logs', 'survey')",
+        &st,
+        "checking the shard");
+    std::string view;
+    EachRow(st, "checking the shard", [&] { view = Text(st, 0); });
+    if (!view.empty())
+      throw DbError(shard_path + ": its " + view +
+                    " is a view, not a table (not a forsense3d results database)");
   }
 
   void CreateSchema() {
@@ -203,7 +236,7 @@ struct ResultsDb::Impl {
     Prepare("SELECT id FROM recordings WHERE path = ?", &find, "finding the recording");
     sqlite3_bind_text(find.s, 1, schema_path.c_str(), -1, SQLITE_TRANSIENT);
     std::vector<sqlite3_int64> ids;
-    while (sqlite3_step(find.s) == SQLITE_ROW) ids.push_back(sqlite3_column_int64(find.s, 0));
+    EachRow(find, "finding the recording", [&] { ids.push_back(sqlite3_column_int64(find.s, 0)); });
     for (sqlite3_int64 id : ids) {
       for (const char* t : {"frames", "measurements", "trees", "profiles", "logs", "survey"})
         Exec("DELETE FROM " + Quoted(t) + " WHERE recording_id = " + std::to_string(id),
@@ -269,6 +302,10 @@ ResultsDb ResultsDb::Open(const std::string& path, const ResultsDbParams& params
       sqlite3_open_v2(path.c_str(), &impl->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   if (rc != SQLITE_OK) impl->Fail("cannot be opened", rc);
   sqlite3_busy_timeout(impl->db, params.busy_timeout_ms);
+  // Shards merged in (Merge) are files from elsewhere: SQLite's defensive mode, and no function
+  // run from a schema's views or triggers.
+  sqlite3_db_config(impl->db, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
+  sqlite3_db_config(impl->db, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, nullptr);
   // The write-ahead log keeps readers going while a recording is written; a killed writer's
   // transaction is rolled back when the database is next opened.
   impl->Exec("PRAGMA journal_mode = WAL", "setting up");
@@ -409,15 +446,18 @@ void ResultsDb::Merge(const std::string& other_path) {
   try {
     if (d.TableColumns("other", "recordings").empty())
       throw DbError(other_path + ": not a forsense3d results database (no recordings table)");
+    d.CheckShard(other_path);
     d.Exec("BEGIN IMMEDIATE", "starting the merge");
     try {
       std::vector<std::pair<sqlite3_int64, std::string>> theirs;
       {
         Impl::Stmt st;
         d.Prepare("SELECT id, path FROM other.recordings ORDER BY id", &st, "reading the shard");
-        while (sqlite3_step(st.s) == SQLITE_ROW)
-          theirs.emplace_back(sqlite3_column_int64(st.s, 0),
-                              reinterpret_cast<const char*>(sqlite3_column_text(st.s, 1)));
+        d.EachRow(st, "reading the shard", [&] {
+          if (sqlite3_column_type(st.s, 1) == SQLITE_NULL)
+            throw DbError(other_path + ": a recording without a path (a damaged shard)");
+          theirs.emplace_back(sqlite3_column_int64(st.s, 0), Impl::Text(st, 1));
+        });
       }
       for (const auto& [their_id, path] : theirs) {
         d.DeleteRecording(path);
@@ -479,18 +519,17 @@ std::vector<DbRecording> ResultsDb::Recordings() const {
       &st,
       "reading the recordings");
   std::vector<DbRecording> out;
-  while (sqlite3_step(st.s) == SQLITE_ROW) {
+  impl_->EachRow(st, "reading the recordings", [&] {
     DbRecording r;
-    r.path = reinterpret_cast<const char*>(sqlite3_column_text(st.s, 0));
-    const unsigned char* f = sqlite3_column_text(st.s, 1);
-    r.format = f ? reinterpret_cast<const char*>(f) : "";
+    r.path = Impl::Text(st, 0);
+    r.format = Impl::Text(st, 1);
     r.num_frames = sqlite3_column_int(st.s, 2);
     r.num_measurements = sqlite3_column_int(st.s, 3);
     r.num_trees = sqlite3_column_int(st.s, 4);
     r.num_profiles = sqlite3_column_int(st.s, 5);
     r.num_logs = sqlite3_column_int(st.s, 6);
     out.push_back(r);
-  }
+  });
   return out;
 }
 
@@ -503,7 +542,7 @@ bool ResultsDb::Consistent(std::string* why) const {
     Impl::Stmt st;
     impl_->Prepare("PRAGMA integrity_check", &st, "checking the database");
     if (sqlite3_step(st.s) != SQLITE_ROW) return fail("integrity check did not run");
-    const std::string ok = reinterpret_cast<const char*>(sqlite3_column_text(st.s, 0));
+    const std::string ok = Impl::Text(st, 0);
     if (ok != "ok") return fail("integrity check: " + ok);
   }
   Impl::Stmt st;
@@ -515,12 +554,14 @@ bool ResultsDb::Consistent(std::string* why) const {
       "FROM logs WHERE recording_id = r.id) FROM recordings r",
       &st,
       "checking the database");
-  while (sqlite3_step(st.s) == SQLITE_ROW)
-    for (int k = 1; k < 11; k += 2)
+  std::string mismatch;
+  impl_->EachRow(st, "checking the database", [&] {
+    for (int k = 1; k < 11 && mismatch.empty(); k += 2)
       if (sqlite3_column_int(st.s, k) != sqlite3_column_int(st.s, k + 1))
-        return fail(std::string(reinterpret_cast<const char*>(sqlite3_column_text(st.s, 0))) +
-                    ": " + std::to_string(sqlite3_column_int(st.s, k + 1)) + " rows where " +
-                    std::to_string(sqlite3_column_int(st.s, k)) + " were written");
+        mismatch = Impl::Text(st, 0) + ": " + std::to_string(sqlite3_column_int(st.s, k + 1)) +
+                   " rows where " + std::to_string(sqlite3_column_int(st.s, k)) + " were written";
+  });
+  if (!mismatch.empty()) return fail(mismatch);
   // Rows whose recording is gone.
   for (const char* t : {"frames", "measurements", "trees", "profiles", "logs", "survey"}) {
     Impl::Stmt o;

@@ -1,5 +1,6 @@
 // Point clouds on disk (real tree scans): LAS 1.2-1.4 (uncompressed point formats 0-3 and 6-8,
-// read and written here), PCD and PLY (through PCL), and ASCII XYZ. LAZ is not supported.
+// read and written here), PCD (its own reader), PLY (through PCL) and ASCII XYZ. LAZ is not
+// supported.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,8 +31,13 @@ void WriteLas(const std::string& path,
 /// empty lines, lines starting with '#' and a first line that is not numeric (a header) are
 /// skipped; any other line that does not start with three numbers is an error.
 PointCloudData ReadXyz(const std::string& path);
-/// PCD or PLY through PCL (x, y, z fields).
-PointCloudData ReadPcdOrPly(const std::string& path);
+/// PCD v0.5-0.7 (its own reader, not PCL's): ASCII, binary or binary_compressed (LZF) data;
+/// the x, y and z fields (F, I or U of any PCD size); COUNT may be left out (one value each),
+/// WIDTH or POINTS alone gives the count. The header's counts are checked against the bytes
+/// that follow before anything is allocated.
+PointCloudData ReadPcd(const std::string& path);
+/// PLY through PCL (x, y, z vertex properties), its header checked before PCL reads it.
+PointCloudData ReadPly(const std::string& path);
 
 /// Whether `path` names a point cloud ReadPointCloud reads (by extension; .laz included, so
 /// that the reader can say it is not supported).
