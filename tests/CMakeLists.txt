@@ -27,6 +27,9 @@ forsense3d_test(capture_writer_test io/capture_writer_test.cpp opencv_core openc
 forsense3d_test(truth_test io/truth_test.cpp)
 forsense3d_test(ros_messages_test io/ros_messages_test.cpp)
 forsense3d_test(ros1_bag_test io/ros1_bag_test.cpp)
+# The private io/decompress.hpp, checked against the compressors' own writers.
+forsense3d_test(decompress_test io/decompress_test.cpp ${FORSENSE3D_RECORDING_LIBS})
+target_include_directories(decompress_test PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/src)
 forsense3d_test(mcap_test io/mcap_test.cpp)
 forsense3d_test(recording_test io/recording_test.cpp opencv_core opencv_imgcodecs)
 forsense3d_test(stray_writer_test io/stray_writer_test.cpp)
