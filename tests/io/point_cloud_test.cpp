@@ -259,6 +259,12 @@ TEST(PcdPly, HeaderCountsBeyondTheFileAreRefusedBeforeReading) {
   std::ofstream(tmp / "word.ply") << "ply\nformat ascii 1.0\nelement vertex many\n"
                                      "property float x\nend_header\n";
   ExpectError(tmp / "word.ply", "is not a count");
+  // No vertices (PCL's conversion then indexed an empty cloud: the fuzzer's input,
+  // tests/fuzz/regressions/ply/).
+  std::ofstream(tmp / "none.ply") << "ply\nformat binary_little_endian 1.0\nelement vertex 0\n"
+                                     "property float x\nproperty float y\nproperty float z\n"
+                                     "end_header\n";
+  ExpectError(tmp / "none.ply", "holds no points (0 vertices)");
   // A binary PLY whose count fits reads.
   {
     std::ofstream out(tmp / "ok.ply", std::ios::binary);

@@ -117,6 +117,10 @@ void CheckPlyHeader(const std::string& path) {
                              " " + name + ", but the " + std::to_string(body) +
                              " bytes after it hold at most " + std::to_string(body / per_row));
   };
+  // PCL's conversion indexes the first point of an empty cloud.
+  for (const Element& e : elements)
+    if (e.name == "vertex" && e.count == 0)
+      throw CaptureError(path, "holds no points (0 vertices)");
   const bool ascii = ply_format == "ascii";
   for (const Element& e : elements)
     too_many(e.count,
