@@ -246,12 +246,15 @@ PointCloudData ReadPcd(const std::string& path) {
   const size_t xyz[3] = {
       FieldIndex(path, h, "x"), FieldIndex(path, h, "y"), FieldIndex(path, h, "z")};
   const uint64_t body = bytes.size() - h.body_offset;
-  auto too_many = [&](uint64_t per_point) {
-    if (per_point > 0 && h.points > body / per_point)
+  // `slack`: bytes the data may lack (an ASCII file's last newline).
+  auto too_many = [&](uint64_t per_point, uint64_t slack = 0) {
+    if (per_point == 0) return;
+    const uint64_t most = (body + slack) / per_point;
+    if (h.points > most)
       throw CaptureError(path,
                          "its PCD header claims " + std::to_string(h.points) + " points, but the " +
                              std::to_string(body) + " bytes after it hold at most " +
-                             std::to_string(body / per_point));
+                             std::to_string(most));
   };
   PointCloudData out;
   auto keep = [&](double x, double y, double z) {
@@ -260,12 +263,8 @@ PointCloudData ReadPcd(const std::string& path) {
   };
   const auto* body_bytes = reinterpret_cast<const uint8_t*>(bytes.data()) + h.body_offset;
   if (h.data == "ascii") {
-    // A character and a separator per value at least (the last line's newline may be missing).
-    if (h.points > (body + 1) / (2 * h.point_values))
-      throw CaptureError(path,
-                         "its PCD header claims " + std::to_string(h.points) + " points, but the " +
-                             std::to_string(body) + " bytes after it hold at most " +
-                             std::to_string((body + 1) / (2 * h.point_values)));
+    // A character and a separator per value at least (the last newline may be missing).
+    too_many(2 * h.point_values, 1);
     std::vector<double> v(h.point_values);
     size_t at = h.body_offset;
     const std::string_view text(bytes);
