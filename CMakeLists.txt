@@ -27,6 +27,11 @@ if(CCACHE_PROGRAM)
 endif()
 
 set(FORSENSE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# A clean build prints no warning, and CI keeps it so (scripts/test.sh sets this when CI=true).
+option(FORSENSE3D_WERROR "Treat the project's warnings as errors" OFF)
+if(FORSENSE3D_WERROR)
+  list(APPEND FORSENSE3D_WARNINGS -Werror)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio rgbd)

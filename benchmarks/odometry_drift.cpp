@@ -1,4 +1,4 @@
-// Drift of the poses estimated from the depth frames (pipeline/odometry.hpp) against the poses
+// Drift of the poses estimated from the depth frames (walkby/odometry.hpp) against the poses
 // a recording carries (a synthetic walk-by's, or a recording with odometry): the estimate is
 // made with the recorded poses hidden, its first frame placed on the recorded one.
 //
@@ -14,7 +14,7 @@
 #include "forsense3d/core/allocator.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
-#include "forsense3d/pipeline/odometry.hpp"
+#include "forsense3d/walkby/odometry.hpp"
 
 using namespace forsense3d;
 

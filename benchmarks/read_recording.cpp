@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   const auto t0 = Clock::now();
   {
     Ros1BagWriterParams p;
-    p.compression = compression;
+    p.compression = ParseBagCompression(compression);
     Ros1BagWriter w(path, p);
     RosCameraInfo info;
     info.width = static_cast<uint32_t>(k.width_px);

@@ -110,10 +110,10 @@ int main(int argc, char** argv) {
        "archi/Tree_1_TreeQSM.txt",
        true,
        {4.2516, 19.5557, 0.646}},
-      {"aRchi Tree_2", "archi/Tree_2_point_cloud.las", nullptr, false, {}},
+      {"aRchi Tree_2", "archi/Tree_2_point_cloud.las", nullptr, false, Eigen::Vector3d::Zero()},
       {"rTwig", "rtwig/cloud.txt", "rtwig/QSM.csv", true, {0.7606, -16.3568, 253.889}},
-      {"TreeLS pine", "treels/pine.xyz", nullptr, false, {}},
-      {"TreeLS spruce", "treels/spruce.xyz", nullptr, false, {}}};
+      {"TreeLS pine", "treels/pine.xyz", nullptr, false, Eigen::Vector3d::Zero()},
+      {"TreeLS spruce", "treels/spruce.xyz", nullptr, false, Eigen::Vector3d::Zero()}};
   const char* sensors[2] = {"d455-848x480", "iphone-lidar"};
   const double distances[3] = {1.0, 2.0, 3.0};
   std::ofstream rows;

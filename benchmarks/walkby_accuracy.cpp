@@ -23,16 +23,17 @@
 #include <thread>
 
 #include "forsense3d/core/allocator.hpp"
+#include "forsense3d/eval/survey_score.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
 #include "forsense3d/io/stray_writer.hpp"
 #include "forsense3d/io/truth.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-#include "forsense3d/pipeline/odometry.hpp"
-#include "forsense3d/pipeline/survey.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/walkby.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
+#include "forsense3d/walkby/odometry.hpp"
+#include "forsense3d/walkby/survey.hpp"
 
 using namespace forsense3d;
 
@@ -190,7 +191,7 @@ int main(int argc, char** argv) {
     all.n_spacings += sc.n_spacings;
     if (!d455) continue;
     // The same D455 bag without its poses, as a RealSense camera records it: poses estimated
-    // from the depth frames (pipeline/odometry.hpp), their drift against the recorded ones,
+    // from the depth frames (walkby/odometry.hpp), their drift against the recorded ones,
     // and the survey on them (the trees placed on the truth's by a rigid motion about the
     // vertical, then matched within 0.5 m).
     Capture bare = cap;

@@ -23,11 +23,12 @@
 #include <thread>
 
 #include "forsense3d/core/allocator.hpp"
+#include "forsense3d/eval/survey_score.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/truth.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-#include "forsense3d/pipeline/results_db.hpp"
-#include "forsense3d/pipeline/survey.hpp"
+#include "forsense3d/results/results_db.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
+#include "forsense3d/walkby/survey.hpp"
 
 using namespace forsense3d;
 
@@ -65,7 +66,7 @@ Run MeasureBag(const std::string& bag,
   options.threads = threads;
   std::filesystem::remove(db_path);
   ResultsDb db = ResultsDb::Open(db_path);
-  db.BeginRecording(bag, cap, options);
+  db.BeginRecording(bag, cap, OptionsToJson(options));
   long stem_rows = 0;
   CaptureMeasurement m = MeasureCapture(cap, options, {}, [&](CaptureMeasurement& part) {
     for (const FrameRow& r : part.frames) stem_rows += !r.tree_id.empty();

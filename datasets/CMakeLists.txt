@@ -13,7 +13,7 @@ add_library(forsense3d_synth STATIC
   src/walkby.cpp
 )
 target_include_directories(forsense3d_synth PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(forsense3d_synth PUBLIC forsense3d PRIVATE nlohmann_json::nlohmann_json
+target_link_libraries(forsense3d_synth PUBLIC forsense3d_lifting forsense3d_io PRIVATE nlohmann_json::nlohmann_json
                       ${PCL_LIBRARIES})
 target_include_directories(forsense3d_synth SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(forsense3d_synth PRIVATE ${PCL_DEFINITIONS})

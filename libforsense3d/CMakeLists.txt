@@ -1,71 +1,28 @@
-add_library(forsense3d STATIC
-  src/core/allocator.cpp
-  src/core/azimuth.cpp
-  src/core/camera.cpp
-  src/core/random.cpp
-  src/core/robust_stats.cpp
-  src/io/atomic_write.cpp
-  src/io/capture.cpp
-  src/io/capture_writer.cpp
-  src/io/pcd.cpp
-  src/io/point_cloud.cpp
-  src/io/point_cloud_pcl.cpp
-  src/io/preview.cpp
-  src/io/decompress.cpp
-  src/io/bag_from_capture.cpp
-  src/io/ros1_bag.cpp
-  src/io/ros1_bag_writer.cpp
-  src/io/ros_messages.cpp
-  src/io/recording.cpp
-  src/io/ros_recording.cpp
-  src/io/stray_writer.cpp
-  src/io/recording_folders.cpp
-  src/io/rosbag2.cpp
-  src/io/mcap.cpp
-  src/io/truth.cpp
-  src/lifting/lifting.cpp
-  src/pipeline/bins.cpp
-  src/pipeline/compare.cpp
-  src/pipeline/compare_report.cpp
-  src/pipeline/error_stats.cpp
-  src/pipeline/geopackage.cpp
-  src/pipeline/log_products.cpp
-  src/pipeline/measure_capture.cpp
-  src/pipeline/odometry.cpp
-  src/pipeline/results.cpp
-  src/pipeline/results_io.cpp
-  src/pipeline/stem_rows_io.cpp
-  src/pipeline/survey.cpp
-  src/pipeline/stem_model.cpp
-  src/pipeline/results_db.cpp
-  src/measure/aggregate.cpp
-  src/measure/chord.cpp
-  src/measure/circle_fit.cpp
-  src/measure/frame.cpp
-  src/measure/grabcut.cpp
-  src/measure/method_2d.cpp
-  src/measure/gravity.cpp
-  src/measure/scene_gravity.cpp
-  src/measure/height_reference.cpp
-  src/measure/ground_plane.cpp
-  src/measure/normals.cpp
-  src/measure/normals_pcl.cpp
-  src/measure/orientation.cpp
-  src/measure/scanlines.cpp
-  src/measure/section.cpp
-  src/measure/section_arc.cpp
-  src/measure/section_outline.cpp
-  src/measure/section_width.cpp
-  src/measure/stem_profile.cpp
-  src/measure/stem_form.cpp
-  src/measure/stem_taper.cpp
-  src/measure/profile_fusion.cpp
-  src/measure/volume.cpp
-  src/measure/bucking.cpp
-  src/measure/segmentation.cpp
-  src/measure/status.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
-)
+# The library, one static library per layer, each linking only the layers below it: a header of
+# a higher layer is not on a lower layer's include path, so an upward include fails the build.
+#   core < io < lifting < measure < results < walkby < eval
+# `forsense3d` links them all, for the command line, the tests and the benchmarks.
+# (docs/architecture.md)
+
+# forsense3d_layer(NAME SOURCES ... LAYERS below ... PRIVATE_LIBS third-party ...)
+function(forsense3d_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;LAYERS;PRIVATE_LIBS" ${ARGN})
+  add_library(forsense3d_${name} STATIC ${L_SOURCES})
+  target_include_directories(forsense3d_${name}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src)
+  target_link_libraries(forsense3d_${name} PUBLIC Eigen3::Eigen ${L_LAYERS} PRIVATE ${L_PRIVATE_LIBS})
+  target_compile_options(forsense3d_${name} PRIVATE ${FORSENSE3D_WARNINGS})
+endfunction()
+
+forsense3d_layer(core
+  SOURCES
+  core/src/allocator.cpp
+  core/src/azimuth.cpp
+  core/src/camera.cpp
+  core/src/random.cpp
+  core/src/robust_stats.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 # The version and git commit, rewritten at build time when they change.
 add_custom_target(forsense3d_version
   COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp
@@ -73,17 +30,120 @@ add_custom_target(forsense3d_version
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   COMMENT "Recording the version and git commit")
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/version.cpp PROPERTIES GENERATED TRUE)
-add_dependencies(forsense3d forsense3d_version)
-target_include_directories(forsense3d
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(forsense3d
-  PUBLIC Eigen3::Eigen
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_rgbd nlohmann_json::nlohmann_json
-          TBB::tbb ${PCL_LIBRARIES} Ceres::ceres ${FORSENSE3D_RECORDING_LIBS} ${FORSENSE3D_LIB_gdal})
-target_include_directories(forsense3d SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(forsense3d PRIVATE ${PCL_DEFINITIONS})
-# Only src/io/ros1_bag_writer.cpp includes the ROS headers.
-set_source_files_properties(src/io/ros1_bag_writer.cpp PROPERTIES
+add_dependencies(forsense3d_core forsense3d_version)
+
+forsense3d_layer(io
+  SOURCES
+  io/src/atomic_write.cpp
+  io/src/bag_from_capture.cpp
+  io/src/capture.cpp
+  io/src/capture_writer.cpp
+  io/src/convert.cpp
+  io/src/decompress.cpp
+  io/src/mcap.cpp
+  io/src/pcd.cpp
+  io/src/point_cloud.cpp
+  io/src/point_cloud_pcl.cpp
+  io/src/preview.cpp
+  io/src/recording.cpp
+  io/src/recording_folders.cpp
+  io/src/ros1_bag.cpp
+  io/src/ros1_bag_writer.cpp
+  io/src/ros_messages.cpp
+  io/src/ros_recording.cpp
+  io/src/rosbag2.cpp
+  io/src/stray_writer.cpp
+  io/src/text.cpp
+  io/src/truth.cpp
+  LAYERS forsense3d_core
+  PRIVATE_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+               nlohmann_json::nlohmann_json ${PCL_LIBRARIES} ${FORSENSE3D_RECORDING_LIBS})
+target_include_directories(forsense3d_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(forsense3d_io PRIVATE ${PCL_DEFINITIONS})
+# Only io/src/ros1_bag_writer.cpp includes the ROS headers.
+set_source_files_properties(io/src/ros1_bag_writer.cpp PROPERTIES
   INCLUDE_DIRECTORIES "${FORSENSE3D_ROS_INCLUDE_DIRS}")
-target_compile_options(forsense3d PRIVATE ${FORSENSE3D_WARNINGS})
+
+forsense3d_layer(lifting
+  SOURCES
+  lifting/src/lifting.cpp
+  LAYERS forsense3d_core
+  PRIVATE_LIBS opencv_core opencv_imgproc)
+
+forsense3d_layer(measure
+  SOURCES
+  measure/src/aggregate.cpp
+  measure/src/bucking.cpp
+  measure/src/chord.cpp
+  measure/src/circle_fit.cpp
+  measure/src/frame.cpp
+  measure/src/grabcut.cpp
+  measure/src/gravity.cpp
+  measure/src/ground_plane.cpp
+  measure/src/height_reference.cpp
+  measure/src/log_products.cpp
+  measure/src/method_2d.cpp
+  measure/src/normals.cpp
+  measure/src/normals_pcl.cpp
+  measure/src/orientation.cpp
+  measure/src/profile_fusion.cpp
+  measure/src/scanlines.cpp
+  measure/src/scene_gravity.cpp
+  measure/src/section.cpp
+  measure/src/section_arc.cpp
+  measure/src/section_outline.cpp
+  measure/src/section_width.cpp
+  measure/src/segmentation.cpp
+  measure/src/status.cpp
+  measure/src/stem_form.cpp
+  measure/src/stem_profile.cpp
+  measure/src/stem_taper.cpp
+  measure/src/volume.cpp
+  LAYERS forsense3d_lifting forsense3d_io
+  PRIVATE_LIBS opencv_core opencv_imgproc nlohmann_json::nlohmann_json TBB::tbb
+               ${PCL_LIBRARIES} Ceres::ceres)
+target_include_directories(forsense3d_measure SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(forsense3d_measure PRIVATE ${PCL_DEFINITIONS})
+
+forsense3d_layer(results
+  SOURCES
+  results/src/geopackage.cpp
+  results/src/results.cpp
+  results/src/results_db.cpp
+  results/src/results_io.cpp
+  results/src/stem_model.cpp
+  results/src/stem_rows_io.cpp
+  LAYERS forsense3d_measure
+  PRIVATE_LIBS nlohmann_json::nlohmann_json ${FORSENSE3D_LIB_sqlite3} ${FORSENSE3D_LIB_gdal})
+
+forsense3d_layer(walkby
+  SOURCES
+  walkby/src/frame_rows.cpp
+  walkby/src/measure_capture.cpp
+  walkby/src/odometry.cpp
+  walkby/src/options_json.cpp
+  walkby/src/survey.cpp
+  walkby/src/tracker.cpp
+  LAYERS forsense3d_results
+  PRIVATE_LIBS opencv_core opencv_imgproc opencv_rgbd nlohmann_json::nlohmann_json TBB::tbb)
+
+forsense3d_layer(eval
+  SOURCES
+  eval/src/bins.cpp
+  eval/src/compare.cpp
+  eval/src/compare_report.cpp
+  eval/src/error_stats.cpp
+  eval/src/survey_score.cpp
+  LAYERS forsense3d_walkby)
+
+add_library(forsense3d INTERFACE)
+target_link_libraries(forsense3d INTERFACE forsense3d_eval)
+
+# The layers' check (cmake/check_layers.cmake): a file that includes a measure header builds
+# above the measure layer and does not in the io layer.
+add_library(forsense3d_layer_check STATIC EXCLUDE_FROM_ALL
+  ${PROJECT_SOURCE_DIR}/tests/layers/io_includes_measure.cpp)
+target_link_libraries(forsense3d_layer_check PRIVATE forsense3d_io)
+add_library(forsense3d_layer_check_above STATIC EXCLUDE_FROM_ALL
+  ${PROJECT_SOURCE_DIR}/tests/layers/io_includes_measure.cpp)
+target_link_libraries(forsense3d_layer_check_above PRIVATE forsense3d_measure)

@@ -14,3 +14,5 @@ if [ -f "$build/compile_commands.json" ] && command -v clang-tidy >/dev/null; th
   mapfile -t srcs < <(git ls-files 'libforsense3d/*.cpp' 'datasets/*.cpp' 'tools/*.cpp' 'viz/*.cpp')
   clang-tidy -p "$build" --quiet "${srcs[@]}"
 fi
+# No function over 100 lines but the data tables it lists.
+"$root/scripts/function-lengths.sh" >/dev/null || "$root/scripts/function-lengths.sh"

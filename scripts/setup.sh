@@ -12,6 +12,7 @@ PACKAGES=(
   xvfb xauth libgl1-mesa-dri
   librosbag-storage-dev libsensor-msgs-dev libbz2-dev liblz4-dev libzstd-dev
   libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev libtbb-dev
+  universal-ctags
 )
 for arg in "$@"; do
   case "$arg" in

@@ -38,7 +38,10 @@ if [ "$sanitize" -eq 1 ]; then
   fi
 else
   build="${FORSENSE3D_BUILD_DIR:-$root/build}"
-  "$root/scripts/build.sh"
+  # CI builds with warnings as errors: a clean build prints none.
+  werror=()
+  if [ "${CI:-}" = "true" ]; then werror=(-DFORSENSE3D_WERROR=ON); fi
+  "$root/scripts/build.sh" "${werror[@]}"
 fi
 cd "$build"
 ctest --output-on-failure -j "$(nproc)" --timeout 600

@@ -12,15 +12,15 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "forsense3d/eval/compare.hpp"
+#include "forsense3d/eval/compare_report.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
-#include "forsense3d/pipeline/compare.hpp"
-#include "forsense3d/pipeline/compare_report.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-#include "forsense3d/pipeline/results_io.hpp"
+#include "forsense3d/results/results_io.hpp"
 #include "forsense3d/viz/compare_plots.hpp"
 #include "forsense3d/viz/headless.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -56,10 +56,11 @@ bool Expand(const std::string& path, std::vector<Input>* out) {
   if (fs::exists(fs::path(path) / "suite.json")) {
     // A suite: exactly the captures its index lists (not stale ones left in the folder).
     const std::string index = (fs::path(path) / "suite.json").string();
-    std::ifstream in(index);
+    std::string text;
+    if (!ReadTextFile(index, index, &text)) return false;
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(in);
+      j = nlohmann::json::parse(text);
     } catch (const nlohmann::json::exception& e) {
       PrintError(index + ": not valid JSON: " + e.what());
       return false;
@@ -89,13 +90,110 @@ bool Expand(const std::string& path, std::vector<Input>* out) {
   return false;
 }
 
+/// The input's capture, truth and (for an earlier measure output) measurement; false, with
+/// the reason said, when it cannot be compared.
+bool OpenForComparison(const Input& in, CaptureForComparison* c) {
+  std::string capture_path = in.capture;
+  try {
+    if (!in.results.empty()) c->measurement = ReadMeasurementResults(in.results, &capture_path);
+    if (capture_path.empty()) {
+      PrintError(in.results + ": names no capture (skipped)");
+      return false;
+    }
+    c->capture = OpenRecording(capture_path);
+    if (c->capture.truth_path.empty()) {
+      PrintError(capture_path + ": has no truth.json (skipped)");
+      return false;
+    }
+    c->truth = ReadTruth(c->capture.truth_path);
+  } catch (const CaptureError& e) {
+    PrintError(std::string(e.what()) + " (skipped)");
+    return false;
+  }
+  c->name = capture_path;
+  return true;
+}
+
+/// A folder name under DIR/measure for the capture: its own name, made unique.
+std::string MeasureFolderName(const std::string& capture_path,
+                              std::map<std::string, int>* used_names) {
+  std::string name = fs::path(capture_path).filename().string();
+  if (name.empty()) name = fs::path(capture_path).parent_path().filename().string();
+  if ((*used_names)[name]++ > 0) {
+    const std::string base = name;
+    for (int k = (*used_names)[base]; used_names->count(name); ++k)
+      name = base + "-" + std::to_string(k);
+    (*used_names)[name] = 1;
+  }
+  return name;
+}
+
+/// Measures the capture now, DBH where its reference measured it (1.3 m for some references),
+/// and keeps the measurement under DIR/measure so that a later compare can read it back.
+void MeasureForComparison(const CompareCliOptions& opt,
+                          const MeasureOptions& options,
+                          std::map<std::string, int>* used_names,
+                          CaptureForComparison* c) {
+  MeasureOptions here = options;
+  const TreeTruth* t = c->truth.trees.empty() ? nullptr : &c->truth.trees.front();
+  if (t && std::isfinite(t->dbh_height_m) && opt.methods.dbh_height_m == 1.4)
+    SetDbhHeight(t->dbh_height_m, &here);
+  c->measurement = MeasureCapture(c->capture, here);
+  for (const FrameRow& r : c->measurement.frames)
+    if (r.status == MeasureStatus::kUnreadableFrame &&
+        r.method == c->measurement.frames.front().method)
+      PrintError(r.detail + " (frame skipped)");
+  WriteMeasurement(
+      (fs::path(opt.out) / "measure" / MeasureFolderName(c->name, used_names)).string(),
+      c->name,
+      c->measurement,
+      here);
+}
+
+/// DIR/accuracy.csv, matched.csv and report.md, and the tables printed.
+void WriteReports(const Comparison& cmp,
+                  const std::vector<CaptureForComparison>& captures,
+                  int skipped,
+                  const std::string& out) {
+  const std::string tables = FormatComparisonTables(cmp);
+  int frames = 0;
+  for (const CaptureForComparison& c : captures)
+    frames += static_cast<int>(c.capture.frames.size());
+  char head[256];
+  std::snprintf(head,
+                sizeof(head),
+                "# forsense3d compare: %zu captures, %d frames%s\n",
+                captures.size(),
+                frames,
+                skipped ? (", " + std::to_string(skipped) + " inputs skipped").c_str() : "");
+  WriteFileAtomic((fs::path(out) / "accuracy.csv").string(), AccuracyCsv(cmp));
+  WriteFileAtomic((fs::path(out) / "matched.csv").string(), MatchedCsv(cmp));
+  WriteFileAtomic((fs::path(out) / "report.md").string(), std::string(head) + tables);
+  std::printf(
+      "%s%s\nwrote %s/accuracy.csv, matched.csv, report.md\n", head, tables.c_str(), out.c_str());
+}
+
+/// DIR/plots, offscreen (a display started where there is none).
+void WritePlots(const Comparison& cmp, const std::string& out) {
+  const viz::DisplayStatus display = viz::EnsureDisplay();
+  if (!display.ok) {
+    PrintError("compare: no plots: " + display.message);
+    return;
+  }
+  const viz::ComparePlotsResult plots =
+      viz::WriteComparePlots(cmp, (fs::path(out) / "plots").string());
+  std::printf("wrote %zu plots to %s/plots in %.1f s\n",
+              plots.plots.size(),
+              out.c_str(),
+              plots.time_ms / 1000.0);
+}
+
 int RunCompare(const CompareCliOptions& opt) {
   MeasureOptions options;
   if (!ApplyMethodOptions("compare", opt.methods, &options)) return 2;
   std::vector<Input> inputs;
   for (const std::string& p : opt.inputs)
     if (!Expand(p, &inputs)) return 1;
-
   const bool method_flags = opt.methods.model != "ray" || opt.methods.max_gap_2d_px != 0 ||
                             opt.methods.reject_cut_2d || opt.methods.method != "all";
   if (method_flags && std::any_of(inputs.begin(), inputs.end(), [](const Input& in) {
@@ -108,52 +206,12 @@ int RunCompare(const CompareCliOptions& opt) {
   std::map<std::string, int> used_names;
   int skipped = 0;
   for (size_t i = 0; i < inputs.size(); ++i) {
-    const Input& in = inputs[i];
     CaptureForComparison c;
-    std::string capture_path = in.capture;
-    try {
-      if (!in.results.empty()) c.measurement = ReadMeasurementResults(in.results, &capture_path);
-      if (capture_path.empty()) {
-        PrintError(in.results + ": names no capture (skipped)");
-        ++skipped;
-        continue;
-      }
-      c.capture = OpenRecording(capture_path);
-      if (c.capture.truth_path.empty()) {
-        PrintError(capture_path + ": has no truth.json (skipped)");
-        ++skipped;
-        continue;
-      }
-      c.truth = ReadTruth(c.capture.truth_path);
-    } catch (const CaptureError& e) {
-      PrintError(std::string(e.what()) + " (skipped)");
+    if (!OpenForComparison(inputs[i], &c)) {
       ++skipped;
       continue;
     }
-    c.name = capture_path;
-    if (in.results.empty()) {
-      // DBH is compared where the reference measured it (1.3 m for some references).
-      MeasureOptions here = options;
-      const TreeTruth* t = c.truth.trees.empty() ? nullptr : &c.truth.trees.front();
-      if (t && std::isfinite(t->dbh_height_m) && opt.methods.dbh_height_m == 1.4)
-        SetDbhHeight(t->dbh_height_m, &here);
-      c.measurement = MeasureCapture(c.capture, here);
-      for (const FrameRow& r : c.measurement.frames)
-        if (r.status == MeasureStatus::kUnreadableFrame &&
-            r.method == c.measurement.frames.front().method)
-          PrintError(r.detail + " (frame skipped)");
-      // Each capture's measurement is kept, so a later compare can read it back.
-      std::string name = fs::path(capture_path).filename().string();
-      if (name.empty()) name = fs::path(capture_path).parent_path().filename().string();
-      if (used_names[name]++ > 0) {
-        const std::string base = name;
-        for (int k = used_names[base]; used_names.count(name); ++k)
-          name = base + "-" + std::to_string(k);
-        used_names[name] = 1;
-      }
-      WriteMeasurement(
-          (fs::path(opt.out) / "measure" / name).string(), capture_path, c.measurement, here);
-    }
+    if (inputs[i].results.empty()) MeasureForComparison(opt, options, &used_names, &c);
     captures.push_back(std::move(c));
     if (!opt.quiet)
       PrintProgress("compared capture", static_cast<long>(i + 1), static_cast<long>(inputs.size()));
@@ -163,37 +221,8 @@ int RunCompare(const CompareCliOptions& opt) {
     return 1;
   }
   const Comparison cmp = CompareWithTruth(captures);
-  const std::string tables = FormatComparisonTables(cmp);
-  int frames = 0;
-  for (const CaptureForComparison& c : captures)
-    frames += static_cast<int>(c.capture.frames.size());
-  char head[256];
-  std::snprintf(head,
-                sizeof(head),
-                "# forsense3d compare: %zu captures, %d frames%s\n",
-                captures.size(),
-                frames,
-                skipped ? (", " + std::to_string(skipped) + " inputs skipped").c_str() : "");
-  WriteFileAtomic((fs::path(opt.out) / "accuracy.csv").string(), AccuracyCsv(cmp));
-  WriteFileAtomic((fs::path(opt.out) / "matched.csv").string(), MatchedCsv(cmp));
-  WriteFileAtomic((fs::path(opt.out) / "report.md").string(), std::string(head) + tables);
-  std::printf("%s%s\nwrote %s/accuracy.csv, matched.csv, report.md\n",
-              head,
-              tables.c_str(),
-              opt.out.c_str());
-  if (!opt.no_plots) {
-    const viz::DisplayStatus display = viz::EnsureDisplay();
-    if (!display.ok) {
-      PrintError("compare: no plots: " + display.message);
-    } else {
-      const viz::ComparePlotsResult plots =
-          viz::WriteComparePlots(cmp, (fs::path(opt.out) / "plots").string());
-      std::printf("wrote %zu plots to %s/plots in %.1f s\n",
-                  plots.plots.size(),
-                  opt.out.c_str(),
-                  plots.time_ms / 1000.0);
-    }
-  }
+  WriteReports(cmp, captures, skipped, opt.out);
+  if (!opt.no_plots) WritePlots(cmp, opt.out);
   return 0;
 }
 

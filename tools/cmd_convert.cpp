@@ -10,7 +10,7 @@
 
 #include "commands.hpp"
 #include "forsense3d/io/capture.hpp"
-#include "forsense3d/io/capture_writer.hpp"
+#include "forsense3d/io/convert.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
 #include "forsense3d/io/stray_writer.hpp"
@@ -23,6 +23,12 @@ struct ConvertOptions {
   std::string input, out, to, compression = "lz4";
   bool overwrite = false, quiet = false;
 };
+
+/// The frames a conversion left out, and the colour images it could not read, one line each.
+void SayLeftOut(const FramesWritten& r) {
+  for (const std::string& e : r.skipped) PrintError(e + " (frame skipped)");
+  for (const std::string& e : r.colour_left_out) PrintError(e + " (colour image left out)");
+}
 
 /// The capture's truth.json, where it has one, copied to `path` (a failure is said, not fatal).
 void CopyTruth(const Capture& cap, const std::string& path) {
@@ -39,11 +45,10 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
     return 1;
   }
   Ros1BagWriterParams p;
-  p.compression = opt.compression;
   try {
-    p.Check();
-  } catch (const std::invalid_argument&) {
-    PrintError("--compression must be none, bz2 or lz4");
+    p.compression = ParseBagCompression(opt.compression);
+  } catch (const std::invalid_argument& e) {
+    PrintError(std::string("--compression: ") + e.what());
     return 2;
   }
   int written = 0, failed = 0;
@@ -53,9 +58,9 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
     const BagFromCapture r = WriteCaptureAsBag(cap, w, [&](int done, int total) {
       if (!opt.quiet && total > 1) PrintProgress("writing frame", done, total);
     });
-    for (const std::string& e : r.skipped) PrintError(e + " (frame skipped)");
-    written = r.written;
-    failed = static_cast<int>(r.skipped.size());
+    SayLeftOut(r.frames);
+    written = r.frames.written;
+    failed = static_cast<int>(r.frames.skipped.size());
     poses = r.poses;
     w.Close();
   } catch (const std::exception& e) {
@@ -66,7 +71,7 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
   std::printf("wrote %s: %d depth frames (RealSense SDK layout, %s)%s\n",
               opt.out.c_str(),
               written,
-              opt.compression.c_str(),
+              ToString(p.compression),
               cap.truth_path.empty() ? "" : ", and its truth beside it (.truth.json)");
   if (poses) std::printf("  with the camera poses on /camera/pose (geometry_msgs/PoseStamped)\n");
   if (cap.info.rgb)
@@ -77,71 +82,37 @@ int ToBag(const Capture& cap, const ConvertOptions& opt) {
 }
 
 int ToCapture(const Capture& cap, const ConvertOptions& opt) {
-  int written = 0, failed = 0;
+  FramesWritten r;
   try {
-    CaptureWriter w(opt.out, cap.info, opt.overwrite);
-    for (size_t i = 0; i < cap.frames.size(); ++i) {
-      const FrameInfo& f = cap.frames[i];
-      DepthImage d;
-      try {
-        d = ReadDepthFrame(cap, i);
-      } catch (const CaptureError& e) {
-        PrintError(std::string(e.what()) + " (frame skipped)");
-        ++failed;
-        continue;
-      }
-      FrameToWrite fw;
-      fw.name = f.name;
-      fw.depth = &d;
-      fw.timestamp_s = f.timestamp_s;
-      // The frame's own gravity (a recording's may be read only now), not the capture's.
-      GravitySource origin = GravitySource::kNone;
-      const std::optional<Eigen::Vector3d> g = cap.Gravity(i, &origin);
-      if (origin == GravitySource::kFrame) fw.gravity_in_camera = g;
-      fw.world_from_camera = f.world_from_camera;
-      w.AddFrame(fw);
-      if (!f.rgb_path.empty() && cap.info.rgb) {
-        try {
-          w.AddRgbFrame(f.name, ReadRgbFrame(cap, i));
-        } catch (const CaptureError& e) {
-          PrintError(std::string(e.what()) + " (colour image left out)");
-        }
-      }
-      ++written;
-      if (!opt.quiet && cap.frames.size() > 1)
-        PrintProgress(
-            "writing frame", static_cast<long>(i + 1), static_cast<long>(cap.frames.size()));
-    }
-    if (!cap.truth_path.empty()) {
-      std::ifstream in(cap.truth_path);
-      std::string text((std::istreambuf_iterator<char>(in)), {});
-      w.AddTextFile("truth.json", text);
-    }
-    if (written == 0) {
-      PrintError(opt.input + ": no frame could be read; nothing written");
-      return 1;
-    }
-    w.Commit();
+    r = WriteCaptureFolder(cap, opt.out, opt.overwrite, [&](int done, int total) {
+      if (!opt.quiet && total > 1) PrintProgress("writing frame", done, total);
+    });
   } catch (const std::exception& e) {
     PrintError(e.what());
     return 1;
   }
+  SayLeftOut(r);
+  if (r.written == 0) {
+    PrintError(opt.input + ": no frame could be read; nothing written");
+    return 1;
+  }
   std::printf("wrote %s: %d frames (capture folder)%s\n",
               opt.out.c_str(),
-              written,
-              failed > 0 ? ", some skipped (listed above)" : "");
+              r.written,
+              r.skipped.empty() ? "" : ", some skipped (listed above)");
   return 0;
 }
 
 int ToStray(const Capture& cap, const ConvertOptions& opt) {
   try {
     const StrayWriteResult r = WriteStrayScannerFolder(cap, opt.out, opt.overwrite);
+    SayLeftOut(r.frames);
     CopyTruth(cap, opt.out + "/truth.json");
     std::printf(
         "wrote %s: %d depth frames, %d with a pose (Stray Scanner folder; poses in "
         "ARKit's y-up world)\n",
         opt.out.c_str(),
-        r.frames,
+        r.frames.written,
         r.posed_frames);
   } catch (const std::exception& e) {
     PrintError(e.what());
@@ -151,19 +122,28 @@ int ToStray(const Capture& cap, const ConvertOptions& opt) {
 }
 
 int RunConvert(const ConvertOptions& opt) {
-  std::string to = opt.to;
-  if (to.empty()) {
-    const std::string ext = std::filesystem::path(opt.out).extension().string();
-    to = ext == ".bag" ? "bag" : "capture";
-  }
-  if (to != "bag" && to != "capture" && to != "stray") {
-    PrintError("--to must be capture, bag or stray");
-    return 2;
+  ConvertLayout to = ConvertLayout::kCapture;
+  if (opt.to.empty()) {
+    if (std::filesystem::path(opt.out).extension() == ".bag") to = ConvertLayout::kBag;
+  } else {
+    try {
+      to = ParseConvertLayout(opt.to);
+    } catch (const std::invalid_argument& e) {
+      PrintError(std::string("--to: ") + e.what());
+      return 2;
+    }
   }
   Capture cap;
   if (!OpenRecordingOrSay(opt.input, opt.recording, &cap)) return 1;
-  if (to == "stray") return ToStray(cap, opt);
-  return to == "bag" ? ToBag(cap, opt) : ToCapture(cap, opt);
+  switch (to) {
+    case ConvertLayout::kStray:
+      return ToStray(cap, opt);
+    case ConvertLayout::kBag:
+      return ToBag(cap, opt);
+    case ConvertLayout::kCapture:
+      break;
+  }
+  return ToCapture(cap, opt);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// forsense3d db merge OUT IN... | db info FILE: the results database (pipeline/results_db.hpp).
+// forsense3d db merge OUT IN... | db info FILE: the results database (results/results_db.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "forsense3d/pipeline/results_db.hpp"
+#include "forsense3d/results/results_db.hpp"
 
 namespace forsense3d::tools {
 namespace {

@@ -54,13 +54,10 @@ int RunCloudInfo(const std::string& path) {
   return 0;
 }
 
-int RunInfo(const InfoOptions& opt) {
-  if (IsPointCloudPath(opt.capture) && !std::filesystem::is_directory(opt.capture))
-    return RunCloudInfo(opt.capture);
-  Capture cap;
-  if (!OpenRecordingOrSay(opt.capture, opt.recording, &cap)) return 1;
+/// The capture's format, streams, sensor, intrinsics, depth scale and range, and rgb.
+void PrintStreams(const Capture& cap) {
   std::printf("capture        %s\n", cap.root.c_str());
-  std::printf("format         %s\n", cap.format.c_str());
+  std::printf("format         %s\n", FormatDescription(cap).c_str());
   for (const std::string& line : cap.streams) std::printf("stream         %s\n", line.c_str());
   std::printf("sensor         %s\n",
               cap.info.sensor.empty() ? "(not given)" : cap.info.sensor.c_str());
@@ -78,30 +75,29 @@ int RunInfo(const InfoOptions& opt) {
     PrintIntrinsics("rgb", *cap.info.rgb);
   else
     std::printf("rgb            none\n");
+}
+
+/// The frames: how many, their names, times, colour images and gravity; the truth.
+void PrintFrames(const Capture& cap, bool headers_only) {
   const size_t n = cap.frames.size();
   size_t with_rgb = 0, with_frame_gravity = 0, with_time = 0;
-  for (size_t i = 0; i < cap.frames.size(); ++i) {
+  double t0 = 1e300, t1 = -1e300;
+  for (size_t i = 0; i < n; ++i) {
     const FrameInfo& f = cap.frames[i];
     with_rgb += !f.rgb_path.empty();
     GravitySource origin = GravitySource::kNone;
-    if (!opt.headers_only) cap.Gravity(i, &origin);  // a recording's may need reading
+    if (!headers_only) cap.Gravity(i, &origin);  // a recording's may need reading
     with_frame_gravity += f.gravity_in_camera.has_value() || origin == GravitySource::kFrame;
     with_time += f.timestamp_s.has_value();
+    if (f.timestamp_s) t0 = std::min(t0, *f.timestamp_s), t1 = std::max(t1, *f.timestamp_s);
   }
   std::printf("frames         %zu (%s .. %s), %zu with rgb images\n",
               n,
               cap.frames.front().name.c_str(),
               cap.frames.back().name.c_str(),
               with_rgb);
-  if (with_time > 0) {
-    double t0 = 1e300, t1 = -1e300;
-    for (const FrameInfo& f : cap.frames)
-      if (f.timestamp_s) {
-        t0 = std::min(t0, *f.timestamp_s);
-        t1 = std::max(t1, *f.timestamp_s);
-      }
+  if (with_time > 0)
     std::printf("time           %.3f .. %.3f s (%zu frames with timestamps)\n", t0, t1, with_time);
-  }
   if (with_frame_gravity > 0) {
     std::printf(
         "gravity        per frame from %s (%zu of %zu frames)%s\n",
@@ -115,17 +111,21 @@ int RunInfo(const InfoOptions& opt) {
   } else {
     std::printf("gravity        none given (the measuring pipeline estimates it)\n");
   }
-  if (!cap.truth_path.empty()) {
-    // A truth file with a problem costs its comparison, not the capture's description.
-    try {
-      const CaptureTruth truth = ReadTruth(cap.truth_path);
-      std::printf("truth          %zu trees in truth.json\n", truth.trees.size());
-    } catch (const CaptureError& e) {
-      std::printf("truth          truth.json is not usable (compare skips this capture)\n");
-      std::fprintf(stderr, "forsense3d: warning: %s\n", e.what());
-    }
+  if (cap.truth_path.empty()) return;
+  // A truth file with a problem costs its comparison, not the capture's description.
+  try {
+    const CaptureTruth truth = ReadTruth(cap.truth_path);
+    std::printf("truth          %zu trees in truth.json\n", truth.trees.size());
+  } catch (const CaptureError& e) {
+    std::printf("truth          truth.json is not usable (compare skips this capture)\n");
+    std::fprintf(stderr, "forsense3d: warning: %s\n", e.what());
   }
+}
 
+/// Decodes every frame (or checks its header only), each bad one said on stderr, and prints the
+/// depth's range and the no-data codes dropped; the number of bad frames.
+size_t CheckFrames(const Capture& cap, bool headers_only) {
+  const size_t n = cap.frames.size();
   size_t bad = 0;
   double valid_fraction_sum = 0.0;
   DepthDrops drops;
@@ -134,7 +134,7 @@ int RunInfo(const InfoOptions& opt) {
     if (n > 100 && (i % 100 == 0 || i + 1 == n))
       PrintProgress("checking frame", static_cast<long>(i + 1), static_cast<long>(n));
     try {
-      if (opt.headers_only) {
+      if (headers_only) {
         CheckDepthFrameHeader(cap, i);
         continue;
       }
@@ -152,12 +152,12 @@ int RunInfo(const InfoOptions& opt) {
     }
   }
   if (n > 100) std::fprintf(stderr, "\n");
-  if (!opt.headers_only && bad < n)
-    std::printf("depth data     %.1f%% of pixels valid on average, %.3f .. %.3f m\n",
-                100.0 * valid_fraction_sum / static_cast<double>(n - bad),
-                zmin,
-                zmax);
-  if (!opt.headers_only && bad < n && drops.total() > 0)
+  if (headers_only || bad >= n) return bad;
+  std::printf("depth data     %.1f%% of pixels valid on average, %.3f .. %.3f m\n",
+              100.0 * valid_fraction_sum / static_cast<double>(n - bad),
+              zmin,
+              zmax);
+  if (drops.total() > 0)
     std::printf(
         "no-data codes  %ld pixels dropped: %ld saturated (code %u), %ld beyond the "
         "maximum range, %ld not finite\n",
@@ -166,28 +166,46 @@ int RunInfo(const InfoOptions& opt) {
         static_cast<unsigned>(kSaturatedDepthCode),
         drops.beyond_range,
         drops.not_finite);
-  if (!opt.preview.empty()) {
-    size_t index = 0;
-    if (!opt.preview_frame.empty()) {
-      index = n;
-      for (size_t i = 0; i < n; ++i)
-        if (cap.frames[i].name == opt.preview_frame) index = i;
-      if (index == n) {
-        PrintError(opt.capture + ": no frame named " + opt.preview_frame);
-        return 1;
-      }
-    }
-    try {
-      WriteDepthPreviewPng(ReadDepthFrame(cap, index), opt.preview);
-      std::printf(
-          "preview        %s (frame %s)\n", opt.preview.c_str(), cap.frames[index].name.c_str());
-    } catch (const std::exception& e) {
-      PrintError(e.what());
-      return 1;
+  return bad;
+}
+
+/// --preview: a colour-mapped depth picture of the frame named (the first by default).
+bool WritePreview(const Capture& cap, const InfoOptions& opt) {
+  const size_t n = cap.frames.size();
+  size_t index = 0;
+  if (!opt.preview_frame.empty()) {
+    index = n;
+    for (size_t i = 0; i < n; ++i)
+      if (cap.frames[i].name == opt.preview_frame) index = i;
+    if (index == n) {
+      PrintError(opt.capture + ": no frame named " + opt.preview_frame);
+      return false;
     }
   }
+  try {
+    WriteDepthPreviewPng(ReadDepthFrame(cap, index), opt.preview);
+    std::printf(
+        "preview        %s (frame %s)\n", opt.preview.c_str(), cap.frames[index].name.c_str());
+  } catch (const std::exception& e) {
+    PrintError(e.what());
+    return false;
+  }
+  return true;
+}
+
+int RunInfo(const InfoOptions& opt) {
+  if (IsPointCloudPath(opt.capture) && !std::filesystem::is_directory(opt.capture))
+    return RunCloudInfo(opt.capture);
+  Capture cap;
+  if (!OpenRecordingOrSay(opt.capture, opt.recording, &cap)) return 1;
+  PrintStreams(cap);
+  PrintFrames(cap, opt.headers_only);
+  const size_t bad = CheckFrames(cap, opt.headers_only);
+  if (!opt.preview.empty() && !WritePreview(cap, opt)) return 1;
   if (bad > 0) {
-    std::printf("problems       %zu of %zu frames cannot be used (listed on stderr)\n", bad, n);
+    std::printf("problems       %zu of %zu frames cannot be used (listed on stderr)\n",
+                bad,
+                cap.frames.size());
     return 1;
   }
   std::printf("status         ok\n");

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,10 +21,10 @@
 #include "commands.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture.hpp"
-#include "forsense3d/pipeline/log_products.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-#include "forsense3d/pipeline/results_db.hpp"
-#include "forsense3d/pipeline/results_io.hpp"
+#include "forsense3d/measure/log_products.hpp"
+#include "forsense3d/results/results_db.hpp"
+#include "forsense3d/results/results_io.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -69,7 +70,7 @@ void PrintForm(const TreeRow& t, const CaptureMeasurement& m) {
   int logs = 0;
   std::string frame;
   for (const LogRow& l : m.logs)
-    if (l.plan == "tree" && l.tree_id == t.tree_id) {
+    if (l.plan == LogPlan::kTree && l.tree_id == t.tree_id) {
       value += l.value;
       ++logs;
       frame = l.frame;
@@ -159,15 +160,15 @@ bool BuildOptions(const MeasureCliOptions& opt, MeasureOptions* options) {
 void PrintSurvey(const SurveyStats& s) {
   std::printf("survey: %d trees with a position (%s frame), QMD %s cm, basal area %.3f m2",
               s.stems,
-              s.position_frame.c_str(),
+              s.position_frame ? ToString(*s.position_frame) : "?",
               Cm(s.qmd_cm).c_str(),
               s.basal_area_m2);
   if (std::isfinite(s.stems_per_ha))
     std::printf("; %.0f stems/ha, %.2f m2/ha basal area", s.stems_per_ha, s.basal_area_m2_per_ha);
   std::printf("\n");
-  for (const SurveyRow& r : s.rows) {
+  for (const PlantedRow& r : s.planted_rows) {
     std::printf("  row %d: %d stems, spacing %s m, %zu gap%s",
-                r.row,
+                r.number,
                 r.stems,
                 Fixed(r.spacing_m, "%.2f").c_str(),
                 r.gaps_m.size(),
@@ -186,87 +187,9 @@ void PrintSurvey(const SurveyStats& s) {
         s.heading_deg);
 }
 
-int RunMeasure(const MeasureCliOptions& opt) {
-  MeasureOptions options;
-  if (!BuildOptions(opt, &options)) return 2;
-  // One recording: its frames are measured by the workers.
-  options.threads =
-      opt.jobs > 0 ? opt.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  if (!opt.write_products.empty()) {
-    WriteFileAtomic(opt.write_products, BuckingParamsToJson(options.bucking));
-    std::printf("wrote %s\n", opt.write_products.c_str());
-  }
-  Capture cap;
-  if (!OpenRecordingOrSay(opt.capture, opt.recording, &cap)) return 1;
-  if (opt.upsample && !cap.info.rgb) {
-    PrintError(opt.capture + "/capture.json: --upsample needs rgb intrinsics, and there are none");
-    return 1;
-  }
-  const bool show = !opt.quiet && cap.frames.size() > 1;
-  const auto on_progress = [&](int done, int total) {
-    if (show) PrintProgress("measuring frame", done, total);
-  };
-  const auto on_odometry = [&](int done, int total) {
-    if (show) PrintProgress("camera poses from the depth, frame", done, total);
-  };
-  // A survey into the database alone streams: each tree's rows go to the database as soon as
-  // the walk has passed it, so memory does not grow with the recording.
-  const bool stream = !opt.db.empty() && opt.out.empty() && options.all_trees;
-  std::unique_ptr<ResultsDb> db;
-  int rc = 0;
-  CaptureMeasurement m;
-  if (stream) {
-    try {
-      db = std::make_unique<ResultsDb>(ResultsDb::Open(opt.db));
-      db->BeginRecording(opt.capture, cap, options);
-      m = MeasureCapture(
-          cap,
-          options,
-          on_progress,
-          [&](CaptureMeasurement& part) { db->AddRows(part); },
-          on_odometry);
-      db->CommitRecording(m);
-      std::printf("wrote the recording's rows to %s\n", opt.db.c_str());
-    } catch (const DbError& e) {
-      PrintError(std::string(e.what()) + " (the recording is not in the database)");
-      return 1;
-    }
-  } else {
-    m = MeasureCapture(cap, options, on_progress, {}, on_odometry);
-  }
-  if (m.odometry)
-    std::printf(
-        "camera poses estimated from the depth frames (the recording has none): %d of %d "
-        "steps by ICP, %d kept the last motion; path %.1f m; the stems moved the estimate by "
-        "up to %.2f m\n",
-        m.odometry->icp_steps,
-        m.odometry->frames - 1,
-        m.odometry->kept_steps,
-        m.odometry->path_length_m,
-        m.odometry->max_stem_correction_m);
-  for (const FrameRow& r : m.frames)
-    if (r.status == MeasureStatus::kUnreadableFrame && !m.frames.empty() &&
-        r.method == m.frames.front().method)
-      PrintError(r.detail + " (frame skipped)");
-  for (const std::string& w : m.warnings) PrintWarning(w);
-  if (!opt.out.empty()) {
-    WriteMeasurement(opt.out, opt.capture, m, options);
-    std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s%s\n",
-                opt.out.c_str(),
-                m.survey ? ", survey.csv" : "",
-                m.stem_models.empty() ? "" : " and the stem model stem_<tree>.ply");
-  }
-  if (m.survey) PrintSurvey(*m.survey);
-  if (!opt.db.empty() && !stream) {
-    try {
-      ResultsDb out_db = ResultsDb::Open(opt.db);
-      out_db.WriteRecording(opt.capture, cap, m, options);
-      std::printf("wrote the recording's rows to %s\n", opt.db.c_str());
-    } catch (const DbError& e) {
-      PrintError(std::string(e.what()) + " (the recording is not in the database)");
-      rc = 1;
-    }
-  }
+/// The tree table: one line per tree and method, its protocol heights, its form, and why a
+/// tree with no ok frame has none.
+void PrintTrees(const CaptureMeasurement& m) {
   std::printf("%-5s %-6s %6s %6s %8s %8s %8s %12s %8s  %s\n",
               "tree",
               "method",
@@ -299,18 +222,116 @@ int RunMeasure(const MeasureCliOptions& opt) {
                   Cm(t.protocol_diameter_cm[k].value).c_str(),
                   t.protocol_diameter_cm[k].num_used);
     if (t.method == Method::k3d && t.n_frames_ok > 0) PrintForm(t, m);
-    if (t.n_frames_ok == 0) {
-      // Say why: the first frame of this method.
-      for (const FrameRow& r : m.frames)
-        if (r.method == t.method) {
-          std::printf("  %s: no frame could be measured; first frame: %s (%s)\n",
-                      ToString(t.method),
-                      ToString(r.status),
-                      r.detail.c_str());
-          break;
-        }
+    if (t.n_frames_ok > 0) continue;
+    // Say why: the first frame of this method.
+    for (const FrameRow& r : m.frames)
+      if (r.method == t.method) {
+        std::printf("  %s: no frame could be measured; first frame: %s (%s)\n",
+                    ToString(t.method),
+                    ToString(r.status),
+                    r.detail.c_str());
+        break;
+      }
+  }
+}
+
+/// What measuring said: the estimated poses, the frames skipped, the warnings.
+void PrintMeasuringNotes(const CaptureMeasurement& m) {
+  if (m.odometry)
+    std::printf(
+        "camera poses estimated from the depth frames (the recording has none): %d of %d "
+        "steps by ICP, %d kept the last motion; path %.1f m; the stems moved the estimate by "
+        "up to %.2f m\n",
+        m.odometry->icp_steps,
+        m.odometry->frames - 1,
+        m.odometry->kept_steps,
+        m.odometry->path_length_m,
+        m.odometry->max_stem_correction_m);
+  for (const FrameRow& r : m.frames)
+    if (r.status == MeasureStatus::kUnreadableFrame && !m.frames.empty() &&
+        r.method == m.frames.front().method)
+      PrintError(r.detail + " (frame skipped)");
+  for (const std::string& w : m.warnings) PrintWarning(w);
+}
+
+/// A survey into the database alone: each tree's rows go to the database as soon as the walk
+/// has passed it, so memory does not grow with the recording. False, with the error said, when
+/// the database fails (the recording is then not in it).
+bool MeasureIntoDatabase(const MeasureCliOptions& opt,
+                         const Capture& cap,
+                         const MeasureOptions& options,
+                         const std::function<void(int, int)>& on_progress,
+                         const std::function<void(int, int)>& on_odometry,
+                         CaptureMeasurement* m) {
+  try {
+    ResultsDb db = ResultsDb::Open(opt.db);
+    db.BeginRecording(opt.capture, cap, OptionsToJson(options));
+    *m = MeasureCapture(
+        cap,
+        options,
+        on_progress,
+        [&](CaptureMeasurement& part) { db.AddRows(part); },
+        on_odometry);
+    db.CommitRecording(*m);
+    std::printf("wrote the recording's rows to %s\n", opt.db.c_str());
+    return true;
+  } catch (const DbError& e) {
+    PrintError(std::string(e.what()) + " (the recording is not in the database)");
+    return false;
+  }
+}
+
+int RunMeasure(const MeasureCliOptions& opt) {
+  MeasureOptions options;
+  if (!BuildOptions(opt, &options)) return 2;
+  // One recording: its frames are measured by the workers.
+  options.threads =
+      opt.jobs > 0 ? opt.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (!opt.write_products.empty()) {
+    WriteFileAtomic(opt.write_products, BuckingParamsToJson(options.bucking));
+    std::printf("wrote %s\n", opt.write_products.c_str());
+  }
+  Capture cap;
+  if (!OpenRecordingOrSay(opt.capture, opt.recording, &cap)) return 1;
+  if (opt.upsample && !cap.info.rgb) {
+    PrintError(opt.capture + "/capture.json: --upsample needs rgb intrinsics, and there are none");
+    return 1;
+  }
+  const bool show = !opt.quiet && cap.frames.size() > 1;
+  const auto on_progress = [&](int done, int total) {
+    if (show) PrintProgress("measuring frame", done, total);
+  };
+  const auto on_odometry = [&](int done, int total) {
+    if (show) PrintProgress("camera poses from the depth, frame", done, total);
+  };
+  const bool stream = !opt.db.empty() && opt.out.empty() && options.all_trees;
+  int rc = 0;
+  CaptureMeasurement m;
+  if (stream) {
+    if (!MeasureIntoDatabase(opt, cap, options, on_progress, on_odometry, &m)) return 1;
+  } else {
+    m = MeasureCapture(cap, options, on_progress, {}, on_odometry);
+  }
+  PrintMeasuringNotes(m);
+  if (!opt.out.empty()) {
+    WriteMeasurement(opt.out, opt.capture, m, options);
+    std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s%s\n",
+                opt.out.c_str(),
+                m.survey ? ", survey.csv" : "",
+                m.stem_models.empty() ? "" : " and the stem model stem_<tree>.ply");
+  }
+  if (m.survey) PrintSurvey(*m.survey);
+  if (!opt.db.empty() && !stream) {
+    try {
+      ResultsDb out_db = ResultsDb::Open(opt.db);
+      out_db.WriteRecording(opt.capture, cap, m, OptionsToJson(options));
+      std::printf("wrote the recording's rows to %s\n", opt.db.c_str());
+    } catch (const DbError& e) {
+      PrintError(std::string(e.what()) + " (the recording is not in the database)");
+      rc = 1;
     }
   }
+  PrintTrees(m);
   return rc;
 }
 
@@ -329,31 +350,256 @@ bool ParseShard(const std::string& text, int* index, int* count) {
   }
 }
 
+/// The inputs of this shard (--shard I/N: every Nth, sorted and without repeats); false,
+/// with the error said, when --shard is malformed.
+bool ShardInputs(const MeasureCliOptions& opt, std::vector<std::string>* inputs) {
+  *inputs = opt.inputs;
+  std::sort(inputs->begin(), inputs->end());
+  inputs->erase(std::unique(inputs->begin(), inputs->end()), inputs->end());
+  if (opt.shard.empty()) return true;
+  int index = 0, count = 1;
+  if (!ParseShard(opt.shard, &index, &count)) {
+    PrintError("--shard \"" + opt.shard + "\": expected I/N with 0 <= I < N (e.g. " +
+               "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)");
+    return false;
+  }
+  std::vector<std::string> mine;
+  for (size_t k = 0; k < inputs->size(); ++k)
+    if (static_cast<int>(k % static_cast<size_t>(count)) == index) mine.push_back((*inputs)[k]);
+  *inputs = mine;
+  std::printf("shard %d/%d: %zu recording%s\n",
+              index,
+              count,
+              inputs->size(),
+              inputs->size() == 1 ? "" : "s");
+  return true;
+}
+
+/// The output folders under `out`: one per recording, named by its file or folder name (made
+/// unique); empty names without --out.
+std::vector<std::string> OutputFolders(const std::vector<std::string>& inputs,
+                                       const std::string& out) {
+  std::vector<std::string> out_dirs(inputs.size());
+  if (out.empty()) return out_dirs;
+  std::map<std::string, int> used;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    std::string name = std::filesystem::path(inputs[k]).filename().string();
+    if (name.empty()) name = std::filesystem::path(inputs[k]).parent_path().filename().string();
+    const int n = used[name]++;
+    out_dirs[k] =
+        (std::filesystem::path(out) / (n ? name + "-" + std::to_string(n) : name)).string();
+  }
+  return out_dirs;
+}
+
+/// One recording's result, waiting to be reported in input order.
+struct Measured {
+  size_t k = 0;
+  Capture cap;
+  CaptureMeasurement m;
+  bool failed = false;
+};
+
 /// Several recordings: `--jobs` workers, each measuring whole recordings; the database written
-/// in input order; one line per recording; progress on stderr.
+/// in input order; one line per recording; progress on stderr. Whatever one recording throws
+/// costs that recording: it is reported and skipped, the others are measured.
+class Batch {
+ public:
+  Batch(const MeasureCliOptions& opt,
+        const MeasureOptions& options,
+        std::vector<std::string> inputs,
+        ResultsDb* db)
+      : opt_(opt),
+        options_(options),
+        inputs_(std::move(inputs)),
+        out_dirs_(OutputFolders(inputs_, opt.out)),
+        db_(db),
+        terminal_(isatty(fileno(stderr)) != 0 && !opt.quiet) {}
+
+  /// A oneTBB pipeline in an arena of `jobs` workers: recordings opened, measured and their
+  /// folders written in parallel; the database and the lines written in input order.
+  void Run(int jobs) {
+    std::thread ticker;  // the progress line on a terminal, four times a second
+    if (terminal_)
+      ticker = std::thread([this]() {
+        while (!finished_) {
+          {
+            std::lock_guard<std::mutex> lock(mutex_);
+            std::fprintf(stderr, "\r\033[K%s", ProgressLine().c_str());
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(250));
+        }
+      });
+    // Only indices travel through the pipeline; each recording's result waits in a slot of
+    // ours (at most `jobs` are in flight, so recording k's slot k % jobs is its own until
+    // reported).
+    std::vector<Measured> slots(static_cast<size_t>(jobs));
+    auto slot = [&](size_t k) -> Measured& { return slots[k % static_cast<size_t>(jobs)]; };
+    size_t next = 0;
+    tbb::task_arena arena(jobs);
+    arena.execute([&] {
+      tbb::parallel_pipeline(
+          static_cast<size_t>(jobs),
+          tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
+                                         [&](tbb::flow_control& fc) {
+                                           if (next >= inputs_.size()) fc.stop();
+                                           return next++;
+                                         }) &
+              tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel,
+                                               [&](size_t k) {
+                                                 slot(k) = MeasureOne(k);
+                                                 return k;
+                                               }) &
+              tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [&](size_t k) {
+                Measured r = std::move(slot(k));
+                slot(k) = Measured{};
+                ReportOne(r);
+              }));
+    });
+    finished_ = true;
+    if (ticker.joinable()) ticker.join();
+    if (terminal_) std::fprintf(stderr, "\r\033[K%s\n", ProgressLine().c_str());
+  }
+
+  /// The closing line; the exit code.
+  int Summary(int jobs) const {
+    const double s = Seconds();
+    std::printf(
+        "measured %zu recording%s (%d failed), %ld frames in %.1f s (%.1f frames/s, %d "
+        "workers)%s\n",
+        inputs_.size(),
+        inputs_.size() == 1 ? "" : "s",
+        failed_.load(),
+        frames_done_.load(),
+        s,
+        s > 0 ? static_cast<double>(frames_done_.load()) / s : 0.0,
+        jobs,
+        db_ ? (", in " + opt_.db).c_str() : "");
+    return failed_ > 0 ? 1 : 0;
+  }
+
+ private:
+  double Seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  std::string ProgressLine() const {
+    const double s = Seconds();
+    const long done = frames_done_.load();
+    const int rec = recordings_done_.load();
+    const double fps = s > 0 ? static_cast<double>(done) / s : 0.0;
+    char eta[32] = "--:--:--";
+    if (rec > 0) {
+      const double left = s * (static_cast<double>(inputs_.size()) / rec - 1.0);
+      const long t = static_cast<long>(left);
+      std::snprintf(eta, sizeof(eta), "%02ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
+    }
+    const int width = 24;
+    const int fill = static_cast<int>(width * rec / static_cast<double>(inputs_.size()));
+    char line[200];
+    std::snprintf(line,
+                  sizeof(line),
+                  "[%s%s] %d/%zu recordings, %ld frames, %.1f frames/s, ETA %s",
+                  std::string(static_cast<size_t>(fill), '#').c_str(),
+                  std::string(static_cast<size_t>(width - fill), '.').c_str(),
+                  rec,
+                  inputs_.size(),
+                  done,
+                  fps,
+                  eta);
+    return std::string(line);
+  }
+
+  void SayFailure(const std::string& in, const std::string& why) {
+    ++failed_;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!why.empty()) PrintError(in + ": " + why + " (skipped)");
+  }
+
+  Measured MeasureOne(size_t k) {
+    Measured r;
+    r.k = k;
+    const std::string& in = inputs_[k];
+    try {
+      bool opened;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        opened = OpenRecordingOrSay(in, opt_.recording, &r.cap);
+      }
+      if (!opened) throw std::runtime_error("");
+      frames_total_ += static_cast<long>(r.cap.frames.size());
+      int last = 0;
+      r.m = MeasureCapture(r.cap, options_, [&](int done, int) {
+        frames_done_ += done - last;
+        last = done;
+      });
+      if (!out_dirs_[k].empty()) WriteMeasurement(out_dirs_[k], in, r.m, options_);
+    } catch (const std::exception& e) {
+      r.failed = true;
+      SayFailure(in, e.what());
+    } catch (...) {
+      r.failed = true;
+      SayFailure(in, "an exception of unknown type");
+    }
+    return r;
+  }
+
+  /// The recording's line: its frames, how many are ok, and each tree's DBH.
+  static std::string SummaryLine(const std::string& in, const Measured& r) {
+    int ok = 0;
+    for (const FrameRow& row : r.m.frames) ok += row.status == MeasureStatus::kOk;
+    std::string trees;
+    for (const TreeRow& t : r.m.trees)
+      trees += " " + t.tree_id + " (" + ToString(t.method) + ") DBH " +
+               Cm(t.Get(Quantity::kDbh).value) + " cm;";
+    return in + ": " + std::to_string(r.cap.frames.size()) + " frames, " + std::to_string(ok) +
+           " ok;" + trees;
+  }
+
+  void ReportOne(Measured& r) {
+    const std::string& in = inputs_[r.k];
+    std::string summary;
+    if (!r.failed) {
+      try {
+        if (db_) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          db_->WriteRecording(in, r.cap, r.m, OptionsToJson(options_));
+        }
+        summary = SummaryLine(in, r);
+      } catch (const std::exception& e) {
+        SayFailure(in, e.what());
+      } catch (...) {
+        SayFailure(in, "an exception of unknown type");
+      }
+    }
+    ++recordings_done_;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!summary.empty()) {
+      if (terminal_) std::fprintf(stderr, "\r\033[K");
+      std::printf("%s\n", summary.c_str());
+      std::fflush(stdout);
+    }
+    if (!opt_.quiet && !terminal_) std::fprintf(stderr, "%s\n", ProgressLine().c_str());
+  }
+
+  const MeasureCliOptions& opt_;
+  const MeasureOptions& options_;
+  const std::vector<std::string> inputs_;
+  const std::vector<std::string> out_dirs_;
+  ResultsDb* const db_;
+  const bool terminal_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::mutex mutex_;  // stdout, stderr, the database
+  std::atomic<long> frames_done_{0}, frames_total_{0};
+  std::atomic<int> recordings_done_{0}, failed_{0};
+  std::atomic<bool> finished_{false};
+};
+
 int RunBatch(const MeasureCliOptions& opt) {
   MeasureOptions options;
   if (!BuildOptions(opt, &options)) return 2;
-  std::vector<std::string> inputs = opt.inputs;
-  std::sort(inputs.begin(), inputs.end());
-  inputs.erase(std::unique(inputs.begin(), inputs.end()), inputs.end());
-  if (!opt.shard.empty()) {
-    int index = 0, count = 1;
-    if (!ParseShard(opt.shard, &index, &count)) {
-      PrintError("--shard \"" + opt.shard + "\": expected I/N with 0 <= I < N (e.g. " +
-                 "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)");
-      return 2;
-    }
-    std::vector<std::string> mine;
-    for (size_t k = 0; k < inputs.size(); ++k)
-      if (static_cast<int>(k % static_cast<size_t>(count)) == index) mine.push_back(inputs[k]);
-    inputs = mine;
-    std::printf("shard %d/%d: %zu recording%s\n",
-                index,
-                count,
-                inputs.size(),
-                inputs.size() == 1 ? "" : "s");
-  }
+  std::vector<std::string> inputs;
+  if (!ShardInputs(opt, &inputs)) return 2;
   if (inputs.empty()) return 0;
   std::unique_ptr<ResultsDb> db;
   if (!opt.db.empty()) {
@@ -370,176 +616,9 @@ int RunBatch(const MeasureCliOptions& opt) {
                         ? opt.jobs
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
                     static_cast<int>(inputs.size())));
-  // Output folders: one per recording, named by its file or folder name (made unique).
-  std::vector<std::string> out_dirs(inputs.size());
-  if (!opt.out.empty()) {
-    std::map<std::string, int> used;
-    for (size_t k = 0; k < inputs.size(); ++k) {
-      std::string name = std::filesystem::path(inputs[k]).filename().string();
-      if (name.empty()) name = std::filesystem::path(inputs[k]).parent_path().filename().string();
-      const int n = used[name]++;
-      out_dirs[k] =
-          (std::filesystem::path(opt.out) / (n ? name + "-" + std::to_string(n) : name)).string();
-    }
-  }
-  std::mutex mutex;  // stdout, stderr, the database
-  std::atomic<long> frames_done{0}, frames_total{0};
-  std::atomic<int> recordings_done{0}, failed{0};
-  const bool terminal = isatty(fileno(stderr)) != 0 && !opt.quiet;
-  const auto start = std::chrono::steady_clock::now();
-  auto progress_line = [&]() {
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const long done = frames_done.load();
-    const int rec = recordings_done.load();
-    const double fps = s > 0 ? static_cast<double>(done) / s : 0.0;
-    char eta[32] = "--:--:--";
-    if (rec > 0) {
-      const double left = s * (static_cast<double>(inputs.size()) / rec - 1.0);
-      const long t = static_cast<long>(left);
-      std::snprintf(eta, sizeof(eta), "%02ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-    }
-    const int width = 24;
-    const int fill = static_cast<int>(width * rec / static_cast<double>(inputs.size()));
-    char line[200];
-    std::snprintf(line,
-                  sizeof(line),
-                  "[%s%s] %d/%zu recordings, %ld frames, %.1f frames/s, ETA %s",
-                  std::string(static_cast<size_t>(fill), '#').c_str(),
-                  std::string(static_cast<size_t>(width - fill), '.').c_str(),
-                  rec,
-                  inputs.size(),
-                  done,
-                  fps,
-                  eta);
-    return std::string(line);
-  };
-  // A oneTBB pipeline in an arena of `jobs` workers: recordings opened, measured and their
-  // folders written in parallel; the database and the lines written in input order. Whatever one
-  // recording throws costs that recording: it is reported and skipped, the others are measured.
-  struct Measured {
-    size_t k = 0;
-    Capture cap;
-    CaptureMeasurement m;
-    bool failed = false;
-  };
-  auto say_failure = [&](const std::string& in, const std::string& why) {
-    ++failed;
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!why.empty()) PrintError(in + ": " + why + " (skipped)");
-  };
-  auto measure_one = [&](size_t k) {
-    Measured r;
-    r.k = k;
-    const std::string& in = inputs[k];
-    try {
-      bool opened;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        opened = OpenRecordingOrSay(in, opt.recording, &r.cap);
-      }
-      if (!opened) throw std::runtime_error("");
-      frames_total += static_cast<long>(r.cap.frames.size());
-      int last = 0;
-      r.m = MeasureCapture(r.cap, options, [&](int done, int) {
-        frames_done += done - last;
-        last = done;
-      });
-      if (!out_dirs[k].empty()) WriteMeasurement(out_dirs[k], in, r.m, options);
-    } catch (const std::exception& e) {
-      r.failed = true;
-      say_failure(in, e.what());
-    } catch (...) {
-      r.failed = true;
-      say_failure(in, "an exception of unknown type");
-    }
-    return r;
-  };
-  auto report_one = [&](Measured& r) {
-    const std::string& in = inputs[r.k];
-    std::string summary;
-    if (!r.failed) {
-      try {
-        if (db) {
-          std::lock_guard<std::mutex> lock(mutex);
-          db->WriteRecording(in, r.cap, r.m, options);
-        }
-        int ok = 0;
-        for (const FrameRow& row : r.m.frames) ok += row.status == MeasureStatus::kOk;
-        std::string trees;
-        for (const TreeRow& t : r.m.trees)
-          trees += " " + t.tree_id + " (" + ToString(t.method) + ") DBH " +
-                   Cm(t.Get(Quantity::kDbh).value) + " cm;";
-        summary = in + ": " + std::to_string(r.cap.frames.size()) + " frames, " +
-                  std::to_string(ok) + " ok;" + trees;
-      } catch (const std::exception& e) {
-        say_failure(in, e.what());
-      } catch (...) {
-        say_failure(in, "an exception of unknown type");
-      }
-    }
-    ++recordings_done;
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!summary.empty()) {
-      if (terminal) std::fprintf(stderr, "\r\033[K");
-      std::printf("%s\n", summary.c_str());
-      std::fflush(stdout);
-    }
-    if (!opt.quiet && !terminal) std::fprintf(stderr, "%s\n", progress_line().c_str());
-  };
-  std::atomic<bool> finished{false};
-  std::thread ticker;  // the progress line on a terminal, four times a second
-  if (terminal)
-    ticker = std::thread([&]() {
-      while (!finished) {
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          std::fprintf(stderr, "\r\033[K%s", progress_line().c_str());
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(250));
-      }
-    });
-  // Only indices travel through the pipeline; each recording's result waits in a slot of ours
-  // (at most `jobs` are in flight, so recording k's slot k % jobs is its own until reported).
-  std::vector<Measured> slots(static_cast<size_t>(jobs));
-  auto slot = [&](size_t k) -> Measured& { return slots[k % static_cast<size_t>(jobs)]; };
-  size_t next = 0;
-  tbb::task_arena arena(jobs);
-  arena.execute([&] {
-    tbb::parallel_pipeline(
-        static_cast<size_t>(jobs),
-        tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
-                                       [&](tbb::flow_control& fc) {
-                                         if (next >= inputs.size()) fc.stop();
-                                         return next++;
-                                       }) &
-            tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel,
-                                             [&](size_t k) {
-                                               slot(k) = measure_one(k);
-                                               return k;
-                                             }) &
-            tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [&](size_t k) {
-              Measured r = std::move(slot(k));
-              slot(k) = Measured{};
-              report_one(r);
-            }));
-  });
-  finished = true;
-  if (ticker.joinable()) ticker.join();
-  if (terminal) std::fprintf(stderr, "\r\033[K%s\n", progress_line().c_str());
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf(
-      "measured %zu recording%s (%d failed), %ld frames in %.1f s (%.1f frames/s, %d "
-      "workers)%s\n",
-      inputs.size(),
-      inputs.size() == 1 ? "" : "s",
-      failed.load(),
-      frames_done.load(),
-      s,
-      s > 0 ? static_cast<double>(frames_done.load()) / s : 0.0,
-      jobs,
-      db ? (", in " + opt.db).c_str() : "");
-  return failed > 0 ? 1 : 0;
+  Batch batch(opt, options, std::move(inputs), db.get());
+  batch.Run(jobs);
+  return batch.Summary(jobs);
 }
 
 }  // namespace

@@ -9,11 +9,11 @@
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/bucking.hpp"
 #include "forsense3d/measure/frame.hpp"
+#include "forsense3d/measure/log_products.hpp"
 #include "forsense3d/measure/method_2d.hpp"
-#include "forsense3d/pipeline/log_products.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
 #include "forsense3d/viz/frame_pictures.hpp"
 #include "forsense3d/viz/headless.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d::tools {
 namespace {

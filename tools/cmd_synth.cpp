@@ -151,88 +151,103 @@ int RunFromCloud(const SynthOptions& opt) {
   return 0;
 }
 
-int RunSynth(const SynthOptions& opt) {
-  if (opt.list) {
-    for (const auto& p : synth::ScenePresets())
-      std::printf("%-20s %s\n", p.name.c_str(), p.description.c_str());
-    return 0;
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// `--suite` and `--walkby` take neither --preset nor --scene, and every capture needs --out;
+/// false, with the error said, otherwise.
+bool CheckSceneChoice(const SynthOptions& opt, const char* kind) {
+  if (!opt.preset.empty() || !opt.scene_file.empty()) {
+    PrintError(std::string("synth: ") + kind + " takes neither --preset nor --scene");
+    return false;
   }
-  if (!opt.print_scene.empty()) {
-    std::printf("%s\n", synth::ScenePresetByName(opt.print_scene).json.c_str());
-    return 0;
+  if (opt.out.empty()) {
+    PrintError("synth: --out DIR is required");
+    return false;
   }
-  if (!opt.cloud.empty()) return RunFromCloud(opt);
-  if (opt.suite) {
-    if (!opt.preset.empty() || !opt.scene_file.empty()) {
-      PrintError("synth: --suite takes neither --preset nor --scene");
-      return 2;
-    }
-    if (opt.out.empty()) {
-      PrintError("synth: --out DIR is required");
-      return 2;
-    }
-    synth::SuiteParams p;
-    p.num_captures = opt.count;
-    if (opt.frames > 0) p.frames_per_capture = opt.frames;
-    if (opt.seed >= 0) p.seed = static_cast<uint64_t>(opt.seed);
-    p.max_tilt_deg = opt.max_tilt_deg;
-    p.form = opt.form_suite;
-    p.condition = opt.condition;
-    if (opt.min_distance_m > 0.0) p.min_distance_m = opt.min_distance_m;
-    if (opt.max_distance_m > 0.0) p.max_distance_m = opt.max_distance_m;
-    if (!opt.sensors.empty()) p.sensors = opt.sensors;
-    try {
-      p.Check();
-    } catch (const std::invalid_argument& e) {
-      PrintError(std::string("synth: ") + e.what());
-      return 2;
-    }
-    const auto start = std::chrono::steady_clock::now();
-    synth::WriteSuite(p, opt.out, opt.overwrite, [](int done, int total) {
-      PrintProgress("writing capture", done, total);
-    });
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("wrote %s: %d captures of %d frame(s), seed %llu, in %.1f s\n",
-                opt.out.c_str(),
-                p.num_captures,
-                p.frames_per_capture,
-                static_cast<unsigned long long>(p.seed),
-                s);
-    return 0;
+  return true;
+}
+
+int RunSuite(const SynthOptions& opt) {
+  if (!CheckSceneChoice(opt, "--suite")) return 2;
+  synth::SuiteParams p;
+  p.num_captures = opt.count;
+  if (opt.frames > 0) p.frames_per_capture = opt.frames;
+  if (opt.seed >= 0) p.seed = static_cast<uint64_t>(opt.seed);
+  p.max_tilt_deg = opt.max_tilt_deg;
+  p.form = opt.form_suite;
+  p.condition = opt.condition;
+  if (opt.min_distance_m > 0.0) p.min_distance_m = opt.min_distance_m;
+  if (opt.max_distance_m > 0.0) p.max_distance_m = opt.max_distance_m;
+  if (!opt.sensors.empty()) p.sensors = opt.sensors;
+  try {
+    p.Check();
+  } catch (const std::invalid_argument& e) {
+    PrintError(std::string("synth: ") + e.what());
+    return 2;
   }
-  if (opt.walkby) {
-    if (!opt.preset.empty() || !opt.scene_file.empty()) {
-      PrintError("synth: --walkby takes neither --preset nor --scene");
-      return 2;
-    }
-    if (opt.out.empty()) {
-      PrintError("synth: --out DIR is required");
-      return 2;
-    }
-    synth::Scene scene;
-    try {
-      scene = WalkbyFromOptions(opt);
-    } catch (const std::invalid_argument& e) {
-      PrintError(std::string("synth: ") + e.what());
-      return 2;
-    }
-    const auto start = std::chrono::steady_clock::now();
-    synth::WriteSyntheticCapture(
-        scene, synth::SceneToJson(scene), opt.out, opt.overwrite, [](int done, int total) {
-          PrintProgress("rendering frame", done, total);
-        });
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("wrote %s: walk-by \"%s\", %d frame(s), %zu tree(s), %zu gap(s) in %.1f s\n",
-                opt.out.c_str(),
-                scene.name.c_str(),
-                scene.walk.num_frames,
-                scene.stems.size(),
-                scene.gaps.size(),
-                s);
-    return 0;
+  const auto start = std::chrono::steady_clock::now();
+  synth::WriteSuite(p, opt.out, opt.overwrite, [](int done, int total) {
+    PrintProgress("writing capture", done, total);
+  });
+  std::printf("wrote %s: %d captures of %d frame(s), seed %llu, in %.1f s\n",
+              opt.out.c_str(),
+              p.num_captures,
+              p.frames_per_capture,
+              static_cast<unsigned long long>(p.seed),
+              SecondsSince(start));
+  return 0;
+}
+
+int RunWalkby(const SynthOptions& opt) {
+  if (!CheckSceneChoice(opt, "--walkby")) return 2;
+  synth::Scene scene;
+  try {
+    scene = WalkbyFromOptions(opt);
+  } catch (const std::invalid_argument& e) {
+    PrintError(std::string("synth: ") + e.what());
+    return 2;
   }
+  const auto start = std::chrono::steady_clock::now();
+  synth::WriteSyntheticCapture(
+      scene, synth::SceneToJson(scene), opt.out, opt.overwrite, [](int done, int total) {
+        PrintProgress("rendering frame", done, total);
+      });
+  std::printf("wrote %s: walk-by \"%s\", %d frame(s), %zu tree(s), %zu gap(s) in %.1f s\n",
+              opt.out.c_str(),
+              scene.name.c_str(),
+              scene.walk.num_frames,
+              scene.stems.size(),
+              scene.gaps.size(),
+              SecondsSince(start));
+  return 0;
+}
+
+/// The scene JSON of --preset or --scene, with --seed and --frames written into it (so that
+/// scene.json records what was rendered); false, with the error said, when it cannot be read.
+bool SceneText(const SynthOptions& opt, std::string* text) {
+  if (!opt.preset.empty()) {
+    *text = synth::ScenePresetByName(opt.preset).json;
+  } else if (!ReadTextFile(opt.scene_file, opt.scene_file, text)) {
+    return false;
+  }
+  if (opt.seed < 0 && opt.frames <= 0) return true;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(*text);
+  } catch (const nlohmann::json::exception& e) {
+    PrintError((opt.scene_file.empty() ? opt.preset : opt.scene_file) +
+               ": not valid JSON: " + e.what());
+    return false;
+  }
+  if (opt.seed >= 0) j["seed"] = opt.seed;
+  if (opt.frames > 0) j["walk"]["num_frames"] = opt.frames;
+  *text = j.dump(2);
+  return true;
+}
+
+int RunScene(const SynthOptions& opt) {
   if (opt.preset.empty() == opt.scene_file.empty()) {
     PrintError("synth: give exactly one of --preset NAME, --scene FILE.json, --suite or --walkby");
     return 2;
@@ -242,25 +257,7 @@ int RunSynth(const SynthOptions& opt) {
     return 2;
   }
   std::string text;
-  if (!opt.preset.empty()) {
-    text = synth::ScenePresetByName(opt.preset).json;
-  } else {
-    if (!ReadTextFile(opt.scene_file, opt.scene_file, &text)) return 1;
-  }
-  // Command-line overrides go into the JSON itself, so scene.json records what was rendered.
-  if (opt.seed >= 0 || opt.frames > 0) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-      PrintError((opt.scene_file.empty() ? opt.preset : opt.scene_file) +
-                 ": not valid JSON: " + e.what());
-      return 1;
-    }
-    if (opt.seed >= 0) j["seed"] = opt.seed;
-    if (opt.frames > 0) j["walk"]["num_frames"] = opt.frames;
-    text = j.dump(2);
-  }
+  if (!SceneText(opt, &text)) return 1;
   synth::Scene scene;
   try {
     scene = synth::ParseSceneJson(text);
@@ -273,22 +270,34 @@ int RunSynth(const SynthOptions& opt) {
   synth::WriteSyntheticCapture(scene, text, opt.out, opt.overwrite, [](int done, int total) {
     if (total > 1) PrintProgress("rendering frame", done, total);
   });
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s: scene \"%s\", seed %llu, %d frame(s), %zu tree(s) in %.1f s\n",
               opt.out.c_str(),
               scene.name.c_str(),
               static_cast<unsigned long long>(scene.seed),
               scene.walk.num_frames,
               scene.stems.size(),
-              s);
+              SecondsSince(start));
   return 0;
 }
 
-}  // namespace
+int RunSynth(const SynthOptions& opt) {
+  if (opt.list) {
+    for (const auto& p : synth::ScenePresets())
+      std::printf("%-20s %s\n", p.name.c_str(), p.description.c_str());
+    return 0;
+  }
+  if (!opt.print_scene.empty()) {
+    std::printf("%s\n", synth::ScenePresetByName(opt.print_scene).json.c_str());
+    return 0;
+  }
+  if (!opt.cloud.empty()) return RunFromCloud(opt);
+  if (opt.suite) return RunSuite(opt);
+  if (opt.walkby) return RunWalkby(opt);
+  return RunScene(opt);
+}
 
-void AddSynthCommand(CLI::App& app) {
-  auto opt = std::make_shared<SynthOptions>();
-  CLI::App* cmd = app.add_subcommand("synth", "Write a synthetic capture with ground truth");
+/// A scene: a preset or a JSON file, where to write it, its seed and frames.
+void AddSceneOptions(CLI::App* cmd, SynthOptions* opt) {
   cmd->add_option("--preset", opt->preset, "Named scene (see --list-presets)");
   cmd->add_option("--scene", opt->scene_file, "Scene JSON file (docs/synthetic-scenes.md)");
   cmd->add_option("--out", opt->out, "Capture folder to write");
@@ -303,6 +312,10 @@ void AddSynthCommand(CLI::App& app) {
                 opt->suite,
                 "Write a comparison suite: DIR/suite-NNN, one random tree and camera pose each "
                 "(D455 848x480, iPhone, D455 1280x720 in turn; 1-5 m; tilts up to --max-tilt)");
+}
+
+/// --from-cloud: a real scan in a virtual camera.
+void AddCloudOptions(CLI::App* cmd, SynthOptions* opt) {
   cmd->add_option("--from-cloud",
                   opt->cloud,
                   "Render a real point cloud (.las, .pcd, .ply, .xyz/.txt) into a virtual camera");
@@ -337,6 +350,10 @@ void AddSynthCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag(
       "--flat-splats", opt->flat_splats, "--from-cloud: flat discs instead of curved patches");
+}
+
+/// --suite: a comparison suite.
+void AddSuiteOptions(CLI::App* cmd, SynthOptions* opt) {
   cmd->add_option("--count", opt->count, "--suite: number of captures (default 60)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-tilt",
@@ -364,6 +381,10 @@ void AddSynthCommand(CLI::App& app) {
                   "--suite: sensors in turn (default d455-848x480 iphone-lidar d455-1280x720); "
                   "--walkby: the sensor (default d455-848x480)")
       ->delimiter(',');
+}
+
+/// --walkby: a synthetic walk-by survey.
+void AddWalkbyOptions(CLI::App* cmd, SynthOptions* opt) {
   cmd->add_flag("--walkby",
                 opt->walkby,
                 "Write a walk-by survey: planted rows of out-of-round stems 2-4 m apart, bushes, "
@@ -391,6 +412,17 @@ void AddSynthCommand(CLI::App& app) {
                   "--walkby: share of planting positions holding a tree forked below breast "
                   "height, 0-0.5 (default 0)")
       ->check(CLI::Range(0.0, 0.5));
+}
+
+}  // namespace
+
+void AddSynthCommand(CLI::App& app) {
+  auto opt = std::make_shared<SynthOptions>();
+  CLI::App* cmd = app.add_subcommand("synth", "Write a synthetic capture with ground truth");
+  AddSceneOptions(cmd, opt.get());
+  AddCloudOptions(cmd, opt.get());
+  AddSuiteOptions(cmd, opt.get());
+  AddWalkbyOptions(cmd, opt.get());
   cmd->add_flag("--list-presets", opt->list, "List the presets and exit");
   cmd->add_option("--print-scene", opt->print_scene, "Print a preset's scene JSON and exit");
   OnRun(cmd, [opt]() { return RunSynth(*opt); });

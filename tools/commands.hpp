@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 
 namespace CLI {
 class App;
@@ -26,6 +27,7 @@ void AddDbCommand(CLI::App& app);
 
 /// The method choices `measure` and `compare` share.
 struct MethodCliOptions {
+  explicit MethodCliOptions(std::string default_method) : method(std::move(default_method)) {}
   std::string method;
   std::string model = "ray";
   int max_gap_2d_px = 0;
@@ -55,6 +57,9 @@ void PrintWarning(const std::string& message);
 /// The whole of the text file `path` into `text`; false, with "WHAT: cannot be read" printed
 /// (PrintError), where it cannot be opened.
 bool ReadTextFile(const std::string& path, const std::string& what, std::string* text);
+/// Where the chord lookup tables are kept between runs: $FORSENSE3D_CACHE_DIR, else
+/// $XDG_CACHE_HOME/forsense3d, else ~/.cache/forsense3d; empty where none is set.
+std::string LutCacheDir();
 
 /// How a command opens its input: --format, --frames A:B, --every N (io/recording.hpp).
 struct RecordingCliOptions {

@@ -15,6 +15,7 @@
 #include "forsense3d/core/version.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
+#include "forsense3d/io/text.hpp"
 #include "forsense3d/measure/chord.hpp"
 
 namespace forsense3d::tools {
@@ -28,15 +29,20 @@ void PrintWarning(const std::string& message) {
 }
 
 bool ReadTextFile(const std::string& path, const std::string& what, std::string* text) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    PrintError(what + ": cannot be read");
+  try {
+    *text = ReadFileWhole(path);
+    return true;
+  } catch (const CaptureError& e) {
+    PrintError(what + ": " + e.problem());
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  *text = ss.str();
-  return true;
+}
+
+std::string LutCacheDir() {
+  if (const char* dir = std::getenv("FORSENSE3D_CACHE_DIR")) return dir;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::string(xdg) + "/forsense3d";
+  if (const char* home = std::getenv("HOME")) return std::string(home) + "/.cache/forsense3d";
+  return "";
 }
 
 void PrintProgress(const char* what, long done, long total) {
@@ -106,14 +112,6 @@ int main(int argc, char** argv) {
   // Frame buffers are allocated and freed frame after frame: keep them in the heap rather than
   // returning them to the kernel, whose fresh pages cost a page fault each on first touch.
   forsense3d::KeepFrameBuffersAllocated();
-  // The chord lookup tables are kept between runs.
-  if (const char* dir = std::getenv("FORSENSE3D_CACHE_DIR")) {
-    forsense3d::ChordLut::EnableDiskCache(dir);
-  } else if (const char* xdg = std::getenv("XDG_CACHE_HOME")) {
-    forsense3d::ChordLut::EnableDiskCache(std::string(xdg) + "/forsense3d");
-  } else if (const char* home = std::getenv("HOME")) {
-    forsense3d::ChordLut::EnableDiskCache(std::string(home) + "/.cache/forsense3d");
-  }
   CLI::App app{
       "forsense3d: stem diameters, straightness and lean from depth-camera captures.\n"
       "Methods: Xiang, Fei and Zhang, \"Single Shot High-Accuracy Diameter at Breast Height "

@@ -5,7 +5,7 @@
 
 #include "commands.hpp"
 #include "forsense3d/measure/chord.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d::tools {
 
@@ -46,6 +46,7 @@ bool ApplyMethodOptions(const std::string& command,
     return false;
   }
   options->frame.section.model = ParseChordModel(opt.model);
+  options->frame.section.lut_cache_dir = LutCacheDir();
   options->frame.protocol_heights_m.clear();
   if (!opt.heights.empty()) {
     std::stringstream list(opt.heights);

@@ -16,7 +16,7 @@ add_library(forsense3d_viz STATIC
 target_include_directories(forsense3d_viz
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(forsense3d_viz PUBLIC forsense3d
+target_link_libraries(forsense3d_viz PUBLIC forsense3d_eval
                       PRIVATE ${VTK_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs)
 vtk_module_autoinit(TARGETS forsense3d_viz MODULES ${VTK_LIBRARIES})
 target_compile_options(forsense3d_viz PRIVATE ${FORSENSE3D_WARNINGS})

@@ -7,12 +7,14 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "forsense3d/core/random.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/capture_writer.hpp"
 #include "forsense3d/io/point_cloud.hpp"
+#include "forsense3d/io/text.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/synth/noise.hpp"
 #include "forsense3d/synth/raycast.hpp"
@@ -43,9 +45,9 @@ std::vector<std::string> Split(const std::string& line) {
 }
 
 bool Number(const std::string& s, double* v) {
-  char* end = nullptr;
-  *v = std::strtod(s.c_str(), &end);
-  return end && *end == '\0' && end != s.c_str();
+  const std::optional<double> n = ParseNumber(s);
+  if (n) *v = *n;
+  return n.has_value();
 }
 
 double DiameterAt(const std::vector<Cylinder>& stem, double z) {
@@ -318,6 +320,78 @@ void CloudCaptureSpec::Check() const {
   splat.Check();
 }
 
+namespace {
+
+/// A number, or null when it is not finite.
+nlohmann::json NumOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+/// from_cloud.json: how the virtual capture was made (the cloud, the camera, the splats), the
+/// scan's own section 1.3 m up (not a reference: what the cloud says) and per frame how much
+/// of the side facing the camera the scan covers there (VisibleScanCoverage).
+std::string FromCloudJson(const CloudCaptureSpec& spec,
+                          const PointCloudData& cloud,
+                          const SplatCloud& splats,
+                          const StemSlice& slice,
+                          const std::vector<double>& coverage,
+                          const StemReference* ref) {
+  nlohmann::json j;
+  j["cloud"] = spec.cloud_path;
+  j["points"] = cloud.points_m.size();
+  j["stem_base_m"] = {spec.stem_base_m.x(), spec.stem_base_m.y(), spec.stem_base_m.z()};
+  j["stem_base_estimated"] = spec.stem_base_estimated;
+  j["sensor"] = spec.sensor;
+  j["portrait"] = spec.portrait;
+  j["distance_m"] = spec.distance_m;
+  j["height_m"] = spec.height_m;
+  j["azimuths_deg"] = spec.azimuths_deg;
+  j["pitch_deg"] = spec.pitch_deg;
+  j["roll_deg"] = spec.roll_deg;
+  j["seed"] = spec.seed;
+  j["splat"] = {{"neighbours", spec.splat.neighbours},
+                {"radius_factor", spec.splat.radius_factor},
+                {"max_radius_m", spec.splat.max_radius_m},
+                {"max_radius_relative", spec.splat.max_radius_relative},
+                {"max_radius_used_m", splats.max_radius_m},
+                {"curved", spec.splat.curved},
+                {"patch_neighbours", spec.splat.patch_neighbours},
+                {"max_curvature_factor", spec.splat.max_curvature_factor},
+                {"max_offset_factor", spec.splat.max_offset_factor},
+                {"cull_back_faces", spec.splat.cull_back_faces},
+                {"median_spacing_m", splats.median_spacing_m}};
+  j["ground_plane_added"] = spec.add_ground;
+  j["scan_slice_1.3m"] = {{"circle_diameter_cm", NumOrNull(slice.circle_diameter_cm)},
+                          {"girth_diameter_cm", NumOrNull(slice.girth_diameter_cm)},
+                          {"caliper_min_cm", NumOrNull(slice.caliper_min_cm)},
+                          {"caliper_max_cm", NumOrNull(slice.caliper_max_cm)}};
+  nlohmann::json cov = nlohmann::json::array();
+  for (double c : coverage) cov.push_back(NumOrNull(c));
+  j["scan_coverage_facing_camera_1.3m"] = cov;
+  j["reference"] = spec.reference_path;
+  if (ref) j["reference_source"] = ref->source;
+  return j.dump(2) + "\n";
+}
+
+/// The truth of the virtual capture's one tree: the QSM reference's diameters where there is
+/// one (DBH at 1.3 m), else none; its base.
+TreeTruth CloudTreeTruth(const CloudCaptureSpec& spec, const StemReference* ref) {
+  TreeTruth t;
+  t.tree_id = "1";
+  t.d030_cm = ref ? ref->d030_cm : kNan;
+  t.dbh_cm = ref ? ref->d130_cm : kNan;
+  t.dbh_height_m = ref ? 1.3 : 1.4;
+  t.d270_cm = ref ? ref->d270_cm : kNan;
+  t.straightness_3d = kNan;
+  t.lean_deg = kNan;
+  t.base_x_m = spec.stem_base_m.x();
+  t.base_y_m = spec.stem_base_m.y();
+  t.base_z_m = spec.stem_base_m.z();
+  return t;
+}
+
+}  // namespace
+
 void WriteCloudCapture(const CloudCaptureSpec& spec,
                        const std::string& dir,
                        bool overwrite,
@@ -338,18 +412,7 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
   truth.generator = "forsense3d synth --from-cloud " + spec.cloud_path + " (" +
                     std::to_string(cloud.points_m.size()) + " points, median splat spacing " +
                     std::to_string(splats.median_spacing_m) + " m)";
-  TreeTruth t;
-  t.tree_id = "1";
-  t.d030_cm = have_ref ? ref.d030_cm : kNan;
-  t.dbh_cm = have_ref ? ref.d130_cm : kNan;
-  t.dbh_height_m = have_ref ? 1.3 : 1.4;
-  t.d270_cm = have_ref ? ref.d270_cm : kNan;
-  t.straightness_3d = kNan;
-  t.lean_deg = kNan;
-  t.base_x_m = spec.stem_base_m.x();
-  t.base_y_m = spec.stem_base_m.y();
-  t.base_z_m = spec.stem_base_m.z();
-  truth.trees.push_back(t);
+  truth.trees.push_back(CloudTreeTruth(spec, have_ref ? &ref : nullptr));
   const int n = static_cast<int>(spec.azimuths_deg.size());
   const StemSlice slice = SliceStem(cloud.points_m, spec.stem_base_m, 1.3);
   std::vector<double> coverage;
@@ -381,52 +444,9 @@ void WriteCloudCapture(const CloudCaptureSpec& spec,
     if (progress) progress(i + 1, n);
   }
   writer.AddTextFile("truth.json", TruthToJson(truth));
-  nlohmann::json j;
-  j["cloud"] = spec.cloud_path;
-  j["points"] = cloud.points_m.size();
-  j["stem_base_m"] = {spec.stem_base_m.x(), spec.stem_base_m.y(), spec.stem_base_m.z()};
-  j["stem_base_estimated"] = spec.stem_base_estimated;
-  j["sensor"] = spec.sensor;
-  j["portrait"] = spec.portrait;
-  j["distance_m"] = spec.distance_m;
-  j["height_m"] = spec.height_m;
-  j["azimuths_deg"] = spec.azimuths_deg;
-  j["pitch_deg"] = spec.pitch_deg;
-  j["roll_deg"] = spec.roll_deg;
-  j["seed"] = spec.seed;
-  j["splat"] = {{"neighbours", spec.splat.neighbours},
-                {"radius_factor", spec.splat.radius_factor},
-                {"max_radius_m", spec.splat.max_radius_m},
-                {"max_radius_relative", spec.splat.max_radius_relative},
-                {"max_radius_used_m", splats.max_radius_m},
-                {"curved", spec.splat.curved},
-                {"patch_neighbours", spec.splat.patch_neighbours},
-                {"max_curvature_factor", spec.splat.max_curvature_factor},
-                {"max_offset_factor", spec.splat.max_offset_factor},
-                {"cull_back_faces", spec.splat.cull_back_faces},
-                {"median_spacing_m", splats.median_spacing_m}};
-  j["ground_plane_added"] = spec.add_ground;
-  // The scan's own section 1.3 m up (not a reference: what the cloud says), and per frame how
-  // much of the side facing the camera the scan covers there (VisibleScanCoverage).
-  j["scan_slice_1.3m"] = {
-      {"circle_diameter_cm",
-       std::isfinite(slice.circle_diameter_cm) ? nlohmann::json(slice.circle_diameter_cm)
-                                               : nlohmann::json()},
-      {"girth_diameter_cm",
-       std::isfinite(slice.girth_diameter_cm) ? nlohmann::json(slice.girth_diameter_cm)
-                                              : nlohmann::json()},
-      {"caliper_min_cm",
-       std::isfinite(slice.caliper_min_cm) ? nlohmann::json(slice.caliper_min_cm)
-                                           : nlohmann::json()},
-      {"caliper_max_cm",
-       std::isfinite(slice.caliper_max_cm) ? nlohmann::json(slice.caliper_max_cm)
-                                           : nlohmann::json()}};
-  nlohmann::json cov = nlohmann::json::array();
-  for (double c : coverage) cov.push_back(std::isfinite(c) ? nlohmann::json(c) : nlohmann::json());
-  j["scan_coverage_facing_camera_1.3m"] = cov;
-  j["reference"] = spec.reference_path;
-  if (have_ref) j["reference_source"] = ref.source;
-  writer.AddTextFile("from_cloud.json", j.dump(2) + "\n");
+  writer.AddTextFile(
+      "from_cloud.json",
+      FromCloudJson(spec, cloud, splats, slice, coverage, have_ref ? &ref : nullptr));
   writer.Commit();
 }
 

@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "forsense3d/core/enum_names.hpp"
 #include "forsense3d/synth/sensors.hpp"
 
 using nlohmann::json;
@@ -163,15 +164,22 @@ void ReadStem(ObjectReader& r, StemSpec& s) {
   });
 }
 
+constexpr EnumName<NoiseSpec::Model> kNoiseModelNames[] = {
+    {NoiseSpec::Model::kSensorDefault, "sensor"},
+    {NoiseSpec::Model::kNone, "none"},
+    {NoiseSpec::Model::kStereo, "stereo"},
+    {NoiseSpec::Model::kTimeOfFlight, "tof"},
+};
+// The models' other names: the sensors they are measured on.
+constexpr EnumName<NoiseSpec::Model> kNoiseModelSensorNames[] = {
+    {NoiseSpec::Model::kStereo, "d455"},
+    {NoiseSpec::Model::kTimeOfFlight, "iphone"},
+};
+
 NoiseSpec::Model ParseNoiseModel(const std::string& name) {
-  if (name == "sensor") return NoiseSpec::Model::kSensorDefault;
-  if (name == "none") return NoiseSpec::Model::kNone;
-  if (name == "stereo" || name == "d455") return NoiseSpec::Model::kStereo;
-  if (name == "tof" || name == "iphone") return NoiseSpec::Model::kTimeOfFlight;
-  throw std::invalid_argument(
-      "scene: noise.model must be sensor, none, stereo (d455) or tof "
-      "(iphone), not \"" +
-      name + "\"");
+  for (const EnumName<NoiseSpec::Model>& other : kNoiseModelSensorNames)
+    if (name == other.name) return other.value;
+  return ValueOf(kNoiseModelNames, name, "scene noise.model");
 }
 
 }  // namespace
@@ -349,19 +357,7 @@ Scene ParseSceneJson(const std::string& text) {
 
 namespace {
 
-const char* NoiseModelName(NoiseSpec::Model m) {
-  switch (m) {
-    case NoiseSpec::Model::kSensorDefault:
-      return "sensor";
-    case NoiseSpec::Model::kNone:
-      return "none";
-    case NoiseSpec::Model::kStereo:
-      return "stereo";
-    case NoiseSpec::Model::kTimeOfFlight:
-      return "tof";
-  }
-  return "sensor";
-}
+const char* NoiseModelName(NoiseSpec::Model m) { return NameOf(kNoiseModelNames, m); }
 
 json Vec(const Eigen::VectorXd& v) {
   json a = json::array();
@@ -371,83 +367,56 @@ json Vec(const Eigen::VectorXd& v) {
 
 }  // namespace
 
-std::string SceneToJson(const Scene& s) {
-  json j;
-  j["name"] = s.name;
-  j["seed"] = s.seed;
-  j["depth_scale_m"] = s.depth_scale_m;
-  j["rgb"] = s.render_rgb;
-  j["record_gravity"] = s.record_gravity;
-  json stems = json::array();
-  for (const StemSpec& st : s.stems) {
-    json sweeps = json::array();
-    for (const SweepSpec& w : st.sweeps)
-      sweeps.push_back({{"shape", w.shape == SweepSpec::Shape::kBow ? "bow" : "curve"},
-                        {"amplitude_m", w.amplitude_m},
-                        {"azimuth_deg", w.azimuth_deg},
-                        {"start_height_m", w.start_height_m},
-                        {"end_height_m", w.end_height_m}});
-    json stubs = json::array();
-    for (const BranchStubSpec& b : st.stubs)
-      stubs.push_back({{"height_m", b.height_m},
-                       {"azimuth_deg", b.azimuth_deg},
-                       {"elevation_deg", b.elevation_deg},
-                       {"length_m", b.length_m},
-                       {"diameter_m", b.diameter_m}});
-    stems.push_back({{"tree_id", st.tree_id},
-                     {"position_m", Vec(st.position_m)},
-                     {"dbh_m", st.dbh_m},
-                     {"taper_cm_per_m", st.taper_cm_per_m},
-                     {"height_m", st.height_m},
-                     {"lean_deg", st.lean_deg},
-                     {"lean_azimuth_deg", st.lean_azimuth_deg},
-                     {"ellipticity", st.ellipticity},
-                     {"ellipse_azimuth_deg", st.ellipse_azimuth_deg},
-                     {"bark",
-                      {{"amplitude_m", st.bark.amplitude_m},
-                       {"ridges", st.bark.ridges},
-                       {"vertical_wavelength_m", st.bark.vertical_wavelength_m}}},
-                     {"flare",
-                      {{"amplitude", st.flare.amplitude},
-                       {"decay_height_m", st.flare.decay_height_m},
-                       {"lobes", st.flare.lobes},
-                       {"lobe_amplitude", st.flare.lobe_amplitude},
-                       {"lobe_azimuth_deg", st.flare.lobe_azimuth_deg}}},
-                     {"sweeps", sweeps},
-                     {"stubs", stubs}});
-    if (st.row > 0) stems.back()["row"] = st.row;
-    if (st.fork_group > 0) {
-      stems.back()["fork_group"] = st.fork_group;
-      stems.back()["fork_height_m"] = st.fork_height_m;
-    }
+namespace {
+
+/// One stem of scene.json: its shape, bark, flare, sweeps, branch stubs, row and fork.
+json StemJson(const StemSpec& st) {
+  json sweeps = json::array();
+  for (const SweepSpec& w : st.sweeps)
+    sweeps.push_back({{"shape", w.shape == SweepSpec::Shape::kBow ? "bow" : "curve"},
+                      {"amplitude_m", w.amplitude_m},
+                      {"azimuth_deg", w.azimuth_deg},
+                      {"start_height_m", w.start_height_m},
+                      {"end_height_m", w.end_height_m}});
+  json stubs = json::array();
+  for (const BranchStubSpec& b : st.stubs)
+    stubs.push_back({{"height_m", b.height_m},
+                     {"azimuth_deg", b.azimuth_deg},
+                     {"elevation_deg", b.elevation_deg},
+                     {"length_m", b.length_m},
+                     {"diameter_m", b.diameter_m}});
+  json stem({{"tree_id", st.tree_id},
+             {"position_m", Vec(st.position_m)},
+             {"dbh_m", st.dbh_m},
+             {"taper_cm_per_m", st.taper_cm_per_m},
+             {"height_m", st.height_m},
+             {"lean_deg", st.lean_deg},
+             {"lean_azimuth_deg", st.lean_azimuth_deg},
+             {"ellipticity", st.ellipticity},
+             {"ellipse_azimuth_deg", st.ellipse_azimuth_deg},
+             {"bark",
+              {{"amplitude_m", st.bark.amplitude_m},
+               {"ridges", st.bark.ridges},
+               {"vertical_wavelength_m", st.bark.vertical_wavelength_m}}},
+             {"flare",
+              {{"amplitude", st.flare.amplitude},
+               {"decay_height_m", st.flare.decay_height_m},
+               {"lobes", st.flare.lobes},
+               {"lobe_amplitude", st.flare.lobe_amplitude},
+               {"lobe_azimuth_deg", st.flare.lobe_azimuth_deg}}},
+             {"sweeps", sweeps},
+             {"stubs", stubs}});
+  if (st.row > 0) stem["row"] = st.row;
+  if (st.fork_group > 0) {
+    stem["fork_group"] = st.fork_group;
+    stem["fork_height_m"] = st.fork_height_m;
   }
-  j["stems"] = stems;
-  const GroundSpec& g = s.ground;
-  j["ground"] = {{"enabled", g.enabled},
-                 {"height_at_origin_m", g.height_at_origin_m},
-                 {"slope_deg", g.slope_deg},
-                 {"slope_azimuth_deg", g.slope_azimuth_deg},
-                 {"roughness_m", g.roughness_m},
-                 {"roughness_wavelength_m", g.roughness_wavelength_m}};
-  const ClutterSpec& c = s.clutter;
-  j["clutter"] = {{"undergrowth_blobs", c.undergrowth_blobs},
-                  {"undergrowth_radius_m", c.undergrowth_radius_m},
-                  {"undergrowth_spread_m", c.undergrowth_spread_m},
-                  {"undergrowth_max_height_m", c.undergrowth_max_height_m}};
-  json blobs = json::array();
-  for (const SphereSpec& b : s.blobs)
-    blobs.push_back({{"centre_m", Vec(b.centre_m)}, {"radius_m", b.radius_m}});
-  j["blobs"] = blobs;
-  json walls = json::array();
-  for (const WallSpec& w : s.walls)
-    walls.push_back({{"point_m", Vec(w.point_m)}, {"normal", Vec(w.normal)}});
-  j["walls"] = walls;
-  if (!s.gaps.empty()) {
-    json gaps = json::array();
-    for (const GapSpec& gap : s.gaps)
-      gaps.push_back({{"row", gap.row}, {"position_m", Vec(gap.position_m)}});
-    j["gaps"] = gaps;
-  }
+  return stem;
+}
+
+/// The camera, the walk and the sensor noise of scene.json.
+void AddSensingJson(const Scene& s, json* out) {
+  json& j = *out;
   const CameraSpec& cam = s.camera;
   j["camera"] = {{"sensor", cam.sensor},
                  {"portrait", cam.portrait},
@@ -480,6 +449,47 @@ std::string SceneToJson(const Scene& s) {
                 {"min_range_m", n.min_range_m},
                 {"max_range_m", n.max_range_m},
                 {"sample_fraction", n.sample_fraction}};
+}
+
+}  // namespace
+
+std::string SceneToJson(const Scene& s) {
+  json j;
+  j["name"] = s.name;
+  j["seed"] = s.seed;
+  j["depth_scale_m"] = s.depth_scale_m;
+  j["rgb"] = s.render_rgb;
+  j["record_gravity"] = s.record_gravity;
+  json stems = json::array();
+  for (const StemSpec& st : s.stems) stems.push_back(StemJson(st));
+  j["stems"] = stems;
+  const GroundSpec& g = s.ground;
+  j["ground"] = {{"enabled", g.enabled},
+                 {"height_at_origin_m", g.height_at_origin_m},
+                 {"slope_deg", g.slope_deg},
+                 {"slope_azimuth_deg", g.slope_azimuth_deg},
+                 {"roughness_m", g.roughness_m},
+                 {"roughness_wavelength_m", g.roughness_wavelength_m}};
+  const ClutterSpec& c = s.clutter;
+  j["clutter"] = {{"undergrowth_blobs", c.undergrowth_blobs},
+                  {"undergrowth_radius_m", c.undergrowth_radius_m},
+                  {"undergrowth_spread_m", c.undergrowth_spread_m},
+                  {"undergrowth_max_height_m", c.undergrowth_max_height_m}};
+  json blobs = json::array();
+  for (const SphereSpec& b : s.blobs)
+    blobs.push_back({{"centre_m", Vec(b.centre_m)}, {"radius_m", b.radius_m}});
+  j["blobs"] = blobs;
+  json walls = json::array();
+  for (const WallSpec& w : s.walls)
+    walls.push_back({{"point_m", Vec(w.point_m)}, {"normal", Vec(w.normal)}});
+  j["walls"] = walls;
+  if (!s.gaps.empty()) {
+    json gaps = json::array();
+    for (const GapSpec& gap : s.gaps)
+      gaps.push_back({{"row", gap.row}, {"position_m", Vec(gap.position_m)}});
+    j["gaps"] = gaps;
+  }
+  AddSensingJson(s, &j);
   return j.dump(2) + "\n";
 }
 

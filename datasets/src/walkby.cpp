@@ -117,28 +117,28 @@ void WalkbyParams::Check() const {
   require(bob_m >= 0.0 && bob_m < 0.2, "bob_m must be in [0, 0.2)");
 }
 
-Scene WalkbyScene(const WalkbyParams& p) {
-  p.Check();
-  Random rng = Random::Derived(p.seed, 0x3a1cb7u);
-  Random fork_rng = Random::Derived(p.seed, 0x5f0c2du);  // forks leave the other draws alone
-  int fork_groups = 0;
-  Scene s;
-  s.name = p.name;
-  s.seed = p.seed;
-  s.camera.sensor = p.sensor;
-  s.camera.portrait = p.portrait;
-  const SensorPreset& sensor = SensorByName(p.sensor);
+namespace {
 
-  // Planting positions, row by row; a stem or a gap at each.
-  struct Planted {
-    double x = 0.0;  ///< of the axis at breast height, where a survey places the tree
-    StemSpec stem;
-  };
-  auto planted_at = [](const StemSpec& st) {
-    return Planted{st.position_m.x() +
-                       1.4 * std::tan(st.lean_deg * kDeg) * std::cos(st.lean_azimuth_deg * kDeg),
-                   st};
-  };
+/// A stem at its planting position, and where a survey places it: the x of its axis at
+/// breast height.
+struct Planted {
+  double x = 0.0;
+  StemSpec stem;
+};
+
+Planted PlantedAt(const StemSpec& st) {
+  return Planted{
+      st.position_m.x() + 1.4 * std::tan(st.lean_deg * kDeg) * std::cos(st.lean_azimuth_deg * kDeg),
+      st};
+}
+
+/// The planting positions, row by row, a stem or a gap at each (a row's ends always a stem);
+/// the stems numbered in walking order. The range of the positions along the walk.
+std::pair<double, double> PlantRows(const WalkbyParams& p,
+                                    Random& rng,
+                                    Random& fork_rng,
+                                    Scene* s) {
+  int fork_groups = 0;
   std::vector<Planted> planted;
   double x_min = 1e9, x_max = -1e9;
   for (int row = 1; row <= p.rows; ++row) {
@@ -151,16 +151,16 @@ Scene WalkbyScene(const WalkbyParams& p) {
       const bool end = k == 0 || k + 1 == p.positions_per_row;
       StemSpec st = DrawStem(rng, p);  // drawn for gaps too, so a gap does not shift the rest
       if (!end && rng.Bernoulli(p.gap_fraction)) {
-        s.gaps.push_back(GapSpec{row, at});
+        s->gaps.push_back(GapSpec{row, at});
         continue;
       }
       st.position_m = at;
       st.row = row;
       if (!end && p.fork_fraction > 0.0 && fork_rng.Bernoulli(p.fork_fraction)) {
         for (const StemSpec& fork : DrawForkedStems(fork_rng, st, ++fork_groups))
-          planted.push_back(planted_at(fork));
+          planted.push_back(PlantedAt(fork));
       } else {
-        planted.push_back(planted_at(st));
+        planted.push_back(PlantedAt(st));
       }
       x_min = std::min(x_min, at.x());
       x_max = std::max(x_max, at.x());
@@ -170,8 +170,52 @@ Scene WalkbyScene(const WalkbyParams& p) {
       planted.begin(), planted.end(), [](const Planted& a, const Planted& b) { return a.x < b.x; });
   for (size_t i = 0; i < planted.size(); ++i) {
     planted[i].stem.tree_id = static_cast<int>(i) + 1;  // walking order
-    s.stems.push_back(planted[i].stem);
+    s->stems.push_back(planted[i].stem);
   }
+  return {x_min, x_max};
+}
+
+/// Bushes along the rows, clear of the stems and of the walking line (y from half the walking
+/// distance in front of the first row to half a metre behind the last).
+void AddBushes(const WalkbyParams& p,
+               double distance,
+               double far,
+               double x_min,
+               double x_max,
+               Random& rng,
+               Scene* s) {
+  const int bushes = static_cast<int>(0.4 * (x_max - x_min + 2.0) * p.rows);
+  for (int b = 0; b < bushes; ++b) {
+    SphereSpec sp;
+    sp.radius_m = rng.Uniform(0.08, 0.2);
+    const double x = rng.Uniform(x_min - 1.0, x_max + 1.0);
+    const double y = rng.Uniform(-0.5 * distance, far - distance + 0.5);
+    bool clear = true;
+    for (const StemSpec& st : s->stems)
+      if ((st.position_m - Eigen::Vector2d(x, y)).norm() < st.dbh_m + sp.radius_m + 0.3)
+        clear = false;
+    if (!clear) continue;
+    const double ground =
+        std::tan(s->ground.slope_deg * kDeg) * (x * std::cos(s->ground.slope_azimuth_deg * kDeg) +
+                                                y * std::sin(s->ground.slope_azimuth_deg * kDeg));
+    sp.centre_m = Eigen::Vector3d(x, y, ground + rng.Uniform(-0.3, 0.4) * sp.radius_m);
+    s->blobs.push_back(sp);
+  }
+}
+
+}  // namespace
+
+Scene WalkbyScene(const WalkbyParams& p) {
+  p.Check();
+  Random rng = Random::Derived(p.seed, 0x3a1cb7u);
+  Random fork_rng = Random::Derived(p.seed, 0x5f0c2du);  // forks leave the other draws alone
+  Scene s;
+  s.name = p.name;
+  s.seed = p.seed;
+  s.camera.sensor = p.sensor;
+  s.camera.portrait = p.portrait;
+  const SensorPreset& sensor = SensorByName(p.sensor);
+  const auto [x_min, x_max] = PlantRows(p, rng, fork_rng, &s);
 
   s.ground.slope_deg = rng.Uniform(0.0, 3.0);
   s.ground.slope_azimuth_deg = rng.Uniform(0.0, 360.0);
@@ -200,27 +244,7 @@ Scene WalkbyScene(const WalkbyParams& p) {
       std::max(1, static_cast<int>(std::ceil((x_end - x_start) / p.speed_m_s * p.fps)));
   s.walk.jitter_deg = p.jitter_deg;
   s.walk.bob_m = p.bob_m;
-
-  // Bushes along the rows, clear of the stems and of the walking line.
-  if (p.vegetation) {
-    const int bushes = static_cast<int>(0.4 * (x_max - x_min + 2.0) * p.rows);
-    for (int b = 0; b < bushes; ++b) {
-      SphereSpec sp;
-      sp.radius_m = rng.Uniform(0.08, 0.2);
-      const double x = rng.Uniform(x_min - 1.0, x_max + 1.0);
-      const double y = rng.Uniform(-0.5 * distance, far - distance + 0.5);
-      bool clear = true;
-      for (const StemSpec& st : s.stems)
-        if ((st.position_m - Eigen::Vector2d(x, y)).norm() < st.dbh_m + sp.radius_m + 0.3)
-          clear = false;
-      if (!clear) continue;
-      const double ground =
-          std::tan(s.ground.slope_deg * kDeg) * (x * std::cos(s.ground.slope_azimuth_deg * kDeg) +
-                                                 y * std::sin(s.ground.slope_azimuth_deg * kDeg));
-      sp.centre_m = Eigen::Vector3d(x, y, ground + rng.Uniform(-0.3, 0.4) * sp.radius_m);
-      s.blobs.push_back(sp);
-    }
-  }
+  if (p.vegetation) AddBushes(p, distance, far, x_min, x_max, rng, &s);
   s.Check();
   return s;
 }

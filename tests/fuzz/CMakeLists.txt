@@ -13,7 +13,7 @@ set(FORSENSE3D_FUZZ_LIBS opencv_core opencv_imgcodecs ${FORSENSE3D_LIB_sqlite3}
 function(forsense3d_fuzzer name)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE forsense3d ${FORSENSE3D_FUZZ_LIBS} ${ARGN})
-  target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/src)
+  target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined
                          ${FORSENSE3D_WARNINGS})
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
@@ -36,6 +36,6 @@ forsense3d_fuzzer(qsm_reference forsense3d_synth)
 add_executable(forsense3d_fuzz_seeds make_seeds.cpp)
 target_link_libraries(forsense3d_fuzz_seeds PRIVATE forsense3d forsense3d_synth
                       ${FORSENSE3D_FUZZ_LIBS})
-target_include_directories(forsense3d_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/src)
+target_include_directories(forsense3d_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src)
 target_compile_options(forsense3d_fuzz_seeds PRIVATE ${FORSENSE3D_WARNINGS})
 add_dependencies(forsense3d_fuzzers forsense3d_fuzz_seeds)

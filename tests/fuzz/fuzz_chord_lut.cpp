@@ -1,4 +1,4 @@
-// The chord LUT's disk cache (ChordLut::EnableDiskCache): ChordLut::Load of the input against
+// The chord LUT's disk cache (ChordLut::Default's cache_dir): ChordLut::Load of the input against
 // small table parameters (FuzzLutParams: 16 x 16 nodes), then lookups across the loaded table's
 // range and at the (d~, p~) of real stems, as MeasureChordDiameter makes them. A cache file
 // that does not match is a `false`, never an exception.

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "decompress.hpp"
 #include "fuzz_util.hpp"
-#include "io/decompress.hpp"
 
 using namespace forsense3d;
 

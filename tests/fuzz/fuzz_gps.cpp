@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "forsense3d/pipeline/survey.hpp"
+#include "forsense3d/walkby/survey.hpp"
 #include "fuzz_util.hpp"
 
 using namespace forsense3d;

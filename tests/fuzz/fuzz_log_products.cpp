@@ -11,8 +11,8 @@
 
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/bucking.hpp"
+#include "forsense3d/measure/log_products.hpp"
 #include "forsense3d/measure/stem_taper.hpp"
-#include "forsense3d/pipeline/log_products.hpp"
 #include "fuzz_util.hpp"
 
 using namespace forsense3d;

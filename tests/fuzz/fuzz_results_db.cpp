@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "forsense3d/pipeline/results_db.hpp"
+#include "forsense3d/results/results_db.hpp"
 #include "fuzz_util.hpp"
 
 using namespace forsense3d;

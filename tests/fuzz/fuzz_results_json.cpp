@@ -6,7 +6,7 @@
 #include <string>
 
 #include "forsense3d/io/capture.hpp"
-#include "forsense3d/pipeline/results_io.hpp"
+#include "forsense3d/results/results_io.hpp"
 #include "fuzz_util.hpp"
 
 using namespace forsense3d;

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "forsense3d/pipeline/results.hpp"
-#include "forsense3d/pipeline/survey.hpp"
+#include "forsense3d/results/results.hpp"
+#include "forsense3d/walkby/survey.hpp"
 #include "fuzz_util.hpp"
 
 using namespace forsense3d;
@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (int i = 0; i < 3; ++i) {
     trees[i].tree_id = std::to_string(i + 1);
     trees[i].position_m = {2.5 * i, 0.1 * i, 0.0};
-    trees[i].position_frame = "world";
+    trees[i].position_frame = PositionFrame::kWorld;
   }
   trees[3].tree_id = "unplaced";
   try {

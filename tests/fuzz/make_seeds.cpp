@@ -25,12 +25,12 @@
 #include "forsense3d/io/ros_messages.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/measure/chord.hpp"
-#include "forsense3d/pipeline/log_products.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
-#include "forsense3d/pipeline/results.hpp"
-#include "forsense3d/pipeline/results_db.hpp"
-#include "forsense3d/pipeline/results_io.hpp"
+#include "forsense3d/measure/log_products.hpp"
+#include "forsense3d/results/results.hpp"
+#include "forsense3d/results/results_db.hpp"
+#include "forsense3d/results/results_io.hpp"
 #include "forsense3d/synth/presets.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
 #include "fuzz_fixtures.hpp"
 #include "fuzz_util.hpp"
 
@@ -119,7 +119,7 @@ void RosSeeds() {
   for (const char* compression : {"none", "lz4", "bz2"}) {
     const std::string bag = ScratchPath(std::string("seeds/fixture-") + compression + ".bag");
     Ros1BagWriterParams params;
-    params.compression = compression;
+    params.compression = ParseBagCompression(compression);
     {
       Ros1BagWriter w(bag, params);
       WriteCaptureAsBag(capture, w);
@@ -349,7 +349,7 @@ void PipelineSeeds() {
     const std::string path = ScratchPath("seeds/results.db");
     {
       ResultsDb db = ResultsDb::Open(path);
-      db.WriteRecording(dir, OpenCapture(dir), m, MeasureOptions{});
+      db.WriteRecording(dir, OpenCapture(dir), m, OptionsToJson(MeasureOptions{}));
     }
     Seed("results_db", "fixture", Slurp(path));
   }

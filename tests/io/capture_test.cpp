@@ -342,5 +342,23 @@ TEST(ReadDepthFrame, ARecordingsSaturatedCodeInMetresIsNoDataToo) {
   EXPECT_EQ(ReadDepthFrame(cap, 0).NumValid(), 0);
 }
 
+TEST(Capture, EachFormatIsDescribedInWords) {
+  Capture c;
+  EXPECT_EQ(FormatDescription(c), "capture");
+  c.format = RecordingFormat::kRos1Bag;
+  EXPECT_EQ(FormatDescription(c), "ROS 1 bag");
+  c.format = RecordingFormat::kRosbag2;
+  c.storage = Rosbag2Storage::kSqlite3;
+  EXPECT_EQ(FormatDescription(c), "rosbag2 (sqlite3)");
+  c.storage = Rosbag2Storage::kMcap;
+  EXPECT_EQ(FormatDescription(c), "rosbag2 (MCAP)");
+  c.format = RecordingFormat::kMcap;
+  EXPECT_EQ(FormatDescription(c), "MCAP");
+  c.format = RecordingFormat::kStrayScanner;
+  EXPECT_EQ(FormatDescription(c), "Stray Scanner folder");
+  c.format = RecordingFormat::kTum;
+  EXPECT_EQ(FormatDescription(c), "TUM RGB-D folder");
+}
+
 }  // namespace
 }  // namespace forsense3d

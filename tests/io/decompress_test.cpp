@@ -1,4 +1,4 @@
-#include "io/decompress.hpp"
+#include "decompress.hpp"
 
 #include <bzlib.h>
 #include <gtest/gtest.h>

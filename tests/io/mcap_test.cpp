@@ -148,7 +148,7 @@ TEST(Mcap, ReadsChunksInEveryCompression) {
     EXPECT_EQ(im.data, Depth(2003).data) << comp;
     // Through OpenRecording: a capture with gravity from the accelerometer.
     const Capture cap = OpenRecording(tmp / "a.mcap");
-    EXPECT_EQ(cap.format, "MCAP");
+    EXPECT_EQ(FormatDescription(cap), "MCAP");
     ASSERT_EQ(cap.frames.size(), 4u);
     EXPECT_FLOAT_EQ(ReadDepthFrame(cap, 2).at(3, 3), 2.002f);
     EXPECT_TRUE(cap.Gravity(0)->isApprox(Eigen::Vector3d(-1, 0, 0)));
@@ -270,7 +270,7 @@ TEST(Mcap, Rosbag2FoldersWithMcapStorage) {
                                            "  relative_file_paths:\n    - rec_0.mcap\n";
   EXPECT_EQ(DetectRecordingFormat(dir), RecordingFormat::kRosbag2);
   const Capture cap = OpenRecording(dir);
-  EXPECT_EQ(cap.format, "rosbag2 (MCAP)");
+  EXPECT_EQ(FormatDescription(cap), "rosbag2 (MCAP)");
   EXPECT_EQ(cap.frames.size(), 2u);
 }
 

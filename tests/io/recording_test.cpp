@@ -65,7 +65,7 @@ TEST(Recording, TheSdkLayoutOpensAsACapture) {
   WriteSdk(tmp / "sdk.bag", 5);
   EXPECT_EQ(DetectRecordingFormat(tmp / "sdk.bag"), RecordingFormat::kRos1Bag);
   const Capture cap = OpenRecording(tmp / "sdk.bag");
-  EXPECT_EQ(cap.format, "ROS 1 bag");
+  EXPECT_EQ(FormatDescription(cap), "ROS 1 bag");
   ASSERT_EQ(cap.frames.size(), 5u);
   EXPECT_TRUE(cap.warnings.empty()) << cap.warnings.front();
   EXPECT_EQ(cap.frames[3].name, "000003");
@@ -296,7 +296,7 @@ TEST(Recording, FramesArePickedByRangeAndStep) {
   RecordingOptions second;
   second.first_frame = 1;
   const Capture folder = OpenRecording(tmp / "cap", second);
-  EXPECT_EQ(folder.format, "capture");
+  EXPECT_EQ(FormatDescription(folder), "capture");
   EXPECT_EQ(folder.frames.size(), 1u);
   EXPECT_EQ(folder.frames[0].name, OpenCapture(tmp / "cap").frames[1].name);
 }
@@ -585,7 +585,7 @@ TEST(Recording, Rosbag2SqliteFolders) {
                                            "    - rec_1.db3\n  duration:\n    nanoseconds: 1\n";
   EXPECT_EQ(DetectRecordingFormat(dir), RecordingFormat::kRosbag2);
   Capture cap = OpenRecording(dir);
-  EXPECT_EQ(cap.format, "rosbag2 (sqlite3)");
+  EXPECT_EQ(FormatDescription(cap), "rosbag2 (sqlite3)");
   ASSERT_EQ(cap.frames.size(), 5u) << (cap.warnings.empty() ? "" : cap.warnings[0]);
   EXPECT_TRUE(cap.warnings.empty());
   EXPECT_DOUBLE_EQ(cap.info.depth.fy_px, 51.0);

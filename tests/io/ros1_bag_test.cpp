@@ -40,7 +40,7 @@ RosImage Depth(uint32_t w, uint32_t h, uint16_t base) {
 /// small threshold), their camera info, the depth units and accelerometer samples.
 void WriteSdkBag(const std::string& path, const std::string& compression, int frames) {
   Ros1BagWriterParams p;
-  p.compression = compression;
+  p.compression = ParseBagCompression(compression);
   p.chunk_threshold_bytes = 4096;
   Ros1BagWriter w(path, p);
   const std::string dev = "/device_1/sensor_2/";

@@ -17,7 +17,7 @@ TEST(Ros1BagWriter, DebiansReaderAndOursAgreeOnWhatWasWritten) {
   for (const char* comp : {"none", "bz2", "lz4"}) {
     const std::string path = tmp / (std::string("w-") + comp + ".bag");
     Ros1BagWriterParams p;
-    p.compression = comp;
+    p.compression = ParseBagCompression(comp);
     p.chunk_threshold_bytes = 2048;
     {
       Ros1BagWriter w(path, p);
@@ -85,8 +85,9 @@ TEST(Ros1BagWriter, AWriteNeverClosedLeavesNothing) {
   }
   EXPECT_FALSE(std::filesystem::exists(tmp / "a.bag"));
   EXPECT_FALSE(std::filesystem::exists(tmp / "a.bag.partial"));
+  EXPECT_THROW(ParseBagCompression("zip"), std::invalid_argument);
   Ros1BagWriterParams bad;
-  bad.compression = "zip";
+  bad.compression = static_cast<BagCompression>(9);
   EXPECT_THROW(Ros1BagWriter(tmp / "b.bag", bad), std::invalid_argument);
   EXPECT_THROW(Ros1BagWriter(tmp / "no/such/dir/c.bag"), std::runtime_error);
 }

@@ -17,8 +17,9 @@ TEST(StrayWriter, ACaptureReadsBackThroughTheStrayScannerReader) {
   ASSERT_TRUE(cap.frames.front().world_from_camera);
   testing::TempDir tmp;
   const StrayWriteResult w = WriteStrayScannerFolder(cap, tmp / "stray", false);
-  EXPECT_EQ(w.frames, static_cast<int>(cap.frames.size()));
-  EXPECT_EQ(w.posed_frames, w.frames);
+  EXPECT_EQ(w.frames.written, static_cast<int>(cap.frames.size()));
+  EXPECT_TRUE(w.frames.skipped.empty());
+  EXPECT_EQ(w.posed_frames, w.frames.written);
   EXPECT_THROW(WriteStrayScannerFolder(cap, tmp / "stray", false), std::runtime_error);
   EXPECT_EQ(DetectRecordingFormat(tmp / "stray"), RecordingFormat::kStrayScanner);
   const Capture back = OpenRecording(tmp / "stray");

@@ -107,8 +107,10 @@ TEST(ChordCentreOfArc, FollowsTheAxisOfALeaningCylinderWithoutACircleFit) {
   const synth::StemGeometry& stem = synth.geometry().stems()[0];
   int n = 0;
   for (double h = 0.5; h <= 2.5; h += 0.25) {
-    const ArcCentre c =
-        ChordCentreOfArc(GatherSectionArc(p->in, h), p->in.intrinsics, p->in.scan_axis);
+    const ArcCentre c = ChordCentreOfArc(GatherSectionArc(p->in, h),
+                                         p->in.intrinsics,
+                                         p->in.scan_axis,
+                                         ChordLut::Default(ChordModel::kRayExact));
     if (c.status != MeasureStatus::kOk) continue;
     ++n;
     EXPECT_NEAR(100.0 * c.chord.diameter_m, 30.0, 0.6) << h;
@@ -121,9 +123,12 @@ TEST(ChordCentreOfArc, FollowsTheAxisOfALeaningCylinderWithoutACircleFit) {
   }
   EXPECT_GE(n, 7);
   // A height off the stem keeps the arc's status.
-  EXPECT_EQ(
-      ChordCentreOfArc(GatherSectionArc(p->in, 9.0), p->in.intrinsics, p->in.scan_axis).status,
-      MeasureStatus::kHeightOutOfView);
+  EXPECT_EQ(ChordCentreOfArc(GatherSectionArc(p->in, 9.0),
+                             p->in.intrinsics,
+                             p->in.scan_axis,
+                             ChordLut::Default(ChordModel::kRayExact))
+                .status,
+            MeasureStatus::kHeightOutOfView);
 }
 
 TEST(MeasureSection, AHeightOffTheMaskIsOutOfView) {

@@ -11,7 +11,7 @@
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/io/truth.hpp"
-#include "forsense3d/pipeline/measure_capture.hpp"
+#include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d::synth {
 namespace {

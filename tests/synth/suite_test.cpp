@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include "../test_util.hpp"
+#include "forsense3d/eval/bins.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/truth.hpp"
-#include "forsense3d/pipeline/bins.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 

@@ -219,7 +219,7 @@ TEST(MeasureCommand, BothMethodsSideBySide) {
   EXPECT_EQ(CountLines(Slurp(tmp / "out/trees.csv")), 3);
   r = RunCli("measure '" + example + "' --method 4d", tmp);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("use 3d, 2d or all"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("one of: 3d, 2d, all"), std::string::npos) << r.err;
 }
 
 TEST(CompareCommand, SuiteMeasuredThenReadBack) {

@@ -98,54 +98,54 @@ Eigen::Vector3d OffsetFromReference(const ProfileReference& ref, const Eigen::Ve
   return d - d.dot(ref.direction_in_stem) * ref.direction_in_stem;
 }
 
-bool WriteProfilePng(const FrameMeasurement& m,
-                     const BuckingPlan* plan,
-                     const std::string& title,
-                     const std::string& path,
-                     const FramePicturesParams& params) {
-  const StemProfile& prof = m.profile;
-  if (prof.num_ok == 0) return false;
-  const StemForm& form = m.form;
-  const ProfileReference ref = StraightReference(prof, form);
+namespace {
 
-  vtkNew<vtkContextView> view;
-  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
-  view->GetRenderWindow()->SetOffScreenRendering(1);
-  view->GetRenderWindow()->SetInteractor(nullptr);  // as in arcs.cpp: none offscreen
-  view->GetRenderWindow()->SetSize(params.profile_width_px, params.profile_height_px);
-  vtkNew<vtkChartMatrix> matrix;
-  matrix->SetSize(vtkVector2i(3, 1));
-  matrix->SetGutter(vtkVector2f(70.0f, 60.0f));
-  view->GetScene()->AddItem(matrix);
-  auto* dia = vtkChartXY::SafeDownCast(matrix->GetChart(vtkVector2i(0, 0)));
-  auto* across = vtkChartXY::SafeDownCast(matrix->GetChart(vtkVector2i(1, 0)));
-  auto* towards = vtkChartXY::SafeDownCast(matrix->GetChart(vtkVector2i(2, 0)));
+/// The three charts side by side: the diameters, the offsets across and towards.
+struct ProfileCharts {
+  vtkChartXY* dia = nullptr;
+  vtkChartXY* across = nullptr;
+  vtkChartXY* towards = nullptr;
+};
 
-  // Diameters, and the failed sections' heights at the left edge.
+/// The ranges drawn: diameters (cm) and heights (m).
+struct ProfileRanges {
+  double d_lo = HUGE_VAL, d_hi = -HUGE_VAL, d_pad = 1.0, h_lo = HUGE_VAL, h_hi = -HUGE_VAL;
+};
+
+/// Diameters, and the failed sections' heights at the left edge; the taper the bucking uses.
+ProfileRanges DrawDiameters(vtkChartXY* dia, const FrameMeasurement& m) {
+  ProfileRanges r;
   std::vector<Eigen::Vector2d> d_ok, failed, taper;
-  double d_lo = HUGE_VAL, d_hi = -HUGE_VAL, h_lo = HUGE_VAL, h_hi = -HUGE_VAL;
-  for (const ProfileSection& s : prof.sections) {
-    h_lo = std::min(h_lo, s.height_m), h_hi = std::max(h_hi, s.height_m);
+  for (const ProfileSection& s : m.profile.sections) {
+    r.h_lo = std::min(r.h_lo, s.height_m), r.h_hi = std::max(r.h_hi, s.height_m);
     if (s.status != MeasureStatus::kOk) continue;
     d_ok.emplace_back(100.0 * s.diameter_m, s.height_m);
-    d_lo = std::min(d_lo, 100.0 * s.diameter_m), d_hi = std::max(d_hi, 100.0 * s.diameter_m);
+    r.d_lo = std::min(r.d_lo, 100.0 * s.diameter_m),
+    r.d_hi = std::max(r.d_hi, 100.0 * s.diameter_m);
   }
-  const double d_pad = std::max(1.0, 0.15 * (d_hi - d_lo));
-  d_lo -= d_pad, d_hi += d_pad;
-  for (const ProfileSection& s : prof.sections)
-    if (s.status != MeasureStatus::kOk) failed.emplace_back(d_lo + 0.05 * d_pad, s.height_m);
+  r.d_pad = std::max(1.0, 0.15 * (r.d_hi - r.d_lo));
+  r.d_lo -= r.d_pad, r.d_hi += r.d_pad;
+  for (const ProfileSection& s : m.profile.sections)
+    if (s.status != MeasureStatus::kOk) failed.emplace_back(r.d_lo + 0.05 * r.d_pad, s.height_m);
   for (size_t k = 0; k < m.taper.heights_m.size(); ++k)
     if (m.taper.diameters_m[k] > 0.0)
       taper.emplace_back(100.0 * m.taper.diameters_m[k], m.taper.heights_m[k]);
   AddSeries(dia, vtkChart::LINE, taper, "taper (gaps bridged)", kBridged, 2.0f);
   AddSeries(dia, vtkChart::POINTS, d_ok, "section, chord + LUT", kSection, 2.0f);
   AddSeries(dia, vtkChart::POINTS, failed, "section not measured", kFailed, 2.0f);
+  return r;
+}
 
-  // Centre offsets from the straight line, in cm: across (stem x, right positive) and towards
-  // the camera (-stem z).
-  std::vector<Eigen::Vector2d> ax, tz, ax_s, tz_s, ax_se, tz_se;
+/// Centre offsets from the straight line, in cm: across (stem x, right positive) and towards
+/// the camera (-stem z), the smoothed centre line and the MD point; the offsets' half range.
+double DrawOffsets(const ProfileCharts& c,
+                   const FrameMeasurement& m,
+                   const ProfileReference& ref,
+                   const ProfileRanges& r) {
+  const StemForm& form = m.form;
+  std::vector<Eigen::Vector2d> ax, tz, ax_s, tz_s;
   double o_lim = 0.5;
-  for (const ProfileSection& s : prof.sections) {
+  for (const ProfileSection& s : m.profile.sections) {
     if (s.status != MeasureStatus::kOk || !ref.ok) continue;
     const Eigen::Vector3d o = 100.0 * OffsetFromReference(ref, s.centre_in_stem);
     ax.emplace_back(o.x(), s.height_m);
@@ -158,56 +158,56 @@ bool WriteProfilePng(const FrameMeasurement& m,
     tz_s.emplace_back(-o.z(), form.heights_m[k]);
   }
   const char* ref_name = ref.is_form_line ? "straight line 0.3-2.7 m" : "least-squares line";
-  for (auto* c : {across, towards}) {
-    AddSeries(c, vtkChart::LINE, {{0.0, h_lo}, {0.0, h_hi}}, ref_name, kLine, 2.0f);
-  }
-  AddSeries(across, vtkChart::POINTS, ax, "section centre", kAcross, 2.0f);
-  AddSeries(towards, vtkChart::POINTS, tz, "section centre", kTowards, 2.0f);
-  AddSeries(across, vtkChart::LINE, ax_s, "smoothed centre line", kSmooth, 2.5f);
-  AddSeries(towards, vtkChart::LINE, tz_s, "smoothed centre line", kSmooth, 2.5f);
+  for (auto* chart : {c.across, c.towards})
+    AddSeries(chart, vtkChart::LINE, {{0.0, r.h_lo}, {0.0, r.h_hi}}, ref_name, kLine, 2.0f);
+  AddSeries(c.across, vtkChart::POINTS, ax, "section centre", kAcross, 2.0f);
+  AddSeries(c.towards, vtkChart::POINTS, tz, "section centre", kTowards, 2.0f);
+  AddSeries(c.across, vtkChart::LINE, ax_s, "smoothed centre line", kSmooth, 2.5f);
+  AddSeries(c.towards, vtkChart::LINE, tz_s, "smoothed centre line", kSmooth, 2.5f);
   if (form.status == MeasureStatus::kOk && form.md_index >= 0 &&
       form.md_index < static_cast<int>(ax_s.size())) {
     char label[96];
     std::snprintf(
         label, sizeof(label), "MD %.2f cm at %.2f m", 100.0 * form.max_sagitta_m, form.md_height_m);
     const size_t k = static_cast<size_t>(form.md_index);
-    AddSeries(across, vtkChart::POINTS, {ax_s[k]}, label, kMd, 4.0f);
-    AddSeries(towards, vtkChart::POINTS, {tz_s[k]}, label, kMd, 4.0f);
+    AddSeries(c.across, vtkChart::POINTS, {ax_s[k]}, label, kMd, 4.0f);
+    AddSeries(c.towards, vtkChart::POINTS, {tz_s[k]}, label, kMd, 4.0f);
   }
-  o_lim *= 1.25;
+  return 1.25 * o_lim;
+}
 
-  // The plan's cuts: a line at each log's butt and cut height, across every chart.
-  if (plan && plan->status == MeasureStatus::kOk) {
+/// The plan's cuts: a line at each log's butt and cut height, across every chart; the top
+/// height widened to the last cut.
+void DrawCuts(const ProfileCharts& c, const BuckingPlan& plan, double o_lim, ProfileRanges* r) {
+  for (const BuckedLog& l : plan.logs) {
+    char label[96];
+    std::snprintf(label, sizeof(label), "%s %.2f-%.2f m", l.product_name.c_str(), l.from_m, l.to_m);
     bool first = true;
-    for (const BuckedLog& l : plan->logs) {
-      char label[96];
-      std::snprintf(
-          label, sizeof(label), "%s %.2f-%.2f m", l.product_name.c_str(), l.from_m, l.to_m);
-      for (const double h : {l.from_m, l.cut_m}) {
-        AddSeries(dia, vtkChart::LINE, {{d_lo, h}, {d_hi, h}}, label, kCut, 1.5f, first);
-        AddSeries(across, vtkChart::LINE, {{-o_lim, h}, {o_lim, h}}, label, kCut, 1.5f, false);
-        AddSeries(towards, vtkChart::LINE, {{-o_lim, h}, {o_lim, h}}, label, kCut, 1.5f, false);
-        first = false;
-      }
-      first = true;
-      h_hi = std::max(h_hi, l.cut_m);
+    for (const double h : {l.from_m, l.cut_m}) {
+      AddSeries(c.dia, vtkChart::LINE, {{r->d_lo, h}, {r->d_hi, h}}, label, kCut, 1.5f, first);
+      AddSeries(c.across, vtkChart::LINE, {{-o_lim, h}, {o_lim, h}}, label, kCut, 1.5f, false);
+      AddSeries(c.towards, vtkChart::LINE, {{-o_lim, h}, {o_lim, h}}, label, kCut, 1.5f, false);
+      first = false;
     }
+    r->h_hi = std::max(r->h_hi, l.cut_m);
   }
-  const double h_pad = 0.05 * std::max(0.5, h_hi - h_lo);
-  for (auto* c : {dia, across, towards}) FixRange(c, vtkAxis::LEFT, h_lo - h_pad, h_hi + h_pad);
-  FixRange(dia, vtkAxis::BOTTOM, d_lo, d_hi);
-  FixRange(across, vtkAxis::BOTTOM, -o_lim, o_lim);
-  FixRange(towards, vtkAxis::BOTTOM, -o_lim, o_lim);
+}
 
+/// The three charts' titles: the sections, the straightness, the bucking plan.
+void TitleCharts(const ProfileCharts& c,
+                 const FrameMeasurement& m,
+                 const BuckingPlan* plan,
+                 const std::string& title) {
+  const StemForm& form = m.form;
   char line[160];
   std::snprintf(line,
                 sizeof(line),
                 "%s: %d of %zu sections ok, top %.2f m",
                 title.c_str(),
-                prof.num_ok,
-                prof.sections.size(),
-                prof.top_height_m);
-  Titles(dia, line, "diameter (cm)");
+                m.profile.num_ok,
+                m.profile.sections.size(),
+                m.profile.top_height_m);
+  Titles(c.dia, line, "diameter (cm)");
   if (form.status == MeasureStatus::kOk)
     std::snprintf(line,
                   sizeof(line),
@@ -217,7 +217,7 @@ bool WriteProfilePng(const FrameMeasurement& m,
                   ToString(form.sweep_direction));
   else
     std::snprintf(line, sizeof(line), "straightness: %s", ToString(form.status));
-  Titles(across, line, "centre offset across the view, + right (cm)");
+  Titles(c.across, line, "centre offset across the view, + right (cm)");
   if (plan && plan->status == MeasureStatus::kOk)
     std::snprintf(line,
                   sizeof(line),
@@ -227,8 +227,41 @@ bool WriteProfilePng(const FrameMeasurement& m,
                   plan->total_value);
   else
     std::snprintf(line, sizeof(line), "no bucking plan");
-  Titles(towards, line, "centre offset towards the camera (cm)");
+  Titles(c.towards, line, "centre offset towards the camera (cm)");
+}
 
+}  // namespace
+
+bool WriteProfilePng(const FrameMeasurement& m,
+                     const BuckingPlan* plan,
+                     const std::string& title,
+                     const std::string& path,
+                     const FramePicturesParams& params) {
+  if (m.profile.num_ok == 0) return false;
+  const ProfileReference ref = StraightReference(m.profile, m.form);
+  vtkNew<vtkContextView> view;
+  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+  view->GetRenderWindow()->SetOffScreenRendering(1);
+  view->GetRenderWindow()->SetInteractor(nullptr);  // as in arcs.cpp: none offscreen
+  view->GetRenderWindow()->SetSize(params.profile_width_px, params.profile_height_px);
+  vtkNew<vtkChartMatrix> matrix;
+  matrix->SetSize(vtkVector2i(3, 1));
+  matrix->SetGutter(vtkVector2f(70.0f, 60.0f));
+  view->GetScene()->AddItem(matrix);
+  ProfileCharts c;
+  c.dia = vtkChartXY::SafeDownCast(matrix->GetChart(vtkVector2i(0, 0)));
+  c.across = vtkChartXY::SafeDownCast(matrix->GetChart(vtkVector2i(1, 0)));
+  c.towards = vtkChartXY::SafeDownCast(matrix->GetChart(vtkVector2i(2, 0)));
+  ProfileRanges r = DrawDiameters(c.dia, m);
+  const double o_lim = DrawOffsets(c, m, ref, r);
+  if (plan && plan->status == MeasureStatus::kOk) DrawCuts(c, *plan, o_lim, &r);
+  const double h_pad = 0.05 * std::max(0.5, r.h_hi - r.h_lo);
+  for (auto* chart : {c.dia, c.across, c.towards})
+    FixRange(chart, vtkAxis::LEFT, r.h_lo - h_pad, r.h_hi + h_pad);
+  FixRange(c.dia, vtkAxis::BOTTOM, r.d_lo, r.d_hi);
+  FixRange(c.across, vtkAxis::BOTTOM, -o_lim, o_lim);
+  FixRange(c.towards, vtkAxis::BOTTOM, -o_lim, o_lim);
+  TitleCharts(c, m, plan, title);
   view->GetRenderWindow()->Render();
   detail::WriteWindowPng(view->GetRenderWindow(), path);
   return true;

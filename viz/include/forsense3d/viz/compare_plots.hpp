@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "forsense3d/pipeline/compare.hpp"
+#include "forsense3d/eval/compare.hpp"
 
 namespace forsense3d::viz {
 

@@ -1,0 +1,130 @@
+#include "forsense3d/io/stray_writer.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/convert.hpp"
+#include "recording_readers.hpp"
+
+namespace forsense3d {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Name(int k) {
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "%06d", k);
+  return buf;
+}
+
+}  // namespace
+
+StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
+                                         const std::string& dir,
+                                         bool overwrite) {
+  StrayWriteResult out;
+  StagingDirectory staging(dir, overwrite);
+  const fs::path root(staging.path());
+  fs::create_directories(root / "depth");
+  fs::create_directories(root / "confidence");
+  const Intrinsics& k = cap.info.depth;
+  // The colour camera's size: the intrinsics are given at it (u_depth + 0.5 = s (u_rgb + 0.5)).
+  double m = k.width_px == 256 ? 7.5 : 4.0;
+  if (cap.info.rgb && cap.info.rgb->width_px > 0)
+    m = static_cast<double>(cap.info.rgb->width_px) / k.width_px;
+  const int rgb_w = static_cast<int>(std::lround(k.width_px * m));
+  const int rgb_h = static_cast<int>(std::lround(k.height_px * m));
+  m = static_cast<double>(rgb_w) / k.width_px;  // exactly what the reader takes
+  char line[256];
+  std::snprintf(line,
+                sizeof(line),
+                "%.17g,0,%.17g\n0,%.17g,%.17g\n0,0,1\n",
+                k.fx_px * m,
+                (k.cx_px + 0.5) * m - 0.5,
+                k.fy_px * m,
+                (k.cy_px + 0.5) * m - 0.5);
+  WriteFileAtomic((root / "camera_matrix.csv").string(), line);
+
+  // ARKit's world: the capture's up (against the posed frames' gravity) turned to +y.
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < cap.frames.size(); ++i)
+    if (cap.frames[i].world_from_camera)
+      if (const auto g = cap.Gravity(i))
+        up -= cap.frames[i].world_from_camera->rotation * g->normalized();
+  if (up.norm() > 0.0)
+    out.arkit_from_world =
+        Eigen::Quaterniond::FromTwoVectors(up.normalized(), Eigen::Vector3d::UnitY())
+            .toRotationMatrix();
+
+  std::string odometry = "timestamp, frame, x, y, z, qx, qy, qz, qw\n";
+  const std::string video = (root / "rgb.mp4").string();
+  cv::VideoWriter writer(
+      video, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30.0, cv::Size(rgb_w, rgb_h));
+  if (!writer.isOpened())
+    throw std::runtime_error(dir + "/rgb.mp4: cannot be written (no MP4 encoder)");
+  const cv::Mat black(rgb_h, rgb_w, CV_8UC3, cv::Scalar(0, 0, 0));
+  int next_number = 0;  // the folder's frame numbers: the frames written, in order
+  const bool colour_fits =
+      cap.info.rgb && cap.info.rgb->width_px == rgb_w && cap.info.rgb->height_px == rgb_h;
+  out.frames = ForEachReadableFrame(cap, colour_fits, [&](const FrameForWriting& f) {
+    const size_t i = f.index;
+    const DepthImage& d = f.depth;
+    const int n = next_number++;
+    cv::Mat mm(d.height_px, d.width_px, CV_16UC1), conf(d.height_px, d.width_px, CV_8UC1);
+    for (int v = 0; v < d.height_px; ++v)
+      for (int u = 0; u < d.width_px; ++u) {
+        const double q = std::round(d.at(u, v) * 1000.0);
+        const bool ok = std::isfinite(q) && q >= 1.0 && q <= 65535.0;
+        mm.at<uint16_t>(v, u) = ok ? static_cast<uint16_t>(q) : 0;
+        conf.at<uint8_t>(v, u) = ok ? 2 : 0;
+      }
+    const std::string name = Name(n);
+    if (!cv::imwrite((root / "depth" / (name + ".png")).string(), mm) ||
+        !cv::imwrite((root / "confidence" / (name + ".png")).string(), conf))
+      throw std::runtime_error(dir + "/depth/" + name + ".png: cannot be written");
+    cv::Mat frame = black;
+    if (f.rgb) {
+      cv::Mat rgb_mat(
+          f.rgb->height_px, f.rgb->width_px, CV_8UC3, const_cast<uint8_t*>(f.rgb->rgb.data()));
+      cv::cvtColor(rgb_mat, frame, cv::COLOR_RGB2BGR);
+    }
+    writer.write(frame);
+    const auto& pose = cap.frames[i].world_from_camera;
+    if (!pose) return;
+    const Eigen::Matrix3d r = out.arkit_from_world * pose->rotation * detail::ArkitFromCamera();
+    const Eigen::Vector3d p = out.arkit_from_world * pose->position_m;
+    const Eigen::Quaterniond q(r);
+    const double t = cap.frames[i].timestamp_s ? *cap.frames[i].timestamp_s : n / 30.0;
+    std::snprintf(line,
+                  sizeof(line),
+                  "%.9f, %d, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g\n",
+                  t,
+                  n,
+                  p.x(),
+                  p.y(),
+                  p.z(),
+                  q.x(),
+                  q.y(),
+                  q.z(),
+                  q.w());
+    odometry += line;
+    ++out.posed_frames;
+  });
+  writer.release();
+  if (out.frames.written == 0)
+    throw CaptureError(dir, "no frame of the capture could be read; nothing written");
+  WriteFileAtomic((root / "odometry.csv").string(), odometry);
+  staging.Commit();
+  return out;
+}
+
+}  // namespace forsense3d

@@ -1,0 +1,749 @@
+#include "forsense3d/measure/segmentation.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+namespace forsense3d {
+
+void SegmentationParams::Check() const {
+  if (!(eps_trunk > 0.0 && eps_trunk < 1.0))
+    throw std::invalid_argument("SegmentationParams: eps_trunk must be in (0, 1)");
+  if (!(eps_ground > 0.0 && eps_ground < 1.0))
+    throw std::invalid_argument("SegmentationParams: eps_ground must be in (0, 1)");
+  if (!(ground_grow_eps >= eps_ground && ground_grow_eps < 1.0))
+    throw std::invalid_argument("SegmentationParams: ground_grow_eps must be in [eps_ground, 1)");
+  if (!(seed_window_fraction > 0.0 && seed_window_fraction <= 1.0))
+    throw std::invalid_argument("SegmentationParams: seed_window_fraction must be in (0, 1]");
+  if (!(depth_step_abs_m > 0.0) || !(depth_step_rel >= 0.0))
+    throw std::invalid_argument("SegmentationParams: depth steps must be positive");
+  if (max_seed_attempts < 1 || min_region_pixels < 1)
+    throw std::invalid_argument("SegmentationParams: attempts and pixel counts must be >= 1");
+  if (!(fork_slab_m > 0.0) || !(fork_min_gap_m > 0.0) || !(fork_min_run_m >= fork_slab_m) ||
+      !(fork_max_split_height_m >= 0.0))
+    throw std::invalid_argument(
+        "SegmentationParams: fork slab, gap and run must be positive (run >= slab), the split "
+        "height >= 0");
+}
+
+namespace {
+
+// Breadth-first growth over the 4-neighbours `stride` pixels away that pass `accept` and are
+// depth-continuous (the allowed step grows with the stride), skipping and marking the pixels
+// of `mask`: the grown pixels' indices, the seed first.
+template <typename Accept>
+std::vector<int> GrowInto(PixelMask& mask,
+                          const OrganisedCloud& cloud,
+                          int su,
+                          int sv,
+                          const SegmentationParams& p,
+                          Accept&& accept,
+                          int stride = 1) {
+  const int w = cloud.width_px, h = cloud.height_px;
+  std::vector<int> queue;
+  queue.reserve(4096);
+  mask.data[static_cast<size_t>(sv) * w + su] = 1;
+  queue.push_back(sv * w + su);
+  const int s = stride;
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head];
+    const int u = i % w, v = i / w;
+    const float z = cloud.points_in_camera[i].z();
+    const float step = static_cast<float>(s * std::max(p.depth_step_abs_m, p.depth_step_rel * z));
+    const int nu[4] = {u + s, u - s, u, u}, nv[4] = {v, v, v + s, v - s};
+    for (int k = 0; k < 4; ++k) {
+      if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
+      const int j = nv[k] * w + nu[k];
+      if (mask.data[j]) continue;
+      const float zj = cloud.points_in_camera[j].z();
+      if (!(zj == zj) || std::abs(zj - z) > step) continue;
+      if (!accept(nu[k], nv[k], j)) continue;
+      mask.data[j] = 1;
+      queue.push_back(j);
+    }
+  }
+  return queue;
+}
+
+template <typename Accept>
+PixelMask Grow(const OrganisedCloud& cloud,
+               int su,
+               int sv,
+               const SegmentationParams& p,
+               Accept&& accept,
+               int stride = 1) {
+  PixelMask mask(cloud.width_px, cloud.height_px);
+  GrowInto(mask, cloud, su, sv, p, std::forward<Accept>(accept), stride);
+  return mask;
+}
+
+float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
+  const Eigen::Vector3f& n = normals.normals_in_camera[i];
+  return n.x() == n.x() ? std::abs(n.dot(g)) : -1.0f;  // -1: no normal
+}
+
+// Flood fill of the pixels without depth that touch the window [u0, u1] x [v0, v1]; true when
+// it reaches the image border that gravity points to.
+bool EmptyRegionReachesGroundSide(
+    const OrganisedCloud& cloud, const Eigen::Vector3d& g, int u0, int v0, int u1, int v1) {
+  const int w = cloud.width_px, h = cloud.height_px;
+  const bool rows = std::abs(g.y()) >= std::abs(g.x());
+  const bool positive = rows ? g.y() > 0.0 : g.x() > 0.0;
+  std::vector<uint8_t> seen(static_cast<size_t>(w) * h, 0);
+  std::vector<int> queue;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u)
+      if (!cloud.valid(u, v)) {
+        seen[static_cast<size_t>(v) * w + u] = 1;
+        queue.push_back(v * w + u);
+      }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int u = queue[head] % w, v = queue[head] / w;
+    if (rows ? (positive ? v == h - 1 : v == 0) : (positive ? u == w - 1 : u == 0)) return true;
+    const int nu[4] = {u + 1, u - 1, u, u}, nv[4] = {v, v, v + 1, v - 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
+      const size_t j = static_cast<size_t>(nv[k]) * w + nu[k];
+      if (seen[j] || cloud.valid(nu[k], nv[k])) continue;
+      seen[j] = 1;
+      queue.push_back(static_cast<int>(j));
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+NormalClasses ClassifyNormals(const NormalImage& normals,
+                              const Eigen::Vector3d& gravity_down,
+                              const SegmentationParams& p) {
+  p.Check();
+  NormalClasses c{PixelMask(normals.width_px, normals.height_px),
+                  PixelMask(normals.width_px, normals.height_px)};
+  const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
+  for (size_t i = 0; i < normals.normals_in_camera.size(); ++i) {
+    const float d = AbsDot(normals, i, g);
+    if (d < 0.0f) continue;
+    c.trunk.data[i] = d < p.eps_trunk;          // Eq. (4)
+    c.ground.data[i] = d > 1.0 - p.eps_ground;  // Eq. (5)
+  }
+  return c;
+}
+
+GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
+                                 const NormalImage& normals,
+                                 const NormalClasses& classes,
+                                 const Eigen::Vector3d& gravity_down,
+                                 const SegmentationParams& p) {
+  p.Check();
+  GroundSegmentation out;
+  out.status = MeasureStatus::kNoGround;
+  out.mask = PixelMask(cloud.width_px, cloud.height_px);
+  // Seed: the ground pixel whose depth is closest to the mean ground depth (Xiang et al.
+  // 2025, 2.2).
+  double sum = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < classes.ground.data.size(); ++i)
+    if (classes.ground.data[i]) {
+      sum += cloud.points_in_camera[i].z();
+      ++n;
+    }
+  if (n < p.min_region_pixels) return out;
+  const double mean = sum / n;
+  size_t best = 0;
+  double best_diff = 1e30;
+  for (size_t i = 0; i < classes.ground.data.size(); ++i)
+    if (classes.ground.data[i]) {
+      const double diff = std::abs(cloud.points_in_camera[i].z() - mean);
+      if (diff < best_diff) {
+        best_diff = diff;
+        best = i;
+      }
+    }
+  out.seed = {
+      true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
+  const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
+  const float grow = static_cast<float>(1.0 - p.ground_grow_eps);
+  // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
+  // then fill each grown node's cell with its valid ground-like pixels.
+  const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
+  const PixelMask nodes = Grow(
+      cloud,
+      out.seed.u_px,
+      out.seed.v_px,
+      p,
+      [&](int, int, int j) { return AbsDot(normals, static_cast<size_t>(j), g) > grow; },
+      stride);
+  const int w = cloud.width_px, h = cloud.height_px;
+  for (int v = out.seed.v_px % stride; v < h; v += stride)
+    for (int u = out.seed.u_px % stride; u < w; u += stride) {
+      if (!nodes.at(u, v)) continue;
+      for (int dv = 0; dv < stride && v + dv < h; ++dv)
+        for (int du = 0; du < stride && u + du < w; ++du) {
+          const size_t k = static_cast<size_t>(v + dv) * w + u + du;
+          if (AbsDot(normals, k, g) > grow) out.mask.data[k] = 1;
+        }
+    }
+  if (out.mask.Count() >= p.min_region_pixels) out.status = MeasureStatus::kOk;
+  return out;
+}
+
+namespace {
+
+/// SplitForkedRegion over the region's pixel indices, its parts as pixel indices too.
+struct PixelSplit {
+  RegionSplit kind = RegionSplit::kNone;
+  double fork_height_m = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::vector<int>> parts;
+};
+
+/// Pixels on either side of a slab's gap for it to count as one.
+constexpr int kMinSidePixels = 3;
+/// A run of parted slabs is the parting when this share of its slabs with data parted.
+constexpr double kMinPartedShare = 0.8;
+/// Stems meet at the parting when their gap there is within this share of their mean width.
+constexpr double kMeetingGapOfWidth = 0.35;
+/// The most bins across the view a slab is counted in.
+constexpr double kMaxBins = 2000.0;
+
+/// The region's pixels cut into height slabs and counted in bins across the view.
+struct SlabGrid {
+  std::vector<float> heights, across;  ///< each pixel's height and place across the view
+  float lo = 1e9f, hi = -1e9f, a_lo = 1e9f, a_hi = -1e9f;
+  int num_slabs = 0, num_bins = 0;
+  double bin = 0.0;         ///< the bins' width, metres
+  std::vector<int> counts;  ///< slab-major
+  double slab_m = 0.0;
+  int SlabOf(size_t k) const {
+    return std::min(num_slabs - 1, static_cast<int>((heights[k] - lo) / slab_m));
+  }
+  double SlabHeight(int s) const { return lo + (s + 0.5) * slab_m; }
+};
+
+/// The grid of `pixels`: slabs fork_slab_m high, bins a sixth of the smallest gap wide (at
+/// most kMaxBins); num_slabs 0 when the region has no height.
+SlabGrid GridOfPixels(const OrganisedCloud& cloud,
+                      const std::vector<int>& pixels,
+                      const Plane& ground,
+                      const Eigen::Vector3d& side_in_camera,
+                      const SegmentationParams& p) {
+  SlabGrid g;
+  g.slab_m = p.fork_slab_m;
+  g.heights.resize(pixels.size());
+  g.across.resize(pixels.size());
+  const Eigen::Vector3f up = ground.normal_up.cast<float>();
+  const Eigen::Vector3f side_f = side_in_camera.normalized().cast<float>();
+  const float offset = static_cast<float>(ground.offset_m);
+  for (size_t k = 0; k < pixels.size(); ++k) {
+    const Eigen::Vector3f& q = cloud.points_in_camera[static_cast<size_t>(pixels[k])];
+    g.heights[k] = up.dot(q) + offset;
+    g.across[k] = side_f.dot(q);
+    g.lo = std::min(g.lo, g.heights[k]);
+    g.hi = std::max(g.hi, g.heights[k]);
+    g.a_lo = std::min(g.a_lo, g.across[k]);
+    g.a_hi = std::max(g.a_hi, g.across[k]);
+  }
+  if (!(g.hi > g.lo)) return g;
+  g.num_slabs = static_cast<int>((g.hi - g.lo) / p.fork_slab_m) + 1;
+  g.bin = std::max(p.fork_min_gap_m / 6.0, (g.a_hi - g.a_lo) / kMaxBins);
+  g.num_bins = static_cast<int>((g.a_hi - g.a_lo) / g.bin) + 1;
+  g.counts.assign(static_cast<size_t>(g.num_slabs) * g.num_bins, 0);
+  for (size_t k = 0; k < pixels.size(); ++k) {
+    const int b = std::min(g.num_bins - 1, static_cast<int>((g.across[k] - g.a_lo) / g.bin));
+    ++g.counts[static_cast<size_t>(g.SlabOf(k)) * g.num_bins + b];
+  }
+  return g;
+}
+
+/// A slab's widest gap across the view.
+struct SlabSplit {
+  bool data = false, parted = false;
+  double mid = 0.0, gap = 0.0, width = 0.0;  // gap centre and width; the narrower side
+};
+
+/// Each slab's widest gap between occupied bins with kMinSidePixels on either side; parted
+/// where the gap and both sides are fork_min_gap_m wide.
+std::vector<SlabSplit> SlabSplits(const SlabGrid& g, const SegmentationParams& p) {
+  std::vector<SlabSplit> split(static_cast<size_t>(g.num_slabs));
+  for (int s = 0; s < g.num_slabs; ++s) {
+    const int* c = &g.counts[static_cast<size_t>(s) * g.num_bins];
+    int total = 0, first = -1, last = -1;
+    for (int b = 0; b < g.num_bins; ++b)
+      if (c[b]) {
+        total += c[b];
+        if (first < 0) first = b;
+        last = b;
+      }
+    SlabSplit& r = split[static_cast<size_t>(s)];
+    if (total < 2 * kMinSidePixels) continue;
+    r.data = true;
+    int left = 0, prev = -1, gap_from = -1, gap_to = -1;
+    for (int b = first; b <= last; ++b) {
+      if (!c[b]) continue;
+      if (prev >= 0 && left >= kMinSidePixels && total - left >= kMinSidePixels &&
+          (gap_from < 0 || b - prev > gap_to - gap_from))
+        gap_from = prev, gap_to = b;
+      left += c[b];
+      prev = b;
+    }
+    if (gap_from < 0) continue;
+    r.gap = (gap_to - gap_from) * g.bin;
+    r.mid = g.a_lo + (0.5 * (gap_from + gap_to) + 0.5) * g.bin;
+    r.width = std::min(gap_from - first, last - gap_to) * g.bin;
+    r.parted = r.gap >= p.fork_min_gap_m && r.width >= p.fork_min_gap_m;
+  }
+  return split;
+}
+
+/// The parting: slabs [start, top], and the slabs with data above it. start < 0 for none.
+struct PartingRun {
+  int start = -1, top = -1, above = 0;
+};
+
+/// Whether slabs [run_start, run_top] span fork_min_run_m with kMinPartedShare of them parted.
+bool IsParting(const std::vector<SlabSplit>& split,
+               int run_start,
+               int run_top,
+               const SegmentationParams& p) {
+  int with_data = 0, parted = 0;
+  for (int s = run_start; s <= run_top; ++s) {
+    with_data += split[static_cast<size_t>(s)].data;
+    parted += split[static_cast<size_t>(s)].parted;
+  }
+  return (run_top - run_start + 1) * p.fork_slab_m >= p.fork_min_run_m &&
+         parted >= kMinPartedShare * with_data;
+}
+
+/// Runs of parted slabs read from the top down, each ended below by two unparted slabs in a
+/// row (one unparted slab inside is noise): the highest that IsParting is the parting. Above
+/// it, one of a fork's stems may have left the view.
+PartingRun FindPartingRun(const std::vector<SlabSplit>& split, const SegmentationParams& p) {
+  PartingRun out;
+  int run_top = -1, run_start = -1, streak = 0, data_above = 0, above = 0;
+  for (int s = static_cast<int>(split.size()) - 1; s >= 0; --s) {
+    const SlabSplit& r = split[static_cast<size_t>(s)];
+    if (!r.data) continue;
+    if (r.parted) {
+      if (run_top < 0) run_top = s, above = data_above;
+      run_start = s;
+      streak = 0;
+    } else if (++streak >= 2) {
+      if (run_top >= 0) {
+        if (IsParting(split, run_start, run_top, p)) return {run_start, run_top, above};
+        run_top = -1;
+      }
+      streak = 0;
+    }
+    ++data_above;
+  }
+  if (run_top >= 0 && IsParting(split, run_start, run_top, p)) out = {run_start, run_top, above};
+  return out;
+}
+
+/// The gap and its centre against height over the parting run, by least squares.
+struct PartingFit {
+  double width = 0.0;         ///< the stems' mean width over the run
+  double gap_at_split = 0.0;  ///< the gap's line at the run's foot
+  double widening = 0.0;      ///< how much the gap's line widens over the run
+  double meet_h = 0.0;        ///< where the gap's line reaches zero, within the region
+  double mid_intercept = 0.0, mid_slope = 0.0;  ///< the gap's centre against height
+};
+
+PartingFit FitParting(const SlabGrid& g,
+                      const std::vector<SlabSplit>& split,
+                      const PartingRun& run) {
+  double n = 0, sh = 0, shh = 0, sg = 0, shg = 0, sm = 0, shm = 0, width = 0;
+  for (int s = run.start; s <= run.top; ++s) {
+    const SlabSplit& r = split[static_cast<size_t>(s)];
+    if (!r.parted) continue;
+    const double hs = g.SlabHeight(s);
+    n += 1, sh += hs, shh += hs * hs, sg += r.gap, shg += hs * r.gap;
+    sm += r.mid, shm += hs * r.mid, width += r.width;
+  }
+  PartingFit f;
+  f.width = width / n;
+  const double det = n * shh - sh * sh;
+  const double gap_slope = det > 1e-12 ? (n * shg - sh * sg) / det : 0.0;
+  f.mid_slope = det > 1e-12 ? (n * shm - sh * sm) / det : 0.0;
+  f.mid_intercept = (sm - f.mid_slope * sh) / n;
+  const double split_h = g.lo + run.start * g.slab_m;
+  f.gap_at_split = (sg - gap_slope * sh) / n + gap_slope * split_h;
+  f.widening = gap_slope * (run.top - run.start + 1) * g.slab_m;
+  f.meet_h = std::clamp(
+      split_h - f.gap_at_split / std::max(gap_slope, 1e-6), static_cast<double>(g.lo), split_h);
+  return f;
+}
+
+PixelSplit SplitForkedPixels(const OrganisedCloud& cloud,
+                             const std::vector<int>& pixels,
+                             const Plane& ground,
+                             const Eigen::Vector3d& side_in_camera,
+                             const SegmentationParams& p) {
+  PixelSplit out;
+  const SlabGrid g = GridOfPixels(cloud, pixels, ground, side_in_camera, p);
+  if (g.num_slabs == 0) return out;
+  const std::vector<SlabSplit> split = SlabSplits(g, p);
+  const PartingRun run = FindPartingRun(split, p);
+  if (run.start < 0) return out;
+  const PartingFit f = FitParting(g, split, run);
+  const bool meets = f.gap_at_split <= std::max(p.fork_min_gap_m, kMeetingGapOfWidth * f.width);
+  if (meets && f.widening >= p.fork_min_gap_m)
+    out.kind = f.meet_h > p.fork_max_split_height_m ? RegionSplit::kHighFork : RegionSplit::kFork;
+  else if (f.gap_at_split > f.width && run.above <= 1)  // two stems in view to the region's top
+    out.kind = RegionSplit::kApart;
+  else
+    return out;
+  if (out.kind != RegionSplit::kApart) out.fork_height_m = f.meet_h;
+  if (out.kind == RegionSplit::kHighFork) {
+    out.parts.emplace_back();
+    for (size_t k = 0; k < pixels.size(); ++k)
+      if (g.SlabOf(k) < run.start) out.parts[0].push_back(pixels[k]);
+    return out;
+  }
+  out.parts.resize(2);  // left, right
+  for (size_t k = 0; k < pixels.size(); ++k) {
+    const int s = g.SlabOf(k);
+    if (s < run.start) continue;
+    const SlabSplit& r = split[static_cast<size_t>(s)];
+    const double mid = r.parted ? r.mid : f.mid_intercept + f.mid_slope * g.SlabHeight(s);
+    out.parts[g.across[k] < mid ? 0 : 1].push_back(pixels[k]);
+  }
+  return out;
+}
+
+}  // namespace
+
+RegionSplitResult SplitForkedRegion(const OrganisedCloud& cloud,
+                                    const PixelMask& region,
+                                    const Plane& ground,
+                                    const Eigen::Vector3d& side_in_camera,
+                                    const SegmentationParams& p) {
+  std::vector<int> pixels;
+  for (size_t k = 0; k < region.data.size(); ++k)
+    if (region.data[k]) pixels.push_back(static_cast<int>(k));
+  const PixelSplit split = SplitForkedPixels(cloud, pixels, ground, side_in_camera, p);
+  RegionSplitResult out;
+  out.kind = split.kind;
+  out.fork_height_m = split.fork_height_m;
+  for (const std::vector<int>& part : split.parts) {
+    PixelMask mask(region.width_px, region.height_px);
+    for (const int pixel : part) mask.data[static_cast<size_t>(pixel)] = 1;
+    out.parts.push_back(std::move(mask));
+  }
+  return out;
+}
+
+namespace {
+
+/// Grows a region from each seed in turn (nearest first, the regions already grown skipped) and
+/// keeps those that are stems: tall, or with a vertical surface, spanning min_trunk_span_m of
+/// height. Stops after `max_regions` stems or `max_attempts` seeds.
+/// Seeds tried per stem asked for, at the least, when every stem in view is grown.
+constexpr int kSeedsPerStem = 40;
+/// A region this large is marked in a mask and read in memory order (a stem close up on a fine
+/// grid): its pixels in growing order would each cost a cache miss.
+constexpr int kMaskedRegionPixels = 20000;
+/// A region at least this many times taller than wide is a stem whatever its normals say.
+constexpr double kTallAspect = 2.0;
+
+/// What the stems grow in.
+struct StemScene {
+  const OrganisedCloud& cloud;
+  const NormalImage& normals;
+  const NormalClasses& classes;
+  const Plane& ground;
+  Eigen::Vector3f gravity_down;  ///< unit
+  Eigen::Vector3d side;          ///< the horizontal direction across the view, for a width
+};
+
+/// How many stems GrowStems grows, from how many seeds, and whether forked regions are split.
+struct GrowStemsParams {
+  int max_regions = 1;
+  int max_attempts = 50;
+  bool split_forks = false;
+  bool mean_columns = false;  ///< each stem's mean image column too (to order them)
+};
+
+struct GrowStemsResult {
+  std::vector<TrunkSegmentation> stems;
+  std::vector<double> mean_u_px;  ///< with mean_columns: each stem's mean column
+  int attempts = 0;               ///< seeds grown
+};
+
+/// A region's extent: its heights above the ground and across the view, its normals, and the
+/// pixel standing in for the seed (the seed, or a split part's pixel nearest it).
+struct RegionExtent {
+  double lo = 1e9, hi = -1e9, left = 1e9, right = -1e9;
+  int with_normal = 0, trunk_like = 0;
+  int seed_u = 0, seed_v = 0;
+};
+
+/// The region's pixels as a mask, and the first and last pixel it holds.
+struct RegionMask {
+  PixelMask mask;
+  size_t first = 0, last = 0;
+};
+
+RegionMask MaskOf(const std::vector<int>& pixels, int w, int h) {
+  RegionMask m{PixelMask(w, h), 0, 0};
+  m.first = m.mask.data.size();
+  for (const int pixel : pixels) {
+    const size_t k = static_cast<size_t>(pixel);
+    m.mask.data[k] = 1;
+    m.first = std::min(m.first, k);
+    m.last = std::max(m.last, k);
+  }
+  return m;
+}
+
+RegionExtent ExtentOf(const StemScene& sc,
+                      const std::vector<int>& pixels,
+                      const RegionMask* by_rows,
+                      int su,
+                      int sv) {
+  const int w = sc.cloud.width_px;
+  RegionExtent e;
+  // A part of a split region may not hold the seed: its pixel nearest the seed stands in.
+  const bool has_seed = pixels.front() == sv * w + su;
+  long seed_d2 = -1;
+  e.seed_u = su, e.seed_v = sv;
+  auto visit = [&](const int pixel) {
+    const size_t k = static_cast<size_t>(pixel);
+    if (!has_seed) {
+      const int ku = pixel % w, kv = pixel / w;
+      const long d2 =
+          static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
+      // Ties to the lower index: the same pixel in whatever order the part comes.
+      if (seed_d2 < 0 || d2 < seed_d2 || (d2 == seed_d2 && pixel < e.seed_v * w + e.seed_u))
+        seed_d2 = d2, e.seed_u = ku, e.seed_v = kv;
+    }
+    const Eigen::Vector3d q = sc.cloud.points_in_camera[k].cast<double>();
+    const double hk = sc.ground.Height(q);
+    e.lo = std::min(e.lo, hk);
+    e.hi = std::max(e.hi, hk);
+    const double across = sc.side.dot(q);
+    e.left = std::min(e.left, across);
+    e.right = std::max(e.right, across);
+    if (AbsDot(sc.normals, k, sc.gravity_down) >= 0.0f) {
+      ++e.with_normal;
+      e.trunk_like += sc.classes.trunk.data[k];
+    }
+  };
+  if (!by_rows) {
+    for (const int pixel : pixels) visit(pixel);
+  } else {
+    for (size_t k = by_rows->first; k <= by_rows->last; ++k)
+      if (by_rows->mask.data[k]) visit(static_cast<int>(k));
+  }
+  return e;
+}
+
+/// The mean image column of a stem's mask, row by row (no division per pixel).
+double MeanColumn(const PixelMask& mask, int count) {
+  double sum_u = 0.0;
+  for (int v = 0; v < mask.height_px; ++v) {
+    const uint8_t* row = &mask.data[static_cast<size_t>(v) * mask.width_px];
+    for (int u = 0; u < mask.width_px; ++u) sum_u += row[u] ? u : 0;
+  }
+  return sum_u / count;
+}
+
+/// The region as a stem when it is one: large enough, and tall or with a surface that stands
+/// vertical (most normals meet the trunk condition, as for a big stem seen close up). A bush or
+/// a stone is neither.
+std::optional<TrunkSegmentation> StemOfRegion(const StemScene& sc,
+                                              const std::vector<int>& pixels,
+                                              int su,
+                                              int sv,
+                                              const SegmentationParams& p) {
+  const int count = static_cast<int>(pixels.size());
+  if (count < p.min_region_pixels) return std::nullopt;
+  const int w = sc.cloud.width_px, h = sc.cloud.height_px;
+  std::optional<RegionMask> by_rows;
+  if (count > kMaskedRegionPixels) by_rows = MaskOf(pixels, w, h);
+  const RegionExtent e = ExtentOf(sc, pixels, by_rows ? &*by_rows : nullptr, su, sv);
+  const bool tall = e.hi - e.lo >= kTallAspect * (e.right - e.left);
+  const bool vertical = tall || e.trunk_like >= p.min_trunk_like_fraction * e.with_normal;
+  if (e.hi - e.lo < p.min_trunk_span_m || !vertical) return std::nullopt;
+  TrunkSegmentation t;
+  t.status = MeasureStatus::kOk;
+  t.seed = {true, e.seed_u, e.seed_v};
+  if (by_rows) {
+    t.mask = std::move(by_rows->mask);
+  } else {
+    t.mask = PixelMask(w, h);
+    for (const int pixel : pixels) t.mask.data[static_cast<size_t>(pixel)] = 1;
+  }
+  t.height_span_m = e.hi - e.lo;
+  return t;
+}
+
+/// Grows a region from each candidate seed in turn, nearest first (`candidates`: depth, pixel),
+/// and keeps the stems among them (StemOfRegion); with split_forks, a forked region's stems
+/// apart (SplitForkedPixels), those of one fork sharing a fork id.
+GrowStemsResult GrowStems(const StemScene& sc,
+                          const SegmentationParams& p,
+                          std::vector<std::pair<float, int>> candidates,
+                          const GrowStemsParams& gp) {
+  const int w = sc.cloud.width_px, h = sc.cloud.height_px;
+  GrowStemsResult out;
+  std::make_heap(candidates.begin(), candidates.end(), std::greater<>());
+  const float ground_like = static_cast<float>(1.0 - p.eps_ground);
+  PixelMask tried(w, h);
+  auto accept = [&](int, int, int j) {
+    if (AbsDot(sc.normals, static_cast<size_t>(j), sc.gravity_down) > ground_like) return false;
+    return sc.ground.Height(sc.cloud.points_in_camera[j].cast<double>()) > p.min_height_m;
+  };
+  auto keep = [&](const std::vector<int>& pixels, int su, int sv, double fork_height_m, int id) {
+    std::optional<TrunkSegmentation> t = StemOfRegion(sc, pixels, su, sv, p);
+    if (!t) return;
+    if (gp.mean_columns)
+      out.mean_u_px.push_back(MeanColumn(t->mask, static_cast<int>(pixels.size())));
+    t->fork_height_m = fork_height_m;
+    t->fork_id = id;
+    out.stems.push_back(std::move(*t));
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int forks = 0;
+  while (!candidates.empty() && static_cast<int>(out.stems.size()) < gp.max_regions) {
+    std::pop_heap(candidates.begin(), candidates.end(), std::greater<>());
+    const int i = candidates.back().second;
+    candidates.pop_back();
+    if (out.attempts >= gp.max_attempts) break;
+    if (tried.data[i]) continue;
+    ++out.attempts;
+    const int su = i % w, sv = i / w;
+    // The region's pixels are marked tried as it grows: a region grown once is not seeded
+    // again, nor grown into.
+    const std::vector<int> region = GrowInto(tried, sc.cloud, su, sv, p, accept);
+    PixelSplit split;
+    if (gp.split_forks && static_cast<int>(region.size()) >= p.min_region_pixels)
+      split = SplitForkedPixels(sc.cloud, region, sc.ground, sc.side, p);
+    if (split.kind == RegionSplit::kNone) {
+      keep(region, su, sv, nan, 0);
+    } else if (split.kind == RegionSplit::kHighFork) {
+      keep(split.parts[0], su, sv, split.fork_height_m, ++forks);
+    } else {
+      const bool fork = split.kind == RegionSplit::kFork;
+      const int id = fork ? ++forks : 0;
+      const size_t before = out.stems.size();
+      for (const std::vector<int>& part : split.parts)
+        if (static_cast<int>(out.stems.size()) < gp.max_regions)
+          keep(part, su, sv, fork ? split.fork_height_m : nan, id);
+      // A fork with one stem kept (the other too small) is no fork in this frame.
+      if (fork && out.stems.size() == before + 1) {
+        out.stems.back().fork_id = 0;
+        out.stems.back().fork_height_m = nan;
+      }
+    }
+  }
+  return out;
+}
+
+/// The scene for GrowStems: the side direction from gravity and the optical axis.
+StemScene SceneOf(const OrganisedCloud& cloud,
+                  const NormalImage& normals,
+                  const NormalClasses& classes,
+                  const Eigen::Vector3d& gravity_down,
+                  const Plane& ground) {
+  Eigen::Vector3d side = gravity_down.cross(Eigen::Vector3d::UnitZ());
+  side = side.norm() > 1e-9 ? side.normalized() : Eigen::Vector3d::UnitX();
+  return StemScene{cloud, normals, classes, ground, gravity_down.normalized().cast<float>(), side};
+}
+
+}  // namespace
+
+TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud,
+                               const NormalImage& normals,
+                               const NormalClasses& classes,
+                               const Eigen::Vector3d& gravity_down,
+                               const Plane& ground,
+                               const SegmentationParams& p) {
+  p.Check();
+  const int w = cloud.width_px, h = cloud.height_px;
+  TrunkSegmentation out;
+  out.status = MeasureStatus::kNoTrunk;
+  out.mask = PixelMask(w, h);
+  // Central window of M_t pixels, scaled from 500 px at 1440 px (Xiang et al. 2025).
+  const int m = std::max(3, static_cast<int>(std::lround(p.seed_window_fraction * std::min(w, h))));
+  const int u0 = std::max(0, w / 2 - m / 2), u1 = std::min(w - 1, u0 + m - 1);
+  const int v0 = std::max(0, h / 2 - m / 2), v1 = std::min(h - 1, v0 + m - 1);
+  std::vector<std::pair<float, int>> candidates;
+  int valid = 0;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const int i = v * w + u;
+      if (!cloud.valid(u, v)) continue;
+      ++valid;
+      if (classes.trunk.data[i] &&
+          ground.Height(cloud.points_in_camera[i].cast<double>()) > p.min_height_m)
+        candidates.emplace_back(cloud.points_in_camera[i].z(), i);
+    }
+  out.centre_valid_fraction = static_cast<double>(valid) / ((u1 - u0 + 1) * (v1 - v0 + 1));
+  if (candidates.empty()) {
+    // No depth in the middle of the view. If that empty region reaches the image border on
+    // the ground side, something too close for the sensor blocks the view all the way down:
+    // sky or open space ends at the horizon, above the ground that is in view.
+    if (out.centre_valid_fraction < 0.3 &&
+        EmptyRegionReachesGroundSide(cloud, gravity_down, u0, v0, u1, v1))
+      out.status = MeasureStatus::kTooClose;
+    return out;
+  }
+  GrowStemsParams gp;
+  gp.max_regions = 1;
+  gp.max_attempts = p.max_seed_attempts;
+  GrowStemsResult grown = GrowStems(
+      SceneOf(cloud, normals, classes, gravity_down, ground), p, std::move(candidates), gp);
+  if (!grown.stems.empty()) {
+    const double valid_fraction = out.centre_valid_fraction;
+    out = std::move(grown.stems.front());
+    out.centre_valid_fraction = valid_fraction;
+  }
+  out.attempts = grown.attempts;
+  return out;
+}
+
+std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
+                                                const NormalImage& normals,
+                                                const NormalClasses& classes,
+                                                const Eigen::Vector3d& gravity_down,
+                                                const Plane& ground,
+                                                const SegmentationParams& p,
+                                                int max_trunks) {
+  p.Check();
+  if (max_trunks < 1) throw std::invalid_argument("SegmentAllTrunks: max_trunks must be >= 1");
+  const int w = cloud.width_px, h = cloud.height_px;
+  // Seeds over the whole image, on a grid a few pixels apart: every stem is many pixels wide.
+  const int step = std::max(1, std::min(w, h) / 120);
+  std::vector<std::pair<float, int>> candidates;
+  for (int v = 0; v < h; v += step)
+    for (int u = 0; u < w; u += step) {
+      const int i = v * w + u;
+      if (cloud.valid(u, v) && classes.trunk.data[i] &&
+          ground.Height(cloud.points_in_camera[i].cast<double>()) > p.min_height_m)
+        candidates.emplace_back(cloud.points_in_camera[i].z(), i);
+    }
+  GrowStemsParams gp;
+  gp.max_regions = max_trunks;
+  gp.max_attempts = std::max(p.max_seed_attempts, kSeedsPerStem * max_trunks);
+  gp.split_forks = true;
+  gp.mean_columns = true;
+  GrowStemsResult grown = GrowStems(
+      SceneOf(cloud, normals, classes, gravity_down, ground), p, std::move(candidates), gp);
+  // Left to right in the image.
+  std::vector<std::pair<double, size_t>> order;
+  for (size_t k = 0; k < grown.stems.size(); ++k) order.emplace_back(grown.mean_u_px[k], k);
+  std::sort(order.begin(), order.end());
+  std::vector<TrunkSegmentation> out;
+  for (const auto& [u, k] : order) {
+    grown.stems[k].attempts = grown.attempts;
+    out.push_back(std::move(grown.stems[k]));
+  }
+  return out;
+}
+
+}  // namespace forsense3d
