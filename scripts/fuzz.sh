@@ -10,7 +10,7 @@
 # Options: --parallel N     N targets at once (default 1; one core each)
 #          --strict         an exception type the reader's header does not document is a crash
 #          --no-cli-seeds   skip the seeds the command line writes (no forsense3d build)
-# The documented campaign (docs/bad-input.md): scripts/fuzz.sh --runs 1000000 1800 --parallel 2
+# The documented campaign (docs/bad-input.md): scripts/fuzz.sh --runs 1000000 7200 --parallel 2
 # FORSENSE3D_FUZZ_TARGETS="ros1_bag mcap" fuzzes only those; FORSENSE3D_FUZZ_BUILD_DIR moves
 # build-fuzz/; FORSENSE3D_JOBS sets the build's parallelism.
 set -euo pipefail
