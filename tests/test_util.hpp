@@ -10,6 +10,7 @@
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/capture_writer.hpp"
+#include "forsense3d/results/results.hpp"
 
 namespace forsense3d::testing {
 
@@ -65,6 +66,16 @@ inline CaptureInfo WriteSmallCapture(const std::string& dir) {
   w.AddFrame({"000001", &b, 0.033, Eigen::Vector3d(0.0, 0.0, 2.0)});
   w.Commit();
   return info;
+}
+
+/// A point-cloud tree row placed at (x, y) at breast height in the world, with a DBH.
+inline TreeRow PlacedTree(const std::string& id, double x, double y, double dbh_cm) {
+  TreeRow t;
+  t.tree_id = id;
+  t.position_m = {x, y, 1.4};
+  t.position_frame = PositionFrame::kWorld;
+  t.diameter_cm[1].value = dbh_cm;
+  return t;
 }
 
 }  // namespace forsense3d::testing

@@ -6,17 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "../test_util.hpp"
+
 namespace forsense3d {
 namespace {
 
-TreeRow Placed(const std::string& id, double x, double y, double dbh_cm) {
-  TreeRow t;
-  t.tree_id = id;
-  t.position_m = {x, y, 1.4};
-  t.position_frame = PositionFrame::kWorld;
-  t.diameter_cm[1].value = dbh_cm;
-  return t;
-}
+using testing::PlacedTree;
 
 TEST(SurveyScore, ScoreAgainstTruthCountsMatchesExtrasAndOrder) {
   CaptureTruth truth;
@@ -30,11 +25,11 @@ TEST(SurveyScore, ScoreAgainstTruthCountsMatchesExtrasAndOrder) {
     truth.trees.push_back(t);
   }
   for (int f = 0; f < 3; ++f) truth.frames.push_back({"f", {"1", "2", "3", "4"}, {}, {}});
-  std::vector<TreeRow> trees = {Placed("1", 0.05, 0, 30.5),
-                                Placed("2", 3.0, 0.1, 29.5),
-                                Placed("3", 3.1, 0.0, 29.0),
-                                Placed("4", 9.0, 0.0, 30.0),
-                                Placed("5", 20.0, 0.0, 30.0)};
+  std::vector<TreeRow> trees = {PlacedTree("1", 0.05, 0, 30.5),
+                                PlacedTree("2", 3.0, 0.1, 29.5),
+                                PlacedTree("3", 3.1, 0.0, 29.0),
+                                PlacedTree("4", 9.0, 0.0, 30.0),
+                                PlacedTree("5", 20.0, 0.0, 30.0)};
   trees[0].outline_cm[1] = 30.3;
   const SurveyScore s = ScoreSurvey(truth, trees);
   EXPECT_EQ(s.truth_trees, 4);
@@ -68,10 +63,10 @@ TEST(SurveyScore, ALongSurveyOnABentPathIsScoredRunByRun) {
     truth.trees.push_back(t);
     const double x = 3.0 * k, y = 0.0;
     if (k < 16) {
-      trees.push_back(Placed(t.tree_id, x + 0.4, y + 0.3, 30.0));
+      trees.push_back(PlacedTree(t.tree_id, x + 0.4, y + 0.3, 30.0));
     } else {
       const double u = x - 48.0;
-      trees.push_back(Placed(
+      trees.push_back(PlacedTree(
           t.tree_id, 48.0 + std::cos(a) * u - std::sin(a) * y + 0.4, std::sin(a) * u + 0.3, 30.0));
     }
   }

@@ -6,19 +6,13 @@
 #include <optional>
 #include <string>
 
+#include "../test_util.hpp"
 #include "forsense3d/core/random.hpp"
 
 namespace forsense3d {
 namespace {
 
-TreeRow Placed(const std::string& id, double x, double y, double dbh_cm) {
-  TreeRow t;
-  t.tree_id = id;
-  t.position_m = {x, y, 1.4};
-  t.position_frame = PositionFrame::kWorld;
-  t.diameter_cm[1].value = dbh_cm;
-  return t;
-}
+using testing::PlacedTree;
 
 /// Two rows 3 m apart along +x, 2.5 m spacing; the first row lacks its 4th and 5th trees.
 std::vector<TreeRow> TwoRows() {
@@ -26,9 +20,9 @@ std::vector<TreeRow> TwoRows() {
   int id = 1;
   for (int k = 0; k < 8; ++k)
     if (k != 3 && k != 4)
-      trees.push_back(Placed(std::to_string(id++), 2.5 * k, 0.05 * (k % 2), 30.0));
+      trees.push_back(PlacedTree(std::to_string(id++), 2.5 * k, 0.05 * (k % 2), 30.0));
   for (int k = 0; k < 8; ++k)
-    trees.push_back(Placed(std::to_string(id++), 1.25 + 2.5 * k, 3.0, 20.0));
+    trees.push_back(PlacedTree(std::to_string(id++), 1.25 + 2.5 * k, 3.0, 20.0));
   return trees;
 }
 
@@ -68,7 +62,7 @@ TEST(Survey, RowsSpacingGapsAndPlotStatistics) {
 }
 
 TEST(Survey, TheOutlineReadingIsTheTreesDbhWhereThereIsOne) {
-  std::vector<TreeRow> trees = {Placed("1", 0, 0, 30.0), Placed("2", 3, 0, 30.0)};
+  std::vector<TreeRow> trees = {PlacedTree("1", 0, 0, 30.0), PlacedTree("2", 3, 0, 30.0)};
   trees[1].outline_cm[1] = 40.0;
   const SurveyStats s = ComputeSurveyStats(trees, Eigen::Vector3d::UnitZ());
   EXPECT_NEAR(s.qmd_cm, std::sqrt((900.0 + 1600.0) / 2), 1e-9);
@@ -80,7 +74,7 @@ TEST(Survey, AYUpFrameSuchAsArkitsIsHandled) {
   std::vector<TreeRow> trees;
   for (int k = 0; k < 6; ++k) {
     if (k == 2) continue;
-    TreeRow t = Placed(std::to_string(k), 3.0 * k, 0.0, 25.0);
+    TreeRow t = PlacedTree(std::to_string(k), 3.0 * k, 0.0, 25.0);
     t.position_m = {3.0 * k, 1.4, -2.0};
     trees.push_back(t);
   }
@@ -95,7 +89,7 @@ TEST(Survey, AYUpFrameSuchAsArkitsIsHandled) {
 TEST(Survey, LatitudeAndLongitudeFromTheOriginAndHeading) {
   // Heading 90: the x axis points east, y north... no: y is 90 degrees anticlockwise of x,
   // i.e. north when x points east.
-  std::vector<TreeRow> trees = {Placed("1", 100.0, 0.0, 30), Placed("2", 0.0, 100.0, 30)};
+  std::vector<TreeRow> trees = {PlacedTree("1", 100.0, 0.0, 30), PlacedTree("2", 0.0, 100.0, 30)};
   GeoReferenceTrees(trees, Eigen::Vector3d::UnitZ(), GeoReference{-37.5, 145.0, 90.0});
   const double m_per_deg_lat = 6371008.8 * M_PI / 180.0;
   EXPECT_NEAR(trees[0].latitude_deg, -37.5, 1e-9);
@@ -109,7 +103,7 @@ TEST(Survey, LatitudeAndLongitudeFromTheOriginAndHeading) {
 
 TEST(Survey, TagsInWalkingOrderOrByPosition) {
   std::vector<TreeRow> trees = {
-      Placed("1", 0, 0, 30), Placed("2", 3, 0, 30), Placed("3", 6, 0, 30)};
+      PlacedTree("1", 0, 0, 30), PlacedTree("2", 3, 0, 30), PlacedTree("3", 6, 0, 30)};
   EXPECT_TRUE(ApplyTags(trees, "A-1\nA-2\r\nA-3\n").empty());
   EXPECT_EQ(trees[1].tag, "A-2");
   EXPECT_EQ(trees[2].tag, "A-3");
@@ -148,7 +142,7 @@ TEST(Survey, AGpsTrackPlacesTheCamerasPathOnTheEarth) {
   for (int i = 0; i <= 300; ++i) camera.emplace_back(0.1 * i, Eigen::Vector3d(0.1 * i, -2.0, 1.4));
   std::vector<TreeRow> at_fixes;  // the camera's positions at the fixes, as trees
   for (int k = 0; k <= 15; ++k) {
-    TreeRow t = Placed(std::to_string(k), 2.0 * k, -2.0, 0.0);
+    TreeRow t = PlacedTree(std::to_string(k), 2.0 * k, -2.0, 0.0);
     t.position_m[2] = 1.4;
     at_fixes.push_back(t);
   }
@@ -171,7 +165,7 @@ TEST(Survey, AGpsTrackPlacesTheCamerasPathOnTheEarth) {
   EXPECT_NEAR(fit->geo.heading_deg, 45.0, 5.0);
   EXPECT_GT(fit->rms_m, 0.7);
   EXPECT_LT(fit->rms_m, 2.5);
-  std::vector<TreeRow> trees = {Placed("a", 5.0, 3.0, 30.0), Placed("b", 25.0, 3.0, 30.0)};
+  std::vector<TreeRow> trees = {PlacedTree("a", 5.0, 3.0, 30.0), PlacedTree("b", 25.0, 3.0, 30.0)};
   std::vector<TreeRow> expected = trees;
   GeoReferenceTrees(trees, Eigen::Vector3d::UnitZ(), fit->geo);
   GeoReferenceTrees(expected, Eigen::Vector3d::UnitZ(), truth);

@@ -50,7 +50,6 @@ const McapChannel* McapIndex::Channel(uint16_t id) const {
 }
 
 struct McapFile::Impl {
-  std::string path;
   McapParams params;
   McapIndex index;
   std::map<uint16_t, std::string> schemas;
@@ -228,7 +227,6 @@ McapFile::~McapFile() = default;
 McapFile McapFile::Open(const std::string& path, const McapParams& params) {
   params.Check();
   auto impl = std::make_unique<Impl>();
-  impl->path = path;
   impl->params = params;
   // One chunk is kept: a recording's messages are read in time order, chunk after chunk.
   impl->file.Open(path,
@@ -243,7 +241,7 @@ McapFile McapFile::Open(const std::string& path, const McapParams& params) {
   return McapFile(std::move(impl));
 }
 
-const std::string& McapFile::path() const { return impl_->path; }
+const std::string& McapFile::path() const { return impl_->file.path(); }
 const McapIndex& McapFile::index() const { return impl_->index; }
 
 std::vector<uint8_t> McapFile::ReadMessage(size_t i) const {

@@ -137,7 +137,6 @@ const BagConnection* Ros1BagIndex::Connection(uint32_t id) const {
 }
 
 struct Ros1Bag::Impl {
-  std::string path;
   Ros1BagParams params;
   Ros1BagIndex index;
   detail::ChunkedFile file;
@@ -380,7 +379,6 @@ Ros1Bag::~Ros1Bag() = default;
 Ros1Bag Ros1Bag::Open(const std::string& path, const Ros1BagParams& params) {
   params.Check();
   auto impl = std::make_unique<Impl>();
-  impl->path = path;
   impl->params = params;
   impl->file.Open(path,
                   kMagic,
@@ -405,7 +403,7 @@ Ros1Bag Ros1Bag::Open(const std::string& path, const Ros1BagParams& params) {
   return Ros1Bag(std::move(impl));
 }
 
-const std::string& Ros1Bag::path() const { return impl_->path; }
+const std::string& Ros1Bag::path() const { return impl_->file.path(); }
 const Ros1BagIndex& Ros1Bag::index() const { return impl_->index; }
 
 std::vector<uint8_t> Ros1Bag::ReadMessage(size_t i) const {
