@@ -273,10 +273,13 @@ struct CameraPatch {
   double gamma = 0.0;
 };
 
-CameraPatch PatchOf(const SplatCloud& s, size_t i, const CameraPose& pose) {
-  const Eigen::Matrix3d camera_from_world = pose.world_from_camera.transpose();
+/// Splat i's patch, its point `c` already in the camera frame.
+CameraPatch PatchOf(const SplatCloud& s,
+                    size_t i,
+                    const Eigen::Matrix3d& camera_from_world,
+                    const Eigen::Vector3d& c) {
   CameraPatch pt;
-  pt.c = camera_from_world * (s.centres_m[i] - pose.position_m);
+  pt.c = c;
   pt.r = s.radii_m[i];
   pt.n = camera_from_world * s.normals[i];
   pt.e1 = camera_from_world * s.tangents[i];
@@ -420,7 +423,7 @@ RenderedFrame RenderSplats(const SplatCloud& s,
       if (!(r > 0.0)) continue;  // a stray (MakeSplats)
       const Eigen::Vector3d c = camera_from_world * (s.centres_m[i] - pose.position_m);
       if (c.z() > max_depth_m + r) continue;
-      const CameraPatch pt = PatchOf(s, i, pose);
+      const CameraPatch pt = PatchOf(s, i, camera_from_world, c);
       if (!(pt.c.z() - pt.rb > 0.01)) continue;
       SplatOnce(pt, k, pass, &b);
     }
