@@ -380,6 +380,32 @@ TEST(ResultsDb, ShardsMergeIntoOneDatabase) {
   EXPECT_TRUE(all.Consistent());
 }
 
+TEST(ResultsDb, ARemovedRecordingTakesAllItsRowsAndLeavesTheOthers) {
+  testing::TempDir tmp;
+  const Fake a = MakeFake(3, 2, 30.0), b = MakeFake(4, 2, 31.0);
+  ResultsDb db = ResultsDb::Open(tmp / "r.db");
+  db.WriteRecording("/survey/r1", a.capture, a.m, OptionsToJson(MeasureOptions()));
+  db.WriteRecording("/survey/r2", b.capture, b.m, OptionsToJson(MeasureOptions()));
+  EXPECT_FALSE(db.RemoveRecording("/survey/none"));
+  EXPECT_TRUE(db.RemoveRecording("/survey/r1"));
+  EXPECT_FALSE(db.RemoveRecording("/survey/r1"));
+  const std::vector<DbRecording> r = db.Recordings();
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].path, "/survey/r2");
+  for (const char* t : {"frames", "measurements", "trees", "profiles", "logs"})
+    EXPECT_EQ(Count(tmp / "r.db",
+                    std::string("SELECT count(*) FROM ") + t +
+                        " WHERE recording_id NOT IN (SELECT id FROM recordings)"),
+              0)
+        << t;
+  EXPECT_EQ(Count(tmp / "r.db", "SELECT count(*) FROM measurements"),
+            static_cast<int>(b.m.frames.size()));
+  EXPECT_TRUE(db.Consistent());
+  EXPECT_TRUE(db.RemoveRecording("/survey/r2"));
+  EXPECT_TRUE(db.Recordings().empty());
+  EXPECT_EQ(Count(tmp / "r.db", "SELECT count(*) FROM frames"), 0);
+}
+
 /// Runs `sql` on the SQLite file at `path` (the test's own changes to a shard).
 void ExecOn(const std::string& path, const std::string& sql) {
   sqlite3* db = nullptr;

@@ -231,7 +231,8 @@ struct ResultsDb::Impl {
     Exec("COMMIT", "creating the tables");
   }
 
-  void DeleteRecording(const std::string& schema_path) {
+  /// Deletes the recording stored under `schema_path` and its rows; whether there was one.
+  bool DeleteRecording(const std::string& schema_path) {
     Stmt find;
     Prepare("SELECT id FROM recordings WHERE path = ?", &find, "finding the recording");
     sqlite3_bind_text(find.s, 1, schema_path.c_str(), -1, SQLITE_TRANSIENT);
@@ -244,6 +245,7 @@ struct ResultsDb::Impl {
       Exec("DELETE FROM recordings WHERE id = " + std::to_string(id),
            "removing the recording's earlier rows");
     }
+    return !ids.empty();
   }
 
   /// The columns of `cells` that `table` lacks (a protocol's heights, --heights; a database
@@ -508,6 +510,20 @@ void ResultsDb::Merge(const std::string& other_path) {
     throw;
   }
   d.Exec("DETACH DATABASE other", "detaching the shard");
+}
+
+bool ResultsDb::RemoveRecording(const std::string& path) {
+  Impl& d = *impl_;
+  if (d.open_recording != 0) throw DbError(d.path + ": a recording is being written");
+  d.Exec("BEGIN IMMEDIATE", "starting the removal");
+  try {
+    const bool removed = d.DeleteRecording(path);
+    d.Exec("COMMIT", "committing the removal");
+    return removed;
+  } catch (...) {
+    sqlite3_exec(d.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
 }
 
 std::vector<DbRecording> ResultsDb::Recordings() const {

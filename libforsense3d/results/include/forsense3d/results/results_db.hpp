@@ -69,6 +69,9 @@ class ResultsDb {
   /// Copies every recording of the database at `other_path` into this one, each replacing the
   /// rows of a recording with the same path (the shards of one survey). Throws DbError.
   void Merge(const std::string& other_path);
+  /// Deletes the recording stored under `path` (as Recordings() names it) and all its rows, in
+  /// one transaction; false when there is none. Throws DbError (the database unchanged).
+  bool RemoveRecording(const std::string& path);
 
   std::vector<DbRecording> Recordings() const;
   /// Whether every recording's rows number what its recordings row says and SQLite's integrity
