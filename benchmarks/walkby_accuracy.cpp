@@ -25,6 +25,7 @@
 #include "forsense3d/core/allocator.hpp"
 #include "forsense3d/eval/survey_score.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
 #include "forsense3d/io/stray_writer.hpp"

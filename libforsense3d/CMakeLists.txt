@@ -37,6 +37,7 @@ forsense3d_layer(io
   io/src/atomic_write.cpp
   io/src/bag_from_capture.cpp
   io/src/capture.cpp
+  io/src/capture_folder.cpp
   io/src/capture_writer.cpp
   io/src/convert.cpp
   io/src/decompress.cpp
@@ -49,6 +50,7 @@ forsense3d_layer(io
   io/src/recording_folders.cpp
   io/src/ros1_bag.cpp
   io/src/ros1_bag_writer.cpp
+  io/src/ros_message_encoders.cpp
   io/src/ros_messages.cpp
   io/src/ros_recording.cpp
   io/src/rosbag2.cpp
@@ -108,6 +110,7 @@ target_compile_definitions(forsense3d_measure PRIVATE ${PCL_DEFINITIONS})
 forsense3d_layer(results
   SOURCES
   results/src/geopackage.cpp
+  results/src/quantity.cpp
   results/src/results.cpp
   results/src/results_db.cpp
   results/src/results_io.cpp

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "fuzz_util.hpp"
 
 using namespace forsense3d;

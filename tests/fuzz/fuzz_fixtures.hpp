@@ -23,6 +23,7 @@
 #include "forsense3d/core/camera.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/capture_writer.hpp"
+#include "forsense3d/io/ros_message_encoders.hpp"
 #include "forsense3d/io/ros_messages.hpp"
 #include "forsense3d/measure/chord.hpp"
 
@@ -333,9 +334,12 @@ inline std::string RealsenseRosMcap(const std::string& compression, int frames) 
   b.Channel(2, 2, kInfoTopic);
   b.Channel(3, 3, kAccelTopic);
   for (int i = 0; i < frames; ++i) {
-    b.Message(2, FrameTimeNs(i), EncodeCameraInfoCdr(CameraInfo(16, 12)));
-    b.Message(3, FrameTimeNs(i), EncodeImuCdr(RestingImu()));
-    b.Message(1, FrameTimeNs(i), EncodeImageCdr(Depth16(16, 12, static_cast<uint16_t>(2000 + i))));
+    b.Message(2, FrameTimeNs(i), EncodeCameraInfo(CameraInfo(16, 12), RosSerialization::kCdr));
+    b.Message(3, FrameTimeNs(i), EncodeImu(RestingImu(), RosSerialization::kCdr));
+    b.Message(
+        1,
+        FrameTimeNs(i),
+        EncodeImage(Depth16(16, 12, static_cast<uint16_t>(2000 + i)), RosSerialization::kCdr));
     b.CloseChunk(compression);
   }
   return b.Finish();
@@ -375,9 +379,11 @@ inline void WriteRealsenseRosDb3(const std::string& path, int frames) {
     sqlite3_reset(st);
   };
   for (int i = 0; i < frames; ++i) {
-    insert(2, FrameTimeNs(i), EncodeCameraInfoCdr(CameraInfo(16, 12)));
-    insert(3, FrameTimeNs(i) + 1000, EncodeImuCdr(RestingImu()));
-    insert(1, FrameTimeNs(i), EncodeImageCdr(Depth16(16, 12, static_cast<uint16_t>(3000 + i))));
+    insert(2, FrameTimeNs(i), EncodeCameraInfo(CameraInfo(16, 12), RosSerialization::kCdr));
+    insert(3, FrameTimeNs(i) + 1000, EncodeImu(RestingImu(), RosSerialization::kCdr));
+    insert(1,
+           FrameTimeNs(i),
+           EncodeImage(Depth16(16, 12, static_cast<uint16_t>(3000 + i)), RosSerialization::kCdr));
   }
   sqlite3_finalize(st);
   sqlite3_close(db);

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "fuzz_fixtures.hpp"
 #include "fuzz_util.hpp"
 

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros_messages.hpp"

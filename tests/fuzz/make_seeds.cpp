@@ -20,8 +20,10 @@
 #include <vector>
 
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
+#include "forsense3d/io/ros_message_encoders.hpp"
 #include "forsense3d/io/ros_messages.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/measure/chord.hpp"
@@ -170,17 +172,30 @@ void RosSeeds() {
   RosPose pose;
   pose.header.frame_id = "world";
   pose.position_m = Eigen::Vector3d(1.0, 2.0, 0.5);
-  Seed("ros_messages", "image-ros1", message(0, false, EncodeImageRos1(Depth16(8, 6, 1500))));
-  Seed("ros_messages", "image-cdr", message(0, true, EncodeImageCdr(Depth16(8, 6, 1500))));
-  Seed("ros_messages", "colour-cdr", message(0, true, EncodeImageCdr(colour)));
-  Seed("ros_messages", "info-ros1", message(1, false, EncodeCameraInfoRos1(CameraInfo(8, 6))));
-  Seed("ros_messages", "info-cdr", message(1, true, EncodeCameraInfoCdr(CameraInfo(8, 6))));
-  Seed("ros_messages", "imu-ros1", message(2, false, EncodeImuRos1(RestingImu())));
-  Seed("ros_messages", "imu-cdr", message(2, true, EncodeImuCdr(RestingImu())));
-  Seed("ros_messages", "pose-ros1", message(3, false, EncodePoseStampedRos1(pose)));
+  Seed("ros_messages",
+       "image-ros1",
+       message(0, false, EncodeImage(Depth16(8, 6, 1500), RosSerialization::kRos1)));
+  Seed("ros_messages",
+       "image-cdr",
+       message(0, true, EncodeImage(Depth16(8, 6, 1500), RosSerialization::kCdr)));
+  Seed("ros_messages", "colour-cdr", message(0, true, EncodeImage(colour, RosSerialization::kCdr)));
+  Seed("ros_messages",
+       "info-ros1",
+       message(1, false, EncodeCameraInfo(CameraInfo(8, 6), RosSerialization::kRos1)));
+  Seed("ros_messages",
+       "info-cdr",
+       message(1, true, EncodeCameraInfo(CameraInfo(8, 6), RosSerialization::kCdr)));
+  Seed("ros_messages",
+       "imu-ros1",
+       message(2, false, EncodeImu(RestingImu(), RosSerialization::kRos1)));
+  Seed(
+      "ros_messages", "imu-cdr", message(2, true, EncodeImu(RestingImu(), RosSerialization::kCdr)));
+  Seed("ros_messages",
+       "pose-ros1",
+       message(3, false, EncodePoseStamped(pose, RosSerialization::kRos1)));
   // nav_msgs/Odometry (ROS 1): a PoseStamped's bytes with child_frame_id after the header.
   {
-    std::vector<uint8_t> b = EncodePoseStampedRos1(pose);
+    std::vector<uint8_t> b = EncodePoseStamped(pose, RosSerialization::kRos1);
     const size_t header = 4 + 8 + 4 + pose.header.frame_id.size();
     const std::string child = "camera";
     std::string c;

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "../test_util.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 
 namespace forsense3d {
 namespace {

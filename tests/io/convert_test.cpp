@@ -9,6 +9,7 @@
 
 #include "../test_util.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/capture_writer.hpp"
 
 namespace forsense3d {

@@ -11,6 +11,7 @@
 #include "../test_util.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
+#include "forsense3d/io/ros_message_encoders.hpp"
 #include "forsense3d/io/ros_messages.hpp"
 
 namespace forsense3d {
@@ -115,11 +116,11 @@ std::string Recording(const std::string& compression, int frames, TestMcap* w) {
   info.k = {20, 0, 7.5, 0, 20, 5.5, 0, 0, 1};
   for (int i = 0; i < frames; ++i) {
     const uint64_t t = 1000000000ull + 33000000ull * static_cast<uint64_t>(i);
-    w->Message(2, t, EncodeCameraInfoCdr(info));
+    w->Message(2, t, EncodeCameraInfo(info, RosSerialization::kCdr));
     RosImu imu;
     imu.linear_acceleration = Eigen::Vector3d(9.8, 0, 0);  // rolled onto its side
-    w->Message(3, t, EncodeImuCdr(imu));
-    w->Message(1, t, EncodeImageCdr(Depth(static_cast<uint16_t>(2000 + i))));
+    w->Message(3, t, EncodeImu(imu, RosSerialization::kCdr));
+    w->Message(1, t, EncodeImage(Depth(static_cast<uint16_t>(2000 + i)), RosSerialization::kCdr));
     w->CloseChunk(compression);
   }
   return w->Finish();
@@ -246,7 +247,7 @@ TEST(Mcap, AnotherTypeOnTheDepthTopicIsSaidAndSkipped) {
   TestMcap w;
   w.Schema(4, "sensor_msgs/msg/Imu");
   w.Channel(9, 4, "/camera/camera/depth/image_rect_raw");  // before the image channels
-  w.Message(9, 999, EncodeImuCdr(RosImu()));
+  w.Message(9, 999, EncodeImu(RosImu(), RosSerialization::kCdr));
   const std::string bytes = Recording("", 2, &w);
   Write(tmp / "mixed.mcap", bytes, bytes.size());
   const Capture cap = OpenRecording(tmp / "mixed.mcap");

@@ -8,8 +8,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "../test_util.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/ros1_bag.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
+#include "forsense3d/io/ros_message_encoders.hpp"
 
 namespace forsense3d {
 namespace {
@@ -563,11 +565,13 @@ void WriteDb3(const std::string& path, int first, int frames) {
     sqlite3_reset(st);
   };
   for (int i = first; i < first + frames; ++i) {
-    insert(2, FrameTime(i), EncodeCameraInfoCdr(Info()));
+    insert(2, FrameTime(i), EncodeCameraInfo(Info(), RosSerialization::kCdr));
     RosImu imu;
     imu.linear_acceleration = Eigen::Vector3d(0.0, -9.8, 0.0);
-    insert(3, FrameTime(i) + 1000, EncodeImuCdr(imu));
-    insert(1, FrameTime(i), EncodeImageCdr(Depth16(static_cast<uint16_t>(3000 + i))));
+    insert(3, FrameTime(i) + 1000, EncodeImu(imu, RosSerialization::kCdr));
+    insert(1,
+           FrameTime(i),
+           EncodeImage(Depth16(static_cast<uint16_t>(3000 + i)), RosSerialization::kCdr));
   }
   sqlite3_finalize(st);
   sqlite3_close(db);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "../test_util.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/recording.hpp"
 
 namespace forsense3d {

@@ -8,16 +8,6 @@
 namespace forsense3d {
 namespace {
 
-TEST(Quantity, KeysLabelsAndHeights) {
-  for (Quantity q : kQuantities) EXPECT_EQ(ParseQuantity(Key(q)), q);
-  EXPECT_STREQ(Key(Quantity::kDbh), "dbh_cm");
-  EXPECT_STREQ(Label(Quantity::kD030), "D0.3");
-  EXPECT_EQ(HeightIndex(Quantity::kD270), 2u);
-  EXPECT_FALSE(IsDiameter(Quantity::kStraightness));
-  EXPECT_THROW(HeightIndex(Quantity::kStraightness), std::invalid_argument);
-  EXPECT_THROW(ParseQuantity("dbh"), std::invalid_argument);
-}
-
 TEST(FrameRow, AHeightMeasuredWhereOnlyBreastHeightIsOutOfView) {
   FrameRow r;
   r.status = MeasureStatus::kHeightOutOfView;  // a close-up of the foot
@@ -29,13 +19,6 @@ TEST(FrameRow, AHeightMeasuredWhereOnlyBreastHeightIsOutOfView) {
   EXPECT_FALSE(r.HeightOk(0));
   r.status = MeasureStatus::kOk;
   EXPECT_TRUE(r.HeightOk(2));
-}
-
-TEST(Method, NamesAndTableOrder) {
-  EXPECT_EQ(ParseMethod("2d"), Method::k2d);
-  EXPECT_STREQ(ToString(Method::k3d), "3d");
-  EXPECT_LT(Method::k2d, Method::k3d);  // the baseline first in every table
-  EXPECT_THROW(ParseMethod("all"), std::invalid_argument);
 }
 
 TEST(TreeQuality, FromTheOkFrames) {

@@ -9,6 +9,7 @@
 
 #include "../test_util.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/point_cloud.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/walkby/measure_capture.hpp"

@@ -6,6 +6,7 @@
 
 #include "../test_util.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/synth/presets.hpp"
 

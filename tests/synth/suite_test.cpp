@@ -8,6 +8,7 @@
 #include "../test_util.hpp"
 #include "forsense3d/eval/bins.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"

@@ -7,6 +7,7 @@
 
 #include "../test_util.hpp"
 #include "cli_util.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag.hpp"
 

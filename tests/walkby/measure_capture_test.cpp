@@ -14,6 +14,7 @@
 
 #include "../test_util.hpp"
 #include "forsense3d/eval/survey_score.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag.hpp"
 #include "forsense3d/io/truth.hpp"

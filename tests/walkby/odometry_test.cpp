@@ -13,6 +13,7 @@
 
 #include "../test_util.hpp"
 #include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
 #include "forsense3d/walkby/measure_capture.hpp"

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "image_codec.hpp"
 
 namespace fs = std::filesystem;

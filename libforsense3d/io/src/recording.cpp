@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "forsense3d/core/enum_names.hpp"
+#include "forsense3d/io/capture_folder.hpp"
 #include "recording_readers.hpp"
 
 namespace forsense3d {

@@ -1,12 +1,6 @@
-// The forsense3d capture format (docs/capture-format.md): reading and validating (writing:
-// io/capture_writer.hpp).
-//
-//   <capture>/capture.json          sensor, depth intrinsics and scale, optional rgb, gravity
-//   <capture>/depth/<frame>.png     16-bit single-channel; value * depth_scale = z-depth (m);
-//                                   0 = none
-//   <capture>/rgb/<frame>.png|jpg   optional colour image with the same frame name
-//   <capture>/frames.csv            optional: frame,timestamp_s,gravity_x,gravity_y,gravity_z
-//   <capture>/truth.json            optional ground truth (io/truth.hpp)
+// A capture: the frames of one recording, whatever it was read from (a capture folder:
+// io/capture_folder.hpp; a recording: io/recording.hpp), its intrinsics and gravity, and its
+// depth frames read to metres with the no-data codes dropped.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,8 +13,6 @@
 #include "forsense3d/core/camera.hpp"
 
 namespace forsense3d {
-
-inline constexpr const char* kCaptureFormat = "forsense3d-capture/1";
 
 /// A problem with a capture on disk: names the file and says what is wrong with it.
 class CaptureError : public std::runtime_error {
@@ -131,11 +123,6 @@ struct Capture {
 /// "capture", "ROS 1 bag", "rosbag2 (sqlite3)", "rosbag2 (MCAP)", "MCAP", "Stray Scanner
 /// folder", "TUM RGB-D folder".
 std::string FormatDescription(const Capture& capture);
-
-/// Opens `dir`, parses capture.json (and frames.csv) and lists the frames. Throws CaptureError
-/// on a missing or malformed capture.json, bad intrinsics, a missing or empty depth folder, or a
-/// malformed frames.csv. Frame images are not decoded here.
-Capture OpenCapture(const std::string& dir);
 
 /// Decodes and validates frame `index` to metres (from the recording through Capture::source
 /// when there is one). Throws CaptureError naming the PNG (or the recording and its record)

@@ -81,14 +81,4 @@ DepthImage DepthFromImage(const RosImage& image, double units_m);
 /// A colour image (rgb8, bgr8, rgba8, bgra8) as 8-bit RGB; throws MessageError otherwise.
 RgbImage RgbFromImage(const RosImage& image);
 
-// Encoding: ROS 1 serialisation of the same messages, for writers and tests.
-std::vector<uint8_t> EncodeImageRos1(const RosImage& image);
-std::vector<uint8_t> EncodeCameraInfoRos1(const RosCameraInfo& info);
-std::vector<uint8_t> EncodeImuRos1(const RosImu& imu);
-std::vector<uint8_t> EncodePoseStampedRos1(const RosPose& pose);
-// CDR (little endian, with its encapsulation header), for the ROS 2 writers and tests.
-std::vector<uint8_t> EncodeImageCdr(const RosImage& image);
-std::vector<uint8_t> EncodeCameraInfoCdr(const RosCameraInfo& info);
-std::vector<uint8_t> EncodeImuCdr(const RosImu& imu);
-
 }  // namespace forsense3d

@@ -1,6 +1,7 @@
 // The results of measuring a capture: one row per frame, tree and method, and one per tree and
 // method. Typed values inside (enums, NaN for "not measured"); results/results_io.hpp turns them
-// into frames.csv, trees.csv and results.json and back.
+// into frames.csv, trees.csv and results.json and back; the quantities and methods they hold:
+// results/quantity.hpp.
 #pragma once
 
 #include <array>
@@ -17,17 +18,9 @@
 #include "forsense3d/measure/height_reference.hpp"
 #include "forsense3d/measure/status.hpp"
 #include "forsense3d/measure/stem_form.hpp"
+#include "forsense3d/results/quantity.hpp"
 
 namespace forsense3d {
-
-/// The two stem methods, in the order tables list them (the baseline first).
-enum class Method {
-  k2d,  ///< the 2D depth-image method of the ForSense paper
-  k3d,  ///< the point-cloud method (Xiang et al. 2025 and its extensions)
-};
-const char* ToString(Method method);  ///< "3d", "2d"
-/// "3d" or "2d"; throws std::invalid_argument otherwise.
-Method ParseMethod(const std::string& text);
 
 /// How many ok frames a tree's values rest on.
 enum class TreeQuality {
@@ -39,33 +32,6 @@ const char* ToString(TreeQuality quality);  ///< "good", "few_frames", "no_ok_fr
 TreeQuality ParseTreeQuality(const std::string& text);
 TreeQuality QualityOf(int num_ok_frames);
 
-/// The measured quantities, in output order.
-enum class Quantity { kD030, kDbh, kD270, kStraightness, kSagitta, kLean };
-/// The quantities trees.csv counts its frames for.
-inline constexpr std::array<Quantity, 4> kQuantities = {
-    Quantity::kD030, Quantity::kDbh, Quantity::kD270, Quantity::kStraightness};
-/// The quantities `compare` scores against truth: those, the maximum sagitta (cm) and the
-/// lean (degrees).
-inline constexpr std::array<Quantity, 6> kComparedQuantities = {Quantity::kD030,
-                                                                Quantity::kDbh,
-                                                                Quantity::kD270,
-                                                                Quantity::kStraightness,
-                                                                Quantity::kSagitta,
-                                                                Quantity::kLean};
-/// The diameters, one per section height (FrameParams::section_heights_m), in order.
-inline constexpr std::array<Quantity, 3> kDiameters = {
-    Quantity::kD030, Quantity::kDbh, Quantity::kD270};
-inline constexpr size_t kNumHeights = kDiameters.size();
-/// "d030_cm", "dbh_cm", "d270_cm", "straightness", "max_sagitta_cm", "lean_deg"
-const char* Key(Quantity q);
-/// "D0.3", "DBH", "D2.7", "straightness", "sagitta", "lean"
-const char* Label(Quantity q);
-/// A Key; throws std::invalid_argument otherwise.
-Quantity ParseQuantity(const std::string& key);
-bool IsDiameter(Quantity q);
-/// The section index of a diameter (0, 1, 2).
-size_t HeightIndex(Quantity diameter);
-
 /// The frame a walk-by's tree positions are in.
 enum class PositionFrame {
   kWorld,     ///< the recording's camera poses' world
@@ -75,8 +41,6 @@ enum class PositionFrame {
 const char* ToString(PositionFrame frame);  ///< "world", "odometry", "camera"
 /// Throws std::invalid_argument listing the choices.
 PositionFrame ParsePositionFrame(const std::string& name);
-
-inline constexpr double kNotMeasured = std::numeric_limits<double>::quiet_NaN();
 
 /// One row of frames.csv: one frame, tree and method. Values are NaN unless measured (a
 /// diameter: unless that height's status is ok).
