@@ -265,6 +265,21 @@ TEST(PcdPly, HeaderCountsBeyondTheFileAreRefusedBeforeReading) {
                                      "property float x\nproperty float y\nproperty float z\n"
                                      "end_header\n";
   ExpectError(tmp / "none.ply", "holds no points (0 vertices)");
+  // A list among the vertices' properties, here after a mangled end_header (PCL's reader aborts
+  // the process on it: the fuzzer's input, tests/fuzz/regressions/ply/), and either alone.
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  std::ofstream(tmp / "mangled.ply") << "ply\nformat binary_little_endian 1.0\nelement vertex 4\n"
+                                     << xyz
+                                     << "end_headeelement face 1\nproperty list uchar int "
+                                        "vertex_indices\nend_header\n"
+                                     << std::string(64, '\0');
+  ExpectError(tmp / "mangled.ply", "line 7 begins with \"end_headeelement\", not a PLY keyword");
+  std::ofstream(tmp / "vertex-list.ply")
+      << "ply\nformat binary_little_endian 1.0\nelement vertex 1\n"
+      << xyz << "property list uchar int vertex_indices\n"
+      << "end_header\n"
+      << std::string(64, '\0');
+  ExpectError(tmp / "vertex-list.ply", "vertices carry a list (\"vertex_indices\")");
   // A binary PLY whose count fits reads.
   {
     std::ofstream out(tmp / "ok.ply", std::ios::binary);

@@ -69,6 +69,13 @@ void CheckPlyHeader(const std::string& path) {
     ls >> key;
     {
       if (n == 0 && key != "ply") break;
+      // PCL's parser reads an unknown keyword into the element before it.
+      static const std::set<std::string> kKeywords{
+          "ply", "format", "comment", "obj_info", "element", "property", "end_header"};
+      if (!key.empty() && !kKeywords.count(key))
+        throw CaptureError(path,
+                           "its PLY header's line " + std::to_string(n + 1) + " begins with \"" +
+                               key + "\", not a PLY keyword");
       if (key == "format") ls >> ply_format;
       if (key == "element") {
         std::string name, count;
@@ -81,6 +88,11 @@ void CheckPlyHeader(const std::string& path) {
         if (type == "list") {
           std::string count_type, item_type;
           ls >> count_type >> item_type >> name;
+          // PCL's reader aborts the process on most lists in a vertex (an assertion).
+          if (in_vertex)
+            throw CaptureError(path,
+                               "its PLY vertices carry a list (\"" + name +
+                                   "\"), which this reader does not take");
           elements.back().min_binary += TypeBytes(count_type);
         } else {
           ls >> name;
