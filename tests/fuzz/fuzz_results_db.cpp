@@ -3,8 +3,8 @@
 // merged. The input is another machine's file, so it is as untrusted as a recording.
 //
 // The in-memory database is opened once per process and each input's recordings are removed
-// after it (RemoveRecording), so that an input costs its merge, not a schema built anew (a
-// third of the time under ASan). What an input leaves besides rows, a protocol's height column
+// after it (RemoveRecording), so that an input costs its merge, not a schema built anew (two
+// thirds of the time under ASan). What an input leaves besides rows, a protocol's height column
 // a shard added, stays for the inputs after it, as in a database that merges many shards.
 #include <cstddef>
 #include <cstdint>
