@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -17,7 +16,6 @@
 #include "forsense3d/io/text.hpp"
 #include "image_codec.hpp"
 
-namespace fs = std::filesystem;
 
 namespace forsense3d {
 
