@@ -223,10 +223,10 @@ void PrintTrees(const CaptureMeasurement& m) {
                   t.protocol_diameter_cm[k].num_used);
     if (t.method == Method::k3d && t.n_frames_ok > 0) PrintForm(t, m);
     if (t.n_frames_ok > 0) continue;
-    // Say why: the first frame of this method.
+    // Say why: this tree's first frame of this method.
     for (const FrameRow& r : m.frames)
-      if (r.method == t.method) {
-        std::printf("  %s: no frame could be measured; first frame: %s (%s)\n",
+      if (r.method == t.method && r.tree_id == t.tree_id) {
+        std::printf("  %s: no frame could be measured in full; its first frame: %s (%s)\n",
                     ToString(t.method),
                     ToString(r.status),
                     r.detail.c_str());

@@ -161,6 +161,24 @@ TEST(MeasureCommand, ReportsABadFrameAndMeasuresTheRest) {
   EXPECT_NE(r.out.find("1     3d          2      2"), std::string::npos) << r.out;
 }
 
+TEST(MeasureCommand, ATreeWithNoMeasuredFrameSaysWhyFromItsOwnFrames) {
+  testing::TempDir tmp;
+  const std::string cap = tmp / "cap";
+  fs::copy(std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single",
+           cap,
+           fs::copy_options::recursive);
+  for (const char* f : {"000000", "000001", "000002"})
+    std::ofstream(cap + "/depth/" + f + ".png") << "broken";
+  const RunResult r = RunCli("measure '" + cap + "' --quiet", tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("no_ok_frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3d: no frame could be measured in full; its first frame: "
+                       "unreadable_frame (" +
+                       cap + "/depth/000000.png: unreadable PNG"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(MeasureCommand, ProgressLinesEndInALogFile) {
   // stderr is a file here: one line per frame, none run together.
   testing::TempDir tmp;

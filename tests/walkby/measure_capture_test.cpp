@@ -388,6 +388,73 @@ TEST(MeasureCapture, AllTreesOfAWalkByAreFoundOnceInWalkingOrder) {
   EXPECT_EQ(dropped, rows - without);
 }
 
+/// Every other frame of a capture folder with everything lower than `clear_m` above the
+/// ground z = -tan(slope) x left out (tall grass, or a camera held high): no ground in view.
+class GroundHidden final : public FrameSource {
+ public:
+  GroundHidden(Capture capture, double slope_deg, double clear_m)
+      : capture_(std::move(capture)),
+        tan_slope_(std::tan(slope_deg * 3.14159265358979 / 180.0)),
+        clear_m_(clear_m) {}
+  DepthImage ReadDepth(size_t index) const override {
+    DepthImage d = ReadDepthFrame(capture_, index);
+    const CameraPoseInWorld& pose = *capture_.frames[index].world_from_camera;
+    const Intrinsics& k = capture_.info.depth;
+    if (index % 2 == 1)
+      for (int v = 0; v < d.height_px; ++v)
+        for (int u = 0; u < d.width_px; ++u) {
+          const double z = d.at(u, v);
+          const Eigen::Vector3d p((u - k.cx_px) * z / k.fx_px, (v - k.cy_px) * z / k.fy_px, z);
+          const Eigen::Vector3d w = pose.rotation * p + pose.position_m;
+          if (w.z() < -tan_slope_ * w.x() + clear_m_) d.at(u, v) = 0.0f;
+        }
+    return d;
+  }
+
+ private:
+  const Capture capture_;
+  const double tan_slope_, clear_m_;
+};
+
+TEST(MeasureCapture, ATreeSeenWithAndWithoutTheGroundIsOneTree) {
+  // The d455-walkby preset at 7.5 fps on ground falling 8.5 degrees along the walk while the
+  // camera stays level, 1.4 m above the first tree's base and 3 m above the last's; every
+  // other frame sees nothing lower than 0.5 m above the ground, so it takes the section on the
+  // optical axis for breast height: up to 1.6 m above the ground's breast height. Each stem is
+  // still one tree, placed where its truth stands, its DBH from the frames that saw the
+  // ground; the others count as seen, their rows saying why they were not used.
+  testing::TempDir tmp;
+  synth::Scene scene = synth::ParseSceneJson(synth::ScenePresetByName("d455-walkby").json);
+  scene.walk.num_frames /= 4;
+  scene.walk.fps /= 4.0;
+  scene.ground.slope_deg = 8.5;
+  scene.ground.slope_azimuth_deg = 180.0;  // uphill towards -x: the ground falls as we walk
+  synth::WriteSyntheticCapture(scene, "", tmp / "walk", false);
+  Capture cap = OpenCapture(tmp / "walk");
+  cap.source = std::make_shared<GroundHidden>(cap, scene.ground.slope_deg, 0.5);
+  MeasureOptions options;
+  options.all_trees = true;
+  const CaptureMeasurement m = MeasureCapture(cap, options);
+  const CaptureTruth truth = ReadTruth(tmp / "walk/truth.json");
+  int from_camera = 0, aside = 0;
+  for (const FrameRow& r : m.frames) {
+    from_camera += r.height_reference == HeightReference::kCamera && !r.tree_id.empty();
+    aside += r.detail.find("not used for the tree") != std::string::npos;
+  }
+  EXPECT_GE(from_camera, 10);  // the case is there
+  EXPECT_EQ(aside, from_camera);
+  ASSERT_EQ(m.trees.size(), truth.trees.size());
+  for (size_t k = 0; k < truth.trees.size(); ++k) {
+    EXPECT_EQ(m.trees[k].height_reference, "ground") << k;
+    EXPECT_GT(m.trees[k].n_frames, m.trees[k].n_frames_ok) << k;  // seen, not all used
+    EXPECT_NEAR(m.trees[k].Get(Quantity::kDbh).value, truth.trees[k].dbh_cm, 1.5) << k;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(m.trees[k].position_m[c], truth.trees[k].dbh_centre_m[c], 0.15) << k << c;
+  }
+  const SurveyScore score = ScoreSurvey(truth, m.trees);
+  EXPECT_EQ(score.matched, static_cast<int>(truth.trees.size()));
+}
+
 TEST(MeasureCapture, AWalkWithNoTreesRecordsEveryFrameAsSuch) {
   // Ground and a wall, no stem: every frame keeps a row saying why, no tree, no survey.
   testing::TempDir tmp;

@@ -33,6 +33,8 @@ struct MethodValues {
   std::vector<double> protocol_heights;
   std::vector<std::vector<double>> protocol;  ///< per protocol height
 
+  /// A frame that saw the tree but gives it no value.
+  void AddSeen() { ++frames; }
   void Add(const FrameRow& r) {
     ++frames;
     if (protocol_heights.empty() && !r.protocol_heights_m.empty()) {

@@ -120,6 +120,7 @@ class FramesRun {
         run_2d_(options.methods != MethodSelection::k3d),
         walk_(run_3d_ && options.all_trees),
         first_pose_(FirstPose(capture)),
+        up_in_world_(walk_ ? UpInPositionFrame(capture) : Eigen::Vector3d::UnitZ()),
         n_(static_cast<int>(capture.frames.size())) {}
 
   /// Frames are read and measured by a oneTBB pipeline in an arena of `threads` workers, and
@@ -178,7 +179,14 @@ class FramesRun {
   /// A measured frame: its stems tracked, or its one stem's rows, profile and plan kept.
   void UseMeasured(int i, const FrameInfo& f, FrameWork& w) {
     if (w.stems)
-      TrackStems(std::move(*w.stems), i, options_, tracks_, without_tree_, anchor_, fork_groups_);
+      TrackStems(std::move(*w.stems),
+                 i,
+                 up_in_world_,
+                 options_,
+                 tracks_,
+                 without_tree_,
+                 anchor_,
+                 fork_groups_);
     if (w.single) {
       Frame3d& f3 = *w.single;
       values_3d_.Add(f3.row);
@@ -247,6 +255,7 @@ class FramesRun {
   StemAnchor* const anchor_;
   const bool run_3d_, run_2d_, walk_;
   const CameraPoseInWorld* const first_pose_;
+  const Eigen::Vector3d up_in_world_;  // walk_: the vertical of the trees' positions
   const int n_;
   CaptureMeasurement out_;
   MethodValues values_3d_{Method::k3d};
@@ -289,7 +298,6 @@ CaptureMeasurement MeasureCapture(const Capture& capture,
     posed.frames[i].pose_from_odometry = true;
   }
   StemAnchor anchor;
-  anchor.up = UpInPositionFrame(posed);
   anchor.gain = options.stem_correction_gain;
   CaptureMeasurement out = MeasureFrames(posed, options, progress, rows_out, &anchor);
   OdometrySummary& s = out.odometry.emplace();

@@ -18,6 +18,10 @@
 
 namespace forsense3d::detail {
 
+int HeightReferenceIndex(const Frame3d& stem) {
+  return stem.row.height_reference == HeightReference::kCamera ? 1 : 0;
+}
+
 const CameraPoseInWorld* FirstPose(const Capture& capture) {
   for (const FrameInfo& f : capture.frames)
     if (f.world_from_camera) return &*f.world_from_camera;
@@ -83,11 +87,16 @@ void ShiftFrame(Frame3d& f, const Eigen::Vector3d& shift_m) {
 
 void TrackStems(FrameStems&& frame,
                 int frame_index,
+                const Eigen::Vector3d& up_in_world,
                 const MeasureOptions& options,
                 std::vector<Track>& tracks,
                 std::vector<FrameRow>& without_tree,
                 StemAnchor* anchor,
                 int& fork_groups) {
+  const Eigen::Vector3d& up = up_in_world;
+  auto along_ground = [&](const Eigen::Vector3d& v) -> Eigen::Vector3d {
+    return v - up * up.dot(v);
+  };
   std::vector<bool> taken(tracks.size(), false);
   std::vector<int> taken_by_fork(tracks.size(), 0);  // the fork id of the stem that took it
   std::map<int, std::vector<size_t>> forks;          // fork id -> its stems' tracks
@@ -98,14 +107,13 @@ void TrackStems(FrameStems&& frame,
       ShiftFrame(frame.stems[s], anchor->shift_m);
     }
     const Eigen::Vector3d& p = frame.centres[s];
+    const int reference = HeightReferenceIndex(frame.stems[s]);
     size_t best = tracks.size();
     double best_d = options.track_radius_m;
     bool near_taken = false;  // a second region of a stem already placed in this frame
     const int fork_id = frame.stems[s].fork_id;
     for (size_t k = 0; k < tracks.size(); ++k) {
-      Eigen::Vector3d apart = tracks[k].Centre() - p;
-      if (anchor) apart -= anchor->up * anchor->up.dot(apart);
-      const double d = apart.norm();
+      const double d = along_ground(tracks[k].Centre() - p).norm();
       if (d >= options.track_radius_m) continue;
       if (taken[k])
         near_taken = near_taken || fork_id == 0 || taken_by_fork[k] != fork_id;
@@ -118,17 +126,20 @@ void TrackStems(FrameStems&& frame,
       taken.push_back(false);
       taken_by_fork.push_back(0);
     }
+    Track& track = tracks[best];
     taken[best] = true;
     taken_by_fork[best] = fork_id;
     if (fork_id != 0) forks[fork_id].push_back(best);
-    if (anchor && tracks[best].n >= 3) {
-      const Eigen::Vector3d off = tracks[best].Centre() - p;
+    if (anchor && track.n_by_reference[static_cast<size_t>(reference)] >= 3) {
+      // Along the ground from all the tree's centres, up from those of the same reference.
+      const Eigen::Vector3d off_ground = along_ground(track.Centre() - p);
+      const Eigen::Vector3d off_up = up * up.dot(track.CentreOf(reference) - p);
+      const Eigen::Vector3d off = off_ground + off_up;
       for (int c = 0; c < 3; ++c) offsets[c].push_back(off[c]);
     }
-    tracks[best].sum += p;
-    ++tracks[best].n;
-    tracks[best].last_seen = frame_index;
-    tracks[best].frames.push_back(std::move(frame.stems[s]));
+    track.Add(p, reference);
+    track.last_seen = frame_index;
+    track.frames.push_back(std::move(frame.stems[s]));
   }
   for (const auto& [id, members] : forks) {
     int group = 0, votes = 0;
@@ -167,7 +178,15 @@ void FinishTrack(Track& track,
   for (Frame3d& f3 : track.frames) {
     f3.row.tree_id = id;
     for (ProfileRow& r : f3.profile) r.tree_id = id;
-    values.Add(f3.row);
+    if (track.HeightsAside(f3)) {
+      f3.row.detail = std::string(
+                          "no ground in view: its heights count from the camera, while other "
+                          "frames of this tree saw the ground; not used for the tree") +
+                      (f3.row.detail.empty() ? "" : "; " + f3.row.detail);
+      values.AddSeen();
+    } else {
+      values.Add(f3.row);
+    }
     rows.frames.push_back(f3.row);
     rows.profiles.insert(rows.profiles.end(), f3.profile.begin(), f3.profile.end());
     for (LogRow r : LogRows(f3.row.frame, LogPlan::kFrame, f3.plan)) {
@@ -177,11 +196,17 @@ void FinishTrack(Track& track,
   }
   TreeRow tree = values.Tree(options.rule, options.rule, options.iqr_k);
   tree.tree_id = id;
-  const Eigen::Vector3d at = track.Centre();
+  const Eigen::Vector3d at = track.Position();
   tree.position_m = {at.x(), at.y(), at.z()};
   tree.position_frame = !track.frames.front().world_from_camera   ? PositionFrame::kCamera
                         : track.frames.front().pose_from_odometry ? PositionFrame::kOdometry
                                                                   : PositionFrame::kWorld;
+  // The tree's outlines, forks, profile and plan from the frames its heights are those of.
+  std::vector<Frame3d> used;
+  used.reserve(track.frames.size());
+  for (Frame3d& f3 : track.frames)
+    if (!track.HeightsAside(f3)) used.push_back(std::move(f3));
+  track.frames = std::move(used);
   AddOutlines(track.frames, tree);
   AddForks(track, tree);
   AddTreeProfileAndPlan(track.frames, tree, rows);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <map>
 #include <optional>
@@ -15,16 +16,44 @@
 
 namespace forsense3d::detail {
 
+/// Which heights a placed stem's breast-height centre counts from: 0 the ground, 1 the camera
+/// (no ground in view: the section on the optical axis is taken for breast height, so the
+/// centre sits at the camera's height, which may be metres from the ground's breast height).
+int HeightReferenceIndex(const Frame3d& stem);
+
 /// A tracked stem: its measurements, and where it stands.
 struct Track {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();  ///< of its breast-height centres
+  /// Its breast-height centres, summed per height reference (HeightReferenceIndex).
+  std::array<Eigen::Vector3d, 2> sum_by_reference = {Eigen::Vector3d::Zero(),
+                                                     Eigen::Vector3d::Zero()};
+  std::array<int, 2> n_by_reference = {0, 0};
   int n = 0;
   int last_seen = -1;  ///< the frame it was last placed in
   std::vector<Frame3d> frames;
   /// Fork groups (TreeRow::fork_group) given to it in the frames that saw it forked, with
   /// their counts.
   std::map<int, int> fork_votes;
-  Eigen::Vector3d Centre() const { return sum / std::max(n, 1); }
+  void Add(const Eigen::Vector3d& centre, int reference) {
+    sum_by_reference[static_cast<size_t>(reference)] += centre;
+    ++n_by_reference[static_cast<size_t>(reference)];
+    ++n;
+  }
+  /// The mean of all its centres: where it stands along the ground (the heights differ).
+  Eigen::Vector3d Centre() const {
+    return (sum_by_reference[0] + sum_by_reference[1]) / std::max(n, 1);
+  }
+  /// The mean of its centres with one height reference.
+  Eigen::Vector3d CentreOf(int reference) const {
+    const auto r = static_cast<size_t>(reference);
+    return sum_by_reference[r] / std::max(n_by_reference[r], 1);
+  }
+  /// Where the tree stands: its centres measured from the ground, else those from the camera.
+  Eigen::Vector3d Position() const { return CentreOf(n_by_reference[0] > 0 ? 0 : 1); }
+  /// A frame whose heights count from the camera, in a track that saw the ground in others:
+  /// its diameters are at the camera's height, not the named ones.
+  bool HeightsAside(const Frame3d& f) const {
+    return n_by_reference[0] > 0 && HeightReferenceIndex(f) == 1;
+  }
   int ForkGroup() const {
     int best = 0, votes = 0;
     for (const auto& [group, n_votes] : fork_votes)
@@ -59,12 +88,11 @@ FrameStems MeasureStems(const Capture& capture,
 
 /// Poses estimated from the depth frames drift; the tracked stems hold them. Each frame's
 /// placed stems are shifted by `shift_m` (the drift seen so far), and the offset of the stems
-/// it matches to trees seen in three or more frames before, from those trees' centres (their
-/// median, per axis), is added to the shift by `gain`: along the ground and up (a camera whose
-/// estimated height drifts sees its stems rise or sink). Stems are matched to tracks by their
-/// distance along the ground, which the height's drift leaves alone.
+/// it matches to trees seen in three or more frames with the same height reference before,
+/// from those trees' centres (their median, per axis; along the ground from all its centres,
+/// up from those of the stem's height reference), is added to the shift by `gain`: along the
+/// ground and up (a camera whose estimated height drifts sees its stems rise or sink).
 struct StemAnchor {
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< the vertical in the poses' world
   Eigen::Vector3d shift_m = Eigen::Vector3d::Zero();
   double gain = 0.5;
   double max_shift_m = 0.0;  ///< the largest |shift_m| (OdometrySummary)
@@ -74,12 +102,15 @@ struct StemAnchor {
 void ShiftFrame(Frame3d& f, const Eigen::Vector3d& shift_m);
 
 /// Each placed stem of a frame (in frame order) joins the track whose centre is nearest
-/// (within the radius; one stem per track in a frame) or starts a new one. A stem near a track
+/// along the ground (across `up_in_world`, the vertical of the centres' frame: a stem's
+/// height depends on its height reference; within the radius; one stem per track in a frame)
+/// or starts a new one. A stem near a track
 /// another stem took in this frame is a second region of that stem and is left out, unless
 /// the two are the stems of a fork. The frame's forks vote their tracks into one fork group
 /// (the group either track has most votes for, or a new one from `fork_groups`).
 void TrackStems(FrameStems&& frame,
                 int frame_index,
+                const Eigen::Vector3d& up_in_world,
                 const MeasureOptions& options,
                 std::vector<Track>& tracks,
                 std::vector<FrameRow>& without_tree,
@@ -92,7 +123,8 @@ void TrackStems(FrameStems&& frame,
 void AddForks(const Track& track, TreeRow& tree);
 
 /// A finished track as tree `id`: its frames' rows, fused profile and plan into `rows`, its
-/// tree row onto `trees`.
+/// tree row onto `trees`. Frames whose heights are aside (Track::HeightsAside) count as seen
+/// but give the tree no value; their rows say so.
 void FinishTrack(Track& track,
                  const TreeId& id,
                  const MeasureOptions& options,
