@@ -56,6 +56,7 @@ forsense3d_layer(io
   io/src/ros_recording.cpp
   io/src/rosbag2.cpp
   io/src/stray_writer.cpp
+  io/src/tum_writer.cpp
   io/src/text.cpp
   io/src/truth.cpp
   LAYERS forsense3d_core

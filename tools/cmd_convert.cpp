@@ -14,6 +14,7 @@
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
 #include "forsense3d/io/stray_writer.hpp"
+#include "forsense3d/io/tum_writer.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -120,6 +121,27 @@ int ToStray(const Capture& cap, const ConvertOptions& opt) {
   return 0;
 }
 
+int ToTum(const Capture& cap, const ConvertOptions& opt) {
+  try {
+    const TumWriteResult r = WriteTumFolder(cap, opt.out, opt.overwrite);
+    SayLeftOut(r.frames);
+    CopyTruth(cap, opt.out + "/truth.json");
+    std::printf(
+        "wrote %s: %d depth frames (TUM RGB-D folder), %d with a pose, %d with gravity, %d with "
+        "colour%s\n",
+        opt.out.c_str(),
+        r.frames.written,
+        r.posed_frames,
+        r.gravity_frames,
+        r.colour_frames,
+        r.calibration ? "; intrinsics in calibration.txt" : "; intrinsics by the folder's name");
+  } catch (const std::exception& e) {
+    PrintError(e.what());
+    return 1;
+  }
+  return 0;
+}
+
 int RunConvert(const ConvertOptions& opt) {
   ConvertLayout to = ConvertLayout::kCapture;
   if (opt.to.empty()) {
@@ -137,6 +159,8 @@ int RunConvert(const ConvertOptions& opt) {
   switch (to) {
     case ConvertLayout::kStray:
       return ToStray(cap, opt);
+    case ConvertLayout::kTum:
+      return ToTum(cap, opt);
     case ConvertLayout::kBag:
       return ToBag(cap, opt);
     case ConvertLayout::kCapture:
@@ -155,10 +179,12 @@ void AddConvertCommand(CLI::App& app) {
       "capture to a RealSense-SDK-layout ROS 1 bag");
   cmd->add_option("input", opt->input, "Capture folder or recording (a ROS 1 bag)")->required();
   cmd->add_option("--out", opt->out, "Output: a capture folder, or a .bag file")->required();
-  cmd->add_option("--to",
-                  opt->to,
-                  "capture, bag or stray (a Stray Scanner folder); default: bag when --out ends in "
-                  ".bag, else capture");
+  cmd->add_option(
+      "--to",
+      opt->to,
+      "capture, bag, stray (a Stray Scanner folder) or tum (a TUM RGB-D folder); default: "
+      "bag when --out ends in "
+      ".bag, else capture");
   cmd->add_option("--compression", opt->compression, "Bag chunks: lz4 (default), bz2 or none");
   cmd->add_flag("--overwrite", opt->overwrite, "Replace the output if it exists");
   cmd->add_flag("--quiet", opt->quiet, "No progress output");

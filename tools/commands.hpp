@@ -70,6 +70,7 @@ struct RecordingCliOptions {
   double max_decompressed_gib = 0.0;  ///< 0: the reader's default (64 x the file + 1 GiB)
   uint64_t max_messages = 0;          ///< 0: the reader's default (50 million)
   double colour_within_ms = 20.0;     ///< ROS recordings: colour within this of a depth frame
+  std::string intrinsics;  ///< "fx,fy,cx,cy" for the depth stream; empty: the recording's
 };
 void AddRecordingOptions(CLI::App* cmd, RecordingCliOptions* opt);
 

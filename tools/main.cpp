@@ -79,6 +79,10 @@ void AddRecordingOptions(CLI::App* cmd, RecordingCliOptions* opt) {
                   "ROS recordings: a depth frame takes the colour image nearest in time within "
                   "this many milliseconds (default 20); farther ones show another moment")
       ->check(CLI::Range(0.0, 3600000.0));
+  cmd->add_option("--intrinsics",
+                  opt->intrinsics,
+                  "The depth stream's fx,fy,cx,cy in pixels at the depth image's size, for a "
+                  "recording that lacks or misstates them (a TUM folder without calibration.txt)");
 }
 
 bool OpenRecordingOrSay(const std::string& path, const RecordingCliOptions& opt, Capture* cap) {
@@ -92,6 +96,7 @@ bool OpenRecordingOrSay(const std::string& path, const RecordingCliOptions& opt,
         static_cast<uint64_t>(opt.max_decompressed_gib * static_cast<double>(1ull << 30));
     options.max_messages = opt.max_messages;
     options.colour_within_s = 1e-3 * opt.colour_within_ms;
+    if (!opt.intrinsics.empty()) ParseIntrinsics(opt.intrinsics, &options);
     *cap = OpenRecording(path, options);
   } catch (const CaptureError& e) {
     PrintError(e.what());

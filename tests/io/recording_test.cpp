@@ -658,6 +658,84 @@ TEST(Recording, TumFolders) {
   EXPECT_EQ(OpenRecording(dir).frames.size(), 1u);
 }
 
+/// A TUM folder as TUM publishes one: 640x480 depth at 5000 per metre, no intrinsics file.
+void WritePublishedTum(const std::string& dir) {
+  std::filesystem::create_directories(dir + "/depth");
+  std::ofstream depth(dir + "/depth.txt");
+  depth << "# depth maps\n# file: 'rgbd_dataset'\n# timestamp filename\n";
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = "depth/" + std::to_string(200 + i) + ".000000.png";
+    WritePng16(dir + "/" + name, 640, 480, 10000);  // 2 m
+    depth << (200 + i) << ".000000 " << name << "\n";
+  }
+}
+
+TEST(Recording, TumFoldersTakeTheCameraTheirNameGivesAndTheirAccelerometer) {
+  testing::TempDir tmp;
+  // Named by a camera: TUM's calibration of it.
+  const std::string fr3 = tmp / "rgbd_dataset_freiburg3_long_office_household";
+  WritePublishedTum(fr3);
+  Capture cap = OpenRecording(fr3);
+  EXPECT_DOUBLE_EQ(cap.info.depth.fx_px, 535.4);
+  EXPECT_DOUBLE_EQ(cap.info.depth.fy_px, 539.2);
+  EXPECT_DOUBLE_EQ(cap.info.depth.cx_px, 320.1);
+  EXPECT_DOUBLE_EQ(cap.info.depth.cy_px, 247.6);
+  EXPECT_TRUE(cap.warnings.empty());
+  EXPECT_FALSE(cap.Gravity(0));  // no accelerometer.txt
+  // freiburg1 and 2, also with a trailing slash.
+  const std::string fr1 = tmp / "rgbd_dataset_freiburg1_desk";
+  WritePublishedTum(fr1);
+  EXPECT_DOUBLE_EQ(OpenRecording(fr1 + "/").info.depth.fx_px, 517.3);
+  const std::string fr2 = tmp / "rgbd_dataset_freiburg2_xyz";
+  WritePublishedTum(fr2);
+  EXPECT_DOUBLE_EQ(OpenRecording(fr2).info.depth.cy_px, 249.7);
+  // No camera in the name: TUM's default, with a warning saying so.
+  const std::string plain = tmp / "my_sequence";
+  WritePublishedTum(plain);
+  cap = OpenRecording(plain);
+  EXPECT_DOUBLE_EQ(cap.info.depth.fx_px, 525.0);
+  EXPECT_DOUBLE_EQ(cap.info.depth.cx_px, 319.5);
+  EXPECT_DOUBLE_EQ(cap.info.depth.cy_px, 239.5);
+  ASSERT_EQ(cap.warnings.size(), 1u);
+  EXPECT_NE(cap.warnings[0].find("--intrinsics"), std::string::npos);
+  // --intrinsics: in place of the lookup, and of any recording's own.
+  RecordingOptions given;
+  ParseIntrinsics("600,601.5, 330 250", &given);
+  cap = OpenRecording(plain, given);
+  EXPECT_DOUBLE_EQ(cap.info.depth.fx_px, 600.0);
+  EXPECT_DOUBLE_EQ(cap.info.depth.fy_px, 601.5);
+  EXPECT_TRUE(cap.warnings.empty());
+  const Capture example =
+      OpenRecording(std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single", given);
+  EXPECT_DOUBLE_EQ(example.info.depth.cx_px, 330.0);
+  EXPECT_EQ(example.info.depth.width_px, 848);
+  for (const char* bad : {"600,601,330", "600,x,330,250", "-1,600,330,250", "1,2,3,4,5"})
+    EXPECT_THROW(ParseIntrinsics(bad, &given), std::invalid_argument) << bad;
+  // accelerometer.txt: the reaction to gravity in the Kinect's axes (x left, y up, z
+  // forward), averaged within 0.1 s of each frame. A camera pitched 45 degrees down at a
+  // desk reads +y (up is above the image) and -z (up is behind the view), and its gravity
+  // points down the image and forward.
+  std::ofstream(plain + "/accelerometer.txt") << "# accelerometer data\n# timestamp ax ay az\n"
+                                              << "199.95 0.0 6.90 -6.96\n"
+                                              << "200.05 0.0 6.96 -6.90\n";
+  cap = OpenRecording(plain, given);
+  ASSERT_TRUE(cap.Gravity(0));
+  EXPECT_TRUE(cap.Gravity(0)->isApprox(Eigen::Vector3d(0.0, 1.0, 1.0).normalized(), 1e-9));
+  EXPECT_FALSE(cap.Gravity(1));  // none within 0.1 s of 201.0
+  // Depth of another size without an intrinsics file: an error that says what to give.
+  const std::string small = tmp / "rgbd_dataset_freiburg1_small";
+  std::filesystem::create_directories(small + "/depth");
+  WritePng16(small + "/depth/1.png", 320, 240, 10000);
+  std::ofstream(small + "/depth.txt") << "1.0 depth/1.png\n";
+  try {
+    OpenRecording(small);
+    ADD_FAILURE();
+  } catch (const CaptureError& e) {
+    EXPECT_NE(e.problem().find("320x240"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("--intrinsics fx,fy,cx,cy"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace forsense3d
 

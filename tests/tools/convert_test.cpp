@@ -2,6 +2,8 @@
 // from the bag it is converted to (and back) gives the same results.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -33,6 +35,46 @@ std::string Without(const std::string& csv, const std::vector<std::string>& drop
     out += "\n";
   }
   return out;
+}
+
+/// The CSV's cells, row by row.
+std::vector<std::vector<std::string>> Cells(const std::string& csv) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::istringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+/// Two result files of the same rows whose numbers agree to `relative` and a unit of their
+/// last digit (a recording's depth units that hold the same depth up to a float's last digit),
+/// the other cells equal.
+void ExpectSameNumbers(const std::string& a, const std::string& b, double relative) {
+  const auto ra = Cells(testing::Slurp(a)), rb = Cells(testing::Slurp(b));
+  ASSERT_EQ(ra.size(), rb.size()) << a;
+  for (size_t r = 0; r < ra.size(); ++r) {
+    ASSERT_EQ(ra[r].size(), rb[r].size()) << a << " row " << r;
+    for (size_t c = 0; c < ra[r].size(); ++c) {
+      if (ra[0][c] == "time_ms") continue;
+      char* end_a = nullptr;
+      char* end_b = nullptr;
+      const double x = std::strtod(ra[r][c].c_str(), &end_a);
+      const double y = std::strtod(rb[r][c].c_str(), &end_b);
+      // One unit of the last digit written, as a rounding may flip it.
+      const size_t dot = ra[r][c].find('.');
+      const double unit =
+          dot == std::string::npos ? 1.0 : std::pow(10.0, -double(ra[r][c].size() - dot - 1));
+      if (r > 0 && !ra[r][c].empty() && *end_a == '\0' && *end_b == '\0')
+        EXPECT_LE(std::abs(x - y), 1.01 * unit + relative * std::abs(x))
+            << a << " row " << r << " " << ra[0][c] << ": " << ra[r][c] << " vs " << rb[r][c];
+      else
+        EXPECT_EQ(ra[r][c], rb[r][c]) << a << " row " << r << " column " << c;
+    }
+  }
 }
 
 void ExpectSameMeasurement(const std::string& a, const std::string& b, const std::string& what) {
@@ -76,6 +118,16 @@ TEST(ConvertCommand, ACaptureAndTheBagsItConvertsToMeasureTheSame) {
   r = RunCli("measure '" + (tmp / "back") + "' --quiet --out '" + (tmp / "m-back") + "'", tmp);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ExpectSameMeasurement(tmp / "m-cap", tmp / "m-back", "bag to capture");
+  // A TUM RGB-D folder: the same measurement (its 0.2 mm units hold the millimetres).
+  r = RunCli("convert '" + example + "' --to tum --out '" + (tmp / "tum") + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 depth frames (TUM RGB-D folder), 3 with a pose, 3 with gravity"),
+            std::string::npos)
+      << r.out;
+  r = RunCli("measure '" + (tmp / "tum") + "' --quiet --out '" + (tmp / "m-tum") + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"frames.csv", "trees.csv", "logs.csv", "profiles.csv"})
+    ExpectSameNumbers(tmp / (std::string("m-cap/") + f), tmp / (std::string("m-tum/") + f), 1e-4);
   // compare reads the bag's truth beside it.
   r = RunCli("compare '" + (tmp / "ex-lz4.bag") + "' --out '" + (tmp / "cmp") + "'", tmp);
   EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -10,6 +10,7 @@ constexpr EnumName<ConvertLayout> kConvertLayoutNames[] = {
     {ConvertLayout::kCapture, "capture"},
     {ConvertLayout::kBag, "bag"},
     {ConvertLayout::kStray, "stray"},
+    {ConvertLayout::kTum, "tum"},
 };
 
 const char* ToString(ConvertLayout layout) { return NameOf(kConvertLayoutNames, layout); }

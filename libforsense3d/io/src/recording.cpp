@@ -5,10 +5,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "forsense3d/core/enum_names.hpp"
 #include "forsense3d/io/capture_folder.hpp"
+#include "forsense3d/io/text.hpp"
 #include "recording_readers.hpp"
 
 namespace forsense3d {
@@ -37,6 +40,34 @@ void RecordingOptions::Check() const {
     throw std::invalid_argument("RecordingOptions: gravity_window_s must be positive");
   if (!(colour_within_s >= 0.0 && colour_within_s <= 3600.0))
     throw std::invalid_argument("RecordingOptions: colour_within_s must be within 0 .. 3600 s");
+  if (depth_intrinsics) {
+    const auto& k = *depth_intrinsics;
+    for (double v : k)
+      if (!std::isfinite(v))
+        throw std::invalid_argument("RecordingOptions: depth_intrinsics must be finite");
+    if (!(k[0] > 0.0 && k[1] > 0.0))
+      throw std::invalid_argument("RecordingOptions: depth_intrinsics' fx and fy must be positive");
+  }
+}
+
+void ParseIntrinsics(const std::string& text, RecordingOptions* options) {
+  std::string spaced = text;
+  for (char& c : spaced)
+    if (c == ',') c = ' ';
+  std::istringstream in(spaced);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  const std::string what = "--intrinsics \"" + text + "\": ";
+  if (words.size() != 4) throw std::invalid_argument(what + "expected fx,fy,cx,cy (four numbers)");
+  std::array<double, 4> k{};
+  for (size_t i = 0; i < 4; ++i) {
+    const std::optional<double> v = ParseNumber(words[i]);
+    if (!v || !std::isfinite(*v))
+      throw std::invalid_argument(what + "\"" + words[i] + "\" is not a number");
+    k[i] = *v;
+  }
+  if (!(k[0] > 0.0 && k[1] > 0.0)) throw std::invalid_argument(what + "fx and fy must be positive");
+  options->depth_intrinsics = k;
 }
 
 void ParseFrameRange(const std::string& range, RecordingOptions* options) {
@@ -156,6 +187,26 @@ Capture OpenRecording(const std::string& path, const RecordingOptions& options) 
   }
   if (cap.frames.empty())
     throw CaptureError(path, "no frames in the range asked for (--frames, --every)");
+  if (options.depth_intrinsics && format != RecordingFormat::kTum) {
+    // (a TUM folder takes them in place of its own lookup, and says so itself)
+    const auto& k = *options.depth_intrinsics;
+    Intrinsics& d = cap.info.depth;
+    char line[200];
+    std::snprintf(line,
+                  sizeof(line),
+                  "intrinsics: fx %.3f fy %.3f cx %.3f cy %.3f given (--intrinsics), in place of "
+                  "the recording's fx %.3f fy %.3f cx %.3f cy %.3f",
+                  k[0],
+                  k[1],
+                  k[2],
+                  k[3],
+                  d.fx_px,
+                  d.fy_px,
+                  d.cx_px,
+                  d.cy_px);
+    cap.streams.emplace_back(line);
+    d.fx_px = k[0], d.fy_px = k[1], d.cx_px = k[2], d.cy_px = k[3];
+  }
   return cap;
 }
 

@@ -368,10 +368,12 @@ TimeSeries<double, Eigen::Vector3d> StrayImu(const std::string& path, bool* pres
 }
 
 /// Gravity for the frames without one (no pose), from the accelerometer's mean within the
-/// window of each frame's time; how many took it.
+/// window of each frame's time, turned into the camera frame by `down_in_camera`; how many
+/// took it.
 int AddGravityFromImu(const TimeSeries<double, Eigen::Vector3d>& imu,
                       double window_s,
-                      std::vector<FrameInfo>* frames) {
+                      std::vector<FrameInfo>* frames,
+                      Eigen::Vector3d (*down_in_camera)(const Eigen::Vector3d&)) {
   int from_imu = 0;
   for (FrameInfo& f : *frames) {
     if (f.gravity_in_camera || !f.timestamp_s || imu.empty()) continue;
@@ -380,7 +382,7 @@ int AddGravityFromImu(const TimeSeries<double, Eigen::Vector3d>& imu,
           return std::optional<Eigen::Vector3d>(a);
         });
     if (n == 0 || !(sum.norm() > 0.0)) continue;
-    f.gravity_in_camera = CameraFromDevice(sum).normalized();
+    f.gravity_in_camera = down_in_camera(sum).normalized();
     ++from_imu;
   }
   return from_imu;
@@ -458,7 +460,8 @@ Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions
   // Frames without a pose: gravity from imu.csv.
   bool have_imu = false;
   const TimeSeries<double, Eigen::Vector3d> imu = StrayImu((root / "imu.csv").string(), &have_imu);
-  const int from_imu = AddGravityFromImu(imu, options.gravity_window_s, &cap.frames);
+  const int from_imu =
+      AddGravityFromImu(imu, options.gravity_window_s, &cap.frames, CameraFromDevice);
   const int without = static_cast<int>(cap.frames.size()) - with_pose;
   if (without > 0)
     cap.warnings.push_back(std::to_string(without) +
@@ -478,7 +481,9 @@ namespace {
 class FileDepthSource : public FrameSource {
  public:
   std::vector<std::string> files;
-  float units_m = 0.0002f;  // TUM: 5000 per metre
+  float units_m = 0.0002f;                // TUM: 5000 per metre
+  std::vector<std::string> colour_files;  ///< per frame; empty where it has none
+  int colour_width_px = 0, colour_height_px = 0;
   DepthImage ReadDepth(size_t i) const override {
     const cv::Mat m = ReadGreyPng(files.at(i), 16);
     DepthImage d(m.cols, m.rows);
@@ -486,6 +491,19 @@ class FileDepthSource : public FrameSource {
       for (int u = 0; u < m.cols; ++u)
         d.at(u, v) = static_cast<float>(m.at<uint16_t>(v, u)) * units_m;
     return d;
+  }
+  RgbImage ReadRgb(size_t i) const override {
+    const std::string& path = i < colour_files.size() ? colour_files[i] : std::string();
+    if (path.empty()) return FrameSource::ReadRgb(i);
+    const cv::Mat img = DecodeImage(ReadFileWhole(path), cv::IMREAD_COLOR);
+    if (img.empty()) throw CaptureError(path, "unreadable colour image");
+    if (img.cols != colour_width_px || img.rows != colour_height_px)
+      throw CaptureError(path,
+                         "colour image is " + std::to_string(img.cols) + "x" +
+                             std::to_string(img.rows) + ", the recording's are " +
+                             std::to_string(colour_width_px) + "x" +
+                             std::to_string(colour_height_px));
+    return RgbFromBgr(img);
   }
 };
 
@@ -504,7 +522,163 @@ std::vector<std::vector<std::string>> SpaceSeparated(const std::string& text) {
   return out;
 }
 
+/// A TUM RGB-D camera's intrinsics (TUM's published calibration of the colour camera, to
+/// which the depth images are registered), by the sequence's name: rgbd_dataset_freiburgN_...
+struct TumCamera {
+  const char* name;
+  double fx, fy, cx, cy;
+};
+constexpr TumCamera kTumCameras[] = {
+    {"freiburg1", 517.3, 516.5, 318.6, 255.3},
+    {"freiburg2", 520.9, 521.0, 325.1, 249.7},
+    {"freiburg3", 535.4, 539.2, 320.1, 247.6},
+};
+/// TUM's default for a sequence of no named camera (the ROS default for a 640x480 Kinect).
+constexpr TumCamera kTumDefaultCamera = {"default", 525.0, 525.0, 319.5, 239.5};
+
+/// The folder's name, also for "dir/" and "dir/.".
+std::string FolderName(const fs::path& root) {
+  fs::path absolute = fs::absolute(root).lexically_normal();
+  if (absolute.filename().empty()) absolute = absolute.parent_path();
+  return absolute.filename().string();
+}
+
+/// The folder's intrinsics and where they came from: options.depth_intrinsics, else
+/// calibration.txt / camera.txt / intrinsics.txt ("fx fy cx cy", the ETH3D / TUM-format
+/// convention), else TumPublishedIntrinsics.
+std::array<double, 4> TumIntrinsics(const fs::path& root,
+                                    int width_px,
+                                    int height_px,
+                                    const RecordingOptions& options,
+                                    std::string* source,
+                                    std::string* warning) {
+  if (options.depth_intrinsics) {
+    *source = "given (--intrinsics)";
+    return *options.depth_intrinsics;
+  }
+  std::array<double, 4> k{};
+  for (const char* name : {"calibration.txt", "camera.txt", "intrinsics.txt"}) {
+    const std::string path = (root / name).string();
+    bool ok = false;
+    const auto c = SpaceSeparated(Slurp(path, &ok));
+    if (!ok) continue;
+    if (c.empty() || c[0].size() < 4) throw CaptureError(path, "expected one line \"fx fy cx cy\"");
+    for (size_t i = 0; i < 4; ++i)
+      if (!Number(c[0][i], &k[i]) || !std::isfinite(k[i]))
+        throw CaptureError(path, "\"" + c[0][i] + "\" is not a number");
+    *source = path;
+    return k;
+  }
+  const std::string folder = FolderName(root);
+  bool named = false;
+  std::string camera;
+  const std::optional<std::array<double, 4>> published =
+      TumPublishedIntrinsics(folder, width_px, height_px, &named, &camera);
+  if (!published)
+    throw CaptureError(root.string(),
+                       "no intrinsics file (calibration.txt or camera.txt: \"fx fy cx cy\"), and "
+                       "the depth images are " +
+                           std::to_string(width_px) + "x" + std::to_string(height_px) +
+                           ", not TUM's 640x480: give them with --intrinsics fx,fy,cx,cy");
+  *source = camera + " (the folder \"" + folder + "\" has no intrinsics file)";
+  if (!named)
+    *warning =
+        "no intrinsics file and no freiburg1, 2 or 3 camera in the folder's name: TUM's default "
+        "fx 525 fy 525 cx 319.5 cy 239.5 taken; give the camera's own with --intrinsics "
+        "fx,fy,cx,cy";
+  return *published;
+}
+
+/// accelerometer.txt's samples by time ("timestamp ax ay az", m/s^2), pointing down.
+TimeSeries<double, Eigen::Vector3d> TumAccelerometer(const std::string& path, bool* present) {
+  TimeSeries<double, Eigen::Vector3d> samples;
+  const std::string text = Slurp(path, present);
+  if (!*present) return samples;
+  for (const auto& l : SpaceSeparated(text)) {
+    double v[4];
+    bool good = l.size() >= 4;
+    for (size_t i = 0; i < 4 && good; ++i) good = Number(l[i], &v[i]) && std::isfinite(v[i]);
+    if (good) samples.emplace_back(v[0], Eigen::Vector3d(v[1], v[2], v[3]));
+  }
+  SortByTime(&samples);
+  return samples;
+}
+
+/// groundtruth.txt's poses by time (timestamp tx ty tz qx qy qz qw: the colour camera's optical
+/// frame in the world); lines that do not parse are left out.
+TimeSeries<double, CameraPoseInWorld> TumPoses(const std::string& path) {
+  TimeSeries<double, CameraPoseInWorld> poses;
+  bool ok = false;
+  for (const auto& l : SpaceSeparated(Slurp(path, &ok))) {
+    double v[8];
+    bool good = l.size() >= 8;
+    for (size_t i = 0; i < 8 && good; ++i) good = Number(l[i], &v[i]) && std::isfinite(v[i]);
+    if (!good) continue;
+    CameraPoseInWorld p;
+    p.position_m = Eigen::Vector3d(v[1], v[2], v[3]);
+    p.rotation = Eigen::Quaterniond(v[7], v[4], v[5], v[6]).normalized().toRotationMatrix();
+    poses.emplace_back(v[0], p);
+  }
+  SortByTime(&poses);
+  return poses;
+}
+
+/// Each frame's colour image from rgb.txt ("timestamp filename"; TUM registers its depth to
+/// the colour camera, so the colour shares the depth's intrinsics where the sizes match): the
+/// nearest in time within options.colour_within_s. Returns the `info` line.
+std::string AddTumColour(const fs::path& root,
+                         const RecordingOptions& options,
+                         Capture& cap,
+                         FileDepthSource& source) {
+  bool ok = false;
+  const std::string rgb_txt = (root / "rgb.txt").string();
+  const auto lines = SpaceSeparated(Slurp(rgb_txt, &ok));
+  if (!ok) return "colour: none (no rgb.txt)";
+  TimeSeries<double, std::string> images;
+  for (const auto& l : lines) {
+    double t = NAN;
+    if (l.size() >= 2 && Number(l[0], &t) && std::isfinite(t) && StaysInsideFolder(l[1]))
+      images.emplace_back(t, (root / l[1]).string());
+  }
+  SortByTime(&images);
+  if (images.empty()) return "colour: rgb.txt lists no image";
+  uint32_t w = 0, h = 0;
+  const std::optional<std::string> first = ReadFileIfPresent(images[0].second);
+  if (!first || !EncodedImageSize(*first, &w, &h))
+    return "colour: not used (" + images[0].second + " is no PNG or JPEG image)";
+  const Intrinsics& d = cap.info.depth;
+  if (static_cast<int>(w) != d.width_px || static_cast<int>(h) != d.height_px)
+    return "colour: not used (" + std::to_string(w) + "x" + std::to_string(h) +
+           ", not registered to the " + std::to_string(d.width_px) + "x" +
+           std::to_string(d.height_px) + " depth)";
+  cap.info.rgb = d;
+  source.colour_width_px = d.width_px;
+  source.colour_height_px = d.height_px;
+  int with = 0;
+  for (FrameInfo& f : cap.frames) {
+    const std::optional<size_t> k = NearestWithin(images, *f.timestamp_s, options.colour_within_s);
+    source.colour_files.push_back(k ? images[*k].second : std::string());
+    if (k) f.rgb_path = images[*k].second, ++with;
+  }
+  return "colour: rgb.txt (" + std::to_string(images.size()) + " images; " + std::to_string(with) +
+         " of " + std::to_string(cap.frames.size()) + " frames have one within " +
+         std::to_string(std::lround(1000.0 * options.colour_within_s)) + " ms)";
+}
+
 }  // namespace
+
+std::optional<std::array<double, 4>> TumPublishedIntrinsics(
+    const std::string& folder_name, int width_px, int height_px, bool* named, std::string* camera) {
+  if (width_px != 640 || height_px != 480) return std::nullopt;
+  const TumCamera* found = nullptr;
+  for (const TumCamera& c : kTumCameras)
+    if (folder_name.find(c.name) != std::string::npos) found = &c;
+  *named = found != nullptr;
+  *camera = found ? std::string("TUM's calibration of the ") + found->name + " camera"
+                  : std::string("TUM's default for its 640x480 sequences");
+  const TumCamera& c = found ? *found : kTumDefaultCamera;
+  return std::array<double, 4>{c.fx, c.fy, c.cx, c.cy};
+}
 
 Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options) {
   Capture cap;
@@ -515,23 +689,6 @@ Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options
   const std::string depth_txt = (root / "depth.txt").string();
   const auto lines = SpaceSeparated(Slurp(depth_txt, &ok));
   if (!ok) throw CaptureError(depth_txt, "cannot be read");
-  // Intrinsics: calibration.txt or camera.txt, "fx fy cx cy" (the ETH3D / TUM-format
-  // convention); the depth size from the first depth image.
-  double k[4] = {NAN, NAN, NAN, NAN};
-  std::string calib;
-  for (const char* name : {"calibration.txt", "camera.txt", "intrinsics.txt"}) {
-    const std::string path = (root / name).string();
-    const auto c = SpaceSeparated(Slurp(path, &ok));
-    if (!ok) continue;
-    calib = path;
-    if (c.empty() || c[0].size() < 4) throw CaptureError(path, "expected one line \"fx fy cx cy\"");
-    for (int i = 0; i < 4; ++i)
-      if (!Number(c[0][i], &k[i]) || !std::isfinite(k[i]))
-        throw CaptureError(path, "\"" + c[0][i] + "\" is not a number");
-    break;
-  }
-  if (calib.empty())
-    throw CaptureError(dir, "no intrinsics file (calibration.txt or camera.txt: \"fx fy cx cy\")");
   auto source = std::make_shared<FileDepthSource>();
   std::vector<std::pair<double, std::string>> frames;
   for (size_t i = 0; i < lines.size(); ++i) {
@@ -546,29 +703,21 @@ Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options
     frames.emplace_back(t, (root / lines[i][1]).string());
   }
   if (frames.empty()) throw CaptureError(depth_txt, "lists no depth images");
+  // The intrinsics, at the size of the first depth image.
   const cv::Mat first = ReadGreyPng(frames[0].second, 16);
+  std::string calib, warning;
+  const std::array<double, 4> k =
+      TumIntrinsics(root, first.cols, first.rows, options, &calib, &warning);
   cap.info.depth = Intrinsics{first.cols, first.rows, k[0], k[1], k[2], k[3]};
   try {
     cap.info.depth.Check();
   } catch (const std::invalid_argument& e) {
     throw CaptureError(calib, e.what());
   }
+  if (!warning.empty()) cap.warnings.push_back(warning);
   cap.info.depth_scale_m = 1.0 / 5000.0;
-  // Poses: groundtruth.txt (timestamp tx ty tz qx qy qz qw, the camera's optical frame in the
-  // world), the nearest within 20 ms of each frame.
-  std::vector<std::pair<double, CameraPoseInWorld>> poses;
-  const std::string gt = (root / "groundtruth.txt").string();
-  for (const auto& l : SpaceSeparated(Slurp(gt, &ok))) {
-    double v[8];
-    bool good = l.size() >= 8;
-    for (int i = 0; i < 8 && good; ++i) good = Number(l[i], &v[i]) && std::isfinite(v[i]);
-    if (!good) continue;
-    CameraPoseInWorld p;
-    p.position_m = Eigen::Vector3d(v[1], v[2], v[3]);
-    p.rotation = Eigen::Quaterniond(v[7], v[4], v[5], v[6]).normalized().toRotationMatrix();
-    poses.emplace_back(v[0], p);
-  }
-  SortByTime(&poses);
+  // Poses: the nearest within 20 ms of each frame.
+  const TimeSeries<double, CameraPoseInWorld> poses = TumPoses((root / "groundtruth.txt").string());
   int with_pose = 0;
   for (size_t i : PickedFrames(frames.size(), options)) {
     FrameInfo f;
@@ -580,15 +729,31 @@ Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options
     source->files.push_back(f.depth_path);
     cap.frames.push_back(f);
   }
+  const std::string colour_line = AddTumColour(root, options, cap, *source);
   cap.source = source;
+  // Gravity: the accelerometer's mean within the window of each frame's time.
+  bool have_accelerometer = false;
+  const TimeSeries<double, Eigen::Vector3d> accelerometer =
+      TumAccelerometer((root / "accelerometer.txt").string(), &have_accelerometer);
+  const int from_accelerometer = AddGravityFromImu(
+      accelerometer, options.gravity_window_s, &cap.frames, TumDownFromAccelerometer);
   cap.streams.push_back("depth: depth.txt (" + std::to_string(frames.size()) +
                         " images, 5000 units per metre)");
-  cap.streams.push_back("intrinsics: " + calib);
+  char line[160];
+  std::snprintf(line, sizeof(line), "fx %.1f fy %.1f cx %.1f cy %.1f", k[0], k[1], k[2], k[3]);
+  cap.streams.push_back("intrinsics: " + std::string(line) + " from " + calib);
+  cap.streams.push_back(colour_line);
   cap.streams.push_back(poses.empty()
                             ? std::string("poses: none (no groundtruth.txt)")
                             : "poses: groundtruth.txt (" + std::to_string(with_pose) + " of " +
                                   std::to_string(cap.frames.size()) + " frames within 20 ms)");
-  cap.streams.push_back("gravity: none in the folder (estimated from the ground)");
+  if (!have_accelerometer)
+    cap.streams.push_back("gravity: none in the folder (estimated from the ground)");
+  else
+    cap.streams.push_back("gravity: accelerometer.txt (" + std::to_string(accelerometer.size()) +
+                          " samples; " + std::to_string(from_accelerometer) + " of " +
+                          std::to_string(cap.frames.size()) + " frames have some within " +
+                          std::to_string(std::lround(1000.0 * options.gravity_window_s)) + " ms)");
   return cap;
 }
 

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,21 @@ inline const Eigen::Matrix3d& ArkitFromCamera() {
 
 Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions& options);
 Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options);
+
+/// The intrinsics (fx, fy, cx, cy) of a TUM folder without an intrinsics file, by its name:
+/// TUM's calibration of the camera it names (rgbd_dataset_freiburg1_..., 2 or 3), else TUM's
+/// default for its 640x480 sequences (`*named` false); nullopt for images of another size.
+/// `*camera` names where they come from. The reader and the writer share it.
+std::optional<std::array<double, 4>> TumPublishedIntrinsics(
+    const std::string& folder_name, int width_px, int height_px, bool* named, std::string* camera);
+
+/// The Kinect's accelerometer reads the reaction to gravity (up) in the sensor's axes: x to
+/// the camera's left, y up, z forward. Down in this project's camera frame (x right, y down,
+/// z forward) is -(-ax, -ay, az) = (ax, ay, -az); the same map takes down back to a reading
+/// (up to its length). The TUM reader and writer share it.
+inline Eigen::Vector3d TumDownFromAccelerometer(const Eigen::Vector3d& a) {
+  return {a.x(), a.y(), -a.z()};
+}
 Capture OpenRosbag2Recording(const std::string& input, const RecordingOptions& options);
 /// MCAP `files` (one file, or a rosbag2 folder's) as the recording `input`.
 Capture OpenMcapRecording(const std::string& input,

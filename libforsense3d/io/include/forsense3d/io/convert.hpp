@@ -13,9 +13,9 @@
 namespace forsense3d {
 
 /// What a capture or recording is converted to: a capture folder, a RealSense-SDK-layout ROS 1
-/// bag, or a Stray Scanner folder.
-enum class ConvertLayout { kCapture, kBag, kStray };
-const char* ToString(ConvertLayout layout);  ///< "capture", "bag", "stray"
+/// bag, a Stray Scanner folder or a TUM RGB-D folder.
+enum class ConvertLayout { kCapture, kBag, kStray, kTum };
+const char* ToString(ConvertLayout layout);  ///< "capture", "bag", "stray", "tum"
 /// Throws std::invalid_argument listing the choices.
 ConvertLayout ParseConvertLayout(const std::string& name);
 

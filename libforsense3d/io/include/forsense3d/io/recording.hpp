@@ -4,6 +4,7 @@
 // from its accelerometer, camera poses from its odometry; nothing from a sensor's name.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 
@@ -34,8 +35,15 @@ struct RecordingOptions {
   /// its size plus 1 GiB) and the most messages it lists (0: 50 million).
   uint64_t max_decompressed_bytes = 0;
   uint64_t max_messages = 0;
+  /// Any recording: the depth stream's fx, fy, cx, cy (pixels, at the depth image's size) in
+  /// place of what the recording states or lacks (`--intrinsics`).
+  std::optional<std::array<double, 4>> depth_intrinsics;
   void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
+
+/// "fx,fy,cx,cy" (four numbers, commas or spaces between them) into
+/// options.depth_intrinsics. Throws std::invalid_argument saying what is wrong.
+void ParseIntrinsics(const std::string& text, RecordingOptions* options);
 
 /// The format of `path`: a folder with odometry.csv or camera_matrix.csv and depth/ is a Stray
 /// Scanner folder, one with depth.txt a TUM folder, one with metadata.yaml or .db3 files a
