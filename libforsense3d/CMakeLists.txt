@@ -55,6 +55,9 @@ forsense3d_layer(io
   io/src/ros_messages.cpp
   io/src/ros_recording.cpp
   io/src/rosbag2.cpp
+  io/src/arkit_depth.cpp
+  io/src/scanner3d_folder.cpp
+  io/src/scanner3d_writer.cpp
   io/src/stray_writer.cpp
   io/src/tum_writer.cpp
   io/src/text.cpp

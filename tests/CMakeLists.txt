@@ -43,6 +43,7 @@ forsense3d_test(mcap_test io/mcap_test.cpp)
 forsense3d_test(recording_test io/recording_test.cpp opencv_core opencv_imgcodecs)
 forsense3d_test(stray_writer_test io/stray_writer_test.cpp)
 forsense3d_test(tum_writer_test io/tum_writer_test.cpp)
+forsense3d_test(scanner3d_writer_test io/scanner3d_writer_test.cpp)
 forsense3d_test(ros1_bag_writer_test io/ros1_bag_writer_test.cpp)
 # It cross-checks the reader with Debian's rosbag reader.
 target_include_directories(ros1_bag_writer_test SYSTEM PRIVATE ${FORSENSE3D_ROS_INCLUDE_DIRS})

@@ -1,6 +1,7 @@
 // forsense3d convert INPUT --out OUTPUT: a recording (or capture) to a capture folder, or a
 // capture (or recording) to a RealSense-SDK-layout ROS 1 bag.
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "forsense3d/io/convert.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag_writer.hpp"
+#include "forsense3d/io/scanner3d_writer.hpp"
 #include "forsense3d/io/stray_writer.hpp"
 #include "forsense3d/io/tum_writer.hpp"
 
@@ -21,7 +23,7 @@ namespace {
 
 struct ConvertOptions {
   RecordingCliOptions recording;
-  std::string input, out, to, compression = "lz4";
+  std::string input, out, to, compression = "lz4", gps_origin;
   bool overwrite = false, quiet = false;
 };
 
@@ -142,6 +144,37 @@ int ToTum(const Capture& cap, const ConvertOptions& opt) {
   return 0;
 }
 
+int ToScanner3d(const Capture& cap, const ConvertOptions& opt) {
+  Scanner3dWriteParams params;
+  if (!opt.gps_origin.empty()) {
+    std::array<double, 2> ll{};
+    char extra = 0;
+    if (std::sscanf(opt.gps_origin.c_str(), "%lf,%lf%c", &ll[0], &ll[1], &extra) != 2 ||
+        !(std::abs(ll[0]) <= 90.0 && std::abs(ll[1]) <= 180.0)) {
+      PrintError("--gps-origin \"" + opt.gps_origin +
+                 "\": expected LAT,LON in degrees (latitude within 90, longitude within 180)");
+      return 2;
+    }
+    params.gps_origin_deg = ll;
+  }
+  try {
+    const Scanner3dWriteResult r = WriteScanner3dFolder(cap, opt.out, opt.overwrite, params);
+    SayLeftOut(r.frames);
+    CopyTruth(cap, opt.out + "/truth.json");
+    std::printf(
+        "wrote %s: %d depth frames, %d with a pose, %d with GPS (3D Scanner App export; poses in "
+        "ARKit's y-up world)\n",
+        opt.out.c_str(),
+        r.frames.written,
+        r.posed_frames,
+        r.gps_frames);
+  } catch (const std::exception& e) {
+    PrintError(e.what());
+    return 1;
+  }
+  return 0;
+}
+
 int RunConvert(const ConvertOptions& opt) {
   ConvertLayout to = ConvertLayout::kCapture;
   if (opt.to.empty()) {
@@ -161,6 +194,8 @@ int RunConvert(const ConvertOptions& opt) {
       return ToStray(cap, opt);
     case ConvertLayout::kTum:
       return ToTum(cap, opt);
+    case ConvertLayout::kScanner3d:
+      return ToScanner3d(cap, opt);
     case ConvertLayout::kBag:
       return ToBag(cap, opt);
     case ConvertLayout::kCapture:
@@ -182,10 +217,15 @@ void AddConvertCommand(CLI::App& app) {
   cmd->add_option(
       "--to",
       opt->to,
-      "capture, bag, stray (a Stray Scanner folder) or tum (a TUM RGB-D folder); default: "
+      "capture, bag, stray (a Stray Scanner folder), tum (a TUM RGB-D folder) or scanner3d (a "
+      "3D Scanner App export); default: "
       "bag when --out ends in "
       ".bag, else capture");
   cmd->add_option("--compression", opt->compression, "Bag chunks: lz4 (default), bz2 or none");
+  cmd->add_option("--gps-origin",
+                  opt->gps_origin,
+                  "--to scanner3d: give each posed frame a GPS fix, the input's world taken as x "
+                  "east and y north of LAT,LON (degrees): a synthetic walk's GPS");
   cmd->add_flag("--overwrite", opt->overwrite, "Replace the output if it exists");
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   AddRecordingOptions(cmd, &opt->recording);

@@ -134,6 +134,37 @@ TEST(ConvertCommand, ACaptureAndTheBagsItConvertsToMeasureTheSame) {
   EXPECT_TRUE(std::filesystem::exists(tmp / "cmp/report.md"));
 }
 
+TEST(ConvertCommand, AnIphoneCaptureMeasuresTheSameFromIts3dScannerAppExport) {
+  testing::TempDir tmp;
+  const std::string example =
+      std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/iphone-single";
+  ASSERT_EQ(
+      RunCli("measure '" + example + "' --quiet --out '" + (tmp / "m-cap") + "'", tmp).exit_code,
+      0);
+  RunResult r = RunCli("convert '" + example + "' --to scanner3d --gps-origin 47.5,8.7 --out '" +
+                           (tmp / "scan") + "'",
+                       tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 depth frames, 3 with a pose, 3 with GPS (3D Scanner App export"),
+            std::string::npos)
+      << r.out;
+  r = RunCli("info '" + (tmp / "scan") + "'", tmp);
+  EXPECT_NE(r.out.find("format         3D Scanner App folder"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("GPS: latitude and longitude in 3 frames"), std::string::npos) << r.out;
+  r = RunCli("measure '" + (tmp / "scan") + "' --quiet --out '" + (tmp / "m-scan") + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The millimetres are the capture's; only the poses' world is turned to ARKit's y up.
+  for (const char* f : {"trees.csv", "logs.csv"})
+    ExpectSameNumbers(tmp / (std::string("m-cap/") + f), tmp / (std::string("m-scan/") + f), 1e-6);
+  EXPECT_EQ(Without(testing::Slurp(tmp / "m-cap/frames.csv"), {"time_ms"}),
+            Without(testing::Slurp(tmp / "m-scan/frames.csv"), {"time_ms"}));
+  ExpectOneErrorLine(RunCli("convert '" + example + "' --to scanner3d --gps-origin 95,8 --out '" +
+                                (tmp / "x") + "'",
+                            tmp),
+                     "--gps-origin",
+                     "latitude within 90");
+}
+
 TEST(ConvertCommand, FramesPickedAndBadInputSaid) {
   testing::TempDir tmp;
   const std::string example = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";

@@ -17,6 +17,7 @@
 #include "forsense3d/io/capture_folder.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/ros1_bag.hpp"
+#include "forsense3d/io/scanner3d_writer.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/results/results_io.hpp"
 #include "forsense3d/synth/generate.hpp"
@@ -453,6 +454,45 @@ TEST(MeasureCapture, ATreeSeenWithAndWithoutTheGroundIsOneTree) {
   }
   const SurveyScore score = ScoreSurvey(truth, m.trees);
   EXPECT_EQ(score.matched, static_cast<int>(truth.trees.size()));
+}
+
+TEST(MeasureCapture, A3dScannerAppWalkPlacesEveryTreeOnTheEarthByItsGps) {
+  // An iPhone walk-by past one row of 5 planting positions at 7.5 fps, exported as the 3D
+  // Scanner App writes "All Data", each frame with the GPS fix of its camera (the scene's x
+  // east, y north of 47.5 N 8.7 E): with no --origin or --gps, every tree gets a latitude and
+  // longitude within 0.3 m of where its truth stands.
+  testing::TempDir tmp;
+  synth::WalkbyParams p;
+  p.sensor = "iphone-lidar";
+  p.positions_per_row = 5;
+  p.gap_fraction = 0.0;
+  p.fps = 7.5;
+  p.seed = 11;
+  const synth::Scene scene = synth::WalkbyScene(p);
+  synth::WriteSyntheticCapture(scene, "", tmp / "walk", false);
+  Scanner3dWriteParams params;
+  params.gps_origin_deg = std::array<double, 2>{47.5, 8.7};
+  WriteScanner3dFolder(OpenCapture(tmp / "walk"), tmp / "scan", false, params);
+  const Capture cap = OpenRecording(tmp / "scan");
+  ASSERT_FALSE(cap.gps_track.empty());
+  MeasureOptions options;
+  options.all_trees = true;
+  const CaptureMeasurement m = MeasureCapture(cap, options);
+  ASSERT_TRUE(m.survey);
+  EXPECT_TRUE(m.survey->geo_referenced);
+  EXPECT_GE(m.survey->gps_fixes_used, 10);
+  EXPECT_LT(m.survey->gps_rms_m, 0.01);
+  const CaptureTruth truth = ReadTruth(tmp / "walk/truth.json");
+  ASSERT_EQ(m.trees.size(), truth.trees.size());
+  const double deg = M_PI / 180.0, r = 6371008.8;
+  for (size_t k = 0; k < m.trees.size(); ++k) {
+    const TreeRow& t = m.trees[k];
+    ASSERT_TRUE(std::isfinite(t.latitude_deg) && std::isfinite(t.longitude_deg)) << k;
+    const double north = (t.latitude_deg - 47.5) * deg * r;
+    const double east = (t.longitude_deg - 8.7) * deg * r * std::cos(47.5 * deg);
+    EXPECT_NEAR(east, truth.trees[k].dbh_centre_m[0], 0.3) << k;
+    EXPECT_NEAR(north, truth.trees[k].dbh_centre_m[1], 0.3) << k;
+  }
 }
 
 TEST(MeasureCapture, AWalkWithNoTreesRecordsEveryFrameAsSuch) {

@@ -45,6 +45,8 @@ std::string FormatDescription(const Capture& capture) {
       return capture.storage == Rosbag2Storage::kMcap ? "rosbag2 (MCAP)" : "rosbag2 (sqlite3)";
     case RecordingFormat::kMcap:
       return "MCAP";
+    case RecordingFormat::kScanner3d:
+      return "3D Scanner App folder";
   }
   return "?";
 }

@@ -11,6 +11,7 @@ constexpr EnumName<ConvertLayout> kConvertLayoutNames[] = {
     {ConvertLayout::kBag, "bag"},
     {ConvertLayout::kStray, "stray"},
     {ConvertLayout::kTum, "tum"},
+    {ConvertLayout::kScanner3d, "scanner3d"},
 };
 
 const char* ToString(ConvertLayout layout) { return NameOf(kConvertLayoutNames, layout); }

@@ -23,6 +23,7 @@ constexpr EnumName<RecordingFormat> kRecordingFormatNames[] = {
     {RecordingFormat::kTum, "tum"},
     {RecordingFormat::kRosbag2, "rosbag2"},
     {RecordingFormat::kMcap, "mcap"},
+    {RecordingFormat::kScanner3d, "scanner3d"},
 };
 
 const char* ToString(RecordingFormat format) { return NameOf(kRecordingFormatNames, format); }
@@ -104,6 +105,12 @@ RecordingFormat DetectRecordingFormat(const std::string& path) {
         (fs::exists(p / "odometry.csv", ec) || fs::exists(p / "camera_matrix.csv", ec)))
       return RecordingFormat::kStrayScanner;
     if (fs::exists(p / "depth.txt", ec)) return RecordingFormat::kTum;
+    if (fs::exists(p / "info.json", ec))
+      for (const auto& e : fs::directory_iterator(p, ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.rfind("frame_", 0) == 0 && e.path().extension() == ".json")
+          return RecordingFormat::kScanner3d;
+      }
     if (fs::exists(p / "metadata.yaml", ec)) return RecordingFormat::kRosbag2;
     for (const auto& e : fs::directory_iterator(p, ec))
       if (e.path().extension() == ".db3" || e.path().extension() == ".mcap")
@@ -125,7 +132,8 @@ RecordingFormat DetectRecordingFormat(const std::string& path) {
     throw CaptureError(path, "a ROS bag of a version other than 2.0");
   throw CaptureError(path,
                      "not a recording forsense3d reads (known: capture folders, ROS 1 bags, "
-                     "rosbag2 folders and .db3 files, MCAP files, Stray Scanner and TUM folders)");
+                     "rosbag2 folders and .db3 files, MCAP files, Stray Scanner, TUM and 3D Scanner App "
+                     "folders)");
 }
 
 namespace detail {
@@ -173,6 +181,9 @@ Capture OpenRecording(const std::string& path, const RecordingOptions& options) 
       break;
     case RecordingFormat::kMcap:
       cap = detail::OpenMcapRecording(path, {path}, options);
+      break;
+    case RecordingFormat::kScanner3d:
+      cap = detail::OpenScanner3dRecording(path, options);
       break;
   }
   // A recording's truth, where there is one: inside a recording folder, else beside the

@@ -13,6 +13,7 @@
 #include <optional>
 #include <sstream>
 
+#include "arkit_depth.hpp"
 #include "byte_reader.hpp"
 #include "forsense3d/io/text.hpp"
 #include "image_codec.hpp"
@@ -99,104 +100,6 @@ bool Mp4VideoSize(const std::string& path, int* w, int* h) {
   };
   return walk(0, size, 0);
 }
-
-/// A .npy array of uint16 (millimetres) or float32/float64 (metres), 2-D, C order.
-DepthImage ReadNpyDepth(const std::string& file) {
-  bool ok = false;
-  const std::string bytes = Slurp(file, &ok);
-  if (!ok) throw CaptureError(file, "cannot be read");
-  try {
-    ByteReader r(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
-    const uint8_t* magic = r.Bytes(6, "magic");
-    if (std::memcmp(magic, "\x93NUMPY", 6) != 0) throw ByteError(0, "not a .npy file");
-    const uint8_t major = r.U8("version");
-    r.U8("version");
-    const uint32_t header_len = major == 1 ? r.U16("header length") : r.U32("header length");
-    const uint8_t* hp = r.Bytes(header_len, "header");
-    const std::string header(reinterpret_cast<const char*>(hp), header_len);
-    auto field = [&](const char* key) {
-      const size_t k = header.find(std::string("'") + key + "'");
-      if (k == std::string::npos) throw ByteError(8, std::string("header without ") + key);
-      return header.substr(header.find(':', k) + 1);
-    };
-    const std::string descr = Trim(field("descr"));
-    if (Trim(field("fortran_order")).rfind("True", 0) == 0)
-      throw ByteError(8, "Fortran-ordered arrays are not read");
-    const std::string shape = field("shape");
-    const size_t open = shape.find('('), close = shape.find(')');
-    int dims[2] = {0, 0}, nd = 0;
-    std::stringstream ss(shape.substr(open + 1, close - open - 1));
-    for (std::string d; std::getline(ss, d, ',') && nd < 3;)
-      if (!Trim(d).empty()) {
-        if (nd < 2) dims[nd] = std::atoi(Trim(d).c_str());
-        ++nd;
-      }
-    if (nd != 2 || dims[0] <= 0 || dims[1] <= 0 || dims[0] > 16384 || dims[1] > 16384)
-      throw ByteError(8, "not a 2-D array of a depth image's size");
-    const size_t n = static_cast<size_t>(dims[0]) * dims[1];
-    DepthImage d(dims[1], dims[0]);
-    if (descr.find("<u2") != std::string::npos) {
-      const uint8_t* p = r.Bytes(2 * n, "uint16 data");
-      for (size_t i = 0; i < n; ++i) {
-        uint16_t q;
-        std::memcpy(&q, p + 2 * i, 2);
-        d.depth_m[i] = static_cast<float>(q) * 0.001f;
-      }
-    } else if (descr.find("<f4") != std::string::npos || descr.find("<f8") != std::string::npos) {
-      const bool f8 = descr.find("<f8") != std::string::npos;
-      const uint8_t* p = r.Bytes((f8 ? 8 : 4) * n, "float data");
-      for (size_t i = 0; i < n; ++i) {
-        double z;
-        if (f8) {
-          std::memcpy(&z, p + 8 * i, 8);
-        } else {
-          float f;
-          std::memcpy(&f, p + 4 * i, 4);
-          z = f;
-        }
-        d.depth_m[i] = std::isfinite(z) && z > 0.0 ? static_cast<float>(z) : 0.0f;
-      }
-    } else {
-      throw ByteError(8,
-                      "element type " + descr + " (uint16 millimetres or float metres expected)");
-    }
-    return d;
-  } catch (const ByteError& e) {
-    throw CaptureError(file, "byte " + std::to_string(e.offset()) + ": " + e.what());
-  }
-}
-
-class StraySource : public FrameSource {
- public:
-  std::vector<std::string> depth_files, confidence_files;  ///< per frame ("" for none)
-  int min_confidence = 1;                                  ///< keep pixels at or above this
-  DepthImage ReadDepth(size_t i) const override {
-    const std::string& file = depth_files.at(i);
-    DepthImage d;
-    if (fs::path(file).extension() == ".npy") {
-      d = ReadNpyDepth(file);
-    } else {
-      const cv::Mat m = ReadGreyPng(file, 16);
-      d = DepthImage(m.cols, m.rows);
-      for (int v = 0; v < m.rows; ++v)
-        for (int u = 0; u < m.cols; ++u)
-          d.at(u, v) = static_cast<float>(m.at<uint16_t>(v, u)) * 0.001f;  // millimetres
-    }
-    const std::string& conf = confidence_files.at(i);
-    if (!conf.empty() && min_confidence > 0) {
-      const cv::Mat c = ReadGreyPng(conf, 8);
-      if (c.cols != d.width_px || c.rows != d.height_px)
-        throw CaptureError(conf,
-                           "confidence map of " + std::to_string(c.cols) + "x" +
-                               std::to_string(c.rows) + " for a depth map of " +
-                               std::to_string(d.width_px) + "x" + std::to_string(d.height_px));
-      for (int v = 0; v < c.rows; ++v)
-        for (int u = 0; u < c.cols; ++u)
-          if (c.at<uint8_t>(v, u) < min_confidence) d.at(u, v) = 0.0f;
-    }
-    return d;
-  }
-};
 
 /// A CoreMotion device-frame vector (x right and y up in portrait, z out of the screen) in this
 /// project's camera frame. ARKit's camera x points right with the device in landscape right
@@ -311,28 +214,6 @@ std::map<std::string, StrayOdometryRow> StrayOdometry(
   return odometry;
 }
 
-/// The depth map's intrinsics: the colour camera's `k` (fx fy cx cy) scaled to the depth map's
-/// `dw` x `dh` by the colour frames' width `rgb_w` (0 when unknown: then twice the principal
-/// point), pixel centres kept (u_depth + 0.5 = s (u_rgb + 0.5)). `*scale` is s.
-Intrinsics StrayDepthIntrinsics(const std::array<double, 4>& k,
-                                int dw,
-                                int dh,
-                                int rgb_w,
-                                const std::string& dir,
-                                double* scale) {
-  const double s =
-      rgb_w > 0 ? static_cast<double>(dw) / rgb_w : static_cast<double>(dw) / (2.0 * k[2]);
-  const Intrinsics depth{
-      dw, dh, s * k[0], s * k[1], s * (k[2] + 0.5) - 0.5, s * (k[3] + 0.5) - 0.5};
-  try {
-    depth.Check();
-  } catch (const std::invalid_argument& e) {
-    throw CaptureError(dir, std::string("the intrinsics scaled to the depth map: ") + e.what());
-  }
-  *scale = s;
-  return depth;
-}
-
 /// The frame's time and, where its odometry row has one, its pose and the gravity ARKit's
 /// world gives it; true when it has a pose.
 bool AddStrayOdometry(const StrayOdometryRow& o, FrameInfo* f) {
@@ -397,7 +278,7 @@ Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions
   const fs::path root(dir);
   std::map<std::string, std::string> depth_by_name = StrayDepthFiles(root);
   // The first depth frame gives the depth size (the LiDAR's 256x192, or the low-res mode's).
-  auto source = std::make_shared<StraySource>();
+  auto source = std::make_shared<ArkitDepthSource>();
   source->min_confidence = options.keep_low_confidence ? 0 : 1;
   source->depth_files = {depth_by_name.begin()->second};
   source->confidence_files = {""};
@@ -423,7 +304,7 @@ Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions
         "no rgb.mp4: the colour camera's size, to which its intrinsics refer, "
         "is taken as twice its principal point (about 0.5% uncertain)");
   double s = 1.0;
-  cap.info.depth = StrayDepthIntrinsics(k0, dw, dh, have_video ? rgb_w : 0, dir, &s);
+  cap.info.depth = ArkitDepthIntrinsics(k0, dw, dh, have_video ? rgb_w : 0, dir, &s);
   cap.info.depth_scale_m = 0.001;
   std::vector<std::string> names;
   for (const auto& [name, file] : depth_by_name) names.push_back(name);

@@ -28,6 +28,7 @@ inline const Eigen::Matrix3d& ArkitFromCamera() {
 
 Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions& options);
 Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options);
+Capture OpenScanner3dRecording(const std::string& dir, const RecordingOptions& options);
 
 /// The intrinsics (fx, fy, cx, cy) of a TUM folder without an intrinsics file, by its name:
 /// TUM's calibration of the camera it names (rgbd_dataset_freiburg1_..., 2 or 3), else TUM's

@@ -12,6 +12,7 @@
 
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/convert.hpp"
+#include "arkit_depth.hpp"
 #include "recording_readers.hpp"
 
 namespace forsense3d {
@@ -55,15 +56,7 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
   WriteFileAtomic((root / "camera_matrix.csv").string(), line);
 
   // ARKit's world: the capture's up (against the posed frames' gravity) turned to +y.
-  Eigen::Vector3d up = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < cap.frames.size(); ++i)
-    if (cap.frames[i].world_from_camera)
-      if (const auto g = cap.Gravity(i))
-        up -= cap.frames[i].world_from_camera->rotation * g->normalized();
-  if (up.norm() > 0.0)
-    out.arkit_from_world =
-        Eigen::Quaterniond::FromTwoVectors(up.normalized(), Eigen::Vector3d::UnitY())
-            .toRotationMatrix();
+  out.arkit_from_world = detail::ArkitFromWorld(cap);
 
   std::string odometry = "timestamp, frame, x, y, z, qx, qy, qz, qw\n";
   const std::string video = (root / "rgb.mp4").string();

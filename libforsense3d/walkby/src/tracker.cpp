@@ -292,14 +292,17 @@ void AddSurvey(const Capture& capture, const MeasureOptions& options, CaptureMea
   }
   out.survey = ComputeSurveyStats(out.trees, up, options.survey);
   std::optional<GeoReference> geo = options.geo;
-  if (!geo && !options.gps_track.empty()) {
+  // The GPS track given, else the recording's own (a 3D Scanner App export's fixes).
+  const std::vector<GpsFix>& gps_track =
+      !options.gps_track.empty() ? options.gps_track : capture.gps_track;
+  if (!geo && !gps_track.empty()) {
     std::vector<std::pair<double, Eigen::Vector3d>> camera_track;
     for (const FrameInfo& f : capture.frames)
       if (f.timestamp_s && f.world_from_camera)
         camera_track.emplace_back(*f.timestamp_s, f.world_from_camera->position_m);
     std::string why;
     if (const std::optional<GpsFit> fit =
-            FitGeoReferenceToGps(options.gps_track, camera_track, up, &why)) {
+            FitGeoReferenceToGps(gps_track, camera_track, up, &why)) {
       geo = fit->geo;
       out.survey->gps_fixes_used = fit->fixes_used;
       out.survey->gps_rms_m = fit->rms_m;

@@ -67,6 +67,12 @@ struct DepthDrops {
   long total() const { return saturated + beyond_range + not_finite; }
 };
 
+/// One fix of a GPS track, on the recording's clock (FrameInfo::timestamp_s).
+struct GpsFix {
+  double timestamp_s = 0.0;
+  double latitude_deg = 0.0, longitude_deg = 0.0;  ///< WGS 84
+};
+
 /// Where a frame's gravity direction came from.
 enum class GravitySource { kFrame, kCapture, kNone };
 const char* ToString(GravitySource source);
@@ -107,6 +113,7 @@ enum class RecordingFormat {
   kTum,           ///< a TUM RGB-D folder (depth.txt, 16-bit PNGs at 5000 per metre)
   kRosbag2,       ///< a rosbag2 folder (metadata.yaml with .db3 or .mcap files), or a .db3 file
   kMcap,          ///< an MCAP file (ROS 2 messages in CDR)
+  kScanner3d,     ///< a 3D Scanner App "All Data" export (frame_NNNNN.json, depth_NNNNN.png)
 };
 
 /// How a rosbag2 recording stores its messages.
@@ -125,6 +132,9 @@ struct Capture {
   /// What the recording holds, a line each (for `info`): its streams, and what was skipped.
   std::vector<std::string> streams;
   std::vector<std::string> warnings;  ///< damage found while opening, each naming where
+  /// The recording's own GPS fixes (a 3D Scanner App export's, per frame), on its clock; a
+  /// walk-by places its trees on the Earth with them when given no --origin or --gps.
+  std::vector<GpsFix> gps_track;
 
   /// The gravity of frame `index`: the frame's own (frames.csv, or the recording's: FrameInfo,
   /// then FrameSource::Gravity), then the capture's (capture.json).
@@ -133,7 +143,7 @@ struct Capture {
 
 /// The capture's format in words, as `info` prints it and the results database records it:
 /// "capture", "ROS 1 bag", "rosbag2 (sqlite3)", "rosbag2 (MCAP)", "MCAP", "Stray Scanner
-/// folder", "TUM RGB-D folder".
+/// folder", "TUM RGB-D folder", "3D Scanner App folder".
 std::string FormatDescription(const Capture& capture);
 
 /// Decodes and validates frame `index` to metres (from the recording through Capture::source

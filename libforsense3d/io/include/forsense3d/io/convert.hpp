@@ -13,9 +13,9 @@
 namespace forsense3d {
 
 /// What a capture or recording is converted to: a capture folder, a RealSense-SDK-layout ROS 1
-/// bag, a Stray Scanner folder or a TUM RGB-D folder.
-enum class ConvertLayout { kCapture, kBag, kStray, kTum };
-const char* ToString(ConvertLayout layout);  ///< "capture", "bag", "stray", "tum"
+/// bag, a Stray Scanner folder, a TUM RGB-D folder or a 3D Scanner App export.
+enum class ConvertLayout { kCapture, kBag, kStray, kTum, kScanner3d };
+const char* ToString(ConvertLayout layout);  ///< "capture", "bag", "stray", "tum", "scanner3d"
 /// Throws std::invalid_argument listing the choices.
 ConvertLayout ParseConvertLayout(const std::string& name);
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "forsense3d/core/camera.hpp"
+#include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/truth.hpp"
 #include "forsense3d/results/results.hpp"
 
@@ -68,11 +69,7 @@ struct Rigid2d {
 Rigid2d FitRigid2d(const std::vector<Eigen::Vector2d>& from,
                    const std::vector<Eigen::Vector2d>& to);
 
-/// One fix of a GPS track, on the recording's clock (FrameInfo::timestamp_s).
-struct GpsFix {
-  double timestamp_s = 0.0;
-  double latitude_deg = 0.0, longitude_deg = 0.0;  ///< WGS 84
-};
+/// (GpsFix, one fix of a GPS track on the recording's clock, is io/capture.hpp's.)
 
 /// A GPS track from CSV text: a header naming `timestamp_s`, `latitude_deg` and
 /// `longitude_deg` (other columns ignored), a fix per record. Throws std::invalid_argument
