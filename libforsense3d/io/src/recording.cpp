@@ -130,10 +130,11 @@ RecordingFormat DetectRecordingFormat(const std::string& path) {
   if (std::memcmp(head, "\x89MCAP0\r\n", 8) == 0) return RecordingFormat::kMcap;
   if (std::memcmp(head, "#ROSBAG", 7) == 0)
     throw CaptureError(path, "a ROS bag of a version other than 2.0");
-  throw CaptureError(path,
-                     "not a recording forsense3d reads (known: capture folders, ROS 1 bags, "
-                     "rosbag2 folders and .db3 files, MCAP files, Stray Scanner, TUM and 3D Scanner App "
-                     "folders)");
+  throw CaptureError(
+      path,
+      "not a recording forsense3d reads (known: capture folders, ROS 1 bags, "
+      "rosbag2 folders and .db3 files, MCAP files, Stray Scanner, TUM and 3D Scanner App "
+      "folders)");
 }
 
 namespace detail {

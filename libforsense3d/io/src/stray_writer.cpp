@@ -10,9 +10,9 @@
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
+#include "arkit_depth.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/convert.hpp"
-#include "arkit_depth.hpp"
 #include "recording_readers.hpp"
 
 namespace forsense3d {

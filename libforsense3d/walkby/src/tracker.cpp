@@ -301,8 +301,7 @@ void AddSurvey(const Capture& capture, const MeasureOptions& options, CaptureMea
       if (f.timestamp_s && f.world_from_camera)
         camera_track.emplace_back(*f.timestamp_s, f.world_from_camera->position_m);
     std::string why;
-    if (const std::optional<GpsFit> fit =
-            FitGeoReferenceToGps(gps_track, camera_track, up, &why)) {
+    if (const std::optional<GpsFit> fit = FitGeoReferenceToGps(gps_track, camera_track, up, &why)) {
       geo = fit->geo;
       out.survey->gps_fixes_used = fit->fixes_used;
       out.survey->gps_rms_m = fit->rms_m;
