@@ -318,7 +318,10 @@ int RunMeasure(const MeasureCliOptions& opt) {
     std::printf("wrote %s/frames.csv, trees.csv, profiles.csv, logs.csv, results.json%s%s\n",
                 opt.out.c_str(),
                 m.survey ? ", survey.csv" : "",
-                m.stem_models.empty() ? "" : " and the stem model stem_<tree>.ply");
+                m.stem_models.empty() ? ""
+                : m.stem_models.front().in_survey_frame
+                    ? " and the stem models stem_<tree>.ply, stand.ply"
+                    : " and the stem model stem_<tree>.ply");
   }
   if (m.survey) PrintSurvey(*m.survey);
   if (!opt.db.empty() && !stream) {

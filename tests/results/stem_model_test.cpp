@@ -52,5 +52,30 @@ TEST(StemModelPly, RingsOfTheMeasuredDiameterAroundTheCentresColouredByLog) {
   EXPECT_THROW(StemModelParams{2}.Check(), std::invalid_argument);
 }
 
+TEST(StemModelMesh, PlacedByItsRotationAndOriginAndMergedIntoAStand) {
+  const StemTaper t = MakeStemTaper(
+      {0.3, 1.4, 2.7},
+      {0.30, 0.28, 0.26},
+      {Eigen::Vector3d(0, 0.3, 0), Eigen::Vector3d(0, 1.4, 0), Eigen::Vector3d(0, 2.7, 0)});
+  // The stem frame's y (its axis) to +z, its origin at (10, 20, 0).
+  Eigen::Matrix3d r;
+  r << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  const StemMesh a = StemModelMesh(t, r, Eigen::Vector3d(10, 20, 0), {}, {8});
+  ASSERT_EQ(a.vertices_m.size(), 24u);
+  EXPECT_EQ(a.faces.size(), 2u * 8u * 2u);
+  for (size_t v = 0; v < 8; ++v) {
+    EXPECT_NEAR(a.vertices_m[v].z(), 0.3f, 1e-5f);
+    EXPECT_NEAR(std::hypot(a.vertices_m[v].x() - 10.0f, a.vertices_m[v].y() - 20.0f), 0.15f, 1e-5f);
+  }
+  const StemMesh b = StemModelMesh(t, r, Eigen::Vector3d(13, 20, 0), {}, {8});
+  const StemMesh both = MergeMeshes({&a, &b});
+  EXPECT_EQ(both.vertices_m.size(), 48u);
+  EXPECT_EQ(both.faces.size(), 64u);
+  EXPECT_EQ(both.faces[32][0], a.faces[0][0] + 24);  // b's faces index its own vertices
+  const std::string ply = PlyText(both, "two stems");
+  EXPECT_NE(ply.find("comment two stems\nelement vertex 48\n"), std::string::npos);
+  EXPECT_NE(ply.find("element face 64\n"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace forsense3d

@@ -124,10 +124,12 @@ TEST(MeasureCapture, ProfilesVolumesAndBuckingPlansPerFrameAndPerTree) {
   }
   EXPECT_GE(tree_logs, 1);
   ASSERT_EQ(m.stem_models.size(), 1u);
-  EXPECT_EQ(m.stem_models[0].ply.rfind("ply\nformat ascii 1.0\n", 0), 0u);
+  EXPECT_FALSE(m.stem_models[0].mesh.empty());
+  EXPECT_FALSE(m.stem_models[0].in_survey_frame);  // one tree: the camera's frame
   testing::TempDir tmp2;
   WriteMeasurement(tmp2 / "out", tmp / "cap", m, {});
-  EXPECT_TRUE(std::filesystem::exists(tmp2 / "out/stem_1.ply"));
+  EXPECT_EQ(Slurp(tmp2 / "out/stem_1.ply").rfind("ply\nformat ascii 1.0\n", 0), 0u);
+  EXPECT_FALSE(std::filesystem::exists(tmp2 / "out/stand.ply"));
   EXPECT_TRUE(std::isfinite(m.trees[0].span_volume_m3.value));
   EXPECT_TRUE(std::isfinite(m.trees[0].max_sagitta_cm.value));
 }
@@ -339,6 +341,31 @@ TEST(MeasureCapture, AllTreesOfAWalkByAreFoundOnceInWalkingOrder) {
   ASSERT_EQ(m.survey->planted_rows.size(), 1u);
   EXPECT_EQ(m.survey->planted_rows[0].stems, 3);
   EXPECT_NEAR(m.survey->planted_rows[0].spacing_m, 5.5, 0.2);
+  // The stem models stand where the trees are, upright (the scene's world has z up), and
+  // together in stand.ply.
+  ASSERT_EQ(m.stem_models.size(), truth.size());
+  size_t vertices = 0;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    const StemModelFile& f = m.stem_models[k];
+    ASSERT_TRUE(f.in_survey_frame);
+    ASSERT_FALSE(f.mesh.empty());
+    vertices += f.mesh.vertices_m.size();
+    Eigen::Vector3f lo = f.mesh.vertices_m[0], hi = lo, mean = Eigen::Vector3f::Zero();
+    for (const Eigen::Vector3f& v : f.mesh.vertices_m) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+      mean += v / static_cast<float>(f.mesh.vertices_m.size());
+    }
+    EXPECT_NEAR(mean.x(), truth[k].dbh_centre_m[0], 0.15) << k;
+    EXPECT_NEAR(mean.y(), truth[k].dbh_centre_m[1], 0.15) << k;
+    EXPECT_GT(hi.z() - lo.z(), 2.0) << k;  // tall along +z, a stem's width across
+    EXPECT_LT(hi.x() - lo.x(), 0.6) << k;
+  }
+  testing::TempDir out;
+  WriteMeasurement(out / "m", tmp / "walk", m, {});
+  const std::string stand = Slurp(out / "m/stand.ply");
+  EXPECT_NE(stand.find("element vertex " + std::to_string(vertices) + "\n"), std::string::npos);
+  EXPECT_NE(Slurp(out / "m/stem_2.ply").find("the survey's frame"), std::string::npos);
 
   // Two workers give the same rows (frame order is kept whatever the workers do).
   MeasureOptions two = options;

@@ -17,6 +17,7 @@
 #include "forsense3d/io/text.hpp"
 #include "forsense3d/measure/log_products.hpp"
 #include "forsense3d/results/geopackage.hpp"
+#include "forsense3d/results/stem_model.hpp"
 
 using nlohmann::json;
 
@@ -713,13 +714,30 @@ void WriteMeasurementFiles(const std::string& dir,
   files.Write("trees.csv", TreesCsv(m.trees));
   files.Write("profiles.csv", ProfilesCsv(m.profiles));
   files.Write("logs.csv", LogsCsv(m.logs));
+  // Each tree's stem model; in a survey with poses, the stand's stems together in stand.ply.
+  const std::string survey_frame =
+      "the survey's frame (metres: the poses' world turned so that up is +z; the stems where "
+      "the survey places them)";
+  std::vector<const StemMesh*> stand;
   for (const StemModelFile& f : m.stem_models) {
-    if (f.ply.empty()) continue;
+    if (f.mesh.empty()) continue;
     std::string id = f.tree_id;  // a file name from the tag: letters, digits, '-' and '_'
     for (char& c : id)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-    files.Write("stem_" + id + ".ply", f.ply);
+    const std::string frame = f.in_survey_frame
+                                  ? survey_frame
+                                  : "frame " + f.frame + "'s camera (x right, y down, z forward)";
+    files.Write("stem_" + id + ".ply",
+                PlyText(f.mesh,
+                        "forsense3d stem model of tree " + id +
+                            ": one ring per profile section, coloured by log; in " + frame));
+    if (f.in_survey_frame) stand.push_back(&f.mesh);
   }
+  if (!stand.empty())
+    files.Write("stand.ply",
+                PlyText(MergeMeshes(stand),
+                        "forsense3d stand model: " + std::to_string(stand.size()) +
+                            " stems, each coloured by log; in " + survey_frame));
   if (m.survey) files.Write("survey.csv", SurveyCsv(*m.survey));
   if (m.survey && m.survey->geo_referenced) WriteTreesGeoPackage(files.Path("trees.gpkg"), m.trees);
   files.Write("results.json", ResultsJsonText(capture_path, m, parameters_json));

@@ -3,6 +3,7 @@
 #include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -297,9 +298,15 @@ void AddFusedCentres(const std::vector<const Frame3d*>& ok_frames, std::vector<P
       }
 }
 
+Eigen::Matrix3d SurveyFromWorld(const Eigen::Vector3d& up_in_world) {
+  return Eigen::Quaterniond::FromTwoVectors(up_in_world.normalized(), Eigen::Vector3d::UnitZ())
+      .toRotationMatrix();
+}
+
 void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
                            const TreeRow& tree,
-                           CaptureMeasurement& out) {
+                           CaptureMeasurement& out,
+                           const Eigen::Vector3d* up_in_world) {
   std::vector<const Frame3d*> ok;
   for (const Frame3d& f : frames)
     if (f.row.ok()) ok.push_back(&f);
@@ -326,10 +333,23 @@ void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
     r.tree_id = tree.tree_id;
     out.logs.push_back(r);
   }
-  out.stem_models.push_back(
-      {tree.tree_id,
-       pick->row.frame,
-       StemModelPly(pick->taper, pick->stem_from_camera.transpose(), pick->plan.logs)});
+  StemModelFile model;
+  model.tree_id = tree.tree_id;
+  model.frame = pick->row.frame;
+  const Eigen::Matrix3d camera_from_stem = pick->stem_from_camera.transpose();
+  if (up_in_world && pick->world_from_camera) {
+    const Eigen::Matrix3d survey_from_world = SurveyFromWorld(*up_in_world);
+    model.mesh =
+        StemModelMesh(pick->taper,
+                      survey_from_world * pick->world_from_camera->rotation * camera_from_stem,
+                      survey_from_world * pick->world_from_camera->position_m,
+                      pick->plan.logs);
+    model.in_survey_frame = true;
+  } else {
+    model.mesh =
+        StemModelMesh(pick->taper, camera_from_stem, Eigen::Vector3d::Zero(), pick->plan.logs);
+  }
+  out.stem_models.push_back(std::move(model));
 }
 
 }  // namespace forsense3d::detail

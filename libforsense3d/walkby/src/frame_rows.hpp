@@ -156,9 +156,15 @@ std::vector<ProfileRow> FusedDiameters(const std::vector<const Frame3d*>& ok_fra
 void AddFusedCentres(const std::vector<const Frame3d*>& ok_frames, std::vector<ProfileRow>& rows);
 
 /// The tree's fused profile and its plan: that of the ok frame whose straightness is nearest
-/// the tree's (the frame that sees the most stem when none has one).
+/// the tree's (the frame that sees the most stem when none has one), and its stem model: in a
+/// survey (`up_in_world` given) whose frame has a pose, in the survey's frame (the poses'
+/// world turned so that `up_in_world` is +z), else in the frame's camera coordinates.
 void AddTreeProfileAndPlan(const std::vector<Frame3d>& frames,
                            const TreeRow& tree,
-                           CaptureMeasurement& out);
+                           CaptureMeasurement& out,
+                           const Eigen::Vector3d* up_in_world = nullptr);
+
+/// The survey's frame from the poses' world: the rotation taking `up_in_world` to +z.
+Eigen::Matrix3d SurveyFromWorld(const Eigen::Vector3d& up_in_world);
 
 }  // namespace forsense3d::detail

@@ -211,8 +211,15 @@ class FramesRun {
     else
       UseMeasured(i, f, w);
     if (rows_out_ && walk_) {
-      FinishPassedTracks(
-          first_pose_, f.world_from_camera, i, options_, tracks_, next_id_, out_.trees, rows_out_);
+      FinishPassedTracks(first_pose_,
+                         f.world_from_camera,
+                         i,
+                         options_,
+                         up_in_world_,
+                         tracks_,
+                         next_id_,
+                         out_.trees,
+                         rows_out_);
       if (!without_tree_.empty()) {
         CaptureMeasurement rows;
         rows.frames = std::move(without_tree_);
@@ -235,7 +242,7 @@ class FramesRun {
            WalkingOrder(tracks_,
                         first_pose_,
                         last_pose ? std::optional<CameraPoseInWorld>(*last_pose) : std::nullopt))
-        CloseTrack(tracks_[k], options_, next_id_, out_.trees, out_, without_tree_);
+        CloseTrack(tracks_[k], options_, up_in_world_, next_id_, out_.trees, out_, without_tree_);
       out_.frames.insert(out_.frames.end(), without_tree_.begin(), without_tree_.end());
       AddSurvey(capture_, options_, out_);
     } else if (run_3d_) {

@@ -172,6 +172,7 @@ void AddForks(const Track& track, TreeRow& tree) {
 void FinishTrack(Track& track,
                  const TreeId& id,
                  const MeasureOptions& options,
+                 const Eigen::Vector3d& up_in_world,
                  std::vector<TreeRow>& trees,
                  CaptureMeasurement& rows) {
   MethodValues values{Method::k3d};
@@ -209,7 +210,7 @@ void FinishTrack(Track& track,
   track.frames = std::move(used);
   AddOutlines(track.frames, tree);
   AddForks(track, tree);
-  AddTreeProfileAndPlan(track.frames, tree, rows);
+  AddTreeProfileAndPlan(track.frames, tree, rows, &up_in_world);
   trees.push_back(tree);
 }
 
@@ -230,18 +231,20 @@ bool DropBriefTrack(Track& track,
 
 void CloseTrack(Track& track,
                 const MeasureOptions& options,
+                const Eigen::Vector3d& up_in_world,
                 int& next_id,
                 std::vector<TreeRow>& trees,
                 CaptureMeasurement& rows,
                 std::vector<FrameRow>& no_tree_rows) {
   if (!DropBriefTrack(track, options, no_tree_rows))
-    FinishTrack(track, std::to_string(next_id++), options, trees, rows);
+    FinishTrack(track, std::to_string(next_id++), options, up_in_world, trees, rows);
 }
 
 void FinishPassedTracks(const CameraPoseInWorld* first_pose,
                         const std::optional<CameraPoseInWorld>& pose_now,
                         int frame_index,
                         const MeasureOptions& options,
+                        const Eigen::Vector3d& up_in_world,
                         std::vector<Track>& tracks,
                         int& next_id,
                         std::vector<TreeRow>& trees,
@@ -251,7 +254,7 @@ void FinishPassedTracks(const CameraPoseInWorld* first_pose,
   for (size_t k : WalkingOrder(tracks, first_pose, pose_now)) {
     if (frame_index - tracks[k].last_seen < options.finish_after_frames) break;
     CaptureMeasurement rows;
-    CloseTrack(tracks[k], options, next_id, trees, rows, rows.frames);
+    CloseTrack(tracks[k], options, up_in_world, next_id, trees, rows, rows.frames);
     rows_out(rows);
     done[k] = 1;
     any = true;

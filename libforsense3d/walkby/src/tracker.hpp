@@ -125,9 +125,12 @@ void AddForks(const Track& track, TreeRow& tree);
 /// A finished track as tree `id`: its frames' rows, fused profile and plan into `rows`, its
 /// tree row onto `trees`. Frames whose heights are aside (Track::HeightsAside) count as seen
 /// but give the tree no value; their rows say so.
+/// `up_in_world`: the vertical of the trees' positions, for the stem model in the survey's
+/// frame (AddTreeProfileAndPlan).
 void FinishTrack(Track& track,
                  const TreeId& id,
                  const MeasureOptions& options,
+                 const Eigen::Vector3d& up_in_world,
                  std::vector<TreeRow>& trees,
                  CaptureMeasurement& rows);
 
@@ -145,6 +148,7 @@ bool DropBriefTrack(Track& track,
 /// numbered next (its rows into `rows`, its tree row into `trees`).
 void CloseTrack(Track& track,
                 const MeasureOptions& options,
+                const Eigen::Vector3d& up_in_world,
                 int& next_id,
                 std::vector<TreeRow>& trees,
                 CaptureMeasurement& rows,
@@ -154,6 +158,7 @@ void FinishPassedTracks(const CameraPoseInWorld* first_pose,
                         const std::optional<CameraPoseInWorld>& pose_now,
                         int frame_index,
                         const MeasureOptions& options,
+                        const Eigen::Vector3d& up_in_world,
                         std::vector<Track>& tracks,
                         int& next_id,
                         std::vector<TreeRow>& trees,

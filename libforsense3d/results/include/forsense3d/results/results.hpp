@@ -19,6 +19,7 @@
 #include "forsense3d/measure/status.hpp"
 #include "forsense3d/measure/stem_form.hpp"
 #include "forsense3d/results/quantity.hpp"
+#include "forsense3d/results/stem_model.hpp"
 
 namespace forsense3d {
 
@@ -209,11 +210,14 @@ struct LogRow {
 };
 
 /// A tree's stem model (results/stem_model.hpp): the taper of the frame its plan comes from,
-/// in that frame's camera coordinates, coloured by the plan's logs.
+/// coloured by the plan's logs; in that frame's camera coordinates, or in a survey with poses
+/// in the survey's frame (`in_survey_frame`: the poses' world turned so that its up is +z,
+/// the stems standing where the survey places them).
 struct StemModelFile {
   TreeId tree_id = "1";
   std::string frame;
-  std::string ply;  ///< the PLY text
+  StemMesh mesh;
+  bool in_survey_frame = false;
 };
 
 /// A planted row of a walk-by survey (walkby/survey.hpp).
