@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages forsense3d needs: apt-get as root, sudo otherwise.
 # Does nothing (quickly) when everything is already installed.
-# Usage: scripts/setup.sh [--fuzz]   --fuzz: also clang 14, its libFuzzer and sanitizer runtimes
-# and llvm-symbolizer (scripts/fuzz.sh)
+# Usage: scripts/setup.sh [--fuzz] [--slurm]   --fuzz: also clang 14, its libFuzzer and sanitizer
+# runtimes and llvm-symbolizer (scripts/fuzz.sh); --slurm: also Slurm and munge
+# (scripts/slurm-check.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -13,12 +14,14 @@ PACKAGES=(
   librosbag-storage-dev libsensor-msgs-dev libdiagnostic-msgs-dev libbz2-dev liblz4-dev libzstd-dev
   libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev libtbb-dev
   universal-ctags
+  python3-dev python3-numpy pybind11-dev python3-pytest python3-pandas
 )
 for arg in "$@"; do
   case "$arg" in
     --fuzz) PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14) ;;
+    --slurm) PACKAGES+=(slurm-wlm munge) ;;
     *)
-      echo "setup: error: unknown option $arg (usage: setup.sh [--fuzz])" >&2
+      echo "setup: error: unknown option $arg (usage: setup.sh [--fuzz] [--slurm])" >&2
       exit 2
       ;;
   esac

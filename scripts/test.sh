@@ -45,4 +45,10 @@ else
 fi
 cd "$build"
 ctest --output-on-failure -j "$(nproc)" --timeout 600
+if [ "$sanitize" -eq 0 ] && [ -f "$build/python/forsense3d/__init__.py" ] && [ -x /usr/bin/python3 ]; then
+  # `python3 -c "import forsense3d"` from anywhere, for this user (docs/python.md).
+  site="$(/usr/bin/python3 -c 'import site; print(site.getusersitepackages())')"
+  mkdir -p "$site" && echo "$build/python" >"$site/forsense3d.pth"
+  echo "test.sh: the Python module forsense3d is registered for /usr/bin/python3 ($site/forsense3d.pth)"
+fi
 echo "test.sh: setup + build + tests took $(( $(date +%s) - start )) s"

@@ -143,3 +143,13 @@ endif()
 add_test(NAME CodeShape.AnUpwardIncludeFailsTheBuild
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
                  -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+
+# The Python module's tests (pytest), where the module is built.
+if(TARGET forsense3d_python)
+  add_test(NAME Python.Pytest
+           COMMAND ${FORSENSE3D_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FORSENSE3D_SOURCE_DIR=${CMAKE_SOURCE_DIR};FORSENSE3D_CLI=$<TARGET_FILE:forsense3d_cli>"
+    TIMEOUT 600)
+endif()
