@@ -213,20 +213,10 @@ void BindRecording(py::module_& m) {
 }  // namespace
 }  // namespace forsense3d::python
 
-PYBIND11_MODULE(_core, m) {
-  using namespace forsense3d;
-  using namespace forsense3d::python;
-  m.doc() = "forsense3d's native core: recordings, measuring, the synthetic generator";
-  m.attr("version") = VersionLine();
-  static py::exception<CaptureError> capture_error(m, "CaptureError", PyExc_RuntimeError);
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const CaptureError& e) {
-      capture_error(e.what());
-    }
-  });
-  BindRecording(m);
+namespace forsense3d::python {
+namespace {
+
+void BindOpen(py::module_& m) {
   m.def(
       "open_recording",
       [](const std::string& path,
@@ -248,6 +238,9 @@ PYBIND11_MODULE(_core, m) {
       py::arg("intrinsics") = py::none(),
       py::arg("keep_low_confidence") = false,
       py::arg("colour_within_ms") = 20.0);
+}
+
+void BindMeasure(py::module_& m) {
   m.def(
       "measure_recording",
       [](const std::shared_ptr<Capture>& cap,
@@ -300,7 +293,8 @@ PYBIND11_MODULE(_core, m) {
         cap->info.depth.Check();
         if (gravity) {
           if (gravity->size() != 3) throw std::invalid_argument("gravity: expected (x, y, z)");
-          cap->info.gravity_in_camera = Eigen::Vector3d((*gravity)[0], (*gravity)[1], (*gravity)[2]);
+          cap->info.gravity_in_camera =
+              Eigen::Vector3d((*gravity)[0], (*gravity)[1], (*gravity)[2]);
         }
         FrameInfo f;
         f.name = "000000";
@@ -321,9 +315,13 @@ PYBIND11_MODULE(_core, m) {
       py::arg("method") = "3d",
       py::arg("dbh_height_m") = 1.4,
       py::arg("lut_cache_dir") = "");
+}
+
+void BindSynth(py::module_& m) {
   m.def("presets", []() {
     std::vector<std::pair<std::string, std::string>> out;
-    for (const synth::ScenePreset& p : synth::ScenePresets()) out.emplace_back(p.name, p.description);
+    for (const synth::ScenePreset& p : synth::ScenePresets())
+      out.emplace_back(p.name, p.description);
     return out;
   });
   m.def(
@@ -372,4 +370,26 @@ PYBIND11_MODULE(_core, m) {
       py::arg("seed") = 2027,
       py::arg("forks") = 0.0,
       py::arg("overwrite") = false);
+}
+
+}  // namespace
+}  // namespace forsense3d::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace forsense3d;
+  using namespace forsense3d::python;
+  m.doc() = "forsense3d's native core: recordings, measuring, the synthetic generator";
+  m.attr("version") = VersionLine();
+  static py::exception<CaptureError> capture_error(m, "CaptureError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const CaptureError& e) {
+      capture_error(e.what());
+    }
+  });
+  BindRecording(m);
+  BindOpen(m);
+  BindMeasure(m);
+  BindSynth(m);
 }
