@@ -153,3 +153,11 @@ if(TARGET forsense3d_python)
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FORSENSE3D_SOURCE_DIR=${CMAKE_SOURCE_DIR};FORSENSE3D_CLI=$<TARGET_FILE:forsense3d_cli>"
     TIMEOUT 600)
 endif()
+
+# The installed package: a fresh prefix, a consumer project built against it (cmake/install.cmake).
+if(TARGET forsense3d_shared)
+  add_test(NAME Install.AConsumerBuildsAgainstTheInstalledPackage
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/install-check)
+  set_tests_properties(Install.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
+endif()
