@@ -15,6 +15,7 @@ PACKAGES=(
   libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev libtbb-dev
   universal-ctags
   python3-dev python3-numpy pybind11-dev python3-pytest python3-pandas
+  chromium tidy
 )
 for arg in "$@"; do
   case "$arg" in

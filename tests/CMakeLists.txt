@@ -106,6 +106,7 @@ forsense3d_test(walkby_test synth/walkby_test.cpp)
 forsense3d_test(headless_test viz/headless_test.cpp forsense3d_viz)
 forsense3d_test(frame_pictures_test viz/frame_pictures_test.cpp forsense3d_viz opencv_core opencv_imgcodecs)
 forsense3d_test(compare_plots_test viz/compare_plots_test.cpp forsense3d_viz opencv_core opencv_imgcodecs)
+forsense3d_test(survey_report_test viz/survey_report_test.cpp forsense3d_viz)
 forsense3d_test(point_cloud_test io/point_cloud_test.cpp)
 # It cross-checks the PCD reader with the files PCL's writer makes.
 target_include_directories(point_cloud_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
@@ -160,4 +161,15 @@ if(TARGET forsense3d_shared)
            COMMAND ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_BINARY_DIR}
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/install-check)
   set_tests_properties(Install.AConsumerBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)
+endif()
+
+# The survey report in a real browser: chromium headless loads it, a screenshot is taken and the
+# page's table rows are counted; tidy validates the HTML.
+find_program(FORSENSE3D_CHROMIUM chromium)
+find_program(FORSENSE3D_TIDY tidy)
+if(FORSENSE3D_CHROMIUM AND FORSENSE3D_TIDY)
+  add_test(NAME Report.AWalkBysReportLoadsInABrowser
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/viz/check_report_in_browser.sh
+                   $<TARGET_FILE:forsense3d_cli> ${CMAKE_BINARY_DIR}/report-check)
+  set_tests_properties(Report.AWalkBysReportLoadsInABrowser PROPERTIES TIMEOUT 600)
 endif()

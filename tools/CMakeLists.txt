@@ -8,6 +8,7 @@ add_executable(forsense3d_cli
   cmd_render.cpp
   cmd_convert.cpp
   cmd_db.cpp
+  cmd_report.cpp
   method_options.cpp
 )
 set_target_properties(forsense3d_cli PROPERTIES OUTPUT_NAME forsense3d)

@@ -24,6 +24,7 @@ void AddCompareCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
 void AddConvertCommand(CLI::App& app);
 void AddDbCommand(CLI::App& app);
+void AddReportCommand(CLI::App& app);
 
 /// The method choices `measure` and `compare` share.
 struct MethodCliOptions {

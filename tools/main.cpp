@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
   forsense3d::tools::AddLutCommand(app);
   forsense3d::tools::AddConvertCommand(app);
   forsense3d::tools::AddDbCommand(app);
+  forsense3d::tools::AddReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -11,6 +11,7 @@ add_library(forsense3d_viz STATIC
   src/overlay_2d.cpp
   src/profile_plot.cpp
   src/scene_3d.cpp
+  src/survey_report.cpp
   src/vtk_util.cpp
 )
 target_include_directories(forsense3d_viz

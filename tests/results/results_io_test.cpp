@@ -114,6 +114,19 @@ TEST(ReadMeasurementResults, TheSensorAndDeviceComeBack) {
   EXPECT_EQ(r.device.records, m.device.records);  // by key, as results.json holds them
 }
 
+TEST(ReadMeasurementResults, AWalkBysFrameOfNoTreeComesBackWithoutOne) {
+  // A walk-by's frame where no stem could be placed has tree_id "" in results.json.
+  testing::TempDir tmp;
+  CaptureMeasurement m = testing::HandMade().measurement;
+  ASSERT_FALSE(m.frames.empty());
+  m.frames.back().tree_id = "";
+  WriteMeasurement(tmp / "out", "/c", m, {});
+  const CaptureMeasurement r = ReadMeasurementResults(tmp / "out/results.json", nullptr);
+  ASSERT_EQ(r.frames.size(), m.frames.size());
+  EXPECT_EQ(r.frames.back().tree_id, "");
+  EXPECT_EQ(r.frames.front().tree_id, m.frames.front().tree_id);
+}
+
 TEST(ReadMeasurementResults, MalformedFileNamesItself) {
   testing::TempDir tmp;
   std::ofstream(tmp / "results.json") << "{\"frames\": 3}";

@@ -341,7 +341,9 @@ void IntsOr(const json& o, const char* key, std::array<int, N>* out) {
 FrameRow FrameOf(const json& f) {
   FrameRow r;
   r.frame = StrOr(f, "frame");
-  if (f.contains("tree_id")) r.tree_id = TreeIdOf(f["tree_id"]);
+  // A walk-by's frame of no tree (none in view, or a stem too brief to count) has "".
+  if (f.contains("tree_id"))
+    r.tree_id = f["tree_id"] == "" ? std::string() : TreeIdOf(f["tree_id"]);
   r.method = ParseMethod(StrOr(f, "method"));
   r.status = ParseMeasureStatus(StrOr(f, "status"));
   r.detail = StrOr(f, "detail");

@@ -1,0 +1,93 @@
+// forsense3d report RESULTS_DIR --out report.html: a survey's report (viz/survey_report.hpp)
+// from what `measure --out` wrote, with each tree's pictures from a pictures folder.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "forsense3d/io/atomic_write.hpp"
+#include "forsense3d/io/capture.hpp"
+#include "forsense3d/io/text.hpp"
+#include "forsense3d/results/results_io.hpp"
+#include "forsense3d/viz/survey_report.hpp"
+
+namespace forsense3d::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ReportOptions {
+  std::string results, out, pictures, title;
+};
+
+/// Each tree's pictures: PICTURES/<tree id>/*.png (profile.png and scene_3d.png first), for the
+/// trees of the table.
+void AddPictures(const std::string& dir, viz::SurveyReportInput& in) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const TreeRow& t : in.trees) {
+    const fs::path tree_dir = fs::path(dir) / t.tree_id;
+    if (!fs::is_directory(tree_dir, ec) || in.pictures.count(t.tree_id)) continue;
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(tree_dir, ec))
+      if (e.path().extension() == ".png") names.push_back(e.path().filename().string());
+    auto rank = [](const std::string& n) {
+      return n == "profile.png" ? 0 : n == "scene_3d.png" ? 1 : 2;
+    };
+    std::sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) {
+      return rank(a) != rank(b) ? rank(a) < rank(b) : a < b;
+    });
+    for (const std::string& n : names)
+      in.pictures[t.tree_id].emplace_back(n, ReadFileWhole((tree_dir / n).string()));
+  }
+}
+
+int RunReport(const ReportOptions& opt) {
+  viz::SurveyReportInput in;
+  int pictures = 0;
+  try {
+    const fs::path dir(opt.results);
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      throw CaptureError(opt.results,
+                         "not a results folder (what `forsense3d measure --out DIR` writes)");
+    std::string capture;
+    ReadMeasurementResults((dir / "results.json").string(), &capture);
+    in.source = "Measured from " + capture + " (" + opt.results + ")";
+    in.trees = ReadTreesCsv((dir / "trees.csv").string());
+    if (const auto survey = ReadFileIfPresent((dir / "survey.csv").string()))
+      in.survey_table = ParseCsv(*survey);
+    if (!opt.title.empty()) in.title = opt.title;
+    AddPictures(opt.pictures.empty() ? (dir / "pictures").string() : opt.pictures, in);
+    for (const auto& [id, files] : in.pictures) pictures += static_cast<int>(files.size());
+    WriteFileAtomic(opt.out, viz::SurveyReportHtml(in));
+  } catch (const std::exception& e) {
+    PrintError(e.what());
+    return 1;
+  }
+  std::printf("wrote %s: %zu trees, %d pictures\n", opt.out.c_str(), in.trees.size(), pictures);
+  return 0;
+}
+
+}  // namespace
+
+void AddReportCommand(CLI::App& app) {
+  auto opt = std::make_shared<ReportOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "report",
+      "A survey's report: one self-contained HTML file with the stand's figures, a sortable "
+      "tree table, a map, histograms and each tree's pictures");
+  cmd->add_option("results", opt->results, "A results folder (measure --out DIR)")->required();
+  cmd->add_option("--out", opt->out, "The HTML file to write")->required();
+  cmd->add_option("--pictures",
+                  opt->pictures,
+                  "Each tree's pictures, DIR/<tree id>/*.png (render --out DIR/<tree id>); "
+                  "default: RESULTS/pictures");
+  cmd->add_option("--title", opt->title, "The report's title (default: forsense3d survey)");
+  OnRun(cmd, [opt]() { return RunReport(*opt); });
+}
+
+}  // namespace forsense3d::tools
