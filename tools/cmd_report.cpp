@@ -11,6 +11,7 @@
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/text.hpp"
+#include "forsense3d/results/results_db.hpp"
 #include "forsense3d/results/results_io.hpp"
 #include "forsense3d/viz/survey_report.hpp"
 
@@ -20,8 +21,39 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ReportOptions {
-  std::string results, out, pictures, title;
+  std::string results, out, pictures, title, recording;
 };
+
+/// A results database's recording (`recording`, or its only one): its trees and survey.
+void ReadFromDatabase(const ReportOptions& opt, viz::SurveyReportInput& in) {
+  const ResultsDb db = ResultsDb::Open(opt.results);
+  std::string recording = opt.recording;
+  if (recording.empty()) {
+    const std::vector<DbRecording> all = db.Recordings();
+    if (all.size() != 1) {
+      std::string list;
+      for (const DbRecording& r : all) list += "\n  " + r.path;
+      throw std::invalid_argument(opt.results + " holds " + std::to_string(all.size()) +
+                                  " recordings: name one with --recording" + list);
+    }
+    recording = all.front().path;
+  }
+  in.source = "Measured from " + recording + " (" + opt.results + ")";
+  in.trees = ParseTreesCsv(db.TableCsv("trees", recording), opt.results + ": trees");
+  const std::vector<std::vector<std::string>> survey = ParseCsv(db.TableCsv("survey", recording));
+  if (survey.size() > 1) in.survey_table = survey;
+}
+
+/// A results folder: trees.csv, survey.csv where there is one, results.json's capture.
+void ReadFromFolder(const ReportOptions& opt, viz::SurveyReportInput& in) {
+  const fs::path dir(opt.results);
+  std::string capture;
+  ReadMeasurementResults((dir / "results.json").string(), &capture);
+  in.source = "Measured from " + capture + " (" + opt.results + ")";
+  in.trees = ReadTreesCsv((dir / "trees.csv").string());
+  if (const auto survey = ReadFileIfPresent((dir / "survey.csv").string()))
+    in.survey_table = ParseCsv(*survey);
+}
 
 /// Each tree's pictures: PICTURES/<tree id>/*.png (profile.png and scene_3d.png first), for the
 /// trees of the table.
@@ -51,17 +83,17 @@ int RunReport(const ReportOptions& opt) {
   try {
     const fs::path dir(opt.results);
     std::error_code ec;
-    if (!fs::is_directory(dir, ec))
+    const bool folder = fs::is_directory(dir, ec);
+    if (folder)
+      ReadFromFolder(opt, in);
+    else if (fs::is_regular_file(dir, ec))
+      ReadFromDatabase(opt, in);
+    else
       throw CaptureError(opt.results,
-                         "not a results folder (what `forsense3d measure --out DIR` writes)");
-    std::string capture;
-    ReadMeasurementResults((dir / "results.json").string(), &capture);
-    in.source = "Measured from " + capture + " (" + opt.results + ")";
-    in.trees = ReadTreesCsv((dir / "trees.csv").string());
-    if (const auto survey = ReadFileIfPresent((dir / "survey.csv").string()))
-      in.survey_table = ParseCsv(*survey);
+                         "no such results folder (measure --out DIR) or database (measure --db)");
     if (!opt.title.empty()) in.title = opt.title;
-    AddPictures(opt.pictures.empty() ? (dir / "pictures").string() : opt.pictures, in);
+    if (!opt.pictures.empty() || folder)
+      AddPictures(opt.pictures.empty() ? (dir / "pictures").string() : opt.pictures, in);
     for (const auto& [id, files] : in.pictures) pictures += static_cast<int>(files.size());
     WriteFileAtomic(opt.out, viz::SurveyReportHtml(in));
   } catch (const std::exception& e) {
@@ -80,7 +112,14 @@ void AddReportCommand(CLI::App& app) {
       "report",
       "A survey's report: one self-contained HTML file with the stand's figures, a sortable "
       "tree table, a map, histograms and each tree's pictures");
-  cmd->add_option("results", opt->results, "A results folder (measure --out DIR)")->required();
+  cmd->add_option("results",
+                  opt->results,
+                  "A results folder (measure --out DIR) or database (measure --db FILE)")
+      ->required();
+  cmd->add_option("--recording",
+                  opt->recording,
+                  "A database's recording, by its path (db info lists them); default: its only "
+                  "one");
   cmd->add_option("--out", opt->out, "The HTML file to write")->required();
   cmd->add_option("--pictures",
                   opt->pictures,

@@ -12,6 +12,8 @@
 #include <random>
 
 #include "../test_util.hpp"
+#include "forsense3d/io/text.hpp"
+#include "forsense3d/results/results_io.hpp"
 #include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d {
@@ -146,6 +148,24 @@ TEST(ResultsDb, NamesIdsAndTagsComeBackAsWritten) {
                   "SELECT count(*) FROM pragma_table_info('trees') WHERE "
                   "(name = 'tag' AND type = 'TEXT') OR (name = 'n_frames' AND type = 'INTEGER')"),
             2);
+}
+
+TEST(ResultsDb, ARecordingsTablesComeBackAsTheirCsv) {
+  testing::TempDir tmp;
+  ResultsDb db = ResultsDb::Open(tmp / "r.db");
+  Fake f = MakeFake(4, 2, 30.0);
+  f.m.trees.front().tag = "A, 7";  // quoted in the CSV
+  f.m.trees.front().diameter_cm[1].value = 31.25;
+  db.WriteRecording(tmp / "rec", f.capture, f.m, OptionsToJson(MeasureOptions()));
+  const std::vector<TreeRow> trees = ParseTreesCsv(db.TableCsv("trees", tmp / "rec"), "db");
+  ASSERT_EQ(trees.size(), f.m.trees.size());
+  EXPECT_EQ(trees[0].tree_id, f.m.trees[0].tree_id);
+  EXPECT_EQ(trees[0].tag, "A, 7");
+  EXPECT_EQ(trees[0].n_frames, f.m.trees[0].n_frames);
+  EXPECT_NEAR(trees[0].Get(Quantity::kDbh).value, f.m.trees[0].Get(Quantity::kDbh).value, 1e-9);
+  EXPECT_EQ(ParseCsv(db.TableCsv("measurements", tmp / "rec")).size(), f.m.frames.size() + 1);
+  EXPECT_THROW(db.TableCsv("trees", tmp / "other"), DbError);
+  EXPECT_THROW(db.TableCsv("recordings; DROP TABLE trees", tmp / "rec"), DbError);
 }
 
 TEST(ResultsDb, SchemaHoldsEveryTableWithUnits) {

@@ -43,6 +43,43 @@ TEST(DbCommand, MeasureWritesShardsThatMergeIntoOneDatabase) {
                      "no such database");
 }
 
+TEST(ReportCommand, AResultsFolderOrADatabaseGivesTheSameTreeTable) {
+  testing::TempDir tmp;
+  const std::string ex = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/";
+  ASSERT_EQ(RunCli("measure '" + ex + "d455-single' --quiet --out '" + (tmp / "out") + "' --db '" +
+                       (tmp / "r.db") + "'",
+                   tmp)
+                .exit_code,
+            0);
+  RunResult r = RunCli("report '" + (tmp / "out") + "' --out '" + (tmp / "a.html") + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 trees, 0 pictures"), std::string::npos) << r.out;
+  r = RunCli("report '" + (tmp / "r.db") + "' --out '" + (tmp / "b.html") + "'", tmp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto rows = [](const std::string& html) {
+    const size_t a = html.find("<tbody>"), b = html.find("</tbody>");
+    return html.substr(a, b - a);
+  };
+  EXPECT_EQ(rows(testing::Slurp(tmp / "a.html")), rows(testing::Slurp(tmp / "b.html")));
+  // Two recordings: one is named, or the error lists them.
+  ASSERT_EQ(RunCli("measure '" + ex + "iphone-single' --quiet --db '" + (tmp / "r.db") + "'", tmp)
+                .exit_code,
+            0);
+  r = RunCli("report '" + (tmp / "r.db") + "' --out '" + (tmp / "c.html") + "'", tmp);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("holds 2 recordings: name one with --recording"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("iphone-single"), std::string::npos) << r.err;
+  r = RunCli("report '" + (tmp / "r.db") + "' --recording '" + ex + "iphone-single' --out '" +
+                 (tmp / "c.html") + "'",
+             tmp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  ExpectOneErrorLine(
+      RunCli("report '" + (tmp / "none") + "' --out '" + (tmp / "d.html") + "'", tmp),
+      "none",
+      "no such results folder");
+}
+
 TEST(DbCommand, ABatchWithABadRecordingMeasuresTheOthersAndShardsSplitIt) {
   testing::TempDir tmp;
   const std::string ex = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/";

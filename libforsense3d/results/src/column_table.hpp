@@ -246,9 +246,12 @@ std::string WriteCsv(const std::vector<Column<Row>>& cols, const std::vector<Row
   return s.str();
 }
 
+/// The rows of CSV `text` (from `path`, which errors name).
 template <typename Row>
-std::vector<Row> ReadCsv(const std::vector<Column<Row>>& cols, const std::string& path) {
-  const std::vector<std::vector<std::string>> records = ParseCsv(ReadFileWhole(path));
+std::vector<Row> ParseCsvRows(const std::vector<Column<Row>>& cols,
+                              const std::string& text,
+                              const std::string& path) {
+  const std::vector<std::vector<std::string>> records = ParseCsv(text);
   if (records.empty()) throw CaptureError(path, "is empty (no header line)");
   // Columns by their header name; a column the file lacks keeps its default.
   std::vector<const Column<Row>*> by_index;
@@ -278,6 +281,11 @@ std::vector<Row> ReadCsv(const std::vector<Column<Row>>& cols, const std::string
     rows.push_back(std::move(r));
   }
   return rows;
+}
+
+template <typename Row>
+std::vector<Row> ReadCsv(const std::vector<Column<Row>>& cols, const std::string& path) {
+  return ParseCsvRows(cols, ReadFileWhole(path), path);
 }
 
 /// The result tables' cells (results_io.cpp, stem_rows_io.cpp): the columns of the CSV each

@@ -574,6 +574,46 @@ std::vector<DbRecording> ResultsDb::Recordings() const {
   return out;
 }
 
+std::string ResultsDb::TableCsv(const std::string& table, const std::string& recording_path) const {
+  static const char* const kTables[] = {
+      "measurements", "trees", "profiles", "logs", "survey", "frames"};
+  if (std::find(std::begin(kTables), std::end(kTables), table) == std::end(kTables))
+    throw DbError(impl_->path + ": no table \"" + table + "\" of rows");
+  bool found = false;
+  for (const DbRecording& r : Recordings()) found = found || r.path == recording_path;
+  if (!found) throw DbError(impl_->path + ": no recording " + recording_path);
+  std::vector<std::string> cols = impl_->TableColumns("main", table);
+  cols.erase(std::remove(cols.begin(), cols.end(), "recording_id"), cols.end());
+  std::string select;
+  for (const std::string& c : cols) select += (select.empty() ? "" : ", ") + Quoted(c);
+  Impl::Stmt st;
+  impl_->Prepare("SELECT " + select + " FROM " + Quoted(table) +
+                     " WHERE recording_id = (SELECT id FROM recordings WHERE path = ?)"
+                     " ORDER BY rowid",
+                 &st,
+                 "reading a table");
+  sqlite3_bind_text(st.s, 1, recording_path.c_str(), -1, SQLITE_TRANSIENT);
+  std::string csv;
+  for (size_t i = 0; i < cols.size(); ++i) csv += (i ? "," : "") + CsvField(cols[i]);
+  csv += '\n';
+  impl_->EachRow(st, "reading a table", [&] {
+    for (size_t i = 0; i < cols.size(); ++i) {
+      const int type = sqlite3_column_type(st.s, static_cast<int>(i));
+      std::string cell;
+      if (type == SQLITE_FLOAT) {
+        char buf[40];
+        std::snprintf(buf, sizeof(buf), "%.17g", sqlite3_column_double(st.s, static_cast<int>(i)));
+        cell = buf;
+      } else {
+        cell = Impl::Text(st, static_cast<int>(i));
+      }
+      csv += (i ? "," : "") + CsvField(cell);
+    }
+    csv += '\n';
+  });
+  return csv;
+}
+
 bool ResultsDb::Consistent(std::string* why) const {
   auto fail = [&](const std::string& w) {
     if (why) *why = w;

@@ -630,6 +630,10 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path) {
 
 std::vector<TreeRow> ReadTreesCsv(const std::string& path) { return ReadCsv(TreeColumns(), path); }
 
+std::vector<TreeRow> ParseTreesCsv(const std::string& text, const std::string& source) {
+  return detail::ParseCsvRows(TreeColumns(), text, source);
+}
+
 std::string ResultsJsonText(const std::string& capture_path,
                             const CaptureMeasurement& m,
                             const std::string& parameters_json) {

@@ -74,6 +74,11 @@ class ResultsDb {
   bool RemoveRecording(const std::string& path);
 
   std::vector<DbRecording> Recordings() const;
+  /// The recording `recording_path`'s rows of `table` (measurements, trees, profiles, logs,
+  /// survey or frames) as CSV, with the columns of the file `measure --out` writes for it (the
+  /// table's, but recording_id; NULL as an empty field). Throws DbError when there is no such
+  /// table or recording.
+  std::string TableCsv(const std::string& table, const std::string& recording_path) const;
   /// Whether every recording's rows number what its recordings row says and SQLite's integrity
   /// check passes; `why` says what is wrong otherwise.
   bool Consistent(std::string* why = nullptr) const;

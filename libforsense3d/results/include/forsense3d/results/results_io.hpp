@@ -47,6 +47,8 @@ void WriteMeasurementFiles(const std::string& dir,
 std::vector<FrameRow> ReadFramesCsv(const std::string& path);
 /// Reads trees.csv back, likewise.
 std::vector<TreeRow> ReadTreesCsv(const std::string& path);
+/// The same from CSV text (a database's trees, ResultsDb::TableCsv); errors name `source`.
+std::vector<TreeRow> ParseTreesCsv(const std::string& text, const std::string& source);
 /// Reads an earlier `measure` output's results.json back. `capture_path` receives the capture
 /// it names. Throws CaptureError naming the file when it is unreadable or malformed.
 CaptureMeasurement ReadMeasurementResults(const std::string& results_json_path,
