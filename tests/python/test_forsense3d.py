@@ -73,6 +73,21 @@ def test_a_whole_capture_and_its_tables(tmp_path):
     assert len(m.dataframe("frames")) == 6
 
 
+def test_the_command_lines_other_options_measure_as_it_does(tmp_path):
+    cli = _cli_rows(tmp_path, "--heights", "1.0,2.0", "--volume-formula", "huber",
+                    "--model", "paper")
+    m = forsense3d.measure(EXAMPLE, heights=[1.0, 2.0], volume_formula="huber", model="paper")
+    for row, text in zip(m.frames, cli):
+        for column in ("dbh_cm", "volume_m3", "status"):
+            value = getattr(row, column)
+            assert str(value) == text[column] or value == pytest.approx(float(text[column]))
+    # A --heights column: a field named as an identifier, the DataFrame's as in frames.csv.
+    assert m.frames[0].d_1_00m_cm is not None
+    assert "d_1.00m_cm" in m.dataframe("frames").columns
+    with pytest.raises(ValueError, match="no measuring option \"colour\""):
+        forsense3d.measure(EXAMPLE, colour=True)
+
+
 def test_a_walkby_measured_to_a_dataframe(tmp_path):
     walk = tmp_path / "walk"
     forsense3d.synthesize_walkby(str(walk), rows=1, trees=4, sensor="iphone-lidar", fps=7.5,

@@ -18,11 +18,16 @@ set_target_properties(forsense3d_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${FORSENSE3D_PYTHON_DIR})
 target_link_libraries(forsense3d_python PRIVATE forsense3d forsense3d_synth TBB::tbb)
 target_compile_options(forsense3d_python PRIVATE ${FORSENSE3D_WARNINGS})
-# The package's Python files beside it.
+# The package's Python files beside it, copied again whenever one changes.
 set(FORSENSE3D_PYTHON_FILES __init__.py)
+set(FORSENSE3D_PYTHON_COPIES)
 foreach(f ${FORSENSE3D_PYTHON_FILES})
-  add_custom_command(TARGET forsense3d_python POST_BUILD
-                     COMMAND ${CMAKE_COMMAND} -E copy_if_different
-                             ${CMAKE_CURRENT_SOURCE_DIR}/forsense3d/${f} ${FORSENSE3D_PYTHON_DIR}/${f})
+  add_custom_command(OUTPUT ${FORSENSE3D_PYTHON_DIR}/${f}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/forsense3d/${f}
+                             ${FORSENSE3D_PYTHON_DIR}/${f}
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/forsense3d/${f})
+  list(APPEND FORSENSE3D_PYTHON_COPIES ${FORSENSE3D_PYTHON_DIR}/${f})
 endforeach()
+add_custom_target(forsense3d_python_files ALL DEPENDS ${FORSENSE3D_PYTHON_COPIES})
+add_dependencies(forsense3d_python forsense3d_python_files)
 set(FORSENSE3D_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "Python for the module's tests")

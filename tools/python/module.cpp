@@ -17,7 +17,10 @@
 #include "forsense3d/core/version.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
+#include "forsense3d/io/text.hpp"
 #include "forsense3d/measure/chord.hpp"
+#include "forsense3d/measure/log_products.hpp"
+#include "forsense3d/measure/volume.hpp"
 #include "forsense3d/results/results_io.hpp"
 #include "forsense3d/synth/generate.hpp"
 #include "forsense3d/synth/presets.hpp"
@@ -83,6 +86,52 @@ DepthImage DepthFromArray(const py::array_t<float, py::array::c_style | py::arra
   return d;
 }
 
+/// The command line's other measuring options, by their long names with '_' for '-':
+/// model, heights, volume_formula, products, fixed_log_length, no_align, upsample, grabcut,
+/// tags, area, gps, max_gap_2d_px, reject_cut_2d. Throws std::invalid_argument for another.
+void ApplyExtraOptions(const py::dict& extra, MeasureOptions& o) {
+  static const char* const kKnown =
+      "model, heights, volume_formula, products, fixed_log_length, no_align, upsample, "
+      "grabcut, tags, area, gps, max_gap_2d_px, reject_cut_2d";
+  for (const auto& [key, value] : extra) {
+    const std::string k = py::str(key);
+    if (k == "model") {
+      o.frame.section.model = ParseChordModel(value.cast<std::string>());
+    } else if (k == "heights") {
+      o.frame.protocol_heights_m = value.cast<std::vector<double>>();
+      for (double h : o.frame.protocol_heights_m)
+        if (!(h > 0.0 && h <= 30.0))
+          throw std::invalid_argument("heights: a height in metres is 0 < H <= 30");
+    } else if (k == "volume_formula") {
+      o.frame.volume.formula = ParseVolumeFormula(value.cast<std::string>());
+    } else if (k == "products") {
+      o.bucking = ReadBuckingParams(value.cast<std::string>());
+    } else if (k == "fixed_log_length") {
+      o.fixed_log_length_m = value.cast<double>();
+    } else if (k == "no_align") {
+      o.frame.section.arc.align_to_trunk = !value.cast<bool>();
+    } else if (k == "upsample") {
+      o.frame.upsample_to_rgb = value.cast<bool>();
+    } else if (k == "grabcut") {
+      o.frame.grabcut = value.cast<bool>();
+    } else if (k == "tags") {
+      o.tags_text = ReadFileWhole(value.cast<std::string>());
+      if (o.tags_text.empty()) o.tags_text = "\n";  // reported as empty
+    } else if (k == "area") {
+      o.survey.area_ha = value.cast<double>();
+    } else if (k == "gps") {
+      o.gps_track = ParseGpsTrack(ReadFileWhole(value.cast<std::string>()));
+    } else if (k == "max_gap_2d_px") {
+      o.method_2d.max_gap_px = value.cast<int>();
+    } else if (k == "reject_cut_2d") {
+      o.method_2d.reject_cut_runs = value.cast<bool>();
+    } else {
+      throw std::invalid_argument("no measuring option \"" + k + "\" (known: " + kKnown + ")");
+    }
+  }
+  o.bucking.volume = o.frame.volume;  // as the command line: the plans use the same formula
+}
+
 MeasureOptions MakeMeasureOptions(const std::string& method,
                                   bool all_trees,
                                   int jobs,
@@ -90,7 +139,8 @@ MeasureOptions MakeMeasureOptions(const std::string& method,
                                   int min_tree_frames,
                                   bool estimate_poses,
                                   const std::optional<std::vector<double>>& origin,
-                                  const std::string& lut_cache_dir) {
+                                  const std::string& lut_cache_dir,
+                                  const py::dict& extra) {
   MeasureOptions o;
   o.methods = ParseMethodSelection(method);
   o.all_trees = all_trees;
@@ -110,6 +160,8 @@ MeasureOptions MakeMeasureOptions(const std::string& method,
     g.Check();
     o.geo = g;
   }
+  ApplyExtraOptions(extra, o);
+  if (o.geo && !o.gps_track.empty()) throw std::invalid_argument("give origin or gps, not both");
   o.Check();
   return o;
 }
@@ -251,7 +303,8 @@ void BindMeasure(py::module_& m) {
          int min_tree_frames,
          bool estimate_poses,
          const std::optional<std::vector<double>>& origin,
-         const std::string& lut_cache_dir) {
+         const std::string& lut_cache_dir,
+         const py::dict& extra) {
         const MeasureOptions o = MakeMeasureOptions(method,
                                                     all_trees,
                                                     jobs,
@@ -259,7 +312,8 @@ void BindMeasure(py::module_& m) {
                                                     min_tree_frames,
                                                     estimate_poses,
                                                     origin,
-                                                    lut_cache_dir);
+                                                    lut_cache_dir,
+                                                    extra);
         CaptureMeasurement result;
         {
           py::gil_scoped_release release;
@@ -275,7 +329,8 @@ void BindMeasure(py::module_& m) {
       py::arg("min_tree_frames") = 3,
       py::arg("estimate_poses") = true,
       py::arg("origin") = py::none(),
-      py::arg("lut_cache_dir") = "");
+      py::arg("lut_cache_dir") = "",
+      py::arg("extra") = py::dict());
   m.def(
       "measure_array",
       [](const py::array_t<float, py::array::c_style | py::array::forcecast>& depth,
@@ -283,7 +338,8 @@ void BindMeasure(py::module_& m) {
          const std::optional<std::vector<double>>& gravity,
          const std::string& method,
          double dbh_height_m,
-         const std::string& lut_cache_dir) {
+         const std::string& lut_cache_dir,
+         const py::dict& extra) {
         if (intrinsics.size() != 4)
           throw std::invalid_argument("intrinsics: expected (fx, fy, cx, cy)");
         auto cap = std::make_shared<Capture>();
@@ -301,7 +357,7 @@ void BindMeasure(py::module_& m) {
         cap->frames.push_back(f);
         cap->source = std::make_shared<ArrayFrame>(std::move(d));
         const MeasureOptions o = MakeMeasureOptions(
-            method, false, 1, dbh_height_m, 3, false, std::nullopt, lut_cache_dir);
+            method, false, 1, dbh_height_m, 3, false, std::nullopt, lut_cache_dir, extra);
         CaptureMeasurement result;
         {
           py::gil_scoped_release release;
@@ -314,7 +370,8 @@ void BindMeasure(py::module_& m) {
       py::arg("gravity") = py::none(),
       py::arg("method") = "3d",
       py::arg("dbh_height_m") = 1.4,
-      py::arg("lut_cache_dir") = "");
+      py::arg("lut_cache_dir") = "",
+      py::arg("extra") = py::dict());
 }
 
 void BindSynth(py::module_& m) {

@@ -12,6 +12,7 @@ import csv
 import dataclasses
 import io
 import os
+import re
 from typing import Any, Dict, List, Optional, Sequence
 
 from . import _core
@@ -59,14 +60,24 @@ def _value(text: str) -> Any:
 _ROW_TYPES: Dict[str, type] = {}
 
 
+def _field(column: str) -> str:
+    """A column's name as a Python identifier: `d_1.30m_cm` (a --heights column) as
+    `d_1_30m_cm`."""
+    name = re.sub(r"\W", "_", column)
+    return "_" + name if name[:1].isdigit() else name
+
+
 def _row_type(table: str, columns: Sequence[str]) -> type:
-    """A frozen dataclass per table, its fields the table's columns."""
+    """A frozen dataclass per table, its fields the table's columns (as identifiers; the
+    columns' own names in its `columns` attribute)."""
     key = table + ":" + ",".join(columns)
     if key not in _ROW_TYPES:
         name = {"frames": "FrameRow", "trees": "TreeRow", "profiles": "ProfileRow",
                 "logs": "LogRow", "survey": "SurveyRow"}[table]
-        _ROW_TYPES[key] = dataclasses.make_dataclass(
-            name, [(c, Any) for c in columns], frozen=True)
+        kind = dataclasses.make_dataclass(
+            name, [(_field(c), Any) for c in columns], frozen=True)
+        kind.columns = tuple(columns)
+        _ROW_TYPES[key] = kind
     return _ROW_TYPES[key]
 
 
@@ -97,7 +108,8 @@ class Measurement:
 
         rows = getattr(self, table)
         if rows:
-            return pd.DataFrame([dataclasses.asdict(r) for r in rows])
+            return pd.DataFrame([dataclasses.astuple(r) for r in rows],
+                                columns=list(type(rows[0]).columns))
         return pd.DataFrame()
 
 
@@ -124,14 +136,35 @@ def open(path: str, format: Optional[str] = None, frames: Optional[str] = None, 
                                 keep_low_confidence, colour_within_ms)
 
 
+_OPEN_OPTIONS = ("format", "frames", "every", "intrinsics", "keep_low_confidence",
+                 "colour_within_ms")
+
+
+def _extra(options: Dict[str, Any]) -> Dict[str, Any]:
+    """The command line's other measuring options, as the native part takes them."""
+    out = dict(options)
+    for key in ("products", "tags", "gps"):
+        if key in out:
+            out[key] = os.fspath(out[key])
+    if "heights" in out:
+        out["heights"] = [float(h) for h in out["heights"]]
+    return out
+
+
 def measure(path_or_recording, method: str = "3d", all_trees: bool = False, jobs: int = 1,
             dbh_height_m: float = 1.4, min_tree_frames: int = 3, estimate_poses: bool = True,
-            origin: Optional[Sequence[float]] = None, **open_options) -> Measurement:
+            origin: Optional[Sequence[float]] = None, **options) -> Measurement:
     """Measures a capture or recording as `forsense3d measure` does: `method` (--method 3d,
     2d or all), `all_trees` (--all-trees: a walk-by), `jobs` (--jobs), `dbh_height_m`
     (--dbh-height), `min_tree_frames` (the frames a stem needs to be a tree), `estimate_poses`
-    (False: --no-odometry), `origin` (latitude, longitude, heading: --origin LAT,LON --heading DEG);
-    the other keywords open it (see `open`). Releases the GIL while measuring."""
+    (False: --no-odometry), `origin` (latitude, longitude, heading: --origin LAT,LON --heading
+    DEG). The command line's other options by their long names with "_" for "-": `model`,
+    `heights` (a list), `volume_formula`, `products`, `fixed_log_length`, `no_align`,
+    `upsample`, `grabcut`, `tags`, `area`, `gps`, `max_gap_2d_px` (--2d-max-gap-px),
+    `reject_cut_2d` (--2d-reject-cut); and for a path, the options that open it (see `open`).
+    Releases the GIL while measuring."""
+    open_options = {k: v for k, v in options.items() if k in _OPEN_OPTIONS}
+    extra = {k: v for k, v in options.items() if k not in _OPEN_OPTIONS}
     recording = path_or_recording
     if not isinstance(recording, Recording):
         recording = open(os.fspath(path_or_recording), **open_options)
@@ -139,22 +172,23 @@ def measure(path_or_recording, method: str = "3d", all_trees: bool = False, jobs
         raise ValueError("open options are for a path, not an opened recording")
     return _measurement(_core.measure_recording(
         recording, method, all_trees, jobs, dbh_height_m, min_tree_frames, estimate_poses,
-        list(origin) if origin is not None else None, _lut_cache_dir()))
+        list(origin) if origin is not None else None, _lut_cache_dir(), _extra(extra)))
 
 
 def measure_frame(depth, intrinsics, gravity=None, method: str = "3d",
-                  dbh_height_m: float = 1.4) -> Measurement:
+                  dbh_height_m: float = 1.4, **options) -> Measurement:
     """Measures one depth frame given as a 2-D array of metres (0: no depth) with the camera's
     `intrinsics`, (fx, fy, cx, cy) or a dict with fx_px, fy_px, cx_px, cy_px, and its `gravity`
     (a vector pointing down in the camera frame; None: estimated from the scene), as `measure`
-    measures a one-frame capture. Releases the GIL while measuring."""
+    measures a one-frame capture, with its measuring options. Releases the GIL while
+    measuring."""
     if isinstance(intrinsics, dict):
         intrinsics = [intrinsics["fx_px"], intrinsics["fy_px"], intrinsics["cx_px"],
                       intrinsics["cy_px"]]
     return _measurement(_core.measure_array(
         depth, [float(v) for v in intrinsics],
         [float(v) for v in gravity] if gravity is not None else None, method, dbh_height_m,
-        _lut_cache_dir()))
+        _lut_cache_dir(), _extra(options)))
 
 
 def presets() -> Dict[str, str]:
