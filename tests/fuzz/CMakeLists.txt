@@ -23,7 +23,7 @@ endfunction()
 foreach(name
     capture_json frames_csv truth_json depth_png rgb_image
     ros1_bag mcap recording rosbag2_metadata rosbag2_db3 ros_messages decompress
-    stray tum
+    stray tum scanner3d
     las pcd ply xyz
     log_products tags gps results_csv results_json results_db chord_lut)
   forsense3d_fuzzer(${name})

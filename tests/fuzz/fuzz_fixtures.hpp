@@ -198,9 +198,15 @@ inline std::vector<FolderFile> StrayFolderFiles() {
 }
 
 /// A TUM RGB-D folder of two 32 x 24 frames (5000 units per metre): depth.txt, calibration.txt
-/// ("fx fy cx cy") and groundtruth.txt poses within 20 ms of the first frame.
+/// ("fx fy cx cy"), groundtruth.txt poses within 20 ms of the first frame, accelerometer
+/// samples around both frames' times, and rgb.txt with a colour image for the first frame.
 inline std::vector<FolderFile> TumFolderFiles() {
+  cv::Mat colour(24, 32, CV_8UC3, cv::Scalar(40, 120, 200));
   return {{"depth/1.000000.png", DepthPng16(32, 24, 7500)},
+          {"accelerometer.txt",
+           "# accelerometer data\n# timestamp ax ay az\n0.98 0.1 9.7 -0.5\n1.02 0.1 9.8 -0.4\n"},
+          {"rgb.txt", "# color images\n# timestamp filename\n1.005 rgb/1.005.png\n"},
+          {"rgb/1.005.png", Png(colour)},
           {"depth/1.033000.png", DepthPng16(32, 24, 8000)},
           {"depth.txt",
            "# depth maps\n# file: 'fixture'\n# timestamp filename\n"
@@ -209,6 +215,33 @@ inline std::vector<FolderFile> TumFolderFiles() {
           {"groundtruth.txt",
            "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n"
            "0.995 0.1 0.2 1.5 0.0 0.0 0.0 1.0\n1.010 0.11 0.2 1.5 0.0 0.0 0.0 1.0\n"}};
+}
+
+/// A 3D Scanner App export of two 32 x 24 frames: depth and confidence PNGs, each frame's JSON
+/// (intrinsics at the 128 x 96 colour size, an ARKit pose, time, GPS), the first frame's colour
+/// JPEG and info.json.
+inline std::vector<FolderFile> Scanner3dFolderFiles() {
+  cv::Mat colour(96, 128, CV_8UC3, cv::Scalar(40, 120, 200));
+  std::vector<uchar> jpg;
+  if (!cv::imencode(".jpg", colour, jpg)) FixtureFailed("cannot encode a JPEG");
+  auto frame_json = [](int n, double t, double lat) {
+    return "{\"frame_index\": " + std::to_string(n) + ", \"time\": " + std::to_string(t) +
+           ", \"intrinsics\": [120, 0, 63.5, 0, 120, 47.5, 0, 0, 1], \"cameraPoseARFrame\": "
+           "[1, 0, 0, 0.1, 0, 1, 0, 0, 0, 0, 1, 0.2, 0, 0, 0, 1], \"latitude\": " +
+           std::to_string(lat) +
+           ", \"longitude\": 8.7, \"altitude\": 400, "
+           "\"horizontalAccuracy\": 3}";
+  };
+  return {{"depth_00000.png", DepthPng16(32, 24, 1500)},
+          {"depth_00001.png", DepthPng16(32, 24, 1600)},
+          {"conf_00000.png", ConfidencePng8(32, 24)},
+          {"conf_00001.png", ConfidencePng8(32, 24)},
+          {"frame_00000.json", frame_json(0, 10.0, 47.5)},
+          {"frame_00001.json", frame_json(1, 10.1, 47.50001)},
+          {"frame_00000.jpg", std::string(jpg.begin(), jpg.end())},
+          {"info.json",
+           "{\"title\": \"fixture\", \"frames\": 2, \"gpsLatitude\": 47.5, "
+           "\"gpsLongitude\": 8.7}"}};
 }
 
 // ---- ROS recordings (realsense-ros 4.x topics, ROS 2 names) ------------------------------------

@@ -1,8 +1,8 @@
 // TUM RGB-D folders: the input's first byte picks the file it replaces in an otherwise valid
-// folder (fuzz_fixtures.hpp), modulo 4: 0 depth.txt (timestamps and paths, which must stay in
+// folder (fuzz_fixtures.hpp), modulo 7: 0 depth.txt (timestamps and paths, which must stay in
 // the folder), 1 calibration.txt ("fx fy cx cy"), 2 groundtruth.txt (poses), 3 the first depth
-// PNG; the rest is the file. OpenRecording as a TUM folder, then every frame read (the first
-// kMaxFrames).
+// PNG, 4 accelerometer.txt, 5 rgb.txt, 6 the colour PNG; the rest is the file. OpenRecording as a
+// TUM folder, then every frame read (the first kMaxFrames).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -17,9 +17,14 @@ using namespace forsense3d;
 
 namespace {
 
-constexpr int kFiles = 4;
-const char* const kFile[kFiles] = {
-    "depth.txt", "calibration.txt", "groundtruth.txt", "depth/1.000000.png"};
+constexpr int kFiles = 7;
+const char* const kFile[kFiles] = {"depth.txt",
+                                   "calibration.txt",
+                                   "groundtruth.txt",
+                                   "depth/1.000000.png",
+                                   "accelerometer.txt",
+                                   "rgb.txt",
+                                   "rgb/1.005.png"};
 
 /// One folder per file fuzzed, so that each input changes only its own file.
 std::string FolderFor(int k) {

@@ -263,12 +263,25 @@ void FolderSeeds() {
                 std::string("timestamp,frame,x,y,z,qx,qy,qz,qw,fx,fy,cx,cy\n"
                             "0.0,0,0,0,0,0,0,0,1,120,120,63.5,47.5\n"
                             "0.033,000001,0.1,0,0,0,0.1,0,0.995,120,120,63.5,47.5\n")));
-  // fuzz_tum.cpp's selectors: 0 depth.txt, 1 calibration.txt, 2 groundtruth.txt, 3 the PNG.
-  const char* const tum[4] = {
-      "depth.txt", "calibration.txt", "groundtruth.txt", "depth/1.000000.png"};
+  // fuzz_tum.cpp's selectors: 0 depth.txt, 1 calibration.txt, 2 groundtruth.txt, 3 the PNG,
+  // 4 accelerometer.txt, 5 rgb.txt, 6 the colour PNG.
+  const char* const tum[7] = {"depth.txt",
+                              "calibration.txt",
+                              "groundtruth.txt",
+                              "depth/1.000000.png",
+                              "accelerometer.txt",
+                              "rgb.txt",
+                              "rgb/1.005.png"};
   for (const FolderFile& f : TumFolderFiles())
-    for (int k = 0; k < 4; ++k)
+    for (int k = 0; k < 7; ++k)
       if (f.path == tum[k]) Seed("tum", std::to_string(k), Prefixed(k, f.bytes));
+  // fuzz_scanner3d.cpp's selectors: 0 frame_00000.json, 1 depth_00000.png, 2 conf_00000.png,
+  // 3 frame_00000.jpg, 4 info.json.
+  const char* const scanner3d[5] = {
+      "frame_00000.json", "depth_00000.png", "conf_00000.png", "frame_00000.jpg", "info.json"};
+  for (const FolderFile& f : Scanner3dFolderFiles())
+    for (int k = 0; k < 5; ++k)
+      if (f.path == scanner3d[k]) Seed("scanner3d", std::to_string(k), Prefixed(k, f.bytes));
 }
 
 // ---- point clouds -----------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -111,7 +112,18 @@ DepthImage ArkitDepthSource::ReadDepth(size_t i) const {
 RgbImage ArkitDepthSource::ReadRgb(size_t i) const {
   const std::string& path = i < colour_files.size() ? colour_files[i] : std::string();
   if (path.empty()) return FrameSource::ReadRgb(i);
-  const cv::Mat img = DecodeImage(ReadFileWhole(path), cv::IMREAD_COLOR);
+  const std::string bytes = ReadFileWhole(path);
+  // The header's size first: an image of another size is not decoded (nor one that claims
+  // gigapixels).
+  uint32_t w = 0, h = 0;
+  if (!EncodedImageSize(bytes, &w, &h))
+    throw CaptureError(path, "not a PNG or JPEG image (or its header is cut short)");
+  if (static_cast<int64_t>(w) != colour_width_px || static_cast<int64_t>(h) != colour_height_px)
+    throw CaptureError(path,
+                       "colour image is " + std::to_string(w) + "x" + std::to_string(h) +
+                           ", the recording's are " + std::to_string(colour_width_px) + "x" +
+                           std::to_string(colour_height_px));
+  const cv::Mat img = DecodeImage(bytes, cv::IMREAD_COLOR);
   if (img.empty()) throw CaptureError(path, "unreadable colour image");
   if (img.cols != colour_width_px || img.rows != colour_height_px)
     throw CaptureError(path,
