@@ -24,7 +24,7 @@ if grep -qE '(src|href)="(https?:)?//' "$work/report.html"; then
   echo "check_report: the report loads something from the network" >&2
   exit 1
 fi
-browser=(chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --no-first-run
+browser=(chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --hide-scrollbars --no-first-run
          --user-data-dir="$work/profile")
 "${browser[@]}" --window-size=1280,2400 --screenshot="$work/report.png" \
   "file://$work/report.html" >/dev/null 2>&1
