@@ -178,6 +178,22 @@ py::dict Tables(const CaptureMeasurement& m) {
   return d;
 }
 
+/// MeasureCapture without the GIL, its tables with it.
+py::dict MeasuredTables(const Capture& cap, const MeasureOptions& o) {
+  CaptureMeasurement result;
+  {
+    py::gil_scoped_release release;
+    result = MeasureCapture(cap, o);
+  }
+  return Tables(result);
+}
+
+void CheckIndex(const Capture& c, size_t i) {
+  if (i >= c.frames.size())
+    throw py::index_error("frame index " + std::to_string(i) + " out of range (" +
+                          std::to_string(c.frames.size()) + " frames)");
+}
+
 void BindRecording(py::module_& m) {
   py::class_<Capture, std::shared_ptr<Capture>>(m, "Recording")
       .def_property_readonly("path", [](const Capture& c) { return c.root; })
@@ -202,7 +218,7 @@ void BindRecording(py::module_& m) {
       .def(
           "depth",
           [](const Capture& c, size_t i) {
-            if (i >= c.frames.size()) throw py::index_error("frame index out of range");
+            CheckIndex(c, i);
             DepthImage d;
             {
               py::gil_scoped_release release;
@@ -217,7 +233,7 @@ void BindRecording(py::module_& m) {
       .def(
           "colour",
           [](const Capture& c, size_t i) {
-            if (i >= c.frames.size()) throw py::index_error("frame index out of range");
+            CheckIndex(c, i);
             RgbImage img;
             {
               py::gil_scoped_release release;
@@ -232,7 +248,7 @@ void BindRecording(py::module_& m) {
       .def(
           "gravity",
           [](const Capture& c, size_t i) -> py::object {
-            if (i >= c.frames.size()) throw py::index_error("frame index out of range");
+            CheckIndex(c, i);
             const std::optional<Eigen::Vector3d> g = c.Gravity(i);
             if (!g) return py::none();
             return py::cast(Eigen::Vector3d(*g));
@@ -242,7 +258,7 @@ void BindRecording(py::module_& m) {
       .def(
           "pose",
           [](const Capture& c, size_t i) -> py::object {
-            if (i >= c.frames.size()) throw py::index_error("frame index out of range");
+            CheckIndex(c, i);
             const auto& p = c.frames[i].world_from_camera;
             if (!p) return py::none();
             Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
@@ -255,7 +271,7 @@ void BindRecording(py::module_& m) {
       .def(
           "timestamp",
           [](const Capture& c, size_t i) -> py::object {
-            if (i >= c.frames.size()) throw py::index_error("frame index out of range");
+            CheckIndex(c, i);
             if (!c.frames[i].timestamp_s) return py::none();
             return py::float_(*c.frames[i].timestamp_s);
           },
@@ -314,12 +330,7 @@ void BindMeasure(py::module_& m) {
                                                     origin,
                                                     lut_cache_dir,
                                                     extra);
-        CaptureMeasurement result;
-        {
-          py::gil_scoped_release release;
-          result = MeasureCapture(*cap, o);
-        }
-        return Tables(result);
+        return MeasuredTables(*cap, o);
       },
       py::arg("recording"),
       py::arg("method") = "3d",
@@ -358,12 +369,7 @@ void BindMeasure(py::module_& m) {
         cap->source = std::make_shared<ArrayFrame>(std::move(d));
         const MeasureOptions o = MakeMeasureOptions(
             method, false, 1, dbh_height_m, 3, false, std::nullopt, lut_cache_dir, extra);
-        CaptureMeasurement result;
-        {
-          py::gil_scoped_release release;
-          result = MeasureCapture(*cap, o);
-        }
-        return Tables(result);
+        return MeasuredTables(*cap, o);
       },
       py::arg("depth"),
       py::arg("intrinsics"),

@@ -112,26 +112,7 @@ DepthImage ArkitDepthSource::ReadDepth(size_t i) const {
 RgbImage ArkitDepthSource::ReadRgb(size_t i) const {
   const std::string& path = i < colour_files.size() ? colour_files[i] : std::string();
   if (path.empty()) return FrameSource::ReadRgb(i);
-  const std::string bytes = ReadFileWhole(path);
-  // The header's size first: an image of another size is not decoded (nor one that claims
-  // gigapixels).
-  uint32_t w = 0, h = 0;
-  if (!EncodedImageSize(bytes, &w, &h))
-    throw CaptureError(path, "not a PNG or JPEG image (or its header is cut short)");
-  if (static_cast<int64_t>(w) != colour_width_px || static_cast<int64_t>(h) != colour_height_px)
-    throw CaptureError(path,
-                       "colour image is " + std::to_string(w) + "x" + std::to_string(h) +
-                           ", the recording's are " + std::to_string(colour_width_px) + "x" +
-                           std::to_string(colour_height_px));
-  const cv::Mat img = DecodeImage(bytes, cv::IMREAD_COLOR);
-  if (img.empty()) throw CaptureError(path, "unreadable colour image");
-  if (img.cols != colour_width_px || img.rows != colour_height_px)
-    throw CaptureError(path,
-                       "colour image is " + std::to_string(img.cols) + "x" +
-                           std::to_string(img.rows) + ", the recording's are " +
-                           std::to_string(colour_width_px) + "x" +
-                           std::to_string(colour_height_px));
-  return RgbFromBgr(img);
+  return ReadColourFile(path, colour_width_px, colour_height_px);
 }
 
 Intrinsics ArkitDepthIntrinsics(const std::array<double, 4>& k,
@@ -151,6 +132,31 @@ Intrinsics ArkitDepthIntrinsics(const std::array<double, 4>& k,
   }
   *scale = s;
   return depth;
+}
+
+void ArkitDepthPngs(const DepthImage& d, cv::Mat* millimetres, cv::Mat* confidence) {
+  *millimetres = cv::Mat(d.height_px, d.width_px, CV_16UC1);
+  *confidence = cv::Mat(d.height_px, d.width_px, CV_8UC1);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u) {
+      const double q = std::round(d.at(u, v) * 1000.0);
+      const bool ok = std::isfinite(q) && q >= 1.0 && q <= 65535.0;
+      millimetres->at<uint16_t>(v, u) = ok ? static_cast<uint16_t>(q) : 0;
+      confidence->at<uint8_t>(v, u) = ok ? 2 : 0;
+    }
+}
+
+ArkitColourCamera ArkitColourCameraFor(const CaptureInfo& info) {
+  const Intrinsics& k = info.depth;
+  double m = k.width_px == 256 ? 7.5 : 4.0;
+  if (info.rgb && info.rgb->width_px > 0) m = static_cast<double>(info.rgb->width_px) / k.width_px;
+  ArkitColourCamera c;
+  c.width_px = static_cast<int>(std::lround(k.width_px * m));
+  c.height_px = static_cast<int>(std::lround(k.height_px * m));
+  m = static_cast<double>(c.width_px) / k.width_px;  // exactly what the reader takes
+  c.k = {k.fx_px * m, k.fy_px * m, (k.cx_px + 0.5) * m - 0.5, (k.cy_px + 0.5) * m - 0.5};
+  c.fits = info.rgb && info.rgb->width_px == c.width_px && info.rgb->height_px == c.height_px;
+  return c;
 }
 
 Eigen::Matrix3d ArkitFromWorld(const Capture& cap) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,21 @@ Intrinsics ArkitDepthIntrinsics(const std::array<double, 4>& k,
                                 int rgb_w,
                                 const std::string& dir,
                                 double* scale);
+
+/// The colour camera an iPhone layout's writer gives a capture: its size (the capture's colour
+/// size where it has one, else 7.5 times a 256-wide depth map, else 4 times the depth) and the
+/// depth intrinsics scaled to it (u_depth + 0.5 = s (u_rgb + 0.5)), exactly as
+/// ArkitDepthIntrinsics scales them back; `fits` when the capture's colour frames have that size.
+struct ArkitColourCamera {
+  int width_px = 0, height_px = 0;
+  std::array<double, 4> k{};  ///< fx fy cx cy at the colour size
+  bool fits = false;
+};
+ArkitColourCamera ArkitColourCameraFor(const CaptureInfo& info);
+
+/// A depth frame as the apps write it: 16-bit millimetres (0 where there is no depth or it
+/// exceeds 65.535 m) and its confidence map (2, high, where there is depth; 0 elsewhere).
+void ArkitDepthPngs(const DepthImage& depth, cv::Mat* millimetres, cv::Mat* confidence);
 
 /// ARKit's world (y up) from the capture's world: the rotation that takes the capture's up
 /// (against its posed frames' gravity) to +y; the identity where no posed frame has gravity.

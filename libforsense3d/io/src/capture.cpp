@@ -128,6 +128,25 @@ void ValidateHeader(const PngHeader& h, const Intrinsics& k, const std::string& 
 
 }  // namespace
 
+RgbImage detail::ReadColourFile(const std::string& file, int width_px, int height_px) {
+  const std::string bytes = ReadFileWhole(file);
+  uint32_t w = 0, h = 0;
+  if (!EncodedImageSize(bytes, &w, &h))
+    throw CaptureError(file, "not a PNG or JPEG image (or its header is cut short)");
+  auto wrong_size = [&](int64_t iw, int64_t ih) {
+    return CaptureError(file,
+                        "colour image is " + std::to_string(iw) + "x" + std::to_string(ih) +
+                            ", the recording's are " + std::to_string(width_px) + "x" +
+                            std::to_string(height_px));
+  };
+  if (static_cast<int64_t>(w) != width_px || static_cast<int64_t>(h) != height_px)
+    throw wrong_size(w, h);
+  const cv::Mat img = DecodeImage(bytes, cv::IMREAD_COLOR);
+  if (img.empty()) throw CaptureError(file, "unreadable colour image");
+  if (img.cols != width_px || img.rows != height_px) throw wrong_size(img.cols, img.rows);
+  return RgbFromBgr(img);
+}
+
 cv::Mat detail::ReadGreyPng(const std::string& file, int bit_depth) {
   const std::string bytes = ReadFileWhole(file);
   const PngHeader h = ParsePngHeader(bytes, file);

@@ -63,6 +63,11 @@ inline bool EncodedImageSize(const std::string& bytes, uint32_t* width, uint32_t
 /// CaptureError (io/capture.hpp) naming the file.
 cv::Mat ReadGreyPng(const std::string& file, int bit_depth);
 
+/// A recording's colour image file (PNG or JPEG) of `width_px` x `height_px`: its header's
+/// size checked before decoding, so that an image of another size (or one claiming gigapixels)
+/// is not decoded. Throws CaptureError naming the file.
+RgbImage ReadColourFile(const std::string& file, int width_px, int height_px);
+
 /// OpenCV's B, G, R byte order to RgbImage's R, G, B.
 inline RgbImage RgbFromBgr(const cv::Mat& bgr) {
   RgbImage out(bgr.cols, bgr.rows);

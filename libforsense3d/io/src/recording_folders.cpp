@@ -225,8 +225,7 @@ bool AddStrayOdometry(const StrayOdometryRow& o, FrameInfo* f) {
   pose.rotation = world_from_camera;
   pose.position_m = o.p;
   f->world_from_camera = pose;
-  // ARKit's world has y up: gravity is its -y, seen from the camera.
-  f->gravity_in_camera = world_from_camera.transpose() * Eigen::Vector3d(0.0, -1.0, 0.0);
+  f->gravity_in_camera = ArkitGravityInCamera(world_from_camera);
   return true;
 }
 
@@ -376,26 +375,7 @@ class FileDepthSource : public FrameSource {
   RgbImage ReadRgb(size_t i) const override {
     const std::string& path = i < colour_files.size() ? colour_files[i] : std::string();
     if (path.empty()) return FrameSource::ReadRgb(i);
-    const std::string bytes = ReadFileWhole(path);
-    // The header's size first: an image of another size is not decoded (nor one that claims
-    // gigapixels).
-    uint32_t w = 0, h = 0;
-    if (!EncodedImageSize(bytes, &w, &h))
-      throw CaptureError(path, "not a PNG or JPEG image (or its header is cut short)");
-    if (static_cast<int64_t>(w) != colour_width_px || static_cast<int64_t>(h) != colour_height_px)
-      throw CaptureError(path,
-                         "colour image is " + std::to_string(w) + "x" + std::to_string(h) +
-                             ", the recording's are " + std::to_string(colour_width_px) + "x" +
-                             std::to_string(colour_height_px));
-    const cv::Mat img = DecodeImage(bytes, cv::IMREAD_COLOR);
-    if (img.empty()) throw CaptureError(path, "unreadable colour image");
-    if (img.cols != colour_width_px || img.rows != colour_height_px)
-      throw CaptureError(path,
-                         "colour image is " + std::to_string(img.cols) + "x" +
-                             std::to_string(img.rows) + ", the recording's are " +
-                             std::to_string(colour_width_px) + "x" +
-                             std::to_string(colour_height_px));
-    return RgbFromBgr(img);
+    return ReadColourFile(path, colour_width_px, colour_height_px);
   }
 };
 

@@ -26,6 +26,12 @@ inline const Eigen::Matrix3d& ArkitFromCamera() {
   return m;
 }
 
+/// Gravity (down, unit) in the camera frame of a pose in ARKit's world, whose y is up: its -y
+/// seen from the camera. Both iPhone readers take it from their poses.
+inline Eigen::Vector3d ArkitGravityInCamera(const Eigen::Matrix3d& world_from_camera) {
+  return world_from_camera.transpose() * Eigen::Vector3d(0.0, -1.0, 0.0);
+}
+
 Capture OpenStrayScannerRecording(const std::string& dir, const RecordingOptions& options);
 Capture OpenTumRecording(const std::string& dir, const RecordingOptions& options);
 Capture OpenScanner3dRecording(const std::string& dir, const RecordingOptions& options);

@@ -212,8 +212,7 @@ Capture OpenScanner3dRecording(const std::string& dir, const RecordingOptions& o
     f.timestamp_s = fj.time_s;
     if (fj.pose) {
       f.world_from_camera = fj.pose;
-      // ARKit's world has y up: gravity is its -y, seen from the camera.
-      f.gravity_in_camera = fj.pose->rotation.transpose() * Eigen::Vector3d(0.0, -1.0, 0.0);
+      f.gravity_in_camera = ArkitGravityInCamera(fj.pose->rotation);
       ++with_pose;
     }
     if (fj.gps) cap.gps_track.push_back(*fj.gps);

@@ -45,26 +45,13 @@ Scanner3dWriteResult WriteScanner3dFolder(const Capture& cap,
   Scanner3dWriteResult out;
   StagingDirectory staging(dir, overwrite);
   const fs::path root(staging.path());
-  const Intrinsics& k = cap.info.depth;
-  // The colour camera's size, at which the intrinsics are given (u_depth + 0.5 = s (u_rgb + 0.5)).
-  double m = k.width_px == 256 ? 7.5 : 4.0;
-  if (cap.info.rgb && cap.info.rgb->width_px > 0)
-    m = static_cast<double>(cap.info.rgb->width_px) / k.width_px;
-  const int rgb_w = static_cast<int>(std::lround(k.width_px * m));
-  const int rgb_h = static_cast<int>(std::lround(k.height_px * m));
-  m = static_cast<double>(rgb_w) / k.width_px;  // exactly what the reader takes
-  const json intrinsics = {k.fx_px * m,
-                           0.0,
-                           (k.cx_px + 0.5) * m - 0.5,
-                           0.0,
-                           k.fy_px * m,
-                           (k.cy_px + 0.5) * m - 0.5,
-                           0.0,
-                           0.0,
-                           1.0};
+  // The colour camera, at whose size the intrinsics are given.
+  const detail::ArkitColourCamera colour = detail::ArkitColourCameraFor(cap.info);
+  const int rgb_w = colour.width_px, rgb_h = colour.height_px;
+  const json intrinsics = {
+      colour.k[0], 0.0, colour.k[2], 0.0, colour.k[1], colour.k[3], 0.0, 0.0, 1.0};
   out.arkit_from_world = detail::ArkitFromWorld(cap);
-  const bool colour_fits =
-      cap.info.rgb && cap.info.rgb->width_px == rgb_w && cap.info.rgb->height_px == rgb_h;
+  const bool colour_fits = colour.fits;
   const cv::Mat black(rgb_h, rgb_w, CV_8UC3, cv::Scalar(0, 0, 0));
   json first_fix;
   int next_number = 0;
@@ -72,14 +59,8 @@ Scanner3dWriteResult WriteScanner3dFolder(const Capture& cap,
     const int n = next_number++;
     const std::string digits = Digits(n);
     const DepthImage& d = f.depth;
-    cv::Mat mm(d.height_px, d.width_px, CV_16UC1), conf(d.height_px, d.width_px, CV_8UC1);
-    for (int v = 0; v < d.height_px; ++v)
-      for (int u = 0; u < d.width_px; ++u) {
-        const double q = std::round(d.at(u, v) * 1000.0);
-        const bool ok = std::isfinite(q) && q >= 1.0 && q <= 65535.0;
-        mm.at<uint16_t>(v, u) = ok ? static_cast<uint16_t>(q) : 0;
-        conf.at<uint8_t>(v, u) = ok ? 2 : 0;
-      }
+    cv::Mat mm, conf;
+    detail::ArkitDepthPngs(d, &mm, &conf);
     WritePng(root / ("depth_" + digits + ".png"), mm, dir);
     WritePng(root / ("conf_" + digits + ".png"), conf, dir);
     if (n % params.colour_every == 0) {

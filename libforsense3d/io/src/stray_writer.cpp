@@ -37,22 +37,17 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
   const fs::path root(staging.path());
   fs::create_directories(root / "depth");
   fs::create_directories(root / "confidence");
-  const Intrinsics& k = cap.info.depth;
-  // The colour camera's size: the intrinsics are given at it (u_depth + 0.5 = s (u_rgb + 0.5)).
-  double m = k.width_px == 256 ? 7.5 : 4.0;
-  if (cap.info.rgb && cap.info.rgb->width_px > 0)
-    m = static_cast<double>(cap.info.rgb->width_px) / k.width_px;
-  const int rgb_w = static_cast<int>(std::lround(k.width_px * m));
-  const int rgb_h = static_cast<int>(std::lround(k.height_px * m));
-  m = static_cast<double>(rgb_w) / k.width_px;  // exactly what the reader takes
+  // The colour camera's size: the intrinsics are given at it.
+  const detail::ArkitColourCamera colour = detail::ArkitColourCameraFor(cap.info);
+  const int rgb_w = colour.width_px, rgb_h = colour.height_px;
   char line[256];
   std::snprintf(line,
                 sizeof(line),
                 "%.17g,0,%.17g\n0,%.17g,%.17g\n0,0,1\n",
-                k.fx_px * m,
-                (k.cx_px + 0.5) * m - 0.5,
-                k.fy_px * m,
-                (k.cy_px + 0.5) * m - 0.5);
+                colour.k[0],
+                colour.k[2],
+                colour.k[1],
+                colour.k[3]);
   WriteFileAtomic((root / "camera_matrix.csv").string(), line);
 
   // ARKit's world: the capture's up (against the posed frames' gravity) turned to +y.
@@ -66,20 +61,13 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
     throw std::runtime_error(dir + "/rgb.mp4: cannot be written (no MP4 encoder)");
   const cv::Mat black(rgb_h, rgb_w, CV_8UC3, cv::Scalar(0, 0, 0));
   int next_number = 0;  // the folder's frame numbers: the frames written, in order
-  const bool colour_fits =
-      cap.info.rgb && cap.info.rgb->width_px == rgb_w && cap.info.rgb->height_px == rgb_h;
+  const bool colour_fits = colour.fits;
   out.frames = ForEachReadableFrame(cap, colour_fits, [&](const FrameForWriting& f) {
     const size_t i = f.index;
     const DepthImage& d = f.depth;
     const int n = next_number++;
-    cv::Mat mm(d.height_px, d.width_px, CV_16UC1), conf(d.height_px, d.width_px, CV_8UC1);
-    for (int v = 0; v < d.height_px; ++v)
-      for (int u = 0; u < d.width_px; ++u) {
-        const double q = std::round(d.at(u, v) * 1000.0);
-        const bool ok = std::isfinite(q) && q >= 1.0 && q <= 65535.0;
-        mm.at<uint16_t>(v, u) = ok ? static_cast<uint16_t>(q) : 0;
-        conf.at<uint8_t>(v, u) = ok ? 2 : 0;
-      }
+    cv::Mat mm, conf;
+    detail::ArkitDepthPngs(d, &mm, &conf);
     const std::string name = Name(n);
     if (!cv::imwrite((root / "depth" / (name + ".png")).string(), mm) ||
         !cv::imwrite((root / "confidence" / (name + ".png")).string(), conf))
