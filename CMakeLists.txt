@@ -43,16 +43,30 @@ find_package(Ceres REQUIRED)
 find_package(CLI11 REQUIRED)
 # oneTBB: the capture's frames, the odometry's chunks and a batch's recordings run on it.
 find_package(TBB REQUIRED COMPONENTS tbb)
-# Only the components the library uses, to keep configuring and linking light.
+# Only the components the library uses, to keep configuring and linking light. The library
+# instantiates PCL's templates from its headers (PCL_NO_PRECOMPILE) and links only
+# libpcl_common (FORSENSE3D_PCL_RUNTIME, with lz4 for FLANN's headers); PCL's io library (it
+# needs VTK) is in the on-demand module "ply"; the benchmarks and tests link the rest.
 find_package(PCL REQUIRED COMPONENTS common features search sample_consensus segmentation kdtree io)
-# The recording readers' decompression (bz2, lz4 frames, zstd) and Debian's ROS 1 bag writer
-# (librosbag-storage-dev: its headers pull in pluginlib and class_loader from their own folders).
-foreach(lib z bz2 lz4 zstd sqlite3 rosbag_storage roslz4 roscpp_serialization rostime cpp_common
-            console_bridge class_loader boost_filesystem)
+# PNG and JPEG through libpng and libjpeg-turbo (io/src/image_codec.cpp).
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+# Each binary needs only the libraries it uses: fewer to load at every start.
+add_link_options(-Wl,--as-needed)
+# The recording readers' decompression (bz2, lz4 frames, zstd) and SQLite.
+foreach(lib z bz2 lz4 zstd sqlite3)
   find_library(FORSENSE3D_LIB_${lib} ${lib} REQUIRED)
   list(APPEND FORSENSE3D_RECORDING_LIBS ${FORSENSE3D_LIB_${lib}})
 endforeach()
-# The GeoPackage layer of a survey's trees (libgdal-dev; only src/pipeline/geopackage.cpp).
+# Debian's ROS 1 bag writer (librosbag-storage-dev: its headers pull in pluginlib and
+# class_loader from their own folders), in the on-demand module "rosbag" (cmake/modules.cmake).
+foreach(lib rosbag_storage roslz4 roscpp_serialization rostime cpp_common console_bridge
+            class_loader boost_filesystem)
+  find_library(FORSENSE3D_LIB_${lib} ${lib} REQUIRED)
+  list(APPEND FORSENSE3D_ROS_LIBS ${FORSENSE3D_LIB_${lib}})
+endforeach()
+set(FORSENSE3D_PCL_RUNTIME pcl_common ${FORSENSE3D_LIB_lz4})
+# The GeoPackage layer of a survey's trees (libgdal-dev), in the on-demand module "gpkg".
 find_library(FORSENSE3D_LIB_gdal gdal REQUIRED)
 set(FORSENSE3D_ROS_INCLUDE_DIRS /usr/include/pluginlib /usr/include/class_loader
     /usr/include/rcpputils /usr/include/rcutils /usr/include/ament_index_cpp)
@@ -77,6 +91,7 @@ add_subdirectory(tools)
 if(NOT FORSENSE3D_SANITIZE AND NOT FORSENSE3D_FUZZ)
   add_subdirectory(tools/python)  # (a sanitized module would not load into python3)
 endif()
+include(cmake/modules.cmake)  # the on-demand modules (core/module.hpp)
 if(NOT FORSENSE3D_SANITIZE AND NOT FORSENSE3D_FUZZ)
   include(cmake/install.cmake)  # cmake --install, cpack (scripts/package.sh)
 endif()

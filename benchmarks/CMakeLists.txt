@@ -28,3 +28,8 @@ target_compile_options(walkby_throughput PRIVATE ${FORSENSE3D_WARNINGS})
 add_executable(odometry_drift odometry_drift.cpp)
 target_link_libraries(odometry_drift PRIVATE forsense3d CLI11::CLI11)
 target_compile_options(odometry_drift PRIVATE ${FORSENSE3D_WARNINGS})
+add_executable(startup startup.cpp)
+target_link_libraries(startup PRIVATE CLI11::CLI11)
+target_compile_definitions(startup PRIVATE FORSENSE3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           FORSENSE3D_CLI="$<TARGET_FILE:forsense3d_cli>")
+target_compile_options(startup PRIVATE ${FORSENSE3D_WARNINGS})

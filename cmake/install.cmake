@@ -59,7 +59,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/forsense3d.pc
 
 # The Python module, for Debian's python3.
 if(TARGET forsense3d_python)
-  set(FORSENSE3D_PYTHON_INSTALL_DIR lib/python3/dist-packages/forsense3d)
+  # FORSENSE3D_PYTHON_INSTALL_DIR: libforsense3d/CMakeLists.txt (the modules are found from it)
   install(TARGETS forsense3d_python LIBRARY DESTINATION ${FORSENSE3D_PYTHON_INSTALL_DIR})
   install(FILES ${PROJECT_SOURCE_DIR}/tools/python/forsense3d/__init__.py
           DESTINATION ${FORSENSE3D_PYTHON_INSTALL_DIR})

@@ -14,9 +14,8 @@ add_library(forsense3d_synth STATIC
 )
 target_include_directories(forsense3d_synth PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(forsense3d_synth PUBLIC forsense3d_lifting forsense3d_io PRIVATE nlohmann_json::nlohmann_json
-                      ${PCL_LIBRARIES})
+                      ${FORSENSE3D_PCL_RUNTIME})
 target_include_directories(forsense3d_synth SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(forsense3d_synth PRIVATE ${PCL_DEFINITIONS})
 if(OpenMP_CXX_FOUND)
   target_link_libraries(forsense3d_synth PRIVATE OpenMP::OpenMP_CXX)
 endif()

@@ -21,6 +21,7 @@ forsense3d_layer(core
   core/src/azimuth.cpp
   core/src/camera.cpp
   core/src/colour_registration.cpp
+  core/src/module.cpp
   core/src/random.cpp
   core/src/robust_stats.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
@@ -32,6 +33,19 @@ add_custom_target(forsense3d_version
   COMMENT "Recording the version and git commit")
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/version.cpp PROPERTIES GENERATED TRUE)
 add_dependencies(forsense3d_core forsense3d_version)
+target_link_libraries(forsense3d_core PRIVATE ${CMAKE_DL_LIBS})
+# Where core/src/module.cpp looks for the on-demand modules (cmake/modules.cmake): the build
+# tree's modules/, and LIBDIR/forsense3d relative to the installed executable, library and
+# Python module.
+include(GNUInstallDirs)
+set(FORSENSE3D_MODULE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/forsense3d CACHE INTERNAL "")
+set(FORSENSE3D_PYTHON_INSTALL_DIR lib/python3/dist-packages/forsense3d CACHE INTERNAL "")
+file(RELATIVE_PATH FORSENSE3D_MODULES_FROM_BIN /${CMAKE_INSTALL_BINDIR} /${FORSENSE3D_MODULE_INSTALL_DIR})
+file(RELATIVE_PATH FORSENSE3D_MODULES_FROM_LIB /${CMAKE_INSTALL_LIBDIR} /${FORSENSE3D_MODULE_INSTALL_DIR})
+file(RELATIVE_PATH FORSENSE3D_MODULES_FROM_PYTHON /${FORSENSE3D_PYTHON_INSTALL_DIR}
+     /${FORSENSE3D_MODULE_INSTALL_DIR})
+set_source_files_properties(core/src/module.cpp PROPERTIES COMPILE_DEFINITIONS
+  "FORSENSE3D_BUILD_MODULE_DIR=\"${CMAKE_BINARY_DIR}/modules\";FORSENSE3D_MODULE_DIR_FROM_BIN=\"${FORSENSE3D_MODULES_FROM_BIN}\";FORSENSE3D_MODULE_DIR_FROM_LIB=\"${FORSENSE3D_MODULES_FROM_LIB}\";FORSENSE3D_MODULE_DIR_FROM_PYTHON=\"${FORSENSE3D_MODULES_FROM_PYTHON}\"")
 
 forsense3d_layer(io
   SOURCES
@@ -42,10 +56,10 @@ forsense3d_layer(io
   io/src/capture_writer.cpp
   io/src/convert.cpp
   io/src/decompress.cpp
+  io/src/image_codec.cpp
   io/src/mcap.cpp
   io/src/pcd.cpp
   io/src/point_cloud.cpp
-  io/src/point_cloud_pcl.cpp
   io/src/preview.cpp
   io/src/recording.cpp
   io/src/recording_folders.cpp
@@ -62,14 +76,10 @@ forsense3d_layer(io
   io/src/tum_writer.cpp
   io/src/text.cpp
   io/src/truth.cpp
+  io/src/video.cpp
   LAYERS forsense3d_core
-  PRIVATE_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
-               nlohmann_json::nlohmann_json ${PCL_LIBRARIES} ${FORSENSE3D_RECORDING_LIBS})
-target_include_directories(forsense3d_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(forsense3d_io PRIVATE ${PCL_DEFINITIONS})
-# Only io/src/ros1_bag_writer.cpp includes the ROS headers.
-set_source_files_properties(io/src/ros1_bag_writer.cpp PROPERTIES
-  INCLUDE_DIRECTORIES "${FORSENSE3D_ROS_INCLUDE_DIRS}")
+  PRIVATE_LIBS opencv_core opencv_imgproc PNG::PNG JPEG::JPEG
+               nlohmann_json::nlohmann_json ${FORSENSE3D_RECORDING_LIBS})
 
 forsense3d_layer(lifting
   SOURCES
@@ -108,9 +118,10 @@ forsense3d_layer(measure
   measure/src/volume.cpp
   LAYERS forsense3d_lifting forsense3d_io
   PRIVATE_LIBS opencv_core opencv_imgproc nlohmann_json::nlohmann_json TBB::tbb
-               ${PCL_LIBRARIES} Ceres::ceres)
+               ${FORSENSE3D_PCL_RUNTIME} Ceres::ceres)
+# PCL's templates are instantiated in ground_plane.cpp and normals_pcl.cpp (PCL_NO_PRECOMPILE):
+# only libpcl_common is linked (FORSENSE3D_PCL_RUNTIME, CMakeLists.txt).
 target_include_directories(forsense3d_measure SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(forsense3d_measure PRIVATE ${PCL_DEFINITIONS})
 
 forsense3d_layer(results
   SOURCES
@@ -122,7 +133,7 @@ forsense3d_layer(results
   results/src/stem_model.cpp
   results/src/stem_rows_io.cpp
   LAYERS forsense3d_measure
-  PRIVATE_LIBS nlohmann_json::nlohmann_json ${FORSENSE3D_LIB_sqlite3} ${FORSENSE3D_LIB_gdal})
+  PRIVATE_LIBS nlohmann_json::nlohmann_json ${FORSENSE3D_LIB_sqlite3})
 
 forsense3d_layer(walkby
   SOURCES

@@ -12,7 +12,7 @@ PACKAGES=(
   libgtest-dev nlohmann-json3-dev libcli11-dev
   xvfb xauth libgl1-mesa-dri
   librosbag-storage-dev libsensor-msgs-dev libdiagnostic-msgs-dev libbz2-dev liblz4-dev libzstd-dev
-  libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev libtbb-dev
+  libsqlite3-dev libgdal-dev gdal-bin zlib1g-dev libtbb-dev libpng-dev libjpeg62-turbo-dev
   universal-ctags
   python3-dev python3-numpy pybind11-dev python3-pytest python3-pandas
   chromium tidy

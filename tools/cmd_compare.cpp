@@ -12,14 +12,13 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "drawing.hpp"
 #include "forsense3d/eval/compare.hpp"
 #include "forsense3d/eval/compare_report.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/results/results_io.hpp"
-#include "forsense3d/viz/compare_plots.hpp"
-#include "forsense3d/viz/headless.hpp"
 #include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d::tools {
@@ -175,13 +174,13 @@ void WriteReports(const Comparison& cmp,
 
 /// DIR/plots, offscreen (a display started where there is none).
 void WritePlots(const Comparison& cmp, const std::string& out) {
-  const viz::DisplayStatus display = viz::EnsureDisplay();
+  const viz::DisplayStatus display = LoadDrawing().ensure_display();
   if (!display.ok) {
     PrintError("compare: no plots: " + display.message);
     return;
   }
   const viz::ComparePlotsResult plots =
-      viz::WriteComparePlots(cmp, (fs::path(out) / "plots").string());
+      LoadDrawing().write_compare_plots(cmp, (fs::path(out) / "plots").string());
   std::printf("wrote %zu plots to %s/plots in %.1f s\n",
               plots.plots.size(),
               out.c_str(),

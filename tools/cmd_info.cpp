@@ -1,4 +1,6 @@
 // forsense3d info CAPTURE: what a capture holds, and whether every frame can be read.
+#include <tbb/parallel_for.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -6,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "forsense3d/io/capture.hpp"
@@ -128,33 +131,59 @@ void PrintFrames(const Capture& cap, bool headers_only) {
 }
 
 /// Decodes every frame (or checks its header only), each bad one said on stderr, and prints the
-/// depth's range and the no-data codes dropped; the number of bad frames.
+/// depth's range and the no-data codes dropped; the number of bad frames. The frames of a block
+/// are decoded on all cores; what they found is said in the frames' order.
 size_t CheckFrames(const Capture& cap, bool headers_only) {
   const size_t n = cap.frames.size();
   size_t bad = 0;
   double valid_fraction_sum = 0.0;
   DepthDrops drops;
   float zmin = 1e30f, zmax = 0.0f;
-  for (size_t i = 0; i < n; ++i) {
-    if (n > 100 && (i % 100 == 0 || i + 1 == n))
-      PrintProgress("checking frame", static_cast<long>(i + 1), static_cast<long>(n));
-    try {
-      if (headers_only) {
-        CheckDepthFrameHeader(cap, i);
+  struct Checked {
+    std::string error;  ///< empty: read
+    double valid_fraction = 0.0;
+    float zmin = 1e30f, zmax = 0.0f;
+    DepthDrops drops;
+  };
+  constexpr size_t kBlock = 100;
+  std::vector<Checked> block;
+  for (size_t first = 0; first < n; first += kBlock) {
+    const size_t count = std::min(kBlock, n - first);
+    block.assign(count, Checked{});
+    tbb::parallel_for(size_t{0}, count, [&](size_t k) {
+      Checked& c = block[k];
+      try {
+        if (headers_only) {
+          CheckDepthFrameHeader(cap, first + k);
+          return;
+        }
+        const DepthImage d = ReadDepthFrame(cap, first + k, &c.drops);
+        c.valid_fraction =
+            static_cast<double>(d.NumValid()) / static_cast<double>(d.depth_m.size());
+        for (float z : d.depth_m)
+          if (z > 0.0f) {
+            c.zmin = std::min(c.zmin, z);
+            c.zmax = std::max(c.zmax, z);
+          }
+      } catch (const CaptureError& e) {
+        c.error = e.what();
+      }
+    });
+    for (const Checked& c : block) {
+      if (!c.error.empty()) {
+        PrintError(c.error);
+        ++bad;
         continue;
       }
-      const DepthImage d = ReadDepthFrame(cap, i, &drops);
-      const int valid = d.NumValid();
-      valid_fraction_sum += static_cast<double>(valid) / static_cast<double>(d.depth_m.size());
-      for (float z : d.depth_m)
-        if (z > 0.0f) {
-          zmin = std::min(zmin, z);
-          zmax = std::max(zmax, z);
-        }
-    } catch (const CaptureError& e) {
-      PrintError(e.what());
-      ++bad;
+      valid_fraction_sum += c.valid_fraction;
+      zmin = std::min(zmin, c.zmin);
+      zmax = std::max(zmax, c.zmax);
+      drops.saturated += c.drops.saturated;
+      drops.beyond_range += c.drops.beyond_range;
+      drops.not_finite += c.drops.not_finite;
     }
+    if (n > 100)
+      PrintProgress("checking frame", static_cast<long>(first + count), static_cast<long>(n));
   }
   if (n > 100) std::fprintf(stderr, "\n");
   if (headers_only || bad >= n) return bad;

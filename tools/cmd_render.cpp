@@ -6,13 +6,12 @@
 #include <string>
 
 #include "commands.hpp"
+#include "drawing.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/measure/bucking.hpp"
 #include "forsense3d/measure/frame.hpp"
 #include "forsense3d/measure/log_products.hpp"
 #include "forsense3d/measure/method_2d.hpp"
-#include "forsense3d/viz/frame_pictures.hpp"
-#include "forsense3d/viz/headless.hpp"
 #include "forsense3d/walkby/measure_capture.hpp"
 
 namespace forsense3d::tools {
@@ -54,7 +53,7 @@ int RunRender(const RenderCliOptions& opt) {
     PrintError(opt.capture + ": no frame named \"" + opt.frame + "\"");
     return 1;
   }
-  const viz::DisplayStatus display = viz::EnsureDisplay();
+  const viz::DisplayStatus display = LoadDrawing().ensure_display();
   if (!display.ok) {
     PrintError("render: " + display.message);
     return 1;
@@ -106,7 +105,7 @@ int RunRender(const RenderCliOptions& opt) {
         frames.size() == 1 ? opt.out : (std::filesystem::path(opt.out) / f.name).string();
     viz::FramePicturesResult r;
     try {
-      r = viz::WriteFramePictures(view, dir);
+      r = LoadDrawing().write_frame_pictures(view, dir);
     } catch (const std::exception& e) {
       PrintError("frame " + f.name + ": " + e.what() + " (frame skipped)");
       ++failed;

@@ -8,12 +8,12 @@
 #include <string>
 
 #include "commands.hpp"
+#include "drawing.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/text.hpp"
 #include "forsense3d/results/results_db.hpp"
 #include "forsense3d/results/results_io.hpp"
-#include "forsense3d/viz/survey_report.hpp"
 
 namespace forsense3d::tools {
 namespace {
@@ -95,7 +95,7 @@ int RunReport(const ReportOptions& opt) {
     if (!opt.pictures.empty() || folder)
       AddPictures(opt.pictures.empty() ? (dir / "pictures").string() : opt.pictures, in);
     for (const auto& [id, files] : in.pictures) pictures += static_cast<int>(files.size());
-    WriteFileAtomic(opt.out, viz::SurveyReportHtml(in));
+    WriteFileAtomic(opt.out, LoadDrawing().survey_report_html(in));
   } catch (const std::exception& e) {
     PrintError(e.what());
     return 1;

@@ -1,5 +1,8 @@
 #include "forsense3d/synth/splat.hpp"
 
+// PCL instantiated here from its headers: only libpcl_common is needed at run time (see
+// measure/src/ground_plane.cpp).
+#define PCL_NO_PRECOMPILE
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>

@@ -9,7 +9,6 @@
 #include <cstring>
 #include <fstream>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 
 #include "forsense3d/core/enum_names.hpp"
@@ -141,7 +140,7 @@ RgbImage detail::ReadColourFile(const std::string& file, int width_px, int heigh
   };
   if (static_cast<int64_t>(w) != width_px || static_cast<int64_t>(h) != height_px)
     throw wrong_size(w, h);
-  const cv::Mat img = DecodeImage(bytes, cv::IMREAD_COLOR);
+  const cv::Mat img = DecodeImage(bytes, detail::DecodeAs::kBgr);
   if (img.empty()) throw CaptureError(file, "unreadable colour image");
   if (img.cols != width_px || img.rows != height_px) throw wrong_size(img.cols, img.rows);
   return RgbFromBgr(img);
@@ -161,7 +160,7 @@ cv::Mat detail::ReadGreyPng(const std::string& file, int bit_depth) {
   if (h.width == 0 || h.height == 0 || h.width > 16384 || h.height > 16384)
     throw CaptureError(
         file, "a PNG of " + std::to_string(h.width) + "x" + std::to_string(h.height) + " pixels");
-  const cv::Mat m = detail::DecodeImage(bytes, cv::IMREAD_UNCHANGED);
+  const cv::Mat m = detail::DecodeImage(bytes, detail::DecodeAs::kUnchanged);
   if (m.empty() || m.channels() != 1 || m.cols != static_cast<int>(h.width) ||
       m.rows != static_cast<int>(h.height))
     throw CaptureError(file, "unreadable PNG (corrupt image data)");
@@ -239,7 +238,7 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index, DepthDrops* drop
   const std::string& file = capture.frames.at(index).depth_path;
   const std::string bytes = ReadFileWhole(file);
   ValidateHeader(ParsePngHeader(bytes, file), capture.info.depth, file);
-  const cv::Mat raw = detail::DecodeImage(bytes, cv::IMREAD_UNCHANGED);
+  const cv::Mat raw = detail::DecodeImage(bytes, detail::DecodeAs::kUnchanged);
   if (raw.empty()) throw CaptureError(file, "unreadable PNG (corrupt image data)");
   if (raw.type() != CV_16UC1) throw CaptureError(file, "depth PNG must be 16-bit single-channel");
   const Intrinsics& k = capture.info.depth;
@@ -273,7 +272,7 @@ RgbImage ReadRgbFrame(const Capture& capture, size_t index) {
     throw CaptureError(f.rgb_path,
                        "a colour image of " + std::to_string(w) + "x" + std::to_string(h) +
                            " pixels (at most 16384 a side)");
-  const cv::Mat img = detail::DecodeImage(bytes, cv::IMREAD_COLOR);
+  const cv::Mat img = detail::DecodeImage(bytes, detail::DecodeAs::kBgr);
   if (img.empty()) throw CaptureError(f.rgb_path, "unreadable colour image");
   if (capture.info.rgb &&
       (img.cols != capture.info.rgb->width_px || img.rows != capture.info.rgb->height_px))

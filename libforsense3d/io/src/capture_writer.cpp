@@ -6,7 +6,6 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -81,7 +80,7 @@ void CaptureWriter::AddFrame(const FrameToWrite& frame) {
   }
   const std::string path =
       (fs::path(impl_->staging.path()) / "depth" / (frame.name + ".png")).string();
-  if (!cv::imwrite(path, raw, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+  if (!detail::WriteImageFile(path, raw, 3))
     throw std::runtime_error(path + ": cannot write PNG");
   FrameToWrite row = frame;
   row.depth = nullptr;
@@ -98,7 +97,7 @@ void CaptureWriter::AddRgbFrame(const std::string& name, const RgbImage& image) 
   std::error_code ec;
   fs::create_directories(dir, ec);
   const std::string path = (dir / (name + ".png")).string();
-  if (!cv::imwrite(path, bgr, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+  if (!detail::WriteImageFile(path, bgr, 3))
     throw std::runtime_error(path + ": cannot write PNG");
 }
 

@@ -1,25 +1,36 @@
-// Image decoding and colour order shared by the capture reader and writer (private to the
-// library; OpenCV stays in .cpp files and here).
+// Image decoding, encoding and colour order shared by the capture readers and writers (private
+// to the library; OpenCV stays in .cpp files and here). PNG goes through libpng and JPEG
+// through libjpeg-turbo directly (image_codec.cpp): OpenCV's imgcodecs, as Debian builds it,
+// loads about 120 shared libraries (GDAL and every image format's) at every command's start.
 #pragma once
 
 #include <cstdint>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 
 #include "forsense3d/core/camera.hpp"
 
 namespace forsense3d::detail {
 
-/// The image encoded in `bytes` (cv::imdecode with `flags`); empty when it cannot be decoded.
-inline cv::Mat DecodeImage(const std::string& bytes, int flags) {
-  try {
-    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
-    return cv::imdecode(buf, flags);
-  } catch (const cv::Exception&) {
-    return cv::Mat();
-  }
-}
+/// How DecodeImage returns an image.
+enum class DecodeAs {
+  kUnchanged,  ///< a greyscale PNG as it is stored (CV_8UC1 or CV_16UC1); anything else as kBgr
+  kBgr,        ///< 8-bit B, G, R (CV_8UC3): grey repeated, 16-bit to its high byte, alpha dropped
+};
+
+/// The PNG or JPEG image encoded in `bytes`; empty when it is neither or cannot be decoded
+/// (corrupt or cut short). Nothing is printed.
+cv::Mat DecodeImage(const std::string& bytes, DecodeAs as);
+
+/// `image` (CV_8UC1, CV_16UC1 or B, G, R CV_8UC3) as a PNG at zlib `compression` 0-9; false
+/// for another type.
+bool EncodePng(const cv::Mat& image, int compression, std::string* bytes);
+/// `bgr` (CV_8UC3, or CV_8UC1 grey) as a baseline JPEG of `quality` 1-100, 4:2:0.
+bool EncodeJpeg(const cv::Mat& bgr, int quality, std::string* bytes);
+/// Writes `image` to `path`, PNG or JPEG by its extension (.png; .jpg, .jpeg), as cv::imwrite
+/// did: PNG at `png_compression` (-1: the sub filter and run-length coding at level 1, for
+/// speed), JPEG at quality 95; false when it cannot be encoded or written.
+bool WriteImageFile(const std::string& path, const cv::Mat& image, int png_compression = -1);
 
 /// The width and height a PNG's IHDR or a JPEG's start-of-frame marker gives, read before
 /// decoding so that a small file claiming a huge image is refused unallocated; false when

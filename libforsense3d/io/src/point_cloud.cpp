@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "forsense3d/core/module.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/text.hpp"
@@ -43,6 +44,15 @@ int MinRecordLength(int format) {
 }
 
 }  // namespace
+
+PointCloudData ReadPly(const std::string& path) {
+  // PCL's PLY reader lives in the module "ply" (point_cloud_pcl.cpp), loaded by the first call.
+  using Read = void (*)(const std::string&, PointCloudData*);
+  static const Read read = reinterpret_cast<Read>(ModuleSymbol("ply", "forsense3d_read_ply"));
+  PointCloudData cloud;
+  read(path, &cloud);
+  return cloud;
+}
 
 void PointCloudData::ComputeBounds() {
   if (points_m.empty()) return;

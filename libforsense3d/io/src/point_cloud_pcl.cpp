@@ -1,4 +1,5 @@
-// PLY through PCL (kept in its own file: PCL's io headers are heavy). PCD has its own reader
+// PLY through PCL: the on-demand module "ply" (core/module.hpp), so that only a run that reads
+// a PLY file loads PCL's io library and the VTK libraries it needs. PCD has its own reader
 // (pcd.cpp).
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <vector>
 
+#include "forsense3d/core/module.hpp"
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/point_cloud.hpp"
 
@@ -142,21 +144,25 @@ void CheckPlyHeader(const std::string& path) {
 
 }  // namespace
 
-PointCloudData ReadPly(const std::string& path) {
+FORSENSE3D_MODULE_BUILD_ENTRY
+
+/// ReadPly (point_cloud.hpp), called through the module's entry.
+extern "C" __attribute__((visibility("default"))) void forsense3d_read_ply(const std::string& path,
+                                                                           PointCloudData* out) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw CaptureError(path, "cannot be read");
   pcl::PointCloud<pcl::PointXYZ> cloud;
   CheckPlyHeader(path);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   if (pcl::io::loadPLYFile(path, cloud) < 0) throw CaptureError(path, "not a readable PLY file");
-  PointCloudData out;
+  PointCloudData& cloud_out = *out;
+  cloud_out = PointCloudData();
   for (const pcl::PointXYZ& p : cloud.points)
     if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
-      out.points_m.emplace_back(p.x, p.y, p.z);
-  if (out.points_m.empty()) throw CaptureError(path, "holds no points");
-  out.format = "PLY";
-  out.ComputeBounds();
-  return out;
+      cloud_out.points_m.emplace_back(p.x, p.y, p.z);
+  if (cloud_out.points_m.empty()) throw CaptureError(path, "holds no points");
+  cloud_out.format = "PLY";
+  cloud_out.ComputeBounds();
 }
 
 }  // namespace forsense3d

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
 
 #include "forsense3d/io/atomic_write.hpp"
+#include "image_codec.hpp"
 
 namespace forsense3d {
 
@@ -36,10 +36,10 @@ void WriteDepthPreviewPng(const DepthImage& depth, const std::string& path) {
   for (int v = 0; v < depth.height_px; ++v)
     for (int u = 0; u < depth.width_px; ++u)
       if (!(depth.at(u, v) > 0.0f)) colour.at<cv::Vec3b>(v, u) = cv::Vec3b(0, 0, 0);
-  std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", colour, bytes))
+  std::string bytes;
+  if (!detail::EncodePng(colour, -1, &bytes))
     throw std::runtime_error(path + ": PNG encoding failed");
-  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
+  WriteFileAtomic(path, bytes);
 }
 
 }  // namespace forsense3d

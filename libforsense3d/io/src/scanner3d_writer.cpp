@@ -5,12 +5,12 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "arkit_depth.hpp"
 #include "forsense3d/io/atomic_write.hpp"
+#include "image_codec.hpp"
 #include "recording_readers.hpp"
 
 namespace forsense3d {
@@ -30,7 +30,7 @@ std::string Digits(int n) {
 }
 
 void WritePng(const fs::path& path, const cv::Mat& m, const std::string& dir) {
-  if (!cv::imwrite(path.string(), m))
+  if (!detail::WriteImageFile(path.string(), m))
     throw std::runtime_error(dir + "/" + path.filename().string() + ": cannot be written");
 }
 
@@ -70,7 +70,7 @@ Scanner3dWriteResult WriteScanner3dFolder(const Capture& cap,
             f.rgb->height_px, f.rgb->width_px, CV_8UC3, const_cast<uint8_t*>(f.rgb->rgb.data()));
         cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
       }
-      if (!cv::imwrite((root / ("frame_" + digits + ".jpg")).string(), bgr))
+      if (!detail::WriteImageFile((root / ("frame_" + digits + ".jpg")).string(), bgr))
         throw std::runtime_error(dir + "/frame_" + digits + ".jpg: cannot be written");
     }
     const FrameInfo& info = cap.frames[f.index];

@@ -5,15 +5,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <stdexcept>
 
 #include "arkit_depth.hpp"
 #include "forsense3d/io/atomic_write.hpp"
 #include "forsense3d/io/convert.hpp"
+#include "image_codec.hpp"
 #include "recording_readers.hpp"
+#include "video.hpp"
 
 namespace forsense3d {
 
@@ -55,10 +55,7 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
 
   std::string odometry = "timestamp, frame, x, y, z, qx, qy, qz, qw\n";
   const std::string video = (root / "rgb.mp4").string();
-  cv::VideoWriter writer(
-      video, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30.0, cv::Size(rgb_w, rgb_h));
-  if (!writer.isOpened())
-    throw std::runtime_error(dir + "/rgb.mp4: cannot be written (no MP4 encoder)");
+  detail::Mp4Writer writer(video, rgb_w, rgb_h, 30.0, dir + "/rgb.mp4");
   const cv::Mat black(rgb_h, rgb_w, CV_8UC3, cv::Scalar(0, 0, 0));
   int next_number = 0;  // the folder's frame numbers: the frames written, in order
   const bool colour_fits = colour.fits;
@@ -69,8 +66,8 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
     cv::Mat mm, conf;
     detail::ArkitDepthPngs(d, &mm, &conf);
     const std::string name = Name(n);
-    if (!cv::imwrite((root / "depth" / (name + ".png")).string(), mm) ||
-        !cv::imwrite((root / "confidence" / (name + ".png")).string(), conf))
+    if (!detail::WriteImageFile((root / "depth" / (name + ".png")).string(), mm) ||
+        !detail::WriteImageFile((root / "confidence" / (name + ".png")).string(), conf))
       throw std::runtime_error(dir + "/depth/" + name + ".png: cannot be written");
     cv::Mat frame = black;
     if (f.rgb) {
@@ -78,7 +75,7 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
           f.rgb->height_px, f.rgb->width_px, CV_8UC3, const_cast<uint8_t*>(f.rgb->rgb.data()));
       cv::cvtColor(rgb_mat, frame, cv::COLOR_RGB2BGR);
     }
-    writer.write(frame);
+    writer.Write(frame);
     const auto& pose = cap.frames[i].world_from_camera;
     if (!pose) return;
     const Eigen::Matrix3d r = out.arkit_from_world * pose->rotation * detail::ArkitFromCamera();
@@ -100,7 +97,7 @@ StrayWriteResult WriteStrayScannerFolder(const Capture& cap,
     odometry += line;
     ++out.posed_frames;
   });
-  writer.release();
+  writer.Close();
   if (out.frames.written == 0)
     throw CaptureError(dir, "no frame of the capture could be read; nothing written");
   WriteFileAtomic((root / "odometry.csv").string(), odometry);

@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <stdexcept>
 
 #include "forsense3d/io/atomic_write.hpp"
+#include "image_codec.hpp"
 #include "recording_readers.hpp"
 
 namespace forsense3d {
@@ -75,7 +75,7 @@ TumWriteResult WriteTumFolder(const Capture& cap, const std::string& dir, bool o
             std::isfinite(q) && q >= 1.0 && q <= 65535.0 ? static_cast<uint16_t>(q) : 0;
       }
     const std::string depth_name = "depth/" + t + ".png";
-    if (!cv::imwrite((root / depth_name).string(), units))
+    if (!detail::WriteImageFile((root / depth_name).string(), units))
       throw std::runtime_error(dir + "/" + depth_name + ": cannot be written");
     depth_txt += t + " " + depth_name + "\n";
     if (f.rgb) {
@@ -84,7 +84,7 @@ TumWriteResult WriteTumFolder(const Capture& cap, const std::string& dir, bool o
       cv::Mat bgr;
       cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
       const std::string rgb_name = "rgb/" + t + ".png";
-      if (!cv::imwrite((root / rgb_name).string(), bgr))
+      if (!detail::WriteImageFile((root / rgb_name).string(), bgr))
         throw std::runtime_error(dir + "/" + rgb_name + ": cannot be written");
       rgb_txt += t + " " + rgb_name + "\n";
       ++out.colour_frames;

@@ -1,12 +1,14 @@
 #include "forsense3d/measure/ground_plane.hpp"
 
-#include <pcl/ModelCoefficients.h>
-#include <pcl/PointIndices.h>
+// PCL's RANSAC and plane model instantiated here from PCL's headers (PCL_NO_PRECOMPILE), so
+// that the library needs only libpcl_common at run time: PCL's precompiled segmentation and
+// sample-consensus libraries hold every model for every point type, and resolving their
+// 130,000 symbols cost each command about 65 ms at its start.
+#define PCL_NO_PRECOMPILE
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -84,23 +86,25 @@ RansacPlane RansacOn(const std::vector<Eigen::Vector3f>& pts, const GroundPlaneP
     cloud->points[i] = pcl::PointXYZ(pts[i].x(), pts[i].y(), pts[i].z());
   cloud->width = static_cast<uint32_t>(pts.size());
   cloud->height = 1;
-  pcl::SACSegmentation<pcl::PointXYZ> seg;  // not "random": a fixed seed, reproducible
-  seg.setOptimizeCoefficients(false);
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(params.distance_threshold_m);
-  seg.setMaxIterations(params.max_iterations);
-  seg.setInputCloud(cloud);
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coeffs;
-  seg.segment(inliers, coeffs);
-  if (coeffs.values.size() != 4 || static_cast<int>(inliers.indices.size()) < params.min_inliers)
-    return out;
-  Eigen::Vector3d n(coeffs.values[0], coeffs.values[1], coeffs.values[2]);
+  // What pcl::SACSegmentation does for SACMODEL_PLANE and SAC_RANSAC without optimising the
+  // coefficients: the plane model (not "random": a fixed seed, reproducible), RANSAC at the
+  // threshold with at most max_iterations samples, probability 0.99, one thread.
+  const auto model = std::make_shared<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(cloud, false);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.distance_threshold_m);
+  ransac.setProbability(0.99);
+  ransac.setMaxIterations(params.max_iterations);
+  ransac.setNumberOfThreads(-1);
+  if (!ransac.computeModel(0)) return out;
+  pcl::Indices inliers;
+  ransac.getInliers(inliers);
+  Eigen::VectorXf coeffs(model->getModelSize());
+  ransac.getModelCoefficients(coeffs);
+  if (coeffs.size() != 4 || static_cast<int>(inliers.size()) < params.min_inliers) return out;
+  Eigen::Vector3d n(coeffs[0], coeffs[1], coeffs[2]);
   const double len = n.norm();
   if (!(len > 0.0)) return out;
   out.plane.normal_up = n / len;
-  out.plane.offset_m = coeffs.values[3] / len;
+  out.plane.offset_m = coeffs[3] / len;
   for (int iter = 0; iter < 2; ++iter)
     out.num_inliers = RefinePlane(pts, params.distance_threshold_m, out.plane, &out.rms_m);
   out.ok = out.num_inliers >= params.min_inliers;

@@ -1,4 +1,7 @@
 // PCL's integral-image normals on the same organised cloud, for comparison with ComputeNormals.
+// PCL instantiated here from its headers: only libpcl_common is needed at run time (see
+// measure/src/ground_plane.cpp).
+#define PCL_NO_PRECOMPILE
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>

@@ -1,5 +1,6 @@
 #include "forsense3d/measure/section_arc.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
