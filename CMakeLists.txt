@@ -24,9 +24,32 @@ endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # The sloppiness ccache needs to cache a build with precompiled headers.
+  set(FORSENSE3D_CCACHE ${CMAKE_COMMAND} -E env
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+      ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${FORSENSE3D_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FORSENSE3D_CCACHE})
 endif()
+
+# The standard library and Eigen precompiled (cmake/pch/forsense3d_pch.hpp) and reused: a
+# third of each file's compile time was parsing them. A precompiled header is only used with
+# the flags it was made with, so there is one per kind of target: forsense3d_core's for the
+# libraries, forsense3d_cli's for the executables (-fPIE), and their own for the two libraries
+# built with OpenMP (measure, through Ceres, and synth).
+#   forsense3d_use_pch(TARGET [FROM OTHER]): TARGET's own, or OTHER's.
+option(FORSENSE3D_PCH "Precompile the common headers" ON)
+function(forsense3d_use_pch target)
+  cmake_parse_arguments(P "" "FROM" "" ${ARGN})
+  if(NOT FORSENSE3D_PCH)
+    return()
+  endif()
+  if(P_FROM)
+    target_precompile_headers(${target} REUSE_FROM ${P_FROM})
+  else()
+    target_precompile_headers(${target} PRIVATE ${PROJECT_SOURCE_DIR}/cmake/pch/forsense3d_pch.hpp)
+  endif()
+endfunction()
 
 set(FORSENSE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # A clean build prints no warning, and CI keeps it so (scripts/test.sh sets this when CI=true).

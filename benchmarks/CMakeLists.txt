@@ -33,3 +33,8 @@ target_link_libraries(startup PRIVATE CLI11::CLI11)
 target_compile_definitions(startup PRIVATE FORSENSE3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            FORSENSE3D_CLI="$<TARGET_FILE:forsense3d_cli>")
 target_compile_options(startup PRIVATE ${FORSENSE3D_WARNINGS})
+# (not speed_3d: PCL's targets compile it with -fPIC, which the header is not made with)
+foreach(benchmark accuracy_3d speed_2d speed_render real_shapes read_recording walkby_accuracy
+                  walkby_throughput odometry_drift)
+  forsense3d_use_pch(${benchmark} FROM forsense3d_cli)
+endforeach()

@@ -13,6 +13,11 @@ function(forsense3d_layer name)
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src)
   target_link_libraries(forsense3d_${name} PUBLIC Eigen3::Eigen ${L_LAYERS} PRIVATE ${L_PRIVATE_LIBS})
   target_compile_options(forsense3d_${name} PRIVATE ${FORSENSE3D_WARNINGS})
+  if(name STREQUAL "core" OR name STREQUAL "measure")
+    forsense3d_use_pch(forsense3d_${name})
+  else()
+    forsense3d_use_pch(forsense3d_${name} FROM forsense3d_core)
+  endif()
 endfunction()
 
 forsense3d_layer(core

@@ -1,15 +1,39 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per test file, so that ctest runs them in parallel and names them by file.
+# The test files are gathered into a few executables by what they link beyond the library, so
+# that the build links a few test programs and not one per file, and each test (ctest runs its
+# executable once per test) starts without libraries it does not use:
+#   forsense3d_tests        most files
+#   forsense3d_image_tests  the files that also use OpenCV's image codecs (about 120 libraries)
+#   forsense3d_viz_tests    the pictures' files (VTK)
+# and, on their own, the two that use PCL's io library or Debian's ROS libraries.
+# forsense3d_test(NAME SOURCE [LIBS...]): NAME is the file's former executable, kept for reading.
 function(forsense3d_test name source)
-  add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE forsense3d forsense3d_synth GTest::gtest GTest::gtest_main
-                        ${ARGN})
+  set(group forsense3d_tests)
+  if("opencv_imgcodecs" IN_LIST ARGN)
+    set(group forsense3d_image_tests)
+  endif()
+  if("forsense3d_viz" IN_LIST ARGN)
+    set(group forsense3d_viz_tests)
+  endif()
+  set_property(GLOBAL APPEND PROPERTY ${group}_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+  set_property(GLOBAL APPEND PROPERTY ${group}_LIBS ${ARGN})
+  set_property(GLOBAL APPEND PROPERTY FORSENSE3D_TEST_GROUPS ${group})
+endfunction()
+
+# A test executable: the library, GoogleTest, the source and command-line paths.
+function(forsense3d_test_executable name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE forsense3d forsense3d_synth GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     FORSENSE3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FORSENSE3D_CLI="$<TARGET_FILE:forsense3d_cli>")
+  # The private headers some files test (io/src: time_series, decompress, image_codec).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src)
+  add_dependencies(${name} forsense3d_cli)  # the command-line tests run it
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  forsense3d_use_pch(${name} FROM forsense3d_cli)
 endfunction()
 
 forsense3d_test(allocator_test core/allocator_test.cpp)
@@ -20,7 +44,6 @@ forsense3d_test(random_test core/random_test.cpp)
 forsense3d_test(robust_stats_test core/robust_stats_test.cpp)
 forsense3d_test(version_test core/version_test.cpp)
 forsense3d_test(module_test core/module_test.cpp)
-add_dependencies(module_test forsense3d_cli)
 forsense3d_test(pixel_mask_test core/pixel_mask_test.cpp)
 forsense3d_test(plane_test core/plane_test.cpp)
 forsense3d_test(tree_id_test core/tree_id_test.cpp)
@@ -29,7 +52,6 @@ forsense3d_test(atomic_write_test io/atomic_write_test.cpp)
 forsense3d_test(text_test io/text_test.cpp)
 # The private io/time_series.hpp.
 forsense3d_test(time_series_test io/time_series_test.cpp)
-target_include_directories(time_series_test PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src)
 forsense3d_test(capture_test io/capture_test.cpp opencv_core opencv_imgcodecs)
 forsense3d_test(capture_folder_test io/capture_folder_test.cpp opencv_core opencv_imgcodecs)
 forsense3d_test(capture_writer_test io/capture_writer_test.cpp opencv_core opencv_imgcodecs)
@@ -40,17 +62,15 @@ forsense3d_test(ros_message_encoders_test io/ros_message_encoders_test.cpp)
 forsense3d_test(ros1_bag_test io/ros1_bag_test.cpp)
 # The private io/decompress.hpp, checked against the compressors' own writers.
 forsense3d_test(decompress_test io/decompress_test.cpp ${FORSENSE3D_RECORDING_LIBS})
-target_include_directories(decompress_test PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src)
 forsense3d_test(mcap_test io/mcap_test.cpp)
 # The private io/image_codec.hpp, cross-checked with OpenCV's imgcodecs.
 forsense3d_test(image_codec_test io/image_codec_test.cpp opencv_core opencv_imgcodecs)
-target_include_directories(image_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src)
 forsense3d_test(recording_test io/recording_test.cpp opencv_core opencv_imgcodecs)
 forsense3d_test(stray_writer_test io/stray_writer_test.cpp)
 forsense3d_test(tum_writer_test io/tum_writer_test.cpp)
 forsense3d_test(scanner3d_writer_test io/scanner3d_writer_test.cpp)
-forsense3d_test(ros1_bag_writer_test io/ros1_bag_writer_test.cpp)
 # It cross-checks the reader with Debian's rosbag reader.
+forsense3d_test_executable(ros1_bag_writer_test io/ros1_bag_writer_test.cpp)
 target_include_directories(ros1_bag_writer_test SYSTEM PRIVATE ${FORSENSE3D_ROS_INCLUDE_DIRS})
 target_link_libraries(ros1_bag_writer_test PRIVATE ${FORSENSE3D_ROS_LIBS})
 forsense3d_test(lifting_test lifting/lifting_test.cpp)
@@ -62,11 +82,8 @@ forsense3d_test(noise_test synth/noise_test.cpp)
 forsense3d_test(generate_test synth/generate_test.cpp)
 forsense3d_test(presets_test synth/presets_test.cpp)
 forsense3d_test(cli_test tools/cli_test.cpp opencv_core opencv_imgcodecs)
-add_dependencies(cli_test forsense3d_cli)
 forsense3d_test(convert_test tools/convert_test.cpp)
 forsense3d_test(db_command_test tools/db_command_test.cpp)
-add_dependencies(db_command_test forsense3d_cli)
-add_dependencies(convert_test forsense3d_cli)
 forsense3d_test(chord_test measure/chord_test.cpp)
 forsense3d_test(frame_test measure/frame_test.cpp)
 forsense3d_test(normals_test measure/normals_test.cpp)
@@ -113,13 +130,27 @@ forsense3d_test(headless_test viz/headless_test.cpp forsense3d_viz)
 forsense3d_test(frame_pictures_test viz/frame_pictures_test.cpp forsense3d_viz opencv_core opencv_imgcodecs)
 forsense3d_test(compare_plots_test viz/compare_plots_test.cpp forsense3d_viz opencv_core opencv_imgcodecs)
 forsense3d_test(survey_report_test viz/survey_report_test.cpp forsense3d_viz)
-forsense3d_test(point_cloud_test io/point_cloud_test.cpp)
 # It cross-checks the PCD reader with the files PCL's writer makes.
+forsense3d_test_executable(point_cloud_test io/point_cloud_test.cpp)
+# (PCL's targets compile with -fPIC, which the executables' precompiled header is not made with)
+set_target_properties(point_cloud_test PROPERTIES DISABLE_PRECOMPILE_HEADERS ON)
 target_include_directories(point_cloud_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(point_cloud_test PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(point_cloud_test PRIVATE ${PCL_LIBRARIES})
 forsense3d_test(splat_test synth/splat_test.cpp)
 forsense3d_test(from_cloud_test synth/from_cloud_test.cpp)
+
+get_property(groups GLOBAL PROPERTY FORSENSE3D_TEST_GROUPS)
+list(REMOVE_DUPLICATES groups)
+foreach(group ${groups})
+  get_property(sources GLOBAL PROPERTY ${group}_SOURCES)
+  get_property(libs GLOBAL PROPERTY ${group}_LIBS)
+  forsense3d_test_executable(${group} ${sources})
+  if(libs)
+    list(REMOVE_DUPLICATES libs)
+    target_link_libraries(${group} PRIVATE ${libs})
+  endif()
+endforeach()
 
 # Inputs the fuzzers found (scripts/fuzz.sh), once fixed, kept in tests/fuzz/regressions/TARGET/
 # and replayed through the same target in the suite (under the sanitizers in

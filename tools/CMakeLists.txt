@@ -19,3 +19,4 @@ target_include_directories(forsense3d_cli PRIVATE
 target_link_libraries(forsense3d_cli PRIVATE forsense3d forsense3d_synth CLI11::CLI11 TBB::tbb
                       nlohmann_json::nlohmann_json)
 target_compile_options(forsense3d_cli PRIVATE ${FORSENSE3D_WARNINGS})
+forsense3d_use_pch(forsense3d_cli)

@@ -21,3 +21,4 @@ target_link_libraries(forsense3d_viz PUBLIC forsense3d_eval
                       PRIVATE ${VTK_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs)
 vtk_module_autoinit(TARGETS forsense3d_viz MODULES ${VTK_LIBRARIES})
 target_compile_options(forsense3d_viz PRIVATE ${FORSENSE3D_WARNINGS})
+forsense3d_use_pch(forsense3d_viz FROM forsense3d_core)
