@@ -552,6 +552,8 @@ std::string RealData(const std::string& rel) {
 // ground in range. The 16.1 cm trunk (tape) is measured from the section the optical axis
 // meets, with gravity along its own axis.
 TEST(MeasureCapture, RealTimeOfFlightShotsWithoutGravityOrGround) {
+  if (!std::filesystem::exists(RealData("holcomb-tof")))
+    GTEST_SKIP() << "the real shots are not at " << RealData("holcomb-tof");
   int measured = 0;
   for (const char* shot : {"holcomb-s2-c22", "holcomb-s2-c23", "holcomb-s2-c24"}) {
     SCOPED_TRACE(shot);
@@ -577,6 +579,8 @@ TEST(MeasureCapture, RealTimeOfFlightShotsWithoutGravityOrGround) {
 // A real RealSense SDK recording of an office (../shared/data/real/realsense-sdk): no tree, so
 // no diameter.
 TEST(MeasureCapture, RealSdkRecordingWithoutATreeHasNoDiameter) {
+  const std::string bag = RealData("realsense-sdk/single_depth_color_640x480.bag");
+  if (!std::filesystem::exists(bag)) GTEST_SKIP() << "the real bag is not at " << bag;
   const Capture cap = OpenRecording(RealData("realsense-sdk/single_depth_color_640x480.bag"));
   const CaptureMeasurement m = MeasureCapture(cap, {});
   ASSERT_EQ(m.frames.size(), 2u);
