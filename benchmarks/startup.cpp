@@ -2,14 +2,15 @@
 // alternating with a baseline executable (another build, e.g. the code before a change) when
 // one is given, so that both see the same machine. Prints each command's median wall time, its
 // CPU time, its peak memory and the ratio to the baseline. Target: `--version` and `info` on a
-// small capture in at most 30 ms each. `lut --query` builds its table; `measure` (no pictures)
-// also reads and measures the capture's frames: its startup is `--version`'s, the same
-// libraries loaded.
+// small capture in at most 30 ms each (`info` decodes every depth frame for its statistics:
+// CAPTURE is 3 D455 frames of 848x480, SMALL 2 iPhone frames of 256x192). `lut --query` builds its
+// table; `measure` (no pictures) also reads and measures the capture's frames: its startup is
+// `--version`'s, the same libraries loaded.
 //
 //   build/benchmarks/startup [--cli build/tools/forsense3d] [--baseline OTHER/forsense3d]
-//       [--capture datasets/examples/d455-single] [--runs 30]
+//       [--capture datasets/examples/d455-single] [--small datasets/examples/iphone-single]
+//       [--runs 30]
 //
-// (benchmarks/startup.sh builds and runs it.)
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -88,11 +89,13 @@ int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   CLI::App app{"Startup time of the forsense3d command line"};
   std::string cli = FORSENSE3D_CLI, baseline;
-  std::string capture = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/d455-single";
+  const std::string examples = std::string(FORSENSE3D_SOURCE_DIR) + "/datasets/examples/";
+  std::string capture = examples + "d455-single", small = examples + "iphone-single";
   int runs = 30;
   app.add_option("--cli", cli, "The command line to time");
   app.add_option("--baseline", baseline, "Another build's command line, timed alternately");
-  app.add_option("--capture", capture, "A small capture for info and measure");
+  app.add_option("--capture", capture, "A capture for info and measure (3 D455 frames)");
+  app.add_option("--small", small, "A smaller capture for info (2 iPhone frames)");
   app.add_option("--runs", runs, "Runs of each command (the median is printed)")
       ->check(CLI::Range(3, 10000));
   CLI11_PARSE(app, argc, argv);
@@ -107,6 +110,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       {"--version", {"--version"}},
       {"info CAPTURE", {"info", capture}},
+      {"info SMALL", {"info", small}},
       {"lut --query 30 10", {"lut", "--query", "30", "10"}},
       {"measure CAPTURE", {"measure", capture, "--out", (out / "measured").string(), "--quiet"}},
   };

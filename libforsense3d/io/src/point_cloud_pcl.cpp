@@ -1,11 +1,13 @@
 // PLY through PCL: the on-demand module "ply" (core/module.hpp), so that only a run that reads
 // a PLY file loads PCL's io library and the VTK libraries it needs. PCD has its own reader
 // (pcd.cpp).
+#include <pcl/PCLPointCloud2.h>
 #include <pcl/io/ply_io.h>
-#include <pcl/point_types.h>
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -151,15 +153,46 @@ extern "C" __attribute__((visibility("default"))) void forsense3d_read_ply(const
                                                                            PointCloudData* out) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw CaptureError(path, "cannot be read");
-  pcl::PointCloud<pcl::PointXYZ> cloud;
   CheckPlyHeader(path);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  if (pcl::io::loadPLYFile(path, cloud) < 0) throw CaptureError(path, "not a readable PLY file");
+  // Read as PCL's untyped cloud (its bytes and fields) and the coordinates taken from it here:
+  // a typed cloud's Eigen-aligned points, allocated inside Debian's libpcl_io and freed here,
+  // would pair two allocators where this file is built with AddressSanitizer.
+  pcl::PCLPointCloud2 blob;
+  if (pcl::io::loadPLYFile(path, blob) < 0) throw CaptureError(path, "not a readable PLY file");
+  const pcl::PCLPointField* xyz[3] = {nullptr, nullptr, nullptr};
+  for (const pcl::PCLPointField& f : blob.fields)
+    for (int a = 0; a < 3; ++a)
+      if (f.name == std::string(1, static_cast<char>('x' + a)) &&
+          (f.datatype == pcl::PCLPointField::FLOAT32 || f.datatype == pcl::PCLPointField::FLOAT64))
+        xyz[a] = &f;
+  if (!xyz[0] || !xyz[1] || !xyz[2])
+    throw CaptureError(path, "its vertices have no float or double x, y and z");
+  const size_t n = static_cast<size_t>(blob.width) * blob.height;
+  const size_t step = blob.point_step;
+  for (const pcl::PCLPointField* f : xyz)
+    if (f->offset + (f->datatype == pcl::PCLPointField::FLOAT64 ? 8u : 4u) > step)
+      throw CaptureError(path, "not a readable PLY file (a coordinate beyond its point)");
+  if (n > 0 && blob.data.size() / n < step)
+    throw CaptureError(path, "not a readable PLY file (fewer bytes than points)");
+  auto coordinate = [&](size_t i, const pcl::PCLPointField* f) {
+    const uint8_t* at = blob.data.data() + i * step + f->offset;
+    if (f->datatype == pcl::PCLPointField::FLOAT64) {
+      double d = 0.0;
+      std::memcpy(&d, at, sizeof d);
+      return static_cast<float>(d);
+    }
+    float v = 0.0f;
+    std::memcpy(&v, at, sizeof v);
+    return v;
+  };
   PointCloudData& cloud_out = *out;
   cloud_out = PointCloudData();
-  for (const pcl::PointXYZ& p : cloud.points)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
-      cloud_out.points_m.emplace_back(p.x, p.y, p.z);
+  cloud_out.points_m.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f p(coordinate(i, xyz[0]), coordinate(i, xyz[1]), coordinate(i, xyz[2]));
+    if (p.allFinite()) cloud_out.points_m.emplace_back(p.x(), p.y(), p.z());
+  }
   if (cloud_out.points_m.empty()) throw CaptureError(path, "holds no points");
   cloud_out.format = "PLY";
   cloud_out.ComputeBounds();
