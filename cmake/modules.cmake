@@ -41,6 +41,12 @@ forsense3d_module(ply
   SOURCES ${PROJECT_SOURCE_DIR}/libforsense3d/io/src/point_cloud_pcl.cpp
   LIBS forsense3d_io pcl_common pcl_io)
 target_include_directories(forsense3d_module_ply SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+# Camera poses from the depth frames through OpenCV contrib's rgbd ICP (walkby/odometry.hpp).
+forsense3d_module(odometry
+  SOURCES ${PROJECT_SOURCE_DIR}/libforsense3d/walkby/src/odometry_icp.cpp
+  LIBS forsense3d_walkby opencv_core opencv_rgbd TBB::tbb)
+target_include_directories(forsense3d_module_odometry PRIVATE
+                           ${PROJECT_SOURCE_DIR}/libforsense3d/walkby/src)
 # The command line's pictures, plots and report (tools/drawing.hpp).
 forsense3d_module(drawing
   SOURCES ${PROJECT_SOURCE_DIR}/tools/drawing_module.cpp

@@ -149,7 +149,7 @@ forsense3d_layer(walkby
   walkby/src/survey.cpp
   walkby/src/tracker.cpp
   LAYERS forsense3d_results
-  PRIVATE_LIBS opencv_core opencv_imgproc opencv_rgbd nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE_LIBS nlohmann_json::nlohmann_json TBB::tbb)
 
 forsense3d_layer(eval
   SOURCES

@@ -1,26 +1,14 @@
-// Frame-to-frame ICP odometry on the depth frames (OpenCV contrib's rgbd::ICPOdometry, a
-// point-to-plane ICP over an image pyramid), chained and held to gravity.
 #include "forsense3d/walkby/odometry.hpp"
 
-#include <oneapi/tbb/blocked_range.h>
-#include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/partitioner.h>
-#include <oneapi/tbb/task_arena.h>
-
-#include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <mutex>
-#include <opencv2/core.hpp>
-#include <opencv2/rgbd/depth.hpp>
 #include <stdexcept>
 #include <utility>
 
 #include "forsense3d/core/enum_names.hpp"
+#include "forsense3d/core/module.hpp"
 #include "forsense3d/core/robust_stats.hpp"
-#include "forsense3d/io/capture.hpp"
+#include "pose_chain.hpp"
 
 namespace forsense3d {
 
@@ -52,440 +40,38 @@ const char* ToString(OdometryStep step) { return NameOf(kOdometryStepNames, step
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-/// The depth image at 1/downsample of its size (every n-th pixel, so that no depth is mixed
-/// across a stem's edge), as OpenCV's CV_32FC1 in metres; 0 where there is none.
-cv::Mat DepthMat(const DepthImage& d, int n) {
-  cv::Mat m(d.height_px / n, d.width_px / n, CV_32FC1);
-  for (int v = 0; v < m.rows; ++v) {
-    float* row = m.ptr<float>(v);
-    for (int u = 0; u < m.cols; ++u) {
-      const float z = d.at(u * n, v * n);
-      row[u] = std::isfinite(z) && z > 0.0f ? z : 0.0f;
-    }
-  }
-  return m;
-}
-
-cv::Mat CameraMatrix(const Intrinsics& k, int n) {
-  return (cv::Mat_<double>(3, 3) << k.fx_px / n,
-          0.0,
-          k.cx_px / n,
-          0.0,
-          k.fy_px / n,
-          k.cy_px / n,
-          0.0,
-          0.0,
-          1.0);
-}
-
-cv::Ptr<cv::rgbd::ICPOdometry> MakeIcp(const Intrinsics& k, const OdometryParams& p) {
-  return cv::rgbd::ICPOdometry::create(CameraMatrix(k, p.downsample),
-                                       static_cast<float>(p.min_depth_m),
-                                       static_cast<float>(p.max_depth_m),
-                                       static_cast<float>(p.max_depth_diff_m),
-                                       static_cast<float>(p.points_fraction));
-}
-
-Eigen::Matrix4d ToEigen(const cv::Mat& rt) {
-  Eigen::Matrix4d m;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) m(r, c) = rt.at<double>(r, c);
-  return m;
-}
-
-/// current_from_previous (OpenCV's Rt: dst_p = Rt * src_p) of a previous_from_current step.
-cv::Mat ToRt(const CameraPoseInWorld& previous_from_current) {
-  cv::Mat rt = cv::Mat::eye(4, 4, CV_64FC1);
-  const Eigen::Matrix3d r = previous_from_current.rotation.transpose();
-  const Eigen::Vector3d t = -r * previous_from_current.position_m;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rt.at<double>(i, j) = r(i, j);
-    rt.at<double>(i, 3) = t(i);
-  }
-  return rt;
-}
-
-double AngleDeg(const Eigen::Matrix3d& r) { return Eigen::AngleAxisd(r).angle() * 180.0 / kPi; }
-
-/// The step's point residual: pixels of `from` on a coarse grid moved into `to` by the step
-/// and compared with `to`'s depth where they land. The rms of the agreeing ones (within
-/// max_depth_diff_m) and their share of those that land on a depth.
-void StepResidual(const cv::Mat& from,
-                  const cv::Mat& to,
-                  const cv::Mat& k,
-                  const Eigen::Matrix4d& current_from_previous,
-                  double max_diff_m,
-                  double* rms_m,
-                  double* agree_share) {
-  const double fx = k.at<double>(0, 0), fy = k.at<double>(1, 1), cx = k.at<double>(0, 2),
-               cy = k.at<double>(1, 2);
-  double ss = 0.0;
-  int agree = 0, landed = 0;
-  for (int v = 0; v < from.rows; v += 4)
-    for (int u = 0; u < from.cols; u += 4) {
-      const float z = from.at<float>(v, u);
-      if (!(z > 0.0f)) continue;
-      const Eigen::Vector4d p((u - cx) * z / fx, (v - cy) * z / fy, z, 1.0);
-      const Eigen::Vector4d q = current_from_previous * p;
-      if (!(q.z() > 0.0)) continue;
-      const int u2 = static_cast<int>(std::lround(fx * q.x() / q.z() + cx));
-      const int v2 = static_cast<int>(std::lround(fy * q.y() / q.z() + cy));
-      if (u2 < 0 || v2 < 0 || u2 >= to.cols || v2 >= to.rows) continue;
-      const float z2 = to.at<float>(v2, u2);
-      if (!(z2 > 0.0f)) continue;
-      ++landed;
-      const double d = q.z() - z2;
-      if (std::abs(d) > max_diff_m) continue;
-      ++agree;
-      ss += d * d;
-    }
-  *rms_m = agree > 0 ? std::sqrt(ss / agree) : 0.0;
-  *agree_share = landed > 0 ? static_cast<double>(agree) / landed : 0.0;
-}
-
-/// The least share of a step's landed points that must agree for the step to be accepted.
-constexpr double kMinAgreeShare = 0.5;
-
-struct Step {
-  /// Where the camera stands in the camera frame of frame `reference` (a keyframe, or the
-  /// previous readable frame where ICP failed); null where ICP failed.
-  std::optional<CameraPoseInWorld> reference_from_current;
-  size_t reference = 0;
-  double rms_m = 0.0;
-  bool remapped = false;  ///< a direction the view did not constrain came from the motion
-  bool readable = false;
-  int gap = 1;  ///< frames since the previous readable frame
-};
-
-CameraPoseInWorld Compose(const CameraPoseInWorld& a, const CameraPoseInWorld& b);
-CameraPoseInWorld Inverse(const CameraPoseInWorld& a);
-Eigen::Matrix3d Orthonormal(const Eigen::Matrix3d& r);
-
-/// Where the view constrains the step: the point-to-plane information matrix of `to`'s points
-/// (every 4th pixel of pyramid level 0, with their normals), H = sum J J^T with
-/// J = ((p / r) x n, n), r the points' rms range so that turns and shifts weigh alike (point-
-/// to-plane ICP: a residual n . (w x p + t)). Per point, each eigenvalue of H / N is the mean
-/// squared constraint along its direction: a flat ground gives ~0 for the shifts along it and
-/// the turn about its normal.
-struct Constraint {
-  Eigen::Matrix<double, 6, 6> directions = Eigen::Matrix<double, 6, 6>::Identity();
-  Eigen::Matrix<double, 6, 1> strength = Eigen::Matrix<double, 6, 1>::Ones();  ///< per point
-  double range_m = 1.0;
-};
-
-Constraint ViewConstraint(const cv::rgbd::OdometryFrame& to) {
-  Constraint c;
-  if (to.pyramidCloud.empty() || to.pyramidNormals.empty()) return c;
-  const cv::Mat& cloud = to.pyramidCloud[0];
-  const cv::Mat& normals = to.pyramidNormals[0];
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pn;
-  double ss = 0.0;
-  for (int v = 0; v < cloud.rows; v += 4)
-    for (int u = 0; u < cloud.cols; u += 4) {
-      const cv::Vec3f& p = cloud.at<cv::Vec3f>(v, u);
-      const cv::Vec3f& n = normals.at<cv::Vec3f>(v, u);
-      const Eigen::Vector3d pe(p[0], p[1], p[2]), ne(n[0], n[1], n[2]);
-      if (!(p[2] > 0.0f) || !pe.allFinite() || !ne.allFinite() || ne.norm() < 0.5) continue;
-      pn.emplace_back(pe, ne.normalized());
-      ss += pe.squaredNorm();
-    }
-  if (pn.size() < 50) return c;
-  c.range_m = std::sqrt(ss / static_cast<double>(pn.size()));
-  Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
-  for (const auto& [p, n] : pn) {
-    Eigen::Matrix<double, 6, 1> j;
-    j << (p / c.range_m).cross(n), n;
-    h += j * j.transpose();
-  }
-  h /= static_cast<double>(pn.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(h);
-  c.directions = eig.eigenvectors();
-  c.strength = eig.eigenvalues();
-  return c;
-}
-
-/// The step with its poorly constrained directions (strength below `min_strength`) taken from
-/// `guess` instead (the step's change from the guess projected onto the constrained ones).
-/// `remapped` is set when any was.
-CameraPoseInWorld Remap(const CameraPoseInWorld& step,
-                        const CameraPoseInWorld& guess,
-                        const Constraint& c,
-                        double min_strength,
-                        bool* remapped) {
-  const CameraPoseInWorld d = Compose(Inverse(guess), step);  // in the current frame
-  const Eigen::AngleAxisd aa(d.rotation);
-  Eigen::Matrix<double, 6, 1> delta;
-  delta << aa.angle() * aa.axis() * c.range_m, d.position_m;
-  Eigen::Matrix<double, 6, 1> kept = Eigen::Matrix<double, 6, 1>::Zero();
-  *remapped = false;
-  for (int i = 0; i < 6; ++i) {
-    if (c.strength[i] < min_strength) {
-      *remapped = true;
-      continue;
-    }
-    kept += c.directions.col(i) * c.directions.col(i).dot(delta);
-  }
-  if (!*remapped) return step;
-  CameraPoseInWorld out;
-  const Eigen::Vector3d w = kept.head<3>() / c.range_m;
-  out.rotation = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
-                              : Eigen::Matrix3d::Identity();
-  out.position_m = kept.tail<3>();
-  return Compose(guess, out);
-}
-
-std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
-                                     cv::Ptr<cv::rgbd::OdometryFrame>& from,
-                                     cv::Ptr<cv::rgbd::OdometryFrame>& to,
-                                     const cv::Mat& k,
-                                     const OdometryParams& p,
-                                     const CameraPoseInWorld& guess,
-                                     double* rms_m,
-                                     bool* remapped = nullptr) {
-  cv::Mat rt;
-  bool ok = false;
-  try {
-    ok = icp.compute(from, to, rt, ToRt(guess));
-  } catch (const cv::Exception&) {
-    ok = false;  // too few correspondences at some pyramid level
-  }
-  if (!ok || rt.empty()) return std::nullopt;
-  const Eigen::Matrix4d current_from_previous = ToEigen(rt);
-  if (!current_from_previous.allFinite()) return std::nullopt;
-  const Eigen::Matrix4d previous_from_current = current_from_previous.inverse();
-  CameraPoseInWorld step;
-  step.rotation = Orthonormal(previous_from_current.topLeftCorner<3, 3>());
-  step.position_m = previous_from_current.topRightCorner<3, 1>();
-  bool remap = false;
-  const Constraint constraint = ViewConstraint(*to);
-  step = Remap(step, guess, constraint, p.min_constraint, &remap);
-  if (remapped) *remapped = remap;
-  const CameraPoseInWorld moved_back = Inverse(step);  // current_from_previous
-  Eigen::Matrix4d cfp = Eigen::Matrix4d::Identity();
-  cfp.topLeftCorner<3, 3>() = moved_back.rotation;
-  cfp.topRightCorner<3, 1>() = moved_back.position_m;
-  double rms = 0.0, share = 0.0;
-  StepResidual(from->depth, to->depth, k, cfp, p.max_depth_diff_m, &rms, &share);
-  if (share < kMinAgreeShare) return std::nullopt;
-  if (rms_m) *rms_m = rms;
-  return step;
-}
-
-cv::Ptr<cv::rgbd::OdometryFrame> PrepareFrame(const cv::rgbd::ICPOdometry& icp,
-                                              const DepthImage& depth,
-                                              int downsample) {
-  cv::Ptr<cv::rgbd::OdometryFrame> f =
-      cv::rgbd::OdometryFrame::create(cv::Mat(), DepthMat(depth, downsample));
-  icp.prepareFrameCache(f, cv::rgbd::OdometryFrame::CACHE_ALL);
-  return f;
-}
-
-/// The rotation nearest `r` (its SVD's U V^T): ICP's results and long chains of products
-/// drift off orthonormal, and inverses by transposition would amplify it.
-Eigen::Matrix3d Orthonormal(const Eigen::Matrix3d& r) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d q = svd.matrixU() * svd.matrixV().transpose();
-  if (q.determinant() < 0.0) {
-    Eigen::Matrix3d u = svd.matrixU();
-    u.col(2) = -u.col(2);
-    q = u * svd.matrixV().transpose();
-  }
-  return q;
-}
-
-CameraPoseInWorld Compose(const CameraPoseInWorld& a, const CameraPoseInWorld& b) {
-  CameraPoseInWorld c;
-  c.rotation = Orthonormal(a.rotation * b.rotation);
-  c.position_m = a.rotation * b.position_m + a.position_m;
-  return c;
-}
-
-CameraPoseInWorld Inverse(const CameraPoseInWorld& a) {
-  CameraPoseInWorld c;
-  c.rotation = a.rotation.transpose();
-  c.position_m = -(c.rotation * a.position_m);
-  return c;
-}
-
-/// The steps of frames [first, last), each against the current keyframe (frame-to-keyframe
-/// ICP: the error of one step is not summed frame after frame while the camera stays near the
-/// keyframe), chained from a frame or two before `first` so that the first step has a motion
-/// to start from. A frame becomes the keyframe once it is keyframe_distance_m or
-/// keyframe_turn_deg from the last, or when ICP fails.
-void RunChunk(const Capture& capture,
-              const OdometryParams& p,
-              size_t first,
-              size_t last,
-              std::vector<Step>& steps) {
-  const cv::Ptr<cv::rgbd::ICPOdometry> icp = MakeIcp(capture.info.depth, p);
-  const cv::Mat k = CameraMatrix(capture.info.depth, p.downsample);
-  cv::Ptr<cv::rgbd::OdometryFrame> key;
-  size_t key_index = 0, previous_index = 0;
-  bool any = false;
-  CameraPoseInWorld key_from_previous;
-  // The motion expected per frame (previous_from_current): the last step's shift, without its
-  // turn (a hand-held camera's heading holds on average; a turn kept would spin it where the
-  // view cannot say).
-  CameraPoseInWorld velocity;
-  for (size_t i = first >= 2 ? first - 2 : 0; i < last; ++i) {
-    cv::Ptr<cv::rgbd::OdometryFrame> current;
-    try {
-      current = PrepareFrame(*icp, ReadDepthFrame(capture, i), p.downsample);
-    } catch (const CaptureError&) {
-      continue;  // no pose for it; the next readable frame steps from the previous one
-    }
-    if (i >= first) steps[i].readable = true;
-    if (!any) {
-      key = current;
-      key_index = previous_index = i;
-      any = true;
-      continue;
-    }
-    const int gap = static_cast<int>(i - previous_index);
-    CameraPoseInWorld guess = key_from_previous;
-    for (int g = 0; g < gap; ++g) guess = Compose(guess, velocity);
-    double rms = 0.0;
-    bool remapped = false;
-    std::optional<CameraPoseInWorld> s = Icp(*icp, key, current, k, p, guess, &rms, &remapped);
-    if (s) {  // the motion since the previous frame, within the limits
-      const CameraPoseInWorld moved = Compose(Inverse(key_from_previous), *s);
-      if (moved.position_m.norm() > gap * p.max_step_translation_m ||
-          AngleDeg(moved.rotation) > gap * p.max_step_rotation_deg)
-        s.reset();
-    }
-    Step step;
-    step.readable = true;
-    step.gap = gap;
-    if (s) {
-      step.reference_from_current = s;
-      step.reference = key_index;
-      step.rms_m = rms;
-      step.remapped = remapped;
-      if (gap == 1) velocity.position_m = Compose(Inverse(key_from_previous), *s).position_m;
-      key_from_previous = *s;
-    } else {
-      step.reference = previous_index;  // the motion kept from the previous frame
-    }
-    if (i >= first) steps[i] = step;
-    if (!s || s->position_m.norm() > p.keyframe_distance_m ||
-        AngleDeg(s->rotation) > p.keyframe_turn_deg) {
-      key = current;
-      key_index = i;
-      key_from_previous = CameraPoseInWorld{};
-    }
-    previous_index = i;
-  }
-}
-
-/// The rotation turning `a` onto `b` by `gain` of the angle between them.
-Eigen::Matrix3d PartialAlignment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double gain) {
-  const Eigen::Vector3d axis = a.cross(b);
-  const double s = axis.norm(), c = a.dot(b);
-  if (s < 1e-12) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(gain * std::atan2(s, c), axis / s).toRotationMatrix();
-}
+using detail::Compose;
 
 }  // namespace
 
+// The ICP lives in the module "odometry" (odometry_icp.cpp: OpenCV's rgbd library), loaded by
+// the first call.
 std::optional<CameraPoseInWorld> EstimateOdometryStep(const DepthImage& from,
                                                       const DepthImage& to,
                                                       const Intrinsics& depth_intrinsics,
                                                       const OdometryParams& params,
                                                       const CameraPoseInWorld& guess,
                                                       double* rms_m) {
-  params.Check();
-  const cv::Ptr<cv::rgbd::ICPOdometry> icp = MakeIcp(depth_intrinsics, params);
-  cv::Ptr<cv::rgbd::OdometryFrame> a = PrepareFrame(*icp, from, params.downsample);
-  cv::Ptr<cv::rgbd::OdometryFrame> b = PrepareFrame(*icp, to, params.downsample);
-  return Icp(*icp, a, b, CameraMatrix(depth_intrinsics, params.downsample), params, guess, rms_m);
+  using Step = std::optional<CameraPoseInWorld> (*)(const DepthImage&,
+                                                    const DepthImage&,
+                                                    const Intrinsics&,
+                                                    const OdometryParams&,
+                                                    const CameraPoseInWorld&,
+                                                    double*);
+  static const Step step =
+      reinterpret_cast<Step>(ModuleSymbol("odometry", "forsense3d_estimate_odometry_step"));
+  return step(from, to, depth_intrinsics, params, guess, rms_m);
 }
 
 OdometryResult EstimateCameraPoses(const Capture& capture,
                                    const OdometryParams& params,
                                    int threads,
                                    const std::function<void(int, int)>& progress) {
-  params.Check();
-  const size_t n = capture.frames.size();
-  std::vector<Step> steps(n);
-  const size_t chunk = static_cast<size_t>(params.chunk_frames);
-  const int num_chunks = static_cast<int>((n + chunk - 1) / chunk);
-  std::mutex progress_mutex;
-  int frames_done = 0;
-  // The chunks are independent (each starts from identity): a oneTBB loop over them in an arena
-  // of `threads` workers. The first exception of any chunk (an unreadable frame is not one:
-  // RunChunk records it) cancels the chunks not yet started and reaches the caller once the
-  // running ones have stopped.
-  tbb::task_arena arena(std::max(threads, 1));
-  arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, num_chunks, 1),
-        [&](const tbb::blocked_range<int>& range) {
-          for (int c = range.begin(); c < range.end(); ++c) {
-            const size_t first = static_cast<size_t>(c) * chunk;
-            const size_t last = std::min(n, first + chunk);
-            RunChunk(capture, params, first, last, steps);
-            if (progress) {
-              const std::lock_guard<std::mutex> lock(progress_mutex);
-              frames_done += static_cast<int>(last - first);
-              progress(frames_done, static_cast<int>(n));
-            }
-          }
-        },
-        tbb::simple_partitioner());
-  });
-
-  // Chained in frame order; a failed step keeps the last measured motion, and the tilt is
-  // drawn towards the gravity of the first frame that has one.
-  OdometryResult out;
-  out.world_from_camera.assign(n, std::nullopt);
-  out.steps.assign(n, OdometryStep::kUnreadable);
-  std::optional<CameraPoseInWorld> pose;  // the previous readable frame's
-  CameraPoseInWorld velocity;             // the last measured step's shift (previous_from_current)
-  std::optional<Eigen::Vector3d> down_in_world;
-  double rms_sum = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    const Step& s = steps[i];
-    if (!s.readable) {
-      ++out.num_unreadable;
-      continue;
-    }
-    std::optional<CameraPoseInWorld> next;
-    if (!pose) {
-      next = CameraPoseInWorld{};
-      out.steps[i] = OdometryStep::kFirst;
-    } else if (s.reference_from_current && out.world_from_camera[s.reference]) {
-      next = Compose(*out.world_from_camera[s.reference], *s.reference_from_current);
-      if (s.gap == 1) velocity.position_m = Compose(Inverse(*pose), *next).position_m;
-      out.steps[i] = OdometryStep::kIcp;
-      ++out.num_icp;
-      if (s.remapped) ++out.num_remapped;
-      rms_sum += s.rms_m;
-    } else {
-      CameraPoseInWorld step;
-      for (int g = 0; g < s.gap; ++g) step = Compose(step, velocity);
-      next = Compose(*pose, step);
-      out.steps[i] = OdometryStep::kKept;
-      ++out.num_kept;
-    }
-    if (pose) out.path_length_m += (next->position_m - pose->position_m).norm();
-    // The tilt is drawn towards the first frame's gravity; only a frame's own gravity (an
-    // accelerometer's) says how this camera is held, the capture's one value does not.
-    GravitySource origin = GravitySource::kNone;
-    const std::optional<Eigen::Vector3d> g = capture.Gravity(i, &origin);
-    if (g && origin == GravitySource::kFrame) {
-      const Eigen::Vector3d down = next->rotation * g->normalized();
-      if (!down_in_world)
-        down_in_world = down;
-      else
-        next->rotation =
-            PartialAlignment(down, *down_in_world, params.gravity_gain) * next->rotation;
-    }
-    out.world_from_camera[i] = next;
-    pose = next;
-  }
-  out.mean_icp_rms_m = out.num_icp > 0 ? rms_sum / out.num_icp : 0.0;
-  return out;
+  using Estimate = OdometryResult (*)(
+      const Capture&, const OdometryParams&, int, const std::function<void(int, int)>&);
+  static const Estimate estimate =
+      reinterpret_cast<Estimate>(ModuleSymbol("odometry", "forsense3d_estimate_camera_poses"));
+  return estimate(capture, params, threads, progress);
 }
 
 OdometryDrift MeasureOdometryDrift(const std::vector<std::optional<CameraPoseInWorld>>& estimated,
