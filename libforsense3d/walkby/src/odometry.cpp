@@ -52,26 +52,34 @@ std::optional<CameraPoseInWorld> EstimateOdometryStep(const DepthImage& from,
                                                       const OdometryParams& params,
                                                       const CameraPoseInWorld& guess,
                                                       double* rms_m) {
-  using Step = std::optional<CameraPoseInWorld> (*)(const DepthImage&,
-                                                    const DepthImage&,
-                                                    const Intrinsics&,
-                                                    const OdometryParams&,
-                                                    const CameraPoseInWorld&,
-                                                    double*);
+  using Step = void (*)(const DepthImage&,
+                        const DepthImage&,
+                        const Intrinsics&,
+                        const OdometryParams&,
+                        const CameraPoseInWorld&,
+                        double*,
+                        std::optional<CameraPoseInWorld>*);
   static const Step step =
       reinterpret_cast<Step>(ModuleSymbol("odometry", "forsense3d_estimate_odometry_step"));
-  return step(from, to, depth_intrinsics, params, guess, rms_m);
+  std::optional<CameraPoseInWorld> out;
+  step(from, to, depth_intrinsics, params, guess, rms_m, &out);
+  return out;
 }
 
 OdometryResult EstimateCameraPoses(const Capture& capture,
                                    const OdometryParams& params,
                                    int threads,
                                    const std::function<void(int, int)>& progress) {
-  using Estimate = OdometryResult (*)(
-      const Capture&, const OdometryParams&, int, const std::function<void(int, int)>&);
+  using Estimate = void (*)(const Capture&,
+                            const OdometryParams&,
+                            int,
+                            const std::function<void(int, int)>&,
+                            OdometryResult*);
   static const Estimate estimate =
       reinterpret_cast<Estimate>(ModuleSymbol("odometry", "forsense3d_estimate_camera_poses"));
-  return estimate(capture, params, threads, progress);
+  OdometryResult out;
+  estimate(capture, params, threads, progress, &out);
+  return out;
 }
 
 OdometryDrift MeasureOdometryDrift(const std::vector<std::optional<CameraPoseInWorld>>& estimated,

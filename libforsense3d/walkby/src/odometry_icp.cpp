@@ -340,14 +340,15 @@ Eigen::Matrix3d PartialAlignment(const Eigen::Vector3d& a, const Eigen::Vector3d
 
 FORSENSE3D_MODULE_BUILD_ENTRY
 
-/// EstimateOdometryStep (odometry.hpp), called through the module's entry.
-extern "C" __attribute__((visibility("default"))) std::optional<CameraPoseInWorld>
-forsense3d_estimate_odometry_step(const DepthImage& from,
-                                  const DepthImage& to,
-                                  const Intrinsics& depth_intrinsics,
-                                  const OdometryParams& params,
-                                  const CameraPoseInWorld& guess,
-                                  double* rms_m) {
+namespace {
+
+/// EstimateOdometryStep (odometry.hpp).
+std::optional<CameraPoseInWorld> OdometryStepByIcp(const DepthImage& from,
+                                                   const DepthImage& to,
+                                                   const Intrinsics& depth_intrinsics,
+                                                   const OdometryParams& params,
+                                                   const CameraPoseInWorld& guess,
+                                                   double* rms_m) {
   params.Check();
   const cv::Ptr<cv::rgbd::ICPOdometry> icp = MakeIcp(depth_intrinsics, params);
   cv::Ptr<cv::rgbd::OdometryFrame> a = PrepareFrame(*icp, from, params.downsample);
@@ -355,12 +356,11 @@ forsense3d_estimate_odometry_step(const DepthImage& from,
   return Icp(*icp, a, b, CameraMatrix(depth_intrinsics, params.downsample), params, guess, rms_m);
 }
 
-/// EstimateCameraPoses (odometry.hpp), called through the module's entry.
-extern "C" __attribute__((visibility("default"))) OdometryResult forsense3d_estimate_camera_poses(
-    const Capture& capture,
-    const OdometryParams& params,
-    int threads,
-    const std::function<void(int, int)>& progress) {
+/// EstimateCameraPoses (odometry.hpp).
+OdometryResult CameraPosesByIcp(const Capture& capture,
+                                const OdometryParams& params,
+                                int threads,
+                                const std::function<void(int, int)>& progress) {
   params.Check();
   const size_t n = capture.frames.size();
   std::vector<Step> steps(n);
@@ -442,6 +442,29 @@ extern "C" __attribute__((visibility("default"))) OdometryResult forsense3d_esti
   }
   out.mean_icp_rms_m = out.num_icp > 0 ? rms_sum / out.num_icp : 0.0;
   return out;
+}
+
+}  // namespace
+
+// The module's entries (odometry.cpp calls them), their results through the last argument.
+extern "C" __attribute__((visibility("default"))) void forsense3d_estimate_odometry_step(
+    const DepthImage& from,
+    const DepthImage& to,
+    const Intrinsics& depth_intrinsics,
+    const OdometryParams& params,
+    const CameraPoseInWorld& guess,
+    double* rms_m,
+    std::optional<CameraPoseInWorld>* step) {
+  *step = OdometryStepByIcp(from, to, depth_intrinsics, params, guess, rms_m);
+}
+
+extern "C" __attribute__((visibility("default"))) void forsense3d_estimate_camera_poses(
+    const Capture& capture,
+    const OdometryParams& params,
+    int threads,
+    const std::function<void(int, int)>& progress,
+    OdometryResult* result) {
+  *result = CameraPosesByIcp(capture, params, threads, progress);
 }
 
 }  // namespace forsense3d
