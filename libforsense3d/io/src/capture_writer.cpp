@@ -80,8 +80,7 @@ void CaptureWriter::AddFrame(const FrameToWrite& frame) {
   }
   const std::string path =
       (fs::path(impl_->staging.path()) / "depth" / (frame.name + ".png")).string();
-  if (!detail::WriteImageFile(path, raw, 3))
-    throw std::runtime_error(path + ": cannot write PNG");
+  if (!detail::WriteImageFile(path, raw, 3)) throw std::runtime_error(path + ": cannot write PNG");
   FrameToWrite row = frame;
   row.depth = nullptr;
   impl_->rows.push_back(std::move(row));
@@ -97,8 +96,7 @@ void CaptureWriter::AddRgbFrame(const std::string& name, const RgbImage& image) 
   std::error_code ec;
   fs::create_directories(dir, ec);
   const std::string path = (dir / (name + ".png")).string();
-  if (!detail::WriteImageFile(path, bgr, 3))
-    throw std::runtime_error(path + ": cannot write PNG");
+  if (!detail::WriteImageFile(path, bgr, 3)) throw std::runtime_error(path + ": cannot write PNG");
 }
 
 void CaptureWriter::AddTextFile(const std::string& relative_name, const std::string& text) {
