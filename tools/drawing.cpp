@@ -5,9 +5,8 @@
 namespace forsense3d::tools {
 
 const Drawing& LoadDrawing() {
-  using Entry = const Drawing* (*)();
   static const Drawing* drawing =
-      reinterpret_cast<Entry>(ModuleSymbol("drawing", "forsense3d_drawing"))();
+      ModuleFunction<const Drawing*()>("drawing", "forsense3d_drawing")();
   return *drawing;
 }
 

@@ -62,7 +62,6 @@ bool PngReadHeader(png_structp png, png_infop info, DecodeAs as, PngLayout* out)
       as == DecodeAs::kUnchanged && type == PNG_COLOR_TYPE_GRAY && (bits == 8 || bits == 16);
   if (grey_as_is) {
     if (bits == 16) png_set_swap(png);  // PNG is big-endian
-    png_set_strip_alpha(png);           // a tRNS chunk is not expanded without png_set_expand
   } else {
     png_set_expand(png);  // palette to RGB, grey below 8 bits to 8, tRNS to alpha
     png_set_strip_16(png);

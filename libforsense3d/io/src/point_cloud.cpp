@@ -47,8 +47,8 @@ int MinRecordLength(int format) {
 
 PointCloudData ReadPly(const std::string& path) {
   // PCL's PLY reader lives in the module "ply" (point_cloud_pcl.cpp), loaded by the first call.
-  using Read = void (*)(const std::string&, PointCloudData*);
-  static const Read read = reinterpret_cast<Read>(ModuleSymbol("ply", "forsense3d_read_ply"));
+  static const auto read =
+      ModuleFunction<void(const std::string&, PointCloudData*)>("ply", "forsense3d_read_ply");
   PointCloudData cloud;
   read(path, &cloud);
   return cloud;

@@ -37,9 +37,9 @@ Ros1BagWriter::Ros1BagWriter(const std::string& path, const Ros1BagWriterParams&
     : impl_(std::make_unique<Impl>()) {
   params.Check();
   // Debian's rosbag storage library lives in the module "rosbag" (ros1_bag_writer_rosbag.cpp).
-  using Open = detail::Ros1BagBackend* (*)(const std::string&, const Ros1BagWriterParams&);
-  static const Open open =
-      reinterpret_cast<Open>(ModuleSymbol("rosbag", "forsense3d_open_ros1_bag"));
+  static const auto open =
+      ModuleFunction<detail::Ros1BagBackend*(const std::string&, const Ros1BagWriterParams&)>(
+          "rosbag", "forsense3d_open_ros1_bag");
   impl_->bag.reset(open(path, params));
 }
 

@@ -15,11 +15,9 @@ struct VideoEntries {
 
 const VideoEntries& Entries() {
   static const VideoEntries entries{
-      reinterpret_cast<void* (*)(const std::string&, int, int, double)>(
-          ModuleSymbol("video", "forsense3d_mp4_open")),
-      reinterpret_cast<void (*)(void*, const cv::Mat&)>(
-          ModuleSymbol("video", "forsense3d_mp4_write")),
-      reinterpret_cast<void (*)(void*)>(ModuleSymbol("video", "forsense3d_mp4_close"))};
+      ModuleFunction<void*(const std::string&, int, int, double)>("video", "forsense3d_mp4_open"),
+      ModuleFunction<void(void*, const cv::Mat&)>("video", "forsense3d_mp4_write"),
+      ModuleFunction<void(void*)>("video", "forsense3d_mp4_close")};
   return entries;
 }
 

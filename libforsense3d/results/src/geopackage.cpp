@@ -6,9 +6,8 @@ namespace forsense3d {
 
 int WriteTreesGeoPackage(const std::string& path, const std::vector<TreeRow>& trees) {
   // GDAL lives in the module "gpkg" (geopackage_gdal.cpp), loaded by the first call.
-  using Write = int (*)(const std::string&, const std::vector<TreeRow>&);
-  static const Write write =
-      reinterpret_cast<Write>(ModuleSymbol("gpkg", "forsense3d_write_trees_geopackage"));
+  static const auto write = ModuleFunction<int(const std::string&, const std::vector<TreeRow>&)>(
+      "gpkg", "forsense3d_write_trees_geopackage");
   return write(path, trees);
 }
 

@@ -52,15 +52,14 @@ std::optional<CameraPoseInWorld> EstimateOdometryStep(const DepthImage& from,
                                                       const OdometryParams& params,
                                                       const CameraPoseInWorld& guess,
                                                       double* rms_m) {
-  using Step = void (*)(const DepthImage&,
-                        const DepthImage&,
-                        const Intrinsics&,
-                        const OdometryParams&,
-                        const CameraPoseInWorld&,
-                        double*,
-                        std::optional<CameraPoseInWorld>*);
-  static const Step step =
-      reinterpret_cast<Step>(ModuleSymbol("odometry", "forsense3d_estimate_odometry_step"));
+  static const auto step = ModuleFunction<void(const DepthImage&,
+                                               const DepthImage&,
+                                               const Intrinsics&,
+                                               const OdometryParams&,
+                                               const CameraPoseInWorld&,
+                                               double*,
+                                               std::optional<CameraPoseInWorld>*)>(
+      "odometry", "forsense3d_estimate_odometry_step");
   std::optional<CameraPoseInWorld> out;
   step(from, to, depth_intrinsics, params, guess, rms_m, &out);
   return out;
@@ -70,13 +69,12 @@ OdometryResult EstimateCameraPoses(const Capture& capture,
                                    const OdometryParams& params,
                                    int threads,
                                    const std::function<void(int, int)>& progress) {
-  using Estimate = void (*)(const Capture&,
-                            const OdometryParams&,
-                            int,
-                            const std::function<void(int, int)>&,
-                            OdometryResult*);
-  static const Estimate estimate =
-      reinterpret_cast<Estimate>(ModuleSymbol("odometry", "forsense3d_estimate_camera_poses"));
+  static const auto estimate =
+      ModuleFunction<void(const Capture&,
+                          const OdometryParams&,
+                          int,
+                          const std::function<void(int, int)>&,
+                          OdometryResult*)>("odometry", "forsense3d_estimate_camera_poses");
   OdometryResult out;
   estimate(capture, params, threads, progress, &out);
   return out;

@@ -19,6 +19,12 @@ namespace forsense3d {
 /// folders tried and why each failed (missing file, a library it needs, another build).
 void* ModuleSymbol(const std::string& name, const char* symbol);
 
+/// ModuleSymbol as a function of type `Signature`, e.g. ModuleFunction<int(double)>("m", "f").
+template <typename Signature>
+Signature* ModuleFunction(const std::string& name, const char* symbol) {
+  return reinterpret_cast<Signature*>(ModuleSymbol(name, symbol));
+}
+
 /// The string a module's forsense3d_module_build() returns: the loader's own, so that only a
 /// module of the same build is used.
 const char* ModuleBuild();
