@@ -15,17 +15,23 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   cloud.width_px = depth.width_px;
   cloud.height_px = depth.height_px;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  cloud.points_in_camera.assign(depth.depth_m.size(), Eigen::Vector3f(nan, nan, nan));
+  cloud.points_in_camera.resize(depth.depth_m.size());  // each point written once below
   const double inv_fx = 1.0 / k.fx_px;
   const double inv_fy = 1.0 / k.fy_px;
+  // x / z per column, the same on every row.
+  thread_local std::vector<double> x_per_z;
+  x_per_z.resize(static_cast<size_t>(depth.width_px));
+  for (int u = 0; u < depth.width_px; ++u) x_per_z[u] = (u - k.cx_px) * inv_fx;
   for (int v = 0; v < depth.height_px; ++v) {
     const double y_per_z = (v - k.cy_px) * inv_fy;
+    const float* zs = &depth.depth_m[static_cast<size_t>(v) * depth.width_px];
+    Eigen::Vector3f* row = &cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px];
     for (int u = 0; u < depth.width_px; ++u) {
-      const float z = depth.at(u, v);
-      if (!(z > 0.0f)) continue;
-      const double x_per_z = (u - k.cx_px) * inv_fx;
-      cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px + u] =
-          Eigen::Vector3f(static_cast<float>(x_per_z * z), static_cast<float>(y_per_z * z), z);
+      const float z = zs[u];
+      const bool ok = z > 0.0f;
+      row[u] = Eigen::Vector3f(ok ? static_cast<float>(x_per_z[u] * z) : nan,
+                               ok ? static_cast<float>(y_per_z * z) : nan,
+                               ok ? z : nan);
     }
   }
   return cloud;
@@ -107,13 +113,18 @@ namespace {
 double ConnectedFraction(const DepthImage& depth) {
   const int w = depth.width_px, h = depth.height_px;
   int valid = 0, connected = 0;
-  for (int v = 1; v + 1 < h; ++v)
+  // Row pointers and no branch per pixel, so that the loop vectorises.
+  for (int v = 1; v + 1 < h; ++v) {
+    const float* up = &depth.depth_m[static_cast<size_t>(v - 1) * w];
+    const float* row = up + w;
+    const float* down = row + w;
     for (int u = 1; u + 1 < w; ++u) {
-      if (!depth.valid(u, v)) continue;
-      ++valid;
-      connected += depth.valid(u - 1, v) && depth.valid(u + 1, v) && depth.valid(u, v - 1) &&
-                   depth.valid(u, v + 1);
+      const int here = row[u] > 0.0f;
+      valid += here;
+      connected +=
+          here & (row[u - 1] > 0.0f) & (row[u + 1] > 0.0f) & (up[u] > 0.0f) & (down[u] > 0.0f);
     }
+  }
   return valid > 0 ? static_cast<double>(connected) / valid : 0.0;
 }
 

@@ -23,9 +23,11 @@ int AutoNormalStep(int width_px, int height_px) {
 namespace {
 
 // Box sums of x, y, z, z^2 and the valid count over (2r+1)^2 windows centred on the nodes of a
-// grid of spacing `stride`, by two separable running-sum passes. Buffers are reused between
-// calls on the same thread: fresh multi-megabyte allocations per frame cost more in page
-// faults than the arithmetic.
+// grid of spacing `stride`, by two separable running-sum passes. The horizontal pass fills a
+// ring of the 2r + 2 rows the vertical pass is reading, so that its sums stay in the cache
+// instead of making a round trip through memory. Buffers are reused between calls on the same
+// thread: fresh multi-megabyte allocations per frame cost more in page faults than the
+// arithmetic.
 struct GridBoxSums {
   int gw = 0, gh = 0;
   std::vector<float> x, y, z, zz, n;  // gh x gw
@@ -34,55 +36,41 @@ struct GridBoxSums {
     const int w = c.width_px, h = c.height_px;
     gw = (w + stride - 1) / stride;
     gh = (h + stride - 1) / stride;
-    const size_t row_size = static_cast<size_t>(h) * gw;
-    for (auto* v : {&tx, &ty, &tz, &tzz, &tn}) v->resize(row_size);
-    // Horizontal pass over every row, kept at the grid columns.
-    for (int v = 0; v < h; ++v) {
-      double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
-      const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * w];
-      auto add = [&](int u, double sign) {
-        const Eigen::Vector3f& p = row[u];
-        if (!(p.z() == p.z())) return;
-        sx += sign * p.x();
-        sy += sign * p.y();
-        sz += sign * p.z();
-        szz += sign * double(p.z()) * p.z();
-        sn += sign;
-      };
-      for (int u = 0; u < std::min(r, w); ++u) add(u, 1.0);
-      for (int u = 0; u < w; ++u) {
-        if (u + r < w) add(u + r, 1.0);
-        if (u - r - 1 >= 0) add(u - r - 1, -1.0);
-        if (u % stride) continue;
-        const size_t i = static_cast<size_t>(v) * gw + u / stride;
-        tx[i] = static_cast<float>(sx);
-        ty[i] = static_cast<float>(sy);
-        tz[i] = static_cast<float>(sz);
-        tzz[i] = static_cast<float>(szz);
-        tn[i] = static_cast<float>(sn);
-      }
-    }
-    // Vertical pass down the grid columns, kept at the grid rows: all columns' running sums
-    // move a row at a time (row-major, as the sums lie in memory).
+    const int ring = 2 * r + 2;
+    for (auto* v : {&tx, &ty, &tz, &tzz, &tn}) v->resize(static_cast<size_t>(ring) * gw);
     const size_t size = static_cast<size_t>(gh) * gw;
     for (auto* v : {&x, &y, &z, &zz, &n}) v->resize(size);
     for (auto* a : {&ax, &ay, &az, &azz, &an}) a->assign(static_cast<size_t>(gw), 0.0);
-    auto add = [&](int v, double sign) {
-      const size_t row = static_cast<size_t>(v) * gw;
+    // The vertical pass down the grid columns, kept at the grid rows: all columns' running
+    // sums move a row at a time, adding row v + r and taking out row v - r - 1, each the
+    // horizontal sums of that image row (computed as the row enters the window).
+    auto enter = [&](int v) {
+      const size_t at = static_cast<size_t>(v % ring) * gw;
+      HorizontalSums(c, v, r, stride, at);
       for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
-        ax[gu] += sign * tx[row + gu];
-        ay[gu] += sign * ty[row + gu];
-        az[gu] += sign * tz[row + gu];
-        azz[gu] += sign * tzz[row + gu];
-        an[gu] += sign * tn[row + gu];
+        ax[gu] += tx[at + gu];
+        ay[gu] += ty[at + gu];
+        az[gu] += tz[at + gu];
+        azz[gu] += tzz[at + gu];
+        an[gu] += tn[at + gu];
       }
     };
-    for (int v = 0; v < std::min(r, h); ++v) add(v, 1.0);
-    for (int v = 0; v < h; ++v) {
-      if (v + r < h) add(v + r, 1.0);
-      if (v - r - 1 >= 0) add(v - r - 1, -1.0);
+    auto leave = [&](int v) {
+      const size_t at = static_cast<size_t>(v % ring) * gw;
+      for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
+        ax[gu] -= tx[at + gu];
+        ay[gu] -= ty[at + gu];
+        az[gu] -= tz[at + gu];
+        azz[gu] -= tzz[at + gu];
+        an[gu] -= tn[at + gu];
+      }
+    };
+    for (int v = 0; v < std::min(r, h); ++v) enter(v);
+    for (int v = 0, gv = 0; v < h; ++v) {
+      if (v + r < h) enter(v + r);
+      if (v - r - 1 >= 0) leave(v - r - 1);
       if (v % stride) continue;
-      const size_t row = static_cast<size_t>(v / stride) * gw;
+      const size_t row = static_cast<size_t>(gv++) * gw;
       for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
         x[row + gu] = static_cast<float>(ax[gu]);
         y[row + gu] = static_cast<float>(ay[gu]);
@@ -94,7 +82,39 @@ struct GridBoxSums {
   }
 
  private:
-  std::vector<float> tx, ty, tz, tzz, tn;
+  /// Row v's running sums over u - r..u + r, kept at the grid columns, into the ring at `at`.
+  void HorizontalSums(const OrganisedCloud& c, int v, int r, int stride, size_t at) {
+    const int w = c.width_px;
+    double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
+    const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * w];
+    auto add = [&](int u, double sign) {
+      const Eigen::Vector3f& p = row[u];
+      if (!(p.z() == p.z())) return;
+      sx += sign * p.x();
+      sy += sign * p.y();
+      sz += sign * p.z();
+      szz += sign * double(p.z()) * p.z();
+      sn += sign;
+    };
+    for (int u = 0; u < std::min(r, w); ++u) add(u, 1.0);
+    int phase = 0;  // u % stride
+    size_t i = at;  // the ring's column u / stride where phase is 0
+    for (int u = 0; u < w; ++u) {
+      if (u + r < w) add(u + r, 1.0);
+      if (u - r - 1 >= 0) add(u - r - 1, -1.0);
+      if (phase == 0) {
+        tx[i] = static_cast<float>(sx);
+        ty[i] = static_cast<float>(sy);
+        tz[i] = static_cast<float>(sz);
+        tzz[i] = static_cast<float>(szz);
+        tn[i] = static_cast<float>(sn);
+        ++i;
+      }
+      if (++phase == stride) phase = 0;
+    }
+  }
+
+  std::vector<float> tx, ty, tz, tzz, tn;   // the ring of rows' horizontal sums
   std::vector<double> ax, ay, az, azz, an;  // the vertical pass's running sums, per column
 };
 
@@ -123,11 +143,14 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   mean.resize(static_cast<size_t>(gw) * gh);
   grid_normal.assign(mean.size(), Eigen::Vector3f(nan, nan, nan));
   for (size_t i = 0; i < mean.size(); ++i) {
+    // Without branches, so that the divisions vectorise; an empty window divides by 0 and is
+    // refused by the count.
     const float cnt = box.n[i];
-    const float z = cnt >= min_count ? box.z[i] / cnt : 0.0f;
-    const float var = cnt >= min_count ? box.zz[i] / cnt - z * z : 1e30f;
-    mean[i] = var <= spread * spread * z * z ? Eigen::Vector3f(box.x[i] / cnt, box.y[i] / cnt, z)
-                                             : Eigen::Vector3f(nan, nan, nan);
+    const float z = box.z[i] / cnt;
+    const float var = box.zz[i] / cnt - z * z;
+    const bool ok = cnt >= min_count && var <= spread * spread * z * z;
+    const float mx = box.x[i] / cnt, my = box.y[i] / cnt;
+    mean[i] = Eigen::Vector3f(ok ? mx : nan, ok ? my : nan, ok ? z : nan);
   }
   auto at = [&](int gu, int gv) -> const Eigen::Vector3f& {
     return mean[static_cast<size_t>(gv) * gw + gu];
@@ -154,17 +177,23 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   out.normals_in_camera.resize(static_cast<size_t>(w) * h);  // each pixel written once below
   const Eigen::Vector3f none(nan, nan, nan);
   const int half = stride / 2;
+  // Each pixel's nearest node column, once for all rows (no division per pixel).
+  thread_local std::vector<int> node_column;
+  node_column.resize(static_cast<size_t>(w));
+  for (int u = 0; u < w; ++u) node_column[u] = std::min(gw - 1, (u + half) / stride);
   for (int v = 0; v < h; ++v) {
     const int gv = std::min(gh - 1, (v + half) / stride);
+    const Eigen::Vector3f* normal_row = &grid_normal[static_cast<size_t>(gv) * gw];
+    const Eigen::Vector3f* mean_row = &mean[static_cast<size_t>(gv) * gw];
+    const Eigen::Vector3f* points = &cloud.points_in_camera[static_cast<size_t>(v) * w];
     Eigen::Vector3f* row = &out.normals_in_camera[static_cast<size_t>(v) * w];
     for (int u = 0; u < w; ++u) {
-      const Eigen::Vector3f& p = cloud.at(u, v);
-      row[u] = none;
-      if (!(p.z() == p.z())) continue;
-      const size_t g = static_cast<size_t>(gv) * gw + std::min(gw - 1, (u + half) / stride);
-      const Eigen::Vector3f& n = grid_normal[g];
-      if (!(n.x() == n.x()) || std::abs(p.z() - mean[g].z()) > spread * p.z()) continue;
-      row[u] = n;
+      const float z = points[u].z();
+      const int g = node_column[u];
+      const Eigen::Vector3f& n = normal_row[g];
+      // NaN depth or no normal at the node fail the test too.
+      const bool keep = std::abs(z - mean_row[g].z()) <= spread * z && n.x() == n.x();
+      row[u] = keep ? n : none;
     }
   }
   return out;

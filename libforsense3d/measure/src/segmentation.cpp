@@ -81,6 +81,57 @@ PixelMask Grow(const OrganisedCloud& cloud,
   return mask;
 }
 
+/// The ground-like pixels' count, their mean depth and the pixel whose depth is nearest it
+/// (the first of equals).
+struct GroundSeed {
+  int n = 0;
+  double mean_m = 0.0;
+  size_t best = 0;
+};
+
+GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground) {
+  GroundSeed s;
+  const size_t size = ground.data.size();
+  const uint8_t* g = ground.data.data();
+  const Eigen::Vector3f* p = cloud.points_in_camera.data();
+  // The depths' sum in double is exact, whatever the order, while every depth is a multiple
+  // of 2^-30 m (a float of at least 2^-7 m) and the sum stays below 2^23 m: then eight
+  // sums side by side give the sum in pixel order exactly. Otherwise it is added in order.
+  constexpr float kMinExact = 1.0f / 128.0f;
+  constexpr double kMaxExact = 8388608.0;  // 2^23
+  double lanes[8] = {};
+  float z_min = std::numeric_limits<float>::infinity(), z_max = 0.0f;
+  int n = 0;
+  for (size_t i = 0; i < size; ++i) {
+    const float z = p[i].z();
+    const bool in = g[i] != 0;
+    n += in;
+    z_min = std::min(z_min, in ? z : z_min);
+    z_max = std::max(z_max, in ? z : z_max);
+    lanes[i & 7] += in ? static_cast<double>(z) : 0.0;
+  }
+  s.n = n;
+  double sum = 0.0;
+  if (z_min >= kMinExact && static_cast<double>(z_max) * n < kMaxExact) {
+    for (const double l : lanes) sum += l;
+  } else {
+    for (size_t i = 0; i < size; ++i)
+      if (g[i]) sum += p[i].z();
+  }
+  if (n == 0) return s;
+  s.mean_m = sum / n;
+  double best_diff = 1e30;
+  for (size_t i = 0; i < size; ++i) {
+    if (!g[i]) continue;
+    const double diff = std::abs(p[i].z() - s.mean_m);
+    if (diff < best_diff) {
+      best_diff = diff;
+      s.best = i;
+    }
+  }
+  return s;
+}
+
 float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
   const Eigen::Vector3f& n = normals.normals_in_camera[i];
   return n.x() == n.x() ? std::abs(n.dot(g)) : -1.0f;  // -1: no normal
@@ -125,11 +176,16 @@ NormalClasses ClassifyNormals(const NormalImage& normals,
   NormalClasses c{PixelMask(normals.width_px, normals.height_px),
                   PixelMask(normals.width_px, normals.height_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
+  // Without a branch per pixel: a pixel without a normal has d NaN, which meets neither
+  // condition.
+  const Eigen::Vector3f* n = normals.normals_in_camera.data();
+  uint8_t* trunk = c.trunk.data.data();
+  uint8_t* ground = c.ground.data.data();
+  const double eps_trunk = p.eps_trunk, ground_min = 1.0 - p.eps_ground;
   for (size_t i = 0; i < normals.normals_in_camera.size(); ++i) {
-    const float d = AbsDot(normals, i, g);
-    if (d < 0.0f) continue;
-    c.trunk.data[i] = d < p.eps_trunk;          // Eq. (4)
-    c.ground.data[i] = d > 1.0 - p.eps_ground;  // Eq. (5)
+    const float d = std::abs(n[i].dot(g));
+    trunk[i] = d < eps_trunk;    // Eq. (4)
+    ground[i] = d > ground_min;  // Eq. (5)
   }
   return c;
 }
@@ -145,25 +201,9 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   out.mask = PixelMask(cloud.width_px, cloud.height_px);
   // Seed: the ground pixel whose depth is closest to the mean ground depth (Xiang et al.
   // 2025, 2.2).
-  double sum = 0.0;
-  int n = 0;
-  for (size_t i = 0; i < classes.ground.data.size(); ++i)
-    if (classes.ground.data[i]) {
-      sum += cloud.points_in_camera[i].z();
-      ++n;
-    }
-  if (n < p.min_region_pixels) return out;
-  const double mean = sum / n;
-  size_t best = 0;
-  double best_diff = 1e30;
-  for (size_t i = 0; i < classes.ground.data.size(); ++i)
-    if (classes.ground.data[i]) {
-      const double diff = std::abs(cloud.points_in_camera[i].z() - mean);
-      if (diff < best_diff) {
-        best_diff = diff;
-        best = i;
-      }
-    }
+  const GroundSeed seed = GroundSeedOf(cloud, classes.ground);
+  if (seed.n < p.min_region_pixels) return out;
+  const size_t best = seed.best;
   out.seed = {
       true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();

@@ -72,21 +72,36 @@ std::vector<double> LocalQuadraticWeights(const std::vector<double>& hs,
 
 namespace {
 
-/// Each point's local-quadratic weights on every centre (LocalQuadraticWeights), one row a point.
-using SmoothingWeights = std::vector<std::vector<double>>;
+/// Each point's local-quadratic weights on every centre (LocalQuadraticWeights), one row a
+/// point, with the range of its non-zero weights (the centres within the window).
+struct SmoothingWeights {
+  std::vector<std::vector<double>> rows;
+  std::vector<size_t> first, end;  ///< per row: the weights outside [first, end) are 0
+  size_t size() const { return rows.size(); }
+};
 SmoothingWeights WeightsAt(const std::vector<double>& hs, double half_window_m) {
   SmoothingWeights w;
-  w.reserve(hs.size());
-  for (double h : hs) w.push_back(LocalQuadraticWeights(hs, h, half_window_m));
+  w.rows.reserve(hs.size());
+  for (double h : hs) {
+    w.rows.push_back(LocalQuadraticWeights(hs, h, half_window_m));
+    const std::vector<double>& row = w.rows.back();
+    size_t a = 0, b = row.size();
+    while (a < b && row[a] == 0.0) ++a;
+    while (b > a && row[b - 1] == 0.0) --b;
+    w.first.push_back(a);
+    w.end.push_back(b);
+  }
   return w;
 }
 
-/// The weighted sums: each row's smoothed value.
+/// The weighted sums: each row's smoothed value. The zero weights are left out: adding 0 times
+/// a finite value leaves the sum as it is.
 std::vector<Eigen::Vector3d> Smooth(const SmoothingWeights& w,
                                     const std::vector<Eigen::Vector3d>& values) {
   std::vector<Eigen::Vector3d> out(w.size(), Eigen::Vector3d::Zero());
   for (size_t k = 0; k < w.size(); ++k)
-    for (size_t i = 0; i < values.size(); ++i) out[k] += w[k][i] * values[i];
+    for (size_t i = w.first[k]; i < std::min(w.end[k], values.size()); ++i)
+      out[k] += w.rows[k][i] * values[i];
   return out;
 }
 
