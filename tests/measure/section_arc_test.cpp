@@ -59,6 +59,31 @@ TEST(GatherSectionArc, TheBandOfAnUprightCylinderInFrontOfTheCamera) {
   EXPECT_EQ(next, arc.points_in_stem_m.size());
 }
 
+TEST(RunHeightsOf, SectionsSharingThemGatherTheSameArcs) {
+  // A leaning stem in noisy depth: the runs' end heights differ from their centres'.
+  synth::Scene scene = testing::UprightStem(0.30, 2.0, false);
+  scene.stems[0].lean_deg = 8.0;
+  scene.noise.model = synth::NoiseSpec::Model::kStereo;
+  auto p = testing::PrepareSection(scene, true);
+  const RunHeights shared = RunHeightsOf(p->in);
+  ASSERT_EQ(shared.centre_m.size(), p->runs.size());
+  SectionInput with = p->in;
+  with.run_heights = &shared;
+  int ok = 0;
+  for (double h = 0.3; h <= 2.7; h += 0.1) {
+    const SectionArc a = GatherSectionArc(p->in, h), b = GatherSectionArc(with, h);
+    ASSERT_EQ(a.status, b.status) << h;
+    ASSERT_EQ(a.points_in_stem_m.size(), b.points_in_stem_m.size()) << h;
+    EXPECT_EQ(a.num_scanlines, b.num_scanlines) << h;
+    EXPECT_EQ(a.band_half_height_m, b.band_half_height_m) << h;
+    EXPECT_EQ(a.edge_window_half_height_m, b.edge_window_half_height_m) << h;
+    for (size_t i = 0; i < a.points_in_stem_m.size(); ++i)
+      ASSERT_EQ(a.points_in_stem_m[i], b.points_in_stem_m[i]) << h;
+    ok += a.status == MeasureStatus::kOk;
+  }
+  EXPECT_GT(ok, 10);
+}
+
 TEST(GatherSectionArc, StatusesOfHeightsItCannotMeasure) {
   auto p = testing::PrepareSection(testing::UprightStem(0.30, 2.0, false));
   EXPECT_EQ(GatherSectionArc(p->in, 9.0).status, MeasureStatus::kHeightOutOfView);

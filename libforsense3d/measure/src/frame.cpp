@@ -301,7 +301,9 @@ FrameMeasurement MeasureFromTrunk(const LiftedFrame& frame,
   // Section 2.4: heights along the axis (Eq. 10), rotation, and the three sections.
   const std::vector<float> heights =
       TrunkHeights(cloud, m.trunk.mask, m.height_plane, o, params.section.arc.align_to_trunk);
-  const SectionInput in = SectionInputOf(cloud, heights, o, m);
+  SectionInput in = SectionInputOf(cloud, heights, o, m);
+  const RunHeights run_heights = RunHeightsOf(in);  // shared by all the sections below
+  in.run_heights = &run_heights;
   for (size_t k = 0; k < params.section_heights_m.size(); ++k)
     m.sections[k] = MeasureSection(in, params.section_heights_m[k], params.section);
   for (const double h : params.protocol_heights_m)

@@ -64,20 +64,35 @@ struct RunAt {
   double HighestM() const { return std::max({height_m, first_height_m, last_height_m}); }
 };
 
-std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double height_m) {
+/// The pixel index of a run's centre pixel, or of the pixel with a height nearest it (the one
+/// before the centre first); false when no pixel of the run has a height.
+bool CentreWithHeight(const std::vector<float>& heights,
+                      const ScanGrid& grid,
+                      const ScanRun& run,
+                      size_t* index) {
+  for (int off = 0; off <= run.length() / 2; ++off)
+    for (int s : {run.centre() - off, run.centre() + off}) {
+      if (s < run.first || s > run.last) continue;
+      const size_t i = grid.Index(run.line, s);
+      if (!(heights[i] == heights[i])) continue;
+      *index = i;
+      return true;
+    }
+  return false;
+}
+
+/// The heights at a run's ends (RunHeights), `centre_m` where an end has none.
+void EndHeights(
+    const SectionInput& in, const ScanGrid& grid, const ScanRun& run, double centre_m, RunAt* r) {
   const std::vector<float>& heights = *in.heights_m;
-  auto height_at = [&](const ScanRun& run, int s) {
-    return static_cast<double>(heights[grid.Index(run.line, s)]);
-  };
-  // The height at a run's end, walking in from `from` by `step`: the first pixel with a
+  auto height_at = [&](int s) { return static_cast<double>(heights[grid.Index(run.line, s)]); };
+  const auto z_at = [&](int s) { return in.cloud->points_in_camera[grid.Index(run.line, s)].z(); };
+  // The height at the run's end, walking in from `from` by `step`: the first pixel with a
   // height whose depth agrees with the next pixel in (an end pixel may mix stem and
   // background depth, a flying pixel, and its height then lies far off along the ray).
-  auto end_height = [&](const ScanRun& run, int from, int step, double fallback) {
-    const auto z_at = [&](int s) {
-      return in.cloud->points_in_camera[grid.Index(run.line, s)].z();
-    };
+  auto end_height = [&](int from, int step, double fallback) {
     for (int s = from, tries = 0; s >= run.first && s <= run.last; s += step) {
-      const double h = height_at(run, s);
+      const double h = height_at(s);
       if (!(h == h)) continue;
       const int next = s + step;
       const bool inside = next >= run.first && next <= run.last;
@@ -88,25 +103,31 @@ std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double
     }
     return fallback;
   };
+  r->first_height_m = end_height(run.first, +1, centre_m);
+  r->last_height_m = end_height(run.last, -1, centre_m);
+}
+
+std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double height_m) {
+  const std::vector<float>& heights = *in.heights_m;
+  const RunHeights* known = in.run_heights;
   std::vector<RunAt> near;
-  for (const ScanRun& run : *in.runs) {
-    for (int off = 0; off <= run.length() / 2; ++off) {
-      bool found = false;
-      for (int s : {run.centre() - off, run.centre() + off}) {
-        if (s < run.first || s > run.last) continue;
-        const size_t i = grid.Index(run.line, s);
-        if (!(heights[i] == heights[i])) continue;
-        found = true;
-        if (std::abs(heights[i] - height_m) >= kNearRunM + 0.25) break;  // far from any end too
-        RunAt r{run, heights[i], in.cloud->points_in_camera[i].z(), 0.0, 0.0};
-        r.first_height_m = end_height(run, run.first, +1, r.height_m);
-        r.last_height_m = end_height(run, run.last, -1, r.height_m);
-        if (r.LowestM() < height_m + kNearRunM && r.HighestM() > height_m - kNearRunM)
-          near.push_back(r);
-        break;
-      }
-      if (found) break;
+  for (size_t k = 0; k < in.runs->size(); ++k) {
+    const ScanRun& run = (*in.runs)[k];
+    RunAt r{run, 0.0, 0.0, 0.0, 0.0};
+    size_t i = 0;
+    if (known ? !known->has_centre[k] : !CentreWithHeight(heights, grid, run, &i)) continue;
+    r.height_m = known ? known->centre_m[k] : heights[i];
+    if (std::abs(r.height_m - height_m) >= kNearRunM + 0.25) continue;  // far from any end too
+    if (known) {
+      r.z_m = known->centre_z_m[k];
+      r.first_height_m = known->first_m[k];
+      r.last_height_m = known->last_m[k];
+    } else {
+      r.z_m = in.cloud->points_in_camera[i].z();
+      EndHeights(in, grid, run, r.height_m, &r);
     }
+    if (r.LowestM() < height_m + kNearRunM && r.HighestM() > height_m - kNearRunM)
+      near.push_back(r);
   }
   return near;
 }
@@ -337,6 +358,28 @@ void TurnToSection(const std::vector<uint8_t>& line_centre_in_band, SectionArc* 
 }
 
 }  // namespace
+
+RunHeights RunHeightsOf(const SectionInput& in) {
+  in.Check();
+  const ScanGrid grid{in.scan_axis, in.cloud->width_px, in.cloud->height_px};
+  RunHeights h;
+  const size_t n = in.runs->size();
+  h.has_centre.assign(n, 0);
+  for (auto* v : {&h.centre_m, &h.centre_z_m, &h.first_m, &h.last_m}) v->assign(n, 0.0);
+  for (size_t k = 0; k < n; ++k) {
+    const ScanRun& run = (*in.runs)[k];
+    size_t i = 0;
+    if (!CentreWithHeight(*in.heights_m, grid, run, &i)) continue;
+    RunAt r{run, (*in.heights_m)[i], in.cloud->points_in_camera[i].z(), 0.0, 0.0};
+    EndHeights(in, grid, run, r.height_m, &r);
+    h.has_centre[k] = 1;
+    h.centre_m[k] = r.height_m;
+    h.centre_z_m[k] = r.z_m;
+    h.first_m[k] = r.first_height_m;
+    h.last_m[k] = r.last_height_m;
+  }
+  return h;
+}
 
 SectionArc GatherSectionArc(const SectionInput& in, double height_m, const SectionArcParams& p) {
   in.Check();

@@ -30,6 +30,8 @@ struct StemFrame {
 
 /// What a section measurement needs from the earlier stages of a frame. Every pointer is
 /// required (SectionInput::Check).
+struct RunHeights;
+
 struct SectionInput {
   const OrganisedCloud* cloud = nullptr;
   const PixelMask* trunk = nullptr;
@@ -42,8 +44,21 @@ struct SectionInput {
   ScanAxis scan_axis = ScanAxis::kRows;
   StemFrame frame;
   Plane ground;  ///< the ground heights_m are measured from (places section centres at height)
+  /// Optional: RunHeightsOf(*this), made once for all the sections of a frame; null: each
+  /// section finds the runs' heights itself (the same values).
+  const RunHeights* run_heights = nullptr;
   void Check() const;  ///< throws std::invalid_argument naming a missing input
 };
+
+/// Per run of SectionInput::runs: the height and depth of its centre pixel (or of the valid
+/// pixel nearest it; none where no pixel of the run has a height), and the heights at its ends
+/// (of the first and last pixels with a height and a depth like their neighbour's). They do
+/// not depend on the section's height: a frame's sections share them.
+struct RunHeights {
+  std::vector<uint8_t> has_centre;
+  std::vector<double> centre_m, centre_z_m, first_m, last_m;
+};
+RunHeights RunHeightsOf(const SectionInput& in);
 
 struct SectionArcParams {
   bool align_to_trunk = true;  ///< false: the paper's "not transformed" variant (camera frame,
