@@ -176,16 +176,11 @@ NormalClasses ClassifyNormals(const NormalImage& normals,
   NormalClasses c{PixelMask(normals.width_px, normals.height_px),
                   PixelMask(normals.width_px, normals.height_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
-  // Without a branch per pixel: a pixel without a normal has d NaN, which meets neither
-  // condition.
-  const Eigen::Vector3f* n = normals.normals_in_camera.data();
-  uint8_t* trunk = c.trunk.data.data();
-  uint8_t* ground = c.ground.data.data();
-  const double eps_trunk = p.eps_trunk, ground_min = 1.0 - p.eps_ground;
   for (size_t i = 0; i < normals.normals_in_camera.size(); ++i) {
-    const float d = std::abs(n[i].dot(g));
-    trunk[i] = d < eps_trunk;    // Eq. (4)
-    ground[i] = d > ground_min;  // Eq. (5)
+    const float d = AbsDot(normals, i, g);
+    if (d < 0.0f) continue;
+    c.trunk.data[i] = d < p.eps_trunk;          // Eq. (4)
+    c.ground.data[i] = d > 1.0 - p.eps_ground;  // Eq. (5)
   }
   return c;
 }
