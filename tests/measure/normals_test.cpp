@@ -50,6 +50,44 @@ TEST(ComputeNormals, NoNormalAcrossADepthEdgeOrAtHoles) {
   EXPECT_FALSE(n.valid(0, 0));  // border: no room for the tangents
 }
 
+TEST(ComputeNormals, PixelsShareTheirGridNodesNormals) {
+  // A tilted plane with a nearer block on it: 848 x 480 pixels share a grid's normals (every
+  // second pixel a node), and pixels without a normal all point to the one NaN normal.
+  const Intrinsics k{848, 480, 425.0, 425.0, 423.5, 239.5};
+  const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.6, -1.0).normalized();
+  DepthImage d(k.width_px, k.height_px);
+  for (int v = 0; v < k.height_px; ++v)
+    for (int u = 0; u < k.width_px; ++u) {
+      const double t = -2.0 / n.dot(PixelRay(k, u, v));
+      if (t > 0) d.at(u, v) = static_cast<float>(u > 300 && u < 400 ? 0.6 * t : t);
+    }
+  const NormalImage normals = ComputeNormals(LiftToCloud(d, k));
+  ASSERT_EQ(normals.size(), static_cast<size_t>(k.width_px) * k.height_px);
+  EXPECT_LE(normals.shared_normals_in_camera.size(), normals.size() / 4 + 1000);
+  int nan_entries = 0;
+  for (const Eigen::Vector3f& s : normals.shared_normals_in_camera)
+    nan_entries += !(s.x() == s.x());
+  EXPECT_GT(nan_entries, 0);
+  int valid = 0, invalid = 0;
+  for (size_t i = 0; i < normals.size(); ++i) {
+    const int32_t j = normals.normal_of_pixel[i];
+    ASSERT_GE(j, 0);
+    ASSERT_LT(static_cast<size_t>(j), normals.shared_normals_in_camera.size());
+    if (normals.valid(i)) {
+      ++valid;
+      EXPECT_NEAR(normals.at(i).norm(), 1.0f, 1e-5f);
+    } else {
+      ++invalid;  // the block's edges and the image border
+    }
+  }
+  EXPECT_GT(valid, static_cast<int>(normals.size()) * 8 / 10);
+  EXPECT_GT(invalid, 0);
+  // Neither side of the block's edges has a normal; both faces have the plane's.
+  EXPECT_FALSE(normals.valid(301, 240));
+  EXPECT_GT(normals.at(250, 240).cast<double>().dot(n), 0.999);
+  EXPECT_GT(normals.at(350, 240).cast<double>().dot(n), 0.999);
+}
+
 TEST(AutoNormalStep, ScalesWithTheImage) {
   EXPECT_EQ(AutoNormalStep(848, 480), 3);
   EXPECT_EQ(AutoNormalStep(256, 192), 1);

@@ -35,7 +35,7 @@ TEST(ClassifyNormals, StemIsTrunkLikeAndGroundIsGroundLike) {
   const testing::SyntheticLift f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
   int trunk_on_stem = 0, stem = 0, ground_on_ground = 0, ground = 0;
   for (size_t i = 0; i < f.frame.exact.kind.size(); ++i) {
-    if (!f.normals.normals_in_camera[i].allFinite()) continue;
+    if (!f.normals.at(i).allFinite()) continue;
     if (f.frame.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem)) {
       ++stem;
       trunk_on_stem += f.classes.trunk.data[i];
@@ -58,6 +58,12 @@ TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {
     const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
     ASSERT_EQ(g.status, MeasureStatus::kOk);
     ASSERT_TRUE(g.seed.found);
+    // The region's points come with it, in pixel order, one per masked pixel.
+    ASSERT_EQ(g.num_pixels, g.mask.Count());
+    ASSERT_EQ(g.points_in_camera.size(), static_cast<size_t>(g.num_pixels));
+    size_t next = 0;
+    for (size_t i = 0; i < g.mask.data.size(); ++i)
+      if (g.mask.data[i]) ASSERT_EQ(g.points_in_camera[next++], f.cloud.points_in_camera[i]);
     double recall, precision;
     Overlap(g.mask, f.frame.exact, HitKind::kGround, &recall, &precision);
     EXPECT_GT(recall, 0.8);

@@ -137,14 +137,11 @@ bool MeasureScene(const LiftedFrame& frame,
   m.timings.gravity_ms = Ms(t2, t3);
   m.ground_region = SegmentGround(cloud, normals, classes, g, params.segmentation);
   m.ground.status = MeasureStatus::kNoGround;
-  if (m.ground_region.status == MeasureStatus::kOk) {
-    // Eq. (6): the ground plane.
-    std::vector<Eigen::Vector3f> ground_pts;
-    ground_pts.reserve(static_cast<size_t>(m.ground_region.mask.Count()));
-    for (size_t i = 0; i < m.ground_region.mask.data.size(); ++i)
-      if (m.ground_region.mask.data[i]) ground_pts.push_back(cloud.points_in_camera[i]);
-    m.ground = FitGroundPlane(ground_pts, g, params.ground);
-  }
+  // The region's points, in pixel order, leave the result: only the plane fit reads them.
+  const std::vector<Eigen::Vector3f> ground_pts = std::move(m.ground_region.points_in_camera);
+  m.ground_region.points_in_camera = {};
+  if (m.ground_region.status == MeasureStatus::kOk)
+    m.ground = FitGroundPlane(ground_pts, g, params.ground);  // Eq. (6): the ground plane
   // No ground in view (or no level plane in the ground region): the heights are measured from
   // the section the optical axis meets.
   if (m.ground.status == MeasureStatus::kOk) {

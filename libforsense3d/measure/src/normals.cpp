@@ -171,11 +171,15 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
       grid_normal[static_cast<size_t>(gv) * gw + gu] = n;
     }
   }
+  // Every pixel points to its node's normal, or to the NaN normal appended after the nodes'.
   NormalImage out;
   out.width_px = w;
   out.height_px = h;
-  out.normals_in_camera.resize(static_cast<size_t>(w) * h);  // each pixel written once below
-  const Eigen::Vector3f none(nan, nan, nan);
+  out.shared_normals_in_camera.reserve(grid_normal.size() + 1);
+  out.shared_normals_in_camera.assign(grid_normal.begin(), grid_normal.end());
+  out.shared_normals_in_camera.emplace_back(nan, nan, nan);
+  const int32_t none = static_cast<int32_t>(grid_normal.size());
+  out.normal_of_pixel.resize(static_cast<size_t>(w) * h);  // each pixel written once below
   const int half = stride / 2;
   // Each pixel's nearest node column, once for all rows (no division per pixel).
   thread_local std::vector<int> node_column;
@@ -183,17 +187,18 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   for (int u = 0; u < w; ++u) node_column[u] = std::min(gw - 1, (u + half) / stride);
   for (int v = 0; v < h; ++v) {
     const int gv = std::min(gh - 1, (v + half) / stride);
-    const Eigen::Vector3f* normal_row = &grid_normal[static_cast<size_t>(gv) * gw];
-    const Eigen::Vector3f* mean_row = &mean[static_cast<size_t>(gv) * gw];
+    const size_t row_start = static_cast<size_t>(gv) * gw;
+    const Eigen::Vector3f* normal_row = &grid_normal[row_start];
+    const Eigen::Vector3f* mean_row = &mean[row_start];
     const Eigen::Vector3f* points = &cloud.points_in_camera[static_cast<size_t>(v) * w];
-    Eigen::Vector3f* row = &out.normals_in_camera[static_cast<size_t>(v) * w];
+    int32_t* row = &out.normal_of_pixel[static_cast<size_t>(v) * w];
     for (int u = 0; u < w; ++u) {
       const float z = points[u].z();
       const int g = node_column[u];
       const Eigen::Vector3f& n = normal_row[g];
       // NaN depth or no normal at the node fail the test too.
       const bool keep = std::abs(z - mean_row[g].z()) <= spread * z && n.x() == n.x();
-      row[u] = keep ? n : none;
+      row[u] = keep ? static_cast<int32_t>(row_start + g) : none;
     }
   }
   return out;

@@ -40,13 +40,16 @@ NormalImage ComputeNormalsPcl(const OrganisedCloud& cloud, const NormalParams& p
   NormalImage out;
   out.width_px = w;
   out.height_px = h;
-  out.normals_in_camera.assign(static_cast<size_t>(w) * h, Eigen::Vector3f(nan, nan, nan));
+  // One normal per pixel, and the NaN one (index 0) for the pixels without.
+  out.shared_normals_in_camera.assign(1, Eigen::Vector3f(nan, nan, nan));
+  out.normal_of_pixel.assign(static_cast<size_t>(w) * h, 0);
   for (size_t i = 0; i < normals.points.size(); ++i) {
     const pcl::Normal& n = normals.points[i];
     if (!std::isfinite(n.normal_x) || !cloud.points_in_camera[i].allFinite()) continue;
     Eigen::Vector3f v(n.normal_x, n.normal_y, n.normal_z);
     if (v.dot(cloud.points_in_camera[i]) > 0.0f) v = -v;
-    out.normals_in_camera[i] = v.normalized();
+    out.normal_of_pixel[i] = static_cast<int32_t>(out.shared_normals_in_camera.size());
+    out.shared_normals_in_camera.push_back(v.normalized());
   }
   return out;
 }

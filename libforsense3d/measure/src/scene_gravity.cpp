@@ -49,7 +49,7 @@ NormalCircle FitNormalCircle(const OrganisedCloud& cloud,
   std::vector<Eigen::Vector4d> rows;  // (pn1, pn2, pp1, pp2)
   for (size_t i = 0; i < region.data.size(); ++i) {
     if (!region.data[i]) continue;
-    const Eigen::Vector3f& n = normals.normals_in_camera[i];
+    const Eigen::Vector3f& n = normals.at(i);
     const Eigen::Vector3f& p = cloud.points_in_camera[i];
     if (!(n.x() == n.x()) || !(p.z() == p.z())) continue;
     const Eigen::Vector3d nd = n.cast<double>(), pd = p.cast<double>();
@@ -84,7 +84,7 @@ NormalAxis AxisFromNormals(const OrganisedCloud& cloud,
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < region.data.size(); ++i) {
     if (!region.data[i]) continue;
-    const Eigen::Vector3f& n = normals.normals_in_camera[i];
+    const Eigen::Vector3f& n = normals.at(i);
     if (!(n.x() == n.x())) continue;
     const Eigen::Vector3d nd = n.cast<double>();
     scatter += nd * nd.transpose();

@@ -46,24 +46,33 @@ std::vector<int> GrowInto(PixelMask& mask,
   const int w = cloud.width_px, h = cloud.height_px;
   std::vector<int> queue;
   queue.reserve(4096);
-  mask.data[static_cast<size_t>(sv) * w + su] = 1;
+  // Each queued pixel's row beside it (no division per pixel), and plain pointers: a byte
+  // store into the mask may alias anything, so the vectors' data would be reloaded after it.
+  thread_local std::vector<int> rows;
+  rows.clear();
+  uint8_t* const marked = mask.data.data();
+  const Eigen::Vector3f* const points = cloud.points_in_camera.data();
+  marked[static_cast<size_t>(sv) * w + su] = 1;
   queue.push_back(sv * w + su);
+  rows.push_back(sv);
   const int s = stride;
+  const double step_abs_m = p.depth_step_abs_m, step_rel = p.depth_step_rel;
   for (size_t head = 0; head < queue.size(); ++head) {
     const int i = queue[head];
-    const int u = i % w, v = i / w;
-    const float z = cloud.points_in_camera[i].z();
-    const float step = static_cast<float>(s * std::max(p.depth_step_abs_m, p.depth_step_rel * z));
+    const int v = rows[head], u = i - v * w;
+    const float z = points[i].z();
+    const float step = static_cast<float>(s * std::max(step_abs_m, step_rel * z));
     const int nu[4] = {u + s, u - s, u, u}, nv[4] = {v, v, v + s, v - s};
     for (int k = 0; k < 4; ++k) {
       if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
       const int j = nv[k] * w + nu[k];
-      if (mask.data[j]) continue;
-      const float zj = cloud.points_in_camera[j].z();
+      if (marked[j]) continue;
+      const float zj = points[j].z();
       if (!(zj == zj) || std::abs(zj - z) > step) continue;
       if (!accept(nu[k], nv[k], j)) continue;
-      mask.data[j] = 1;
+      marked[j] = 1;
       queue.push_back(j);
+      rows.push_back(nv[k]);
     }
   }
   return queue;
@@ -99,41 +108,55 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground) {
   // sums side by side give the sum in pixel order exactly. Otherwise it is added in order.
   constexpr float kMinExact = 1.0f / 128.0f;
   constexpr double kMaxExact = 8388608.0;  // 2^23
+  // The ground-like pixels' depths gathered once (the mask is read, the cloud only where it is
+  // set), then summed and searched.
+  thread_local std::vector<float> zs;
+  thread_local std::vector<size_t> at;
+  zs.clear();
+  at.clear();
+  for (size_t i = 0; i < size; ++i)
+    if (g[i]) {
+      zs.push_back(p[i].z());
+      at.push_back(i);
+    }
+  const size_t n = zs.size();
+  s.n = static_cast<int>(n);
+  if (n == 0) return s;
+  const float* const z = zs.data();
   double lanes[8] = {};
   float z_min = std::numeric_limits<float>::infinity(), z_max = 0.0f;
-  int n = 0;
-  for (size_t i = 0; i < size; ++i) {
-    const float z = p[i].z();
-    const bool in = g[i] != 0;
-    n += in;
-    z_min = std::min(z_min, in ? z : z_min);
-    z_max = std::max(z_max, in ? z : z_max);
-    lanes[i & 7] += in ? static_cast<double>(z) : 0.0;
+  size_t j = 0;
+  for (; j + 8 <= n; j += 8)
+    for (size_t l = 0; l < 8; ++l) {
+      lanes[l] += static_cast<double>(z[j + l]);
+      z_min = std::min(z_min, z[j + l]);
+      z_max = std::max(z_max, z[j + l]);
+    }
+  for (; j < n; ++j) {
+    lanes[j & 7] += static_cast<double>(z[j]);
+    z_min = std::min(z_min, z[j]);
+    z_max = std::max(z_max, z[j]);
   }
-  s.n = n;
   double sum = 0.0;
-  if (z_min >= kMinExact && static_cast<double>(z_max) * n < kMaxExact) {
+  if (z_min >= kMinExact && static_cast<double>(z_max) * static_cast<double>(n) < kMaxExact) {
     for (const double l : lanes) sum += l;
   } else {
-    for (size_t i = 0; i < size; ++i)
-      if (g[i]) sum += p[i].z();
+    for (size_t k = 0; k < n; ++k) sum += z[k];
   }
-  if (n == 0) return s;
-  s.mean_m = sum / n;
+  s.mean_m = sum / static_cast<double>(n);
   double best_diff = 1e30;
-  for (size_t i = 0; i < size; ++i) {
-    if (!g[i]) continue;
-    const double diff = std::abs(p[i].z() - s.mean_m);
+  for (size_t k = 0; k < n; ++k) {
+    const double diff = std::abs(z[k] - s.mean_m);
     if (diff < best_diff) {
       best_diff = diff;
-      s.best = i;
+      s.best = at[k];
     }
   }
   return s;
 }
 
 float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
-  const Eigen::Vector3f& n = normals.normals_in_camera[i];
+  const Eigen::Vector3f& n = normals.at(i);
   return n.x() == n.x() ? std::abs(n.dot(g)) : -1.0f;  // -1: no normal
 }
 
@@ -176,11 +199,30 @@ NormalClasses ClassifyNormals(const NormalImage& normals,
   NormalClasses c{PixelMask(normals.width_px, normals.height_px),
                   PixelMask(normals.width_px, normals.height_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
-  for (size_t i = 0; i < normals.normals_in_camera.size(); ++i) {
-    const float d = AbsDot(normals, i, g);
-    if (d < 0.0f) continue;
-    c.trunk.data[i] = d < p.eps_trunk;          // Eq. (4)
-    c.ground.data[i] = d > 1.0 - p.eps_ground;  // Eq. (5)
+  // Each shared normal classified once; its pixels take its classes.
+  const size_t shared = normals.shared_normals_in_camera.size();
+  thread_local std::vector<uint8_t> trunk_like, ground_like;
+  trunk_like.assign(shared, 0);
+  ground_like.assign(shared, 0);
+  for (size_t k = 0; k < shared; ++k) {
+    const Eigen::Vector3f& n = normals.shared_normals_in_camera[k];
+    if (!(n.x() == n.x())) continue;
+    const float d = std::abs(n.dot(g));
+    trunk_like[k] = d < p.eps_trunk;          // Eq. (4)
+    ground_like[k] = d > 1.0 - p.eps_ground;  // Eq. (5)
+  }
+  // Plain pointers: a byte store may alias anything, so the vectors' data would be reloaded
+  // at each pixel.
+  const int32_t* const of = normals.normal_of_pixel.data();
+  const uint8_t* const trunk_of = trunk_like.data();
+  const uint8_t* const ground_of = ground_like.data();
+  uint8_t* const trunk = c.trunk.data.data();
+  uint8_t* const ground = c.ground.data.data();
+  const size_t size = normals.size();
+  for (size_t i = 0; i < size; ++i) {
+    const size_t k = static_cast<size_t>(of[i]);
+    trunk[i] = trunk_of[k];
+    ground[i] = ground_of[k];
   }
   return c;
 }
@@ -206,24 +248,50 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
   // then fill each grown node's cell with its valid ground-like pixels.
   const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
+  // Whether each shared normal is ground-like enough to grow over, once; a pixel reads its
+  // normal's answer.
+  const size_t shared = normals.shared_normals_in_camera.size();
+  thread_local std::vector<uint8_t> grows;
+  grows.assign(shared, 0);
+  for (size_t k = 0; k < shared; ++k) {
+    const Eigen::Vector3f& n = normals.shared_normals_in_camera[k];
+    grows[k] = n.x() == n.x() && std::abs(n.dot(g)) > grow;
+  }
+  const uint8_t* const grows_at = grows.data();
+  const int32_t* const of = normals.normal_of_pixel.data();
   const PixelMask nodes = Grow(
       cloud,
       out.seed.u_px,
       out.seed.v_px,
       p,
-      [&](int, int, int j) { return AbsDot(normals, static_cast<size_t>(j), g) > grow; },
+      [&](int, int, int j) { return grows_at[of[j]] != 0; },
       stride);
+  // Each grown node's cell (the stride x stride pixels from the node on: the nodes lie on
+  // the seed's grid) filled with its pixels that grow, row by row, so that the points come in
+  // pixel order.
   const int w = cloud.width_px, h = cloud.height_px;
-  for (int v = out.seed.v_px % stride; v < h; v += stride)
-    for (int u = out.seed.u_px % stride; u < w; u += stride) {
-      if (!nodes.at(u, v)) continue;
-      for (int dv = 0; dv < stride && v + dv < h; ++dv)
-        for (int du = 0; du < stride && u + du < w; ++du) {
-          const size_t k = static_cast<size_t>(v + dv) * w + u + du;
-          if (AbsDot(normals, k, g) > grow) out.mask.data[k] = 1;
-        }
+  const int u0 = out.seed.u_px % stride, v0 = out.seed.v_px % stride;
+  thread_local std::vector<int> node_u;  // per column from u0: its cell's node column
+  node_u.resize(static_cast<size_t>(w));
+  for (int u = u0; u < w; ++u) node_u[u] = u - (u - u0) % stride;
+  const uint8_t* const grown = nodes.data.data();
+  uint8_t* const mask = out.mask.data.data();
+  const Eigen::Vector3f* const points = cloud.points_in_camera.data();
+  out.points_in_camera.reserve(static_cast<size_t>(seed.n));
+  int count = 0;
+  for (int v = v0; v < h; ++v) {
+    const uint8_t* const node_row = grown + static_cast<size_t>(v - (v - v0) % stride) * w;
+    const size_t row = static_cast<size_t>(v) * w;
+    for (int u = u0; u < w; ++u) {
+      const size_t k = row + u;
+      if (!node_row[node_u[u]] || !grows_at[of[k]]) continue;
+      mask[k] = 1;
+      ++count;
+      out.points_in_camera.push_back(points[k]);
     }
-  if (out.mask.Count() >= p.min_region_pixels) out.status = MeasureStatus::kOk;
+  }
+  out.num_pixels = count;
+  if (count >= p.min_region_pixels) out.status = MeasureStatus::kOk;
   return out;
 }
 

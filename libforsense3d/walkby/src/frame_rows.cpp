@@ -69,7 +69,7 @@ FrameRow RowOf3d(const std::string& name, const FrameMeasurement& m) {
   r.gravity = m.gravity.origin;
   if (m.status != MeasureStatus::kNoData) r.height_reference = m.height_reference;
   r.trunk_pixels = m.trunk.mask.empty() ? 0 : m.trunk.mask.Count();
-  r.ground_pixels = m.ground_region.mask.empty() ? 0 : m.ground_region.mask.Count();
+  r.ground_pixels = m.ground_region.num_pixels;
   r.trunk_seed_px = {m.trunk.seed.u_px, m.trunk.seed.v_px};
   r.ground_seed_px = {m.ground_region.seed.u_px, m.ground_region.seed.v_px};
   r.time_ms = m.timings.total_ms;

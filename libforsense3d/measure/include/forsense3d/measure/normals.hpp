@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "forsense3d/lifting/lifting.hpp"
@@ -17,14 +18,26 @@ struct NormalParams {
 };
 
 /// Unit normals in the camera frame, facing the camera; NaN where none could be computed.
+/// Pixels share normals (ComputeNormals gives every pixel its grid node's): each pixel holds
+/// the index of its normal in a list of the distinct ones, which costs a third of a normal per
+/// pixel to write and to read.
 struct NormalImage {
   int width_px = 0;
   int height_px = 0;
-  std::vector<Eigen::Vector3f> normals_in_camera;
+  /// The distinct normals, NaN ones among them (a pixel without a normal points to one).
+  std::vector<Eigen::Vector3f> shared_normals_in_camera;
+  /// Per pixel, row-major: its normal's index in shared_normals_in_camera.
+  std::vector<int32_t> normal_of_pixel;
 
-  const Eigen::Vector3f& at(int u, int v) const {
-    return normals_in_camera[static_cast<size_t>(v) * width_px + u];
+  size_t size() const { return normal_of_pixel.size(); }
+  /// Pixel i's normal (i = v * width_px + u).
+  const Eigen::Vector3f& at(size_t i) const {
+    return shared_normals_in_camera[static_cast<size_t>(normal_of_pixel[i])];
   }
+  const Eigen::Vector3f& at(int u, int v) const {
+    return at(static_cast<size_t>(v) * width_px + u);
+  }
+  bool valid(size_t i) const { return at(i).x() == at(i).x(); }
   bool valid(int u, int v) const { return at(u, v).x() == at(u, v).x(); }
 };
 

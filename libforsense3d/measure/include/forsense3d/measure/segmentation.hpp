@@ -59,6 +59,10 @@ struct GroundSegmentation {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk or kNoGround
   PixelSeed seed;  ///< the ground pixel whose depth is closest to the mean ground depth
   PixelMask mask;
+  int num_pixels = 0;  ///< the pixels in the mask
+  /// The region's points in pixel order (what the plane is fitted to); MeasureFrame moves them
+  /// out once the plane is fitted.
+  std::vector<Eigen::Vector3f> points_in_camera;
 };
 
 /// Ground seed and region grown from it.
