@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Do two builds measure the same values? Measures the bundled examples, the real time-of-flight
-# shots and the RealSense SDK recording in ../shared/data/real (where present) and the
-# comparison suite's 60 captures with both command lines and compares every frames.csv, every
-# trees.csv and the suite's accuracy.csv and matched.csv, the time_ms column left out. Prints
-# each file that differs with its first differing rows, and exits 1 if any does.
+# shots and the RealSense SDK recording in ../shared/data/real (where present), a 300-frame
+# synthetic walk-by with --all-trees, and the comparison suite's 60 captures with both command
+# lines and compares every frames.csv, every trees.csv and the suite's accuracy.csv and
+# matched.csv, the time_ms column left out. Prints each file that differs with its first
+# differing rows, and exits 1 if any does.
 #
 #   scripts/values-check.sh BASELINE_CLI [CLI] [--no-suite]
 #
@@ -71,6 +72,20 @@ for c in "${captures[@]}"; do
   done
 done
 echo "measured ${#captures[@]} captures with both builds"
+
+# Every stem in view, tracked along a walk-by with its camera poses.
+"$new" synth --walkby --rows 2 --trees 5 --frames 300 --seed 11 --out "$out/walk" --overwrite \
+  >/dev/null 2>&1
+for side in base new; do
+  cli="$base"
+  [[ $side == new ]] && cli="$new"
+  "$cli" measure "$out/walk" --all-trees --out "$out/$side/walk" --quiet >"$out/$side-walk.log" 2>&1 ||
+    echo "  ($side build: measure --all-trees of the walk-by exited non-zero)"
+done
+for f in frames.csv trees.csv; do
+  compare_file "walk-by --all-trees/$f" "$out/base/walk/$f" "$out/new/walk/$f"
+done
+echo "measured a 300-frame walk-by with --all-trees with both builds: $(($(wc -l <"$out/new/walk/trees.csv") - 1)) trees"
 
 if [[ $suite == 1 ]]; then
   "$new" synth --suite --count 60 --frames 4 --seed 2026 --max-tilt 25 --out "$out/suite" \

@@ -61,14 +61,14 @@ int Cells(double length_m, const BuckingParams& p) {
                   static_cast<int>(std::ceil((length_m + p.trim_m + p.kerf_m) / p.grid_m - 1e-9)));
 }
 
-}  // namespace
-
-BuckedLog MeasureLog(
-    const StemTaper& t, const BuckingParams& params, int product, double from_m, double length_m) {
-  const LogProduct& prod = params.products.at(static_cast<size_t>(product));
-  BuckedLog log;
-  log.product = product;
-  log.product_name = prod.name;
+/// MeasureLog's figures without the product's name (the optimiser tries many logs and keeps
+/// few): `log` keeps its product and name.
+void MeasureLogFigures(const StemTaper& t,
+                       const BuckingParams& params,
+                       const LogProduct& prod,
+                       double from_m,
+                       double length_m,
+                       BuckedLog& log) {
   log.from_m = from_m;
   log.length_m = length_m;
   log.to_m = from_m + length_m;
@@ -76,7 +76,8 @@ BuckedLog MeasureLog(
   if (t.status != MeasureStatus::kOk || from_m < t.from_m() - 1e-9 || log.cut_m > t.to_m() + 1e-9) {
     log.volume_m3 = log.sweep_cm_per_m = log.small_end_diameter_cm = log.straightness =
         std::numeric_limits<double>::quiet_NaN();
-    return log;
+    log.value = 0.0;
+    return;
   }
   log.volume_m3 = VolumeBetweenM3(t, log.from_m, log.to_m, params.volume);
   log.small_end_diameter_cm = 100.0 * t.DiameterAt(log.to_m) - prod.bark_deduction_cm;
@@ -97,9 +98,20 @@ BuckedLog MeasureLog(
   log.straightness = 1.0 - md / dmd;
   const bool meets = log.small_end_diameter_cm >= prod.min_small_end_diameter_cm - 1e-9 &&
                      log.sweep_cm_per_m <= prod.max_sweep_cm_per_m + 1e-9;
-  if (meets)
-    log.value = prod.value_per_m3 * log.volume_m3 *
-                (prod.straightness_weighted ? std::max(0.0, log.straightness) : 1.0);
+  log.value = meets ? prod.value_per_m3 * log.volume_m3 *
+                          (prod.straightness_weighted ? std::max(0.0, log.straightness) : 1.0)
+                    : 0.0;
+}
+
+}  // namespace
+
+BuckedLog MeasureLog(
+    const StemTaper& t, const BuckingParams& params, int product, double from_m, double length_m) {
+  const LogProduct& prod = params.products.at(static_cast<size_t>(product));
+  BuckedLog log;
+  log.product = product;
+  log.product_name = prod.name;
+  MeasureLogFigures(t, params, prod, from_m, length_m, log);
   return log;
 }
 
@@ -136,12 +148,15 @@ BuckingPlan OptimiseBucking(const StemTaper& t, const BuckingParams& p) {
   };
   std::vector<double> best(static_cast<size_t>(k_max) + 2, 0.0);
   std::vector<Choice> choice(static_cast<size_t>(k_max) + 1);
+  std::vector<std::vector<double>> lengths;  // per product, made once
+  for (const LogProduct& prod : p.products) lengths.push_back(Lengths(prod));
+  BuckedLog log;  // each log tried, its figures only (MeasureLog for those kept)
   for (int k = k_max - 1; k >= 0; --k) {
     best[k] = best[k + 1];  // waste one grid step
     choice[k] = Choice{};
     for (int pi = 0; pi < static_cast<int>(p.products.size()); ++pi)
-      for (double len : Lengths(p.products[pi])) {
-        const BuckedLog log = MeasureLog(t, p, pi, base + k * p.grid_m, len);
+      for (double len : lengths[static_cast<size_t>(pi)]) {
+        MeasureLogFigures(t, p, p.products[static_cast<size_t>(pi)], base + k * p.grid_m, len, log);
         if (!(log.value > 0.0)) continue;
         const int c = Cells(len, p);
         const double v = log.value + (k + c <= k_max ? best[k + c] : 0.0);

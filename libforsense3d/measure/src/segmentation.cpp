@@ -645,14 +645,18 @@ RegionExtent ExtentOf(const StemScene& sc,
   return e;
 }
 
-/// The mean image column of a stem's mask, row by row (no division per pixel).
+/// The mean image column of a stem's mask, row by row (no division per pixel). The columns'
+/// sum is an integer, exact in 64 bits (and in a double, below 2^53), added without a branch
+/// so that the loop vectorises.
 double MeanColumn(const PixelMask& mask, int count) {
-  double sum_u = 0.0;
+  int64_t sum_u = 0;
   for (int v = 0; v < mask.height_px; ++v) {
-    const uint8_t* row = &mask.data[static_cast<size_t>(v) * mask.width_px];
-    for (int u = 0; u < mask.width_px; ++u) sum_u += row[u] ? u : 0;
+    const uint8_t* const row = &mask.data[static_cast<size_t>(v) * mask.width_px];
+    int64_t row_sum = 0;
+    for (int u = 0; u < mask.width_px; ++u) row_sum += static_cast<int64_t>(row[u] != 0) * u;
+    sum_u += row_sum;
   }
-  return sum_u / count;
+  return static_cast<double>(sum_u) / count;
 }
 
 /// The region as a stem when it is one: large enough, and tall or with a surface that stands
