@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "forsense3d/core/random.hpp"
 
@@ -51,6 +52,68 @@ TEST(UpsampleDepthBilinear, InterpolatesLinearlyBetweenSourcePixels) {
   for (int ut = 8; ut < up.width_px - 8; ut += 13) {
     const double u_src = kDepthK.cx_px + (ut - rgb.cx_px) * kDepthK.fx_px / rgb.fx_px;
     ASSERT_NEAR(up.at(ut, 300), 1.0 + 0.01 * u_src, 1e-5);
+  }
+}
+
+// The rule UpsampleDepthBilinear implements, written out plainly: the four neighbours with a
+// positive weight and a depth, in order; no value below min_valid_weight, none across a step.
+float ReferenceUpsample(const DepthImage& d,
+                        const Intrinsics& src,
+                        const Intrinsics& dst,
+                        const UpsampleParams& p,
+                        int ut,
+                        int vt) {
+  const double u = std::clamp(MapPixel(dst, src, ut, 0.0).x(), 0.0, src.width_px - 1.0);
+  const double v = std::clamp(MapPixel(dst, src, 0.0, vt).y(), 0.0, src.height_px - 1.0);
+  const int u0 = static_cast<int>(std::floor(u)), v0 = static_cast<int>(std::floor(v));
+  const float fu = static_cast<float>(u - std::floor(u)),
+              fv = static_cast<float>(v - std::floor(v));
+  const float wts[4] = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+  const int us[4] = {u0, u0 + 1, u0, u0 + 1}, vs[4] = {v0, v0, v0 + 1, v0 + 1};
+  float sum = 0.0f, wsum = 0.0f, zmin = std::numeric_limits<float>::max(), zmax = 0.0f;
+  for (int i = 0; i < 4; ++i) {
+    if (us[i] >= d.width_px || vs[i] >= d.height_px || wts[i] <= 0.0f) continue;
+    const float z = d.at(us[i], vs[i]);
+    if (!(z > 0.0f)) continue;
+    sum += wts[i] * z;
+    wsum += wts[i];
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
+  }
+  if (wsum < p.min_valid_weight) return 0.0f;
+  const float z = sum / wsum;
+  if (p.max_relative_step > 0.0 && (zmax - zmin) > p.max_relative_step * z) return 0.0f;
+  return z;
+}
+
+TEST(UpsampleDepthBilinear, EveryPixelAsTheRuleSays) {
+  // Noisy depth with holes and a step, upsampled 7.5 times (iPhone depth to its colour size) and by
+  // an odd factor with a shifted centre, with and without the step test: every target pixel is the
+  // rule's value, bit for bit.
+  Random rng(17);
+  DepthImage d(kDepthK.width_px, kDepthK.height_px);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u)
+      d.at(u, v) = rng.Uniform() < 0.1
+                       ? 0.0f
+                       : static_cast<float>(2.0 + 0.004 * u + (u > 128 ? 1.5 : 0.0) +
+                                            rng.Uniform(-0.01, 0.01));
+  Intrinsics odd = kDepthK.Scaled(3.3);
+  odd.cx_px += 1.7;
+  for (const Intrinsics& dst : {kDepthK.Scaled(7.5), odd}) {
+    for (const double step : {0.0, 0.05}) {
+      UpsampleParams p;
+      p.max_relative_step = step;
+      const DepthImage up = UpsampleDepthBilinear(d, kDepthK, dst, p);
+      int mismatches = 0, valid = 0;
+      for (int vt = 0; vt < up.height_px; ++vt)
+        for (int ut = 0; ut < up.width_px; ++ut) {
+          mismatches += up.at(ut, vt) != ReferenceUpsample(d, kDepthK, dst, p, ut, vt);
+          valid += up.at(ut, vt) > 0.0f;
+        }
+      EXPECT_EQ(mismatches, 0) << dst.width_px << " step " << step;
+      EXPECT_GT(valid, up.width_px * up.height_px / 3);
+    }
   }
 }
 

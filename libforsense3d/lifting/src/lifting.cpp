@@ -71,26 +71,36 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
     const double vf = std::floor(v);
     const int v0 = static_cast<int>(vf);
     const float fv = static_cast<float>(v - vf);
-    float* row = out.depth_m.data() + static_cast<size_t>(vt) * dst.width_px;
+    float* const row = out.depth_m.data() + static_cast<size_t>(vt) * dst.width_px;
+    // The two source rows (the second none below the last), read through plain pointers.
+    const float* const top = depth.depth_m.data() + static_cast<size_t>(v0) * w;
+    const float* const bottom = v0 + 1 < h ? top + w : nullptr;
+    const int* const cols = u0s.data();
+    const float* const col_weights = fus.data();
+    const double min_weight = params.min_valid_weight, max_step = params.max_relative_step;
     for (int ut = 0; ut < dst.width_px; ++ut) {
-      const int u0 = u0s[ut];
-      const float fu = fus[ut];
-      const float wts[4] = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
-      const int us[4] = {u0, u0 + 1, u0, u0 + 1};
-      const int vs[4] = {v0, v0, v0 + 1, v0 + 1};
+      const int u0 = cols[ut];
+      const float fu = col_weights[ut];
+      const bool right = u0 + 1 < w;
       float sum = 0.0f, wsum = 0.0f, zmin = std::numeric_limits<float>::max(), zmax = 0.0f;
-      for (int i = 0; i < 4; ++i) {
-        if (us[i] < 0 || us[i] >= w || vs[i] < 0 || vs[i] >= h || wts[i] <= 0.0f) continue;
-        const float z = depth.at(us[i], vs[i]);
-        if (!(z > 0.0f)) continue;
-        sum += wts[i] * z;
-        wsum += wts[i];
+      // The four neighbours in the same order as always, each with a positive weight and a
+      // depth; the others are left out.
+      const auto tap = [&](float wt, float z) {
+        if (wt <= 0.0f || !(z > 0.0f)) return;
+        sum += wt * z;
+        wsum += wt;
         zmin = std::min(zmin, z);
         zmax = std::max(zmax, z);
+      };
+      tap((1 - fu) * (1 - fv), top[u0]);
+      if (right) tap(fu * (1 - fv), top[u0 + 1]);
+      if (bottom) {
+        tap((1 - fu) * fv, bottom[u0]);
+        if (right) tap(fu * fv, bottom[u0 + 1]);
       }
-      if (wsum < params.min_valid_weight) continue;
+      if (wsum < min_weight) continue;
       const float z = sum / wsum;
-      if (params.max_relative_step > 0.0 && (zmax - zmin) > params.max_relative_step * z) continue;
+      if (max_step > 0.0 && (zmax - zmin) > max_step * z) continue;
       row[ut] = z;
     }
   }
