@@ -143,14 +143,11 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   mean.resize(static_cast<size_t>(gw) * gh);
   grid_normal.assign(mean.size(), Eigen::Vector3f(nan, nan, nan));
   for (size_t i = 0; i < mean.size(); ++i) {
-    // Without branches, so that the divisions vectorise; an empty window divides by 0 and is
-    // refused by the count.
     const float cnt = box.n[i];
-    const float z = box.z[i] / cnt;
-    const float var = box.zz[i] / cnt - z * z;
-    const bool ok = cnt >= min_count && var <= spread * spread * z * z;
-    const float mx = box.x[i] / cnt, my = box.y[i] / cnt;
-    mean[i] = Eigen::Vector3f(ok ? mx : nan, ok ? my : nan, ok ? z : nan);
+    const float z = cnt >= min_count ? box.z[i] / cnt : 0.0f;
+    const float var = cnt >= min_count ? box.zz[i] / cnt - z * z : 1e30f;
+    mean[i] = var <= spread * spread * z * z ? Eigen::Vector3f(box.x[i] / cnt, box.y[i] / cnt, z)
+                                             : Eigen::Vector3f(nan, nan, nan);
   }
   auto at = [&](int gu, int gv) -> const Eigen::Vector3f& {
     return mean[static_cast<size_t>(gv) * gw + gu];
