@@ -60,6 +60,7 @@ TEST(GatherSectionArc, TheBandOfAnUprightCylinderInFrontOfTheCamera) {
 }
 
 TEST(RunHeightsOf, SectionsSharingThemGatherTheSameArcs) {
+  // The heights and the run ends' kinds found once give each section the arc it finds alone.
   // A leaning stem in noisy depth: the runs' end heights differ from their centres'.
   synth::Scene scene = testing::UprightStem(0.30, 2.0, false);
   scene.stems[0].lean_deg = 8.0;
@@ -75,6 +76,10 @@ TEST(RunHeightsOf, SectionsSharingThemGatherTheSameArcs) {
     ASSERT_EQ(a.status, b.status) << h;
     ASSERT_EQ(a.points_in_stem_m.size(), b.points_in_stem_m.size()) << h;
     EXPECT_EQ(a.num_scanlines, b.num_scanlines) << h;
+    EXPECT_EQ(a.num_cut_scanlines, b.num_cut_scanlines) << h;
+    EXPECT_EQ(a.num_occluded_scanlines, b.num_occluded_scanlines) << h;
+    EXPECT_EQ(a.num_soft_scanlines, b.num_soft_scanlines) << h;
+    EXPECT_EQ(a.edge_window.size(), b.edge_window.size()) << h;
     EXPECT_EQ(a.band_half_height_m, b.band_half_height_m) << h;
     EXPECT_EQ(a.edge_window_half_height_m, b.edge_window_half_height_m) << h;
     for (size_t i = 0; i < a.points_in_stem_m.size(); ++i)

@@ -57,6 +57,7 @@ constexpr double kNearRunM = 0.25;
 /// 30 cm stem seen 30 degrees from level), and higher where it looks up.
 struct RunAt {
   ScanRun run;
+  size_t index = 0;  ///< in SectionInput::runs
   double height_m = 0.0;
   double z_m = 0.0;
   double first_height_m = 0.0, last_height_m = 0.0;
@@ -113,7 +114,7 @@ std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double
   std::vector<RunAt> near;
   for (size_t k = 0; k < in.runs->size(); ++k) {
     const ScanRun& run = (*in.runs)[k];
-    RunAt r{run, 0.0, 0.0, 0.0, 0.0};
+    RunAt r{run, k, 0.0, 0.0, 0.0, 0.0};
     size_t i = 0;
     if (known ? !known->has_centre[k] : !CentreWithHeight(heights, grid, run, &i)) continue;
     r.height_m = known ? known->centre_m[k] : heights[i];
@@ -282,10 +283,11 @@ struct BandLines {
 /// for the edges only where they themselves lie in the band (or the edge window). Lines cut by
 /// the image edge or occluded are counted in `arc`, and left out.
 BandLines LinesInBand(const std::vector<RunAt>& near,
-                      const OrganisedCloud& cloud,
+                      const SectionInput& in,
                       const ScanGrid& grid,
                       double height_m,
                       SectionArc* arc) {
+  const RunHeights* known = in.run_heights;
   BandLines out;
   const double reach = std::max(arc->band_half_height_m, arc->edge_window_half_height_m);
   for (const RunAt& r : near) {
@@ -295,7 +297,15 @@ BandLines LinesInBand(const std::vector<RunAt>& near,
                          std::abs(r.first_height_m - height_m) <= arc->band_half_height_m ||
                          std::abs(r.last_height_m - height_m) <= arc->band_half_height_m;
     arc->num_scanlines += in_band;
-    const RunEnds ends = ClassifyRunEnds(cloud, grid, r.run);
+    RunEnds ends;
+    if (known) {
+      ends.cut = known->cut[r.index];
+      ends.occluded = known->occluded[r.index];
+      ends.soft_first = known->soft_first[r.index];
+      ends.soft_last = known->soft_last[r.index];
+    } else {
+      ends = ClassifyRunEnds(*in.cloud, grid, r.run);
+    }
     if (ends.cut || ends.occluded) {
       (ends.cut ? arc->num_cut_scanlines : arc->num_occluded_scanlines) += in_band;
       continue;
@@ -366,11 +376,17 @@ RunHeights RunHeightsOf(const SectionInput& in) {
   const size_t n = in.runs->size();
   h.has_centre.assign(n, 0);
   for (auto* v : {&h.centre_m, &h.centre_z_m, &h.first_m, &h.last_m}) v->assign(n, 0.0);
+  for (auto* v : {&h.cut, &h.occluded, &h.soft_first, &h.soft_last}) v->assign(n, 0);
   for (size_t k = 0; k < n; ++k) {
     const ScanRun& run = (*in.runs)[k];
+    const RunEnds ends = ClassifyRunEnds(*in.cloud, grid, run);
+    h.cut[k] = ends.cut;
+    h.occluded[k] = ends.occluded;
+    h.soft_first[k] = ends.soft_first;
+    h.soft_last[k] = ends.soft_last;
     size_t i = 0;
     if (!CentreWithHeight(*in.heights_m, grid, run, &i)) continue;
-    RunAt r{run, (*in.heights_m)[i], in.cloud->points_in_camera[i].z(), 0.0, 0.0};
+    RunAt r{run, k, (*in.heights_m)[i], in.cloud->points_in_camera[i].z(), 0.0, 0.0};
     EndHeights(in, grid, run, r.height_m, &r);
     h.has_centre[k] = 1;
     h.centre_m[k] = r.height_m;
@@ -397,7 +413,7 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
   const ScanGrid grid{in.scan_axis, cloud.width_px, cloud.height_px};
   const std::vector<RunAt> near = RunsNear(in, grid, height_m);
   SetBandHeights(near, grid, in.intrinsics, p, &arc);
-  const BandLines lines = LinesInBand(near, cloud, grid, height_m, &arc);
+  const BandLines lines = LinesInBand(near, in, grid, height_m, &arc);
   const std::vector<BandLine>& band = lines.band;
   if (arc.num_scanlines == 0) {
     arc.status = MeasureStatus::kHeightOutOfView;

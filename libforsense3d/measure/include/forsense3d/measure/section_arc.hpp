@@ -51,12 +51,15 @@ struct SectionInput {
 };
 
 /// Per run of SectionInput::runs: the height and depth of its centre pixel (or of the valid
-/// pixel nearest it; none where no pixel of the run has a height), and the heights at its ends
-/// (of the first and last pixels with a height and a depth like their neighbour's). They do
-/// not depend on the section's height: a frame's sections share them.
+/// pixel nearest it; none where no pixel of the run has a height), the heights at its ends
+/// (of the first and last pixels with a height and a depth like their neighbour's), and how
+/// its ends meet what lies beyond them (cut by the image border, occluded, or a soft end where
+/// the mask stopped on continuous surface). None of it depends on the section's height: a
+/// frame's sections share them.
 struct RunHeights {
   std::vector<uint8_t> has_centre;
   std::vector<double> centre_m, centre_z_m, first_m, last_m;
+  std::vector<uint8_t> cut, occluded, soft_first, soft_last;
 };
 RunHeights RunHeightsOf(const SectionInput& in);
 
