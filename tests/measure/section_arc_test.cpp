@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "synthetic_frame.hpp"
@@ -59,34 +60,40 @@ TEST(GatherSectionArc, TheBandOfAnUprightCylinderInFrontOfTheCamera) {
   EXPECT_EQ(next, arc.points_in_stem_m.size());
 }
 
-TEST(RunHeightsOf, SectionsSharingThemGatherTheSameArcs) {
-  // The heights and the run ends' kinds found once give each section the arc it finds alone.
-  // A leaning stem in noisy depth: the runs' end heights differ from their centres'.
-  synth::Scene scene = testing::UprightStem(0.30, 2.0, false);
-  scene.stems[0].lean_deg = 8.0;
-  scene.noise.model = synth::NoiseSpec::Model::kStereo;
-  auto p = testing::PrepareSection(scene, true);
-  const RunHeights shared = RunHeightsOf(p->in);
-  ASSERT_EQ(shared.centre_m.size(), p->runs.size());
-  SectionInput with = p->in;
-  with.run_heights = &shared;
-  int ok = 0;
-  for (double h = 0.3; h <= 2.7; h += 0.1) {
-    const SectionArc a = GatherSectionArc(p->in, h), b = GatherSectionArc(with, h);
-    ASSERT_EQ(a.status, b.status) << h;
-    ASSERT_EQ(a.points_in_stem_m.size(), b.points_in_stem_m.size()) << h;
-    EXPECT_EQ(a.num_scanlines, b.num_scanlines) << h;
-    EXPECT_EQ(a.num_cut_scanlines, b.num_cut_scanlines) << h;
-    EXPECT_EQ(a.num_occluded_scanlines, b.num_occluded_scanlines) << h;
-    EXPECT_EQ(a.num_soft_scanlines, b.num_soft_scanlines) << h;
-    EXPECT_EQ(a.edge_window.size(), b.edge_window.size()) << h;
-    EXPECT_EQ(a.band_half_height_m, b.band_half_height_m) << h;
-    EXPECT_EQ(a.edge_window_half_height_m, b.edge_window_half_height_m) << h;
-    for (size_t i = 0; i < a.points_in_stem_m.size(); ++i)
-      ASSERT_EQ(a.points_in_stem_m[i], b.points_in_stem_m[i]) << h;
-    ok += a.status == MeasureStatus::kOk;
+TEST(RunHeightsOf, EachRunsCentreAndEndHeightsAndEndKinds) {
+  // An upright 30 cm stem 2 m ahead of a level camera: every run has a centre height on the
+  // stem's span, its ends' heights beside it, and silhouette ends (neither cut nor occluded).
+  auto p = testing::PrepareSection(testing::UprightStem(0.30, 2.0, false));
+  const ScanGrid grid{p->in.scan_axis, p->f.cloud.width_px, p->f.cloud.height_px};
+  const RunHeights h = RunHeightsOf(p->in);
+  ASSERT_EQ(h.centre_m.size(), p->runs.size());
+  ASSERT_GT(p->runs.size(), 100u);
+  for (size_t k = 0; k < p->runs.size(); ++k) {
+    const ScanRun& r = p->runs[k];
+    ASSERT_TRUE(h.has_centre[k]) << k;
+    EXPECT_FLOAT_EQ(static_cast<float>(h.centre_m[k]),
+                    p->heights[grid.Index(r.line, r.centre())]);  // the centre pixel has a height
+    EXPECT_NEAR(h.centre_z_m[k], 1.85, 0.02);                     // the stem's front, 2 m - 15 cm
+    // A scan line is a plane through the camera (at breast height): its ends lie higher on
+    // the stem than its centre above the camera and lower below, by at most the depth from
+    // the front (1.85 m) to the tangent points (1.99 m) times the line's slope; the last pixels
+    // inside the silhouette lie a little nearer.
+    const double slope = (h.centre_m[k] - 1.4) / 1.85, most_m = (1.989 - 1.85) * slope;
+    for (const double end_m : {h.first_m[k], h.last_m[k]}) {
+      const double lift_m = end_m - h.centre_m[k];
+      EXPECT_LE(std::abs(lift_m), std::abs(most_m) + 0.005) << k;
+      EXPECT_GE(lift_m * most_m, 0.5 * most_m * most_m - 1e-4) << k;  // same side, over half
+    }
+    EXPECT_FALSE(h.cut[k] || h.occluded[k]) << k;
   }
-  EXPECT_GT(ok, 10);
+  // A run without heights has no centre; runs touching the image border are cut.
+  const ScanRun& first = p->runs.front();
+  for (int s = first.first; s <= first.last; ++s)
+    p->heights[grid.Index(first.line, s)] = std::numeric_limits<float>::quiet_NaN();
+  for (ScanRun& r : p->runs) r.first = 0;
+  const RunHeights cut = RunHeightsOf(p->in);
+  EXPECT_FALSE(cut.has_centre.front());
+  for (size_t k = 0; k < p->runs.size(); ++k) EXPECT_TRUE(cut.cut[k]) << k;
 }
 
 TEST(GatherSectionArc, StatusesOfHeightsItCannotMeasure) {

@@ -138,8 +138,8 @@ bool MeasureScene(const LiftedFrame& frame,
   m.ground_region = SegmentGround(cloud, normals, classes, g, params.segmentation);
   m.ground.status = MeasureStatus::kNoGround;
   // The region's points, in pixel order, leave the result: only the plane fit reads them.
-  const std::vector<Eigen::Vector3f> ground_pts = std::move(m.ground_region.points_in_camera);
-  m.ground_region.points_in_camera = {};
+  std::vector<Eigen::Vector3f> ground_pts;
+  ground_pts.swap(m.ground_region.points_in_camera);
   if (m.ground_region.status == MeasureStatus::kOk)
     m.ground = FitGroundPlane(ground_pts, g, params.ground);  // Eq. (6): the ground plane
   // No ground in view (or no level plane in the ground region): the heights are measured from

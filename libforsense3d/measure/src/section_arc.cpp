@@ -82,51 +82,39 @@ bool CentreWithHeight(const std::vector<float>& heights,
   return false;
 }
 
-/// The heights at a run's ends (RunHeights), `centre_m` where an end has none.
-void EndHeights(
-    const SectionInput& in, const ScanGrid& grid, const ScanRun& run, double centre_m, RunAt* r) {
-  const std::vector<float>& heights = *in.heights_m;
-  auto height_at = [&](int s) { return static_cast<double>(heights[grid.Index(run.line, s)]); };
+/// The height at a run's end, walking in from `from` by `step`: the first pixel with a height
+/// whose depth agrees with the next pixel in (an end pixel may mix stem and background depth, a
+/// flying pixel, and its height then lies far off along the ray); `fallback` where none has.
+double EndHeight(const SectionInput& in,
+                 const ScanGrid& grid,
+                 const ScanRun& run,
+                 int from,
+                 int step,
+                 double fallback) {
   const auto z_at = [&](int s) { return in.cloud->points_in_camera[grid.Index(run.line, s)].z(); };
-  // The height at the run's end, walking in from `from` by `step`: the first pixel with a
-  // height whose depth agrees with the next pixel in (an end pixel may mix stem and
-  // background depth, a flying pixel, and its height then lies far off along the ray).
-  auto end_height = [&](int from, int step, double fallback) {
-    for (int s = from, tries = 0; s >= run.first && s <= run.last; s += step) {
-      const double h = height_at(s);
-      if (!(h == h)) continue;
-      const int next = s + step;
-      const bool inside = next >= run.first && next <= run.last;
-      if (tries++ < 3 && inside && z_at(next) == z_at(next) &&
-          std::abs(z_at(s) - z_at(next)) > EdgeJumpM(z_at(next)))
-        continue;
-      return h;
-    }
-    return fallback;
-  };
-  r->first_height_m = end_height(run.first, +1, centre_m);
-  r->last_height_m = end_height(run.last, -1, centre_m);
+  for (int s = from, tries = 0; s >= run.first && s <= run.last; s += step) {
+    const double h = (*in.heights_m)[grid.Index(run.line, s)];
+    if (!(h == h)) continue;
+    const int next = s + step;
+    const bool inside = next >= run.first && next <= run.last;
+    if (tries++ < 3 && inside && z_at(next) == z_at(next) &&
+        std::abs(z_at(s) - z_at(next)) > EdgeJumpM(z_at(next)))
+      continue;
+    return h;
+  }
+  return fallback;
 }
 
-std::vector<RunAt> RunsNear(const SectionInput& in, const ScanGrid& grid, double height_m) {
-  const std::vector<float>& heights = *in.heights_m;
-  const RunHeights* known = in.run_heights;
+/// The runs near the height, from the frame's run heights.
+std::vector<RunAt> RunsNear(const std::vector<ScanRun>& runs,
+                            const RunHeights& known,
+                            double height_m) {
   std::vector<RunAt> near;
-  for (size_t k = 0; k < in.runs->size(); ++k) {
-    const ScanRun& run = (*in.runs)[k];
-    RunAt r{run, k, 0.0, 0.0, 0.0, 0.0};
-    size_t i = 0;
-    if (known ? !known->has_centre[k] : !CentreWithHeight(heights, grid, run, &i)) continue;
-    r.height_m = known ? known->centre_m[k] : heights[i];
-    if (std::abs(r.height_m - height_m) >= kNearRunM + 0.25) continue;  // far from any end too
-    if (known) {
-      r.z_m = known->centre_z_m[k];
-      r.first_height_m = known->first_m[k];
-      r.last_height_m = known->last_m[k];
-    } else {
-      r.z_m = in.cloud->points_in_camera[i].z();
-      EndHeights(in, grid, run, r.height_m, &r);
-    }
+  for (size_t k = 0; k < runs.size(); ++k) {
+    if (!known.has_centre[k]) continue;
+    if (std::abs(known.centre_m[k] - height_m) >= kNearRunM + 0.25) continue;  // far from any end
+    const RunAt r{
+        runs[k], k, known.centre_m[k], known.centre_z_m[k], known.first_m[k], known.last_m[k]};
     if (r.LowestM() < height_m + kNearRunM && r.HighestM() > height_m - kNearRunM)
       near.push_back(r);
   }
@@ -283,11 +271,9 @@ struct BandLines {
 /// for the edges only where they themselves lie in the band (or the edge window). Lines cut by
 /// the image edge or occluded are counted in `arc`, and left out.
 BandLines LinesInBand(const std::vector<RunAt>& near,
-                      const SectionInput& in,
-                      const ScanGrid& grid,
+                      const RunHeights& known,
                       double height_m,
                       SectionArc* arc) {
-  const RunHeights* known = in.run_heights;
   BandLines out;
   const double reach = std::max(arc->band_half_height_m, arc->edge_window_half_height_m);
   for (const RunAt& r : near) {
@@ -298,14 +284,10 @@ BandLines LinesInBand(const std::vector<RunAt>& near,
                          std::abs(r.last_height_m - height_m) <= arc->band_half_height_m;
     arc->num_scanlines += in_band;
     RunEnds ends;
-    if (known) {
-      ends.cut = known->cut[r.index];
-      ends.occluded = known->occluded[r.index];
-      ends.soft_first = known->soft_first[r.index];
-      ends.soft_last = known->soft_last[r.index];
-    } else {
-      ends = ClassifyRunEnds(*in.cloud, grid, r.run);
-    }
+    ends.cut = known.cut[r.index];
+    ends.occluded = known.occluded[r.index];
+    ends.soft_first = known.soft_first[r.index];
+    ends.soft_last = known.soft_last[r.index];
     if (ends.cut || ends.occluded) {
       (ends.cut ? arc->num_cut_scanlines : arc->num_occluded_scanlines) += in_band;
       continue;
@@ -386,13 +368,11 @@ RunHeights RunHeightsOf(const SectionInput& in) {
     h.soft_last[k] = ends.soft_last;
     size_t i = 0;
     if (!CentreWithHeight(*in.heights_m, grid, run, &i)) continue;
-    RunAt r{run, k, (*in.heights_m)[i], in.cloud->points_in_camera[i].z(), 0.0, 0.0};
-    EndHeights(in, grid, run, r.height_m, &r);
     h.has_centre[k] = 1;
-    h.centre_m[k] = r.height_m;
-    h.centre_z_m[k] = r.z_m;
-    h.first_m[k] = r.first_height_m;
-    h.last_m[k] = r.last_height_m;
+    h.centre_m[k] = (*in.heights_m)[i];
+    h.centre_z_m[k] = in.cloud->points_in_camera[i].z();
+    h.first_m[k] = EndHeight(in, grid, run, run.first, +1, h.centre_m[k]);
+    h.last_m[k] = EndHeight(in, grid, run, run.last, -1, h.centre_m[k]);
   }
   return h;
 }
@@ -411,9 +391,13 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
   arc.height_offset_m = in.ground.offset_m / scale;
   const OrganisedCloud& cloud = *in.cloud;
   const ScanGrid grid{in.scan_axis, cloud.width_px, cloud.height_px};
-  const std::vector<RunAt> near = RunsNear(in, grid, height_m);
+  // The runs' heights and end kinds: the frame's, or found here for this section alone.
+  RunHeights own;
+  if (!in.run_heights) own = RunHeightsOf(in);
+  const RunHeights& known = in.run_heights ? *in.run_heights : own;
+  const std::vector<RunAt> near = RunsNear(*in.runs, known, height_m);
   SetBandHeights(near, grid, in.intrinsics, p, &arc);
-  const BandLines lines = LinesInBand(near, in, grid, height_m, &arc);
+  const BandLines lines = LinesInBand(near, known, height_m, &arc);
   const std::vector<BandLine>& band = lines.band;
   if (arc.num_scanlines == 0) {
     arc.status = MeasureStatus::kHeightOutOfView;

@@ -103,11 +103,6 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground) {
   const size_t size = ground.data.size();
   const uint8_t* g = ground.data.data();
   const Eigen::Vector3f* p = cloud.points_in_camera.data();
-  // The depths' sum in double is exact, whatever the order, while every depth is a multiple
-  // of 2^-30 m (a float of at least 2^-7 m) and the sum stays below 2^23 m: then eight
-  // sums side by side give the sum in pixel order exactly. Otherwise it is added in order.
-  constexpr float kMinExact = 1.0f / 128.0f;
-  constexpr double kMaxExact = 8388608.0;  // 2^23
   // The ground-like pixels' depths gathered once (the mask is read, the cloud only where it is
   // set), then summed and searched.
   thread_local std::vector<float> zs;
@@ -123,26 +118,8 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground) {
   s.n = static_cast<int>(n);
   if (n == 0) return s;
   const float* const z = zs.data();
-  double lanes[8] = {};
-  float z_min = std::numeric_limits<float>::infinity(), z_max = 0.0f;
-  size_t j = 0;
-  for (; j + 8 <= n; j += 8)
-    for (size_t l = 0; l < 8; ++l) {
-      lanes[l] += static_cast<double>(z[j + l]);
-      z_min = std::min(z_min, z[j + l]);
-      z_max = std::max(z_max, z[j + l]);
-    }
-  for (; j < n; ++j) {
-    lanes[j & 7] += static_cast<double>(z[j]);
-    z_min = std::min(z_min, z[j]);
-    z_max = std::max(z_max, z[j]);
-  }
   double sum = 0.0;
-  if (z_min >= kMinExact && static_cast<double>(z_max) * static_cast<double>(n) < kMaxExact) {
-    for (const double l : lanes) sum += l;
-  } else {
-    for (size_t k = 0; k < n; ++k) sum += z[k];
-  }
+  for (size_t k = 0; k < n; ++k) sum += z[k];
   s.mean_m = sum / static_cast<double>(n);
   double best_diff = 1e30;
   for (size_t k = 0; k < n; ++k) {
@@ -153,6 +130,23 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground) {
     }
   }
   return s;
+}
+
+/// For each of the normals pixels share (NormalImage::shared_normals_in_camera), whether
+/// `holds(|n . g|)`; 0 for the NaN normals. Made once per normal, a pixel reads its normal's
+/// answer.
+template <typename Holds>
+void FlagSharedNormals(const NormalImage& normals,
+                       const Eigen::Vector3f& g,
+                       Holds&& holds,
+                       std::vector<uint8_t>* flags) {
+  const size_t shared = normals.shared_normals_in_camera.size();
+  flags->resize(shared);
+  // Plain pointers: a byte store may alias anything, so the vectors' data would be reloaded.
+  const Eigen::Vector3f* const ns = normals.shared_normals_in_camera.data();
+  uint8_t* const out = flags->data();
+  for (size_t k = 0; k < shared; ++k)
+    out[k] = ns[k].x() == ns[k].x() && holds(std::abs(ns[k].dot(g)));
 }
 
 float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
@@ -200,17 +194,11 @@ NormalClasses ClassifyNormals(const NormalImage& normals,
                   PixelMask(normals.width_px, normals.height_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
   // Each shared normal classified once; its pixels take its classes.
-  const size_t shared = normals.shared_normals_in_camera.size();
   thread_local std::vector<uint8_t> trunk_like, ground_like;
-  trunk_like.assign(shared, 0);
-  ground_like.assign(shared, 0);
-  for (size_t k = 0; k < shared; ++k) {
-    const Eigen::Vector3f& n = normals.shared_normals_in_camera[k];
-    if (!(n.x() == n.x())) continue;
-    const float d = std::abs(n.dot(g));
-    trunk_like[k] = d < p.eps_trunk;          // Eq. (4)
-    ground_like[k] = d > 1.0 - p.eps_ground;  // Eq. (5)
-  }
+  FlagSharedNormals(
+      normals, g, [&](float d) { return d < p.eps_trunk; }, &trunk_like);  // Eq. (4)
+  FlagSharedNormals(
+      normals, g, [&](float d) { return d > 1.0 - p.eps_ground; }, &ground_like);  // Eq. (5)
   // Plain pointers: a byte store may alias anything, so the vectors' data would be reloaded
   // at each pixel.
   const int32_t* const of = normals.normal_of_pixel.data();
@@ -248,15 +236,10 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
   // then fill each grown node's cell with its valid ground-like pixels.
   const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
-  // Whether each shared normal is ground-like enough to grow over, once; a pixel reads its
-  // normal's answer.
-  const size_t shared = normals.shared_normals_in_camera.size();
+  // Whether each shared normal is ground-like enough to grow over.
   thread_local std::vector<uint8_t> grows;
-  grows.assign(shared, 0);
-  for (size_t k = 0; k < shared; ++k) {
-    const Eigen::Vector3f& n = normals.shared_normals_in_camera[k];
-    grows[k] = n.x() == n.x() && std::abs(n.dot(g)) > grow;
-  }
+  FlagSharedNormals(
+      normals, g, [&](float d) { return d > grow; }, &grows);
   const uint8_t* const grows_at = grows.data();
   const int32_t* const of = normals.normal_of_pixel.data();
   const PixelMask nodes = Grow(

@@ -38,7 +38,7 @@ struct NormalImage {
     return at(static_cast<size_t>(v) * width_px + u);
   }
   bool valid(size_t i) const { return at(i).x() == at(i).x(); }
-  bool valid(int u, int v) const { return at(u, v).x() == at(u, v).x(); }
+  bool valid(int u, int v) const { return valid(static_cast<size_t>(v) * width_px + u); }
 };
 
 /// The step a NormalParams with step_px = 0 uses for an image of this size.

@@ -45,7 +45,7 @@ struct SectionInput {
   StemFrame frame;
   Plane ground;  ///< the ground heights_m are measured from (places section centres at height)
   /// Optional: RunHeightsOf(*this), made once for all the sections of a frame; null: each
-  /// section finds the runs' heights itself (the same values).
+  /// section makes it for itself.
   const RunHeights* run_heights = nullptr;
   void Check() const;  ///< throws std::invalid_argument naming a missing input
 };
