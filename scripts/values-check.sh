@@ -4,27 +4,41 @@
 # synthetic walk-by with --all-trees, and the comparison suite's 60 captures with both command
 # lines and compares every frames.csv, every trees.csv and the suite's accuracy.csv and
 # matched.csv, the time_ms column left out. Prints each file that differs with its first
-# differing rows, and exits 1 if any does.
+# differing rows, and exits 1 if any does. With --noise, where values differ it also prints how
+# far apart they are against the frame-to-frame spread, and the suite's accuracy figures of both
+# builds (scripts/values-noise.py); --keep DIR keeps the outputs in DIR.
 #
-#   scripts/values-check.sh BASELINE_CLI [CLI] [--no-suite]
+#   scripts/values-check.sh BASELINE_CLI [CLI] [--no-suite] [--noise] [--keep DIR]
 #
 # CLI defaults to build/tools/forsense3d. Keep a copy of the old build's executable (and its
 # modules folder beside it, as an install has it) as BASELINE_CLI before rebuilding.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-base="${1:?usage: scripts/values-check.sh BASELINE_CLI [CLI] [--no-suite]}"
+base="${1:?usage: scripts/values-check.sh BASELINE_CLI [CLI] [--no-suite] [--noise] [--keep DIR]}"
 shift
 new="$root/build/tools/forsense3d"
 suite=1
-for a in "$@"; do
-  case "$a" in
+noise=0
+keep=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
     --no-suite) suite=0 ;;
-    *) new="$a" ;;
+    --noise) noise=1 ;;
+    --keep)
+      keep="${2:?values-check: --keep needs a folder}"
+      shift
+      ;;
+    *) new="$1" ;;
   esac
+  shift
 done
 real="$(cd "$root/.." && pwd)/shared/data/real"
-out="$(mktemp -d "${TMPDIR:-/tmp}/forsense3d-values.XXXXXX")"
-trap 'rm -rf "$out"' EXIT
+if [[ -n "$keep" ]]; then
+  rm -rf "$keep" && mkdir -p "$keep" && out="$(cd "$keep" && pwd)"
+else
+  out="$(mktemp -d "${TMPDIR:-/tmp}/forsense3d-values.XXXXXX")"
+  trap 'rm -rf "$out"' EXIT
+fi
 
 captures=()
 for c in "$root"/datasets/examples/*/; do captures+=("${c%/}"); done
@@ -45,7 +59,7 @@ differ=0
 compare_file() {  # compare_file LABEL A B
   if ! cmp -s <(strip_timing "$2") <(strip_timing "$3"); then
     echo "DIFFERS: $1"
-    diff <(strip_timing "$2") <(strip_timing "$3") | head -6 | cut -c1-200
+    diff <(strip_timing "$2") <(strip_timing "$3") | head -6 | cut -c1-200 || true
     differ=1
   fi
 }
@@ -105,6 +119,16 @@ if [[ $suite == 1 ]]; then
     compare_file "suite/$rel" "$f" "$out/compare-new/$rel"
   done < <(find "$out/compare-base/measure" -name frames.csv | sort)
   echo "compared the suite: accuracy.csv, matched.csv and $m frames.csv"
+fi
+if [[ $noise == 1 && $differ == 1 ]]; then
+  echo
+  echo "== the examples, the real shots and the walk-by: base -> new"
+  /usr/bin/python3 "$root/scripts/values-noise.py" "$out/base" "$out/new"
+  if [[ $suite == 1 ]]; then
+    echo
+    echo "== the comparison suite: base -> new"
+    /usr/bin/python3 "$root/scripts/values-noise.py" "$out/compare-base" "$out/compare-new"
+  fi
 fi
 if [[ $differ == 0 ]]; then
   echo "values-check: the same values (time_ms aside)"

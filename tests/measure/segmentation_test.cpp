@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "forsense3d/measure/ground_plane.hpp"
@@ -58,12 +59,20 @@ TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {
     const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
     ASSERT_EQ(g.status, MeasureStatus::kOk);
     ASSERT_TRUE(g.seed.found);
-    // The region's points come with it, in pixel order, one per masked pixel.
+    // The region's node points come with it, in pixel order: one per masked pixel on the grid
+    // through the seed.
     ASSERT_EQ(g.num_pixels, g.mask.Count());
-    ASSERT_EQ(g.points_in_camera.size(), static_cast<size_t>(g.num_pixels));
+    const int s = g.grid_px, w = f.cloud.width_px;
+    EXPECT_EQ(s, std::max(1, std::min(f.cloud.width_px, f.cloud.height_px) / 240));
     size_t next = 0;
-    for (size_t i = 0; i < g.mask.data.size(); ++i)
-      if (g.mask.data[i]) ASSERT_EQ(g.points_in_camera[next++], f.cloud.points_in_camera[i]);
+    for (size_t i = 0; i < g.mask.data.size(); ++i) {
+      const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);
+      if (!g.mask.data[i] || (u - g.seed.u_px) % s != 0 || (v - g.seed.v_px) % s != 0) continue;
+      ASSERT_LT(next, g.points_in_camera.size());
+      ASSERT_EQ(g.points_in_camera[next++], f.cloud.points_in_camera[i]);
+    }
+    EXPECT_EQ(next, g.points_in_camera.size());
+    EXPECT_GT(g.points_in_camera.size() * s * s, static_cast<size_t>(g.num_pixels) * 9 / 10);
     double recall, precision;
     Overlap(g.mask, f.frame.exact, HitKind::kGround, &recall, &precision);
     EXPECT_GT(recall, 0.8);

@@ -48,7 +48,7 @@ int RefinePlane(const std::vector<Eigen::Vector3f>& pts,
   int n = 0;
   for (const Eigen::Vector3f& pf : pts) {
     const Eigen::Vector3d p = pf.cast<double>();
-    if (std::abs(plane.Height(p)) > threshold) continue;
+    if (!(std::abs(plane.Height(p)) <= threshold)) continue;  // a NaN point too
     sum += p;
     outer += p * p.transpose();
     ++n;
@@ -75,8 +75,11 @@ std::vector<Eigen::Vector3f> Subsample(const std::vector<Eigen::Vector3f>& all, 
   return pts;
 }
 
-/// RANSAC on points already subsampled.
-RansacPlane RansacOn(const std::vector<Eigen::Vector3f>& pts, const GroundPlaneParams& params) {
+/// RANSAC on points already subsampled (`pts`), then the least-squares plane through the
+/// inliers among `refine_pts` (all the points: their count bounds its precision, not RANSAC's).
+RansacPlane RansacOn(const std::vector<Eigen::Vector3f>& pts,
+                     const std::vector<Eigen::Vector3f>& refine_pts,
+                     const GroundPlaneParams& params) {
   RansacPlane out;
   out.num_points = static_cast<int>(pts.size());
   if (out.num_points < params.min_inliers) return out;
@@ -106,13 +109,13 @@ RansacPlane RansacOn(const std::vector<Eigen::Vector3f>& pts, const GroundPlaneP
   out.plane.normal_up = n / len;
   out.plane.offset_m = coeffs[3] / len;
   for (int iter = 0; iter < 2; ++iter)
-    out.num_inliers = RefinePlane(pts, params.distance_threshold_m, out.plane, &out.rms_m);
+    out.num_inliers = RefinePlane(refine_pts, params.distance_threshold_m, out.plane, &out.rms_m);
   out.ok = out.num_inliers >= params.min_inliers;
   return out;
 }
 
 RansacPlane Ransac(const std::vector<Eigen::Vector3f>& all, const GroundPlaneParams& params) {
-  return RansacOn(Subsample(all, params.max_points), params);
+  return RansacOn(Subsample(all, params.max_points), all, params);
 }
 
 /// The plane with the origin (the camera) on its positive side.
@@ -157,7 +160,7 @@ std::vector<ScenePlane> FitScenePlanes(const std::vector<Eigen::Vector3f>& point
   std::vector<Eigen::Vector3f> left = Subsample(points, params.max_points);
   const double total = static_cast<double>(left.size());
   while (static_cast<int>(planes.size()) < max_planes) {
-    const RansacPlane rp = RansacOn(left, params);
+    const RansacPlane rp = RansacOn(left, left, params);
     if (!rp.ok || rp.num_inliers < min_fraction * total) break;
     planes.push_back({FacingCamera(rp.plane), rp.num_inliers});
     std::vector<Eigen::Vector3f> rest;

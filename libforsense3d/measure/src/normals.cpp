@@ -22,12 +22,13 @@ int AutoNormalStep(int width_px, int height_px) {
 
 namespace {
 
-// Box sums of x, y, z, z^2 and the valid count over (2r+1)^2 windows centred on the nodes of a
-// grid of spacing `stride`, by two separable running-sum passes. The horizontal pass fills a
-// ring of the 2r + 2 rows the vertical pass is reading, so that its sums stay in the cache
-// instead of making a round trip through memory. Buffers are reused between calls on the same
-// thread: fresh multi-megabyte allocations per frame cost more in page faults than the
-// arithmetic.
+// Box sums of x, y, z, z^2 and the valid count over the (2r+1)^2 nodes of a lattice of
+// spacing `stride` pixels (the pixels whose column and row are multiples of it) around each of
+// its nodes, by two separable running-sum passes over the lattice: a box mean sampled at every
+// stride-th pixel, a stride^2-th of the pixels read. The horizontal pass fills a ring of the
+// 2r + 2 lattice rows the vertical pass is reading, so that its sums stay in the cache.
+// Buffers are reused between calls on the same thread: fresh multi-megabyte allocations per
+// frame cost more in page faults than the arithmetic.
 struct GridBoxSums {
   int gw = 0, gh = 0;
   std::vector<float> x, y, z, zz, n;  // gh x gw
@@ -41,12 +42,13 @@ struct GridBoxSums {
     const size_t size = static_cast<size_t>(gh) * gw;
     for (auto* v : {&x, &y, &z, &zz, &n}) v->resize(size);
     for (auto* a : {&ax, &ay, &az, &azz, &an}) a->assign(static_cast<size_t>(gw), 0.0);
-    // The vertical pass down the grid columns, kept at the grid rows: all columns' running
-    // sums move a row at a time, adding row v + r and taking out row v - r - 1, each the
-    // horizontal sums of that image row (computed as the row enters the window).
-    auto enter = [&](int v) {
-      const size_t at = static_cast<size_t>(v % ring) * gw;
-      HorizontalSums(c, v, r, stride, at);
+    row_points.resize(static_cast<size_t>(gw));
+    // The vertical pass down the lattice columns: all columns' running sums move a lattice row
+    // at a time, adding row gv + r and taking out row gv - r - 1, each the horizontal sums of
+    // that lattice row (computed as the row enters the window).
+    auto enter = [&](int gv) {
+      const size_t at = static_cast<size_t>(gv % ring) * gw;
+      HorizontalSums(c, gv * stride, r, stride, at);
       for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
         ax[gu] += tx[at + gu];
         ay[gu] += ty[at + gu];
@@ -55,8 +57,8 @@ struct GridBoxSums {
         an[gu] += tn[at + gu];
       }
     };
-    auto leave = [&](int v) {
-      const size_t at = static_cast<size_t>(v % ring) * gw;
+    auto leave = [&](int gv) {
+      const size_t at = static_cast<size_t>(gv % ring) * gw;
       for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
         ax[gu] -= tx[at + gu];
         ay[gu] -= ty[at + gu];
@@ -65,12 +67,11 @@ struct GridBoxSums {
         an[gu] -= tn[at + gu];
       }
     };
-    for (int v = 0; v < std::min(r, h); ++v) enter(v);
-    for (int v = 0, gv = 0; v < h; ++v) {
-      if (v + r < h) enter(v + r);
-      if (v - r - 1 >= 0) leave(v - r - 1);
-      if (v % stride) continue;
-      const size_t row = static_cast<size_t>(gv++) * gw;
+    for (int gv = 0; gv < std::min(r, gh); ++gv) enter(gv);
+    for (int gv = 0; gv < gh; ++gv) {
+      if (gv + r < gh) enter(gv + r);
+      if (gv - r - 1 >= 0) leave(gv - r - 1);
+      const size_t row = static_cast<size_t>(gv) * gw;
       for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
         x[row + gu] = static_cast<float>(ax[gu]);
         y[row + gu] = static_cast<float>(ay[gu]);
@@ -82,38 +83,34 @@ struct GridBoxSums {
   }
 
  private:
-  /// Row v's running sums over u - r..u + r, kept at the grid columns, into the ring at `at`.
+  /// Image row v's running sums over lattice columns gu - r..gu + r, into the ring at `at`.
   void HorizontalSums(const OrganisedCloud& c, int v, int r, int stride, size_t at) {
-    const int w = c.width_px;
+    const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * c.width_px];
+    Eigen::Vector3f* const p = row_points.data();
+    for (int gu = 0; gu < gw; ++gu) p[gu] = row[static_cast<size_t>(gu) * stride];
     double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
-    const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * w];
-    auto add = [&](int u, double sign) {
-      const Eigen::Vector3f& p = row[u];
-      if (!(p.z() == p.z())) return;
-      sx += sign * p.x();
-      sy += sign * p.y();
-      sz += sign * p.z();
-      szz += sign * double(p.z()) * p.z();
+    auto add = [&](int gu, double sign) {
+      const Eigen::Vector3f& q = p[gu];
+      if (!(q.z() == q.z())) return;
+      sx += sign * q.x();
+      sy += sign * q.y();
+      sz += sign * q.z();
+      szz += sign * double(q.z()) * q.z();
       sn += sign;
     };
-    for (int u = 0; u < std::min(r, w); ++u) add(u, 1.0);
-    int phase = 0;  // u % stride
-    size_t i = at;  // the ring's column u / stride where phase is 0
-    for (int u = 0; u < w; ++u) {
-      if (u + r < w) add(u + r, 1.0);
-      if (u - r - 1 >= 0) add(u - r - 1, -1.0);
-      if (phase == 0) {
-        tx[i] = static_cast<float>(sx);
-        ty[i] = static_cast<float>(sy);
-        tz[i] = static_cast<float>(sz);
-        tzz[i] = static_cast<float>(szz);
-        tn[i] = static_cast<float>(sn);
-        ++i;
-      }
-      if (++phase == stride) phase = 0;
+    for (int gu = 0; gu < std::min(r, gw); ++gu) add(gu, 1.0);
+    for (int gu = 0; gu < gw; ++gu) {
+      if (gu + r < gw) add(gu + r, 1.0);
+      if (gu - r - 1 >= 0) add(gu - r - 1, -1.0);
+      tx[at + gu] = static_cast<float>(sx);
+      ty[at + gu] = static_cast<float>(sy);
+      tz[at + gu] = static_cast<float>(sz);
+      tzz[at + gu] = static_cast<float>(szz);
+      tn[at + gu] = static_cast<float>(sn);
     }
   }
 
+  std::vector<Eigen::Vector3f> row_points;  // a lattice row's points, gathered
   std::vector<float> tx, ty, tz, tzz, tn;   // the ring of rows' horizontal sums
   std::vector<double> ax, ay, az, azz, an;  // the vertical pass's running sums, per column
 };
@@ -132,11 +129,13 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   // pixel's depth agrees with the node's (so no normal crosses a depth edge).
   const int stride = NormalGridStride(k);
   const int kn = std::max(1, static_cast<int>(std::lround(static_cast<double>(k) / stride)));
+  // The box of radius r pixels, sampled on the grid: the nodes within r pixels, rounded up.
+  const int rn = (r + stride - 1) / stride;
   thread_local GridBoxSums box;
-  box.Compute(cloud, r, stride);
+  box.Compute(cloud, rn, stride);
   const int gw = box.gw, gh = box.gh;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float min_count = static_cast<float>(std::max(3, (2 * r + 1) * (2 * r + 1) / 2));
+  const float min_count = static_cast<float>(std::max(3, (2 * rn + 1) * (2 * rn + 1) / 2));
   const float spread = static_cast<float>(params.max_relative_spread);
   // Box means at the nodes; NaN where the window is too empty or straddles a depth edge.
   thread_local std::vector<Eigen::Vector3f> mean, grid_normal;
@@ -182,20 +181,23 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   thread_local std::vector<int> node_column;
   node_column.resize(static_cast<size_t>(w));
   for (int u = 0; u < w; ++u) node_column[u] = std::min(gw - 1, (u + half) / stride);
+  // The depth a pixel must agree with to take its node's normal: the node's mean, NaN where the
+  // node has no normal (a NaN fails the test, as a pixel without depth does).
+  thread_local std::vector<float> agree_z;
+  agree_z.resize(grid_normal.size());
+  for (size_t i = 0; i < grid_normal.size(); ++i)
+    agree_z[i] = grid_normal[i].x() == grid_normal[i].x() ? mean[i].z() : nan;
   for (int v = 0; v < h; ++v) {
     const int gv = std::min(gh - 1, (v + half) / stride);
     const size_t row_start = static_cast<size_t>(gv) * gw;
-    const Eigen::Vector3f* normal_row = &grid_normal[row_start];
-    const Eigen::Vector3f* mean_row = &mean[row_start];
+    const float* const node_z = &agree_z[row_start];
+    const int* const column = node_column.data();
     const Eigen::Vector3f* points = &cloud.points_in_camera[static_cast<size_t>(v) * w];
     int32_t* row = &out.normal_of_pixel[static_cast<size_t>(v) * w];
     for (int u = 0; u < w; ++u) {
       const float z = points[u].z();
-      const int g = node_column[u];
-      const Eigen::Vector3f& n = normal_row[g];
-      // NaN depth or no normal at the node fail the test too.
-      const bool keep = std::abs(z - mean_row[g].z()) <= spread * z && n.x() == n.x();
-      row[u] = keep ? static_cast<int32_t>(row_start + g) : none;
+      const int g = column[u];
+      row[u] = std::abs(z - node_z[g]) <= spread * z ? static_cast<int32_t>(row_start + g) : none;
     }
   }
   return out;

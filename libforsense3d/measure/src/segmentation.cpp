@@ -90,7 +90,8 @@ PixelMask Grow(const OrganisedCloud& cloud,
   return mask;
 }
 
-/// The ground-like pixels' count, their mean depth and the pixel whose depth is nearest it
+/// The ground-like pixels' count, the mean depth of those on the lattice of `stride` pixels
+/// (columns and rows that are multiples of it) and the lattice pixel whose depth is nearest it
 /// (the first of equals).
 struct GroundSeed {
   int n = 0;
@@ -98,31 +99,42 @@ struct GroundSeed {
   size_t best = 0;
 };
 
-GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground) {
+GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground, int stride) {
   GroundSeed s;
-  const size_t size = ground.data.size();
+  const int w = cloud.width_px, h = cloud.height_px;
   const uint8_t* g = ground.data.data();
   const Eigen::Vector3f* p = cloud.points_in_camera.data();
-  // The ground-like pixels' depths gathered once (the mask is read, the cloud only where it is
-  // set), then summed and searched.
+  int n = 0;
+  for (size_t i = 0; i < ground.data.size(); ++i) n += g[i];  // counted without a branch
+  s.n = n;
+  if (n == 0) return s;
+  // The lattice's ground-like pixels' depths gathered once, then summed and searched.
   thread_local std::vector<float> zs;
   thread_local std::vector<size_t> at;
   zs.clear();
   at.clear();
-  for (size_t i = 0; i < size; ++i)
-    if (g[i]) {
-      zs.push_back(p[i].z());
-      at.push_back(i);
-    }
-  const size_t n = zs.size();
-  s.n = static_cast<int>(n);
-  if (n == 0) return s;
+  for (int v = 0; v < h; v += stride) {
+    const size_t row = static_cast<size_t>(v) * w;
+    for (int u = 0; u < w; u += stride)
+      if (g[row + u]) {
+        zs.push_back(p[row + u].z());
+        at.push_back(row + u);
+      }
+  }
+  if (zs.empty()) {  // ground-like pixels between the lattice's only
+    for (size_t i = 0; i < ground.data.size(); ++i)
+      if (g[i]) {
+        zs.push_back(p[i].z());
+        at.push_back(i);
+      }
+  }
+  const size_t m = zs.size();
   const float* const z = zs.data();
   double sum = 0.0;
-  for (size_t k = 0; k < n; ++k) sum += z[k];
-  s.mean_m = sum / static_cast<double>(n);
+  for (size_t k = 0; k < m; ++k) sum += z[k];
+  s.mean_m = sum / static_cast<double>(m);
   double best_diff = 1e30;
-  for (size_t k = 0; k < n; ++k) {
+  for (size_t k = 0; k < m; ++k) {
     const double diff = std::abs(z[k] - s.mean_m);
     if (diff < best_diff) {
       best_diff = diff;
@@ -224,18 +236,19 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   GroundSegmentation out;
   out.status = MeasureStatus::kNoGround;
   out.mask = PixelMask(cloud.width_px, cloud.height_px);
+  // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
+  // then fill each grown node's cell with its valid ground-like pixels.
+  const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
   // Seed: the ground pixel whose depth is closest to the mean ground depth (Xiang et al.
-  // 2025, 2.2).
-  const GroundSeed seed = GroundSeedOf(cloud, classes.ground);
+  // 2025, 2.2), among those on the grid.
+  out.grid_px = stride;
+  const GroundSeed seed = GroundSeedOf(cloud, classes.ground, stride);
   if (seed.n < p.min_region_pixels) return out;
   const size_t best = seed.best;
   out.seed = {
       true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
   const float grow = static_cast<float>(1.0 - p.ground_grow_eps);
-  // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
-  // then fill each grown node's cell with its valid ground-like pixels.
-  const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
   // Whether each shared normal is ground-like enough to grow over.
   thread_local std::vector<uint8_t> grows;
   FlagSharedNormals(
@@ -250,28 +263,33 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
       [&](int, int, int j) { return grows_at[of[j]] != 0; },
       stride);
   // Each grown node's cell (the stride x stride pixels from the node on: the nodes lie on
-  // the seed's grid) filled with its pixels that grow, row by row, so that the points come in
-  // pixel order.
+  // the seed's grid) filled with its pixels that grow. The plane is fitted to the nodes'
+  // points, in pixel order: a stride^2-th of the region's, where RANSAC takes an even
+  // subsample of them anyway (GroundPlaneParams::max_points).
   const int w = cloud.width_px, h = cloud.height_px;
   const int u0 = out.seed.u_px % stride, v0 = out.seed.v_px % stride;
   thread_local std::vector<int> node_u;  // per column from u0: its cell's node column
   node_u.resize(static_cast<size_t>(w));
   for (int u = u0; u < w; ++u) node_u[u] = u - (u - u0) % stride;
   const uint8_t* const grown = nodes.data.data();
+  const int* const node_column = node_u.data();  // not reloaded after each byte store
   uint8_t* const mask = out.mask.data.data();
   const Eigen::Vector3f* const points = cloud.points_in_camera.data();
-  out.points_in_camera.reserve(static_cast<size_t>(seed.n));
+  out.points_in_camera.reserve(static_cast<size_t>(seed.n / (stride * stride) + 1));
   int count = 0;
   for (int v = v0; v < h; ++v) {
-    const uint8_t* const node_row = grown + static_cast<size_t>(v - (v - v0) % stride) * w;
+    const size_t node_row = static_cast<size_t>(v - (v - v0) % stride) * w;
+    const uint8_t* const node_of_row = grown + node_row;
     const size_t row = static_cast<size_t>(v) * w;
     for (int u = u0; u < w; ++u) {
       const size_t k = row + u;
-      if (!node_row[node_u[u]] || !grows_at[of[k]]) continue;
-      mask[k] = 1;
-      ++count;
-      out.points_in_camera.push_back(points[k]);
+      const uint8_t in = node_of_row[node_column[u]] & grows_at[of[k]];
+      mask[k] = in;
+      count += in;
     }
+    if (row != node_row) continue;
+    for (int u = u0; u < w; u += stride)
+      if (grown[row + u]) out.points_in_camera.push_back(points[row + u]);
   }
   out.num_pixels = count;
   if (count >= p.min_region_pixels) out.status = MeasureStatus::kOk;

@@ -48,9 +48,11 @@ int NormalGridStride(int step_px);
 
 /// n = T_u x T_v / |T_u x T_v| with the tangents T_u = P(u+k, v) - P(u-k, v) and
 /// T_v = P(u, v+k) - P(u, v-k) (Eqs. 2-3), P the box mean of the valid points around a pixel
-/// (separable running sums, O(1) per pixel), oriented towards the camera. The normals are
-/// computed on a grid of NormalGridStride(k) pixels and each pixel takes its nearest node's
-/// normal where its depth agrees with the node's.
+/// (separable running sums, O(1) per node), oriented towards the camera. The normals are
+/// computed on a grid of s = NormalGridStride(k) pixels, the box mean sampled on the same grid
+/// (its nodes within the smoothing radius, rounded up to a whole number of nodes: a (s^2)-th of
+/// the pixels read), and each pixel takes its nearest node's normal where its depth agrees
+/// with the node's mean.
 NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params = {});
 
 /// The same through PCL's IntegralImageNormalEstimation (AVERAGE_3D_GRADIENT), for comparison.
