@@ -22,6 +22,8 @@ void GroundPlaneParams::Check() const {
     throw std::invalid_argument("GroundPlaneParams: distance_threshold_m must be > 0");
   if (max_iterations < 1) throw std::invalid_argument("GroundPlaneParams: max_iterations < 1");
   if (max_points < 3) throw std::invalid_argument("GroundPlaneParams: max_points < 3");
+  if (max_refine_points < 3)
+    throw std::invalid_argument("GroundPlaneParams: max_refine_points < 3");
   if (min_inliers < 3) throw std::invalid_argument("GroundPlaneParams: min_inliers < 3");
   if (!(max_tilt_deg > 0.0 && max_tilt_deg <= 90.0))
     throw std::invalid_argument("GroundPlaneParams: max_tilt_deg must be in (0, 90]");
@@ -76,7 +78,8 @@ std::vector<Eigen::Vector3f> Subsample(const std::vector<Eigen::Vector3f>& all, 
 }
 
 /// RANSAC on points already subsampled (`pts`), then the least-squares plane through the
-/// inliers among `refine_pts` (all the points: their count bounds its precision, not RANSAC's).
+/// inliers among `refine_pts` (a larger subsample: their count bounds its precision, not
+/// RANSAC's).
 RansacPlane RansacOn(const std::vector<Eigen::Vector3f>& pts,
                      const std::vector<Eigen::Vector3f>& refine_pts,
                      const GroundPlaneParams& params) {
@@ -115,7 +118,8 @@ RansacPlane RansacOn(const std::vector<Eigen::Vector3f>& pts,
 }
 
 RansacPlane Ransac(const std::vector<Eigen::Vector3f>& all, const GroundPlaneParams& params) {
-  return RansacOn(Subsample(all, params.max_points), all, params);
+  return RansacOn(
+      Subsample(all, params.max_points), Subsample(all, params.max_refine_points), params);
 }
 
 /// The plane with the origin (the camera) on its positive side.

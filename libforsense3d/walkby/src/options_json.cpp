@@ -34,6 +34,7 @@ json FrameStagesJson(const FrameParams& f) {
   j["ground_plane"] = {{"distance_threshold_m", f.ground.distance_threshold_m},
                        {"max_iterations", f.ground.max_iterations},
                        {"max_points", f.ground.max_points},
+                       {"max_refine_points", f.ground.max_refine_points},
                        {"min_inliers", f.ground.min_inliers},
                        {"max_tilt_deg", f.ground.max_tilt_deg}};
   const SegmentationParams& s = f.segmentation;

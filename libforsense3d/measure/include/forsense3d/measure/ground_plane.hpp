@@ -15,7 +15,8 @@ namespace forsense3d {
 struct GroundPlaneParams {
   double distance_threshold_m = 0.04;  ///< RANSAC inlier distance
   int max_iterations = 300;
-  int max_points = 2000;  ///< RANSAC samples an even subsample of this many points at most
+  int max_points = 2000;         ///< RANSAC samples an even subsample of this many points at most
+  int max_refine_points = 8000;  ///< and the least-squares plane one of this many at most
   int min_inliers = 80;
   double max_tilt_deg = 35.0;  ///< largest angle between the plane normal and -gravity
   void Check() const;
@@ -31,8 +32,8 @@ struct GroundPlaneResult {
 };
 
 /// RANSAC (PCL SACSegmentation, deterministic) on an even subsample of at most max_points, then
-/// a least-squares plane through the inliers among all the points, twice. The normal is oriented
-/// against `gravity_down`; a plane steeper than max_tilt_deg is not ground.
+/// a least-squares plane through the inliers of one of at most max_refine_points, twice. The normal
+/// is oriented against `gravity_down`; a plane steeper than max_tilt_deg is not ground.
 GroundPlaneResult FitGroundPlane(const std::vector<Eigen::Vector3f>& points_in_camera,
                                  const Eigen::Vector3d& gravity_down,
                                  const GroundPlaneParams& params = {});
