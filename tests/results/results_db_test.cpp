@@ -264,7 +264,8 @@ TEST(ResultsDb, ARecordingWrittenInPartsIsOneTransaction) {
   const Fake a = MakeFake(6, 4, 30.0);
   db.WriteRecording(tmp / "rec", a.capture, a.m, OptionsToJson(MeasureOptions()));
   // Streamed again, in three parts: frames 0-1, 2-3, then the rest with the trees.
-  const Fake b = MakeFake(6, 4, 33.0);
+  Fake b = MakeFake(6, 4, 33.0);
+  b.capture.frames[3].gravity_in_camera.reset();  // a frame without gravity
   db.BeginRecording(tmp / "rec", b.capture, OptionsToJson(MeasureOptions()));
   EXPECT_THROW(db.BeginRecording(tmp / "other", b.capture, OptionsToJson(MeasureOptions())),
                DbError);
@@ -285,6 +286,11 @@ TEST(ResultsDb, ARecordingWrittenInPartsIsOneTransaction) {
   EXPECT_EQ(Count(path, "SELECT count(*) FROM measurements WHERE dbh_cm = 33.0"), 6);
   EXPECT_EQ(Count(path, "SELECT count(*) FROM measurements"), 6);
   EXPECT_EQ(Count(path, "SELECT count(*) FROM profiles"), 24);
+  // The frames' gravity, written at the commit, where a frame has one.
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM frames WHERE gravity_y = 1.0 AND gravity_x = 0.0"),
+            5);
+  EXPECT_EQ(Count(path, "SELECT count(*) FROM frames WHERE gravity_y IS NULL AND frame = '00003'"),
+            1);
   std::string why;
   EXPECT_TRUE(db.Consistent(&why)) << why;
   ASSERT_EQ(db.Recordings().size(), 1u);

@@ -86,8 +86,10 @@ void ResultsDbParams::Check() const {
 struct ResultsDb::Impl {
   std::string path;
   sqlite3* db = nullptr;
-  sqlite3_int64 open_recording = 0;  ///< BeginRecording's recording id until its commit
-  std::array<int64_t, 4> counts{};   ///< its measurements, trees, profiles and logs so far
+  sqlite3_int64 open_recording = 0;           ///< BeginRecording's recording id until its commit
+  std::array<int64_t, 4> counts{};            ///< its measurements, trees, profiles and logs so far
+  const Capture* open_capture = nullptr;      ///< its capture, whose gravity the commit writes
+  std::vector<sqlite3_int64> open_frame_ids;  ///< its frames' rows, in frame order
 
   ~Impl() {
     if (db) sqlite3_close(db);
@@ -143,6 +145,23 @@ struct ResultsDb::Impl {
     if (rc != SQLITE_DONE && rc != SQLITE_ROW) Fail(what, rc);
     sqlite3_reset(st.s);
     sqlite3_clear_bindings(st.s);
+  }
+
+  /// The open recording's frames' gravity where the recording holds one per frame, read from
+  /// its capture at the commit (the measuring has read and kept it by then).
+  void WriteFramesGravity() {
+    Stmt up;
+    Prepare("UPDATE frames SET gravity_x = ?, gravity_y = ?, gravity_z = ? WHERE rowid = ?",
+            &up,
+            "writing the frames' gravity");
+    for (size_t i = 0; i < open_frame_ids.size(); ++i) {
+      GravitySource origin = GravitySource::kNone;
+      const auto g = open_capture->Gravity(i, &origin);
+      if (!g || origin != GravitySource::kFrame) continue;
+      for (int k = 0; k < 3; ++k) sqlite3_bind_double(up.s, 1 + k, (*g)[k]);
+      sqlite3_bind_int64(up.s, 4, open_frame_ids[i]);
+      Step(up, "writing the frames' gravity");
+    }
   }
 
   /// The table's column names; with `types`, their declared types too.
@@ -348,6 +367,7 @@ void ResultsDb::BeginRecording(const std::string& recording_path,
   std::error_code ec;
   const std::string key = std::filesystem::absolute(recording_path, ec).lexically_normal().string();
   d.Exec("BEGIN IMMEDIATE", "starting the recording's transaction");
+  d.open_frame_ids.clear();
   try {
     d.DeleteRecording(key);
     Impl::Stmt rec;
@@ -382,10 +402,9 @@ void ResultsDb::BeginRecording(const std::string& recording_path,
       sqlite3_bind_int64(fr.s, 1, id);
       sqlite3_bind_text(fr.s, 2, f.name.c_str(), -1, SQLITE_TRANSIENT);
       if (f.timestamp_s) sqlite3_bind_double(fr.s, 3, *f.timestamp_s);
-      GravitySource origin = GravitySource::kNone;
-      const auto g = capture.Gravity(i, &origin);
-      if (g && origin == GravitySource::kFrame)
-        for (int k = 0; k < 3; ++k) sqlite3_bind_double(fr.s, 4 + k, (*g)[k]);
+      // The gravity columns are written at the commit (WriteFramesGravity): a recording's
+      // gravity is read with its frames' data (a bag's accelerometer samples lie in the depth
+      // frames' chunks), which the measuring reads then anyway.
       if (f.world_from_camera) {
         const Eigen::Quaterniond q(f.world_from_camera->rotation);
         for (int k = 0; k < 3; ++k)
@@ -396,8 +415,10 @@ void ResultsDb::BeginRecording(const std::string& recording_path,
         sqlite3_bind_double(fr.s, 13, q.z());
       }
       d.Step(fr, "writing the frames");
+      d.open_frame_ids.push_back(sqlite3_last_insert_rowid(d.db));
     }
     d.open_recording = id;
+    d.open_capture = &capture;
     d.counts = {0, 0, 0, 0};
   } catch (...) {
     sqlite3_exec(d.db, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -431,6 +452,7 @@ void ResultsDb::CommitRecording(const CaptureMeasurement& rest) {
       d.InsertCells("trees", d.open_recording, detail::TreesCells(rest.trees));
     if (rest.survey) d.InsertCells("survey", d.open_recording, detail::SurveyCells(*rest.survey));
     d.counts[1] += static_cast<int64_t>(rest.trees.size());
+    d.WriteFramesGravity();
     Impl::Stmt up;
     d.Prepare(
         "UPDATE recordings SET num_measurements = ?, num_trees = ?, num_profiles = ?, "
@@ -442,6 +464,7 @@ void ResultsDb::CommitRecording(const CaptureMeasurement& rest) {
     d.Step(up, "counting the recording's rows");
     d.Exec("COMMIT", "committing the recording");
     d.open_recording = 0;
+    d.open_capture = nullptr;
   } catch (...) {
     AbortRecording();
     throw;
@@ -453,6 +476,7 @@ void ResultsDb::AbortRecording() {
   if (d.open_recording == 0) return;
   sqlite3_exec(d.db, "ROLLBACK", nullptr, nullptr, nullptr);
   d.open_recording = 0;
+  d.open_capture = nullptr;
 }
 
 void ResultsDb::Merge(const std::string& other_path) {

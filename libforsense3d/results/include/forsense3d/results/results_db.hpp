@@ -57,8 +57,11 @@ class ResultsDb {
   /// The same in parts, for a recording measured as a stream (MeasureCapture's rows_out):
   /// BeginRecording opens the recording's transaction (its earlier rows deleted, its frames
   /// written), AddRows adds measurement, profile and log rows, CommitRecording adds the last
-  /// rows and the trees and commits. Nothing is visible to readers before the commit; a failure
-  /// (DbError) or AbortRecording rolls the recording back, and so does a killed process.
+  /// rows and the trees, the frames' gravity (read from `capture` then, which must stay alive
+  /// until the commit or the abort: a bag's accelerometer samples lie in its depth frames'
+  /// chunks, which the measuring reads in the meantime) and commits. Nothing is visible to readers
+  /// before the commit; a failure (DbError) or AbortRecording rolls the recording back, and so does
+  /// a killed process.
   void BeginRecording(const std::string& recording_path,
                       const Capture& capture,
                       const std::string& parameters_json);
