@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
   app.add_option("--downsample", params.downsample, "OdometryParams::downsample");
   app.add_option("--min-constraint", params.min_constraint, "OdometryParams::min_constraint");
   app.add_option("--gravity-gain", params.gravity_gain, "OdometryParams::gravity_gain");
+  app.add_option("--icp-iterations",
+                 params.icp_iterations,
+                 "OdometryParams::icp_iterations (per pyramid level, the finest first)")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
 
   Capture cap = OpenRecording(path);

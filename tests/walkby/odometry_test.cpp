@@ -258,5 +258,18 @@ TEST(Odometry, AnExceptionInAChunkReachesTheCallerAndStopsTheOthers) {
   }
 }
 
+TEST(OdometryParams, CheckNamesABadIterationList) {
+  OdometryParams p;
+  EXPECT_NO_THROW(p.Check());
+  p.icp_iterations = {};
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p.icp_iterations = {7, 0, 7};
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p.icp_iterations = {1, 1, 1, 1, 1, 1, 1};
+  EXPECT_THROW(p.Check(), std::invalid_argument);
+  p.icp_iterations = {3, 7};
+  EXPECT_NO_THROW(p.Check());
+}
+
 }  // namespace
 }  // namespace forsense3d

@@ -26,6 +26,10 @@ void OdometryParams::Check() const {
   if (!(keyframe_turn_deg > 0.0)) bad("keyframe_turn_deg must be positive");
   if (!(min_constraint >= 0.0 && min_constraint < 1.0)) bad("min_constraint must be in [0, 1)");
   if (chunk_frames < 2) bad("chunk_frames must be at least 2");
+  if (icp_iterations.empty() || icp_iterations.size() > 6)
+    bad("icp_iterations must name 1 to 6 pyramid levels");
+  for (const int n : icp_iterations)
+    if (n < 1 || n > 100) bad("icp_iterations must be 1 to 100 per level");
 }
 
 constexpr EnumName<OdometryStep> kOdometryStepNames[] = {

@@ -65,7 +65,8 @@ cv::Ptr<cv::rgbd::ICPOdometry> MakeIcp(const Intrinsics& k, const OdometryParams
                                        static_cast<float>(p.min_depth_m),
                                        static_cast<float>(p.max_depth_m),
                                        static_cast<float>(p.max_depth_diff_m),
-                                       static_cast<float>(p.points_fraction));
+                                       static_cast<float>(p.points_fraction),
+                                       p.icp_iterations);
 }
 
 Eigen::Matrix4d ToEigen(const cv::Mat& rt) {

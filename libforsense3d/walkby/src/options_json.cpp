@@ -119,6 +119,7 @@ json AllTreesJson(const MeasureOptions& o) {
                                   {"max_depth_m", p.max_depth_m},
                                   {"max_depth_diff_m", p.max_depth_diff_m},
                                   {"points_fraction", p.points_fraction},
+                                  {"icp_iterations", p.icp_iterations},
                                   {"max_step_translation_m", p.max_step_translation_m},
                                   {"max_step_rotation_deg", p.max_step_rotation_deg},
                                   {"keyframe_distance_m", p.keyframe_distance_m},

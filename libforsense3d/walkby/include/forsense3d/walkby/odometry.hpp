@@ -16,11 +16,13 @@ namespace forsense3d {
 struct Capture;
 
 struct OdometryParams {
-  int downsample = 2;                   ///< ICP on every n-th pixel in u and in v
-  double min_depth_m = 0.3;             ///< nearer pixels are left out
-  double max_depth_m = 4.0;             ///< farther ones too (stereo error grows as z^2)
-  double max_depth_diff_m = 0.07;       ///< correspondences farther apart are dropped
-  double points_fraction = 0.15;        ///< share of each pyramid level's pixels used
+  int downsample = 2;              ///< ICP on every n-th pixel in u and in v
+  double min_depth_m = 0.3;        ///< nearer pixels are left out
+  double max_depth_m = 4.0;        ///< farther ones too (stereo error grows as z^2)
+  double max_depth_diff_m = 0.07;  ///< correspondences farther apart are dropped
+  double points_fraction = 0.15;   ///< share of each pyramid level's pixels used
+  /// ICP iterations per pyramid level, the finest first (OpenCV's default: 7, 7, 7, 10).
+  std::vector<int> icp_iterations = {7, 7, 7, 10};
   double max_step_translation_m = 0.3;  ///< a step that moves farther has failed
   double max_step_rotation_deg = 10.0;  ///< or turns farther
   /// A direction of the step (a shift, or a turn times the points' range) that the view
