@@ -52,7 +52,7 @@ TEST(ComputeNormals, NoNormalAcrossADepthEdgeOrAtHoles) {
 
 TEST(ComputeNormals, PixelsShareTheirGridNodesNormals) {
   // A tilted plane with a nearer block on it: 848 x 480 pixels share a grid's normals (every
-  // second pixel a node), and pixels without a normal all point to the one NaN normal.
+  // third pixel a node), and pixels without a normal all point to the one NaN normal.
   const Intrinsics k{848, 480, 425.0, 425.0, 423.5, 239.5};
   const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.6, -1.0).normalized();
   DepthImage d(k.width_px, k.height_px);
@@ -63,7 +63,7 @@ TEST(ComputeNormals, PixelsShareTheirGridNodesNormals) {
     }
   const NormalImage normals = ComputeNormals(LiftToCloud(d, k));
   ASSERT_EQ(normals.size(), static_cast<size_t>(k.width_px) * k.height_px);
-  EXPECT_LE(normals.shared_normals_in_camera.size(), normals.size() / 4 + 1000);
+  EXPECT_LE(normals.shared_normals_in_camera.size(), normals.size() / 9 + 1000);
   int nan_entries = 0;
   for (const Eigen::Vector3f& s : normals.shared_normals_in_camera)
     nan_entries += !(s.x() == s.x());

@@ -117,7 +117,7 @@ struct GridBoxSums {
 
 }  // namespace
 
-int NormalGridStride(int step_px) { return std::max(1, (step_px + 1) / 2); }
+int NormalGridStride(int step_px) { return std::max(1, step_px); }
 
 NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params) {
   params.Check();
@@ -125,8 +125,9 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
   const int k = params.step_px > 0 ? params.step_px : AutoNormalStep(w, h);
   const int r = params.smooth_radius_px > 0 ? params.smooth_radius_px : k;
   // Normals vary over the smoothing window, not from pixel to pixel: compute them on a grid of
-  // about half the tangent step and give every pixel its nearest node's normal, where the
-  // pixel's depth agrees with the node's (so no normal crosses a depth edge).
+  // the tangent step (the tangents reach one node each way) and give every pixel its nearest
+  // node's normal, where the pixel's depth agrees with the node's (so no normal crosses a
+  // depth edge).
   const int stride = NormalGridStride(k);
   const int kn = std::max(1, static_cast<int>(std::lround(static_cast<double>(k) / stride)));
   // The box of radius r pixels, sampled on the grid: the nodes within r pixels, rounded up.

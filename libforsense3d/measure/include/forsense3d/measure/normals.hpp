@@ -43,7 +43,7 @@ struct NormalImage {
 
 /// The step a NormalParams with step_px = 0 uses for an image of this size.
 int AutoNormalStep(int width_px, int height_px);
-/// Grid spacing of ComputeNormals for tangent step k: (k + 1) / 2.
+/// Grid spacing of ComputeNormals for tangent step k: k (the tangents span one node each way).
 int NormalGridStride(int step_px);
 
 /// n = T_u x T_v / |T_u x T_v| with the tangents T_u = P(u+k, v) - P(u-k, v) and
