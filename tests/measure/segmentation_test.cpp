@@ -63,7 +63,7 @@ TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {
     // through the seed.
     ASSERT_EQ(g.num_pixels, g.mask.Count());
     const int s = g.grid_px, w = f.cloud.width_px;
-    EXPECT_EQ(s, std::max(1, std::min(f.cloud.width_px, f.cloud.height_px) / 240));
+    EXPECT_EQ(s, std::max(1, std::min(f.cloud.width_px, f.cloud.height_px) / 160));
     size_t next = 0;
     for (size_t i = 0; i < g.mask.data.size(); ++i) {
       const int u = static_cast<int>(i % w), v = static_cast<int>(i / w);

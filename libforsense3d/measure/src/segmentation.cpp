@@ -238,7 +238,7 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   out.mask = PixelMask(cloud.width_px, cloud.height_px);
   // The ground is large and only feeds the plane fit: grow it on a grid of `stride` pixels,
   // then fill each grown node's cell with its valid ground-like pixels.
-  const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 240));
+  const int stride = std::max(1, static_cast<int>(std::min(cloud.width_px, cloud.height_px) / 160));
   // Seed: the ground pixel whose depth is closest to the mean ground depth (Xiang et al.
   // 2025, 2.2), among those on the grid.
   out.grid_px = stride;

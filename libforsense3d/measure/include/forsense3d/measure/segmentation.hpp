@@ -61,7 +61,7 @@ struct GroundSegmentation {
   PixelMask mask;
   int num_pixels = 0;  ///< the pixels in the mask
   /// The grid the region grew on, in pixels: its nodes are the pixels whose column and row
-  /// are the seed's modulo grid_px (short image side / 240, at least 1).
+  /// are the seed's modulo grid_px (short image side / 160, at least 1).
   int grid_px = 1;
   /// The points of the region's nodes, in pixel order: what the plane is fitted to (a
   /// grid_px^2-th of the region's points). MeasureFrame moves them out once it is fitted.
