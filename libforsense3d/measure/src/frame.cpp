@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -43,10 +45,20 @@ std::vector<float> TrunkHeights(const OrganisedCloud& cloud,
                                 const Plane& ground,
                                 const Eigen::Vector3d& axis,
                                 bool along_axis) {
-  std::vector<float> heights(cloud.points_in_camera.size(),
-                             std::numeric_limits<float>::quiet_NaN());
-  for (size_t i = 0; i < heights.size(); ++i) {
-    if (!trunk.data[i] || !(cloud.points_in_camera[i].z() > 0.0f)) continue;
+  const size_t n = cloud.points_in_camera.size();
+  std::vector<float> heights(n, std::numeric_limits<float>::quiet_NaN());
+  const uint8_t* const mask = trunk.data.data();
+  for (size_t i = 0; i < n; ++i) {
+    // The trunk is a small part of the frame: eight pixels outside it skipped at once.
+    if (i % 8 == 0 && i + 8 <= n) {
+      uint64_t eight = 0;
+      std::memcpy(&eight, mask + i, sizeof eight);
+      if (eight == 0) {
+        i += 7;
+        continue;
+      }
+    }
+    if (!mask[i] || !(cloud.points_in_camera[i].z() > 0.0f)) continue;
     const Eigen::Vector3d p = cloud.points_in_camera[i].cast<double>();
     heights[i] =
         static_cast<float>(along_axis ? HeightAlongAxis(ground, axis, p) : ground.Height(p));
