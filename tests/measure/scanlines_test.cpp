@@ -34,6 +34,26 @@ TEST(LongestRuns, FindsTheLongestRunPerLineAndBridgesShortGaps) {
   EXPECT_EQ(LongestRuns(rows, mask, &gap, 1)[0].last, 2);  // gap too long for 1
 }
 
+TEST(LongestRuns, FindARunWhereverItLiesInTheRow) {
+  // A row not a whole number of eight-byte words long: a run of one or two pixels at every
+  // position, alone in the mask, is found in rows and in columns.
+  const int w = 37, h = 5;
+  for (int len : {1, 2})
+    for (int u = 0; u + len <= w; ++u) {
+      std::vector<uint8_t> mask(w * h, 0);
+      for (int k = 0; k < len; ++k) mask[2 * w + u + k] = 1;
+      const std::vector<ScanRun> rows = LongestRuns(ScanGrid{ScanAxis::kRows, w, h}, mask);
+      ASSERT_EQ(rows.size(), 1u) << u;
+      EXPECT_EQ(rows[0].line, 2);
+      EXPECT_EQ(rows[0].first, u);
+      EXPECT_EQ(rows[0].last, u + len - 1);
+      const std::vector<ScanRun> cols = LongestRuns(ScanGrid{ScanAxis::kColumns, w, h}, mask);
+      ASSERT_EQ(cols.size(), static_cast<size_t>(len)) << u;
+      EXPECT_EQ(cols[0].line, u);
+      EXPECT_EQ(cols[0].first, 2);
+    }
+}
+
 TEST(LongestRuns, WalksColumnsWhenAsked) {
   const int w = 3, h = 5;
   std::vector<uint8_t> mask(w * h, 0);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace forsense3d {
@@ -18,12 +20,23 @@ namespace {
 struct MaskBounds {
   int line_lo = 0, line_hi = -1, s_lo = 0, s_hi = -1;
 };
+/// The first non-zero byte of [begin, end), or end; eight zero bytes are skipped at once.
+const uint8_t* FirstSet(const uint8_t* begin, const uint8_t* end) {
+  const uint8_t* p = begin;
+  for (uint64_t eight = 0; end - p >= 8; p += 8) {
+    std::memcpy(&eight, p, sizeof eight);
+    if (eight != 0) break;
+  }
+  while (p < end && !*p) ++p;
+  return p;
+}
+
 MaskBounds BoundsOf(const ScanGrid& grid, const std::vector<uint8_t>& mask) {
   int u_lo = grid.width_px, u_hi = -1, v_lo = grid.height_px, v_hi = -1;
   for (int v = 0; v < grid.height_px; ++v) {
     const uint8_t* row = &mask[static_cast<size_t>(v) * grid.width_px];
     const uint8_t* end = row + grid.width_px;
-    const uint8_t* first = std::find_if(row, end, [](uint8_t b) { return b != 0; });
+    const uint8_t* first = FirstSet(row, end);
     if (first == end) continue;
     const uint8_t* last = end - 1;
     while (!*last) --last;
