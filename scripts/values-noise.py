@@ -45,7 +45,7 @@ def percentile(xs, q):
     return xs[min(len(xs) - 1, int(round(q * (len(xs) - 1))))]
 
 
-def frame_spread(rows, column, by_file):
+def frame_spread(rows, column):
     """Per (file, tree, method): the standard deviation over its frames; their median."""
     groups = {}
     for f, row in rows:
@@ -104,7 +104,7 @@ def compare_frames(base, new):
         xs = diffs[c]
         if not xs:
             continue
-        sd, trees = frame_spread(base_rows, c, True)
+        sd, trees = frame_spread(base_rows, c)
         print(f"| {c} | {len(xs)} | {sum(1 for x in xs if x > 0)} | {statistics.median(xs):.4g} "
               f"| {percentile(xs, 0.95):.4g} | {max(xs):.4g} | {sd:.4g} ({trees} trees) |")
 
@@ -136,7 +136,7 @@ def compare_accuracy(base, new):
 
 def main():
     if len(sys.argv) != 3:
-        print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
+        print("usage: " + __doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2
     base, new = sys.argv[1], sys.argv[2]
     for d in (base, new):
