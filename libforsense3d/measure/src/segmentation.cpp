@@ -275,7 +275,8 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   const int* const node_column = node_u.data();  // not reloaded after each byte store
   uint8_t* const mask = out.mask.data.data();
   const Eigen::Vector3f* const points = cloud.points_in_camera.data();
-  out.points_in_camera.reserve(static_cast<size_t>(seed.n / (stride * stride) + 1));
+  out.points_in_camera.reserve(static_cast<size_t>(seed.n) / static_cast<size_t>(stride * stride) +
+                               1);
   int count = 0;
   for (int v = v0; v < h; ++v) {
     const size_t node_row = static_cast<size_t>(v - (v - v0) % stride) * w;
