@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <stdexcept>
-#include <vector>
 
 namespace forsense3d {
 namespace {
@@ -106,33 +105,6 @@ TEST(StemTaperParams, CheckRejectsNegativeWindows) {
   p = StemTaperParams{};
   p.diameter_half_window_m = -0.1;
   EXPECT_THROW(p.Check(), std::invalid_argument);
-}
-
-TEST(TaperWalker, GivesDiameterAtsValuesInAnyOrder) {
-  // Uneven samples with a repeated height; heights ascending, descending, jumping, on the
-  // samples, between them, just outside the ends and NaN.
-  const StemTaper t = MakeStemTaper({0.3, 0.35, 0.5, 0.5, 0.9, 1.4, 2.0},
-                                    {0.31, 0.30, 0.29, 0.285, 0.27, 0.25, 0.22},
-                                    std::vector<Eigen::Vector3d>(7, Eigen::Vector3d::Zero()));
-  std::vector<double> hs;
-  for (double h = 0.25; h <= 2.05; h += 0.013) hs.push_back(h);
-  for (double h = 2.05; h >= 0.25; h -= 0.031) hs.push_back(h);
-  for (const double h : {0.3, 0.5, 0.5, 2.0, 0.3 - 5e-10, 2.0 + 5e-10, 1.7, 0.31, 1.99, 0.4})
-    hs.push_back(h);
-  hs.push_back(std::nan(""));
-  TaperWalker walk(t);
-  for (const double h : hs) {
-    const double want = t.DiameterAt(h), got = walk.DiameterAt(h);
-    if (std::isnan(want))
-      EXPECT_TRUE(std::isnan(got)) << h;
-    else
-      EXPECT_EQ(got, want) << h;  // the same bracket: bit for bit
-  }
-  // One sample: its diameter wherever the taper is.
-  const StemTaper one = MakeStemTaper({1.0}, {0.2}, {Eigen::Vector3d::Zero()});
-  TaperWalker w1(one);
-  EXPECT_EQ(w1.DiameterAt(1.0), 0.2);
-  EXPECT_TRUE(std::isnan(w1.DiameterAt(1.1)));
 }
 
 }  // namespace

@@ -85,10 +85,8 @@ void MeasureLogFigures(const StemTaper& t,
   const Eigen::Vector3d a = t.CentreAt(log.from_m), b = t.CentreAt(log.to_m);
   const Eigen::Vector3d dir = (b - a).normalized();
   double md = 0.0, dmd = t.DiameterAt(log.from_m);
-  // The samples strictly between the log's ends (the heights ascend).
-  const size_t first = static_cast<size_t>(
-      std::upper_bound(t.heights_m.begin(), t.heights_m.end(), log.from_m) - t.heights_m.begin());
-  for (size_t i = first; i < t.heights_m.size() && t.heights_m[i] < log.to_m; ++i) {
+  for (size_t i = 0; i < t.heights_m.size(); ++i) {
+    if (t.heights_m[i] <= log.from_m || t.heights_m[i] >= log.to_m) continue;
     const Eigen::Vector3d v = t.centres_in_stem[i] - a;
     const double dist = (v - v.dot(dir) * dir).norm();
     if (dist > md) {

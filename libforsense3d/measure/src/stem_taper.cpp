@@ -19,42 +19,18 @@ void StemTaperParams::Check() const {
 
 namespace {
 
-/// Whether h lies within the samples (with a nanometre's slack); false for NaN.
-bool Inside(const std::vector<double>& hs, double h) {
-  return !hs.empty() && h >= hs.front() - 1e-9 && h <= hs.back() + 1e-9;
-}
-
-/// The weight t of heights[i + 1] for h, i the last sample at or below h (clamped to a pair).
-std::pair<int, double> WeightAt(const std::vector<double>& hs, int last_at_or_below, double h) {
-  const int i = std::clamp(last_at_or_below, 0, static_cast<int>(hs.size()) - 2);
+/// Index i and weight t with height in [heights[i], heights[i+1]]; i = -1 outside.
+std::pair<int, double> Bracket(const std::vector<double>& hs, double h) {
+  if (hs.empty() || !(h >= hs.front() - 1e-9 && h <= hs.back() + 1e-9)) return {-1, 0.0};
+  if (hs.size() == 1) return {0, 0.0};
+  const auto it = std::upper_bound(hs.begin(), hs.end(), h);
+  int i = static_cast<int>(it - hs.begin()) - 1;
+  i = std::clamp(i, 0, static_cast<int>(hs.size()) - 2);
   const double t = std::clamp((h - hs[i]) / (hs[i + 1] - hs[i]), 0.0, 1.0);
   return {i, t};
 }
 
-/// Index i and weight t with height in [heights[i], heights[i+1]]; i = -1 outside.
-std::pair<int, double> Bracket(const std::vector<double>& hs, double h) {
-  if (!Inside(hs, h)) return {-1, 0.0};
-  if (hs.size() == 1) return {0, 0.0};
-  const auto it = std::upper_bound(hs.begin(), hs.end(), h);
-  return WeightAt(hs, static_cast<int>(it - hs.begin()) - 1, h);
-}
-
 }  // namespace
-
-double TaperWalker::DiameterAt(double h) {
-  const std::vector<double>& hs = taper_.heights_m;
-  if (!Inside(hs, h)) return StemTaper::kNaN;
-  if (hs.size() == 1) return taper_.diameters_m[0];
-  // The last sample at or below h, as Bracket's binary search finds it, walked to from the
-  // last height's: the same bracket, so the same value.
-  const int n = static_cast<int>(hs.size());
-  int j = std::clamp(last_, -1, n - 1);
-  while (j + 1 < n && hs[static_cast<size_t>(j) + 1] <= h) ++j;
-  while (j >= 0 && hs[static_cast<size_t>(j)] > h) --j;
-  last_ = j;
-  const auto [i, t] = WeightAt(hs, j, h);
-  return (1.0 - t) * taper_.diameters_m[i] + t * taper_.diameters_m[i + 1];
-}
 
 double StemTaper::DiameterAt(double h) const {
   const auto [i, t] = Bracket(heights_m, h);

@@ -46,12 +46,11 @@ double VolumeBetweenM3(const StemTaper& t, double from_m, double to_m, const Vol
   const int n = std::max(1, static_cast<int>(std::ceil(length / p.section_m - 1e-9)));
   const double l = length / n;
   double v = 0.0;
-  TaperWalker walk(t);  // the sections' heights ascend
   for (int i = 0; i < n; ++i) {
     const double a = std::max(from_m + i * l, t.from_m());
     const double b = std::min(a + l, t.to_m());
-    const double d_base = walk.DiameterAt(a), d_mid = walk.DiameterAt((a + b) / 2.0);
-    v += SectionVolumeM3(p.formula, d_base, d_mid, walk.DiameterAt(b), b - a);
+    v += SectionVolumeM3(
+        p.formula, t.DiameterAt(a), t.DiameterAt((a + b) / 2.0), t.DiameterAt(b), b - a);
   }
   return v;
 }

@@ -40,19 +40,6 @@ struct StemTaper {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// StemTaper::DiameterAt for heights read in turn, about ascending (a volume's sections): the
-/// same values, each sample pair found from the last height's instead of by a binary search.
-/// The taper must outlive it.
-class TaperWalker {
- public:
-  explicit TaperWalker(const StemTaper& taper) : taper_(taper) {}
-  double DiameterAt(double height_m);
-
- private:
-  const StemTaper& taper_;
-  int last_ = -1;  ///< the last height's last sample at or below it
-};
-
 /// The taper from the profile's first ok section up to its top (or the first gap longer than
 /// params.max_gap_m): the samples of a taper never reach beyond what the frame saw.
 StemTaper BuildStemTaper(const StemProfile& profile, const StemTaperParams& params = {});
