@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace forsense3d {
 namespace {
 
@@ -16,6 +18,24 @@ TEST(PixelMask, CountsAndIndexesRowMajor) {
   EXPECT_FALSE(m.at(1, 1));
   EXPECT_EQ(m.Count(), 2);
   EXPECT_TRUE(PixelMask().empty());
+}
+
+TEST(FirstSet, FindsTheFirstSetByteWhereverItLies) {
+  // Ranges of every length up to 37 and a set byte at every position (or none): the first one
+  // is found, whether it falls in the eight-byte steps or in the tail.
+  for (size_t len = 0; len <= 37; ++len)
+    for (size_t at = 0; at <= len; ++at) {
+      std::vector<uint8_t> bytes(len + 1, 0);
+      if (at < len) bytes[at] = 1;
+      bytes[len] = 1;  // beyond the range: never found
+      const uint8_t* begin = bytes.data();
+      EXPECT_EQ(FirstSet(begin, begin + len), begin + at) << len << " " << at;
+      if (at + 1 < len) {
+        bytes[at + 1] = 3;
+        EXPECT_EQ(FirstSet(begin, begin + len), begin + at);
+        EXPECT_EQ(FirstSet(begin + at + 1, begin + len), begin + at + 1);
+      }
+    }
 }
 
 }  // namespace

@@ -2,8 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -48,17 +46,10 @@ std::vector<float> TrunkHeights(const OrganisedCloud& cloud,
   const size_t n = cloud.points_in_camera.size();
   std::vector<float> heights(n, std::numeric_limits<float>::quiet_NaN());
   const uint8_t* const mask = trunk.data.data();
-  for (size_t i = 0; i < n; ++i) {
-    // The trunk is a small part of the frame: eight pixels outside it skipped at once.
-    if (i % 8 == 0 && i + 8 <= n) {
-      uint64_t eight = 0;
-      std::memcpy(&eight, mask + i, sizeof eight);
-      if (eight == 0) {
-        i += 7;
-        continue;
-      }
-    }
-    if (!mask[i] || !(cloud.points_in_camera[i].z() > 0.0f)) continue;
+  const uint8_t* const end = mask + n;
+  for (const uint8_t* at = FirstSet(mask, end); at < end; at = FirstSet(at + 1, end)) {
+    const size_t i = static_cast<size_t>(at - mask);
+    if (!(cloud.points_in_camera[i].z() > 0.0f)) continue;
     const Eigen::Vector3d p = cloud.points_in_camera[i].cast<double>();
     heights[i] =
         static_cast<float>(along_axis ? HeightAlongAxis(ground, axis, p) : ground.Height(p));

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <limits>
+
+#include "forsense3d/core/pixel_mask.hpp"
 
 namespace forsense3d {
 
@@ -20,17 +20,6 @@ namespace {
 struct MaskBounds {
   int line_lo = 0, line_hi = -1, s_lo = 0, s_hi = -1;
 };
-/// The first non-zero byte of [begin, end), or end; eight zero bytes are skipped at once.
-const uint8_t* FirstSet(const uint8_t* begin, const uint8_t* end) {
-  const uint8_t* p = begin;
-  for (uint64_t eight = 0; end - p >= 8; p += 8) {
-    std::memcpy(&eight, p, sizeof eight);
-    if (eight != 0) break;
-  }
-  while (p < end && !*p) ++p;
-  return p;
-}
-
 MaskBounds BoundsOf(const ScanGrid& grid, const std::vector<uint8_t>& mask) {
   int u_lo = grid.width_px, u_hi = -1, v_lo = grid.height_px, v_hi = -1;
   for (int v = 0; v < grid.height_px; ++v) {

@@ -104,10 +104,8 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground, in
   const int w = cloud.width_px, h = cloud.height_px;
   const uint8_t* g = ground.data.data();
   const Eigen::Vector3f* p = cloud.points_in_camera.data();
-  int n = 0;
-  for (size_t i = 0; i < ground.data.size(); ++i) n += g[i];  // counted without a branch
-  s.n = n;
-  if (n == 0) return s;
+  s.n = ground.Count();
+  if (s.n == 0) return s;
   // The lattice's ground-like pixels' depths gathered once, then summed and searched.
   thread_local std::vector<float> zs;
   thread_local std::vector<size_t> at;

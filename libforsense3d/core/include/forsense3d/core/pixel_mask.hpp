@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace forsense3d {
@@ -24,5 +25,17 @@ struct PixelMask {
     return n;
   }
 };
+
+/// The first non-zero byte of [begin, end), or end: a region is a small part of a frame, so
+/// eight zero bytes are skipped at once.
+inline const uint8_t* FirstSet(const uint8_t* begin, const uint8_t* end) {
+  const uint8_t* p = begin;
+  for (uint64_t eight = 0; end - p >= 8; p += 8) {
+    std::memcpy(&eight, p, sizeof eight);
+    if (eight != 0) break;
+  }
+  while (p < end && !*p) ++p;
+  return p;
+}
 
 }  // namespace forsense3d
