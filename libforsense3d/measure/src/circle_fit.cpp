@@ -86,16 +86,18 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
   ceres::Problem problem;
   problem.AddResidualBlock(
       new RobustRadialResiduals(points, params.loss_scale_m), nullptr, centre, &radius);
-  problem.SetParameterLowerBound(&radius, 0, 1e-4);
+  // No bound on the radius: a bounded problem makes Ceres search along every step's projection
+  // (one more evaluation of every residual per step); a radius that collapses is refused below
+  // instead. Three unknowns: the normal equations are as exact as QR and cheaper.
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = params.max_iterations;
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
   options.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  out.converged = summary.IsSolutionUsable() && std::isfinite(radius);
+  out.converged = summary.IsSolutionUsable() && std::isfinite(radius) && radius > 1e-4;
   out.centre = Eigen::Vector2d(centre[0], centre[1]);
   out.diameter_m = 2.0 * radius;
   std::vector<double> abs_res;
