@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -58,6 +59,44 @@ TEST(GatherSectionArc, TheBandOfAnUprightCylinderInFrontOfTheCamera) {
     EXPECT_GE(l.hi_candidates.front().bracket_hi_rad, half_angle - 1e-4);
   }
   EXPECT_EQ(next, arc.points_in_stem_m.size());
+}
+
+TEST(GatherSectionArc, EdgeCandidatesAreTheOutermostPointsOrNoneWhenNotAskedFor) {
+  auto p = testing::PrepareSection(testing::UprightStem(0.30, 2.0, false));
+  const SectionArc arc = GatherSectionArc(p->in, 1.4);
+  ASSERT_EQ(arc.status, MeasureStatus::kOk);
+  SectionArcParams none;
+  none.edge_candidates = false;
+  const SectionArc bare = GatherSectionArc(p->in, 1.4, none);
+  ASSERT_EQ(bare.status, MeasureStatus::kOk);
+  ASSERT_EQ(bare.lines.size(), arc.lines.size());
+  EXPECT_EQ(bare.points_in_section_m, arc.points_in_section_m);
+  EXPECT_EQ(bare.centre_bearing_rad, arc.centre_bearing_rad);
+  for (size_t k = 0; k < arc.lines.size(); ++k) {
+    const ArcLine& l = arc.lines[k];
+    EXPECT_EQ(bare.lines[k].lo_rad, l.lo_rad);
+    EXPECT_EQ(bare.lines[k].hi_rad, l.hi_rad);
+    EXPECT_TRUE(bare.lines[k].lo_candidates.empty());
+    EXPECT_TRUE(bare.lines[k].hi_candidates.empty());
+    // A third of the line's points, at most three, from each end, outermost first (which end
+    // is the low side depends on the scan's direction).
+    const size_t n = l.end_point - l.first_point;
+    const size_t want = std::min<size_t>(3, (n + 2) / 3);
+    ASSERT_EQ(l.lo_candidates.size(), want);
+    ASSERT_EQ(l.hi_candidates.size(), want);
+    const bool lo_first = l.lo_candidates.front().index == l.first_point;
+    const std::vector<EdgeCandidate>& from_first = lo_first ? l.lo_candidates : l.hi_candidates;
+    const std::vector<EdgeCandidate>& from_end = lo_first ? l.hi_candidates : l.lo_candidates;
+    for (size_t j = 0; j < want; ++j) {
+      EXPECT_EQ(from_first[j].index, l.first_point + j);
+      EXPECT_EQ(from_end[j].index, l.end_point - 1 - j);
+      // Further in, the bracket turns towards the centre.
+      if (j > 0) {
+        EXPECT_GT(l.lo_candidates[j].bracket_lo_rad, l.lo_candidates[j - 1].bracket_lo_rad);
+        EXPECT_LT(l.hi_candidates[j].bracket_hi_rad, l.hi_candidates[j - 1].bracket_hi_rad);
+      }
+    }
+  }
 }
 
 TEST(RunHeightsOf, EachRunsCentreAndEndHeightsAndEndKinds) {

@@ -194,16 +194,28 @@ ArcCentre ChordCentreOfArc(const SectionArc& arc,
   // within a pixel of the bearing).
   const double r = 0.5 * out.chord.diameter_m, dist = out.chord.centre_distance_m;
   const double max_dx = dist / ScanGrid{scan_axis, 0, 0}.FocalAlongLinesPx(k);
+  const std::vector<Eigen::Vector2d>& pts = arc.points_in_section_m;
   double dx = 0.0;
   for (int iter = 0; iter < 3; ++iter) {
     double num = 0.0, den = 0.0;
-    for (const Eigen::Vector2d& q : arc.points_in_section_m) {
-      const Eigen::Vector2d v = q - Eigen::Vector2d(dx, dist);
-      const double n = v.norm();
-      if (!(n > 0.0)) continue;
-      const double j = -v.x() / n;  // d(|v| - r) / d dx
-      num += j * (n - r);
-      den += j * j;
+    // In blocks: each point's terms first (a loop the compiler vectorises), then their sums in
+    // point order.
+    constexpr size_t kBlock = 64;
+    double jr[kBlock], jj[kBlock];
+    for (size_t b = 0; b < pts.size(); b += kBlock) {
+      const size_t m = std::min(kBlock, pts.size() - b);
+      for (size_t i = 0; i < m; ++i) {
+        const double vx = pts[b + i].x() - dx, vz = pts[b + i].y() - dist;
+        const double n = std::sqrt(vx * vx + vz * vz);
+        const bool use = n > 0.0;
+        const double j = use ? -vx / n : 0.0;  // d(|v| - r) / d dx
+        jr[i] = use ? j * (n - r) : 0.0;
+        jj[i] = j * j;
+      }
+      for (size_t i = 0; i < m; ++i) {
+        num += jr[i];
+        den += jj[i];
+      }
     }
     if (den > 0.0) dx = std::clamp(dx - num / den, -max_dx, max_dx);
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "forsense3d/core/robust_stats.hpp"
 
@@ -110,6 +111,7 @@ std::vector<RunAt> RunsNear(const std::vector<ScanRun>& runs,
                             const RunHeights& known,
                             double height_m) {
   std::vector<RunAt> near;
+  near.reserve(128);
   for (size_t k = 0; k < runs.size(); ++k) {
     if (!known.has_centre[k]) continue;
     if (std::abs(known.centre_m[k] - height_m) >= kNearRunM + 0.25) continue;  // far from any end
@@ -178,6 +180,7 @@ ArcLine GatherArcLine(const SectionInput& in,
                       const ScanRun& r,
                       const RunEnds& ends,
                       const BandSlice& band,
+                      bool edge_candidates,
                       SectionArc* arc,
                       double* axial_sum) {
   const OrganisedCloud& cloud = *in.cloud;
@@ -200,7 +203,10 @@ ArcLine GatherArcLine(const SectionInput& in,
     const double in_a = angle_of(r.line, s), out_a = angle_of(r.line, s + reach * outward);
     return EdgeCandidate{index, std::min(in_a, out_a), std::max(in_a, out_a)};
   };
-  std::vector<std::pair<int, size_t>> run_pts;  // scan position, index in the points
+  // The scan positions of the line's first three and (cyclically) last three arc points: the
+  // edge candidates' pixels.
+  int first_s[3] = {0, 0, 0}, last_s[3] = {0, 0, 0};
+  size_t count = 0;
   a.first_point = arc->points_in_stem_m.size();
   const std::vector<float>& heights = *in.heights_m;
   for (int s = r.first; s <= r.last; ++s) {
@@ -211,14 +217,17 @@ ArcLine GatherArcLine(const SectionInput& in,
     *axial_sum += q.y();
     arc->points_in_stem_m.emplace_back(q.x(), q.z());
     arc->points_in_camera_m.emplace_back(rows ? pc.x() : pc.y(), pc.z());
-    run_pts.emplace_back(s, arc->points_in_stem_m.size() - 1);
+    if (count < 3) first_s[count] = s;
+    last_s[count % 3] = s;
+    ++count;
   }
   a.end_point = arc->points_in_stem_m.size();
   std::vector<EdgeCandidate> first_side, last_side;
-  for (size_t j = 0; j < std::min<size_t>(3, (run_pts.size() + 2) / 3); ++j) {
-    if (band.first_end) first_side.push_back(candidate(run_pts[j].first, -1, run_pts[j].second));
-    const auto& last = run_pts[run_pts.size() - 1 - j];
-    if (band.last_end) last_side.push_back(candidate(last.first, +1, last.second));
+  const size_t num_candidates = edge_candidates ? std::min<size_t>(3, (count + 2) / 3) : 0;
+  for (size_t j = 0; j < num_candidates; ++j) {
+    if (band.first_end) first_side.push_back(candidate(first_s[j], -1, a.first_point + j));
+    if (band.last_end)
+      last_side.push_back(candidate(last_s[(count - 1 - j) % 3], +1, a.end_point - 1 - j));
   }
   constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   const bool swap = lo > hi;
@@ -243,8 +252,10 @@ void SetBandHeights(const std::vector<RunAt>& near,
                     const SectionArcParams& p,
                     SectionArc* arc) {
   std::vector<double> zs;
+  zs.reserve(near.size());
   for (const RunAt& r : near) zs.push_back(r.z_m);
-  const double pitch_m = zs.empty() ? 0.0 : UpperMedian(zs) / grid.FocalAlongStemPx(intrinsics);
+  const double pitch_m =
+      zs.empty() ? 0.0 : UpperMedian(std::move(zs)) / grid.FocalAlongStemPx(intrinsics);
   arc->band_half_height_m = std::max(p.band_half_height_m, 1.5 * pitch_m);
   arc->edge_window_half_height_m =
       p.edge_window_pitches > 0.0
@@ -275,6 +286,8 @@ BandLines LinesInBand(const std::vector<RunAt>& near,
                       double height_m,
                       SectionArc* arc) {
   BandLines out;
+  out.band.reserve(32);
+  out.window.reserve(near.size());
   const double reach = std::max(arc->band_half_height_m, arc->edge_window_half_height_m);
   for (const RunAt& r : near) {
     if (r.LowestM() > height_m + reach || r.HighestM() < height_m - reach) continue;
@@ -316,12 +329,15 @@ bool SetCentreBearing(const SectionInput& in,
                       const std::vector<const RunAt*>& window,
                       SectionArc* arc) {
   std::vector<double> los, his;
+  los.reserve(arc->lines.size());
+  his.reserve(arc->lines.size());
   for (const ArcLine& l : arc->lines) {
     if (l.lo_rad == l.lo_rad) los.push_back(l.lo_rad);
     if (l.hi_rad == l.hi_rad) his.push_back(l.hi_rad);
   }
   if (los.empty() || his.empty()) return false;
-  arc->centre_bearing_rad = 0.5 * (UpperMedian(los) + UpperMedian(his));
+  arc->centre_bearing_rad = 0.5 * (UpperMedian(std::move(los)) + UpperMedian(std::move(his)));
+  arc->edge_window.reserve(window.size());
   for (const RunAt* r : window)
     arc->edge_window.push_back(
         {r->run.line,
@@ -418,9 +434,15 @@ SectionArc GatherSectionArc(const SectionInput& in, double height_m, const Secti
     return arc;
   }
   double axial_sum = 0.0;
+  size_t max_points = 0;
+  for (const BandLine& b : band) max_points += static_cast<size_t>(b.run.length());
+  arc.points_in_stem_m.reserve(max_points);
+  arc.points_in_camera_m.reserve(max_points);
+  arc.lines.reserve(band.size());
   std::vector<uint8_t> line_centre_in_band;
   for (const BandLine& b : band) {
-    ArcLine line = GatherArcLine(in, grid, b.run, b.ends, b.slice, &arc, &axial_sum);
+    ArcLine line =
+        GatherArcLine(in, grid, b.run, b.ends, b.slice, p.edge_candidates, &arc, &axial_sum);
     if (line.end_point > line.first_point) {
       arc.lines.push_back(std::move(line));
       line_centre_in_band.push_back(b.slice.centre);

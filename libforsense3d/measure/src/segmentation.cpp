@@ -266,11 +266,7 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   // subsample of them anyway (GroundPlaneParams::max_points).
   const int w = cloud.width_px, h = cloud.height_px;
   const int u0 = out.seed.u_px % stride, v0 = out.seed.v_px % stride;
-  thread_local std::vector<int> node_u;  // per column from u0: its cell's node column
-  node_u.resize(static_cast<size_t>(w));
-  for (int u = u0; u < w; ++u) node_u[u] = u - (u - u0) % stride;
   const uint8_t* const grown = nodes.data.data();
-  const int* const node_column = node_u.data();  // not reloaded after each byte store
   uint8_t* const mask = out.mask.data.data();
   const Eigen::Vector3f* const points = cloud.points_in_camera.data();
   out.points_in_camera.reserve(static_cast<size_t>(seed.n) / static_cast<size_t>(stride * stride) +
@@ -280,11 +276,16 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
     const size_t node_row = static_cast<size_t>(v - (v - v0) % stride) * w;
     const uint8_t* const node_of_row = grown + node_row;
     const size_t row = static_cast<size_t>(v) * w;
-    for (int u = u0; u < w; ++u) {
-      const size_t k = row + u;
-      const uint8_t in = node_of_row[node_column[u]] & grows_at[of[k]];
-      mask[k] = in;
-      count += in;
+    // Only the grown nodes' cells: the mask is clear elsewhere.
+    for (int un = u0; un < w; un += stride) {
+      if (!node_of_row[un]) continue;
+      const int end = std::min(un + stride, w);
+      for (int u = un; u < end; ++u) {
+        const size_t k = row + u;
+        const uint8_t in = grows_at[of[k]];
+        mask[k] = in;
+        count += in;
+      }
     }
     if (row != node_row) continue;
     for (int u = u0; u < w; u += stride)

@@ -69,13 +69,15 @@ StemProfile MeasureStemProfile(const SectionInput& in, const StemProfileParams& 
   p.Check();
   in.Check();
   StemProfile out;
+  SectionArcParams arc_params = p.arc;
+  arc_params.edge_candidates = false;  // the chord centres read no tangents
   const double top = std::min(p.max_height_m, TopOfTheMask(in));
   const int n =
       top >= p.start_m ? static_cast<int>(std::floor((top - p.start_m) / p.step_m + 1e-9)) + 1 : 0;
   for (int i = 0; i < n; ++i) {
     ProfileSection s;
     s.height_m = p.start_m + i * p.step_m;
-    const SectionArc arc = GatherSectionArc(in, s.height_m, p.arc);
+    const SectionArc arc = GatherSectionArc(in, s.height_m, arc_params);
     s.num_scanlines = static_cast<int>(arc.lines.size());
     const ArcCentre c = ChordCentreOfArc(
         arc, in.intrinsics, in.scan_axis, ChordLut::Default(p.model, p.lut_cache_dir));

@@ -76,6 +76,10 @@ struct SectionArcParams {
   double edge_window_max_half_height_m = 0.15;  ///< the window's cap (at most 0.25 m)
   int min_scanlines = 1;
   int min_points = 8;
+  /// Each band line's edge candidates (ArcLine::lo_candidates, hi_candidates), which only the
+  /// circle's tangents read (MeasureSection); false leaves them empty (the stem profile's
+  /// chord centres need none).
+  bool edge_candidates = true;
   void Check() const;
 };
 
