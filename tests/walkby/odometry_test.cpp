@@ -1,6 +1,9 @@
 #include "forsense3d/walkby/odometry.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -34,12 +37,18 @@ const std::string& WalkDir() {
     const std::filesystem::path cached =
         std::filesystem::temp_directory_path() /
         ("forsense3d-odometry-walk-" + std::to_string(std::hash<std::string>{}(scene_json)));
+    // One process renders it while the others (ctest -j runs them side by side) wait on the
+    // lock, then read it: the render is not done twice.
+    const std::string lock_path = cached.string() + ".lock";
+    const int lock = ::open(lock_path.c_str(), O_CREAT | O_RDWR, 0644);
+    if (lock >= 0) ::flock(lock, LOCK_EX);
     if (!std::filesystem::exists(cached / "frames.csv")) {
       testing::TempDir tmp;
       synth::WriteSyntheticCapture(scene, scene_json, tmp / "walk", false);
       std::error_code ec;  // another test's process may have put it there first
       std::filesystem::rename(tmp / "walk", cached, ec);
     }
+    if (lock >= 0) ::close(lock);  // releases the lock
     return cached.string();
   }();
   return dir;
