@@ -37,13 +37,34 @@ class RobustRadialResiduals final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters,
                 double* residuals,
                 double** jacobians) const override {
+    const double cx = parameters[0][0], cz = parameters[0][1], radius = parameters[1][0];
+    // The solver evaluates a step's residuals alone, then (the step taken) their derivatives
+    // at the same point: those reuse the residuals' square roots and logarithm.
+    const bool cached = jacobians && cached_ && cx == cached_at_[0] && cz == cached_at_[1] &&
+                        radius == cached_at_[2];
+    if (!jacobians) {
+      cache_.resize(2 * points_.size());
+      cached_at_[0] = cx, cached_at_[1] = cz, cached_at_[2] = radius;
+    }
+    cached_ = !jacobians;
     for (size_t i = 0; i < points_.size(); ++i) {
-      const double dx = points_[i].x() - parameters[0][0], dz = points_[i].y() - parameters[0][1];
-      const double rho = std::sqrt(dx * dx + dz * dz);
-      const double r = rho - parameters[1][0];
-      const double f = std::copysign(std::sqrt(s2_ * std::log1p(r * r / s2_)), r);
+      const double dx = points_[i].x() - cx, dz = points_[i].y() - cz;
+      double rho, f;
+      if (cached) {
+        rho = cache_[2 * i];
+        f = cache_[2 * i + 1];
+      } else {
+        rho = std::sqrt(dx * dx + dz * dz);
+        const double r = rho - radius;
+        f = std::copysign(std::sqrt(s2_ * std::log1p(r * r / s2_)), r);
+      }
       residuals[i] = f;
-      if (!jacobians) continue;
+      if (!jacobians) {
+        cache_[2 * i] = rho;
+        cache_[2 * i + 1] = f;
+        continue;
+      }
+      const double r = rho - radius;
       const double scale = std::abs(f) > 1e-12 ? r / (f * (1.0 + r * r / s2_)) : 1.0;
       const double inv = rho > 0.0 ? scale / rho : 0.0;
       if (jacobians[0]) {
@@ -58,6 +79,10 @@ class RobustRadialResiduals final : public ceres::CostFunction {
  private:
   const std::vector<Eigen::Vector2d>& points_;
   double s2_;
+  // The last residuals-only evaluation: its point (cx, cz, R) and each point's |p - c| and f.
+  mutable std::vector<double> cache_;
+  mutable double cached_at_[3] = {0.0, 0.0, 0.0};
+  mutable bool cached_ = false;
 };
 
 }  // namespace
