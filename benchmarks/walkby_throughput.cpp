@@ -5,7 +5,7 @@
 // and a peak memory that does not grow with the recording's length.
 //
 //   build/benchmarks/walkby_throughput --bag WALK.bag [--frames 1000,3000] [--threads N]
-//       [--truth WALK/truth.json] [--hide-poses]
+//       [--truth WALK/truth.json] [--hide-poses] [--icp-iterations 7,7,7,10]
 //
 // The bag: `forsense3d synth --walkby --rows 2 --trees 45 --min-spacing 2 --max-spacing 2.5
 // --min-distance 3.5 --max-distance 3.5 --frames 3000 --seed 77 --out W && forsense3d convert W
@@ -50,6 +50,7 @@ Run MeasureBag(const std::string& bag,
                int frames,
                int threads,
                bool hide_poses,
+               const std::vector<int>& icp_iterations,
                const std::string& db_path,
                const std::string& truth_path) {
   Run run;
@@ -64,6 +65,7 @@ Run MeasureBag(const std::string& bag,
   MeasureOptions options;
   options.all_trees = true;
   options.threads = threads;
+  if (!icp_iterations.empty()) options.odometry.icp_iterations = icp_iterations;
   std::filesystem::remove(db_path);
   ResultsDb db = ResultsDb::Open(db_path);
   db.BeginRecording(bag, cap, OptionsToJson(options));
@@ -119,6 +121,12 @@ int main(int argc, char** argv) {
                "Measure without the bag's camera poses (estimated from the depth frames, as for "
                "a D455's own recording)");
   std::string truth_path;
+  std::vector<int> icp_iterations;
+  app.add_option("--icp-iterations",
+                 icp_iterations,
+                 "With --hide-poses: the odometry's ICP iterations per pyramid level, finest first "
+                 "(OdometryParams::icp_iterations; default 7,7,7,10)")
+      ->delimiter(',');
   app.add_option("--truth",
                  truth_path,
                  "The walk-by's truth.json: the trees in view per frame, and the survey scored "
@@ -164,6 +172,7 @@ int main(int argc, char** argv) {
                        n,
                        threads,
                        hide_poses,
+                       icp_iterations,
                        bag + ".throughput-" + std::to_string(n) + ".db",
                        truth_path);
       } catch (const std::exception& e) {
