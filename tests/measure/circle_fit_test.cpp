@@ -49,6 +49,20 @@ TEST(FitCircle, ShrugsOffOutliersAndReportsItsUncertainty) {
   EXPECT_LT(r.diameter_sigma_m, 0.01);
 }
 
+TEST(FitCircle, ARadiusThatCollapsesIsNoFit) {
+  // A whole circle of 0.1 mm diameter (points on one spot), from a 1 mm start: the radius,
+  // free during the solve, ends below 0.1 mm and the fit is refused (a bound would have held
+  // it at 0.1 mm and called that a fit); a 2 mm circle is still a fit.
+  Random rng(3);
+  const CircleFitResult tiny =
+      FitCircle(Arc({0.0, 1.0}, 0.00005, 0, 360, 40, 0.0, rng), {0.0, 1.0}, 0.0005);
+  EXPECT_FALSE(tiny.converged);
+  const CircleFitResult small =
+      FitCircle(Arc({0.0, 1.0}, 0.001, 0, 360, 40, 0.0, rng), {0.0, 1.0}, 0.001);
+  ASSERT_TRUE(small.converged);
+  EXPECT_NEAR(small.diameter_m, 0.002, 1e-6);
+}
+
 TEST(ArcCoverageDeg, SpansTheLargestGapComplement) {
   std::vector<Eigen::Vector2d> pts = {{1, 0}, {0, 1}, {-1, 0}};
   EXPECT_NEAR(ArcCoverageDeg(pts, {0, 0}), 180.0, 1e-9);
