@@ -74,8 +74,8 @@ EdgeLine FitEdgeLine(const std::vector<double>& line,
   std::vector<uint8_t> use(line.size(), 1);
   LineFit f = FitLine(line, pos);
   if (!f.ok) return out;
-  std::vector<double> res;
-  for (size_t i = 0; i < line.size(); ++i) res.push_back(std::abs(pos[i] - f.At(line[i])));
+  std::vector<double> res(line.size());
+  for (size_t i = 0; i < line.size(); ++i) res[i] = std::abs(pos[i] - f.At(line[i]));
   const double limit = std::max(1.0, 3.0 * MadSigma(res));
   for (size_t i = 0; i < line.size(); ++i) use[i] = res[i] <= limit;
   f = FitLine(line, pos, &use);
@@ -105,6 +105,8 @@ EdgeLine FitEdgeLine(const std::vector<double>& line,
 
 LineTangents HalfPixelTangents(const SectionArc& arc) {
   LineTangents t;
+  t.lo_rad.reserve(arc.lines.size());
+  t.hi_rad.reserve(arc.lines.size());
   for (const ArcLine& l : arc.lines) {
     t.lo_rad.push_back(l.lo_rad);
     t.hi_rad.push_back(l.hi_rad);
@@ -142,6 +144,9 @@ PixelEdgeWidth MeasurePixelEdgeWidth(const SectionArc& arc,
   auto side = [&](bool first_end) {
     Side out_side;
     std::vector<double> lines, hs, edges;
+    lines.reserve(arc.edge_window.size());
+    hs.reserve(arc.edge_window.size());
+    edges.reserve(arc.edge_window.size());
     for (const EdgeWindowLine& w : arc.edge_window) {
       const double h = first_end ? w.first_height_m : w.last_height_m;
       if (std::abs(h - arc.height_m) > arc.edge_window_half_height_m) continue;
