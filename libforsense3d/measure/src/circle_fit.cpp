@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -40,13 +41,12 @@ class RobustRadialResiduals final : public ceres::CostFunction {
     const double cx = parameters[0][0], cz = parameters[0][1], radius = parameters[1][0];
     // The solver evaluates a step's residuals alone, then (the step taken) their derivatives
     // at the same point: those reuse the residuals' square roots and logarithm.
-    const bool cached = jacobians && cached_ && cx == cached_at_[0] && cz == cached_at_[1] &&
-                        radius == cached_at_[2];
+    const bool cached =
+        jacobians && cx == cached_at_[0] && cz == cached_at_[1] && radius == cached_at_[2];
     if (!jacobians) {
       cache_.resize(2 * points_.size());
       cached_at_[0] = cx, cached_at_[1] = cz, cached_at_[2] = radius;
     }
-    cached_ = !jacobians;
     for (size_t i = 0; i < points_.size(); ++i) {
       const double dx = points_[i].x() - cx, dz = points_[i].y() - cz;
       double rho, f;
@@ -81,8 +81,10 @@ class RobustRadialResiduals final : public ceres::CostFunction {
   double s2_;
   // The last residuals-only evaluation: its point (cx, cz, R) and each point's |p - c| and f.
   mutable std::vector<double> cache_;
-  mutable double cached_at_[3] = {0.0, 0.0, 0.0};
-  mutable bool cached_ = false;
+  // NaN before the first: no point equals it.
+  mutable double cached_at_[3] = {std::numeric_limits<double>::quiet_NaN(),
+                                  std::numeric_limits<double>::quiet_NaN(),
+                                  std::numeric_limits<double>::quiet_NaN()};
 };
 
 }  // namespace
