@@ -110,6 +110,42 @@ TEST(OptimiseBucking, EqualsBruteForceOnFiftyRandomSmallCases) {
   }
 }
 
+// Products with the same lengths share each cut's log shape and volume in the optimiser; each
+// must still be held to its own small end, sweep and price.
+TEST(OptimiseBucking, ProductsSharingALengthEachKeepTheirOwnLimits) {
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int c = 0; c < 30; ++c) {
+    const double length = 2.0 + 1.5 * u(rng);
+    const StemTaper t = Stem(0.3,
+                             0.3 + length,
+                             0.12 + 0.2 * u(rng),
+                             0.04 * u(rng),
+                             0.06 * u(rng),
+                             0.3 + length * u(rng) * 0.5,
+                             0.3 + length * (0.5 + 0.5 * u(rng)));
+    BuckingParams p;
+    p.grid_m = 0.3;
+    LogProduct saw{"saw", 1.2, 2.4, 0.6, 20.0, 1.0, 100.0, 1.0, false};
+    LogProduct pulp{"pulp", 1.2, 2.4, 0.6, 5.0, 5.0, 30.0, 0.5, false};
+    LogProduct veneer{"veneer", 1.8, 1.8, 0.3, 12.0, 0.3 * u(rng), 160.0, 0.0, true};
+    p.products = {saw, pulp, veneer};
+    const BuckingPlan plan = OptimiseBucking(t, p);
+    ASSERT_EQ(plan.status, MeasureStatus::kOk);
+    const int k_max = static_cast<int>(std::floor((t.to_m() - t.from_m()) / p.grid_m + 1e-9));
+    const double brute = BruteForce(t, p, 0, k_max);
+    EXPECT_NEAR(plan.total_value, brute, 1e-12 * std::max(1.0, brute)) << "case " << c;
+    for (const BuckedLog& log : plan.logs) {
+      const BuckedLog again = MeasureLog(t, p, log.product, log.from_m, log.length_m);
+      EXPECT_EQ(log.value, again.value) << "case " << c;
+      EXPECT_EQ(log.volume_m3, again.volume_m3) << "case " << c;
+      const LogProduct& prod = p.products[static_cast<size_t>(log.product)];
+      EXPECT_GE(log.small_end_diameter_cm, prod.min_small_end_diameter_cm - 1e-9) << "case " << c;
+      EXPECT_LE(log.sweep_cm_per_m, prod.max_sweep_cm_per_m + 1e-9) << "case " << c;
+    }
+  }
+}
+
 TEST(OptimiseBucking, AStraightStemGivesASawlogFromTheBase) {
   const StemTaper t = Stem(0.3, 3.0, 0.30, 0.01);
   const BuckingPlan plan = OptimiseBucking(t);

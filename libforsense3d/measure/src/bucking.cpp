@@ -61,32 +61,33 @@ int Cells(double length_m, const BuckingParams& p) {
                   static_cast<int>(std::ceil((length_m + p.trim_m + p.kerf_m) / p.grid_m - 1e-9)));
 }
 
-/// MeasureLog's figures without the product's name (the optimiser tries many logs and keeps
-/// few): `log` keeps its product and name.
-void MeasureLogFigures(const StemTaper& t,
-                       const BuckingParams& params,
-                       const LogProduct& prod,
-                       double from_m,
-                       double length_m,
-                       BuckedLog& log) {
-  log.from_m = from_m;
-  log.length_m = length_m;
-  log.to_m = from_m + length_m;
-  log.cut_m = log.to_m + params.trim_m;
-  if (t.status != MeasureStatus::kOk || from_m < t.from_m() - 1e-9 || log.cut_m > t.to_m() + 1e-9) {
-    log.volume_m3 = log.sweep_cm_per_m = log.small_end_diameter_cm = log.straightness =
-        std::numeric_limits<double>::quiet_NaN();
-    log.value = 0.0;
-    return;
-  }
-  log.volume_m3 = VolumeBetweenM3(t, log.from_m, log.to_m, params.volume);
-  log.small_end_diameter_cm = 100.0 * t.DiameterAt(log.to_m) - prod.bark_deduction_cm;
+/// A log's figures that do not depend on its product: where it lies on the taper, its small
+/// end's diameter over bark and its sagitta. `fits`: the log and its trim lie on the taper.
+struct LogShape {
+  double from_m = 0.0, length_m = 0.0, to_m = 0.0, cut_m = 0.0;
+  bool fits = false;
+  double small_end_m = 0.0, sweep_cm_per_m = 0.0, straightness = 0.0;
+};
+
+LogShape ShapeOf(const StemTaper& t, const BuckingParams& params, double from_m, double length_m) {
+  LogShape s;
+  s.from_m = from_m;
+  s.length_m = length_m;
+  s.to_m = from_m + length_m;
+  s.cut_m = s.to_m + params.trim_m;
+  s.fits = t.status == MeasureStatus::kOk && !(from_m < t.from_m() - 1e-9) &&
+           !(s.cut_m > t.to_m() + 1e-9);
+  if (!s.fits) return s;
+  s.small_end_m = t.DiameterAt(s.to_m);
   // The log's own sagitta: the largest distance of the centre line from its chord.
-  const Eigen::Vector3d a = t.CentreAt(log.from_m), b = t.CentreAt(log.to_m);
+  const Eigen::Vector3d a = t.CentreAt(s.from_m), b = t.CentreAt(s.to_m);
   const Eigen::Vector3d dir = (b - a).normalized();
-  double md = 0.0, dmd = t.DiameterAt(log.from_m);
-  for (size_t i = 0; i < t.heights_m.size(); ++i) {
-    if (t.heights_m[i] <= log.from_m || t.heights_m[i] >= log.to_m) continue;
+  double md = 0.0, dmd = t.DiameterAt(s.from_m);
+  // The samples strictly between the ends (the heights ascend, as DiameterAt reads them).
+  const auto first = std::upper_bound(t.heights_m.begin(), t.heights_m.end(), s.from_m);
+  for (size_t i = static_cast<size_t>(first - t.heights_m.begin());
+       i < t.heights_m.size() && t.heights_m[i] < s.to_m;
+       ++i) {
     const Eigen::Vector3d v = t.centres_in_stem[i] - a;
     const double dist = (v - v.dot(dir) * dir).norm();
     if (dist > md) {
@@ -94,13 +95,47 @@ void MeasureLogFigures(const StemTaper& t,
       dmd = t.diameters_m[i];
     }
   }
-  log.sweep_cm_per_m = 100.0 * md / length_m;
-  log.straightness = 1.0 - md / dmd;
-  const bool meets = log.small_end_diameter_cm >= prod.min_small_end_diameter_cm - 1e-9 &&
-                     log.sweep_cm_per_m <= prod.max_sweep_cm_per_m + 1e-9;
-  log.value = meets ? prod.value_per_m3 * log.volume_m3 *
-                          (prod.straightness_weighted ? std::max(0.0, log.straightness) : 1.0)
-                    : 0.0;
+  s.sweep_cm_per_m = 100.0 * md / length_m;
+  s.straightness = 1.0 - md / dmd;
+  return s;
+}
+
+/// Whether a log of this shape meets the product's small end and sweep.
+bool Meets(const LogShape& s, const LogProduct& prod) {
+  return 100.0 * s.small_end_m - prod.bark_deduction_cm >= prod.min_small_end_diameter_cm - 1e-9 &&
+         s.sweep_cm_per_m <= prod.max_sweep_cm_per_m + 1e-9;
+}
+
+/// The log's value as the product: its gross volume priced, or 0 where it does not meet it.
+double ValueOf(const LogShape& s, const LogProduct& prod, double volume_m3) {
+  return Meets(s, prod) ? prod.value_per_m3 * volume_m3 *
+                              (prod.straightness_weighted ? std::max(0.0, s.straightness) : 1.0)
+                        : 0.0;
+}
+
+/// MeasureLog's figures without the product's name: `log` keeps its product and name.
+void MeasureLogFigures(const StemTaper& t,
+                       const BuckingParams& params,
+                       const LogProduct& prod,
+                       double from_m,
+                       double length_m,
+                       BuckedLog& log) {
+  const LogShape s = ShapeOf(t, params, from_m, length_m);
+  log.from_m = s.from_m;
+  log.length_m = s.length_m;
+  log.to_m = s.to_m;
+  log.cut_m = s.cut_m;
+  if (!s.fits) {
+    log.volume_m3 = log.sweep_cm_per_m = log.small_end_diameter_cm = log.straightness =
+        std::numeric_limits<double>::quiet_NaN();
+    log.value = 0.0;
+    return;
+  }
+  log.volume_m3 = VolumeBetweenM3(t, log.from_m, log.to_m, params.volume);
+  log.small_end_diameter_cm = 100.0 * s.small_end_m - prod.bark_deduction_cm;
+  log.sweep_cm_per_m = s.sweep_cm_per_m;
+  log.straightness = s.straightness;
+  log.value = ValueOf(s, prod, log.volume_m3);
 }
 
 }  // namespace
@@ -150,16 +185,37 @@ BuckingPlan OptimiseBucking(const StemTaper& t, const BuckingParams& p) {
   std::vector<Choice> choice(static_cast<size_t>(k_max) + 1);
   std::vector<std::vector<double>> lengths;  // per product, made once
   for (const LogProduct& prod : p.products) lengths.push_back(Lengths(prod));
-  BuckedLog log;  // each log tried, its figures only (MeasureLog for those kept)
+  // Each log tried: its value only (MeasureLog for those kept). Products that share a length
+  // share its shape and volume at each cut, and the volume is found only for a log that meets
+  // a product's small end and sweep: the same values as MeasureLog's.
+  struct Tried {
+    LogShape shape;
+    double volume_m3 = std::numeric_limits<double>::quiet_NaN();
+    bool has_volume = false;
+  };
+  std::vector<Tried> tried;
   for (int k = k_max - 1; k >= 0; --k) {
     best[k] = best[k + 1];  // waste one grid step
     choice[k] = Choice{};
+    tried.clear();
     for (int pi = 0; pi < static_cast<int>(p.products.size()); ++pi)
       for (double len : lengths[static_cast<size_t>(pi)]) {
-        MeasureLogFigures(t, p, p.products[static_cast<size_t>(pi)], base + k * p.grid_m, len, log);
-        if (!(log.value > 0.0)) continue;
+        const LogProduct& prod = p.products[static_cast<size_t>(pi)];
+        auto it = std::find_if(
+            tried.begin(), tried.end(), [&](const Tried& x) { return x.shape.length_m == len; });
+        if (it == tried.end()) {
+          tried.push_back({ShapeOf(t, p, base + k * p.grid_m, len)});
+          it = tried.end() - 1;
+        }
+        if (!it->shape.fits || !Meets(it->shape, prod)) continue;
+        if (!it->has_volume) {
+          it->volume_m3 = VolumeBetweenM3(t, it->shape.from_m, it->shape.to_m, p.volume);
+          it->has_volume = true;
+        }
+        const double value = ValueOf(it->shape, prod, it->volume_m3);
+        if (!(value > 0.0)) continue;
         const int c = Cells(len, p);
-        const double v = log.value + (k + c <= k_max ? best[k + c] : 0.0);
+        const double v = value + (k + c <= k_max ? best[k + c] : 0.0);
         if (v > best[k] + 1e-12) {
           best[k] = v;
           choice[k] = Choice{pi, len, c};

@@ -65,16 +65,35 @@ struct Ellipse2 {
   Eigen::Vector2d At(double phi) const {
     return centre + RadiusAt(phi) * Eigen::Vector2d(std::cos(phi), std::sin(phi));
   }
+};
+
+/// An Ellipse2 with its semi-axes and major axis' direction worked out once, for the residuals
+/// over many points without a transcendental function per point. The radial residual of x,
+/// d = x - centre: |d| - RadiusAt(atan2(d)); with (u, v) = d in the axes' frame, cos t = u / |d|
+/// and sin t = v / |d|, so the radius is a b |d| / hypot(b u, a v). The width along the unit
+/// direction n: 2 sqrt(a^2 (n.e1)^2 + b^2 (n.e2)^2).
+struct EllipseAxes {
+  Eigen::Vector2d centre;
+  double a, b, cos_theta, sin_theta;
+  explicit EllipseAxes(const Ellipse2& e)
+      : centre(e.centre),
+        a(e.A()),
+        b(e.B()),
+        cos_theta(std::cos(e.Theta())),
+        sin_theta(std::sin(e.Theta())) {}
   double RadialResidual(const Eigen::Vector2d& x) const {
     const Eigen::Vector2d d = x - centre;
-    return d.norm() - RadiusAt(std::atan2(d.y(), d.x()));
+    const double n = d.norm();
+    // At the centre itself the polar angle is atan2(0, 0) = 0.
+    const double u = n > 0.0 ? d.x() * cos_theta + d.y() * sin_theta : cos_theta;
+    const double v = n > 0.0 ? -d.x() * sin_theta + d.y() * cos_theta : -sin_theta;
+    const double scale = n > 0.0 ? n : 1.0;
+    return n - a * b * scale / std::hypot(b * u, a * v);
   }
-  /// Extent along the unit direction n: 2 sqrt(a^2 (n.e1)^2 + b^2 (n.e2)^2).
   double Width(const Eigen::Vector2d& n) const {
-    const double t = Theta();
-    const double c1 = n.x() * std::cos(t) + n.y() * std::sin(t);
-    const double c2 = -n.x() * std::sin(t) + n.y() * std::cos(t);
-    return 2.0 * std::hypot(A() * c1, B() * c2);
+    const double c1 = n.x() * cos_theta + n.y() * sin_theta;
+    const double c2 = -n.x() * sin_theta + n.y() * cos_theta;
+    return 2.0 * std::hypot(a * c1, b * c2);
   }
 };
 
@@ -91,7 +110,7 @@ Ellipse2 FitEllipse(const std::vector<PlanePoint>& pts,
                     Ellipse2 e) {
   auto residuals =
       [&](const Eigen::Matrix<double, 5, 1>& x, std::vector<double>* r, std::vector<double>* w) {
-        const Ellipse2 t{Eigen::Vector2d(x[0], x[1]), x[2], x[3], x[4]};
+        const EllipseAxes t(Ellipse2{Eigen::Vector2d(x[0], x[1]), x[2], x[3], x[4]});
         r->clear();
         w->clear();
         for (size_t i = 0; i < pts.size(); ++i)
@@ -252,14 +271,15 @@ Ellipse2 RobustEllipse(const std::vector<PlanePoint>& pts,
   double sigma_points = 0.01, sigma_width = params.width_se_m;
   for (int pass = 0; pass < 3; ++pass) {
     ell = FitEllipse(pts, *keep, sights, sigma_points, sigma_width, params.prior_eccentricity, ell);
+    const EllipseAxes axes(ell);
     std::vector<double> residuals(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) residuals[i] = std::abs(ell.RadialResidual(pts[i].p));
+    for (size_t i = 0; i < pts.size(); ++i) residuals[i] = std::abs(axes.RadialResidual(pts[i].p));
     sigma_points = std::max(MadSigmaOfFinite(residuals), 1e-4);
     for (size_t i = 0; i < pts.size(); ++i)
       (*keep)[i] = residuals[i] <= params.outlier_sigmas * sigma_points;
     std::vector<double> width_residuals;
     for (const Sight& w : sights)
-      width_residuals.push_back(std::abs(ell.Width(w.across) - w.diameter_m));
+      width_residuals.push_back(std::abs(axes.Width(w.across) - w.diameter_m));
     sigma_width = std::max(MadSigmaOfFinite(width_residuals), params.width_se_m);
   }
   return ell;
