@@ -171,6 +171,33 @@ TEST(SegmentAllTrunks, SplitsTwoStemsJoinedByABushWithoutAFork) {
   for (const TrunkSegmentation& t : trunks) EXPECT_EQ(t.fork_id, 0);
 }
 
+// The stems come left to right in the image (by their pixels' mean column), whatever order
+// they are grown in (nearest first).
+TEST(SegmentAllTrunks, GivesTheStemsLeftToRight) {
+  synth::Scene s = testing::UprightStem(0.2, 3.0, false);
+  s.camera.pitch_deg = -10.0;
+  s.stems = {s.stems.front(), s.stems.front(), s.stems.front()};
+  const double xs[3] = {0.7, -0.7, 0.0}, ys[3] = {-0.6, 0.0, 0.5};  // the nearest on the right
+  for (int k = 0; k < 3; ++k) {
+    s.stems[k].tree_id = k + 1;
+    s.stems[k].position_m = Eigen::Vector2d(xs[k], ys[k]);
+  }
+  const testing::SyntheticLift f = testing::Lift(s);
+  const std::vector<TrunkSegmentation> trunks = AllTrunks(f);
+  ASSERT_EQ(trunks.size(), 3u);
+  double previous = -1.0;
+  for (const TrunkSegmentation& t : trunks) {
+    double sum_u = 0.0;
+    int n = 0;
+    for (int v = 0; v < t.mask.height_px; ++v)
+      for (int u = 0; u < t.mask.width_px; ++u)
+        if (t.mask.at(u, v)) sum_u += u, ++n;
+    ASSERT_GT(n, 0);
+    EXPECT_GT(sum_u / n, previous);
+    previous = sum_u / n;
+  }
+}
+
 TEST(SegmentationParams, CheckRejectsBadValues) {
   SegmentationParams p;
   p.eps_trunk = 1.5;

@@ -646,18 +646,18 @@ RegionExtent ExtentOf(const StemScene& sc,
   return e;
 }
 
-/// The mean image column of a stem's mask, row by row (no division per pixel). The columns'
-/// sum is an integer, exact in 64 bits (and in a double, below 2^53), added without a branch
-/// so that the loop vectorises.
-double MeanColumn(const PixelMask& mask, int count) {
+/// The mean image column of a stem's pixels. The columns' sum is an integer, exact in 64 bits
+/// (and in a double, below 2^53). A pixel's row is its index over the width in a double,
+/// truncated: the quotient of two integers below 2^31 is never rounded up to the next
+/// integer, so it truncates to the row. No integer division per pixel.
+double MeanColumn(const std::vector<int>& pixels, int width_px) {
+  const double w = width_px;
   int64_t sum_u = 0;
-  for (int v = 0; v < mask.height_px; ++v) {
-    const uint8_t* const row = &mask.data[static_cast<size_t>(v) * mask.width_px];
-    int64_t row_sum = 0;
-    for (int u = 0; u < mask.width_px; ++u) row_sum += static_cast<int64_t>(row[u] != 0) * u;
-    sum_u += row_sum;
+  for (const int pixel : pixels) {
+    const int v = static_cast<int>(pixel / w);
+    sum_u += pixel - v * width_px;
   }
-  return static_cast<double>(sum_u) / count;
+  return static_cast<double>(sum_u) / static_cast<double>(pixels.size());
 }
 
 /// The region as a stem when it is one: large enough, and tall or with a surface that stands
@@ -709,8 +709,7 @@ GrowStemsResult GrowStems(const StemScene& sc,
   auto keep = [&](const std::vector<int>& pixels, int su, int sv, double fork_height_m, int id) {
     std::optional<TrunkSegmentation> t = StemOfRegion(sc, pixels, su, sv, p);
     if (!t) return;
-    if (gp.mean_columns)
-      out.mean_u_px.push_back(MeanColumn(t->mask, static_cast<int>(pixels.size())));
+    if (gp.mean_columns) out.mean_u_px.push_back(MeanColumn(pixels, sc.cloud.width_px));
     t->fork_height_m = fork_height_m;
     t->fork_id = id;
     out.stems.push_back(std::move(*t));
