@@ -45,12 +45,18 @@ double VolumeBetweenM3(const StemTaper& t, double from_m, double to_m, const Vol
   if (length <= 0.0) return 0.0;
   const int n = std::max(1, static_cast<int>(std::ceil(length / p.section_m - 1e-9)));
   const double l = length / n;
+  // Only the diameters the formula reads: Smalian's ends, Huber's middle, Newton's all three.
+  const bool ends = p.formula != VolumeFormula::kHuber;
+  const bool middle = p.formula != VolumeFormula::kSmalian;
   double v = 0.0;
   for (int i = 0; i < n; ++i) {
     const double a = std::max(from_m + i * l, t.from_m());
     const double b = std::min(a + l, t.to_m());
-    v += SectionVolumeM3(
-        p.formula, t.DiameterAt(a), t.DiameterAt((a + b) / 2.0), t.DiameterAt(b), b - a);
+    v += SectionVolumeM3(p.formula,
+                         ends ? t.DiameterAt(a) : kNaN,
+                         middle ? t.DiameterAt((a + b) / 2.0) : kNaN,
+                         ends ? t.DiameterAt(b) : kNaN,
+                         b - a);
   }
   return v;
 }
