@@ -26,6 +26,7 @@
 #include "forsense3d/eval/survey_score.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/truth.hpp"
+#include "forsense3d/measure/chord.hpp"
 #include "forsense3d/results/results_db.hpp"
 #include "forsense3d/walkby/measure_capture.hpp"
 #include "forsense3d/walkby/survey.hpp"
@@ -65,6 +66,9 @@ Run MeasureBag(const std::string& bag,
   MeasureOptions options;
   options.all_trees = true;
   options.threads = threads;
+  // The chord LUTs from the command line's cache, as `forsense3d measure` reads them (built
+  // and saved there by the first run that finds none).
+  options.frame.section.lut_cache_dir = ChordLut::DefaultCacheDir();
   if (!icp_iterations.empty()) options.odometry.icp_iterations = icp_iterations;
   std::filesystem::remove(db_path);
   ResultsDb db = ResultsDb::Open(db_path);

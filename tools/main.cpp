@@ -38,12 +38,7 @@ bool ReadTextFile(const std::string& path, const std::string& what, std::string*
   }
 }
 
-std::string LutCacheDir() {
-  if (const char* dir = std::getenv("FORSENSE3D_CACHE_DIR")) return dir;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::string(xdg) + "/forsense3d";
-  if (const char* home = std::getenv("HOME")) return std::string(home) + "/.cache/forsense3d";
-  return "";
-}
+std::string LutCacheDir() { return ChordLut::DefaultCacheDir(); }
 
 void PrintProgress(const char* what, long done, long total) {
   static const bool terminal = isatty(fileno(stderr)) != 0;

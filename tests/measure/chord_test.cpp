@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <string>
 
 namespace forsense3d {
 namespace {
@@ -108,6 +110,30 @@ TEST(ChordLutParams, CheckRejectsBadRanges) {
 
 namespace forsense3d {
 namespace {
+
+// The command line's cache: FORSENSE3D_CACHE_DIR first, then the XDG cache, then the home's.
+TEST(ChordLut, DefaultCacheDirFollowsTheEnvironment) {
+  const char* names[3] = {"FORSENSE3D_CACHE_DIR", "XDG_CACHE_HOME", "HOME"};
+  std::string saved[3];
+  bool had[3];
+  for (int i = 0; i < 3; ++i) {
+    const char* v = std::getenv(names[i]);
+    had[i] = v != nullptr;
+    if (v) saved[i] = v;
+  }
+  setenv("FORSENSE3D_CACHE_DIR", "/tmp/a", 1);
+  setenv("XDG_CACHE_HOME", "/tmp/x", 1);
+  setenv("HOME", "/tmp/h", 1);
+  EXPECT_EQ(ChordLut::DefaultCacheDir(), "/tmp/a");
+  unsetenv("FORSENSE3D_CACHE_DIR");
+  EXPECT_EQ(ChordLut::DefaultCacheDir(), "/tmp/x/forsense3d");
+  unsetenv("XDG_CACHE_HOME");
+  EXPECT_EQ(ChordLut::DefaultCacheDir(), "/tmp/h/.cache/forsense3d");
+  unsetenv("HOME");
+  EXPECT_EQ(ChordLut::DefaultCacheDir(), "");
+  for (int i = 0; i < 3; ++i)
+    if (had[i]) setenv(names[i], saved[i].c_str(), 1);
+}
 
 TEST(ChordLut, SavesAndLoadsIdentically) {
   const std::string path = ::testing::TempDir() + "/forsense3d-lut-test.bin";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -246,6 +247,13 @@ const ChordLut& ChordLut::Default(ChordModel model, const std::string& cache_dir
     }
   });
   return luts[k];
+}
+
+std::string ChordLut::DefaultCacheDir() {
+  if (const char* dir = std::getenv("FORSENSE3D_CACHE_DIR")) return dir;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return std::string(xdg) + "/forsense3d";
+  if (const char* home = std::getenv("HOME")) return std::string(home) + "/.cache/forsense3d";
+  return "";
 }
 
 ChordLutQuery ChordLut::Query(double d_tilde, double p_tilde) const {

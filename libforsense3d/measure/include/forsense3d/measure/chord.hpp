@@ -75,6 +75,9 @@ class ChordLut {
   /// `cache_dir` is given; an unreadable or mismatching file is rebuilt and replaced). The first
   /// call for a model decides; later calls return the same table.
   static const ChordLut& Default(ChordModel model, const std::string& cache_dir = "");
+  /// Where the command line keeps the LUTs between runs: $FORSENSE3D_CACHE_DIR, else
+  /// $XDG_CACHE_HOME/forsense3d, else $HOME/.cache/forsense3d; empty when none is set.
+  static std::string DefaultCacheDir();
 
   /// Binary file with the parameters and the table; Load returns false when the file is
   /// missing, malformed or made with other parameters.
