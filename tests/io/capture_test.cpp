@@ -168,6 +168,9 @@ TEST(ReadDepthFrame, ARecordingsSaturatedCodeInMetresIsNoDataToo) {
   d.at(0, 0) = 65535 * 0.001f;  // a 16-bit bag's saturated code, converted by its reader
   d.at(1, 0) = std::numeric_limits<float>::quiet_NaN();  // a float image's no data
   d.at(2, 0) = 25.0f;                                    // beyond the default 20 m
+  d.at(3, 0) = std::numeric_limits<float>::infinity();
+  d.at(4, 0) = -0.5f;  // no depth, and none of the counted kinds
+  d.at(5, 0) = 0.0f;
   Capture cap;
   cap.info.depth.width_px = 64;
   cap.info.depth.height_px = 48;
@@ -177,9 +180,11 @@ TEST(ReadDepthFrame, ARecordingsSaturatedCodeInMetresIsNoDataToo) {
   DepthDrops drops;
   const DepthImage back = ReadDepthFrame(cap, 0, &drops);
   EXPECT_EQ(drops.saturated, 1);
-  EXPECT_EQ(drops.not_finite, 1);
+  EXPECT_EQ(drops.not_finite, 2);
   EXPECT_EQ(drops.beyond_range, 1);
-  EXPECT_EQ(back.NumValid(), 64 * 48 - 3);
+  EXPECT_EQ(back.NumValid(), 64 * 48 - 6);
+  for (int u = 0; u < 6; ++u) EXPECT_EQ(back.at(u, 0), 0.0f) << u;
+  EXPECT_EQ(back.at(6, 0), 2.0f);
   cap.info.max_range_m = 1.5;  // a bag's "Max Distance": every pixel beyond it
   EXPECT_EQ(ReadDepthFrame(cap, 0).NumValid(), 0);
 }

@@ -117,6 +117,31 @@ TEST(RosMessages, TruncatedOrLyingMessagesAreErrorsNotAllocations) {
   }
 }
 
+// Rows padded beyond their pixels, in either byte order: each pixel read from its own row.
+TEST(RosMessages, SixteenBitDepthWithPaddedRowsInEitherByteOrder) {
+  for (const bool big : {false, true}) {
+    RosImage im;
+    im.width = 3;
+    im.height = 2;
+    im.encoding = "16UC1";
+    im.big_endian = big;
+    im.step = 8;  // 6 bytes of pixels and 2 of padding
+    im.data.assign(16, 0xff);
+    for (uint32_t v = 0; v < 2; ++v)
+      for (uint32_t u = 0; u < 3; ++u) {
+        const uint16_t q = static_cast<uint16_t>(1000 + 10 * v + u);
+        uint8_t* at = im.data.data() + v * im.step + 2 * u;
+        at[big ? 1 : 0] = static_cast<uint8_t>(q & 0xff);
+        at[big ? 0 : 1] = static_cast<uint8_t>(q >> 8);
+      }
+    const DepthImage d = DepthFromImage(im, 0.001);
+    for (int v = 0; v < 2; ++v)
+      for (int u = 0; u < 3; ++u)
+        EXPECT_EQ(d.at(u, v), static_cast<float>(1000 + 10 * v + u) * 0.001f)
+            << u << "," << v << (big ? " big-endian" : "");
+  }
+}
+
 TEST(RosMessages, DepthEncodingsAndBadImages) {
   RosImage im = DepthImage16(4, 2);
   im.encoding = "mono16";

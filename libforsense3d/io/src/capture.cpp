@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
 
@@ -190,30 +191,31 @@ RgbImage FrameSource::ReadRgb(size_t) const {
 namespace {
 
 /// The saturated code, non-finite values and depth beyond the maximum range set to 0 (no
-/// data), counted in `drops`. `saturated_m` is the saturated code in metres: the code times
-/// the depth scale, as the frame's reader converted it.
+/// data), counted in `drops`; a negative depth is set to 0 uncounted. `saturated_m` is the
+/// saturated code in metres: the code times the depth scale, as the frame's reader converted
+/// it. Each pixel's tests are combined without a branch, so that the loop vectorises: a depth
+/// of 0 is none of the counted kinds unless the saturated code is 0 m, and stays 0.
 void DropNoData(DepthImage& img, double max_range_m, float saturated_m, DepthDrops* drops) {
   const float max_m = static_cast<float>(max_range_m > 0.0 ? max_range_m : kDefaultMaxRangeM);
-  DepthDrops d;
-  for (float& z : img.depth_m) {
-    if (z == 0.0f) continue;
-    if (!std::isfinite(z)) {
-      ++d.not_finite;
-      z = 0.0f;
-    } else if (z == saturated_m) {
-      ++d.saturated;
-      z = 0.0f;
-    } else if (z > max_m) {
-      ++d.beyond_range;
-      z = 0.0f;
-    } else if (z < 0.0f) {
-      z = 0.0f;
-    }
+  uint32_t not_finite = 0, saturated = 0, beyond_range = 0;
+  float* const z = img.depth_m.data();
+  const size_t n = img.depth_m.size();
+  for (size_t i = 0; i < n; ++i) {
+    const float d = z[i];
+    const bool some = d != 0.0f;  // NaN too
+    const bool finite = std::abs(d) <= std::numeric_limits<float>::max();
+    const bool is_saturated = finite && some && d == saturated_m;
+    const bool is_beyond = finite && some && !is_saturated && d > max_m;
+    not_finite += static_cast<uint32_t>(!finite);
+    saturated += static_cast<uint32_t>(is_saturated);
+    beyond_range += static_cast<uint32_t>(is_beyond);
+    const bool keep = finite && !is_saturated && !is_beyond && !(d < 0.0f);
+    z[i] = keep ? d : 0.0f;
   }
   if (drops) {
-    drops->saturated += d.saturated;
-    drops->beyond_range += d.beyond_range;
-    drops->not_finite += d.not_finite;
+    drops->saturated += saturated;
+    drops->beyond_range += beyond_range;
+    drops->not_finite += not_finite;
   }
 }
 

@@ -250,6 +250,18 @@ DepthImage DepthFromImage(const RosImage& im, double units_m) {
     throw MessageError("depth units of " + std::to_string(units_m) + " m");
   DepthImage d(static_cast<int>(im.width), static_cast<int>(im.height));
   const float units_f = static_cast<float>(units_m);
+  if (u16 && !im.big_endian) {  // the usual case, in a loop that vectorises
+    for (uint32_t v = 0; v < im.height; ++v) {
+      const uint8_t* row = im.data.data() + static_cast<size_t>(v) * im.step;
+      float* out = d.depth_m.data() + static_cast<size_t>(v) * im.width;
+      for (uint32_t u = 0; u < im.width; ++u) {
+        uint16_t q;
+        std::memcpy(&q, row + size_t{2} * u, 2);
+        out[u] = static_cast<float>(q) * units_f;
+      }
+    }
+    return d;
+  }
   for (uint32_t v = 0; v < im.height; ++v) {
     const uint8_t* row = im.data.data() + static_cast<size_t>(v) * im.step;
     for (uint32_t u = 0; u < im.width; ++u) {
