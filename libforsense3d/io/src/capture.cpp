@@ -202,14 +202,15 @@ void DropNoData(DepthImage& img, double max_range_m, float saturated_m, DepthDro
   const size_t n = img.depth_m.size();
   for (size_t i = 0; i < n; ++i) {
     const float d = z[i];
-    const bool some = d != 0.0f;  // NaN too
-    const bool finite = std::abs(d) <= std::numeric_limits<float>::max();
-    const bool is_saturated = finite && some && d == saturated_m;
-    const bool is_beyond = finite && some && !is_saturated && d > max_m;
-    not_finite += static_cast<uint32_t>(!finite);
-    saturated += static_cast<uint32_t>(is_saturated);
-    beyond_range += static_cast<uint32_t>(is_beyond);
-    const bool keep = finite && !is_saturated && !is_beyond && !(d < 0.0f);
+    const uint32_t some = d != 0.0f;  // NaN too
+    const uint32_t finite = std::abs(d) <= std::numeric_limits<float>::max();
+    const uint32_t is_saturated = finite & some & (d == saturated_m);
+    const uint32_t is_beyond = finite & some & (is_saturated ^ 1u) & (d > max_m);
+    not_finite += finite ^ 1u;
+    saturated += is_saturated;
+    beyond_range += is_beyond;
+    // A finite depth is kept unless it is saturated, beyond the range or negative.
+    const uint32_t keep = finite & (is_saturated ^ 1u) & (is_beyond ^ 1u) & (d >= 0.0f);
     z[i] = keep ? d : 0.0f;
   }
   if (drops) {
