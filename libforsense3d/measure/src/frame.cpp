@@ -59,7 +59,7 @@ std::vector<float> TrunkHeights(const OrganisedCloud& cloud,
 
 }  // namespace
 
-LiftedFrame LiftFrameFor(const DepthImage& depth,
+LiftedFrame LiftFrameFor(DepthImage depth,
                          const Intrinsics& depth_k,
                          const FrameParams& params,
                          const std::optional<Intrinsics>& rgb) {
@@ -67,7 +67,7 @@ LiftedFrame LiftFrameFor(const DepthImage& depth,
   // Scattered samples (projected LiDAR) filled first, on the grid they were recorded on; a
   // dense frame is lifted as it is.
   DensifyResult dense = DensifySparseDepth(depth, params.densify);
-  if (!dense.densified) return LiftFrame(depth, depth_k, upsample_to, params.upsample);
+  if (!dense.densified) return LiftFrame(std::move(depth), depth_k, upsample_to, params.upsample);
   LiftedFrame f = LiftFrame(std::move(dense.depth), depth_k, upsample_to, params.upsample);
   f.densified = dense.densified;
   return f;

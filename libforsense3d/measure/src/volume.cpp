@@ -48,15 +48,19 @@ double VolumeBetweenM3(const StemTaper& t, double from_m, double to_m, const Vol
   // Only the diameters the formula reads: Smalian's ends, Huber's middle, Newton's all three.
   const bool ends = p.formula != VolumeFormula::kHuber;
   const bool middle = p.formula != VolumeFormula::kSmalian;
+  // A section's top is most often the next one's base to the bit: its diameter is read once.
+  double last_h = kNaN, last_d = kNaN;
+  auto diameter_at = [&](double h) {
+    if (h != last_h) last_h = h, last_d = t.DiameterAt(h);
+    return last_d;
+  };
   double v = 0.0;
   for (int i = 0; i < n; ++i) {
     const double a = std::max(from_m + i * l, t.from_m());
     const double b = std::min(a + l, t.to_m());
-    v += SectionVolumeM3(p.formula,
-                         ends ? t.DiameterAt(a) : kNaN,
-                         middle ? t.DiameterAt((a + b) / 2.0) : kNaN,
-                         ends ? t.DiameterAt(b) : kNaN,
-                         b - a);
+    const double d_base = ends ? diameter_at(a) : kNaN;
+    const double d_mid = middle ? t.DiameterAt((a + b) / 2.0) : kNaN;
+    v += SectionVolumeM3(p.formula, d_base, d_mid, ends ? diameter_at(b) : kNaN, b - a);
   }
   return v;
 }

@@ -51,9 +51,10 @@ FrameWork MeasureOneFrame(const Capture& capture, size_t i, const MeasureOptions
   const bool run_3d = options.methods != MethodSelection::k2d;
   const bool run_2d = options.methods != MethodSelection::k3d;
   try {
-    const DepthImage depth = ReadDepthFrame(capture, i);
-    if (run_3d && options.all_trees)
-      w.stems = MeasureStems(capture, i, depth, options);
+    DepthImage depth = ReadDepthFrame(capture, i);
+    if (run_3d && options.all_trees)  // the frame moved on where the 2D method needs it no more
+      w.stems = run_2d ? MeasureStems(capture, i, depth, options)
+                       : MeasureStems(capture, i, std::move(depth), options);
     else if (run_3d)
       w.single = Measure3d(capture, i, depth, options);
     if (run_2d) {

@@ -46,12 +46,12 @@ std::vector<size_t> WalkingOrder(const std::vector<Track>& tracks,
 
 FrameStems MeasureStems(const Capture& capture,
                         size_t i,
-                        const DepthImage& depth,
+                        DepthImage depth,
                         const MeasureOptions& options) {
   std::string problem;
   const RgbImage colour = ColourFor(capture, i, options, &problem);
   const LiftedFrame lifted =
-      LiftFrameFor(depth, capture.info.depth, options.frame, capture.info.rgb);
+      LiftFrameFor(std::move(depth), capture.info.depth, options.frame, capture.info.rgb);
   const std::vector<FrameMeasurement> stems = MeasureFrameTrees(lifted,
                                                                 capture.Gravity(i),
                                                                 options.frame,

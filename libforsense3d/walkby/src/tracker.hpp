@@ -83,7 +83,7 @@ struct FrameStems {
 
 FrameStems MeasureStems(const Capture& capture,
                         size_t i,
-                        const DepthImage& depth,
+                        DepthImage depth,
                         const MeasureOptions& options);
 
 /// Poses estimated from the depth frames drift; the tracked stems hold them. Each frame's
