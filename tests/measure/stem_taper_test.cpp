@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 namespace forsense3d {
@@ -96,6 +97,44 @@ TEST(MakeStemTaper, RejectsMismatchedOrUnsortedSamples) {
   EXPECT_THROW(
       MakeStemTaper({0.4, 0.3}, {0.3, 0.3}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}),
       std::invalid_argument);
+}
+
+// The lookup searched from a hint gives the same values, to the bit, as the binary search:
+// from any hint, for heights in any order, on samples with repeated heights, at the ends, just
+// outside them and outside.
+TEST(StemTaper, AHintedLookupGivesTheSearchsValues) {
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int c = 0; c < 20; ++c) {
+    const int n = 1 + static_cast<int>(40 * u(rng));
+    std::vector<double> hs, ds;
+    std::vector<Eigen::Vector3d> cs;
+    double h = 0.3;
+    for (int i = 0; i < n; ++i) {
+      if (i == 0 || u(rng) > 0.1) h += 0.05 * u(rng);  // one in ten repeats the last height
+      hs.push_back(h);
+      ds.push_back(0.3 - 0.01 * i + 0.005 * u(rng));
+      cs.push_back(Eigen::Vector3d(u(rng), h, 2.0 + u(rng)));
+    }
+    const StemTaper t = MakeStemTaper(hs, ds, cs);
+    int hint = static_cast<int>(50 * u(rng)) - 5;  // any start, even outside the samples
+    for (int q = 0; q < 200; ++q) {
+      double at = hs.front() - 0.05 + (hs.back() - hs.front() + 0.1) * u(rng);
+      if (q % 7 == 0) at = hs[static_cast<size_t>(u(rng) * n) % hs.size()];  // on a sample
+      if (q % 11 == 0) at = hs.back() + 0.5e-9;  // within the ends' tolerance
+      const double d = t.DiameterAt(at, &hint);
+      const Eigen::Vector3d ctr = t.CentreAt(at, &hint);
+      const double d0 = t.DiameterAt(at);
+      const Eigen::Vector3d c0 = t.CentreAt(at);
+      if (std::isnan(d0)) {
+        EXPECT_TRUE(std::isnan(d)) << "case " << c << " at " << at;
+        EXPECT_TRUE(ctr.array().isNaN().all()) << "case " << c << " at " << at;
+      } else {
+        EXPECT_EQ(d, d0) << "case " << c << " at " << at;
+        EXPECT_EQ(ctr, c0) << "case " << c << " at " << at;
+      }
+    }
+  }
 }
 
 TEST(StemTaperParams, CheckRejectsNegativeWindows) {

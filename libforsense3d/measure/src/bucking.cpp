@@ -69,20 +69,40 @@ struct LogShape {
   double small_end_m = 0.0, sweep_cm_per_m = 0.0, straightness = 0.0;
 };
 
-LogShape ShapeOf(const StemTaper& t, const BuckingParams& params, double from_m, double length_m) {
+/// The taper at a log's butt, shared by the logs of every length cut there.
+struct LogButt {
+  double from_m = 0.0;
+  Eigen::Vector3d centre;
+  double diameter_m = 0.0;
+  int hint = 0;  ///< the taper's sample pair there (StemTaper::DiameterAt)
+};
+
+LogButt ButtAt(const StemTaper& t, double from_m) {
+  LogButt b;
+  b.from_m = from_m;
+  b.centre = t.CentreAt(from_m, &b.hint);
+  b.diameter_m = t.DiameterAt(from_m, &b.hint);
+  return b;
+}
+
+LogShape ShapeOf(const StemTaper& t,
+                 const BuckingParams& params,
+                 const LogButt& butt,
+                 double length_m) {
   LogShape s;
-  s.from_m = from_m;
+  s.from_m = butt.from_m;
   s.length_m = length_m;
-  s.to_m = from_m + length_m;
+  s.to_m = s.from_m + length_m;
   s.cut_m = s.to_m + params.trim_m;
-  s.fits = t.status == MeasureStatus::kOk && !(from_m < t.from_m() - 1e-9) &&
+  s.fits = t.status == MeasureStatus::kOk && !(s.from_m < t.from_m() - 1e-9) &&
            !(s.cut_m > t.to_m() + 1e-9);
   if (!s.fits) return s;
-  s.small_end_m = t.DiameterAt(s.to_m);
+  int hint = butt.hint;
+  s.small_end_m = t.DiameterAt(s.to_m, &hint);
   // The log's own sagitta: the largest distance of the centre line from its chord.
-  const Eigen::Vector3d a = t.CentreAt(s.from_m), b = t.CentreAt(s.to_m);
+  const Eigen::Vector3d a = butt.centre, b = t.CentreAt(s.to_m, &hint);
   const Eigen::Vector3d dir = (b - a).normalized();
-  double md = 0.0, dmd = t.DiameterAt(s.from_m);
+  double md = 0.0, dmd = butt.diameter_m;
   // The samples strictly between the ends (the heights ascend, as DiameterAt reads them).
   const auto first = std::upper_bound(t.heights_m.begin(), t.heights_m.end(), s.from_m);
   for (size_t i = static_cast<size_t>(first - t.heights_m.begin());
@@ -120,7 +140,7 @@ void MeasureLogFigures(const StemTaper& t,
                        double from_m,
                        double length_m,
                        BuckedLog& log) {
-  const LogShape s = ShapeOf(t, params, from_m, length_m);
+  const LogShape s = ShapeOf(t, params, ButtAt(t, from_m), length_m);
   log.from_m = s.from_m;
   log.length_m = s.length_m;
   log.to_m = s.to_m;
@@ -198,13 +218,14 @@ BuckingPlan OptimiseBucking(const StemTaper& t, const BuckingParams& p) {
     best[k] = best[k + 1];  // waste one grid step
     choice[k] = Choice{};
     tried.clear();
+    const LogButt butt = ButtAt(t, base + k * p.grid_m);
     for (int pi = 0; pi < static_cast<int>(p.products.size()); ++pi)
       for (double len : lengths[static_cast<size_t>(pi)]) {
         const LogProduct& prod = p.products[static_cast<size_t>(pi)];
         auto it = std::find_if(
             tried.begin(), tried.end(), [&](const Tried& x) { return x.shape.length_m == len; });
         if (it == tried.end()) {
-          tried.push_back({ShapeOf(t, p, base + k * p.grid_m, len)});
+          tried.push_back({ShapeOf(t, p, butt, len)});
           it = tried.end() - 1;
         }
         if (!it->shape.fits || !Meets(it->shape, prod)) continue;

@@ -30,20 +30,48 @@ std::pair<int, double> Bracket(const std::vector<double>& hs, double h) {
   return {i, t};
 }
 
+/// Bracket's pair searched from `*hint` instead: the one i in [0, n - 2] with
+/// (i == 0 or hs[i] <= h) and (i == n - 2 or h < hs[i + 1]), which is Bracket's (its upper
+/// bound, less one, clamped), and the same t.
+std::pair<int, double> BracketFrom(const std::vector<double>& hs, double h, int* hint) {
+  if (hs.empty() || !(h >= hs.front() - 1e-9 && h <= hs.back() + 1e-9)) return {-1, 0.0};
+  if (hs.size() == 1) return {0, 0.0};
+  const int last = static_cast<int>(hs.size()) - 2;
+  int i = std::clamp(*hint, 0, last);
+  while (i > 0 && !(hs[i] <= h)) --i;
+  while (i < last && !(h < hs[i + 1])) ++i;
+  *hint = i;
+  const double t = std::clamp((h - hs[i]) / (hs[i + 1] - hs[i]), 0.0, 1.0);
+  return {i, t};
+}
+
+/// The samples' value at a bracket: NaN outside, the one sample's value for a single one.
+template <typename T>
+T Interpolate(const std::vector<T>& values, std::pair<int, double> bracket, const T& nan) {
+  const auto [i, t] = bracket;
+  if (i < 0) return nan;
+  if (values.size() == 1) return values[0];
+  return (1.0 - t) * values[static_cast<size_t>(i)] + t * values[static_cast<size_t>(i) + 1];
+}
+
 }  // namespace
 
 double StemTaper::DiameterAt(double h) const {
-  const auto [i, t] = Bracket(heights_m, h);
-  if (i < 0) return kNaN;
-  if (heights_m.size() == 1) return diameters_m[0];
-  return (1.0 - t) * diameters_m[i] + t * diameters_m[i + 1];
+  return Interpolate(diameters_m, Bracket(heights_m, h), kNaN);
 }
 
 Eigen::Vector3d StemTaper::CentreAt(double h) const {
-  const auto [i, t] = Bracket(heights_m, h);
-  if (i < 0) return Eigen::Vector3d::Constant(kNaN);
-  if (heights_m.size() == 1) return centres_in_stem[0];
-  return (1.0 - t) * centres_in_stem[i] + t * centres_in_stem[i + 1];
+  return Interpolate<Eigen::Vector3d>(
+      centres_in_stem, Bracket(heights_m, h), Eigen::Vector3d::Constant(kNaN));
+}
+
+double StemTaper::DiameterAt(double h, int* hint) const {
+  return Interpolate(diameters_m, BracketFrom(heights_m, h, hint), kNaN);
+}
+
+Eigen::Vector3d StemTaper::CentreAt(double h, int* hint) const {
+  return Interpolate<Eigen::Vector3d>(
+      centres_in_stem, BracketFrom(heights_m, h, hint), Eigen::Vector3d::Constant(kNaN));
 }
 
 StemTaper MakeStemTaper(const std::vector<double>& hs,

@@ -49,9 +49,11 @@ double VolumeBetweenM3(const StemTaper& t, double from_m, double to_m, const Vol
   const bool ends = p.formula != VolumeFormula::kHuber;
   const bool middle = p.formula != VolumeFormula::kSmalian;
   // A section's top is most often the next one's base to the bit: its diameter is read once.
+  // The sections' heights ascend: each sample pair is searched from the last one's.
   double last_h = kNaN, last_d = kNaN;
+  int hint = 0;
   auto diameter_at = [&](double h) {
-    if (h != last_h) last_h = h, last_d = t.DiameterAt(h);
+    if (h != last_h) last_h = h, last_d = t.DiameterAt(h, &hint);
     return last_d;
   };
   double v = 0.0;
@@ -59,7 +61,7 @@ double VolumeBetweenM3(const StemTaper& t, double from_m, double to_m, const Vol
     const double a = std::max(from_m + i * l, t.from_m());
     const double b = std::min(a + l, t.to_m());
     const double d_base = ends ? diameter_at(a) : kNaN;
-    const double d_mid = middle ? t.DiameterAt((a + b) / 2.0) : kNaN;
+    const double d_mid = middle ? t.DiameterAt((a + b) / 2.0, &hint) : kNaN;
     v += SectionVolumeM3(p.formula, d_base, d_mid, ends ? diameter_at(b) : kNaN, b - a);
   }
   return v;

@@ -36,6 +36,11 @@ struct StemTaper {
   /// Linear interpolation between the samples; NaN outside [from_m, to_m].
   double DiameterAt(double height_m) const;
   Eigen::Vector3d CentreAt(double height_m) const;
+  /// The same values, the samples' pair searched from `*hint` (a sample index, 0 at first;
+  /// left at the pair found): one or two steps for a height near the last one's, as a log's
+  /// sections read them.
+  double DiameterAt(double height_m, int* hint) const;
+  Eigen::Vector3d CentreAt(double height_m, int* hint) const;
 
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 };
