@@ -134,8 +134,10 @@ class FramesRun {
     // Only frame numbers travel through the pipeline; each frame's work waits in a slot of ours
     // (at most `tokens` frames are in flight, so frame i's slot i % tokens is its own until it
     // has been used). A cancelled pipeline does not destroy the items in flight: here they are
-    // freed with the slots.
-    const int tokens = 4 * threads;
+    // freed with the slots. The frames are used in order, so a slow frame holds those after
+    // it: with 4 tokens per worker the workers stood idle 14% of a walk-by, with 16 about 5%
+    // (docs/walk-by.md). A slot holds a frame's measurements, not its cloud.
+    const int tokens = 16 * threads;
     std::vector<FrameWork> slots(static_cast<size_t>(tokens));
     auto slot = [&](int i) -> FrameWork& { return slots[static_cast<size_t>(i % tokens)]; };
     int next_frame = 0;
