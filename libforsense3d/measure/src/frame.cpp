@@ -57,20 +57,38 @@ std::vector<float> TrunkHeights(const OrganisedCloud& cloud,
   return heights;
 }
 
-}  // namespace
-
-LiftedFrame LiftFrameFor(DepthImage depth,
-                         const Intrinsics& depth_k,
-                         const FrameParams& params,
-                         const std::optional<Intrinsics>& rgb) {
+/// LiftFrameFor with the frame copied (a const one) or moved (one the caller gives up) into
+/// the lifted frame, only where it is lifted as it is.
+template <typename Depth>
+LiftedFrame LiftFrameAsFor(Depth&& depth,
+                           const Intrinsics& depth_k,
+                           const FrameParams& params,
+                           const std::optional<Intrinsics>& rgb) {
   const std::optional<Intrinsics> upsample_to = params.upsample_to_rgb && rgb ? rgb : std::nullopt;
   // Scattered samples (projected LiDAR) filled first, on the grid they were recorded on; a
   // dense frame is lifted as it is.
   DensifyResult dense = DensifySparseDepth(depth, params.densify);
-  if (!dense.densified) return LiftFrame(std::move(depth), depth_k, upsample_to, params.upsample);
+  if (!dense.densified)
+    return LiftFrame(std::forward<Depth>(depth), depth_k, upsample_to, params.upsample);
   LiftedFrame f = LiftFrame(std::move(dense.depth), depth_k, upsample_to, params.upsample);
   f.densified = dense.densified;
   return f;
+}
+
+}  // namespace
+
+LiftedFrame LiftFrameFor(const DepthImage& depth,
+                         const Intrinsics& depth_k,
+                         const FrameParams& params,
+                         const std::optional<Intrinsics>& rgb) {
+  return LiftFrameAsFor(depth, depth_k, params, rgb);
+}
+
+LiftedFrame LiftFrameFor(DepthImage&& depth,
+                         const Intrinsics& depth_k,
+                         const FrameParams& params,
+                         const std::optional<Intrinsics>& rgb) {
+  return LiftFrameAsFor(std::move(depth), depth_k, params, rgb);
 }
 
 FrameMeasurement MeasureFrame(const DepthImage& depth,

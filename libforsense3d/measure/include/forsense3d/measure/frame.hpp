@@ -134,9 +134,13 @@ FrameMeasurement MeasureFrame(const DepthImage& depth,
                               const RgbImage* rgb_image = nullptr);
 
 /// The lifted frame MeasureFrame measures: on the rgb grid when params.upsample_to_rgb and
-/// there is one, else on the depth grid. `depth` is kept in it (moved in, where the caller
-/// needs it no more).
-LiftedFrame LiftFrameFor(DepthImage depth,
+/// there is one, else on the depth grid. `depth` is kept in it: copied, or moved in where the
+/// caller needs it no more.
+LiftedFrame LiftFrameFor(const DepthImage& depth,
+                         const Intrinsics& depth_intrinsics,
+                         const FrameParams& params,
+                         const std::optional<Intrinsics>& rgb);
+LiftedFrame LiftFrameFor(DepthImage&& depth,
                          const Intrinsics& depth_intrinsics,
                          const FrameParams& params,
                          const std::optional<Intrinsics>& rgb);
