@@ -33,6 +33,20 @@ StemTaper Stem(double from_m,
   return MakeStemTaper(hs, ds, cs);
 }
 
+// A random stem from 0.3 m: min_length_m to 1.5 m longer, its butt min_d0_m to 0.2 m
+// thicker, tapering up to max_taper m/m and bowed up to max_bow_m over a random span.
+StemTaper RandomStem(
+    std::mt19937& rng, double min_length_m, double min_d0_m, double max_taper, double max_bow_m) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double length = min_length_m + 1.5 * u(rng);
+  const double d0 = min_d0_m + 0.2 * u(rng);
+  const double taper = max_taper * u(rng);
+  const double bow = max_bow_m * u(rng);
+  const double bow_from = 0.3 + length * u(rng) * 0.5;
+  const double bow_to = 0.3 + length * (0.5 + 0.5 * u(rng));
+  return Stem(0.3, 0.3 + length, d0, taper, bow, bow_from, bow_to);
+}
+
 // Every plan by explicit enumeration: the next log may start at any grid cut at or above the
 // top of the last one (the cuts between are waste).
 double BruteForce(const StemTaper& t, const BuckingParams& p, int k_min, int k_max) {
@@ -62,14 +76,7 @@ TEST(OptimiseBucking, EqualsBruteForceOnFiftyRandomSmallCases) {
   std::mt19937 rng(20261215);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int c = 0; c < 50; ++c) {
-    const double length = 1.5 + 1.5 * u(rng);
-    const StemTaper t = Stem(0.3,
-                             0.3 + length,
-                             0.15 + 0.2 * u(rng),
-                             0.02 * u(rng),
-                             0.05 * u(rng),
-                             0.3 + length * u(rng) * 0.5,
-                             0.3 + length * (0.5 + 0.5 * u(rng)));
+    const StemTaper t = RandomStem(rng, 1.5, 0.15, 0.02, 0.05);
     BuckingParams p;
     p.grid_m = 0.15 + 0.1 * u(rng);
     p.kerf_m = 0.01 * u(rng);
@@ -116,14 +123,7 @@ TEST(OptimiseBucking, ProductsSharingALengthEachKeepTheirOwnLimits) {
   std::mt19937 rng(20261224);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int c = 0; c < 30; ++c) {
-    const double length = 2.0 + 1.5 * u(rng);
-    const StemTaper t = Stem(0.3,
-                             0.3 + length,
-                             0.12 + 0.2 * u(rng),
-                             0.04 * u(rng),
-                             0.06 * u(rng),
-                             0.3 + length * u(rng) * 0.5,
-                             0.3 + length * (0.5 + 0.5 * u(rng)));
+    const StemTaper t = RandomStem(rng, 2.0, 0.12, 0.04, 0.06);
     BuckingParams p;
     p.grid_m = 0.3;
     LogProduct saw{"saw", 1.2, 2.4, 0.6, 20.0, 1.0, 100.0, 1.0, false};
