@@ -57,7 +57,7 @@ std::optional<Eigen::Vector3d> Capture::Gravity(size_t index, GravitySource* ori
     return frames[index].gravity_in_camera;
   }
   if (source && index < frames.size())
-    if (const std::optional<Eigen::Vector3d> g = source->Gravity(index)) {
+    if (std::optional<Eigen::Vector3d> g = source->Gravity(index)) {
       if (origin) *origin = GravitySource::kFrame;
       return g;
     }
@@ -161,7 +161,7 @@ cv::Mat detail::ReadGreyPng(const std::string& file, int bit_depth) {
   if (h.width == 0 || h.height == 0 || h.width > 16384 || h.height > 16384)
     throw CaptureError(
         file, "a PNG of " + std::to_string(h.width) + "x" + std::to_string(h.height) + " pixels");
-  const cv::Mat m = detail::DecodeImage(bytes, detail::DecodeAs::kUnchanged);
+  cv::Mat m = detail::DecodeImage(bytes, detail::DecodeAs::kUnchanged);
   if (m.empty() || m.channels() != 1 || m.cols != static_cast<int>(h.width) ||
       m.rows != static_cast<int>(h.height))
     throw CaptureError(file, "unreadable PNG (corrupt image data)");

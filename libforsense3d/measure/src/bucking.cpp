@@ -51,6 +51,7 @@ std::vector<double> Lengths(const LogProduct& p) {
   if (p.max_length_m <= p.min_length_m) return {p.min_length_m};
   const int n =
       static_cast<int>(std::floor((p.max_length_m - p.min_length_m) / p.length_step_m + 1e-9)) + 1;
+  out.reserve(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) out.push_back(p.min_length_m + i * p.length_step_m);
   return out;
 }

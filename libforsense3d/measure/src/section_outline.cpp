@@ -278,6 +278,7 @@ Ellipse2 RobustEllipse(const std::vector<PlanePoint>& pts,
     for (size_t i = 0; i < pts.size(); ++i)
       (*keep)[i] = residuals[i] <= params.outlier_sigmas * sigma_points;
     std::vector<double> width_residuals;
+    width_residuals.reserve(sights.size());
     for (const Sight& w : sights)
       width_residuals.push_back(std::abs(axes.Width(w.across) - w.diameter_m));
     sigma_width = std::max(MadSigmaOfFinite(width_residuals), params.width_se_m);
@@ -332,6 +333,7 @@ SectionOutline FuseSectionOutline(const std::vector<OutlineView>& views,
   centre = ell.centre;
   if (!(ell.r > 0.0) || !(ell.Eccentricity() < 0.5)) return out;
   std::vector<Eigen::Vector2d> poly;
+  poly.reserve(static_cast<size_t>(params.outline_samples));
   for (int s = 0; s < params.outline_samples; ++s)
     poly.push_back(ell.At(2.0 * M_PI * s / params.outline_samples));
   const double mean_width = HullPerimeter(poly) / M_PI;
@@ -349,6 +351,7 @@ SectionOutline FuseSectionOutline(const std::vector<OutlineView>& views,
   out.azimuth_range_deg = AngularRangeDeg(directions);
   if (out.azimuth_range_deg < params.min_azimuth_range_deg) return out;
   std::vector<double> diameters;
+  diameters.reserve(used.size());
   for (const OutlineView* view : used) diameters.push_back(view->diameter_m);
   const double median_diameter = MedianOfFinite(diameters);
   out.tape_diameter_m = MedianOfFinite(estimates);

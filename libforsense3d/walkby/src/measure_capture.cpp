@@ -52,17 +52,16 @@ FrameWork MeasureOneFrame(const Capture& capture, size_t i, const MeasureOptions
   const bool run_2d = options.methods != MethodSelection::k3d;
   try {
     DepthImage depth = ReadDepthFrame(capture, i);
-    if (run_3d && options.all_trees)  // the frame moved on where the 2D method needs it no more
-      w.stems = run_2d ? MeasureStems(capture, i, depth, options)
-                       : MeasureStems(capture, i, std::move(depth), options);
-    else if (run_3d)
-      w.single = Measure3d(capture, i, depth, options);
-    if (run_2d) {
+    if (run_2d) {  // first: a walk-by's 3D measuring takes the frame over
       const std::optional<Eigen::Vector3d> gravity = capture.Gravity(i);
       const Method2dResult m =
           MeasureFrame2d(depth, capture.info.depth, gravity, options.method_2d);
       w.row_2d = RowOf2d(capture.frames[i].name, m, gravity.has_value());
     }
+    if (run_3d && options.all_trees)
+      w.stems = MeasureStems(capture, i, std::move(depth), options);
+    else if (run_3d)
+      w.single = Measure3d(capture, i, depth, options);
   } catch (const CaptureError& e) {
     w = FrameWork{};
     w.unreadable = e.what();
