@@ -20,7 +20,7 @@ struct LutOptions {
 int RunLut(const LutOptions& opt) {
   const ChordModel model = ParseChordModel(opt.model);
   const auto t0 = std::chrono::steady_clock::now();
-  const ChordLut& lut = ChordLut::Default(model, LutCacheDir());
+  const ChordLut& lut = ChordLut::Default(model, ChordLut::DefaultCacheDir());
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (opt.info || opt.query.empty()) {

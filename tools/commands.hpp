@@ -58,9 +58,6 @@ void PrintWarning(const std::string& message);
 /// The whole of the text file `path` into `text`; false, with "WHAT: cannot be read" printed
 /// (PrintError), where it cannot be opened.
 bool ReadTextFile(const std::string& path, const std::string& what, std::string* text);
-/// Where the chord lookup tables are kept between runs: $FORSENSE3D_CACHE_DIR, else
-/// $XDG_CACHE_HOME/forsense3d, else ~/.cache/forsense3d; empty where none is set.
-std::string LutCacheDir();
 
 /// How a command opens its input: --format, --frames A:B, --every N (io/recording.hpp).
 struct RecordingCliOptions {

@@ -3,7 +3,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iostream>
@@ -16,7 +15,6 @@
 #include "forsense3d/io/capture.hpp"
 #include "forsense3d/io/recording.hpp"
 #include "forsense3d/io/text.hpp"
-#include "forsense3d/measure/chord.hpp"
 
 namespace forsense3d::tools {
 
@@ -37,8 +35,6 @@ bool ReadTextFile(const std::string& path, const std::string& what, std::string*
     return false;
   }
 }
-
-std::string LutCacheDir() { return ChordLut::DefaultCacheDir(); }
 
 void PrintProgress(const char* what, long done, long total) {
   static const bool terminal = isatty(fileno(stderr)) != 0;

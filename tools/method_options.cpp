@@ -46,7 +46,7 @@ bool ApplyMethodOptions(const std::string& command,
     return false;
   }
   options->frame.section.model = ParseChordModel(opt.model);
-  options->frame.section.lut_cache_dir = LutCacheDir();
+  options->frame.section.lut_cache_dir = ChordLut::DefaultCacheDir();
   options->frame.protocol_heights_m.clear();
   if (!opt.heights.empty()) {
     std::stringstream list(opt.heights);

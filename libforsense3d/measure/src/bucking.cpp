@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 namespace forsense3d {
@@ -127,36 +128,11 @@ bool Meets(const LogShape& s, const LogProduct& prod) {
          s.sweep_cm_per_m <= prod.max_sweep_cm_per_m + 1e-9;
 }
 
-/// The log's value as the product: its gross volume priced, or 0 where it does not meet it.
-double ValueOf(const LogShape& s, const LogProduct& prod, double volume_m3) {
-  return Meets(s, prod) ? prod.value_per_m3 * volume_m3 *
-                              (prod.straightness_weighted ? std::max(0.0, s.straightness) : 1.0)
-                        : 0.0;
-}
-
-/// MeasureLog's figures without the product's name: `log` keeps its product and name.
-void MeasureLogFigures(const StemTaper& t,
-                       const BuckingParams& params,
-                       const LogProduct& prod,
-                       double from_m,
-                       double length_m,
-                       BuckedLog& log) {
-  const LogShape s = ShapeOf(t, params, ButtAt(t, from_m), length_m);
-  log.from_m = s.from_m;
-  log.length_m = s.length_m;
-  log.to_m = s.to_m;
-  log.cut_m = s.cut_m;
-  if (!s.fits) {
-    log.volume_m3 = log.sweep_cm_per_m = log.small_end_diameter_cm = log.straightness =
-        std::numeric_limits<double>::quiet_NaN();
-    log.value = 0.0;
-    return;
-  }
-  log.volume_m3 = VolumeBetweenM3(t, log.from_m, log.to_m, params.volume);
-  log.small_end_diameter_cm = 100.0 * s.small_end_m - prod.bark_deduction_cm;
-  log.sweep_cm_per_m = s.sweep_cm_per_m;
-  log.straightness = s.straightness;
-  log.value = ValueOf(s, prod, log.volume_m3);
+/// A log's price as the product, where it meets it: its gross volume priced, weighted by its
+/// straightness where the product says so.
+double PriceOf(const LogShape& s, const LogProduct& prod, double volume_m3) {
+  return prod.value_per_m3 * volume_m3 *
+         (prod.straightness_weighted ? std::max(0.0, s.straightness) : 1.0);
 }
 
 }  // namespace
@@ -167,7 +143,22 @@ BuckedLog MeasureLog(
   BuckedLog log;
   log.product = product;
   log.product_name = prod.name;
-  MeasureLogFigures(t, params, prod, from_m, length_m, log);
+  const LogShape s = ShapeOf(t, params, ButtAt(t, from_m), length_m);
+  log.from_m = s.from_m;
+  log.length_m = s.length_m;
+  log.to_m = s.to_m;
+  log.cut_m = s.cut_m;
+  if (!s.fits) {
+    log.volume_m3 = log.sweep_cm_per_m = log.small_end_diameter_cm = log.straightness =
+        std::numeric_limits<double>::quiet_NaN();
+    log.value = 0.0;
+    return log;
+  }
+  log.volume_m3 = VolumeBetweenM3(t, log.from_m, log.to_m, params.volume);
+  log.small_end_diameter_cm = 100.0 * s.small_end_m - prod.bark_deduction_cm;
+  log.sweep_cm_per_m = s.sweep_cm_per_m;
+  log.straightness = s.straightness;
+  log.value = Meets(s, prod) ? PriceOf(s, prod, log.volume_m3) : 0.0;
   return log;
 }
 
@@ -211,8 +202,7 @@ BuckingPlan OptimiseBucking(const StemTaper& t, const BuckingParams& p) {
   // a product's small end and sweep: the same values as MeasureLog's.
   struct Tried {
     LogShape shape;
-    double volume_m3 = std::numeric_limits<double>::quiet_NaN();
-    bool has_volume = false;
+    std::optional<double> volume_m3;  ///< once a product it meets asks for it
   };
   std::vector<Tried> tried;
   for (int k = k_max - 1; k >= 0; --k) {
@@ -226,15 +216,13 @@ BuckingPlan OptimiseBucking(const StemTaper& t, const BuckingParams& p) {
         auto it = std::find_if(
             tried.begin(), tried.end(), [&](const Tried& x) { return x.shape.length_m == len; });
         if (it == tried.end()) {
-          tried.push_back({ShapeOf(t, p, butt, len)});
+          tried.push_back({ShapeOf(t, p, butt, len), std::nullopt});
           it = tried.end() - 1;
         }
         if (!it->shape.fits || !Meets(it->shape, prod)) continue;
-        if (!it->has_volume) {
+        if (!it->volume_m3)
           it->volume_m3 = VolumeBetweenM3(t, it->shape.from_m, it->shape.to_m, p.volume);
-          it->has_volume = true;
-        }
-        const double value = ValueOf(it->shape, prod, it->volume_m3);
+        const double value = PriceOf(it->shape, prod, *it->volume_m3);
         if (!(value > 0.0)) continue;
         const int c = Cells(len, p);
         const double v = value + (k + c <= k_max ? best[k + c] : 0.0);
