@@ -160,6 +160,29 @@ TEST(Odometry, AWalkBysPosesFromItsDepthFramesDriftLittle) {
   }
 }
 
+TEST(Odometry, TheIcpLoopGivesOpenCvsOwnStepsToTheBit) {
+  // The module's ICP loop (point lists) against OpenCV's (rgbd::ICPOdometry::compute) on the
+  // walk, and with two pyramid levels: every pose the same to the bit, every step found alike.
+  const Capture cap = WithoutPoses(OpenCapture(WalkDir()));
+  for (const std::vector<int>& iterations : {std::vector<int>{7, 7, 7, 10}, {3, 5}}) {
+    OdometryParams own, opencv;
+    own.icp_iterations = opencv.icp_iterations = iterations;
+    opencv.opencv_icp_loop = true;
+    const OdometryResult a = EstimateCameraPoses(cap, own), b = EstimateCameraPoses(cap, opencv);
+    ASSERT_EQ(a.world_from_camera.size(), b.world_from_camera.size());
+    EXPECT_EQ(a.num_icp, b.num_icp);
+    EXPECT_GT(a.num_icp, static_cast<int>(cap.frames.size()) / 2);
+    EXPECT_EQ(a.num_remapped, b.num_remapped);
+    EXPECT_EQ(a.mean_icp_rms_m, b.mean_icp_rms_m);
+    for (size_t i = 0; i < a.world_from_camera.size(); ++i) {
+      ASSERT_TRUE(a.world_from_camera[i] && b.world_from_camera[i]) << i;
+      EXPECT_EQ(a.steps[i], b.steps[i]) << i;
+      EXPECT_EQ(a.world_from_camera[i]->rotation, b.world_from_camera[i]->rotation) << i;
+      EXPECT_EQ(a.world_from_camera[i]->position_m, b.world_from_camera[i]->position_m) << i;
+    }
+  }
+}
+
 TEST(Odometry, AnUnreadableFrameHasNoPoseAndTheWalkGoesOn) {
   testing::TempDir tmp;
   std::filesystem::copy(WalkDir(), tmp / "walk", std::filesystem::copy_options::recursive);

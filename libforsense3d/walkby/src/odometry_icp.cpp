@@ -11,11 +11,16 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
+#include <cfloat>
 #include <cmath>
+#include <cstdint>
 #include <mutex>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd/depth.hpp>
 #include <stdexcept>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <utility>
 
 #include "forsense3d/core/module.hpp"
@@ -213,18 +218,310 @@ CameraPoseInWorld Remap(const CameraPoseInWorld& step,
   return Compose(guess, out);
 }
 
+/// A frame ready for the ICP: OpenCV's cached pyramids, and per level the pixels its ICP uses
+/// as the current (destination) frame's points (its normals mask: valid depth and normal, a
+/// random share of points_fraction), listed once, in raster order.
+struct IcpFrame {
+  cv::Ptr<cv::rgbd::OdometryFrame> cv_frame;
+  struct Pixel {
+    int u, v;
+    float depth_m;
+  };
+  std::vector<std::vector<Pixel>> selected;  // per pyramid level
+};
+
+/// Per worker, kept from step to step (no allocation per iteration): which source pixel has a
+/// correspondence at this iteration (a stamp per pixel, so that no pass clears it) and which
+/// selected point holds it; the projection's tables; the normal equations' per-point values.
+struct IcpScratch {
+  std::vector<uint32_t> stamp;
+  std::vector<int> owner;
+  std::vector<float> owner_depth_m;
+  std::vector<int> hits;
+  std::vector<int> sorted;
+  std::vector<float> tables;
+  std::vector<cv::Point3f> moved;
+  std::vector<cv::Vec3f> normals;
+  std::vector<float> diffs;
+  uint32_t generation = 0;
+  void Fit(size_t pixels) {
+    if (stamp.size() < pixels) {
+      stamp.assign(pixels, 0);
+      owner.resize(pixels);
+      owner_depth_m.resize(pixels);
+      generation = 0;
+    }
+    if (++generation == 0) {  // wrapped: every stamp is stale again
+      std::fill(stamp.begin(), stamp.end(), 0);
+      generation = 1;
+    }
+  }
+};
+
+/// One correspondence: a pixel of the source (key) frame's level and the current frame's.
+struct Corresp {
+  int u0, v0, u1, v1;
+};
+
+/// The correspondences of the current frame's selected points at one level, under the
+/// source_from_current motion `rt_inv` (projective association, as OpenCV's rgbd ICP makes
+/// them: each point moved into the source camera by K R K^-1 and K t, kept where it lands on a
+/// valid source pixel within max_diff_m of its depth; where two land on one pixel the nearer
+/// holds it), listed in the source's raster order. The arithmetic is OpenCV's, operation for
+/// operation (float tables per column and row, float depths; OpenCV contrib 4.6,
+/// modules/rgbd/src/odometry.cpp, computeCorresps), so that the steps are its own.
+void Correspondences(const cv::Mat& k,
+                     const cv::Mat& k_inv,
+                     const cv::Mat& rt_inv,
+                     const cv::Mat& depth0,
+                     const cv::Mat& mask0,
+                     const cv::Mat& depth1,
+                     const std::vector<IcpFrame::Pixel>& points1,
+                     float max_diff_m,
+                     IcpScratch& s,
+                     std::vector<Corresp>& out) {
+  cv::Mat kt = rt_inv(cv::Rect(3, 0, 1, 3)).clone();
+  kt = k * kt;
+  const double* kt_p = kt.ptr<const double>();
+  const cv::Mat r = rt_inv(cv::Rect(0, 0, 3, 3)).clone();
+  const cv::Mat krk_inv = k * r * k_inv;
+  const double* m = krk_inv.ptr<const double>();
+  CV_Assert(depth0.size() == depth1.size());
+  const int cols1 = depth1.cols, rows1 = depth1.rows;
+  s.tables.resize(3 * static_cast<size_t>(cols1 + rows1));
+  float* x_u = s.tables.data();  // KRK^-1 row 0 times u, then rows 1 and 2
+  float* y_u = x_u + cols1;
+  float* z_u = y_u + cols1;
+  float* x_v = z_u + cols1;  // KRK^-1 row 0's v and constant terms, then rows 1 and 2
+  float* y_v = x_v + rows1;
+  float* z_v = y_v + rows1;
+  for (int u = 0; u < cols1; ++u) {
+    x_u[u] = static_cast<float>(m[0] * u);
+    y_u[u] = static_cast<float>(m[3] * u);
+    z_u[u] = static_cast<float>(m[6] * u);
+  }
+  for (int v = 0; v < rows1; ++v) {
+    x_v[v] = static_cast<float>(m[1] * v + m[2]);
+    y_v[v] = static_cast<float>(m[4] * v + m[5]);
+    z_v[v] = static_cast<float>(m[7] * v + m[8]);
+  }
+  const int cols0 = depth0.cols, rows0 = depth0.rows;
+  const size_t pixels = static_cast<size_t>(cols0) * static_cast<size_t>(rows0);
+  s.Fit(pixels);
+  s.hits.clear();
+  for (int i = 0; i < static_cast<int>(points1.size()); ++i) {
+    const IcpFrame::Pixel& p = points1[static_cast<size_t>(i)];
+    const float d1 = p.depth_m;
+    const float z = static_cast<float>(d1 * (z_u[p.u] + z_v[p.v]) + kt_p[2]);
+    if (!(z > 0)) continue;
+    const float z_inv = 1.f / z;
+    const int u0 = cvRound(z_inv * (d1 * (x_u[p.u] + x_v[p.v]) + kt_p[0]));
+    const int v0 = cvRound(z_inv * (d1 * (y_u[p.u] + y_v[p.v]) + kt_p[1]));
+    if (u0 < 0 || v0 < 0 || u0 >= cols0 || v0 >= rows0) continue;
+    const float d0 = depth0.at<float>(v0, u0);
+    if (!mask0.at<uchar>(v0, u0) || !(std::abs(z - d0) <= max_diff_m)) continue;
+    const int at = v0 * cols0 + u0;
+    if (s.stamp[static_cast<size_t>(at)] == s.generation) {
+      if (z > s.owner_depth_m[static_cast<size_t>(at)]) continue;  // the nearer one holds it
+    } else {
+      s.stamp[static_cast<size_t>(at)] = s.generation;
+      s.hits.push_back(at);
+    }
+    s.owner[static_cast<size_t>(at)] = i;
+    s.owner_depth_m[static_cast<size_t>(at)] = z;
+  }
+  // The source's raster order (the order OpenCV sums them in): a two-pass radix sort.
+  const size_t n = s.hits.size();
+  s.sorted.resize(n);
+  constexpr int kBits = 9, kBuckets = 1 << kBits;
+  std::vector<int>* from = &s.hits;
+  std::vector<int>* to = &s.sorted;
+  for (int shift = 0; (static_cast<size_t>(1) << shift) < pixels; shift += kBits) {
+    std::array<int, kBuckets + 1> count{};
+    for (const int a : *from) ++count[static_cast<size_t>(((a >> shift) & (kBuckets - 1)) + 1)];
+    for (int b = 0; b < kBuckets; ++b)
+      count[static_cast<size_t>(b + 1)] += count[static_cast<size_t>(b)];
+    for (const int a : *from)
+      (*to)[static_cast<size_t>(count[static_cast<size_t>((a >> shift) & (kBuckets - 1))]++)] = a;
+    std::swap(from, to);
+  }
+  out.resize(n);
+  for (size_t j = 0; j < n; ++j) {
+    const int at = (*from)[j];
+    const IcpFrame::Pixel& p = points1[static_cast<size_t>(s.owner[static_cast<size_t>(at)])];
+    out[j] = Corresp{at % cols0, at / cols0, p.u, p.v};
+  }
+}
+
+/// The point-to-plane normal equations of the correspondences under the current_from_source
+/// motion `rt` (OpenCV's rgbd ICP's: each residual n1 . (p1 - Rt p0) weighted by
+/// 1 / (sigma + |residual|), sigma their rms; unknowns the turn and the shift, ksi = (w, t)),
+/// summed in the correspondences' order with OpenCV's arithmetic (OpenCV contrib 4.6,
+/// modules/rgbd/src/odometry.cpp, calcICPLsmMatrices).
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12's SLP vectorizer drops the float rounding of the weighted normal where it is widened
+// back to double for the last two unknowns (it reuses the double product), which changes the
+// sums in their last digits: this function is left unvectorised.
+__attribute__((optimize("no-tree-slp-vectorize")))
+#endif
+void NormalEquations(const cv::Mat& cloud0,
+                     const cv::Mat& rt,
+                     const cv::Mat& cloud1,
+                     const cv::Mat& normals1,
+                     const std::vector<Corresp>& corresps,
+                     IcpScratch& s,
+                     cv::Mat& ata,
+                     cv::Mat& atb) {
+  const double* t = rt.ptr<const double>();
+  const size_t n = corresps.size();
+  std::vector<cv::Point3f>& moved = s.moved;
+  std::vector<cv::Vec3f>& normals = s.normals;  // read once, in the first pass
+  std::vector<float>& diffs = s.diffs;
+  moved.resize(n);
+  normals.resize(n);
+  diffs.resize(n);
+  double sigma = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Corresp& c = corresps[i];
+    const cv::Point3f& p0 = cloud0.at<cv::Point3f>(c.v0, c.u0);
+    cv::Point3f q;
+    q.x = static_cast<float>(p0.x * t[0] + p0.y * t[1] + p0.z * t[2] + t[3]);
+    q.y = static_cast<float>(p0.x * t[4] + p0.y * t[5] + p0.z * t[6] + t[7]);
+    q.z = static_cast<float>(p0.x * t[8] + p0.y * t[9] + p0.z * t[10] + t[11]);
+    const cv::Vec3f& n1 = normals1.at<cv::Vec3f>(c.v1, c.u1);
+    const cv::Point3f d = cloud1.at<cv::Point3f>(c.v1, c.u1) - q;
+    moved[i] = q;
+    normals[i] = n1;
+    diffs[i] = n1[0] * d.x + n1[1] * d.y + n1[2] * d.z;
+    sigma += diffs[i] * diffs[i];
+  }
+  sigma = std::sqrt(sigma / static_cast<int>(n));
+  double a[6][6] = {};
+  double b[6] = {};
+  for (size_t i = 0; i < n; ++i) {
+    double w = sigma + std::abs(diffs[i]);
+    w = w > DBL_EPSILON ? 1. / w : 1.;
+    const cv::Vec3f nw = normals[i] * w;
+    const cv::Point3f& p = moved[i];
+    const double row[6] = {-p.z * nw[1] + p.y * nw[2],
+                           p.z * nw[0] - p.x * nw[2],
+                           -p.y * nw[0] + p.x * nw[1],
+                           nw[0],
+                           nw[1],
+                           nw[2]};
+    for (int y = 0; y < 6; ++y) {
+      for (int x = y; x < 6; ++x) a[y][x] += row[y] * row[x];
+      b[y] += row[y] * w * diffs[i];
+    }
+  }
+  ata = cv::Mat(6, 6, CV_64FC1);
+  atb = cv::Mat(6, 1, CV_64FC1);
+  for (int y = 0; y < 6; ++y) {
+    for (int x = 0; x < 6; ++x) ata.at<double>(y, x) = x >= y ? a[y][x] : a[x][y];
+    atb.at<double>(y) = b[y];
+  }
+}
+
+/// The motion of the twist ksi = (w, t): exp of its 4x4 matrix, as OpenCV's rgbd ICP takes it.
+cv::Mat TwistMotion(const cv::Mat& ksi) {
+  const double* k = ksi.ptr<const double>();
+  Eigen::Matrix4d twist;
+  twist << 0., -k[2], k[1], k[3], k[2], 0., -k[0], k[4], -k[1], k[0], 0, k[5], 0., 0., 0., 0.;
+  const Eigen::Matrix4d g = twist.exp();
+  cv::Mat rt(4, 4, CV_64FC1);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) rt.at<double>(r, c) = g(r, c);
+  return rt;
+}
+
+/// OpenCV's rgbd ICP (ICPOdometry::compute: point-to-plane Gauss-Newton over the pyramid, the
+/// coarsest level first, each step's twist solved by Cholesky and applied by its exponential;
+/// OpenCV contrib 4.6, modules/rgbd/src/odometry.cpp, RGBDICPOdometryImpl) from the points
+/// listed once per frame: the same steps to the bit (odometry_test), without OpenCV's passes
+/// over every pixel of the level at each iteration (a correspondence image filled, scanned and
+/// listed). `rt` (current_from_source) as OpenCV's; false where it fails or moves beyond its
+/// limits from `init_rt`.
+bool IcpLoop(const cv::rgbd::ICPOdometry& icp,
+             const IcpFrame& from,
+             const IcpFrame& to,
+             const cv::Mat& init_rt,
+             IcpScratch& scratch,
+             cv::Mat& rt) {
+  const cv::rgbd::OdometryFrame& src = *from.cv_frame;
+  const cv::rgbd::OdometryFrame& dst = *to.cv_frame;
+  const cv::Mat iterations = icp.getIterationCounts();
+  const int levels = static_cast<int>(iterations.total());
+  std::vector<cv::Mat> k(static_cast<size_t>(levels));
+  for (int i = 0; i < levels; ++i) {
+    cv::Mat level;
+    if (i == 0)
+      icp.getCameraMatrix().convertTo(level, CV_64F);
+    else
+      level = 0.5f * k[static_cast<size_t>(i - 1)];
+    level.at<double>(2, 2) = 1.;
+    k[static_cast<size_t>(i)] = level;
+  }
+  constexpr int kMinCorresps = 20 * 6;
+  constexpr double kMinDeterminant = 1e-6;
+  const float max_diff_m = static_cast<float>(icp.getMaxDepthDiff());
+  cv::Mat result = init_rt.clone();
+  bool ok = false;
+  std::vector<Corresp> corresps;
+  for (int level = levels - 1; level >= 0; --level) {
+    const size_t l = static_cast<size_t>(level);
+    const cv::Mat k_inv = k[l].inv(cv::DECOMP_SVD);
+    for (int it = 0; it < iterations.at<int>(level); ++it) {
+      const cv::Mat result_inv = result.inv(cv::DECOMP_SVD);
+      Correspondences(k[l],
+                      k_inv,
+                      result_inv,
+                      src.pyramidDepth[l],
+                      src.pyramidMask[l],
+                      dst.pyramidDepth[l],
+                      to.selected[l],
+                      max_diff_m,
+                      scratch,
+                      corresps);
+      if (static_cast<int>(corresps.size()) < kMinCorresps) break;
+      cv::Mat ata, atb, ksi;
+      NormalEquations(src.pyramidCloud[l],
+                      result,
+                      dst.pyramidCloud[l],
+                      dst.pyramidNormals[l],
+                      corresps,
+                      scratch,
+                      ata,
+                      atb);
+      const double det = cv::determinant(ata);
+      if (std::abs(det) < kMinDeterminant || std::isnan(det) || std::isinf(det)) break;
+      cv::solve(ata, atb, ksi, cv::DECOMP_CHOLESKY);
+      result = TwistMotion(ksi) * result;
+      ok = true;
+    }
+  }
+  rt = result;
+  if (!ok) return false;
+  const cv::Mat delta = result * init_rt.inv(cv::DECOMP_SVD);
+  cv::Mat rvec;
+  cv::Rodrigues(delta(cv::Rect(0, 0, 3, 3)), rvec);
+  return cv::norm(delta(cv::Rect(3, 0, 1, 3))) <= icp.getMaxTranslation() &&
+         cv::norm(rvec) * 180. / CV_PI <= icp.getMaxRotation();
+}
+
 std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
-                                     cv::Ptr<cv::rgbd::OdometryFrame>& from,
-                                     cv::Ptr<cv::rgbd::OdometryFrame>& to,
+                                     IcpFrame& from,
+                                     IcpFrame& to,
                                      const cv::Mat& k,
                                      const OdometryParams& p,
                                      const CameraPoseInWorld& guess,
+                                     IcpScratch& scratch,
                                      double* rms_m,
                                      bool* remapped = nullptr) {
   cv::Mat rt;
   bool ok = false;
   try {
-    ok = icp.compute(from, to, rt, ToRt(guess));
+    ok = p.opencv_icp_loop ? icp.compute(from.cv_frame, to.cv_frame, rt, ToRt(guess))
+                           : IcpLoop(icp, from, to, ToRt(guess), scratch, rt);
   } catch (const cv::Exception&) {
     ok = false;  // too few correspondences at some pyramid level
   }
@@ -236,7 +533,7 @@ std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
   step.rotation = Orthonormal(previous_from_current.topLeftCorner<3, 3>());
   step.position_m = previous_from_current.topRightCorner<3, 1>();
   bool remap = false;
-  const Constraint constraint = ViewConstraint(*to);
+  const Constraint constraint = ViewConstraint(*to.cv_frame);
   step = Remap(step, guess, constraint, p.min_constraint, &remap);
   if (remapped) *remapped = remap;
   const CameraPoseInWorld moved_back = Inverse(step);  // current_from_previous
@@ -244,18 +541,27 @@ std::optional<CameraPoseInWorld> Icp(const cv::rgbd::ICPOdometry& icp,
   cfp.topLeftCorner<3, 3>() = moved_back.rotation;
   cfp.topRightCorner<3, 1>() = moved_back.position_m;
   double rms = 0.0, share = 0.0;
-  StepResidual(from->depth, to->depth, k, cfp, p.max_depth_diff_m, &rms, &share);
+  StepResidual(from.cv_frame->depth, to.cv_frame->depth, k, cfp, p.max_depth_diff_m, &rms, &share);
   if (share < kMinAgreeShare) return std::nullopt;
   if (rms_m) *rms_m = rms;
   return step;
 }
 
-cv::Ptr<cv::rgbd::OdometryFrame> PrepareFrame(const cv::rgbd::ICPOdometry& icp,
-                                              const DepthImage& depth,
-                                              int downsample) {
-  cv::Ptr<cv::rgbd::OdometryFrame> f =
-      cv::rgbd::OdometryFrame::create(cv::Mat(), DepthMat(depth, downsample));
-  icp.prepareFrameCache(f, cv::rgbd::OdometryFrame::CACHE_ALL);
+IcpFrame PrepareFrame(const cv::rgbd::ICPOdometry& icp, const DepthImage& depth, int downsample) {
+  IcpFrame f;
+  f.cv_frame = cv::rgbd::OdometryFrame::create(cv::Mat(), DepthMat(depth, downsample));
+  icp.prepareFrameCache(f.cv_frame, cv::rgbd::OdometryFrame::CACHE_ALL);
+  const cv::rgbd::OdometryFrame& c = *f.cv_frame;
+  f.selected.resize(c.pyramidNormalsMask.size());
+  for (size_t l = 0; l < c.pyramidNormalsMask.size(); ++l) {
+    const cv::Mat& mask = c.pyramidNormalsMask[l];
+    const cv::Mat& depth_m = c.pyramidDepth[l];
+    for (int v = 0; v < mask.rows; ++v) {
+      const uchar* row = mask.ptr<uchar>(v);
+      for (int u = 0; u < mask.cols; ++u)
+        if (row[u]) f.selected[l].push_back({u, v, depth_m.at<float>(v, u)});
+    }
+  }
   return f;
 }
 
@@ -268,10 +574,12 @@ void RunChunk(const Capture& capture,
               const OdometryParams& p,
               size_t first,
               size_t last,
-              std::vector<Step>& steps) {
+              std::vector<Step>& steps,
+              std::vector<std::optional<Eigen::Vector3d>>& frame_gravity) {
   const cv::Ptr<cv::rgbd::ICPOdometry> icp = MakeIcp(capture.info.depth, p);
   const cv::Mat k = CameraMatrix(capture.info.depth, p.downsample);
-  cv::Ptr<cv::rgbd::OdometryFrame> key;
+  IcpScratch scratch;
+  IcpFrame key;
   size_t key_index = 0, previous_index = 0;
   bool any = false;
   CameraPoseInWorld key_from_previous;
@@ -279,8 +587,16 @@ void RunChunk(const Capture& capture,
   // turn (a hand-held camera's heading holds on average; a turn kept would spin it where the
   // view cannot say).
   CameraPoseInWorld velocity;
+  // The frames' own gravity (an accelerometer's; the capture's one value does not say how this
+  // camera is held), for the chaining: read here by the run's worker, in frame order before
+  // the depth, so that a recording's chunks holding the samples are decompressed once per run.
+  for (size_t i = first; i < last; ++i) {
+    GravitySource origin = GravitySource::kNone;
+    const std::optional<Eigen::Vector3d> g = capture.Gravity(i, &origin);
+    if (g && origin == GravitySource::kFrame) frame_gravity[i] = g;
+  }
   for (size_t i = first >= 2 ? first - 2 : 0; i < last; ++i) {
-    cv::Ptr<cv::rgbd::OdometryFrame> current;
+    IcpFrame current;
     try {
       current = PrepareFrame(*icp, ReadDepthFrame(capture, i), p.downsample);
     } catch (const CaptureError&) {
@@ -288,7 +604,7 @@ void RunChunk(const Capture& capture,
     }
     if (i >= first) steps[i].readable = true;
     if (!any) {
-      key = current;
+      key = std::move(current);
       key_index = previous_index = i;
       any = true;
       continue;
@@ -298,7 +614,8 @@ void RunChunk(const Capture& capture,
     for (int g = 0; g < gap; ++g) guess = Compose(guess, velocity);
     double rms = 0.0;
     bool remapped = false;
-    std::optional<CameraPoseInWorld> s = Icp(*icp, key, current, k, p, guess, &rms, &remapped);
+    std::optional<CameraPoseInWorld> s =
+        Icp(*icp, key, current, k, p, guess, scratch, &rms, &remapped);
     if (s) {  // the motion since the previous frame, within the limits
       const CameraPoseInWorld moved = Compose(Inverse(key_from_previous), *s);
       if (moved.position_m.norm() > gap * p.max_step_translation_m ||
@@ -321,7 +638,7 @@ void RunChunk(const Capture& capture,
     if (i >= first) steps[i] = step;
     if (!s || s->position_m.norm() > p.keyframe_distance_m ||
         AngleDeg(s->rotation) > p.keyframe_turn_deg) {
-      key = current;
+      key = std::move(current);
       key_index = i;
       key_from_previous = CameraPoseInWorld{};
     }
@@ -352,9 +669,11 @@ std::optional<CameraPoseInWorld> OdometryStepByIcp(const DepthImage& from,
                                                    double* rms_m) {
   params.Check();
   const cv::Ptr<cv::rgbd::ICPOdometry> icp = MakeIcp(depth_intrinsics, params);
-  cv::Ptr<cv::rgbd::OdometryFrame> a = PrepareFrame(*icp, from, params.downsample);
-  cv::Ptr<cv::rgbd::OdometryFrame> b = PrepareFrame(*icp, to, params.downsample);
-  return Icp(*icp, a, b, CameraMatrix(depth_intrinsics, params.downsample), params, guess, rms_m);
+  IcpFrame a = PrepareFrame(*icp, from, params.downsample);
+  IcpFrame b = PrepareFrame(*icp, to, params.downsample);
+  IcpScratch scratch;
+  return Icp(
+      *icp, a, b, CameraMatrix(depth_intrinsics, params.downsample), params, guess, scratch, rms_m);
 }
 
 /// EstimateCameraPoses (odometry.hpp).
@@ -365,6 +684,7 @@ OdometryResult CameraPosesByIcp(const Capture& capture,
   params.Check();
   const size_t n = capture.frames.size();
   std::vector<Step> steps(n);
+  std::vector<std::optional<Eigen::Vector3d>> frame_gravity(n);
   const size_t chunk = static_cast<size_t>(params.chunk_frames);
   const int num_chunks = static_cast<int>((n + chunk - 1) / chunk);
   std::mutex progress_mutex;
@@ -381,7 +701,7 @@ OdometryResult CameraPosesByIcp(const Capture& capture,
           for (int c = range.begin(); c < range.end(); ++c) {
             const size_t first = static_cast<size_t>(c) * chunk;
             const size_t last = std::min(n, first + chunk);
-            RunChunk(capture, params, first, last, steps);
+            RunChunk(capture, params, first, last, steps, frame_gravity);
             if (progress) {
               const std::lock_guard<std::mutex> lock(progress_mutex);
               frames_done += static_cast<int>(last - first);
@@ -426,11 +746,8 @@ OdometryResult CameraPosesByIcp(const Capture& capture,
       ++out.num_kept;
     }
     if (pose) out.path_length_m += (next->position_m - pose->position_m).norm();
-    // The tilt is drawn towards the first frame's gravity; only a frame's own gravity (an
-    // accelerometer's) says how this camera is held, the capture's one value does not.
-    GravitySource origin = GravitySource::kNone;
-    const std::optional<Eigen::Vector3d> g = capture.Gravity(i, &origin);
-    if (g && origin == GravitySource::kFrame) {
+    // The tilt is drawn towards the first frame's gravity (a frame's own).
+    if (const std::optional<Eigen::Vector3d>& g = frame_gravity[i]) {
       const Eigen::Vector3d down = next->rotation * g->normalized();
       if (!down_in_world)
         down_in_world = down;

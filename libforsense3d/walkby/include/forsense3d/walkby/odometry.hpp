@@ -35,6 +35,11 @@ struct OdometryParams {
   /// Share of the camera's tilt against the frame's gravity removed at each frame (a
   /// complementary filter: the accelerometer's noise is averaged, the ICP's tilt drift held).
   double gravity_gain = 0.05;
+  /// The ICP's iterations in OpenCV's own loop (rgbd::ICPOdometry::compute) instead of this
+  /// module's, which computes the same steps from the points the loop uses, listed once per
+  /// frame, instead of passing over every pixel of the level at each iteration. Kept to check
+  /// one against the other (odometry_test, odometry_drift --opencv-icp-loop).
+  bool opencv_icp_loop = false;
   int chunk_frames = 64;  ///< frames a worker chains from identity (results do not depend
                           ///< on the number of workers)
   void Check() const;     ///< throws std::invalid_argument naming the bad field
