@@ -6,6 +6,7 @@
 //
 //   build/benchmarks/walkby_throughput --bag WALK.bag [--frames 1000,3000] [--threads N]
 //       [--truth WALK/truth.json] [--hide-poses] [--icp-iterations 7,7,7,10]
+//       [--points-fraction F]
 //
 // The bag: `forsense3d synth --walkby --rows 2 --trees 45 --min-spacing 2 --max-spacing 2.5
 // --min-distance 3.5 --max-distance 3.5 --frames 3000 --seed 77 --out W && forsense3d convert W
@@ -29,6 +30,7 @@
 #include "forsense3d/measure/chord.hpp"
 #include "forsense3d/results/results_db.hpp"
 #include "forsense3d/walkby/measure_capture.hpp"
+#include "forsense3d/walkby/odometry.hpp"
 #include "forsense3d/walkby/survey.hpp"
 
 using namespace forsense3d;
@@ -51,7 +53,7 @@ Run MeasureBag(const std::string& bag,
                int frames,
                int threads,
                bool hide_poses,
-               const std::vector<int>& icp_iterations,
+               const OdometryParams& odometry,
                const std::string& db_path,
                const std::string& truth_path) {
   Run run;
@@ -69,7 +71,7 @@ Run MeasureBag(const std::string& bag,
   // The chord LUTs from the command line's cache, as `forsense3d measure` reads them (built
   // and saved there by the first run that finds none).
   options.frame.section.lut_cache_dir = ChordLut::DefaultCacheDir();
-  if (!icp_iterations.empty()) options.odometry.icp_iterations = icp_iterations;
+  options.odometry = odometry;
   std::filesystem::remove(db_path);
   ResultsDb db = ResultsDb::Open(db_path);
   db.BeginRecording(bag, cap, OptionsToJson(options));
@@ -125,12 +127,16 @@ int main(int argc, char** argv) {
                "Measure without the bag's camera poses (estimated from the depth frames, as for "
                "a D455's own recording)");
   std::string truth_path;
-  std::vector<int> icp_iterations;
+  OdometryParams odometry;
   app.add_option("--icp-iterations",
-                 icp_iterations,
+                 odometry.icp_iterations,
                  "With --hide-poses: the odometry's ICP iterations per pyramid level, finest first "
                  "(OdometryParams::icp_iterations; default 7,7,7,10)")
       ->delimiter(',');
+  app.add_option("--points-fraction",
+                 odometry.points_fraction,
+                 "With --hide-poses: the share of each pyramid level's pixels the odometry's ICP "
+                 "uses (OdometryParams::points_fraction)");
   app.add_option("--truth",
                  truth_path,
                  "The walk-by's truth.json: the trees in view per frame, and the survey scored "
@@ -176,7 +182,7 @@ int main(int argc, char** argv) {
                        n,
                        threads,
                        hide_poses,
-                       icp_iterations,
+                       odometry,
                        bag + ".throughput-" + std::to_string(n) + ".db",
                        truth_path);
       } catch (const std::exception& e) {

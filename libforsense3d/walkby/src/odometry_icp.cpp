@@ -588,14 +588,20 @@ void RunChunk(const Capture& capture,
   // view cannot say).
   CameraPoseInWorld velocity;
   // The frames' own gravity (an accelerometer's; the capture's one value does not say how this
-  // camera is held), for the chaining: read here by the run's worker, in frame order before
-  // the depth, so that a recording's chunks holding the samples are decompressed once per run.
-  for (size_t i = first; i < last; ++i) {
-    GravitySource origin = GravitySource::kNone;
-    const std::optional<Eigen::Vector3d> g = capture.Gravity(i, &origin);
-    if (g && origin == GravitySource::kFrame) frame_gravity[i] = g;
-  }
+  // camera is held), for the chaining: read here by the run's worker, each frame's two frames
+  // after its depth, when a recording's chunks holding the samples around it have just been
+  // decompressed for the depth (and are still in its cache, Ros1BagParams::cached_chunks).
+  constexpr size_t kGravityLag = 2;
+  size_t next_gravity = first;
+  auto read_gravity_up_to = [&](size_t end) {
+    for (; next_gravity < std::min(end, last); ++next_gravity) {
+      GravitySource origin = GravitySource::kNone;
+      const std::optional<Eigen::Vector3d> g = capture.Gravity(next_gravity, &origin);
+      if (g && origin == GravitySource::kFrame) frame_gravity[next_gravity] = g;
+    }
+  };
   for (size_t i = first >= 2 ? first - 2 : 0; i < last; ++i) {
+    if (i > kGravityLag) read_gravity_up_to(i - kGravityLag);
     IcpFrame current;
     try {
       current = PrepareFrame(*icp, ReadDepthFrame(capture, i), p.downsample);
@@ -644,6 +650,7 @@ void RunChunk(const Capture& capture,
     }
     previous_index = i;
   }
+  read_gravity_up_to(last);
 }
 
 /// The rotation turning `a` onto `b` by `gain` of the angle between them.

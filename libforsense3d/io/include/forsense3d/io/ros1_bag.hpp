@@ -28,8 +28,13 @@ struct Ros1BagParams {
   /// decompressing its chunks; a damaged chunk is then found when one of its messages is read.
   /// Off: every chunk is decompressed and checked while opening.
   bool use_index = true;
-  int cached_chunks = 8;  ///< decompressed chunks kept for reading (frames read in order)
-  void Check() const;     ///< throws std::invalid_argument naming the bad field
+  /// Decompressed chunks kept for reading, the least recently used leaving first: enough for
+  /// two workers that each read frames in order, a frame's depth and the accelerometer samples
+  /// around it (a window over several chunks where a chunk holds a frame). With 8 or 12, the
+  /// walk-by benchmark's 1,000 frames on estimated poses decompressed about 7,600 chunks; with
+  /// 16, about 2,000 (docs/walk-by.md).
+  int cached_chunks = 16;
+  void Check() const;  ///< throws std::invalid_argument naming the bad field
 };
 
 struct BagConnection {
