@@ -330,19 +330,19 @@ void Correspondences(const cv::Mat& k,
     s.owner[static_cast<size_t>(at)] = i;
     s.owner_depth_m[static_cast<size_t>(at)] = z;
   }
-  // The source's raster order (the order OpenCV sums them in): a two-pass radix sort.
+  // The source's raster order (the order OpenCV sums them in): a radix sort, 9 bits a pass.
   const size_t n = s.hits.size();
   s.sorted.resize(n);
-  constexpr int kBits = 9, kBuckets = 1 << kBits;
+  constexpr int kBits = 9;
+  constexpr size_t kBuckets = size_t{1} << kBits;
   std::vector<int>* from = &s.hits;
   std::vector<int>* to = &s.sorted;
-  for (int shift = 0; (static_cast<size_t>(1) << shift) < pixels; shift += kBits) {
-    std::array<int, kBuckets + 1> count{};
-    for (const int a : *from) ++count[static_cast<size_t>(((a >> shift) & (kBuckets - 1)) + 1)];
-    for (int b = 0; b < kBuckets; ++b)
-      count[static_cast<size_t>(b + 1)] += count[static_cast<size_t>(b)];
-    for (const int a : *from)
-      (*to)[static_cast<size_t>(count[static_cast<size_t>((a >> shift) & (kBuckets - 1))]++)] = a;
+  for (int shift = 0; (size_t{1} << shift) < pixels; shift += kBits) {
+    auto bucket = [shift](int a) { return static_cast<size_t>(a >> shift) & (kBuckets - 1); };
+    std::array<int, kBuckets + 1> start{};  // where each bucket's entries begin
+    for (const int a : *from) ++start[bucket(a) + 1];
+    for (size_t b = 0; b < kBuckets; ++b) start[b + 1] += start[b];
+    for (const int a : *from) (*to)[static_cast<size_t>(start[bucket(a)]++)] = a;
     std::swap(from, to);
   }
   out.resize(n);
