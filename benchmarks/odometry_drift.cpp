@@ -9,7 +9,7 @@
 // a line per N frames (frame, how its pose was found, position error, heading error). With
 // --baseline-opencv-icp-loop the poses are first estimated with OpenCV's own ICP loop
 // (OdometryParams::opencv_icp_loop) in the same process: both lines, whether every pose is the
-// same to the bit, and the speed ratio.
+// same to the bit, and the speed ratio (each frame's gravity read before both runs).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -98,6 +98,9 @@ int main(int argc, char** argv) {
   };
   std::optional<Run> base;
   if (baseline) {
+    // The recording keeps each frame's gravity once read: read it all before either run, so
+    // that neither pays for it and the ratio compares the two ICP loops.
+    for (size_t i = 0; i < cap.frames.size(); ++i) (void)cap.Gravity(i);
     OdometryParams p = params;
     p.opencv_icp_loop = true;
     base = estimate(p);
