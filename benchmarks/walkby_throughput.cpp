@@ -42,6 +42,7 @@ struct Run {
   double seconds = 0.0;
   int trees = 0;
   double stems_per_frame = 0.0;
+  double odometry_seconds = -1.0;  ///< with --hide-poses: the poses' pass (its last progress call)
   long peak_kb = 0;
   bool scored = false;  // with --truth: the survey against it
   int truth_trees = 0, matched = 0, missed = 0, duplicates = 0, extra = 0;
@@ -76,10 +77,19 @@ Run MeasureBag(const std::string& bag,
   ResultsDb db = ResultsDb::Open(db_path);
   db.BeginRecording(bag, cap, OptionsToJson(options));
   long stem_rows = 0;
-  CaptureMeasurement m = MeasureCapture(cap, options, {}, [&](CaptureMeasurement& part) {
-    for (const FrameRow& r : part.frames) stem_rows += !r.tree_id.empty();
-    db.AddRows(part);
-  });
+  const auto measure_start = std::chrono::steady_clock::now();
+  CaptureMeasurement m = MeasureCapture(
+      cap,
+      options,
+      {},
+      [&](CaptureMeasurement& part) {
+        for (const FrameRow& r : part.frames) stem_rows += !r.tree_id.empty();
+        db.AddRows(part);
+      },
+      [&](int, int) {
+        run.odometry_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - measure_start).count();
+      });
   for (const FrameRow& r : m.frames) stem_rows += !r.tree_id.empty();
   db.CommitRecording(m);
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -210,6 +220,10 @@ int main(int argc, char** argv) {
                 r.stems_per_frame,
                 r.trees,
                 static_cast<double>(r.peak_kb) / 1024.0);
+    if (r.odometry_seconds >= 0.0)
+      std::printf("         the poses from the depth took %.1f s of it (%.1f frames/s)\n",
+                  r.odometry_seconds,
+                  r.frames / r.odometry_seconds);
     if (r.scored)
       std::printf(
           "         against the truth%s: %d of %d true trees found once, %d missed, %d "
