@@ -38,7 +38,7 @@ struct OdometryParams {
   /// The ICP's iterations in OpenCV's own loop (rgbd::ICPOdometry::compute) instead of this
   /// module's, which computes the same steps from the points the loop uses, listed once per
   /// frame, instead of passing over every pixel of the level at each iteration. Kept to check
-  /// one against the other (odometry_test, odometry_drift --opencv-icp-loop).
+  /// one against the other (odometry_test, odometry_drift --baseline-opencv-icp-loop).
   bool opencv_icp_loop = false;
   int chunk_frames = 64;  ///< frames a worker chains from identity (results do not depend
                           ///< on the number of workers)
