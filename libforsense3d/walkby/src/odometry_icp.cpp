@@ -258,6 +258,9 @@ struct IcpScratch {
   }
 };
 
+/// Two doubles, summed lane by lane (GCC's and Clang's vector extension: SSE2 on x86-64).
+using D2 = double __attribute__((vector_size(16)));
+
 /// One correspondence: a pixel of the source (key) frame's level and the current frame's.
 struct Corresp {
   int u0, v0, u1, v1;
@@ -396,8 +399,12 @@ void NormalEquations(const cv::Mat& cloud0,
     sigma += diffs[i] * diffs[i];
   }
   sigma = std::sqrt(sigma / static_cast<int>(n));
-  double a[6][6] = {};
-  double b[6] = {};
+  // The sums two at a time: a[y] holds row y of A^T A as three pairs of columns, of which only
+  // the pairs reaching the diagonal or right of it are summed (the pair (0, 1) of row 1, say,
+  // sums a[1][0] too, unused). Each entry is still its own sum, term after term in the
+  // correspondences' order, of the same double products: the same bits as one at a time.
+  D2 a[6][3] = {};
+  D2 b[3] = {};
   for (size_t i = 0; i < n; ++i) {
     double w = sigma + std::abs(diffs[i]);
     w = w > DBL_EPSILON ? 1. / w : 1.;
@@ -409,16 +416,20 @@ void NormalEquations(const cv::Mat& cloud0,
                            nw[0],
                            nw[1],
                            nw[2]};
+    const D2 pairs[3] = {{row[0], row[1]}, {row[2], row[3]}, {row[4], row[5]}};
     for (int y = 0; y < 6; ++y) {
-      for (int x = y; x < 6; ++x) a[y][x] += row[y] * row[x];
-      b[y] += row[y] * w * diffs[i];
+      const D2 ry = {row[y], row[y]};
+      for (int k = y / 2; k < 3; ++k) a[y][k] += ry * pairs[k];
     }
+    const D2 wd = {w, w}, dd = {static_cast<double>(diffs[i]), static_cast<double>(diffs[i])};
+    for (int k = 0; k < 3; ++k) b[k] += pairs[k] * wd * dd;  // (row * w) * diff, as OpenCV's
   }
   ata = cv::Mat(6, 6, CV_64FC1);
   atb = cv::Mat(6, 1, CV_64FC1);
+  auto entry = [&](int y, int x) { return a[y][x / 2][x % 2]; };
   for (int y = 0; y < 6; ++y) {
-    for (int x = 0; x < 6; ++x) ata.at<double>(y, x) = x >= y ? a[y][x] : a[x][y];
-    atb.at<double>(y) = b[y];
+    for (int x = 0; x < 6; ++x) ata.at<double>(y, x) = x >= y ? entry(y, x) : entry(x, y);
+    atb.at<double>(y) = b[y / 2][y % 2];
   }
 }
 
