@@ -3,6 +3,7 @@
 #include "image_codec.hpp"
 
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -42,6 +43,74 @@ TEST(ImageCodec, SixteenBitDepthPngsDecodeToTheSameCodesAsOpenCv) {
                  cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<char*>(png.data())),
                  cv::IMREAD_UNCHANGED)));
   }
+}
+
+/// `m` (CV_16UC1) as an Adam7-interlaced PNG, which cv::imencode does not write.
+std::string InterlacedPng16(const cv::Mat& m) {
+  std::string out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return "";
+  }
+  png_set_write_fn(
+      png,
+      &out,
+      [](png_structp p, png_bytep data, png_size_t n) {
+        static_cast<std::string*>(png_get_io_ptr(p))->append(reinterpret_cast<char*>(data), n);
+      },
+      nullptr);
+  png_set_IHDR(png,
+               info,
+               static_cast<png_uint_32>(m.cols),
+               static_cast<png_uint_32>(m.rows),
+               16,
+               PNG_COLOR_TYPE_GRAY,
+               PNG_INTERLACE_ADAM7,
+               PNG_COMPRESSION_TYPE_BASE,
+               PNG_FILTER_TYPE_BASE);
+  png_write_info(png, info);
+  png_set_swap(png);  // PNG is big-endian
+  std::vector<png_bytep> rows(static_cast<size_t>(m.rows));
+  for (int v = 0; v < m.rows; ++v)
+    rows[static_cast<size_t>(v)] = const_cast<png_bytep>(m.ptr<png_byte>(v));
+  png_write_image(png, rows.data());
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+TEST(ImageCodec, DepthPngsDecodeRowByRowToTheScaledCodes) {
+  const cv::Mat depth = Random(37, 53, CV_16UC1, 13);
+  const float scale = 0.001f;
+  std::vector<float> expected(depth.total());
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u)
+      expected[static_cast<size_t>(v * depth.cols + u)] =
+          static_cast<float>(depth.at<uint16_t>(v, u)) * scale;
+  const std::string interlaced = InterlacedPng16(depth);
+  ASSERT_FALSE(interlaced.empty());
+  ASSERT_TRUE(Same(DecodeImage(interlaced, DecodeAs::kUnchanged), depth));
+  for (const std::string& png : {Encoded(".png", depth),
+                                 Encoded(".png", depth, {cv::IMWRITE_PNG_COMPRESSION, 9}),
+                                 interlaced}) {
+    std::vector<float> out(depth.total(), -1.0f);
+    ASSERT_TRUE(DecodeGrey16Png(png, depth.cols, depth.rows, scale, out.data()));
+    EXPECT_EQ(out, expected);
+  }
+  // Another size, another kind of image, or damaged data: refused.
+  const std::string png = Encoded(".png", depth);
+  std::vector<float> out(depth.total() + 100);
+  EXPECT_FALSE(DecodeGrey16Png(png, depth.cols + 1, depth.rows, scale, out.data()));
+  EXPECT_FALSE(DecodeGrey16Png(png, depth.cols, depth.rows - 1, scale, out.data()));
+  EXPECT_FALSE(DecodeGrey16Png(
+      Encoded(".png", Random(37, 53, CV_8UC1, 1)), depth.cols, depth.rows, scale, out.data()));
+  EXPECT_FALSE(DecodeGrey16Png(png.substr(0, png.size() / 2), 53, 37, scale, out.data()));
+  std::string flipped = png;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x55);
+  EXPECT_FALSE(DecodeGrey16Png(flipped, 53, 37, scale, out.data()));
+  EXPECT_FALSE(DecodeGrey16Png("", 53, 37, scale, out.data()));
 }
 
 TEST(ImageCodec, EncodedPngsRoundTripAndOpenCvReadsThem) {

@@ -241,19 +241,13 @@ DepthImage ReadDepthFrame(const Capture& capture, size_t index, DepthDrops* drop
   const std::string& file = capture.frames.at(index).depth_path;
   const std::string bytes = ReadFileWhole(file);
   ValidateHeader(ParsePngHeader(bytes, file), capture.info.depth, file);
-  const cv::Mat raw = detail::DecodeImage(bytes, detail::DecodeAs::kUnchanged);
-  if (raw.empty()) throw CaptureError(file, "unreadable PNG (corrupt image data)");
-  if (raw.type() != CV_16UC1) throw CaptureError(file, "depth PNG must be 16-bit single-channel");
+  // The header says a 16-bit grey image of the capture's size: its rows decoded straight to
+  // metres, without a 16-bit copy of the frame.
   const Intrinsics& k = capture.info.depth;
-  if (raw.cols != k.width_px || raw.rows != k.height_px)
-    throw CaptureError(file, "depth PNG size differs from capture.json");
   DepthImage img(k.width_px, k.height_px);
   const float scale = static_cast<float>(capture.info.depth_scale_m);
-  for (int v = 0; v < raw.rows; ++v) {
-    const uint16_t* row = raw.ptr<uint16_t>(v);
-    float* out = img.depth_m.data() + static_cast<size_t>(v) * k.width_px;
-    for (int u = 0; u < raw.cols; ++u) out[u] = static_cast<float>(row[u]) * scale;
-  }
+  if (!detail::DecodeGrey16Png(bytes, k.width_px, k.height_px, scale, img.depth_m.data()))
+    throw CaptureError(file, "unreadable PNG (corrupt image data)");
   // The same product as each pixel's: the saturated code compares exactly.
   DropNoData(img, capture.info.max_range_m, static_cast<float>(kSaturatedDepthCode) * scale, drops);
   return img;

@@ -112,6 +112,33 @@ cv::Mat DecodePng(const std::string& bytes, DecodeAs as) {
   return image;
 }
 
+/// Row v of 16-bit samples, each times `scale`, into row v of `out`.
+void ScaleRow(const uint16_t* row, int v, int width, float scale, float* out) {
+  float* o = out + static_cast<size_t>(v) * static_cast<size_t>(width);
+  for (int u = 0; u < width; ++u) o[u] = static_cast<float>(row[u]) * scale;
+}
+
+/// The rows of a 16-bit grey PNG, each read into `row` and scaled into its row of `out`.
+void ScaleRows(png_structp png, uint16_t* row, int width, int height, float scale, float* out) {
+  for (int v = 0; v < height; ++v) {
+    png_read_row(png, reinterpret_cast<png_bytep>(row), nullptr);
+    ScaleRow(row, v, width, scale, out);
+  }
+}
+
+bool PngReadScaledRows(png_structp png,
+                       png_infop info,
+                       uint16_t* row,
+                       int width,
+                       int height,
+                       float scale,
+                       float* out) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  ScaleRows(png, row, width, height, scale, out);
+  png_read_end(png, info);
+  return true;
+}
+
 struct PngSink {
   std::string* bytes = nullptr;
 };
@@ -245,6 +272,36 @@ cv::Mat DecodeImage(const std::string& bytes, DecodeAs as) {
   if (IsPng(bytes)) return DecodePng(bytes, as);
   if (IsJpeg(bytes)) return DecodeJpeg(bytes);
   return cv::Mat();
+}
+
+bool DecodeGrey16Png(
+    const std::string& bytes, int width_px, int height_px, float scale, float* out) {
+  if (!IsPng(bytes) || width_px <= 0 || height_px <= 0) return false;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, PngError, PngWarning);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  PngSource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
+  png_set_read_fn(png, &src, PngReadBytes);
+  PngLayout layout;
+  bool ok = PngReadHeader(png, info, DecodeAs::kUnchanged, &layout) && layout.channels == 1 &&
+            layout.depth_bits == 16 && layout.width == static_cast<png_uint_32>(width_px) &&
+            layout.height == static_cast<png_uint_32>(height_px);
+  if (ok && png_get_interlace_type(png, info) == PNG_INTERLACE_NONE) {
+    std::vector<uint16_t> row(static_cast<size_t>(width_px));
+    ok = PngReadScaledRows(png, info, row.data(), width_px, height_px, scale, out);
+  } else if (ok) {  // an interlaced image's passes fill the whole image: decoded whole first
+    png_destroy_read_struct(&png, &info, nullptr);
+    const cv::Mat whole = DecodePng(bytes, DecodeAs::kUnchanged);
+    if (whole.type() != CV_16UC1 || whole.cols != width_px || whole.rows != height_px) return false;
+    for (int v = 0; v < height_px; ++v) ScaleRow(whole.ptr<uint16_t>(v), v, width_px, scale, out);
+    return true;
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  return ok;
 }
 
 bool EncodePng(const cv::Mat& image, int compression, std::string* bytes) {

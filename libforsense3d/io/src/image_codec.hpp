@@ -22,6 +22,13 @@ enum class DecodeAs {
 /// (corrupt or cut short). Nothing is printed.
 cv::Mat DecodeImage(const std::string& bytes, DecodeAs as);
 
+/// A 16-bit single-channel PNG of `width_px` x `height_px` (a depth frame), each sample times
+/// `scale` into `out` (that many floats, row after row), decoded row by row: the 16-bit image
+/// is not held whole (an interlaced PNG's is). False when `bytes` is not such a PNG or its data
+/// are corrupt or cut short; `out` may then hold some rows.
+bool DecodeGrey16Png(
+    const std::string& bytes, int width_px, int height_px, float scale, float* out);
+
 /// `image` (CV_8UC1, CV_16UC1 or B, G, R CV_8UC3) as a PNG at zlib `compression` 0-9; false
 /// for another type.
 bool EncodePng(const cv::Mat& image, int compression, std::string* bytes);
