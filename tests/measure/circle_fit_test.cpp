@@ -63,6 +63,23 @@ TEST(FitCircle, ARadiusThatCollapsesIsNoFit) {
   EXPECT_NEAR(small.diameter_m, 0.002, 1e-6);
 }
 
+TEST(FitCircle, WritesNothingWhereTheSolverCannotFactorAStep) {
+  // 80 points along a 4.6 m line with 1 cm of noise, from a start 2.6 m away (as a section
+  // band across something that is no stem can give it): the radius runs away, and Ceres fails
+  // to factor some of the steps on the way, which it reports through glog on stderr.
+  Random rng(3);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 80; ++i) {
+    const double t = i / 79.0;
+    pts.emplace_back(-0.07 + 1.56 * t + rng.Normal(0.0, 0.01),
+                     6.63 + 4.34 * t + rng.Normal(0.0, 0.01));
+  }
+  testing::internal::CaptureStderr();
+  const CircleFitResult r = FitCircle(pts, {0.0, 8.69}, 0.052);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(r.num_points, 80);
+}
+
 TEST(ArcCoverageDeg, SpansTheLargestGapComplement) {
   std::vector<Eigen::Vector2d> pts = {{1, 0}, {0, 1}, {-1, 0}};
   EXPECT_NEAR(ArcCoverageDeg(pts, {0, 0}), 180.0, 1e-9);

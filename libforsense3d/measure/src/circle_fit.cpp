@@ -3,6 +3,7 @@
 #include <ceres/cost_function.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
+#include <glog/logging.h>
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -21,6 +22,19 @@ void CircleFitParams::Check() const {
 }
 
 namespace {
+
+/// Ceres writes a step whose normal equations it cannot factor (Levenberg-Marquardt then
+/// retries with more damping; a fit whose radius runs away on a nearly straight run of points
+/// does this) as a glog warning on stderr, which means nothing to the command line's user: the
+/// fit's result says what came of it. glog's warnings and infos are not written from the first
+/// fit on; its errors are.
+void QuietSolverWarnings() {
+  static const bool quiet = [] {
+    if (FLAGS_minloglevel < google::GLOG_ERROR) FLAGS_minloglevel = google::GLOG_ERROR;
+    return true;
+  }();
+  (void)quiet;
+}
 
 // Every point's radial residual r = |p - c| - R under the Cauchy loss
 // rho(r^2) = s^2 log(1 + r^2 / s^2), as one block of residuals
@@ -116,6 +130,7 @@ CircleFitResult FitCircle(const std::vector<Eigen::Vector2d>& points,
   // No bound on the radius: a bounded problem makes Ceres search along every step's projection
   // (one more evaluation of every residual per step); a radius that collapses is refused below
   // instead. Three unknowns: the normal equations are as exact as QR and cheaper.
+  QuietSolverWarnings();
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = params.max_iterations;
