@@ -47,7 +47,11 @@ TEST(ImageCodec, SixteenBitDepthPngsDecodeToTheSameCodesAsOpenCv) {
 
 /// `m` (CV_16UC1) as an Adam7-interlaced PNG, which cv::imencode does not write.
 std::string InterlacedPng16(const cv::Mat& m) {
+  // Everything with a destructor made before setjmp (libpng's errors longjmp back to it).
   std::string out;
+  std::vector<png_bytep> rows(static_cast<size_t>(m.rows));
+  for (int v = 0; v < m.rows; ++v)
+    rows[static_cast<size_t>(v)] = const_cast<png_bytep>(m.ptr<png_byte>(v));
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
   if (setjmp(png_jmpbuf(png))) {
@@ -72,9 +76,6 @@ std::string InterlacedPng16(const cv::Mat& m) {
                PNG_FILTER_TYPE_BASE);
   png_write_info(png, info);
   png_set_swap(png);  // PNG is big-endian
-  std::vector<png_bytep> rows(static_cast<size_t>(m.rows));
-  for (int v = 0; v < m.rows; ++v)
-    rows[static_cast<size_t>(v)] = const_cast<png_bytep>(m.ptr<png_byte>(v));
   png_write_image(png, rows.data());
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
