@@ -108,36 +108,52 @@ void OnRun(CLI::App* cmd, std::function<int()> run) {
   });
 }
 
-}  // namespace forsense3d::tools
+namespace {
 
-int main(int argc, char** argv) {
-  // Frame buffers are allocated and freed frame after frame: keep them in the heap rather than
-  // returning them to the kernel, whose fresh pages cost a page fault each on first touch.
-  forsense3d::KeepFrameBuffersAllocated();
+/// The command line's commands set up and the one named run: its exit status.
+int RunCommandLine(int argc, char** argv) {
   CLI::App app{
       "forsense3d: stem diameters, straightness and lean from depth-camera captures.\n"
       "Methods: Xiang, Fei and Zhang, \"Single Shot High-Accuracy Diameter at Breast Height "
       "Measurement with Smartphone Embedded Sensors\", Sensors 2025, 25, 5060 (point cloud, "
       "--method 3d), and \"Measuring tree stem diameters and straightness with depth-image "
       "computer vision\" (the ForSense system, --method 2d)."};
-  app.set_version_flag("--version", forsense3d::VersionLine(), "Print the version and commit");
+  app.set_version_flag("--version", VersionLine(), "Print the version and commit");
   app.require_subcommand(1);
-  forsense3d::tools::AddInfoCommand(app);
-  forsense3d::tools::AddSynthCommand(app);
-  forsense3d::tools::AddMeasureCommand(app);
-  forsense3d::tools::AddCompareCommand(app);
-  forsense3d::tools::AddRenderCommand(app);
-  forsense3d::tools::AddLutCommand(app);
-  forsense3d::tools::AddConvertCommand(app);
-  forsense3d::tools::AddDbCommand(app);
-  forsense3d::tools::AddReportCommand(app);
+  AddInfoCommand(app);
+  AddSynthCommand(app);
+  AddMeasureCommand(app);
+  AddCompareCommand(app);
+  AddRenderCommand(app);
+  AddLutCommand(app);
+  AddConvertCommand(app);
+  AddDbCommand(app);
+  AddReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
-    forsense3d::tools::PrintError(e.what());
+    PrintError(e.what());
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+}  // namespace forsense3d::tools
+
+int main(int argc, char** argv) {
+  // Frame buffers are allocated and freed frame after frame: keep them in the heap rather than
+  // returning them to the kernel, whose fresh pages cost a page fault each on first touch.
+  forsense3d::KeepFrameBuffersAllocated();
+  // Whatever escapes the commands (the commands' own setup included) is said, not an abort.
+  try {
+    return forsense3d::tools::RunCommandLine(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "forsense3d: error: %s\n", e.what());
+  } catch (...) {
+    std::fputs("forsense3d: error: an exception of unknown type\n", stderr);
+  }
+  return 1;
 }
