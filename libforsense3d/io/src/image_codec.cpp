@@ -87,28 +87,49 @@ bool PngReadPixels(png_structp png, png_infop info, png_bytepp rows) {
   return true;
 }
 
-cv::Mat DecodePng(const std::string& bytes, DecodeAs as) {
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, PngError, PngWarning);
-  if (!png) return cv::Mat();
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_read_struct(&png, nullptr, nullptr);
-    return cv::Mat();
+/// A libpng read of `bytes` from memory: its structs made with it (ok() false where they could
+/// not be) and destroyed with it. For functions that do not call setjmp themselves.
+class PngRead {
+ public:
+  explicit PngRead(const std::string& bytes)
+      : src_{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0},
+        png_(png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, PngError, PngWarning)) {
+    if (png_) info_ = png_create_info_struct(png_);
+    if (info_) png_set_read_fn(png_, &src_, PngReadBytes);
   }
-  PngSource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
-  png_set_read_fn(png, &src, PngReadBytes);
+  ~PngRead() {
+    if (png_) png_destroy_read_struct(&png_, info_ ? &info_ : nullptr, nullptr);
+  }
+  PngRead(const PngRead&) = delete;
+  PngRead& operator=(const PngRead&) = delete;
+  bool ok() const { return png_ && info_; }
+  png_structp png() const { return png_; }
+  png_infop info() const { return info_; }
+
+ private:
+  PngSource src_;
+  png_structp png_ = nullptr;
+  png_infop info_ = nullptr;
+};
+
+/// The pixels into `image` (already made at the header's size and type); false on an error.
+bool PngReadInto(png_structp png, png_infop info, cv::Mat& image) {
+  std::vector<png_bytep> rows(static_cast<size_t>(image.rows));
+  for (int v = 0; v < image.rows; ++v) rows[static_cast<size_t>(v)] = image.ptr(v);
+  return PngReadPixels(png, info, rows.data());
+}
+
+cv::Mat DecodePng(const std::string& bytes, DecodeAs as) {
+  PngRead read(bytes);
   cv::Mat image;
   PngLayout layout;
-  if (PngReadHeader(png, info, as, &layout) && layout.width > 0 && layout.height > 0 &&
-      layout.width <= 65535 && layout.height <= 65535) {
+  if (read.ok() && PngReadHeader(read.png(), read.info(), as, &layout) && layout.width > 0 &&
+      layout.height > 0 && layout.width <= 65535 && layout.height <= 65535) {
     const int type =
         layout.channels == 3 ? CV_8UC3 : (layout.depth_bits == 16 ? CV_16UC1 : CV_8UC1);
     image.create(static_cast<int>(layout.height), static_cast<int>(layout.width), type);
-    std::vector<png_bytep> rows(layout.height);
-    for (int v = 0; v < image.rows; ++v) rows[static_cast<size_t>(v)] = image.ptr(v);
-    if (!PngReadPixels(png, info, rows.data())) image.release();
+    if (!PngReadInto(read.png(), read.info(), image)) image.release();
   }
-  png_destroy_read_struct(&png, &info, nullptr);
   return image;
 }
 
@@ -277,31 +298,22 @@ cv::Mat DecodeImage(const std::string& bytes, DecodeAs as) {
 bool DecodeGrey16Png(
     const std::string& bytes, int width_px, int height_px, float scale, float* out) {
   if (!IsPng(bytes) || width_px <= 0 || height_px <= 0) return false;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, PngError, PngWarning);
-  if (!png) return false;
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_read_struct(&png, nullptr, nullptr);
-    return false;
-  }
-  PngSource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
-  png_set_read_fn(png, &src, PngReadBytes);
+  PngRead read(bytes);
   PngLayout layout;
-  bool ok = PngReadHeader(png, info, DecodeAs::kUnchanged, &layout) && layout.channels == 1 &&
-            layout.depth_bits == 16 && layout.width == static_cast<png_uint_32>(width_px) &&
-            layout.height == static_cast<png_uint_32>(height_px);
-  if (ok && png_get_interlace_type(png, info) == PNG_INTERLACE_NONE) {
+  if (!read.ok() || !PngReadHeader(read.png(), read.info(), DecodeAs::kUnchanged, &layout) ||
+      layout.channels != 1 || layout.depth_bits != 16 ||
+      layout.width != static_cast<png_uint_32>(width_px) ||
+      layout.height != static_cast<png_uint_32>(height_px))
+    return false;
+  if (png_get_interlace_type(read.png(), read.info()) == PNG_INTERLACE_NONE) {
     std::vector<uint16_t> row(static_cast<size_t>(width_px));
-    ok = PngReadScaledRows(png, info, row.data(), width_px, height_px, scale, out);
-  } else if (ok) {  // an interlaced image's passes fill the whole image: decoded whole first
-    png_destroy_read_struct(&png, &info, nullptr);
-    const cv::Mat whole = DecodePng(bytes, DecodeAs::kUnchanged);
-    if (whole.type() != CV_16UC1 || whole.cols != width_px || whole.rows != height_px) return false;
-    for (int v = 0; v < height_px; ++v) ScaleRow(whole.ptr<uint16_t>(v), v, width_px, scale, out);
-    return true;
+    return PngReadScaledRows(read.png(), read.info(), row.data(), width_px, height_px, scale, out);
   }
-  png_destroy_read_struct(&png, &info, nullptr);
-  return ok;
+  // An interlaced image's passes fill the whole image: decoded whole first.
+  cv::Mat whole(height_px, width_px, CV_16UC1);
+  if (!PngReadInto(read.png(), read.info(), whole)) return false;
+  for (int v = 0; v < height_px; ++v) ScaleRow(whole.ptr<uint16_t>(v), v, width_px, scale, out);
+  return true;
 }
 
 bool EncodePng(const cv::Mat& image, int compression, std::string* bytes) {
