@@ -159,11 +159,6 @@ void FlagSharedNormals(const NormalImage& normals,
     out[k] = ns[k].x() == ns[k].x() && holds(std::abs(ns[k].dot(g)));
 }
 
-float AbsDot(const NormalImage& normals, size_t i, const Eigen::Vector3f& g) {
-  const Eigen::Vector3f& n = normals.at(i);
-  return n.x() == n.x() ? std::abs(n.dot(g)) : -1.0f;  // -1: no normal
-}
-
 // Flood fill of the pixels without depth that touch the window [u0, u1] x [v0, v1]; true when
 // it reaches the image border that gravity points to.
 bool EmptyRegionReachesGroundSide(
@@ -562,6 +557,14 @@ struct StemScene {
   const Plane& ground;
   Eigen::Vector3f gravity_down;  ///< unit
   Eigen::Vector3d side;          ///< the horizontal direction across the view, for a width
+  /// Per shared normal (NormalImage::shared_normals_in_camera): kHasNormal where it is a
+  /// normal, kGroundLike where |n . g| > 1 - eps_ground (made once per normal rather than once
+  /// per pixel).
+  std::vector<uint8_t> normal_flags;
+  static constexpr uint8_t kHasNormal = 1, kGroundLike = 2;
+  uint8_t FlagsOf(size_t pixel) const {
+    return normal_flags[static_cast<size_t>(normals.normal_of_pixel[pixel])];
+  }
 };
 
 /// How many stems GrowStems grows, from how many seeds, and whether forked regions are split.
@@ -632,7 +635,7 @@ RegionExtent ExtentOf(const StemScene& sc,
     const double across = sc.side.dot(q);
     e.left = std::min(e.left, across);
     e.right = std::max(e.right, across);
-    if (AbsDot(sc.normals, k, sc.gravity_down) >= 0.0f) {
+    if (sc.FlagsOf(k) & StemScene::kHasNormal) {
       ++e.with_normal;
       e.trunk_like += sc.classes.trunk.data[k];
     }
@@ -699,11 +702,26 @@ GrowStemsResult GrowStems(const StemScene& sc,
                           const GrowStemsParams& gp) {
   const int w = sc.cloud.width_px, h = sc.cloud.height_px;
   GrowStemsResult out;
-  std::make_heap(candidates.begin(), candidates.end(), std::greater<>());
-  const float ground_like = static_cast<float>(1.0 - p.eps_ground);
+  // Nearest first. The first seed usually grows the stem: it is found by one scan, and the
+  // heap is built only where more seeds are tried (the same order: no two candidates are equal).
+  bool heap = false;
+  auto next_nearest = [&]() {
+    if (!heap && out.attempts > 0) {
+      std::make_heap(candidates.begin(), candidates.end(), std::greater<>());
+      heap = true;
+    }
+    if (heap) {
+      std::pop_heap(candidates.begin(), candidates.end(), std::greater<>());
+    } else {
+      std::iter_swap(std::min_element(candidates.begin(), candidates.end()), candidates.end() - 1);
+    }
+    const int i = candidates.back().second;
+    candidates.pop_back();
+    return i;
+  };
   PixelMask tried(w, h);
   auto accept = [&](int, int, int j) {
-    if (AbsDot(sc.normals, static_cast<size_t>(j), sc.gravity_down) > ground_like) return false;
+    if (sc.FlagsOf(static_cast<size_t>(j)) & StemScene::kGroundLike) return false;
     return sc.ground.Height(sc.cloud.points_in_camera[j].cast<double>()) > p.min_height_m;
   };
   auto keep = [&](const std::vector<int>& pixels, int su, int sv, double fork_height_m, int id) {
@@ -717,9 +735,7 @@ GrowStemsResult GrowStems(const StemScene& sc,
   const double nan = std::numeric_limits<double>::quiet_NaN();
   int forks = 0;
   while (!candidates.empty() && static_cast<int>(out.stems.size()) < gp.max_regions) {
-    std::pop_heap(candidates.begin(), candidates.end(), std::greater<>());
-    const int i = candidates.back().second;
-    candidates.pop_back();
+    const int i = next_nearest();
     if (out.attempts >= gp.max_attempts) break;
     if (tried.data[i]) continue;
     ++out.attempts;
@@ -756,10 +772,21 @@ StemScene SceneOf(const OrganisedCloud& cloud,
                   const NormalImage& normals,
                   const NormalClasses& classes,
                   const Eigen::Vector3d& gravity_down,
-                  const Plane& ground) {
+                  const Plane& ground,
+                  const SegmentationParams& p) {
   Eigen::Vector3d side = gravity_down.cross(Eigen::Vector3d::UnitZ());
   side = side.norm() > 1e-9 ? side.normalized() : Eigen::Vector3d::UnitX();
-  return StemScene{cloud, normals, classes, ground, gravity_down.normalized().cast<float>(), side};
+  StemScene sc{cloud, normals, classes, ground, gravity_down.normalized().cast<float>(), side, {}};
+  const float ground_like = static_cast<float>(1.0 - p.eps_ground);
+  const std::vector<Eigen::Vector3f>& ns = normals.shared_normals_in_camera;
+  sc.normal_flags.resize(ns.size());
+  for (size_t k = 0; k < ns.size(); ++k) {
+    // |n . g|, -1 without a normal.
+    const float d = ns[k].x() == ns[k].x() ? std::abs(ns[k].dot(sc.gravity_down)) : -1.0f;
+    sc.normal_flags[k] = static_cast<uint8_t>((d >= 0.0f ? StemScene::kHasNormal : 0) |
+                                              (d > ground_like ? StemScene::kGroundLike : 0));
+  }
+  return sc;
 }
 
 }  // namespace
@@ -804,7 +831,7 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud,
   gp.max_regions = 1;
   gp.max_attempts = p.max_seed_attempts;
   GrowStemsResult grown = GrowStems(
-      SceneOf(cloud, normals, classes, gravity_down, ground), p, std::move(candidates), gp);
+      SceneOf(cloud, normals, classes, gravity_down, ground, p), p, std::move(candidates), gp);
   if (!grown.stems.empty()) {
     const double valid_fraction = out.centre_valid_fraction;
     out = std::move(grown.stems.front());
@@ -840,7 +867,7 @@ std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
   gp.split_forks = true;
   gp.mean_columns = true;
   GrowStemsResult grown = GrowStems(
-      SceneOf(cloud, normals, classes, gravity_down, ground), p, std::move(candidates), gp);
+      SceneOf(cloud, normals, classes, gravity_down, ground, p), p, std::move(candidates), gp);
   // Left to right in the image.
   std::vector<std::pair<double, size_t>> order;
   for (size_t k = 0; k < grown.stems.size(); ++k) order.emplace_back(grown.mean_u_px[k], k);
