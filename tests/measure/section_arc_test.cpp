@@ -135,6 +135,55 @@ TEST(RunHeightsOf, EachRunsCentreAndEndHeightsAndEndKinds) {
   for (size_t k = 0; k < p->runs.size(); ++k) EXPECT_TRUE(cut.cut[k]) << k;
 }
 
+TEST(RunHeightsOf, OrdersTheRunsByCentreHeight) {
+  auto p = testing::PrepareSection(testing::UprightStem(0.30, 2.0, false), true);
+  const ScanGrid grid{p->in.scan_axis, p->f.cloud.width_px, p->f.cloud.height_px};
+  const ScanRun& first = p->runs.front();
+  for (int s = first.first; s <= first.last; ++s)
+    p->heights[grid.Index(first.line, s)] = std::numeric_limits<float>::quiet_NaN();
+  const RunHeights h = RunHeightsOf(p->in);
+  // Every run with a centre once (the one without none), lowest centre first.
+  ASSERT_EQ(h.by_centre.size(), p->runs.size() - 1);
+  EXPECT_TRUE(std::is_sorted(h.by_centre.begin(), h.by_centre.end(), [&](uint32_t a, uint32_t b) {
+    return h.centre_m[a] < h.centre_m[b];
+  }));
+  std::vector<uint32_t> runs = h.by_centre;
+  std::sort(runs.begin(), runs.end());
+  for (size_t j = 0; j < runs.size(); ++j) EXPECT_EQ(runs[j], j + 1);
+  for (size_t k = 1; k < p->runs.size(); ++k) {
+    EXPECT_EQ(h.lowest_m[k], std::min({h.centre_m[k], h.first_m[k], h.last_m[k]}));
+    EXPECT_EQ(h.highest_m[k], std::max({h.centre_m[k], h.first_m[k], h.last_m[k]}));
+  }
+}
+
+TEST(GatherSectionArc, TheRunsNearAHeightAreFoundAlikeWithOrWithoutTheirOrder) {
+  // A noisy stem: every run's depth is its own, so the band's pitch (the median depth of the
+  // runs near the height) differs wherever one run more or less is taken. The sections every
+  // 5 cm, from the runs in centre order and from all runs in turn (RunHeights without it).
+  auto p = testing::PrepareSection(testing::UprightStem(0.30, 1.2, false), true);
+  const RunHeights ordered = RunHeightsOf(p->in);
+  RunHeights plain = ordered;
+  plain.by_centre.clear();
+  SectionArcParams params;
+  params.edge_window_pitches = 40.0;  // the window reaches 0.15 m
+  int ok = 0;
+  for (double h = 0.3; h < 2.6; h += 0.05) {
+    p->in.run_heights = &ordered;
+    const SectionArc a = GatherSectionArc(p->in, h, params);
+    p->in.run_heights = &plain;
+    const SectionArc b = GatherSectionArc(p->in, h, params);
+    ASSERT_EQ(a.status, b.status) << h;
+    ok += a.status == MeasureStatus::kOk;
+    EXPECT_EQ(a.num_scanlines, b.num_scanlines) << h;
+    EXPECT_EQ(a.band_half_height_m, b.band_half_height_m) << h;
+    EXPECT_EQ(a.edge_window_half_height_m, b.edge_window_half_height_m) << h;
+    EXPECT_EQ(a.edge_window.size(), b.edge_window.size()) << h;
+    EXPECT_EQ(a.points_in_section_m, b.points_in_section_m) << h;
+    EXPECT_EQ(a.centre_bearing_rad, b.centre_bearing_rad) << h;
+  }
+  EXPECT_GT(ok, 20);
+}
+
 TEST(GatherSectionArc, StatusesOfHeightsItCannotMeasure) {
   auto p = testing::PrepareSection(testing::UprightStem(0.30, 2.0, false));
   EXPECT_EQ(GatherSectionArc(p->in, 9.0).status, MeasureStatus::kHeightOutOfView);
