@@ -78,6 +78,44 @@ TEST(MeasureStemForm, TheCentresNoiseIsTakenOutOfMd) {
   EXPECT_EQ(f.max_sagitta_m, f.raw_max_sagitta_m);
 }
 
+// The noise's draws depend on the number of centres alone: a profile measured again after one
+// with another number of centres (and after one with more centres than are kept between
+// frames) reads the same noise.
+TEST(MeasureStemForm, TheNoiseReadIsTheSameWhateverWasMeasuredBefore) {
+  constexpr double kNoise = 0.004;
+  auto profile = [&](std::vector<size_t> drop) {
+    StemProfile p = Bowed(0.0, 1.0, 0.0, kNoise, 3);
+    for (auto k = drop.rbegin(); k != drop.rend(); ++k)
+      p.sections.erase(p.sections.begin() + static_cast<std::ptrdiff_t>(*k));
+    for (ProfileSection& s : p.sections) s.centre_se_across_m = s.centre_se_towards_m = kNoise;
+    return p;
+  };
+  const StemProfile a = profile({}), b = profile({10, 20, 30});  // 49 and 46 centres in the span
+  const StemForm first = MeasureStemForm(a);
+  ASSERT_EQ(first.status, MeasureStatus::kOk);
+  ASSERT_GT(first.md_noise_m, 0.0);
+  const StemForm other = MeasureStemForm(b);
+  ASSERT_EQ(other.status, MeasureStatus::kOk);
+  EXPECT_NE(other.md_noise_m, first.md_noise_m);
+  EXPECT_EQ(MeasureStemForm(a).md_noise_m, first.md_noise_m);
+  // 300 centres in the span (every 8 mm).
+  StemProfile fine;
+  Random rng(5);
+  for (int i = 0; i < 300; ++i) {
+    ProfileSection s;
+    s.height_m = 0.3 + 0.008 * i;
+    s.status = MeasureStatus::kOk;
+    s.diameter_m = 0.30;
+    s.centre_in_stem = Eigen::Vector3d(kNoise * rng.Normal(), s.height_m - 1.4, 2.0);
+    s.centre_se_across_m = s.centre_se_towards_m = kNoise;
+    fine.sections.push_back(s);
+  }
+  const StemForm f1 = MeasureStemForm(fine);
+  ASSERT_EQ(f1.status, MeasureStatus::kOk);
+  EXPECT_EQ(MeasureStemForm(a).md_noise_m, first.md_noise_m);
+  EXPECT_EQ(MeasureStemForm(fine).md_noise_m, f1.md_noise_m);
+}
+
 TEST(MeasureStemForm, AStraightStemIsStraight) {
   const StemForm f = MeasureStemForm(Bowed(0.0, 1.0, 0.0));
   ASSERT_EQ(f.status, MeasureStatus::kOk);

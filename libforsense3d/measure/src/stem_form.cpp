@@ -135,6 +135,24 @@ void FillUnknownWithMedian(std::vector<double>* v) {
     if (!std::isfinite(x)) x = fill;
 }
 
+/// The standard normal draws of NoiseOnlyMdSquared for n centres: 2 n per draw, from the
+/// generator seeded by n, in its order. They depend on n alone, and a walk-by's frames have a
+/// few values of n between them (at most 49 centres in the default 0.3-2.7 m span, one every
+/// 5 cm), so each thread keeps those it made for up to kMaxCachedCentres centres: at most
+/// 4.8 MB, were every n up to it met.
+constexpr size_t kMaxCachedCentres = 96;
+const std::vector<double>& StandardNormalDraws(size_t n, int draws) {
+  thread_local std::vector<std::vector<double>> cached(kMaxCachedCentres + 1);
+  thread_local std::vector<double> uncached;
+  std::vector<double>& out = n <= kMaxCachedCentres ? cached[n] : uncached;
+  const size_t size = 2 * n * static_cast<size_t>(draws);
+  if (out.size() == size && n <= kMaxCachedCentres) return out;
+  out.resize(size);
+  Random rng(0x5eed5a9u + n);
+  for (double& z : out) z = rng.Normal();
+  return out;
+}
+
 /// E[MD^2] of the centres' noise alone (MeasureStemForm): 64 seeded draws.
 double NoiseOnlyMdSquared(const SmoothingWeights& w,
                           const std::vector<double>& se_x,
@@ -145,13 +163,15 @@ double NoiseOnlyMdSquared(const SmoothingWeights& w,
   bool any = false;
   for (size_t i = 0; i < n; ++i) any |= se_x[i] > 0.0 || se_z[i] > 0.0;
   if (!any || n < 2) return 0.0;
-  Random rng(0x5eed5a9u + n);
   constexpr int kDraws = 64;
+  const std::vector<double>& draws = StandardNormalDraws(n, kDraws);
   std::vector<Eigen::Vector3d> noise(n);
   double sum = 0.0;
   for (int d = 0; d < kDraws; ++d) {
+    // Each centre's pair of draws: the first for z (towards the camera), the second for x.
+    const double* const z = &draws[static_cast<size_t>(d) * 2 * n];
     for (size_t i = 0; i < n; ++i)
-      noise[i] = Eigen::Vector3d(se_x[i] * rng.Normal(), 0.0, se_z[i] * rng.Normal());
+      noise[i] = Eigen::Vector3d(se_x[i] * z[2 * i + 1], 0.0, se_z[i] * z[2 * i]);
     const std::vector<Eigen::Vector3d> smooth = Smooth(w, noise);
     double md2 = 0.0;
     for (size_t k = 0; k < n; ++k) {
