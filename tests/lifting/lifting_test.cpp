@@ -27,6 +27,34 @@ TEST(LiftToCloud, DeprojectsValidPixelsAndMarksHolesNan) {
   EXPECT_FLOAT_EQ(c.at(200, 150).z(), 2.0f);
 }
 
+TEST(LiftToCloud, EveryPixelAsTheModelSaysAndEveryHoleNanInAllThree) {
+  // Random depths with holes of every kind (0, negative, NaN) among them, on an odd width.
+  const Intrinsics k{37, 11, 30.5, 29.25, 17.75, 5.5};
+  DepthImage d(k.width_px, k.height_px);
+  Random rng(11);
+  for (float& z : d.depth_m) {
+    const double kind = rng.Uniform();
+    z = kind < 0.1   ? 0.0f
+        : kind < 0.2 ? -1.5f
+        : kind < 0.3 ? std::numeric_limits<float>::quiet_NaN()
+                     : static_cast<float>(rng.Uniform(0.2, 9.0));
+  }
+  const OrganisedCloud c = LiftToCloud(d, k);
+  for (int v = 0; v < k.height_px; ++v)
+    for (int u = 0; u < k.width_px; ++u) {
+      const float z = d.at(u, v);
+      const Eigen::Vector3f& p = c.at(u, v);
+      if (!(z > 0.0f)) {
+        EXPECT_TRUE(std::isnan(p.x()) && std::isnan(p.y()) && std::isnan(p.z())) << u << "," << v;
+        continue;
+      }
+      // x = (u - cx) / fx * z and y = (v - cy) / fy * z, in double, then rounded to float.
+      EXPECT_EQ(p.x(), static_cast<float>((u - k.cx_px) * (1.0 / k.fx_px) * z)) << u << "," << v;
+      EXPECT_EQ(p.y(), static_cast<float>((v - k.cy_px) * (1.0 / k.fy_px) * z)) << u << "," << v;
+      EXPECT_EQ(p.z(), z);
+    }
+}
+
 TEST(LiftToCloud, RejectsMismatchedSizes) {
   DepthImage d(10, 10, 1.0f);
   EXPECT_THROW(LiftToCloud(d, kDepthK), std::invalid_argument);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -15,6 +17,8 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   cloud.width_px = depth.width_px;
   cloud.height_px = depth.height_px;
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  uint32_t nan_bits = 0;
+  std::memcpy(&nan_bits, &nan, sizeof nan_bits);
   cloud.points_in_camera.resize(depth.depth_m.size());  // each point written once below
   const double inv_fx = 1.0 / k.fx_px;
   const double inv_fy = 1.0 / k.fy_px;
@@ -24,14 +28,23 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   for (int u = 0; u < depth.width_px; ++u) x_per_z[u] = (u - k.cx_px) * inv_fx;
   for (int v = 0; v < depth.height_px; ++v) {
     const double y_per_z = (v - k.cy_px) * inv_fy;
-    const float* zs = &depth.depth_m[static_cast<size_t>(v) * depth.width_px];
-    Eigen::Vector3f* row = &cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px];
+    const float* const zs = &depth.depth_m[static_cast<size_t>(v) * depth.width_px];
+    const double* const xz = x_per_z.data();
+    // The row's x, y, z as floats in a row. Where there is no depth, the NaN depth makes x and
+    // y NaN too: no branch per pixel, so that the loop vectorises.
+    float* const row = cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px].data();
     for (int u = 0; u < depth.width_px; ++u) {
-      const float z = zs[u];
-      const bool ok = z > 0.0f;
-      row[u] = Eigen::Vector3f(ok ? static_cast<float>(x_per_z[u] * z) : nan,
-                               ok ? static_cast<float>(y_per_z * z) : nan,
-                               ok ? z : nan);
+      // The choice made on the bits: a choice of floats would be turned back into a branch
+      // (the conversion of a NaN to double may raise an exception, so it is not hoisted).
+      uint32_t d_bits = 0;
+      std::memcpy(&d_bits, &zs[u], sizeof d_bits);
+      const uint32_t keep = 0u - static_cast<uint32_t>(zs[u] > 0.0f);
+      const uint32_t z_bits = (d_bits & keep) | (nan_bits & ~keep);
+      float z = 0.0f;
+      std::memcpy(&z, &z_bits, sizeof z);
+      row[3 * u] = static_cast<float>(xz[u] * z);
+      row[3 * u + 1] = static_cast<float>(y_per_z * z);
+      row[3 * u + 2] = z;
     }
   }
   return cloud;
