@@ -4,7 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
+#include "forsense3d/core/random.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
 #include "forsense3d/synth/walkby.hpp"
 #include "synthetic_frame.hpp"
@@ -104,6 +108,78 @@ TEST(SegmentTrunk, SkipsABushInFrontOfTheStem) {
   Overlap(t.mask, f.frame.exact, HitKind::kStem, &recall, &precision);
   EXPECT_GT(precision, 0.99);
   EXPECT_GT(recall, 0.8);
+}
+
+// The pixels reachable from `seed` by the growth's rule, breadth first: a 4-neighbour whose
+// depth lies within max(depth_step_abs_m, depth_step_rel z) of the depth z of the pixel it is
+// reached from, whose normal is not ground-like, and that stands more than min_height_m above
+// the ground.
+PixelMask ReachableFrom(const testing::SyntheticLift& f,
+                        const Plane& ground,
+                        int seed,
+                        const SegmentationParams& p = {}) {
+  const int w = f.cloud.width_px, h = f.cloud.height_px;
+  const Eigen::Vector3f g = f.gravity.normalized().cast<float>();
+  PixelMask in(w, h);
+  std::vector<int> queue{seed};
+  in.data[static_cast<size_t>(seed)] = 1;
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head], u = i % w, v = i / w;
+    const float z = f.cloud.points_in_camera[static_cast<size_t>(i)].z();
+    const float step = static_cast<float>(std::max(p.depth_step_abs_m, p.depth_step_rel * z));
+    for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+      const int uj = u + du, vj = v + dv;
+      if (uj < 0 || uj >= w || vj < 0 || vj >= h) continue;
+      const size_t j = static_cast<size_t>(vj) * w + uj;
+      const Eigen::Vector3f& q = f.cloud.points_in_camera[j];
+      if (in.data[j] || !(q.z() == q.z()) || std::abs(q.z() - z) > step) continue;
+      const Eigen::Vector3f& n = f.normals.at(j);
+      if (n.x() == n.x() && std::abs(n.dot(g)) > static_cast<float>(1.0 - p.eps_ground)) continue;
+      if (!(ground.Height(q.cast<double>()) > p.min_height_m)) continue;
+      in.data[j] = 1;
+      queue.push_back(static_cast<int>(j));
+    }
+  }
+  return in;
+}
+
+// The trunk is every pixel the rule reaches from its seed, and no other: on a noisy frame with
+// holes punched in its stem and patches of it whose depth is stepped just past the rule's limit one
+// way and not the other (4% of the depth: a nearer patch is entered but not left, a farther one
+// left but not entered), portrait and landscape.
+TEST(SegmentTrunk, IsThePixelsTheRuleReachesFromTheSeed) {
+  for (const bool portrait : {false, true}) {
+    testing::SyntheticLift f = testing::Lift(testing::UprightStem(0.35, 2.0, portrait), true);
+    // On the stem only: the ground stays as it is for the plane.
+    const auto on_stem = [&](size_t i) {
+      return f.frame.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem);
+    };
+    Random rng(portrait ? 12 : 11);
+    for (size_t i = 0; i < f.cloud.points_in_camera.size(); ++i)
+      if (on_stem(i) && rng.Uniform() < 0.03)
+        f.cloud.points_in_camera[i].setConstant(std::numeric_limits<float>::quiet_NaN());
+    const int w = f.cloud.width_px, h = f.cloud.height_px;
+    int patch = 0;
+    for (int v0 = 5; v0 + 8 < h; v0 += 23)
+      for (int u0 = 5; u0 + 8 < w; u0 += 19) {
+        // None in the middle of the view, where the seed is.
+        if (std::abs(v0 - h / 2) < h / 4 && std::abs(u0 - w / 2) < w / 4) continue;
+        const float scale = patch++ % 2 ? 1.041f : 1.0f / 1.041f;
+        for (int v = v0; v < v0 + 8; ++v)
+          for (int u = u0; u < u0 + 8; ++u) {
+            const size_t i = static_cast<size_t>(v) * w + u;
+            if (on_stem(i)) f.cloud.points_in_camera[i] *= scale;
+          }
+      }
+    const testing::Segmented s = testing::Segment(f);
+    ASSERT_EQ(s.trunk.status, MeasureStatus::kOk) << portrait;
+    ASSERT_EQ(s.trunk.attempts, 1) << portrait;
+    const int seed = s.trunk.seed.v_px * w + s.trunk.seed.u_px;
+    const PixelMask want = ReachableFrom(f, s.plane.plane, seed);
+    EXPECT_GT(want.Count(), 20000) << portrait;
+    EXPECT_EQ(s.trunk.mask.Count(), want.Count()) << portrait;
+    EXPECT_TRUE(s.trunk.mask.data == want.data) << portrait;
+  }
 }
 
 // Two stems of `dbh_m` from one base at the origin, parting across the view (along x) at

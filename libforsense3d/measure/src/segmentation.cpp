@@ -78,6 +78,83 @@ std::vector<int> GrowInto(PixelMask& mask,
   return queue;
 }
 
+/// GrowInto's region (stride 1) grown a row's span at a time: the same pixels, for the region
+/// is every pixel reachable from the seed over the same tests (a neighbour's depth within the
+/// step of the pixel it is reached from, `accept`, not in `mask`), whatever the order they are
+/// reached in; but a span is read along its row, and the rows above and below it beside it,
+/// rather than pixel by pixel in breadth-first order across the whole region. The seed first,
+/// the rest in the order grown (not GrowInto's).
+template <typename Accept>
+std::vector<int> GrowSpansInto(PixelMask& mask,
+                               const OrganisedCloud& cloud,
+                               int su,
+                               int sv,
+                               const SegmentationParams& p,
+                               Accept&& accept) {
+  const int w = cloud.width_px, h = cloud.height_px;
+  std::vector<int> region;
+  region.reserve(4096);
+  // Runs of a row already in the region whose ends and rows beside are still to be looked at:
+  // (row start, first, last) pixel indices.
+  struct Span {
+    int row_start, first, last;
+  };
+  thread_local std::vector<Span> spans;
+  spans.clear();
+  // Plain pointers: a byte store into the mask may alias anything.
+  uint8_t* const marked = mask.data.data();
+  const Eigen::Vector3f* const points = cloud.points_in_camera.data();
+  const double step_abs_m = p.depth_step_abs_m, step_rel = p.depth_step_rel;
+  // Whether pixel j (in the image, not yet in the region) joins from pixel i: GrowInto's tests.
+  const auto joins = [&](int i, int j, int uj, int vj) {
+    const float z = points[i].z();
+    const float step = static_cast<float>(std::max(step_abs_m, step_rel * z));
+    const float zj = points[j].z();
+    if (!(zj == zj) || std::abs(zj - z) > step) return false;
+    return static_cast<bool>(accept(uj, vj, j));
+  };
+  const int seed = sv * w + su;
+  marked[seed] = 1;
+  region.push_back(seed);
+  spans.push_back({sv * w, seed, seed});
+  while (!spans.empty()) {
+    const Span span = spans.back();
+    spans.pop_back();
+    const int row = span.row_start, v = row / w;
+    // The span's ends grown along the row.
+    int first = span.first, last = span.last;
+    while (first > row && !marked[first - 1] && joins(first, first - 1, first - 1 - row, v)) {
+      marked[--first] = 1;
+      region.push_back(first);
+    }
+    while (last < row + w - 1 && !marked[last + 1] && joins(last, last + 1, last + 1 - row, v)) {
+      marked[++last] = 1;
+      region.push_back(last);
+    }
+    // Each pixel's neighbours above and below; those that join, run by run, are new spans.
+    for (const int dv : {-1, 1}) {
+      const int vv = v + dv;
+      if (vv < 0 || vv >= h) continue;
+      const int offset = dv * w;
+      int run = -1;  // the first pixel of the run being joined in row vv, -1 for none
+      for (int x = first; x <= last; ++x) {
+        const int j = x + offset;
+        const bool in = !marked[j] && joins(x, j, x - row, vv);
+        if (in) {
+          marked[j] = 1;
+          region.push_back(j);
+          if (run < 0) run = j;
+        } else if (run >= 0) {
+          spans.push_back({row + offset, run, j - 1});
+          run = -1;
+        }
+      }
+      if (run >= 0) spans.push_back({row + offset, run, last + offset});
+    }
+  }
+  return region;
+}
+
 template <typename Accept>
 PixelMask Grow(const OrganisedCloud& cloud,
                int su,
@@ -742,7 +819,7 @@ GrowStemsResult GrowStems(const StemScene& sc,
     const int su = i % w, sv = i / w;
     // The region's pixels are marked tried as it grows: a region grown once is not seeded
     // again, nor grown into.
-    const std::vector<int> region = GrowInto(tried, sc.cloud, su, sv, p, accept);
+    const std::vector<int> region = GrowSpansInto(tried, sc.cloud, su, sv, p, accept);
     PixelSplit split;
     if (gp.split_forks && static_cast<int>(region.size()) >= p.min_region_pixels)
       split = SplitForkedPixels(sc.cloud, region, sc.ground, sc.side, p);
