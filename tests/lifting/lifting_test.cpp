@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "forsense3d/core/random.hpp"
 
@@ -115,23 +116,26 @@ float ReferenceUpsample(const DepthImage& d,
 }
 
 TEST(UpsampleDepthBilinear, EveryPixelAsTheRuleSays) {
-  // Noisy depth with holes and a step, upsampled 7.5 times (iPhone depth to its colour size) and by
-  // an odd factor with a shifted centre, with and without the step test: every target pixel is the
-  // rule's value, bit for bit.
+  // Noisy depth with holes (0 and NaN) and a step, upsampled 7.5 times (iPhone depth to its colour
+  // size) and by an odd factor with a shifted centre, with and without the step test and with
+  // other least weights: every target pixel is the rule's value, bit for bit.
   Random rng(17);
   DepthImage d(kDepthK.width_px, kDepthK.height_px);
   for (int v = 0; v < d.height_px; ++v)
     for (int u = 0; u < d.width_px; ++u)
       d.at(u, v) = rng.Uniform() < 0.1
-                       ? 0.0f
+                       ? (rng.Uniform() < 0.3 ? std::numeric_limits<float>::quiet_NaN() : 0.0f)
                        : static_cast<float>(2.0 + 0.004 * u + (u > 128 ? 1.5 : 0.0) +
                                             rng.Uniform(-0.01, 0.01));
   Intrinsics odd = kDepthK.Scaled(3.3);
   odd.cx_px += 1.7;
   for (const Intrinsics& dst : {kDepthK.Scaled(7.5), odd}) {
-    for (const double step : {0.0, 0.05}) {
+    // The weights: the default, and two that no float equals (the test is made in double).
+    for (const auto& [step, min_weight] :
+         {std::pair{0.0, 0.5}, {0.05, 0.5}, {0.05, 0.3}, {0.0, 0.7}}) {
       UpsampleParams p;
       p.max_relative_step = step;
+      p.min_valid_weight = min_weight;
       const DepthImage up = UpsampleDepthBilinear(d, kDepthK, dst, p);
       int mismatches = 0, valid = 0;
       for (int vt = 0; vt < up.height_px; ++vt)
@@ -139,7 +143,7 @@ TEST(UpsampleDepthBilinear, EveryPixelAsTheRuleSays) {
           mismatches += up.at(ut, vt) != ReferenceUpsample(d, kDepthK, dst, p, ut, vt);
           valid += up.at(ut, vt) > 0.0f;
         }
-      EXPECT_EQ(mismatches, 0) << dst.width_px << " step " << step;
+      EXPECT_EQ(mismatches, 0) << dst.width_px << " step " << step << " weight " << min_weight;
       EXPECT_GT(valid, up.width_px * up.height_px / 3);
     }
   }

@@ -10,6 +10,74 @@
 
 namespace forsense3d {
 
+namespace {
+
+/// `a` where `c`, else `b`, chosen on the bits: GCC turns a choice of floats whose operands it
+/// has to compute into a branch where computing them may raise a floating-point exception (a
+/// NaN converted, a product), and a loop with a branch does not vectorise.
+inline float ChooseFloat(bool c, float a, float b) {
+  uint32_t a_bits = 0, b_bits = 0;
+  std::memcpy(&a_bits, &a, sizeof a_bits);
+  std::memcpy(&b_bits, &b, sizeof b_bits);
+  const uint32_t keep = 0u - static_cast<uint32_t>(c);
+  const uint32_t bits = (a_bits & keep) | (b_bits & ~keep);
+  float out = 0.0f;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+
+/// One target row of UpsampleDepthBilinear, floats only (the loop vectorises; the pointers do
+/// not alias): each pixel's depth, 0 where the weight of its neighbours with depth is below
+/// min_weight_f, and the range of their depths. z00..z11: each target column's neighbours in
+/// the source rows above and below (0: none), fus its column weights, fv the row's weight.
+void UpsampleRow(const float* __restrict fus,
+                 const float* __restrict z00,
+                 const float* __restrict z01,
+                 const float* __restrict z10,
+                 const float* __restrict z11,
+                 float fv,
+                 float min_weight_f,
+                 int width_px,
+                 float* __restrict row,
+                 float* __restrict range) {
+  constexpr float kNoMin = std::numeric_limits<float>::max();
+  for (int ut = 0; ut < width_px; ++ut) {
+    const float fu = fus[ut];
+    // The four neighbours in the same order as always, each with a positive weight and a depth;
+    // the others add nothing (0 to the sums, nothing to the depth range).
+    float sum = 0.0f, wsum = 0.0f, zmin = kNoMin, zmax = 0.0f;
+    const auto tap = [&](float wt, float z) {
+      const bool in = (wt > 0.0f) & (z > 0.0f);
+      const float zi = ChooseFloat(in, z, 0.0f);
+      sum += wt * zi;
+      wsum += ChooseFloat(in, wt, 0.0f);
+      zmin = std::min(zmin, ChooseFloat(in, z, kNoMin));
+      zmax = std::max(zmax, zi);
+    };
+    tap((1 - fu) * (1 - fv), z00[ut]);
+    tap(fu * (1 - fv), z01[ut]);
+    tap((1 - fu) * fv, z10[ut]);
+    tap(fu * fv, z11[ut]);
+    row[ut] = ChooseFloat(!(wsum < min_weight_f), sum / wsum, 0.0f);
+    range[ut] = zmax - zmin;
+  }
+}
+
+/// UpsampleDepthBilinear's depth step test, in double as it always was: a pixel whose
+/// neighbours' depth range exceeds max_step times its depth is left empty.
+void ClearSteepPixels(const float* __restrict range,
+                      double max_step,
+                      int width_px,
+                      float* __restrict row) {
+  for (int ut = 0; ut < width_px; ++ut) {
+    const float z = row[ut];
+    row[ut] =
+        ChooseFloat(!(static_cast<double>(range[ut]) > max_step * static_cast<double>(z)), z, 0.0f);
+  }
+}
+
+}  // namespace
+
 OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   if (depth.width_px != k.width_px || depth.height_px != k.height_px)
     throw std::invalid_argument("LiftToCloud: depth image and intrinsics sizes differ");
@@ -17,8 +85,6 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   cloud.width_px = depth.width_px;
   cloud.height_px = depth.height_px;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  uint32_t nan_bits = 0;
-  std::memcpy(&nan_bits, &nan, sizeof nan_bits);
   cloud.points_in_camera.resize(depth.depth_m.size());  // each point written once below
   const double inv_fx = 1.0 / k.fx_px;
   const double inv_fy = 1.0 / k.fy_px;
@@ -34,14 +100,7 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
     // y NaN too: no branch per pixel, so that the loop vectorises.
     float* const row = cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px].data();
     for (int u = 0; u < depth.width_px; ++u) {
-      // The choice made on the bits: a choice of floats would be turned back into a branch
-      // (the conversion of a NaN to double may raise an exception, so it is not hoisted).
-      uint32_t d_bits = 0;
-      std::memcpy(&d_bits, &zs[u], sizeof d_bits);
-      const uint32_t keep = 0u - static_cast<uint32_t>(zs[u] > 0.0f);
-      const uint32_t z_bits = (d_bits & keep) | (nan_bits & ~keep);
-      float z = 0.0f;
-      std::memcpy(&z, &z_bits, sizeof z);
+      const float z = ChooseFloat(zs[u] > 0.0f, zs[u], nan);
       row[3 * u] = static_cast<float>(xz[u] * z);
       row[3 * u + 1] = static_cast<float>(y_per_z * z);
       row[3 * u + 2] = z;
@@ -79,43 +138,57 @@ DepthImage UpsampleDepthBilinear(const DepthImage& depth,
   }
   const int w = depth.width_px;
   const int h = depth.height_px;
+  const int wt_px = dst.width_px;
+  // Each target column's four source depths for the source rows v0 and v0 + 1, spread out per
+  // target column (once per source row pair: the target rows between two source rows share
+  // them), so that the loop per target pixel reads in order and vectorises. A neighbour beyond
+  // the last source column or row is 0 (no depth): left out as before.
+  thread_local std::vector<float> top_left, top_right, bottom_left, bottom_right;
+  for (auto* v : {&top_left, &top_right, &bottom_left, &bottom_right})
+    v->resize(static_cast<size_t>(wt_px));
+  const auto spread = [&](int v_src, std::vector<float>* left, std::vector<float>* right) {
+    const float* const src_row =
+        v_src < h ? depth.depth_m.data() + static_cast<size_t>(v_src) * w : nullptr;
+    for (int ut = 0; ut < wt_px; ++ut) {
+      const int u0 = u0s[ut];
+      (*left)[ut] = src_row ? src_row[u0] : 0.0f;
+      (*right)[ut] = src_row && u0 + 1 < w ? src_row[u0 + 1] : 0.0f;
+    }
+  };
+  int spread_v0 = -1;
+  const double min_weight = params.min_valid_weight, max_step = params.max_relative_step;
+  // float w < min_weight (in double) exactly when w < min_weight_f: the least float that is not
+  // below min_weight.
+  float min_weight_f = static_cast<float>(min_weight);
+  if (static_cast<double>(min_weight_f) < min_weight)
+    min_weight_f = std::nextafter(min_weight_f, std::numeric_limits<float>::infinity());
+  thread_local std::vector<float> depth_range;
+  depth_range.resize(static_cast<size_t>(wt_px));
   for (int vt = 0; vt < dst.height_px; ++vt) {
     const double v = std::clamp(MapPixel(dst, src, 0.0, vt).y(), 0.0, src.height_px - 1.0);
     const double vf = std::floor(v);
     const int v0 = static_cast<int>(vf);
     const float fv = static_cast<float>(v - vf);
-    float* const row = out.depth_m.data() + static_cast<size_t>(vt) * dst.width_px;
-    // The two source rows (the second none below the last), read through plain pointers.
-    const float* const top = depth.depth_m.data() + static_cast<size_t>(v0) * w;
-    const float* const bottom = v0 + 1 < h ? top + w : nullptr;
-    const int* const cols = u0s.data();
-    const float* const col_weights = fus.data();
-    const double min_weight = params.min_valid_weight, max_step = params.max_relative_step;
-    for (int ut = 0; ut < dst.width_px; ++ut) {
-      const int u0 = cols[ut];
-      const float fu = col_weights[ut];
-      const bool right = u0 + 1 < w;
-      float sum = 0.0f, wsum = 0.0f, zmin = std::numeric_limits<float>::max(), zmax = 0.0f;
-      // The four neighbours in the same order as always, each with a positive weight and a
-      // depth; the others are left out.
-      const auto tap = [&](float wt, float z) {
-        if (wt <= 0.0f || !(z > 0.0f)) return;
-        sum += wt * z;
-        wsum += wt;
-        zmin = std::min(zmin, z);
-        zmax = std::max(zmax, z);
-      };
-      tap((1 - fu) * (1 - fv), top[u0]);
-      if (right) tap(fu * (1 - fv), top[u0 + 1]);
-      if (bottom) {
-        tap((1 - fu) * fv, bottom[u0]);
-        if (right) tap(fu * fv, bottom[u0 + 1]);
-      }
-      if (wsum < min_weight) continue;
-      const float z = sum / wsum;
-      if (max_step > 0.0 && (zmax - zmin) > max_step * z) continue;
-      row[ut] = z;
+    if (v0 != spread_v0) {
+      spread(v0, &top_left, &top_right);
+      spread(v0 + 1, &bottom_left, &bottom_right);
+      spread_v0 = v0;
     }
+    float* const row = out.depth_m.data() + static_cast<size_t>(vt) * wt_px;
+    float* const range = depth_range.data();
+    UpsampleRow(fus.data(),
+                top_left.data(),
+                top_right.data(),
+                bottom_left.data(),
+                bottom_right.data(),
+                fv,
+                min_weight_f,
+                wt_px,
+                row,
+                range);
+    // The depth step's test, in double as it always was: a range above max_relative_step of
+    // the depth leaves the pixel empty (a pixel already empty stays so).
+    if (max_step > 0.0) ClearSteepPixels(range, max_step, wt_px, row);
   }
   return out;
 }
