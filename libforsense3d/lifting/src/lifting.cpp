@@ -101,9 +101,10 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
     float* const row = cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px].data();
     for (int u = 0; u < depth.width_px; ++u) {
       const float z = ChooseFloat(zs[u] > 0.0f, zs[u], nan);
-      row[3 * u] = static_cast<float>(xz[u] * z);
-      row[3 * u + 1] = static_cast<float>(y_per_z * z);
-      row[3 * u + 2] = z;
+      float* const point = row + 3 * static_cast<size_t>(u);
+      point[0] = static_cast<float>(xz[u] * z);
+      point[1] = static_cast<float>(y_per_z * z);
+      point[2] = z;
     }
   }
   return cloud;
