@@ -182,6 +182,63 @@ TEST(SegmentTrunk, IsThePixelsTheRuleReachesFromTheSeed) {
   }
 }
 
+// The ground region's nodes are every node of its grid the rule reaches from the seed, and no
+// other: a node `grid_px` away whose depth lies within grid_px max(depth_step_abs_m,
+// depth_step_rel z) of the node it is reached from, with a normal within ground_grow_eps of
+// gravity. On a noisy frame whose ground has stripes stepped just past that limit one way and
+// not the other (a nearer stripe is entered but not left, a farther one left but not entered).
+TEST(SegmentGround, IsTheNodesTheRuleReachesFromTheSeed) {
+  testing::SyntheticLift f = testing::Lift(testing::UprightStem(0.35, 2.0, false), true);
+  const int w = f.cloud.width_px, h = f.cloud.height_px;
+  const SegmentationParams p;
+  const int s = std::max(1, std::min(w, h) / 160);
+  ASSERT_EQ(s, 3);
+  // Stripes of 12 columns, every 60, down the ground (whose depth, seen level, changes from row
+  // to row but not along a row): a step between nodes of 12.3% of the depth is within
+  // 3 x 4% of the farther node's depth, not of the nearer one's.
+  int stripe = 0;
+  for (int u0 = 30; u0 + 12 < w; u0 += 60) {
+    const float scale = stripe++ % 2 ? 1.123f : 1.0f / 1.123f;
+    for (int v = 0; v < h; ++v)
+      for (int u = u0; u < u0 + 12; ++u) {
+        const size_t i = static_cast<size_t>(v) * w + u;
+        if (f.frame.exact.kind[i] == static_cast<uint8_t>(HitKind::kGround))
+          f.cloud.points_in_camera[i] *= scale;
+      }
+  }
+  const GroundSegmentation g = SegmentGround(f.cloud, f.normals, f.classes, f.gravity);
+  ASSERT_EQ(g.status, MeasureStatus::kOk);
+  ASSERT_EQ(g.grid_px, s);
+  // The rule, breadth first on the seed's lattice.
+  const Eigen::Vector3f down = f.gravity.normalized().cast<float>();
+  std::vector<uint8_t> in(static_cast<size_t>(w) * h, 0);
+  std::vector<int> queue{g.seed.v_px * w + g.seed.u_px};
+  in[static_cast<size_t>(queue.front())] = 1;
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head], u = i % w, v = i / w;
+    const float z = f.cloud.points_in_camera[static_cast<size_t>(i)].z();
+    const float step = static_cast<float>(s * std::max(p.depth_step_abs_m, p.depth_step_rel * z));
+    for (const auto& [du, dv] : {std::pair{s, 0}, {-s, 0}, {0, s}, {0, -s}}) {
+      const int uj = u + du, vj = v + dv;
+      if (uj < 0 || uj >= w || vj < 0 || vj >= h) continue;
+      const size_t j = static_cast<size_t>(vj) * w + uj;
+      const float zj = f.cloud.points_in_camera[j].z();
+      if (in[j] || !(zj == zj) || std::abs(zj - z) > step) continue;
+      const Eigen::Vector3f& n = f.normals.at(j);
+      if (!(n.x() == n.x() && std::abs(n.dot(down)) > static_cast<float>(1.0 - p.ground_grow_eps)))
+        continue;
+      in[j] = 1;
+      queue.push_back(static_cast<int>(j));
+    }
+  }
+  std::vector<Eigen::Vector3f> want;
+  for (size_t i = 0; i < in.size(); ++i)
+    if (in[i]) want.push_back(f.cloud.points_in_camera[i]);
+  EXPECT_GT(want.size(), 500u);
+  ASSERT_EQ(g.points_in_camera.size(), want.size());
+  EXPECT_TRUE(g.points_in_camera == want);
+}
+
 // Two stems of `dbh_m` from one base at the origin, parting across the view (along x) at
 // `fork_height_m` (synth::ForkedStems). The camera 2.5 m away, pitched down to see the foot.
 synth::Scene ForkedStem(double dbh_m, double fork_height_m) {

@@ -32,9 +32,14 @@ void SegmentationParams::Check() const {
 
 namespace {
 
-// Breadth-first growth over the 4-neighbours `stride` pixels away that pass `accept` and are
-// depth-continuous (the allowed step grows with the stride), skipping and marking the pixels
-// of `mask`: the grown pixels' indices, the seed first.
+// Growth over the 4-neighbours `stride` pixels away (the lattice of the seed's row and column
+// at that pitch) that pass `accept` and are depth-continuous (a neighbour's depth within the
+// step of the pixel it is reached from; the allowed step grows with the stride), skipping and
+// marking the pixels of `mask`: the grown pixels' indices, the seed first, the rest in the
+// order grown. The region is every pixel reachable from the seed over these tests, whatever the
+// order they are reached in; it is grown a row's span at a time (extended along its row, then
+// the rows `stride` above and below read beside it, run by run), each row read in order rather
+// than pixel by pixel across the whole region.
 template <typename Accept>
 std::vector<int> GrowInto(PixelMask& mask,
                           const OrganisedCloud& cloud,
@@ -43,55 +48,7 @@ std::vector<int> GrowInto(PixelMask& mask,
                           const SegmentationParams& p,
                           Accept&& accept,
                           int stride = 1) {
-  const int w = cloud.width_px, h = cloud.height_px;
-  std::vector<int> queue;
-  queue.reserve(4096);
-  // Each queued pixel's row beside it (no division per pixel), and plain pointers: a byte
-  // store into the mask may alias anything, so the vectors' data would be reloaded after it.
-  thread_local std::vector<int> rows;
-  rows.clear();
-  uint8_t* const marked = mask.data.data();
-  const Eigen::Vector3f* const points = cloud.points_in_camera.data();
-  marked[static_cast<size_t>(sv) * w + su] = 1;
-  queue.push_back(sv * w + su);
-  rows.push_back(sv);
-  const int s = stride;
-  const double step_abs_m = p.depth_step_abs_m, step_rel = p.depth_step_rel;
-  for (size_t head = 0; head < queue.size(); ++head) {
-    const int i = queue[head];
-    const int v = rows[head], u = i - v * w;
-    const float z = points[i].z();
-    const float step = static_cast<float>(s * std::max(step_abs_m, step_rel * z));
-    const int nu[4] = {u + s, u - s, u, u}, nv[4] = {v, v, v + s, v - s};
-    for (int k = 0; k < 4; ++k) {
-      if (nu[k] < 0 || nu[k] >= w || nv[k] < 0 || nv[k] >= h) continue;
-      const int j = nv[k] * w + nu[k];
-      if (marked[j]) continue;
-      const float zj = points[j].z();
-      if (!(zj == zj) || std::abs(zj - z) > step) continue;
-      if (!accept(nu[k], nv[k], j)) continue;
-      marked[j] = 1;
-      queue.push_back(j);
-      rows.push_back(nv[k]);
-    }
-  }
-  return queue;
-}
-
-/// GrowInto's region (stride 1) grown a row's span at a time: the same pixels, for the region
-/// is every pixel reachable from the seed over the same tests (a neighbour's depth within the
-/// step of the pixel it is reached from, `accept`, not in `mask`), whatever the order they are
-/// reached in; but a span is read along its row, and the rows above and below it beside it,
-/// rather than pixel by pixel in breadth-first order across the whole region. The seed first,
-/// the rest in the order grown (not GrowInto's).
-template <typename Accept>
-std::vector<int> GrowSpansInto(PixelMask& mask,
-                               const OrganisedCloud& cloud,
-                               int su,
-                               int sv,
-                               const SegmentationParams& p,
-                               Accept&& accept) {
-  const int w = cloud.width_px, h = cloud.height_px;
+  const int w = cloud.width_px, h = cloud.height_px, s = stride;
   std::vector<int> region;
   region.reserve(4096);
   // Runs of a row already in the region whose ends and rows beside are still to be looked at:
@@ -105,10 +62,10 @@ std::vector<int> GrowSpansInto(PixelMask& mask,
   uint8_t* const marked = mask.data.data();
   const Eigen::Vector3f* const points = cloud.points_in_camera.data();
   const double step_abs_m = p.depth_step_abs_m, step_rel = p.depth_step_rel;
-  // Whether pixel j (in the image, not yet in the region) joins from pixel i: GrowInto's tests.
+  // Whether pixel j (in the image, not yet in the region) joins from pixel i.
   const auto joins = [&](int i, int j, int uj, int vj) {
     const float z = points[i].z();
-    const float step = static_cast<float>(std::max(step_abs_m, step_rel * z));
+    const float step = static_cast<float>(s * std::max(step_abs_m, step_rel * z));
     const float zj = points[j].z();
     if (!(zj == zj) || std::abs(zj - z) > step) return false;
     return static_cast<bool>(accept(uj, vj, j));
@@ -123,21 +80,23 @@ std::vector<int> GrowSpansInto(PixelMask& mask,
     const int row = span.row_start, v = row / w;
     // The span's ends grown along the row.
     int first = span.first, last = span.last;
-    while (first > row && !marked[first - 1] && joins(first, first - 1, first - 1 - row, v)) {
-      marked[--first] = 1;
+    while (first - s >= row && !marked[first - s] && joins(first, first - s, first - s - row, v)) {
+      first -= s;
+      marked[first] = 1;
       region.push_back(first);
     }
-    while (last < row + w - 1 && !marked[last + 1] && joins(last, last + 1, last + 1 - row, v)) {
-      marked[++last] = 1;
+    while (last + s < row + w && !marked[last + s] && joins(last, last + s, last + s - row, v)) {
+      last += s;
+      marked[last] = 1;
       region.push_back(last);
     }
     // Each pixel's neighbours above and below; those that join, run by run, are new spans.
-    for (const int dv : {-1, 1}) {
+    for (const int dv : {-s, s}) {
       const int vv = v + dv;
       if (vv < 0 || vv >= h) continue;
       const int offset = dv * w;
       int run = -1;  // the first pixel of the run being joined in row vv, -1 for none
-      for (int x = first; x <= last; ++x) {
+      for (int x = first; x <= last; x += s) {
         const int j = x + offset;
         const bool in = !marked[j] && joins(x, j, x - row, vv);
         if (in) {
@@ -145,7 +104,7 @@ std::vector<int> GrowSpansInto(PixelMask& mask,
           region.push_back(j);
           if (run < 0) run = j;
         } else if (run >= 0) {
-          spans.push_back({row + offset, run, j - 1});
+          spans.push_back({row + offset, run, j - s});
           run = -1;
         }
       }
@@ -819,7 +778,7 @@ GrowStemsResult GrowStems(const StemScene& sc,
     const int su = i % w, sv = i / w;
     // The region's pixels are marked tried as it grows: a region grown once is not seeded
     // again, nor grown into.
-    const std::vector<int> region = GrowSpansInto(tried, sc.cloud, su, sv, p, accept);
+    const std::vector<int> region = GrowInto(tried, sc.cloud, su, sv, p, accept);
     PixelSplit split;
     if (gp.split_forks && static_cast<int>(region.size()) >= p.min_region_pixels)
       split = SplitForkedPixels(sc.cloud, region, sc.ground, sc.side, p);
