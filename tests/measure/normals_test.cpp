@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "forsense3d/core/random.hpp"
 
 namespace forsense3d {
 namespace {
@@ -86,6 +90,42 @@ TEST(ComputeNormals, PixelsShareTheirGridNodesNormals) {
   EXPECT_FALSE(normals.valid(301, 240));
   EXPECT_GT(normals.at(250, 240).cast<double>().dot(n), 0.999);
   EXPECT_GT(normals.at(350, 240).cast<double>().dot(n), 0.999);
+}
+
+// The pixels' depths read from the image the cloud was lifted from give the same normals, to
+// the index, as read from the cloud: on a noisy tilted plane with a step and holes of every
+// kind (0, negative, NaN), at two normal steps.
+TEST(ComputeNormals, TheLiftedImagesDepthsGiveTheSameNormalsAsTheClouds) {
+  DepthImage d = PlaneDepth(Eigen::Vector3d(0.2, -0.5, 1.0).normalized(), 2.0);
+  Random rng(21);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u) {
+      float& z = d.at(u, v);
+      const double kind = rng.Uniform();
+      if (u > 200) z += 0.4f;  // a depth edge
+      z += static_cast<float>(rng.Uniform(-0.004, 0.004));
+      if (kind < 0.03)
+        z = 0.0f;
+      else if (kind < 0.05)
+        z = -1.0f;
+      else if (kind < 0.07)
+        z = std::numeric_limits<float>::quiet_NaN();
+    }
+  const OrganisedCloud cloud = LiftToCloud(d, kK);
+  for (const int step : {0, 2}) {
+    NormalParams p;
+    p.step_px = step;
+    const NormalImage from_cloud = ComputeNormals(cloud, p);
+    const NormalImage from_depth = ComputeNormals(cloud, d, p);
+    EXPECT_EQ(from_depth.normal_of_pixel, from_cloud.normal_of_pixel) << step;
+    ASSERT_EQ(from_depth.shared_normals_in_camera.size(),
+              from_cloud.shared_normals_in_camera.size());
+    int with_normal = 0;
+    for (size_t i = 0; i < from_cloud.size(); ++i) with_normal += from_cloud.valid(i);
+    EXPECT_GT(with_normal, static_cast<int>(from_cloud.size()) / 2) << step;
+  }
+  DepthImage other(kK.width_px + 1, kK.height_px);
+  EXPECT_THROW(ComputeNormals(cloud, other), std::invalid_argument);
 }
 
 TEST(AutoNormalStep, ScalesWithTheImage) {

@@ -140,7 +140,7 @@ bool MeasureScene(const LiftedFrame& frame,
 
   // Section 2.2: normals (Eqs. 2-3), gravity (the recording's, else the scene's), classes
   // (Eqs. 4-5), ground region.
-  scene.normals = ComputeNormals(cloud, params.normals);
+  scene.normals = ComputeNormals(cloud, frame.depth, params.normals);
   const NormalImage& normals = scene.normals;
   const auto t2 = Clock::now();
   m.timings.normals_ms = Ms(t1, t2);

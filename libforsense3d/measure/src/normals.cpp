@@ -119,7 +119,13 @@ struct GridBoxSums {
 
 int NormalGridStride(int step_px) { return std::max(1, step_px); }
 
-NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params) {
+namespace {
+
+/// ComputeNormals, each pixel's depth for the agreement from `depth_at(v)`, the row's depths.
+template <typename RowDepths>
+NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
+                              const NormalParams& params,
+                              RowDepths&& depth_at) {
   params.Check();
   const int w = cloud.width_px, h = cloud.height_px;
   const int k = params.step_px > 0 ? params.step_px : AutoNormalStep(w, h);
@@ -193,15 +199,39 @@ NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& para
     const size_t row_start = static_cast<size_t>(gv) * gw;
     const float* const node_z = &agree_z[row_start];
     const int* const column = node_column.data();
-    const Eigen::Vector3f* points = &cloud.points_in_camera[static_cast<size_t>(v) * w];
+    const auto depths = depth_at(v);
     int32_t* row = &out.normal_of_pixel[static_cast<size_t>(v) * w];
     for (int u = 0; u < w; ++u) {
-      const float z = points[u].z();
+      const float z = depths[u];
       const int g = column[u];
       row[u] = std::abs(z - node_z[g]) <= spread * z ? static_cast<int32_t>(row_start + g) : none;
     }
   }
   return out;
+}
+
+/// A row of the cloud's points read as their depths (z).
+struct PointDepths {
+  const Eigen::Vector3f* points;
+  float operator[](int u) const { return points[u].z(); }
+};
+
+}  // namespace
+
+NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params) {
+  return NormalsWithDepths(cloud, params, [&](int v) {
+    return PointDepths{&cloud.points_in_camera[static_cast<size_t>(v) * cloud.width_px]};
+  });
+}
+
+NormalImage ComputeNormals(const OrganisedCloud& cloud,
+                           const DepthImage& depth,
+                           const NormalParams& params) {
+  if (depth.width_px != cloud.width_px || depth.height_px != cloud.height_px)
+    throw std::invalid_argument("ComputeNormals: the depth image and the cloud differ in size");
+  return NormalsWithDepths(cloud, params, [&](int v) {
+    return &depth.depth_m[static_cast<size_t>(v) * depth.width_px];
+  });
 }
 
 }  // namespace forsense3d

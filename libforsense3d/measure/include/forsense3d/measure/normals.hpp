@@ -54,6 +54,13 @@ int NormalGridStride(int step_px);
 /// the pixels read), and each pixel takes its nearest node's normal where its depth agrees
 /// with the node's mean.
 NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params = {});
+/// The same, each pixel's depth for the agreement read from `depth`, the image the cloud was
+/// lifted from (LiftToCloud: a point's z is its pixel's depth, NaN where that is not above 0,
+/// and neither agrees with any node): a quarter of the bytes the cloud's points take. Throws
+/// std::invalid_argument where its size is not the cloud's.
+NormalImage ComputeNormals(const OrganisedCloud& cloud,
+                           const DepthImage& depth,
+                           const NormalParams& params = {});
 
 /// The same through PCL's IntegralImageNormalEstimation (AVERAGE_3D_GRADIENT), for comparison.
 NormalImage ComputeNormalsPcl(const OrganisedCloud& cloud, const NormalParams& params = {});
