@@ -150,10 +150,6 @@ TEST(RunHeightsOf, OrdersTheRunsByCentreHeight) {
   std::vector<uint32_t> runs = h.by_centre;
   std::sort(runs.begin(), runs.end());
   for (size_t j = 0; j < runs.size(); ++j) EXPECT_EQ(runs[j], j + 1);
-  for (size_t k = 1; k < p->runs.size(); ++k) {
-    EXPECT_EQ(h.lowest_m[k], std::min({h.centre_m[k], h.first_m[k], h.last_m[k]}));
-    EXPECT_EQ(h.highest_m[k], std::max({h.centre_m[k], h.first_m[k], h.last_m[k]}));
-  }
 }
 
 TEST(GatherSectionArc, TheRunsNearAHeightAreFoundAlikeWithOrWithoutTheirOrder) {

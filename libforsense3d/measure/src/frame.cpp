@@ -47,14 +47,12 @@ std::vector<float> TrunkHeights(const OrganisedCloud& cloud,
   std::vector<float> heights(n, std::numeric_limits<float>::quiet_NaN());
   const uint8_t* const mask = trunk.data.data();
   const uint8_t* const end = mask + n;
-  // HeightAlongAxis (Eq. 10) written out, its divisor n . o made once for the frame: the same
-  // quotient.
-  const double along = ground.normal_up.dot(axis);
   for (const uint8_t* at = FirstSet(mask, end); at < end; at = FirstSet(at + 1, end)) {
     const size_t i = static_cast<size_t>(at - mask);
     if (!(cloud.points_in_camera[i].z() > 0.0f)) continue;
-    const double h = ground.Height(cloud.points_in_camera[i].cast<double>());
-    heights[i] = static_cast<float>(along_axis ? h / along : h);
+    const Eigen::Vector3d p = cloud.points_in_camera[i].cast<double>();
+    heights[i] =
+        static_cast<float>(along_axis ? HeightAlongAxis(ground, axis, p) : ground.Height(p));
   }
   return heights;
 }

@@ -16,11 +16,6 @@ void OrientationParams::Check() const {
     throw std::invalid_argument("OrientationParams: min_visible_span_m must be > 0");
 }
 
-double HeightAlongAxis(const Plane& ground, const Eigen::Vector3d& axis, const Eigen::Vector3d& p) {
-  // Eq. (10): the distance from p back along o to the plane.
-  return ground.Height(p) / ground.normal_up.dot(axis);
-}
-
 namespace {
 
 // Least-squares 3D line (Eq. 8): centroid and principal direction.

@@ -115,20 +115,18 @@ std::vector<RunAt> RunsNear(const std::vector<ScanRun>& runs,
                             double height_m) {
   std::vector<RunAt> near;
   near.reserve(128);
-  const auto near_run = [&](size_t k) {
-    return known.has_centre[k] && !(std::abs(known.centre_m[k] - height_m) >= kNearRunM + 0.25) &&
-           known.lowest_m[k] < height_m + kNearRunM && known.highest_m[k] > height_m - kNearRunM;
+  const auto add_if_near = [&](size_t k) {
+    if (!known.has_centre[k] || std::abs(known.centre_m[k] - height_m) >= kNearRunM + 0.25) return;
+    const RunAt r{
+        runs[k], k, known.centre_m[k], known.centre_z_m[k], known.first_m[k], known.last_m[k]};
+    if (r.LowestM() < height_m + kNearRunM && r.HighestM() > height_m - kNearRunM)
+      near.push_back(r);
   };
-  const auto add = [&](size_t k) {
-    near.push_back(
-        {runs[k], k, known.centre_m[k], known.centre_z_m[k], known.first_m[k], known.last_m[k]});
-  };
-  if (known.lowest_m.size() != runs.size() || known.by_centre.empty()) {
-    for (size_t k = 0; k < runs.size(); ++k)
-      if (near_run(k)) add(k);
+  if (known.by_centre.empty()) {
+    for (size_t k = 0; k < runs.size(); ++k) add_if_near(k);
     return near;
   }
-  // The centres within 0.5 m, and a little more (the exact test is near_run's).
+  // The centres within 0.5 m, and a little more (the exact test is add_if_near's).
   const double reach = kNearRunM + 0.25 + 1e-6;
   const std::vector<uint32_t>& order = known.by_centre;
   const auto below = [&](uint32_t k, double h) { return known.centre_m[k] < h; };
@@ -146,7 +144,7 @@ std::vector<RunAt> RunsNear(const std::vector<ScanRun>& runs,
   for (uint32_t k = first; k <= last; ++k) {
     if (!marked[k]) continue;
     marked[k] = 0;
-    if (near_run(k)) add(k);
+    add_if_near(k);
   }
   return near;
 }
@@ -401,8 +399,7 @@ RunHeights RunHeightsOf(const SectionInput& in) {
   RunHeights h;
   const size_t n = in.runs->size();
   h.has_centre.assign(n, 0);
-  for (auto* v : {&h.centre_m, &h.centre_z_m, &h.first_m, &h.last_m, &h.lowest_m, &h.highest_m})
-    v->assign(n, 0.0);
+  for (auto* v : {&h.centre_m, &h.centre_z_m, &h.first_m, &h.last_m}) v->assign(n, 0.0);
   h.by_centre.reserve(n);
   for (auto* v : {&h.cut, &h.occluded, &h.soft_first, &h.soft_last}) v->assign(n, 0);
   for (size_t k = 0; k < n; ++k) {
@@ -419,8 +416,6 @@ RunHeights RunHeightsOf(const SectionInput& in) {
     h.centre_z_m[k] = in.cloud->points_in_camera[i].z();
     h.first_m[k] = EndHeight(in, grid, run, run.first, +1, h.centre_m[k]);
     h.last_m[k] = EndHeight(in, grid, run, run.last, -1, h.centre_m[k]);
-    h.lowest_m[k] = std::min({h.centre_m[k], h.first_m[k], h.last_m[k]});
-    h.highest_m[k] = std::max({h.centre_m[k], h.first_m[k], h.last_m[k]});
     h.by_centre.push_back(static_cast<uint32_t>(k));
   }
   std::stable_sort(h.by_centre.begin(), h.by_centre.end(), [&](uint32_t a, uint32_t b) {

@@ -593,13 +593,14 @@ struct StemScene {
   const Plane& ground;
   Eigen::Vector3f gravity_down;  ///< unit
   Eigen::Vector3d side;          ///< the horizontal direction across the view, for a width
-  /// Per shared normal (NormalImage::shared_normals_in_camera): kHasNormal where it is a
-  /// normal, kGroundLike where |n . g| > 1 - eps_ground (made once per normal rather than once
-  /// per pixel).
-  std::vector<uint8_t> normal_flags;
-  static constexpr uint8_t kHasNormal = 1, kGroundLike = 2;
-  uint8_t FlagsOf(size_t pixel) const {
-    return normal_flags[static_cast<size_t>(normals.normal_of_pixel[pixel])];
+  /// Per shared normal (NormalImage::shared_normals_in_camera, FlagSharedNormals): whether it
+  /// is a normal, and whether it is ground-like (|n . g| > 1 - eps_ground). A pixel reads its
+  /// normal's flags.
+  std::vector<uint8_t> has_normal, ground_like;
+  bool HasNormal(size_t pixel) const { return has_normal[NormalOf(pixel)] != 0; }
+  bool GroundLike(size_t pixel) const { return ground_like[NormalOf(pixel)] != 0; }
+  size_t NormalOf(size_t pixel) const {
+    return static_cast<size_t>(normals.normal_of_pixel[pixel]);
   }
 };
 
@@ -671,7 +672,7 @@ RegionExtent ExtentOf(const StemScene& sc,
     const double across = sc.side.dot(q);
     e.left = std::min(e.left, across);
     e.right = std::max(e.right, across);
-    if (sc.FlagsOf(k) & StemScene::kHasNormal) {
+    if (sc.HasNormal(k)) {
       ++e.with_normal;
       e.trunk_like += sc.classes.trunk.data[k];
     }
@@ -757,7 +758,7 @@ GrowStemsResult GrowStems(const StemScene& sc,
   };
   PixelMask tried(w, h);
   auto accept = [&](int, int, int j) {
-    if (sc.FlagsOf(static_cast<size_t>(j)) & StemScene::kGroundLike) return false;
+    if (sc.GroundLike(static_cast<size_t>(j))) return false;
     return sc.ground.Height(sc.cloud.points_in_camera[j].cast<double>()) > p.min_height_m;
   };
   auto keep = [&](const std::vector<int>& pixels, int su, int sv, double fork_height_m, int id) {
@@ -812,16 +813,13 @@ StemScene SceneOf(const OrganisedCloud& cloud,
                   const SegmentationParams& p) {
   Eigen::Vector3d side = gravity_down.cross(Eigen::Vector3d::UnitZ());
   side = side.norm() > 1e-9 ? side.normalized() : Eigen::Vector3d::UnitX();
-  StemScene sc{cloud, normals, classes, ground, gravity_down.normalized().cast<float>(), side, {}};
+  StemScene sc{
+      cloud, normals, classes, ground, gravity_down.normalized().cast<float>(), side, {}, {}};
   const float ground_like = static_cast<float>(1.0 - p.eps_ground);
-  const std::vector<Eigen::Vector3f>& ns = normals.shared_normals_in_camera;
-  sc.normal_flags.resize(ns.size());
-  for (size_t k = 0; k < ns.size(); ++k) {
-    // |n . g|, -1 without a normal.
-    const float d = ns[k].x() == ns[k].x() ? std::abs(ns[k].dot(sc.gravity_down)) : -1.0f;
-    sc.normal_flags[k] = static_cast<uint8_t>((d >= 0.0f ? StemScene::kHasNormal : 0) |
-                                              (d > ground_like ? StemScene::kGroundLike : 0));
-  }
+  FlagSharedNormals(
+      normals, sc.gravity_down, [](float d) { return d >= 0.0f; }, &sc.has_normal);
+  FlagSharedNormals(
+      normals, sc.gravity_down, [&](float d) { return d > ground_like; }, &sc.ground_like);
   return sc;
 }
 

@@ -55,10 +55,14 @@ struct OrientationResult {
   double lean_deg = 0.0;  ///< angle between o and the upward vertical (-gravity)
 };
 
-/// Height of a point above the ground plane measured along the trunk axis (Eq. 10).
-double HeightAlongAxis(const Plane& ground,
-                       const Eigen::Vector3d& axis,
-                       const Eigen::Vector3d& p_in_camera);
+/// Height of a point above the ground plane measured along the trunk axis (Eq. 10): the
+/// distance from p back along o to the plane. Inline: a loop over a frame's trunk pixels makes
+/// its divisor n . o once.
+inline double HeightAlongAxis(const Plane& ground,
+                              const Eigen::Vector3d& axis,
+                              const Eigen::Vector3d& p_in_camera) {
+  return ground.Height(p_in_camera) / ground.normal_up.dot(axis);
+}
 
 /// For each scan line, the centre pixel of the trunk's longest run; the centres whose height
 /// (Eq. 7) falls in a stripe give that stripe's 3D line (least squares, Eq. 8); o is the mean

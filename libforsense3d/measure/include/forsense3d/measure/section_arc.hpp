@@ -60,10 +60,8 @@ struct RunHeights {
   std::vector<uint8_t> has_centre;
   std::vector<double> centre_m, centre_z_m, first_m, last_m;
   std::vector<uint8_t> cut, occluded, soft_first, soft_last;
-  /// The lowest and highest of each run's three heights (0 where it has no centre), and the
-  /// runs with a centre in the order of their centre heights: a section looks only at the runs
-  /// whose centre lies near it.
-  std::vector<double> lowest_m, highest_m;
+  /// The runs with a centre, in the order of their centre heights: a section looks only at the
+  /// runs whose centre lies near it (empty: at every run).
   std::vector<uint32_t> by_centre;
 };
 RunHeights RunHeightsOf(const SectionInput& in);
