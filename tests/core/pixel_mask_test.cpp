@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "forsense3d/core/random.hpp"
+
 namespace forsense3d {
 namespace {
 
@@ -18,6 +20,24 @@ TEST(PixelMask, CountsAndIndexesRowMajor) {
   EXPECT_FALSE(m.at(1, 1));
   EXPECT_EQ(m.Count(), 2);
   EXPECT_TRUE(PixelMask().empty());
+}
+
+TEST(PixelMask, CountsEverySetByteWhateverItsValueAndTheMasksSize) {
+  // Sizes about the 255-byte runs the count is made in (one more byte than a run would
+  // overflow it), every byte set with values 1 to 255, and random masks: the plain count.
+  Random rng(5);
+  for (const int w : {1, 254, 255, 256, 511, 1021})
+    for (const int h : {1, 3, 480}) {
+      PixelMask full(w, h), random(w, h);
+      int expected = 0;
+      for (size_t i = 0; i < full.data.size(); ++i) {
+        full.data[i] = static_cast<uint8_t>(1 + i % 255);
+        random.data[i] = rng.Uniform() < 0.4 ? static_cast<uint8_t>(1 + rng.NextU64() % 255) : 0;
+        expected += random.data[i] != 0;
+      }
+      EXPECT_EQ(full.Count(), w * h) << w << "x" << h;
+      EXPECT_EQ(random.Count(), expected) << w << "x" << h;
+    }
 }
 
 TEST(FirstSet, FindsTheFirstSetByteWhereverItLies) {

@@ -172,6 +172,54 @@ TEST(UpsampleDepthBilinear, SkipsHolesAndOptionallyDepthEdges) {
   EXPECT_FLOAT_EQ(guarded.at(60, 100), 2.0f);
 }
 
+/// Whether two floats are the same bits' worth: equal, or both NaN.
+bool Same(float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+TEST(LiftFrame, IsTheDepthUpsampledThenLiftedOrLiftedAsItIs) {
+  // Noisy depth with holes and a step, upsampled (with and without the step test) and lifted
+  // in one go: the same depth and points, bit for bit, as UpsampleDepthBilinear then
+  // LiftToCloud; without a target grid, the frame itself lifted.
+  Random rng(23);
+  DepthImage d(kDepthK.width_px, kDepthK.height_px);
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u)
+      d.at(u, v) = rng.Uniform() < 0.1
+                       ? 0.0f
+                       : static_cast<float>(1.5 + 0.003 * v + (u > 100 ? 2.0 : 0.0) +
+                                            rng.Uniform(-0.01, 0.01));
+  Intrinsics odd = kDepthK.Scaled(3.3);
+  odd.cy_px -= 2.25;
+  for (const Intrinsics& dst : {kDepthK.Scaled(7.5), odd})
+    for (const double step : {0.0, 0.05}) {
+      UpsampleParams p;
+      p.max_relative_step = step;
+      const DepthImage up = UpsampleDepthBilinear(d, kDepthK, dst, p);
+      const OrganisedCloud expected = LiftToCloud(up, dst);
+      const LiftedFrame f = LiftFrame(d, kDepthK, dst, p);
+      ASSERT_EQ(f.depth.width_px, dst.width_px);
+      ASSERT_EQ(f.depth.height_px, dst.height_px);
+      ASSERT_EQ(f.cloud.width_px, dst.width_px);
+      ASSERT_EQ(f.cloud.height_px, dst.height_px);
+      EXPECT_EQ(f.intrinsics.fx_px, dst.fx_px);
+      EXPECT_EQ(f.depth.depth_m, up.depth_m) << dst.width_px << " step " << step;
+      ASSERT_EQ(f.cloud.points_in_camera.size(), expected.points_in_camera.size());
+      int mismatches = 0;
+      for (size_t i = 0; i < expected.points_in_camera.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+          mismatches += !Same(f.cloud.points_in_camera[i][c], expected.points_in_camera[i][c]);
+      EXPECT_EQ(mismatches, 0) << dst.width_px << " step " << step;
+    }
+  const LiftedFrame as_is = LiftFrame(d, kDepthK);
+  EXPECT_EQ(as_is.depth.depth_m, d.depth_m);
+  EXPECT_EQ(as_is.intrinsics.width_px, kDepthK.width_px);
+  const OrganisedCloud expected = LiftToCloud(d, kDepthK);
+  int mismatches = 0;
+  for (size_t i = 0; i < expected.points_in_camera.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      mismatches += !Same(as_is.cloud.points_in_camera[i][c], expected.points_in_camera[i][c]);
+  EXPECT_EQ(mismatches, 0);
+}
+
 TEST(UpsampleParams, CheckRejectsBadValues) {
   UpsampleParams p;
   p.min_valid_weight = 0.0;

@@ -182,7 +182,10 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   out.shared_normals_in_camera.assign(grid_normal.begin(), grid_normal.end());
   out.shared_normals_in_camera.emplace_back(nan, nan, nan);
   const int32_t none = static_cast<int32_t>(grid_normal.size());
-  out.normal_of_pixel.resize(static_cast<size_t>(w) * h);  // each pixel written once below
+  // Built a row at a time (no pixel written twice): each row made in a buffer, then appended.
+  out.normal_of_pixel.reserve(static_cast<size_t>(w) * h);
+  thread_local std::vector<int32_t> row_of;
+  row_of.resize(static_cast<size_t>(w));
   const int half = stride / 2;
   // Each pixel's nearest node column, once for all rows (no division per pixel).
   thread_local std::vector<int> node_column;
@@ -200,12 +203,13 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
     const float* const node_z = &agree_z[row_start];
     const int* const column = node_column.data();
     const auto depths = depth_at(v);
-    int32_t* row = &out.normal_of_pixel[static_cast<size_t>(v) * w];
+    int32_t* const row = row_of.data();
     for (int u = 0; u < w; ++u) {
       const float z = depths[u];
       const int g = column[u];
       row[u] = std::abs(z - node_z[g]) <= spread * z ? static_cast<int32_t>(row_start + g) : none;
     }
+    out.normal_of_pixel.insert(out.normal_of_pixel.end(), row, row + w);
   }
   return out;
 }

@@ -651,38 +651,51 @@ RegionExtent ExtentOf(const StemScene& sc,
                       int sv) {
   const int w = sc.cloud.width_px;
   RegionExtent e;
-  // A part of a split region may not hold the seed: its pixel nearest the seed stands in.
-  const bool has_seed = pixels.front() == sv * w + su;
-  long seed_d2 = -1;
   e.seed_u = su, e.seed_v = sv;
-  auto visit = [&](const int pixel) {
-    const size_t k = static_cast<size_t>(pixel);
-    if (!has_seed) {
+  // A part of a split region may not hold the seed: its pixel nearest the seed stands in.
+  // Ties go to the lower index: the same pixel in whatever order the part comes.
+  if (pixels.front() != sv * w + su) {
+    long seed_d2 = -1;
+    for (const int pixel : pixels) {
       const int ku = pixel % w, kv = pixel / w;
       const long d2 =
           static_cast<long>(ku - su) * (ku - su) + static_cast<long>(kv - sv) * (kv - sv);
-      // Ties to the lower index: the same pixel in whatever order the part comes.
       if (seed_d2 < 0 || d2 < seed_d2 || (d2 == seed_d2 && pixel < e.seed_v * w + e.seed_u))
         seed_d2 = d2, e.seed_u = ku, e.seed_v = kv;
     }
-    const Eigen::Vector3d q = sc.cloud.points_in_camera[k].cast<double>();
-    const double hk = sc.ground.Height(q);
-    e.lo = std::min(e.lo, hk);
-    e.hi = std::max(e.hi, hk);
-    const double across = sc.side.dot(q);
-    e.left = std::min(e.left, across);
-    e.right = std::max(e.right, across);
-    if (sc.HasNormal(k)) {
-      ++e.with_normal;
-      e.trunk_like += sc.classes.trunk.data[k];
-    }
+  }
+  // The extents in locals (kept in registers rather than stored through a reference at each
+  // pixel), from plain pointers (a byte read may alias anything).
+  double lo = e.lo, hi = e.hi, left = e.left, right = e.right;
+  int with_normal = 0, trunk_like = 0;
+  const Eigen::Vector3f* const points = sc.cloud.points_in_camera.data();
+  const int32_t* const normal_of = sc.normals.normal_of_pixel.data();
+  const uint8_t* const has_normal = sc.has_normal.data();
+  const uint8_t* const trunk = sc.classes.trunk.data.data();
+  const Plane ground = sc.ground;
+  const Eigen::Vector3d side = sc.side;
+  const auto visit = [&](size_t k) {
+    const Eigen::Vector3d q = points[k].cast<double>();
+    const double hk = ground.Height(q);
+    lo = std::min(lo, hk);
+    hi = std::max(hi, hk);
+    const double across = side.dot(q);
+    left = std::min(left, across);
+    right = std::max(right, across);
+    const int with = has_normal[normal_of[k]];
+    with_normal += with;
+    trunk_like += with * trunk[k];
   };
   if (!by_rows) {
-    for (const int pixel : pixels) visit(pixel);
+    for (const int pixel : pixels) visit(static_cast<size_t>(pixel));
   } else {
+    const uint8_t* const mask = by_rows->mask.data.data();
     for (size_t k = by_rows->first; k <= by_rows->last; ++k)
-      if (by_rows->mask.data[k]) visit(static_cast<int>(k));
+      if (mask[k]) visit(k);
   }
+  e.lo = lo, e.hi = hi, e.left = left, e.right = right;
+  e.with_normal = with_normal;
+  e.trunk_like = trunk_like;
   return e;
 }
 

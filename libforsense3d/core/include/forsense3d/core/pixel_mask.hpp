@@ -20,9 +20,18 @@ struct PixelMask {
   bool empty() const { return data.empty(); }
   /// Pixels in the region.
   int Count() const {
-    int n = 0;
-    for (uint8_t b : data) n += b != 0;
-    return n;
+    // Counted in runs of 255 bytes into a byte (which then cannot overflow): the loop
+    // vectorises on bytes, not on the ints a count of each byte would widen them to.
+    const uint8_t* const p = data.data();
+    const size_t size = data.size();
+    size_t n = 0;
+    for (size_t i = 0; i < size;) {
+      const size_t end = size - i > 255 ? i + 255 : size;
+      uint8_t run = 0;
+      for (; i < end; ++i) run = static_cast<uint8_t>(run + (p[i] != 0));
+      n += run;
+    }
+    return static_cast<int>(n);
   }
 };
 
