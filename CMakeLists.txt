@@ -53,6 +53,11 @@ function(forsense3d_use_pch target)
   endif()
 endfunction()
 
+# A square root is one instruction that sets no errno (its argument is never negative where
+# the code takes it, or the NaN it gives is the answer), so that the loops that take one
+# vectorise. It changes no value: only whether errno is written.
+add_compile_options(-fno-math-errno)
+
 set(FORSENSE3D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # A clean build prints no warning, and CI keeps it so (scripts/test.sh sets this when CI=true).
 option(FORSENSE3D_WERROR "Treat the project's warnings as errors" OFF)

@@ -8,28 +8,17 @@
 #include <stdexcept>
 #include <utility>
 
+#include "forsense3d/core/simd.hpp"
+
 namespace forsense3d {
 
 namespace {
-
-/// `a` where `c`, else `b`, chosen on the bits: GCC turns a choice of floats whose operands it
-/// has to compute into a branch where computing them may raise a floating-point exception (a
-/// NaN converted, a product), and a loop with a branch does not vectorise.
-inline float ChooseFloat(bool c, float a, float b) {
-  uint32_t a_bits = 0, b_bits = 0;
-  std::memcpy(&a_bits, &a, sizeof a_bits);
-  std::memcpy(&b_bits, &b, sizeof b_bits);
-  const uint32_t keep = 0u - static_cast<uint32_t>(c);
-  const uint32_t bits = (a_bits & keep) | (b_bits & ~keep);
-  float out = 0.0f;
-  std::memcpy(&out, &bits, sizeof out);
-  return out;
-}
 
 /// One target row of UpsampleDepthBilinear, floats only (the loop vectorises; the pointers do
 /// not alias): each pixel's depth, 0 where the weight of its neighbours with depth is below
 /// min_weight_f, and the range of their depths. z00..z11: each target column's neighbours in
 /// the source rows above and below (0: none), fus its column weights, fv the row's weight.
+FORSENSE3D_AVX2_CLONES
 void UpsampleRow(const float* __restrict fus,
                  const float* __restrict z00,
                  const float* __restrict z01,
@@ -65,6 +54,7 @@ void UpsampleRow(const float* __restrict fus,
 
 /// UpsampleDepthBilinear's depth step test, in double as it always was: a pixel whose
 /// neighbours' depth range exceeds max_step times its depth is left empty.
+FORSENSE3D_AVX2_CLONES
 void ClearSteepPixels(const float* __restrict range,
                       double max_step,
                       int width_px,
@@ -78,13 +68,34 @@ void ClearSteepPixels(const float* __restrict range,
 
 }  // namespace
 
+namespace {
+
+/// A row of LiftToCloud: the row's depths `zs` as x, y, z floats in a row. Where there is no
+/// depth, the NaN depth makes x and y NaN too: no branch per pixel, so that the loop vectorises.
+FORSENSE3D_AVX2_CLONES
+void LiftRow(const float* __restrict zs,
+             const double* __restrict x_per_z,
+             double y_per_z,
+             int width_px,
+             float* __restrict row) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int u = 0; u < width_px; ++u) {
+    const float z = ChooseFloat(zs[u] > 0.0f, zs[u], nan);
+    float* const point = row + 3 * static_cast<size_t>(u);
+    point[0] = static_cast<float>(x_per_z[u] * z);
+    point[1] = static_cast<float>(y_per_z * z);
+    point[2] = z;
+  }
+}
+
+}  // namespace
+
 OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   if (depth.width_px != k.width_px || depth.height_px != k.height_px)
     throw std::invalid_argument("LiftToCloud: depth image and intrinsics sizes differ");
   OrganisedCloud cloud;
   cloud.width_px = depth.width_px;
   cloud.height_px = depth.height_px;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   cloud.points_in_camera.resize(depth.depth_m.size());  // each point written once below
   const double inv_fx = 1.0 / k.fx_px;
   const double inv_fy = 1.0 / k.fy_px;
@@ -93,19 +104,12 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   x_per_z.resize(static_cast<size_t>(depth.width_px));
   for (int u = 0; u < depth.width_px; ++u) x_per_z[u] = (u - k.cx_px) * inv_fx;
   for (int v = 0; v < depth.height_px; ++v) {
-    const double y_per_z = (v - k.cy_px) * inv_fy;
-    const float* const zs = &depth.depth_m[static_cast<size_t>(v) * depth.width_px];
-    const double* const xz = x_per_z.data();
-    // The row's x, y, z as floats in a row. Where there is no depth, the NaN depth makes x and
-    // y NaN too: no branch per pixel, so that the loop vectorises.
-    float* const row = cloud.points_in_camera[static_cast<size_t>(v) * depth.width_px].data();
-    for (int u = 0; u < depth.width_px; ++u) {
-      const float z = ChooseFloat(zs[u] > 0.0f, zs[u], nan);
-      float* const point = row + 3 * static_cast<size_t>(u);
-      point[0] = static_cast<float>(xz[u] * z);
-      point[1] = static_cast<float>(y_per_z * z);
-      point[2] = z;
-    }
+    const size_t at = static_cast<size_t>(v) * depth.width_px;
+    LiftRow(&depth.depth_m[at],
+            x_per_z.data(),
+            (v - k.cy_px) * inv_fy,
+            depth.width_px,
+            cloud.points_in_camera[at].data());
   }
   return cloud;
 }
@@ -207,6 +211,7 @@ void DensifyParams::Check() const {
 namespace {
 
 /// The share of a frame's valid pixels (inside its border) whose four neighbours are valid.
+FORSENSE3D_AVX2_CLONES
 double ConnectedFraction(const DepthImage& depth) {
   const int w = depth.width_px, h = depth.height_px;
   int valid = 0, connected = 0;

@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "forsense3d/core/simd.hpp"
+
 namespace forsense3d {
 
 void NormalParams::Check() const {
@@ -121,6 +123,25 @@ int NormalGridStride(int step_px) { return std::max(1, step_px); }
 
 namespace {
 
+/// A row of the pixels' normal indices: each pixel's node (`row_start` + its column's node)
+/// where its depth agrees with the node's (`node_z`, NaN for a node without a normal), else
+/// `none`.
+FORSENSE3D_AVX2_CLONES
+void AgreeingNodesRow(const float* __restrict depths,
+                      const float* __restrict node_z,
+                      const int* __restrict column,
+                      float spread,
+                      int32_t row_start,
+                      int32_t none,
+                      int width_px,
+                      int32_t* __restrict row) {
+  for (int u = 0; u < width_px; ++u) {
+    const float z = depths[u];
+    const int g = column[u];
+    row[u] = std::abs(z - node_z[g]) <= spread * z ? row_start + g : none;
+  }
+}
+
 /// ComputeNormals, each pixel's depth for the agreement from `depth_at(v)`, the row's depths.
 template <typename RowDepths>
 NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
@@ -202,29 +223,25 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
     const size_t row_start = static_cast<size_t>(gv) * gw;
     const float* const node_z = &agree_z[row_start];
     const int* const column = node_column.data();
-    const auto depths = depth_at(v);
     int32_t* const row = row_of.data();
-    for (int u = 0; u < w; ++u) {
-      const float z = depths[u];
-      const int g = column[u];
-      row[u] = std::abs(z - node_z[g]) <= spread * z ? static_cast<int32_t>(row_start + g) : none;
-    }
+    AgreeingNodesRow(
+        depth_at(v), node_z, column, spread, static_cast<int32_t>(row_start), none, w, row);
     out.normal_of_pixel.insert(out.normal_of_pixel.end(), row, row + w);
   }
   return out;
 }
 
-/// A row of the cloud's points read as their depths (z).
-struct PointDepths {
-  const Eigen::Vector3f* points;
-  float operator[](int u) const { return points[u].z(); }
-};
-
 }  // namespace
 
 NormalImage ComputeNormals(const OrganisedCloud& cloud, const NormalParams& params) {
-  return NormalsWithDepths(cloud, params, [&](int v) {
-    return PointDepths{&cloud.points_in_camera[static_cast<size_t>(v) * cloud.width_px]};
+  // A row of the cloud's points read as their depths (z), gathered into a row of floats.
+  thread_local std::vector<float> row_z;
+  row_z.resize(static_cast<size_t>(cloud.width_px));
+  return NormalsWithDepths(cloud, params, [&](int v) -> const float* {
+    const Eigen::Vector3f* const points =
+        &cloud.points_in_camera[static_cast<size_t>(v) * cloud.width_px];
+    for (int u = 0; u < cloud.width_px; ++u) row_z[u] = points[u].z();
+    return row_z.data();
   });
 }
 

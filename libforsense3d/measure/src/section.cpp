@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "forsense3d/core/simd.hpp"
+
 namespace forsense3d {
 
 void SectionParams::Check() const {
@@ -174,6 +176,32 @@ Eigen::Vector3d ArcPointInCamera(const SectionArc& arc, const Eigen::Vector2d& x
   return arc.section_from_camera.transpose() * Eigen::Vector3d(xz.x(), y, xz.y());
 }
 
+namespace {
+
+/// ChordCentreOfArc's Gauss-Newton terms of m points: each point's J r and J^2, J the
+/// derivative of its distance from the centre (dx, dist) less r by dx (0 at the centre itself).
+FORSENSE3D_AVX2_CLONES
+void CentreOffsetTerms(const Eigen::Vector2d* __restrict pts,
+                       size_t m,
+                       double dx,
+                       double dist,
+                       double r,
+                       double* __restrict jr,
+                       double* __restrict jj) {
+  // Branch-free (the quotient at the centre, 0 / 0, is computed and not chosen): the loop
+  // vectorises.
+  for (size_t i = 0; i < m; ++i) {
+    const double vx = pts[i].x() - dx, vz = pts[i].y() - dist;
+    const double n = std::sqrt(vx * vx + vz * vz);
+    const bool use = n > 0.0;
+    const double j = ChooseDouble(use, -vx / n, 0.0);  // d(|v| - r) / d dx
+    jr[i] = ChooseDouble(use, j * (n - r), 0.0);
+    jj[i] = j * j;
+  }
+}
+
+}  // namespace
+
 ArcCentre ChordCentreOfArc(const SectionArc& arc,
                            const Intrinsics& k,
                            ScanAxis scan_axis,
@@ -204,14 +232,7 @@ ArcCentre ChordCentreOfArc(const SectionArc& arc,
     double jr[kBlock], jj[kBlock];
     for (size_t b = 0; b < pts.size(); b += kBlock) {
       const size_t m = std::min(kBlock, pts.size() - b);
-      for (size_t i = 0; i < m; ++i) {
-        const double vx = pts[b + i].x() - dx, vz = pts[b + i].y() - dist;
-        const double n = std::sqrt(vx * vx + vz * vz);
-        const bool use = n > 0.0;
-        const double j = use ? -vx / n : 0.0;  // d(|v| - r) / d dx
-        jr[i] = use ? j * (n - r) : 0.0;
-        jj[i] = j * j;
-      }
+      CentreOffsetTerms(pts.data() + b, m, dx, dist, r, jr, jj);
       for (size_t i = 0; i < m; ++i) {
         num += jr[i];
         den += jj[i];
