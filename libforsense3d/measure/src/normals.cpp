@@ -142,6 +142,27 @@ void AgreeingNodesRow(const float* __restrict depths,
   }
 }
 
+/// The box means at the nodes (x, y, z floats in a row); NaN where the window holds fewer than
+/// min_count points or its depths spread by more than `spread` of their mean (it straddles a depth
+/// edge). Branch-free (each quotient computed, then chosen): the loop vectorises.
+FORSENSE3D_AVX2_CLONES
+void BoxMeans(const GridBoxSums& box, float min_count, float spread, float* __restrict out) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const size_t size = box.n.size();
+  const float *const xs = box.x.data(), *const ys = box.y.data(), *const zs = box.z.data(),
+                     *const zzs = box.zz.data(), *const ns = box.n.data();
+  for (size_t i = 0; i < size; ++i) {
+    const float cnt = ns[i];
+    const bool enough = cnt >= min_count;
+    const float z = ChooseFloat(enough, zs[i] / cnt, 0.0f);
+    const float var = ChooseFloat(enough, zzs[i] / cnt - z * z, 1e30f);
+    const bool flat = var <= spread * spread * z * z;
+    out[3 * i] = ChooseFloat(flat, xs[i] / cnt, nan);
+    out[3 * i + 1] = ChooseFloat(flat, ys[i] / cnt, nan);
+    out[3 * i + 2] = ChooseFloat(flat, z, nan);
+  }
+}
+
 /// ComputeNormals, each pixel's depth for the agreement from `depth_at(v)`, the row's depths.
 template <typename RowDepths>
 NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
@@ -169,13 +190,7 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   thread_local std::vector<Eigen::Vector3f> mean, grid_normal;
   mean.resize(static_cast<size_t>(gw) * gh);
   grid_normal.assign(mean.size(), Eigen::Vector3f(nan, nan, nan));
-  for (size_t i = 0; i < mean.size(); ++i) {
-    const float cnt = box.n[i];
-    const float z = cnt >= min_count ? box.z[i] / cnt : 0.0f;
-    const float var = cnt >= min_count ? box.zz[i] / cnt - z * z : 1e30f;
-    mean[i] = var <= spread * spread * z * z ? Eigen::Vector3f(box.x[i] / cnt, box.y[i] / cnt, z)
-                                             : Eigen::Vector3f(nan, nan, nan);
-  }
+  BoxMeans(box, min_count, spread, mean.data()->data());
   auto at = [&](int gu, int gv) -> const Eigen::Vector3f& {
     return mean[static_cast<size_t>(gv) * gw + gu];
   };
