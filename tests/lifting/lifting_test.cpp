@@ -175,7 +175,7 @@ TEST(UpsampleDepthBilinear, SkipsHolesAndOptionallyDepthEdges) {
 /// Whether two floats are the same bits' worth: equal, or both NaN.
 bool Same(float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
-TEST(LiftFrame, IsTheDepthUpsampledThenLiftedOrLiftedAsItIs) {
+TEST(LiftFrame, IsTheDepthUpsampledThenLiftedOrLiftedAsItIsItsValidPixelsCounted) {
   // Noisy depth with holes and a step, upsampled (with and without the step test) and lifted
   // in one go: the same depth and points, bit for bit, as UpsampleDepthBilinear then
   // LiftToCloud; without a target grid, the frame itself lifted.
@@ -208,8 +208,17 @@ TEST(LiftFrame, IsTheDepthUpsampledThenLiftedOrLiftedAsItIs) {
         for (int c = 0; c < 3; ++c)
           mismatches += !Same(f.cloud.points_in_camera[i][c], expected.points_in_camera[i][c]);
       EXPECT_EQ(mismatches, 0) << dst.width_px << " step " << step;
+      EXPECT_EQ(f.num_valid_px, up.NumValid());
+      EXPECT_EQ(f.ValidPixels(), up.NumValid());
     }
   const LiftedFrame as_is = LiftFrame(d, kDepthK);
+  EXPECT_EQ(as_is.num_valid_px, d.NumValid());
+  EXPECT_LT(d.NumValid(), d.width_px * d.height_px);  // the holes are not counted
+  // A frame put together by hand counts its depth when asked.
+  LiftedFrame by_hand;
+  by_hand.depth = d;
+  EXPECT_EQ(by_hand.num_valid_px, -1);
+  EXPECT_EQ(by_hand.ValidPixels(), d.NumValid());
   EXPECT_EQ(as_is.depth.depth_m, d.depth_m);
   EXPECT_EQ(as_is.intrinsics.width_px, kDepthK.width_px);
   const OrganisedCloud expected = LiftToCloud(d, kDepthK);

@@ -70,27 +70,31 @@ void ClearSteepPixels(const float* __restrict range,
 
 namespace {
 
-/// A row of LiftToCloud: the row's depths `zs` as x, y, z floats in a row. Where there is no
-/// depth, the NaN depth makes x and y NaN too: no branch per pixel, so that the loop vectorises.
+/// A row of LiftToCloud: the row's depths `zs` as x, y, z floats in a row; returns how many
+/// have depth. Where there is no depth, the NaN depth makes x and y NaN too: no branch per
+/// pixel, so that the loop vectorises.
 FORSENSE3D_AVX2_CLONES
-void LiftRow(const float* __restrict zs,
-             const double* __restrict x_per_z,
-             double y_per_z,
-             int width_px,
-             float* __restrict row) {
+int LiftRow(const float* __restrict zs,
+            const double* __restrict x_per_z,
+            double y_per_z,
+            int width_px,
+            float* __restrict row) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  int valid = 0;
   for (int u = 0; u < width_px; ++u) {
-    const float z = ChooseFloat(zs[u] > 0.0f, zs[u], nan);
+    const bool has_depth = zs[u] > 0.0f;
+    valid += has_depth;
+    const float z = ChooseFloat(has_depth, zs[u], nan);
     float* const point = row + 3 * static_cast<size_t>(u);
     point[0] = static_cast<float>(x_per_z[u] * z);
     point[1] = static_cast<float>(y_per_z * z);
     point[2] = z;
   }
+  return valid;
 }
 
-}  // namespace
-
-OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
+/// LiftToCloud, the pixels with depth counted in `num_valid` (DepthImage::NumValid).
+OrganisedCloud LiftCounting(const DepthImage& depth, const Intrinsics& k, int* num_valid) {
   if (depth.width_px != k.width_px || depth.height_px != k.height_px)
     throw std::invalid_argument("LiftToCloud: depth image and intrinsics sizes differ");
   OrganisedCloud cloud;
@@ -103,15 +107,24 @@ OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
   thread_local std::vector<double> x_per_z;
   x_per_z.resize(static_cast<size_t>(depth.width_px));
   for (int u = 0; u < depth.width_px; ++u) x_per_z[u] = (u - k.cx_px) * inv_fx;
+  int valid = 0;
   for (int v = 0; v < depth.height_px; ++v) {
     const size_t at = static_cast<size_t>(v) * depth.width_px;
-    LiftRow(&depth.depth_m[at],
-            x_per_z.data(),
-            (v - k.cy_px) * inv_fy,
-            depth.width_px,
-            cloud.points_in_camera[at].data());
+    valid += LiftRow(&depth.depth_m[at],
+                     x_per_z.data(),
+                     (v - k.cy_px) * inv_fy,
+                     depth.width_px,
+                     cloud.points_in_camera[at].data());
   }
+  *num_valid = valid;
   return cloud;
+}
+
+}  // namespace
+
+OrganisedCloud LiftToCloud(const DepthImage& depth, const Intrinsics& k) {
+  int num_valid = 0;
+  return LiftCounting(depth, k, &num_valid);
 }
 
 void UpsampleParams::Check() const {
@@ -334,7 +347,7 @@ LiftedFrame LiftFrame(DepthImage depth,
     f.depth = std::move(depth);
     f.intrinsics = depth_k;
   }
-  f.cloud = LiftToCloud(f.depth, f.intrinsics);
+  f.cloud = LiftCounting(f.depth, f.intrinsics, &f.num_valid_px);
   return f;
 }
 

@@ -132,7 +132,7 @@ bool MeasureScene(const LiftedFrame& frame,
   // Section 2.1: the lifted frame (optionally at the rgb resolution).
   const OrganisedCloud& cloud = frame.cloud;
   m.intrinsics = frame.intrinsics;
-  const int valid = frame.depth.NumValid();
+  const int valid = frame.ValidPixels();
   if (valid < params.min_valid_fraction * static_cast<double>(frame.depth.depth_m.size()))
     return finish(MeasureStatus::kNoData, "the frame has almost no valid depth");
 

@@ -229,31 +229,44 @@ ArcLine GatherArcLine(const SectionInput& in,
     const double in_a = angle_of(r.line, s), out_a = angle_of(r.line, s + reach * outward);
     return EdgeCandidate{index, std::min(in_a, out_a), std::max(in_a, out_a)};
   };
-  // The scan positions of the line's first three and (cyclically) last three arc points: the
-  // edge candidates' pixels.
-  int first_s[3] = {0, 0, 0}, last_s[3] = {0, 0, 0};
-  size_t count = 0;
+  // The scan positions of the line's arc points, in order: the first three and the last three
+  // are the edge candidates' pixels.
+  thread_local std::vector<int> point_s;
+  point_s.clear();
   a.first_point = arc->points_in_stem_m.size();
   const std::vector<float>& heights = *in.heights_m;
+  // The points written into room made for the whole run (then cut to those kept), the axial
+  // sum kept in a local: no store per point to what the arrays might alias. The same sums in
+  // the same order.
+  const size_t most = a.first_point + static_cast<size_t>(r.length());
+  arc->points_in_stem_m.resize(most);
+  arc->points_in_camera_m.resize(most);
+  Eigen::Vector2d* const in_stem = arc->points_in_stem_m.data() + a.first_point;
+  Eigen::Vector2d* const in_camera = arc->points_in_camera_m.data() + a.first_point;
+  const Eigen::Vector3f* const points = cloud.points_in_camera.data();
+  double axial = *axial_sum;
+  size_t count = 0;
   for (int s = r.first; s <= r.last; ++s) {
     const size_t i = grid.Index(r.line, s);
-    const Eigen::Vector3f& pc = cloud.points_in_camera[i];
+    const Eigen::Vector3f& pc = points[i];
     if (!(pc.z() == pc.z()) || (!band.centre && !band.Contains(heights[i]))) continue;
     const Eigen::Vector3d q = R * pc.cast<double>();
-    *axial_sum += q.y();
-    arc->points_in_stem_m.emplace_back(q.x(), q.z());
-    arc->points_in_camera_m.emplace_back(rows ? pc.x() : pc.y(), pc.z());
-    if (count < 3) first_s[count] = s;
-    last_s[count % 3] = s;
+    axial += q.y();
+    in_stem[count] = Eigen::Vector2d(q.x(), q.z());
+    in_camera[count] = Eigen::Vector2d(rows ? pc.x() : pc.y(), pc.z());
+    point_s.push_back(s);
     ++count;
   }
-  a.end_point = arc->points_in_stem_m.size();
+  *axial_sum = axial;
+  a.end_point = a.first_point + count;
+  arc->points_in_stem_m.resize(a.end_point);
+  arc->points_in_camera_m.resize(a.end_point);
   std::vector<EdgeCandidate> first_side, last_side;
   const size_t num_candidates = edge_candidates ? std::min<size_t>(3, (count + 2) / 3) : 0;
   for (size_t j = 0; j < num_candidates; ++j) {
-    if (band.first_end) first_side.push_back(candidate(first_s[j], -1, a.first_point + j));
+    if (band.first_end) first_side.push_back(candidate(point_s[j], -1, a.first_point + j));
     if (band.last_end)
-      last_side.push_back(candidate(last_s[(count - 1 - j) % 3], +1, a.end_point - 1 - j));
+      last_side.push_back(candidate(point_s[count - 1 - j], +1, a.end_point - 1 - j));
   }
   constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   const bool swap = lo > hi;

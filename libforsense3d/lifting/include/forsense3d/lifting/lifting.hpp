@@ -93,6 +93,10 @@ struct LiftedFrame {
   Intrinsics intrinsics;
   OrganisedCloud cloud;
   bool densified = false;  ///< the depth was sparse and filled first (DensifySparseDepth)
+  /// depth.NumValid(), counted as the frame was lifted; -1 where not counted (a frame put
+  /// together otherwise than by LiftFrame): then ValidPixels counts it.
+  int num_valid_px = -1;
+  int ValidPixels() const { return num_valid_px >= 0 ? num_valid_px : depth.NumValid(); }
 };
 
 /// Lifts `depth` (with `depth_intrinsics`); with `upsample_to`, first upsamples it to that
