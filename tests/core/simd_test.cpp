@@ -41,21 +41,22 @@ TEST(Avx2Clones, GiveTheBaselinesBitsWhicheverVersionRuns) {
       << (RunsAvx2Clones() ? "AVX2" : "baseline") << " version";
 }
 
+/// `choose(c, a, b)` gives a's bits where c and b's elsewhere, for ordinary values, signed
+/// zeros, a NaN and an infinity on either side.
+template <typename T, typename Choose>
+void ExpectBitsChosen(Choose&& choose) {
+  const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
+  for (const T a : {T(1.5), T(-0.0), T(0.0), nan, -inf})
+    for (const T b : {T(2.25), T(-0.0), nan}) {
+      const T yes = choose(true, a, b), no = choose(false, a, b);
+      EXPECT_EQ(std::memcmp(&yes, &a, sizeof a), 0) << a << " " << b;
+      EXPECT_EQ(std::memcmp(&no, &b, sizeof b), 0) << a << " " << b;
+    }
+}
+
 TEST(ChooseFloat, GivesTheChosenOperandsBitsNaNsAndSignedZerosAlike) {
-  const float nan = std::nanf(""), inf = std::numeric_limits<float>::infinity();
-  for (const float a : {1.5f, -0.0f, 0.0f, nan, -inf})
-    for (const float b : {2.25f, -0.0f, nan}) {
-      const float yes = ChooseFloat(true, a, b), no = ChooseFloat(false, a, b);
-      EXPECT_EQ(std::memcmp(&yes, &a, sizeof a), 0) << a << " " << b;
-      EXPECT_EQ(std::memcmp(&no, &b, sizeof b), 0) << a << " " << b;
-    }
-  const double dnan = std::nan(""), dinf = std::numeric_limits<double>::infinity();
-  for (const double a : {1.5, -0.0, 0.0, dnan, -dinf})
-    for (const double b : {2.25, -0.0, dnan}) {
-      const double yes = ChooseDouble(true, a, b), no = ChooseDouble(false, a, b);
-      EXPECT_EQ(std::memcmp(&yes, &a, sizeof a), 0) << a << " " << b;
-      EXPECT_EQ(std::memcmp(&no, &b, sizeof b), 0) << a << " " << b;
-    }
+  ExpectBitsChosen<float>(ChooseFloat);
+  ExpectBitsChosen<double>(ChooseDouble);
 }
 
 }  // namespace

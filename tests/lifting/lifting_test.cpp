@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <utility>
 
@@ -115,11 +116,10 @@ float ReferenceUpsample(const DepthImage& d,
   return z;
 }
 
-TEST(UpsampleDepthBilinear, EveryPixelAsTheRuleSays) {
-  // Noisy depth with holes (0 and NaN) and a step, upsampled 7.5 times (iPhone depth to its colour
-  // size) and by an odd factor with a shifted centre, with and without the step test and with
-  // other least weights: every target pixel is the rule's value, bit for bit.
-  Random rng(17);
+/// A kDepthK-sized frame: a tenth of the pixels holes (three in ten of them NaN, the rest 0),
+/// the others 2 m rising 4 mm a column with a 1.5 m step after column 128, within 1 cm of noise.
+DepthImage NoisyDepthWithAStep(uint64_t seed) {
+  Random rng(seed);
   DepthImage d(kDepthK.width_px, kDepthK.height_px);
   for (int v = 0; v < d.height_px; ++v)
     for (int u = 0; u < d.width_px; ++u)
@@ -127,6 +127,14 @@ TEST(UpsampleDepthBilinear, EveryPixelAsTheRuleSays) {
                        ? (rng.Uniform() < 0.3 ? std::numeric_limits<float>::quiet_NaN() : 0.0f)
                        : static_cast<float>(2.0 + 0.004 * u + (u > 128 ? 1.5 : 0.0) +
                                             rng.Uniform(-0.01, 0.01));
+  return d;
+}
+
+TEST(UpsampleDepthBilinear, EveryPixelAsTheRuleSays) {
+  // Noisy depth with holes (0 and NaN) and a step, upsampled 7.5 times (iPhone depth to its colour
+  // size) and by an odd factor with a shifted centre, with and without the step test and with
+  // other least weights: every target pixel is the rule's value, bit for bit.
+  const DepthImage d = NoisyDepthWithAStep(17);
   Intrinsics odd = kDepthK.Scaled(3.3);
   odd.cx_px += 1.7;
   for (const Intrinsics& dst : {kDepthK.Scaled(7.5), odd}) {
@@ -175,18 +183,28 @@ TEST(UpsampleDepthBilinear, SkipsHolesAndOptionallyDepthEdges) {
 /// Whether two floats are the same bits' worth: equal, or both NaN.
 bool Same(float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
+/// How many floats differ (not Same), or -1 where the sizes differ.
+int Mismatches(const float* a, const float* b, size_t n_a, size_t n_b) {
+  if (n_a != n_b) return -1;
+  int n = 0;
+  for (size_t i = 0; i < n_a; ++i) n += !Same(a[i], b[i]);
+  return n;
+}
+int Mismatches(const std::vector<float>& a, const std::vector<float>& b) {
+  return Mismatches(a.data(), b.data(), a.size(), b.size());
+}
+int Mismatches(const OrganisedCloud& a, const OrganisedCloud& b) {
+  return Mismatches(a.points_in_camera.data()->data(),
+                    b.points_in_camera.data()->data(),
+                    3 * a.points_in_camera.size(),
+                    3 * b.points_in_camera.size());
+}
+
 TEST(LiftFrame, IsTheDepthUpsampledThenLiftedOrLiftedAsItIsItsValidPixelsCounted) {
-  // Noisy depth with holes and a step, upsampled (with and without the step test) and lifted
-  // in one go: the same depth and points, bit for bit, as UpsampleDepthBilinear then
+  // Noisy depth with holes (0 and NaN) and a step, upsampled (with and without the step test)
+  // and lifted in one go: the same depth and points, bit for bit, as UpsampleDepthBilinear then
   // LiftToCloud; without a target grid, the frame itself lifted.
-  Random rng(23);
-  DepthImage d(kDepthK.width_px, kDepthK.height_px);
-  for (int v = 0; v < d.height_px; ++v)
-    for (int u = 0; u < d.width_px; ++u)
-      d.at(u, v) = rng.Uniform() < 0.1
-                       ? 0.0f
-                       : static_cast<float>(1.5 + 0.003 * v + (u > 100 ? 2.0 : 0.0) +
-                                            rng.Uniform(-0.01, 0.01));
+  const DepthImage d = NoisyDepthWithAStep(23);
   Intrinsics odd = kDepthK.Scaled(3.3);
   odd.cy_px -= 2.25;
   for (const Intrinsics& dst : {kDepthK.Scaled(7.5), odd})
@@ -201,13 +219,8 @@ TEST(LiftFrame, IsTheDepthUpsampledThenLiftedOrLiftedAsItIsItsValidPixelsCounted
       ASSERT_EQ(f.cloud.width_px, dst.width_px);
       ASSERT_EQ(f.cloud.height_px, dst.height_px);
       EXPECT_EQ(f.intrinsics.fx_px, dst.fx_px);
-      EXPECT_EQ(f.depth.depth_m, up.depth_m) << dst.width_px << " step " << step;
-      ASSERT_EQ(f.cloud.points_in_camera.size(), expected.points_in_camera.size());
-      int mismatches = 0;
-      for (size_t i = 0; i < expected.points_in_camera.size(); ++i)
-        for (int c = 0; c < 3; ++c)
-          mismatches += !Same(f.cloud.points_in_camera[i][c], expected.points_in_camera[i][c]);
-      EXPECT_EQ(mismatches, 0) << dst.width_px << " step " << step;
+      EXPECT_EQ(Mismatches(f.depth.depth_m, up.depth_m), 0) << dst.width_px << " step " << step;
+      EXPECT_EQ(Mismatches(f.cloud, expected), 0) << dst.width_px << " step " << step;
       EXPECT_EQ(f.num_valid_px, up.NumValid());
       EXPECT_EQ(f.ValidPixels(), up.NumValid());
     }
@@ -219,14 +232,9 @@ TEST(LiftFrame, IsTheDepthUpsampledThenLiftedOrLiftedAsItIsItsValidPixelsCounted
   by_hand.depth = d;
   EXPECT_EQ(by_hand.num_valid_px, -1);
   EXPECT_EQ(by_hand.ValidPixels(), d.NumValid());
-  EXPECT_EQ(as_is.depth.depth_m, d.depth_m);
+  EXPECT_EQ(Mismatches(as_is.depth.depth_m, d.depth_m), 0);
   EXPECT_EQ(as_is.intrinsics.width_px, kDepthK.width_px);
-  const OrganisedCloud expected = LiftToCloud(d, kDepthK);
-  int mismatches = 0;
-  for (size_t i = 0; i < expected.points_in_camera.size(); ++i)
-    for (int c = 0; c < 3; ++c)
-      mismatches += !Same(as_is.cloud.points_in_camera[i][c], expected.points_in_camera[i][c]);
-  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(Mismatches(as_is.cloud, LiftToCloud(d, kDepthK)), 0);
 }
 
 TEST(UpsampleParams, CheckRejectsBadValues) {
