@@ -53,6 +53,49 @@ TEST(ClassifyNormals, StemIsTrunkLikeAndGroundIsGroundLike) {
   EXPECT_GT(ground_on_ground, 0.95 * ground);
 }
 
+TEST(ClassifyNormals, EveryPixelTakesItsNormalsClassesWhateverTheImagesSize) {
+  // Random normals (some NaN) shared by random pixels, on sizes whose pixel counts leave every
+  // remainder of eight: each pixel's classes are Eqs. (4) and (5) of its normal, as written.
+  Random rng(31);
+  const SegmentationParams p;
+  const Eigen::Vector3d g = Eigen::Vector3d(0.1, 0.95, -0.2).normalized();
+  const Eigen::Vector3f gf = g.cast<float>();
+  for (const auto& [w, h] : {std::pair{1, 1}, {7, 1}, {9, 3}, {13, 5}, {64, 48}, {37, 11}}) {
+    NormalImage n;
+    n.width_px = w;
+    n.height_px = h;
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::Vector3f v(static_cast<float>(rng.Normal()),
+                              static_cast<float>(rng.Normal()),
+                              static_cast<float>(rng.Normal()));
+      n.shared_normals_in_camera.push_back(rng.Uniform() < 0.1
+                                               ? Eigen::Vector3f::Constant(std::nanf(""))
+                                               : Eigen::Vector3f(v.normalized()));
+    }
+    // A few exactly level and exactly upright normals too.
+    n.shared_normals_in_camera.push_back(gf);
+    n.shared_normals_in_camera.push_back(gf.unitOrthogonal());
+    for (int i = 0; i < w * h; ++i)
+      n.normal_of_pixel.push_back(
+          static_cast<int32_t>(rng.NextU64() % n.shared_normals_in_camera.size()));
+    const NormalClasses c = ClassifyNormals(n, g, p);
+    ASSERT_EQ(c.trunk.data.size(), n.size());
+    ASSERT_EQ(c.ground.data.size(), n.size());
+    int wrong = 0, trunk = 0, ground = 0;
+    for (size_t i = 0; i < n.size(); ++i) {
+      const Eigen::Vector3f& v = n.at(i);
+      const float d = std::abs(v.dot(gf));
+      const bool has = v.x() == v.x();
+      wrong += c.trunk.data[i] != static_cast<uint8_t>(has && d < p.eps_trunk);
+      wrong += c.ground.data[i] != static_cast<uint8_t>(has && d > 1.0 - p.eps_ground);
+      trunk += c.trunk.data[i];
+      ground += c.ground.data[i];
+    }
+    EXPECT_EQ(wrong, 0) << w << "x" << h;
+    if (w * h >= 64) EXPECT_GT(trunk + ground, 0) << w << "x" << h;
+  }
+}
+
 TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {
   for (bool portrait : {false, true}) {
     SCOPED_TRACE(portrait ? "portrait" : "landscape");
