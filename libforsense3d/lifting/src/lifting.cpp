@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -65,10 +64,6 @@ void ClearSteepPixels(const float* __restrict range,
         ChooseFloat(!(static_cast<double>(range[ut]) > max_step * static_cast<double>(z)), z, 0.0f);
   }
 }
-
-}  // namespace
-
-namespace {
 
 /// A row of LiftToCloud: the row's depths `zs` as x, y, z floats in a row; returns how many
 /// have depth. Where there is no depth, the NaN depth makes x and y NaN too: no branch per

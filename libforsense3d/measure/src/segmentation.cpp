@@ -597,7 +597,6 @@ struct StemScene {
   /// is a normal, and whether it is ground-like (|n . g| > 1 - eps_ground). A pixel reads its
   /// normal's flags.
   std::vector<uint8_t> has_normal, ground_like;
-  bool HasNormal(size_t pixel) const { return has_normal[NormalOf(pixel)] != 0; }
   bool GroundLike(size_t pixel) const { return ground_like[NormalOf(pixel)] != 0; }
   size_t NormalOf(size_t pixel) const {
     return static_cast<size_t>(normals.normal_of_pixel[pixel]);

@@ -2,20 +2,22 @@
 // processor runs chosen once as the program loads (GCC's function multi-versioning).
 #pragma once
 
+#include <cstdint>
+#include <cstring>
+
 /// Put before a function whose loops vectorise: GCC compiles it for AVX2 and for the baseline,
 /// and calls the AVX2 one where the processor has it. The loops do the same IEEE operations
 /// (adds, products, quotients, roots, conversions, comparisons, minima and maxima) on wider
 /// registers, in the same order per element: FMA is not enabled with AVX2 (no product and sum
 /// are fused), and no sum is reassociated (no -ffast-math), so both give the same bits.
-/// Empty where the compiler or platform has no multi-versioning (then the baseline only).
+/// Not AVX-512: GCC fuses products and sums with it (AVX-512F has FMA instructions of its
+/// own), which changes the last bits. Empty where the compiler or platform has no
+/// multi-versioning (then the baseline only).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define FORSENSE3D_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define FORSENSE3D_AVX2_CLONES
 #endif
-
-#include <cstdint>
-#include <cstring>
 
 namespace forsense3d {
 
