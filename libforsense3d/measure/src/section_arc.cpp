@@ -229,12 +229,15 @@ ArcLine GatherArcLine(const SectionInput& in,
     const double in_a = angle_of(r.line, s), out_a = angle_of(r.line, s + reach * outward);
     return EdgeCandidate{index, std::min(in_a, out_a), std::max(in_a, out_a)};
   };
-  // The scan positions of the line's arc points, in order: the first three and the last three
-  // are the edge candidates' pixels.
-  thread_local std::vector<int> point_s;
-  point_s.clear();
   a.first_point = arc->points_in_stem_m.size();
   const std::vector<float>& heights = *in.heights_m;
+  const Eigen::Vector3f* const points = cloud.points_in_camera.data();
+  // Whether the run's pixel at scan position s is an arc point: it has depth, and the whole
+  // run or that pixel lies in the band.
+  const auto on_arc = [&](int s) {
+    const size_t i = grid.Index(r.line, s);
+    return points[i].z() == points[i].z() && (band.centre || band.Contains(heights[i]));
+  };
   // The points written into room made for the whole run (then cut to those kept), the axial
   // sum kept in a local: no store per point to what the arrays might alias. The same sums in
   // the same order.
@@ -243,31 +246,29 @@ ArcLine GatherArcLine(const SectionInput& in,
   arc->points_in_camera_m.resize(most);
   Eigen::Vector2d* const in_stem = arc->points_in_stem_m.data() + a.first_point;
   Eigen::Vector2d* const in_camera = arc->points_in_camera_m.data() + a.first_point;
-  const Eigen::Vector3f* const points = cloud.points_in_camera.data();
   double axial = *axial_sum;
   size_t count = 0;
   for (int s = r.first; s <= r.last; ++s) {
-    const size_t i = grid.Index(r.line, s);
-    const Eigen::Vector3f& pc = points[i];
-    if (!(pc.z() == pc.z()) || (!band.centre && !band.Contains(heights[i]))) continue;
+    if (!on_arc(s)) continue;
+    const Eigen::Vector3f& pc = points[grid.Index(r.line, s)];
     const Eigen::Vector3d q = R * pc.cast<double>();
     axial += q.y();
     in_stem[count] = Eigen::Vector2d(q.x(), q.z());
     in_camera[count] = Eigen::Vector2d(rows ? pc.x() : pc.y(), pc.z());
-    point_s.push_back(s);
     ++count;
   }
   *axial_sum = axial;
   a.end_point = a.first_point + count;
   arc->points_in_stem_m.resize(a.end_point);
   arc->points_in_camera_m.resize(a.end_point);
+  // The edge candidates' pixels: the line's first and last arc points (up to three each way),
+  // found again from the run's ends only where they are asked for.
   std::vector<EdgeCandidate> first_side, last_side;
   const size_t num_candidates = edge_candidates ? std::min<size_t>(3, (count + 2) / 3) : 0;
-  for (size_t j = 0; j < num_candidates; ++j) {
-    if (band.first_end) first_side.push_back(candidate(point_s[j], -1, a.first_point + j));
-    if (band.last_end)
-      last_side.push_back(candidate(point_s[count - 1 - j], +1, a.end_point - 1 - j));
-  }
+  for (int s = r.first, j = 0; band.first_end && static_cast<size_t>(j) < num_candidates; ++s)
+    if (on_arc(s)) first_side.push_back(candidate(s, -1, a.first_point + j++));
+  for (int s = r.last, j = 0; band.last_end && static_cast<size_t>(j) < num_candidates; --s)
+    if (on_arc(s)) last_side.push_back(candidate(s, +1, a.end_point - 1 - j++));
   constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   const bool swap = lo > hi;
   if (!band.first_end) lo = kNan;

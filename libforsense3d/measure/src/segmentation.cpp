@@ -828,8 +828,9 @@ StemScene SceneOf(const OrganisedCloud& cloud,
   StemScene sc{
       cloud, normals, classes, ground, gravity_down.normalized().cast<float>(), side, {}, {}};
   const float ground_like = static_cast<float>(1.0 - p.eps_ground);
+  // Has a normal: FlagSharedNormals' own test (not NaN), whatever |n . g| is.
   FlagSharedNormals(
-      normals, sc.gravity_down, [](float d) { return d >= 0.0f; }, &sc.has_normal);
+      normals, sc.gravity_down, [](float) { return true; }, &sc.has_normal);
   FlagSharedNormals(
       normals, sc.gravity_down, [&](float d) { return d > ground_like; }, &sc.ground_like);
   return sc;
