@@ -2,14 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include "forsense3d/core/random.hpp"
 #include "forsense3d/measure/ground_plane.hpp"
+#include "forsense3d/measure/scene_gravity.hpp"
 #include "forsense3d/synth/walkby.hpp"
 #include "synthetic_frame.hpp"
 
@@ -43,10 +46,10 @@ TEST(ClassifyNormals, StemIsTrunkLikeAndGroundIsGroundLike) {
     if (!f.normals.at(i).allFinite()) continue;
     if (f.frame.exact.kind[i] == static_cast<uint8_t>(HitKind::kStem)) {
       ++stem;
-      trunk_on_stem += f.classes.trunk.data[i];
+      trunk_on_stem += f.classes.TrunkLike(f.normals, i);
     } else if (f.frame.exact.kind[i] == static_cast<uint8_t>(HitKind::kGround)) {
       ++ground;
-      ground_on_ground += f.classes.ground.data[i];
+      ground_on_ground += f.classes.GroundLike(f.normals, i);
     }
   }
   EXPECT_GT(trunk_on_stem, 0.95 * stem);
@@ -79,21 +82,79 @@ TEST(ClassifyNormals, EveryPixelTakesItsNormalsClassesWhateverTheImagesSize) {
       n.normal_of_pixel.push_back(
           static_cast<int32_t>(rng.NextU64() % n.shared_normals_in_camera.size()));
     const NormalClasses c = ClassifyNormals(n, g, p);
-    ASSERT_EQ(c.trunk.data.size(), n.size());
-    ASSERT_EQ(c.ground.data.size(), n.size());
+    ASSERT_EQ(c.trunk_like_normal.size(), n.shared_normals_in_camera.size());
+    ASSERT_EQ(c.ground_like_normal.size(), n.shared_normals_in_camera.size());
+    const PixelMask trunk_mask = TrunkLikeMask(n, c), ground_mask = GroundLikeMask(n, c);
+    ASSERT_EQ(trunk_mask.data.size(), n.size());
+    ASSERT_EQ(ground_mask.data.size(), n.size());
     int wrong = 0, trunk = 0, ground = 0;
     for (size_t i = 0; i < n.size(); ++i) {
       const Eigen::Vector3f& v = n.at(i);
       const float d = std::abs(v.dot(gf));
       const bool has = v.x() == v.x();
-      wrong += c.trunk.data[i] != static_cast<uint8_t>(has && d < p.eps_trunk);
-      wrong += c.ground.data[i] != static_cast<uint8_t>(has && d > 1.0 - p.eps_ground);
-      trunk += c.trunk.data[i];
-      ground += c.ground.data[i];
+      const bool is_trunk = has && d < p.eps_trunk, is_ground = has && d > 1.0 - p.eps_ground;
+      wrong += c.TrunkLike(n, i) != is_trunk;
+      wrong += c.GroundLike(n, i) != is_ground;
+      wrong += trunk_mask.data[i] != static_cast<uint8_t>(is_trunk);
+      wrong += ground_mask.data[i] != static_cast<uint8_t>(is_ground);
+      trunk += trunk_mask.data[i];
+      ground += ground_mask.data[i];
     }
     EXPECT_EQ(wrong, 0) << w << "x" << h;
     if (w * h >= 64) EXPECT_GT(trunk + ground, 0) << w << "x" << h;
   }
+}
+
+TEST(ClassifyNormals, ClassesOfOtherNormalsAreRefused) {
+  const testing::SyntheticLift f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
+  NormalImage other = f.normals;
+  other.shared_normals_in_camera.pop_back();
+  for (size_t i = 0; i < other.normal_of_pixel.size(); ++i)
+    other.normal_of_pixel[i] = std::min(
+        other.normal_of_pixel[i], static_cast<int32_t>(other.shared_normals_in_camera.size() - 1));
+  const Plane below = PlaneBelowEverything(f.cloud, -f.gravity);
+  EXPECT_THROW(TrunkLikeMask(other, f.classes), std::invalid_argument);
+  EXPECT_THROW(GroundLikeMask(other, f.classes), std::invalid_argument);
+  EXPECT_THROW(SegmentGround(f.cloud, other, f.classes, f.gravity), std::invalid_argument);
+  EXPECT_THROW(SegmentTrunk(f.cloud, other, f.classes, f.gravity, below), std::invalid_argument);
+  EXPECT_THROW(SegmentAllTrunks(f.cloud, other, f.classes, f.gravity, below, {}, 3),
+               std::invalid_argument);
+  EXPECT_NO_THROW(SegmentGround(f.cloud, f.normals, f.classes, f.gravity));
+}
+
+TEST(ClassifyNormals, ClassesOfAnotherGravityGiveWhatTheirConditionsAndThatGravitySay) {
+  // The segmentations read the classes' |n . g| where the classes were made against their
+  // gravity and take the products again where not: classes of one gravity with a segmentation
+  // under another give what the same flags give with the other gravity's own cosines.
+  const testing::SyntheticLift f =
+      testing::Lift(testing::UprightStem(0.3, 2.0, false), /*noisy=*/true);
+  SegmentationParams p;
+  p.ground_grow_eps = 0.12;  // the ground grows over normals within 28.4 degrees of gravity
+  const NormalClasses own = ClassifyNormals(f.normals, f.gravity, p);
+  for (const double tilt_rad : {0.3, 0.52}) {
+    // Within and beyond the growth's limit from the level ground's normals.
+    const Eigen::Vector3d tilted =
+        (Eigen::AngleAxisd(tilt_rad, f.gravity.unitOrthogonal()) * f.gravity).normalized();
+    NormalClasses mixed = ClassifyNormals(f.normals, tilted, p);
+    EXPECT_NE(mixed.abs_cos_to_gravity, own.abs_cos_to_gravity);
+    mixed.trunk_like_normal = own.trunk_like_normal;
+    mixed.ground_like_normal = own.ground_like_normal;
+    const GroundSegmentation a = SegmentGround(f.cloud, f.normals, own, tilted, p);
+    const GroundSegmentation b = SegmentGround(f.cloud, f.normals, mixed, tilted, p);
+    EXPECT_EQ(a.status, tilt_rad < 0.5 ? MeasureStatus::kOk : MeasureStatus::kNoGround);
+    EXPECT_EQ(a.status, b.status);
+    EXPECT_EQ(a.mask.data, b.mask.data);
+    EXPECT_EQ(a.num_pixels, b.num_pixels);
+    EXPECT_EQ(a.points_in_camera, b.points_in_camera);
+    const Plane below = PlaneBelowEverything(f.cloud, -tilted);
+    const TrunkSegmentation ta = SegmentTrunk(f.cloud, f.normals, own, tilted, below, p);
+    const TrunkSegmentation tb = SegmentTrunk(f.cloud, f.normals, mixed, tilted, below, p);
+    ASSERT_EQ(ta.status, MeasureStatus::kOk);
+    EXPECT_EQ(ta.mask.data, tb.mask.data);
+    EXPECT_EQ(ta.seed.u_px, tb.seed.u_px);
+    EXPECT_EQ(ta.seed.v_px, tb.seed.v_px);
+  }
+  EXPECT_EQ(SegmentGround(f.cloud, f.normals, own, f.gravity, p).status, MeasureStatus::kOk);
 }
 
 TEST(SegmentGroundAndTrunk, MatchTheRenderersLabels) {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 namespace forsense3d {
 
@@ -126,38 +127,59 @@ PixelMask Grow(const OrganisedCloud& cloud,
   return mask;
 }
 
-/// The ground-like pixels' count, the mean depth of those on the lattice of `stride` pixels
-/// (columns and rows that are multiples of it) and the lattice pixel whose depth is nearest it
-/// (the first of equals).
+/// Whether at least `min_pixels` pixels are ground-like, the mean depth of those on the
+/// lattice of `stride` pixels (columns and rows that are multiples of it) and the lattice pixel
+/// whose depth is nearest it (the first of equals). `ground_like`: per shared normal.
 struct GroundSeed {
-  int n = 0;
+  bool enough = false;
+  size_t lattice_count = 0;  ///< the ground-like pixels on the lattice
   double mean_m = 0.0;
   size_t best = 0;
 };
 
-GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground, int stride) {
+GroundSeed GroundSeedOf(const OrganisedCloud& cloud,
+                        const NormalImage& normals,
+                        const uint8_t* ground_like,
+                        int stride,
+                        int min_pixels) {
   GroundSeed s;
   const int w = cloud.width_px, h = cloud.height_px;
-  const uint8_t* g = ground.data.data();
+  const int32_t* const of = normals.normal_of_pixel.data();
   const Eigen::Vector3f* p = cloud.points_in_camera.data();
-  s.n = ground.Count();
-  if (s.n == 0) return s;
   // The lattice's ground-like pixels' depths gathered once, then summed and searched.
   thread_local std::vector<float> zs;
   thread_local std::vector<size_t> at;
-  zs.clear();
-  at.clear();
+  // Written into room for the whole lattice, then cut to what was found.
+  const size_t lattice =
+      static_cast<size_t>((w + stride - 1) / stride) * ((h + stride - 1) / stride);
+  zs.resize(lattice);
+  at.resize(lattice);
+  size_t found = 0;
   for (int v = 0; v < h; v += stride) {
     const size_t row = static_cast<size_t>(v) * w;
-    for (int u = 0; u < w; u += stride)
-      if (g[row + u]) {
-        zs.push_back(p[row + u].z());
-        at.push_back(row + u);
-      }
+    for (int u = 0; u < w; u += stride) {
+      const size_t i = row + u;
+      zs[found] = p[i].z();
+      at[found] = i;
+      found += ground_like[of[i]];
+    }
   }
+  zs.resize(found);
+  at.resize(found);
+  s.lattice_count = zs.size();
+  // The lattice's pixels are among the image's: the image's are counted only where the
+  // lattice's are too few.
+  s.enough = zs.size() >= static_cast<size_t>(min_pixels);
+  const size_t size = normals.size();
+  if (!s.enough) {
+    int n = 0;
+    for (size_t i = 0; i < size && n < min_pixels; ++i) n += ground_like[of[i]];
+    s.enough = n >= min_pixels;
+  }
+  if (!s.enough) return s;
   if (zs.empty()) {  // ground-like pixels between the lattice's only
-    for (size_t i = 0; i < ground.data.size(); ++i)
-      if (g[i]) {
+    for (size_t i = 0; i < size; ++i)
+      if (ground_like[of[i]]) {
         zs.push_back(p[i].z());
         at.push_back(i);
       }
@@ -178,21 +200,69 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud, const PixelMask& ground, in
   return s;
 }
 
-/// For each of the normals pixels share (NormalImage::shared_normals_in_camera), whether
-/// `holds(|n . g|)`; 0 for the NaN normals. Made once per normal, a pixel reads its normal's
-/// answer.
-template <typename Holds>
-void FlagSharedNormals(const NormalImage& normals,
-                       const Eigen::Vector3f& g,
-                       Holds&& holds,
-                       std::vector<uint8_t>* flags) {
+/// Per shared normal (NormalImage::shared_normals_in_camera): |n . g|, and whether it is a
+/// normal (not NaN).
+void CosinesToGravity(const NormalImage& normals,
+                      const Eigen::Vector3f& g,
+                      std::vector<float>* abs_cos,
+                      std::vector<uint8_t>* has_normal) {
   const size_t shared = normals.shared_normals_in_camera.size();
-  flags->resize(shared);
+  abs_cos->resize(shared);
+  has_normal->resize(shared);
   // Plain pointers: a byte store may alias anything, so the vectors' data would be reloaded.
   const Eigen::Vector3f* const ns = normals.shared_normals_in_camera.data();
+  float* const cos = abs_cos->data();
+  uint8_t* const has = has_normal->data();
+  for (size_t k = 0; k < shared; ++k) {
+    has[k] = ns[k].x() == ns[k].x();
+    cos[k] = std::abs(ns[k].dot(g));
+  }
+}
+
+/// The shared normals' |n . g| and has-a-normal flags: the classes' own where they were
+/// classified against g (the same unit vector, to the bit), else computed here. Moved, not
+/// copied: a moved vector keeps its buffer, which the pointers may point into.
+struct Cosines {
+  Cosines() = default;
+  Cosines(const Cosines&) = delete;
+  Cosines& operator=(const Cosines&) = delete;
+  Cosines(Cosines&&) = default;
+  Cosines& operator=(Cosines&&) = default;
+  std::vector<float> own_cos;
+  std::vector<uint8_t> own_has;
+  const float* abs_cos = nullptr;
+  const uint8_t* has_normal = nullptr;
+};
+
+Cosines CosinesFor(const NormalImage& normals,
+                   const NormalClasses& classes,
+                   const Eigen::Vector3f& g) {
+  Cosines c;
+  const size_t shared = normals.shared_normals_in_camera.size();
+  if (classes.gravity_down_in_camera == g && classes.abs_cos_to_gravity.size() == shared &&
+      classes.has_normal.size() == shared) {
+    c.abs_cos = classes.abs_cos_to_gravity.data();
+    c.has_normal = classes.has_normal.data();
+  } else {
+    CosinesToGravity(normals, g, &c.own_cos, &c.own_has);
+    c.abs_cos = c.own_cos.data();
+    c.has_normal = c.own_has.data();
+  }
+  return c;
+}
+
+/// For each shared normal, whether it is a normal and `holds(|n . g|)`. Made once per normal,
+/// a pixel reads its normal's answer.
+template <typename Holds>
+void FlagCosines(const float* abs_cos,
+                 const uint8_t* has_normal,
+                 size_t shared,
+                 Holds&& holds,
+                 std::vector<uint8_t>* flags) {
+  flags->resize(shared);
   uint8_t* const out = flags->data();
   for (size_t k = 0; k < shared; ++k)
-    out[k] = ns[k].x() == ns[k].x() && holds(std::abs(ns[k].dot(g)));
+    out[k] = static_cast<uint8_t>(has_normal[k] & static_cast<uint8_t>(holds(abs_cos[k])));
 }
 
 // Flood fill of the pixels without depth that touch the window [u0, u1] x [v0, v1]; true when
@@ -231,29 +301,55 @@ NormalClasses ClassifyNormals(const NormalImage& normals,
                               const Eigen::Vector3d& gravity_down,
                               const SegmentationParams& p) {
   p.Check();
-  NormalClasses c{PixelMask(normals.width_px, normals.height_px),
-                  PixelMask(normals.width_px, normals.height_px)};
+  NormalClasses c;
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
-  // Each shared normal classified once; its pixels take its classes.
-  thread_local std::vector<uint8_t> trunk_like, ground_like;
-  FlagSharedNormals(
-      normals, g, [&](float d) { return d < p.eps_trunk; }, &trunk_like);  // Eq. (4)
-  FlagSharedNormals(
-      normals, g, [&](float d) { return d > 1.0 - p.eps_ground; }, &ground_like);  // Eq. (5)
-  // Plain pointers: a byte store may alias anything, so the vectors' data would be reloaded
-  // at each pixel.
-  const int32_t* const of = normals.normal_of_pixel.data();
-  const uint8_t* const trunk_of = trunk_like.data();
-  const uint8_t* const ground_of = ground_like.data();
-  uint8_t* const trunk = c.trunk.data.data();
-  uint8_t* const ground = c.ground.data.data();
-  const size_t size = normals.size();
-  for (size_t i = 0; i < size; ++i) {
-    const size_t k = static_cast<size_t>(of[i]);
-    trunk[i] = trunk_of[k];
-    ground[i] = ground_of[k];
-  }
+  c.gravity_down_in_camera = g;
+  CosinesToGravity(normals, g, &c.abs_cos_to_gravity, &c.has_normal);
+  const size_t shared = c.has_normal.size();
+  const float* const cos = c.abs_cos_to_gravity.data();
+  const uint8_t* const has = c.has_normal.data();
+  FlagCosines(
+      cos, has, shared, [&](float d) { return d < p.eps_trunk; }, &c.trunk_like_normal);  // Eq. (4)
+  FlagCosines(
+      cos,
+      has,
+      shared,
+      [&](float d) { return d > 1.0 - p.eps_ground; },
+      &c.ground_like_normal);  // Eq. (5)
   return c;
+}
+
+namespace {
+
+void CheckClassesFit(const NormalImage& normals, const NormalClasses& classes, const char* what) {
+  const size_t shared = normals.shared_normals_in_camera.size();
+  if (classes.trunk_like_normal.size() != shared || classes.ground_like_normal.size() != shared)
+    throw std::invalid_argument(std::string(what) +
+                                ": the classes were not made for these normals (ClassifyNormals "
+                                "of the same NormalImage)");
+}
+
+/// The pixels whose normal's flag is set.
+PixelMask MaskOfFlags(const NormalImage& normals, const std::vector<uint8_t>& flags) {
+  PixelMask mask(normals.width_px, normals.height_px);
+  const int32_t* const of = normals.normal_of_pixel.data();
+  const uint8_t* const flag = flags.data();
+  uint8_t* const out = mask.data.data();
+  const size_t size = normals.size();
+  for (size_t i = 0; i < size; ++i) out[i] = flag[of[i]];
+  return mask;
+}
+
+}  // namespace
+
+PixelMask TrunkLikeMask(const NormalImage& normals, const NormalClasses& classes) {
+  CheckClassesFit(normals, classes, "TrunkLikeMask");
+  return MaskOfFlags(normals, classes.trunk_like_normal);
+}
+
+PixelMask GroundLikeMask(const NormalImage& normals, const NormalClasses& classes) {
+  CheckClassesFit(normals, classes, "GroundLikeMask");
+  return MaskOfFlags(normals, classes.ground_like_normal);
 }
 
 GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
@@ -262,6 +358,7 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
                                  const Eigen::Vector3d& gravity_down,
                                  const SegmentationParams& p) {
   p.Check();
+  CheckClassesFit(normals, classes, "SegmentGround");
   GroundSegmentation out;
   out.status = MeasureStatus::kNoGround;
   out.mask = PixelMask(cloud.width_px, cloud.height_px);
@@ -271,17 +368,23 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   // Seed: the ground pixel whose depth is closest to the mean ground depth (Xiang et al.
   // 2025, 2.2), among those on the grid.
   out.grid_px = stride;
-  const GroundSeed seed = GroundSeedOf(cloud, classes.ground, stride);
-  if (seed.n < p.min_region_pixels) return out;
+  const GroundSeed seed =
+      GroundSeedOf(cloud, normals, classes.ground_like_normal.data(), stride, p.min_region_pixels);
+  if (!seed.enough) return out;
   const size_t best = seed.best;
   out.seed = {
       true, static_cast<int>(best % cloud.width_px), static_cast<int>(best / cloud.width_px)};
   const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
   const float grow = static_cast<float>(1.0 - p.ground_grow_eps);
   // Whether each shared normal is ground-like enough to grow over.
+  const Cosines cos = CosinesFor(normals, classes, g);
   thread_local std::vector<uint8_t> grows;
-  FlagSharedNormals(
-      normals, g, [&](float d) { return d > grow; }, &grows);
+  FlagCosines(
+      cos.abs_cos,
+      cos.has_normal,
+      normals.shared_normals_in_camera.size(),
+      [&](float d) { return d > grow; },
+      &grows);
   const uint8_t* const grows_at = grows.data();
   const int32_t* const of = normals.normal_of_pixel.data();
   const PixelMask nodes = Grow(
@@ -300,27 +403,40 @@ GroundSegmentation SegmentGround(const OrganisedCloud& cloud,
   const uint8_t* const grown = nodes.data.data();
   uint8_t* const mask = out.mask.data.data();
   const Eigen::Vector3f* const points = cloud.points_in_camera.data();
-  out.points_in_camera.reserve(static_cast<size_t>(seed.n) / static_cast<size_t>(stride * stride) +
-                               1);
+  out.points_in_camera.reserve(seed.lattice_count + 1);
   int count = 0;
-  for (int v = v0; v < h; ++v) {
-    const size_t node_row = static_cast<size_t>(v - (v - v0) % stride) * w;
-    const uint8_t* const node_of_row = grown + node_row;
-    const size_t row = static_cast<size_t>(v) * w;
-    // Only the grown nodes' cells: the mask is clear elsewhere.
+  // Per row of nodes: its runs of grown nodes, found once, then their cells filled in each of
+  // the stride rows.
+  struct CellRun {
+    int first, end;  ///< columns [first, end)
+  };
+  thread_local std::vector<CellRun> runs;
+  for (int vn = v0; vn < h; vn += stride) {
+    const uint8_t* const node_of_row = grown + static_cast<size_t>(vn) * w;
+    runs.clear();
     for (int un = u0; un < w; un += stride) {
       if (!node_of_row[un]) continue;
-      const int end = std::min(un + stride, w);
-      for (int u = un; u < end; ++u) {
-        const size_t k = row + u;
-        const uint8_t in = grows_at[of[k]];
-        mask[k] = in;
-        count += in;
-      }
+      int last = un;
+      while (last + stride < w && node_of_row[last + stride]) last += stride;
+      runs.push_back({un, std::min(last + stride, w)});
+      un = last;
     }
-    if (row != node_row) continue;
-    for (int u = u0; u < w; u += stride)
-      if (grown[row + u]) out.points_in_camera.push_back(points[row + u]);
+    if (runs.empty()) continue;
+    for (int v = vn; v < std::min(vn + stride, h); ++v) {
+      const size_t row = static_cast<size_t>(v) * w;
+      const int32_t* const of_row = of + row;
+      uint8_t* const mask_row = mask + row;
+      for (const CellRun& run : runs)
+        for (int u = run.first; u < run.end; ++u) {
+          const uint8_t in = grows_at[of_row[u]];
+          mask_row[u] = in;
+          count += in;
+        }
+    }
+    const size_t row = static_cast<size_t>(vn) * w;
+    for (const CellRun& run : runs)
+      for (int u = run.first; u < run.end; u += stride)
+        if (grown[row + u]) out.points_in_camera.push_back(points[row + u]);
   }
   out.num_pixels = count;
   if (count >= p.min_region_pixels) out.status = MeasureStatus::kOk;
@@ -593,10 +709,11 @@ struct StemScene {
   const Plane& ground;
   Eigen::Vector3f gravity_down;  ///< unit
   Eigen::Vector3d side;          ///< the horizontal direction across the view, for a width
-  /// Per shared normal (NormalImage::shared_normals_in_camera, FlagSharedNormals): whether it
-  /// is a normal, and whether it is ground-like (|n . g| > 1 - eps_ground). A pixel reads its
-  /// normal's flags.
-  std::vector<uint8_t> has_normal, ground_like;
+  /// Per shared normal (NormalImage::shared_normals_in_camera): |n . g| and whether it is a
+  /// normal (the classes', where they were made against the same gravity), and whether it is
+  /// ground-like (|n . g| > 1 - eps_ground). A pixel reads its normal's flags.
+  Cosines cos;
+  std::vector<uint8_t> ground_like;
   bool GroundLike(size_t pixel) const { return ground_like[NormalOf(pixel)] != 0; }
   size_t NormalOf(size_t pixel) const {
     return static_cast<size_t>(normals.normal_of_pixel[pixel]);
@@ -669,8 +786,8 @@ RegionExtent ExtentOf(const StemScene& sc,
   int with_normal = 0, trunk_like = 0;
   const Eigen::Vector3f* const points = sc.cloud.points_in_camera.data();
   const int32_t* const normal_of = sc.normals.normal_of_pixel.data();
-  const uint8_t* const has_normal = sc.has_normal.data();
-  const uint8_t* const trunk = sc.classes.trunk.data.data();
+  const uint8_t* const has_normal = sc.cos.has_normal;
+  const uint8_t* const trunk = sc.classes.trunk_like_normal.data();
   const Plane ground = sc.ground;
   const Eigen::Vector3d side = sc.side;
   const auto visit = [&](size_t k) {
@@ -681,9 +798,10 @@ RegionExtent ExtentOf(const StemScene& sc,
     const double across = side.dot(q);
     left = std::min(left, across);
     right = std::max(right, across);
-    const int with = has_normal[normal_of[k]];
+    const size_t n = static_cast<size_t>(normal_of[k]);
+    const int with = has_normal[n];
     with_normal += with;
-    trunk_like += with * trunk[k];
+    trunk_like += with * trunk[n];
   };
   if (!by_rows) {
     for (const int pixel : pixels) visit(static_cast<size_t>(pixel));
@@ -825,14 +943,15 @@ StemScene SceneOf(const OrganisedCloud& cloud,
                   const SegmentationParams& p) {
   Eigen::Vector3d side = gravity_down.cross(Eigen::Vector3d::UnitZ());
   side = side.norm() > 1e-9 ? side.normalized() : Eigen::Vector3d::UnitX();
-  StemScene sc{
-      cloud, normals, classes, ground, gravity_down.normalized().cast<float>(), side, {}, {}};
+  const Eigen::Vector3f g = gravity_down.normalized().cast<float>();
+  StemScene sc{cloud, normals, classes, ground, g, side, CosinesFor(normals, classes, g), {}};
   const float ground_like = static_cast<float>(1.0 - p.eps_ground);
-  // Has a normal: FlagSharedNormals' own test (not NaN), whatever |n . g| is.
-  FlagSharedNormals(
-      normals, sc.gravity_down, [](float) { return true; }, &sc.has_normal);
-  FlagSharedNormals(
-      normals, sc.gravity_down, [&](float d) { return d > ground_like; }, &sc.ground_like);
+  FlagCosines(
+      sc.cos.abs_cos,
+      sc.cos.has_normal,
+      normals.shared_normals_in_camera.size(),
+      [&](float d) { return d > ground_like; },
+      &sc.ground_like);
   return sc;
 }
 
@@ -845,6 +964,7 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud,
                                const Plane& ground,
                                const SegmentationParams& p) {
   p.Check();
+  CheckClassesFit(normals, classes, "SegmentTrunk");
   const int w = cloud.width_px, h = cloud.height_px;
   TrunkSegmentation out;
   out.status = MeasureStatus::kNoTrunk;
@@ -860,7 +980,7 @@ TrunkSegmentation SegmentTrunk(const OrganisedCloud& cloud,
       const int i = v * w + u;
       if (!cloud.valid(u, v)) continue;
       ++valid;
-      if (classes.trunk.data[i] &&
+      if (classes.TrunkLike(normals, static_cast<size_t>(i)) &&
           ground.Height(cloud.points_in_camera[i].cast<double>()) > p.min_height_m)
         candidates.emplace_back(cloud.points_in_camera[i].z(), i);
     }
@@ -896,6 +1016,7 @@ std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
                                                 const SegmentationParams& p,
                                                 int max_trunks) {
   p.Check();
+  CheckClassesFit(normals, classes, "SegmentAllTrunks");
   if (max_trunks < 1) throw std::invalid_argument("SegmentAllTrunks: max_trunks must be >= 1");
   const int w = cloud.width_px, h = cloud.height_px;
   // Seeds over the whole image, on a grid a few pixels apart: every stem is many pixels wide.
@@ -904,7 +1025,7 @@ std::vector<TrunkSegmentation> SegmentAllTrunks(const OrganisedCloud& cloud,
   for (int v = 0; v < h; v += step)
     for (int u = 0; u < w; u += step) {
       const int i = v * w + u;
-      if (cloud.valid(u, v) && classes.trunk.data[i] &&
+      if (cloud.valid(u, v) && classes.TrunkLike(normals, static_cast<size_t>(i)) &&
           ground.Height(cloud.points_in_camera[i].cast<double>()) > p.min_height_m)
         candidates.emplace_back(cloud.points_in_camera[i].z(), i);
     }

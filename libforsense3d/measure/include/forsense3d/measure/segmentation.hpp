@@ -46,14 +46,35 @@ struct PixelSeed {
   int v_px = -1;
 };
 
-/// Pixels meeting the trunk (Eq. 4) and ground (Eq. 5) conditions.
+/// Which normals meet the trunk (Eq. 4) and ground (Eq. 5) conditions: a flag per normal the
+/// pixels share (NormalImage::shared_normals_in_camera, in its order; 0 for a NaN normal). A
+/// pixel meets a condition where its normal does (TrunkLike, GroundLike; as masks,
+/// TrunkLikeMask, GroundLikeMask): each normal is classified once, not each pixel.
 struct NormalClasses {
-  PixelMask trunk;
-  PixelMask ground;
+  std::vector<uint8_t> trunk_like_normal;   ///< |n_g . n| < eps_t (Eq. 4)
+  std::vector<uint8_t> ground_like_normal;  ///< |n_g . n| > 1 - eps_g (Eq. 5)
+  /// The unit gravity n_g they were classified against, and per shared normal |n_g . n| (NaN
+  /// for a NaN normal) and whether it is a normal: the segmentations' other conditions on the
+  /// same gravity read these rather than take each product again.
+  Eigen::Vector3f gravity_down_in_camera =
+      Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  std::vector<float> abs_cos_to_gravity;
+  std::vector<uint8_t> has_normal;
+  bool TrunkLike(const NormalImage& normals, size_t pixel) const {
+    return trunk_like_normal[static_cast<size_t>(normals.normal_of_pixel[pixel])] != 0;
+  }
+  bool GroundLike(const NormalImage& normals, size_t pixel) const {
+    return ground_like_normal[static_cast<size_t>(normals.normal_of_pixel[pixel])] != 0;
+  }
 };
 NormalClasses ClassifyNormals(const NormalImage& normals,
                               const Eigen::Vector3d& gravity_down,
                               const SegmentationParams& params = {});
+/// The pixels whose normals are trunk-like, and ground-like. These and the segmentations below
+/// throw std::invalid_argument where `classes` were not made for `normals` (another count of
+/// shared normals).
+PixelMask TrunkLikeMask(const NormalImage& normals, const NormalClasses& classes);
+PixelMask GroundLikeMask(const NormalImage& normals, const NormalClasses& classes);
 
 struct GroundSegmentation {
   MeasureStatus status = MeasureStatus::kNotRun;  ///< kOk or kNoGround
