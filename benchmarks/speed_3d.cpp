@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "forsense3d/core/allocator.hpp"
@@ -71,10 +72,14 @@ struct StageTimes {
   }
 };
 
-/// `repeats` timed runs (after two warm-ups: first-touch page faults, the LUT build).
+/// `repeats` timed runs (after two warm-ups: first-touch page faults, the LUT build). Each is
+/// handed its frame as the command line and the walk-bys hand theirs over once decoded (moved
+/// in): the copy made here stands in for the decoding, which is not timed.
 void Time(const Frame& f, const FrameParams& params, int repeats, StageTimes* times) {
   for (int i = 0; i < repeats + 2; ++i) {
-    const FrameMeasurement m = MeasureFrame(f.depth, f.intrinsics, f.gravity, params, f.rgb);
+    DepthImage decoded = f.depth;
+    const FrameMeasurement m =
+        MeasureFrame(std::move(decoded), f.intrinsics, f.gravity, params, f.rgb);
     times->status = m.status;
     if (i >= 2) times->Add(m.timings);
   }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "forsense3d/measure/method_2d.hpp"
 #include "forsense3d/synth/generate.hpp"
@@ -336,6 +337,31 @@ TEST(MeasureFrame, EmptyFrameHasNoData) {
   DepthImage d(848, 480);
   const FrameMeasurement m = MeasureFrame(d, Intrinsics{848, 480, 425, 425, 424, 240}, {});
   EXPECT_EQ(m.status, MeasureStatus::kNoData);
+}
+
+TEST(MeasureFrame, AFrameMovedInIsMeasuredAsTheSameFrameCopied) {
+  synth::Scene s = Cylinder(0.30, 2.0, "d455-848x480");
+  s.noise.model = synth::NoiseSpec::Model::kSensorDefault;
+  const synth::CaptureSynthesizer synth(s);
+  const synth::SyntheticFrame f = synth.RenderFrame(0);
+  const FrameMeasurement copied =
+      MeasureFrame(f.depth, synth.intrinsics(), f.gravity_in_camera, FrameParams{});
+  DepthImage decoded = f.depth;
+  const FrameMeasurement moved =
+      MeasureFrame(std::move(decoded), synth.intrinsics(), f.gravity_in_camera, FrameParams{});
+  ASSERT_EQ(copied.status, MeasureStatus::kOk) << copied.status_detail;
+  EXPECT_EQ(moved.status, copied.status);
+  ASSERT_EQ(moved.sections.size(), copied.sections.size());
+  for (size_t k = 0; k < copied.sections.size(); ++k) {
+    EXPECT_EQ(moved.sections[k].diameter_m(), copied.sections[k].diameter_m()) << k;
+    EXPECT_EQ(moved.sections[k].circle.diameter_m, copied.sections[k].circle.diameter_m) << k;
+  }
+  EXPECT_EQ(moved.lean_deg, copied.lean_deg);
+  EXPECT_EQ(moved.trunk.mask.data, copied.trunk.mask.data);
+  EXPECT_EQ(moved.ground_region.num_pixels, copied.ground_region.num_pixels);
+  ASSERT_EQ(moved.profile.sections.size(), copied.profile.sections.size());
+  for (size_t k = 0; k < copied.profile.sections.size(); ++k)
+    EXPECT_EQ(moved.profile.sections[k].diameter_m, copied.profile.sections[k].diameter_m) << k;
 }
 
 TEST(MeasureFrame, NoisyD455FrameIsCloseAndFlaggedOk) {

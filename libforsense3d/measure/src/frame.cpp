@@ -91,19 +91,43 @@ LiftedFrame LiftFrameFor(DepthImage&& depth,
   return LiftFrameAsFor(std::move(depth), depth_k, params, rgb);
 }
 
+namespace {
+
+/// MeasureFrame of a depth frame copied or moved into the lifted frame, as LiftFrameFor takes it.
+template <typename Depth>
+FrameMeasurement MeasureDepthFrame(Depth&& depth,
+                                   const Intrinsics& depth_k,
+                                   const std::optional<Eigen::Vector3d>& gravity_down,
+                                   const FrameParams& params,
+                                   const std::optional<Intrinsics>& rgb,
+                                   const RgbImage* rgb_image) {
+  const auto t0 = Clock::now();
+  const LiftedFrame lifted = LiftFrameFor(std::forward<Depth>(depth), depth_k, params, rgb);
+  const double lift_ms = Ms(t0, Clock::now());
+  FrameMeasurement m = MeasureFrame(lifted, gravity_down, params, rgb, rgb_image);
+  m.timings.lift_ms = lift_ms;
+  m.timings.total_ms += lift_ms;
+  return m;
+}
+
+}  // namespace
+
 FrameMeasurement MeasureFrame(const DepthImage& depth,
                               const Intrinsics& depth_k,
                               const std::optional<Eigen::Vector3d>& gravity_down,
                               const FrameParams& params,
                               const std::optional<Intrinsics>& rgb,
                               const RgbImage* rgb_image) {
-  const auto t0 = Clock::now();
-  const LiftedFrame lifted = LiftFrameFor(depth, depth_k, params, rgb);
-  const double lift_ms = Ms(t0, Clock::now());
-  FrameMeasurement m = MeasureFrame(lifted, gravity_down, params, rgb, rgb_image);
-  m.timings.lift_ms = lift_ms;
-  m.timings.total_ms += lift_ms;
-  return m;
+  return MeasureDepthFrame(depth, depth_k, gravity_down, params, rgb, rgb_image);
+}
+
+FrameMeasurement MeasureFrame(DepthImage&& depth,
+                              const Intrinsics& depth_k,
+                              const std::optional<Eigen::Vector3d>& gravity_down,
+                              const FrameParams& params,
+                              const std::optional<Intrinsics>& rgb,
+                              const RgbImage* rgb_image) {
+  return MeasureDepthFrame(std::move(depth), depth_k, gravity_down, params, rgb, rgb_image);
 }
 
 namespace {

@@ -241,11 +241,11 @@ Frame3d FromMeasurement(const Capture& capture,
 
 Frame3d Measure3d(const Capture& capture,
                   size_t i,
-                  const DepthImage& depth,
+                  DepthImage depth,
                   const MeasureOptions& options) {
   std::string problem;
   const RgbImage colour = ColourFor(capture, i, options, &problem);
-  const FrameMeasurement m = MeasureFrame(depth,
+  const FrameMeasurement m = MeasureFrame(std::move(depth),
                                           capture.info.depth,
                                           capture.Gravity(i),
                                           options.frame,

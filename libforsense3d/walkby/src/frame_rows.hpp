@@ -140,10 +140,11 @@ Frame3d FromMeasurement(const Capture& capture,
                         const std::string& colour_problem,
                         const MeasureOptions& options);
 
-/// The point-cloud row of frame `i` (the stem in the middle of the view).
+/// The point-cloud row of frame `i` (the stem in the middle of the view), its decoded depth
+/// taken over.
 Frame3d Measure3d(const Capture& capture,
                   size_t i,
-                  const DepthImage& depth,
+                  DepthImage depth,
                   const MeasureOptions& options);
 
 /// The tree's profile fused over its ok frames: at each height the median of the frames' ok

@@ -61,7 +61,7 @@ FrameWork MeasureOneFrame(const Capture& capture, size_t i, const MeasureOptions
     if (run_3d && options.all_trees)
       w.stems = MeasureStems(capture, i, std::move(depth), options);
     else if (run_3d)
-      w.single = Measure3d(capture, i, depth, options);
+      w.single = Measure3d(capture, i, std::move(depth), options);
   } catch (const CaptureError& e) {
     w = FrameWork{};
     w.unreadable = e.what();

@@ -125,8 +125,15 @@ std::vector<FrameMeasurement> MeasureFrameTrees(const LiftedFrame& frame,
                                                 const RgbImage* rgb_image = nullptr);
 
 /// The frame lifted as `params` say (LiftFrameFor), then measured: the same as above, with the
-/// lifting timed.
+/// lifting timed. The frame is copied into the lifted frame, or moved in where the caller needs
+/// it no more (a decoded frame: the copy's time is not spent).
 FrameMeasurement MeasureFrame(const DepthImage& depth,
+                              const Intrinsics& depth_intrinsics,
+                              const std::optional<Eigen::Vector3d>& gravity_down,
+                              const FrameParams& params = {},
+                              const std::optional<Intrinsics>& rgb = std::nullopt,
+                              const RgbImage* rgb_image = nullptr);
+FrameMeasurement MeasureFrame(DepthImage&& depth,
                               const Intrinsics& depth_intrinsics,
                               const std::optional<Eigen::Vector3d>& gravity_down,
                               const FrameParams& params = {},
