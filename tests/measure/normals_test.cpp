@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "forsense3d/core/random.hpp"
 
@@ -126,6 +128,84 @@ TEST(ComputeNormals, TheLiftedImagesDepthsGiveTheSameNormalsAsTheClouds) {
   }
   DepthImage other(kK.width_px + 1, kK.height_px);
   EXPECT_THROW(ComputeNormals(cloud, other), std::invalid_argument);
+}
+
+// Each node's normal as Eqs. (2)-(3) say, from box means summed directly over the node's
+// window (in doubles): ComputeNormals' running sums over the lattice are the same sums in
+// another order, so the normals agree to rounding. Every image size leaves another remainder
+// of lattice rows and columns, and the radii reach past the image's edges.
+TEST(ComputeNormals, EachNodesNormalIsEqs2And3OfItsWindowsBoxMeans) {
+  Random rng(47);
+  for (const auto& [w, h] : {std::pair{64, 48}, {65, 49}, {101, 31}, {37, 70}}) {
+    const Intrinsics k{w, h, 0.8 * w, 0.8 * w, 0.5 * (w - 1), 0.5 * (h - 1)};
+    // A curved, tilted surface with holes.
+    DepthImage d(w, h);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const double x = (u - 0.5 * w) / w, y = (v - 0.5 * h) / h;
+        d.at(u, v) = static_cast<float>(1.5 + 0.3 * x + 0.2 * y + 0.4 * x * x - 0.3 * x * y);
+        if (rng.Uniform() < 0.06) d.at(u, v) = std::numeric_limits<float>::quiet_NaN();
+      }
+    const OrganisedCloud cloud = LiftToCloud(d, k);
+    for (const int step : {1, 2, 3}) {
+      for (const int radius : {step, 2 * step + 1}) {
+        SCOPED_TRACE(::testing::Message()
+                     << w << "x" << h << " step " << step << " radius " << radius);
+        NormalParams p;
+        p.step_px = step;
+        p.smooth_radius_px = radius;
+        const NormalImage normals = ComputeNormals(cloud, p);
+        const int s = NormalGridStride(step);
+        const int rn = (radius + s - 1) / s, gw = (w + s - 1) / s, gh = (h + s - 1) / s;
+        const double min_count = std::max(3, (2 * rn + 1) * (2 * rn + 1) / 2);
+        const double spread = p.max_relative_spread;
+        // The box mean at node (gu, gv), NaN where too empty or spread.
+        auto mean = [&](int gu, int gv) {
+          Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+          double zz = 0.0, n = 0.0;
+          for (int dv = -rn; dv <= rn; ++dv)
+            for (int du = -rn; du <= rn; ++du) {
+              const int u = (gu + du) * s, v = (gv + dv) * s;
+              if (gu + du < 0 || gu + du >= gw || gv + dv < 0 || gv + dv >= gh) continue;
+              const Eigen::Vector3f& q = cloud.at(u, v);
+              if (!(q.z() == q.z())) continue;
+              sum += q.cast<double>();
+              zz += double(q.z()) * q.z();
+              ++n;
+            }
+          const Eigen::Vector3d m = sum / n;
+          const double var = zz / n - m.z() * m.z();
+          if (n < min_count || !(var <= spread * spread * m.z() * m.z()))
+            return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()).eval();
+          return m;
+        };
+        int compared = 0, agreeing = 0, differing_validity = 0;
+        for (int gv = 1; gv + 1 < gh; ++gv)
+          for (int gu = 1; gu + 1 < gw; ++gu) {
+            const Eigen::Vector3d pl = mean(gu - 1, gv), pr = mean(gu + 1, gv),
+                                  pu = mean(gu, gv - 1), pd = mean(gu, gv + 1), pc = mean(gu, gv);
+            Eigen::Vector3d n = (pr - pl).cross(pd - pu);
+            n.normalize();
+            if (n.dot(pc) > 0.0) n = -n;
+            const int u = gu * s, v = gv * s;
+            const float z = d.at(u, v);
+            // The node's own pixel takes its normal where its depth agrees with the mean.
+            const bool expect_valid = n.allFinite() && z == z && std::abs(z - pc.z()) <= spread * z;
+            if (expect_valid != normals.valid(u, v)) {
+              ++differing_validity;
+              continue;
+            }
+            if (!expect_valid) continue;
+            ++compared;
+            agreeing += normals.at(u, v).cast<double>().dot(n) > 1.0 - 1e-6;
+          }
+        EXPECT_GT(compared, (gw - 2) * (gh - 2) / 3);
+        EXPECT_EQ(agreeing, compared);
+        // Only a window exactly at the spread or agreement limit may round the other way.
+        EXPECT_LE(differing_validity, 1);
+      }
+    }
+  }
 }
 
 TEST(AutoNormalStep, ScalesWithTheImage) {

@@ -45,17 +45,23 @@ int RefinePlane(const std::vector<Eigen::Vector3f>& pts,
                 double threshold,
                 Plane& plane,
                 double* rms) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  // The sums in locals; the outer products' six distinct entries (p_i p_j is p_j p_i, to the
+  // bit), mirrored once at the end.
+  double sx = 0.0, sy = 0.0, sz = 0.0, xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
   int n = 0;
   for (const Eigen::Vector3f& pf : pts) {
     const Eigen::Vector3d p = pf.cast<double>();
     if (!(std::abs(plane.Height(p)) <= threshold)) continue;  // a NaN point too
-    sum += p;
-    outer += p * p.transpose();
+    const double x = p.x(), y = p.y(), z = p.z();
+    sx += x, sy += y, sz += z;
+    xx += x * x, xy += x * y, xz += x * z;
+    yy += y * y, yz += y * z, zz += z * z;
     ++n;
   }
   if (n < 3) return n;
+  const Eigen::Vector3d sum(sx, sy, sz);
+  Eigen::Matrix3d outer;
+  outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   const Eigen::Vector3d c = sum / n;
   const Eigen::Matrix3d cov = outer / n - c * c.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);

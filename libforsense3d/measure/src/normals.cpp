@@ -39,18 +39,31 @@ struct GridBoxSums {
     const int w = c.width_px, h = c.height_px;
     gw = (w + stride - 1) / stride;
     gh = (h + stride - 1) / stride;
-    const int ring = 2 * r + 2;
+    // The rows in the window (2r + 1), the one leaving it and the next pair's second.
+    const int ring = 2 * r + 3;
     for (auto* v : {&tx, &ty, &tz, &tzz, &tn}) v->resize(static_cast<size_t>(ring) * gw);
     const size_t size = static_cast<size_t>(gh) * gw;
     for (auto* v : {&x, &y, &z, &zz, &n}) v->resize(size);
     for (auto* a : {&ax, &ay, &az, &azz, &an}) a->assign(static_cast<size_t>(gw), 0.0);
-    row_points.resize(static_cast<size_t>(gw));
+    for (auto* p : {&row_points_a, &row_points_b}) p->resize(static_cast<size_t>(gw));
     // The vertical pass down the lattice columns: all columns' running sums move a lattice row
     // at a time, adding row gv + r and taking out row gv - r - 1, each the horizontal sums of
-    // that lattice row (computed as the row enters the window).
+    // that lattice row (computed as the row enters the window, two rows at a time: their
+    // running sums are independent, and the processor adds both at once).
+    int summed = 0;  // the lattice rows whose horizontal sums are in the ring
     auto enter = [&](int gv) {
       const size_t at = static_cast<size_t>(gv % ring) * gw;
-      HorizontalSums(c, gv * stride, r, stride, at);
+      if (gv >= summed) {
+        const int second = gv + 1 < gh ? gv + 1 : -1;
+        HorizontalSums(c,
+                       gv * stride,
+                       second * stride,
+                       r,
+                       stride,
+                       at,
+                       second >= 0 ? static_cast<size_t>(second % ring) * gw : 0);
+        summed = second >= 0 ? gv + 2 : gv + 1;
+      }
       for (size_t gu = 0; gu < static_cast<size_t>(gw); ++gu) {
         ax[gu] += tx[at + gu];
         ay[gu] += ty[at + gu];
@@ -85,35 +98,62 @@ struct GridBoxSums {
   }
 
  private:
-  /// Image row v's running sums over lattice columns gu - r..gu + r, into the ring at `at`.
-  void HorizontalSums(const OrganisedCloud& c, int v, int r, int stride, size_t at) {
-    const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * c.width_px];
-    Eigen::Vector3f* const p = row_points.data();
-    for (int gu = 0; gu < gw; ++gu) p[gu] = row[static_cast<size_t>(gu) * stride];
+  /// A row's running sums over the lattice columns gu - r..gu + r, each kept in a double.
+  struct RunningSums {
     double sx = 0, sy = 0, sz = 0, szz = 0, sn = 0;
-    auto add = [&](int gu, double sign) {
-      const Eigen::Vector3f& q = p[gu];
+    /// Adds `sign` times the point, where it has a depth.
+    void Add(const Eigen::Vector3f& q, double sign) {
       if (!(q.z() == q.z())) return;
       sx += sign * q.x();
       sy += sign * q.y();
       sz += sign * q.z();
       szz += sign * double(q.z()) * q.z();
       sn += sign;
+    }
+  };
+
+  /// Image rows v_a's and (where v_b >= 0) v_b's running sums over lattice columns
+  /// gu - r..gu + r, into the ring at `at_a` and `at_b`.
+  void HorizontalSums(
+      const OrganisedCloud& c, int v_a, int v_b, int r, int stride, size_t at_a, size_t at_b) {
+    const bool two = v_b >= 0;
+    auto gather = [&](int v, std::vector<Eigen::Vector3f>& out) {
+      const Eigen::Vector3f* row = &c.points_in_camera[static_cast<size_t>(v) * c.width_px];
+      Eigen::Vector3f* const p = out.data();
+      for (int gu = 0; gu < gw; ++gu) p[gu] = row[static_cast<size_t>(gu) * stride];
     };
-    for (int gu = 0; gu < std::min(r, gw); ++gu) add(gu, 1.0);
+    gather(v_a, row_points_a);
+    if (two) gather(v_b, row_points_b);
+    const Eigen::Vector3f* const pa = row_points_a.data();
+    const Eigen::Vector3f* const pb = row_points_b.data();
+    RunningSums a, b;
+    auto store = [&](const RunningSums& s, size_t at) {
+      tx[at] = static_cast<float>(s.sx);
+      ty[at] = static_cast<float>(s.sy);
+      tz[at] = static_cast<float>(s.sz);
+      tzz[at] = static_cast<float>(s.szz);
+      tn[at] = static_cast<float>(s.sn);
+    };
+    for (int gu = 0; gu < std::min(r, gw); ++gu) {
+      a.Add(pa[gu], 1.0);
+      if (two) b.Add(pb[gu], 1.0);
+    }
     for (int gu = 0; gu < gw; ++gu) {
-      if (gu + r < gw) add(gu + r, 1.0);
-      if (gu - r - 1 >= 0) add(gu - r - 1, -1.0);
-      tx[at + gu] = static_cast<float>(sx);
-      ty[at + gu] = static_cast<float>(sy);
-      tz[at + gu] = static_cast<float>(sz);
-      tzz[at + gu] = static_cast<float>(szz);
-      tn[at + gu] = static_cast<float>(sn);
+      if (gu + r < gw) {
+        a.Add(pa[gu + r], 1.0);
+        if (two) b.Add(pb[gu + r], 1.0);
+      }
+      if (gu - r - 1 >= 0) {
+        a.Add(pa[gu - r - 1], -1.0);
+        if (two) b.Add(pb[gu - r - 1], -1.0);
+      }
+      store(a, at_a + gu);
+      if (two) store(b, at_b + gu);
     }
   }
 
-  std::vector<Eigen::Vector3f> row_points;  // a lattice row's points, gathered
-  std::vector<float> tx, ty, tz, tzz, tn;   // the ring of rows' horizontal sums
+  std::vector<Eigen::Vector3f> row_points_a, row_points_b;  // two lattice rows' points
+  std::vector<float> tx, ty, tz, tzz, tn;                   // the ring of rows' horizontal sums
   std::vector<double> ax, ay, az, azz, an;  // the vertical pass's running sums, per column
 };
 
@@ -189,13 +229,22 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   // Box means at the nodes; NaN where the window is too empty or straddles a depth edge.
   thread_local std::vector<Eigen::Vector3f> mean, grid_normal;
   mean.resize(static_cast<size_t>(gw) * gh);
-  grid_normal.assign(mean.size(), Eigen::Vector3f(nan, nan, nan));
+  // Every node's normal written once: NaN where it has none (the border nodes too).
+  grid_normal.resize(mean.size());
+  const Eigen::Vector3f no_normal(nan, nan, nan);
   BoxMeans(box, min_count, spread, mean.data()->data());
   auto at = [&](int gu, int gv) -> const Eigen::Vector3f& {
     return mean[static_cast<size_t>(gv) * gw + gu];
   };
-  for (int gv = kn; gv < gh - kn; ++gv) {
-    for (int gu = kn; gu < gw - kn; ++gu) {
+  for (int gv = 0; gv < gh; ++gv) {
+    Eigen::Vector3f* const out_row = &grid_normal[static_cast<size_t>(gv) * gw];
+    if (gv < kn || gv >= gh - kn) {
+      std::fill(out_row, out_row + gw, no_normal);
+      continue;
+    }
+    for (int gu = 0; gu < gw; ++gu) {
+      out_row[gu] = no_normal;
+      if (gu < kn || gu >= gw - kn) continue;
       const Eigen::Vector3f &pl = at(gu - kn, gv), &pr = at(gu + kn, gv), &pu = at(gu, gv - kn),
                             &pd = at(gu, gv + kn), &pc = at(gu, gv);
       if (!(pl.z() == pl.z() && pr.z() == pr.z() && pu.z() == pu.z() && pd.z() == pd.z() &&
@@ -207,7 +256,7 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
       if (!(len > 0.0f)) continue;
       n /= len;
       if (n.dot(pc) > 0.0f) n = -n;  // face the camera
-      grid_normal[static_cast<size_t>(gv) * gw + gu] = n;
+      out_row[gu] = n;
     }
   }
   // Every pixel points to its node's normal, or to the NaN normal appended after the nodes'.

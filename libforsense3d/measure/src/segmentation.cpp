@@ -154,14 +154,20 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud,
       static_cast<size_t>((w + stride - 1) / stride) * ((h + stride - 1) / stride);
   zs.resize(lattice);
   at.resize(lattice);
+  // Each lattice row's flags read first (the reads independent of each other), then its
+  // ground-like pixels kept.
+  thread_local std::vector<uint8_t> flags;
+  flags.resize(static_cast<size_t>((w + stride - 1) / stride));
+  uint8_t* const flag = flags.data();
   size_t found = 0;
   for (int v = 0; v < h; v += stride) {
     const size_t row = static_cast<size_t>(v) * w;
-    for (int u = 0; u < w; u += stride) {
+    for (int u = 0, k = 0; u < w; u += stride, ++k) flag[k] = ground_like[of[row + u]];
+    for (int u = 0, k = 0; u < w; u += stride, ++k) {
       const size_t i = row + u;
       zs[found] = p[i].z();
       at[found] = i;
-      found += ground_like[of[i]];
+      found += flag[k];
     }
   }
   zs.resize(found);
