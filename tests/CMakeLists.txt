@@ -29,8 +29,10 @@ function(forsense3d_test_executable name)
   target_compile_definitions(${name} PRIVATE
     FORSENSE3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FORSENSE3D_CLI="$<TARGET_FILE:forsense3d_cli>")
-  # The private headers some files test (io/src: time_series, decompress, image_codec).
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src)
+  # The private headers some files test (io/src: time_series, decompress, image_codec;
+  # measure/src: node_normals).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/libforsense3d/io/src
+                                             ${PROJECT_SOURCE_DIR}/libforsense3d/measure/src)
   add_dependencies(${name} forsense3d_cli)  # the command-line tests run it
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   forsense3d_use_pch(${name} FROM forsense3d_cli)
@@ -87,6 +89,7 @@ forsense3d_test(tools/convert_test.cpp)
 forsense3d_test(tools/db_command_test.cpp)
 forsense3d_test(measure/chord_test.cpp)
 forsense3d_test(measure/frame_test.cpp)
+forsense3d_test(measure/node_normals_test.cpp)
 forsense3d_test(measure/normals_test.cpp)
 forsense3d_test(measure/ground_plane_test.cpp)
 forsense3d_test(measure/gravity_test.cpp)

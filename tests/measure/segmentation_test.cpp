@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -84,6 +85,15 @@ TEST(ClassifyNormals, EveryPixelTakesItsNormalsClassesWhateverTheImagesSize) {
     const NormalClasses c = ClassifyNormals(n, g, p);
     ASSERT_EQ(c.trunk_like_normal.size(), n.shared_normals_in_camera.size());
     ASSERT_EQ(c.ground_like_normal.size(), n.shared_normals_in_camera.size());
+    // Each normal's |n . g| is Eigen's, to the bit, whichever version of the loop runs.
+    ASSERT_EQ(c.abs_cos_to_gravity.size(), n.shared_normals_in_camera.size());
+    EXPECT_EQ(c.gravity_down_in_camera, gf);
+    for (size_t k = 0; k < n.shared_normals_in_camera.size(); ++k) {
+      const Eigen::Vector3f& v = n.shared_normals_in_camera[k];
+      const float expected = std::abs(v.dot(gf)), got = c.abs_cos_to_gravity[k];
+      EXPECT_EQ(std::memcmp(&expected, &got, sizeof got), 0) << k;
+      EXPECT_EQ(c.has_normal[k], static_cast<uint8_t>(v.x() == v.x())) << k;
+    }
     const PixelMask trunk_mask = TrunkLikeMask(n, c), ground_mask = GroundLikeMask(n, c);
     ASSERT_EQ(trunk_mask.data.size(), n.size());
     ASSERT_EQ(ground_mask.data.size(), n.size());

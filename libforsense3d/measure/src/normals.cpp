@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "forsense3d/core/simd.hpp"
+#include "node_normals.hpp"
 
 namespace forsense3d {
 
@@ -182,11 +183,17 @@ void AgreeingNodesRow(const float* __restrict depths,
   }
 }
 
-/// The box means at the nodes (x, y, z floats in a row); NaN where the window holds fewer than
-/// min_count points or its depths spread by more than `spread` of their mean (it straddles a depth
-/// edge). Branch-free (each quotient computed, then chosen): the loop vectorises.
+/// The box means at the nodes (their x, y and z in three arrays); NaN where the window holds
+/// fewer than min_count points or its depths spread by more than `spread` of their mean (it
+/// straddles a depth edge). Branch-free (each quotient computed, then chosen): the loop
+/// vectorises.
 FORSENSE3D_AVX2_CLONES
-void BoxMeans(const GridBoxSums& box, float min_count, float spread, float* __restrict out) {
+void BoxMeans(const GridBoxSums& box,
+              float min_count,
+              float spread,
+              float* __restrict mx,
+              float* __restrict my,
+              float* __restrict mz) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const size_t size = box.n.size();
   const float *const xs = box.x.data(), *const ys = box.y.data(), *const zs = box.z.data(),
@@ -197,11 +204,55 @@ void BoxMeans(const GridBoxSums& box, float min_count, float spread, float* __re
     const float z = ChooseFloat(enough, zs[i] / cnt, 0.0f);
     const float var = ChooseFloat(enough, zzs[i] / cnt - z * z, 1e30f);
     const bool flat = var <= spread * spread * z * z;
-    out[3 * i] = ChooseFloat(flat, xs[i] / cnt, nan);
-    out[3 * i + 1] = ChooseFloat(flat, ys[i] / cnt, nan);
-    out[3 * i + 2] = ChooseFloat(flat, z, nan);
+    mx[i] = ChooseFloat(flat, xs[i] / cnt, nan);
+    my[i] = ChooseFloat(flat, ys[i] / cnt, nan);
+    mz[i] = ChooseFloat(flat, z, nan);
   }
 }
+
+}  // namespace
+
+namespace detail {
+
+// Eigen's operations in Eigen's order (its cross product's, its dot product's x + (y + z), a
+// quotient per coordinate), each chosen rather than branched on: the loop vectorises.
+FORSENSE3D_AVX2_CLONES
+void NodeNormalsRow(const float* __restrict mx,
+                    const float* __restrict my,
+                    const float* __restrict mz,
+                    int gw,
+                    int gv,
+                    int kn,
+                    float* __restrict out) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const size_t row = static_cast<size_t>(gv) * gw, up = row - static_cast<size_t>(kn) * gw,
+               down = row + static_cast<size_t>(kn) * gw;
+  for (int gu = kn; gu < gw - kn; ++gu) {
+    const size_t c = row + gu, l = c - kn, r = c + kn, u = up + gu, d = down + gu;
+    const bool valid = (mz[l] == mz[l]) & (mz[r] == mz[r]) & (mz[u] == mz[u]) & (mz[d] == mz[d]) &
+                       (mz[c] == mz[c]);
+    // Eq. (2): T_u = P(u + k) - P(u - k), T_v = P(v + k) - P(v - k).
+    const float tux = mx[r] - mx[l], tuy = my[r] - my[l], tuz = mz[r] - mz[l];
+    const float tvx = mx[d] - mx[u], tvy = my[d] - my[u], tvz = mz[d] - mz[u];
+    // Eq. (3): their cross product, normalised.
+    float nx = tuy * tvz - tuz * tvy, ny = tuz * tvx - tux * tvz, nz = tux * tvy - tuy * tvx;
+    const float len = std::sqrt(nx * nx + (ny * ny + nz * nz));
+    const bool ok = valid & (len > 0.0f);
+    nx = nx / len, ny = ny / len, nz = nz / len;
+    // Facing the camera.
+    const bool away = nx * mx[c] + (ny * my[c] + nz * mz[c]) > 0.0f;
+    nx = ChooseFloat(away, -nx, nx), ny = ChooseFloat(away, -ny, ny),
+    nz = ChooseFloat(away, -nz, nz);
+    float* const o = out + 3 * static_cast<size_t>(gu);
+    o[0] = ChooseFloat(ok, nx, nan);
+    o[1] = ChooseFloat(ok, ny, nan);
+    o[2] = ChooseFloat(ok, nz, nan);
+  }
+}
+
+}  // namespace detail
+
+namespace {
 
 /// ComputeNormals, each pixel's depth for the agreement from `depth_at(v)`, the row's depths.
 template <typename RowDepths>
@@ -227,37 +278,25 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   const float min_count = static_cast<float>(std::max(3, (2 * rn + 1) * (2 * rn + 1) / 2));
   const float spread = static_cast<float>(params.max_relative_spread);
   // Box means at the nodes; NaN where the window is too empty or straddles a depth edge.
-  thread_local std::vector<Eigen::Vector3f> mean, grid_normal;
-  mean.resize(static_cast<size_t>(gw) * gh);
+  thread_local std::vector<float> mean_x, mean_y, mean_z;
+  thread_local std::vector<Eigen::Vector3f> grid_normal;
+  const size_t nodes = static_cast<size_t>(gw) * gh;
+  for (auto* m : {&mean_x, &mean_y, &mean_z}) m->resize(nodes);
+  BoxMeans(box, min_count, spread, mean_x.data(), mean_y.data(), mean_z.data());
   // Every node's normal written once: NaN where it has none (the border nodes too).
-  grid_normal.resize(mean.size());
+  grid_normal.resize(nodes);
   const Eigen::Vector3f no_normal(nan, nan, nan);
-  BoxMeans(box, min_count, spread, mean.data()->data());
-  auto at = [&](int gu, int gv) -> const Eigen::Vector3f& {
-    return mean[static_cast<size_t>(gv) * gw + gu];
-  };
   for (int gv = 0; gv < gh; ++gv) {
     Eigen::Vector3f* const out_row = &grid_normal[static_cast<size_t>(gv) * gw];
-    if (gv < kn || gv >= gh - kn) {
+    if (gv < kn || gv >= gh - kn || gw <= 2 * kn) {
       std::fill(out_row, out_row + gw, no_normal);
       continue;
     }
-    for (int gu = 0; gu < gw; ++gu) {
-      out_row[gu] = no_normal;
-      if (gu < kn || gu >= gw - kn) continue;
-      const Eigen::Vector3f &pl = at(gu - kn, gv), &pr = at(gu + kn, gv), &pu = at(gu, gv - kn),
-                            &pd = at(gu, gv + kn), &pc = at(gu, gv);
-      if (!(pl.z() == pl.z() && pr.z() == pr.z() && pu.z() == pu.z() && pd.z() == pd.z() &&
-            pc.z() == pc.z()))
-        continue;
-      const Eigen::Vector3f tu = pr - pl, tv = pd - pu;  // Eq. (2)
-      Eigen::Vector3f n = tu.cross(tv);                  // Eq. (3)
-      const float len = n.norm();
-      if (!(len > 0.0f)) continue;
-      n /= len;
-      if (n.dot(pc) > 0.0f) n = -n;  // face the camera
-      out_row[gu] = n;
-    }
+    std::fill(out_row, out_row + kn, no_normal);
+    std::fill(out_row + (gw - kn), out_row + gw, no_normal);
+    static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "normals are 3 floats in a row");
+    detail::NodeNormalsRow(
+        mean_x.data(), mean_y.data(), mean_z.data(), gw, gv, kn, out_row->data());
   }
   // Every pixel points to its node's normal, or to the NaN normal appended after the nodes'.
   NormalImage out;
@@ -281,7 +320,7 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   thread_local std::vector<float> agree_z;
   agree_z.resize(grid_normal.size());
   for (size_t i = 0; i < grid_normal.size(); ++i)
-    agree_z[i] = grid_normal[i].x() == grid_normal[i].x() ? mean[i].z() : nan;
+    agree_z[i] = grid_normal[i].x() == grid_normal[i].x() ? mean_z[i] : nan;
   for (int v = 0; v < h; ++v) {
     const int gv = std::min(gh - 1, (v + half) / stride);
     const size_t row_start = static_cast<size_t>(gv) * gw;

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "forsense3d/core/simd.hpp"
+
 namespace forsense3d {
 
 void SegmentationParams::Check() const {
@@ -206,6 +208,24 @@ GroundSeed GroundSeedOf(const OrganisedCloud& cloud,
   return s;
 }
 
+/// |n . g| of `count` normals (x, y, z floats in a row) and whether each is a normal (not NaN):
+/// n . g as Eigen's dot takes it, x gx + (y gy + z gz) (its unrolled sum splits the three
+/// terms into the first and the other two), each product and sum rounded.
+FORSENSE3D_AVX2_CLONES
+void AbsCosines(const float* __restrict xyz,
+                size_t count,
+                float gx,
+                float gy,
+                float gz,
+                float* __restrict abs_cos,
+                uint8_t* __restrict has_normal) {
+  for (size_t k = 0; k < count; ++k) {
+    const float x = xyz[3 * k], y = xyz[3 * k + 1], z = xyz[3 * k + 2];
+    has_normal[k] = x == x;
+    abs_cos[k] = std::abs(x * gx + (y * gy + z * gz));
+  }
+}
+
 /// Per shared normal (NormalImage::shared_normals_in_camera): |n . g|, and whether it is a
 /// normal (not NaN).
 void CosinesToGravity(const NormalImage& normals,
@@ -215,14 +235,14 @@ void CosinesToGravity(const NormalImage& normals,
   const size_t shared = normals.shared_normals_in_camera.size();
   abs_cos->resize(shared);
   has_normal->resize(shared);
-  // Plain pointers: a byte store may alias anything, so the vectors' data would be reloaded.
-  const Eigen::Vector3f* const ns = normals.shared_normals_in_camera.data();
-  float* const cos = abs_cos->data();
-  uint8_t* const has = has_normal->data();
-  for (size_t k = 0; k < shared; ++k) {
-    has[k] = ns[k].x() == ns[k].x();
-    cos[k] = std::abs(ns[k].dot(g));
-  }
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "normals are 3 floats in a row");
+  AbsCosines(normals.shared_normals_in_camera.data()->data(),
+             shared,
+             g.x(),
+             g.y(),
+             g.z(),
+             abs_cos->data(),
+             has_normal->data());
 }
 
 /// The shared normals' |n . g| and has-a-normal flags: the classes' own where they were
