@@ -296,6 +296,51 @@ TEST(SegmentTrunk, IsThePixelsTheRuleReachesFromTheSeed) {
   }
 }
 
+// Whether the frame holds enough ground-like pixels is counted on the seed's lattice first, and
+// over the whole image only where the lattice holds too few; the seed is the lattice's pixel
+// nearest the lattice's mean depth, or, where no ground-like pixel lies on the lattice, the
+// image's. On a 480 x 320 frame (a lattice of 2 pixels) of level ground seen from above, whose
+// depth grows by 1 mm a row: a block whose lattice holds 35 of its 130 pixels (too few alone,
+// enough with the rest), ground-like pixels only between the lattice's (odd rows and
+// columns), and a block of 56 (too few).
+TEST(SegmentGround, CountsAndSeedsOnTheLatticeAndWhereItHoldsNoneOnEveryPixel) {
+  const int w = 480, h = 320;
+  const Intrinsics k{w, h, 400.0, 400.0, 239.5, 159.5};
+  DepthImage d(w, h);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) d.at(u, v) = static_cast<float>(2.0 + 0.001 * v);
+  const OrganisedCloud cloud = LiftToCloud(d, k);
+  const Eigen::Vector3d down(0.0, 1.0, 0.0);
+  NormalImage n;
+  n.width_px = w;
+  n.height_px = h;
+  n.shared_normals_in_camera = {Eigen::Vector3f(0.0f, -1.0f, 0.0f),
+                                Eigen::Vector3f::Constant(std::nanf(""))};
+  struct Case {
+    int u0, u1, v0, v1, step;  // ground-like pixels: columns u0..u1, rows v0..v1, every step-th
+    MeasureStatus status;
+    int seed_u, seed_v, num_pixels;
+  };
+  for (const Case& c : {Case{100, 109, 100, 112, 1, MeasureStatus::kOk, 100, 106, 130},
+                        Case{101, 199, 101, 197, 2, MeasureStatus::kOk, 101, 149, 50 * 49},
+                        Case{100, 106, 100, 107, 1, MeasureStatus::kNoGround, -1, -1, 0}}) {
+    SCOPED_TRACE(::testing::Message() << "block " << c.u0 << "-" << c.u1 << " x " << c.v0 << "-"
+                                      << c.v1 << " every " << c.step);
+    n.normal_of_pixel.assign(static_cast<size_t>(w) * h, 1);
+    for (int v = c.v0; v <= c.v1; v += c.step)
+      for (int u = c.u0; u <= c.u1; u += c.step)
+        n.normal_of_pixel[static_cast<size_t>(v) * w + u] = 0;
+    const GroundSegmentation g = SegmentGround(cloud, n, ClassifyNormals(n, down), down);
+    ASSERT_EQ(g.grid_px, 2);
+    EXPECT_EQ(g.status, c.status);
+    EXPECT_EQ(g.seed.found, c.status == MeasureStatus::kOk);
+    if (c.status != MeasureStatus::kOk) continue;
+    EXPECT_EQ(g.seed.u_px, c.seed_u);
+    EXPECT_EQ(g.seed.v_px, c.seed_v);
+    EXPECT_EQ(g.num_pixels, c.num_pixels);
+  }
+}
+
 // The ground region's nodes are every node of its grid the rule reaches from the seed, and no
 // other: a node `grid_px` away whose depth lies within grid_px max(depth_step_abs_m,
 // depth_step_rel z) of the node it is reached from, with a normal within ground_grow_eps of
