@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -66,7 +67,11 @@ TEST(NodeNormalsRow, GivesEigensBitsForEveryNode) {
               expected = n;
             }
           }
-          EXPECT_EQ(std::memcmp(expected.data(), got, 3 * sizeof(float)), 0)
+          uint32_t expected_bits[3] = {}, got_bits[3] = {};
+          std::memcpy(expected_bits, expected.data(), sizeof expected_bits);
+          std::memcpy(got_bits, got, sizeof got_bits);
+          EXPECT_TRUE(expected_bits[0] == got_bits[0] && expected_bits[1] == got_bits[1] &&
+                      expected_bits[2] == got_bits[2])
               << gw << " wide, kn " << kn << ", node " << gu << " of row " << row << " ("
               << (RunsAvx2Clones() ? "AVX2" : "baseline") << " version)";
           (expected.x() == expected.x() ? normals : nans) += 1;

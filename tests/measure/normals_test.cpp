@@ -173,7 +173,7 @@ TEST(ComputeNormals, EachNodesNormalIsEqs2And3OfItsWindowsBoxMeans) {
               zz += double(q.z()) * q.z();
               ++n;
             }
-          const Eigen::Vector3d m = sum / n;
+          Eigen::Vector3d m = sum / n;
           const double var = zz / n - m.z() * m.z();
           if (n < min_count || !(var <= spread * spread * m.z() * m.z()))
             return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()).eval();

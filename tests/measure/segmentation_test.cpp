@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -91,7 +92,10 @@ TEST(ClassifyNormals, EveryPixelTakesItsNormalsClassesWhateverTheImagesSize) {
     for (size_t k = 0; k < n.shared_normals_in_camera.size(); ++k) {
       const Eigen::Vector3f& v = n.shared_normals_in_camera[k];
       const float expected = std::abs(v.dot(gf)), got = c.abs_cos_to_gravity[k];
-      EXPECT_EQ(std::memcmp(&expected, &got, sizeof got), 0) << k;
+      uint32_t expected_bits = 0, got_bits = 0;
+      std::memcpy(&expected_bits, &expected, sizeof expected);
+      std::memcpy(&got_bits, &got, sizeof got);
+      EXPECT_EQ(got_bits, expected_bits) << k;
       EXPECT_EQ(c.has_normal[k], static_cast<uint8_t>(v.x() == v.x())) << k;
     }
     const PixelMask trunk_mask = TrunkLikeMask(n, c), ground_mask = GroundLikeMask(n, c);
