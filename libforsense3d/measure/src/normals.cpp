@@ -164,22 +164,20 @@ int NormalGridStride(int step_px) { return std::max(1, step_px); }
 
 namespace {
 
-/// A row of the pixels' normal indices: each pixel's node (`row_start` + its column's node)
-/// where its depth agrees with the node's (`node_z`, NaN for a node without a normal), else
-/// `none`.
+/// A row of the pixels' normal indices: each pixel's node (`node_of[u]`) where its depth agrees
+/// with the node's (`node_z[u]`, NaN for a node without a normal), else `none`. The nodes'
+/// indices and depths spread out per pixel (once per row of nodes): the loop reads in order.
 FORSENSE3D_AVX2_CLONES
 void AgreeingNodesRow(const float* __restrict depths,
                       const float* __restrict node_z,
-                      const int* __restrict column,
+                      const int32_t* __restrict node_of,
                       float spread,
-                      int32_t row_start,
                       int32_t none,
                       int width_px,
                       int32_t* __restrict row) {
   for (int u = 0; u < width_px; ++u) {
     const float z = depths[u];
-    const int g = column[u];
-    row[u] = std::abs(z - node_z[g]) <= spread * z ? row_start + g : none;
+    row[u] = std::abs(z - node_z[u]) <= spread * z ? node_of[u] : none;
   }
 }
 
@@ -321,14 +319,26 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   agree_z.resize(grid_normal.size());
   for (size_t i = 0; i < grid_normal.size(); ++i)
     agree_z[i] = grid_normal[i].x() == grid_normal[i].x() ? mean_z[i] : nan;
+  // Per pixel of a row, its node's index and agreement depth: the same for the rows that share
+  // a row of nodes, spread out once for them.
+  thread_local std::vector<float> pixel_node_z;
+  thread_local std::vector<int32_t> pixel_node;
+  pixel_node_z.resize(static_cast<size_t>(w));
+  pixel_node.resize(static_cast<size_t>(w));
+  int spread_gv = -1;
   for (int v = 0; v < h; ++v) {
     const int gv = std::min(gh - 1, (v + half) / stride);
-    const size_t row_start = static_cast<size_t>(gv) * gw;
-    const float* const node_z = &agree_z[row_start];
-    const int* const column = node_column.data();
+    if (gv != spread_gv) {
+      const size_t row_start = static_cast<size_t>(gv) * gw;
+      for (int u = 0; u < w; ++u) {
+        const size_t node = row_start + static_cast<size_t>(node_column[u]);
+        pixel_node_z[u] = agree_z[node];
+        pixel_node[u] = static_cast<int32_t>(node);
+      }
+      spread_gv = gv;
+    }
     int32_t* const row = row_of.data();
-    AgreeingNodesRow(
-        depth_at(v), node_z, column, spread, static_cast<int32_t>(row_start), none, w, row);
+    AgreeingNodesRow(depth_at(v), pixel_node_z.data(), pixel_node.data(), spread, none, w, row);
     out.normal_of_pixel.insert(out.normal_of_pixel.end(), row, row + w);
   }
   return out;
