@@ -119,6 +119,15 @@ TEST(ClassifyNormals, EveryPixelTakesItsNormalsClassesWhateverTheImagesSize) {
   }
 }
 
+TEST(ClassifyNormals, NormalsOfAnEmptyImageHaveNoClasses) {
+  const NormalImage none;
+  const NormalClasses c = ClassifyNormals(none, Eigen::Vector3d(0.0, 1.0, 0.0));
+  EXPECT_TRUE(c.trunk_like_normal.empty());
+  EXPECT_TRUE(c.ground_like_normal.empty());
+  EXPECT_TRUE(c.abs_cos_to_gravity.empty());
+  EXPECT_TRUE(TrunkLikeMask(none, c).data.empty());
+}
+
 TEST(ClassifyNormals, ClassesOfOtherNormalsAreRefused) {
   const testing::SyntheticLift f = testing::Lift(testing::UprightStem(0.3, 2.0, false));
   NormalImage other = f.normals;

@@ -236,7 +236,8 @@ void CosinesToGravity(const NormalImage& normals,
   abs_cos->resize(shared);
   has_normal->resize(shared);
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "normals are 3 floats in a row");
-  AbsCosines(normals.shared_normals_in_camera.data()->data(),
+  // The normals' floats from the array's start (no normal dereferenced: there may be none).
+  AbsCosines(reinterpret_cast<const float*>(normals.shared_normals_in_camera.data()),
              shared,
              g.x(),
              g.y(),
