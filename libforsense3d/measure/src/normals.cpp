@@ -277,11 +277,16 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   const float spread = static_cast<float>(params.max_relative_spread);
   // Box means at the nodes; NaN where the window is too empty or straddles a depth edge.
   thread_local std::vector<float> mean_x, mean_y, mean_z;
-  thread_local std::vector<Eigen::Vector3f> grid_normal;
   const size_t nodes = static_cast<size_t>(gw) * gh;
   for (auto* m : {&mean_x, &mean_y, &mean_z}) m->resize(nodes);
   BoxMeans(box, min_count, spread, mean_x.data(), mean_y.data(), mean_z.data());
-  // Every node's normal written once: NaN where it has none (the border nodes too).
+  // The nodes' normals are the image's shared normals, written there once: NaN where a node
+  // has none (the border nodes too), then the NaN normal every pixel without one points to.
+  NormalImage out;
+  out.width_px = w;
+  out.height_px = h;
+  std::vector<Eigen::Vector3f>& grid_normal = out.shared_normals_in_camera;
+  grid_normal.reserve(nodes + 1);
   grid_normal.resize(nodes);
   const Eigen::Vector3f no_normal(nan, nan, nan);
   for (int gv = 0; gv < gh; ++gv) {
@@ -296,14 +301,7 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
     detail::NodeNormalsRow(
         mean_x.data(), mean_y.data(), mean_z.data(), gw, gv, kn, out_row->data());
   }
-  // Every pixel points to its node's normal, or to the NaN normal appended after the nodes'.
-  NormalImage out;
-  out.width_px = w;
-  out.height_px = h;
-  out.shared_normals_in_camera.reserve(grid_normal.size() + 1);
-  out.shared_normals_in_camera.assign(grid_normal.begin(), grid_normal.end());
-  out.shared_normals_in_camera.emplace_back(nan, nan, nan);
-  const int32_t none = static_cast<int32_t>(grid_normal.size());
+  const int32_t none = static_cast<int32_t>(nodes);
   // Built a row at a time (no pixel written twice): each row made in a buffer, then appended.
   out.normal_of_pixel.reserve(static_cast<size_t>(w) * h);
   thread_local std::vector<int32_t> row_of;
@@ -316,9 +314,10 @@ NormalImage NormalsWithDepths(const OrganisedCloud& cloud,
   // The depth a pixel must agree with to take its node's normal: the node's mean, NaN where the
   // node has no normal (a NaN fails the test, as a pixel without depth does).
   thread_local std::vector<float> agree_z;
-  agree_z.resize(grid_normal.size());
-  for (size_t i = 0; i < grid_normal.size(); ++i)
+  agree_z.resize(nodes);
+  for (size_t i = 0; i < nodes; ++i)
     agree_z[i] = grid_normal[i].x() == grid_normal[i].x() ? mean_z[i] : nan;
+  grid_normal.emplace_back(nan, nan, nan);  // the NaN normal, index `none`
   // Per pixel of a row, its node's index and agreement depth: the same for the rows that share
   // a row of nodes, spread out once for them.
   thread_local std::vector<float> pixel_node_z;
